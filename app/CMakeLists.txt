@@ -1,0 +1,1 @@
+# The single executable build/bin/eyeloop and its subcommands.
