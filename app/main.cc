@@ -1,0 +1,67 @@
+// build/bin/eyeloop: one executable, one subcommand per job.
+#include "app/command.h"
+#include "calib/input_error.h"
+
+#include <exception>
+#include <functional>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  std::function<int(const eyeloop::app::Arguments&)> run;
+};
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"calibrate", "hand-eye calibration from robot and camera poses (CSV or ViSP YAML)",
+       eyeloop::app::RunCalibrate},
+  };
+  return commands;
+}
+
+void PrintHelp(std::ostream& out) {
+  out << "usage: eyeloop <command> [options]\n\n"
+         "eyeloop servos a robot arm with an eye-in-hand camera and estimates the hand-eye\n"
+         "transform eMc (camera pose in the end-effector frame).\n\ncommands:\n";
+  for (const Command& command : Commands()) {
+    out << "  " << command.name << std::string(12 - std::string(command.name).size(), ' ')
+        << command.summary << "\n";
+  }
+  out << "\n'eyeloop <command> --help' describes a command.\n"
+         "exit codes: 0 ok, 1 internal failure, 2 bad input or usage, 3 data determine nothing\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintHelp(std::cerr);
+    return eyeloop::app::kExitBadInput;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    PrintHelp(std::cout);
+    return eyeloop::app::kExitOk;
+  }
+  const eyeloop::app::Arguments arguments(argv + 2, argv + argc);
+  for (const Command& command : Commands()) {
+    if (name != command.name) continue;
+    try {
+      return command.run(arguments);
+    } catch (const eyeloop::InputError& error) {
+      std::cerr << "eyeloop " << name << ": " << error.what() << "\n";
+      return eyeloop::app::kExitBadInput;
+    } catch (const std::exception& error) {
+      std::cerr << "eyeloop " << name << ": internal error: " << error.what() << "\n";
+      return eyeloop::app::kExitFailure;
+    }
+  }
+  std::cerr << "eyeloop: unknown command '" << name << "'\n\n";
+  PrintHelp(std::cerr);
+  return eyeloop::app::kExitBadInput;
+}

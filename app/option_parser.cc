@@ -1,0 +1,131 @@
+#include "app/option_parser.h"
+
+#include "calib/input_error.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace eyeloop::app {
+
+OptionParser::OptionParser(std::string usage, std::string description)
+    : usage_(std::move(usage)), description_(std::move(description)) {}
+
+void OptionParser::AddFlag(const std::string& name, const std::string& help, bool* value) {
+  options_.push_back({name, "", help, value, nullptr});
+}
+
+void OptionParser::AddOption(const std::string& name, const std::string& metavar,
+                             const std::string& help, std::string* value) {
+  options_.push_back({name, metavar, help, nullptr, value});
+}
+
+void OptionParser::AddPositionals(const std::string& metavar, const std::string& help,
+                                  std::vector<std::string>* values, size_t min_count) {
+  positional_metavar_ = metavar;
+  positional_help_ = help;
+  positionals_ = values;
+  min_positionals_ = min_count;
+}
+
+std::string OptionParser::Help() const {
+  std::ostringstream help;
+  help << "usage: eyeloop " << usage_ << "\n\n" << description_ << "\n";
+  if (positionals_ != nullptr) {
+    help << "\narguments:\n  " << positional_metavar_ << "\n      " << positional_help_ << "\n";
+  }
+  help << "\noptions:\n";
+  for (const Option& option : options_) {
+    help << "  --" << option.name;
+    if (!option.metavar.empty()) help << " " << option.metavar;
+    help << "\n      " << option.help;
+    if (option.value != nullptr && !option.value->empty()) {
+      help << " (default: " << *option.value << ")";
+    }
+    help << "\n";
+  }
+  help << "  --help\n      show this help and exit\n";
+  return help.str();
+}
+
+std::optional<int> OptionParser::Parse(const Arguments& arguments, std::ostream& out,
+                                       std::ostream& err) const {
+  const auto usage_error = [&](const std::string& message) {
+    err << "eyeloop " << usage_.substr(0, usage_.find(' ')) << ": " << message
+        << "\n(see --help)\n";
+    return std::optional<int>(kExitBadInput);
+  };
+  for (size_t i = 0; i < arguments.size(); ++i) {
+    const std::string& argument = arguments[i];
+    if (argument == "--help" || argument == "-h") {
+      out << Help();
+      return kExitOk;
+    }
+    if (argument.rfind("--", 0) != 0 || argument == "--") {
+      if (positionals_ == nullptr) return usage_error("unexpected argument '" + argument + "'");
+      positionals_->push_back(argument);
+      continue;
+    }
+    std::string name = argument.substr(2);
+    std::optional<std::string> inline_value;
+    if (const size_t equals = name.find('='); equals != std::string::npos) {
+      inline_value = name.substr(equals + 1);
+      name = name.substr(0, equals);
+    }
+    const Option* match = nullptr;
+    for (const Option& option : options_) {
+      if (option.name == name) match = &option;
+    }
+    if (match == nullptr) return usage_error("unknown option --" + name);
+    if (match->flag != nullptr) {
+      if (inline_value) return usage_error("--" + name + " takes no value");
+      *match->flag = true;
+      continue;
+    }
+    if (inline_value) {
+      *match->value = *inline_value;
+    } else if (i + 1 < arguments.size()) {
+      *match->value = arguments[++i];
+    } else {
+      return usage_error("--" + name + " needs a value " + match->metavar);
+    }
+  }
+  if (positionals_ != nullptr && positionals_->size() < min_positionals_) {
+    return usage_error("expected at least " + std::to_string(min_positionals_) + " " +
+                       positional_metavar_ + " argument(s)");
+  }
+  return std::nullopt;
+}
+
+double ParseNumber(const std::string& name, const std::string& text) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
+    throw InputError("--" + name + ": '" + text + "' is not a finite number");
+  }
+  return value;
+}
+
+long ParseCount(const std::string& name, const std::string& text) {
+  char* end = nullptr;
+  const long value = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || end != text.c_str() + text.size() || value < 0) {
+    throw InputError("--" + name + ": '" + text + "' is not a non-negative integer");
+  }
+  return value;
+}
+
+std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
+                                    size_t count) {
+  std::vector<double> values;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) values.push_back(ParseNumber(name, item));
+  if (values.size() != count) {
+    throw InputError("--" + name + ": expected " + std::to_string(count) +
+                     " comma-separated numbers, got '" + text + "'");
+  }
+  return values;
+}
+
+}  // namespace eyeloop::app

@@ -1,0 +1,60 @@
+// A small command-line parser for eyeloop's subcommands: --name VALUE, --name=VALUE, flags,
+// positionals, and a generated --help.
+#pragma once
+
+#include "app/command.h"
+
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace eyeloop::app {
+
+class OptionParser {
+ public:
+  /// `usage` is the line after "usage: eyeloop "; `description` a paragraph for --help.
+  OptionParser(std::string usage, std::string description);
+
+  /// A boolean switch; present means true.
+  void AddFlag(const std::string& name, const std::string& help, bool* value);
+  /// An option taking one value; `*value` keeps its default when the option is absent.
+  void AddOption(const std::string& name, const std::string& metavar, const std::string& help,
+                 std::string* value);
+  /// Positional arguments, at least `min_count` of them.
+  void AddPositionals(const std::string& metavar, const std::string& help,
+                      std::vector<std::string>* values, size_t min_count);
+
+  /// Parses `arguments`. Returns an exit code when the command must stop now (after --help:
+  /// kExitOk, with the help on `out`; on a usage error: kExitBadInput, with the message on
+  /// `err`), or nothing when the command should run.
+  std::optional<int> Parse(const Arguments& arguments, std::ostream& out, std::ostream& err) const;
+
+  std::string Help() const;
+
+ private:
+  struct Option {
+    std::string name;
+    std::string metavar;  // empty for a flag
+    std::string help;
+    bool* flag = nullptr;
+    std::string* value = nullptr;
+  };
+  std::string usage_;
+  std::string description_;
+  std::vector<Option> options_;
+  std::string positional_metavar_;
+  std::string positional_help_;
+  std::vector<std::string>* positionals_ = nullptr;
+  size_t min_positionals_ = 0;
+};
+
+/// Parses a number given to option `name`; throws InputError naming the option otherwise.
+double ParseNumber(const std::string& name, const std::string& text);
+/// Parses a non-negative integer given to option `name`; throws InputError otherwise.
+long ParseCount(const std::string& name, const std::string& text);
+/// Parses "a,b,c" into numbers for option `name`, exactly `count` of them.
+std::vector<double> ParseNumberList(const std::string& name, const std::string& text, size_t count);
+
+}  // namespace eyeloop::app

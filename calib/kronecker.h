@@ -1,0 +1,67 @@
+// The seed's linear hand-eye method (Andreff, Espiau, Horaud, INRIA RR-3507, chapters 3-4).
+//
+// Mapping onto this project's frames (see station.h): the seed solves AX = XB with
+//   A = c_i M c_j = cMo_i * inv(cMo_j)   (camera motion, "exprimé dans le repère caméra"),
+//   B = e_i M e_j = inv(fMe_i) * fMe_j   (robot motion, in the end-effector frame),
+//   X = cMe = inv(eMc).
+// Its vec() is row-major (M11, M12, ..., M33), so that
+//   vec(R_A R_X R_B^T) = (R_A (x) R_B) vec(R_X)   and the rotation system (3.13) is
+//   (I9 - R_A (x) R_B) vec(R_X) = 0,
+// while the translation system (3.14) is (I3 - R_A) t_X = t_A - R_X t_B, or with an unknown
+// scale (4.1) (I3 - R_A) t_X = lambda t~_A - R_X t_B.
+//
+// Each motion adds its rows to 9x9 and 3x3 (or 4x4) normal matrices, so the cost is O(motions)
+// and the solve is constant-size; since R_A (x) R_B is orthogonal, (I - K)^T (I - K) = 2I - K - K^T.
+//
+// Beyond the seed's two steps, two degenerate classes of Table 3.1 are solved exactly as the
+// seed's rank study describes them: pure translations give R_X alone (by orthogonal Procrustes on
+// R_X t_B = t_A, which needs only two independent translations instead of the seed's three for
+// the 9-unknown linear system), and a single rotation axis gives R_X from the joint system (3.12)
+// restricted to the 3-dimensional kernel of (3.13), then t_X = t_perp + alpha n.
+#pragma once
+
+#include "calib/handeye_estimate.h"
+#include "calib/station.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace eyeloop::calib {
+
+/// How camera translations relate to metric ones (seed chapter 4).
+enum class ScaleModel {
+  kMetric,     ///< camera translations in metres (pose from a known target)
+  kCommon,     ///< one unknown factor for all motions (eq. 4.3)
+  kPerMotion,  ///< one unknown factor per motion (eq. 4.4)
+};
+
+struct LinearOptions {
+  ScaleModel scale = ScaleModel::kMetric;
+  /// A direction of a system counts as determined when its eigenvalue exceeds this many times
+  /// the eigenvalue that the data's own noise would produce (a 3-sigma test is 9).
+  double determinacy_factor = 9.0;
+};
+
+/// The seed's linear method on motions. Never throws on degenerate data: the verdict and the
+/// message of the estimate say what could be determined.
+HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOptions& options = {});
+
+/// Convenience: motions from stations (PairSelection::kConsecutiveAndLong, or kConsecutive for
+/// ScaleModel::kPerMotion), then SolveLinear. Fills `inliers` with every station index.
+HandEyeEstimate SolveLinear(const std::vector<Station>& stations,
+                            const LinearOptions& options = {});
+
+/// Proposition 2: the rotation from a kernel vector v of (3.13),
+/// R = sgn(det V) / |det V|^(1/3) V with V = vec^-1(v) (row-major), then the nearest rotation
+/// (SVD) to absorb noise.
+Eigen::Matrix3d RotationFromKernelVector(const Eigen::Matrix<double, 9, 1>& v);
+
+/// The nearest rotation matrix (Frobenius norm) to M.
+Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M);
+
+/// Rotation noise seen in the motions, from the rigidity invariant angle(R_A) = angle(R_B):
+/// the RMS of the angle differences (rad). Zero for exact data.
+double RotationNoiseFromInvariants(const std::vector<Motion>& motions);
+
+}  // namespace eyeloop::calib

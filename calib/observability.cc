@@ -1,0 +1,30 @@
+#include "calib/observability.h"
+
+namespace eyeloop::calib {
+
+std::string ToString(Observability observability) {
+  switch (observability) {
+    case Observability::kFull: return "full";
+    case Observability::kTranslationUpToLine: return "translation_up_to_line";
+    case Observability::kRotationOnly: return "rotation_only";
+    case Observability::kUnobservable: return "unobservable";
+  }
+  return "unobservable";
+}
+
+std::string Describe(Observability observability) {
+  switch (observability) {
+    case Observability::kFull:
+      return "rotation and translation are both determined (rotations about two or more axes)";
+    case Observability::kTranslationUpToLine:
+      return "the rotation is determined, the translation only up to a line along the single "
+             "rotation axis (every motion rotates about one axis)";
+    case Observability::kRotationOnly:
+      return "only the rotation is determined; the translation is not (the motions do not rotate)";
+    case Observability::kUnobservable:
+      return "nothing is determined: the motions carry no usable information";
+  }
+  return "unknown";
+}
+
+}  // namespace eyeloop::calib
