@@ -1,1 +1,14 @@
 # The single executable build/bin/eyeloop and its subcommands.
+add_executable(eyeloop
+  main.cc
+  option_parser.cc
+  calibrate_command.cc
+  demo_command.cc
+  estimate_json.cc
+  estimate_summary.cc
+  poses_command.cc
+)
+target_compile_features(eyeloop PRIVATE cxx_std_17)
+target_include_directories(eyeloop PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(eyeloop PRIVATE eyeloop::calib eyeloop::sim eyeloop::vision nlohmann_json::nlohmann_json)
+install(TARGETS eyeloop EXPORT eyeloopTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

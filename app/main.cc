@@ -20,6 +20,10 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"calibrate", "hand-eye calibration from robot and camera poses (CSV or ViSP YAML)",
        eyeloop::app::RunCalibrate},
+      {"demo", "the embedded demo: calibrate simulated stations, compare with the peers",
+       eyeloop::app::RunDemo},
+      {"poses", "target poses cMo from images (AprilTag 36h11 or chessboard)",
+       eyeloop::app::RunPoses},
   };
   return commands;
 }

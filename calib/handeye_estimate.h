@@ -57,6 +57,13 @@ struct HandEyeEstimate {
   double translation_residual_rms = 0.0;
   int motion_count = 0;
 
+  /// From the maximum-likelihood refinement: RMS over stations of the target-pose residuals
+  /// (rotation in rad, translation in m), and the camera-pose noise covariance estimated from
+  /// them, camera frame, (translation, rotation).
+  std::optional<double> station_rotation_rms;
+  std::optional<double> station_translation_rms;
+  std::optional<Eigen::Matrix<double, 6, 6>> noise_covariance;
+
   bool IsRotationUsable() const { return observability != Observability::kUnobservable; }
   bool IsTranslationUsable() const { return observability == Observability::kFull; }
 };

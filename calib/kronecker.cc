@@ -330,11 +330,15 @@ Eigen::Matrix3d RotationFromKernelVector(const Eigen::Matrix<double, 9, 1>& v) {
 
 double RotationNoiseFromInvariants(const std::vector<Motion>& motions) {
   if (motions.empty()) return 0.0;
-  double sum = 0.0;
+  // Robust to wrong motions: the median squared difference over the median of a chi-square of
+  // one degree of freedom (0.455) estimates sigma^2 of Gaussian differences.
+  std::vector<double> squares;
   for (const Motion& motion : motions) {
-    sum += std::pow(RotationAngle(motion.A.linear()) - RotationAngle(motion.B.linear()), 2);
+    squares.push_back(std::pow(RotationAngle(motion.A.linear()) - RotationAngle(motion.B.linear()), 2));
   }
-  return std::sqrt(sum / motions.size());
+  const size_t middle = squares.size() / 2;
+  std::nth_element(squares.begin(), squares.begin() + middle, squares.end());
+  return std::sqrt(squares[middle] / 0.455);
 }
 
 HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOptions& options) {

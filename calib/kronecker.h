@@ -61,7 +61,8 @@ Eigen::Matrix3d RotationFromKernelVector(const Eigen::Matrix<double, 9, 1>& v);
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M);
 
 /// Rotation noise seen in the motions, from the rigidity invariant angle(R_A) = angle(R_B):
-/// the RMS of the angle differences (rad). Zero for exact data.
+/// a median-based standard deviation of the angle differences (rad), robust to wrong motions.
+/// Zero for exact data.
 double RotationNoiseFromInvariants(const std::vector<Motion>& motions);
 
 }  // namespace eyeloop::calib

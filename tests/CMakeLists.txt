@@ -21,4 +21,22 @@ function(eyeloop_add_test path)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+eyeloop_add_test(calib/kronecker_test LIBRARIES eyeloop::calib)
+eyeloop_add_test(calib/robust_mean_test LIBRARIES eyeloop::calib)
+eyeloop_add_test(calib/station_io_test LIBRARIES eyeloop::calib visp_core)
 eyeloop_add_test(calib/station_test LIBRARIES eyeloop::calib)
+
+# eyeloop::vision: synthetic images rendered with libapriltag's tag36h11 (tests only;
+# image_u8_destroy lives in libapriltag-utils, which apriltag.pc does not name).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EYELOOP_APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+eyeloop_add_test(vision/camera_intrinsics_test LIBRARIES eyeloop::vision visp_core opencv_core opencv_calib3d)
+eyeloop_add_test(vision/gray_image_test LIBRARIES eyeloop::vision opencv_core opencv_imgcodecs)
+eyeloop_add_test(vision/apriltag_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+eyeloop_add_test(vision/chessboard_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+eyeloop_add_test(app/poses_command_test LIBRARIES eyeloop::vision visp_core opencv_core opencv_imgcodecs PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+add_dependencies(app_poses_command_test eyeloop)
+
+# Hand-eye calibration methods and the station simulator they are tested with.
+eyeloop_add_test(sim/station_simulator_test LIBRARIES eyeloop::sim)
+eyeloop_add_test(calib/refinement_test LIBRARIES eyeloop::calib eyeloop::sim)

@@ -1,2 +1,21 @@
 # eyeloop::vision: target poses from images (AprilTag 36h11 with ViSP's detector, chessboard
 # with OpenCV), for `eyeloop poses`.
+add_library(eyeloop_vision
+  apriltag_estimator.cc
+  camera_intrinsics.cc
+  chessboard_estimator.cc
+  gray_image.cc
+)
+add_library(eyeloop::vision ALIAS eyeloop_vision)
+set_target_properties(eyeloop_vision PROPERTIES EXPORT_NAME vision)
+target_compile_features(eyeloop_vision PUBLIC cxx_std_17)
+target_include_directories(eyeloop_vision PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
+# The public headers use only Eigen and the standard library (and the header-only
+# calib/input_error.h); ViSP and OpenCV stay behind the .cc files.
+target_link_libraries(eyeloop_vision PUBLIC Eigen3::Eigen
+  PRIVATE visp_core visp_vision visp_detection opencv_core opencv_imgproc opencv_imgcodecs
+          opencv_calib3d)
+install(TARGETS eyeloop_vision EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/vision FILES_MATCHING PATTERN "*.h")

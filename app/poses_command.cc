@@ -1,0 +1,403 @@
+// eyeloop poses: the target pose cMo in each image (AprilTag 36h11 or chessboard), written as
+// ViSP pose files pose_cPo_<index>.yaml and/or one CSV file.
+#include "app/command.h"
+#include "app/option_parser.h"
+#include "calib/input_error.h"
+#include "vision/apriltag_estimator.h"
+#include "vision/camera_intrinsics.h"
+#include "vision/chessboard_estimator.h"
+#include "vision/gray_image.h"
+#include "vision/target_observation.h"
+
+#include <Eigen/Geometry>
+
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <unistd.h>
+
+namespace eyeloop::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr char kUsage[] =
+    "poses --target apriltag|chessboard [--tag-size M [--tag-id N] | --board COLSxROWS "
+    "--square M] (--camera-xml FILE [--camera-name NAME] [--image-size WxH] | --intrinsics "
+    "PX,PY,U0,V0) (--output-dir DIR | --csv FILE) IMAGES...";
+
+constexpr char kDescription[] =
+    "Estimates the pose cMo of a calibration target (frame o) in the camera frame c for each\n"
+    "image, with the camera intrinsics of a ViSP camera XML file (vpXmlParserCamera) or given\n"
+    "directly without distortion.\n"
+    "\n"
+    "Targets and their frame o:\n"
+    "  apriltag    one AprilTag 36h11 (ViSP's detector, corners refined on the tag's edges);\n"
+    "              o at the tag centre, x right and y up on the printed tag, z out of it\n"
+    "              (towards the camera). --tag-size is the edge of the black border.\n"
+    "  chessboard  COLSxROWS inner corners (OpenCV); o at the first inner corner, x along a\n"
+    "              row, y along a column, z into the board. With one odd and one even count\n"
+    "              (e.g. 9x6) the first corner is the one whose outer diagonal square is dark,\n"
+    "              the same physical corner in every image; otherwise it may flip by 180 deg.\n"
+    "\n"
+    "Outputs, for the images with a detection only:\n"
+    "  DIR/pose_cPo_<index>.yaml  cMo as a ViSP vpPoseVector (tx ty tz in m, theta-u in rad),\n"
+    "      readable by vpPoseVector::loadYAML. <index> is the number in the image file name\n"
+    "      (the last run of digits: image-3.png -> 3) when every image name has one and they\n"
+    "      differ; otherwise every image is numbered by its position among IMAGES, from 1.\n"
+    "      A pose file left from an earlier run for a now skipped image is removed.\n"
+    "  FILE (CSV)  image,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz,reprojection_rms_px\n"
+    "      (metres; unit quaternion w,x,y,z with w >= 0; RMS reprojection error in pixels).\n"
+    "Files are written atomically (a temporary file renamed). One line per image on stdout.\n"
+    "\n"
+    "Exit codes: 0 at least one image had a detection, 2 bad input or usage (unreadable image\n"
+    "or camera file, several tags and no --tag-id, ...), 3 no image had a detection.";
+
+struct Settings {
+  std::string target;
+  std::string tag_size;
+  std::string tag_id;
+  std::string board;
+  std::string square;
+  std::string camera_xml;
+  std::string camera_name = "Camera";
+  std::string image_size;
+  std::string projection = "auto";
+  std::string intrinsics;
+  std::string output_dir;
+  std::string csv;
+  std::vector<std::string> images;
+};
+
+// "AxB" (or "AXB") into two positive integers, for option `name`.
+std::pair<int, int> ParsePair(const std::string& name, const std::string& text,
+                              const std::string& form) {
+  const size_t x = text.find_first_of("xX");
+  const auto bad = [&] {
+    return InputError("--" + name + ": expected " + form + ", got '" + text + "'");
+  };
+  if (x == std::string::npos) throw bad();
+  long first = 0, second = 0;
+  try {
+    first = ParseCount(name, text.substr(0, x));
+    second = ParseCount(name, text.substr(x + 1));
+  } catch (const InputError&) {
+    throw bad();
+  }
+  if (first <= 0 || second <= 0 || first > std::numeric_limits<int>::max() ||
+      second > std::numeric_limits<int>::max()) {
+    throw bad();
+  }
+  return {static_cast<int>(first), static_cast<int>(second)};
+}
+
+void Forbid(const std::string& value, const std::string& option, const std::string& unless) {
+  if (!value.empty()) throw InputError("--" + option + " is only for " + unless);
+}
+
+// The last run of digits in the file name without its extension, if any.
+std::optional<long> NumberInFileName(const std::string& path) {
+  const std::string stem = fs::path(path).stem().string();
+  size_t end = stem.size();
+  while (end > 0 && !std::isdigit(static_cast<unsigned char>(stem[end - 1]))) --end;
+  size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  if (begin == end || end - begin > 9) return std::nullopt;
+  return std::stol(stem.substr(begin, end - begin));
+}
+
+// Indices for the pose files: the numbers in the file names when all have distinct ones, else
+// the positions from 1.
+std::vector<long> ImageIndices(const std::vector<std::string>& images, bool* from_names) {
+  std::vector<long> indices;
+  std::set<long> seen;
+  for (const std::string& image : images) {
+    const std::optional<long> number = NumberInFileName(image);
+    if (!number || !seen.insert(*number).second) break;
+    indices.push_back(*number);
+  }
+  *from_names = indices.size() == images.size();
+  if (!*from_names) {
+    indices.clear();
+    for (size_t k = 0; k < images.size(); ++k) indices.push_back(static_cast<long>(k + 1));
+  }
+  return indices;
+}
+
+void WriteFileAtomically(const fs::path& path, const std::string& contents) {
+  const fs::path temporary = path.string() + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << contents;
+    out.flush();
+    if (!out) {
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+      throw InputError(path.string() + ": cannot write the file");
+    }
+  }
+  std::error_code error;
+  fs::rename(temporary, path, error);
+  if (error) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw InputError(path.string() + ": cannot write the file (" + error.message() + ")");
+  }
+}
+
+// vpPoseVector (tx, ty, tz, theta-u) in the layout of vpArray2D::saveYAML, at full precision
+// (ViSP 3.5 itself writes 6 significant digits).
+std::string VispPoseYaml(const Eigen::Isometry3d& cMo) {
+  const Eigen::AngleAxisd angle_axis(cMo.linear());
+  const Eigen::Vector3d theta_u = angle_axis.angle() * angle_axis.axis();
+  std::ostringstream yaml;
+  yaml << std::setprecision(17) << "rows: 6\ncols: 1\ndata: \n";
+  for (int k = 0; k < 3; ++k) yaml << "  - [" << cMo.translation()(k) << "]\n";
+  for (int k = 0; k < 3; ++k) yaml << "  - [" << theta_u(k) << "]\n";
+  return yaml.str();
+}
+
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (const char c : text) quoted += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+std::string CsvRow(const std::string& image, const vision::TargetObservation& observation) {
+  Eigen::Quaterniond q(observation.cMo.linear());
+  q.normalize();
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  const Eigen::Vector3d& t = observation.cMo.translation();
+  std::ostringstream row;
+  row << std::setprecision(17) << CsvField(image) << ',' << t.x() << ',' << t.y() << ','
+      << t.z() << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z() << ','
+      << observation.reprojection_rms_px << '\n';
+  return row.str();
+}
+
+vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* description) {
+  std::ostringstream text;
+  vision::CameraIntrinsics intrinsics;
+  if (!settings.intrinsics.empty()) {
+    const std::vector<double> values = ParseNumberList("intrinsics", settings.intrinsics, 4);
+    try {
+      intrinsics = vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2],
+                                                           values[3]);
+    } catch (const InputError& error) {
+      throw InputError(std::string("--") + error.what());
+    }
+    text << "--intrinsics, without distortion";
+  } else {
+    unsigned width = 0, height = 0;
+    if (!settings.image_size.empty()) {
+      const auto size = ParsePair("image-size", settings.image_size, "WIDTHxHEIGHT, e.g. 640x480");
+      width = static_cast<unsigned>(size.first);
+      height = static_cast<unsigned>(size.second);
+    }
+    vision::ProjectionModel model = vision::ProjectionModel::kPreferDistortion;
+    if (settings.projection == "with-distortion") {
+      model = vision::ProjectionModel::kWithDistortion;
+    } else if (settings.projection == "without-distortion") {
+      model = vision::ProjectionModel::kWithoutDistortion;
+    } else if (settings.projection != "auto") {
+      throw InputError("--projection: expected auto, with-distortion or without-distortion, got '" +
+                       settings.projection + "'");
+    }
+    intrinsics = vision::LoadCameraIntrinsicsXml(settings.camera_xml, settings.camera_name,
+                                                 width, height, model);
+    text << settings.camera_xml << ", camera '" << settings.camera_name << "' ("
+         << intrinsics.image_width << "x" << intrinsics.image_height << "), "
+         << (intrinsics.has_distortion ? "with" : "without") << " distortion";
+  }
+  text << ": px " << intrinsics.px << ", py " << intrinsics.py << ", u0 " << intrinsics.u0
+       << ", v0 " << intrinsics.v0;
+  if (intrinsics.has_distortion) text << ", kud " << intrinsics.kud;
+  *description = text.str();
+  return intrinsics;
+}
+
+}  // namespace
+
+int RunPoses(const Arguments& arguments) {
+  Settings settings;
+  OptionParser parser(kUsage, kDescription);
+  parser.AddOption("target", "apriltag|chessboard", "the calibration target (required)",
+                   &settings.target);
+  parser.AddOption("tag-size", "M", "apriltag: edge of the tag's black border, metres",
+                   &settings.tag_size);
+  parser.AddOption("tag-id", "N",
+                   "apriltag: the tag to use (default: the only tag in the image)",
+                   &settings.tag_id);
+  parser.AddOption("board", "COLSxROWS", "chessboard: inner corners along a row x along a column",
+                   &settings.board);
+  parser.AddOption("square", "M", "chessboard: edge of a square, metres", &settings.square);
+  parser.AddOption("camera-xml", "FILE", "camera intrinsics, a ViSP camera XML file",
+                   &settings.camera_xml);
+  parser.AddOption("camera-name", "NAME", "the camera's name in the XML file",
+                   &settings.camera_name);
+  parser.AddOption("image-size", "WxH",
+                   "the image size of the calibration to take from the XML file (default: any)",
+                   &settings.image_size);
+  parser.AddOption("projection", "auto|with-distortion|without-distortion",
+                   "the XML model to use; auto takes the one with distortion if present",
+                   &settings.projection);
+  parser.AddOption("intrinsics", "PX,PY,U0,V0",
+                   "camera intrinsics without distortion (pixels), instead of --camera-xml",
+                   &settings.intrinsics);
+  parser.AddOption("output-dir", "DIR", "write DIR/pose_cPo_<index>.yaml per detection",
+                   &settings.output_dir);
+  parser.AddOption("csv", "FILE", "write all detections to one CSV file", &settings.csv);
+  parser.AddPositionals("IMAGES...", "image files (PNG, JPEG, PGM, ...), read as 8-bit grey",
+                        &settings.images, 1);
+  if (const std::optional<int> exit_code = parser.Parse(arguments, std::cout, std::cerr)) {
+    return *exit_code;
+  }
+
+  // Check every option before reading any image.
+  const bool apriltag = settings.target == "apriltag";
+  if (!apriltag && settings.target != "chessboard") {
+    throw InputError(settings.target.empty()
+                         ? std::string("--target is required (apriltag or chessboard)")
+                         : "--target: expected apriltag or chessboard, got '" + settings.target + "'");
+  }
+  vision::AprilTagOptions tag_options;
+  vision::ChessboardOptions board_options;
+  if (apriltag) {
+    Forbid(settings.board, "board", "--target chessboard");
+    Forbid(settings.square, "square", "--target chessboard");
+    if (settings.tag_size.empty()) throw InputError("--target apriltag needs --tag-size M");
+    tag_options.tag_size_m = ParseNumber("tag-size", settings.tag_size);
+    if (!(tag_options.tag_size_m > 0.0)) throw InputError("--tag-size: must be > 0 metres");
+    if (!settings.tag_id.empty()) tag_options.tag_id = static_cast<int>(ParseCount("tag-id", settings.tag_id));
+    if (tag_options.tag_id && *tag_options.tag_id > 586) {
+      throw InputError("--tag-id: AprilTag 36h11 ids are 0..586, got " + settings.tag_id);
+    }
+  } else {
+    Forbid(settings.tag_size, "tag-size", "--target apriltag");
+    Forbid(settings.tag_id, "tag-id", "--target apriltag");
+    if (settings.board.empty() || settings.square.empty()) {
+      throw InputError("--target chessboard needs --board COLSxROWS and --square M");
+    }
+    const auto board = ParsePair("board", settings.board, "COLSxROWS inner corners, e.g. 9x6");
+    board_options.cols = board.first;
+    board_options.rows = board.second;
+    if (board_options.cols < 2 || board_options.rows < 2) {
+      throw InputError("--board: a chessboard needs at least 2x2 inner corners, got " +
+                       settings.board);
+    }
+    board_options.square_size_m = ParseNumber("square", settings.square);
+    if (!(board_options.square_size_m > 0.0)) throw InputError("--square: must be > 0 metres");
+  }
+  if (settings.camera_xml.empty() == settings.intrinsics.empty()) {
+    throw InputError("give exactly one of --camera-xml FILE and --intrinsics PX,PY,U0,V0");
+  }
+  if (!settings.intrinsics.empty()) {
+    if (settings.camera_name != "Camera") Forbid(settings.camera_name, "camera-name", "--camera-xml");
+    Forbid(settings.image_size, "image-size", "--camera-xml");
+    if (settings.projection != "auto") Forbid(settings.projection, "projection", "--camera-xml");
+  }
+  if (settings.output_dir.empty() && settings.csv.empty()) {
+    throw InputError("give --output-dir DIR, --csv FILE or both: there is nothing to write");
+  }
+
+  std::string intrinsics_description;
+  const vision::CameraIntrinsics intrinsics = LoadIntrinsics(settings, &intrinsics_description);
+  std::cout << "camera: " << intrinsics_description << "\n";
+  if (!apriltag && !vision::ChessboardOriginIsUnique(board_options)) {
+    std::cerr << "eyeloop poses: warning: a " << settings.board
+              << " board looks the same turned by 180 degrees, so its frame o may flip between "
+                 "images; use one odd and one even inner-corner count (e.g. 9x6)\n";
+  }
+
+  bool indices_from_names = false;
+  const std::vector<long> indices = ImageIndices(settings.images, &indices_from_names);
+  std::cout << "pose file index: "
+            << (indices_from_names ? "the number in each image file name"
+                                   : "the position among the images, from 1")
+            << "\n";
+
+  // Estimate everything first, so that bad input stops the command before any file is written.
+  std::vector<vision::TargetObservation> observations;
+  for (const std::string& path : settings.images) {
+    const vision::GrayImage image = vision::ReadGrayImage(path);
+    observations.push_back(apriltag
+                               ? vision::EstimateAprilTagPose(image, intrinsics, tag_options)
+                               : vision::EstimateChessboardPose(image, intrinsics, board_options));
+  }
+
+  size_t detected_count = 0;
+  for (const vision::TargetObservation& observation : observations) {
+    detected_count += observation.detected ? 1 : 0;
+  }
+  if (!settings.output_dir.empty()) {
+    std::error_code error;
+    fs::create_directories(settings.output_dir, error);
+    if (error || !fs::is_directory(settings.output_dir)) {
+      throw InputError(settings.output_dir + ": cannot create the output directory");
+    }
+  }
+
+  std::vector<std::string> skipped;
+  std::string csv = "image,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz,reprojection_rms_px\n";
+  for (size_t k = 0; k < observations.size(); ++k) {
+    const vision::TargetObservation& observation = observations[k];
+    const std::string& image = settings.images[k];
+    std::cout << "[" << indices[k] << "] " << image << ": ";
+    const fs::path pose_file = settings.output_dir.empty()
+                                   ? fs::path()
+                                   : fs::path(settings.output_dir) /
+                                         ("pose_cPo_" + std::to_string(indices[k]) + ".yaml");
+    if (observation.detected) {
+      std::cout << "detected, reprojection RMS " << std::fixed << std::setprecision(3)
+                << observation.reprojection_rms_px << " px" << std::defaultfloat;
+      if (!pose_file.empty()) {
+        WriteFileAtomically(pose_file, VispPoseYaml(observation.cMo));
+        std::cout << " -> " << pose_file.string();
+      }
+      csv += CsvRow(image, observation);
+    } else {
+      skipped.push_back(image);
+      std::cout << "skipped: " << observation.reason;
+      std::error_code error;
+      if (!pose_file.empty() && fs::exists(pose_file, error)) {
+        fs::remove(pose_file, error);
+        std::cout << " (removed the stale " << pose_file.string() << ")";
+      }
+    }
+    std::cout << "\n";
+  }
+
+  std::cout << detected_count << " of " << observations.size() << " images with a detection";
+  if (!skipped.empty()) {
+    std::cout << "; skipped " << skipped.size() << ":";
+    for (const std::string& image : skipped) std::cout << " " << image;
+  }
+  std::cout << "\n";
+  if (detected_count == 0) {
+    std::cerr << "eyeloop poses: no image had a detection; nothing written\n";
+    return kExitUndetermined;
+  }
+  if (!settings.csv.empty()) {
+    const fs::path csv_path(settings.csv);
+    if (csv_path.has_parent_path()) {
+      std::error_code error;
+      fs::create_directories(csv_path.parent_path(), error);
+    }
+    WriteFileAtomically(csv_path, csv);
+    std::cout << "wrote " << csv_path.string() << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace eyeloop::app

@@ -1,0 +1,682 @@
+// Accuracy of eyeloop's hand-eye methods against the peers (OpenCV's five, ViSP) and against the
+// maximum-likelihood estimate that knows the true noise. Writes one CSV per experiment into the
+// folder given as the only argument, and prints the targets' verdicts.
+//
+//   bench_accuracy <csv-folder> [--quick]
+//
+// Part (a), the seed's simulations (Andreff, Espiau, Horaud, RR-3507, 3.5), error measures of 3.4:
+//   a random hand-eye transform X = cMe (roll-pitch-yaw angles ~ N(0, 1 rad), translation
+//   coefficients ~ N(0, 0.1 m)), robot motions B drawn directly, camera motions A = X B X^-1,
+//   then the camera motions noised as the seed does:
+//     t~_A = t_A + noise * |t_A| * n,  n ~ N(0, I3);   alpha~ = alpha (1 + noise * r),  r ~ N(0, 1)
+//   for each of A's roll, pitch and yaw angles. Errors: ||q_est - q_true|| of sign-aligned unit
+//   quaternions and ||t_est - t_true|| / ||t_true|| of X's translation, as RMS over the trials.
+//   Experiments: 2 general motions (large amplitude), 2 small motions, noise 0 to 0.2; then 2 to
+//   15 small pure rotations of the robot at noise 0.01. 100 draws per point.
+//   The linear method runs on the motions themselves; the pipeline and the peers, which take
+//   stations, get the stations of the motion chain fMe_0 = I, fMe_k+1 = fMe_k B_k and
+//   cMo_k+1 = inv(A~_k) cMo_k, whose consecutive motions are exactly the noisy motions.
+//
+// Part (b), realistic absolute stations (sim::SimulateStations), over many seeded trials: median
+//   rotation (deg) and translation (mm) errors of eMc for eyeloop's pipeline, its linear start,
+//   each peer, and the known-noise maximum-likelihood estimate on the clean stations
+//   (RefineMaximumLikelihood with known_noise_covariance = the simulator's camera noise),
+//   started at the truth ("oracle") and at the pipeline's answer ("oracle-from-ours").
+//   With an unknown common scale (sim scale 2, ScaleModel::kCommon) the peers, which have no
+//   scale model, are given the stations at the true scale: the comparison favours them.
+//
+// A failure (a verdict short of what is measured: no rotation, or no full translation) counts
+// as an infinite error in medians and percentiles and is left out of the seed's RMS; the CSVs
+// count failures.
+#include "calib/handeye_estimate.h"
+#include "calib/kronecker.h"
+#include "calib/peer_methods.h"
+#include "calib/pipeline.h"
+#include "calib/refinement.h"
+#include "calib/station.h"
+#include "sim/station_simulator.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using eyeloop::calib::HandEyeEstimate;
+using eyeloop::calib::Motion;
+using eyeloop::calib::Station;
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kDegreesPerRadian = 180.0 / M_PI;
+
+// ---------------------------------------------------------------------------------------------
+// Geometry helpers.
+
+Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = R;
+  pose.translation() = t;
+  return pose;
+}
+
+// Roll-pitch-yaw (ViSP's vpRxyzVector order of application): R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d FromRollPitchYaw(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy(2), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy(1), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy(0), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// The inverse of FromRollPitchYaw, pitch in [-pi/2, pi/2].
+Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& R) {
+  return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)),
+                         std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2))),
+                         std::atan2(R(1, 0), R(0, 0)));
+}
+
+double RotationAngle(const Eigen::Matrix3d& estimated, const Eigen::Matrix3d& truth) {
+  return Eigen::AngleAxisd(estimated.transpose() * truth).angle();
+}
+
+// The seed's 3.4 rotation error ||q_est - q_true||, the quaternions' signs aligned (q and -q are
+// the same rotation). ||q_est - q_true||^2 = 2 - 2 cos(alpha / 2): the seed's Table 3.2.
+double QuaternionError(const Eigen::Matrix3d& estimated, const Eigen::Matrix3d& truth) {
+  const Eigen::Quaterniond q_est(estimated), q_true(truth);
+  const double sign = q_est.dot(q_true) < 0.0 ? -1.0 : 1.0;
+  return (q_est.coeffs() - sign * q_true.coeffs()).norm();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Statistics.
+
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return kInfinity;
+  std::sort(values.begin(), values.end());
+  const double position = q * static_cast<double>(values.size() - 1);
+  const size_t below = static_cast<size_t>(std::floor(position));
+  const size_t above = std::min(values.size() - 1, below + 1);
+  if (std::isinf(values[above]) || std::isinf(values[below])) {
+    return position - below < 0.5 ? values[below] : values[above];
+  }
+  return values[below] + (position - below) * (values[above] - values[below]);
+}
+
+double Median(const std::vector<double>& values) { return Quantile(values, 0.5); }
+
+// RMS of the finite values (failures are counted apart).
+double RootMeanSquare(const std::vector<double>& values) {
+  double sum = 0.0;
+  int count = 0;
+  for (double v : values) {
+    if (std::isfinite(v)) {
+      sum += v * v;
+      ++count;
+    }
+  }
+  return count == 0 ? kInfinity : std::sqrt(sum / count);
+}
+
+int Failures(const std::vector<double>& values) {
+  return static_cast<int>(std::count_if(values.begin(), values.end(),
+                                        [](double v) { return !std::isfinite(v); }));
+}
+
+std::string Number(double value) {
+  if (std::isinf(value)) return "inf";
+  if (std::isnan(value)) return "nan";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The methods, under one name each.
+
+struct Method {
+  std::string name;
+  // Takes the stations and, for the seed's experiments, the motions they were built from.
+  std::function<HandEyeEstimate(const std::vector<Station>&, const std::vector<Motion>&)> solve;
+};
+
+std::vector<Method> SeedMethods() {
+  std::vector<Method> methods;
+  methods.push_back({"linear", [](const std::vector<Station>&, const std::vector<Motion>& motions) {
+                       return eyeloop::calib::SolveLinear(motions);
+                     }});
+  methods.push_back({"eyeloop", [](const std::vector<Station>& stations, const std::vector<Motion>&) {
+                       return eyeloop::calib::Calibrate(stations);
+                     }});
+  for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
+    methods.push_back({eyeloop::calib::ToString(peer),
+                       [peer](const std::vector<Station>& stations, const std::vector<Motion>&) {
+                         return eyeloop::calib::CalibrateWithPeer(stations, peer);
+                       }});
+  }
+  return methods;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Part (a): the seed's simulations.
+
+struct SeedMotionLaw {
+  double angle_sigma_rad;    // each of roll, pitch, yaw ~ N(0, sigma)
+  double translation_sigma_m;  // each coefficient ~ N(0, sigma); 0 for pure rotations
+};
+
+constexpr SeedMotionLaw kLargeMotions{0.5, 0.2};
+constexpr SeedMotionLaw kSmallMotions{0.05, 0.02};
+constexpr SeedMotionLaw kSmallPureRotations{0.05, 0.0};
+constexpr double kHandEyeAngleSigmaRad = 1.0;
+constexpr double kHandEyeTranslationSigmaM = 0.1;
+
+struct SeedDraw {
+  Eigen::Isometry3d cMe;           // the seed's X
+  std::vector<Motion> true_motions;  // A = X B X^-1
+};
+
+SeedDraw DrawSeedProblem(int motion_count, const SeedMotionLaw& law, std::mt19937& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const auto gaussian = [&] { return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)); };
+  SeedDraw draw;
+  draw.cMe = Pose(FromRollPitchYaw(kHandEyeAngleSigmaRad * gaussian()),
+                  kHandEyeTranslationSigmaM * gaussian());
+  for (int k = 0; k < motion_count; ++k) {
+    Motion motion;
+    motion.B = Pose(FromRollPitchYaw(law.angle_sigma_rad * gaussian()),
+                    law.translation_sigma_m * gaussian());
+    motion.A = draw.cMe * motion.B * draw.cMe.inverse();
+    motion.from = k;
+    motion.to = k + 1;
+    draw.true_motions.push_back(motion);
+  }
+  return draw;
+}
+
+// The seed's noise on the camera motions (3.5.1).
+std::vector<Motion> NoisedCameraMotions(const std::vector<Motion>& motions, double noise,
+                                        std::mt19937& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Motion> noisy = motions;
+  for (Motion& motion : noisy) {
+    Eigen::Vector3d rpy = RollPitchYaw(motion.A.linear());
+    for (int k = 0; k < 3; ++k) rpy(k) *= 1.0 + noise * normal(rng);
+    const Eigen::Vector3d t = motion.A.translation();
+    const Eigen::Vector3d n(normal(rng), normal(rng), normal(rng));
+    motion.A = Pose(FromRollPitchYaw(rpy), t + noise * t.norm() * n);
+  }
+  return noisy;
+}
+
+// Stations whose consecutive motions are `motions`: B_k = inv(fMe_k) fMe_k+1 and
+// A_k = cMo_k inv(cMo_k+1). The first target pose is a plausible one, 0.5 m in front.
+std::vector<Station> StationsOfMotionChain(const std::vector<Motion>& motions) {
+  std::vector<Station> stations(1);
+  stations[0].fMe = Eigen::Isometry3d::Identity();
+  stations[0].cMo = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.5));
+  for (const Motion& motion : motions) {
+    Station next;
+    next.fMe = stations.back().fMe * motion.B;
+    next.cMo = motion.A.inverse() * stations.back().cMo;
+    stations.push_back(next);
+  }
+  return stations;
+}
+
+struct SeedErrors {
+  std::vector<double> quaternion, rotation_deg, translation_relative;
+  double seconds = 0.0;
+};
+
+void AddSeedError(const HandEyeEstimate& estimate, const Eigen::Isometry3d& true_cMe,
+                  double seconds, SeedErrors* errors) {
+  errors->seconds += seconds;
+  if (!estimate.IsRotationUsable()) {
+    errors->quaternion.push_back(kInfinity);
+    errors->rotation_deg.push_back(kInfinity);
+  } else {
+    const Eigen::Matrix3d cRe = estimate.eMc.linear().transpose();
+    errors->quaternion.push_back(QuaternionError(cRe, true_cMe.linear()));
+    errors->rotation_deg.push_back(kDegreesPerRadian * RotationAngle(cRe, true_cMe.linear()));
+  }
+  if (!estimate.IsTranslationUsable()) {
+    errors->translation_relative.push_back(kInfinity);
+  } else {
+    const Eigen::Vector3d ctE = estimate.eMc.inverse().translation();
+    errors->translation_relative.push_back((ctE - true_cMe.translation()).norm() /
+                                           true_cMe.translation().norm());
+  }
+}
+
+const char* kSeedHeader =
+    "experiment,x,method,trials,rotation_failures,translation_failures,rms_quaternion_error,"
+    "rms_rotation_deg,median_rotation_deg,rms_translation_relative,median_translation_relative,"
+    "mean_time_us\n";
+
+void WriteSeedRow(std::ofstream& csv, const std::string& experiment, double x,
+                  const std::string& method, const SeedErrors& errors) {
+  const int trials = static_cast<int>(errors.quaternion.size());
+  csv << experiment << ',' << Number(x) << ',' << method << ',' << trials << ','
+      << Failures(errors.quaternion) << ',' << Failures(errors.translation_relative) << ','
+      << Number(RootMeanSquare(errors.quaternion)) << ',' << Number(RootMeanSquare(errors.rotation_deg))
+      << ',' << Number(Median(errors.rotation_deg)) << ','
+      << Number(RootMeanSquare(errors.translation_relative)) << ','
+      << Number(Median(errors.translation_relative)) << ','
+      << Number(1e6 * errors.seconds / std::max(trials, 1)) << '\n';
+}
+
+// 2 motions, noise from 0 to 0.2: the same draw (X and motions) for every noise level, as the
+// seed does ("pour chaque choix, nous avons bruité ... avec des bruit variant de 0 à 0.2").
+void RunSeedNoiseExperiment(const std::string& folder, const std::string& experiment,
+                            const SeedMotionLaw& law, int draws, std::uint32_t seed) {
+  const std::vector<double> noises = {0.0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16, 0.18, 0.2};
+  const std::vector<Method> methods = SeedMethods();
+  std::map<std::pair<double, std::string>, SeedErrors> errors;
+  std::mt19937 rng(seed);
+  for (int draw_index = 0; draw_index < draws; ++draw_index) {
+    const SeedDraw draw = DrawSeedProblem(2, law, rng);
+    for (double noise : noises) {
+      const std::vector<Motion> motions = NoisedCameraMotions(draw.true_motions, noise, rng);
+      const std::vector<Station> stations = StationsOfMotionChain(motions);
+      for (const Method& method : methods) {
+        const auto start = std::chrono::steady_clock::now();
+        const HandEyeEstimate estimate = method.solve(stations, motions);
+        AddSeedError(estimate, draw.cMe, SecondsSince(start), &errors[{noise, method.name}]);
+      }
+    }
+  }
+  std::ofstream csv(folder + "/" + experiment + ".csv");
+  csv << kSeedHeader;
+  for (double noise : noises) {
+    for (const Method& method : methods) {
+      WriteSeedRow(csv, experiment, noise, method.name, errors[{noise, method.name}]);
+    }
+  }
+}
+
+// 2 to 15 small pure rotations of the robot, noise 0.01, a new draw for every point.
+void RunSeedMotionCountExperiment(const std::string& folder, const std::string& experiment,
+                                  int draws, std::uint32_t seed) {
+  constexpr double kNoise = 0.01;
+  const std::vector<Method> methods = SeedMethods();
+  std::ofstream csv(folder + "/" + experiment + ".csv");
+  csv << kSeedHeader;
+  std::mt19937 rng(seed);
+  for (int motion_count = 2; motion_count <= 15; ++motion_count) {
+    std::map<std::string, SeedErrors> errors;
+    for (int draw_index = 0; draw_index < draws; ++draw_index) {
+      const SeedDraw draw = DrawSeedProblem(motion_count, kSmallPureRotations, rng);
+      const std::vector<Motion> motions = NoisedCameraMotions(draw.true_motions, kNoise, rng);
+      const std::vector<Station> stations = StationsOfMotionChain(motions);
+      for (const Method& method : methods) {
+        const auto start = std::chrono::steady_clock::now();
+        const HandEyeEstimate estimate = method.solve(stations, motions);
+        AddSeedError(estimate, draw.cMe, SecondsSince(start), &errors[method.name]);
+      }
+    }
+    for (const Method& method : methods) {
+      WriteSeedRow(csv, experiment, motion_count, method.name, errors[method.name]);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Part (b): realistic stations.
+
+struct Scenario {
+  std::string experiment;  // CSV name
+  std::string label;       // e.g. "large", "outliers 25%"
+  double parameter;        // the experiment's x value
+  eyeloop::sim::StationSimulationOptions simulation;
+  bool unknown_scale = false;
+};
+
+struct RealisticErrors {
+  std::vector<double> rotation_deg, translation_mm, scale_error_percent;
+  double seconds = 0.0;
+};
+
+void AddRealisticError(const HandEyeEstimate& estimate, const eyeloop::sim::SimulatedStations& truth,
+                       double true_scale, bool unknown_scale, double seconds,
+                       RealisticErrors* errors) {
+  errors->seconds += seconds;
+  errors->rotation_deg.push_back(estimate.IsRotationUsable()
+                                     ? kDegreesPerRadian * RotationAngle(estimate.eMc.linear(),
+                                                                         truth.eMc.linear())
+                                     : kInfinity);
+  errors->translation_mm.push_back(
+      estimate.IsTranslationUsable()
+          ? 1e3 * (estimate.eMc.translation() - truth.eMc.translation()).norm()
+          : kInfinity);
+  if (unknown_scale) {
+    errors->scale_error_percent.push_back(
+        estimate.IsTranslationUsable() && estimate.scale
+            ? 100.0 * std::abs(*estimate.scale - true_scale) / true_scale
+            : kInfinity);
+  }
+}
+
+HandEyeEstimate FromRefinement(const eyeloop::calib::RefinementResult& refined,
+                               const std::string& name, bool unknown_scale) {
+  HandEyeEstimate estimate;
+  estimate.method = name;
+  if (!refined.converged) {
+    estimate.message = refined.message;
+    return estimate;
+  }
+  estimate.observability = eyeloop::calib::Observability::kFull;
+  estimate.eMc = refined.eMc;
+  estimate.fMo = refined.fMo;
+  estimate.has_fMo = true;
+  if (unknown_scale) estimate.scale = refined.scale;
+  return estimate;
+}
+
+std::vector<Station> Metric(std::vector<Station> stations, double scale) {
+  for (Station& station : stations) station.cMo.translation() *= scale;
+  return stations;
+}
+
+std::vector<Station> WithoutOutliers(const eyeloop::sim::SimulatedStations& simulated) {
+  std::vector<Station> clean;
+  for (size_t i = 0; i < simulated.stations.size(); ++i) {
+    if (!std::binary_search(simulated.outliers.begin(), simulated.outliers.end(),
+                            static_cast<int>(i))) {
+      clean.push_back(simulated.stations[i]);
+    }
+  }
+  return clean;
+}
+
+const std::vector<std::string>& RealisticMethodNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"eyeloop", "linear"};
+    for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
+      n.push_back(eyeloop::calib::ToString(peer));
+    }
+    n.push_back("oracle");
+    n.push_back("oracle-from-ours");
+    return n;
+  }();
+  return names;
+}
+
+std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int trials,
+                                                   std::uint32_t first_seed) {
+  std::map<std::string, RealisticErrors> errors;
+  eyeloop::calib::PipelineOptions pipeline;
+  eyeloop::calib::LinearOptions linear;
+  if (scenario.unknown_scale) {
+    pipeline.scale = eyeloop::calib::ScaleModel::kCommon;
+    linear.scale = eyeloop::calib::ScaleModel::kCommon;
+  }
+  const double true_scale = scenario.simulation.scale;
+  const bool unknown_scale = scenario.unknown_scale;
+  for (int trial = 0; trial < trials; ++trial) {
+    eyeloop::sim::StationSimulationOptions options = scenario.simulation;
+    options.seed = first_seed + static_cast<std::uint32_t>(trial);
+    const eyeloop::sim::SimulatedStations simulated = eyeloop::sim::SimulateStations(options);
+    const std::vector<Station>& stations = simulated.stations;
+
+    auto start = std::chrono::steady_clock::now();
+    const HandEyeEstimate ours = eyeloop::calib::Calibrate(stations, pipeline);
+    AddRealisticError(ours, simulated, true_scale, unknown_scale, SecondsSince(start),
+                      &errors["eyeloop"]);
+
+    start = std::chrono::steady_clock::now();
+    const HandEyeEstimate linear_estimate = eyeloop::calib::SolveLinear(stations, linear);
+    AddRealisticError(linear_estimate, simulated, true_scale, unknown_scale, SecondsSince(start),
+                      &errors["linear"]);
+
+    // The peers have no scale model: they get the stations at the true scale.
+    const std::vector<Station> metric = unknown_scale ? Metric(stations, true_scale) : stations;
+    for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
+      start = std::chrono::steady_clock::now();
+      const HandEyeEstimate estimate = eyeloop::calib::CalibrateWithPeer(metric, peer);
+      AddRealisticError(estimate, simulated, true_scale, false, SecondsSince(start),
+                        &errors[eyeloop::calib::ToString(peer)]);
+    }
+
+    // The estimate that knows the true camera noise, on the clean stations.
+    eyeloop::calib::RefinementOptions known;
+    known.known_noise_covariance = simulated.camera_noise_covariance;
+    known.estimate_scale = unknown_scale;
+    const std::vector<Station> clean = WithoutOutliers(simulated);
+    start = std::chrono::steady_clock::now();
+    const HandEyeEstimate oracle = FromRefinement(
+        eyeloop::calib::RefineMaximumLikelihood(clean, simulated.eMc, unknown_scale ? true_scale : 1.0,
+                                                known),
+        "oracle", unknown_scale);
+    AddRealisticError(oracle, simulated, true_scale, unknown_scale, SecondsSince(start),
+                      &errors["oracle"]);
+    HandEyeEstimate oracle_from_ours;
+    start = std::chrono::steady_clock::now();
+    if (ours.IsTranslationUsable()) {
+      oracle_from_ours = FromRefinement(
+          eyeloop::calib::RefineMaximumLikelihood(clean, ours.eMc, ours.scale.value_or(1.0), known),
+          "oracle-from-ours", unknown_scale);
+    }
+    AddRealisticError(oracle_from_ours, simulated, true_scale, unknown_scale, SecondsSince(start),
+                      &errors["oracle-from-ours"]);
+  }
+  return errors;
+}
+
+const char* kRealisticHeader =
+    "experiment,scenario,parameter,stations,outlier_fraction,method,trials,rotation_failures,"
+    "translation_failures,median_rotation_deg,median_translation_mm,p90_rotation_deg,"
+    "p90_translation_mm,median_scale_error_percent,max_scale_error_percent,mean_time_us\n";
+
+// One verdict line of the targets table.
+struct Verdict {
+  std::string scenario;
+  int stations;
+  std::string measure;  // "rotation" or "translation" or "scale"
+  double ours, best_peer, oracle, oracle_factor;
+  std::string best_peer_name;
+  bool beats_peers, within_oracle;
+};
+
+std::vector<Verdict> verdicts;
+
+void RecordVerdicts(const Scenario& scenario, const std::map<std::string, RealisticErrors>& errors) {
+  const bool with_outliers = scenario.simulation.outlier_fraction > 0.0;
+  const double oracle_factor = with_outliers ? 1.5 : 1.1;
+  for (const std::string measure : {"rotation", "translation"}) {
+    const auto pick = [&](const RealisticErrors& e) {
+      return Median(measure == "rotation" ? e.rotation_deg : e.translation_mm);
+    };
+    Verdict verdict;
+    verdict.scenario = scenario.label;
+    verdict.stations = scenario.simulation.station_count;
+    verdict.measure = measure;
+    verdict.ours = pick(errors.at("eyeloop"));
+    verdict.oracle = pick(errors.at("oracle"));
+    verdict.oracle_factor = oracle_factor;
+    verdict.best_peer = kInfinity;
+    for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
+      const double value = pick(errors.at(eyeloop::calib::ToString(peer)));
+      if (value < verdict.best_peer) {
+        verdict.best_peer = value;
+        verdict.best_peer_name = eyeloop::calib::ToString(peer);
+      }
+    }
+    verdict.beats_peers = verdict.ours <= verdict.best_peer;
+    verdict.within_oracle = verdict.ours <= oracle_factor * verdict.oracle;
+    verdicts.push_back(verdict);
+  }
+  if (scenario.unknown_scale) {
+    Verdict verdict;
+    verdict.scenario = scenario.label;
+    verdict.stations = scenario.simulation.station_count;
+    verdict.measure = "scale";
+    verdict.ours = Median(errors.at("eyeloop").scale_error_percent);
+    verdict.oracle = Median(errors.at("oracle").scale_error_percent);
+    verdict.best_peer = kInfinity;
+    verdict.best_peer_name = "-";
+    verdict.oracle_factor = 1.0;
+    verdict.beats_peers = true;
+    verdict.within_oracle = verdict.ours <= 1.0;  // lambda within 1 %
+    verdicts.push_back(verdict);
+  }
+}
+
+void RunRealisticExperiment(const std::string& folder, const std::string& experiment,
+                            const std::vector<Scenario>& scenarios, int trials) {
+  std::ofstream csv(folder + "/" + experiment + ".csv");
+  csv << kRealisticHeader;
+  std::uint32_t first_seed = 1000;
+  for (const Scenario& scenario : scenarios) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::map<std::string, RealisticErrors> errors = RunScenario(scenario, trials, first_seed);
+    first_seed += 1000;
+    for (const std::string& method : RealisticMethodNames()) {
+      const RealisticErrors& e = errors.at(method);
+      const int count = static_cast<int>(e.rotation_deg.size());
+      csv << experiment << ',' << scenario.label << ',' << Number(scenario.parameter) << ','
+          << scenario.simulation.station_count << ',' << Number(scenario.simulation.outlier_fraction)
+          << ',' << method << ',' << count << ',' << Failures(e.rotation_deg) << ','
+          << Failures(e.translation_mm) << ',' << Number(Median(e.rotation_deg)) << ','
+          << Number(Median(e.translation_mm)) << ',' << Number(Quantile(e.rotation_deg, 0.9)) << ','
+          << Number(Quantile(e.translation_mm, 0.9)) << ','
+          << (e.scale_error_percent.empty() ? "" : Number(Median(e.scale_error_percent))) << ','
+          << (e.scale_error_percent.empty()
+                  ? ""
+                  : Number(*std::max_element(e.scale_error_percent.begin(), e.scale_error_percent.end())))
+          << ',' << Number(1e6 * e.seconds / std::max(count, 1)) << '\n';
+    }
+    RecordVerdicts(scenario, errors);
+    std::fprintf(stderr, "  %s / %s, N = %d: %.1f s\n", experiment.c_str(), scenario.label.c_str(),
+                 scenario.simulation.station_count, SecondsSince(start));
+  }
+}
+
+eyeloop::sim::StationSimulationOptions Realistic(int station_count, double amplitude = 1.0) {
+  eyeloop::sim::StationSimulationOptions options;  // the simulator's realistic noise
+  options.station_count = station_count;
+  options.view_angle_rad *= amplitude;
+  options.roll_angle_rad *= amplitude;
+  options.distance_spread_m *= amplitude;
+  return options;
+}
+
+void WriteVerdicts(const std::string& folder) {
+  std::ofstream csv(folder + "/targets.csv");
+  csv << "scenario,stations,measure,ours,best_peer,best_peer_method,oracle,ours_over_oracle,"
+         "oracle_factor,beats_peers,within_oracle\n";
+  std::printf("%-22s %4s %-11s %10s %10s %-18s %10s %7s  %s\n", "scenario", "N", "measure", "ours",
+              "best peer", "(method)", "oracle", "ratio", "targets");
+  for (const Verdict& v : verdicts) {
+    const double ratio = v.ours / v.oracle;
+    csv << v.scenario << ',' << v.stations << ',' << v.measure << ',' << Number(v.ours) << ','
+        << Number(v.best_peer) << ',' << v.best_peer_name << ',' << Number(v.oracle) << ','
+        << Number(ratio) << ',' << Number(v.oracle_factor) << ',' << (v.beats_peers ? 1 : 0) << ','
+        << (v.within_oracle ? 1 : 0) << '\n';
+    std::string status;
+    if (v.measure == "scale") {
+      status = v.within_oracle ? "met (lambda within 1%)" : "MISSED (lambda off by more than 1%)";
+    } else {
+      status = std::string(v.beats_peers ? "peers: met" : "peers: MISSED") +
+               (v.within_oracle ? ", oracle: met" : ", oracle: MISSED") + " (x" +
+               Number(v.oracle_factor) + ")";
+    }
+    std::printf("%-22s %4d %-11s %10.4g %10.4g %-18s %10.4g %7.3f  %s\n", v.scenario.c_str(),
+                v.stations, v.measure.c_str(), v.ours, v.best_peer, v.best_peer_name.c_str(),
+                v.oracle, ratio, status.c_str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s <csv-folder> [--quick]\n", argv[0]);
+    return 2;
+  }
+  const std::string folder = argv[1];
+  const bool quick = argc > 2 && std::string(argv[2]) == "--quick";
+  {
+    std::ofstream probe(folder + "/targets.csv");
+    if (!probe) {
+      std::fprintf(stderr, "cannot write into %s (does the folder exist?)\n", folder.c_str());
+      return 2;
+    }
+  }
+  const int seed_draws = quick ? 20 : 100;
+  const int trials = quick ? 30 : 200;
+  const auto start = std::chrono::steady_clock::now();
+
+  std::fprintf(stderr, "(a) the seed's simulations, %d draws per point\n", seed_draws);
+  RunSeedNoiseExperiment(folder, "seed_noise_large_motions", kLargeMotions, seed_draws, 1);
+  RunSeedNoiseExperiment(folder, "seed_noise_small_motions", kSmallMotions, seed_draws, 2);
+  RunSeedMotionCountExperiment(folder, "seed_small_pure_rotations", seed_draws, 3);
+  std::fprintf(stderr, "  %.1f s\n", SecondsSince(start));
+
+  std::fprintf(stderr, "(b) realistic stations, %d trials per point\n", trials);
+  {
+    std::vector<Scenario> scenarios;
+    for (int n : {3, 5, 10, 20, 50}) {
+      scenarios.push_back({"realistic_station_count", n == 3 ? "only 3 stations" : "large motions",
+                           static_cast<double>(n), Realistic(n)});
+    }
+    RunRealisticExperiment(folder, "realistic_station_count", scenarios, trials);
+  }
+  {
+    std::vector<Scenario> scenarios;
+    for (int n : {10, 20}) {
+      scenarios.push_back({"realistic_motion_amplitude", "small motions (x0.25)", 0.25, Realistic(n, 0.25)});
+      scenarios.push_back({"realistic_motion_amplitude", "tiny motions (x0.05)", 0.05, Realistic(n, 0.05)});
+    }
+    RunRealisticExperiment(folder, "realistic_motion_amplitude", scenarios, trials);
+  }
+  {
+    std::vector<Scenario> scenarios;
+    for (double robot_noise : {2e-4, 1e-3}) {
+      Scenario scenario{"realistic_robot_noise", "robot noise " + Number(robot_noise * 1e3) + " mm/mrad",
+                        robot_noise, Realistic(20)};
+      scenario.simulation.robot_translation_noise_m = robot_noise;
+      scenario.simulation.robot_rotation_noise_rad = robot_noise;
+      scenarios.push_back(scenario);
+    }
+    RunRealisticExperiment(folder, "realistic_robot_noise", scenarios, trials);
+  }
+  {
+    std::vector<Scenario> scenarios;
+    for (double fraction : {0.10, 0.15, 0.20, 0.25}) {
+      Scenario scenario{"realistic_outliers", "outliers " + Number(100 * fraction) + "%", fraction,
+                        Realistic(20)};
+      scenario.simulation.outlier_fraction = fraction;
+      scenarios.push_back(scenario);
+    }
+    RunRealisticExperiment(folder, "realistic_outliers", scenarios, trials);
+  }
+  {
+    std::vector<Scenario> scenarios;
+    for (int n : {10, 20}) {
+      Scenario scenario{"realistic_unknown_scale", "unknown scale", static_cast<double>(n),
+                        Realistic(n)};
+      scenario.simulation.scale = 2.0;
+      scenario.unknown_scale = true;
+      scenarios.push_back(scenario);
+    }
+    RunRealisticExperiment(folder, "realistic_unknown_scale", scenarios, trials);
+  }
+  WriteVerdicts(folder);
+  std::fprintf(stderr, "total %.1f s\n", SecondsSince(start));
+  return 0;
+}

@@ -1,0 +1,162 @@
+#include "calib/pipeline.h"
+
+#include "calib/outliers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace eyeloop::calib {
+namespace {
+
+constexpr int kMinimumStationsForOutliers = 6;
+// Chi-square with 6 degrees of freedom at 0.999.
+constexpr double kChiSquare6At999 = 22.458;
+
+std::vector<Station> Select(const std::vector<Station>& stations, const std::vector<int>& indices) {
+  std::vector<Station> selected;
+  for (int index : indices) selected.push_back(stations[index]);
+  return selected;
+}
+
+LinearOptions LinearFor(const PipelineOptions& options) {
+  LinearOptions linear = options.subsets.linear;
+  linear.scale = options.scale;
+  return linear;
+}
+
+// Least-median start: the candidate eMc whose implied target poses spread least.
+std::vector<int> FindOutliers(const std::vector<Station>& stations, const HandEyeEstimate& linear,
+                              const PipelineOptions& options) {
+  const double scale = linear.scale.value_or(1.0);
+  std::vector<Eigen::Isometry3d> candidates;
+  if (linear.observability == Observability::kFull) candidates.push_back(linear.eMc);
+  SubsetOptions subsets = options.subsets;
+  subsets.linear = LinearFor(options);
+  for (const SubsetEstimate& estimate : EstimateOnRandomSubsets(stations, subsets)) {
+    candidates.push_back(estimate.eMc);
+  }
+  if (candidates.empty()) return {};
+  // Angles and distances are compared in units of the first candidate's medians.
+  const StationDeviations reference = DeviationsOfStations(stations, candidates.front(), scale);
+  const double angle_unit = std::max(reference.median_angle, 1e-12);
+  const double distance_unit = std::max(reference.median_distance, 1e-12);
+  double best_score = std::numeric_limits<double>::infinity();
+  StationDeviations best;
+  for (const Eigen::Isometry3d& eMc : candidates) {
+    StationDeviations deviations = DeviationsOfStations(stations, eMc, scale);
+    const double score =
+        deviations.median_angle / angle_unit + deviations.median_distance / distance_unit;
+    if (score < best_score) {
+      best_score = score;
+      best = std::move(deviations);
+    }
+  }
+  return OutlyingStations(best, options.outlier_factor);
+}
+
+std::vector<int> Complement(int count, const std::vector<int>& excluded) {
+  std::vector<int> kept;
+  for (int i = 0; i < count; ++i) {
+    if (!std::binary_search(excluded.begin(), excluded.end(), i)) kept.push_back(i);
+  }
+  return kept;
+}
+
+// Stations whose refined residual is far out, as indices into `inliers`.
+std::vector<int> FarResiduals(const RefinementResult& refined) {
+  const Eigen::Matrix<double, 6, 6> information = refined.noise_covariance.inverse();
+  std::vector<double> distances;
+  for (const auto& r : refined.residuals) distances.push_back(r.dot(information * r));
+  std::vector<double> sorted = distances;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double limit = std::max(kChiSquare6At999, 4.5 * sorted[sorted.size() / 2]);
+  std::vector<int> far;
+  for (size_t i = 0; i < distances.size(); ++i) {
+    if (distances[i] > limit) far.push_back(static_cast<int>(i));
+  }
+  return far;
+}
+
+void FillMotionResiduals(const std::vector<Station>& stations, const Eigen::Isometry3d& eMc,
+                         double scale, HandEyeEstimate* estimate) {
+  std::vector<Station> scaled = stations;
+  for (Station& station : scaled) station.cMo.translation() *= scale;
+  const std::vector<Motion> motions = MotionsFromStations(scaled, PairSelection::kConsecutiveAndLong);
+  const Eigen::Isometry3d X = eMc.inverse();
+  double rotation = 0.0, translation = 0.0;
+  for (const Motion& motion : motions) {
+    const Eigen::Isometry3d AX = motion.A * X, XB = X * motion.B;
+    rotation += std::pow(Eigen::AngleAxisd(AX.linear().transpose() * XB.linear()).angle(), 2);
+    translation += (AX.translation() - XB.translation()).squaredNorm();
+  }
+  const double n = std::max<size_t>(1, motions.size());
+  estimate->rotation_residual_rms = std::sqrt(rotation / n);
+  estimate->translation_residual_rms = std::sqrt(translation / n);
+  estimate->motion_count = static_cast<int>(motions.size());
+}
+
+}  // namespace
+
+HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOptions& options) {
+  const int n = static_cast<int>(stations.size());
+  const LinearOptions linear_options = LinearFor(options);
+  HandEyeEstimate linear = SolveLinear(stations, linear_options);
+  linear.method = "eyeloop";
+
+  // Wrong stations can hide or fake what the motions determine: the verdict comes from the
+  // inliers when there are enough stations to tell them apart.
+  std::vector<int> outliers;
+  if (options.reject_outliers && n >= kMinimumStationsForOutliers &&
+      options.scale != ScaleModel::kPerMotion) {
+    outliers = FindOutliers(stations, linear, options);
+    if (n - static_cast<int>(outliers.size()) < 3) outliers.clear();
+  }
+  std::vector<int> inliers = Complement(n, outliers);
+  HandEyeEstimate estimate = outliers.empty() ? linear : SolveLinear(Select(stations, inliers), linear_options);
+  estimate.method = "eyeloop";
+  estimate.inliers = inliers;
+  estimate.outliers = outliers;
+  if (estimate.observability != Observability::kFull) return estimate;
+
+  const bool refine = options.refine && options.scale != ScaleModel::kPerMotion;
+  if (refine) {
+    RefinementOptions refinement = options.refinement;
+    refinement.estimate_scale = options.scale == ScaleModel::kCommon;
+    RefinementResult refined = RefineMaximumLikelihood(Select(stations, inliers), estimate.eMc,
+                                                       estimate.scale.value_or(1.0), refinement);
+    if (refined.converged && options.reject_outliers && inliers.size() > 6) {
+      const std::vector<int> far = FarResiduals(refined);
+      if (!far.empty() && inliers.size() - far.size() >= 3) {
+        for (int k : far) outliers.push_back(inliers[k]);
+        std::sort(outliers.begin(), outliers.end());
+        inliers = Complement(n, outliers);
+        refined = RefineMaximumLikelihood(Select(stations, inliers), refined.eMc, refined.scale,
+                                          refinement);
+      }
+    }
+    if (refined.converged) {
+      estimate.eMc = refined.eMc;
+      estimate.fMo = refined.fMo;
+      estimate.has_fMo = true;
+      estimate.covariance = refined.eMc_covariance;
+      estimate.noise_covariance = refined.noise_covariance;
+      if (options.scale == ScaleModel::kCommon) estimate.scale = refined.scale;
+      double rotation = 0.0, translation = 0.0;
+      for (const auto& r : refined.residuals) {
+        translation += r.head<3>().squaredNorm();
+        rotation += r.tail<3>().squaredNorm();
+      }
+      estimate.station_rotation_rms = std::sqrt(rotation / refined.residuals.size());
+      estimate.station_translation_rms = std::sqrt(translation / refined.residuals.size());
+    } else {
+      estimate.message = "refinement failed (" + refined.message + "); the linear estimate is given";
+    }
+  }
+  estimate.inliers = inliers;
+  estimate.outliers = outliers;
+  FillMotionResiduals(Select(stations, inliers), estimate.eMc, estimate.scale.value_or(1.0), &estimate);
+  return estimate;
+}
+
+}  // namespace eyeloop::calib

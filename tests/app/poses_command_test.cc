@@ -1,0 +1,325 @@
+// Runs build/bin/eyeloop poses on synthetic images written to a temporary folder.
+#include "test_utilities/eigen_compare.h"
+#include "vision/synthetic_camera.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpPoseVector.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace eyeloop {
+namespace {
+
+namespace fs = std::filesystem;
+using test::PosesNear;
+
+constexpr int kWidth = 640;
+constexpr int kHeight = 480;
+constexpr double kDegree = M_PI / 180.0;
+
+constexpr char kCameraXml[] = R"(<?xml version="1.0"?>
+<root>
+  <camera>
+    <name>Camera</name>
+    <image_width>640</image_width>
+    <image_height>480</image_height>
+    <model>
+      <type>perspectiveProjWithoutDistortion</type>
+      <px>600</px>
+      <py>602</py>
+      <u0>321.5</u0>
+      <v0>238.7</v0>
+    </model>
+  </camera>
+</root>
+)";
+
+vision::CameraIntrinsics Intrinsics() {
+  vision::CameraIntrinsics intrinsics =
+      vision::MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
+  return intrinsics;
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string Quote(const std::string& text) {
+  std::string quoted = "'";
+  for (const char c : text) quoted += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+class PosesCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    directory_ = fs::temp_directory_path() /
+                 ("eyeloop_poses_command_test_" + std::to_string(::getpid()) + "_" +
+                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(directory_);
+    fs::create_directories(directory_);
+    camera_xml_ = Path("camera.xml");
+    std::ofstream(camera_xml_) << kCameraXml;
+  }
+  void TearDown() override { fs::remove_all(directory_); }
+
+  std::string Path(const std::string& name) const { return (directory_ / name).string(); }
+
+  Result Run(const std::vector<std::string>& arguments) const {
+    std::string command = Quote(std::string(EYELOOP_BINARY_DIR) + "/bin/eyeloop") + " poses";
+    for (const std::string& argument : arguments) command += " " + Quote(argument);
+    command += " >" + Quote(Path("stdout.txt")) + " 2>" + Quote(Path("stderr.txt"));
+    const int status = std::system(command.c_str());
+    Result result;
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result.out = ReadFile(Path("stdout.txt"));
+    result.err = ReadFile(Path("stderr.txt"));
+    return result;
+  }
+
+  void Write(const vision::GrayImage& image, const std::string& name) const {
+    const cv::Mat mat(image.height, image.width, CV_8UC1,
+                      const_cast<std::uint8_t*>(image.pixels.data()));
+    ASSERT_TRUE(cv::imwrite(Path(name), mat));
+  }
+
+  // A 9x6 board of 25 mm squares with pose cMo.
+  void WriteBoard(const Eigen::Isometry3d& cMo, const std::string& name) {
+    Write(test::RenderPlane(Intrinsics(), kWidth, kHeight, cMo,
+                            test::ChessboardTexture(9, 6, 0.025), &rng_, 2.0, 0.7),
+          name);
+  }
+  void WriteBlank(const std::string& name) {
+    Write(test::RenderPlane(Intrinsics(), kWidth, kHeight, Eigen::Isometry3d::Identity(),
+                            [](double, double) { return test::kBackground; }, &rng_),
+          name);
+  }
+
+  fs::path directory_;
+  std::string camera_xml_;
+  std::mt19937 rng_{2024};
+};
+
+Eigen::Isometry3d BoardPose(double spin, double tilt, double depth) {
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = (Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(tilt, Eigen::Vector3d(1, 1, 0).normalized()))
+                     .toRotationMatrix();
+  const Eigen::Vector3d o_centre(4 * 0.025, 2.5 * 0.025, 0.0);
+  cMo.translation() = Eigen::Vector3d(0.01, -0.01, depth) - cMo.linear() * o_centre;
+  return cMo;
+}
+
+Eigen::Isometry3d LoadVispPose(const fs::path& path) {
+  vpPoseVector pose;
+  EXPECT_TRUE(vpPoseVector::loadYAML(path.string(), pose)) << path;
+  const vpHomogeneousMatrix aMb(pose);
+  Eigen::Isometry3d result = Eigen::Isometry3d::Identity();
+  for (unsigned row = 0; row < 3; ++row) {
+    for (unsigned column = 0; column < 4; ++column) result.matrix()(row, column) = aMb[row][column];
+  }
+  return result;
+}
+
+std::vector<std::vector<std::string>> ReadCsv(const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream stream(line);
+    std::string field;
+    while (std::getline(stream, field, ',')) fields.push_back(field);
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+TEST_F(PosesCommandTest, ChessboardImagesGivePoseFilesNumberedByFileNameAndACsv) {
+  const Eigen::Isometry3d cMo1 = BoardPose(0.3, 0.4, 0.6);
+  const Eigen::Isometry3d cMo3 = BoardPose(-2.5, 0.3, 0.65);
+  WriteBoard(cMo1, "image-1.png");
+  WriteBlank("image-2.png");
+  WriteBoard(cMo3, "image-3.png");
+  const fs::path out = directory_ / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "pose_cPo_2.yaml") << "stale\n";
+
+  const Result result =
+      Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025", "--camera-xml",
+           camera_xml_, "--output-dir", out.string(), "--csv", (out / "poses.csv").string(),
+           Path("image-1.png"), Path("image-2.png"), Path("image-3.png")});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  EXPECT_NE(result.out.find("[2] " + Path("image-2.png") +
+                            ": skipped: no chessboard with 9x6 inner corners found"),
+            std::string::npos)
+      << result.out;
+  EXPECT_NE(result.out.find("2 of 3 images with a detection; skipped 1: " + Path("image-2.png")),
+            std::string::npos)
+      << result.out;
+  EXPECT_FALSE(fs::exists(out / "pose_cPo_2.yaml")) << "the stale pose file must go";
+  EXPECT_TRUE(PosesNear(LoadVispPose(out / "pose_cPo_1.yaml"), cMo1, 0.2 * kDegree, 1e-3));
+  EXPECT_TRUE(PosesNear(LoadVispPose(out / "pose_cPo_3.yaml"), cMo3, 0.2 * kDegree, 1e-3));
+  for (const fs::directory_entry& entry : fs::directory_iterator(out)) {
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+
+  const auto rows = ReadCsv(out / "poses.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"image", "cMo_tx", "cMo_ty", "cMo_tz", "cMo_qw",
+                                               "cMo_qx", "cMo_qy", "cMo_qz",
+                                               "reprojection_rms_px"}));
+  const std::vector<Eigen::Isometry3d> truth = {cMo1, cMo3};
+  for (size_t k = 0; k < 2; ++k) {
+    ASSERT_EQ(rows[k + 1].size(), 9u);
+    EXPECT_EQ(rows[k + 1][0], Path(k == 0 ? "image-1.png" : "image-3.png"));
+    std::vector<double> values;
+    for (size_t column = 1; column < 9; ++column) values.push_back(std::stod(rows[k + 1][column]));
+    const Eigen::Quaterniond q(values[3], values[4], values[5], values[6]);
+    EXPECT_GE(q.w(), 0.0);
+    EXPECT_NEAR(q.norm(), 1.0, 1e-12);
+    Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+    cMo.linear() = q.toRotationMatrix();
+    cMo.translation() = Eigen::Vector3d(values[0], values[1], values[2]);
+    EXPECT_TRUE(PosesNear(cMo, truth[k], 0.2 * kDegree, 1e-3)) << "row " << k + 1;
+    EXPECT_LT(values[7], 0.1);
+  }
+}
+
+TEST_F(PosesCommandTest, AprilTagWithIntrinsicsNumbersImagesByPosition) {
+  const double tag_size = 0.1;
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal() *
+                 Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix();
+  cMo.translation() = Eigen::Vector3d(0.02, 0.01, 0.5);
+  Write(test::RenderPlane(Intrinsics(), kWidth, kHeight, cMo, test::AprilTagTexture(4, tag_size),
+                          &rng_, 2.0, 0.7),
+        "left.png");
+  WriteBlank("right.png");
+  const fs::path out = directory_ / "tag";
+  const Result result =
+      Run({"--target", "apriltag", "--tag-size", "0.1", "--tag-id", "4", "--intrinsics",
+           "600,602,321.5,238.7", "--output-dir", out.string(), Path("left.png"),
+           Path("right.png")});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  EXPECT_NE(result.out.find("the position among the images, from 1"), std::string::npos);
+  EXPECT_NE(result.out.find("[2] " + Path("right.png") + ": skipped: no AprilTag 36h11 found"),
+            std::string::npos)
+      << result.out;
+  EXPECT_TRUE(PosesNear(LoadVispPose(out / "pose_cPo_1.yaml"), cMo, 0.2 * kDegree, 1e-3));
+  EXPECT_FALSE(fs::exists(out / "pose_cPo_2.yaml"));
+}
+
+TEST_F(PosesCommandTest, SeveralTagsWithoutATagIdExit2NamingTheIds) {
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  cMo.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
+  Write(test::RenderPlane(Intrinsics(), kWidth, kHeight, cMo,
+                          test::AprilTagTexture(2, 0.08, -0.07, 0.0, 1,
+                                                test::AprilTagTexture(9, 0.08, 0.07, 0.0, 1)),
+                          &rng_),
+        "pair.png");
+  const Result result = Run({"--target", "apriltag", "--tag-size", "0.08", "--camera-xml",
+                             camera_xml_, "--csv", Path("poses.csv"), Path("pair.png")});
+  EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
+  EXPECT_NE(result.err.find("(ids 2, 9) and no tag id chosen"), std::string::npos) << result.err;
+  EXPECT_FALSE(fs::exists(Path("poses.csv")));
+}
+
+TEST_F(PosesCommandTest, NoDetectionInAnyImageExits3AndWritesNothing) {
+  WriteBlank("a-1.png");
+  WriteBlank("a-2.png");
+  const Result result = Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025",
+                             "--camera-xml", camera_xml_, "--output-dir", Path("out"), "--csv",
+                             Path("poses.csv"), Path("a-1.png"), Path("a-2.png")});
+  EXPECT_EQ(result.exit_code, 3) << result.out << result.err;
+  EXPECT_NE(result.err.find("no image had a detection"), std::string::npos) << result.err;
+  EXPECT_FALSE(fs::exists(Path("poses.csv")));
+  EXPECT_TRUE(fs::is_empty(Path("out")));
+}
+
+TEST_F(PosesCommandTest, AnUnreadableImageExits2NamingItBeforeWritingAnything) {
+  WriteBoard(BoardPose(0.0, 0.2, 0.55), "good-1.png");
+  std::ofstream(Path("bad-2.png")) << "not an image";
+  const Result result = Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025",
+                             "--camera-xml", camera_xml_, "--output-dir", Path("out"),
+                             Path("good-1.png"), Path("bad-2.png")});
+  EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
+  EXPECT_NE(result.err.find(Path("bad-2.png") + ": not a readable image"), std::string::npos)
+      << result.err;
+  EXPECT_FALSE(fs::exists(Path("out")));
+}
+
+TEST_F(PosesCommandTest, BadOptionsExit2) {
+  WriteBlank("x.png");
+  const std::string image = Path("x.png");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_, "--csv", Path("o.csv"), image},
+       "--target is required"},
+      {{"--target", "qr", "--camera-xml", camera_xml_, "--csv", Path("o.csv"), image},
+       "--target: expected apriltag or chessboard, got 'qr'"},
+      {{"--target", "apriltag", "--camera-xml", camera_xml_, "--csv", Path("o.csv"), image},
+       "needs --tag-size"},
+      {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--camera-xml",
+        camera_xml_, "--csv", Path("o.csv"), image},
+       "--board is only for --target chessboard"},
+      {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--camera-xml",
+        camera_xml_, "--csv", Path("o.csv"), image},
+       "--board: expected COLSxROWS"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
+        camera_xml_, "--intrinsics", "600,600,320,240", "--csv", Path("o.csv"), image},
+       "exactly one of --camera-xml"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--intrinsics",
+        "600,600,320", "--csv", Path("o.csv"), image},
+       "--intrinsics: expected 4"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
+        camera_xml_, image},
+       "nothing to write"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
+        camera_xml_, "--camera-name", "Elbow", "--csv", Path("o.csv"), image},
+       "no camera named 'Elbow'"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
+        Path("missing.xml"), "--csv", Path("o.csv"), image},
+       "missing.xml: cannot open the camera XML file"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--frobnicate"},
+       "unknown option --frobnicate"},
+  };
+  for (const auto& [arguments, message] : cases) {
+    const Result result = Run(arguments);
+    EXPECT_EQ(result.exit_code, 2) << message << "\n" << result.out << result.err;
+    EXPECT_NE(result.err.find(message), std::string::npos) << "expected '" << message
+                                                           << "' in:\n" << result.err;
+  }
+}
+
+TEST_F(PosesCommandTest, HelpDescribesTheOutputsAndExits0) {
+  const Result result = Run({"--help"});
+  EXPECT_EQ(result.exit_code, 0);
+  EXPECT_NE(result.out.find("pose_cPo_<index>.yaml"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("--target apriltag|chessboard"), std::string::npos) << result.out;
+}
+
+}  // namespace
+}  // namespace eyeloop

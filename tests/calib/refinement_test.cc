@@ -1,0 +1,327 @@
+#include "calib/refinement.h"
+
+#include "calib/kronecker.h"
+#include "sim/station_simulator.h"
+#include "test_utilities/eigen_compare.h"
+#include "test_utilities/random_poses.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace eyeloop::calib {
+namespace {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using test::MatricesNear;
+using test::PosesNear;
+
+constexpr double kDegree = M_PI / 180.0;
+
+Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = R;
+  pose.translation() = t;
+  return pose;
+}
+
+Eigen::Matrix3d Rot(double angle, const Eigen::Vector3d& axis) {
+  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+}
+
+Eigen::Vector3d Log(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd angle_axis(R);
+  return angle_axis.angle() * angle_axis.axis();
+}
+
+// `truth` moved by `angle` about a fixed oblique axis and by `distance` along another.
+Eigen::Isometry3d Perturbed(const Eigen::Isometry3d& truth, double angle, double distance) {
+  Eigen::Isometry3d start = truth;
+  start.linear() = Rot(angle, {1, -2, 0.5}) * truth.linear();
+  start.translation() += distance * Eigen::Vector3d(0.3, 0.5, -0.8).normalized();
+  return start;
+}
+
+// Error of an estimate in the covariance's parameterisation: t_true = t_est + dt,
+// R_true = exp([dtheta]x) R_est, both in the end-effector frame.
+Vector6d ErrorVector(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
+  Vector6d error;
+  error << truth.translation() - estimate.translation(),
+      Log(truth.linear() * estimate.linear().transpose());
+  return error;
+}
+
+double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+::testing::AssertionResult WithinFactor(double value, double reference, double factor) {
+  if (value <= factor * reference && value * factor >= reference) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << value << " is not within a factor " << factor << " of "
+                                       << reference << " (ratio " << value / reference << ")";
+}
+
+sim::StationSimulationOptions Simulation(int station_count, std::uint32_t seed) {
+  sim::StationSimulationOptions options;
+  options.station_count = station_count;
+  options.seed = seed;
+  return options;
+}
+
+class RefinementTest : public ::testing::Test {
+ protected:
+  RefinementTest() : rng_(77) {
+    eMc_ = Pose(Rot(1.3, {0.2, -0.4, 0.9}), {0.04, -0.03, 0.09});
+    fMo_ = Pose(Rot(0.8, {1, 0, 1}), {0.7, -0.2, 0.1});
+  }
+  std::vector<Station> RandomStations(int count) {
+    std::vector<Eigen::Isometry3d> fMe;
+    for (int i = 0; i < count; ++i) fMe.push_back(test::RandomPose(rng_, 1.0, 0.5));
+    return test::StationsFromRobotPoses(fMe, eMc_, fMo_);
+  }
+  std::mt19937 rng_;
+  Eigen::Isometry3d eMc_, fMo_;
+};
+
+TEST_F(RefinementTest, ExactStationsRecoverTheTruthFromAPerturbedStart) {
+  for (int count : {3, 5, 10, 50}) {  // each noise model of kAuto
+    const std::vector<Station> stations = RandomStations(count);
+    const RefinementResult result =
+        RefineMaximumLikelihood(stations, Perturbed(eMc_, 2.0 * kDegree, 0.01));
+    ASSERT_TRUE(result.converged) << count << " stations: " << result.message;
+    EXPECT_TRUE(PosesNear(result.eMc, eMc_, 1e-9, 1e-9)) << count << " stations";
+    EXPECT_TRUE(PosesNear(result.fMo, fMo_, 1e-9, 1e-9)) << count << " stations";
+    EXPECT_DOUBLE_EQ(result.scale, 1.0);
+    ASSERT_EQ(result.residuals.size(), stations.size());
+    for (const Vector6d& r : result.residuals) EXPECT_LT(r.norm(), 1e-9);
+  }
+}
+
+TEST_F(RefinementTest, ExactStationsWithScaleRecoverTheScale) {
+  std::vector<Station> stations = RandomStations(8);
+  for (Station& station : stations) station.cMo.translation() /= 2.5;  // metric = 2.5 * given
+  RefinementOptions options;
+  options.estimate_scale = true;
+  const RefinementResult result =
+      RefineMaximumLikelihood(stations, Perturbed(eMc_, 2.0 * kDegree, 0.01), 2.3, options);
+  ASSERT_TRUE(result.converged) << result.message;
+  EXPECT_NEAR(result.scale, 2.5, 1e-9);
+  EXPECT_TRUE(PosesNear(result.eMc, eMc_, 1e-9, 1e-9));
+  EXPECT_TRUE(PosesNear(result.fMo, fMo_, 1e-9, 1e-9));
+}
+
+TEST_F(RefinementTest, FewerThanThreeStationsDoNotConverge) {
+  for (int count : {0, 1, 2}) {
+    const RefinementResult result = RefineMaximumLikelihood(RandomStations(count), eMc_);
+    EXPECT_FALSE(result.converged) << count << " stations";
+    EXPECT_FALSE(result.message.empty()) << count << " stations";
+  }
+}
+
+TEST_F(RefinementTest, StationsThatDoNotDetermineEMcDoNotConverge) {
+  // The robot never rotates: eMc's rotation and fMo's trade off.
+  const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
+  std::vector<Eigen::Isometry3d> translations;
+  for (const Eigen::Vector3d& t : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0, 0),
+                                   Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d(0, 0.05, 0.1)}) {
+    translations.push_back(start * Pose(Eigen::Matrix3d::Identity(), t));
+  }
+  // The robot rotates about one axis only: eMc's translation along it is free.
+  std::vector<Eigen::Isometry3d> one_axis;
+  for (int i = 0; i < 5; ++i) {
+    one_axis.push_back(Pose(Rot(0.3 * i - 0.4, {0, 0, 1}), {0.5 + 0.03 * i, 0.1 * (i % 2), 0.4}));
+  }
+  for (const auto& fMe : {translations, one_axis}) {
+    const RefinementResult result =
+        RefineMaximumLikelihood(test::StationsFromRobotPoses(fMe, eMc_, fMo_), eMc_);
+    EXPECT_FALSE(result.converged);
+    EXPECT_FALSE(result.message.empty());
+  }
+}
+
+TEST(ChordalMeanTest, IdenticalPosesAreTheirOwnMean) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::Isometry3d pose = test::RandomPose(rng, 3.0, 1.0);
+    for (size_t count : {1u, 2u, 7u}) {
+      const std::vector<Eigen::Isometry3d> poses(count, pose);
+      EXPECT_TRUE(MatricesNear(ChordalMean(poses).matrix(), pose.matrix(), 16 * test::kEpsilon));
+    }
+  }
+}
+
+TEST(ChordalMeanTest, SymmetricRotationsAverageToTheMiddle) {
+  const Eigen::Isometry3d middle = Pose(Rot(0.9, {1, 1, 0}), {0.1, 0.2, 0.3});
+  std::vector<Eigen::Isometry3d> poses;
+  for (const Eigen::Vector3d axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}) {
+    for (double sign : {-1.0, 1.0}) {
+      poses.push_back(Pose(middle.linear() * Rot(sign * 0.2, axis),
+                           middle.translation() + sign * 0.05 * axis));
+    }
+  }
+  EXPECT_TRUE(PosesNear(ChordalMean(poses), middle, 1e-12, 1e-15));
+}
+
+// Trials on simulated data with the simulator's default (anisotropic) camera noise, started
+// from the linear estimate as the pipeline does.
+struct NoisyTrial {
+  sim::SimulatedStations simulated;
+  Eigen::Isometry3d linear_eMc;
+};
+
+NoisyTrial MakeTrial(int station_count, std::uint32_t seed) {
+  NoisyTrial trial{sim::SimulateStations(Simulation(station_count, seed)), {}};
+  const HandEyeEstimate linear = SolveLinear(trial.simulated.stations);
+  EXPECT_EQ(linear.observability, Observability::kFull) << "seed " << seed << ": " << linear.message;
+  trial.linear_eMc = linear.eMc;
+  return trial;
+}
+
+TEST(RefinementNoiseTest, EstimatedNoiseIsNearlyAsAccurateAsKnownNoise) {
+  std::vector<double> estimated_angle, estimated_distance, known_angle, known_distance;
+  for (std::uint32_t seed = 1; seed <= 50; ++seed) {
+    const NoisyTrial trial = MakeTrial(20, seed);
+    const RefinementResult estimated =
+        RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
+    RefinementOptions options;
+    options.known_noise_covariance = trial.simulated.camera_noise_covariance;
+    const RefinementResult known =
+        RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc, 1.0, options);
+    ASSERT_TRUE(estimated.converged) << "seed " << seed << ": " << estimated.message;
+    ASSERT_TRUE(known.converged) << "seed " << seed << ": " << known.message;
+    EXPECT_TRUE(MatricesNear(known.noise_covariance, trial.simulated.camera_noise_covariance, 0.0));
+    const Eigen::Isometry3d& truth = trial.simulated.eMc;
+    estimated_angle.push_back(test::RotationErrorRad(estimated.eMc.linear(), truth.linear()));
+    estimated_distance.push_back((estimated.eMc.translation() - truth.translation()).norm());
+    known_angle.push_back(test::RotationErrorRad(known.eMc.linear(), truth.linear()));
+    known_distance.push_back((known.eMc.translation() - truth.translation()).norm());
+  }
+  EXPECT_LE(Median(estimated_angle), 1.15 * Median(known_angle))
+      << "median rotation error: estimated noise " << Median(estimated_angle) << " rad, known noise "
+      << Median(known_angle) << " rad";
+  EXPECT_LE(Median(estimated_distance), 1.15 * Median(known_distance))
+      << "median translation error: estimated noise " << Median(estimated_distance)
+      << " m, known noise " << Median(known_distance) << " m";
+  // The errors themselves are physical: about a milliradian and a millimetre for this noise.
+  EXPECT_LT(Median(known_angle), 2e-3);
+  EXPECT_LT(Median(known_distance), 2e-3);
+}
+
+// kAuto estimates the full 6x6 covariance from 40 stations on. A variance estimated from N
+// residuals has a relative standard deviation of sqrt(2 / N): 23% at 40 stations, so a factor
+// 1.5 on a single trial is only a 2-sigma bound there (seeds 5 and 8 give ratios of 0.60 and
+// 0.57). Hence: unbiased on average at 40 and 80 stations, and within a factor 1.5 on every
+// trial at 200 stations (a 3.3-sigma bound).
+TEST(RefinementNoiseTest, EstimatedNoiseCovarianceIsUnbiasedFromFortyStations) {
+  constexpr int kTrials = 20;
+  for (int count : {40, 80}) {
+    Vector6d ratio_sum = Vector6d::Zero();
+    for (std::uint32_t seed = 1; seed <= kTrials; ++seed) {
+      const NoisyTrial trial = MakeTrial(count, seed);
+      const RefinementResult result =
+          RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
+      ASSERT_TRUE(result.converged) << result.message;
+      ratio_sum += result.noise_covariance.diagonal().cwiseQuotient(
+          trial.simulated.camera_noise_covariance.diagonal());
+    }
+    // The mean of 20 ratios has a standard deviation of 5% at 40 stations.
+    EXPECT_TRUE(MatricesNear(ratio_sum / kTrials, Vector6d::Ones(), 0.15)) << count << " stations";
+  }
+}
+
+TEST(RefinementNoiseTest, EstimatedNoiseCovarianceMatchesTheTruthOnEveryTrial) {
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    const NoisyTrial trial = MakeTrial(200, seed);
+    const RefinementResult result = RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
+    ASSERT_TRUE(result.converged) << result.message;
+    const Matrix6d& estimated = result.noise_covariance;
+    const Vector6d truth = trial.simulated.camera_noise_covariance.diagonal();
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_TRUE(WithinFactor(estimated(j, j), truth(j), 1.5)) << "seed " << seed << ", variance " << j;
+      // The simulated noise is uncorrelated: sample correlations of 200 residuals are about
+      // 0.07 (1 / sqrt(200)).
+      for (int k = 0; k < j; ++k) {
+        EXPECT_LT(std::abs(estimated(j, k)) / std::sqrt(estimated(j, j) * estimated(k, k)), 0.3)
+            << "seed " << seed << ", correlation (" << j << ", " << k << ")";
+      }
+    }
+  }
+}
+
+// The reported covariance says how far eMc is from the truth: the normalised squared error
+// (6-dof Mahalanobis distance) averages 6 when it is right.
+TEST(RefinementNoiseTest, ReportedCovarianceIsConsistentWithTheErrors) {
+  constexpr int kTrials = 200;
+  double sum = 0.0;
+  for (std::uint32_t seed = 1; seed <= kTrials; ++seed) {
+    const NoisyTrial trial = MakeTrial(20, 1000 + seed);
+    const RefinementResult result = RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
+    ASSERT_TRUE(result.converged) << result.message;
+    const Matrix6d& covariance = result.eMc_covariance;
+    ASSERT_TRUE(MatricesNear(covariance, covariance.transpose(), 1e-20));
+    const Vector6d error = ErrorVector(result.eMc, trial.simulated.eMc);
+    sum += error.dot(covariance.ldlt().solve(error));
+  }
+  const double mean = sum / kTrials;
+  // With the true covariance the mean of a chi-square(6) over 200 trials is 6 +- 0.24; estimated
+  // noise levels make it somewhat larger.
+  EXPECT_GE(mean, 4.0);
+  EXPECT_LE(mean, 9.0);
+}
+
+// The scale is told apart from eMc's and fMo's translations only by the spread of the viewing
+// distances, so it is the least determined parameter: with the default noise its error is 0.8%
+// RMS at 20 stations and 0.5% at 40.
+TEST(RefinementNoiseTest, CommonScaleIsRecovered) {
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    sim::StationSimulationOptions simulation = Simulation(40, seed);
+    simulation.scale = 2.0;  // camera translations reported halved
+    const sim::SimulatedStations simulated = sim::SimulateStations(simulation);
+    RefinementOptions options;
+    options.estimate_scale = true;
+    const RefinementResult result = RefineMaximumLikelihood(
+        simulated.stations, Perturbed(simulated.eMc, 2.0 * kDegree, 0.01), 1.8, options);
+    ASSERT_TRUE(result.converged) << result.message;
+    EXPECT_NEAR(result.scale, 2.0, 0.02) << "seed " << seed;
+    EXPECT_TRUE(PosesNear(result.eMc, simulated.eMc, 5e-3, 5e-3)) << "seed " << seed;
+  }
+}
+
+// LIBRARY BUG (calib/refinement.cc, Residual(): r_t = t_pred - scale * t_meas). The scale
+// multiplies the noisy measurement while the residual covariance is held independent of the
+// scale, so the cost omits the likelihood's log-determinant term (3 N log scale) and rewards a
+// smaller scale, which shrinks the noise in the residuals: the estimate is biased low by about
+// 3 sigma_t^2 / (spread of the informative camera translations)^2, independently of N. With
+// the simulator's default noise (0.5 mm lateral, 1.5 mm depth) the mean relative error over
+// 20 seeds of 320 stations is -0.33% (its standard error 0.04%); it grows as sigma_t^2
+// (-0.09% at half the noise, -1.3% at twice the noise, beyond the 1% target at any N).
+// A consistent estimate (residual in the reported units, t_pred / scale - t_meas, or the
+// log-determinant term added) would have a mean error within +-0.1% here. This test fails
+// until the refinement is fixed.
+TEST(RefinementNoiseTest, CommonScaleIsUnbiasedWithManyStations) {
+  constexpr int kTrials = 20;
+  double relative_error_sum = 0.0;
+  for (std::uint32_t seed = 1; seed <= kTrials; ++seed) {
+    sim::StationSimulationOptions simulation = Simulation(320, seed);
+    simulation.scale = 2.0;
+    const sim::SimulatedStations simulated = sim::SimulateStations(simulation);
+    RefinementOptions options;
+    options.estimate_scale = true;
+    const RefinementResult result = RefineMaximumLikelihood(simulated.stations, simulated.eMc, 2.0, options);
+    ASSERT_TRUE(result.converged) << result.message;
+    relative_error_sum += result.scale / 2.0 - 1.0;
+  }
+  EXPECT_NEAR(relative_error_sum / kTrials, 0.0, 1e-3)
+      << "the scale estimate is biased (see the comment above the test)";
+}
+
+}  // namespace
+}  // namespace eyeloop::calib

@@ -1,0 +1,205 @@
+// Synthetic camera images of planar targets with a known pose, for the vision tests: a ray
+// tracer through the camera model of vision/camera_intrinsics.h (distortion included), box
+// filtered over supersamples of each pixel, with seeded Gaussian noise.
+#pragma once
+
+#include "vision/camera_intrinsics.h"
+#include "vision/gray_image.h"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <random>
+#include <vector>
+
+namespace eyeloop::test {
+
+constexpr double kDark = 25.0;
+constexpr double kLight = 230.0;
+constexpr double kBackground = 128.0;
+
+/// Grey level of the target plane (z = 0 of frame o) at (x, y), metres.
+using PlaneTexture = std::function<double(double x, double y)>;
+
+/// Blurs a width x height row-major image by a separable Gaussian of `sigma` px (edges
+/// clamped), as a lens would.
+inline void GaussianBlur(int width, int height, double sigma, std::vector<double>* values) {
+  const int radius = static_cast<int>(std::ceil(3.0 * sigma));
+  std::vector<double> kernel(static_cast<size_t>(2 * radius + 1));
+  double total = 0.0;
+  for (int k = -radius; k <= radius; ++k) {
+    total += kernel[static_cast<size_t>(k + radius)] = std::exp(-0.5 * k * k / (sigma * sigma));
+  }
+  for (double& weight : kernel) weight /= total;
+  std::vector<double> pass(values->size());
+  for (int direction = 0; direction < 2; ++direction) {
+    for (int v = 0; v < height; ++v) {
+      for (int u = 0; u < width; ++u) {
+        double sum = 0.0;
+        for (int k = -radius; k <= radius; ++k) {
+          const int uu = direction == 0 ? std::clamp(u + k, 0, width - 1) : u;
+          const int vv = direction == 1 ? std::clamp(v + k, 0, height - 1) : v;
+          sum += kernel[static_cast<size_t>(k + radius)] *
+                 (*values)[static_cast<size_t>(vv) * width + uu];
+        }
+        pass[static_cast<size_t>(v) * width + u] = sum;
+      }
+    }
+    values->swap(pass);
+  }
+}
+
+/// The image of plane z = 0 of frame o with pose cMo, `background` where a ray misses the plane,
+/// each pixel the mean of supersampling^2 rays, one at a random place in each cell of a
+/// supersampling x supersampling grid over the pixel (pixel (u, v) covers
+/// [u - 0.5, u + 0.5] x [v - 0.5, v + 0.5]), blurred by a Gaussian of `blur_sigma` px when
+/// positive, plus Gaussian noise of `noise_sigma` grey levels.
+inline vision::GrayImage RenderPlane(const vision::CameraIntrinsics& intrinsics, int width,
+                                     int height, const Eigen::Isometry3d& cMo,
+                                     const PlaneTexture& texture, std::mt19937* rng,
+                                     double noise_sigma = 2.0, double blur_sigma = 0.0,
+                                     int supersampling = 4) {
+  const Eigen::Isometry3d oMc = cMo.inverse();
+  const Eigen::Vector3d o_camera = oMc.translation();
+  vision::GrayImage image;
+  image.width = width;
+  image.height = height;
+  image.name = "synthetic";
+  image.pixels.resize(static_cast<size_t>(width) * static_cast<size_t>(height));
+  std::vector<double> values(image.pixels.size());
+  std::normal_distribution<double> noise(0.0, noise_sigma);
+  // Stratified (jittered) samples: a regular grid would quantize the coverage of an
+  // axis-aligned edge to 1 / supersampling, moving such edges by up to 1 / (2 supersampling) px.
+  std::uniform_real_distribution<double> jitter(0.0, 1.0);
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      double sum = 0.0;
+      for (int a = 0; a < supersampling; ++a) {
+        for (int b = 0; b < supersampling; ++b) {
+          const Eigen::Vector2d uv(u - 0.5 + (a + jitter(*rng)) / supersampling,
+                                   v - 0.5 + (b + jitter(*rng)) / supersampling);
+          const Eigen::Vector2d xy = vision::PixelToNormalized(intrinsics, uv);
+          const Eigen::Vector3d o_direction = oMc.linear() * Eigen::Vector3d(xy.x(), xy.y(), 1.0);
+          const double t = -o_camera.z() / o_direction.z();
+          if (!(t > 0.0) || !std::isfinite(t)) {
+            sum += kBackground;
+            continue;
+          }
+          const Eigen::Vector3d o_point = o_camera + t * o_direction;
+          sum += texture(o_point.x(), o_point.y());
+        }
+      }
+      values[static_cast<size_t>(v) * width + u] = sum / (supersampling * supersampling);
+    }
+  }
+  if (blur_sigma > 0.0) GaussianBlur(width, height, blur_sigma, &values);
+  for (size_t k = 0; k < values.size(); ++k) {
+    image.pixels[k] =
+        static_cast<std::uint8_t>(std::clamp(std::lround(values[k] + noise(*rng)), 0L, 255L));
+  }
+  return image;
+}
+
+/// A chessboard as vision/chessboard_estimator.h defines it: inner corner (i, j) at
+/// (i, j) * square, the square beyond corner (0, 0) dark, one light square of margin around the
+/// board, `kBackground` beyond.
+inline PlaneTexture ChessboardTexture(int cols, int rows, double square) {
+  return [=](double x, double y) {
+    const int i = static_cast<int>(std::floor(x / square));
+    const int j = static_cast<int>(std::floor(y / square));
+    if (i < -2 || j < -2 || i > cols || j > rows) return kBackground;
+    if (i == -2 || j == -2 || i == cols || j == rows) return kLight;  // margin
+    return ((i + j) % 2 == 0) ? kDark : kLight;
+  };
+}
+
+/// The corners of the board with its margin, in frame o, to check that it lies in the image.
+inline std::vector<Eigen::Vector3d> ChessboardOutline(int cols, int rows, double square) {
+  const double x0 = -2 * square, y0 = -2 * square, x1 = (cols + 1) * square,
+               y1 = (rows + 1) * square;
+  return {{x0, y0, 0}, {x1, y0, 0}, {x1, y1, 0}, {x0, y1, 0}};
+}
+
+/// The bits of AprilTag 36h11 number `id` (libapriltag's apriltag_to_image: total_width^2 cells,
+/// row 0 at the top, the black border `width_at_border` cells wide).
+class Tag36h11Image {
+ public:
+  explicit Tag36h11Image(int id) {
+    apriltag_family_t* family = tag36h11_create();
+    image_u8_t* image = apriltag_to_image(family, id);
+    total_width_ = family->total_width;
+    width_at_border_ = family->width_at_border;
+    cells_.resize(static_cast<size_t>(total_width_ * total_width_));
+    for (int row = 0; row < total_width_; ++row) {
+      for (int column = 0; column < total_width_; ++column) {
+        cells_[static_cast<size_t>(row * total_width_ + column)] =
+            image->buf[row * image->stride + column] > 127;
+      }
+    }
+    image_u8_destroy(image);
+    tag36h11_destroy(family);
+  }
+  int total_width() const { return total_width_; }
+  int width_at_border() const { return width_at_border_; }
+  /// True when cell (row, column) is white.
+  bool white(int row, int column) const {
+    return cells_[static_cast<size_t>(row * total_width_ + column)];
+  }
+
+ private:
+  int total_width_ = 0;
+  int width_at_border_ = 0;
+  std::vector<bool> cells_;
+};
+
+/// Tag `id` of size `tag_size` (black border edge) centred at (cx, cy) in frame o with x to the
+/// right and y up on the printed tag (vision/apriltag_estimator.h), on a light card of
+/// `card_cells` extra cells; `kBackground` beyond. Texture `under` shows elsewhere if given.
+inline PlaneTexture AprilTagTexture(int id, double tag_size, double cx = 0.0, double cy = 0.0,
+                                    int card_cells = 2, PlaneTexture under = nullptr) {
+  const auto tag = std::make_shared<Tag36h11Image>(id);
+  const double cell = tag_size / tag->width_at_border();
+  return [=](double x, double y) {
+    const double half_cells = tag->total_width() / 2.0;
+    const double column = (x - cx) / cell + half_cells;
+    const double row = -(y - cy) / cell + half_cells;  // y up, rows down
+    if (column >= 0 && row >= 0 && column < tag->total_width() && row < tag->total_width()) {
+      return tag->white(static_cast<int>(row), static_cast<int>(column)) ? kLight : kDark;
+    }
+    if (column >= -card_cells && row >= -card_cells && column < tag->total_width() + card_cells &&
+        row < tag->total_width() + card_cells) {
+      return kLight;
+    }
+    return under ? under(x, y) : kBackground;
+  };
+}
+
+/// True when all `o_points` project into the image with `margin_px` to spare.
+inline bool AllInImage(const vision::CameraIntrinsics& intrinsics, int width, int height,
+                       const Eigen::Isometry3d& cMo, const std::vector<Eigen::Vector3d>& o_points,
+                       double margin_px) {
+  for (const Eigen::Vector3d& o_p : o_points) {
+    const Eigen::Vector2d uv = vision::ProjectToPixel(intrinsics, cMo * o_p);
+    if (!(uv.x() >= margin_px && uv.y() >= margin_px && uv.x() <= width - 1 - margin_px &&
+          uv.y() <= height - 1 - margin_px)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// A rotation about a uniformly random axis in the plane z = 0 by `tilt` rad.
+inline Eigen::Matrix3d TiltAboutRandomInPlaneAxis(std::mt19937& rng, double tilt) {
+  std::uniform_real_distribution<double> azimuth(-M_PI, M_PI);
+  const double phi = azimuth(rng);
+  return Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0))
+      .toRotationMatrix();
+}
+
+}  // namespace eyeloop::test

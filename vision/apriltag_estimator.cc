@@ -1,0 +1,332 @@
+#include "vision/apriltag_estimator.h"
+
+#include "calib/input_error.h"
+
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/core/vpException.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpImage.h>
+#include <visp3/core/vpImagePoint.h>
+#include <visp3/core/vpPoint.h>
+#include <visp3/detection/vpDetectorAprilTag.h>
+#include <visp3/vision/vpPose.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+namespace eyeloop::vision {
+namespace {
+
+// AprilTag 36h11 has 587 codes, ids 0..586.
+constexpr int kTag36h11Count = 587;
+
+// AprilTag puts the centre of the top-left pixel at (0.5, 0.5) (its maintainers in
+// AprilRobotics/apriltag#121); ViSP and OpenCV, and CameraIntrinsics, at (0, 0). ViSP 3.5 passes
+// AprilTag's corners on unchanged, which shifts its poses by half a pixel (0.4 mm at 0.5 m with
+// px = 600); on synthetic images the mean corner offset is 0.50 px in u and v.
+constexpr double kAprilTagPixelCentre = 0.5;
+
+vpCameraParameters ToVisp(const CameraIntrinsics& intrinsics) {
+  vpCameraParameters camera;
+  if (intrinsics.has_distortion) {
+    camera.initPersProjWithDistortion(intrinsics.px, intrinsics.py, intrinsics.u0, intrinsics.v0,
+                                      intrinsics.kud, intrinsics.kdu);
+  } else {
+    camera.initPersProjWithoutDistortion(intrinsics.px, intrinsics.py, intrinsics.u0,
+                                         intrinsics.v0);
+  }
+  return camera;
+}
+
+Eigen::Isometry3d ToEigen(const vpHomogeneousMatrix& aMb) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  for (unsigned row = 0; row < 3; ++row) {
+    for (unsigned column = 0; column < 4; ++column) pose.matrix()(row, column) = aMb[row][column];
+  }
+  return pose;
+}
+
+bool IsUsable(const vpHomogeneousMatrix& cMo) {
+  for (unsigned row = 0; row < 3; ++row) {
+    for (unsigned column = 0; column < 4; ++column) {
+      if (!std::isfinite(cMo[row][column])) return false;
+    }
+  }
+  return cMo[2][3] > 0.0;  // the tag is in front of the camera
+}
+
+double RmsReprojectionPx(const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& cMo,
+                         const std::vector<Eigen::Vector3d>& model_points_o,
+                         const std::vector<Eigen::Vector2d>& image_points_px) {
+  double sum_squared = 0.0;
+  for (size_t k = 0; k < model_points_o.size(); ++k) {
+    sum_squared +=
+        (ProjectToPixel(intrinsics, cMo * model_points_o[k]) - image_points_px[k]).squaredNorm();
+  }
+  const double rms = std::sqrt(sum_squared / static_cast<double>(model_points_o.size()));
+  return std::isfinite(rms) ? rms : std::numeric_limits<double>::infinity();
+}
+
+std::string IdList(const std::vector<int>& ids) {
+  std::vector<int> sorted = ids;
+  std::sort(sorted.begin(), sorted.end());
+  std::ostringstream list;
+  for (size_t k = 0; k < sorted.size(); ++k) list << (k == 0 ? "" : ", ") << sorted[k];
+  return list.str();
+}
+
+
+// Bilinear grey level at (u, v) (pixel centres at integers), or NaN outside the image.
+double SampleGray(const GrayImage& image, const Eigen::Vector2d& uv) {
+  const double u_floor = std::floor(uv.x());
+  const double v_floor = std::floor(uv.y());
+  if (!(u_floor >= 0.0 && v_floor >= 0.0 && u_floor + 1 < image.width &&
+        v_floor + 1 < image.height)) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const int u = static_cast<int>(u_floor);
+  const int v = static_cast<int>(v_floor);
+  const double a = uv.x() - u_floor;
+  const double b = uv.y() - v_floor;
+  const auto at = [&](int column, int row) {
+    return static_cast<double>(image.pixels[static_cast<size_t>(row) * image.width + column]);
+  };
+  return (1 - b) * ((1 - a) * at(u, v) + a * at(u + 1, v)) +
+         b * ((1 - a) * at(u, v + 1) + a * at(u + 1, v + 1));
+}
+
+// The edge crossing nearest `start` along unit normal `normal`: the centroid of the intensity
+// derivative (signed, so noise in flat parts averages out) over +-`radius` px, re-centred until
+// it settles. For an area-sampled step edge read through bilinear interpolation this centroid is
+// the edge position exactly (a squared-gradient weight would be biased by up to 0.1 px).
+// Empty when there is no edge.
+std::optional<Eigen::Vector2d> LocateEdge(const GrayImage& image, const Eigen::Vector2d& start,
+                                          const Eigen::Vector2d& normal, double radius) {
+  constexpr double kStep = 0.05;
+  Eigen::Vector2d centre = start;
+  for (int iteration = 0; iteration < 6; ++iteration) {
+    double weight_sum = 0.0;
+    double moment = 0.0;
+    double magnitude = 0.0;
+    for (double offset = -radius; offset <= radius + 1e-9; offset += kStep) {
+      const double derivative = SampleGray(image, centre + (offset + 0.5) * normal) -
+                                SampleGray(image, centre + (offset - 0.5) * normal);
+      if (!std::isfinite(derivative)) return std::nullopt;
+      weight_sum += derivative;
+      moment += derivative * offset;
+      magnitude += std::abs(derivative);
+    }
+    // A real edge has a derivative of one sign; require most of it to add up.
+    if (!(std::abs(weight_sum) > 0.5 * magnitude)) return std::nullopt;
+    const double shift = moment / weight_sum;
+    centre += shift * normal;
+    if ((centre - start).norm() > radius) return std::nullopt;
+    if (std::abs(shift) < 1e-3) break;
+  }
+  return centre;
+}
+
+// A line n . p = c (|n| = 1) fitted by total least squares to normalized image points, dropping
+// points farther than 3 robust standard deviations from a first fit.
+std::optional<Eigen::Vector3d> FitLine(std::vector<Eigen::Vector2d> points) {
+  for (int pass = 0; pass < 2; ++pass) {
+    if (points.size() < 5) return std::nullopt;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& p : points) mean += p;
+    mean /= static_cast<double>(points.size());
+    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+    for (const Eigen::Vector2d& p : points) scatter += (p - mean) * (p - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(scatter);
+    const Eigen::Vector2d normal = solver.eigenvectors().col(0);  // smallest eigenvalue
+    const Eigen::Vector3d line(normal.x(), normal.y(), normal.dot(mean));
+    if (pass == 1) return line;
+    std::vector<double> distances;
+    for (const Eigen::Vector2d& p : points) distances.push_back(std::abs(normal.dot(p) - line.z()));
+    std::vector<double> sorted = distances;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    const double limit = 3.0 * 1.4826 * sorted[sorted.size() / 2];
+    std::vector<Eigen::Vector2d> kept;
+    for (size_t k = 0; k < points.size(); ++k) {
+      if (distances[k] <= limit) kept.push_back(points[k]);
+    }
+    points.swap(kept);
+  }
+  return std::nullopt;
+}
+
+// AprilTag's corners are off by 0.05-0.1 px, and by up to 0.2 px on edges aligned with the
+// pixel grid (AprilRobotics/apriltag#334 reports such an offset of 0.125 px), on synthetic
+// images; that tilts a near-frontal 120 px tag by up to a degree. This refines them: sub-pixel points along each outer edge of the black border, undistorted (edges are
+// straight in normalized coordinates), a line fitted to each edge, corners where adjacent lines
+// meet. Empty when an edge has too few points; the caller then keeps AprilTag's corners.
+std::optional<std::vector<Eigen::Vector2d>> RefineCornersOnEdges(
+    const GrayImage& image, const CameraIntrinsics& intrinsics,
+    const std::vector<Eigen::Vector2d>& corners_px, int cells_across_border) {
+  double shortest_edge = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < 4; ++k) {
+    shortest_edge = std::min(shortest_edge, (corners_px[(k + 1) % 4] - corners_px[k]).norm());
+  }
+  // Stay within the black border cell on one side and the white quiet zone on the other.
+  const double radius = std::clamp(0.4 * shortest_edge / cells_across_border, 1.5, 3.0);
+  std::vector<Eigen::Vector3d> lines;
+  for (size_t k = 0; k < 4; ++k) {
+    const Eigen::Vector2d& a = corners_px[k];
+    const Eigen::Vector2d& b = corners_px[(k + 1) % 4];
+    const double length = (b - a).norm();
+    const Eigen::Vector2d along = (b - a) / length;
+    const Eigen::Vector2d normal(-along.y(), along.x());
+    const double keep_off = radius + 2.0;  // the other edge's gradient near the corners
+    std::vector<Eigen::Vector2d> points;
+    for (double t = keep_off; t <= length - keep_off; t += 1.0) {
+      if (const auto edge = LocateEdge(image, a + t * along, normal, radius)) {
+        points.push_back(PixelToNormalized(intrinsics, *edge));
+      }
+    }
+    const auto line = FitLine(points);
+    if (!line) return std::nullopt;
+    lines.push_back(*line);
+  }
+  std::vector<Eigen::Vector2d> refined;
+  for (size_t k = 0; k < 4; ++k) {
+    // Corner k joins edge k - 1 (from corner k - 1) and edge k (to corner k + 1).
+    const Eigen::Vector3d& first = lines[(k + 3) % 4];
+    const Eigen::Vector3d& second = lines[k];
+    Eigen::Matrix2d normals;
+    normals << first.x(), first.y(), second.x(), second.y();
+    if (std::abs(normals.determinant()) < 1e-6) return std::nullopt;
+    const Eigen::Vector2d xy = normals.inverse() * Eigen::Vector2d(first.z(), second.z());
+    const Eigen::Vector2d uv = ProjectToPixel(intrinsics, Eigen::Vector3d(xy.x(), xy.y(), 1.0));
+    if (!uv.allFinite() || (uv - corners_px[k]).norm() > 2.0) return std::nullopt;
+    refined.push_back(uv);
+  }
+  return refined;
+}
+
+}  // namespace
+
+TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
+                                       const AprilTagOptions& options) {
+  ValidateGrayImage(image);
+  ValidateIntrinsics(intrinsics, image.name);
+  CheckImageSize(intrinsics, image.width, image.height, image.name);
+  if (!std::isfinite(options.tag_size_m) || !(options.tag_size_m > 0.0)) {
+    std::ostringstream message;
+    message << "AprilTag size must be a positive length in metres, got " << options.tag_size_m;
+    throw InputError(message.str());
+  }
+  if (options.tag_id && (*options.tag_id < 0 || *options.tag_id >= kTag36h11Count)) {
+    throw InputError("AprilTag 36h11 id must be in 0.." + std::to_string(kTag36h11Count - 1) +
+                     ", got " + std::to_string(*options.tag_id));
+  }
+  if (!(options.quad_decimate >= 1.0f)) {
+    throw InputError("AprilTag quad_decimate must be >= 1, got " +
+                     std::to_string(options.quad_decimate));
+  }
+
+  vpImage<unsigned char> visp_image(static_cast<unsigned>(image.height),
+                                    static_cast<unsigned>(image.width));
+  std::copy(image.pixels.begin(), image.pixels.end(), visp_image.bitmap);
+
+  vpDetectorAprilTag detector(vpDetectorAprilTag::TAG_36h11,
+                              vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS);
+  detector.setAprilTagQuadDecimate(options.quad_decimate);
+  detector.setAprilTagNbThreads(1);
+  detector.setZAlignedWithCameraAxis(false);
+  if (!detector.detect(visp_image) || detector.getNbObjects() == 0) {
+    return NotDetected("no AprilTag 36h11 found");
+  }
+  const std::vector<int> ids = detector.getTagsId();
+
+  size_t index = 0;
+  if (options.tag_id) {
+    const long count = std::count(ids.begin(), ids.end(), *options.tag_id);
+    if (count == 0) {
+      return NotDetected("AprilTag " + std::to_string(*options.tag_id) +
+                         " not found (tags seen: " + IdList(ids) + ")");
+    }
+    if (count > 1) {
+      return NotDetected("AprilTag " + std::to_string(*options.tag_id) + " seen " +
+                         std::to_string(count) + " times");
+    }
+    index = static_cast<size_t>(std::find(ids.begin(), ids.end(), *options.tag_id) - ids.begin());
+  } else if (ids.size() > 1) {
+    throw InputError((image.name.empty() ? std::string("image") : image.name) + ": " +
+                     std::to_string(ids.size()) +
+                     " AprilTags seen (ids " + IdList(ids) + ") and no tag id chosen");
+  }
+
+  TargetObservation observation;
+  const double half = options.tag_size_m / 2.0;
+  // The corner order of AprilTag 3 detections (det->p[0..3]), in ViSP's default tag frame.
+  observation.model_points_o = {
+      {-half, -half, 0.0}, {half, -half, 0.0}, {half, half, 0.0}, {-half, half, 0.0}};
+  const std::vector<std::vector<vpImagePoint>> corners = detector.getTagsCorners();
+  for (const vpImagePoint& corner : corners.at(index)) {
+    observation.image_points_px.emplace_back(corner.get_u() - kAprilTagPixelCentre,
+                                             corner.get_v() - kAprilTagPixelCentre);
+  }
+  if (observation.image_points_px.size() != observation.model_points_o.size()) {
+    return NotDetected("AprilTag detection without 4 corners");
+  }
+  if (options.refine_corners) {
+    // 36h11: the outer edge of the black border is 8 cells across.
+    if (const auto refined =
+            RefineCornersOnEdges(image, intrinsics, observation.image_points_px, 8)) {
+      observation.image_points_px = *refined;
+    }
+  }
+
+  const vpCameraParameters camera = ToVisp(intrinsics);
+  vpHomogeneousMatrix cMo_first;
+  vpHomogeneousMatrix cMo_second;
+  try {
+    if (!detector.getPose(index, options.tag_size_m, camera, cMo_first, &cMo_second)) {
+      return NotDetected("ViSP could not estimate the tag pose");
+    }
+  } catch (const vpException& error) {
+    return NotDetected(std::string("ViSP could not estimate the tag pose: ") + error.getMessage());
+  }
+
+  // Refine both candidates on the same undistorted corners and keep the better one.
+  std::vector<vpPoint> points;
+  for (size_t k = 0; k < observation.model_points_o.size(); ++k) {
+    const Eigen::Vector3d& o_p = observation.model_points_o[k];
+    const Eigen::Vector2d xy = PixelToNormalized(intrinsics, observation.image_points_px[k]);
+    vpPoint point;
+    point.setWorldCoordinates(o_p.x(), o_p.y(), o_p.z());
+    point.set_x(xy.x());
+    point.set_y(xy.y());
+    points.push_back(point);
+  }
+  double best_rms = std::numeric_limits<double>::infinity();
+  for (const vpHomogeneousMatrix& candidate : {cMo_first, cMo_second}) {
+    if (!IsUsable(candidate)) continue;
+    vpHomogeneousMatrix refined = candidate;
+    try {
+      vpPose pose;
+      pose.addPoints(points);
+      pose.computePose(vpPose::VIRTUAL_VS, refined);
+    } catch (const vpException&) {
+      refined = candidate;
+    }
+    if (!IsUsable(refined)) continue;
+    const Eigen::Isometry3d cMo = ToEigen(refined);
+    const double rms = RmsReprojectionPx(intrinsics, cMo, observation.model_points_o,
+                                         observation.image_points_px);
+    if (rms < best_rms) {
+      best_rms = rms;
+      observation.cMo = cMo;
+    }
+  }
+  if (!std::isfinite(best_rms)) return NotDetected("no usable pose of AprilTag fits its corners");
+  observation.detected = true;
+  observation.reprojection_rms_px = best_rms;
+  return observation;
+}
+
+}  // namespace eyeloop::vision

@@ -1,0 +1,220 @@
+#include "vision/camera_intrinsics.h"
+
+#include "calib/input_error.h"
+
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/core/vpException.h>
+#include <visp3/core/vpXmlParserCamera.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <vector>
+
+namespace eyeloop::vision {
+namespace {
+
+// vpXmlParserCamera::parse prints "Found camera with name: ..." on std::cout. A library must not
+// print, so the parse runs with std::cout redirected into a buffer; the names it printed are
+// reused in the error message when the camera is not found.
+class CoutCapture {
+ public:
+  CoutCapture() : lock_(Mutex()), previous_(std::cout.rdbuf(captured_.rdbuf())) {}
+  ~CoutCapture() { std::cout.rdbuf(previous_); }
+  CoutCapture(const CoutCapture&) = delete;
+  CoutCapture& operator=(const CoutCapture&) = delete;
+  std::string Text() const { return captured_.str(); }
+
+ private:
+  static std::mutex& Mutex() {
+    static std::mutex mutex;
+    return mutex;
+  }
+  std::lock_guard<std::mutex> lock_;
+  std::ostringstream captured_;
+  std::streambuf* previous_;
+};
+
+std::vector<std::string> CameraNamesPrinted(const std::string& text) {
+  const std::string marker = "Found camera with name: \"";
+  std::vector<std::string> names;
+  for (size_t at = text.find(marker); at != std::string::npos; at = text.find(marker, at)) {
+    at += marker.size();
+    const size_t end = text.find('"', at);
+    if (end == std::string::npos) break;
+    names.push_back(text.substr(at, end - at));
+  }
+  return names;
+}
+
+struct ParseResult {
+  bool ok = false;
+  vpCameraParameters camera;
+  unsigned width = 0;
+  unsigned height = 0;
+  std::vector<std::string> names_in_file;
+};
+
+ParseResult Parse(const std::string& path, const std::string& camera_name, unsigned width,
+                  unsigned height, vpCameraParameters::vpCameraParametersProjType model) {
+  ParseResult result;
+  vpXmlParserCamera parser;
+  try {
+    CoutCapture capture;
+    result.ok = parser.parse(result.camera, path, camera_name, model, width, height) ==
+                vpXmlParserCamera::SEQUENCE_OK;
+    result.names_in_file = CameraNamesPrinted(capture.Text());
+  } catch (const vpException& error) {
+    throw InputError(path + ": not a readable ViSP camera XML file (" + error.getMessage() + ")");
+  }
+  result.width = parser.getWidth();
+  result.height = parser.getHeight();
+  return result;
+}
+
+void RequireFinite(double value, const char* name, const std::string& where) {
+  if (!std::isfinite(value)) {
+    throw InputError(where + ": camera intrinsic " + name + " is not finite");
+  }
+}
+
+}  // namespace
+
+const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
+                                           const std::string& where) {
+  RequireFinite(intrinsics.px, "px", where);
+  RequireFinite(intrinsics.py, "py", where);
+  RequireFinite(intrinsics.u0, "u0", where);
+  RequireFinite(intrinsics.v0, "v0", where);
+  RequireFinite(intrinsics.kud, "kud", where);
+  RequireFinite(intrinsics.kdu, "kdu", where);
+  if (!(intrinsics.px > 0.0) || !(intrinsics.py > 0.0)) {
+    std::ostringstream message;
+    message << where << ": camera intrinsics need px > 0 and py > 0, got px = " << intrinsics.px
+            << ", py = " << intrinsics.py;
+    throw InputError(message.str());
+  }
+  return intrinsics;
+}
+
+CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::string& camera_name,
+                                         unsigned image_width, unsigned image_height,
+                                         ProjectionModel model) {
+  if (!std::ifstream(path).good()) {
+    throw InputError(path + ": cannot open the camera XML file");
+  }
+  if (camera_name.empty()) {
+    throw InputError(path + ": no camera name given (ViSP's parser needs one)");
+  }
+  std::vector<vpCameraParameters::vpCameraParametersProjType> attempts;
+  if (model != ProjectionModel::kWithoutDistortion) {
+    attempts.push_back(vpCameraParameters::perspectiveProjWithDistortion);
+  }
+  if (model != ProjectionModel::kWithDistortion) {
+    attempts.push_back(vpCameraParameters::perspectiveProjWithoutDistortion);
+  }
+  ParseResult parsed;
+  for (const auto attempt : attempts) {
+    parsed = Parse(path, camera_name, image_width, image_height, attempt);
+    if (parsed.ok) break;
+  }
+  if (!parsed.ok) {
+    std::ostringstream message;
+    message << path << ": no camera named '" << camera_name << "'";
+    if (image_width != 0 || image_height != 0) {
+      message << " for images of " << image_width << "x" << image_height;
+    }
+    message << " with a "
+            << (model == ProjectionModel::kWithDistortion      ? "perspectiveProjWithDistortion"
+                : model == ProjectionModel::kWithoutDistortion ? "perspectiveProjWithoutDistortion"
+                                                               : "perspective")
+            << " model";
+    const long same_name = std::count(parsed.names_in_file.begin(), parsed.names_in_file.end(),
+                                      camera_name);
+    if (parsed.names_in_file.empty()) {
+      message << " (found no camera in the file)";
+    } else if (same_name > 1 && image_width == 0 && image_height == 0) {
+      message << " (the file has " << same_name << " cameras named '" << camera_name
+              << "': choose one by its image size)";
+    } else {
+      message << " (cameras in the file:";
+      for (const std::string& name : parsed.names_in_file) message << " '" << name << "'";
+      message << ")";
+    }
+    throw InputError(message.str());
+  }
+  CameraIntrinsics intrinsics;
+  intrinsics.px = parsed.camera.get_px();
+  intrinsics.py = parsed.camera.get_py();
+  intrinsics.u0 = parsed.camera.get_u0();
+  intrinsics.v0 = parsed.camera.get_v0();
+  intrinsics.has_distortion =
+      parsed.camera.get_projModel() == vpCameraParameters::perspectiveProjWithDistortion;
+  intrinsics.kud = intrinsics.has_distortion ? parsed.camera.get_kud() : 0.0;
+  intrinsics.kdu = intrinsics.has_distortion ? parsed.camera.get_kdu() : 0.0;
+  intrinsics.image_width = parsed.width;
+  intrinsics.image_height = parsed.height;
+  return ValidateIntrinsics(intrinsics, path + ": camera '" + camera_name + "'");
+}
+
+CameraIntrinsics MakeIntrinsicsWithoutDistortion(double px, double py, double u0, double v0) {
+  CameraIntrinsics intrinsics;
+  intrinsics.px = px;
+  intrinsics.py = py;
+  intrinsics.u0 = u0;
+  intrinsics.v0 = v0;
+  return ValidateIntrinsics(intrinsics, "intrinsics");
+}
+
+Eigen::Vector2d ProjectToPixel(const CameraIntrinsics& intrinsics, const Eigen::Vector3d& c_p) {
+  if (!(c_p.z() > 0.0)) {
+    return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  double x = c_p.x() / c_p.z();
+  double y = c_p.y() / c_p.z();
+  if (intrinsics.has_distortion) {
+    const double factor = 1.0 + intrinsics.kud * (x * x + y * y);
+    x *= factor;
+    y *= factor;
+  }
+  return {intrinsics.u0 + intrinsics.px * x, intrinsics.v0 + intrinsics.py * y};
+}
+
+Eigen::Vector2d PixelToNormalized(const CameraIntrinsics& intrinsics, const Eigen::Vector2d& uv) {
+  const Eigen::Vector2d distorted((uv.x() - intrinsics.u0) / intrinsics.px,
+                                  (uv.y() - intrinsics.v0) / intrinsics.py);
+  if (!intrinsics.has_distortion || intrinsics.kud == 0.0) return distorted;
+  // The model scales the radius: r_d = r (1 + kud r^2). Solve for r by Newton's method from
+  // r = r_d; the iteration stops early where the model folds over (1 + 3 kud r^2 <= 0).
+  const double distorted_radius = distorted.norm();
+  if (distorted_radius == 0.0) return distorted;
+  double radius = distorted_radius;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const double residual = radius * (1.0 + intrinsics.kud * radius * radius) - distorted_radius;
+    const double slope = 1.0 + 3.0 * intrinsics.kud * radius * radius;
+    if (!(slope > 0.0)) break;
+    const double step = residual / slope;
+    radius -= step;
+    if (std::abs(step) <= 1e-14 * (1.0 + radius)) break;
+  }
+  return distorted * (radius / distorted_radius);
+}
+
+void CheckImageSize(const CameraIntrinsics& intrinsics, int image_width, int image_height,
+                    const std::string& image_name) {
+  if (intrinsics.image_width == 0 && intrinsics.image_height == 0) return;
+  if (static_cast<unsigned>(image_width) != intrinsics.image_width ||
+      static_cast<unsigned>(image_height) != intrinsics.image_height) {
+    std::ostringstream message;
+    message << image_name << ": image is " << image_width << "x" << image_height
+            << " but the camera intrinsics are for " << intrinsics.image_width << "x"
+            << intrinsics.image_height;
+    throw InputError(message.str());
+  }
+}
+
+}  // namespace eyeloop::vision

@@ -1,0 +1,202 @@
+#include "vision/chessboard_estimator.h"
+
+#include "calib/input_error.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+namespace eyeloop::vision {
+namespace {
+
+std::string BoardName(const ChessboardOptions& options) {
+  return std::to_string(options.cols) + "x" + std::to_string(options.rows);
+}
+
+// Bilinear grey level at (u, v), or NaN outside the image.
+double SampleGray(const cv::Mat& gray, double u, double v) {
+  const int u_floor = static_cast<int>(std::floor(u));
+  const int v_floor = static_cast<int>(std::floor(v));
+  if (u_floor < 0 || v_floor < 0 || u_floor + 1 >= gray.cols || v_floor + 1 >= gray.rows) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const double a = u - u_floor;
+  const double b = v - v_floor;
+  const auto at = [&](int row, int column) { return double(gray.at<std::uint8_t>(row, column)); };
+  return (1 - b) * ((1 - a) * at(v_floor, u_floor) + a * at(v_floor, u_floor + 1)) +
+         b * ((1 - a) * at(v_floor + 1, u_floor) + a * at(v_floor + 1, u_floor + 1));
+}
+
+// Mean grey level of the square centred at board coordinates (i, j) (in squares), sampled at
+// 9 points over its middle half; NaN when any sample falls outside the image.
+double SquareGray(const cv::Mat& gray, const cv::Matx33d& image_H_board, double i, double j) {
+  double sum = 0.0;
+  for (int a = -1; a <= 1; ++a) {
+    for (int b = -1; b <= 1; ++b) {
+      const cv::Vec3d p = image_H_board * cv::Vec3d(i + 0.25 * a, j + 0.25 * b, 1.0);
+      sum += SampleGray(gray, p[0] / p[2], p[1] / p[2]);
+    }
+  }
+  return sum / 9.0;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
+    const GrayImage& image, const ChessboardOptions& options,
+    std::vector<Eigen::Vector2d> corners_px) {
+  const int cols = options.cols;
+  const int rows = options.rows;
+  if (cols < 2 || rows < 2 || corners_px.size() != static_cast<size_t>(cols * rows)) {
+    throw InputError("chessboard corner list of " + std::to_string(corners_px.size()) +
+                     " points does not match a " + BoardName(options) + " board");
+  }
+  std::vector<Eigen::Vector2d>& c = corners_px;
+  // Seen from the printed face with z into the board, x and y turn like the image's u and v.
+  const Eigen::Vector2d along_x = c[1] - c[0];
+  const Eigen::Vector2d along_y = c[static_cast<size_t>(cols)] - c[0];
+  if (along_x.x() * along_y.y() - along_x.y() * along_y.x() < 0.0) {
+    std::vector<Eigen::Vector2d> flipped(c.size());
+    for (int j = 0; j < rows; ++j) {
+      for (int i = 0; i < cols; ++i) {
+        flipped[static_cast<size_t>(j * cols + i)] = c[static_cast<size_t>((rows - 1 - j) * cols + i)];
+      }
+    }
+    c.swap(flipped);
+  }
+  if (!ChessboardOriginIsUnique(options)) return corners_px;
+  std::vector<cv::Point2f> board;
+  std::vector<cv::Point2f> image_points;
+  for (int j = 0; j < rows; ++j) {
+    for (int i = 0; i < cols; ++i) {
+      board.emplace_back(float(i), float(j));
+      const Eigen::Vector2d& p = c[static_cast<size_t>(j * cols + i)];
+      image_points.emplace_back(float(p.x()), float(p.y()));
+    }
+  }
+  const cv::Mat homography = cv::findHomography(board, image_points, 0);
+  if (homography.empty()) return corners_px;
+  const cv::Matx33d image_H_board(homography);
+  const cv::Mat gray(image.height, image.width, CV_8UC1,
+                     const_cast<std::uint8_t*>(image.pixels.data()));
+  const double beyond_first = SquareGray(gray, image_H_board, -0.5, -0.5);
+  const double beyond_last = SquareGray(gray, image_H_board, cols - 0.5, rows - 0.5);
+  // Opposite colours on such a board; NaN (outside the image) compares false and keeps the order.
+  if (beyond_first > beyond_last) std::reverse(c.begin(), c.end());
+  return corners_px;
+}
+
+namespace {
+
+int SubPixelHalfWindow(const std::vector<cv::Point2f>& corners, int cols, int rows) {
+  double spacing = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < rows; ++j) {
+    for (int i = 0; i < cols; ++i) {
+      const cv::Point2f& p = corners[static_cast<size_t>(j * cols + i)];
+      if (i + 1 < cols) spacing = std::min(spacing, double(cv::norm(corners[static_cast<size_t>(j * cols + i + 1)] - p)));
+      if (j + 1 < rows) spacing = std::min(spacing, double(cv::norm(corners[static_cast<size_t>((j + 1) * cols + i)] - p)));
+    }
+  }
+  // The window must stay within the four squares around the corner: the other edges meeting at
+  // the neighbouring corners would pull the estimate.
+  return std::clamp(static_cast<int>(0.4 * spacing), 2, 11);
+}
+
+}  // namespace
+
+bool ChessboardOriginIsUnique(const ChessboardOptions& options) {
+  return (options.cols % 2) != (options.rows % 2);
+}
+
+TargetObservation EstimateChessboardPose(const GrayImage& image,
+                                         const CameraIntrinsics& intrinsics,
+                                         const ChessboardOptions& options) {
+  ValidateGrayImage(image);
+  ValidateIntrinsics(intrinsics, image.name);
+  CheckImageSize(intrinsics, image.width, image.height, image.name);
+  if (options.cols < 2 || options.rows < 2) {
+    throw InputError("chessboard needs at least 2x2 inner corners, got " + BoardName(options));
+  }
+  if (!std::isfinite(options.square_size_m) || !(options.square_size_m > 0.0)) {
+    std::ostringstream message;
+    message << "chessboard square size must be a positive length in metres, got "
+            << options.square_size_m;
+    throw InputError(message.str());
+  }
+
+  const cv::Mat gray(image.height, image.width, CV_8UC1,
+                     const_cast<std::uint8_t*>(image.pixels.data()));
+  const cv::Size pattern(options.cols, options.rows);
+  std::vector<cv::Point2f> corners;
+  const bool found = cv::findChessboardCorners(
+      gray, pattern, corners,
+      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
+  if (!found || corners.size() != static_cast<size_t>(options.cols * options.rows)) {
+    return NotDetected("no chessboard with " + BoardName(options) + " inner corners found");
+  }
+  const int half_window = SubPixelHalfWindow(corners, options.cols, options.rows);
+  cv::cornerSubPix(gray, corners, cv::Size(half_window, half_window), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  std::vector<Eigen::Vector2d> corners_px;
+  for (const cv::Point2f& corner : corners) corners_px.emplace_back(corner.x, corner.y);
+  corners_px = CanonicalChessboardCornerOrder(image, options, std::move(corners_px));
+
+  TargetObservation observation;
+  std::vector<cv::Point3d> object_points;
+  std::vector<cv::Point2d> image_points;
+  for (int j = 0; j < options.rows; ++j) {
+    for (int i = 0; i < options.cols; ++i) {
+      const Eigen::Vector2d& corner = corners_px[static_cast<size_t>(j * options.cols + i)];
+      observation.model_points_o.emplace_back(i * options.square_size_m,
+                                              j * options.square_size_m, 0.0);
+      observation.image_points_px.push_back(corner);
+      object_points.emplace_back(i * options.square_size_m, j * options.square_size_m, 0.0);
+      image_points.emplace_back(corner.x(), corner.y());
+    }
+  }
+
+  const cv::Matx33d camera_matrix(intrinsics.px, 0.0, intrinsics.u0, 0.0, intrinsics.py,
+                                  intrinsics.v0, 0.0, 0.0, 1.0);
+  cv::Mat distortion = cv::Mat::zeros(1, 5, CV_64F);
+  if (intrinsics.has_distortion) distortion.at<double>(0, 0) = intrinsics.kud;
+  cv::Mat rvec;
+  cv::Mat tvec;
+  bool solved = false;
+  try {
+    solved = cv::solvePnP(object_points, image_points, camera_matrix, distortion, rvec, tvec,
+                          false, cv::SOLVEPNP_ITERATIVE);
+  } catch (const cv::Exception& error) {
+    return NotDetected("OpenCV could not estimate the board pose: " + error.msg);
+  }
+  if (!solved) return NotDetected("OpenCV could not estimate the board pose");
+  cv::Matx33d cRo;
+  cv::Rodrigues(rvec, cRo);
+  for (int row = 0; row < 3; ++row) {
+    for (int column = 0; column < 3; ++column) {
+      observation.cMo.matrix()(row, column) = cRo(row, column);
+    }
+    observation.cMo.matrix()(row, 3) = tvec.at<double>(row);
+  }
+  double sum_squared = 0.0;
+  for (size_t k = 0; k < observation.model_points_o.size(); ++k) {
+    const Eigen::Vector3d c_p = observation.cMo * observation.model_points_o[k];
+    if (!(c_p.z() > 0.0)) return NotDetected("the board pose puts corners behind the camera");
+    sum_squared +=
+        (ProjectToPixel(intrinsics, c_p) - observation.image_points_px[k]).squaredNorm();
+  }
+  observation.reprojection_rms_px =
+      std::sqrt(sum_squared / static_cast<double>(observation.model_points_o.size()));
+  if (!std::isfinite(observation.reprojection_rms_px) || !observation.cMo.matrix().allFinite()) {
+    return NotDetected("OpenCV returned a pose that is not finite");
+  }
+  observation.detected = true;
+  return observation;
+}
+
+}  // namespace eyeloop::vision
