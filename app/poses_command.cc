@@ -180,8 +180,8 @@ std::string CsvRow(const std::string& image, const vision::TargetObservation& ob
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();
   const Eigen::Vector3d& t = observation.cMo.translation();
   std::ostringstream row;
-  row << std::setprecision(17) << CsvField(image) << ',' << t.x() << ',' << t.y() << ','
-      << t.z() << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z() << ','
+  row << std::setprecision(17) << CsvField(image) << ',' << t.x() << ',' << t.y() << ',' << t.z()
+      << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z() << ','
       << observation.reprojection_rms_px << '\n';
   return row.str();
 }
@@ -192,8 +192,8 @@ vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* d
   if (!settings.intrinsics.empty()) {
     const std::vector<double> values = ParseNumberList("intrinsics", settings.intrinsics, 4);
     try {
-      intrinsics = vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2],
-                                                           values[3]);
+      intrinsics =
+          vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2], values[3]);
     } catch (const InputError& error) {
       throw InputError(std::string("--") + error.what());
     }
@@ -214,8 +214,8 @@ vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* d
       throw InputError("--projection: expected auto, with-distortion or without-distortion, got '" +
                        settings.projection + "'");
     }
-    intrinsics = vision::LoadCameraIntrinsicsXml(settings.camera_xml, settings.camera_name,
-                                                 width, height, model);
+    intrinsics = vision::LoadCameraIntrinsicsXml(settings.camera_xml, settings.camera_name, width,
+                                                 height, model);
     text << settings.camera_xml << ", camera '" << settings.camera_name << "' ("
          << intrinsics.image_width << "x" << intrinsics.image_height << "), "
          << (intrinsics.has_distortion ? "with" : "without") << " distortion";
@@ -236,8 +236,7 @@ int RunPoses(const Arguments& arguments) {
                    &settings.target);
   parser.AddOption("tag-size", "M", "apriltag: edge of the tag's black border, metres",
                    &settings.tag_size);
-  parser.AddOption("tag-id", "N",
-                   "apriltag: the tag to use (default: the only tag in the image)",
+  parser.AddOption("tag-id", "N", "apriltag: the tag to use (default: the only tag in the image)",
                    &settings.tag_id);
   parser.AddOption("board", "COLSxROWS", "chessboard: inner corners along a row x along a column",
                    &settings.board);
@@ -269,7 +268,8 @@ int RunPoses(const Arguments& arguments) {
   if (!apriltag && settings.target != "chessboard") {
     throw InputError(settings.target.empty()
                          ? std::string("--target is required (apriltag or chessboard)")
-                         : "--target: expected apriltag or chessboard, got '" + settings.target + "'");
+                         : "--target: expected apriltag or chessboard, got '" + settings.target +
+                               "'");
   }
   vision::AprilTagOptions tag_options;
   vision::ChessboardOptions board_options;
@@ -279,7 +279,8 @@ int RunPoses(const Arguments& arguments) {
     if (settings.tag_size.empty()) throw InputError("--target apriltag needs --tag-size M");
     tag_options.tag_size_m = ParseNumber("tag-size", settings.tag_size);
     if (!(tag_options.tag_size_m > 0.0)) throw InputError("--tag-size: must be > 0 metres");
-    if (!settings.tag_id.empty()) tag_options.tag_id = static_cast<int>(ParseCount("tag-id", settings.tag_id));
+    if (!settings.tag_id.empty())
+      tag_options.tag_id = static_cast<int>(ParseCount("tag-id", settings.tag_id));
     if (tag_options.tag_id && *tag_options.tag_id > 586) {
       throw InputError("--tag-id: AprilTag 36h11 ids are 0..586, got " + settings.tag_id);
     }
@@ -303,7 +304,8 @@ int RunPoses(const Arguments& arguments) {
     throw InputError("give exactly one of --camera-xml FILE and --intrinsics PX,PY,U0,V0");
   }
   if (!settings.intrinsics.empty()) {
-    if (settings.camera_name != "Camera") Forbid(settings.camera_name, "camera-name", "--camera-xml");
+    if (settings.camera_name != "Camera")
+      Forbid(settings.camera_name, "camera-name", "--camera-xml");
     Forbid(settings.image_size, "image-size", "--camera-xml");
     if (settings.projection != "auto") Forbid(settings.projection, "projection", "--camera-xml");
   }
@@ -354,10 +356,10 @@ int RunPoses(const Arguments& arguments) {
     const vision::TargetObservation& observation = observations[k];
     const std::string& image = settings.images[k];
     std::cout << "[" << indices[k] << "] " << image << ": ";
-    const fs::path pose_file = settings.output_dir.empty()
-                                   ? fs::path()
-                                   : fs::path(settings.output_dir) /
-                                         ("pose_cPo_" + std::to_string(indices[k]) + ".yaml");
+    const fs::path pose_file =
+        settings.output_dir.empty()
+            ? fs::path()
+            : fs::path(settings.output_dir) / ("pose_cPo_" + std::to_string(indices[k]) + ".yaml");
     if (observation.detected) {
       std::cout << "detected, reprojection RMS " << std::fixed << std::setprecision(3)
                 << observation.reprojection_rms_px << " px" << std::defaultfloat;

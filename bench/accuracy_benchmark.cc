@@ -13,7 +13,9 @@
 //   quaternions and ||t_est - t_true|| / ||t_true|| of X's translation, as RMS over the trials.
 //   Experiments: 2 general motions (large amplitude), 2 small motions, noise 0 to 0.2; then 2 to
 //   15 small pure rotations of the robot at noise 0.01. 100 draws per point.
-//   The linear method runs on the motions themselves; the pipeline and the peers, which take
+//   The linear method runs on the motions themselves, with its observability verdict ("linear")
+//   and without it ("linear-always", determinacy_factor 0: the seed's method as it always
+//   answers); the pipeline and the peers, which take
 //   stations, get the stations of the motion chain fMe_0 = I, fMe_k+1 = fMe_k B_k and
 //   cMo_k+1 = inv(A~_k) cMo_k, whose consecutive motions are exactly the noisy motions.
 //
@@ -23,7 +25,8 @@
 //   (RefineMaximumLikelihood with known_noise_covariance = the simulator's camera noise),
 //   started at the truth ("oracle") and at the pipeline's answer ("oracle-from-ours").
 //   With an unknown common scale (sim scale 2, ScaleModel::kCommon) the peers, which have no
-//   scale model, are given the stations at the true scale: the comparison favours them.
+//   scale model, run on the stations as reported and again at the true scale
+//   ("<peer>@true-scale"), a comparison that favours them.
 //
 // A failure (a verdict short of what is measured: no rotation, or no full translation) counts
 // as an infinite error in medians and percentiles and is left out of the seed's RMS; the CSVs
@@ -158,6 +161,13 @@ std::vector<Method> SeedMethods() {
   std::vector<Method> methods;
   methods.push_back({"linear", [](const std::vector<Station>&, const std::vector<Motion>& motions) {
                        return eyeloop::calib::SolveLinear(motions);
+                     }});
+  // The same without the observability verdict (every direction counts as determined): the
+  // seed's method as its figures show it, always answering.
+  methods.push_back({"linear-always", [](const std::vector<Station>&, const std::vector<Motion>& motions) {
+                       eyeloop::calib::LinearOptions options;
+                       options.determinacy_factor = 0.0;
+                       return eyeloop::calib::SolveLinear(motions, options);
                      }});
   methods.push_back({"eyeloop", [](const std::vector<Station>& stations, const std::vector<Motion>&) {
                        return eyeloop::calib::Calibrate(stations);
@@ -344,6 +354,7 @@ struct Scenario {
   double parameter;        // the experiment's x value
   eyeloop::sim::StationSimulationOptions simulation;
   bool unknown_scale = false;
+  double trial_share = 1.0;  // of the run's trial count (ViSP's N^2 cost at large N)
 };
 
 struct RealisticErrors {
@@ -403,16 +414,24 @@ std::vector<Station> WithoutOutliers(const eyeloop::sim::SimulatedStations& simu
   return clean;
 }
 
-const std::vector<std::string>& RealisticMethodNames() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> n = {"eyeloop", "linear"};
-    for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
-      n.push_back(eyeloop::calib::ToString(peer));
-    }
-    n.push_back("oracle");
-    n.push_back("oracle-from-ours");
-    return n;
-  }();
+const char* const kTrueScaleSuffix = "@true-scale";
+
+std::vector<std::string> PeerNames(const std::string& suffix) {
+  std::vector<std::string> names;
+  for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
+    names.push_back(eyeloop::calib::ToString(peer) + suffix);
+  }
+  return names;
+}
+
+std::vector<std::string> RealisticMethodNames(bool unknown_scale) {
+  std::vector<std::string> names = {"eyeloop", "linear"};
+  for (const std::string& peer : PeerNames("")) names.push_back(peer);
+  if (unknown_scale) {
+    for (const std::string& peer : PeerNames(kTrueScaleSuffix)) names.push_back(peer);
+  }
+  names.push_back("oracle");
+  names.push_back("oracle-from-ours");
   return names;
 }
 
@@ -443,18 +462,32 @@ std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int
     AddRealisticError(linear_estimate, simulated, true_scale, unknown_scale, SecondsSince(start),
                       &errors["linear"]);
 
-    // The peers have no scale model: they get the stations at the true scale.
-    const std::vector<Station> metric = unknown_scale ? Metric(stations, true_scale) : stations;
+    // The peers have no scale model: they get the stations as reported and, with an unknown
+    // scale, also at the true scale (named <peer>@true-scale), which favours them.
     for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
       start = std::chrono::steady_clock::now();
-      const HandEyeEstimate estimate = eyeloop::calib::CalibrateWithPeer(metric, peer);
+      const HandEyeEstimate estimate = eyeloop::calib::CalibrateWithPeer(stations, peer);
       AddRealisticError(estimate, simulated, true_scale, false, SecondsSince(start),
                         &errors[eyeloop::calib::ToString(peer)]);
     }
+    if (unknown_scale) {
+      const std::vector<Station> metric = Metric(stations, true_scale);
+      for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
+        start = std::chrono::steady_clock::now();
+        const HandEyeEstimate estimate = eyeloop::calib::CalibrateWithPeer(metric, peer);
+        AddRealisticError(estimate, simulated, true_scale, false, SecondsSince(start),
+                          &errors[eyeloop::calib::ToString(peer) + kTrueScaleSuffix]);
+      }
+    }
 
     // The estimate that knows the true camera noise, on the clean stations.
+    // The simulator's covariance is metric; the refinement wants it in the units of the
+    // measured camera translations, which are the metric ones divided by the scale.
     eyeloop::calib::RefinementOptions known;
-    known.known_noise_covariance = simulated.camera_noise_covariance;
+    Eigen::Matrix<double, 6, 6> covariance = simulated.camera_noise_covariance;
+    covariance.topRows<3>() /= true_scale;
+    covariance.leftCols<3>() /= true_scale;
+    known.known_noise_covariance = covariance;
     known.estimate_scale = unknown_scale;
     const std::vector<Station> clean = WithoutOutliers(simulated);
     start = std::chrono::steady_clock::now();
@@ -497,28 +530,32 @@ std::vector<Verdict> verdicts;
 void RecordVerdicts(const Scenario& scenario, const std::map<std::string, RealisticErrors>& errors) {
   const bool with_outliers = scenario.simulation.outlier_fraction > 0.0;
   const double oracle_factor = with_outliers ? 1.5 : 1.1;
-  for (const std::string measure : {"rotation", "translation"}) {
-    const auto pick = [&](const RealisticErrors& e) {
-      return Median(measure == "rotation" ? e.rotation_deg : e.translation_mm);
-    };
-    Verdict verdict;
-    verdict.scenario = scenario.label;
-    verdict.stations = scenario.simulation.station_count;
-    verdict.measure = measure;
-    verdict.ours = pick(errors.at("eyeloop"));
-    verdict.oracle = pick(errors.at("oracle"));
-    verdict.oracle_factor = oracle_factor;
-    verdict.best_peer = kInfinity;
-    for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
-      const double value = pick(errors.at(eyeloop::calib::ToString(peer)));
-      if (value < verdict.best_peer) {
-        verdict.best_peer = value;
-        verdict.best_peer_name = eyeloop::calib::ToString(peer);
+  std::vector<std::string> peer_suffixes = {""};
+  if (scenario.unknown_scale) peer_suffixes.push_back(kTrueScaleSuffix);
+  for (const std::string& suffix : peer_suffixes) {
+    for (const std::string measure : {"rotation", "translation"}) {
+      const auto pick = [&](const RealisticErrors& e) {
+        return Median(measure == "rotation" ? e.rotation_deg : e.translation_mm);
+      };
+      Verdict verdict;
+      verdict.scenario = scenario.label + (suffix.empty() ? "" : " (peers at true scale)");
+      verdict.stations = scenario.simulation.station_count;
+      verdict.measure = measure;
+      verdict.ours = pick(errors.at("eyeloop"));
+      verdict.oracle = pick(errors.at("oracle"));
+      verdict.oracle_factor = oracle_factor;
+      verdict.best_peer = kInfinity;
+      for (const std::string& peer : PeerNames(suffix)) {
+        const double value = pick(errors.at(peer));
+        if (value < verdict.best_peer) {
+          verdict.best_peer = value;
+          verdict.best_peer_name = peer;
+        }
       }
+      verdict.beats_peers = verdict.ours <= verdict.best_peer;
+      verdict.within_oracle = verdict.ours <= oracle_factor * verdict.oracle;
+      verdicts.push_back(verdict);
     }
-    verdict.beats_peers = verdict.ours <= verdict.best_peer;
-    verdict.within_oracle = verdict.ours <= oracle_factor * verdict.oracle;
-    verdicts.push_back(verdict);
   }
   if (scenario.unknown_scale) {
     Verdict verdict;
@@ -543,9 +580,11 @@ void RunRealisticExperiment(const std::string& folder, const std::string& experi
   std::uint32_t first_seed = 1000;
   for (const Scenario& scenario : scenarios) {
     const auto start = std::chrono::steady_clock::now();
-    const std::map<std::string, RealisticErrors> errors = RunScenario(scenario, trials, first_seed);
+    const int scenario_trials = std::max(10, static_cast<int>(std::lround(scenario.trial_share * trials)));
+    const std::map<std::string, RealisticErrors> errors =
+        RunScenario(scenario, scenario_trials, first_seed);
     first_seed += 1000;
-    for (const std::string& method : RealisticMethodNames()) {
+    for (const std::string& method : RealisticMethodNames(scenario.unknown_scale)) {
       const RealisticErrors& e = errors.at(method);
       const int count = static_cast<int>(e.rotation_deg.size());
       csv << experiment << ',' << scenario.label << ',' << Number(scenario.parameter) << ','
@@ -579,7 +618,7 @@ void WriteVerdicts(const std::string& folder) {
   std::ofstream csv(folder + "/targets.csv");
   csv << "scenario,stations,measure,ours,best_peer,best_peer_method,oracle,ours_over_oracle,"
          "oracle_factor,beats_peers,within_oracle\n";
-  std::printf("%-22s %4s %-11s %10s %10s %-18s %10s %7s  %s\n", "scenario", "N", "measure", "ours",
+  std::printf("%-38s %4s %-11s %10s %10s %-28s %10s %7s  %s\n", "scenario", "N", "measure", "ours",
               "best peer", "(method)", "oracle", "ratio", "targets");
   for (const Verdict& v : verdicts) {
     const double ratio = v.ours / v.oracle;
@@ -595,7 +634,7 @@ void WriteVerdicts(const std::string& folder) {
                (v.within_oracle ? ", oracle: met" : ", oracle: MISSED") + " (x" +
                Number(v.oracle_factor) + ")";
     }
-    std::printf("%-22s %4d %-11s %10.4g %10.4g %-18s %10.4g %7.3f  %s\n", v.scenario.c_str(),
+    std::printf("%-38s %4d %-11s %10.4g %10.4g %-28s %10.4g %7.3f  %s\n", v.scenario.c_str(),
                 v.stations, v.measure.c_str(), v.ours, v.best_peer, v.best_peer_name.c_str(),
                 v.oracle, ratio, status.c_str());
   }
@@ -632,7 +671,7 @@ int main(int argc, char** argv) {
     std::vector<Scenario> scenarios;
     for (int n : {3, 5, 10, 20, 50}) {
       scenarios.push_back({"realistic_station_count", n == 3 ? "only 3 stations" : "large motions",
-                           static_cast<double>(n), Realistic(n)});
+                           static_cast<double>(n), Realistic(n), false, n >= 50 ? 0.5 : 1.0});
     }
     RunRealisticExperiment(folder, "realistic_station_count", scenarios, trials);
   }
@@ -677,6 +716,7 @@ int main(int argc, char** argv) {
     RunRealisticExperiment(folder, "realistic_unknown_scale", scenarios, trials);
   }
   WriteVerdicts(folder);
+  std::fflush(stdout);
   std::fprintf(stderr, "total %.1f s\n", SecondsSince(start));
   return 0;
 }

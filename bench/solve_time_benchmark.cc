@@ -5,10 +5,11 @@
 // The stations are simulated once per N (sim::SimulateStations with its default, realistic
 // noise: 0.5 mm lateral and 1.5 mm depth camera noise, 1 mrad rotation noise; seed 1), outside
 // the timed loop. The peers form a motion from every pair of stations, so their cost grows as
-// N^2: each peer is registered only up to the largest N whose single run stays within
-// --peer_time_limit_s (2 s by default). Before registering, every selected peer is timed once
-// per N, in increasing N; an N whose time, extrapolated quadratically from the previous one,
-// exceeds twice the limit is not even tried. The caps are printed on standard error.
+// N^2 (ViSP's faster): each peer is registered only up to the largest N whose single run stays
+// within --peer_time_limit_s (2 s of process CPU time by default). Before registering, every
+// selected peer is timed once per N, in increasing N; an N whose time, extrapolated
+// quadratically from the previous one, exceeds twice the limit is not even tried. The caps are
+// printed on standard error. Report the CPU column on a shared machine.
 //
 // Run on one core, with medians of five repetitions:
 //   taskset -c 1 build/bin/bench_solve_time --benchmark_repetitions=5
@@ -24,9 +25,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <map>
 #include <regex>
@@ -77,11 +78,19 @@ std::vector<Method> Methods() {
   return methods;
 }
 
-double SecondsOfOneRun(const Solver& solve, const std::vector<Station>& stations) {
-  const auto start = std::chrono::steady_clock::now();
+// Process CPU time, not wall time: on a shared machine the wall clock counts the other
+// processes' share of the core too.
+double CpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+double CpuSecondsOfOneRun(const Solver& solve, const std::vector<Station>& stations) {
+  const double start = CpuSeconds();
   const eyeloop::calib::HandEyeEstimate estimate = solve(stations);
   benchmark::DoNotOptimize(estimate);
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return CpuSeconds() - start;
 }
 
 // Google Benchmark's --benchmark_filter semantics: a regular expression searched in the name,
@@ -128,7 +137,7 @@ int main(int argc, char** argv) {
                        previous_seconds * ratio * ratio, peer_time_limit_s);
           break;
         }
-        const double seconds = SecondsOfOneRun(method.solve, stations);
+        const double seconds = CpuSecondsOfOneRun(method.solve, stations);
         if (seconds > peer_time_limit_s) {
           std::fprintf(stderr, "%s: capped at N = %d (one run at N = %d took %.2f s > %.1f s)\n",
                        method.name.c_str(), previous_count, station_count, seconds,

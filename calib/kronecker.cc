@@ -12,6 +12,11 @@ namespace {
 
 using Matrix9d = Eigen::Matrix<double, 9, 9>;
 using Vector9d = Eigen::Matrix<double, 9, 1>;
+// The translation systems have at most 4 unknowns (t_X and a common scale): fixed-capacity
+// matrices keep the per-motion loop free of heap allocations.
+using TranslationRows = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 4>;
+using TranslationNormal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
+using TranslationVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1>;
 
 // Round-off in 2mI - sum(K + K^T) is about eps * 4m; eigenvalues below this per-motion floor
 // count as zero even for exact data. (A 1e-5 rad rotation still adds 1e-10.)
@@ -105,17 +110,17 @@ TranslationSolution SolveTranslation(const std::vector<Motion>& motions, const E
     return solution;
   }
   // Parametrise t_X = U a over the determined directions.
-  const Eigen::MatrixXd U = eigen.eigenvectors().rightCols(d);
+  const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3> U = eigen.eigenvectors().rightCols(d);
   const bool common = scale_model == ScaleModel::kCommon;
   const int unknowns = d + (common ? 1 : 0);
-  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(unknowns, unknowns);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(unknowns);
+  TranslationNormal G = TranslationNormal::Zero(unknowns, unknowns);
+  TranslationVector g = TranslationVector::Zero(unknowns);
   double robot_energy = 0.0;
   for (const Motion& motion : motions) {
     const Eigen::Matrix3d D = I - motion.A.linear();
     const Eigen::Vector3d robot_term = R_X * motion.B.translation();
     robot_energy += robot_term.squaredNorm();
-    Eigen::MatrixXd row(3, unknowns);
+    TranslationRows row(3, unknowns);
     row.leftCols(d) = D * U;
     Eigen::Vector3d rhs = -robot_term;
     if (common) {
@@ -131,7 +136,7 @@ TranslationSolution SolveTranslation(const std::vector<Motion>& motions, const E
     G += row.transpose() * row;
     g += row.transpose() * rhs;
   }
-  const Eigen::VectorXd x = G.ldlt().solve(g);
+  const TranslationVector x = G.ldlt().solve(g);
   solution.t_X = U * x.head(d);
 
   if (scale_model == ScaleModel::kMetric) return solution;

@@ -25,10 +25,29 @@ LinearOptions LinearFor(const PipelineOptions& options) {
   return linear;
 }
 
-// Least-median start: the candidate eMc whose implied target poses spread least.
+// True when every motion satisfies the rigidity invariant angle(R_A) = angle(R_B) within
+// `factor` robust standard deviations: no wrong station distorts the rotations.
+bool MotionsLookRigid(const std::vector<Station>& stations, double factor) {
+  const std::vector<Motion> motions = MotionsFromStations(stations, PairSelection::kConsecutiveAndLong);
+  const double sigma = RotationNoiseFromInvariants(motions);
+  for (const Motion& motion : motions) {
+    const double difference = Eigen::AngleAxisd(motion.A.linear()).angle() -
+                              Eigen::AngleAxisd(motion.B.linear()).angle();
+    if (std::abs(difference) > factor * sigma + 1e-9) return false;
+  }
+  return true;
+}
+
+// Least-median start: the candidate eMc whose implied target poses spread least. The random
+// subsets are drawn only when the all-station estimate leaves a doubt: a station far out, or a
+// motion that breaks the rigidity invariant.
 std::vector<int> FindOutliers(const std::vector<Station>& stations, const HandEyeEstimate& linear,
                               const PipelineOptions& options) {
   const double scale = linear.scale.value_or(1.0);
+  if (linear.observability == Observability::kFull && MotionsLookRigid(stations, 2.0 * options.outlier_factor) &&
+      OutlyingStations(DeviationsOfStations(stations, linear.eMc, scale), options.outlier_factor).empty()) {
+    return {};
+  }
   std::vector<Eigen::Isometry3d> candidates;
   if (linear.observability == Observability::kFull) candidates.push_back(linear.eMc);
   SubsetOptions subsets = options.subsets;

@@ -26,7 +26,10 @@ namespace eyeloop::calib {
 struct PipelineOptions {
   ScaleModel scale = ScaleModel::kMetric;
   bool reject_outliers = true;
-  double outlier_factor = 3.5;  ///< times the median deviation (see outliers.h)
+  /// First, coarse pass: times the median deviation (see outliers.h). Set for gross errors
+  /// (pose flips, wrong detections) under anisotropic camera noise (depth noise several times
+  /// the lateral one); the Mahalanobis pass after refinement catches the finer ones.
+  double outlier_factor = 5.0;
   SubsetOptions subsets;        ///< for the robust start
   bool refine = true;           ///< maximum likelihood (not with ScaleModel::kPerMotion)
   RefinementOptions refinement;

@@ -39,25 +39,30 @@ struct State {
 };
 
 // Residual of station i and, when `jacobian` is given, its derivative with respect to
-// (d t_ec, phi, d t_fo, psi[, d scale]) (see the header for the perturbations).
+// (d t_ec, phi, d t_fo, psi[, d scale]) (see the header for the perturbations). The translation
+// residual is in the units of the measured camera translations, t_pred / scale - t_meas: there
+// the noise is what the camera made it, whatever the scale (a residual in metric units,
+// t_pred - scale * t_meas, would reward a smaller scale for shrinking the noise and bias it).
 Vector6d Residual(const Station& station, const State& state, JacobianRow* jacobian) {
   const Eigen::Matrix3d R_ce = state.eMc.linear().transpose();
   const Eigen::Matrix3d R_ef = station.fMe.linear().transpose();
   const Eigen::Vector3d p =
       R_ef * (state.fMo.translation() - station.fMe.translation()) - state.eMc.translation();
   const Eigen::Matrix3d R_pred = R_ce * R_ef * state.fMo.linear();
+  const double inverse_scale = 1.0 / state.scale;
+  const Eigen::Vector3d t_pred = R_ce * p;
   Vector6d r;
-  r.head<3>() = R_ce * p - state.scale * station.cMo.translation();
+  r.head<3>() = inverse_scale * t_pred - station.cMo.translation();
   r.tail<3>() = Log(R_pred * station.cMo.linear().transpose());
   if (jacobian != nullptr) {
     jacobian->setZero();
     const Eigen::Matrix3d R_cf = R_ce * R_ef;
-    jacobian->block<3, 3>(0, 0) = -R_ce;
-    jacobian->block<3, 3>(0, 3) = R_ce * Skew(p);
-    jacobian->block<3, 3>(0, 6) = R_cf;
+    jacobian->block<3, 3>(0, 0) = -inverse_scale * R_ce;
+    jacobian->block<3, 3>(0, 3) = inverse_scale * R_ce * Skew(p);
+    jacobian->block<3, 3>(0, 6) = inverse_scale * R_cf;
     jacobian->block<3, 3>(3, 3) = -R_ce;
     jacobian->block<3, 3>(3, 9) = R_cf;
-    if (jacobian->cols() > 12) jacobian->block<3, 1>(0, 12) = -station.cMo.translation();
+    if (jacobian->cols() > 12) jacobian->block<3, 1>(0, 12) = -inverse_scale * inverse_scale * t_pred;
   }
   return r;
 }
@@ -182,7 +187,8 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
       g.setZero();
       for (const Station& station : stations) {
         const Vector6d r = Residual(station, state, &J);
-        const auto JtW = J.transpose() * information;
+        const Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxParameters, 6> JtW =
+            J.transpose() * information;
         H.noalias() += JtW * J;
         g.noalias() += JtW * r;
       }

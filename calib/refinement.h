@@ -2,7 +2,7 @@
 //
 // Model: every measured target pose cMo_i is the true one, inv(eMc) * inv(fMe_i) * fMo, with
 // zero-mean Gaussian noise on (translation, rotation) in the camera frame:
-//   r_t = t_pred - scale * t_meas                      (m)
+//   r_t = t_pred / scale - t_meas                      (units of t_meas: m when metric)
 //   r_R = log(R_pred * R_meas^T)                       (rad, rotation vector)
 // The 6x6 covariance of (r_t, r_R) is estimated from the data themselves (alternating with the
 // pose estimate), so no noise level is hand-set: one variance for rotation and one for
@@ -32,8 +32,9 @@ enum class NoiseModel {
 
 struct RefinementOptions {
   NoiseModel noise_model = NoiseModel::kAuto;
-  /// When set, the residual covariance (translation, rotation) is this, not estimated: the
-  /// estimate that "knows the true noise", used by the accuracy benchmark.
+  /// When set, the residual covariance (translation in the units of the measured camera
+  /// translations, rotation) is this, not estimated: the estimate that "knows the true noise",
+  /// used by the accuracy benchmark.
   std::optional<Eigen::Matrix<double, 6, 6>> known_noise_covariance;
   bool estimate_scale = false;  ///< one common scale on the camera translations (seed 4.3)
   int max_iterations = 30;

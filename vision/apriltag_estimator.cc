@@ -2,6 +2,7 @@
 
 #include "calib/input_error.h"
 
+#include <Eigen/Eigenvalues>
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpException.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -10,8 +11,6 @@
 #include <visp3/core/vpPoint.h>
 #include <visp3/detection/vpDetectorAprilTag.h>
 #include <visp3/vision/vpPose.h>
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -80,7 +79,6 @@ std::string IdList(const std::vector<int>& ids) {
   return list.str();
 }
 
-
 // Bilinear grey level at (u, v) (pixel centres at integers), or NaN outside the image.
 double SampleGray(const GrayImage& image, const Eigen::Vector2d& uv) {
   const double u_floor = std::floor(uv.x());
@@ -148,8 +146,9 @@ std::optional<Eigen::Vector3d> FitLine(std::vector<Eigen::Vector2d> points) {
     std::vector<double> distances;
     for (const Eigen::Vector2d& p : points) distances.push_back(std::abs(normal.dot(p) - line.z()));
     std::vector<double> sorted = distances;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
-    const double limit = 3.0 * 1.4826 * sorted[sorted.size() / 2];
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                     sorted.end());
+    const double limit = std::max(3.0 * 1.4826 * sorted[sorted.size() / 2], 1e-12);
     std::vector<Eigen::Vector2d> kept;
     for (size_t k = 0; k < points.size(); ++k) {
       if (distances[k] <= limit) kept.push_back(points[k]);
@@ -161,9 +160,10 @@ std::optional<Eigen::Vector3d> FitLine(std::vector<Eigen::Vector2d> points) {
 
 // AprilTag's corners are off by 0.05-0.1 px, and by up to 0.2 px on edges aligned with the
 // pixel grid (AprilRobotics/apriltag#334 reports such an offset of 0.125 px), on synthetic
-// images; that tilts a near-frontal 120 px tag by up to a degree. This refines them: sub-pixel points along each outer edge of the black border, undistorted (edges are
-// straight in normalized coordinates), a line fitted to each edge, corners where adjacent lines
-// meet. Empty when an edge has too few points; the caller then keeps AprilTag's corners.
+// images; that tilts a near-frontal 120 px tag by up to a degree. This refines them: sub-pixel
+// points along each outer edge of the black border, undistorted (edges are straight in normalized
+// coordinates), a line fitted to each edge, corners where adjacent lines meet. Empty when an edge
+// has too few points; the caller then keeps AprilTag's corners.
 std::optional<std::vector<Eigen::Vector2d>> RefineCornersOnEdges(
     const GrayImage& image, const CameraIntrinsics& intrinsics,
     const std::vector<Eigen::Vector2d>& corners_px, int cells_across_border) {
@@ -256,8 +256,8 @@ TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntri
     index = static_cast<size_t>(std::find(ids.begin(), ids.end(), *options.tag_id) - ids.begin());
   } else if (ids.size() > 1) {
     throw InputError((image.name.empty() ? std::string("image") : image.name) + ": " +
-                     std::to_string(ids.size()) +
-                     " AprilTags seen (ids " + IdList(ids) + ") and no tag id chosen");
+                     std::to_string(ids.size()) + " AprilTags seen (ids " + IdList(ids) +
+                     ") and no tag id chosen");
   }
 
   TargetObservation observation;
@@ -316,8 +316,8 @@ TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntri
     }
     if (!IsUsable(refined)) continue;
     const Eigen::Isometry3d cMo = ToEigen(refined);
-    const double rms = RmsReprojectionPx(intrinsics, cMo, observation.model_points_o,
-                                         observation.image_points_px);
+    const double rms =
+        RmsReprojectionPx(intrinsics, cMo, observation.model_points_o, observation.image_points_px);
     if (rms < best_rms) {
       best_rms = rms;
       observation.cMo = cMo;

@@ -133,8 +133,8 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
                 : model == ProjectionModel::kWithoutDistortion ? "perspectiveProjWithoutDistortion"
                                                                : "perspective")
             << " model";
-    const long same_name = std::count(parsed.names_in_file.begin(), parsed.names_in_file.end(),
-                                      camera_name);
+    const long same_name =
+        std::count(parsed.names_in_file.begin(), parsed.names_in_file.end(), camera_name);
     if (parsed.names_in_file.empty()) {
       message << " (found no camera in the file)";
     } else if (same_name > 1 && image_width == 0 && image_height == 0) {

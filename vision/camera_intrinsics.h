@@ -25,10 +25,10 @@ namespace eyeloop::vision {
 ///
 /// Pixel (0, 0) is the centre of the top-left pixel (ViSP's and OpenCV's convention).
 struct CameraIntrinsics {
-  double px = 0.0;  ///< focal length over pixel width, pixels
-  double py = 0.0;  ///< focal length over pixel height, pixels
-  double u0 = 0.0;  ///< principal point column, pixels
-  double v0 = 0.0;  ///< principal point row, pixels
+  double px = 0.0;              ///< focal length over pixel width, pixels
+  double py = 0.0;              ///< focal length over pixel height, pixels
+  double u0 = 0.0;              ///< principal point column, pixels
+  double v0 = 0.0;              ///< principal point row, pixels
   bool has_distortion = false;  ///< false: ViSP's perspectiveProjWithoutDistortion
   double kud = 0.0;             ///< radial distortion, undistorted -> distorted (the model)
   double kdu = 0.0;             ///< ViSP's distorted -> undistorted fit (kept, not used)
@@ -53,9 +53,9 @@ enum class ProjectionModel {
 /// @throws InputError naming the file and the problem: the file cannot be read, is not a camera
 ///         XML, has no such camera (the message lists the names it has) or no such model, or
 ///         holds invalid values (px <= 0, ...).
-CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::string& camera_name,
-                                         unsigned image_width = 0, unsigned image_height = 0,
-                                         ProjectionModel model = ProjectionModel::kPreferDistortion);
+CameraIntrinsics LoadCameraIntrinsicsXml(
+    const std::string& path, const std::string& camera_name, unsigned image_width = 0,
+    unsigned image_height = 0, ProjectionModel model = ProjectionModel::kPreferDistortion);
 
 /// Intrinsics without distortion, for any image size.
 /// @throws InputError unless px, py > 0 and all four values are finite.

@@ -46,6 +46,20 @@ double SquareGray(const cv::Mat& gray, const cv::Matx33d& image_H_board, double 
   return sum / 9.0;
 }
 
+int SubPixelHalfWindow(const std::vector<cv::Point2f>& corners, int cols, int rows) {
+  const auto corner = [&](int i, int j) { return corners[static_cast<size_t>(j * cols + i)]; };
+  double spacing = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < rows; ++j) {
+    for (int i = 0; i < cols; ++i) {
+      if (i + 1 < cols) spacing = std::min(spacing, cv::norm(corner(i + 1, j) - corner(i, j)));
+      if (j + 1 < rows) spacing = std::min(spacing, cv::norm(corner(i, j + 1) - corner(i, j)));
+    }
+  }
+  // The window must stay within the four squares around the corner: the other edges meeting at
+  // the neighbouring corners would pull the estimate.
+  return std::clamp(static_cast<int>(0.4 * spacing), 2, 11);
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
@@ -65,7 +79,8 @@ std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
     std::vector<Eigen::Vector2d> flipped(c.size());
     for (int j = 0; j < rows; ++j) {
       for (int i = 0; i < cols; ++i) {
-        flipped[static_cast<size_t>(j * cols + i)] = c[static_cast<size_t>((rows - 1 - j) * cols + i)];
+        flipped[static_cast<size_t>(j * cols + i)] =
+            c[static_cast<size_t>((rows - 1 - j) * cols + i)];
       }
     }
     c.swap(flipped);
@@ -92,30 +107,11 @@ std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
   return corners_px;
 }
 
-namespace {
-
-int SubPixelHalfWindow(const std::vector<cv::Point2f>& corners, int cols, int rows) {
-  double spacing = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < rows; ++j) {
-    for (int i = 0; i < cols; ++i) {
-      const cv::Point2f& p = corners[static_cast<size_t>(j * cols + i)];
-      if (i + 1 < cols) spacing = std::min(spacing, double(cv::norm(corners[static_cast<size_t>(j * cols + i + 1)] - p)));
-      if (j + 1 < rows) spacing = std::min(spacing, double(cv::norm(corners[static_cast<size_t>((j + 1) * cols + i)] - p)));
-    }
-  }
-  // The window must stay within the four squares around the corner: the other edges meeting at
-  // the neighbouring corners would pull the estimate.
-  return std::clamp(static_cast<int>(0.4 * spacing), 2, 11);
-}
-
-}  // namespace
-
 bool ChessboardOriginIsUnique(const ChessboardOptions& options) {
   return (options.cols % 2) != (options.rows % 2);
 }
 
-TargetObservation EstimateChessboardPose(const GrayImage& image,
-                                         const CameraIntrinsics& intrinsics,
+TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
                                          const ChessboardOptions& options) {
   ValidateGrayImage(image);
   ValidateIntrinsics(intrinsics, image.name);
@@ -153,8 +149,8 @@ TargetObservation EstimateChessboardPose(const GrayImage& image,
   for (int j = 0; j < options.rows; ++j) {
     for (int i = 0; i < options.cols; ++i) {
       const Eigen::Vector2d& corner = corners_px[static_cast<size_t>(j * options.cols + i)];
-      observation.model_points_o.emplace_back(i * options.square_size_m,
-                                              j * options.square_size_m, 0.0);
+      observation.model_points_o.emplace_back(i * options.square_size_m, j * options.square_size_m,
+                                              0.0);
       observation.image_points_px.push_back(corner);
       object_points.emplace_back(i * options.square_size_m, j * options.square_size_m, 0.0);
       image_points.emplace_back(corner.x(), corner.y());
@@ -169,8 +165,8 @@ TargetObservation EstimateChessboardPose(const GrayImage& image,
   cv::Mat tvec;
   bool solved = false;
   try {
-    solved = cv::solvePnP(object_points, image_points, camera_matrix, distortion, rvec, tvec,
-                          false, cv::SOLVEPNP_ITERATIVE);
+    solved = cv::solvePnP(object_points, image_points, camera_matrix, distortion, rvec, tvec, false,
+                          cv::SOLVEPNP_ITERATIVE);
   } catch (const cv::Exception& error) {
     return NotDetected("OpenCV could not estimate the board pose: " + error.msg);
   }
@@ -187,8 +183,7 @@ TargetObservation EstimateChessboardPose(const GrayImage& image,
   for (size_t k = 0; k < observation.model_points_o.size(); ++k) {
     const Eigen::Vector3d c_p = observation.cMo * observation.model_points_o[k];
     if (!(c_p.z() > 0.0)) return NotDetected("the board pose puts corners behind the camera");
-    sum_squared +=
-        (ProjectToPixel(intrinsics, c_p) - observation.image_points_px[k]).squaredNorm();
+    sum_squared += (ProjectToPixel(intrinsics, c_p) - observation.image_points_px[k]).squaredNorm();
   }
   observation.reprojection_rms_px =
       std::sqrt(sum_squared / static_cast<double>(observation.model_points_o.size()));

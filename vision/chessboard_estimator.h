@@ -30,8 +30,8 @@ namespace eyeloop::vision {
 /// board looks the same turned by 180 degrees (and by 90 degrees when square), and the first
 /// corner is whichever end OpenCV starts from; see ChessboardOriginIsUnique.
 struct ChessboardOptions {
-  int cols = 0;  ///< inner corners along a row, >= 2
-  int rows = 0;  ///< inner corners along a column, >= 2
+  int cols = 0;                ///< inner corners along a row, >= 2
+  int rows = 0;                ///< inner corners along a column, >= 2
   double square_size_m = 0.0;  ///< edge of a square, metres, > 0
 };
 
@@ -46,9 +46,9 @@ bool ChessboardOriginIsUnique(const ChessboardOptions& options);
 /// one beyond the last corner (grey levels from `image`). EstimateChessboardPose applies it to
 /// OpenCV's corners (OpenCV 4.6 already returns this order on the synthetic test images).
 /// @throws InputError when the number of corners does not match the board.
-std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(const GrayImage& image,
-                                                            const ChessboardOptions& options,
-                                                            std::vector<Eigen::Vector2d> corners_px);
+std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
+    const GrayImage& image, const ChessboardOptions& options,
+    std::vector<Eigen::Vector2d> corners_px);
 
 /// Finds the board's inner corners (cv::findChessboardCorners, refined by cv::cornerSubPix with
 /// a window smaller than half the smallest corner spacing) and estimates cMo by cv::solvePnP
@@ -60,8 +60,7 @@ std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(const GrayImage& ima
 /// Not detected (with the reason) when no board of that size is found or no pose fits.
 /// @throws InputError when cols or rows < 2, square_size_m <= 0 or not finite, the image is
 ///         empty, or its size differs from the intrinsics' one.
-TargetObservation EstimateChessboardPose(const GrayImage& image,
-                                         const CameraIntrinsics& intrinsics,
+TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
                                          const ChessboardOptions& options);
 
 }  // namespace eyeloop::vision

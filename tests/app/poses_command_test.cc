@@ -3,7 +3,6 @@
 #include "vision/synthetic_camera.h"
 
 #include <gtest/gtest.h>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -112,8 +111,9 @@ class PosesCommandTest : public ::testing::Test {
           name);
   }
   void WriteBlank(const std::string& name) {
-    Write(test::RenderPlane(Intrinsics(), kWidth, kHeight, Eigen::Isometry3d::Identity(),
-                            [](double, double) { return test::kBackground; }, &rng_),
+    Write(test::RenderPlane(
+              Intrinsics(), kWidth, kHeight, Eigen::Isometry3d::Identity(),
+              [](double, double) { return test::kBackground; }, &rng_),
           name);
   }
 
@@ -188,9 +188,9 @@ TEST_F(PosesCommandTest, ChessboardImagesGivePoseFilesNumberedByFileNameAndACsv)
 
   const auto rows = ReadCsv(out / "poses.csv");
   ASSERT_EQ(rows.size(), 3u);
-  EXPECT_EQ(rows[0], (std::vector<std::string>{"image", "cMo_tx", "cMo_ty", "cMo_tz", "cMo_qw",
-                                               "cMo_qx", "cMo_qy", "cMo_qz",
-                                               "reprojection_rms_px"}));
+  EXPECT_EQ(rows[0],
+            (std::vector<std::string>{"image", "cMo_tx", "cMo_ty", "cMo_tz", "cMo_qw", "cMo_qx",
+                                      "cMo_qy", "cMo_qz", "reprojection_rms_px"}));
   const std::vector<Eigen::Isometry3d> truth = {cMo1, cMo3};
   for (size_t k = 0; k < 2; ++k) {
     ASSERT_EQ(rows[k + 1].size(), 9u);
@@ -219,10 +219,9 @@ TEST_F(PosesCommandTest, AprilTagWithIntrinsicsNumbersImagesByPosition) {
         "left.png");
   WriteBlank("right.png");
   const fs::path out = directory_ / "tag";
-  const Result result =
-      Run({"--target", "apriltag", "--tag-size", "0.1", "--tag-id", "4", "--intrinsics",
-           "600,602,321.5,238.7", "--output-dir", out.string(), Path("left.png"),
-           Path("right.png")});
+  const Result result = Run({"--target", "apriltag", "--tag-size", "0.1", "--tag-id", "4",
+                             "--intrinsics", "600,602,321.5,238.7", "--output-dir", out.string(),
+                             Path("left.png"), Path("right.png")});
   ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
   EXPECT_NE(result.out.find("the position among the images, from 1"), std::string::npos);
   EXPECT_NE(result.out.find("[2] " + Path("right.png") + ": skipped: no AprilTag 36h11 found"),
@@ -263,9 +262,9 @@ TEST_F(PosesCommandTest, NoDetectionInAnyImageExits3AndWritesNothing) {
 TEST_F(PosesCommandTest, AnUnreadableImageExits2NamingItBeforeWritingAnything) {
   WriteBoard(BoardPose(0.0, 0.2, 0.55), "good-1.png");
   std::ofstream(Path("bad-2.png")) << "not an image";
-  const Result result = Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025",
-                             "--camera-xml", camera_xml_, "--output-dir", Path("out"),
-                             Path("good-1.png"), Path("bad-2.png")});
+  const Result result =
+      Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025", "--camera-xml",
+           camera_xml_, "--output-dir", Path("out"), Path("good-1.png"), Path("bad-2.png")});
   EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
   EXPECT_NE(result.err.find(Path("bad-2.png") + ": not a readable image"), std::string::npos)
       << result.err;
@@ -276,29 +275,30 @@ TEST_F(PosesCommandTest, BadOptionsExit2) {
   WriteBlank("x.png");
   const std::string image = Path("x.png");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-      {{"--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_, "--csv", Path("o.csv"), image},
+      {{"--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_, "--csv", Path("o.csv"),
+        image},
        "--target is required"},
       {{"--target", "qr", "--camera-xml", camera_xml_, "--csv", Path("o.csv"), image},
        "--target: expected apriltag or chessboard, got 'qr'"},
       {{"--target", "apriltag", "--camera-xml", camera_xml_, "--csv", Path("o.csv"), image},
        "needs --tag-size"},
-      {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--camera-xml",
-        camera_xml_, "--csv", Path("o.csv"), image},
+      {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--camera-xml", camera_xml_,
+        "--csv", Path("o.csv"), image},
        "--board is only for --target chessboard"},
-      {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--camera-xml",
-        camera_xml_, "--csv", Path("o.csv"), image},
+      {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--camera-xml", camera_xml_,
+        "--csv", Path("o.csv"), image},
        "--board: expected COLSxROWS"},
-      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
-        camera_xml_, "--intrinsics", "600,600,320,240", "--csv", Path("o.csv"), image},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_,
+        "--intrinsics", "600,600,320,240", "--csv", Path("o.csv"), image},
        "exactly one of --camera-xml"},
       {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--intrinsics",
         "600,600,320", "--csv", Path("o.csv"), image},
        "--intrinsics: expected 4"},
-      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
-        camera_xml_, image},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_,
+        image},
        "nothing to write"},
-      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
-        camera_xml_, "--camera-name", "Elbow", "--csv", Path("o.csv"), image},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_,
+        "--camera-name", "Elbow", "--csv", Path("o.csv"), image},
        "no camera named 'Elbow'"},
       {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
         Path("missing.xml"), "--csv", Path("o.csv"), image},
@@ -309,8 +309,8 @@ TEST_F(PosesCommandTest, BadOptionsExit2) {
   for (const auto& [arguments, message] : cases) {
     const Result result = Run(arguments);
     EXPECT_EQ(result.exit_code, 2) << message << "\n" << result.out << result.err;
-    EXPECT_NE(result.err.find(message), std::string::npos) << "expected '" << message
-                                                           << "' in:\n" << result.err;
+    EXPECT_NE(result.err.find(message), std::string::npos) << "expected '" << message << "' in:\n"
+                                                           << result.err;
   }
 }
 

@@ -279,7 +279,7 @@ TEST(RefinementNoiseTest, ReportedCovarianceIsConsistentWithTheErrors) {
 
 // The scale is told apart from eMc's and fMo's translations only by the spread of the viewing
 // distances, so it is the least determined parameter: with the default noise its error is 0.8%
-// RMS at 20 stations and 0.5% at 40.
+// RMS at 20 stations and 0.6% at 40 (over 50 seeds).
 TEST(RefinementNoiseTest, CommonScaleIsRecovered) {
   for (std::uint32_t seed = 1; seed <= 10; ++seed) {
     sim::StationSimulationOptions simulation = Simulation(40, seed);
@@ -295,17 +295,10 @@ TEST(RefinementNoiseTest, CommonScaleIsRecovered) {
   }
 }
 
-// LIBRARY BUG (calib/refinement.cc, Residual(): r_t = t_pred - scale * t_meas). The scale
-// multiplies the noisy measurement while the residual covariance is held independent of the
-// scale, so the cost omits the likelihood's log-determinant term (3 N log scale) and rewards a
-// smaller scale, which shrinks the noise in the residuals: the estimate is biased low by about
-// 3 sigma_t^2 / (spread of the informative camera translations)^2, independently of N. With
-// the simulator's default noise (0.5 mm lateral, 1.5 mm depth) the mean relative error over
-// 20 seeds of 320 stations is -0.33% (its standard error 0.04%); it grows as sigma_t^2
-// (-0.09% at half the noise, -1.3% at twice the noise, beyond the 1% target at any N).
-// A consistent estimate (residual in the reported units, t_pred / scale - t_meas, or the
-// log-determinant term added) would have a mean error within +-0.1% here. This test fails
-// until the refinement is fixed.
+// The scale multiplies the camera translations; a residual in metric units, t_pred - scale *
+// t_meas, with the noise covariance held fixed would reward a smaller scale (bias about -0.3%
+// with the simulator's default noise, growing with sigma_t^2 whatever N). The residual in the
+// measured units, t_pred / scale - t_meas, is unbiased: this test holds it to that.
 TEST(RefinementNoiseTest, CommonScaleIsUnbiasedWithManyStations) {
   constexpr int kTrials = 20;
   double relative_error_sum = 0.0;

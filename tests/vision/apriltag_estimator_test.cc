@@ -20,7 +20,9 @@ constexpr int kWidth = 640;
 constexpr int kHeight = 480;
 constexpr double kDegree = M_PI / 180.0;
 
-CameraIntrinsics TestIntrinsics() { return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7); }
+CameraIntrinsics TestIntrinsics() {
+  return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
+}
 
 // Looking straight at an upright tag: x_o -> x_c, y_o (up on the tag) -> -y_c, z_o -> -z_c.
 Eigen::Matrix3d FrontalTagRotation() { return Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal(); }
@@ -42,8 +44,8 @@ Eigen::Isometry3d RandomTagPose(std::mt19937& rng, const CameraIntrinsics& intri
                    Eigen::AngleAxisd(spin(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                    test::TiltAboutRandomInPlaneAxis(rng, tilt(rng));
     const double z = depth(rng);
-    cMo.translation() = z * Eigen::Vector3d(offset_px(rng) / intrinsics.px,
-                                            offset_px(rng) / intrinsics.py, 1.0);
+    cMo.translation() =
+        z * Eigen::Vector3d(offset_px(rng) / intrinsics.px, offset_px(rng) / intrinsics.py, 1.0);
     if (test::AllInImage(intrinsics, kWidth, kHeight, cMo, outline, 5.0)) return cMo;
   }
 }
@@ -55,8 +57,8 @@ TEST(AprilTagEstimatorTest, FrontalTagHasTheDocumentedFrameAndCornerOrder) {
   Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
   cMo.linear() = FrontalTagRotation();
   cMo.translation() = Eigen::Vector3d(0.01, -0.02, 0.5);
-  const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                                            test::AprilTagTexture(3, tag_size), &rng);
+  const GrayImage image =
+      test::RenderPlane(intrinsics, kWidth, kHeight, cMo, test::AprilTagTexture(3, tag_size), &rng);
   AprilTagOptions options;
   options.tag_size_m = tag_size;
   const TargetObservation observation = EstimateAprilTagPose(image, intrinsics, options);
@@ -265,7 +267,8 @@ TEST(AprilTagEstimatorTest, BadInputThrows) {
     EstimateAprilTagPose(image, sized, options);
     FAIL() << "expected InputError";
   } catch (const InputError& error) {
-    EXPECT_STREQ(error.what(), "grey.png: image is 640x480 but the camera intrinsics are for 1280x960");
+    EXPECT_STREQ(error.what(),
+                 "grey.png: image is 640x480 but the camera intrinsics are for 1280x960");
   }
   GrayImage truncated = image;
   truncated.pixels.resize(10);

@@ -4,7 +4,6 @@
 #include "test_utilities/eigen_compare.h"
 
 #include <gtest/gtest.h>
-
 #include <opencv2/calib3d.hpp>
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpMeterPixelConversion.h>
@@ -143,8 +142,9 @@ TEST_F(CameraXmlTest, AnAmbiguousCameraNeedsTheImageSize) {
     LoadCameraIntrinsicsXml(path_, "Camera", 0, 0, ProjectionModel::kWithoutDistortion);
     FAIL() << "expected InputError";
   } catch (const InputError& error) {
-    EXPECT_NE(std::string(error.what()).find("2 cameras named 'Camera': choose one by its image size"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(error.what()).find("2 cameras named 'Camera': choose one by its image size"),
+        std::string::npos)
         << error.what();
   }
 }
@@ -230,11 +230,12 @@ TEST(CameraIntrinsicsTest, ProjectionMatchesViSPsKudModel) {
 
 TEST(CameraIntrinsicsTest, ProjectionMatchesOpenCVWithK1EqualToKud) {
   const CameraIntrinsics intrinsics = DistortedIntrinsics();
-  const cv::Matx33d camera_matrix(intrinsics.px, 0, intrinsics.u0, 0, intrinsics.py,
-                                  intrinsics.v0, 0, 0, 1);
+  const cv::Matx33d camera_matrix(intrinsics.px, 0, intrinsics.u0, 0, intrinsics.py, intrinsics.v0,
+                                  0, 0, 1);
   const std::vector<double> distortion = {intrinsics.kud, 0, 0, 0, 0};
   std::vector<cv::Point3d> object;
-  for (const Eigen::Vector3d& c_p : RandomPointsInView(50)) object.emplace_back(c_p.x(), c_p.y(), c_p.z());
+  for (const Eigen::Vector3d& c_p : RandomPointsInView(50))
+    object.emplace_back(c_p.x(), c_p.y(), c_p.z());
   std::vector<cv::Point2d> projected;
   cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), camera_matrix, distortion,
                     projected);
@@ -271,7 +272,8 @@ TEST(CameraIntrinsicsTest, CheckImageSizeNamesTheImage) {
     CheckImageSize(intrinsics, 480, 640, "turned.png");
     FAIL() << "expected InputError";
   } catch (const InputError& error) {
-    EXPECT_STREQ(error.what(), "turned.png: image is 480x640 but the camera intrinsics are for 640x480");
+    EXPECT_STREQ(error.what(),
+                 "turned.png: image is 480x640 but the camera intrinsics are for 640x480");
   }
 }
 

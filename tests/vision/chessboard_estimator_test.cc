@@ -22,7 +22,9 @@ constexpr int kCols = 9;
 constexpr int kRows = 6;
 constexpr double kSquare = 0.025;
 
-CameraIntrinsics TestIntrinsics() { return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7); }
+CameraIntrinsics TestIntrinsics() {
+  return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
+}
 
 ChessboardOptions Board() {
   ChessboardOptions options;
@@ -150,12 +152,13 @@ TEST(ChessboardEstimatorTest, CanonicalCornerOrderFollowsTheBoard) {
                    Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix();
     const Eigen::Vector3d o_centre((kCols - 1) * kSquare / 2.0, (kRows - 1) * kSquare / 2.0, 0.0);
     cMo.translation() = Eigen::Vector3d(0.0, 0.0, 0.55) - cMo.linear() * o_centre;
-    const GrayImage image = test::RenderPlane(
-        intrinsics, kWidth, kHeight, cMo, test::ChessboardTexture(kCols, kRows, kSquare), &rng);
+    const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
+                                              test::ChessboardTexture(kCols, kRows, kSquare), &rng);
     std::vector<Eigen::Vector2d> truth;
     for (int j = 0; j < kRows; ++j) {
       for (int i = 0; i < kCols; ++i) {
-        truth.push_back(ProjectToPixel(intrinsics, cMo * Eigen::Vector3d(i * kSquare, j * kSquare, 0.0)));
+        truth.push_back(
+            ProjectToPixel(intrinsics, cMo * Eigen::Vector3d(i * kSquare, j * kSquare, 0.0)));
       }
     }
     std::vector<Eigen::Vector2d> reversed(truth.rbegin(), truth.rend());
@@ -172,7 +175,8 @@ TEST(ChessboardEstimatorTest, CanonicalCornerOrderFollowsTheBoard) {
           CanonicalChessboardCornerOrder(image, Board(), given);
       ASSERT_EQ(ordered.size(), truth.size());
       for (size_t k = 0; k < truth.size(); ++k) {
-        ASSERT_TRUE(test::MatricesNear(ordered[k], truth[k], 1e-9)) << "spin " << spin << ", corner " << k;
+        ASSERT_TRUE(test::MatricesNear(ordered[k], truth[k], 1e-9))
+            << "spin " << spin << ", corner " << k;
       }
     }
   }
@@ -192,8 +196,8 @@ TEST(ChessboardEstimatorTest, AnImageWithoutABoardIsNotDetectedWithAReason) {
   Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
   cMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
   cMo.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
-  const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                                            test::AprilTagTexture(1, 0.1), &rng);
+  const GrayImage image =
+      test::RenderPlane(intrinsics, kWidth, kHeight, cMo, test::AprilTagTexture(1, 0.1), &rng);
   const TargetObservation observation = EstimateChessboardPose(image, intrinsics, Board());
   EXPECT_FALSE(observation.detected);
   EXPECT_EQ(observation.reason, "no chessboard with 9x6 inner corners found");

@@ -3,7 +3,6 @@
 #include "calib/input_error.h"
 
 #include <gtest/gtest.h>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -21,7 +20,8 @@ namespace fs = std::filesystem;
 class GrayImageTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    directory_ = fs::temp_directory_path() / ("eyeloop_gray_image_test_" + std::to_string(::getpid()));
+    directory_ =
+        fs::temp_directory_path() / ("eyeloop_gray_image_test_" + std::to_string(::getpid()));
     fs::create_directories(directory_);
   }
   void TearDown() override { fs::remove_all(directory_); }
