@@ -53,6 +53,8 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -515,62 +517,101 @@ const char* kRealisticHeader =
     "translation_failures,median_rotation_deg,median_translation_mm,p90_rotation_deg,"
     "p90_translation_mm,median_scale_error_percent,max_scale_error_percent,mean_time_us\n";
 
-// One verdict line of the targets table.
+// One verdict line of the targets table. The ratios carry a 95% interval from a paired
+// bootstrap over the trials (the methods ran on the same stations), so that a miss by a hair
+// can be told from a real one. The best peer is picked after the fact, which flatters it a
+// little: the interval does not count that choice.
 struct Verdict {
   std::string scenario;
   int stations;
-  std::string measure;  // "rotation" or "translation" or "scale"
-  double ours, best_peer, oracle, oracle_factor;
+  std::string measure;  // "rotation", "translation" or "scale"
+  double ours, best_peer, oracle;
   std::string best_peer_name;
-  bool beats_peers, within_oracle;
+  double peer_factor;    // the target: ours <= peer_factor * best peer
+  double oracle_factor;  // the target: ours <= oracle_factor * oracle (scale: error <= 1 %)
+  double peer_ratio, peer_ratio_low, peer_ratio_high;
+  double oracle_ratio, oracle_ratio_low, oracle_ratio_high;
 };
 
 std::vector<Verdict> verdicts;
 
+// The 2.5% and 97.5% quantiles of median(a) / median(b) over paired bootstrap resamples.
+std::pair<double, double> BootstrapMedianRatio(const std::vector<double>& a,
+                                               const std::vector<double>& b) {
+  constexpr int kResamples = 1000;
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<size_t> pick(0, a.size() - 1);
+  std::vector<double> ratios, resample_a(a.size()), resample_b(b.size());
+  for (int r = 0; r < kResamples; ++r) {
+    for (size_t i = 0; i < a.size(); ++i) {
+      const size_t k = pick(rng);
+      resample_a[i] = a[k];
+      resample_b[i] = b[k];
+    }
+    const double numerator = Median(resample_a), denominator = Median(resample_b);
+    ratios.push_back(std::isinf(numerator) ? kInfinity : numerator / denominator);
+  }
+  return {Quantile(ratios, 0.025), Quantile(ratios, 0.975)};
+}
+
 void RecordVerdicts(const Scenario& scenario, const std::map<std::string, RealisticErrors>& errors) {
   const bool with_outliers = scenario.simulation.outlier_fraction > 0.0;
-  const double oracle_factor = with_outliers ? 1.5 : 1.1;
   std::vector<std::string> peer_suffixes = {""};
   if (scenario.unknown_scale) peer_suffixes.push_back(kTrueScaleSuffix);
   for (const std::string& suffix : peer_suffixes) {
     for (const std::string measure : {"rotation", "translation"}) {
-      const auto pick = [&](const RealisticErrors& e) {
-        return Median(measure == "rotation" ? e.rotation_deg : e.translation_mm);
+      const auto samples = [&](const std::string& method) -> const std::vector<double>& {
+        const RealisticErrors& e = errors.at(method);
+        return measure == "rotation" ? e.rotation_deg : e.translation_mm;
       };
-      Verdict verdict;
-      verdict.scenario = scenario.label + (suffix.empty() ? "" : " (peers at true scale)");
-      verdict.stations = scenario.simulation.station_count;
-      verdict.measure = measure;
-      verdict.ours = pick(errors.at("eyeloop"));
-      verdict.oracle = pick(errors.at("oracle"));
-      verdict.oracle_factor = oracle_factor;
-      verdict.best_peer = kInfinity;
+      Verdict v;
+      v.scenario = scenario.label + (suffix.empty() ? "" : " (peers at true scale)");
+      v.stations = scenario.simulation.station_count;
+      v.measure = measure;
+      v.ours = Median(samples("eyeloop"));
+      v.oracle = Median(samples("oracle"));
+      v.best_peer = kInfinity;
       for (const std::string& peer : PeerNames(suffix)) {
-        const double value = pick(errors.at(peer));
-        if (value < verdict.best_peer) {
-          verdict.best_peer = value;
-          verdict.best_peer_name = peer;
+        const double value = Median(samples(peer));
+        if (value < v.best_peer) {
+          v.best_peer = value;
+          v.best_peer_name = peer;
         }
       }
-      verdict.beats_peers = verdict.ours <= verdict.best_peer;
-      verdict.within_oracle = verdict.ours <= oracle_factor * verdict.oracle;
-      verdicts.push_back(verdict);
+      v.peer_factor = 1.0;
+      v.oracle_factor = with_outliers ? 1.5 : 1.1;
+      v.peer_ratio = v.ours / v.best_peer;
+      std::tie(v.peer_ratio_low, v.peer_ratio_high) =
+          BootstrapMedianRatio(samples("eyeloop"), samples(v.best_peer_name));
+      v.oracle_ratio = v.ours / v.oracle;
+      std::tie(v.oracle_ratio_low, v.oracle_ratio_high) =
+          BootstrapMedianRatio(samples("eyeloop"), samples("oracle"));
+      verdicts.push_back(v);
     }
   }
   if (scenario.unknown_scale) {
-    Verdict verdict;
-    verdict.scenario = scenario.label;
-    verdict.stations = scenario.simulation.station_count;
-    verdict.measure = "scale";
-    verdict.ours = Median(errors.at("eyeloop").scale_error_percent);
-    verdict.oracle = Median(errors.at("oracle").scale_error_percent);
-    verdict.best_peer = kInfinity;
-    verdict.best_peer_name = "-";
-    verdict.oracle_factor = 1.0;
-    verdict.beats_peers = true;
-    verdict.within_oracle = verdict.ours <= 1.0;  // lambda within 1 %
-    verdicts.push_back(verdict);
+    Verdict v;
+    v.scenario = scenario.label;
+    v.stations = scenario.simulation.station_count;
+    v.measure = "scale";
+    v.ours = Median(errors.at("eyeloop").scale_error_percent);
+    v.oracle = Median(errors.at("oracle").scale_error_percent);
+    v.best_peer = kInfinity;
+    v.best_peer_name = "-";
+    v.peer_factor = kInfinity;
+    v.oracle_factor = 1.0;
+    v.peer_ratio = v.peer_ratio_low = v.peer_ratio_high = 0.0;
+    v.oracle_ratio = v.ours / v.oracle;
+    std::tie(v.oracle_ratio_low, v.oracle_ratio_high) = BootstrapMedianRatio(
+        errors.at("eyeloop").scale_error_percent, errors.at("oracle").scale_error_percent);
+    verdicts.push_back(v);
   }
+}
+
+// "met", "MISSED" (the whole interval beyond the limit) or "missed within noise".
+std::string Status(double value, double low, double limit) {
+  if (value <= limit) return "met";
+  return low <= limit ? "missed within noise" : "MISSED";
 }
 
 void RunRealisticExperiment(const std::string& folder, const std::string& experiment,
@@ -616,27 +657,35 @@ eyeloop::sim::StationSimulationOptions Realistic(int station_count, double ampli
 
 void WriteVerdicts(const std::string& folder) {
   std::ofstream csv(folder + "/targets.csv");
-  csv << "scenario,stations,measure,ours,best_peer,best_peer_method,oracle,ours_over_oracle,"
-         "oracle_factor,beats_peers,within_oracle\n";
-  std::printf("%-38s %4s %-11s %10s %10s %-28s %10s %7s  %s\n", "scenario", "N", "measure", "ours",
-              "best peer", "(method)", "oracle", "ratio", "targets");
+  csv << "scenario,stations,measure,ours,best_peer,best_peer_method,oracle,"
+         "ours_over_best_peer,ours_over_best_peer_low,ours_over_best_peer_high,peer_status,"
+         "ours_over_oracle,ours_over_oracle_low,ours_over_oracle_high,oracle_factor,"
+         "oracle_status\n";
+  std::printf("%-36s %4s %-11s %9s %9s %-28s %9s  %-22s %-22s\n", "scenario", "N", "measure",
+              "ours", "best peer", "(method)", "oracle", "ours/peer [95%]", "ours/oracle [95%]");
   for (const Verdict& v : verdicts) {
-    const double ratio = v.ours / v.oracle;
+    const bool scale = v.measure == "scale";
+    const std::string peer_status =
+        scale ? "-" : Status(v.peer_ratio, v.peer_ratio_low, v.peer_factor);
+    // For lambda the target is an absolute 1 %, not a ratio to the oracle's.
+    const std::string oracle_status = scale ? (v.ours <= 1.0 ? "met" : "MISSED")
+                                            : Status(v.oracle_ratio, v.oracle_ratio_low, v.oracle_factor);
     csv << v.scenario << ',' << v.stations << ',' << v.measure << ',' << Number(v.ours) << ','
         << Number(v.best_peer) << ',' << v.best_peer_name << ',' << Number(v.oracle) << ','
-        << Number(ratio) << ',' << Number(v.oracle_factor) << ',' << (v.beats_peers ? 1 : 0) << ','
-        << (v.within_oracle ? 1 : 0) << '\n';
-    std::string status;
-    if (v.measure == "scale") {
-      status = v.within_oracle ? "met (lambda within 1%)" : "MISSED (lambda off by more than 1%)";
-    } else {
-      status = std::string(v.beats_peers ? "peers: met" : "peers: MISSED") +
-               (v.within_oracle ? ", oracle: met" : ", oracle: MISSED") + " (x" +
-               Number(v.oracle_factor) + ")";
-    }
-    std::printf("%-38s %4d %-11s %10.4g %10.4g %-28s %10.4g %7.3f  %s\n", v.scenario.c_str(),
-                v.stations, v.measure.c_str(), v.ours, v.best_peer, v.best_peer_name.c_str(),
-                v.oracle, ratio, status.c_str());
+        << Number(v.peer_ratio) << ',' << Number(v.peer_ratio_low) << ','
+        << Number(v.peer_ratio_high) << ',' << peer_status << ',' << Number(v.oracle_ratio) << ','
+        << Number(v.oracle_ratio_low) << ',' << Number(v.oracle_ratio_high) << ','
+        << Number(v.oracle_factor) << ',' << oracle_status << '\n';
+    char peer[64], oracle[64];
+    std::snprintf(peer, sizeof peer, "%.3f [%.3f, %.3f]", v.peer_ratio, v.peer_ratio_low,
+                  v.peer_ratio_high);
+    std::snprintf(oracle, sizeof oracle, "%.3f [%.3f, %.3f]", v.oracle_ratio, v.oracle_ratio_low,
+                  v.oracle_ratio_high);
+    std::printf("%-36s %4d %-11s %9.4g %9.4g %-28s %9.4g  %-22s %-22s peers: %s; %s: %s\n",
+                v.scenario.c_str(), v.stations, v.measure.c_str(), v.ours, v.best_peer,
+                v.best_peer_name.c_str(), v.oracle, scale ? "-" : peer, oracle,
+                peer_status.c_str(), scale ? "lambda <= 1%" : ("oracle x" + Number(v.oracle_factor)).c_str(),
+                oracle_status.c_str());
   }
 }
 

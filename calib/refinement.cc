@@ -13,7 +13,11 @@ namespace {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 constexpr int kMaxParameters = 13;
-using JacobianRow = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxParameters>;
+// Fixed sizes keep the normal equations off Eigen's general (heap, blocked) product path; the
+// scale column is zero and its row and column are left out of the solve when it is not estimated.
+using JacobianRow = Eigen::Matrix<double, 6, kMaxParameters>;
+using NormalMatrix = Eigen::Matrix<double, kMaxParameters, kMaxParameters>;
+using ParameterVector = Eigen::Matrix<double, kMaxParameters, 1>;
 
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
@@ -62,7 +66,7 @@ Vector6d Residual(const Station& station, const State& state, JacobianRow* jacob
     jacobian->block<3, 3>(0, 6) = inverse_scale * R_cf;
     jacobian->block<3, 3>(3, 3) = -R_ce;
     jacobian->block<3, 3>(3, 9) = R_cf;
-    if (jacobian->cols() > 12) jacobian->block<3, 1>(0, 12) = -inverse_scale * inverse_scale * t_pred;
+    jacobian->block<3, 1>(0, 12) = -inverse_scale * inverse_scale * t_pred;
   }
   return r;
 }
@@ -76,13 +80,13 @@ double Cost(const std::vector<Station>& stations, const State& state, const Matr
   return cost;
 }
 
-State Update(const State& state, const Eigen::VectorXd& delta) {
+State Update(const State& state, const ParameterVector& delta) {
   State next = state;
   next.eMc.translation() += delta.segment<3>(0);
   next.eMc.linear() = Exp(delta.segment<3>(3)) * state.eMc.linear();
   next.fMo.translation() += delta.segment<3>(6);
   next.fMo.linear() = Exp(delta.segment<3>(9)) * state.fMo.linear();
-  if (delta.size() > 12) next.scale += delta(12);
+  next.scale += delta(12);
   return next;
 }
 
@@ -172,9 +176,9 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   compute_residuals();
   Matrix6d noise = options.known_noise_covariance ? *options.known_noise_covariance
                                                   : EstimateNoise(residuals, parameters, NoiseModel::kTwoVariances);
-  Eigen::MatrixXd H(parameters, parameters);
-  Eigen::VectorXd g(parameters);
-  JacobianRow J(6, parameters);
+  NormalMatrix H;
+  ParameterVector g;
+  JacobianRow J;
   const int rounds = options.known_noise_covariance ? 1 : std::max(1, options.noise_estimation_rounds);
   bool converged = false;
   for (int round = 0; round < rounds; ++round) {
@@ -187,14 +191,14 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
       g.setZero();
       for (const Station& station : stations) {
         const Vector6d r = Residual(station, state, &J);
-        const Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxParameters, 6> JtW =
-            J.transpose() * information;
-        H.noalias() += JtW * J;
+        const Eigen::Matrix<double, kMaxParameters, 6> JtW = J.transpose() * information;
+        H.noalias() += JtW.lazyProduct(J);
         g.noalias() += JtW * r;
       }
-      const Eigen::LDLT<Eigen::MatrixXd> ldlt(H);
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(H.topLeftCorner(parameters, parameters));
       if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) break;
-      Eigen::VectorXd delta = -ldlt.solve(g);
+      ParameterVector delta = ParameterVector::Zero();
+      delta.head(parameters) = -ldlt.solve(g.head(parameters));
       // Gauss-Newton with step halving: a step that raises the cost is shortened.
       State candidate = Update(state, delta);
       double candidate_cost = Cost(stations, candidate, information);
@@ -208,7 +212,9 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
         break;
       }
       state = candidate;
-      const bool small_step = delta.norm() < 1e-12 || cost - candidate_cost <= 1e-14 * cost;
+      // Converged when a step gains less than 1e-10 of the cost: far below what the noise
+      // estimate itself is known to.
+      const bool small_step = delta.norm() < 1e-12 || cost - candidate_cost <= 1e-10 * cost;
       cost = candidate_cost;
       if (small_step) {
         converged = true;
@@ -216,7 +222,11 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
       }
     }
     compute_residuals();
-    if (!options.known_noise_covariance) noise = EstimateNoise(residuals, parameters, model);
+    if (options.known_noise_covariance) break;
+    const Matrix6d previous = noise;
+    noise = EstimateNoise(residuals, parameters, model);
+    // Another round changes little once the noise estimate has settled.
+    if (((noise - previous).diagonal().cwiseQuotient(previous.diagonal())).cwiseAbs().maxCoeff() < 0.01) break;
   }
 
   // Covariance from the Gauss-Newton information at the solution and the final noise estimate.
@@ -224,9 +234,9 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   H.setZero();
   for (const Station& station : stations) {
     Residual(station, state, &J);
-    H.noalias() += J.transpose() * information * J;
+    H.noalias() += (J.transpose() * information).lazyProduct(J);
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(H);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(H.topLeftCorner(parameters, parameters));
   if (eigen.eigenvalues()(0) <= 1e-12 * eigen.eigenvalues().maxCoeff()) {
     result.message = "the stations do not determine eMc and fMo (singular information matrix)";
     return result;
