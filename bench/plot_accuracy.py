@@ -165,8 +165,13 @@ def plot_targets(rows, path):
         factors = [value(mine[l]["oracle_factor"]) for l in labels]
         x = range(len(labels))
         top = 2.0
+        low = [value(mine[l]["ours_over_oracle_low"]) for l in labels]
+        high = [value(mine[l]["ours_over_oracle_high"]) for l in labels]
         axis.bar([i - width / 2 for i in x], [min(o, top) for o in ours], width,
-                 label="eyeloop / oracle", color="black")
+                 label="eyeloop / oracle (95% bootstrap interval)", color="black",
+                 yerr=[[max(0.0, o - lo) for o, lo in zip(ours, low)],
+                       [max(0.0, min(hi, top) - o) for o, hi in zip(ours, high)]],
+                 error_kw=dict(ecolor="tab:gray", capsize=2, linewidth=1))
         axis.bar([i + width / 2 for i in x], [min(p, top) for p in peers], width,
                  label="best peer / oracle", color="tab:orange")
         for i, (o, p) in enumerate(zip(ours, peers)):

@@ -45,3 +45,4 @@ eyeloop_add_test(calib/peer_methods_test LIBRARIES eyeloop::calib visp_core visp
 eyeloop_add_test(calib/outliers_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/subset_estimates_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/observability_test LIBRARIES eyeloop::calib)
+eyeloop_add_test(calib/real_data_test LIBRARIES eyeloop::calib)
