@@ -10,19 +10,11 @@
 namespace eyeloop::calib {
 namespace {
 
+using test::Pose;
+using test::Rot;
+
 using test::MatricesNear;
 using test::PosesNear;
-
-Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = R;
-  pose.translation() = t;
-  return pose;
-}
-
-Eigen::Matrix3d Rot(double angle, const Eigen::Vector3d& axis) {
-  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-}
 
 class KroneckerTest : public ::testing::Test {
  protected:

@@ -13,18 +13,10 @@
 namespace eyeloop::calib {
 namespace {
 
+using test::Pose;
+using test::Rot;
+
 constexpr double kDegree = M_PI / 180.0;
-
-Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = R;
-  pose.translation() = t;
-  return pose;
-}
-
-Eigen::Matrix3d Rot(double angle, const Eigen::Vector3d& axis) {
-  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-}
 
 ::testing::AssertionResult AllBelow(const std::vector<double>& values, double limit) {
   for (size_t i = 0; i < values.size(); ++i) {

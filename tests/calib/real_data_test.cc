@@ -4,6 +4,7 @@
 #include "calib/station_io.h"
 
 #include "test_utilities/eigen_compare.h"
+#include "test_utilities/random_poses.h"
 
 #include <gtest/gtest.h>
 
@@ -12,11 +13,9 @@
 namespace eyeloop::calib {
 namespace {
 
-const std::string kHandEyeData = std::string(EYELOOP_SHARED_DATA_DIR) + "/handeye";
+using test::Rot;
 
-Eigen::Matrix3d Rot(double angle, const Eigen::Vector3d& axis) {
-  return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
-}
+const std::string kHandEyeData = std::string(EYELOOP_SHARED_DATA_DIR) + "/handeye";
 
 TEST(RealDataTest, VispTutorialSetAgreesWithVispsOwnAnswer) {
   const std::string folder = kHandEyeData + "/visp-3.5-tutorial";

@@ -15,23 +15,15 @@
 namespace eyeloop::calib {
 namespace {
 
+using test::Pose;
+using test::Rot;
+
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using test::MatricesNear;
 using test::PosesNear;
 
 constexpr double kDegree = M_PI / 180.0;
-
-Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = R;
-  pose.translation() = t;
-  return pose;
-}
-
-Eigen::Matrix3d Rot(double angle, const Eigen::Vector3d& axis) {
-  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-}
 
 Eigen::Vector3d Log(const Eigen::Matrix3d& R) {
   const Eigen::AngleAxisd angle_axis(R);

@@ -14,18 +14,10 @@
 namespace eyeloop::calib {
 namespace {
 
+using test::Pose;
+using test::Rot;
+
 using test::PosesNear;
-
-Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = R;
-  pose.translation() = t;
-  return pose;
-}
-
-Eigen::Matrix3d Rot(double angle, const Eigen::Vector3d& axis) {
-  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-}
 
 std::vector<std::vector<int>> SubsetsOf(const std::vector<SubsetEstimate>& estimates) {
   std::vector<std::vector<int>> subsets;

@@ -10,6 +10,19 @@
 
 namespace eyeloop::test {
 
+/// The pose (R, t).
+inline Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = R;
+  pose.translation() = t;
+  return pose;
+}
+
+/// A rotation of `angle` rad about `axis` (normalised here).
+inline Eigen::Matrix3d Rot(double angle, const Eigen::Vector3d& axis) {
+  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+}
+
 /// A rotation of `angle` rad about a uniformly random axis.
 inline Eigen::Matrix3d RandomRotation(std::mt19937& rng, double angle) {
   std::normal_distribution<double> normal(0.0, 1.0);
