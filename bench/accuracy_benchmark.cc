@@ -515,7 +515,8 @@ std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int
 const char* kRealisticHeader =
     "experiment,scenario,parameter,stations,outlier_fraction,method,trials,rotation_failures,"
     "translation_failures,median_rotation_deg,median_translation_mm,p90_rotation_deg,"
-    "p90_translation_mm,median_scale_error_percent,max_scale_error_percent,mean_time_us\n";
+    "p90_translation_mm,median_scale_error_percent,p90_scale_error_percent,max_scale_error_percent,"
+    "mean_time_us\n";
 
 // One verdict line of the targets table. The ratios carry a 95% interval from a paired
 // bootstrap over the trials (the methods ran on the same stations), so that a miss by a hair
@@ -635,6 +636,8 @@ void RunRealisticExperiment(const std::string& folder, const std::string& experi
           << Number(Median(e.translation_mm)) << ',' << Number(Quantile(e.rotation_deg, 0.9)) << ','
           << Number(Quantile(e.translation_mm, 0.9)) << ','
           << (e.scale_error_percent.empty() ? "" : Number(Median(e.scale_error_percent))) << ','
+          << (e.scale_error_percent.empty() ? "" : Number(Quantile(e.scale_error_percent, 0.9)))
+          << ','
           << (e.scale_error_percent.empty()
                   ? ""
                   : Number(*std::max_element(e.scale_error_percent.begin(), e.scale_error_percent.end())))

@@ -46,3 +46,7 @@ eyeloop_add_test(calib/outliers_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/subset_estimates_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/observability_test LIBRARIES eyeloop::calib)
 eyeloop_add_test(calib/real_data_test LIBRARIES eyeloop::calib)
+
+# The executable's commands, run as a user would.
+eyeloop_add_test(app/calibrate_command_test LIBRARIES eyeloop::calib visp_core nlohmann_json::nlohmann_json)
+add_dependencies(app_calibrate_command_test eyeloop)

@@ -1,4 +1,5 @@
 // Runs build/bin/eyeloop poses on synthetic images written to a temporary folder.
+#include "test_utilities/cli_fixture.h"
 #include "test_utilities/eigen_compare.h"
 #include "vision/synthetic_camera.h"
 
@@ -52,51 +53,17 @@ vision::CameraIntrinsics Intrinsics() {
   return intrinsics;
 }
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using Result = test::CommandResult;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::string Quote(const std::string& text) {
-  std::string quoted = "'";
-  for (const char c : text) quoted += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
-class PosesCommandTest : public ::testing::Test {
+class PosesCommandTest : public test::CliFixture {
  protected:
   void SetUp() override {
-    directory_ = fs::temp_directory_path() /
-                 ("eyeloop_poses_command_test_" + std::to_string(::getpid()) + "_" +
-                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
+    CliFixture::SetUp();
     camera_xml_ = Path("camera.xml");
     std::ofstream(camera_xml_) << kCameraXml;
   }
-  void TearDown() override { fs::remove_all(directory_); }
 
-  std::string Path(const std::string& name) const { return (directory_ / name).string(); }
-
-  Result Run(const std::vector<std::string>& arguments) const {
-    std::string command = Quote(std::string(EYELOOP_BINARY_DIR) + "/bin/eyeloop") + " poses";
-    for (const std::string& argument : arguments) command += " " + Quote(argument);
-    command += " >" + Quote(Path("stdout.txt")) + " 2>" + Quote(Path("stderr.txt"));
-    const int status = std::system(command.c_str());
-    Result result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = ReadFile(Path("stdout.txt"));
-    result.err = ReadFile(Path("stderr.txt"));
-    return result;
-  }
+  Result Run(const std::vector<std::string>& arguments) const { return CliFixture::Run("poses", arguments); }
 
   void Write(const vision::GrayImage& image, const std::string& name) const {
     const cv::Mat mat(image.height, image.width, CV_8UC1,
@@ -117,7 +84,6 @@ class PosesCommandTest : public ::testing::Test {
           name);
   }
 
-  fs::path directory_;
   std::string camera_xml_;
   std::mt19937 rng_{2024};
 };

@@ -1,0 +1,182 @@
+// Runs build/bin/eyeloop calibrate (and demo) on station files written to a temporary folder.
+#include "calib/station_io.h"
+
+#include "test_utilities/cli_fixture.h"
+#include "test_utilities/eigen_compare.h"
+#include "test_utilities/random_poses.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpPoseVector.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace eyeloop {
+namespace {
+
+using test::Pose;
+using test::Rot;
+
+class CalibrateCommandTest : public test::CliFixture {
+ protected:
+  CalibrateCommandTest() {
+    eMc_ = Pose(Rot(1.3, {0.2, -0.4, 1.0}), {0.04, -0.03, 0.09});
+    fMo_ = Pose(Rot(0.4, {0, 0, 1}), {0.6, 0.1, 0.0});
+  }
+  std::string WriteStations(const std::vector<Eigen::Isometry3d>& fMe, const std::string& name) {
+    const std::string path = Path(name);
+    calib::WriteStationsCsv(path, test::StationsFromRobotPoses(fMe, eMc_, fMo_));
+    return path;
+  }
+  std::vector<Eigen::Isometry3d> GeneralPoses(int count) {
+    std::vector<Eigen::Isometry3d> fMe;
+    for (int i = 0; i < count; ++i) fMe.push_back(test::RandomPose(rng_, 1.0, 0.5));
+    return fMe;
+  }
+  nlohmann::json ReadJson(const std::string& name) const {
+    return nlohmann::json::parse(test::ReadTextFile(Path(name)));
+  }
+  std::mt19937 rng_{99};
+  Eigen::Isometry3d eMc_, fMo_;
+};
+
+Eigen::Isometry3d PoseFromJson(const nlohmann::json& pose) {
+  const std::vector<double> t = pose["translation"], q = pose["quaternion_wxyz"];
+  return calib::PoseFromTranslationQuaternion(Eigen::Vector3d(t[0], t[1], t[2]),
+                                              Eigen::Vector4d(q[0], q[1], q[2], q[3]));
+}
+
+TEST_F(CalibrateCommandTest, ExactStationsGiveEMcInJsonAndVispYaml) {
+  const std::string csv = WriteStations(GeneralPoses(8), "stations.csv");
+  const test::CommandResult result =
+      Run("calibrate", {csv, "--json", Path("out.json"), "--visp-yaml", Path("eMc.yaml")});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("verdict: full"), std::string::npos) << result.out;
+  const nlohmann::json json = ReadJson("out.json");
+  EXPECT_EQ(json["observability"], "full");
+  EXPECT_EQ(json["method"], "eyeloop");
+  EXPECT_EQ(json["inliers"].size(), 8u);
+  EXPECT_TRUE(json["outliers"].empty());
+  EXPECT_EQ(json["covariance"].size(), 6u);
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), eMc_, 1e-8, 1e-8));
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["fMo"]), fMo_, 1e-8, 1e-8));
+  vpPoseVector pose;
+  ASSERT_TRUE(vpPoseVector::loadYAML(Path("eMc.yaml"), pose));
+  const vpHomogeneousMatrix eMc(pose);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(eMc[i][3], eMc_.translation()(i), 1e-9);
+}
+
+TEST_F(CalibrateCommandTest, EveryMethodRuns) {
+  const std::string csv = WriteStations(GeneralPoses(6), "stations.csv");
+  for (const std::string method : {"linear", "subset-mean", "opencv-tsai", "opencv-park",
+                                   "opencv-horaud", "opencv-andreff", "opencv-daniilidis", "visp"}) {
+    const test::CommandResult result =
+        Run("calibrate", {csv, "--method", method, "--json", Path("out.json")});
+    ASSERT_EQ(result.exit_code, 0) << method << ": " << result.err;
+    const nlohmann::json json = ReadJson("out.json");
+    EXPECT_EQ(json["method"], method == "subset-mean" ? "subset-mean" : method);
+    EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), eMc_, 1e-6, 1e-6)) << method;
+    // ViSP's own printing must not reach eyeloop's output.
+    EXPECT_EQ(result.out.find("VVS"), std::string::npos) << method;
+  }
+}
+
+TEST_F(CalibrateCommandTest, PureTranslationsReportTheRotationOnlyAndRefuseTheYaml) {
+  const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
+  const std::vector<Eigen::Isometry3d> fMe = {
+      start, start * Pose(Eigen::Matrix3d::Identity(), {0.1, 0, 0}),
+      start * Pose(Eigen::Matrix3d::Identity(), {0, 0.1, 0}),
+      start * Pose(Eigen::Matrix3d::Identity(), {0, 0.05, 0.1})};
+  const std::string csv = WriteStations(fMe, "translations.csv");
+  const test::CommandResult result =
+      Run("calibrate", {csv, "--json", Path("out.json"), "--visp-yaml", Path("eMc.yaml")});
+  EXPECT_EQ(result.exit_code, 3);
+  EXPECT_NE(result.err.find("translation is not determined"), std::string::npos) << result.err;
+  EXPECT_FALSE(std::filesystem::exists(Path("eMc.yaml")));
+  const nlohmann::json json = ReadJson("out.json");
+  EXPECT_EQ(json["observability"], "rotation_only");
+  EXPECT_TRUE(json["eMc"]["translation"].is_null());
+  EXPECT_FALSE(json["eMc"]["quaternion_wxyz"].is_null());
+}
+
+// Translations along one line determine nothing (seed Table 3.1 needs independent ones).
+TEST_F(CalibrateCommandTest, TranslationsAlongOneLineExit3) {
+  const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
+  std::vector<Eigen::Isometry3d> fMe;
+  for (int i = 0; i < 4; ++i) fMe.push_back(start * Pose(Eigen::Matrix3d::Identity(), {0.05 * i, 0, 0}));
+  const test::CommandResult result =
+      Run("calibrate", {WriteStations(fMe, "line.csv"), "--json", Path("out.json")});
+  EXPECT_EQ(result.exit_code, 3) << result.out << result.err;
+  EXPECT_NE(result.out.find("unobservable"), std::string::npos) << result.out;
+  const nlohmann::json json = ReadJson("out.json");
+  EXPECT_EQ(json["observability"], "unobservable");
+  EXPECT_TRUE(json["eMc"]["quaternion_wxyz"].is_null());
+}
+
+TEST_F(CalibrateCommandTest, BadInputExits2NamingFileAndLine) {
+  std::ofstream(Path("bad.csv"))
+      << "fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz\n"
+      << "0,0,0,1,0,0,0,0,0,0.5,1,0,0,0\n"
+      << "0,0,0,1,0,0,0,0,0,0.5,0,0,0,0\n";
+  const test::CommandResult bad = Run("calibrate", {Path("bad.csv"), "--json", Path("out.json")});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.csv:3"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(Path("out.json")));
+  EXPECT_EQ(Run("calibrate", {Path("missing.csv")}).exit_code, 2);
+  EXPECT_EQ(Run("calibrate", {WriteStations(GeneralPoses(4), "s.csv"), "--method", "nope"}).exit_code, 2);
+  EXPECT_EQ(Run("calibrate", {WriteStations(GeneralPoses(4), "s.csv"), "--scale", "sideways"}).exit_code, 2);
+  EXPECT_EQ(Run("calibrate", {}).exit_code, 2);
+}
+
+TEST_F(CalibrateCommandTest, EyeToHandNamesFMcAndEMo) {
+  const Eigen::Isometry3d fMc = Pose(Rot(2.0, {1, 1, 0}), {0.7, -0.2, 0.8});
+  const Eigen::Isometry3d eMo = Pose(Rot(0.3, {0, 1, 0}), {0.0, 0.02, 0.1});
+  std::vector<calib::Station> stations;
+  for (const Eigen::Isometry3d& fMe : GeneralPoses(6)) {
+    stations.push_back({fMe, fMc.inverse() * fMe * eMo});
+  }
+  calib::WriteStationsCsv(Path("eth.csv"), stations);
+  const test::CommandResult result =
+      Run("calibrate", {Path("eth.csv"), "--eye-to-hand", "--json", Path("out.json")});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json json = ReadJson("out.json");
+  ASSERT_TRUE(json.contains("fMc"));
+  EXPECT_FALSE(json.contains("eMc"));
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["fMc"]), fMc, 1e-8, 1e-8));
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMo"]), eMo, 1e-8, 1e-8));
+}
+
+TEST_F(CalibrateCommandTest, CommonScaleIsReported) {
+  std::vector<calib::Station> stations = test::StationsFromRobotPoses(GeneralPoses(6), eMc_, fMo_);
+  for (calib::Station& station : stations) station.cMo.translation() /= 3.0;
+  calib::WriteStationsCsv(Path("scaled.csv"), stations);
+  const test::CommandResult result =
+      Run("calibrate", {Path("scaled.csv"), "--scale", "common", "--json", Path("out.json")});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json json = ReadJson("out.json");
+  EXPECT_NEAR(json["scale"].get<double>(), 3.0, 1e-8);
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), eMc_, 1e-8, 1e-8));
+}
+
+TEST_F(CalibrateCommandTest, DemoCalibratesSimulatedStations) {
+  const test::CommandResult result = Run("demo", {"--json", Path("demo.json"), "--seed", "4"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json json = ReadJson("demo.json");
+  EXPECT_EQ(json["estimate"]["observability"], "full");
+  EXPECT_EQ(json["estimate"]["outliers"], json["true_outliers"]);
+  EXPECT_LT(json["comparison"][0]["rotation_error_deg"].get<double>(), 0.2);
+  EXPECT_LT(json["comparison"][0]["translation_error_mm"].get<double>(), 3.0);
+}
+
+TEST_F(CalibrateCommandTest, HelpExits0) {
+  for (const std::string command : {"calibrate", "demo", "poses"}) {
+    const test::CommandResult result = Run(command, {"--help"});
+    EXPECT_EQ(result.exit_code, 0) << command;
+    EXPECT_NE(result.out.find("usage: eyeloop " + command), std::string::npos) << result.out;
+  }
+}
+
+}  // namespace
+}  // namespace eyeloop
