@@ -22,7 +22,8 @@
 // Part (b), realistic absolute stations (sim::SimulateStations), over many seeded trials: median
 //   rotation (deg) and translation (mm) errors of eMc for eyeloop's pipeline, its linear start,
 //   each peer, and the known-noise maximum-likelihood estimate on the clean stations
-//   (RefineMaximumLikelihood with known_noise_covariance = the simulator's camera noise),
+//   (RefineMaximumLikelihood with known_noise_covariance = the simulator's camera noise, in the
+//   units of the measured translations),
 //   started at the truth ("oracle") and at the pipeline's answer ("oracle-from-ours").
 //   With an unknown common scale (sim scale 2, ScaleModel::kCommon) the peers, which have no
 //   scale model, run on the stations as reported and again at the true scale
@@ -47,11 +48,9 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
-#include <iostream>
 #include <limits>
 #include <map>
 #include <random>
-#include <sstream>
 #include <string>
 #include <tuple>
 #include <utility>

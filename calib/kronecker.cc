@@ -341,7 +341,9 @@ double RotationNoiseFromInvariants(const std::vector<Motion>& motions) {
   for (const Motion& motion : motions) {
     squares.push_back(std::pow(RotationAngle(motion.A.linear()) - RotationAngle(motion.B.linear()), 2));
   }
-  const size_t middle = squares.size() / 2;
+  // The lower median: with two motions, the smaller difference (the larger would let one noisy
+  // motion inflate the floor until nothing counts as determined).
+  const size_t middle = (squares.size() - 1) / 2;
   std::nth_element(squares.begin(), squares.begin() + middle, squares.end());
   return std::sqrt(squares[middle] / 0.455);
 }

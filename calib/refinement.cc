@@ -102,7 +102,7 @@ Matrix6d EstimateNoise(const std::vector<Vector6d>& residuals, int parameters, N
     if (model == NoiseModel::kDiagonal) {
       // Each variance is shrunk towards its group's mean (translation, rotation) with the weight
       // of kPriorResiduals residuals, so that few stations do not give wild variances.
-      constexpr double kPriorResiduals = 4.0;
+      constexpr double kPriorResiduals = 1.0;
       Vector6d variances = covariance.diagonal();
       for (int group = 0; group < 2; ++group) {
         const double mean = variances.segment<3>(3 * group).mean();
@@ -165,9 +165,8 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   const NoiseModel model =
       options.noise_model != NoiseModel::kAuto
           ? options.noise_model
-          : stations.size() >= 40 ? NoiseModel::kFullCovariance
-          : stations.size() >= 6  ? NoiseModel::kDiagonal
-                                  : NoiseModel::kTwoVariances;
+          : stations.size() >= 100 ? NoiseModel::kFullCovariance
+          : NoiseModel::kDiagonal;
 
   std::vector<Vector6d> residuals(stations.size());
   const auto compute_residuals = [&] {

@@ -5,9 +5,10 @@
 //   r_t = t_pred / scale - t_meas                      (units of t_meas: m when metric)
 //   r_R = log(R_pred * R_meas^T)                       (rad, rotation vector)
 // The 6x6 covariance of (r_t, r_R) is estimated from the data themselves (alternating with the
-// pose estimate), so no noise level is hand-set: one variance for rotation and one for
-// translation with few stations, the full 6x6 covariance (anisotropic PnP noise, correlated
-// translation and rotation) with enough of them. Robot noise maps into the same residuals.
+// pose estimate), so no noise level is hand-set: six variances (depth noise is typically several
+// times the lateral one), each shrunk towards its group's mean so that a few stations still give
+// sane weights, and the full 6x6 covariance (correlated translation and rotation) once there are
+// enough stations to estimate it. Robot noise maps into the same residuals.
 #pragma once
 
 #include "calib/station.h"
@@ -23,8 +24,8 @@ namespace eyeloop::calib {
 
 /// How the residual covariance is estimated.
 enum class NoiseModel {
-  kAuto,            ///< by the number of stations N: kTwoVariances below 6, kDiagonal below 40,
-                    ///< kFullCovariance from 40 on (each needs a few residuals per unknown)
+  kAuto,            ///< kDiagonal below 100 stations, kFullCovariance from 100 on (21
+                    ///< unknowns need many residuals before they beat six)
   kTwoVariances,    ///< sigma_t^2 I3 and sigma_R^2 I3
   kDiagonal,        ///< six variances: depth noise differs from lateral noise
   kFullCovariance,  ///< 21 unknowns: correlated translation and rotation noise too

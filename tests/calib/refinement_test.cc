@@ -283,7 +283,11 @@ TEST(RefinementNoiseTest, CommonScaleIsRecovered) {
         simulated.stations, Perturbed(simulated.eMc, 2.0 * kDegree, 0.01), 1.8, options);
     ASSERT_TRUE(result.converged) << result.message;
     EXPECT_NEAR(result.scale, 2.0, 0.02) << "seed " << seed;
-    EXPECT_TRUE(PosesNear(result.eMc, simulated.eMc, 5e-3, 5e-3)) << "seed " << seed;
+    // eMc's translation moves with the scale: a relative scale error e shifts it by about
+    // e times the viewing distance (0.5 m here, up to 0.6 m), on top of the metric noise.
+    const double scale_error = std::abs(result.scale - 2.0) / 2.0;
+    EXPECT_TRUE(PosesNear(result.eMc, simulated.eMc, 5e-3, 0.6 * scale_error + 2e-3))
+        << "seed " << seed;
   }
 }
 
