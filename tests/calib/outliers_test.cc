@@ -3,6 +3,7 @@
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/station_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -27,19 +28,11 @@ constexpr double kDegree = M_PI / 180.0;
   return ::testing::AssertionSuccess();
 }
 
-class OutliersTest : public ::testing::Test {
+class OutliersTest : public test::StationFixture {
  protected:
-  OutliersTest() : rng_(555) {
-    eMc_ = Pose(Rot(1.2, {0.5, 0.5, -1.0}), {0.03, 0.06, 0.1});
-    fMo_ = Pose(Rot(2.1, {0.2, 1.0, 0.1}), {0.4, -0.5, 0.2});
-  }
-  std::vector<Station> RandomStations(int count) {
-    std::vector<Eigen::Isometry3d> fMe;
-    for (int i = 0; i < count; ++i) fMe.push_back(test::RandomPose(rng_, 1.0, 0.5));
-    return test::StationsFromRobotPoses(fMe, eMc_, fMo_);
-  }
-  std::mt19937 rng_;
-  Eigen::Isometry3d eMc_, fMo_;
+  OutliersTest()
+      : StationFixture(555, Pose(Rot(1.2, {0.5, 0.5, -1.0}), {0.03, 0.06, 0.1}),
+                       Pose(Rot(2.1, {0.2, 1.0, 0.1}), {0.4, -0.5, 0.2})) {}
 };
 
 TEST_F(OutliersTest, ExactStationsWithTheTrueEMcDoNotDeviate) {

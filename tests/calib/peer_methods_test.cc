@@ -3,6 +3,7 @@
 #include "calib/input_error.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/station_fixture.h"
 
 #include <gtest/gtest.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -21,19 +22,11 @@ using test::Rot;
 
 using test::PosesNear;
 
-class PeerMethodsTest : public ::testing::Test {
+class PeerMethodsTest : public test::StationFixture {
  protected:
-  PeerMethodsTest() : rng_(1234) {
-    eMc_ = Pose(Rot(1.4, {0.1, -0.3, 1.0}), {0.05, -0.02, 0.07});
-    fMo_ = Pose(Rot(0.6, {1, 0.5, 0}), {0.6, 0.2, -0.1});
-  }
-  std::vector<Station> RandomStations(int count) {
-    std::vector<Eigen::Isometry3d> fMe;
-    for (int i = 0; i < count; ++i) fMe.push_back(test::RandomPose(rng_, 1.0, 0.5));
-    return test::StationsFromRobotPoses(fMe, eMc_, fMo_);
-  }
-  std::mt19937 rng_;
-  Eigen::Isometry3d eMc_, fMo_;
+  PeerMethodsTest()
+      : StationFixture(1234, Pose(Rot(1.4, {0.1, -0.3, 1.0}), {0.05, -0.02, 0.07}),
+                       Pose(Rot(0.6, {1, 0.5, 0}), {0.6, 0.2, -0.1})) {}
 };
 
 // On exact data (10 stations, rotations up to 1 rad) every peer, OpenCV's five and ViSP's, is

@@ -4,6 +4,7 @@
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/station_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -68,19 +69,11 @@ sim::StationSimulationOptions Simulation(int station_count, std::uint32_t seed) 
   return options;
 }
 
-class RefinementTest : public ::testing::Test {
+class RefinementTest : public test::StationFixture {
  protected:
-  RefinementTest() : rng_(77) {
-    eMc_ = Pose(Rot(1.3, {0.2, -0.4, 0.9}), {0.04, -0.03, 0.09});
-    fMo_ = Pose(Rot(0.8, {1, 0, 1}), {0.7, -0.2, 0.1});
-  }
-  std::vector<Station> RandomStations(int count) {
-    std::vector<Eigen::Isometry3d> fMe;
-    for (int i = 0; i < count; ++i) fMe.push_back(test::RandomPose(rng_, 1.0, 0.5));
-    return test::StationsFromRobotPoses(fMe, eMc_, fMo_);
-  }
-  std::mt19937 rng_;
-  Eigen::Isometry3d eMc_, fMo_;
+  RefinementTest()
+      : StationFixture(77, Pose(Rot(1.3, {0.2, -0.4, 0.9}), {0.04, -0.03, 0.09}),
+                       Pose(Rot(0.8, {1, 0, 1}), {0.7, -0.2, 0.1})) {}
 };
 
 TEST_F(RefinementTest, ExactStationsRecoverTheTruthFromAPerturbedStart) {

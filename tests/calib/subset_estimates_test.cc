@@ -3,6 +3,7 @@
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/station_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -25,19 +26,11 @@ std::vector<std::vector<int>> SubsetsOf(const std::vector<SubsetEstimate>& estim
   return subsets;
 }
 
-class SubsetEstimatesTest : public ::testing::Test {
+class SubsetEstimatesTest : public test::StationFixture {
  protected:
-  SubsetEstimatesTest() : rng_(2718) {
-    eMc_ = Pose(Rot(1.5, {0.1, 0.2, 1.0}), {0.05, -0.01, 0.06});
-    fMo_ = Pose(Rot(0.3, {0, 0, 1}), {0.6, 0.1, 0.0});
-  }
-  std::vector<Station> RandomStations(int count) {
-    std::vector<Eigen::Isometry3d> fMe;
-    for (int i = 0; i < count; ++i) fMe.push_back(test::RandomPose(rng_, 1.0, 0.5));
-    return test::StationsFromRobotPoses(fMe, eMc_, fMo_);
-  }
-  std::mt19937 rng_;
-  Eigen::Isometry3d eMc_, fMo_;
+  SubsetEstimatesTest()
+      : StationFixture(2718, Pose(Rot(1.5, {0.1, 0.2, 1.0}), {0.05, -0.01, 0.06}),
+                       Pose(Rot(0.3, {0, 0, 1}), {0.6, 0.1, 0.0})) {}
 };
 
 TEST_F(SubsetEstimatesTest, SubsetsAreReproducibleDistinctSortedAndOfTheRequestedSize) {
