@@ -80,7 +80,8 @@ int RunCalibrate(const Arguments& arguments) {
                    &estimator);
   parser.AddOption("seed", "S", "seed of the random subsets", &seed);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
-  if (inputs.size() != 1) throw InputError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
+  if (inputs.size() != 1)
+    throw InputError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
 
   calib::PipelineOptions options;
   options.scale = ParseScale(scale);
@@ -93,7 +94,8 @@ int RunCalibrate(const Arguments& arguments) {
   mean_options.rotation = calib::ParseRotationParameterization(average);
   mean_options.estimator = calib::ParseLocationEstimator(estimator);
   const bool is_peer = method != "eyeloop" && method != "linear" && method != "subset-mean";
-  const calib::PeerMethod peer = is_peer ? calib::ParsePeerMethod(method) : calib::PeerMethod::kVisp;
+  const calib::PeerMethod peer =
+      is_peer ? calib::ParsePeerMethod(method) : calib::PeerMethod::kVisp;
   if (is_peer && options.scale != calib::ScaleModel::kMetric) {
     throw InputError("--scale " + scale + " needs method eyeloop, linear or subset-mean; " +
                      method + " assumes metric camera poses");

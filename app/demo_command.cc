@@ -41,7 +41,8 @@ int RunDemo(const Arguments& arguments) {
       "several stations (camera-pose noise, some wrong detections), calibrates eMc with\n"
       "eyeloop's pipeline, and compares it and OpenCV's and ViSP's methods with the truth.");
   parser.AddOption("stations", "N", "number of simulated stations", &stations);
-  parser.AddOption("outliers", "FRACTION", "fraction of stations with a wrong target pose", &outliers);
+  parser.AddOption("outliers", "FRACTION", "fraction of stations with a wrong target pose",
+                   &outliers);
   parser.AddOption("noise", "MM,MRAD",
                    "camera-pose noise: lateral translation sigma (mm; depth gets 3x) and rotation "
                    "sigma (mrad)",
@@ -64,9 +65,9 @@ int RunDemo(const Arguments& arguments) {
   simulation.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
 
   std::cout << "[1/3] simulating " << simulation.station_count << " stations: camera 0.5 m from "
-            << "the target, noise " << sigmas[0] << " mm (depth x3) and " << sigmas[1]
-            << " mrad, " << std::lround(100 * simulation.outlier_fraction)
-            << " % wrong detections (seed " << simulation.seed << ")\n";
+            << "the target, noise " << sigmas[0] << " mm (depth x3) and " << sigmas[1] << " mrad, "
+            << std::lround(100 * simulation.outlier_fraction) << " % wrong detections (seed "
+            << simulation.seed << ")\n";
   const sim::SimulatedStations simulated = sim::SimulateStations(simulation);
   if (!csv_path.empty()) {
     calib::WriteStationsCsv(csv_path, simulated.stations);
@@ -88,7 +89,8 @@ int RunDemo(const Arguments& arguments) {
   std::cout << (simulated.outliers.empty() ? " none" : "") << "\n";
   nlohmann::ordered_json comparison = nlohmann::ordered_json::array();
   std::cout << "      " << std::left << std::setw(20) << "method" << std::right << std::setw(14)
-            << "rotation deg" << std::setw(16) << "translation mm" << "\n";
+            << "rotation deg" << std::setw(16) << "translation mm"
+            << "\n";
   const auto report = [&](const calib::HandEyeEstimate& result, double milliseconds) {
     std::cout << "      " << std::left << std::setw(20) << result.method << std::right;
     nlohmann::ordered_json row = {{"method", result.method}};
@@ -123,8 +125,9 @@ int RunDemo(const Arguments& arguments) {
   if (!json_path.empty()) {
     nlohmann::ordered_json json;
     json["estimate"] = EstimateToJson(estimate, context);
-    json["true_eMc"] = {{"translation", {simulated.eMc.translation().x(), simulated.eMc.translation().y(),
-                                         simulated.eMc.translation().z()}}};
+    json["true_eMc"] = {{"translation",
+                         {simulated.eMc.translation().x(), simulated.eMc.translation().y(),
+                          simulated.eMc.translation().z()}}};
     const Eigen::Vector4d q = calib::QuaternionWxyz(simulated.eMc.linear());
     json["true_eMc"]["quaternion_wxyz"] = {q(0), q(1), q(2), q(3)};
     json["true_outliers"] = simulated.outliers;

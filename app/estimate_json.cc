@@ -17,16 +17,18 @@ nlohmann::ordered_json Matrix(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-nlohmann::ordered_json Pose(const Eigen::Isometry3d& pose, bool rotation_known, bool translation_known) {
-  return {{"translation", translation_known ? Vector(pose.translation()) : nlohmann::ordered_json()},
-          {"quaternion_wxyz",
-           rotation_known ? Vector(calib::QuaternionWxyz(pose.linear())) : nlohmann::ordered_json()}};
+nlohmann::ordered_json Pose(const Eigen::Isometry3d& pose, bool rotation_known,
+                            bool translation_known) {
+  return {
+      {"translation", translation_known ? Vector(pose.translation()) : nlohmann::ordered_json()},
+      {"quaternion_wxyz",
+       rotation_known ? Vector(calib::QuaternionWxyz(pose.linear())) : nlohmann::ordered_json()}};
 }
 
 }  // namespace
 
 nlohmann::ordered_json EstimateToJson(const calib::HandEyeEstimate& estimate,
-                              const EstimateJsonContext& context) {
+                                      const EstimateJsonContext& context) {
   using calib::Observability;
   nlohmann::ordered_json json;
   const bool rotation_known = estimate.IsRotationUsable();
@@ -46,16 +48,17 @@ nlohmann::ordered_json EstimateToJson(const calib::HandEyeEstimate& estimate,
     json["scale_observable"] = estimate.scale_observable;
     if (estimate.scale) json["scale"] = *estimate.scale;
     if (!estimate.scales.empty()) {
-      json["scales"] = Vector(Eigen::Map<const Eigen::VectorXd>(estimate.scales.data(),
-                                                                 estimate.scales.size()));
+      json["scales"] =
+          Vector(Eigen::Map<const Eigen::VectorXd>(estimate.scales.data(), estimate.scales.size()));
     }
   }
   json["inliers"] = estimate.inliers;
   json["outliers"] = estimate.outliers;
-  json["covariance"] = estimate.covariance ? Matrix(*estimate.covariance) : nlohmann::ordered_json();
-  json["covariance_order"] =
-      std::string("translation (m) then rotation (rad) of ") + hand_eye_name +
-      ", both in the " + (context.eye_to_hand ? "robot base" : "end-effector") + " frame";
+  json["covariance"] =
+      estimate.covariance ? Matrix(*estimate.covariance) : nlohmann::ordered_json();
+  json["covariance_order"] = std::string("translation (m) then rotation (rad) of ") +
+                             hand_eye_name + ", both in the " +
+                             (context.eye_to_hand ? "robot base" : "end-effector") + " frame";
   nlohmann::ordered_json residuals = {
       {"motions", estimate.motion_count},
       {"motion_rotation_rms_rad", estimate.rotation_residual_rms},

@@ -18,6 +18,6 @@ struct EstimateJsonContext {
 ///  "scales", "inliers", "outliers", "covariance": 6x6 | null, "residuals": {...}, "method"}.
 /// An undetermined component is null, never a number that looks known.
 nlohmann::ordered_json EstimateToJson(const calib::HandEyeEstimate& estimate,
-                              const EstimateJsonContext& context);
+                                      const EstimateJsonContext& context);
 
 }  // namespace eyeloop::app

@@ -22,23 +22,23 @@ void PrintSummary(std::ostream& out, const calib::HandEyeEstimate& estimate,
     const Eigen::Vector4d q = calib::QuaternionWxyz(estimate.eMc.linear());
     const Eigen::AngleAxisd angle_axis(estimate.eMc.linear());
     const Eigen::Vector3d theta_u = angle_axis.angle() * angle_axis.axis();
-    out << name << " rotation: quaternion (w x y z) " << q.transpose()
-        << "\n" << std::string(std::string(name).size(), ' ') << "           theta-u (rad) "
+    out << name << " rotation: quaternion (w x y z) " << q.transpose() << "\n"
+        << std::string(std::string(name).size(), ' ') << "           theta-u (rad) "
         << theta_u.transpose() << "\n";
     if (estimate.observability == Observability::kFull) {
       out << name << " translation (m): " << estimate.eMc.translation().transpose() << "\n";
     } else if (estimate.observability == Observability::kTranslationUpToLine) {
-      out << name << " translation (m): " << estimate.eMc.translation().transpose()
-          << " + alpha * " << estimate.free_translation_axis->transpose()
-          << "  (alpha unknown)\n";
+      out << name << " translation (m): " << estimate.eMc.translation().transpose() << " + alpha * "
+          << estimate.free_translation_axis->transpose() << "  (alpha unknown)\n";
     } else {
       out << name << " translation: not determined\n";
     }
   }
   if (estimate.covariance) {
     const Eigen::VectorXd sigma = estimate.covariance->diagonal().cwiseSqrt();
-    out << std::setprecision(3) << "1-sigma: translation (mm) " << (1000.0 * sigma.head(3)).transpose()
-        << ", rotation (deg) " << (sigma.tail(3) * 180.0 / M_PI).transpose() << "\n";
+    out << std::setprecision(3) << "1-sigma: translation (mm) "
+        << (1000.0 * sigma.head(3)).transpose() << ", rotation (deg) "
+        << (sigma.tail(3) * 180.0 / M_PI).transpose() << "\n";
   }
   if (context.scale_requested) {
     out << std::setprecision(6);
@@ -55,8 +55,9 @@ void PrintSummary(std::ostream& out, const calib::HandEyeEstimate& estimate,
     for (int i : estimate.outliers) out << " " << i;
     out << "\n";
   }
-  out << std::setprecision(4) << "residuals: AX=XB rotation " << estimate.rotation_residual_rms * 180.0 / M_PI
-      << " deg, translation " << estimate.translation_residual_rms * 1000.0 << " mm (RMS over motions)";
+  out << std::setprecision(4) << "residuals: AX=XB rotation "
+      << estimate.rotation_residual_rms * 180.0 / M_PI << " deg, translation "
+      << estimate.translation_residual_rms * 1000.0 << " mm (RMS over motions)";
   if (estimate.station_rotation_rms) {
     out << "; target pose " << *estimate.station_rotation_rms * 180.0 / M_PI << " deg, "
         << *estimate.station_translation_rms * 1000.0 << " mm (RMS over stations)";

@@ -133,8 +133,8 @@ double RootMeanSquare(const std::vector<double>& values) {
 }
 
 int Failures(const std::vector<double>& values) {
-  return static_cast<int>(std::count_if(values.begin(), values.end(),
-                                        [](double v) { return !std::isfinite(v); }));
+  return static_cast<int>(
+      std::count_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }));
 }
 
 std::string Number(double value) {
@@ -165,14 +165,16 @@ std::vector<Method> SeedMethods() {
                      }});
   // The same without the observability verdict (every direction counts as determined): the
   // seed's method as its figures show it, always answering.
-  methods.push_back({"linear-always", [](const std::vector<Station>&, const std::vector<Motion>& motions) {
-                       eyeloop::calib::LinearOptions options;
-                       options.determinacy_factor = 0.0;
-                       return eyeloop::calib::SolveLinear(motions, options);
-                     }});
-  methods.push_back({"eyeloop", [](const std::vector<Station>& stations, const std::vector<Motion>&) {
-                       return eyeloop::calib::Calibrate(stations);
-                     }});
+  methods.push_back(
+      {"linear-always", [](const std::vector<Station>&, const std::vector<Motion>& motions) {
+         eyeloop::calib::LinearOptions options;
+         options.determinacy_factor = 0.0;
+         return eyeloop::calib::SolveLinear(motions, options);
+       }});
+  methods.push_back(
+      {"eyeloop", [](const std::vector<Station>& stations, const std::vector<Motion>&) {
+         return eyeloop::calib::Calibrate(stations);
+       }});
   for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
     methods.push_back({eyeloop::calib::ToString(peer),
                        [peer](const std::vector<Station>& stations, const std::vector<Motion>&) {
@@ -186,7 +188,7 @@ std::vector<Method> SeedMethods() {
 // Part (a): the seed's simulations.
 
 struct SeedMotionLaw {
-  double angle_sigma_rad;    // each of roll, pitch, yaw ~ N(0, sigma)
+  double angle_sigma_rad;      // each of roll, pitch, yaw ~ N(0, sigma)
   double translation_sigma_m;  // each coefficient ~ N(0, sigma); 0 for pure rotations
 };
 
@@ -197,7 +199,7 @@ constexpr double kHandEyeAngleSigmaRad = 1.0;
 constexpr double kHandEyeTranslationSigmaM = 0.1;
 
 struct SeedDraw {
-  Eigen::Isometry3d cMe;           // the seed's X
+  Eigen::Isometry3d cMe;             // the seed's X
   std::vector<Motion> true_motions;  // A = X B X^-1
 };
 
@@ -284,9 +286,9 @@ void WriteSeedRow(std::ofstream& csv, const std::string& experiment, double x,
   const int trials = static_cast<int>(errors.quaternion.size());
   csv << experiment << ',' << Number(x) << ',' << method << ',' << trials << ','
       << Failures(errors.quaternion) << ',' << Failures(errors.translation_relative) << ','
-      << Number(RootMeanSquare(errors.quaternion)) << ',' << Number(RootMeanSquare(errors.rotation_deg))
-      << ',' << Number(Median(errors.rotation_deg)) << ','
-      << Number(RootMeanSquare(errors.translation_relative)) << ','
+      << Number(RootMeanSquare(errors.quaternion)) << ','
+      << Number(RootMeanSquare(errors.rotation_deg)) << ',' << Number(Median(errors.rotation_deg))
+      << ',' << Number(RootMeanSquare(errors.translation_relative)) << ','
       << Number(Median(errors.translation_relative)) << ','
       << Number(1e6 * errors.seconds / std::max(trials, 1)) << '\n';
 }
@@ -295,7 +297,8 @@ void WriteSeedRow(std::ofstream& csv, const std::string& experiment, double x,
 // seed does ("pour chaque choix, nous avons bruité ... avec des bruit variant de 0 à 0.2").
 void RunSeedNoiseExperiment(const std::string& folder, const std::string& experiment,
                             const SeedMotionLaw& law, int draws, std::uint32_t seed) {
-  const std::vector<double> noises = {0.0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16, 0.18, 0.2};
+  const std::vector<double> noises = {0.0,  0.02, 0.04, 0.06, 0.08, 0.1,
+                                      0.12, 0.14, 0.16, 0.18, 0.2};
   const std::vector<Method> methods = SeedMethods();
   std::map<std::pair<double, std::string>, SeedErrors> errors;
   std::mt19937 rng(seed);
@@ -363,23 +366,23 @@ struct RealisticErrors {
   double seconds = 0.0;
 };
 
-void AddRealisticError(const HandEyeEstimate& estimate, const eyeloop::sim::SimulatedStations& truth,
-                       double true_scale, bool unknown_scale, double seconds,
-                       RealisticErrors* errors) {
+void AddRealisticError(const HandEyeEstimate& estimate,
+                       const eyeloop::sim::SimulatedStations& truth, double true_scale,
+                       bool unknown_scale, double seconds, RealisticErrors* errors) {
   errors->seconds += seconds;
   errors->rotation_deg.push_back(estimate.IsRotationUsable()
-                                     ? kDegreesPerRadian * RotationAngle(estimate.eMc.linear(),
-                                                                         truth.eMc.linear())
+                                     ? kDegreesPerRadian *
+                                           RotationAngle(estimate.eMc.linear(), truth.eMc.linear())
                                      : kInfinity);
   errors->translation_mm.push_back(
       estimate.IsTranslationUsable()
           ? 1e3 * (estimate.eMc.translation() - truth.eMc.translation()).norm()
           : kInfinity);
   if (unknown_scale) {
-    errors->scale_error_percent.push_back(
-        estimate.IsTranslationUsable() && estimate.scale
-            ? 100.0 * std::abs(*estimate.scale - true_scale) / true_scale
-            : kInfinity);
+    errors->scale_error_percent.push_back(estimate.IsTranslationUsable() && estimate.scale
+                                              ? 100.0 * std::abs(*estimate.scale - true_scale) /
+                                                    true_scale
+                                              : kInfinity);
   }
 }
 
@@ -492,10 +495,10 @@ std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int
     known.estimate_scale = unknown_scale;
     const std::vector<Station> clean = WithoutOutliers(simulated);
     start = std::chrono::steady_clock::now();
-    const HandEyeEstimate oracle = FromRefinement(
-        eyeloop::calib::RefineMaximumLikelihood(clean, simulated.eMc, unknown_scale ? true_scale : 1.0,
-                                                known),
-        "oracle", unknown_scale);
+    const HandEyeEstimate oracle =
+        FromRefinement(eyeloop::calib::RefineMaximumLikelihood(
+                           clean, simulated.eMc, unknown_scale ? true_scale : 1.0, known),
+                       "oracle", unknown_scale);
     AddRealisticError(oracle, simulated, true_scale, unknown_scale, SecondsSince(start),
                       &errors["oracle"]);
     HandEyeEstimate oracle_from_ours;
@@ -554,7 +557,8 @@ std::pair<double, double> BootstrapMedianRatio(const std::vector<double>& a,
   return {Quantile(ratios, 0.025), Quantile(ratios, 0.975)};
 }
 
-void RecordVerdicts(const Scenario& scenario, const std::map<std::string, RealisticErrors>& errors) {
+void RecordVerdicts(const Scenario& scenario,
+                    const std::map<std::string, RealisticErrors>& errors) {
   const bool with_outliers = scenario.simulation.outlier_fraction > 0.0;
   std::vector<std::string> peer_suffixes = {""};
   if (scenario.unknown_scale) peer_suffixes.push_back(kTrueScaleSuffix);
@@ -621,7 +625,8 @@ void RunRealisticExperiment(const std::string& folder, const std::string& experi
   std::uint32_t first_seed = 1000;
   for (const Scenario& scenario : scenarios) {
     const auto start = std::chrono::steady_clock::now();
-    const int scenario_trials = std::max(10, static_cast<int>(std::lround(scenario.trial_share * trials)));
+    const int scenario_trials =
+        std::max(10, static_cast<int>(std::lround(scenario.trial_share * trials)));
     const std::map<std::string, RealisticErrors> errors =
         RunScenario(scenario, scenario_trials, first_seed);
     first_seed += 1000;
@@ -629,17 +634,19 @@ void RunRealisticExperiment(const std::string& folder, const std::string& experi
       const RealisticErrors& e = errors.at(method);
       const int count = static_cast<int>(e.rotation_deg.size());
       csv << experiment << ',' << scenario.label << ',' << Number(scenario.parameter) << ','
-          << scenario.simulation.station_count << ',' << Number(scenario.simulation.outlier_fraction)
-          << ',' << method << ',' << count << ',' << Failures(e.rotation_deg) << ','
-          << Failures(e.translation_mm) << ',' << Number(Median(e.rotation_deg)) << ','
-          << Number(Median(e.translation_mm)) << ',' << Number(Quantile(e.rotation_deg, 0.9)) << ','
-          << Number(Quantile(e.translation_mm, 0.9)) << ','
-          << (e.scale_error_percent.empty() ? "" : Number(Median(e.scale_error_percent))) << ','
+          << scenario.simulation.station_count << ','
+          << Number(scenario.simulation.outlier_fraction) << ',' << method << ',' << count << ','
+          << Failures(e.rotation_deg) << ',' << Failures(e.translation_mm) << ','
+          << Number(Median(e.rotation_deg)) << ',' << Number(Median(e.translation_mm)) << ','
+          << Number(Quantile(e.rotation_deg, 0.9)) << ',' << Number(Quantile(e.translation_mm, 0.9))
+          << ',' << (e.scale_error_percent.empty() ? "" : Number(Median(e.scale_error_percent)))
+          << ','
           << (e.scale_error_percent.empty() ? "" : Number(Quantile(e.scale_error_percent, 0.9)))
           << ','
           << (e.scale_error_percent.empty()
                   ? ""
-                  : Number(*std::max_element(e.scale_error_percent.begin(), e.scale_error_percent.end())))
+                  : Number(*std::max_element(e.scale_error_percent.begin(),
+                                             e.scale_error_percent.end())))
           << ',' << Number(1e6 * e.seconds / std::max(count, 1)) << '\n';
     }
     RecordVerdicts(scenario, errors);
@@ -670,8 +677,9 @@ void WriteVerdicts(const std::string& folder) {
     const std::string peer_status =
         scale ? "-" : Status(v.peer_ratio, v.peer_ratio_low, v.peer_factor);
     // For lambda the target is an absolute 1 %, not a ratio to the oracle's.
-    const std::string oracle_status = scale ? (v.ours <= 1.0 ? "met" : "MISSED")
-                                            : Status(v.oracle_ratio, v.oracle_ratio_low, v.oracle_factor);
+    const std::string oracle_status =
+        scale ? (v.ours <= 1.0 ? "met" : "MISSED")
+              : Status(v.oracle_ratio, v.oracle_ratio_low, v.oracle_factor);
     csv << v.scenario << ',' << v.stations << ',' << v.measure << ',' << Number(v.ours) << ','
         << Number(v.best_peer) << ',' << v.best_peer_name << ',' << Number(v.oracle) << ','
         << Number(v.peer_ratio) << ',' << Number(v.peer_ratio_low) << ','
@@ -685,8 +693,8 @@ void WriteVerdicts(const std::string& folder) {
                   v.oracle_ratio_high);
     std::printf("%-36s %4d %-11s %9.4g %9.4g %-28s %9.4g  %-22s %-22s peers: %s; %s: %s\n",
                 v.scenario.c_str(), v.stations, v.measure.c_str(), v.ours, v.best_peer,
-                v.best_peer_name.c_str(), v.oracle, scale ? "-" : peer, oracle,
-                peer_status.c_str(), scale ? "lambda <= 1%" : ("oracle x" + Number(v.oracle_factor)).c_str(),
+                v.best_peer_name.c_str(), v.oracle, scale ? "-" : peer, oracle, peer_status.c_str(),
+                scale ? "lambda <= 1%" : ("oracle x" + Number(v.oracle_factor)).c_str(),
                 oracle_status.c_str());
   }
 }
@@ -729,16 +737,19 @@ int main(int argc, char** argv) {
   {
     std::vector<Scenario> scenarios;
     for (int n : {10, 20}) {
-      scenarios.push_back({"realistic_motion_amplitude", "small motions (x0.25)", 0.25, Realistic(n, 0.25)});
-      scenarios.push_back({"realistic_motion_amplitude", "tiny motions (x0.05)", 0.05, Realistic(n, 0.05)});
+      scenarios.push_back(
+          {"realistic_motion_amplitude", "small motions (x0.25)", 0.25, Realistic(n, 0.25)});
+      scenarios.push_back(
+          {"realistic_motion_amplitude", "tiny motions (x0.05)", 0.05, Realistic(n, 0.05)});
     }
     RunRealisticExperiment(folder, "realistic_motion_amplitude", scenarios, trials);
   }
   {
     std::vector<Scenario> scenarios;
     for (double robot_noise : {2e-4, 1e-3}) {
-      Scenario scenario{"realistic_robot_noise", "robot noise " + Number(robot_noise * 1e3) + " mm/mrad",
-                        robot_noise, Realistic(20)};
+      Scenario scenario{"realistic_robot_noise",
+                        "robot noise " + Number(robot_noise * 1e3) + " mm/mrad", robot_noise,
+                        Realistic(20)};
       scenario.simulation.robot_translation_noise_m = robot_noise;
       scenario.simulation.robot_rotation_noise_rad = robot_noise;
       scenarios.push_back(scenario);

@@ -76,7 +76,7 @@ Eigen::Vector3d CameraTranslation(const Motion& motion) { return motion.A.transl
 
 struct TranslationSolution {
   int determined_directions = 0;
-  Eigen::Vector3d t_X = Eigen::Vector3d::Zero();      // cte, perpendicular to the free axis
+  Eigen::Vector3d t_X = Eigen::Vector3d::Zero();  // cte, perpendicular to the free axis
   Eigen::Vector3d free_axis_c = Eigen::Vector3d::Zero();
   std::optional<double> scale;
   std::vector<double> scales;
@@ -151,7 +151,8 @@ TranslationSolution SolveTranslation(const std::vector<Motion>& motions, const E
     if (common) {
       residual += (explained - x(d) * t_tilde).squaredNorm();
     } else {
-      const double lambda = t_tilde.squaredNorm() > 0.0 ? t_tilde.dot(explained) / t_tilde.squaredNorm() : 0.0;
+      const double lambda =
+          t_tilde.squaredNorm() > 0.0 ? t_tilde.dot(explained) / t_tilde.squaredNorm() : 0.0;
       scales.push_back(lambda);
       residual += (explained - lambda * t_tilde).squaredNorm();
     }
@@ -184,13 +185,16 @@ bool SolvePureTranslations(const std::vector<Motion>& motions, Eigen::Matrix3d* 
   // Judge the second direction against what the fit leaves unexplained.
   double residual = 0.0, camera_square_sum = 0.0;
   for (const Motion& motion : motions) camera_square_sum += CameraTranslation(motion).squaredNorm();
-  const double scale = camera_square_sum > 0.0 ? svd.singularValues().sum() / camera_square_sum : 0.0;
+  const double scale =
+      camera_square_sum > 0.0 ? svd.singularValues().sum() / camera_square_sum : 0.0;
   for (const Motion& motion : motions) {
     residual += (*R_X * motion.B.translation() - scale * CameraTranslation(motion)).squaredNorm();
   }
-  const double noise_in_H = std::sqrt(residual / 3.0) * std::sqrt(robot_square_sum / std::max<size_t>(1, motions.size()));
+  const double noise_in_H =
+      std::sqrt(residual / 3.0) * std::sqrt(robot_square_sum / std::max<size_t>(1, motions.size()));
   const double sigma = svd.singularValues()(1) * scale;  // in robot units
-  return svd.singularValues()(0) > 0.0 && sigma > 3.0 * noise_in_H + 1e-12 * svd.singularValues()(0) * scale;
+  return svd.singularValues()(0) > 0.0 &&
+         sigma > 3.0 * noise_in_H + 1e-12 * svd.singularValues()(0) * scale;
 }
 
 // Rotation vector (axis * angle) of a rotation matrix.
@@ -300,8 +304,8 @@ void FillResiduals(const std::vector<Motion>& motions, const Eigen::Matrix3d& R_
   double rotation_sum = 0.0, translation_sum = 0.0;
   for (size_t k = 0; k < motions.size(); ++k) {
     const Motion& motion = motions[k];
-    rotation_sum += std::pow(
-        RotationAngle((motion.A.linear() * R_X).transpose() * R_X * motion.B.linear()), 2);
+    rotation_sum +=
+        std::pow(RotationAngle((motion.A.linear() * R_X).transpose() * R_X * motion.B.linear()), 2);
     double lambda = 1.0;
     if (scale_model == ScaleModel::kCommon && translation.scale) lambda = *translation.scale;
     if (scale_model == ScaleModel::kPerMotion && k < translation.scales.size()) {
@@ -339,7 +343,8 @@ double RotationNoiseFromInvariants(const std::vector<Motion>& motions) {
   // one degree of freedom (0.455) estimates sigma^2 of Gaussian differences.
   std::vector<double> squares;
   for (const Motion& motion : motions) {
-    squares.push_back(std::pow(RotationAngle(motion.A.linear()) - RotationAngle(motion.B.linear()), 2));
+    squares.push_back(
+        std::pow(RotationAngle(motion.A.linear()) - RotationAngle(motion.B.linear()), 2));
   }
   // The lower median: with two motions, the smaller difference (the larger would let one noisy
   // motion inflate the floor until nothing counts as determined).
@@ -360,8 +365,7 @@ HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOpti
   const double sigma = RotationNoiseFromInvariants(motions);
   // A noisy motion adds about 2 sigma^2 to the eigenvalue of a kernel direction of (3.13) and
   // of (3.14) (||I - exp([delta])||_F^2 / 3 for a unit vec(R_X) / sqrt(3)).
-  const double noise_floor =
-      sums.motion_count * (2.0 * sigma * sigma + kNumericalFloorPerMotion);
+  const double noise_floor = sums.motion_count * (2.0 * sigma * sigma + kNumericalFloorPerMotion);
   const double floor = options.determinacy_factor * noise_floor;
 
   const Eigen::SelfAdjointEigenSolver<Matrix9d> rotation_eigen(sums.rotation_normal);
@@ -404,7 +408,8 @@ HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOpti
         numerator += projection;
         denominator += CameraTranslation(motion).squaredNorm();
         if (options.scale == ScaleModel::kPerMotion) {
-          translation.scales.push_back(projection / std::max(1e-300, CameraTranslation(motion).squaredNorm()));
+          translation.scales.push_back(projection /
+                                       std::max(1e-300, CameraTranslation(motion).squaredNorm()));
         }
       }
       if (options.scale == ScaleModel::kCommon) translation.scale = numerator / denominator;

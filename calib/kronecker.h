@@ -11,7 +11,8 @@
 // scale (4.1) (I3 - R_A) t_X = lambda t~_A - R_X t_B.
 //
 // Each motion adds its rows to 9x9 and 3x3 (or 4x4) normal matrices, so the cost is O(motions)
-// and the solve is constant-size; since R_A (x) R_B is orthogonal, (I - K)^T (I - K) = 2I - K - K^T.
+// and the solve is constant-size; since R_A (x) R_B is orthogonal, (I - K)^T (I - K) = 2I - K -
+// K^T.
 //
 // Beyond the seed's two steps, two degenerate classes of Table 3.1 are solved exactly as the
 // seed's rank study describes them: pure translations give R_X alone (by orthogonal Procrustes on

@@ -4,10 +4,14 @@ namespace eyeloop::calib {
 
 std::string ToString(Observability observability) {
   switch (observability) {
-    case Observability::kFull: return "full";
-    case Observability::kTranslationUpToLine: return "translation_up_to_line";
-    case Observability::kRotationOnly: return "rotation_only";
-    case Observability::kUnobservable: return "unobservable";
+    case Observability::kFull:
+      return "full";
+    case Observability::kTranslationUpToLine:
+      return "translation_up_to_line";
+    case Observability::kRotationOnly:
+      return "rotation_only";
+    case Observability::kUnobservable:
+      return "unobservable";
   }
   return "unobservable";
 }

@@ -32,7 +32,8 @@ StationDeviations DeviationsOfStations(const std::vector<Station>& stations,
   median.rotation = RotationParameterization::kRollPitchYaw;
   const Eigen::Isometry3d centre = MeanTransform(implied, median).aMb;
   for (const Eigen::Isometry3d& fMo : implied) {
-    deviations.angles.push_back(Eigen::AngleAxisd(centre.linear().transpose() * fMo.linear()).angle());
+    deviations.angles.push_back(
+        Eigen::AngleAxisd(centre.linear().transpose() * fMo.linear()).angle());
     deviations.distances.push_back((fMo.translation() - centre.translation()).norm());
   }
   deviations.median_angle = Median(deviations.angles);

@@ -2,10 +2,10 @@
 
 #include "calib/input_error.h"
 
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core.hpp>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/vision/vpHandEyeCalibration.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -97,8 +97,8 @@ HandEyeEstimate CalibrateWithOpenCv(const std::vector<Station>& stations, PeerMe
   estimate.method = ToString(method);
   cv::Mat R_cam2gripper, t_cam2gripper;
   try {
-    cv::calibrateHandEye(R_gripper2base, t_gripper2base, R_target2cam, t_target2cam,
-                         R_cam2gripper, t_cam2gripper, kMethods[static_cast<int>(method)]);
+    cv::calibrateHandEye(R_gripper2base, t_gripper2base, R_target2cam, t_target2cam, R_cam2gripper,
+                         t_cam2gripper, kMethods[static_cast<int>(method)]);
   } catch (const cv::Exception& error) {
     estimate.message = estimate.method + " failed: " + error.what();
     return estimate;
@@ -136,7 +136,8 @@ HandEyeEstimate CalibrateWithVisp(const std::vector<Station>& stations) {
     }
   }
   if (status != 0) {
-    estimate.message = "visp failed: vpHandEyeCalibration::calibrate returned " + std::to_string(status);
+    estimate.message =
+        "visp failed: vpHandEyeCalibration::calibrate returned " + std::to_string(status);
     return estimate;
   }
   for (int i = 0; i < 3; ++i) {
@@ -151,19 +152,25 @@ HandEyeEstimate CalibrateWithVisp(const std::vector<Station>& stations) {
 
 const std::vector<PeerMethod>& AllPeerMethods() {
   static const std::vector<PeerMethod> methods = {
-      PeerMethod::kOpenCvTsai,    PeerMethod::kOpenCvPark,        PeerMethod::kOpenCvHoraud,
+      PeerMethod::kOpenCvTsai,    PeerMethod::kOpenCvPark,       PeerMethod::kOpenCvHoraud,
       PeerMethod::kOpenCvAndreff, PeerMethod::kOpenCvDaniilidis, PeerMethod::kVisp};
   return methods;
 }
 
 std::string ToString(PeerMethod method) {
   switch (method) {
-    case PeerMethod::kOpenCvTsai: return "opencv-tsai";
-    case PeerMethod::kOpenCvPark: return "opencv-park";
-    case PeerMethod::kOpenCvHoraud: return "opencv-horaud";
-    case PeerMethod::kOpenCvAndreff: return "opencv-andreff";
-    case PeerMethod::kOpenCvDaniilidis: return "opencv-daniilidis";
-    case PeerMethod::kVisp: return "visp";
+    case PeerMethod::kOpenCvTsai:
+      return "opencv-tsai";
+    case PeerMethod::kOpenCvPark:
+      return "opencv-park";
+    case PeerMethod::kOpenCvHoraud:
+      return "opencv-horaud";
+    case PeerMethod::kOpenCvAndreff:
+      return "opencv-andreff";
+    case PeerMethod::kOpenCvDaniilidis:
+      return "opencv-daniilidis";
+    case PeerMethod::kVisp:
+      return "visp";
   }
   return "visp";
 }

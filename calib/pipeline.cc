@@ -28,11 +28,12 @@ LinearOptions LinearFor(const PipelineOptions& options) {
 // True when every motion satisfies the rigidity invariant angle(R_A) = angle(R_B) within
 // `factor` robust standard deviations: no wrong station distorts the rotations.
 bool MotionsLookRigid(const std::vector<Station>& stations, double factor) {
-  const std::vector<Motion> motions = MotionsFromStations(stations, PairSelection::kConsecutiveAndLong);
+  const std::vector<Motion> motions =
+      MotionsFromStations(stations, PairSelection::kConsecutiveAndLong);
   const double sigma = RotationNoiseFromInvariants(motions);
   for (const Motion& motion : motions) {
-    const double difference = Eigen::AngleAxisd(motion.A.linear()).angle() -
-                              Eigen::AngleAxisd(motion.B.linear()).angle();
+    const double difference =
+        Eigen::AngleAxisd(motion.A.linear()).angle() - Eigen::AngleAxisd(motion.B.linear()).angle();
     if (std::abs(difference) > factor * sigma + 1e-9) return false;
   }
   return true;
@@ -44,8 +45,10 @@ bool MotionsLookRigid(const std::vector<Station>& stations, double factor) {
 std::vector<int> FindOutliers(const std::vector<Station>& stations, const HandEyeEstimate& linear,
                               const PipelineOptions& options) {
   const double scale = linear.scale.value_or(1.0);
-  if (linear.observability == Observability::kFull && MotionsLookRigid(stations, 2.0 * options.outlier_factor) &&
-      OutlyingStations(DeviationsOfStations(stations, linear.eMc, scale), options.outlier_factor).empty()) {
+  if (linear.observability == Observability::kFull &&
+      MotionsLookRigid(stations, 2.0 * options.outlier_factor) &&
+      OutlyingStations(DeviationsOfStations(stations, linear.eMc, scale), options.outlier_factor)
+          .empty()) {
     return {};
   }
   std::vector<Eigen::Isometry3d> candidates;
@@ -101,7 +104,8 @@ void FillMotionResiduals(const std::vector<Station>& stations, const Eigen::Isom
                          double scale, HandEyeEstimate* estimate) {
   std::vector<Station> scaled = stations;
   for (Station& station : scaled) station.cMo.translation() *= scale;
-  const std::vector<Motion> motions = MotionsFromStations(scaled, PairSelection::kConsecutiveAndLong);
+  const std::vector<Motion> motions =
+      MotionsFromStations(scaled, PairSelection::kConsecutiveAndLong);
   const Eigen::Isometry3d X = eMc.inverse();
   double rotation = 0.0, translation = 0.0;
   for (const Motion& motion : motions) {
@@ -132,7 +136,8 @@ HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOp
     if (n - static_cast<int>(outliers.size()) < 3) outliers.clear();
   }
   std::vector<int> inliers = Complement(n, outliers);
-  HandEyeEstimate estimate = outliers.empty() ? linear : SolveLinear(Select(stations, inliers), linear_options);
+  HandEyeEstimate estimate =
+      outliers.empty() ? linear : SolveLinear(Select(stations, inliers), linear_options);
   estimate.method = "eyeloop";
   estimate.inliers = inliers;
   estimate.outliers = outliers;
@@ -169,12 +174,14 @@ HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOp
       estimate.station_rotation_rms = std::sqrt(rotation / refined.residuals.size());
       estimate.station_translation_rms = std::sqrt(translation / refined.residuals.size());
     } else {
-      estimate.message = "refinement failed (" + refined.message + "); the linear estimate is given";
+      estimate.message =
+          "refinement failed (" + refined.message + "); the linear estimate is given";
     }
   }
   estimate.inliers = inliers;
   estimate.outliers = outliers;
-  FillMotionResiduals(Select(stations, inliers), estimate.eMc, estimate.scale.value_or(1.0), &estimate);
+  FillMotionResiduals(Select(stations, inliers), estimate.eMc, estimate.scale.value_or(1.0),
+                      &estimate);
   return estimate;
 }
 

@@ -30,13 +30,14 @@ struct PipelineOptions {
   /// (pose flips, wrong detections) under anisotropic camera noise (depth noise several times
   /// the lateral one); the Mahalanobis pass after refinement catches the finer ones.
   double outlier_factor = 5.0;
-  SubsetOptions subsets;        ///< for the robust start
-  bool refine = true;           ///< maximum likelihood (not with ScaleModel::kPerMotion)
+  SubsetOptions subsets;  ///< for the robust start
+  bool refine = true;     ///< maximum likelihood (not with ScaleModel::kPerMotion)
   RefinementOptions refinement;
 };
 
 /// Calibrates eye-in-hand stations (ToEyeInHandForm for eye-to-hand ones). Never throws on
 /// degenerate data: the verdict and message say what is determined.
-HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOptions& options = {});
+HandEyeEstimate Calibrate(const std::vector<Station>& stations,
+                          const PipelineOptions& options = {});
 
 }  // namespace eyeloop::calib

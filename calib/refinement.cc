@@ -144,8 +144,8 @@ Eigen::Isometry3d ChordalMean(const std::vector<Eigen::Isometry3d>& poses) {
 }
 
 RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
-                                         const Eigen::Isometry3d& initial_eMc,
-                                         double initial_scale, const RefinementOptions& options) {
+                                         const Eigen::Isometry3d& initial_eMc, double initial_scale,
+                                         const RefinementOptions& options) {
   RefinementResult result;
   if (stations.size() < 3) {
     result.message = "refinement needs at least 3 stations";
@@ -162,23 +162,24 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     }
     state.fMo = ChordalMean(fMo_samples);
   }
-  const NoiseModel model =
-      options.noise_model != NoiseModel::kAuto
-          ? options.noise_model
-          : stations.size() >= 100 ? NoiseModel::kFullCovariance
-          : NoiseModel::kDiagonal;
+  const NoiseModel model = options.noise_model != NoiseModel::kAuto ? options.noise_model
+                           : stations.size() >= 100                 ? NoiseModel::kFullCovariance
+                                                                    : NoiseModel::kDiagonal;
 
   std::vector<Vector6d> residuals(stations.size());
   const auto compute_residuals = [&] {
-    for (size_t i = 0; i < stations.size(); ++i) residuals[i] = Residual(stations[i], state, nullptr);
+    for (size_t i = 0; i < stations.size(); ++i)
+      residuals[i] = Residual(stations[i], state, nullptr);
   };
   compute_residuals();
-  Matrix6d noise = options.known_noise_covariance ? *options.known_noise_covariance
-                                                  : EstimateNoise(residuals, parameters, NoiseModel::kTwoVariances);
+  Matrix6d noise = options.known_noise_covariance
+                       ? *options.known_noise_covariance
+                       : EstimateNoise(residuals, parameters, NoiseModel::kTwoVariances);
   NormalMatrix H;
   ParameterVector g;
   JacobianRow J;
-  const int rounds = options.known_noise_covariance ? 1 : std::max(1, options.noise_estimation_rounds);
+  const int rounds =
+      options.known_noise_covariance ? 1 : std::max(1, options.noise_estimation_rounds);
   bool converged = false;
   for (int round = 0; round < rounds; ++round) {
     const Matrix6d information = noise.inverse();
@@ -225,7 +226,9 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     const Matrix6d previous = noise;
     noise = EstimateNoise(residuals, parameters, model);
     // Another round changes little once the noise estimate has settled.
-    if (((noise - previous).diagonal().cwiseQuotient(previous.diagonal())).cwiseAbs().maxCoeff() < 0.01) break;
+    if (((noise - previous).diagonal().cwiseQuotient(previous.diagonal())).cwiseAbs().maxCoeff() <
+        0.01)
+      break;
   }
 
   // Covariance from the Gauss-Newton information at the solution and the final noise estimate.
@@ -235,14 +238,15 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     Residual(station, state, &J);
     H.noalias() += (J.transpose() * information).lazyProduct(J);
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(H.topLeftCorner(parameters, parameters));
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
+      H.topLeftCorner(parameters, parameters));
   if (eigen.eigenvalues()(0) <= 1e-12 * eigen.eigenvalues().maxCoeff()) {
     result.message = "the stations do not determine eMc and fMo (singular information matrix)";
     return result;
   }
-  const Eigen::MatrixXd covariance =
-      eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() *
-      eigen.eigenvectors().transpose();
+  const Eigen::MatrixXd covariance = eigen.eigenvectors() *
+                                     eigen.eigenvalues().cwiseInverse().asDiagonal() *
+                                     eigen.eigenvectors().transpose();
   result.converged = converged;
   if (!converged) result.message = "Gauss-Newton did not converge within the iteration limit";
   result.eMc = state.eMc;

@@ -1,8 +1,8 @@
 #include "calib/station_io.h"
 
-#include <nlohmann/json.hpp>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpPoseVector.h>
+#include <nlohmann/json.hpp>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -144,8 +144,8 @@ void WriteFileAtomicallyImpl(const std::string& path, const std::string& content
   std::string temporary;
   int fd = -1;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temporary = (folder / ("." + target.filename().string() + ".tmp-" +
-                           std::to_string(::getpid()) + "-" + std::to_string(counter++)))
+    temporary = (folder / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+                           "-" + std::to_string(counter++)))
                     .string();
     fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EEXIST) {
@@ -318,8 +318,8 @@ std::vector<PoseFileValue> CheckPoseFileLayout(const std::string& path) {
           Fail(where + ": 'data:' before the 'rows:' and 'cols:' lines; not a vpPoseVector file");
         }
         if (rows != kPoseVectorSize || cols != 1) {
-          Fail(At(path, rows_line) + ": rows: " + std::to_string(rows) + ", cols: " +
-               std::to_string(cols) + "; a vpPoseVector file has rows: 6, cols: 1");
+          Fail(At(path, rows_line) + ": rows: " + std::to_string(rows) +
+               ", cols: " + std::to_string(cols) + "; a vpPoseVector file has rows: 6, cols: 1");
         }
         in_data = true;
       }
@@ -335,10 +335,10 @@ std::vector<PoseFileValue> CheckPoseFileLayout(const std::string& path) {
     const size_t dash = line.find_first_not_of(' ');
     const size_t open = line.find('[');
     const size_t close = line.find(']');
-    const bool well_formed =
-        line[dash] == '-' && open != std::string::npos && open > dash &&
-        line.find_first_not_of(' ', dash + 1) == open && close != std::string::npos &&
-        close > open && Trim(std::string_view(line).substr(close + 1)).empty();
+    const bool well_formed = line[dash] == '-' && open != std::string::npos && open > dash &&
+                             line.find_first_not_of(' ', dash + 1) == open &&
+                             close != std::string::npos && close > open &&
+                             Trim(std::string_view(line).substr(close + 1)).empty();
     if (!well_formed) Fail(where + ": expected a data line '  - [<number>]', found " + Quote(line));
     if (bracket_column == std::string::npos) bracket_column = open;
     if (open != bracket_column) {
@@ -535,7 +535,8 @@ std::vector<Station> ReadStationsCsv(const std::string& path) {
     }
     std::array<double, kCsvColumns> values{};
     for (int k = 0; k < kCsvColumns; ++k) {
-      values[k] = ParseFiniteNumber(Trim(fields[k]), where, std::string("column ") + kCsvColumnNames[k]);
+      values[k] =
+          ParseFiniteNumber(Trim(fields[k]), where, std::string("column ") + kCsvColumnNames[k]);
     }
     Station station;
     station.fMe = CsvPose(values.data(), where, "fMe");
@@ -593,8 +594,8 @@ Eigen::Isometry3d ReadVispPose(const std::string& path) {
     // loadYAML reads with atof, which follows the C locale's decimal separator.
     if (pose_vector[static_cast<unsigned>(i)] != values[i].value) {
       Fail(At(path, values[i].line) + ": ViSP's loadYAML reads " +
-           Full(pose_vector[static_cast<unsigned>(i)]) + " where the file says " +
-           values[i].text + " (is the C locale's decimal separator not '.'?)");
+           Full(pose_vector[static_cast<unsigned>(i)]) + " where the file says " + values[i].text +
+           " (is the C locale's decimal separator not '.'?)");
     }
   }
   const vpHomogeneousMatrix visp_aMb(pose_vector);
@@ -659,10 +660,10 @@ std::vector<Station> ReadVispPoseFolder(const std::string& folder) {
   }
   for (const auto& [index, name] : camera_files) {
     if (robot_files.count(index) == 0) {
-      unmatched.push_back("index " + std::to_string(index) + ": " + name + " has no " +
-                          PoseFileNameFor(robot_kind, index) +
-                          (robot_files.empty() ? " (or " + PoseFileNameFor("rPe", index) + ")"
-                                               : std::string()));
+      unmatched.push_back(
+          "index " + std::to_string(index) + ": " + name + " has no " +
+          PoseFileNameFor(robot_kind, index) +
+          (robot_files.empty() ? " (or " + PoseFileNameFor("rPe", index) + ")" : std::string()));
     }
   }
   if (!unmatched.empty()) {
@@ -713,9 +714,8 @@ void WriteVispPose(const std::string& path, const Eigen::Isometry3d& aMb) {
   const Eigen::AngleAxisd rotation(Eigen::Quaterniond(aMb.linear()).normalized());
   const Eigen::Vector3d theta_u = rotation.axis() * rotation.angle();
   const Eigen::Vector3d& translation = aMb.translation();
-  const std::array<double, kPoseVectorSize> values = {translation.x(), translation.y(),
-                                                      translation.z(), theta_u.x(),
-                                                      theta_u.y(),     theta_u.z()};
+  const std::array<double, kPoseVectorSize> values = {
+      translation.x(), translation.y(), translation.z(), theta_u.x(), theta_u.y(), theta_u.z()};
   // Exactly vpArray2D::saveYAML's layout for a 6x1 array without a header.
   std::string content = "rows: 6\ncols: 1\ndata: \n";
   for (double value : values) content += "  - [" + Full(value + 0.0) + "]\n";

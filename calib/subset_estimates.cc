@@ -18,8 +18,8 @@ std::vector<SubsetEstimate> EstimateOnRandomSubsets(const std::vector<Station>& 
   std::iota(indices.begin(), indices.end(), 0);
   std::set<std::vector<int>> drawn;
   // Distinct subsets only; give up drawing after a few repeats (small N has few subsets).
-  for (int attempt = 0; attempt < 4 * options.subset_count &&
-                        static_cast<int>(drawn.size()) < options.subset_count;
+  for (int attempt = 0;
+       attempt < 4 * options.subset_count && static_cast<int>(drawn.size()) < options.subset_count;
        ++attempt) {
     std::vector<int> subset;
     std::sample(indices.begin(), indices.end(), std::back_inserter(subset), k, rng);

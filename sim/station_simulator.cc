@@ -35,13 +35,16 @@ Eigen::Isometry3d CameraInTarget(double tilt_x, double tilt_y, double roll, doub
 Eigen::Isometry3d DefaultHandEye(std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const Eigen::Matrix3d R = Exp(Eigen::Vector3d(0.05 * unit(rng), 0.05 * unit(rng), M_PI / 2 + 0.1 * unit(rng)));
-  const Eigen::Vector3d t(0.05 + 0.02 * unit(rng), -0.01 + 0.02 * unit(rng), 0.06 + 0.03 * unit(rng));
+  const Eigen::Matrix3d R =
+      Exp(Eigen::Vector3d(0.05 * unit(rng), 0.05 * unit(rng), M_PI / 2 + 0.1 * unit(rng)));
+  const Eigen::Vector3d t(0.05 + 0.02 * unit(rng), -0.01 + 0.02 * unit(rng),
+                          0.06 + 0.03 * unit(rng));
   return Pose(R, t);
 }
 
 SimulatedStations SimulateStations(const StationSimulationOptions& options) {
-  const Eigen::Isometry3d fMo = Pose(Exp(Eigen::Vector3d(0.0, 0.0, 0.3)), Eigen::Vector3d(0.6, 0.1, 0.0));
+  const Eigen::Isometry3d fMo =
+      Pose(Exp(Eigen::Vector3d(0.0, 0.0, 0.3)), Eigen::Vector3d(0.6, 0.1, 0.0));
   return SimulateStations(options, DefaultHandEye(options.seed), fMo);
 }
 
@@ -70,10 +73,10 @@ SimulatedStations SimulateStations(const StationSimulationOptions& options,
   std::sort(result.outliers.begin(), result.outliers.end());
 
   for (int i = 0; i < options.station_count; ++i) {
-    const Eigen::Isometry3d oMc = CameraInTarget(
-        options.view_angle_rad * unit(rng), options.view_angle_rad * unit(rng),
-        options.roll_angle_rad * unit(rng),
-        options.viewing_distance_m + options.distance_spread_m * unit(rng));
+    const Eigen::Isometry3d oMc =
+        CameraInTarget(options.view_angle_rad * unit(rng), options.view_angle_rad * unit(rng),
+                       options.roll_angle_rad * unit(rng),
+                       options.viewing_distance_m + options.distance_spread_m * unit(rng));
     const Eigen::Isometry3d fMe_true = fMo * oMc * eMc.inverse();
     const Eigen::Isometry3d cMo_true = oMc.inverse();
 
@@ -87,8 +90,9 @@ SimulatedStations SimulateStations(const StationSimulationOptions& options,
       // other way about an axis in its plane), half a gross error.
       if (i % 2 == 0) {
         const Eigen::Vector3d in_plane(normal(rng), normal(rng), 0.0);
-        station.cMo = station.cMo * Pose(Exp((0.4 + 0.3 * std::abs(unit(rng))) * in_plane.normalized()),
-                                         Eigen::Vector3d::Zero());
+        station.cMo =
+            station.cMo * Pose(Exp((0.4 + 0.3 * std::abs(unit(rng))) * in_plane.normalized()),
+                               Eigen::Vector3d::Zero());
       } else {
         station.cMo = station.cMo * Pose(Exp(0.5 * gaussian()), 0.05 * gaussian());
       }

@@ -23,9 +23,9 @@ namespace eyeloop::sim {
 
 struct StationSimulationOptions {
   int station_count = 20;
-  double viewing_distance_m = 0.5;         ///< camera to target, on average
-  double view_angle_rad = 0.5;             ///< spread of the viewing directions about the target normal
-  double roll_angle_rad = 0.6;             ///< spread of the rotation about the optical axis
+  double viewing_distance_m = 0.5;  ///< camera to target, on average
+  double view_angle_rad = 0.5;      ///< spread of the viewing directions about the target normal
+  double roll_angle_rad = 0.6;      ///< spread of the rotation about the optical axis
   double distance_spread_m = 0.08;
   double camera_translation_noise_m = 5e-4;  ///< x, y; z gets depth_noise_factor times more
   double depth_noise_factor = 3.0;

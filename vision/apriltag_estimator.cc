@@ -2,7 +2,6 @@
 
 #include "calib/input_error.h"
 
-#include <Eigen/Eigenvalues>
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpException.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -11,6 +10,7 @@
 #include <visp3/core/vpPoint.h>
 #include <visp3/detection/vpDetectorAprilTag.h>
 #include <visp3/vision/vpPose.h>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>

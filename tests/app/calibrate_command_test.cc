@@ -6,9 +6,9 @@
 #include "test_utilities/random_poses.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpPoseVector.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -70,8 +70,9 @@ TEST_F(CalibrateCommandTest, ExactStationsGiveEMcInJsonAndVispYaml) {
 
 TEST_F(CalibrateCommandTest, EveryMethodRuns) {
   const std::string csv = WriteStations(GeneralPoses(6), "stations.csv");
-  for (const std::string method : {"linear", "subset-mean", "opencv-tsai", "opencv-park",
-                                   "opencv-horaud", "opencv-andreff", "opencv-daniilidis", "visp"}) {
+  for (const std::string method :
+       {"linear", "subset-mean", "opencv-tsai", "opencv-park", "opencv-horaud", "opencv-andreff",
+        "opencv-daniilidis", "visp"}) {
     const test::CommandResult result =
         Run("calibrate", {csv, "--method", method, "--json", Path("out.json")});
     ASSERT_EQ(result.exit_code, 0) << method << ": " << result.err;
@@ -105,7 +106,8 @@ TEST_F(CalibrateCommandTest, PureTranslationsReportTheRotationOnlyAndRefuseTheYa
 TEST_F(CalibrateCommandTest, TranslationsAlongOneLineExit3) {
   const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
   std::vector<Eigen::Isometry3d> fMe;
-  for (int i = 0; i < 4; ++i) fMe.push_back(start * Pose(Eigen::Matrix3d::Identity(), {0.05 * i, 0, 0}));
+  for (int i = 0; i < 4; ++i)
+    fMe.push_back(start * Pose(Eigen::Matrix3d::Identity(), {0.05 * i, 0, 0}));
   const test::CommandResult result =
       Run("calibrate", {WriteStations(fMe, "line.csv"), "--json", Path("out.json")});
   EXPECT_EQ(result.exit_code, 3) << result.out << result.err;
@@ -116,17 +118,20 @@ TEST_F(CalibrateCommandTest, TranslationsAlongOneLineExit3) {
 }
 
 TEST_F(CalibrateCommandTest, BadInputExits2NamingFileAndLine) {
-  std::ofstream(Path("bad.csv"))
-      << "fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz\n"
-      << "0,0,0,1,0,0,0,0,0,0.5,1,0,0,0\n"
-      << "0,0,0,1,0,0,0,0,0,0.5,0,0,0,0\n";
+  std::ofstream(Path("bad.csv")) << "fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz,cMo_tx,cMo_"
+                                    "ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz\n"
+                                 << "0,0,0,1,0,0,0,0,0,0.5,1,0,0,0\n"
+                                 << "0,0,0,1,0,0,0,0,0,0.5,0,0,0,0\n";
   const test::CommandResult bad = Run("calibrate", {Path("bad.csv"), "--json", Path("out.json")});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("bad.csv:3"), std::string::npos) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(Path("out.json")));
   EXPECT_EQ(Run("calibrate", {Path("missing.csv")}).exit_code, 2);
-  EXPECT_EQ(Run("calibrate", {WriteStations(GeneralPoses(4), "s.csv"), "--method", "nope"}).exit_code, 2);
-  EXPECT_EQ(Run("calibrate", {WriteStations(GeneralPoses(4), "s.csv"), "--scale", "sideways"}).exit_code, 2);
+  EXPECT_EQ(
+      Run("calibrate", {WriteStations(GeneralPoses(4), "s.csv"), "--method", "nope"}).exit_code, 2);
+  EXPECT_EQ(
+      Run("calibrate", {WriteStations(GeneralPoses(4), "s.csv"), "--scale", "sideways"}).exit_code,
+      2);
   EXPECT_EQ(Run("calibrate", {}).exit_code, 2);
 }
 

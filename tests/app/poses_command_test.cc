@@ -4,10 +4,10 @@
 #include "vision/synthetic_camera.h"
 
 #include <gtest/gtest.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpPoseVector.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -63,7 +63,9 @@ class PosesCommandTest : public test::CliFixture {
     std::ofstream(camera_xml_) << kCameraXml;
   }
 
-  Result Run(const std::vector<std::string>& arguments) const { return CliFixture::Run("poses", arguments); }
+  Result Run(const std::vector<std::string>& arguments) const {
+    return CliFixture::Run("poses", arguments);
+  }
 
   void Write(const vision::GrayImage& image, const std::string& name) const {
     const cv::Mat mat(image.height, image.width, CV_8UC1,

@@ -73,8 +73,8 @@ TEST_F(KroneckerTest, SingleRotationAxisDeterminesTranslationUpToALine) {
   const Eigen::Vector3d axis_f(0, 0, 1);
   std::vector<Eigen::Isometry3d> fMe;
   const double angles[] = {0.0, 0.3, 0.3, 0.9, -0.2};
-  const Eigen::Vector3d positions[] = {{0.5, 0, 0.4}, {0.5, 0.1, 0.4}, {0.6, 0.1, 0.3},
-                                       {0.4, 0.2, 0.5}, {0.45, -0.1, 0.4}};
+  const Eigen::Vector3d positions[] = {
+      {0.5, 0, 0.4}, {0.5, 0.1, 0.4}, {0.6, 0.1, 0.3}, {0.4, 0.2, 0.5}, {0.45, -0.1, 0.4}};
   for (int i = 0; i < 5; ++i) fMe.push_back(Pose(Rot(angles[i], axis_f), positions[i]));
   const HandEyeEstimate estimate = SolveLinear(Stations(fMe));
   ASSERT_EQ(estimate.observability, Observability::kTranslationUpToLine) << estimate.message;
@@ -91,8 +91,8 @@ TEST_F(KroneckerTest, SingleRotationAxisDeterminesTranslationUpToALine) {
 TEST_F(KroneckerTest, SingleRotationAxisWithCommonScale) {
   std::vector<Eigen::Isometry3d> fMe;
   const double angles[] = {0.0, 0.3, 0.3, 0.9, -0.2};
-  const Eigen::Vector3d positions[] = {{0.5, 0, 0.4}, {0.5, 0.1, 0.4}, {0.6, 0.1, 0.3},
-                                       {0.4, 0.2, 0.5}, {0.45, -0.1, 0.4}};
+  const Eigen::Vector3d positions[] = {
+      {0.5, 0, 0.4}, {0.5, 0.1, 0.4}, {0.6, 0.1, 0.3}, {0.4, 0.2, 0.5}, {0.45, -0.1, 0.4}};
   for (int i = 0; i < 5; ++i) fMe.push_back(Pose(Rot(angles[i], {0, 0, 1}), positions[i]));
   std::vector<Station> stations = Stations(fMe);
   for (Station& station : stations) station.cMo.translation() *= 0.25;
@@ -122,7 +122,8 @@ TEST_F(KroneckerTest, PureTranslationsDetermineTheRotationOnly) {
 TEST_F(KroneckerTest, TranslationsAlongOneLineDetermineNothing) {
   const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
   std::vector<Eigen::Isometry3d> fMe;
-  for (int i = 0; i < 4; ++i) fMe.push_back(start * Pose(Eigen::Matrix3d::Identity(), {0.05 * i, 0, 0}));
+  for (int i = 0; i < 4; ++i)
+    fMe.push_back(start * Pose(Eigen::Matrix3d::Identity(), {0.05 * i, 0, 0}));
   const HandEyeEstimate estimate = SolveLinear(Stations(fMe));
   EXPECT_EQ(estimate.observability, Observability::kUnobservable);
   EXPECT_FALSE(estimate.message.empty());
@@ -138,7 +139,8 @@ TEST_F(KroneckerTest, NoMotionDeterminesNothing) {
 TEST_F(KroneckerTest, PureRotationsAboutOneAxisDetermineNothing) {
   const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
   std::vector<Eigen::Isometry3d> fMe;
-  for (int i = 0; i < 4; ++i) fMe.push_back(start * Pose(Rot(0.2 * i, {0, 0, 1}), Eigen::Vector3d::Zero()));
+  for (int i = 0; i < 4; ++i)
+    fMe.push_back(start * Pose(Rot(0.2 * i, {0, 0, 1}), Eigen::Vector3d::Zero()));
   const HandEyeEstimate estimate = SolveLinear(Stations(fMe));
   EXPECT_EQ(estimate.observability, Observability::kUnobservable) << estimate.message;
 }
@@ -190,7 +192,8 @@ TEST_F(KroneckerTest, PureRobotRotationsLeaveTheScaleUnobservable) {
     fMe.push_back(start * Pose(Rot(0.4, axis), Eigen::Vector3d::Zero()));
   }
   const auto stations = ScaleCameraTranslations(Stations(fMe), 0.3);
-  const std::vector<Motion> motions = {MotionBetween(stations, 0, 1), MotionBetween(stations, 0, 2)};
+  const std::vector<Motion> motions = {MotionBetween(stations, 0, 1),
+                                       MotionBetween(stations, 0, 2)};
   for (ScaleModel model : {ScaleModel::kCommon, ScaleModel::kPerMotion}) {
     LinearOptions options;
     options.scale = model;
@@ -211,7 +214,8 @@ TEST_F(KroneckerTest, PureTranslationsWithCommonScaleGiveRotationAndScale) {
   fMe.push_back(start * Pose(Eigen::Matrix3d::Identity(), {0.1, 0.1, 0}));
   LinearOptions options;
   options.scale = ScaleModel::kCommon;
-  const HandEyeEstimate estimate = SolveLinear(ScaleCameraTranslations(Stations(fMe), 0.5), options);
+  const HandEyeEstimate estimate =
+      SolveLinear(ScaleCameraTranslations(Stations(fMe), 0.5), options);
   ASSERT_EQ(estimate.observability, Observability::kRotationOnly) << estimate.message;
   EXPECT_TRUE(MatricesNear(estimate.eMc.linear(), eMc_.linear(), 1e-9));
   ASSERT_TRUE(estimate.scale.has_value());
@@ -223,8 +227,9 @@ TEST_F(KroneckerTest, VerdictsHoldUnderNoise) {
   std::normal_distribution<double> noise(0.0, 1e-3);
   const auto perturb = [&](std::vector<Station> stations) {
     for (Station& station : stations) {
-      station.cMo.linear() = station.cMo.linear() *
-                             Rot(std::abs(noise(rng_)), Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_)));
+      station.cMo.linear() =
+          station.cMo.linear() *
+          Rot(std::abs(noise(rng_)), Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_)));
       station.cMo.translation() += Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
     }
     return stations;

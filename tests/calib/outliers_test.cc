@@ -22,7 +22,8 @@ constexpr double kDegree = M_PI / 180.0;
 ::testing::AssertionResult AllBelow(const std::vector<double>& values, double limit) {
   for (size_t i = 0; i < values.size(); ++i) {
     if (!(values[i] <= limit)) {
-      return ::testing::AssertionFailure() << "element " << i << " is " << values[i] << " > " << limit;
+      return ::testing::AssertionFailure()
+             << "element " << i << " is " << values[i] << " > " << limit;
     }
   }
   return ::testing::AssertionSuccess();
@@ -96,8 +97,8 @@ TEST(OutliersNoiseTest, OnlyTheRotatedStationIsFlaggedAmongNoisyOnes) {
     simulation.seed = seed;
     sim::SimulatedStations simulated = sim::SimulateStations(simulation);
     const int wrong = static_cast<int>(seed % 20);
-    simulated.stations[wrong].cMo =
-        simulated.stations[wrong].cMo * Pose(Rot(30.0 * kDegree, {0, 1, 0}), Eigen::Vector3d::Zero());
+    simulated.stations[wrong].cMo = simulated.stations[wrong].cMo *
+                                    Pose(Rot(30.0 * kDegree, {0, 1, 0}), Eigen::Vector3d::Zero());
     const StationDeviations deviations = DeviationsOfStations(simulated.stations, simulated.eMc);
     EXPECT_EQ(OutlyingStations(deviations), std::vector<int>{wrong}) << "seed " << seed;
     // And the noise itself: the implied targets scatter by about a milliradian and a millimetre.

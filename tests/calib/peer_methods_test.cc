@@ -61,7 +61,8 @@ TEST_F(PeerMethodsTest, EyeToHandStationsInEyeInHandFormGiveFMc) {
   }
   for (PeerMethod method : AllPeerMethods()) {
     const HandEyeEstimate estimate = CalibrateWithPeer(ToEyeInHandForm(eye_to_hand), method);
-    ASSERT_EQ(estimate.observability, Observability::kFull) << ToString(method) << ": " << estimate.message;
+    ASSERT_EQ(estimate.observability, Observability::kFull)
+        << ToString(method) << ": " << estimate.message;
     EXPECT_TRUE(PosesNear(estimate.eMc, fMc, kExactTolerance, kExactTolerance)) << ToString(method);
   }
 }

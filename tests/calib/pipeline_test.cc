@@ -162,22 +162,26 @@ TEST(PipelineOutlierTest, SimulatedOutliersAreRejected) {
     const sim::SimulatedStations simulated = sim::SimulateStations(simulation);
     ASSERT_EQ(simulated.outliers.size(), 4u);
     const HandEyeEstimate estimate = Calibrate(simulated.stations);
-    ASSERT_EQ(estimate.observability, Observability::kFull) << "seed " << seed << ": " << estimate.message;
+    ASSERT_EQ(estimate.observability, Observability::kFull)
+        << "seed " << seed << ": " << estimate.message;
     ASSERT_TRUE(estimate.covariance.has_value()) << "seed " << seed << ": " << estimate.message;
     EXPECT_TRUE(PartitionsTheStations(estimate, simulation.station_count)) << "seed " << seed;
 
     std::vector<int> missed, false_alarms;
-    std::set_difference(simulated.outliers.begin(), simulated.outliers.end(), estimate.outliers.begin(),
-                        estimate.outliers.end(), std::back_inserter(missed));
-    std::set_difference(estimate.outliers.begin(), estimate.outliers.end(), simulated.outliers.begin(),
-                        simulated.outliers.end(), std::back_inserter(false_alarms));
-    EXPECT_TRUE(missed.empty()) << "seed " << seed << ": " << missed.size() << " true outliers missed";
+    std::set_difference(simulated.outliers.begin(), simulated.outliers.end(),
+                        estimate.outliers.begin(), estimate.outliers.end(),
+                        std::back_inserter(missed));
+    std::set_difference(estimate.outliers.begin(), estimate.outliers.end(),
+                        simulated.outliers.begin(), simulated.outliers.end(),
+                        std::back_inserter(false_alarms));
+    EXPECT_TRUE(missed.empty()) << "seed " << seed << ": " << missed.size()
+                                << " true outliers missed";
     EXPECT_LE(false_alarms.size(), 1u) << "seed " << seed;
 
     const std::vector<int> all = AllIndices(simulation.station_count);
     std::vector<int> clean;
-    std::set_difference(all.begin(), all.end(), simulated.outliers.begin(), simulated.outliers.end(),
-                        std::back_inserter(clean));
+    std::set_difference(all.begin(), all.end(), simulated.outliers.begin(),
+                        simulated.outliers.end(), std::back_inserter(clean));
     const std::vector<Station> clean_stations = Select(simulated.stations, clean);
     RefinementOptions known;
     known.known_noise_covariance = simulated.camera_noise_covariance;
@@ -189,13 +193,16 @@ TEST(PipelineOutlierTest, SimulatedOutliersAreRejected) {
       // stations. The noise estimate alternates with the poses for a fixed number of rounds,
       // so the start (linear here, the truth there) still shows at 1e-7: a ten-thousandth of
       // the error.
-      const RefinementResult clean_estimate = RefineMaximumLikelihood(clean_stations, simulated.eMc);
+      const RefinementResult clean_estimate =
+          RefineMaximumLikelihood(clean_stations, simulated.eMc);
       EXPECT_TRUE(PosesNear(estimate.eMc, clean_estimate.eMc, 1e-6, 1e-6)) << "seed " << seed;
     }
     angles.push_back(test::RotationErrorRad(estimate.eMc.linear(), simulated.eMc.linear()));
     distances.push_back((estimate.eMc.translation() - simulated.eMc.translation()).norm());
-    reference_angles.push_back(test::RotationErrorRad(reference.eMc.linear(), simulated.eMc.linear()));
-    reference_distances.push_back((reference.eMc.translation() - simulated.eMc.translation()).norm());
+    reference_angles.push_back(
+        test::RotationErrorRad(reference.eMc.linear(), simulated.eMc.linear()));
+    reference_distances.push_back(
+        (reference.eMc.translation() - simulated.eMc.translation()).norm());
     // Physical bound on every trial: a few times the typical 1 mrad and 0.6 mm.
     EXPECT_TRUE(PosesNear(estimate.eMc, simulated.eMc, 5e-3, 3e-3)) << "seed " << seed;
   }
@@ -263,7 +270,8 @@ TEST(PipelineEyeToHandTest, EyeToHandStationsGiveFMcAndEMo) {
   }
   const std::vector<Station> stations = ToEyeInHandForm(eye_to_hand);
   for (size_t i = 0; i < stations.size(); ++i) {
-    EXPECT_TRUE(MatricesNear(stations[i].fMe.matrix(), eye_to_hand[i].fMe.inverse().matrix(), 1e-15));
+    EXPECT_TRUE(
+        MatricesNear(stations[i].fMe.matrix(), eye_to_hand[i].fMe.inverse().matrix(), 1e-15));
     EXPECT_TRUE(MatricesNear(stations[i].cMo.matrix(), eye_to_hand[i].cMo.matrix(), 0.0));
   }
   const HandEyeEstimate estimate = Calibrate(stations);

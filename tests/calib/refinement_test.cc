@@ -148,8 +148,8 @@ TEST(ChordalMeanTest, SymmetricRotationsAverageToTheMiddle) {
   std::vector<Eigen::Isometry3d> poses;
   for (const Eigen::Vector3d axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}) {
     for (double sign : {-1.0, 1.0}) {
-      poses.push_back(Pose(middle.linear() * Rot(sign * 0.2, axis),
-                           middle.translation() + sign * 0.05 * axis));
+      poses.push_back(
+          Pose(middle.linear() * Rot(sign * 0.2, axis), middle.translation() + sign * 0.05 * axis));
     }
   }
   EXPECT_TRUE(PosesNear(ChordalMean(poses), middle, 1e-12, 1e-15));
@@ -165,7 +165,8 @@ struct NoisyTrial {
 NoisyTrial MakeTrial(int station_count, std::uint32_t seed) {
   NoisyTrial trial{sim::SimulateStations(Simulation(station_count, seed)), {}};
   const HandEyeEstimate linear = SolveLinear(trial.simulated.stations);
-  EXPECT_EQ(linear.observability, Observability::kFull) << "seed " << seed << ": " << linear.message;
+  EXPECT_EQ(linear.observability, Observability::kFull)
+      << "seed " << seed << ": " << linear.message;
   trial.linear_eMc = linear.eMc;
   return trial;
 }
@@ -190,8 +191,8 @@ TEST(RefinementNoiseTest, EstimatedNoiseIsNearlyAsAccurateAsKnownNoise) {
     known_distance.push_back((known.eMc.translation() - truth.translation()).norm());
   }
   EXPECT_LE(Median(estimated_angle), 1.15 * Median(known_angle))
-      << "median rotation error: estimated noise " << Median(estimated_angle) << " rad, known noise "
-      << Median(known_angle) << " rad";
+      << "median rotation error: estimated noise " << Median(estimated_angle)
+      << " rad, known noise " << Median(known_angle) << " rad";
   EXPECT_LE(Median(estimated_distance), 1.15 * Median(known_distance))
       << "median translation error: estimated noise " << Median(estimated_distance)
       << " m, known noise " << Median(known_distance) << " m";
@@ -225,12 +226,14 @@ TEST(RefinementNoiseTest, EstimatedNoiseCovarianceIsUnbiasedFromFortyStations) {
 TEST(RefinementNoiseTest, EstimatedNoiseCovarianceMatchesTheTruthOnEveryTrial) {
   for (std::uint32_t seed = 1; seed <= 5; ++seed) {
     const NoisyTrial trial = MakeTrial(200, seed);
-    const RefinementResult result = RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
+    const RefinementResult result =
+        RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
     ASSERT_TRUE(result.converged) << result.message;
     const Matrix6d& estimated = result.noise_covariance;
     const Vector6d truth = trial.simulated.camera_noise_covariance.diagonal();
     for (int j = 0; j < 6; ++j) {
-      EXPECT_TRUE(WithinFactor(estimated(j, j), truth(j), 1.5)) << "seed " << seed << ", variance " << j;
+      EXPECT_TRUE(WithinFactor(estimated(j, j), truth(j), 1.5))
+          << "seed " << seed << ", variance " << j;
       // The simulated noise is uncorrelated: sample correlations of 200 residuals are about
       // 0.07 (1 / sqrt(200)).
       for (int k = 0; k < j; ++k) {
@@ -248,7 +251,8 @@ TEST(RefinementNoiseTest, ReportedCovarianceIsConsistentWithTheErrors) {
   double sum = 0.0;
   for (std::uint32_t seed = 1; seed <= kTrials; ++seed) {
     const NoisyTrial trial = MakeTrial(20, 1000 + seed);
-    const RefinementResult result = RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
+    const RefinementResult result =
+        RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
     ASSERT_TRUE(result.converged) << result.message;
     const Matrix6d& covariance = result.eMc_covariance;
     ASSERT_TRUE(MatricesNear(covariance, covariance.transpose(), 1e-20));
@@ -297,7 +301,8 @@ TEST(RefinementNoiseTest, CommonScaleIsUnbiasedWithManyStations) {
     const sim::SimulatedStations simulated = sim::SimulateStations(simulation);
     RefinementOptions options;
     options.estimate_scale = true;
-    const RefinementResult result = RefineMaximumLikelihood(simulated.stations, simulated.eMc, 2.0, options);
+    const RefinementResult result =
+        RefineMaximumLikelihood(simulated.stations, simulated.eMc, 2.0, options);
     ASSERT_TRUE(result.converged) << result.message;
     relative_error_sum += result.scale / 2.0 - 1.0;
   }

@@ -23,11 +23,11 @@ namespace eyeloop::calib {
 namespace {
 
 namespace fs = std::filesystem;
+using test::MatricesNear;
+using test::PosesNear;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using test::MatricesNear;
-using test::PosesNear;
 
 const std::string kVispTutorialFolder = EYELOOP_SHARED_DATA_DIR "/handeye/visp-3.5-tutorial";
 const std::string kMoveItSamples =
@@ -115,9 +115,8 @@ class StationIoTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    folder_ = fs::path(::testing::TempDir()) /
-              ("eyeloop_station_io_" + std::to_string(::getpid()) + "_" +
-               info->test_suite_name() + "_" + info->name());
+    folder_ = fs::path(::testing::TempDir()) / ("eyeloop_station_io_" + std::to_string(::getpid()) +
+                                                "_" + info->test_suite_name() + "_" + info->name());
     fs::remove_all(folder_);
     fs::create_directories(folder_);
   }
@@ -269,10 +268,11 @@ TEST_F(StationIoTest, CsvRoundTripIsExactToOneEMinus15) {
 }
 
 TEST_F(StationIoTest, CsvAllowsCommentsBlankLinesSpacesAndCrLf) {
-  const std::string path =
-      Csv("# recorded by hand\n\n  # indented comment\n" + Header() + GoodCsvLine(0) + "\r\n" +
-          "# between stations\n   \n" + " 1 , 0.25,-0.5,1,0,0,0,0.1,0.2,2,0.70710678118654757,0,"
-          "0,0.70710678118654757\r\n" + GoodCsvLine(2));
+  const std::string path = Csv("# recorded by hand\n\n  # indented comment\n" + Header() +
+                               GoodCsvLine(0) + "\r\n" + "# between stations\n   \n" +
+                               " 1 , 0.25,-0.5,1,0,0,0,0.1,0.2,2,0.70710678118654757,0,"
+                               "0,0.70710678118654757\r\n" +
+                               GoodCsvLine(2));
   const std::vector<Station> stations = ReadStationsCsv(path);
   ASSERT_EQ(stations.size(), 3u);
   for (int k = 0; k < 3; ++k) {
@@ -320,8 +320,8 @@ TEST_F(StationIoTest, CsvWrongHeaderSaysWhatWasExpectedAndFound) {
 }
 
 TEST_F(StationIoTest, CsvEmptyFileHasNoHeader) {
-  EXPECT_THAT(CsvError(""), AllOf(HasSubstr("poses.csv:1: no header line"),
-                                  HasSubstr(kStationsCsvHeader)));
+  EXPECT_THAT(CsvError(""),
+              AllOf(HasSubstr("poses.csv:1: no header line"), HasSubstr(kStationsCsvHeader)));
 }
 
 TEST_F(StationIoTest, CsvWrongColumnCountSaysHowMany) {
@@ -357,7 +357,7 @@ TEST_F(StationIoTest, CsvNanAndInfAreRejected) {
 }
 
 TEST_F(StationIoTest, CsvQuaternionNormFarFromOneNamesThePose) {
-  std::string text = Header();  // line 1
+  std::string text = Header();                          // line 1
   for (int k = 0; k < 12; ++k) text += GoodCsvLine(k);  // lines 2..13
   text += CsvLine(Eigen::Vector3d(20, 0, 0), Eigen::Vector4d(1, 0, 0, 0), Eigen::Vector3d(0, 0, 1),
                   Eigen::Vector4d::Zero());  // line 14
@@ -383,9 +383,9 @@ TEST_F(StationIoTest, CsvDuplicateStationNamesBothLines) {
 }
 
 TEST_F(StationIoTest, CsvFewerThanThreeStationsNamesTheCount) {
-  EXPECT_THAT(CsvError(Header() + GoodCsvLine(0) + GoodCsvLine(1)),
-              AllOf(HasSubstr("poses.csv:3:"), HasSubstr("after 2 station(s)"),
-                    HasSubstr("at least 3")));
+  EXPECT_THAT(
+      CsvError(Header() + GoodCsvLine(0) + GoodCsvLine(1)),
+      AllOf(HasSubstr("poses.csv:3:"), HasSubstr("after 2 station(s)"), HasSubstr("at least 3")));
   EXPECT_THAT(CsvError(Header()), HasSubstr("poses.csv:1: end of file after 0 station(s)"));
 }
 
@@ -569,7 +569,8 @@ TEST_F(StationIoTest, VispPoseFileLayoutErrorsNameFileLineAndProblem) {
               HasSubstr("pose_cPo_7.yaml:9: expected a data line"));
   EXPECT_THAT(error("rows: 3\ncols: 1\ndata: \n  - [1]\n  - [2]\n  - [3]\n"),
               HasSubstr("pose_cPo_7.yaml:1: rows: 3, cols: 1; a vpPoseVector file has rows: 6"));
-  EXPECT_THAT(error("rows: six\ncols: 1\n"), HasSubstr("pose_cPo_7.yaml:1: expected 'rows: <count>'"));
+  EXPECT_THAT(error("rows: six\ncols: 1\n"),
+              HasSubstr("pose_cPo_7.yaml:1: expected 'rows: <count>'"));
   EXPECT_THAT(error("cols: 1\ndata: \n"), HasSubstr("pose_cPo_7.yaml:2: 'data:' before the"));
   EXPECT_THAT(error(""), HasSubstr("pose_cPo_7.yaml:1: end of file without a 'data:' line"));
   EXPECT_THAT(InputErrorMessage([&] { ReadVispPose(Path("absent.yaml")); }),
@@ -594,8 +595,8 @@ TEST_F(StationIoTest, WriteVispPoseRoundTripsThroughVispLoadYaml) {
     ASSERT_TRUE(vpPoseVector::loadYAML(path, pose_vector)) << path;
     ASSERT_EQ(pose_vector.getRows(), 6u);
     for (unsigned i = 0; i < 3; ++i) EXPECT_EQ(pose_vector[i], aMb.translation()[i]) << trial;
-    EXPECT_TRUE(MatricesNear(PoseFromVisp(vpHomogeneousMatrix(pose_vector)).matrix(), aMb.matrix(),
-                             1e-14))
+    EXPECT_TRUE(
+        MatricesNear(PoseFromVisp(vpHomogeneousMatrix(pose_vector)).matrix(), aMb.matrix(), 1e-14))
         << "trial " << trial;
     EXPECT_TRUE(MatricesNear(ReadVispPose(path).matrix(), aMb.matrix(), 1e-14)) << trial;
   }
@@ -625,9 +626,8 @@ TEST_F(StationIoTest, WriteVispPoseRejectsInvalidPoseAndBadPath) {
   EXPECT_THAT(InputErrorMessage([&] { WriteVispPose(Path("p.yaml"), bad); }),
               AllOf(HasSubstr("p.yaml"), HasSubstr("non-finite")));
   EXPECT_FALSE(fs::exists(Path("p.yaml")));
-  EXPECT_THAT(InputErrorMessage([&] {
-                WriteVispPose(Path("absent/p.yaml"), Eigen::Isometry3d::Identity());
-              }),
+  EXPECT_THAT(InputErrorMessage(
+                  [&] { WriteVispPose(Path("absent/p.yaml"), Eigen::Isometry3d::Identity()); }),
               AllOf(HasSubstr("absent/p.yaml"), HasSubstr("cannot write")));
 }
 
@@ -703,15 +703,15 @@ TEST_F(MoveItErrorTest, BadJsonAndStructure) {
                         "found a list of 1"));
   EXPECT_THAT(Error("[" + three_ + ",[[[1,0,0],[0,1,0],[0,0,1],[0,0,0]]," + Matrix(0) + "]]"),
               HasSubstr("samples.json: item [3][0] (eef_wrt_world): row 0 is not a list of 4"));
-  EXPECT_THAT(Error("[" + three_ + ",[" + Matrix(0.4) +
-                    ",[[1,0,0,\"x\"],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]]"),
-              HasSubstr("item [3][1] (obj_wrt_sensor): element (0, 3) is not a number: \"x\""));
-  EXPECT_THAT(Error("[" + three_ + ",[[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,1,1]]," + Matrix(0) +
-                    "]]"),
-              HasSubstr("item [3][0] (eef_wrt_world): bottom row is [0, 0, 1, 1]"));
-  EXPECT_THAT(Error("[" + three_ + ",[[[1,0,0,0],[0,1,0.1,0],[0,0,1,0],[0,0,0,1]]," + Matrix(0) +
-                    "]]"),
-              HasSubstr("item [3][0] (eef_wrt_world): rotation is not orthonormal"));
+  EXPECT_THAT(
+      Error("[" + three_ + ",[" + Matrix(0.4) + ",[[1,0,0,\"x\"],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]]"),
+      HasSubstr("item [3][1] (obj_wrt_sensor): element (0, 3) is not a number: \"x\""));
+  EXPECT_THAT(
+      Error("[" + three_ + ",[[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,1,1]]," + Matrix(0) + "]]"),
+      HasSubstr("item [3][0] (eef_wrt_world): bottom row is [0, 0, 1, 1]"));
+  EXPECT_THAT(
+      Error("[" + three_ + ",[[[1,0,0,0],[0,1,0.1,0],[0,0,1,0],[0,0,0,1]]," + Matrix(0) + "]]"),
+      HasSubstr("item [3][0] (eef_wrt_world): rotation is not orthonormal"));
 }
 
 TEST_F(MoveItErrorTest, DuplicatesAndTooFewSamples) {

@@ -84,7 +84,8 @@ TEST_F(SubsetEstimatesTest, EverySubsetEstimateOfExactStationsIsTheTruth) {
   options.subset_count = 40;
   const std::vector<SubsetEstimate> estimates = EstimateOnRandomSubsets(stations, options);
   ASSERT_EQ(estimates.size(), 40u);
-  for (const SubsetEstimate& estimate : estimates) EXPECT_TRUE(PosesNear(estimate.eMc, eMc_, 1e-9, 1e-9));
+  for (const SubsetEstimate& estimate : estimates)
+    EXPECT_TRUE(PosesNear(estimate.eMc, eMc_, 1e-9, 1e-9));
   const HandEyeEstimate mean = SubsetMean(stations, options, RobustMeanOptions{});
   ASSERT_EQ(mean.observability, Observability::kFull) << mean.message;
   EXPECT_TRUE(PosesNear(mean.eMc, eMc_, 1e-9, 1e-9));
@@ -97,7 +98,8 @@ TEST_F(SubsetEstimatesTest, SubsetsThatDetermineNothingAreDropped) {
   const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
   std::vector<Eigen::Isometry3d> fMe;
   for (int i = 0; i < 8; ++i) {
-    fMe.push_back(start * Pose(Eigen::Matrix3d::Identity(), {0.04 * (i % 3), 0.05 * (i % 2), 0.02 * i}));
+    fMe.push_back(start *
+                  Pose(Eigen::Matrix3d::Identity(), {0.04 * (i % 3), 0.05 * (i % 2), 0.02 * i}));
   }
   const std::vector<Station> stations = test::StationsFromRobotPoses(fMe, eMc_, fMo_);
   SubsetOptions options;

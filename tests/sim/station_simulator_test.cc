@@ -67,7 +67,8 @@ TEST(StationSimulatorTest, NoiseFreeStationsSatisfyTheEyeInHandEquation) {
     EXPECT_TRUE(PosesNear(station.fMe * simulated.eMc * station.cMo, simulated.fMo, 1e-13, 1e-13))
         << "station " << i;
   }
-  EXPECT_TRUE(MatricesNear(simulated.camera_noise_covariance, Eigen::Matrix<double, 6, 6>::Zero(), 0.0));
+  EXPECT_TRUE(
+      MatricesNear(simulated.camera_noise_covariance, Eigen::Matrix<double, 6, 6>::Zero(), 0.0));
 }
 
 TEST(StationSimulatorTest, GivenTruthIsUsed) {
@@ -99,7 +100,8 @@ TEST(StationSimulatorTest, StationsLookAtTheTargetFromTheRequestedDistance) {
 TEST(StationSimulatorTest, DefaultHandEyeIsAboutAQuarterTurnAFewCentimetresOff) {
   for (std::uint32_t seed = 1; seed <= 20; ++seed) {
     const Eigen::Isometry3d eMc = DefaultHandEye(seed);
-    EXPECT_TRUE(MatricesNear(eMc.linear().transpose() * eMc.linear(), Eigen::Matrix3d::Identity(), 1e-15));
+    EXPECT_TRUE(
+        MatricesNear(eMc.linear().transpose() * eMc.linear(), Eigen::Matrix3d::Identity(), 1e-15));
     EXPECT_NEAR(Eigen::AngleAxisd(eMc.linear()).angle(), M_PI / 2, 0.2) << "seed " << seed;
     EXPECT_GT(eMc.translation().norm(), 0.03) << "seed " << seed;
     EXPECT_LT(eMc.translation().norm(), 0.13) << "seed " << seed;
@@ -129,7 +131,8 @@ TEST(StationSimulatorTest, CameraNoiseHasTheRequestedStandardDeviations) {
   EXPECT_TRUE(WithinRelative(RootMeanSquare(noise), expected, 0.10));
   // The reported covariance is the truth the noise was drawn from.
   const Eigen::VectorXd expected_variances = expected.cwiseAbs2();
-  EXPECT_TRUE(MatricesNear(simulated.camera_noise_covariance.diagonal(), expected_variances, 1e-18));
+  EXPECT_TRUE(
+      MatricesNear(simulated.camera_noise_covariance.diagonal(), expected_variances, 1e-18));
   Eigen::Matrix<double, 6, 6> off_diagonal = simulated.camera_noise_covariance;
   off_diagonal.diagonal().setZero();
   EXPECT_TRUE(MatricesNear(off_diagonal, Eigen::Matrix<double, 6, 6>::Zero(), 0.0));
@@ -143,7 +146,8 @@ TEST(StationSimulatorTest, RobotNoiseHasTheRequestedStandardDeviations) {
   std::vector<Eigen::VectorXd> noise;
   for (const calib::Station& station : simulated.stations) {
     // The camera is exact here, so the true flange pose follows from it.
-    const Eigen::Isometry3d fMe_true = simulated.fMo * station.cMo.inverse() * simulated.eMc.inverse();
+    const Eigen::Isometry3d fMe_true =
+        simulated.fMo * station.cMo.inverse() * simulated.eMc.inverse();
     // fMe_meas = fMe_true * (exp(n_R), n_t), the noise in the end-effector frame.
     const Eigen::Isometry3d delta = fMe_true.inverse() * station.fMe;
     Eigen::VectorXd n(6);
@@ -190,8 +194,10 @@ TEST(StationSimulatorTest, ScaleDividesTheCameraTranslations) {
   const SimulatedStations scaled = SimulateStations(options);
   ASSERT_EQ(metric.stations.size(), scaled.stations.size());
   for (size_t i = 0; i < metric.stations.size(); ++i) {
-    EXPECT_TRUE(MatricesNear(scaled.stations[i].fMe.matrix(), metric.stations[i].fMe.matrix(), 0.0));
-    EXPECT_TRUE(MatricesNear(scaled.stations[i].cMo.linear(), metric.stations[i].cMo.linear(), 0.0));
+    EXPECT_TRUE(
+        MatricesNear(scaled.stations[i].fMe.matrix(), metric.stations[i].fMe.matrix(), 0.0));
+    EXPECT_TRUE(
+        MatricesNear(scaled.stations[i].cMo.linear(), metric.stations[i].cMo.linear(), 0.0));
     EXPECT_TRUE(MatricesNear(2.0 * scaled.stations[i].cMo.translation(),
                              metric.stations[i].cMo.translation(), 4 * test::kEpsilon));
   }

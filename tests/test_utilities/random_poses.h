@@ -43,9 +43,9 @@ inline Eigen::Isometry3d RandomPose(std::mt19937& rng, double max_angle, double 
 }
 
 /// Exact eye-in-hand stations: fMe_i given, cMo_i = inv(eMc) * inv(fMe_i) * fMo.
-inline std::vector<calib::Station> StationsFromRobotPoses(
-    const std::vector<Eigen::Isometry3d>& fMe, const Eigen::Isometry3d& eMc,
-    const Eigen::Isometry3d& fMo) {
+inline std::vector<calib::Station> StationsFromRobotPoses(const std::vector<Eigen::Isometry3d>& fMe,
+                                                          const Eigen::Isometry3d& eMc,
+                                                          const Eigen::Isometry3d& fMo) {
   std::vector<calib::Station> stations;
   for (const Eigen::Isometry3d& pose : fMe) {
     calib::Station station;

@@ -4,9 +4,9 @@
 #include "test_utilities/eigen_compare.h"
 
 #include <gtest/gtest.h>
-#include <opencv2/calib3d.hpp>
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpMeterPixelConversion.h>
+#include <opencv2/calib3d.hpp>
 
 #include <cmath>
 #include <filesystem>

@@ -6,9 +6,9 @@
 #include "vision/camera_intrinsics.h"
 #include "vision/gray_image.h"
 
-#include <Eigen/Geometry>
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
