@@ -24,6 +24,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_compile_options(-Wall -Wextra)
 
 add_subdirectory(calib)
+add_subdirectory(messages)
 add_subdirectory(sim)
 add_subdirectory(vision)
 add_subdirectory(app)

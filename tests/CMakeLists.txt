@@ -50,3 +50,6 @@ eyeloop_add_test(calib/real_data_test LIBRARIES eyeloop::calib)
 # The executable's commands, run as a user would.
 eyeloop_add_test(app/calibrate_command_test LIBRARIES eyeloop::calib visp_core nlohmann_json::nlohmann_json)
 add_dependencies(app_calibrate_command_test eyeloop)
+
+# LCM message types.
+eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)

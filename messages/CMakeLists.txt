@@ -1,0 +1,41 @@
+# eyeloop::messages: the LCM types of eyeloop's nodes, generated to C++ headers with lcm-gen
+# (LCM 1.3.1 ships no CMake support), and the channel names and rates (channels.h).
+find_program(LCM_GEN lcm-gen REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+
+set(EYELOOP_LCM_TYPES
+  camera_image_t
+  handeye_estimate_t
+  robot_state_t
+  servo_status_t
+  tag_detections_t
+  velocity_command_t
+)
+set(generated_dir ${CMAKE_CURRENT_BINARY_DIR}/include)
+set(generated_headers)
+foreach(type ${EYELOOP_LCM_TYPES})
+  set(header ${generated_dir}/eyeloop_msgs/${type}.hpp)
+  add_custom_command(
+    OUTPUT ${header}
+    COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${generated_dir}
+            ${CMAKE_CURRENT_SOURCE_DIR}/${type}.lcm
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${type}.lcm
+    COMMENT "lcm-gen ${type}.lcm"
+    VERBATIM)
+  list(APPEND generated_headers ${header})
+endforeach()
+add_custom_target(eyeloop_messages_generated DEPENDS ${generated_headers})
+
+add_library(eyeloop_messages INTERFACE)
+add_library(eyeloop::messages ALIAS eyeloop_messages)
+set_target_properties(eyeloop_messages PROPERTIES EXPORT_NAME messages)
+add_dependencies(eyeloop_messages eyeloop_messages_generated)
+target_compile_features(eyeloop_messages INTERFACE cxx_std_17)
+target_include_directories(eyeloop_messages INTERFACE
+  $<BUILD_INTERFACE:${generated_dir}> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
+target_link_libraries(eyeloop_messages INTERFACE PkgConfig::LCM)
+install(TARGETS eyeloop_messages EXPORT eyeloopTargets)
+install(FILES channels.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/messages)
+install(FILES ${generated_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/eyeloop_msgs)
