@@ -16,8 +16,8 @@ include(CTest)
 # Every dependency is a Debian bookworm package (see scripts/setup).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # Only the ViSP modules eyeloop calls: core (poses), vision (vpHandEyeCalibration, vpPose),
-# detection (AprilTag), io (image files).
-find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_detection visp_io)
+# detection (AprilTag), io (image files), robot (the Viper 850 kinematic model of the simulated arm).
+find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_detection visp_io visp_robot)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(nlohmann_json 3 REQUIRED)
 

@@ -2,13 +2,14 @@
 # demo, the benchmarks and the tests.
 add_library(eyeloop_sim
   station_simulator.cc
+  viper_arm.cc
 )
 add_library(eyeloop::sim ALIAS eyeloop_sim)
 set_target_properties(eyeloop_sim PROPERTIES EXPORT_NAME sim)
 target_compile_features(eyeloop_sim PUBLIC cxx_std_17)
 target_include_directories(eyeloop_sim PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
-target_link_libraries(eyeloop_sim PUBLIC eyeloop::calib Eigen3::Eigen)
+target_link_libraries(eyeloop_sim PUBLIC eyeloop::calib Eigen3::Eigen PRIVATE visp_core visp_robot)
 install(TARGETS eyeloop_sim EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/sim FILES_MATCHING PATTERN "*.h")
