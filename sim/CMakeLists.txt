@@ -2,6 +2,7 @@
 # demo, the benchmarks and the tests.
 add_library(eyeloop_sim
   station_simulator.cc
+  tag_camera.cc
   viper_arm.cc
 )
 add_library(eyeloop::sim ALIAS eyeloop_sim)
@@ -9,7 +10,14 @@ set_target_properties(eyeloop_sim PROPERTIES EXPORT_NAME sim)
 target_compile_features(eyeloop_sim PUBLIC cxx_std_17)
 target_include_directories(eyeloop_sim PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
-target_link_libraries(eyeloop_sim PUBLIC eyeloop::calib Eigen3::Eigen PRIVATE visp_core visp_robot)
+# TagCamera's header returns a vision::GrayImage; its texture is libapriltag's tag36h11.
+# apriltag.pc names only -lapriltag (no flags), and image_u8_destroy lives in libapriltag-utils,
+# which it does not name: link both by name, so that the exported (static) eyeloop::sim needs no
+# imported target that eyeloopConfig.cmake does not define.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EYELOOP_SIM_APRILTAG REQUIRED apriltag)
+target_link_libraries(eyeloop_sim PUBLIC eyeloop::calib eyeloop::vision Eigen3::Eigen
+  PRIVATE visp_core visp_robot apriltag apriltag-utils)
 install(TARGETS eyeloop_sim EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/sim FILES_MATCHING PATTERN "*.h")

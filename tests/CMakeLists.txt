@@ -40,6 +40,7 @@ add_dependencies(app_poses_command_test eyeloop)
 # Hand-eye calibration methods and the station simulator they are tested with.
 eyeloop_add_test(sim/station_simulator_test LIBRARIES eyeloop::sim)
 eyeloop_add_test(sim/viper_arm_test LIBRARIES eyeloop::sim)
+eyeloop_add_test(sim/tag_camera_test LIBRARIES eyeloop::sim eyeloop::vision)
 eyeloop_add_test(calib/refinement_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/pipeline_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/peer_methods_test LIBRARIES eyeloop::calib visp_core visp_vision)

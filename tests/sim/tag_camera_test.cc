@@ -1,0 +1,152 @@
+#include "sim/tag_camera.h"
+
+#include "calib/input_error.h"
+#include "vision/apriltag_estimator.h"
+#include "vision/camera_intrinsics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+namespace eyeloop::sim {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+// A camera at distance `distance_m` in front of the tag centre offset by (x, y) in the image,
+// looking at an upright tag (cRo = diag(1, -1, -1)) tilted by `tilt_rad` about the in-plane
+// axis of o at angle `azimuth_rad` from x.
+Eigen::Isometry3d PoseFacingTag(double x, double y, double distance_m, double tilt_rad,
+                                double azimuth_rad) {
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.translation() = Eigen::Vector3d(x, y, distance_m);
+  cMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal().toDenseMatrix() *
+                 Eigen::AngleAxisd(
+                     tilt_rad, Eigen::Vector3d(std::cos(azimuth_rad), std::sin(azimuth_rad), 0.0))
+                     .toRotationMatrix();
+  return cMo;
+}
+
+vision::AprilTagOptions EstimatorOptions(const TagCameraOptions& camera) {
+  vision::AprilTagOptions options;
+  options.tag_size_m = camera.tag_size_m;
+  return options;
+}
+
+vision::CameraIntrinsics Intrinsics(const TagCameraOptions& camera) {
+  return vision::MakeIntrinsicsWithoutDistortion(camera.px, camera.py, camera.u0, camera.v0);
+}
+
+TEST(TagCameraTest, EstimatorRecoversTheRenderedPose) {
+  TagCameraOptions options;
+  options.tag_id = 7;
+  TagCamera camera(options);
+  const std::vector<Eigen::Isometry3d> poses = {
+      PoseFacingTag(0.00, 0.00, 0.30, 0.0, 0.0),
+      PoseFacingTag(0.03, -0.02, 0.40, 20.0 * kDegree, 0.7),
+      PoseFacingTag(-0.04, 0.03, 0.50, 30.0 * kDegree, 2.1),
+      PoseFacingTag(0.02, 0.04, 0.60, 30.0 * kDegree, -1.2),
+  };
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const Eigen::Isometry3d& cMo = poses[k];
+    const vision::TargetObservation observation = vision::EstimateAprilTagPose(
+        camera.Render(cMo), Intrinsics(options), EstimatorOptions(options));
+    ASSERT_TRUE(observation.detected) << "pose " << k << ": " << observation.reason;
+    const double translation_error_m = (observation.cMo.translation() - cMo.translation()).norm();
+    const double rotation_error_rad =
+        Eigen::AngleAxisd(observation.cMo.linear() * cMo.linear().transpose()).angle();
+    std::printf("pose %zu: translation error %.3f mm, rotation error %.3f deg, rms %.3f px\n", k,
+                1e3 * translation_error_m, rotation_error_rad / kDegree,
+                observation.reprojection_rms_px);
+    EXPECT_LT(translation_error_m, 1e-3) << "pose " << k;
+    EXPECT_LT(rotation_error_rad, 0.3 * kDegree) << "pose " << k;
+  }
+}
+
+TEST(TagCameraTest, TheRenderedIdIsTheOneDetected) {
+  TagCameraOptions options;
+  options.tag_id = 42;
+  TagCamera camera(options);
+  const Eigen::Isometry3d cMo = PoseFacingTag(0.01, 0.0, 0.4, 10.0 * kDegree, 0.3);
+  vision::AprilTagOptions estimator = EstimatorOptions(options);
+  estimator.tag_id = 42;
+  EXPECT_TRUE(
+      vision::EstimateAprilTagPose(camera.Render(cMo), Intrinsics(options), estimator).detected);
+  estimator.tag_id = 7;
+  EXPECT_FALSE(
+      vision::EstimateAprilTagPose(camera.Render(cMo), Intrinsics(options), estimator).detected);
+}
+
+TEST(TagCameraTest, TagBehindOrOutOfViewIsNotDetected) {
+  TagCameraOptions options;
+  TagCamera camera(options);
+  const vision::CameraIntrinsics intrinsics = Intrinsics(options);
+  const vision::AprilTagOptions estimator = EstimatorOptions(options);
+  const std::vector<Eigen::Isometry3d> poses = {
+      PoseFacingTag(0.0, 0.0, -0.4, 0.0, 0.0),  // behind the camera
+      PoseFacingTag(0.5, 0.0, 0.4, 0.0, 0.0),   // far to the right
+      PoseFacingTag(0.0, -0.5, 0.4, 0.0, 0.0),  // far above
+  };
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const vision::GrayImage image = camera.Render(poses[k]);
+    EXPECT_FALSE(vision::EstimateAprilTagPose(image, intrinsics, estimator).detected)
+        << "pose " << k;
+  }
+  // A card cut by the plane z = 0 of the camera: the part in front is drawn, no whole tag.
+  EXPECT_FALSE(
+      vision::EstimateAprilTagPose(
+          camera.Render(PoseFacingTag(0.0, 0.0, 0.01, 80.0 * kDegree, 0.0)), intrinsics, estimator)
+          .detected);
+  // The back of the card, seen from behind the tag plane, shows no tag either.
+  Eigen::Isometry3d back = PoseFacingTag(0.0, 0.0, 0.4, 0.0, 0.0);
+  back.linear() = Eigen::Matrix3d::Identity();
+  EXPECT_FALSE(vision::EstimateAprilTagPose(camera.Render(back), intrinsics, estimator).detected);
+}
+
+TEST(TagCameraTest, NoiseIsSeeded) {
+  TagCameraOptions options;
+  options.width = 160;
+  options.height = 120;
+  options.u0 = 80.0;
+  options.v0 = 60.0;
+  const Eigen::Isometry3d cMo = PoseFacingTag(0.0, 0.0, 0.5, 0.0, 0.0);
+  TagCamera first(options);
+  TagCamera same(options);
+  options.seed = 2;
+  TagCamera other(options);
+  const vision::GrayImage image = first.Render(cMo);
+  EXPECT_EQ(image.pixels, same.Render(cMo).pixels);
+  const vision::GrayImage other_image = other.Render(cMo);
+  ASSERT_EQ(image.pixels.size(), other_image.pixels.size());
+  double mean_square_difference = 0.0;
+  for (size_t k = 0; k < image.pixels.size(); ++k) {
+    const double difference = double(image.pixels[k]) - double(other_image.pixels[k]);
+    mean_square_difference += difference * difference / image.pixels.size();
+  }
+  // Two independent noises of sigma 2 differ by sigma 2 sqrt(2): mean square 8 (minus rounding).
+  EXPECT_GT(mean_square_difference, 4.0);
+  EXPECT_LT(mean_square_difference, 12.0);
+  // Without noise, images depend on the pose only.
+  options.noise_grey_levels = 0.0;
+  TagCamera noiseless(options);
+  options.seed = 3;
+  TagCamera noiseless_other(options);
+  EXPECT_EQ(noiseless.Render(cMo).pixels, noiseless_other.Render(cMo).pixels);
+}
+
+TEST(TagCameraTest, RejectsBadOptions) {
+  TagCameraOptions options;
+  options.tag_id = 587;
+  EXPECT_THROW(TagCamera{options}, InputError);
+  options = TagCameraOptions();
+  options.tag_size_m = 0.0;
+  EXPECT_THROW(TagCamera{options}, InputError);
+  options = TagCameraOptions();
+  options.px = -1.0;
+  EXPECT_THROW(TagCamera{options}, InputError);
+}
+
+}  // namespace
+}  // namespace eyeloop::sim
