@@ -1,5 +1,7 @@
 #include "calib/kronecker.h"
 
+#include "calib/rotation.h"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
@@ -34,13 +36,6 @@ Matrix9d Kronecker(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 // vec^-1 of the seed's row-major vec.
 Eigen::Matrix3d Unvec(const Vector9d& v) {
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(v.data());
-}
-
-// atan2 keeps full precision for small angles, where acos((trace - 1) / 2) loses half the digits.
-double RotationAngle(const Eigen::Matrix3d& rotation) {
-  const Eigen::Vector3d axis_sine(rotation(2, 1) - rotation(1, 2), rotation(0, 2) - rotation(2, 0),
-                                  rotation(1, 0) - rotation(0, 1));
-  return std::atan2(0.5 * axis_sine.norm(), 0.5 * (rotation.trace() - 1.0));
 }
 
 // The number of eigenvalues (ascending) at or below `floor`.
@@ -197,12 +192,6 @@ bool SolvePureTranslations(const std::vector<Motion>& motions, Eigen::Matrix3d* 
          sigma > 3.0 * noise_in_H + 1e-12 * svd.singularValues()(0) * scale;
 }
 
-// Rotation vector (axis * angle) of a rotation matrix.
-Eigen::Vector3d RotationVector(const Eigen::Matrix3d& rotation) {
-  const Eigen::AngleAxisd angle_axis(rotation);
-  return angle_axis.angle() * angle_axis.axis();
-}
-
 // A unit axis common to the rotations, oriented like the largest one's, from their rotation
 // vectors (the principal direction of sum w w^T).
 Eigen::Vector3d CommonAxis(const std::vector<Eigen::Vector3d>& rotation_vectors,
@@ -225,8 +214,8 @@ bool SolveSingleAxisRotation(const std::vector<Motion>& motions, ScaleModel scal
   size_t largest = 0;
   std::vector<Eigen::Vector3d> camera_vectors, robot_vectors;
   for (size_t k = 0; k < motions.size(); ++k) {
-    camera_vectors.push_back(RotationVector(motions[k].A.linear()));
-    robot_vectors.push_back(RotationVector(motions[k].B.linear()));
+    camera_vectors.push_back(RotationLog(motions[k].A.linear()));
+    robot_vectors.push_back(RotationLog(motions[k].B.linear()));
     if (robot_vectors[k].norm() > robot_vectors[largest].norm()) largest = k;
   }
   const Eigen::Vector3d reference_B = robot_vectors[largest];
@@ -337,14 +326,22 @@ Eigen::Matrix3d RotationFromKernelVector(const Eigen::Matrix<double, 9, 1>& v) {
   return NearestRotation(sign / std::cbrt(std::abs(det)) * V);
 }
 
+std::vector<double> RotationInvariantResiduals(const std::vector<Motion>& motions) {
+  std::vector<double> differences;
+  differences.reserve(motions.size());
+  for (const Motion& motion : motions) {
+    differences.push_back(RotationAngle(motion.A.linear()) - RotationAngle(motion.B.linear()));
+  }
+  return differences;
+}
+
 double RotationNoiseFromInvariants(const std::vector<Motion>& motions) {
   if (motions.empty()) return 0.0;
   // Robust to wrong motions: the median squared difference over the median of a chi-square of
   // one degree of freedom (0.455) estimates sigma^2 of Gaussian differences.
   std::vector<double> squares;
-  for (const Motion& motion : motions) {
-    squares.push_back(
-        std::pow(RotationAngle(motion.A.linear()) - RotationAngle(motion.B.linear()), 2));
+  for (const double difference : RotationInvariantResiduals(motions)) {
+    squares.push_back(difference * difference);
   }
   // The lower median: with two motions, the smaller difference (the larger would let one noisy
   // motion inflate the floor until nothing counts as determined).

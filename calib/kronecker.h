@@ -61,6 +61,9 @@ Eigen::Matrix3d RotationFromKernelVector(const Eigen::Matrix<double, 9, 1>& v);
 /// The nearest rotation matrix (Frobenius norm) to M.
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M);
 
+/// angle(R_A) - angle(R_B) for each motion (rad): zero for a rigid motion (seed 3.2.2).
+std::vector<double> RotationInvariantResiduals(const std::vector<Motion>& motions);
+
 /// Rotation noise seen in the motions, from the rigidity invariant angle(R_A) = angle(R_B):
 /// a median-based standard deviation of the angle differences (rad), robust to wrong motions.
 /// Zero for exact data.

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <optional>
 
 namespace eyeloop::calib {
 namespace {
@@ -31,9 +31,7 @@ bool MotionsLookRigid(const std::vector<Station>& stations, double factor) {
   const std::vector<Motion> motions =
       MotionsFromStations(stations, PairSelection::kConsecutiveAndLong);
   const double sigma = RotationNoiseFromInvariants(motions);
-  for (const Motion& motion : motions) {
-    const double difference =
-        Eigen::AngleAxisd(motion.A.linear()).angle() - Eigen::AngleAxisd(motion.B.linear()).angle();
+  for (const double difference : RotationInvariantResiduals(motions)) {
     if (std::abs(difference) > factor * sigma + 1e-9) return false;
   }
   return true;
@@ -45,28 +43,31 @@ bool MotionsLookRigid(const std::vector<Station>& stations, double factor) {
 std::vector<int> FindOutliers(const std::vector<Station>& stations, const HandEyeEstimate& linear,
                               const PipelineOptions& options) {
   const double scale = linear.scale.value_or(1.0);
-  if (linear.observability == Observability::kFull &&
-      MotionsLookRigid(stations, 2.0 * options.outlier_factor) &&
-      OutlyingStations(DeviationsOfStations(stations, linear.eMc, scale), options.outlier_factor)
-          .empty()) {
-    return {};
+  const bool linear_full = linear.observability == Observability::kFull;
+  std::optional<StationDeviations> linear_deviations;
+  if (linear_full) {
+    linear_deviations = DeviationsOfStations(stations, linear.eMc, scale);
+    if (MotionsLookRigid(stations, 2.0 * options.outlier_factor) &&
+        OutlyingStations(*linear_deviations, options.outlier_factor).empty()) {
+      return {};
+    }
   }
-  std::vector<Eigen::Isometry3d> candidates;
-  if (linear.observability == Observability::kFull) candidates.push_back(linear.eMc);
   SubsetOptions subsets = options.subsets;
   subsets.linear = LinearFor(options);
+  std::vector<Eigen::Isometry3d> candidates;
   for (const SubsetEstimate& estimate : EstimateOnRandomSubsets(stations, subsets)) {
     candidates.push_back(estimate.eMc);
   }
-  if (candidates.empty()) return {};
-  // Angles and distances are compared in units of the first candidate's medians.
-  const StationDeviations reference = DeviationsOfStations(stations, candidates.front(), scale);
-  const double angle_unit = std::max(reference.median_angle, 1e-12);
-  const double distance_unit = std::max(reference.median_distance, 1e-12);
-  double best_score = std::numeric_limits<double>::infinity();
-  StationDeviations best;
-  for (const Eigen::Isometry3d& eMc : candidates) {
-    StationDeviations deviations = DeviationsOfStations(stations, eMc, scale);
+  if (!linear_full && candidates.empty()) return {};
+  // Angles and distances are compared in units of the first candidate's medians (the
+  // all-station estimate's when it is determined).
+  StationDeviations best =
+      linear_full ? *linear_deviations : DeviationsOfStations(stations, candidates.front(), scale);
+  const double angle_unit = std::max(best.median_angle, 1e-12);
+  const double distance_unit = std::max(best.median_distance, 1e-12);
+  double best_score = best.median_angle / angle_unit + best.median_distance / distance_unit;
+  for (size_t k = linear_full ? 0 : 1; k < candidates.size(); ++k) {
+    StationDeviations deviations = DeviationsOfStations(stations, candidates[k], scale);
     const double score =
         deviations.median_angle / angle_unit + deviations.median_distance / distance_unit;
     if (score < best_score) {

@@ -1,6 +1,7 @@
 #include "calib/refinement.h"
 
 #include "calib/kronecker.h"
+#include "calib/rotation.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -18,23 +19,6 @@ constexpr int kMaxParameters = 13;
 using JacobianRow = Eigen::Matrix<double, 6, kMaxParameters>;
 using NormalMatrix = Eigen::Matrix<double, kMaxParameters, kMaxParameters>;
 using ParameterVector = Eigen::Matrix<double, kMaxParameters, 1>;
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-Eigen::Matrix3d Exp(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-300) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
-
-Eigen::Vector3d Log(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd angle_axis(R);
-  return angle_axis.angle() * angle_axis.axis();
-}
 
 struct State {
   Eigen::Isometry3d eMc;
@@ -57,7 +41,7 @@ Vector6d Residual(const Station& station, const State& state, JacobianRow* jacob
   const Eigen::Vector3d t_pred = R_ce * p;
   Vector6d r;
   r.head<3>() = inverse_scale * t_pred - station.cMo.translation();
-  r.tail<3>() = Log(R_pred * station.cMo.linear().transpose());
+  r.tail<3>() = RotationLog(R_pred * station.cMo.linear().transpose());
   if (jacobian != nullptr) {
     jacobian->setZero();
     const Eigen::Matrix3d R_cf = R_ce * R_ef;
@@ -83,9 +67,9 @@ double Cost(const std::vector<Station>& stations, const State& state, const Matr
 State Update(const State& state, const ParameterVector& delta) {
   State next = state;
   next.eMc.translation() += delta.segment<3>(0);
-  next.eMc.linear() = Exp(delta.segment<3>(3)) * state.eMc.linear();
+  next.eMc.linear() = RotationExp(delta.segment<3>(3)) * state.eMc.linear();
   next.fMo.translation() += delta.segment<3>(6);
-  next.fMo.linear() = Exp(delta.segment<3>(9)) * state.fMo.linear();
+  next.fMo.linear() = RotationExp(delta.segment<3>(9)) * state.fMo.linear();
   next.scale += delta(12);
   return next;
 }

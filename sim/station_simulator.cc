@@ -1,5 +1,7 @@
 #include "sim/station_simulator.h"
 
+#include "calib/rotation.h"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -7,11 +9,7 @@
 namespace eyeloop::sim {
 namespace {
 
-Eigen::Matrix3d Exp(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle == 0.0) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
+using calib::RotationExp;
 
 Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -23,9 +21,9 @@ Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 // Camera looking at the target origin along its -z normal direction (camera z towards the
 // target), from a direction tilted by (tilt_x, tilt_y) and rolled about its optical axis.
 Eigen::Isometry3d CameraInTarget(double tilt_x, double tilt_y, double roll, double distance) {
-  const Eigen::Matrix3d oRc = Exp(Eigen::Vector3d(tilt_x, tilt_y, 0.0)) *
-                              Exp(Eigen::Vector3d(M_PI, 0.0, 0.0)) *
-                              Exp(Eigen::Vector3d(0.0, 0.0, roll));
+  const Eigen::Matrix3d oRc = RotationExp(Eigen::Vector3d(tilt_x, tilt_y, 0.0)) *
+                              RotationExp(Eigen::Vector3d(M_PI, 0.0, 0.0)) *
+                              RotationExp(Eigen::Vector3d(0.0, 0.0, roll));
   const Eigen::Vector3d optical_axis = oRc.col(2);
   return Pose(oRc, -distance * optical_axis);
 }
@@ -36,7 +34,7 @@ Eigen::Isometry3d DefaultHandEye(std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const Eigen::Matrix3d R =
-      Exp(Eigen::Vector3d(0.05 * unit(rng), 0.05 * unit(rng), M_PI / 2 + 0.1 * unit(rng)));
+      RotationExp(Eigen::Vector3d(0.05 * unit(rng), 0.05 * unit(rng), M_PI / 2 + 0.1 * unit(rng)));
   const Eigen::Vector3d t(0.05 + 0.02 * unit(rng), -0.01 + 0.02 * unit(rng),
                           0.06 + 0.03 * unit(rng));
   return Pose(R, t);
@@ -44,7 +42,7 @@ Eigen::Isometry3d DefaultHandEye(std::uint32_t seed) {
 
 SimulatedStations SimulateStations(const StationSimulationOptions& options) {
   const Eigen::Isometry3d fMo =
-      Pose(Exp(Eigen::Vector3d(0.0, 0.0, 0.3)), Eigen::Vector3d(0.6, 0.1, 0.0));
+      Pose(RotationExp(Eigen::Vector3d(0.0, 0.0, 0.3)), Eigen::Vector3d(0.6, 0.1, 0.0));
   return SimulateStations(options, DefaultHandEye(options.seed), fMo);
 }
 
@@ -81,20 +79,21 @@ SimulatedStations SimulateStations(const StationSimulationOptions& options,
     const Eigen::Isometry3d cMo_true = oMc.inverse();
 
     calib::Station station;
-    station.fMe = fMe_true * Pose(Exp(options.robot_rotation_noise_rad * gaussian()),
+    station.fMe = fMe_true * Pose(RotationExp(options.robot_rotation_noise_rad * gaussian()),
                                   options.robot_translation_noise_m * gaussian());
-    station.cMo.linear() = Exp(options.camera_rotation_noise_rad * gaussian()) * cMo_true.linear();
+    station.cMo.linear() =
+        RotationExp(options.camera_rotation_noise_rad * gaussian()) * cMo_true.linear();
     station.cMo.translation() = cMo_true.translation() + translation_sigma.cwiseProduct(gaussian());
     if (std::binary_search(result.outliers.begin(), result.outliers.end(), i)) {
       // A wrong detection: half of them a planar target's pose flip (the target tilted the
       // other way about an axis in its plane), half a gross error.
       if (i % 2 == 0) {
         const Eigen::Vector3d in_plane(normal(rng), normal(rng), 0.0);
-        station.cMo =
-            station.cMo * Pose(Exp((0.4 + 0.3 * std::abs(unit(rng))) * in_plane.normalized()),
-                               Eigen::Vector3d::Zero());
+        station.cMo = station.cMo *
+                      Pose(RotationExp((0.4 + 0.3 * std::abs(unit(rng))) * in_plane.normalized()),
+                           Eigen::Vector3d::Zero());
       } else {
-        station.cMo = station.cMo * Pose(Exp(0.5 * gaussian()), 0.05 * gaussian());
+        station.cMo = station.cMo * Pose(RotationExp(0.5 * gaussian()), 0.05 * gaussian());
       }
     }
     station.cMo.translation() /= options.scale;
