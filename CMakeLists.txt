@@ -16,15 +16,20 @@ include(CTest)
 # Every dependency is a Debian bookworm package (see scripts/setup).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # Only the ViSP modules eyeloop calls: core (poses), vision (vpHandEyeCalibration, vpPose),
-# detection (AprilTag), io (image files), robot (the Viper 850 kinematic model of the simulated arm).
-find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_detection visp_io visp_robot)
+# detection (AprilTag), io (image files), robot (the Viper 850 kinematic model of the simulated arm),
+# gui (vpDisplayX, the servo's optional live display); visual_features and vs (vpFeaturePoint,
+# vpServo) only in the tests that check eyeloop's servo against ViSP's.
+find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_detection visp_io visp_robot
+  visp_gui visp_visual_features visp_vs)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
 add_subdirectory(calib)
 add_subdirectory(messages)
+add_subdirectory(servo)
 add_subdirectory(sim)
 add_subdirectory(vision)
 add_subdirectory(app)

@@ -6,9 +6,18 @@ add_executable(eyeloop
   demo_command.cc
   estimate_json.cc
   estimate_summary.cc
+  handeye_file.cc
+  mission_demo.cc
   poses_command.cc
+  servo_command.cc
+  servo_log.cc
+  servo_options.cc
+  simrobot_command.cc
+  station_demo.cc
+  stop_signal.cc
 )
 target_compile_features(eyeloop PRIVATE cxx_std_17)
 target_include_directories(eyeloop PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(eyeloop PRIVATE eyeloop::calib eyeloop::sim eyeloop::vision nlohmann_json::nlohmann_json)
+target_link_libraries(eyeloop PRIVATE eyeloop::calib eyeloop::servo eyeloop::sim eyeloop::vision
+  nlohmann_json::nlohmann_json)
 install(TARGETS eyeloop EXPORT eyeloopTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -20,5 +20,7 @@ using Arguments = std::vector<std::string>;
 int RunCalibrate(const Arguments& arguments);
 int RunPoses(const Arguments& arguments);
 int RunDemo(const Arguments& arguments);
+int RunServo(const Arguments& arguments);
+int RunSimRobot(const Arguments& arguments);
 
 }  // namespace eyeloop::app

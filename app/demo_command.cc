@@ -1,55 +1,68 @@
-// eyeloop demo: the embedded main job. Until the servo lands it calibrates simulated stations:
-// it makes its own data (a simulated arm, camera and target with pose noise and wrong
-// detections), runs eyeloop's pipeline and the peers on it, and compares them with the truth.
+// eyeloop demo: the embedded main job. It makes its own data: first simulated stations, from
+// which eyeloop's pipeline calibrates eMc (compared with the truth and the peers); then the
+// simulated arm and camera and eyeloop's servo in one process on memq://, servoing through a
+// mission with that eMc; a summary against the simulator's truth, a JSON result, a CSV log and
+// a PNG plot.
 #include "app/command.h"
-#include "app/estimate_json.h"
-#include "app/estimate_summary.h"
+#include "app/mission_demo.h"
 #include "app/option_parser.h"
+#include "app/servo_options.h"
+#include "app/station_demo.h"
 #include "calib/input_error.h"
-#include "calib/kronecker.h"
-#include "calib/peer_methods.h"
-#include "calib/pipeline.h"
 #include "calib/station_io.h"
 #include "sim/station_simulator.h"
 
-#include <chrono>
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <iomanip>
 #include <iostream>
 
 namespace eyeloop::app {
 namespace {
 
-struct Errors {
-  double rotation_deg;
-  double translation_mm;
-};
+constexpr double kDegree = M_PI / 180.0;
 
-Errors ErrorsAgainst(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
-  return {Eigen::AngleAxisd(truth.linear().transpose() * estimate.linear()).angle() * 180.0 / M_PI,
-          1000.0 * (estimate.translation() - truth.translation()).norm()};
+void MakeFolder(const std::string& folder) {
+  if (::mkdir(folder.c_str(), 0777) != 0 && errno != EEXIST) {
+    throw InputError(folder + ": cannot create the folder: " + std::strerror(errno));
+  }
 }
 
 }  // namespace
 
 int RunDemo(const Arguments& arguments) {
   std::string stations = "20", outliers = "0.15", noise = "0.5,1.0", seed = "1", json_path,
-              csv_path;
+              csv_path, output = "eyeloop-demo", latency = "0";
+  ServoOptionText servo_text;
   OptionParser parser(
       "demo [options]",
-      "The embedded demo: simulates an arm with an eye-in-hand camera looking at a target from\n"
-      "several stations (camera-pose noise, some wrong detections), calibrates eMc with\n"
-      "eyeloop's pipeline, and compares it and OpenCV's and ViSP's methods with the truth.");
-  parser.AddOption("stations", "N", "number of simulated stations", &stations);
-  parser.AddOption("outliers", "FRACTION", "fraction of stations with a wrong target pose",
-                   &outliers);
+      "The embedded demo, all simulated, nothing to download:\n"
+      " 1. an arm with an eye-in-hand camera looks at a target from several stations\n"
+      "    (camera-pose noise, some wrong detections); eyeloop calibrates eMc and compares it\n"
+      "    and OpenCV's and ViSP's methods with the truth;\n"
+      " 2. a simulated Viper 850 with a camera rendering an AprilTag, and eyeloop's servo, in one\n"
+      "    process on LCM's memq:// in lockstep simulated time, servo through a mission of\n"
+      "    goals with that eMc; the summary compares each goal with the simulator's truth and\n"
+      "    the error decay with the ideal exponential.\n"
+      "Writes OUTPUT/result.json, OUTPUT/servo_log.csv and OUTPUT/servo_plot.png.");
+  parser.AddOption("stations", "N", "number of simulated stations (default 20)", &stations);
+  parser.AddOption("outliers", "FRACTION",
+                   "fraction of stations with a wrong target pose (default 0.15)", &outliers);
   parser.AddOption("noise", "MM,MRAD",
-                   "camera-pose noise: lateral translation sigma (mm; depth gets 3x) and rotation "
-                   "sigma (mrad)",
+                   "camera-pose noise of the stations: lateral translation sigma (mm; depth gets "
+                   "3x) and rotation sigma (mrad) (default 0.5,1.0)",
                    &noise);
-  parser.AddOption("seed", "S", "seed of the simulation", &seed);
-  parser.AddOption("json", "FILE", "write the result and the comparison as JSON", &json_path);
+  parser.AddOption("seed", "S", "seed of the simulation (default 1)", &seed);
+  parser.AddOption("latency", "S", "command latency of the simulated robot, s (default 0)",
+                   &latency);
+  parser.AddOption("output", "DIR", "folder of the result, log and plot (default eyeloop-demo)",
+                   &output);
+  parser.AddOption("json", "FILE", "also write the JSON result here", &json_path);
   parser.AddOption("csv", "FILE", "write the simulated stations as an interchange CSV", &csv_path);
+  AddServoOptions(parser, &servo_text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
 
   sim::StationSimulationOptions simulation;
@@ -64,78 +77,69 @@ int RunDemo(const Arguments& arguments) {
   simulation.camera_rotation_noise_rad = 1e-3 * sigmas[1];
   simulation.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
 
-  std::cout << "[1/3] simulating " << simulation.station_count << " stations: camera 0.5 m from "
-            << "the target, noise " << sigmas[0] << " mm (depth x3) and " << sigmas[1] << " mrad, "
-            << std::lround(100 * simulation.outlier_fraction) << " % wrong detections (seed "
-            << simulation.seed << ")\n";
-  const sim::SimulatedStations simulated = sim::SimulateStations(simulation);
-  if (!csv_path.empty()) {
-    calib::WriteStationsCsv(csv_path, simulated.stations);
-    std::cout << "      wrote " << csv_path << "\n";
+  MissionDemoOptions mission;
+  mission.servo = MakeServoNodeOptions(servo_text);
+  mission.servo.mission = DefaultDemoMission();
+  mission.robot.eMc = sim::DefaultHandEye(simulation.seed);
+  mission.robot.seed = simulation.seed;
+  mission.robot.camera.seed = simulation.seed;
+  mission.robot.command_latency_s = ParseNumber("latency", latency);
+  if (!(mission.robot.command_latency_s >= 0.0)) throw InputError("--latency: must be >= 0");
+  MakeFolder(output);
+  mission.log_path = output + "/servo_log.csv";
+  mission.plot_path = output + "/servo_plot.png";
+
+  const StationDemoResult stations_result =
+      RunStationDemo(simulation, csv_path, "[1/2]", std::cout);
+  if (!stations_result.estimate.IsTranslationUsable()) {
+    std::cout << "result: the stations did not determine eMc; no servo\n";
+    return kExitUndetermined;
   }
+  mission.servo.eMc = stations_result.estimate.eMc;
+  const MissionDemoResult servo_result = RunMissionDemo(mission, "[2/2]", std::cout);
 
-  std::cout << "[2/3] calibrating with eyeloop's pipeline (linear, robust, maximum likelihood)\n";
-  const auto start = std::chrono::steady_clock::now();
-  const calib::HandEyeEstimate estimate = calib::Calibrate(simulated.stations);
-  const double elapsed_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  EstimateJsonContext context;
-  context.station_count = simulation.station_count;
-  PrintSummary(std::cout, estimate, context);
-
-  std::cout << "[3/3] comparing with the truth and with the peers on the same stations\n";
-  std::cout << "      true wrong stations:";
-  for (int i : simulated.outliers) std::cout << " " << i;
-  std::cout << (simulated.outliers.empty() ? " none" : "") << "\n";
-  nlohmann::ordered_json comparison = nlohmann::ordered_json::array();
-  std::cout << "      " << std::left << std::setw(20) << "method" << std::right << std::setw(14)
-            << "rotation deg" << std::setw(16) << "translation mm"
-            << "\n";
-  const auto report = [&](const calib::HandEyeEstimate& result, double milliseconds) {
-    std::cout << "      " << std::left << std::setw(20) << result.method << std::right;
-    nlohmann::ordered_json row = {{"method", result.method}};
-    if (result.IsTranslationUsable()) {
-      const Errors errors = ErrorsAgainst(result.eMc, simulated.eMc);
-      std::cout << std::fixed << std::setprecision(4) << std::setw(14) << errors.rotation_deg
-                << std::setw(16) << errors.translation_mm;
-      row["rotation_error_deg"] = errors.rotation_deg;
-      row["translation_error_mm"] = errors.translation_mm;
-    } else {
-      std::cout << "  " << calib::ToString(result.observability) << ": " << result.message;
+  std::cout << "\nsummary (truth from the simulator; target 0.5 mm and 0.1 deg):\n"
+            << "      " << std::left << std::setw(22) << "goal" << std::right << std::setw(9)
+            << "time s" << std::setw(10) << "error mm" << std::setw(11) << "error deg"
+            << std::setw(22) << "decay rate vs lambda\n";
+  bool all_within = servo_result.mission_complete;
+  for (const GoalOutcome& goal : servo_result.goals) {
+    std::cout << "      " << std::left << std::setw(22) << goal.name << std::right;
+    if (!goal.reached) {
+      std::cout << "   not reached\n";
+      all_within = false;
+      continue;
     }
-    if (milliseconds >= 0.0) {
-      std::cout << std::setprecision(2) << "   (" << milliseconds << " ms)";
-      row["time_ms"] = milliseconds;
+    std::cout << std::fixed << std::setprecision(2) << std::setw(9) << goal.time_s
+              << std::setprecision(3) << std::setw(10) << 1e3 * goal.true_translation_error_m
+              << std::setw(11) << goal.true_rotation_error_rad / kDegree;
+    if (goal.decay_rate_per_s > 0.0) {
+      std::cout << std::setw(12) << std::setprecision(3) << goal.decay_rate_per_s << " /s ("
+                << std::setprecision(1) << 100.0 * goal.decay_rate_error << " %)";
     }
     std::cout << "\n";
-    comparison.push_back(row);
-  };
-  report(estimate, elapsed_ms);
-  calib::HandEyeEstimate linear = calib::SolveLinear(simulated.stations);
-  linear.method = "linear (seed alone)";
-  report(linear, -1.0);
-  for (calib::PeerMethod method : calib::AllPeerMethods()) {
-    report(calib::CalibrateWithPeer(simulated.stations, method), -1.0);
+    all_within = all_within && goal.true_translation_error_m <= 5e-4 &&
+                 goal.true_rotation_error_rad <= 0.1 * kDegree;
   }
-  const Errors errors = ErrorsAgainst(estimate.eMc, simulated.eMc);
-  std::cout << "result: eMc within " << std::setprecision(3) << errors.rotation_deg << " deg and "
-            << errors.translation_mm << " mm of the simulator's truth; " << estimate.outliers.size()
-            << " stations rejected\n";
+  std::cout << "      " << servo_result.images << " images, " << servo_result.commands
+            << " commands (" << servo_result.commands_refused << " refused by the robot), loop "
+            << std::setprecision(2) << servo_result.processing_median_ms << " ms median, "
+            << servo_result.processing_p99_ms << " ms p99; " << servo_result.wall_s << " s wall\n";
 
-  if (!json_path.empty()) {
-    nlohmann::ordered_json json;
-    json["estimate"] = EstimateToJson(estimate, context);
-    json["true_eMc"] = {{"translation",
-                         {simulated.eMc.translation().x(), simulated.eMc.translation().y(),
-                          simulated.eMc.translation().z()}}};
-    const Eigen::Vector4d q = calib::QuaternionWxyz(simulated.eMc.linear());
-    json["true_eMc"]["quaternion_wxyz"] = {q(0), q(1), q(2), q(3)};
-    json["true_outliers"] = simulated.outliers;
-    json["comparison"] = comparison;
-    calib::WriteFileAtomically(json_path, json.dump(2) + "\n");
-    std::cout << "wrote " << json_path << "\n";
-  }
-  return estimate.IsTranslationUsable() ? kExitOk : kExitUndetermined;
+  nlohmann::ordered_json json;
+  json["calibration"] = stations_result.json;
+  json["servo"] = servo_result.json;
+  json["all_goals_within_target"] = all_within;
+  const std::string text = json.dump(2) + "\n";
+  calib::WriteFileAtomically(output + "/result.json", text);
+  if (!json_path.empty()) calib::WriteFileAtomically(json_path, text);
+  std::cout << "wrote " << output << "/result.json, " << mission.log_path << ", "
+            << mission.plot_path << (json_path.empty() ? "" : ", " + json_path) << "\n";
+  std::cout << "result: "
+            << (all_within ? "every goal reached within 0.5 mm and 0.1 deg"
+                           : "NOT every goal reached within 0.5 mm and 0.1 deg")
+            << "\n";
+  return all_within ? kExitOk : kExitFailure;
 }
 
 }  // namespace eyeloop::app

@@ -20,10 +20,13 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"calibrate", "hand-eye calibration from robot and camera poses (CSV or ViSP YAML)",
        eyeloop::app::RunCalibrate},
-      {"demo", "the embedded demo: calibrate simulated stations, compare with the peers",
+      {"demo", "the embedded demo: calibration, then a servo mission, all simulated",
        eyeloop::app::RunDemo},
       {"poses", "target poses cMo from images (AprilTag 36h11 or chessboard)",
        eyeloop::app::RunPoses},
+      {"servo", "the servoing node: tag detection, task-function servo, commands over LCM",
+       eyeloop::app::RunServo},
+      {"simrobot", "the simulated arm and camera as an LCM node", eyeloop::app::RunSimRobot},
   };
   return commands;
 }

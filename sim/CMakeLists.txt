@@ -1,6 +1,10 @@
 # eyeloop::sim: simulated stations (and, with the servo, the simulated robot and camera) for the
 # demo, the benchmarks and the tests.
 add_library(eyeloop_sim
+  command_gate.cc
+  in_process_loop.cc
+  sim_robot.cc
+  sim_robot_node.cc
   station_simulator.cc
   tag_camera.cc
   viper_arm.cc
@@ -16,8 +20,10 @@ target_include_directories(eyeloop_sim PUBLIC
 # imported target that eyeloopConfig.cmake does not define.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EYELOOP_SIM_APRILTAG REQUIRED apriltag)
-target_link_libraries(eyeloop_sim PUBLIC eyeloop::calib eyeloop::vision Eigen3::Eigen
-  PRIVATE visp_core visp_robot apriltag apriltag-utils)
+# The simulated robot node's headers use the LCM message types (and lcm-cpp.hpp).
+target_link_libraries(eyeloop_sim PUBLIC eyeloop::calib eyeloop::messages eyeloop::vision
+  Eigen3::Eigen
+  PRIVATE visp_core visp_robot apriltag apriltag-utils Threads::Threads)
 install(TARGETS eyeloop_sim EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/sim FILES_MATCHING PATTERN "*.h")

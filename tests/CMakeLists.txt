@@ -52,6 +52,24 @@ eyeloop_add_test(calib/real_data_test LIBRARIES eyeloop::calib)
 # The executable's commands, run as a user would.
 eyeloop_add_test(app/calibrate_command_test LIBRARIES eyeloop::calib visp_core nlohmann_json::nlohmann_json)
 add_dependencies(app_calibrate_command_test eyeloop)
+eyeloop_add_test(app/demo_command_test LIBRARIES nlohmann_json::nlohmann_json)
+add_dependencies(app_demo_command_test eyeloop)
 
 # LCM message types.
 eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)
+
+# The servo's interaction matrices and control law.
+eyeloop_add_test(servo/interaction_matrix_test LIBRARIES eyeloop::servo visp_core visp_visual_features)
+eyeloop_add_test(servo/twist_transform_test LIBRARIES eyeloop::servo visp_core)
+eyeloop_add_test(servo/control_law_test LIBRARIES eyeloop::servo visp_core visp_visual_features visp_vs)
+
+# The simulated robot node.
+eyeloop_add_test(sim/command_gate_test LIBRARIES eyeloop::sim)
+eyeloop_add_test(sim/sim_robot_test LIBRARIES eyeloop::sim)
+eyeloop_add_test(sim/sim_robot_node_test LIBRARIES eyeloop::sim eyeloop::vision)
+
+# The servo node, its tag tracking, missions, and the loop closed with the simulated robot.
+eyeloop_add_test(servo/decay_fit_test LIBRARIES eyeloop::servo)
+eyeloop_add_test(servo/mission_test LIBRARIES eyeloop::servo)
+eyeloop_add_test(servo/tag_tracker_test LIBRARIES eyeloop::servo)
+eyeloop_add_test(servo/servo_node_test LIBRARIES eyeloop::servo eyeloop::sim)

@@ -17,6 +17,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 namespace eyeloop::vision {
 namespace {
@@ -29,6 +30,9 @@ constexpr int kTag36h11Count = 587;
 // AprilTag's corners on unchanged, which shifts its poses by half a pixel (0.4 mm at 0.5 m with
 // px = 600); on synthetic images the mean corner offset is 0.50 px in u and v.
 constexpr double kAprilTagPixelCentre = 0.5;
+
+// The two planar poses are reported as distinct above this rotation between them.
+constexpr double kDistinctPoseAngleRad = M_PI / 180.0;
 
 vpCameraParameters ToVisp(const CameraIntrinsics& intrinsics) {
   vpCameraParameters camera;
@@ -207,13 +211,7 @@ std::optional<std::vector<Eigen::Vector2d>> RefineCornersOnEdges(
   return refined;
 }
 
-}  // namespace
-
-TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
-                                       const AprilTagOptions& options) {
-  ValidateGrayImage(image);
-  ValidateIntrinsics(intrinsics, image.name);
-  CheckImageSize(intrinsics, image.width, image.height, image.name);
+void ValidateAprilTagOptions(const AprilTagOptions& options) {
   if (!std::isfinite(options.tag_size_m) || !(options.tag_size_m > 0.0)) {
     std::ostringstream message;
     message << "AprilTag size must be a positive length in metres, got " << options.tag_size_m;
@@ -227,16 +225,44 @@ TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntri
     throw InputError("AprilTag quad_decimate must be >= 1, got " +
                      std::to_string(options.quad_decimate));
   }
+}
+
+}  // namespace
+
+struct AprilTagEstimator::Detector {
+  explicit Detector(const AprilTagOptions& options)
+      : detector(vpDetectorAprilTag::TAG_36h11, vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS) {
+    detector.setAprilTagQuadDecimate(options.quad_decimate);
+    detector.setAprilTagNbThreads(1);
+    detector.setZAlignedWithCameraAxis(false);
+  }
+  vpDetectorAprilTag detector;
+};
+
+AprilTagEstimator::AprilTagEstimator(const AprilTagOptions& options) : options_(options) {
+  ValidateAprilTagOptions(options);
+  detector_ = std::make_unique<Detector>(options);
+}
+
+AprilTagEstimator::~AprilTagEstimator() = default;
+
+TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
+                                       const AprilTagOptions& options) {
+  return AprilTagEstimator(options).Estimate(image, intrinsics);
+}
+
+TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
+                                              const CameraIntrinsics& intrinsics) {
+  const AprilTagOptions& options = options_;
+  vpDetectorAprilTag& detector = detector_->detector;
+  ValidateGrayImage(image);
+  ValidateIntrinsics(intrinsics, image.name);
+  CheckImageSize(intrinsics, image.width, image.height, image.name);
 
   vpImage<unsigned char> visp_image(static_cast<unsigned>(image.height),
                                     static_cast<unsigned>(image.width));
   std::copy(image.pixels.begin(), image.pixels.end(), visp_image.bitmap);
 
-  vpDetectorAprilTag detector(vpDetectorAprilTag::TAG_36h11,
-                              vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS);
-  detector.setAprilTagQuadDecimate(options.quad_decimate);
-  detector.setAprilTagNbThreads(1);
-  detector.setZAlignedWithCameraAxis(false);
   if (!detector.detect(visp_image) || detector.getNbObjects() == 0) {
     return NotDetected("no AprilTag 36h11 found");
   }
@@ -303,7 +329,7 @@ TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntri
     point.set_y(xy.y());
     points.push_back(point);
   }
-  double best_rms = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, Eigen::Isometry3d>> fits;  // (rms, cMo)
   for (const vpHomogeneousMatrix& candidate : {cMo_first, cMo_second}) {
     if (!IsUsable(candidate)) continue;
     vpHomogeneousMatrix refined = candidate;
@@ -318,14 +344,22 @@ TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntri
     const Eigen::Isometry3d cMo = ToEigen(refined);
     const double rms =
         RmsReprojectionPx(intrinsics, cMo, observation.model_points_o, observation.image_points_px);
-    if (rms < best_rms) {
-      best_rms = rms;
-      observation.cMo = cMo;
+    if (std::isfinite(rms)) fits.emplace_back(rms, cMo);
+  }
+  if (fits.empty()) return NotDetected("no usable pose of AprilTag fits its corners");
+  std::sort(fits.begin(), fits.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  observation.detected = true;
+  observation.reprojection_rms_px = fits.front().first;
+  observation.cMo = fits.front().second;
+  if (fits.size() > 1) {
+    const Eigen::AngleAxisd difference(fits.front().second.rotation().transpose() *
+                                       fits.back().second.rotation());
+    if (difference.angle() > kDistinctPoseAngleRad) {
+      observation.alternative_cMo = fits.back().second;
+      observation.alternative_reprojection_rms_px = fits.back().first;
     }
   }
-  if (!std::isfinite(best_rms)) return NotDetected("no usable pose of AprilTag fits its corners");
-  observation.detected = true;
-  observation.reprojection_rms_px = best_rms;
   return observation;
 }
 

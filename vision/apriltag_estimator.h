@@ -5,6 +5,7 @@
 #include "vision/gray_image.h"
 #include "vision/target_observation.h"
 
+#include <memory>
 #include <optional>
 
 namespace eyeloop::vision {
@@ -42,7 +43,7 @@ struct AprilTagOptions {
 /// asks ViSP's getPose for both (homography + virtual visual servoing, and AprilTag's second
 /// solution), refines each by ViSP's virtual visual servoing (vpPose::VIRTUAL_VS) on the
 /// corners, undistorted by inverting the kud model, and keeps the one with the lower RMS
-/// reprojection error.
+/// reprojection error; the other, when distinct, is TargetObservation::alternative_cMo.
 ///
 /// Not detected (with the reason) when no tag is found, the chosen tag is not among those found
 /// or is found twice, or no pose fits.
@@ -52,5 +53,27 @@ struct AprilTagOptions {
 ///         message names the image and the ids seen).
 TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
                                        const AprilTagOptions& options);
+
+/// EstimateAprilTagPose for a stream of images: builds ViSP's detector once (building it takes
+/// about 120 ms, AprilTag's 36h11 decoding tables, against a few ms for a detection).
+/// Not thread-safe: one estimator per thread.
+class AprilTagEstimator {
+ public:
+  /// @throws InputError as EstimateAprilTagPose for invalid options.
+  explicit AprilTagEstimator(const AprilTagOptions& options);
+  ~AprilTagEstimator();
+  AprilTagEstimator(const AprilTagEstimator&) = delete;
+  AprilTagEstimator& operator=(const AprilTagEstimator&) = delete;
+
+  const AprilTagOptions& options() const { return options_; }
+
+  /// As EstimateAprilTagPose(image, intrinsics, options()).
+  TargetObservation Estimate(const GrayImage& image, const CameraIntrinsics& intrinsics);
+
+ private:
+  struct Detector;
+  AprilTagOptions options_;
+  std::unique_ptr<Detector> detector_;
+};
 
 }  // namespace eyeloop::vision

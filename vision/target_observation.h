@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,12 @@ struct TargetObservation {
   /// sqrt(mean over the target's points of the squared pixel distance between the detected
   /// point and the projection of its model point through cMo), in pixels. NaN when not detected.
   double reprojection_rms_px = std::numeric_limits<double>::quiet_NaN();
+  /// A planar target has a second pose that fits its points almost as well (the mirror
+  /// ambiguity): that pose, when an estimator finds one distinct from cMo (rotation differing by
+  /// more than 1 degree), with its RMS reprojection error (pixels). A tracker choosing over time
+  /// (servo/tag_tracker.h) may prefer it when it continues the previous pose.
+  std::optional<Eigen::Isometry3d> alternative_cMo;
+  double alternative_reprojection_rms_px = std::numeric_limits<double>::quiet_NaN();
   /// The detected image points (pixels), in the order of `model_points_o`.
   std::vector<Eigen::Vector2d> image_points_px;
   /// The target's model points in frame o (metres), as used for the pose.

@@ -165,18 +165,8 @@ TEST_F(CalibrateCommandTest, CommonScaleIsReported) {
   EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), eMc_, 1e-8, 1e-8));
 }
 
-TEST_F(CalibrateCommandTest, DemoCalibratesSimulatedStations) {
-  const test::CommandResult result = Run("demo", {"--json", Path("demo.json"), "--seed", "4"});
-  ASSERT_EQ(result.exit_code, 0) << result.err;
-  const nlohmann::json json = ReadJson("demo.json");
-  EXPECT_EQ(json["estimate"]["observability"], "full");
-  EXPECT_EQ(json["estimate"]["outliers"], json["true_outliers"]);
-  EXPECT_LT(json["comparison"][0]["rotation_error_deg"].get<double>(), 0.2);
-  EXPECT_LT(json["comparison"][0]["translation_error_mm"].get<double>(), 3.0);
-}
-
 TEST_F(CalibrateCommandTest, HelpExits0) {
-  for (const std::string command : {"calibrate", "demo", "poses"}) {
+  for (const std::string command : {"calibrate", "demo", "poses", "servo", "simrobot"}) {
     const test::CommandResult result = Run(command, {"--help"});
     EXPECT_EQ(result.exit_code, 0) << command;
     EXPECT_NE(result.out.find("usage: eyeloop " + command), std::string::npos) << result.out;

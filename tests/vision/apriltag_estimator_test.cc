@@ -130,6 +130,30 @@ TEST(AprilTagEstimatorTest, RecoversSyntheticPosesWithinAMillimetreAndAFifthOfAD
   accuracy.Print("AprilTag 0.12 m at 0.45-0.55 m, tilt <= 40 deg, 12 poses");
 }
 
+// A tilted tag has two poses that fit its corners: the estimator keeps the better one and reports
+// the other, distinct, with its (larger) reprojection error, for a tracker to choose over time.
+TEST(AprilTagEstimatorTest, ReportsTheSecondPoseOfTheMirrorAmbiguity) {
+  std::mt19937 rng(7);
+  const CameraIntrinsics intrinsics = TestIntrinsics();
+  const double tag_size = 0.08;
+  AprilTagOptions options;
+  options.tag_size_m = tag_size;
+  options.tag_id = 3;
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = FrontalTagRotation() *
+                 Eigen::AngleAxisd(25.0 * kDegree, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cMo.translation() = Eigen::Vector3d(0.02, -0.01, 0.6);
+  const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
+                                            test::AprilTagTexture(3, tag_size), &rng, 2.0, 0.7);
+  const TargetObservation observation = EstimateAprilTagPose(image, intrinsics, options);
+  ASSERT_TRUE(observation.detected) << observation.reason;
+  EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.3 * kDegree, 1e-3));
+  ASSERT_TRUE(observation.alternative_cMo.has_value());
+  EXPECT_GE(observation.alternative_reprojection_rms_px, observation.reprojection_rms_px);
+  EXPECT_GT(test::RotationErrorRad(observation.alternative_cMo->rotation(), cMo.rotation()),
+            5.0 * kDegree);
+}
+
 // Without the edge refinement (ViSP's corners, moved by -0.5 px) the frontal tag of the test
 // above tilts by more than the tolerance; this documents why the refinement is on by default.
 TEST(AprilTagEstimatorTest, EdgeRefinementBeatsTheDetectorCornersOnAFrontalTag) {

@@ -1,0 +1,69 @@
+#include "app/handeye_file.h"
+
+#include "calib/input_error.h"
+#include "calib/station_io.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace eyeloop::app {
+namespace {
+
+bool EndsWith(const std::string& text, const std::string& suffix) {
+  return text.size() >= suffix.size() &&
+         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+Eigen::Isometry3d FromCalibrateJson(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw InputError(path + ": cannot read the hand-eye file");
+  nlohmann::json json;
+  try {
+    file >> json;
+  } catch (const nlohmann::json::exception& error) {
+    throw InputError(path + ": not JSON: " + error.what());
+  }
+  if (json.is_object() && json.contains("fMc")) {
+    throw InputError(path + ": an eye-to-hand result (fMc); the servo needs eMc (eye-in-hand)");
+  }
+  if (!json.is_object() || !json.contains("eMc") || !json["eMc"].is_object()) {
+    throw InputError(path + ": no \"eMc\" (expected the output of eyeloop calibrate --json)");
+  }
+  const nlohmann::json& eMc = json["eMc"];
+  const auto numbers = [&](const char* key, size_t count) {
+    if (!eMc.contains(key) || eMc[key].is_null()) {
+      throw InputError(path + ": eMc " + key + " is null: the calibration did not determine it" +
+                       (json.contains("observability") && json["observability"].is_string()
+                            ? " (observability " + json["observability"].get<std::string>() + ")"
+                            : std::string()));
+    }
+    if (!eMc[key].is_array() || eMc[key].size() != count) {
+      throw InputError(path + ": eMc " + key + " must be " + std::to_string(count) + " numbers");
+    }
+    Eigen::VectorXd out(static_cast<Eigen::Index>(count));
+    for (size_t i = 0; i < count; ++i) {
+      if (!eMc[key][i].is_number()) {
+        throw InputError(path + ": eMc " + key + " must be " + std::to_string(count) + " numbers");
+      }
+      out(static_cast<Eigen::Index>(i)) = eMc[key][i].get<double>();
+    }
+    return out;
+  };
+  const Eigen::Vector3d translation = numbers("translation", 3);
+  const Eigen::Vector4d wxyz = numbers("quaternion_wxyz", 4);
+  try {
+    return calib::PoseFromTranslationQuaternion(translation, wxyz);
+  } catch (const InputError& error) {
+    throw InputError(path + ": eMc: " + error.what());
+  }
+}
+
+}  // namespace
+
+Eigen::Isometry3d LoadHandEye(const std::string& path) {
+  if (EndsWith(path, ".json")) return FromCalibrateJson(path);
+  return calib::ReadVispPose(path);
+}
+
+}  // namespace eyeloop::app

@@ -1,0 +1,188 @@
+#include "app/mission_demo.h"
+
+#include "app/servo_log.h"
+#include "calib/rotation.h"
+#include "calib/station_io.h"
+#include "servo/decay_fit.h"
+#include "sim/in_process_loop.h"
+#include "sim/sim_robot_node.h"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <memory>
+
+namespace eyeloop::app {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+// The tag at (x, y, z) in the camera frame, facing the camera, then turned by `tilt_x`,
+// `tilt_y` about its own axes and `spin` about its normal (degrees).
+servo::Goal FacingGoal(const std::string& name, double x, double y, double z, double tilt_x_deg,
+                       double tilt_y_deg, double spin_deg) {
+  servo::Goal goal;
+  goal.name = name;
+  goal.cdMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal() *
+                       Eigen::AngleAxisd(spin_deg * kDegree, Eigen::Vector3d::UnitZ()) *
+                       Eigen::AngleAxisd(tilt_x_deg * kDegree, Eigen::Vector3d::UnitX()) *
+                       Eigen::AngleAxisd(tilt_y_deg * kDegree, Eigen::Vector3d::UnitY());
+  goal.cdMo.translation() = Eigen::Vector3d(x, y, z);
+  return goal;
+}
+
+double Percentile(std::vector<double> values, double fraction) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t index =
+      std::min(values.size() - 1, static_cast<size_t>(std::floor(fraction * (values.size() - 1))));
+  return values[index];
+}
+
+nlohmann::ordered_json PoseJson(const Eigen::Isometry3d& pose) {
+  const Eigen::Vector4d q = calib::QuaternionWxyz(pose.linear());
+  return {{"translation", {pose.translation().x(), pose.translation().y(), pose.translation().z()}},
+          {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}};
+}
+
+}  // namespace
+
+std::vector<servo::Goal> DefaultDemoMission() {
+  return {FacingGoal("closer, tilted", 0.02, -0.015, 0.40, 12.0, 0.0, 10.0),
+          FacingGoal("off-centre, turned", -0.04, 0.03, 0.55, 0.0, -10.0, -25.0),
+          FacingGoal("nominal view", 0.0, 0.0, 0.5, 0.0, 0.0, 0.0)};
+}
+
+MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::string& step,
+                                 std::ostream& out) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  lcm::LCM lcm("memq://");
+  sim::SimRobotNode robot(lcm, options.robot);
+  servo::ServoNode node(lcm, options.servo);
+  const std::vector<servo::Goal>& mission = options.servo.mission;
+  const double lambda = options.servo.servo.law.gain.lambda;
+
+  std::unique_ptr<ServoLog> log;
+  if (!options.log_path.empty()) log = std::make_unique<ServoLog>(options.log_path);
+
+  MissionDemoResult result;
+  result.goals.resize(mission.size());
+  for (size_t k = 0; k < mission.size(); ++k) result.goals[k].name = mission[k].name;
+  std::vector<double> processing_ms, goal_times, goal_errors;
+  int current_goal = 0;
+  std::int64_t goal_start_utime = -1, last_print_utime = 0;
+
+  const auto close_goal = [&](std::int64_t utime) {
+    GoalOutcome& outcome = result.goals[current_goal];
+    outcome.reached = true;
+    outcome.time_s = 1e-6 * static_cast<double>(utime - goal_start_utime);
+    const Eigen::Isometry3d true_cMo = robot.robot().TruecMo();
+    const servo::TagPoseError error =
+        servo::MeasureTagPoseError(true_cMo, mission[current_goal].cdMo);
+    outcome.true_translation_error_m = error.translation_m;
+    outcome.true_rotation_error_rad = error.rotation_rad;
+    outcome.true_camera_centre_error_m =
+        (mission[current_goal].cdMo * true_cMo.inverse()).translation().norm();
+    if (!options.servo.servo.law.gain.adaptive) {
+      const servo::DecayFit fit = servo::FitExponentialDecay(goal_times, goal_errors, lambda);
+      outcome.decay_rate_per_s = fit.rate_per_s;
+      outcome.decay_rate_error = fit.relative_rate_error;
+      outcome.decay_log_deviation = fit.rms_log_deviation;
+    }
+    out << "      goal " << current_goal + 1 << " '" << outcome.name << "' reached in "
+        << std::fixed << std::setprecision(2) << outcome.time_s << " s: true error "
+        << std::setprecision(3) << 1e3 * outcome.true_translation_error_m << " mm, "
+        << outcome.true_rotation_error_rad / kDegree << " deg\n";
+    goal_times.clear();
+    goal_errors.clear();
+  };
+
+  node.OnIteration([&](const servo::ServoIteration& iteration) {
+    processing_ms.push_back(1e3 * iteration.processing_s);
+    const servo::Goal& goal = mission[current_goal];
+    if (log) {
+      log->Add(iteration,
+               SimulatorTruth{robot.robot().TruecMo(), robot.robot().TruefMe(), goal.cdMo});
+    }
+    if (goal_start_utime < 0) goal_start_utime = iteration.image_utime;
+    if (iteration.detected && iteration.state == servo::ServoState::kServoing) {
+      goal_times.push_back(1e-6 * static_cast<double>(iteration.image_utime - goal_start_utime));
+      goal_errors.push_back(iteration.step.error_norm);
+    }
+    if (iteration.image_utime - last_print_utime >= 500'000 && iteration.detected) {
+      last_print_utime = iteration.image_utime;
+      out << "      t = " << std::fixed << std::setprecision(1)
+          << 1e-6 * static_cast<double>(iteration.image_utime - sim::SimRobot::kStartUtime)
+          << " s  goal " << current_goal + 1 << "/" << mission.size() << "  error "
+          << std::setprecision(2) << 1e3 * iteration.step.translation_error_m << " mm "
+          << std::setprecision(3) << iteration.step.rotation_error_rad / kDegree << " deg"
+          << (iteration.step.saturated ? "  (velocity saturated)" : "") << "\n";
+    }
+    // The node moved to the next goal, or finished, on this image.
+    if (node.goal_index() != current_goal ||
+        (node.MissionComplete() && !result.goals.back().reached)) {
+      close_goal(iteration.image_utime);
+      if (node.goal_index() != current_goal) {
+        current_goal = node.goal_index();
+        goal_start_utime = iteration.image_utime;
+      }
+    }
+  });
+
+  out << step << " servoing the simulated Viper 850 through " << mission.size()
+      << " goals (memq://, lockstep simulated time, " << std::defaultfloat
+      << options.robot.camera_rate_hz << " images/s, lambda " << lambda << " 1/s)\n";
+  const double max_s = options.max_goal_s * static_cast<double>(mission.size());
+  sim::RunInProcess(lcm, robot, max_s, [&]() { return node.MissionComplete(); });
+
+  result.mission_complete = node.MissionComplete();
+  result.images = node.counters().images;
+  result.commands = node.counters().commands;
+  result.commands_refused = robot.robot().gate().refused_total();
+  result.processing_median_ms = Percentile(processing_ms, 0.5);
+  result.processing_p99_ms = Percentile(processing_ms, 0.99);
+  result.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  nlohmann::ordered_json goals = nlohmann::ordered_json::array();
+  for (size_t k = 0; k < result.goals.size(); ++k) {
+    const GoalOutcome& goal = result.goals[k];
+    nlohmann::ordered_json row = {
+        {"name", goal.name}, {"cdMo", PoseJson(mission[k].cdMo)}, {"reached", goal.reached}};
+    if (goal.reached) {
+      row["time_s"] = goal.time_s;
+      row["true_translation_error_m"] = goal.true_translation_error_m;
+      row["true_rotation_error_deg"] = goal.true_rotation_error_rad / kDegree;
+      row["true_camera_centre_error_m"] = goal.true_camera_centre_error_m;
+      if (goal.decay_rate_per_s > 0.0) {
+        row["decay_rate_per_s"] = goal.decay_rate_per_s;
+        row["decay_rate_relative_error"] = goal.decay_rate_error;
+        row["decay_rms_log_deviation"] = goal.decay_log_deviation;
+      }
+    }
+    goals.push_back(row);
+  }
+  result.json = {{"mission_complete", result.mission_complete},
+                 {"goals", goals},
+                 {"servo_eMc", PoseJson(options.servo.eMc)},
+                 {"true_eMc", PoseJson(robot.robot().TrueeMc())},
+                 {"gain_per_s", lambda},
+                 {"images", result.images},
+                 {"commands", result.commands},
+                 {"commands_refused", result.commands_refused},
+                 {"processing_median_ms", result.processing_median_ms},
+                 {"processing_p99_ms", result.processing_p99_ms},
+                 {"wall_s", result.wall_s}};
+  if (log && !options.plot_path.empty()) {
+    log.reset();  // flush
+    const std::string problem = PlotServoLog(options.log_path, options.plot_path);
+    out << "      " << (problem.empty() ? "wrote " + options.plot_path : "no plot: " + problem)
+        << "\n";
+  }
+  return result;
+}
+
+}  // namespace eyeloop::app

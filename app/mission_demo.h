@@ -1,0 +1,59 @@
+// The demo's closed loop: the simulated arm and camera (sim::SimRobotNode) and eyeloop's servo
+// (servo::ServoNode) in one process on LCM's memq://, in lockstep simulated time, through a
+// mission of goals; progress on the terminal, a summary per goal against the simulator's truth.
+#pragma once
+
+#include "servo/servo_node.h"
+#include "sim/sim_robot.h"
+
+#include <nlohmann/json.hpp>
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace eyeloop::app {
+
+struct MissionDemoOptions {
+  servo::ServoNodeOptions servo;  ///< with its mission and initial eMc
+  sim::SimRobotOptions robot;     ///< with the true eMc
+  double max_goal_s = 30.0;       ///< simulated seconds allowed per goal
+  std::string log_path;           ///< CSV log (ServoLog); empty: none
+  std::string plot_path;          ///< PNG plot of the log; empty: none (needs log_path)
+};
+
+struct GoalOutcome {
+  std::string name;
+  bool reached = false;
+  double time_s = 0.0;  ///< simulated seconds from the goal's start
+  /// servo::TagPoseError of the true tag pose when the goal was reached.
+  double true_translation_error_m = 0.0;
+  double true_rotation_error_rad = 0.0;
+  /// The camera centre's distance from where the goal puts it (translation of true cdMc), m.
+  double true_camera_centre_error_m = 0.0;
+  double decay_rate_per_s = 0.0;     ///< fitted rate of ||e|| (servo/decay_fit.h); 0 unknown
+  double decay_rate_error = 0.0;     ///< |rate / lambda - 1|
+  double decay_log_deviation = 0.0;  ///< RMS deviation of ln ||e|| from the fitted exponential
+};
+
+struct MissionDemoResult {
+  std::vector<GoalOutcome> goals;
+  bool mission_complete = false;
+  long images = 0;
+  long commands = 0;
+  long commands_refused = 0;          ///< by the robot's gate (should be 0)
+  double processing_median_ms = 0.0;  ///< image received to command published
+  double processing_p99_ms = 0.0;
+  double wall_s = 0.0;
+  nlohmann::ordered_json json;
+};
+
+/// Runs the mission, printing progress on `out` as step `step` of the demo.
+MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::string& step,
+                                 std::ostream& out);
+
+/// The demo's default mission: three goals around the simulator's nominal view (the tag centred,
+/// upright, 0.5 m ahead): closer and tilted, off-centre and turned, back to the nominal view.
+std::vector<servo::Goal> DefaultDemoMission();
+
+}  // namespace eyeloop::app

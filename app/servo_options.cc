@@ -1,0 +1,99 @@
+#include "app/servo_options.h"
+
+#include "calib/input_error.h"
+#include "vision/camera_intrinsics.h"
+
+#include <cmath>
+#include <limits>
+
+namespace eyeloop::app {
+
+void AddServoOptions(OptionParser& parser, ServoOptionText* text) {
+  parser.AddOption("features", "pose|points",
+                   "position-based (tag pose, default) or image-based (the 4 tag corners) servo",
+                   &text->features);
+  parser.AddOption("gain", "LAMBDA", "constant gain of T_c = -lambda L^+ e, 1/s (default 1.0)",
+                   &text->gain);
+  parser.AddOption("adaptive-gain", "L0,LINF,SLOPE",
+                   "adaptive gain instead (ViSP's vpAdaptiveGain): lambda at 0, at infinity, "
+                   "slope at 0",
+                   &text->adaptive_gain);
+  parser.AddOption("max-velocity", "M_S,RAD_S",
+                   "velocity saturation keeping the direction (default 0.25,0.75)",
+                   &text->max_velocity);
+  parser.AddOption("smooth-start", "S",
+                   "time constant of the smooth start, s; 0 disables (default 0.2)",
+                   &text->smooth_start);
+  parser.AddOption("tolerance", "MM,DEG",
+                   "a goal is reached when the tag is within these of its goal pose, mean of the "
+                   "last 10 images (default 0.2,0.05)",
+                   &text->tolerance);
+  parser.AddOption("intrinsics", "FILE.xml",
+                   "ViSP camera XML (default: the simulator's camera, 640x480, px = py = 600, "
+                   "principal point (320, 240))",
+                   &text->intrinsics);
+  parser.AddOption("camera-name", "NAME", "camera name in the XML (default Camera)",
+                   &text->camera_name);
+  parser.AddOption("tag-size", "M", "edge of the tag's black border, m (default 0.08)",
+                   &text->tag_size);
+  parser.AddOption("tag-id", "N", "AprilTag 36h11 id to servo on (default 0)", &text->tag_id);
+  parser.AddOption("quad-decimate", "D",
+                   "AprilTag quad decimation: 1 slowest, 2 default (corners are refined anyway)",
+                   &text->quad_decimate);
+}
+
+servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text) {
+  servo::ServoNodeOptions options;
+  if (text.features == "pose") {
+    options.servo.features = servo::FeatureKind::kPose;
+  } else if (text.features == "points") {
+    options.servo.features = servo::FeatureKind::kImagePoints;
+  } else {
+    throw InputError("--features: 'pose' or 'points', not '" + text.features + "'");
+  }
+  servo::GainOptions& gain = options.servo.law.gain;
+  gain.lambda = ParseNumber("gain", text.gain);
+  if (!text.adaptive_gain.empty()) {
+    const std::vector<double> values = ParseNumberList("adaptive-gain", text.adaptive_gain, 3);
+    gain.adaptive = true;
+    gain.lambda_zero = values[0];
+    gain.lambda_infinity = values[1];
+    gain.slope_at_zero = values[2];
+  }
+  try {
+    servo::ValidateGainOptions(gain);
+  } catch (const InputError& error) {
+    throw InputError(std::string(text.adaptive_gain.empty() ? "--gain: " : "--adaptive-gain: ") +
+                     error.what());
+  }
+  const std::vector<double> limits = ParseNumberList("max-velocity", text.max_velocity, 2);
+  if (!(limits[0] > 0.0) || !(limits[1] > 0.0)) {
+    throw InputError("--max-velocity: both limits must be positive");
+  }
+  options.servo.law.max_linear_velocity_m_s = limits[0];
+  options.servo.law.max_angular_velocity_rad_s = limits[1];
+  options.servo.law.smooth_start_s = ParseNumber("smooth-start", text.smooth_start);
+  if (!(options.servo.law.smooth_start_s >= 0.0)) {
+    throw InputError("--smooth-start: must be >= 0");
+  }
+  const std::vector<double> tolerance = ParseNumberList("tolerance", text.tolerance, 2);
+  if (!(tolerance[0] > 0.0) || !(tolerance[1] > 0.0)) {
+    throw InputError("--tolerance: both must be positive");
+  }
+  options.servo.converged_translation_m = 1e-3 * tolerance[0];
+  options.servo.converged_rotation_rad = tolerance[1] * M_PI / 180.0;
+
+  options.intrinsics = text.intrinsics.empty()
+                           ? vision::MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0)
+                           : vision::LoadCameraIntrinsicsXml(text.intrinsics, text.camera_name);
+  options.tag.tag_size_m = ParseNumber("tag-size", text.tag_size);
+  if (!(options.tag.tag_size_m > 0.0)) throw InputError("--tag-size: must be positive");
+  const long tag_id = ParseCount("tag-id", text.tag_id);
+  if (tag_id > 586) throw InputError("--tag-id: 36h11 ids are 0..586");
+  options.tag.tag_id = static_cast<int>(tag_id);
+  options.tag.quad_decimate = static_cast<float>(ParseNumber("quad-decimate", text.quad_decimate));
+  if (!(options.tag.quad_decimate >= 1.0f)) throw InputError("--quad-decimate: must be >= 1");
+  return options;
+}
+
+}  // namespace eyeloop::app

@@ -1,0 +1,262 @@
+#include "servo/servo_node.h"
+
+#include "calib/input_error.h"
+#include "calib/station_io.h"
+#include "messages/channels.h"
+
+#include <eyeloop_msgs/servo_status_t.hpp>
+#include <eyeloop_msgs/velocity_command_t.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+
+namespace eyeloop::servo {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::int64_t WallUtime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+double Seconds(std::int64_t utime_difference) {
+  return static_cast<double>(utime_difference) * 1e-6;
+}
+
+std::int8_t StateCode(ServoState state) {
+  switch (state) {
+    case ServoState::kWaiting:
+      return eyeloop_msgs::servo_status_t::STATE_WAITING;
+    case ServoState::kServoing:
+      return eyeloop_msgs::servo_status_t::STATE_SERVOING;
+    case ServoState::kConverged:
+      return eyeloop_msgs::servo_status_t::STATE_CONVERGED;
+    case ServoState::kTargetLost:
+      return eyeloop_msgs::servo_status_t::STATE_TARGET_LOST;
+  }
+  return eyeloop_msgs::servo_status_t::STATE_FAILED;
+}
+
+ServoNodeOptions Validated(ServoNodeOptions options) {
+  if (options.mission.empty()) throw InputError("servo: the mission has no goal");
+  if (!(options.robot_timeout_s > 0.0) || !(options.late_frame_s > 0.0)) {
+    throw InputError("servo: the robot timeout and the late-frame age must be positive");
+  }
+  if (!(options.tag.tag_size_m > 0.0)) throw InputError("servo: the tag size must be positive");
+  if (options.session_id.empty()) {
+    options.session_id = "servo-" + std::to_string(::getpid()) + "-" + std::to_string(WallUtime());
+  }
+  return options;
+}
+
+}  // namespace
+
+vision::AprilTagOptions ServoNodeOptions::DefaultTagOptions() {
+  vision::AprilTagOptions tag;
+  tag.tag_size_m = 0.08;
+  tag.tag_id = 0;
+  return tag;
+}
+
+ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
+    : lcm_(lcm),
+      options_(Validated(std::move(options))),
+      servo_(options_.servo, options_.intrinsics, options_.eMc),
+      tracker_(options_.tracker),
+      estimator_(options_.tag) {
+  servo_.SetGoal(options_.mission.front().cdMo);
+  subscriptions_.push_back(
+      lcm_.subscribe(messages::kCameraImageChannel, &ServoNode::HandleImage, this));
+  subscriptions_.push_back(
+      lcm_.subscribe(messages::kRobotStateChannel, &ServoNode::HandleRobotState, this));
+}
+
+ServoNode::~ServoNode() {
+  for (lcm::Subscription* subscription : subscriptions_) lcm_.unsubscribe(subscription);
+}
+
+void ServoNode::HandleRobotState(const lcm::ReceiveBuffer*, const std::string&,
+                                 const eyeloop_msgs::robot_state_t* state) {
+  if (state->version != eyeloop_msgs::robot_state_t::CURRENT_VERSION) return;
+  const Eigen::Vector3d translation(state->fMe_translation[0], state->fMe_translation[1],
+                                    state->fMe_translation[2]);
+  const Eigen::Vector4d wxyz(state->fMe_quaternion_wxyz[0], state->fMe_quaternion_wxyz[1],
+                             state->fMe_quaternion_wxyz[2], state->fMe_quaternion_wxyz[3]);
+  try {
+    fMe_ = calib::PoseFromTranslationQuaternion(translation, wxyz);
+  } catch (const InputError&) {
+    return;  // a malformed state is not a robot state
+  }
+  robot_utime_ = state->utime;
+  ++counters_.robot_states;
+}
+
+void ServoNode::RestartGoal() {
+  servo_.SetGoal(options_.mission[goal_index_].cdMo);
+  tracker_.Reset();
+}
+
+void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
+                            const eyeloop_msgs::camera_image_t* message) {
+  const Clock::time_point received = Clock::now();
+  ++counters_.images;
+  ServoIteration iteration;
+  iteration.image_utime = message->utime;
+  iteration.image_seq = message->seq;
+  iteration.goal_index = goal_index_;
+  iteration.robot_utime = robot_utime_.value_or(0);
+  if (robot_utime_) iteration.fMe = fMe_;
+  const auto finish = [&]() {
+    iteration.processing_s = std::chrono::duration<double>(Clock::now() - received).count();
+    if (on_iteration_) on_iteration_(iteration);
+  };
+
+  // Time: a camera that jumped back by more than the robot timeout restarted; a smaller step
+  // back, or an image much older than the robot's state, is a late frame.
+  if (last_image_utime_) {
+    const double step = Seconds(message->utime - *last_image_utime_);
+    if (step < -options_.robot_timeout_s) {
+      restart_goal_ = true;
+    } else if (step <= 0.0) {
+      ++counters_.late;
+      iteration.reason = "late frame (not newer than the previous image)";
+      return finish();
+    } else if (step > options_.robot_timeout_s) {
+      restart_goal_ = true;
+    }
+  }
+  if (robot_utime_ && Seconds(*robot_utime_ - message->utime) > options_.late_frame_s &&
+      Seconds(*robot_utime_ - message->utime) <= options_.robot_timeout_s) {
+    ++counters_.late;
+    iteration.reason = "late frame (older than the robot state by more than " +
+                       std::to_string(options_.late_frame_s) + " s)";
+    return finish();
+  }
+  last_image_utime_ = message->utime;
+
+  if (!robot_utime_ ||
+      std::abs(Seconds(message->utime - *robot_utime_)) > options_.robot_timeout_s) {
+    ++counters_.waiting;
+    restart_goal_ = true;
+    iteration.state = ServoState::kWaiting;
+    iteration.reason = "waiting for the robot state";
+    Publish(iteration, Vector6d::Zero(), -1);
+    return finish();
+  }
+
+  vision::GrayImage image;
+  image.width = message->width;
+  image.height = message->height;
+  image.name = "image " + std::to_string(message->seq);
+  vision::TargetObservation observation;
+  try {
+    if (message->pixel_format != eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8 ||
+        message->row_stride < message->width || message->height <= 0 ||
+        static_cast<std::int64_t>(message->data.size()) !=
+            static_cast<std::int64_t>(message->row_stride) * message->height) {
+      throw InputError("not a GRAY8 image of row_stride x height bytes");
+    }
+    image.pixels.resize(static_cast<size_t>(message->width) * message->height);
+    for (int row = 0; row < message->height; ++row) {
+      std::copy_n(message->data.begin() + static_cast<std::ptrdiff_t>(row) * message->row_stride,
+                  message->width,
+                  image.pixels.begin() + static_cast<std::ptrdiff_t>(row) * message->width);
+    }
+    observation = estimator_.Estimate(image, options_.intrinsics);
+  } catch (const InputError& error) {
+    ++counters_.malformed;
+    iteration.reason = std::string("image refused: ") + error.what();
+    return finish();
+  }
+
+  Vector6d e_twist = Vector6d::Zero();
+  if (!observation.detected) {
+    ++counters_.not_detected;
+    restart_goal_ = true;
+    iteration.state = mission_complete_ ? ServoState::kConverged : ServoState::kTargetLost;
+    iteration.reason = observation.reason;
+  } else {
+    ++counters_.detected;
+    iteration.detected = true;
+    if (restart_goal_) {
+      RestartGoal();
+      restart_goal_ = false;
+    }
+    iteration.tag = tracker_.Choose(observation, message->utime);
+    if (mission_complete_) {
+      iteration.state = ServoState::kConverged;
+    } else {
+      TagMeasurement measurement{iteration.tag.cMo, observation.image_points_px,
+                                 observation.model_points_o};
+      iteration.step = servo_.Update(measurement, Seconds(message->utime));
+      iteration.state = ServoState::kServoing;
+      e_twist = iteration.step.end_effector_twist;
+      if (iteration.step.converged) {
+        if (goal_index_ + 1 < static_cast<int>(options_.mission.size())) {
+          ++goal_index_;
+          servo_.SetGoal(options_.mission[goal_index_].cdMo);
+        } else {
+          mission_complete_ = true;
+          iteration.state = ServoState::kConverged;
+          e_twist.setZero();
+        }
+      }
+    }
+  }
+  const std::int64_t processed_us =
+      std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - received).count();
+  Publish(iteration, e_twist, message->utime + processed_us);
+  iteration.commanded = true;
+  finish();
+}
+
+void ServoNode::Publish(const ServoIteration& iteration, const Vector6d& e_twist,
+                        std::int64_t command_utime) {
+  if (command_utime >= 0) {
+    eyeloop_msgs::velocity_command_t command;
+    command.version = eyeloop_msgs::velocity_command_t::CURRENT_VERSION;
+    command.utime = command_utime;
+    command.seq = ++command_seq_;
+    command.session_id = options_.session_id;
+    command.frame = eyeloop_msgs::velocity_command_t::FRAME_END_EFFECTOR;
+    for (int i = 0; i < 3; ++i) {
+      command.linear_velocity[i] = e_twist(i);
+      command.angular_velocity[i] = e_twist(3 + i);
+    }
+    lcm_.publish(messages::kVelocityCommandChannel, &command);
+    ++counters_.commands;
+  }
+  eyeloop_msgs::servo_status_t status;
+  status.version = eyeloop_msgs::servo_status_t::CURRENT_VERSION;
+  status.utime = iteration.image_utime;
+  status.iteration = ++iteration_;
+  status.error_norm = iteration.step.error_norm;
+  status.task_rank = iteration.step.task_rank;
+  status.state = StateCode(iteration.state);
+  status.goal_name = options_.mission[goal_index_].name;
+  lcm_.publish(messages::kServoStatusChannel, &status);
+}
+
+ServoNode::RunResult ServoNode::Run(const std::atomic<bool>& stop, double linger_s,
+                                    double timeout_s) {
+  const Clock::time_point start = Clock::now();
+  std::optional<Clock::time_point> completed_at;
+  while (!stop) {
+    if (lcm_.handleTimeout(50) < 0) return RunResult::kLcmFailed;
+    const Clock::time_point now = Clock::now();
+    if (mission_complete_ && !completed_at) completed_at = now;
+    if (completed_at && std::chrono::duration<double>(now - *completed_at).count() >= linger_s) {
+      return RunResult::kMissionComplete;
+    }
+    if (timeout_s > 0.0 && std::chrono::duration<double>(now - start).count() >= timeout_s) {
+      return RunResult::kTimedOut;
+    }
+  }
+  return RunResult::kStopped;
+}
+
+}  // namespace eyeloop::servo

@@ -1,0 +1,136 @@
+// eyeloop's servo as an LCM node: it subscribes the camera images and the robot state, detects
+// the tag, runs the task-function servo (servo/visual_servo.h) through a mission of goals, and
+// publishes a velocity command (end-effector frame) and a servo status per image.
+//
+// Channels and rates: messages/channels.h. Timing: each command is stamped with the utime of the
+// image it answers plus the node's processing time, so it is consistent with the camera's clock
+// both in real time and in a simulator's lockstep time (sim/sim_robot_node.h).
+#pragma once
+
+#include "servo/mission.h"
+#include "servo/tag_tracker.h"
+#include "servo/visual_servo.h"
+#include "vision/apriltag_estimator.h"
+#include "vision/camera_intrinsics.h"
+
+#include <eyeloop_msgs/camera_image_t.hpp>
+#include <eyeloop_msgs/robot_state_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <Eigen/Geometry>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace eyeloop::servo {
+
+struct ServoNodeOptions {
+  VisualServoOptions servo;
+  TagTrackerOptions tracker;
+  /// The tag to servo on: tag_size_m (default 0.08 m, the simulator's), tag_id (default 0).
+  vision::AprilTagOptions tag = DefaultTagOptions();
+  vision::CameraIntrinsics intrinsics;  ///< of the images received; their size must match
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();  ///< the initial hand-eye estimate
+  std::vector<Goal> mission;                              ///< at least one goal
+  /// No robot state for this long (image time) before an image: the servo waits, commanding
+  /// nothing, and restarts the goal's smooth start when the robot is back (seconds).
+  double robot_timeout_s = 0.5;
+  /// An image older than the newest robot state by more than this, or not newer than the last
+  /// image, is late: dropped, no command (seconds). A jump back in time by more than
+  /// robot_timeout_s is a restarted camera, not a late frame.
+  double late_frame_s = 0.1;
+  /// The session id stamped on every command. Empty: "servo-<pid>-<start utime>".
+  std::string session_id;
+
+  static vision::AprilTagOptions DefaultTagOptions();
+};
+
+enum class ServoState { kWaiting, kServoing, kConverged, kTargetLost };
+
+/// What happened for one image; given to the iteration callback (logs, the online updater).
+struct ServoIteration {
+  std::int64_t image_utime = 0;
+  std::int64_t image_seq = 0;
+  int goal_index = 0;  ///< into ServoNodeOptions::mission
+  ServoState state = ServoState::kWaiting;
+  bool detected = false;
+  std::string reason;                    ///< why not detected / late / waiting; empty otherwise
+  TrackedTag tag;                        ///< the chosen tag pose when detected
+  ServoStep step;                        ///< the control when detected and servoing
+  bool commanded = false;                ///< a command was published for this image
+  std::optional<Eigen::Isometry3d> fMe;  ///< the newest robot state's end-effector pose
+  std::int64_t robot_utime = 0;
+  double processing_s = 0.0;  ///< image received to command published, wall seconds
+};
+
+struct ServoNodeCounters {
+  long images = 0;
+  long detected = 0;
+  long not_detected = 0;
+  long late = 0;
+  long malformed = 0;  ///< images that could not be decoded (wrong size, format)
+  long waiting = 0;    ///< images with no recent robot state
+  long commands = 0;
+  long robot_states = 0;
+};
+
+class ServoNode {
+ public:
+  /// Subscribes on `lcm` (kept by reference; it must outlive the node).
+  /// @throws InputError on invalid options (no goal, bad intrinsics, tag size).
+  ServoNode(lcm::LCM& lcm, ServoNodeOptions options);
+  ~ServoNode();
+  ServoNode(const ServoNode&) = delete;
+  ServoNode& operator=(const ServoNode&) = delete;
+
+  /// Called after each image is handled, in the thread that handles LCM.
+  void OnIteration(std::function<void(const ServoIteration&)> callback) {
+    on_iteration_ = std::move(callback);
+  }
+
+  /// The servo itself: its hand-eye estimate can be replaced at any time (SetHandEye).
+  VisualServo& servo() { return servo_; }
+  const std::string& session_id() const { return options_.session_id; }
+  int goal_index() const { return goal_index_; }
+  /// Every goal reached; the node then commands zero twists.
+  bool MissionComplete() const { return mission_complete_; }
+  const ServoNodeCounters& counters() const { return counters_; }
+
+  enum class RunResult { kMissionComplete, kStopped, kTimedOut, kLcmFailed };
+  /// Handles LCM messages until the mission is complete and `linger_s` more seconds have
+  /// passed (wall time, zero commands holding the arm), `stop` is set, or `timeout_s` wall
+  /// seconds have passed (0: no timeout).
+  RunResult Run(const std::atomic<bool>& stop, double linger_s = 0.2, double timeout_s = 0.0);
+
+ private:
+  void HandleImage(const lcm::ReceiveBuffer*, const std::string&,
+                   const eyeloop_msgs::camera_image_t* image);
+  void HandleRobotState(const lcm::ReceiveBuffer*, const std::string&,
+                        const eyeloop_msgs::robot_state_t* state);
+  void Publish(const ServoIteration& iteration, const Eigen::Matrix<double, 6, 1>& e_twist,
+               std::int64_t command_utime);
+  void RestartGoal();
+
+  lcm::LCM& lcm_;
+  ServoNodeOptions options_;
+  VisualServo servo_;
+  TagTracker tracker_;
+  vision::AprilTagEstimator estimator_;
+  std::vector<lcm::Subscription*> subscriptions_;
+  std::function<void(const ServoIteration&)> on_iteration_;
+  ServoNodeCounters counters_;
+  int goal_index_ = 0;
+  bool mission_complete_ = false;
+  bool restart_goal_ = true;  ///< restart the law's smooth start at the next detection
+  std::int64_t command_seq_ = 0;
+  std::int64_t iteration_ = 0;
+  std::optional<std::int64_t> last_image_utime_;
+  std::optional<std::int64_t> robot_utime_;
+  Eigen::Isometry3d fMe_ = Eigen::Isometry3d::Identity();
+};
+
+}  // namespace eyeloop::servo

@@ -1,0 +1,216 @@
+#include "sim/sim_robot.h"
+
+#include "calib/input_error.h"
+#include "calib/station_io.h"
+
+#include <visp3/core/vpColVector.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/robot/vpViper850.h>
+
+#include <cmath>
+#include <string>
+#include <utility>
+
+namespace eyeloop::sim {
+namespace {
+
+void Require(bool condition, const std::string& message) {
+  if (!condition) throw InputError("SimRobotOptions: " + message);
+}
+
+void RequirePositive(double value, const char* name) {
+  Require(std::isfinite(value) && value > 0.0,
+          std::string(name) + " must be finite and > 0, got " + std::to_string(value));
+}
+
+void RequireNonNegative(double value, const char* name) {
+  Require(std::isfinite(value) && value >= 0.0,
+          std::string(name) + " must be finite and >= 0, got " + std::to_string(value));
+}
+
+const SimRobotOptions& Validated(const SimRobotOptions& options) {
+  ValidateSimRobotOptions(options);
+  return options;
+}
+
+Eigen::Isometry3d ResolvedfMo(const SimRobotOptions& options) {
+  if (options.fMo) return *options.fMo;
+  const ViperArm arm(options.initial_joints, options.joint_velocity_limit_rad_s);
+  return arm.fMe() * options.eMc * NominalcMo();
+}
+
+CommandGateOptions GateOptions(const SimRobotOptions& options) {
+  CommandGateOptions gate;
+  gate.stale_s = messages::kCommandTimeoutS;
+  gate.session_release_s = options.session_release_s;
+  return gate;
+}
+
+// The twist in frame e of a frame c rigidly attached with eMc, moving with twist c_twist in c.
+Vector6d CameraToEndEffectorTwist(const Eigen::Isometry3d& eMc, const Vector6d& c_twist) {
+  const Eigen::Matrix3d eRc = eMc.linear();
+  const Eigen::Vector3d e_w = eRc * c_twist.tail<3>();
+  Vector6d e_twist;
+  e_twist << eRc * c_twist.head<3>() + eMc.translation().cross(e_w), e_w;
+  return e_twist;
+}
+
+}  // namespace
+
+Vector6d HomeJoints() {
+  Vector6d q;
+  // q2 + q3 + q5 = pi points the flange straight down.
+  q << 0.0, -1.0, 2.75, 0.0, M_PI - 1.75, 0.0;
+  return q;
+}
+
+Eigen::Isometry3d NominalcMo() {
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
+  cMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  return cMo;
+}
+
+eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utime, int64_t seq) {
+  eyeloop_msgs::camera_image_t message{};
+  message.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
+  message.utime = utime;
+  message.seq = seq;
+  message.width = image.width;
+  message.height = image.height;
+  message.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;
+  message.row_stride = image.width;
+  message.size = image.width * image.height;
+  message.data = std::move(image.pixels);
+  return message;
+}
+
+void ValidateSimRobotOptions(const SimRobotOptions& options) {
+  RequirePositive(options.joint_velocity_limit_rad_s, "joint_velocity_limit_rad_s");
+  try {
+    ViperArm arm(options.initial_joints, options.joint_velocity_limit_rad_s);
+  } catch (const InputError& error) {
+    Require(false, std::string("initial_joints: ") + error.what());
+  }
+  calib::ValidatePose(options.eMc, "SimRobotOptions: eMc");
+  if (options.fMo) calib::ValidatePose(*options.fMo, "SimRobotOptions: fMo");
+  if (options.tool_eMc) calib::ValidatePose(*options.tool_eMc, "SimRobotOptions: tool_eMc");
+  RequirePositive(options.physics_rate_hz, "physics_rate_hz");
+  Require(options.physics_rate_hz <= 1e6, "physics_rate_hz must be <= 1e6 (one step per us)");
+  RequirePositive(options.state_rate_hz, "state_rate_hz");
+  RequirePositive(options.camera_rate_hz, "camera_rate_hz");
+  Require(options.state_rate_hz <= options.physics_rate_hz,
+          "state_rate_hz must be <= physics_rate_hz (states are published at physics steps)");
+  Require(options.camera_rate_hz <= options.physics_rate_hz,
+          "camera_rate_hz must be <= physics_rate_hz (images are taken at physics steps)");
+  RequireNonNegative(options.command_latency_s, "command_latency_s");
+  RequireNonNegative(options.encoder_noise_rad, "encoder_noise_rad");
+  RequirePositive(options.watchdog_s, "watchdog_s");
+  RequirePositive(options.session_release_s, "session_release_s");
+}
+
+SimRobot::SimRobot(const SimRobotOptions& options)
+    : options_(Validated(options)),
+      fMo_(ResolvedfMo(options)),
+      tool_eMc_(options.tool_eMc.value_or(options.eMc)),
+      arm_(options.initial_joints, options.joint_velocity_limit_rad_s),
+      kinematics_(std::make_unique<vpViper850>()),
+      camera_(options.camera),
+      gate_(GateOptions(options)),
+      rng_(options.seed),
+      latency_us_(std::llround(options.command_latency_s * 1e6)),
+      watchdog_us_(std::llround(options.watchdog_s * 1e6)) {}
+
+SimRobot::~SimRobot() = default;
+
+int64_t SimRobot::NextStepUtime() const {
+  return clock_start_utime_ +
+         std::llround(static_cast<double>(steps_since_start_ + 1) * 1e6 / options_.physics_rate_hz);
+}
+
+void SimRobot::Step() {
+  while (!pending_.empty() && pending_.front().effect_utime <= now_utime_) {
+    e_twist_ = pending_.front().e_twist;
+    last_effect_utime_ = pending_.front().effect_utime;
+    commanded_ = true;
+    pending_.pop_front();
+  }
+  if (commanded_ && now_utime_ - last_effect_utime_ >= watchdog_us_) {
+    if (!e_twist_.isZero(0.0)) ++watchdog_stops_;
+    commanded_ = false;
+    e_twist_.setZero();
+  }
+  if (commanded_) {
+    arm_.SetEndEffectorTwist(e_twist_);
+  } else {
+    arm_.Stop();
+  }
+  const int64_t next_utime = NextStepUtime();
+  arm_.Step(static_cast<double>(next_utime - now_utime_) * 1e-6);
+  now_utime_ = next_utime;
+  ++steps_since_start_;
+}
+
+void SimRobot::StepUntil(int64_t utime) {
+  while (now_utime_ < utime) Step();
+}
+
+void SimRobot::RestartClockAt(int64_t utime) {
+  if (utime < now_utime_) {
+    throw InputError("SimRobot::RestartClockAt: " + std::to_string(utime) +
+                     " us is before the clock's " + std::to_string(now_utime_) + " us");
+  }
+  arm_.Stop();
+  pending_.clear();
+  commanded_ = false;
+  e_twist_.setZero();
+  clock_start_utime_ = utime;
+  steps_since_start_ = 0;
+  now_utime_ = utime;
+}
+
+Verdict SimRobot::ReceiveCommand(const Command& command) {
+  const Verdict verdict = gate_.Check(command, now_utime_);
+  if (!verdict.accepted) return verdict;
+  Vector6d twist;
+  twist << command.linear_velocity[0], command.linear_velocity[1], command.linear_velocity[2],
+      command.angular_velocity[0], command.angular_velocity[1], command.angular_velocity[2];
+  if (command.frame == Command::FRAME_CAMERA) twist = CameraToEndEffectorTwist(tool_eMc_, twist);
+  pending_.push_back(Pending{now_utime_ + latency_us_, twist});
+  return verdict;
+}
+
+eyeloop_msgs::robot_state_t SimRobot::State() {
+  eyeloop_msgs::robot_state_t state{};
+  state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
+  state.utime = now_utime_;
+  state.seq = ++state_seq_;
+  state.num_joints = 6;
+  std::normal_distribution<double> noise(0.0, 1.0);
+  vpColVector q(6);
+  for (int i = 0; i < 6; ++i) {
+    q[i] = arm_.q()(i) + options_.encoder_noise_rad * noise(rng_);
+    state.joint_position.push_back(q[i]);
+    state.joint_velocity.push_back(arm_.qdot()(i));
+  }
+  vpHomogeneousMatrix fMe;
+  kinematics_->get_fMe(q, fMe);
+  Eigen::Matrix3d fRe;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) fRe(i, j) = fMe[i][j];
+    state.fMe_translation[i] = fMe[i][3];
+  }
+  const Eigen::Vector4d wxyz = calib::QuaternionWxyz(fRe);
+  for (int i = 0; i < 4; ++i) state.fMe_quaternion_wxyz[i] = wxyz(i);
+  return state;
+}
+
+eyeloop_msgs::camera_image_t SimRobot::Image() {
+  return ToCameraImage(camera_.Render(TruecMo()), now_utime_, ++image_seq_);
+}
+
+Eigen::Isometry3d SimRobot::TruecMo() const { return (arm_.fMe() * options_.eMc).inverse() * fMo_; }
+
+bool SimRobot::IsMoving() const { return !arm_.qdot().isZero(0.0); }
+
+}  // namespace eyeloop::sim

@@ -1,0 +1,183 @@
+// The simulated robot and camera, without LCM: a Viper 850 arm (ViperArm) driven by velocity
+// commands through the command gate, integrated at a fixed rate in simulated time, with a
+// command latency, a watchdog and encoder noise, and a TagCamera on its flange at the true
+// hand-eye transform eMc. SimRobotNode (sim/sim_robot_node.h) puts it on LCM.
+//
+// Frames (ViSP's aMb): f robot base, e end-effector (flange), c camera, o the AprilTag (the
+// frame of sim/tag_camera.h). Truth: fMe(q) * eMc * cMo = fMo. Twists are (v, w), m/s and rad/s.
+// Times are int64 microseconds (LCM utime) of the robot's clock.
+#pragma once
+
+#include "messages/channels.h"
+#include "sim/command_gate.h"
+#include "sim/station_simulator.h"
+#include "sim/tag_camera.h"
+#include "sim/viper_arm.h"
+
+#include <eyeloop_msgs/camera_image_t.hpp>
+#include <eyeloop_msgs/robot_state_t.hpp>
+#include <eyeloop_msgs/velocity_command_t.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <random>
+
+class vpViper850;
+
+namespace eyeloop::sim {
+
+/// A Viper 850 pose with the flange pointing straight down (fRe = diag(-1, 1, -1)), 0.69 m in
+/// front of the base and 0.48 m above it, elbow bent (q3 = 2.75 rad, the arm is stretched at
+/// about 1.75 rad) and wrist away from its singularity (q5 = 1.39 rad), every joint at least
+/// 0.7 rad inside its limits. Radians.
+Vector6d HomeJoints();
+
+/// The pose of the tag in the camera frame that SimRobotOptions' default fMo puts the camera at
+/// in HomeJoints: the tag upright and centred in the image, 0.5 m in front of the camera:
+/// cto = (0, 0, 0.5) m, cRo = diag(1, -1, -1).
+Eigen::Isometry3d NominalcMo();
+
+/// How the simulated robot and camera are built and run. The defaults make a working scene:
+/// at HomeJoints the camera sees the tag centred, upright, 0.5 m away.
+struct SimRobotOptions {
+  /// Joint positions at start, rad; inside the Viper 850's limits.
+  Vector6d initial_joints = HomeJoints();
+  /// The true hand-eye transform: pose of the camera c in the end-effector frame e. Default
+  /// sim::DefaultHandEye(1): the camera 10.3 cm off the flange (etc = (4.6, -2.1, 9.0) cm),
+  /// rotated about 90 degrees about the flange's z and a little about x and y. The servo is not
+  /// told it.
+  Eigen::Isometry3d eMc = DefaultHandEye(1);
+  /// The tag pose in the base frame. Empty: fMe(initial_joints) * eMc * NominalcMo().
+  std::optional<Eigen::Isometry3d> fMo;
+  /// The tool frame the robot's controller converts FRAME_CAMERA commands with (eMc as the
+  /// controller was configured). Empty: the true eMc, a perfectly configured controller. The
+  /// servo sends FRAME_END_EFFECTOR commands, so it never relies on this.
+  std::optional<Eigen::Isometry3d> tool_eMc;
+  /// The camera (image size, intrinsics, tag id and size, image noise; its own noise seed).
+  TagCameraOptions camera;
+  double physics_rate_hz = 1000.0;                     ///< integration steps per second
+  double state_rate_hz = messages::kRobotStateRateHz;  ///< robot states per second, <= physics
+  double camera_rate_hz = messages::kCameraRateHz;     ///< images per second, <= physics
+  /// Time from a command's acceptance to its effect on the arm, s; >= 0.
+  double command_latency_s = 0.0;
+  /// Standard deviation of the Gaussian noise on each published joint position, rad; >= 0.
+  /// The published fMe is the forward kinematics of the noisy joints.
+  double encoder_noise_rad = 1e-5;
+  /// With no accepted command taking effect for this long, the arm stops, s; > 0.
+  double watchdog_s = messages::kCommandTimeoutS;
+  /// CommandGateOptions::session_release_s, s; > 0.
+  double session_release_s = 1.0;
+  /// ViperArm's joint velocity limit, rad/s; > 0.
+  double joint_velocity_limit_rad_s = 1.0;
+  /// Seed of the encoder noise (the image noise has camera.seed).
+  std::uint32_t seed = 1;
+};
+
+/// The message of a rendered image: GRAY8, row_stride = width, size = width * height.
+eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utime, int64_t seq);
+
+/// @throws InputError "SimRobotOptions: <option> ..." naming the first option out of range or
+///         not finite (a pose that fails calib::ValidatePose, a rate <= 0 or, for state and
+///         camera, above physics_rate_hz, a negative latency or noise, ...).
+void ValidateSimRobotOptions(const SimRobotOptions& options);
+
+/// The simulated robot and camera, stepped in simulated time by its caller.
+///
+/// Each Step advances the clock by one physics period (1 / physics_rate_hz, rounded to whole
+/// microseconds without accumulating drift) after (1) applying the accepted commands whose
+/// effect time has come (acceptance time + command_latency_s): the arm follows the last one's
+/// end-effector twist, recomputing the joint velocities through eJe at every step; (2) the
+/// watchdog: when the last command took effect watchdog_s ago or more, the arm stops and stays
+/// still until a new command takes effect.
+///
+/// Not thread-safe.
+class SimRobot {
+ public:
+  using Command = eyeloop_msgs::velocity_command_t;
+
+  /// The clock starts at kStartUtime.
+  static constexpr int64_t kStartUtime = 1'000'000;
+
+  /// @throws InputError as ValidateSimRobotOptions.
+  explicit SimRobot(const SimRobotOptions& options = {});
+  ~SimRobot();
+  SimRobot(const SimRobot&) = delete;
+  SimRobot& operator=(const SimRobot&) = delete;
+
+  /// The robot's clock, us.
+  int64_t now_utime() const { return now_utime_; }
+  /// The clock after the next Step, us.
+  int64_t NextStepUtime() const;
+  /// One physics step (see the class comment).
+  void Step();
+  /// Steps until now_utime() >= utime.
+  void StepUntil(int64_t utime);
+  /// Moves the clock to `utime` without simulating the time in between: the arm stops, pending
+  /// commands are dropped. The real-time mode starts the clock at the wall clock with it.
+  /// @throws InputError when utime < now_utime().
+  void RestartClockAt(int64_t utime);
+
+  /// Passes `command` through the gate at now_utime(). An accepted command takes effect
+  /// command_latency_s later (at the first Step at or after then); a FRAME_CAMERA twist is
+  /// converted to the end-effector frame with tool_eMc: e_twist = eVc c_twist,
+  /// e_v = eRc c_v + etc x (eRc c_w), e_w = eRc c_w. A refused command changes nothing but the
+  /// gate's counters.
+  Verdict ReceiveCommand(const Command& command);
+  /// Counts a message on the command channel that could not be decoded (kMalformed).
+  void RefuseUndecodableCommand() { gate_.RefuseUndecodable(); }
+
+  /// The robot state at now_utime(): noisy joint positions (encoder_noise_rad), the true joint
+  /// velocities, fMe of the noisy joints; seq counts the states made, from 1.
+  eyeloop_msgs::robot_state_t State();
+  /// The image seen at the true current pose (TruecMo()), stamped now_utime(), as
+  /// ToCameraImage makes it; seq counts the images made, from 1.
+  eyeloop_msgs::camera_image_t Image();
+
+  // Truth, for tests and the demo's summary.
+  const Vector6d& TrueJoints() const { return arm_.q(); }
+  const Vector6d& TrueJointVelocities() const { return arm_.qdot(); }
+  Eigen::Isometry3d TruefMe() const { return arm_.fMe(); }
+  const Eigen::Isometry3d& TrueeMc() const { return options_.eMc; }
+  /// inv(fMe * eMc) * fMo.
+  Eigen::Isometry3d TruecMo() const;
+  const Eigen::Isometry3d& fMo() const { return fMo_; }
+  const Eigen::Isometry3d& tool_eMc() const { return tool_eMc_; }
+  /// True when a joint velocity is not zero.
+  bool IsMoving() const;
+  /// Times the watchdog stopped a commanded non-zero motion.
+  int64_t watchdog_stops() const { return watchdog_stops_; }
+  /// The gate's counters (accepted, refused per reason) and session.
+  const CommandGate& gate() const { return gate_; }
+  const SimRobotOptions& options() const { return options_; }
+
+ private:
+  struct Pending {
+    int64_t effect_utime;
+    Vector6d e_twist;
+  };
+
+  SimRobotOptions options_;
+  Eigen::Isometry3d fMo_, tool_eMc_;
+  ViperArm arm_;
+  std::unique_ptr<vpViper850> kinematics_;  // fMe of the noisy joints
+  TagCamera camera_;
+  CommandGate gate_;
+  std::mt19937 rng_;
+  int64_t latency_us_, watchdog_us_;
+  int64_t clock_start_utime_ = kStartUtime;
+  int64_t steps_since_start_ = 0;
+  int64_t now_utime_ = kStartUtime;
+  std::deque<Pending> pending_;
+  bool commanded_ = false;  // a command has taken effect and the watchdog has not fired since
+  Vector6d e_twist_ = Vector6d::Zero();
+  int64_t last_effect_utime_ = 0;
+  int64_t watchdog_stops_ = 0;
+  int64_t state_seq_ = 0;
+  int64_t image_seq_ = 0;
+};
+
+}  // namespace eyeloop::sim

@@ -1,0 +1,128 @@
+// The simulated robot and camera as an LCM node: SimRobot (sim/sim_robot.h) receiving velocity
+// commands and publishing robot states and camera images on the channels of
+// messages/channels.h, in lockstep simulated time (deterministic, as fast as the servo) or in
+// real time.
+#pragma once
+
+#include "sim/sim_robot.h"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <string>
+
+namespace eyeloop::sim {
+
+/// What RunRealTime achieved. Rates are counted between the first and the last message of the
+/// run by their utimes (the wall clock), so the images still being rendered at the stop do not
+/// bias them.
+struct RealTimeStatistics {
+  double wall_s = 0.0;         ///< from the start to `stop` being seen, s
+  int64_t states = 0;          ///< robot states published
+  int64_t images = 0;          ///< camera images published
+  double state_span_s = 0.0;   ///< from the first state's utime to the last's, s
+  double image_span_s = 0.0;   ///< from the first image's utime to the last's, s
+  int64_t images_skipped = 0;  ///< image slots missed because rendering fell behind
+  double mean_render_s = 0.0;  ///< mean time to render one image, s
+  double max_render_s = 0.0;   ///< longest time to render one image, s
+  double state_rate_hz() const { return state_span_s > 0.0 ? (states - 1) / state_span_s : 0.0; }
+  double image_rate_hz() const { return image_span_s > 0.0 ? (images - 1) / image_span_s : 0.0; }
+};
+
+/// The LCM glue of SimRobot. Subscribes messages::kVelocityCommandChannel (every message is
+/// passed to SimRobot::ReceiveCommand at the robot's current time; one that does not decode is
+/// counted as malformed); publishes eyeloop_msgs::robot_state_t on messages::kRobotStateChannel
+/// every 1 / state_rate_hz and eyeloop_msgs::camera_image_t on messages::kCameraImageChannel
+/// every 1 / camera_rate_hz of the robot's clock, both from its start (the first state and image
+/// at the clock's first instant), at the first physics step at or after each due time.
+///
+/// Lockstep protocol (simulated time; the servo relies on it). The robot's clock starts at
+/// SimRobot::kStartUtime and advances only in AdvanceToNextImage. An image's utime is the
+/// robot's time when it was taken; the servo stamps each command with the utime of the image it
+/// answers plus its own processing time, so that the command is fresh (not stale: within
+/// kCommandTimeoutS) against the robot's clock, which has not moved since the image.
+///  - In process: AdvanceToNextImage() steps the simulation, publishing states on schedule,
+///    until the next image is due, publishes it and returns; it handles no LCM messages. The
+///    caller shares one lcm::LCM (memq://) with the servo in the same thread and drains it,
+///    `while (lcm.handleTimeout(0) > 0) {}`, between calls: the servo receives the states and
+///    the image, publishes its command, and the node receives it at the image's time.
+///  - In a separate process: RunLockstep() repeats AdvanceToNextImage(), then handles LCM until
+///    an accepted command with utime >= that image's utime has arrived, or max_wait_s of wall
+///    time has passed (then it goes on anyway, and without commands the watchdog stops the arm
+///    watchdog_s later in simulated time).
+///
+/// Real time: RunRealTime() makes the robot's clock follow the wall clock (utime = microseconds
+/// since the Unix epoch, so that a servo in another process stamping commands with the image's
+/// utime plus its processing time is consistent). The calling thread steps the physics to the
+/// wall clock, publishes states and handles commands. Images are rendered and published by
+/// `render_threads` other threads (LCM's publish is thread-safe), each with its own TagCamera:
+/// at each image's due time one of them snapshots the camera pose and the time (the image's
+/// utime), renders and publishes, in order; slots already a period late are skipped. Measured
+/// on this project's 2-core machine (3 s runs, default options: 640x480, 16 rays per pixel):
+/// rendering takes 19 ms per image (most of it TagCamera's per-pixel noise, 10 ms even with one
+/// ray per pixel) and both one and two rendering threads give 200.0 states/s and 30.0 images/s;
+/// with two other processes keeping both cores busy, rendering takes 32-40 ms and one thread
+/// gives 29.7 images/s (a slot skipped), two threads 30.0 images/s (hence the default 2). An
+/// image is published about one render time after its utime.
+///
+/// Images' seq counts the node's images from 1, in both modes. The rendering threads' cameras
+/// have noise seeds camera.seed + i, so real-time images are not reproducible (lockstep ones
+/// are).
+///
+/// Not thread-safe: one thread calls the Run and Advance methods (RunRealTime starts and joins
+/// its own rendering threads). The lcm::LCM must outlive the node.
+class SimRobotNode {
+ public:
+  /// @throws InputError when `lcm` is not good() or as SimRobot's constructor.
+  SimRobotNode(lcm::LCM& lcm, const SimRobotOptions& options = {});
+  ~SimRobotNode();
+  SimRobotNode(const SimRobotNode&) = delete;
+  SimRobotNode& operator=(const SimRobotNode&) = delete;
+
+  /// Lockstep, in process: steps until the next image is due, publishing the states due on the
+  /// way, publishes the image and returns its utime. The first call publishes the first state
+  /// and image without stepping.
+  int64_t AdvanceToNextImage();
+
+  /// Lockstep, for a separate process: until `stop`, AdvanceToNextImage() and then handle LCM
+  /// until an accepted command stamped at or after that image has arrived, at most
+  /// `max_wait_s` (> 0) of wall time per image.
+  void RunLockstep(const std::atomic<bool>& stop, double max_wait_s = 1.0);
+
+  /// Real time until `stop` (see the class comment), rendering with `render_threads` (1..8)
+  /// threads. Restarts the robot's clock at the wall clock (SimRobot::RestartClockAt: the arm
+  /// starts at rest).
+  /// @throws InputError when render_threads is out of range.
+  RealTimeStatistics RunRealTime(const std::atomic<bool>& stop, int render_threads = 2);
+
+  /// The simulation, for truth and counters. Not while RunRealTime runs in another thread.
+  const SimRobot& robot() const { return robot_; }
+  SimRobot& robot() { return robot_; }
+
+  int64_t states_published() const { return states_published_; }
+  int64_t images_published() const { return images_published_; }
+  /// The utime of the latest accepted command, or 0 before the first.
+  int64_t last_accepted_command_utime() const { return last_accepted_command_utime_; }
+
+ private:
+  void HandleCommand(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  void RestartSchedules();
+  void PublishStateIfDue();  // caller holds mutex_
+  int64_t DueUtime(int64_t start_utime, int64_t index, double rate_hz) const;
+
+  lcm::LCM& lcm_;
+  SimRobot robot_;
+  lcm::Subscription* subscription_ = nullptr;
+  std::mutex mutex_;  // guards robot_ (but its camera) while RunRealTime runs
+  int64_t schedule_start_utime_ = 0;
+  int64_t state_index_ = 0;  // states published since schedule_start_utime_
+  int64_t image_index_ = 0;  // images published since schedule_start_utime_
+  int64_t last_state_utime_ = 0;
+  std::atomic<int64_t> states_published_{0};
+  std::atomic<int64_t> images_published_{0};
+  std::atomic<int64_t> last_accepted_command_utime_{0};
+};
+
+}  // namespace eyeloop::sim

@@ -1,0 +1,65 @@
+// eyeloop demo, servo and simrobot run as a user would.
+#include "test_utilities/cli_fixture.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+namespace eyeloop {
+namespace {
+
+class DemoCommandTest : public test::CliFixture {
+ protected:
+  nlohmann::json ReadJson(const std::string& name) const {
+    std::ifstream file(Path(name));
+    return nlohmann::json::parse(file);
+  }
+};
+
+TEST_F(DemoCommandTest, CalibratesThenServosThroughTheMissionWithinTheTarget) {
+  const test::CommandResult result =
+      Run("demo", {"--seed", "4", "--output", Path("out"), "--json", Path("demo.json")});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  EXPECT_NE(result.out.find("[1/2]"), std::string::npos);
+  EXPECT_NE(result.out.find("[2/2]"), std::string::npos);
+  const nlohmann::json json = ReadJson("demo.json");
+  EXPECT_EQ(json["calibration"]["estimate"]["observability"], "full");
+  EXPECT_EQ(json["calibration"]["estimate"]["outliers"], json["calibration"]["true_outliers"]);
+  EXPECT_LT(json["calibration"]["comparison"][0]["rotation_error_deg"].get<double>(), 0.2);
+  EXPECT_TRUE(json["servo"]["mission_complete"].get<bool>());
+  EXPECT_TRUE(json["all_goals_within_target"].get<bool>());
+  EXPECT_EQ(json["servo"]["commands_refused"].get<int>(), 0);
+  for (const nlohmann::json& goal : json["servo"]["goals"]) {
+    EXPECT_LE(goal["true_translation_error_m"].get<double>(), 0.5e-3) << goal["name"];
+    EXPECT_LE(goal["true_rotation_error_deg"].get<double>(), 0.1) << goal["name"];
+    EXPECT_LT(goal["decay_rate_relative_error"].get<double>(), 0.05) << goal["name"];
+  }
+  EXPECT_TRUE(std::filesystem::exists(Path("out/result.json")));
+  EXPECT_GT(std::filesystem::file_size(Path("out/servo_log.csv")), 1000u);
+  EXPECT_GT(std::filesystem::file_size(Path("out/servo_plot.png")), 1000u);
+}
+
+TEST_F(DemoCommandTest, BadOptionsExit2NamingTheOption) {
+  const test::CommandResult demo = Run("demo", {"--features", "corners"});
+  EXPECT_EQ(demo.exit_code, 2);
+  EXPECT_NE(demo.err.find("--features"), std::string::npos) << demo.err;
+  const test::CommandResult servo = Run("servo", {"--goal", "0,0,0.5,0,1,0,0"});
+  EXPECT_EQ(servo.exit_code, 2);
+  EXPECT_NE(servo.err.find("--eMc"), std::string::npos) << servo.err;
+  {
+    std::ofstream(Path("undetermined.json"))
+        << R"({"eMc": {"translation": null, "quaternion_wxyz": [1, 0, 0, 0]},
+               "observability": "rotation_only"})";
+  }
+  const test::CommandResult undetermined = Run("servo", {"--eMc", Path("undetermined.json")});
+  EXPECT_EQ(undetermined.exit_code, 2);
+  EXPECT_NE(undetermined.err.find("rotation_only"), std::string::npos) << undetermined.err;
+  const test::CommandResult simrobot = Run("simrobot", {"--mode", "fast"});
+  EXPECT_EQ(simrobot.exit_code, 2);
+  EXPECT_NE(simrobot.err.find("--mode"), std::string::npos) << simrobot.err;
+}
+
+}  // namespace
+}  // namespace eyeloop

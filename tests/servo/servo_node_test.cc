@@ -1,0 +1,261 @@
+// The servo node closing the loop with the simulated robot on memq://, in lockstep simulated
+// time (the in-process integration test), and its answers to what real loops meet.
+#include "servo/servo_node.h"
+
+#include "messages/channels.h"
+#include "servo/decay_fit.h"
+#include "sim/in_process_loop.h"
+#include "sim/sim_robot_node.h"
+
+#include <gtest/gtest.h>
+#include <eyeloop_msgs/servo_status_t.hpp>
+#include <eyeloop_msgs/velocity_command_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <cmath>
+#include <vector>
+
+namespace eyeloop::servo {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+ServoNodeOptions NodeOptions(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& cdMo) {
+  ServoNodeOptions options;
+  options.intrinsics = vision::MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0);
+  options.eMc = eMc;
+  options.mission = {Goal{"goal", cdMo}};
+  options.servo.law.smooth_start_s = 0.2;  // as eyeloop servo's default
+  return options;
+}
+
+struct LoopOutcome {
+  bool complete = false;
+  TagPoseError true_error;
+  DecayFit decay;
+  double initial_error = 0.0;
+  long refused = 0;
+};
+
+LoopOutcome RunToGoal(const sim::SimRobotOptions& robot_options, ServoNodeOptions options) {
+  lcm::LCM lcm("memq://");
+  sim::SimRobotNode robot(lcm, robot_options);
+  ServoNode node(lcm, options);
+  std::vector<double> times, errors;
+  node.OnIteration([&](const ServoIteration& iteration) {
+    if (iteration.state != ServoState::kServoing) return;
+    times.push_back(1e-6 * static_cast<double>(iteration.image_utime));
+    errors.push_back(iteration.step.error_norm);
+  });
+  sim::RunInProcess(lcm, robot, 25.0, [&]() { return node.MissionComplete(); });
+  LoopOutcome outcome;
+  outcome.complete = node.MissionComplete();
+  outcome.true_error = MeasureTagPoseError(robot.robot().TruecMo(), options.mission[0].cdMo);
+  for (double& t : times) t -= times.front();
+  outcome.initial_error = errors.empty() ? 0.0 : errors.front();
+  outcome.decay = FitExponentialDecay(times, errors, options.servo.law.gain.lambda);
+  outcome.refused = robot.robot().gate().refused_total();
+  return outcome;
+}
+
+// The robot starting at `joints`, the tag where the default scene puts it (the nominal view,
+// tag centred 0.5 m ahead, at the home joints).
+sim::SimRobotOptions StartingAt(const sim::Vector6d& joints) {
+  sim::SimRobotOptions options;
+  options.fMo = sim::SimRobot(options).fMo();
+  options.initial_joints = joints;
+  return options;
+}
+
+// Starting poses around the home pose; the goal is the nominal view.
+std::vector<sim::Vector6d> StartingJoints() {
+  const sim::Vector6d home = sim::HomeJoints();
+  sim::Vector6d a, b, c;
+  a << 0.06, -0.05, 0.04, 0.10, -0.06, 0.15;
+  b << -0.05, 0.04, -0.06, -0.12, 0.08, -0.20;
+  c << 0.03, 0.07, 0.05, 0.05, 0.05, 0.30;
+  return {home + a, home + b, home + c};
+}
+
+TEST(ServoNodeLoopTest, PositionBasedServoConvergesFromSeveralStartsWithExponentialDecay) {
+  for (const sim::Vector6d& start : StartingJoints()) {
+    const sim::SimRobotOptions robot = StartingAt(start);
+    const sim::SimRobot reference(robot);
+    const LoopOutcome outcome =
+        RunToGoal(robot, NodeOptions(reference.TrueeMc(), sim::NominalcMo()));
+    ASSERT_TRUE(outcome.complete) << "start " << start.transpose();
+    EXPECT_LE(outcome.true_error.translation_m, 0.5e-3);
+    EXPECT_LE(outcome.true_error.rotation_rad, 0.1 * kDegree);
+    ASSERT_GT(outcome.decay.samples, 30);
+    // 30 Hz zero-order hold makes the discrete rate -ln(1 - lambda / 30) * 30 = 1.017 lambda.
+    EXPECT_LT(outcome.decay.relative_rate_error, 0.05) << outcome.decay.rate_per_s;
+    // Within a few % of an exponential; the largest deviation is early, where the arm's joint
+    // velocity limit scales the commanded twist down.
+    EXPECT_LT(outcome.decay.rms_log_deviation, 0.05) << "initial error " << outcome.initial_error;
+    EXPECT_LT(outcome.decay.max_log_deviation, 0.2) << "initial error " << outcome.initial_error;
+    EXPECT_EQ(outcome.refused, 0);
+  }
+}
+
+TEST(ServoNodeLoopTest, ImageBasedServoConvergesToo) {
+  const sim::SimRobotOptions robot = StartingAt(StartingJoints()[0]);
+  const sim::SimRobot reference(robot);
+  ServoNodeOptions options = NodeOptions(reference.TrueeMc(), sim::NominalcMo());
+  options.servo.features = FeatureKind::kImagePoints;
+  const LoopOutcome outcome = RunToGoal(robot, options);
+  ASSERT_TRUE(outcome.complete);
+  EXPECT_LE(outcome.true_error.translation_m, 0.5e-3);
+  EXPECT_LE(outcome.true_error.rotation_rad, 0.1 * kDegree);
+}
+
+TEST(ServoNodeLoopTest, AWrongHandEyeStillConvergesButTheDecayIsNotTheIdealOne) {
+  const sim::SimRobotOptions robot = StartingAt(StartingJoints()[1]);
+  const sim::SimRobot reference(robot);
+  Eigen::Isometry3d wrong = reference.TrueeMc();
+  wrong.linear() =
+      wrong.linear() * Eigen::AngleAxisd(10.0 * kDegree, Eigen::Vector3d(1, 1, 0).normalized());
+  wrong.translation() += Eigen::Vector3d(0.03, -0.03, 0.02);
+  const LoopOutcome outcome = RunToGoal(robot, NodeOptions(wrong, sim::NominalcMo()));
+  ASSERT_TRUE(outcome.complete);
+  EXPECT_LE(outcome.true_error.translation_m, 0.5e-3);
+  EXPECT_GT(outcome.decay.max_log_deviation + outcome.decay.relative_rate_error, 0.05);
+}
+
+// What the node does with each kind of input, on memq without a simulator loop.
+class ServoNodeInputTest : public ::testing::Test {
+ protected:
+  ServoNodeInputTest() : lcm_("memq://"), camera_(sim::SimRobotOptions().camera) {
+    lcm_.subscribe(messages::kVelocityCommandChannel, &ServoNodeInputTest::OnCommand, this);
+    lcm_.subscribe(messages::kServoStatusChannel, &ServoNodeInputTest::OnStatus, this);
+  }
+  void OnCommand(const lcm::ReceiveBuffer*, const std::string&,
+                 const eyeloop_msgs::velocity_command_t* command) {
+    commands_.push_back(*command);
+  }
+  void OnStatus(const lcm::ReceiveBuffer*, const std::string&,
+                const eyeloop_msgs::servo_status_t* status) {
+    states_.push_back(status->state);
+  }
+  void Drain() {
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+  }
+  void PublishState(int64_t utime) {
+    eyeloop_msgs::robot_state_t state;
+    state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
+    state.utime = utime;
+    state.seq = utime;
+    state.num_joints = 0;
+    for (int i = 0; i < 3; ++i) state.fMe_translation[i] = 0.0;
+    for (int i = 0; i < 4; ++i) state.fMe_quaternion_wxyz[i] = i == 0 ? 1.0 : 0.0;
+    lcm_.publish(messages::kRobotStateChannel, &state);
+  }
+  void PublishImage(int64_t utime, const Eigen::Isometry3d& cMo) {
+    eyeloop_msgs::camera_image_t image;
+    const vision::GrayImage rendered = camera_.Render(cMo);
+    image.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
+    image.utime = utime;
+    image.seq = ++image_seq_;
+    image.width = rendered.width;
+    image.height = rendered.height;
+    image.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;
+    image.row_stride = rendered.width;
+    image.data = rendered.pixels;
+    image.size = static_cast<int32_t>(image.data.size());
+    lcm_.publish(messages::kCameraImageChannel, &image);
+  }
+  static Eigen::Isometry3d Seen() {
+    Eigen::Isometry3d cMo = sim::NominalcMo();
+    cMo.translation() += Eigen::Vector3d(0.02, -0.01, 0.05);
+    return cMo;
+  }
+
+  lcm::LCM lcm_;
+  sim::TagCamera camera_;
+  int64_t image_seq_ = 0;
+  std::vector<eyeloop_msgs::velocity_command_t> commands_;
+  std::vector<int8_t> states_;
+};
+
+TEST_F(ServoNodeInputTest, WithoutRobotStateTheServoWaitsAndCommandsNothing) {
+  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalcMo()));
+  PublishImage(1'000'000, Seen());
+  Drain();
+  EXPECT_TRUE(commands_.empty());
+  EXPECT_EQ(node.counters().waiting, 1);
+  ASSERT_EQ(states_.size(), 1u);
+  EXPECT_EQ(states_[0], eyeloop_msgs::servo_status_t::STATE_WAITING);
+}
+
+TEST_F(ServoNodeInputTest, ACommandPerImageStampedAtTheImageOneSessionIncreasingSeq) {
+  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalcMo()));
+  for (int k = 0; k < 3; ++k) {
+    PublishState(1'000'000 + 33'333 * k);
+    PublishImage(1'000'000 + 33'333 * k, Seen());
+    Drain();
+  }
+  ASSERT_EQ(commands_.size(), 3u);
+  for (size_t k = 0; k < commands_.size(); ++k) {
+    EXPECT_GE(commands_[k].utime, 1'000'000 + 33'333 * static_cast<int64_t>(k));
+    EXPECT_LT(commands_[k].utime, 1'000'000 + 33'333 * static_cast<int64_t>(k) + 100'000);
+    EXPECT_EQ(commands_[k].session_id, node.session_id());
+    EXPECT_EQ(commands_[k].seq, static_cast<int64_t>(k) + 1);
+    EXPECT_EQ(commands_[k].frame, eyeloop_msgs::velocity_command_t::FRAME_END_EFFECTOR);
+  }
+  // The tag is 5 cm farther than the goal: the camera moves towards it (the smooth start makes
+  // the first command zero).
+  const Eigen::Vector3d c_v(commands_[2].linear_velocity[0], commands_[2].linear_velocity[1],
+                            commands_[2].linear_velocity[2]);
+  EXPECT_GT(c_v.norm(), 1e-3);
+}
+
+TEST_F(ServoNodeInputTest, LateAndMalformedFramesAreDroppedAndCounted) {
+  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalcMo()));
+  PublishState(2'000'000);
+  PublishImage(2'000'000, Seen());
+  Drain();
+  ASSERT_EQ(commands_.size(), 1u);
+  PublishImage(1'990'000, Seen());  // older than the previous image
+  PublishState(2'300'000);
+  PublishImage(2'100'000, Seen());  // 200 ms older than the robot's state
+  Drain();
+  EXPECT_EQ(node.counters().late, 2);
+  eyeloop_msgs::camera_image_t broken;
+  broken.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
+  broken.utime = 2'310'000;
+  broken.width = 640;
+  broken.height = 480;
+  broken.row_stride = 640;
+  broken.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;
+  broken.size = 10;
+  broken.data.assign(10, 0);
+  lcm_.publish(messages::kCameraImageChannel, &broken);
+  Drain();
+  EXPECT_EQ(node.counters().malformed, 1);
+  EXPECT_EQ(commands_.size(), 1u);
+}
+
+TEST_F(ServoNodeInputTest, ALostTagGivesZeroVelocityThenTheServoResumes) {
+  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalcMo()));
+  Eigen::Isometry3d behind = Seen();
+  behind.translation().z() = -0.5;
+  const std::vector<Eigen::Isometry3d> poses = {Seen(), Seen(), behind, Seen(), Seen()};
+  for (size_t k = 0; k < poses.size(); ++k) {
+    PublishState(1'000'000 + 33'333 * static_cast<int64_t>(k));
+    PublishImage(1'000'000 + 33'333 * static_cast<int64_t>(k), poses[k]);
+    Drain();
+  }
+  ASSERT_EQ(commands_.size(), 5u);
+  const auto speed = [](const eyeloop_msgs::velocity_command_t& c) {
+    return std::hypot(c.linear_velocity[0], c.linear_velocity[1], c.linear_velocity[2]);
+  };
+  EXPECT_GT(speed(commands_[1]), 0.0);
+  EXPECT_EQ(speed(commands_[2]), 0.0);
+  EXPECT_EQ(states_[2], eyeloop_msgs::servo_status_t::STATE_TARGET_LOST);
+  EXPECT_EQ(speed(commands_[3]), 0.0);  // the smooth start again
+  EXPECT_GT(speed(commands_[4]), 0.0);
+  EXPECT_EQ(node.counters().not_detected, 1);
+}
+
+}  // namespace
+}  // namespace eyeloop::servo
