@@ -19,6 +19,7 @@
 #include <cstring>
 #include <iomanip>
 #include <iostream>
+#include <random>
 
 namespace eyeloop::app {
 namespace {
@@ -35,7 +36,8 @@ void MakeFolder(const std::string& folder) {
 
 int RunDemo(const Arguments& arguments) {
   std::string stations = "20", outliers = "0.15", noise = "0.5,1.0", seed = "1", json_path,
-              csv_path, output = "eyeloop-demo", latency = "0";
+              csv_path, output = "eyeloop-demo", latency = "0", initial_error = "5,20";
+  bool no_recalibration = false;
   ServoOptionText servo_text;
   OptionParser parser(
       "demo [options]",
@@ -45,8 +47,9 @@ int RunDemo(const Arguments& arguments) {
       "    and OpenCV's and ViSP's methods with the truth;\n"
       " 2. a simulated Viper 850 with a camera rendering an AprilTag, and eyeloop's servo, in one\n"
       "    process on LCM's memq:// in lockstep simulated time, servo through a mission of\n"
-      "    goals with that eMc; the summary compares each goal with the simulator's truth and\n"
-      "    the error decay with the ideal exponential.\n"
+      "    goals, recalibrating eMc online from the servo's own motions (by default starting\n"
+      "    from a wrong eMc, --initial-eMc-error); the summary compares each goal and the final\n"
+      "    eMc with the simulator's truth and the error decay with the ideal exponential.\n"
       "Writes OUTPUT/result.json, OUTPUT/servo_log.csv and OUTPUT/servo_plot.png.");
   parser.AddOption("stations", "N", "number of simulated stations (default 20)", &stations);
   parser.AddOption("outliers", "FRACTION",
@@ -58,6 +61,13 @@ int RunDemo(const Arguments& arguments) {
   parser.AddOption("seed", "S", "seed of the simulation (default 1)", &seed);
   parser.AddOption("latency", "S", "command latency of the simulated robot, s (default 0)",
                    &latency);
+  parser.AddOption("initial-eMc-error", "DEG,MM",
+                   "the servo starts with the true eMc turned and shifted by this much (a camera "
+                   "knocked after the calibration), to show the online recalibration; 0,0 starts "
+                   "from step 1's estimate (default 5,20)",
+                   &initial_error);
+  parser.AddFlag("no-recalibration", "servo with the initial eMc, without the online updater",
+                 &no_recalibration);
   parser.AddOption("output", "DIR", "folder of the result, log and plot (default eyeloop-demo)",
                    &output);
   parser.AddOption("json", "FILE", "also write the JSON result here", &json_path);
@@ -80,6 +90,15 @@ int RunDemo(const Arguments& arguments) {
   MissionDemoOptions mission;
   mission.servo = MakeServoNodeOptions(servo_text);
   mission.servo.mission = DefaultDemoMission();
+  mission.servo.recalibration.enabled = !no_recalibration;
+  // The linear updater's one-sigma bounds are conservative (about 3x the errors measured in
+  // this demo): estimates within 1.7 deg and 15 mm are taken, in bounded steps.
+  mission.servo.recalibration.updater.max_rotation_sigma_rad = 0.03;
+  mission.servo.recalibration.updater.max_translation_sigma_m = 0.015;
+  const std::vector<double> initial_errors = ParseNumberList("initial-eMc-error", initial_error, 2);
+  if (!(initial_errors[0] >= 0.0) || !(initial_errors[1] >= 0.0)) {
+    throw InputError("--initial-eMc-error: both must be >= 0");
+  }
   mission.robot.eMc = sim::DefaultHandEye(simulation.seed);
   mission.robot.seed = simulation.seed;
   mission.robot.camera.seed = simulation.seed;
@@ -96,6 +115,19 @@ int RunDemo(const Arguments& arguments) {
     return kExitUndetermined;
   }
   mission.servo.eMc = stations_result.estimate.eMc;
+  if (initial_errors[0] != 0.0 || initial_errors[1] != 0.0) {
+    // A seeded direction for the error, the same for a given --seed.
+    std::mt19937 rng(simulation.seed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d shift =
+        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    mission.servo.eMc = mission.robot.eMc;
+    mission.servo.eMc.linear() =
+        mission.robot.eMc.linear() * Eigen::AngleAxisd(initial_errors[0] * kDegree, axis);
+    mission.servo.eMc.translation() += 1e-3 * initial_errors[1] * shift;
+  }
   const MissionDemoResult servo_result = RunMissionDemo(mission, "[2/2]", std::cout);
 
   std::cout << "\nsummary (truth from the simulator; target 0.5 mm and 0.1 deg):\n"
@@ -121,6 +153,17 @@ int RunDemo(const Arguments& arguments) {
     all_within = all_within && goal.true_translation_error_m <= 5e-4 &&
                  goal.true_rotation_error_rad <= 0.1 * kDegree;
   }
+  std::cout << "      hand-eye: the servo started " << std::setprecision(2)
+            << servo_result.initial_handeye_error.rotation_deg << " deg, " << std::setprecision(1)
+            << 1e3 * servo_result.initial_handeye_error.translation_m << " mm off the truth; "
+            << (mission.servo.recalibration.enabled
+                    ? "after " + std::to_string(servo_result.motions_accepted) +
+                          " keyframe motions and " + std::to_string(servo_result.handeye_updates) +
+                          " updates it uses an eMc "
+                    : "without recalibration it still uses an eMc ")
+            << std::setprecision(3) << servo_result.final_handeye_error.rotation_deg << " deg, "
+            << std::setprecision(2) << 1e3 * servo_result.final_handeye_error.translation_m
+            << " mm off\n";
   std::cout << "      " << servo_result.images << " images, " << servo_result.commands
             << " commands (" << servo_result.commands_refused << " refused by the robot), loop "
             << std::setprecision(2) << servo_result.processing_median_ms << " ms median, "

@@ -50,6 +50,11 @@ nlohmann::ordered_json PoseJson(const Eigen::Isometry3d& pose) {
 
 }  // namespace
 
+HandEyeError HandEyeErrorAgainst(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& truth) {
+  return {calib::RotationAngle(truth.linear().transpose() * eMc.linear()) / kDegree,
+          (eMc.translation() - truth.translation()).norm()};
+}
+
 std::vector<servo::Goal> DefaultDemoMission() {
   return {FacingGoal("closer, tilted", 0.02, -0.015, 0.40, 12.0, 0.0, 10.0),
           FacingGoal("off-centre, turned", -0.04, 0.03, 0.55, 0.0, -10.0, -25.0),
@@ -100,8 +105,20 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     goal_errors.clear();
   };
 
+  const Eigen::Isometry3d true_eMc = robot.robot().TrueeMc();
+  result.initial_handeye_error = HandEyeErrorAgainst(options.servo.eMc, true_eMc);
   node.OnIteration([&](const servo::ServoIteration& iteration) {
     processing_ms.push_back(1e3 * iteration.processing_s);
+    if (iteration.handeye_updated) {
+      const HandEyeError online = HandEyeErrorAgainst(iteration.online->estimate.eMc, true_eMc);
+      const HandEyeError used = HandEyeErrorAgainst(iteration.eMc_used, true_eMc);
+      out << "      eMc update " << node.counters().handeye_updates << " (motion "
+          << node.counters().motions_accepted << "): estimate " << std::fixed
+          << std::setprecision(3) << online.rotation_deg << " deg " << std::setprecision(2)
+          << 1e3 * online.translation_m << " mm off the truth, servo now uses "
+          << std::setprecision(3) << used.rotation_deg << " deg " << std::setprecision(2)
+          << 1e3 * used.translation_m << " mm off\n";
+    }
     const servo::Goal& goal = mission[current_goal];
     if (log) {
       log->Add(iteration,
@@ -146,6 +163,9 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   result.processing_p99_ms = Percentile(processing_ms, 0.99);
   result.wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.final_handeye_error = HandEyeErrorAgainst(node.servo().eMc(), true_eMc);
+  result.motions_accepted = node.counters().motions_accepted;
+  result.handeye_updates = node.counters().handeye_updates;
 
   nlohmann::ordered_json goals = nlohmann::ordered_json::array();
   for (size_t k = 0; k < result.goals.size(); ++k) {
@@ -167,7 +187,15 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   }
   result.json = {{"mission_complete", result.mission_complete},
                  {"goals", goals},
-                 {"servo_eMc", PoseJson(options.servo.eMc)},
+                 {"initial_servo_eMc", PoseJson(options.servo.eMc)},
+                 {"final_servo_eMc", PoseJson(node.servo().eMc())},
+                 {"recalibration", options.servo.recalibration.enabled},
+                 {"initial_handeye_error_deg", result.initial_handeye_error.rotation_deg},
+                 {"initial_handeye_error_m", result.initial_handeye_error.translation_m},
+                 {"final_handeye_error_deg", result.final_handeye_error.rotation_deg},
+                 {"final_handeye_error_m", result.final_handeye_error.translation_m},
+                 {"motions_accepted", result.motions_accepted},
+                 {"handeye_updates", result.handeye_updates},
                  {"true_eMc", PoseJson(robot.robot().TrueeMc())},
                  {"gain_per_s", lambda},
                  {"images", result.images},

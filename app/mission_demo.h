@@ -22,6 +22,13 @@ struct MissionDemoOptions {
   std::string plot_path;          ///< PNG plot of the log; empty: none (needs log_path)
 };
 
+/// How far a hand-eye transform is from the truth: rotation angle (deg), translation (m).
+struct HandEyeError {
+  double rotation_deg = 0.0;
+  double translation_m = 0.0;
+};
+HandEyeError HandEyeErrorAgainst(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& truth);
+
 struct GoalOutcome {
   std::string name;
   bool reached = false;
@@ -45,6 +52,12 @@ struct MissionDemoResult {
   double processing_median_ms = 0.0;  ///< image received to command published
   double processing_p99_ms = 0.0;
   double wall_s = 0.0;
+  /// Online recalibration: the servo's eMc against the simulator's truth at the start and at the
+  /// end (deg, m), motions the updater accepted, estimates applied.
+  HandEyeError initial_handeye_error;
+  HandEyeError final_handeye_error;
+  long motions_accepted = 0;
+  long handeye_updates = 0;
   nlohmann::ordered_json json;
 };
 

@@ -331,10 +331,12 @@ int RunPoses(const Arguments& arguments) {
 
   // Estimate everything first, so that bad input stops the command before any file is written.
   std::vector<vision::TargetObservation> observations;
+  std::optional<vision::AprilTagEstimator> tag_estimator;
+  if (apriltag) tag_estimator.emplace(tag_options);
   for (const std::string& path : settings.images) {
     const vision::GrayImage image = vision::ReadGrayImage(path);
     observations.push_back(apriltag
-                               ? vision::EstimateAprilTagPose(image, intrinsics, tag_options)
+                               ? tag_estimator->Estimate(image, intrinsics)
                                : vision::EstimateChessboardPose(image, intrinsics, board_options));
   }
 

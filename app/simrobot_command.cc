@@ -12,8 +12,12 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
+#include <fstream>
 #include <iostream>
+#include <string>
 #include <thread>
+#include <vector>
 
 namespace eyeloop::app {
 namespace {
@@ -24,13 +28,62 @@ nlohmann::ordered_json PoseJson(const Eigen::Isometry3d& pose) {
           {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}};
 }
 
+struct ResumedScene {
+  sim::Vector6d joints;
+  Eigen::Isometry3d fMo;
+};
+
+// The arm's joints and the tag's pose from a --report file of an earlier run.
+ResumedScene LoadResumedScene(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw InputError(path + ": cannot read the report to resume from");
+  nlohmann::json report;
+  try {
+    file >> report;
+  } catch (const nlohmann::json::exception& error) {
+    throw InputError(path + ": not JSON: " + error.what());
+  }
+  const auto numbers = [&](const nlohmann::json& value, size_t count, const std::string& what) {
+    if (!value.is_array() || value.size() != count) {
+      throw InputError(path + ": " + what + " must be " + std::to_string(count) + " numbers");
+    }
+    std::vector<double> out;
+    for (const nlohmann::json& number : value) {
+      if (!number.is_number()) {
+        throw InputError(path + ": " + what + " must be " + std::to_string(count) + " numbers");
+      }
+      out.push_back(number.get<double>());
+    }
+    return out;
+  };
+  if (!report.is_object() || !report.contains("true_joints") || !report.contains("fMo") ||
+      !report["fMo"].is_object()) {
+    throw InputError(path + ": no true_joints and fMo (expected a simrobot --report file)");
+  }
+  ResumedScene scene;
+  const std::vector<double> q = numbers(report["true_joints"], 6, "true_joints");
+  for (int i = 0; i < 6; ++i) scene.joints(i) = q[static_cast<size_t>(i)];
+  const nlohmann::json& fMo = report["fMo"];
+  const std::vector<double> t =
+      numbers(fMo.value("translation", nlohmann::json()), 3, "fMo translation");
+  const std::vector<double> wxyz =
+      numbers(fMo.value("quaternion_wxyz", nlohmann::json()), 4, "fMo quaternion_wxyz");
+  try {
+    scene.fMo = calib::PoseFromTranslationQuaternion(
+        Eigen::Vector3d(t[0], t[1], t[2]), Eigen::Vector4d(wxyz[0], wxyz[1], wxyz[2], wxyz[3]));
+  } catch (const InputError& error) {
+    throw InputError(path + ": fMo: " + error.what());
+  }
+  return scene;
+}
+
 }  // namespace
 
 int RunSimRobot(const Arguments& arguments) {
   std::string lcm_url, mode = "real-time", latency = "0", encoder_noise = "1e-5", image_noise = "2",
                        seed = "1", duration = "0", joints, true_eMc, intrinsics,
                        camera_name = "Camera", tag_size = "0.08", tag_id = "0", report_path,
-                       samples = "16";
+                       samples = "16", drop_frames = "0", occlude, fMo, resume;
   OptionParser parser(
       "simrobot [options]",
       "The simulated robot and camera as an LCM node: a Viper 850 arm (ViSP's kinematics, joint\n"
@@ -54,6 +107,15 @@ int RunSimRobot(const Arguments& arguments) {
                    "initial joint positions, rad (default: the home pose, camera 0.5 m from the "
                    "tag)",
                    &joints);
+  parser.AddOption("fMo", "TX,TY,TZ,QW,QX,QY,QZ",
+                   "the tag's pose in the robot base frame (m, quaternion w,x,y,z; default: "
+                   "where the camera at the initial joints sees it as at home, 0.5 m ahead)",
+                   &fMo);
+  parser.AddOption("resume", "REPORT.json",
+                   "start where a previous run's --report left the arm and the tag (its "
+                   "true_joints and fMo), as a restarted robot controller would; --joints and "
+                   "--fMo override it",
+                   &resume);
   parser.AddOption("true-eMc", "FILE",
                    "the camera's true pose on the flange (JSON or ViSP YAML, as eyeloop "
                    "calibrate writes; default the simulator's own)",
@@ -64,10 +126,20 @@ int RunSimRobot(const Arguments& arguments) {
   parser.AddOption("camera-name", "NAME", "camera name in the XML (default Camera)", &camera_name);
   parser.AddOption("tag-size", "M", "edge of the tag's black border, m (default 0.08)", &tag_size);
   parser.AddOption("tag-id", "N", "AprilTag 36h11 id (default 0)", &tag_id);
+  parser.AddOption("drop-frames", "FRACTION",
+                   "fault: do not publish this fraction of the images, [0, 1), the slots picked "
+                   "by --seed",
+                   &drop_frames);
+  parser.AddOption("occlude", "START_S,DURATION_S",
+                   "fault: images without the tag (background only) for DURATION_S from START_S "
+                   "after the robot's clock starts (default: never)",
+                   &occlude);
   parser.AddOption("duration", "S", "stop after S wall seconds; 0 runs until SIGINT (default)",
                    &duration);
   parser.AddOption("report", "FILE.json",
-                   "on exit, write the truth (fMe, cMo, eMc) and the command counters",
+                   "on exit, write the truth (initial and final joints, fMe, cMo, eMc, fMo), the "
+                   "command, watchdog and image counters and the times (robot clock, us) of the "
+                   "last command received, watchdog stop and motion",
                    &report_path);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
 
@@ -81,6 +153,11 @@ int RunSimRobot(const Arguments& arguments) {
   options.camera.samples_per_pixel = static_cast<int>(ParseCount("samples", samples));
   options.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
   options.camera.seed = options.seed;
+  if (!resume.empty()) {
+    const ResumedScene scene = LoadResumedScene(resume);
+    options.initial_joints = scene.joints;
+    options.fMo = scene.fMo;
+  }
   if (!joints.empty()) {
     const std::vector<double> q = ParseNumberList("joints", joints, 6);
     for (int i = 0; i < 6; ++i) options.initial_joints(i) = q[static_cast<size_t>(i)];
@@ -97,6 +174,28 @@ int RunSimRobot(const Arguments& arguments) {
       options.camera.width = static_cast<int>(camera.image_width);
       options.camera.height = static_cast<int>(camera.image_height);
     }
+  }
+  if (!fMo.empty()) {
+    const std::vector<double> pose = ParseNumberList("fMo", fMo, 7);
+    try {
+      options.fMo =
+          calib::PoseFromTranslationQuaternion(Eigen::Vector3d(pose[0], pose[1], pose[2]),
+                                               Eigen::Vector4d(pose[3], pose[4], pose[5], pose[6]));
+    } catch (const InputError& error) {
+      throw InputError(std::string("--fMo: ") + error.what());
+    }
+  }
+  options.image_drop_fraction = ParseNumber("drop-frames", drop_frames);
+  if (!(options.image_drop_fraction >= 0.0 && options.image_drop_fraction < 1.0)) {
+    throw InputError("--drop-frames: must be in [0, 1), got '" + drop_frames + "'");
+  }
+  if (!occlude.empty()) {
+    const std::vector<double> window = ParseNumberList("occlude", occlude, 2);
+    if (!(window[0] >= 0.0) || !(window[1] >= 0.0)) {
+      throw InputError("--occlude: START_S and DURATION_S must be >= 0");
+    }
+    options.occlusion_start_s = window[0];
+    options.occlusion_duration_s = window[1];
   }
   options.camera.tag_size_m = ParseNumber("tag-size", tag_size);
   options.camera.tag_id = static_cast<int>(ParseCount("tag-id", tag_id));
@@ -123,10 +222,11 @@ int RunSimRobot(const Arguments& arguments) {
     }
     stop = true;
   });
+  sim::RealTimeStatistics statistics;
   if (mode == "lockstep") {
     node.RunLockstep(stop);
   } else {
-    const sim::RealTimeStatistics statistics = node.RunRealTime(stop);
+    statistics = node.RunRealTime(stop);
     std::cout << "eyeloop simrobot: " << statistics.state_rate_hz() << " states/s, "
               << statistics.image_rate_hz() << " images/s over " << statistics.wall_s << " s\n";
   }
@@ -144,18 +244,43 @@ int RunSimRobot(const Arguments& arguments) {
     if (gate.refused(reason) > 0)
       std::cout << " " << sim::ToString(reason) << " " << gate.refused(reason);
   }
-  std::cout << "; " << robot.watchdog_stops() << " watchdog stops\n";
+  std::cout << "; " << robot.watchdog_stops() << " watchdog stops";
+  if (node.images_dropped() > 0) std::cout << "; " << node.images_dropped() << " images dropped";
+  if (node.images_occluded() > 0) {
+    std::cout << "; " << node.images_occluded() << " images occluded";
+  }
+  std::cout << "\n";
   if (!report_path.empty()) {
-    nlohmann::ordered_json report = {{"utime", robot.now_utime()},
-                                     {"true_fMe", PoseJson(robot.TruefMe())},
-                                     {"true_cMo", PoseJson(robot.TruecMo())},
-                                     {"true_eMc", PoseJson(robot.TrueeMc())},
-                                     {"moving", robot.IsMoving()},
-                                     {"commands_accepted", gate.accepted()},
-                                     {"commands_refused", refused},
-                                     {"watchdog_stops", robot.watchdog_stops()},
-                                     {"states_published", node.states_published()},
-                                     {"images_published", node.images_published()}};
+    const sim::Vector6d& q = robot.TrueJoints();
+    const sim::Vector6d& q0 = robot.options().initial_joints;
+    nlohmann::ordered_json report = {
+        {"mode", mode},
+        {"utime", robot.now_utime()},
+        {"clock_start_utime", robot.clock_start_utime()},
+        {"initial_joints", {q0(0), q0(1), q0(2), q0(3), q0(4), q0(5)}},
+        {"true_joints", {q(0), q(1), q(2), q(3), q(4), q(5)}},
+        {"true_fMe", PoseJson(robot.TruefMe())},
+        {"true_cMo", PoseJson(robot.TruecMo())},
+        {"true_eMc", PoseJson(robot.TrueeMc())},
+        {"fMo", PoseJson(robot.fMo())},
+        {"moving", robot.IsMoving()},
+        {"commands_accepted", gate.accepted()},
+        {"commands_refused", refused},
+        {"last_command_utime", node.last_accepted_command_utime()},
+        {"last_command_receipt_utime", robot.last_command_receipt_utime()},
+        {"last_command_effect_utime", robot.last_command_effect_utime()},
+        {"last_effected_command_receipt_utime", robot.last_effected_command_receipt_utime()},
+        {"command_latency_s", robot.options().command_latency_s},
+        {"watchdog_s", robot.options().watchdog_s},
+        {"watchdog_stops", robot.watchdog_stops()},
+        {"last_watchdog_stop_utime", robot.last_watchdog_stop_utime()},
+        {"last_motion_utime", robot.last_motion_utime()},
+        {"physics_step_us", std::llround(1e6 / robot.options().physics_rate_hz)},
+        {"states_published", node.states_published()},
+        {"images_published", node.images_published()},
+        {"images_dropped", node.images_dropped()},
+        {"images_occluded", node.images_occluded()},
+        {"image_slots_skipped", statistics.images_skipped}};
     calib::WriteFileAtomically(report_path, report.dump(2) + "\n");
   }
   return kExitOk;

@@ -3,6 +3,10 @@
 #   build/bin/bench_accuracy <csv-folder>                   the seed's 3.5 simulations and the
 #                                                           realistic-station comparisons
 #   python3 bench/plot_accuracy.py <csv-folder> docs/figures   the PNGs of docs/accuracy.md, speed.md
+#   taskset -c 1 build/bin/bench_loop_latency --json=loop.json   the servo loop's latency (image in
+#                                                           the node's handler to command
+#                                                           published), its breakdown, TagCamera's
+#                                                           render time (docs/servo_loop.md)
 add_executable(bench_solve_time solve_time_benchmark.cc)
 target_compile_features(bench_solve_time PRIVATE cxx_std_17)
 target_link_libraries(bench_solve_time PRIVATE eyeloop::calib eyeloop::sim benchmark::benchmark)
@@ -10,3 +14,10 @@ target_link_libraries(bench_solve_time PRIVATE eyeloop::calib eyeloop::sim bench
 add_executable(bench_accuracy accuracy_benchmark.cc)
 target_compile_features(bench_accuracy PRIVATE cxx_std_17)
 target_link_libraries(bench_accuracy PRIVATE eyeloop::calib eyeloop::sim)
+
+# A plain main, not Google Benchmark: it reports medians and p99 of per-image latencies, which
+# Google Benchmark's per-iteration means do not give.
+add_executable(bench_loop_latency loop_latency_benchmark.cc)
+target_compile_features(bench_loop_latency PRIVATE cxx_std_17)
+target_link_libraries(bench_loop_latency PRIVATE eyeloop::servo eyeloop::sim eyeloop::vision
+  visp_core visp_vision visp_detection nlohmann_json::nlohmann_json)

@@ -1,8 +1,11 @@
 # eyeloop::calib: hand-eye calibration (the seed's linear method, observability, robust
 # averaging, outlier rejection, maximum-likelihood refinement, the peers' methods, station I/O).
 add_library(eyeloop_calib
+  keyframes.cc
   kronecker.cc
+  linear_system.cc
   observability.cc
+  online_handeye.cc
   outliers.cc
   peer_methods.cc
   pipeline.cc

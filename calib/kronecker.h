@@ -10,9 +10,12 @@
 // while the translation system (3.14) is (I3 - R_A) t_X = t_A - R_X t_B, or with an unknown
 // scale (4.1) (I3 - R_A) t_X = lambda t~_A - R_X t_B.
 //
-// Each motion adds its rows to 9x9 and 3x3 (or 4x4) normal matrices, so the cost is O(motions)
-// and the solve is constant-size; since R_A (x) R_B is orthogonal, (I - K)^T (I - K) = 2I - K -
-// K^T.
+// Each motion adds its rows to constant-size sums (linear_system.h: the 9x9 normal matrix of
+// (3.13), the 13x13 Gram of the translation rows, jointly linear in (vec R_X, t_X, lambda)), so
+// the cost is O(motions) and the solve is constant-size; SolveLinear is "accumulate the motions
+// into a LinearSystem, then SolveLinearSystem", which is also what the online updater
+// (online_handeye.h) runs on its own sums. Since R_A (x) R_B is orthogonal,
+// (I - K)^T (I - K) = 2I - K - K^T.
 //
 // Beyond the seed's two steps, two degenerate classes of Table 3.1 are solved exactly as the
 // seed's rank study describes them: pure translations give R_X alone (by orthogonal Procrustes on
@@ -45,7 +48,8 @@ struct LinearOptions {
 };
 
 /// The seed's linear method on motions. Never throws on degenerate data: the verdict and the
-/// message of the estimate say what could be determined.
+/// message of the estimate say what could be determined. The residuals are computed from the
+/// motions (RMS angle of (AX)^-1 XB, RMS translation), per-motion scales (kPerMotion) too.
 HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOptions& options = {});
 
 /// Convenience: motions from stations (PairSelection::kConsecutiveAndLong, or kConsecutive for
@@ -68,5 +72,9 @@ std::vector<double> RotationInvariantResiduals(const std::vector<Motion>& motion
 /// a median-based standard deviation of the angle differences (rad), robust to wrong motions.
 /// Zero for exact data.
 double RotationNoiseFromInvariants(const std::vector<Motion>& motions);
+
+/// The same from the angle differences angle(R_A) - angle(R_B) themselves (rad), in any order:
+/// sqrt(lower median of the squares / 0.455). Zero when empty.
+double RotationNoiseFromInvariantResiduals(std::vector<double> differences);
 
 }  // namespace eyeloop::calib

@@ -2,8 +2,11 @@
 add_library(eyeloop_servo
   control_law.cc
   decay_fit.cc
+  handeye_step.cc
+  image_message.cc
   interaction_matrix.cc
   mission.cc
+  pose_history.cc
   servo_node.cc
   tag_tracker.cc
   twist_transform.cc

@@ -3,7 +3,10 @@
 #include "calib/input_error.h"
 #include "calib/station_io.h"
 #include "messages/channels.h"
+#include "servo/handeye_step.h"
+#include "servo/image_message.h"
 
+#include <eyeloop_msgs/handeye_estimate_t.hpp>
 #include <eyeloop_msgs/servo_status_t.hpp>
 #include <eyeloop_msgs/velocity_command_t.hpp>
 
@@ -11,6 +14,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 
 namespace eyeloop::servo {
 namespace {
@@ -69,6 +73,22 @@ ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
       tracker_(options_.tracker),
       estimator_(options_.tag) {
   servo_.SetGoal(options_.mission.front().cdMo);
+  if (options_.recalibration.enabled) {
+    const RecalibrationOptions& recalibration = options_.recalibration;
+    if (!(recalibration.max_rotation_step_rad > 0.0) ||
+        !(recalibration.max_translation_step_m > 0.0)) {
+      throw InputError("servo: the hand-eye step bounds must be positive");
+    }
+    if (!recalibration.state_path.empty() && std::filesystem::exists(recalibration.state_path)) {
+      updater_ = calib::OnlineHandEye::Load(recalibration.state_path, recalibration.updater);
+      const calib::OnlineEstimate online = updater_->Solve();
+      if (online.rotation_usable && online.translation_usable) {
+        servo_.SetHandEye(online.estimate.eMc);
+      }
+    } else {
+      updater_.emplace(recalibration.updater);
+    }
+  }
   subscriptions_.push_back(
       lcm_.subscribe(messages::kCameraImageChannel, &ServoNode::HandleImage, this));
   subscriptions_.push_back(
@@ -92,6 +112,7 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer*, const std::string&,
     return;  // a malformed state is not a robot state
   }
   robot_utime_ = state->utime;
+  robot_poses_.Add(state->utime, fMe_);
   ++counters_.robot_states;
 }
 
@@ -149,23 +170,9 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
   }
 
   vision::GrayImage image;
-  image.width = message->width;
-  image.height = message->height;
-  image.name = "image " + std::to_string(message->seq);
   vision::TargetObservation observation;
   try {
-    if (message->pixel_format != eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8 ||
-        message->row_stride < message->width || message->height <= 0 ||
-        static_cast<std::int64_t>(message->data.size()) !=
-            static_cast<std::int64_t>(message->row_stride) * message->height) {
-      throw InputError("not a GRAY8 image of row_stride x height bytes");
-    }
-    image.pixels.resize(static_cast<size_t>(message->width) * message->height);
-    for (int row = 0; row < message->height; ++row) {
-      std::copy_n(message->data.begin() + static_cast<std::ptrdiff_t>(row) * message->row_stride,
-                  message->width,
-                  image.pixels.begin() + static_cast<std::ptrdiff_t>(row) * message->width);
-    }
+    image = DecodeCameraImage(*message);
     observation = estimator_.Estimate(image, options_.intrinsics);
   } catch (const InputError& error) {
     ++counters_.malformed;
@@ -187,6 +194,7 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
       restart_goal_ = false;
     }
     iteration.tag = tracker_.Choose(observation, message->utime);
+    if (updater_) Recalibrate(iteration.tag.cMo, message->utime, &iteration);
     if (mission_complete_) {
       iteration.state = ServoState::kConverged;
     } else {
@@ -211,7 +219,65 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
       std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - received).count();
   Publish(iteration, e_twist, message->utime + processed_us);
   iteration.commanded = true;
+  iteration.eMc_used = servo_.eMc();
   finish();
+}
+
+void ServoNode::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
+                            ServoIteration* iteration) {
+  const std::optional<Eigen::Isometry3d> fMe = robot_poses_.At(utime);
+  if (!fMe) return;  // no robot state around the image's time
+  const calib::KeyframeResult result =
+      updater_->AddStation(calib::Station{*fMe, cMo}, Seconds(utime));
+  if (result.decision != calib::KeyframeDecision::kAccepted) return;
+  ++counters_.motions_accepted;
+  iteration->motion_accepted = true;
+  iteration->online = updater_->Solve();
+  if (!options_.recalibration.state_path.empty()) {
+    updater_->Save(options_.recalibration.state_path);
+  }
+  const calib::OnlineEstimate& online = *iteration->online;
+  if (!online.rotation_usable || !online.translation_usable) return;
+  servo_.SetHandEye(BoundedHandEyeStep(servo_.eMc(), online.estimate.eMc,
+                                       options_.recalibration.max_rotation_step_rad,
+                                       options_.recalibration.max_translation_step_m));
+  ++counters_.handeye_updates;
+  iteration->handeye_updated = true;
+  PublishHandEye(online, utime);
+}
+
+void ServoNode::PublishHandEye(const calib::OnlineEstimate& online, std::int64_t utime) {
+  const calib::HandEyeEstimate& estimate = online.estimate;
+  eyeloop_msgs::handeye_estimate_t message;
+  message.version = eyeloop_msgs::handeye_estimate_t::CURRENT_VERSION;
+  message.utime = utime;
+  const Eigen::Vector4d q = calib::QuaternionWxyz(estimate.eMc.linear());
+  for (int i = 0; i < 3; ++i) {
+    message.eMc_translation[i] = estimate.eMc.translation()(i);
+    message.free_translation_axis[i] =
+        estimate.free_translation_axis ? (*estimate.free_translation_axis)(i) : 0.0;
+  }
+  for (int i = 0; i < 4; ++i) message.eMc_quaternion_wxyz[i] = q(i);
+  for (int i = 0; i < 36; ++i) message.covariance[i] = online.uncertainty.covariance(i / 6, i % 6);
+  switch (estimate.observability) {
+    case calib::Observability::kFull:
+      message.observability = eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_FULL;
+      break;
+    case calib::Observability::kTranslationUpToLine:
+      message.observability =
+          eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_TRANSLATION_UP_TO_LINE;
+      break;
+    case calib::Observability::kRotationOnly:
+      message.observability = eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_ROTATION_ONLY;
+      break;
+    case calib::Observability::kUnobservable:
+      message.observability = eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_UNOBSERVABLE;
+      break;
+  }
+  message.motions_used = static_cast<std::int32_t>(updater_->motion_count());
+  message.scale = estimate.scale.value_or(1.0);
+  message.scale_observable = estimate.scale_observable;
+  lcm_.publish(messages::kHandEyeEstimateChannel, &message);
 }
 
 void ServoNode::Publish(const ServoIteration& iteration, const Vector6d& e_twist,

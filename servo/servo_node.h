@@ -7,7 +7,9 @@
 // both in real time and in a simulator's lockstep time (sim/sim_robot_node.h).
 #pragma once
 
+#include "calib/online_handeye.h"
 #include "servo/mission.h"
+#include "servo/pose_history.h"
 #include "servo/tag_tracker.h"
 #include "servo/visual_servo.h"
 #include "vision/apriltag_estimator.h"
@@ -28,8 +30,24 @@
 
 namespace eyeloop::servo {
 
+/// Online recalibration of eMc from the servo's own motions (calib/online_handeye.h): each image
+/// with the tag gives a station (the robot pose fMe interpolated at the image's time, the tag
+/// pose cMo); the updater keeps the keyframe motions that pass its gates; each estimate it
+/// judges usable moves the servo's eMc towards it by a bounded step and is published.
+struct RecalibrationOptions {
+  bool enabled = false;
+  calib::OnlineOptions updater;
+  /// Each usable estimate moves the servo's eMc by at most these (rad, m).
+  double max_rotation_step_rad = M_PI / 180.0;
+  double max_translation_step_m = 0.003;
+  /// The updater's state file: restored at start when it exists (the servo then starts from its
+  /// estimate when usable), saved atomically after each accepted motion. Empty: none.
+  std::string state_path;
+};
+
 struct ServoNodeOptions {
   VisualServoOptions servo;
+  RecalibrationOptions recalibration;
   TagTrackerOptions tracker;
   /// The tag to servo on: tag_size_m (default 0.08 m, the simulator's), tag_id (default 0).
   vision::AprilTagOptions tag = DefaultTagOptions();
@@ -58,10 +76,16 @@ struct ServoIteration {
   int goal_index = 0;  ///< into ServoNodeOptions::mission
   ServoState state = ServoState::kWaiting;
   bool detected = false;
-  std::string reason;                    ///< why not detected / late / waiting; empty otherwise
-  TrackedTag tag;                        ///< the chosen tag pose when detected
-  ServoStep step;                        ///< the control when detected and servoing
-  bool commanded = false;                ///< a command was published for this image
+  std::string reason;      ///< why not detected / late / waiting; empty otherwise
+  TrackedTag tag;          ///< the chosen tag pose when detected
+  ServoStep step;          ///< the control when detected and servoing
+  bool commanded = false;  ///< a command was published for this image
+  /// Recalibration: a motion was accepted by the updater for this image, and the servo's eMc
+  /// was moved towards a usable estimate (`online`, the updater's answer after the motion).
+  bool motion_accepted = false;
+  bool handeye_updated = false;
+  std::optional<calib::OnlineEstimate> online;
+  Eigen::Isometry3d eMc_used = Eigen::Isometry3d::Identity();  ///< the servo's eMc after this image
   std::optional<Eigen::Isometry3d> fMe;  ///< the newest robot state's end-effector pose
   std::int64_t robot_utime = 0;
   double processing_s = 0.0;  ///< image received to command published, wall seconds
@@ -76,6 +100,8 @@ struct ServoNodeCounters {
   long waiting = 0;    ///< images with no recent robot state
   long commands = 0;
   long robot_states = 0;
+  long motions_accepted = 0;  ///< by the online updater
+  long handeye_updates = 0;   ///< usable estimates applied to the servo
 };
 
 class ServoNode {
@@ -99,6 +125,8 @@ class ServoNode {
   /// Every goal reached; the node then commands zero twists.
   bool MissionComplete() const { return mission_complete_; }
   const ServoNodeCounters& counters() const { return counters_; }
+  /// The online updater, when recalibration is enabled.
+  const calib::OnlineHandEye* updater() const { return updater_ ? &*updater_ : nullptr; }
 
   enum class RunResult { kMissionComplete, kStopped, kTimedOut, kLcmFailed };
   /// Handles LCM messages until the mission is complete and `linger_s` more seconds have
@@ -114,12 +142,16 @@ class ServoNode {
   void Publish(const ServoIteration& iteration, const Eigen::Matrix<double, 6, 1>& e_twist,
                std::int64_t command_utime);
   void RestartGoal();
+  void Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime, ServoIteration* iteration);
+  void PublishHandEye(const calib::OnlineEstimate& online, std::int64_t utime);
 
   lcm::LCM& lcm_;
   ServoNodeOptions options_;
   VisualServo servo_;
   TagTracker tracker_;
   vision::AprilTagEstimator estimator_;
+  PoseHistory robot_poses_;
+  std::optional<calib::OnlineHandEye> updater_;
   std::vector<lcm::Subscription*> subscriptions_;
   std::function<void(const ServoIteration&)> on_iteration_;
   ServoNodeCounters counters_;

@@ -26,7 +26,9 @@ TrackedTag TagTracker::Choose(const vision::TargetObservation& observation, std:
         calib::RotationAngle(previous_rotation.transpose() * observation.cMo.linear());
     const double to_alternative =
         calib::RotationAngle(previous_rotation.transpose() * observation.alternative_cMo->linear());
-    if (plausible && to_alternative < to_best) {
+    const double between = calib::RotationAngle(observation.cMo.linear().transpose() *
+                                                observation.alternative_cMo->linear());
+    if (plausible && between >= options_.min_flip_rad && to_alternative < to_best) {
       chosen.cMo = *observation.alternative_cMo;
       chosen.reprojection_rms_px = observation.alternative_reprojection_rms_px;
       chosen.took_alternative = true;

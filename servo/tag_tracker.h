@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 
@@ -19,6 +20,9 @@ struct TagTrackerOptions {
   /// decide and the better fit is kept whatever the history.
   double ambiguity_ratio = 3.0;
   double ambiguity_margin_px = 0.3;
+  /// Two candidates closer than this (rad) are one pose measured twice, not a flip: the better
+  /// fit is kept (continuity would lock onto whichever was taken first).
+  double min_flip_rad = 2.0 * M_PI / 180.0;
   /// After this long without a detection the history is forgotten (seconds).
   double memory_s = 0.5;
 };

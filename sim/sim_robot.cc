@@ -107,6 +107,25 @@ void ValidateSimRobotOptions(const SimRobotOptions& options) {
   RequireNonNegative(options.encoder_noise_rad, "encoder_noise_rad");
   RequirePositive(options.watchdog_s, "watchdog_s");
   RequirePositive(options.session_release_s, "session_release_s");
+  Require(
+      std::isfinite(options.image_drop_fraction) && options.image_drop_fraction >= 0.0 &&
+          options.image_drop_fraction < 1.0,
+      "image_drop_fraction must be in [0, 1), got " + std::to_string(options.image_drop_fraction));
+  RequireNonNegative(options.occlusion_start_s, "occlusion_start_s");
+  RequireNonNegative(options.occlusion_duration_s, "occlusion_duration_s");
+}
+
+bool DropsImage(const SimRobotOptions& options, int64_t slot) {
+  if (options.image_drop_fraction <= 0.0) return false;
+  // SplitMix64 of (seed, slot): independent of the thread and the order the slots are taken in.
+  std::uint64_t z = (static_cast<std::uint64_t>(options.seed) << 32) ^
+                    static_cast<std::uint64_t>(slot) ^ 0x5eed'1ab5'0000'0000ULL;
+  z += 0x9e37'79b9'7f4a'7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58'476d'1ce4'e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d0'49bb'1331'11ebULL;
+  z ^= z >> 31;
+  const double uniform = static_cast<double>(z >> 11) * 0x1.0p-53;  // [0, 1)
+  return uniform < options.image_drop_fraction;
 }
 
 SimRobot::SimRobot(const SimRobotOptions& options)
@@ -119,7 +138,9 @@ SimRobot::SimRobot(const SimRobotOptions& options)
       gate_(GateOptions(options)),
       rng_(options.seed),
       latency_us_(std::llround(options.command_latency_s * 1e6)),
-      watchdog_us_(std::llround(options.watchdog_s * 1e6)) {}
+      watchdog_us_(std::llround(options.watchdog_s * 1e6)),
+      occlusion_start_us_(std::llround(options.occlusion_start_s * 1e6)),
+      occlusion_duration_us_(std::llround(options.occlusion_duration_s * 1e6)) {}
 
 SimRobot::~SimRobot() = default;
 
@@ -132,11 +153,15 @@ void SimRobot::Step() {
   while (!pending_.empty() && pending_.front().effect_utime <= now_utime_) {
     e_twist_ = pending_.front().e_twist;
     last_effect_utime_ = pending_.front().effect_utime;
+    last_effected_receipt_utime_ = pending_.front().receipt_utime;
     commanded_ = true;
     pending_.pop_front();
   }
   if (commanded_ && now_utime_ - last_effect_utime_ >= watchdog_us_) {
-    if (!e_twist_.isZero(0.0)) ++watchdog_stops_;
+    if (!e_twist_.isZero(0.0)) {
+      ++watchdog_stops_;
+      last_watchdog_stop_utime_ = now_utime_;
+    }
     commanded_ = false;
     e_twist_.setZero();
   }
@@ -146,6 +171,7 @@ void SimRobot::Step() {
     arm_.Stop();
   }
   const int64_t next_utime = NextStepUtime();
+  if (IsMoving()) last_motion_utime_ = next_utime;
   arm_.Step(static_cast<double>(next_utime - now_utime_) * 1e-6);
   now_utime_ = next_utime;
   ++steps_since_start_;
@@ -176,7 +202,8 @@ Verdict SimRobot::ReceiveCommand(const Command& command) {
   twist << command.linear_velocity[0], command.linear_velocity[1], command.linear_velocity[2],
       command.angular_velocity[0], command.angular_velocity[1], command.angular_velocity[2];
   if (command.frame == Command::FRAME_CAMERA) twist = CameraToEndEffectorTwist(tool_eMc_, twist);
-  pending_.push_back(Pending{now_utime_ + latency_us_, twist});
+  pending_.push_back(Pending{now_utime_, now_utime_ + latency_us_, twist});
+  last_receipt_utime_ = now_utime_;
   return verdict;
 }
 
@@ -206,10 +233,23 @@ eyeloop_msgs::robot_state_t SimRobot::State() {
 }
 
 eyeloop_msgs::camera_image_t SimRobot::Image() {
-  return ToCameraImage(camera_.Render(TruecMo()), now_utime_, ++image_seq_);
+  return ToCameraImage(camera_.Render(ImagedcMo()), now_utime_, ++image_seq_);
 }
 
 Eigen::Isometry3d SimRobot::TruecMo() const { return (arm_.fMe() * options_.eMc).inverse() * fMo_; }
+
+bool SimRobot::TagOccluded() const {
+  const int64_t since_start = now_utime_ - clock_start_utime_;
+  return occlusion_duration_us_ > 0 && since_start >= occlusion_start_us_ &&
+         since_start < occlusion_start_us_ + occlusion_duration_us_;
+}
+
+Eigen::Isometry3d SimRobot::ImagedcMo() const {
+  if (!TagOccluded()) return TruecMo();
+  Eigen::Isometry3d behind = NominalcMo();
+  behind.translation().z() = -1.0;
+  return behind;
+}
 
 bool SimRobot::IsMoving() const { return !arm_.qdot().isZero(0.0); }
 

@@ -73,9 +73,23 @@ struct SimRobotOptions {
   double session_release_s = 1.0;
   /// ViperArm's joint velocity limit, rad/s; > 0.
   double joint_velocity_limit_rad_s = 1.0;
-  /// Seed of the encoder noise (the image noise has camera.seed).
+  /// Seed of the encoder noise (the image noise has camera.seed) and of the dropped images.
   std::uint32_t seed = 1;
+  /// Faults of the camera link, for testing a servo.
+  /// Fraction of the image slots whose image SimRobotNode does not publish, [0, 1): slot k (the
+  /// k-th image due since the clock's start) is dropped when a hash of (seed, k) mapped to
+  /// [0, 1) is below it, so a seed drops the same slots in every run and mode (DropsImage).
+  double image_drop_fraction = 0.0;
+  /// The tag is occluded, images showing background and noise only, from occlusion_start_s
+  /// after the clock's start (SimRobot::clock_start_utime) for occlusion_duration_s, s; both
+  /// >= 0; a duration of 0 never occludes it.
+  double occlusion_start_s = 0.0;
+  double occlusion_duration_s = 0.0;
 };
+
+/// Whether image slot `slot` (0, 1, ... since the clock's start) is dropped under `options`'
+/// image_drop_fraction and seed. Deterministic.
+bool DropsImage(const SimRobotOptions& options, int64_t slot);
 
 /// The message of a rendered image: GRAY8, row_stride = width, size = width * height.
 eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utime, int64_t seq);
@@ -133,9 +147,17 @@ class SimRobot {
   /// The robot state at now_utime(): noisy joint positions (encoder_noise_rad), the true joint
   /// velocities, fMe of the noisy joints; seq counts the states made, from 1.
   eyeloop_msgs::robot_state_t State();
-  /// The image seen at the true current pose (TruecMo()), stamped now_utime(), as
-  /// ToCameraImage makes it; seq counts the images made, from 1.
+  /// The image seen at the current pose (ImagedcMo()), stamped now_utime(), as ToCameraImage
+  /// makes it; seq counts the images made, from 1.
   eyeloop_msgs::camera_image_t Image();
+
+  /// The clock's start: kStartUtime, or the last RestartClockAt, us.
+  int64_t clock_start_utime() const { return clock_start_utime_; }
+  /// True when the tag is occluded at now_utime() (SimRobotOptions::occlusion_start_s).
+  bool TagOccluded() const;
+  /// The tag pose the camera renders: TruecMo(), or while TagOccluded() a pose 1 m behind the
+  /// camera, which TagCamera renders as background and noise only.
+  Eigen::Isometry3d ImagedcMo() const;
 
   // Truth, for tests and the demo's summary.
   const Vector6d& TrueJoints() const { return arm_.q(); }
@@ -150,12 +172,26 @@ class SimRobot {
   bool IsMoving() const;
   /// Times the watchdog stopped a commanded non-zero motion.
   int64_t watchdog_stops() const { return watchdog_stops_; }
+  /// The clock when the watchdog last stopped a non-zero motion (the start of the step in which
+  /// the arm stood still), or 0 before the first stop, us.
+  int64_t last_watchdog_stop_utime() const { return last_watchdog_stop_utime_; }
+  /// The clock when the last accepted command was received (ReceiveCommand), or 0, us.
+  int64_t last_command_receipt_utime() const { return last_receipt_utime_; }
+  /// The clock when the last command to take effect did (its receipt + command_latency_s, at a
+  /// step), or 0, us.
+  int64_t last_command_effect_utime() const { return last_effect_utime_; }
+  /// The clock when the last command to take effect was received, or 0, us. Commands received
+  /// since may still be pending (latency).
+  int64_t last_effected_command_receipt_utime() const { return last_effected_receipt_utime_; }
+  /// The end of the last step in which a joint moved, or 0 if the arm never moved, us.
+  int64_t last_motion_utime() const { return last_motion_utime_; }
   /// The gate's counters (accepted, refused per reason) and session.
   const CommandGate& gate() const { return gate_; }
   const SimRobotOptions& options() const { return options_; }
 
  private:
   struct Pending {
+    int64_t receipt_utime;
     int64_t effect_utime;
     Vector6d e_twist;
   };
@@ -176,6 +212,11 @@ class SimRobot {
   Vector6d e_twist_ = Vector6d::Zero();
   int64_t last_effect_utime_ = 0;
   int64_t watchdog_stops_ = 0;
+  int64_t last_watchdog_stop_utime_ = 0;
+  int64_t last_receipt_utime_ = 0;
+  int64_t last_effected_receipt_utime_ = 0;
+  int64_t last_motion_utime_ = 0;
+  int64_t occlusion_start_us_, occlusion_duration_us_;
   int64_t state_seq_ = 0;
   int64_t image_seq_ = 0;
 };

@@ -112,9 +112,18 @@ int64_t SimRobotNode::AdvanceToNextImage() {
   const double rate_hz = robot_.options().camera_rate_hz;
   for (;;) {
     PublishStateIfDue();
-    if (robot_.now_utime() >= DueUtime(schedule_start_utime_, image_index_, rate_hz)) break;
+    if (robot_.now_utime() >= DueUtime(schedule_start_utime_, image_index_, rate_hz)) {
+      if (!DropsImage(robot_.options(), image_index_)) break;
+      ++images_dropped_;
+      const int64_t now = robot_.now_utime();
+      do {
+        ++image_index_;
+      } while (DueUtime(schedule_start_utime_, image_index_, rate_hz) <= now);
+      continue;
+    }
     robot_.Step();
   }
+  if (robot_.TagOccluded()) ++images_occluded_;
   eyeloop_msgs::camera_image_t image = robot_.Image();
   image.seq = images_published_ + 1;
   lcm_.publish(messages::kCameraImageChannel, &image);
@@ -199,6 +208,10 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
           ++statistics.images_skipped;
         }
         next_slot = slot + 1;
+        if (DropsImage(robot_.options(), slot)) {
+          ++images_dropped_;
+          continue;
+        }
         claimed.insert(slot);
       }
       for (int64_t wait_us; running() && (wait_us = due_utime(slot) - clock.NowUtime()) > 0;) {
@@ -206,9 +219,11 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
       }
       Eigen::Isometry3d cMo;
       int64_t utime;
+      bool occluded;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        cMo = robot_.TruecMo();
+        cMo = robot_.ImagedcMo();
+        occluded = robot_.TagOccluded();
         utime = robot_.now_utime();
       }
       const auto render_start = SteadyClock::now();
@@ -224,6 +239,7 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
         if (images_published_ == images_before) first_image_utime = utime;
         last_image_utime = utime;
         ++images_published_;
+        if (occluded) ++images_occluded_;
         render_total_s += render_s;
         statistics.max_render_s = std::max(statistics.max_render_s, render_s);
         ++rendered;

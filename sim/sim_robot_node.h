@@ -67,6 +67,10 @@ struct RealTimeStatistics {
 /// gives 29.7 images/s (a slot skipped), two threads 30.0 images/s (hence the default 2). An
 /// image is published about one render time after its utime.
 ///
+/// Faults (SimRobotOptions): the image slots DropsImage picks are neither rendered nor
+/// published, in both modes (in lockstep the node goes on to the next slot); while the tag is
+/// occluded the images show background and noise only.
+///
 /// Images' seq counts the node's images from 1, in both modes. The rendering threads' cameras
 /// have noise seeds camera.seed + i, so real-time images are not reproducible (lockstep ones
 /// are).
@@ -83,7 +87,7 @@ class SimRobotNode {
 
   /// Lockstep, in process: steps until the next image is due, publishing the states due on the
   /// way, publishes the image and returns its utime. The first call publishes the first state
-  /// and image without stepping.
+  /// and image without stepping. Slots DropsImage picks are stepped past, not published.
   int64_t AdvanceToNextImage();
 
   /// Lockstep, for a separate process: until `stop`, AdvanceToNextImage() and then handle LCM
@@ -103,6 +107,10 @@ class SimRobotNode {
 
   int64_t states_published() const { return states_published_; }
   int64_t images_published() const { return images_published_; }
+  /// Image slots not published because of SimRobotOptions::image_drop_fraction (DropsImage).
+  int64_t images_dropped() const { return images_dropped_; }
+  /// Images published with the tag occluded (SimRobot::TagOccluded when taken).
+  int64_t images_occluded() const { return images_occluded_; }
   /// The utime of the latest accepted command, or 0 before the first.
   int64_t last_accepted_command_utime() const { return last_accepted_command_utime_; }
 
@@ -122,6 +130,8 @@ class SimRobotNode {
   int64_t last_state_utime_ = 0;
   std::atomic<int64_t> states_published_{0};
   std::atomic<int64_t> images_published_{0};
+  std::atomic<int64_t> images_dropped_{0};
+  std::atomic<int64_t> images_occluded_{0};
   std::atomic<int64_t> last_accepted_command_utime_{0};
 };
 

@@ -12,7 +12,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,93 @@ void Require(bool condition, const std::string& message) {
 }
 
 bool IsGreyLevel(double value) { return std::isfinite(value) && value >= 0.0 && value <= 255.0; }
+
+// The pixel noise's standard normal samples, by inverse transform sampling from a table (see
+// TagCameraOptions::noise_grey_levels). Drawing them with std::normal_distribution took 13 ms
+// per 640 x 480 image here, more than half of a 16-ray render, and was done even at noise 0;
+// the table takes 1 ms (bench/loop_latency_benchmark.cc, docs/servo_loop.md).
+class StandardNormalTable {
+ public:
+  static constexpr int kIndexBits = 16;
+  static constexpr std::uint32_t kSize = std::uint32_t{1} << kIndexBits;
+
+  // Built once per process (thread-safe: C++11 static initialization), read-only afterwards.
+  static const StandardNormalTable& Get() {
+    static const StandardNormalTable table;
+    return table;
+  }
+
+  // The sample of the bin `index` (< kSize): the median of the bin, or, in the two outermost
+  // bins, an exact draw from the normal's tail beyond them, with uniforms from `rng`.
+  double Sample(std::uint32_t index, std::mt19937& rng) const {
+    if (index == 0) return -Tail(rng);
+    if (index == kSize - 1) return Tail(rng);
+    return quantiles_[index];
+  }
+
+ private:
+  StandardNormalTable() : quantiles_(kSize) {
+    for (std::uint32_t i = 0; i < kSize; ++i) {
+      quantiles_[i] = static_cast<float>(Quantile((i + 0.5) / kSize));
+    }
+    tail_start_ = -Quantile(1.0 / kSize);
+  }
+
+  // The standard normal's quantile: Acklam's rational approximation (relative error 1.2e-9),
+  // then one Halley step on the exact CDF, 0.5 erfc(-x / sqrt(2)), to full double precision.
+  static double Quantile(double p) {
+    static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                               -2.759285104469687e+02, 1.383577518672690e+02,
+                               -3.066479806614716e+01, 2.506628277459239e+00};
+    static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
+                               -1.556989798598866e+02, 6.680131188771972e+01,
+                               -1.328068155288572e+01};
+    static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                               -2.400758277161838e+00, -2.549732539343734e+00,
+                               4.374664141464968e+00,  2.938163982698783e+00};
+    static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                               3.754408661907416e+00};
+    const auto tail = [&](double q) {  // q = sqrt(-2 log(min(p, 1 - p)))
+      return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+             ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+    };
+    constexpr double kLow = 0.02425;
+    double x = 0.0;
+    if (p < kLow) {
+      x = tail(std::sqrt(-2.0 * std::log(p)));
+    } else if (p > 1.0 - kLow) {
+      x = -tail(std::sqrt(-2.0 * std::log(1.0 - p)));
+    } else {
+      const double q = p - 0.5;
+      const double r = q * q;
+      x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+    }
+    const double error = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
+    const double u = error * std::sqrt(2.0 * M_PI) * std::exp(0.5 * x * x);
+    return x - u / (1.0 + 0.5 * x * u);
+  }
+
+  // A standard normal sample conditioned on exceeding tail_start_: Marsaglia's tail method
+  // (Marsaglia 1964, as in the ziggurat's tail), uniforms in (0, 1) from 32-bit draws.
+  double Tail(std::mt19937& rng) const {
+    const auto uniform = [&rng]() { return (static_cast<double>(rng()) + 0.5) / 4294967296.0; };
+    for (;;) {
+      const double x = -std::log(uniform()) / tail_start_;
+      const double y = -std::log(uniform());
+      if (2.0 * y >= x * x) return tail_start_ + x;
+    }
+  }
+
+  std::vector<float> quantiles_;
+  double tail_start_ = 0.0;
+};
+
+std::uint8_t ToGreyLevel(double value) {
+  if (!(value > 0.0)) return 0;
+  if (value >= 255.0) return 255;
+  return static_cast<std::uint8_t>(value + 0.5);
+}
 
 }  // namespace
 
@@ -154,12 +243,31 @@ vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
   image.height = height;
   image.name = "tag_camera";
   image.pixels.resize(sums.size());
-  std::normal_distribution<double> noise(0.0, 1.0);
-  for (size_t i = 0; i < sums.size(); ++i) {
-    const double value =
-        static_cast<double>(sums[i]) / samples + options_.noise_grey_levels * noise(rng_);
-    image.pixels[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+  const double sigma = options_.noise_grey_levels;
+  if (sigma == 0.0) {
+    // The mean of the rays rounded half up, in integers (sums are >= 0): what lround of the
+    // quotient gives, without drawing noise.
+    for (size_t i = 0; i < sums.size(); ++i) {
+      image.pixels[i] = static_cast<std::uint8_t>((2 * sums[i] + samples) / (2 * samples));
+    }
+    return image;
   }
+  // Each 32-bit draw of the generator indexes the noise table twice, 16 bits each (a tail bin
+  // draws more).
+  const StandardNormalTable& table = StandardNormalTable::Get();
+  constexpr std::uint32_t kIndexMask = StandardNormalTable::kSize - 1;
+  const double inverse_samples = 1.0 / samples;
+  const auto noisy = [&](size_t i, std::uint32_t index) {
+    const double mean = static_cast<double>(sums[i]) * inverse_samples;
+    image.pixels[i] = ToGreyLevel(mean + sigma * table.Sample(index, rng_));
+  };
+  size_t i = 0;
+  for (; i + 1 < sums.size(); i += 2) {
+    const std::uint32_t bits = rng_();
+    noisy(i, bits & kIndexMask);
+    noisy(i + 1, bits >> 16);
+  }
+  if (i < sums.size()) noisy(i, rng_() & kIndexMask);
   return image;
 }
 

@@ -27,7 +27,10 @@ struct TagCameraOptions {
   double v0 = 240.0;
   int tag_id = 0;            ///< AprilTag 36h11 id, 0..586
   double tag_size_m = 0.08;  ///< edge length of the black border, metres; > 0
-  /// Standard deviation of the Gaussian noise added to each pixel, grey levels; >= 0.
+  /// Standard deviation of the Gaussian noise added to each pixel, grey levels; >= 0. Each
+  /// pixel's standard normal sample comes from 16 bits of the generator: one of 2^16 bins of
+  /// equal probability, the bin's median, except in the two outermost bins (beyond 4.17 sigma),
+  /// which draw exactly from the normal's tails. 0: no noise is drawn.
   double noise_grey_levels = 2.0;
   std::uint32_t seed = 1;                ///< seed of the noise generator
   double background_grey_level = 128.0;  ///< where the tag's card is not seen, 0..255

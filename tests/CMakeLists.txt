@@ -70,6 +70,22 @@ eyeloop_add_test(sim/sim_robot_node_test LIBRARIES eyeloop::sim eyeloop::vision)
 
 # The servo node, its tag tracking, missions, and the loop closed with the simulated robot.
 eyeloop_add_test(servo/decay_fit_test LIBRARIES eyeloop::servo)
+eyeloop_add_test(servo/handeye_step_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/mission_test LIBRARIES eyeloop::servo)
+eyeloop_add_test(servo/pose_history_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/tag_tracker_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/servo_node_test LIBRARIES eyeloop::servo eyeloop::sim)
+
+# eyeloop simrobot and eyeloop servo as separate processes over udpm://, in real time: each test
+# runs alone (RUN_SERIAL), so that other tests do not load the cores under its processes.
+add_executable(app_multi_process_test app/multi_process_test.cc)
+target_link_libraries(app_multi_process_test PRIVATE eyeloop_test_utilities eyeloop::sim
+  eyeloop::servo eyeloop::calib eyeloop::messages nlohmann_json::nlohmann_json)
+gtest_discover_tests(app_multi_process_test DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+add_dependencies(app_multi_process_test eyeloop)
+
+# The online hand-eye updater.
+eyeloop_add_test(calib/linear_system_test LIBRARIES eyeloop::calib eyeloop::sim)
+eyeloop_add_test(calib/keyframes_test LIBRARIES eyeloop::calib eyeloop::sim)
+eyeloop_add_test(calib/online_handeye_test LIBRARIES eyeloop::calib eyeloop::sim nlohmann_json::nlohmann_json)

@@ -14,10 +14,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 namespace eyeloop::vision {
 namespace {
@@ -83,44 +85,60 @@ std::string IdList(const std::vector<int>& ids) {
   return list.str();
 }
 
-// Bilinear grey level at (u, v) (pixel centres at integers), or NaN outside the image.
-double SampleGray(const GrayImage& image, const Eigen::Vector2d& uv) {
-  const double u_floor = std::floor(uv.x());
-  const double v_floor = std::floor(uv.y());
-  if (!(u_floor >= 0.0 && v_floor >= 0.0 && u_floor + 1 < image.width &&
-        v_floor + 1 < image.height)) {
-    return std::numeric_limits<double>::quiet_NaN();
+// Bilinear grey levels (pixel centres at integers) at origin + (first + j step) direction for
+// j = 0 .. samples->size() - 1. False when one of them is outside the image, where no 2 x 2
+// neighbourhood of pixels surrounds it.
+bool SampleAlongLine(const GrayImage& image, const Eigen::Vector2d& origin,
+                     const Eigen::Vector2d& direction, double first, double step,
+                     std::vector<double>* samples) {
+  const double u_limit = image.width - 1;
+  const double v_limit = image.height - 1;
+  const std::uint8_t* pixels = image.pixels.data();
+  const size_t width = static_cast<size_t>(image.width);
+  for (size_t j = 0; j < samples->size(); ++j) {
+    const double s = first + static_cast<double>(j) * step;
+    const double u = origin.x() + s * direction.x();
+    const double v = origin.y() + s * direction.y();
+    if (!(u >= 0.0 && v >= 0.0 && u < u_limit && v < v_limit)) return false;
+    const int u_floor = static_cast<int>(u);  // u, v >= 0: truncation is floor
+    const int v_floor = static_cast<int>(v);
+    const double a = u - u_floor;
+    const double b = v - v_floor;
+    const std::uint8_t* top = pixels + static_cast<size_t>(v_floor) * width + u_floor;
+    const std::uint8_t* bottom = top + width;
+    const double upper = top[0] + a * (top[1] - top[0]);
+    const double lower = bottom[0] + a * (bottom[1] - bottom[0]);
+    (*samples)[j] = upper + b * (lower - upper);
   }
-  const int u = static_cast<int>(u_floor);
-  const int v = static_cast<int>(v_floor);
-  const double a = uv.x() - u_floor;
-  const double b = uv.y() - v_floor;
-  const auto at = [&](int column, int row) {
-    return static_cast<double>(image.pixels[static_cast<size_t>(row) * image.width + column]);
-  };
-  return (1 - b) * ((1 - a) * at(u, v) + a * at(u + 1, v)) +
-         b * ((1 - a) * at(u, v + 1) + a * at(u + 1, v + 1));
+  return true;
 }
 
 // The edge crossing nearest `start` along unit normal `normal`: the centroid of the intensity
 // derivative (signed, so noise in flat parts averages out) over +-`radius` px, re-centred until
 // it settles. For an area-sampled step edge read through bilinear interpolation this centroid is
 // the edge position exactly (a squared-gradient weight would be biased by up to 0.1 px).
-// Empty when there is no edge.
+// The derivative at offset o is the difference of the grey levels at o + 0.5 and o - 0.5 px,
+// both read from one profile sampled every kStep px from -radius - 0.5 to radius + 0.5, so each
+// sample serves two derivatives. `profile` is scratch space. Empty when there is no edge.
 std::optional<Eigen::Vector2d> LocateEdge(const GrayImage& image, const Eigen::Vector2d& start,
-                                          const Eigen::Vector2d& normal, double radius) {
+                                          const Eigen::Vector2d& normal, double radius,
+                                          std::vector<double>* profile) {
   constexpr double kStep = 0.05;
+  constexpr int kStepsPerPixel = 20;  // 1 px / kStep
+  const int offsets = static_cast<int>(std::floor((2.0 * radius + 1e-9) / kStep)) + 1;
+  profile->resize(static_cast<size_t>(offsets + kStepsPerPixel));
   Eigen::Vector2d centre = start;
   for (int iteration = 0; iteration < 6; ++iteration) {
+    if (!SampleAlongLine(image, centre, normal, -radius - 0.5, kStep, profile)) {
+      return std::nullopt;
+    }
     double weight_sum = 0.0;
     double moment = 0.0;
     double magnitude = 0.0;
-    for (double offset = -radius; offset <= radius + 1e-9; offset += kStep) {
-      const double derivative = SampleGray(image, centre + (offset + 0.5) * normal) -
-                                SampleGray(image, centre + (offset - 0.5) * normal);
-      if (!std::isfinite(derivative)) return std::nullopt;
+    for (int i = 0; i < offsets; ++i) {
+      const double derivative = (*profile)[i + kStepsPerPixel] - (*profile)[i];
       weight_sum += derivative;
-      moment += derivative * offset;
+      moment += derivative * (-radius + i * kStep);
       magnitude += std::abs(derivative);
     }
     // A real edge has a derivative of one sign; require most of it to add up.
@@ -178,6 +196,7 @@ std::optional<std::vector<Eigen::Vector2d>> RefineCornersOnEdges(
   // Stay within the black border cell on one side and the white quiet zone on the other.
   const double radius = std::clamp(0.4 * shortest_edge / cells_across_border, 1.5, 3.0);
   std::vector<Eigen::Vector3d> lines;
+  std::vector<double> profile;
   for (size_t k = 0; k < 4; ++k) {
     const Eigen::Vector2d& a = corners_px[k];
     const Eigen::Vector2d& b = corners_px[(k + 1) % 4];
@@ -187,7 +206,7 @@ std::optional<std::vector<Eigen::Vector2d>> RefineCornersOnEdges(
     const double keep_off = radius + 2.0;  // the other edge's gradient near the corners
     std::vector<Eigen::Vector2d> points;
     for (double t = keep_off; t <= length - keep_off; t += 1.0) {
-      if (const auto edge = LocateEdge(image, a + t * along, normal, radius)) {
+      if (const auto edge = LocateEdge(image, a + t * along, normal, radius, &profile)) {
         points.push_back(PixelToNormalized(intrinsics, *edge));
       }
     }
@@ -225,18 +244,30 @@ void ValidateAprilTagOptions(const AprilTagOptions& options) {
     throw InputError("AprilTag quad_decimate must be >= 1, got " +
                      std::to_string(options.quad_decimate));
   }
+  if (!std::isfinite(options.quad_sigma) || !(options.quad_sigma >= 0.0f)) {
+    throw InputError("AprilTag quad_sigma must be finite and >= 0, got " +
+                     std::to_string(options.quad_sigma));
+  }
 }
 
 }  // namespace
 
+// getPose's method is HOMOGRAPHY: its VIRTUAL_VS would refine the pose on AprilTag's own corners,
+// which Estimate then refines again on the refined ones; once is enough. AprilTag's second
+// solution starts from the homography pose either way.
 struct AprilTagEstimator::Detector {
   explicit Detector(const AprilTagOptions& options)
-      : detector(vpDetectorAprilTag::TAG_36h11, vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS) {
+      : detector(vpDetectorAprilTag::TAG_36h11, vpDetectorAprilTag::HOMOGRAPHY) {
     detector.setAprilTagQuadDecimate(options.quad_decimate);
+    detector.setAprilTagQuadSigma(options.quad_sigma);
     detector.setAprilTagNbThreads(1);
     detector.setZAlignedWithCameraAxis(false);
   }
   vpDetectorAprilTag detector;
+  // The image handed to the detector, kept from one call to the next so that a stream of images
+  // of one size is not reallocated every time. A copy, not a view of the caller's pixels:
+  // with quad_decimate 1 and quad_sigma > 0, AprilTag 3.1 blurs its input in place.
+  vpImage<unsigned char> image;
 };
 
 AprilTagEstimator::AprilTagEstimator(const AprilTagOptions& options) : options_(options) {
@@ -259,8 +290,11 @@ TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
   ValidateIntrinsics(intrinsics, image.name);
   CheckImageSize(intrinsics, image.width, image.height, image.name);
 
-  vpImage<unsigned char> visp_image(static_cast<unsigned>(image.height),
-                                    static_cast<unsigned>(image.width));
+  vpImage<unsigned char>& visp_image = detector_->image;
+  if (visp_image.getHeight() != static_cast<unsigned>(image.height) ||
+      visp_image.getWidth() != static_cast<unsigned>(image.width)) {
+    visp_image.resize(static_cast<unsigned>(image.height), static_cast<unsigned>(image.width));
+  }
   std::copy(image.pixels.begin(), image.pixels.end(), visp_image.bitmap);
 
   if (!detector.detect(visp_image) || detector.getNbObjects() == 0) {

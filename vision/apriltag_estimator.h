@@ -24,6 +24,17 @@ struct AprilTagOptions {
   std::optional<int> tag_id;
   /// AprilTag's quad_decimate: 1 detects quads at full resolution (most accurate).
   float quad_decimate = 1.0f;
+  /// AprilTag's quad_sigma: the standard deviation (pixels of the decimated image) of a Gaussian
+  /// blur applied before looking for quads; 0: none. Without it, pixel noise of 2 grey levels
+  /// makes AprilTag's adaptive threshold cut flat areas into speckle, which is slow to segment:
+  /// on 640x480 images with that noise (docs/servo_loop.md), 0.8 detects in about 2 ms instead
+  /// of 10-12 ms at quad_decimate 2 and 6 ms instead of 43 ms at quad_decimate 1, and finds as
+  /// many tags as without blur down to 19 px wide (1.0 is faster but misses a third of the tags
+  /// 24 px wide); on a noiseless image the blur costs 0.3 ms. Only the quads come from the blurred
+  /// image: with quad_decimate > 1 AprilTag decodes the tag and fits its edges on the input image;
+  /// with quad_decimate 1, AprilTag 3.1 blurs its input in place, so on the blurred image. The
+  /// corner refinement reads the caller's image. Must be finite and >= 0.
+  float quad_sigma = 0.8f;
   /// Refine AprilTag's corners by fitting lines to sub-pixel points on the outer edges of the
   /// black border (see EstimateAprilTagPose); false keeps the corners ViSP reports.
   bool refine_corners = true;
@@ -40,17 +51,17 @@ struct AprilTagOptions {
 /// are kept.
 ///
 /// Pose: a planar square has two poses that fit its corners almost equally well. The estimator
-/// asks ViSP's getPose for both (homography + virtual visual servoing, and AprilTag's second
-/// solution), refines each by ViSP's virtual visual servoing (vpPose::VIRTUAL_VS) on the
-/// corners, undistorted by inverting the kud model, and keeps the one with the lower RMS
-/// reprojection error; the other, when distinct, is TargetObservation::alternative_cMo.
+/// asks ViSP's getPose for both (AprilTag's homography pose and its second solution), refines
+/// each once by ViSP's virtual visual servoing (vpPose::VIRTUAL_VS) on the corners, undistorted
+/// by inverting the kud model, and keeps the one with the lower RMS reprojection error; the
+/// other, when distinct, is TargetObservation::alternative_cMo.
 ///
 /// Not detected (with the reason) when no tag is found, the chosen tag is not among those found
 /// or is found twice, or no pose fits.
 /// @throws InputError when tag_size_m <= 0 or not finite, tag_id is not in 0..586,
-///         quad_decimate < 1, the intrinsics are invalid, the image is empty or its size differs
-///         from the intrinsics' one, or several tags are seen and no tag_id is given (the
-///         message names the image and the ids seen).
+///         quad_decimate < 1, quad_sigma < 0 or not finite, the intrinsics are invalid, the image
+///         is empty or its size differs from the intrinsics' one, or several tags are seen and no
+///         tag_id is given (the message names the image and the ids seen).
 TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
                                        const AprilTagOptions& options);
 

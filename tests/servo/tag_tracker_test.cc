@@ -49,6 +49,15 @@ TEST(TagTrackerTest, KeepsThePoseThatContinuesTheHistoryWhenTheFitsAreClose) {
   EXPECT_EQ(tracker.alternatives_taken(), 1);
 }
 
+TEST(TagTrackerTest, CandidatesCloserThanAFlipAreOnePoseAndTheBetterFitIsKept) {
+  TagTracker tracker;
+  tracker.Choose(Ambiguous(0.3, 0.10, -0.3, 0.11), 1'000'000);
+  // A nearly frontal tag: the two candidates are 0.6 deg apart; continuity would keep +0.3.
+  const TrackedTag tag = tracker.Choose(Ambiguous(-0.3, 0.10, 0.3, 0.11), 1'033'000);
+  EXPECT_FALSE(tag.took_alternative);
+  EXPECT_TRUE(test::PosesNear(tag.cMo, Tilted(-0.3), 1e-12, 1e-12));
+}
+
 TEST(TagTrackerTest, TheImagesWinWhenTheAlternativeFitsFarWorse) {
   TagTracker tracker;
   tracker.Choose(Ambiguous(5.0, 0.10, -5.0, 0.30), 1'000'000);

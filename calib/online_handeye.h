@@ -1,0 +1,155 @@
+// Online hand-eye recalibration: the seed's linear method (RR-3507, 3.13, 3.14, 4.3, 4.4)
+// updated one motion at a time, for a servo that keeps calibrating while it works (seed 1.5 and
+// 3.6.2: a few large motions, then small, exponentially decaying ones).
+//
+// Each motion updates the constant-size sums of linear_system.h (constant cost and memory per
+// update, whatever came before); Solve runs the batch method's own solve on them, so without
+// forgetting the updater equals SolveLinear on the same motions. With forgetting a changed eMc
+// (a camera knocked on its mount) is tracked:
+//  - exponential: every sum times beta before each motion; an old motion weighs beta^age;
+//  - directional (default): forget only along the directions the new motion re-excites, so a
+//    servo turning about one axis keeps what it knew of the others, and a stationary servo
+//    (no keyframe, so no motion) forgets nothing.
+// AddStation picks the motions (keyframes.h): only pairs large against the pose noise, gated by
+// the rigidity invariants.
+//
+// Solve gives the batch verdict (full / translation_up_to_line / rotation_only / unobservable),
+// a first-order covariance (LinearUncertainty), and whether the estimate is determined well
+// enough to be used.
+//
+// Frames as in station.h and kronecker.h: motions A = cMo_i * inv(cMo_j), B = inv(fMe_i) *
+// fMe_j; the estimate is eMc. Units: metres, radians, seconds.
+//
+// The state (sums, counts, recent invariant residuals, keyframe, options) saves to a small JSON
+// file, written atomically (WriteFileAtomically), so a restarted servo continues exactly where
+// it stopped. Format (version 1), every matrix a list of rows:
+//   {"format": "eyeloop.online_handeye", "version": 1,
+//    "options": {"scale": "metric"|"common"|"per_motion", "determinacy_factor",
+//                "forgetting": "none"|"exponential"|"directional", "forgetting_factor",
+//                "noise_window", "max_rotation_sigma_rad", "max_translation_sigma_m",
+//                "keyframes": {every KeyframeOptions field by name}},
+//    "system": {"motion_count", "motion_weight", "rotation_normal" 9x9, "translation_gram"
+//               13x13, "projected_translation_gram" 12x12, "camera_axis_moment" 3x3,
+//               "robot_axis_moment" 3x3, "cross_axis_moment" 3x3, "rotation_noise_count" 9x9,
+//               "translation_noise_count" 13x13, "projected_translation_noise_count" 12x12},
+//    "invariant_residuals": [oldest ... newest] (rad, at most noise_window),
+//    "keyframes": {"has_keyframe", "keyframe": {"fMe" 4x4, "cMo" 4x4}, "keyframe_time_s",
+//                  "keyframe_index", "last_time_s", "consecutive_rejections",
+//                  "counts": {"stations", "accepted", "too_close", "rejected_angle",
+//                             "rejected_pitch", "restarts"},
+//                  "normalized_differences": [oldest ... newest]}}
+// Numbers are written in the shortest form that reads back to the same double, so a restored
+// updater continues bit for bit.
+#pragma once
+
+#include "calib/handeye_estimate.h"
+#include "calib/keyframes.h"
+#include "calib/kronecker.h"
+#include "calib/linear_system.h"
+#include "calib/station.h"
+
+#include <cstdint>
+#include <string>
+
+namespace eyeloop::calib {
+
+enum class Forgetting {
+  kNone,         ///< every motion counts for ever: equals SolveLinear on the same motions
+  kExponential,  ///< every sum times forgetting_factor before each motion
+  kDirectional,  ///< forget only along what each new motion re-excites (Kulhavy)
+};
+
+/// "none", "exponential", "directional".
+std::string ToString(Forgetting forgetting);
+
+struct OnlineOptions {
+  LinearOptions linear;
+  Forgetting forgetting = Forgetting::kDirectional;
+  /// beta in (0, 1]: the memory is about 1 / (1 - beta) motions (50 for 0.98) along the
+  /// directions the motions keep exciting.
+  double forgetting_factor = 0.98;
+  /// The noise floor of the verdict comes from the rigidity invariants of the last this many
+  /// motions (the batch method uses all of its motions: the two agree while the updater has seen
+  /// no more than this many).
+  int noise_window = 256;
+  /// Keyframe selection and invariant gating for AddStation. check_pitch is ignored (off) when
+  /// the camera translations are known only up to scale.
+  KeyframeOptions keyframes;
+  /// An estimate is usable when its one-sigma bounds (LinearUncertainty) are within these.
+  double max_rotation_sigma_rad = 0.005;
+  double max_translation_sigma_m = 0.002;
+};
+
+/// What the updater knows now.
+struct OnlineEstimate {
+  /// As SolveLinear reports it (verdict, eMc, free axis, scale, message), with the algebraic
+  /// residuals of LinearSolution, `covariance` set from `uncertainty` when the verdict is full
+  /// or translation_up_to_line, and no per-motion `scales`.
+  HandEyeEstimate estimate;
+  LinearUncertainty uncertainty;
+  /// Excitation: the ratio of the weakest eigenvalue that must be determined to its floor, for
+  /// the rotation system (the second smallest of M) and the translation system (the smallest).
+  /// Above 1 the direction counts as determined; 0 when there is nothing to judge.
+  double rotation_excitation = 0.0;
+  double translation_excitation = 0.0;
+  /// The invariant noise of the recent motions (rad) the floors were computed with.
+  double rotation_noise_rad = 0.0;
+  /// motion_weight: the motions counted, forgotten ones in part.
+  double effective_motion_count = 0.0;
+  /// The estimate may be used: the verdict determines it and the one-sigma bound is within
+  /// max_rotation_sigma_rad (rotation) and also max_translation_sigma_m (translation).
+  bool rotation_usable = false;
+  bool translation_usable = false;
+};
+
+class OnlineHandEye {
+ public:
+  /// @throws InputError for options out of range ("OnlineOptions: forgetting_factor 1.5 is not
+  /// in (0, 1]", a non-positive determinacy_factor, noise_window < 1, bad KeyframeOptions).
+  explicit OnlineHandEye(const OnlineOptions& options = {});
+
+  /// One motion (see station.h for A and B), forgetting first. Constant time, no allocation.
+  /// @throws InputError when A or B fails ValidatePose ("motion 12 A: ...", 0-based count).
+  void AddMotion(const Motion& motion);
+
+  /// One measured station at time `time_s`: keyframe selection and gating, then AddMotion for
+  /// an accepted motion. @throws InputError as KeyframeSelector::Observe.
+  KeyframeResult AddStation(const Station& station, double time_s);
+
+  /// The estimate from everything added so far. Constant time.
+  OnlineEstimate Solve() const;
+
+  /// Writes the state to `path` atomically. @throws InputError "<path>: cannot write: ...".
+  void Save(const std::string& path) const;
+  /// The state as the JSON text Save writes.
+  std::string ToJson() const;
+
+  /// An updater continuing from a saved state, with the options it was saved with.
+  /// @throws InputError "<path>: <what is wrong>" for a missing or unreadable file, a file that
+  /// is not JSON, not this format or version, or that lacks a field or has one of the wrong
+  /// type, size or range (named, e.g. "<path>: system.translation_gram: expected 13 rows").
+  static OnlineHandEye Load(const std::string& path);
+  /// The same, insisting that the state was made with `expected`'s scale model, forgetting,
+  /// forgetting factor and window sizes (what the saved sums and buffers mean); the other
+  /// options (thresholds) are taken from `expected`.
+  /// @throws InputError as above, or "<path>: saved with forgetting_factor 0.98, expected 0.95".
+  static OnlineHandEye Load(const std::string& path, const OnlineOptions& expected);
+  /// Load from JSON text; `name` stands for the path in messages.
+  static OnlineHandEye FromJson(const std::string& text, const std::string& name);
+
+  const OnlineOptions& options() const { return options_; }
+  const LinearSystem& system() const { return system_; }
+  const KeyframeSelector& keyframes() const { return keyframes_; }
+  /// Motions added (through AddMotion or AddStation).
+  std::int64_t motion_count() const { return system_.motion_count; }
+  /// The invariant noise of the recent motions (rad): RotationNoiseFromInvariants over them.
+  double RotationNoise() const;
+
+ private:
+  OnlineOptions options_;
+  LinearSystem system_;
+  RecentValues invariant_residuals_;
+  KeyframeSelector keyframes_;
+};
+
+}  // namespace eyeloop::calib

@@ -1,0 +1,3 @@
+#include "calib/keyframes.h"
+
+#include <gtest/gtest.h>
