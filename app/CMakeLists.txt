@@ -7,6 +7,7 @@ add_executable(eyeloop
   estimate_json.cc
   estimate_summary.cc
   handeye_file.cc
+  live_display.cc
   mission_demo.cc
   poses_command.cc
   servo_command.cc
@@ -19,5 +20,5 @@ add_executable(eyeloop
 target_compile_features(eyeloop PRIVATE cxx_std_17)
 target_include_directories(eyeloop PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(eyeloop PRIVATE eyeloop::calib eyeloop::servo eyeloop::sim eyeloop::vision
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json visp_core visp_gui)
 install(TARGETS eyeloop EXPORT eyeloopTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,6 +1,7 @@
 // eyeloop servo: the servoing executable, an LCM node (servo/servo_node.h).
 #include "app/command.h"
 #include "app/handeye_file.h"
+#include "app/live_display.h"
 #include "app/option_parser.h"
 #include "app/servo_log.h"
 #include "app/servo_options.h"
@@ -9,6 +10,7 @@
 #include "calib/station_io.h"
 #include "servo/mission.h"
 #include "servo/servo_node.h"
+#include "vision/camera_intrinsics.h"
 
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
@@ -76,7 +78,7 @@ class StreamEvents {
 int RunServo(const Arguments& arguments) {
   ServoOptionText text;
   std::string goal, mission_path, eMc_path, lcm_url, log_path, report_path, timeout = "0";
-  bool quiet = false;
+  bool quiet = false, display = false;
   OptionParser parser(
       "servo --eMc FILE [--goal TX,TY,TZ,QW,QX,QY,QZ | --mission FILE] [options]",
       "The servoing node: subscribes camera images and robot state over LCM, detects the\n"
@@ -102,6 +104,10 @@ int RunServo(const Arguments& arguments) {
   parser.AddOption("timeout", "S", "give up after S wall seconds (exit 1); 0 never (default)",
                    &timeout);
   parser.AddFlag("quiet", "no progress lines", &quiet);
+  parser.AddFlag("display",
+                 "show the images, the detected and the desired corners in an X window "
+                 "(when $DISPLAY is set)",
+                 &display);
   AddServoOptions(parser, &text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
 
@@ -128,8 +134,29 @@ int RunServo(const Arguments& arguments) {
   std::int64_t last_print_utime = 0;
   // For --report: target losses and gaps in the image stream (a robot away, restarted).
   StreamEvents events;
+  std::unique_ptr<LiveDisplay> live;
+  if (display) {
+    if (LiveDisplay::Available()) {
+      live = std::make_unique<LiveDisplay>();
+    } else {
+      std::cerr
+          << "eyeloop servo: --display: no X display ($DISPLAY is not set); going on without\n";
+    }
+  }
   node.OnIteration([&](const servo::ServoIteration& iteration) {
     if (log) log->Add(iteration, std::nullopt);
+    if (live && iteration.image) {
+      std::vector<Eigen::Vector2d> desired;
+      for (const Eigen::Vector3d& o_p : iteration.model_points_o) {
+        desired.push_back(vision::ProjectToPixel(options.intrinsics,
+                                                 options.mission[iteration.goal_index].cdMo * o_p));
+      }
+      live->Show(
+          *iteration.image, iteration.corners_px, desired,
+          "goal " + std::to_string(iteration.goal_index + 1) + ": " +
+              (iteration.detected ? std::to_string(1e3 * iteration.step.translation_error_m) + " mm"
+                                  : iteration.reason));
+    }
     events.Add(iteration, options.robot_timeout_s);
     if (quiet || iteration.image_utime - last_print_utime < 500'000) return;
     last_print_utime = iteration.image_utime;

@@ -173,7 +173,10 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
   vision::TargetObservation observation;
   try {
     image = DecodeCameraImage(*message);
+    iteration.image = &image;
     observation = estimator_.Estimate(image, options_.intrinsics);
+    iteration.corners_px = observation.image_points_px;
+    iteration.model_points_o = observation.model_points_o;
   } catch (const InputError& error) {
     ++counters_.malformed;
     iteration.reason = std::string("image refused: ") + error.what();

@@ -76,10 +76,15 @@ struct ServoIteration {
   int goal_index = 0;  ///< into ServoNodeOptions::mission
   ServoState state = ServoState::kWaiting;
   bool detected = false;
-  std::string reason;      ///< why not detected / late / waiting; empty otherwise
-  TrackedTag tag;          ///< the chosen tag pose when detected
-  ServoStep step;          ///< the control when detected and servoing
-  bool commanded = false;  ///< a command was published for this image
+  std::string reason;  ///< why not detected / late / waiting; empty otherwise
+  TrackedTag tag;      ///< the chosen tag pose when detected
+  ServoStep step;      ///< the control when detected and servoing
+  /// The decoded image and the tag's corners in it (pixels, empty when not detected): valid
+  /// only during the callback (a live display).
+  const vision::GrayImage* image = nullptr;
+  std::vector<Eigen::Vector2d> corners_px;
+  std::vector<Eigen::Vector3d> model_points_o;  ///< the corners in the tag frame o, m
+  bool commanded = false;                       ///< a command was published for this image
   /// Recalibration: a motion was accepted by the updater for this image, and the servo's eMc
   /// was moved towards a usable estimate (`online`, the updater's answer after the motion).
   bool motion_accepted = false;
