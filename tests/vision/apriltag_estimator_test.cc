@@ -268,6 +268,32 @@ TEST(AprilTagEstimatorTest, AnImageWithoutATagIsNotDetectedWithAReason) {
   EXPECT_TRUE(std::isnan(observation.reprojection_rms_px));
 }
 
+// The same tag seen twice (a reflection, a second print): which one is the target is not known,
+// so there is no detection, and the reason says so (the servo then commands zero velocity).
+TEST(AprilTagEstimatorTest, TheChosenTagSeenTwiceIsNotDetected) {
+  std::mt19937 rng(11);
+  const CameraIntrinsics intrinsics = TestIntrinsics();
+  const double tag_size = 0.06;
+  Eigen::Isometry3d left = Eigen::Isometry3d::Identity(), right = left;
+  left.linear() = right.linear() = FrontalTagRotation();
+  left.translation() = Eigen::Vector3d(-0.09, 0.0, 0.5);
+  right.translation() = Eigen::Vector3d(0.09, 0.0, 0.5);
+  GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, left,
+                                      test::AprilTagTexture(5, tag_size), &rng, 2.0, 0.7);
+  const GrayImage other = test::RenderPlane(intrinsics, kWidth, kHeight, right,
+                                            test::AprilTagTexture(5, tag_size), &rng, 2.0, 0.7);
+  for (int v = 0; v < kHeight; ++v) {
+    for (int u = kWidth / 2; u < kWidth; ++u)
+      image.pixels[v * kWidth + u] = other.pixels[v * kWidth + u];
+  }
+  AprilTagOptions options;
+  options.tag_size_m = tag_size;
+  options.tag_id = 5;
+  const TargetObservation observation = EstimateAprilTagPose(image, intrinsics, options);
+  EXPECT_FALSE(observation.detected);
+  EXPECT_NE(observation.reason.find("seen 2 times"), std::string::npos) << observation.reason;
+}
+
 TEST(AprilTagEstimatorTest, BadInputThrows) {
   GrayImage image;
   image.width = kWidth;
