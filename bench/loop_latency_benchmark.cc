@@ -15,8 +15,8 @@
 //    thread CPU time. CPU time is the robust figure on a shared machine, where wall time also
 //    counts other processes' share of the core.
 //  - breakdown: the stages of the handler timed one by one on the same images (thread CPU
-//    time): the message's copy into a vision::GrayImage (as ServoNode::HandleImage does it), the
-//    copy into a vpImage (as the estimator does it), ViSP's detector alone
+//    time): the message's copy into a vision::GrayImage (servo::DecodeCameraImage, as the node
+//    decodes it), the copy into a vpImage (as the estimator does it), ViSP's detector alone
 //    (vpDetectorAprilTag::detect) without and with the estimator's quad_sigma, ViSP's getPose
 //    after it with the estimator's pose methods before (HOMOGRAPHY_VIRTUAL_VS) and now
 //    (HOMOGRAPHY), one vpPose VIRTUAL_VS on the four corners (the estimator runs one for each
@@ -41,6 +41,7 @@
 // image of the loop was not detected or not answered, 2 on a bad flag.
 // Percentiles are of the pooled samples, nearest rank below: sorted[floor(p (n - 1))].
 #include "messages/channels.h"
+#include "servo/image_message.h"
 #include "servo/servo_node.h"
 #include "servo/tag_tracker.h"
 #include "servo/visual_servo.h"
@@ -383,25 +384,6 @@ Summary TimeStage(size_t count, const std::function<void(size_t)>& stage) {
   return Summarize(seconds);
 }
 
-// The message's pixels into a GrayImage, as ServoNode::HandleImage decodes them.
-vision::GrayImage Decode(const eyeloop_msgs::camera_image_t& message) {
-  vision::GrayImage image;
-  image.width = message.width;
-  image.height = message.height;
-  image.name = "image " + std::to_string(message.seq);
-  if (message.row_stride == message.width) {
-    image.pixels.assign(message.data.begin(), message.data.end());
-  } else {
-    image.pixels.resize(static_cast<size_t>(message.width) * message.height);
-    for (int row = 0; row < message.height; ++row) {
-      std::copy_n(message.data.begin() + static_cast<std::ptrdiff_t>(row) * message.row_stride,
-                  message.width,
-                  image.pixels.begin() + static_cast<std::ptrdiff_t>(row) * message.width);
-    }
-  }
-  return image;
-}
-
 // The estimator's detector settings (vision/apriltag_estimator.cc), with `quad_sigma`.
 void Configure(vpDetectorAprilTag& detector, const vision::AprilTagOptions& tag, float quad_sigma) {
   detector.setAprilTagQuadDecimate(tag.quad_decimate);
@@ -420,12 +402,14 @@ Rows MeasureBreakdown(const Flags& flags, const sim::TagCameraOptions& camera,
 
   // Each stage writes into buffers kept from one image to the next, as the node and the
   // estimator do (fresh 307 kB buffers would add the kernel's first-touch page faults).
-  rows.emplace_back("message -> GrayImage (HandleImage's decode)", TimeStage(count, [&](size_t k) {
-                      const vision::GrayImage image = Decode(messages[k]);
+  rows.emplace_back("message -> GrayImage (servo::DecodeCameraImage)",
+                    TimeStage(count, [&](size_t k) {
+                      const vision::GrayImage image = servo::DecodeCameraImage(messages[k]);
                       if (image.pixels.empty()) std::abort();
                     }));
   std::vector<vision::GrayImage> images;
-  for (const eyeloop_msgs::camera_image_t& message : messages) images.push_back(Decode(message));
+  for (const eyeloop_msgs::camera_image_t& message : messages)
+    images.push_back(servo::DecodeCameraImage(message));
   vpImage<unsigned char> visp_image(static_cast<unsigned>(camera.height),
                                     static_cast<unsigned>(camera.width));
   const auto copy = [&](size_t k) {
@@ -557,7 +541,7 @@ std::vector<AccuracyFigures> MeasureAccuracy(
     AccuracyFigures row;
     for (size_t k = 0; k < messages.size(); ++k) {
       const vision::TargetObservation observation =
-          estimator.Estimate(Decode(messages[k]), intrinsics);
+          estimator.Estimate(servo::DecodeCameraImage(messages[k]), intrinsics);
       if (!observation.detected) continue;
       ++row.detected;
       const Eigen::Isometry3d& cMo = poses[k];
