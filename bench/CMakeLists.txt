@@ -21,3 +21,8 @@ add_executable(bench_loop_latency loop_latency_benchmark.cc)
 target_compile_features(bench_loop_latency PRIVATE cxx_std_17)
 target_link_libraries(bench_loop_latency PRIVATE eyeloop::servo eyeloop::sim eyeloop::vision
   visp_core visp_vision visp_detection nlohmann_json::nlohmann_json)
+
+# build/bin/bench_online_update   AddMotion, Solve, AddStation of the online hand-eye updater
+add_executable(bench_online_update online_update_benchmark.cc)
+target_compile_features(bench_online_update PRIVATE cxx_std_17)
+target_link_libraries(bench_online_update PRIVATE eyeloop::calib eyeloop::sim benchmark::benchmark)

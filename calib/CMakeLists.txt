@@ -1,5 +1,6 @@
 # eyeloop::calib: hand-eye calibration (the seed's linear method, observability, robust
-# averaging, outlier rejection, maximum-likelihood refinement, the peers' methods, station I/O).
+# averaging, outlier rejection, maximum-likelihood refinement, the peers' methods, station I/O,
+# and the online updater: the linear method's sums with forgetting, keyframes, a saved state).
 add_library(eyeloop_calib
   keyframes.cc
   kronecker.cc

@@ -3,9 +3,9 @@
 // Near convergence a servo's successive frames barely move: their relative motion is mostly pose
 // noise, and the seed (RR-3507, 1.5 and 3.6.2) shows small motions are useful only while they
 // stay large against it. KeyframeSelector keeps the last keyframe station (fMe, cMo, time) and
-// emits the motion from it to a new station only when that motion is large against the pose
-// noise; the new station then becomes the keyframe, so the motions chain keyframe to keyframe
-// (PairSelection::kConsecutive between keyframes, as one scale per motion needs).
+// takes a new station as the next keyframe only when the motion to it is large against the pose
+// noise, so the motions chain keyframe to keyframe (PairSelection::kConsecutive between
+// keyframes, as one scale per motion needs).
 //
 // Each candidate motion is gated by the rigidity invariants of AX = XB (seed 3.2.2): A and B are
 // conjugate, so
@@ -16,6 +16,13 @@
 // the configured pose noise, times a robust scale estimated from the recent candidates (so a
 // model that is too optimistic does not reject everything); a candidate beyond `gate_sigmas` of
 // it is rejected and counted.
+//
+// The invariants are necessary, not sufficient: a wrong detection can happen to keep them (a
+// planar target's pose flip sometimes does). A new keyframe is therefore only pending until the
+// next keyframe confirms it: the motion into it is emitted when the motion out of it passes the
+// gate too. When the motions out of a pending keyframe to two stations in a row fail but the
+// motions from the confirmed keyframe to them pass, the pending keyframe was the wrong one: it
+// is dropped and the second station takes its place. The cost is one keyframe of latency.
 //
 // Motions follow station.h: A = cMo_keyframe * inv(cMo_new), B = inv(fMe_keyframe) * fMe_new.
 // Units: metres, radians, seconds.
@@ -83,23 +90,31 @@ struct KeyframeOptions {
 
 /// What Observe did with a station.
 enum class KeyframeDecision {
-  kFirst,           ///< no keyframe yet: the station became the keyframe
-  kTooClose,        ///< the motion from the keyframe is too small: station dropped
-  kAccepted,        ///< motion emitted, the station is the new keyframe
-  kRejectedAngle,   ///< angle(R_A) != angle(R_B) beyond the gate: station dropped
-  kRejectedPitch,   ///< n_A . t_A != n_B . t_B beyond the gate: station dropped
-  kRestarted,       ///< the keyframe was too old: the station is the new keyframe, no motion
+  kFirst,          ///< no keyframe yet: the station became the keyframe
+  kTooClose,       ///< the motion from the last keyframe is too small: station dropped
+  kPending,        ///< passed the gate: the station is the new (pending) keyframe
+  kAccepted,       ///< passed the gate and confirmed the pending keyframe: its motion is emitted,
+                   ///< the station is the new pending keyframe
+  kReplaced,       ///< the pending keyframe failed against this station and the one before while
+                   ///< the confirmed one passed: it was dropped, this station is pending instead
+  kRejectedAngle,  ///< angle(R_A) != angle(R_B) beyond the gate: station dropped
+  kRejectedPitch,  ///< n_A . t_A != n_B . t_B beyond the gate: station dropped
+  kRestarted,      ///< the keyframe was too old: the station is the new keyframe, no motion
 };
 
-/// "first", "too_close", "accepted", "rejected_angle", "rejected_pitch", "restarted".
+/// "first", "too_close", "pending", "accepted", "replaced", "rejected_angle",
+/// "rejected_pitch", "restarted".
 std::string ToString(KeyframeDecision decision);
 
 struct KeyframeResult {
   KeyframeDecision decision = KeyframeDecision::kFirst;
-  std::optional<Motion> motion;  ///< for kAccepted; from/to are station indices (0-based)
-  /// The candidate's invariant differences, angle(R_A) - angle(R_B) (rad) and
-  /// n_A . t_A - n_B . t_B (m), and the standard deviations the gate used (the pitch ones zero
-  /// when the pitch was not checked). Zero for kFirst, kTooClose and kRestarted.
+  /// For kAccepted: the motion into the keyframe just confirmed (from/to are station indices in
+  /// observation order, 0-based).
+  std::optional<Motion> motion;
+  /// The candidate's (from the last keyframe, pending or not, to this station) invariant
+  /// differences, angle(R_A) - angle(R_B) (rad) and n_A . t_A - n_B . t_B (m), and the standard
+  /// deviations the gate used (the pitch ones zero when the pitch was not checked). Zero for
+  /// kFirst, kTooClose and kRestarted.
   double angle_difference_rad = 0.0;
   double angle_sigma_rad = 0.0;
   double pitch_difference_m = 0.0;
@@ -110,21 +125,31 @@ struct KeyframeResult {
 
 struct KeyframeCounts {
   std::int64_t stations = 0;
-  std::int64_t accepted = 0;
+  std::int64_t accepted = 0;  ///< motions emitted
   std::int64_t too_close = 0;
-  std::int64_t rejected_angle = 0;
-  std::int64_t rejected_pitch = 0;
-  std::int64_t restarts = 0;  ///< keyframe restarts (age or consecutive rejections)
+  std::int64_t rejected_angle = 0;  ///< stations rejected by the angle invariant
+  std::int64_t rejected_pitch = 0;  ///< stations rejected by the pitch invariant
+  std::int64_t replaced = 0;        ///< pending keyframes found wrong and dropped
+  std::int64_t restarts = 0;        ///< keyframe restarts (age or consecutive rejections)
+};
+
+/// A keyframe station and when it was observed.
+struct Keyframe {
+  Station station;
+  double time_s = 0.0;
+  std::int64_t index = 0;  ///< in observation order, 0-based
 };
 
 /// Everything a KeyframeSelector holds besides its options (for saving and restoring).
 struct KeyframeState {
-  bool has_keyframe = false;
-  Station keyframe;
-  double keyframe_time_s = 0.0;
-  std::int64_t keyframe_index = 0;  ///< index of the keyframe station, in observation order
-  double last_time_s = 0.0;         ///< time of the last station observed (when stations > 0)
+  std::optional<Keyframe> keyframe;  ///< the last confirmed keyframe
+  std::optional<Keyframe> pending;   ///< the keyframe awaiting confirmation
+  Motion pending_motion;             ///< keyframe -> pending (meaningful with `pending`)
+  double last_time_s = 0.0;          ///< time of the last station observed (when stations > 0)
   int consecutive_rejections = 0;
+  /// Stations in a row that failed against the pending keyframe and passed against the
+  /// confirmed one.
+  int pending_failures = 0;
   KeyframeCounts counts;
   std::vector<double> normalized_differences;  ///< recent ones, oldest first
 };
@@ -146,21 +171,31 @@ class KeyframeSelector {
   KeyframeState state() const;
   const KeyframeCounts& counts() const { return counts_; }
   const KeyframeOptions& options() const { return options_; }
-  bool has_keyframe() const { return has_keyframe_; }
-  const Station& keyframe() const { return keyframe_; }
+  /// The last confirmed keyframe, and the pending one.
+  const std::optional<Keyframe>& keyframe() const { return keyframe_; }
+  const std::optional<Keyframe>& pending() const { return pending_; }
   /// The factor (>= 1) by which the recent candidates say the modelled noise is too small.
   double noise_scale() const;
 
  private:
-  void StartKeyframe(const Station& station, double time_s);
+  // The invariants of a candidate motion, judged with the scale from before it.
+  struct Judgement {
+    bool far_enough = false;
+    bool angle_ok = true, pitch_ok = true;
+    bool pitch_checked = false;
+    double angle_z = 0.0, pitch_z = 0.0;
+  };
+  Judgement Judge(const Motion& motion, const Station& to, double scale,
+                  KeyframeResult* result) const;
+  void Restart(const Keyframe& station);
 
   KeyframeOptions options_;
-  bool has_keyframe_ = false;
-  Station keyframe_;
-  double keyframe_time_s_ = 0.0;
-  std::int64_t keyframe_index_ = 0;
+  std::optional<Keyframe> keyframe_;
+  std::optional<Keyframe> pending_;
+  Motion pending_motion_;
   double last_time_s_ = 0.0;
   int consecutive_rejections_ = 0;
+  int pending_failures_ = 0;
   KeyframeCounts counts_;
   RecentValues normalized_differences_;
 };

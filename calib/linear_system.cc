@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <functional>
 
 namespace eyeloop::calib {
 namespace {
@@ -55,7 +56,6 @@ Vector9d Vec(const Eigen::Matrix3d& m) {
   return v;
 }
 
-
 // The floors of the eigen-directions (columns of `eigenvectors`): `per_count` times the noise
 // count along each.
 template <int N>
@@ -64,7 +64,8 @@ Eigen::Matrix<double, N, 1> Floors(const Eigen::Matrix<double, N, N>& eigenvecto
                                    double per_count) {
   Eigen::Matrix<double, N, 1> floors;
   for (int i = 0; i < N; ++i) {
-    floors(i) = per_count * std::max(0.0, eigenvectors.col(i).dot(noise_count * eigenvectors.col(i)));
+    floors(i) =
+        per_count * std::max(0.0, eigenvectors.col(i).dot(noise_count * eigenvectors.col(i)));
   }
   return floors;
 }
@@ -156,6 +157,16 @@ double Energy(const Matrix& gram, const Vector& x) {
   return std::max(0.0, x.dot(gram * x));
 }
 
+// The number of motions whose noise the residual x^T N x holds: the noise count along x (the
+// motion count without forgetting; with directional forgetting the solution's direction, never
+// re-excited, keeps far more than motion_weight).
+template <int N>
+double CountAlong(const Eigen::Matrix<double, N, N>& noise_count,
+                  const Eigen::Matrix<double, N, 1>& x) {
+  const double norm2 = x.squaredNorm();
+  return norm2 > 0.0 ? std::max(1.0, x.dot(noise_count * x) / norm2) : 1.0;
+}
+
 struct TranslationSolution {
   int determined_directions = 0;
   Eigen::Vector3d t_X = Eigen::Vector3d::Zero();  // cte, perpendicular to the free axis
@@ -184,8 +195,8 @@ TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Ma
   const Eigen::Matrix3d noise_count =
       per_motion ? Eigen::Matrix3d(system.projected_translation_noise_count.block<3, 3>(
                        kTranslationOffset, kTranslationOffset))
-                 : Eigen::Matrix3d(system.translation_noise_count.block<3, 3>(
-                       kTranslationOffset, kTranslationOffset));
+                 : Eigen::Matrix3d(system.translation_noise_count.block<3, 3>(kTranslationOffset,
+                                                                              kTranslationOffset));
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(normal);
   solution.eigenvalues = eigen.eigenvalues();
   solution.floors = Floors<3>(eigen.eigenvectors(), noise_count, floor_per_count);
@@ -227,20 +238,26 @@ TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Ma
 
   if (scale_model == ScaleModel::kMetric) return solution;
   // The scale is seen only through the robot's translations (seed 4.2): when they are no larger
-  // than what the fit leaves unexplained, the scale is unobservable.
-  const double robot_energy = Energy(G.topLeftCorner<9, 9>(), r);
-  double residual = 0.0;
+  // than what the fit leaves unexplained, the scale is unobservable. Both are compared per
+  // motion they hold (the same m without forgetting).
+  Vector13d robot_part = Vector13d::Zero();
+  robot_part.head<9>() = r;
+  const double robot_energy = Energy(G, robot_part);
+  const double robot_count = CountAlong<13>(system.translation_noise_count, robot_part);
+  double residual = 0.0, residual_count = 1.0;
   if (common) {
     Vector13d full;
     full << r, solution.t_X, x(d);
     residual = Energy(G, full);
+    residual_count = CountAlong<13>(system.translation_noise_count, full);
   } else {
     Vector12d full;
     full << r, solution.t_X;
     residual = Energy(G_P, full);
+    residual_count = CountAlong<12>(system.projected_translation_noise_count, full);
   }
   solution.scale_observable =
-      robot_energy > factor * residual + kNumericalFloorPerMotion * system.motion_weight;
+      robot_energy / robot_count > factor * residual / residual_count + kNumericalFloorPerMotion;
   if (solution.scale_observable && common) solution.scale = x(d);
   return solution;
 }
@@ -266,9 +283,11 @@ bool SolvePureTranslations(const LinearSystem& system, Eigen::Matrix3d* R_X) {
   Vector13d x = Vector13d::Zero();
   x.head<9>() = Vec(*R_X);
   x(kScaleIndex) = scale;
+  // The noise of H: the residual per motion (over the motions it holds) times the robot's
+  // translations.
   const double residual = Energy(G, x);
-  const double noise_in_H = std::sqrt(residual / 3.0) *
-                            std::sqrt(robot_square_sum / std::max(1.0, system.motion_weight));
+  const double noise_in_H = std::sqrt(
+      residual / (3.0 * CountAlong<13>(system.translation_noise_count, x)) * robot_square_sum);
   const double sigma = svd.singularValues()(1) * scale;  // in robot units
   return svd.singularValues()(0) > 0.0 &&
          sigma > 3.0 * noise_in_H + 1e-12 * svd.singularValues()(0) * scale;
@@ -311,6 +330,8 @@ bool SolveSingleAxisRotation(const LinearSystem& system, ScaleModel scale_model,
   const bool common = scale_model == ScaleModel::kCommon;
   const int unknowns = common ? 6 : 5;
   SmallMatrix gram;
+  // The noise count along a direction y of the unknowns, T y in the joint coordinates.
+  std::function<double(const SmallVector&)> count_along;
   if (scale_model == ScaleModel::kPerMotion) {
     Eigen::Matrix<double, 12, 5> T = Eigen::Matrix<double, 12, 5>::Zero();
     T.block<9, 1>(0, 0) = v_cos;
@@ -318,6 +339,9 @@ bool SolveSingleAxisRotation(const LinearSystem& system, ScaleModel scale_model,
     T.block<3, 2>(kTranslationOffset, 2) = U;
     T.block<9, 1>(0, 4) = v_axis;
     gram = T.transpose() * system.projected_translation_gram * T;
+    count_along = [&system, T](const SmallVector& y) {
+      return CountAlong<12>(system.projected_translation_noise_count, Vector12d(T * y));
+    };
   } else {
     Eigen::Matrix<double, 13, Eigen::Dynamic, 0, 13, 6> T =
         Eigen::Matrix<double, 13, Eigen::Dynamic, 0, 13, 6>::Zero(13, unknowns);
@@ -332,6 +356,9 @@ bool SolveSingleAxisRotation(const LinearSystem& system, ScaleModel scale_model,
       T(kScaleIndex, 4) = 1.0;
     }
     gram = T.transpose() * system.translation_gram * T;
+    count_along = [&system, T](const SmallVector& y) {
+      return CountAlong<13>(system.translation_noise_count, Vector13d(T * y));
+    };
   }
   // Scale the columns to unit RMS so that the eigenvalue test compares like with like.
   const double m = system.motion_weight;
@@ -341,9 +368,12 @@ bool SolveSingleAxisRotation(const LinearSystem& system, ScaleModel scale_model,
   }
   const SmallMatrix scaled = column_scale.asDiagonal() * gram * column_scale.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<SmallMatrix> eigen(scaled);
-  const double smallest = std::max(0.0, eigen.eigenvalues()(0));
-  const double second = eigen.eigenvalues()(1);
-  if (!(second > factor * smallest && second > kNumericalFloorPerMotion * m)) return false;
+  // Per motion held in each direction (m for both without forgetting).
+  const double smallest = std::max(0.0, eigen.eigenvalues()(0)) /
+                          count_along(column_scale.asDiagonal() * eigen.eigenvectors().col(0));
+  const double second =
+      eigen.eigenvalues()(1) / count_along(column_scale.asDiagonal() * eigen.eigenvectors().col(1));
+  if (!(second > factor * smallest && second > kNumericalFloorPerMotion)) return false;
   const SmallVector x = column_scale.asDiagonal() * eigen.eigenvectors().col(0);
   const double w = x(unknowns - 1);
   if (std::hypot(x(0), x(1)) == 0.0 || w == 0.0) return false;
@@ -351,16 +381,6 @@ bool SolveSingleAxisRotation(const LinearSystem& system, ScaleModel scale_model,
   const double phi = std::atan2(x(1) / w, x(0) / w);
   *R_X = Q * Eigen::AngleAxisd(phi, n_B).toRotationMatrix();
   return true;
-}
-
-// The number of motions whose noise the residual x^T N x holds: the noise count along x (the
-// motion count without forgetting; with directional forgetting the solution's direction, never
-// re-excited, keeps far more than motion_weight).
-template <int N>
-double CountAlong(const Eigen::Matrix<double, N, N>& noise_count,
-                  const Eigen::Matrix<double, N, 1>& x) {
-  const double norm2 = x.squaredNorm();
-  return norm2 > 0.0 ? std::max(1.0, x.dot(noise_count * x) / norm2) : 1.0;
 }
 
 // The residual energies of the two systems at the solution, and their motion counts.
@@ -578,15 +598,13 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
   }
   const Eigen::Matrix3d& R_X = solution.R_X;
   const Eigen::Vector3d& t_X = solution.t_X;
-  const Vector9d r = Vec(R_X);
   // The rotation unknowns in the eigenbasis V of (3.13)'s information, theta = V theta': for a
   // single axis one of them is the rotation about that axis, which only (3.14) fixes, and the
   // unit-diagonal scaling can then tell it from the two that (3.13) fixes.
   const Eigen::Matrix<double, 9, 3> J_theta = RotationJacobian(R_X);
-  const Eigen::Matrix3d V =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(J_theta.transpose() * system.rotation_normal *
-                                                     J_theta)
-          .eigenvectors();
+  const Eigen::Matrix3d V = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+                                J_theta.transpose() * system.rotation_normal * J_theta)
+                                .eigenvectors();
   const Eigen::Matrix<double, 9, 3> J = J_theta * V;
 
   // The translation unknowns that were determined: t_X = U a, and the common scale.
@@ -598,8 +616,7 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
   } else if (estimate.observability == Observability::kTranslationUpToLine) {
     d = 2;
     const Eigen::Vector3d free_c = R_X * estimate.free_translation_axis.value();
-    const Eigen::JacobiSVD<Eigen::Matrix3d> plane(free_c * free_c.transpose(),
-                                                  Eigen::ComputeFullU);
+    const Eigen::JacobiSVD<Eigen::Matrix3d> plane(free_c * free_c.transpose(), Eigen::ComputeFullU);
     U = plane.matrixU().rightCols<2>();
   }
   const bool per_motion = options.scale == ScaleModel::kPerMotion;
@@ -629,10 +646,10 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
   // once its own scale is eliminated).
   const Residuals residuals = ResidualsAt(system, R_X, t_X, solution.lambda, per_motion);
   const double translation_rows_per_motion = per_motion ? 2.0 : 3.0;
-  const double translation_variance = std::max(
-      kSmallestVariance,
-      residuals.translation_energy /
-          std::max(1.0, translation_rows_per_motion * residuals.translation_count - p));
+  const double translation_variance =
+      std::max(kSmallestVariance,
+               residuals.translation_energy /
+                   std::max(1.0, translation_rows_per_motion * residuals.translation_count - p));
   const double rotation_variance =
       std::max(kSmallestVariance,
                residuals.rotation_energy / std::max(1.0, 3.0 * residuals.rotation_count - 3.0));
@@ -653,8 +670,8 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
       SmallMatrix A_pp_inverse;
       if (!InvertPositiveDefinite(A.bottomRightCorner(p, p), &A_pp_inverse)) return uncertainty;
       const SmallMatrix gain = A_pp_inverse * A.bottomLeftCorner(p, 3);  // p x 3
-      covariance.bottomRightCorner(p, p) = translation_variance * A_pp_inverse +
-                                           gain * theta_covariance * gain.transpose();
+      covariance.bottomRightCorner(p, p) =
+          translation_variance * A_pp_inverse + gain * theta_covariance * gain.transpose();
       covariance.bottomLeftCorner(p, 3) = -gain * theta_covariance;
       covariance.topRightCorner(3, p) = covariance.bottomLeftCorner(p, 3).transpose();
     }
@@ -683,9 +700,8 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
   }
   uncertainty.covariance = covariance_e;
   const auto largest_sigma = [](const Eigen::Matrix3d& block) {
-    return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(block)
-                                       .eigenvalues()
-                                       .maxCoeff()));
+    return std::sqrt(std::max(
+        0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(block).eigenvalues().maxCoeff()));
   };
   uncertainty.rotation_sigma_rad = largest_sigma(covariance_e.bottomRightCorner<3, 3>());
   if (d > 0) uncertainty.translation_sigma_m = largest_sigma(covariance_e.topLeftCorner<3, 3>());

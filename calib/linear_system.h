@@ -121,7 +121,7 @@ struct LinearSolution {
   Eigen::Matrix<double, 9, 1> rotation_floors = Eigen::Matrix<double, 9, 1>::Zero();
   Eigen::Vector3d translation_eigenvalues = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_floors = Eigen::Vector3d::Zero();
-  int rotation_nullity = 0;      ///< eigenvalues of M at or below the floor (at least 1)
+  int rotation_nullity = 0;        ///< eigenvalues of M at or below the floor (at least 1)
   int translation_directions = 0;  ///< directions of t_X above the floor (0 to 3)
 };
 
@@ -138,13 +138,13 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
 /// is, with every row of (3.13) and of (3.14) taken as independent noise of one variance per
 /// system, each estimated from that system's own residual (r^T M r over 3m - 3 degrees of
 /// freedom, since a motion's residual of (3.13) lies in the 3-dimensional tangent space at R_X;
-/// x^T G x over 3m minus the translation unknowns; m the noise count along r, resp. x). The rotation from the kernel of
-/// (3.13) gets Sigma_theta = s_R^2 (J^T M J)^-1, J = d vec(exp([theta]x) R_X) / d theta; the
-/// translation (and common scale) solved given it adds the propagated rotation error; the
-/// single-axis and pure-translation cases, solved jointly, invert the joint information.
-/// Consecutive motions share a station, so the rows are not truly independent: read it as an
-/// order of magnitude (the tests find it within a factor of about 2 of the actual errors),
-/// enough to decide whether an estimate is determined well enough to be used.
+/// x^T G x over 3m minus the translation unknowns; m the noise count along r, resp. x). The
+/// rotation from the kernel of (3.13) gets Sigma_theta = s_R^2 (J^T M J)^-1, J = d
+/// vec(exp([theta]x) R_X) / d theta; the translation (and common scale) solved given it adds the
+/// propagated rotation error; the single-axis and pure-translation cases, solved jointly, invert
+/// the joint information. Consecutive motions share a station, so the rows are not truly
+/// independent: read it as an order of magnitude (the tests find it within a factor of about 2 of
+/// the actual errors), enough to decide whether an estimate is determined well enough to be used.
 struct LinearUncertainty {
   /// Covariance of (translation, rotation) of eMc in the end-effector frame, with the
   /// convention of HandEyeEstimate::covariance (t = t_est + dt, R = exp([dtheta]x) R_est);

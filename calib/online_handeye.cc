@@ -20,7 +20,7 @@ namespace {
 using Json = nlohmann::json;
 
 constexpr const char* kFormat = "eyeloop.online_handeye";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;
 
 // The shortest form that reads back to the same double (0.98, not 0.97999999999999998).
 std::string Number(double value) {
@@ -38,8 +38,7 @@ void ValidateOptions(const OnlineOptions& options) {
   }
   if (!(std::isfinite(options.linear.determinacy_factor) &&
         options.linear.determinacy_factor > 0.0)) {
-    fail("linear.determinacy_factor " + Number(options.linear.determinacy_factor) +
-         " is not > 0");
+    fail("linear.determinacy_factor " + Number(options.linear.determinacy_factor) + " is not > 0");
   }
   if (options.noise_window < 1) {
     fail("noise_window " + std::to_string(options.noise_window) + " is not >= 1");
@@ -128,36 +127,47 @@ Json OptionsJson(const OnlineOptions& options) {
 }
 
 Json SystemJson(const LinearSystem& system) {
-  return Json{{"motion_count", system.motion_count},
-              {"motion_weight", system.motion_weight},
-              {"rotation_normal", MatrixJson(system.rotation_normal)},
-              {"translation_gram", MatrixJson(system.translation_gram)},
-              {"projected_translation_gram", MatrixJson(system.projected_translation_gram)},
-              {"camera_axis_moment", MatrixJson(system.camera_axis_moment)},
-              {"robot_axis_moment", MatrixJson(system.robot_axis_moment)},
-              {"cross_axis_moment", MatrixJson(system.cross_axis_moment)},
-              {"rotation_noise_count", MatrixJson(system.rotation_noise_count)},
-              {"translation_noise_count", MatrixJson(system.translation_noise_count)},
-              {"projected_translation_noise_count",
-               MatrixJson(system.projected_translation_noise_count)}};
+  return Json{
+      {"motion_count", system.motion_count},
+      {"motion_weight", system.motion_weight},
+      {"rotation_normal", MatrixJson(system.rotation_normal)},
+      {"translation_gram", MatrixJson(system.translation_gram)},
+      {"projected_translation_gram", MatrixJson(system.projected_translation_gram)},
+      {"camera_axis_moment", MatrixJson(system.camera_axis_moment)},
+      {"robot_axis_moment", MatrixJson(system.robot_axis_moment)},
+      {"cross_axis_moment", MatrixJson(system.cross_axis_moment)},
+      {"rotation_noise_count", MatrixJson(system.rotation_noise_count)},
+      {"translation_noise_count", MatrixJson(system.translation_noise_count)},
+      {"projected_translation_noise_count", MatrixJson(system.projected_translation_noise_count)}};
+}
+
+Json KeyframeJson(const std::optional<Keyframe>& keyframe) {
+  if (!keyframe) return Json();  // null
+  return Json{{"fMe", MatrixJson(keyframe->station.fMe.matrix())},
+              {"cMo", MatrixJson(keyframe->station.cMo.matrix())},
+              {"time_s", keyframe->time_s},
+              {"index", keyframe->index}};
 }
 
 Json KeyframeStateJson(const KeyframeState& state) {
   const KeyframeCounts& counts = state.counts;
-  return Json{{"has_keyframe", state.has_keyframe},
-              {"keyframe",
-               {{"fMe", MatrixJson(state.keyframe.fMe.matrix())},
-                {"cMo", MatrixJson(state.keyframe.cMo.matrix())}}},
-              {"keyframe_time_s", state.keyframe_time_s},
-              {"keyframe_index", state.keyframe_index},
+  return Json{{"keyframe", KeyframeJson(state.keyframe)},
+              {"pending", KeyframeJson(state.pending)},
+              {"pending_motion",
+               {{"A", MatrixJson(state.pending_motion.A.matrix())},
+                {"B", MatrixJson(state.pending_motion.B.matrix())},
+                {"from", state.pending_motion.from},
+                {"to", state.pending_motion.to}}},
               {"last_time_s", state.last_time_s},
               {"consecutive_rejections", state.consecutive_rejections},
+              {"pending_failures", state.pending_failures},
               {"counts",
                {{"stations", counts.stations},
                 {"accepted", counts.accepted},
                 {"too_close", counts.too_close},
                 {"rejected_angle", counts.rejected_angle},
                 {"rejected_pitch", counts.rejected_pitch},
+                {"replaced", counts.replaced},
                 {"restarts", counts.restarts}}},
               {"normalized_differences", state.normalized_differences}};
 }
@@ -223,8 +233,8 @@ class Reader {
     const std::string field = Join(path, key);
     if (!value.is_array()) Fail(field, "expected a list of numbers");
     if (value.size() > maximum_size) {
-      Fail(field, std::to_string(value.size()) + " values, more than " +
-                      std::to_string(maximum_size));
+      Fail(field,
+           std::to_string(value.size()) + " values, more than " + std::to_string(maximum_size));
     }
     std::vector<double> numbers;
     for (size_t k = 0; k < value.size(); ++k) {
@@ -248,7 +258,8 @@ class Reader {
     for (int i = 0; i < Rows; ++i) {
       const Json& row = value[static_cast<size_t>(i)];
       if (!row.is_array() || row.size() != Cols) {
-        Fail(field + "[" + std::to_string(i) + "]", "expected " + std::to_string(Cols) + " numbers");
+        Fail(field + "[" + std::to_string(i) + "]",
+             "expected " + std::to_string(Cols) + " numbers");
       }
       for (int j = 0; j < Cols; ++j) {
         const Json& element = row[static_cast<size_t>(j)];
@@ -354,7 +365,8 @@ LinearSystem ReadSystem(const Reader& reader, const Json& root) {
   if (system.motion_weight < 0.0) reader.Fail("system.motion_weight", "negative");
   system.rotation_normal = reader.Symmetric<9>(json, "rotation_normal", path);
   system.translation_gram = reader.Symmetric<13>(json, "translation_gram", path);
-  system.projected_translation_gram = reader.Symmetric<12>(json, "projected_translation_gram", path);
+  system.projected_translation_gram =
+      reader.Symmetric<12>(json, "projected_translation_gram", path);
   system.camera_axis_moment = reader.Symmetric<3>(json, "camera_axis_moment", path);
   system.robot_axis_moment = reader.Symmetric<3>(json, "robot_axis_moment", path);
   system.cross_axis_moment = reader.Matrix<3, 3>(json, "cross_axis_moment", path);
@@ -365,19 +377,41 @@ LinearSystem ReadSystem(const Reader& reader, const Json& root) {
   return system;
 }
 
+std::optional<Keyframe> ReadKeyframe(const Reader& reader, const Json& object,
+                                     const std::string& key) {
+  const Json& json = reader.Field(object, key, "keyframes");
+  if (json.is_null()) return std::nullopt;
+  const std::string path = "keyframes." + key;
+  Keyframe keyframe;
+  keyframe.station.fMe = reader.Pose(json, "fMe", path);
+  keyframe.station.cMo = reader.Pose(json, "cMo", path);
+  keyframe.time_s = reader.Real(json, "time_s", path);
+  keyframe.index = reader.Integer(json, "index", path, 0);
+  return keyframe;
+}
+
 KeyframeState ReadKeyframeState(const Reader& reader, const Json& root, int window) {
   const std::string path = "keyframes";
   const Json& json = reader.Field(root, "keyframes", "");
   KeyframeState state;
-  state.has_keyframe = reader.Boolean(json, "has_keyframe", path);
-  const Json& keyframe = reader.Field(json, "keyframe", path);
-  state.keyframe.fMe = reader.Pose(keyframe, "fMe", "keyframes.keyframe");
-  state.keyframe.cMo = reader.Pose(keyframe, "cMo", "keyframes.keyframe");
-  state.keyframe_time_s = reader.Real(json, "keyframe_time_s", path);
-  state.keyframe_index = reader.Integer(json, "keyframe_index", path, 0);
+  state.keyframe = ReadKeyframe(reader, json, "keyframe");
+  state.pending = ReadKeyframe(reader, json, "pending");
+  if (state.pending && !state.keyframe) {
+    reader.Fail("keyframes.pending", "a pending keyframe without a keyframe");
+  }
+  const std::string motion_path = "keyframes.pending_motion";
+  const Json& motion = reader.Field(json, "pending_motion", path);
+  state.pending_motion.A = reader.Pose(motion, "A", motion_path);
+  state.pending_motion.B = reader.Pose(motion, "B", motion_path);
+  state.pending_motion.from = static_cast<int>(
+      std::min<std::int64_t>(2147483647, reader.Integer(motion, "from", motion_path, 0)));
+  state.pending_motion.to = static_cast<int>(
+      std::min<std::int64_t>(2147483647, reader.Integer(motion, "to", motion_path, 0)));
   state.last_time_s = reader.Real(json, "last_time_s", path);
-  state.consecutive_rejections = static_cast<int>(std::min<std::int64_t>(
-      1000000000, reader.Integer(json, "consecutive_rejections", path, 0)));
+  state.consecutive_rejections = static_cast<int>(
+      std::min<std::int64_t>(1000000000, reader.Integer(json, "consecutive_rejections", path, 0)));
+  state.pending_failures = static_cast<int>(
+      std::min<std::int64_t>(2, reader.Integer(json, "pending_failures", path, 0)));
   const std::string counts_path = "keyframes.counts";
   const Json& counts = reader.Field(json, "counts", path);
   state.counts.stations = reader.Integer(counts, "stations", counts_path, 0);
@@ -385,6 +419,7 @@ KeyframeState ReadKeyframeState(const Reader& reader, const Json& root, int wind
   state.counts.too_close = reader.Integer(counts, "too_close", counts_path, 0);
   state.counts.rejected_angle = reader.Integer(counts, "rejected_angle", counts_path, 0);
   state.counts.rejected_pitch = reader.Integer(counts, "rejected_pitch", counts_path, 0);
+  state.counts.replaced = reader.Integer(counts, "replaced", counts_path, 0);
   state.counts.restarts = reader.Integer(counts, "restarts", counts_path, 0);
   state.normalized_differences =
       reader.Reals(json, "normalized_differences", path, static_cast<size_t>(window));
@@ -488,8 +523,8 @@ OnlineHandEye OnlineHandEye::FromJson(const std::string& text, const std::string
   }
   if (!root.is_object()) reader.Fail("", "expected a JSON object");
   if (reader.Text(root, "format", "") != kFormat) {
-    reader.Fail("format", "not an eyeloop online hand-eye state (expected \"" +
-                              std::string(kFormat) + "\")");
+    reader.Fail("format",
+                "not an eyeloop online hand-eye state (expected \"" + std::string(kFormat) + "\")");
   }
   const std::int64_t version = reader.Integer(root, "version", "", 0);
   if (version != kVersion) {

@@ -22,8 +22,9 @@
 //
 // The state (sums, counts, recent invariant residuals, keyframe, options) saves to a small JSON
 // file, written atomically (WriteFileAtomically), so a restarted servo continues exactly where
-// it stopped. Format (version 1), every matrix a list of rows:
-//   {"format": "eyeloop.online_handeye", "version": 1,
+// it stopped. Format (version 2; version 1 was a first cut with one keyframe and no pending
+// one), every matrix a list of rows:
+//   {"format": "eyeloop.online_handeye", "version": 2,
 //    "options": {"scale": "metric"|"common"|"per_motion", "determinacy_factor",
 //                "forgetting": "none"|"exponential"|"directional", "forgetting_factor",
 //                "noise_window", "max_rotation_sigma_rad", "max_translation_sigma_m",
@@ -33,10 +34,11 @@
 //               "robot_axis_moment" 3x3, "cross_axis_moment" 3x3, "rotation_noise_count" 9x9,
 //               "translation_noise_count" 13x13, "projected_translation_noise_count" 12x12},
 //    "invariant_residuals": [oldest ... newest] (rad, at most noise_window),
-//    "keyframes": {"has_keyframe", "keyframe": {"fMe" 4x4, "cMo" 4x4}, "keyframe_time_s",
-//                  "keyframe_index", "last_time_s", "consecutive_rejections",
+//    "keyframes": {"keyframe": null | {"fMe" 4x4, "cMo" 4x4, "time_s", "index"},
+//                  "pending": null | {the same}, "pending_motion": {"A" 4x4, "B" 4x4, "from",
+//                  "to"}, "last_time_s", "consecutive_rejections", "pending_failures",
 //                  "counts": {"stations", "accepted", "too_close", "rejected_angle",
-//                             "rejected_pitch", "restarts"},
+//                             "rejected_pitch", "replaced", "restarts"},
 //                  "normalized_differences": [oldest ... newest]}}
 // Numbers are written in the shortest form that reads back to the same double, so a restored
 // updater continues bit for bit.

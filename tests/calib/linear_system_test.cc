@@ -6,8 +6,8 @@
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <random>
@@ -17,8 +17,8 @@ namespace eyeloop::calib {
 namespace {
 
 using test::MatricesNear;
-using test::PosesNear;
 using test::Pose;
+using test::PosesNear;
 using test::Rot;
 
 using Matrix9d = Eigen::Matrix<double, 9, 9>;
@@ -218,7 +218,8 @@ TEST(LinearSystemTest, DirectionalForgettingForgetsOnlyWhatTheNewRowsMeasure) {
             -1e-12 * Scale(N));
 
   // The rotation normal matrix: Phi = (I - K)^T, rank 6.
-  const Matrix9d rows = Matrix9d::Identity() - KroneckerProduct(motion.A.linear(), motion.B.linear());
+  const Matrix9d rows =
+      Matrix9d::Identity() - KroneckerProduct(motion.A.linear(), motion.B.linear());
   const Matrix9d rotation_measured = rows * before.rotation_normal * rows.transpose();
   EXPECT_TRUE(MatricesNear(rows * after.rotation_normal * rows.transpose(),
                            beta * rotation_measured, 1e-10 * Scale(rotation_measured)));
@@ -271,7 +272,8 @@ TEST(LinearSystemTest, DirectionalNoiseCountsFollowWhatIsForgotten) {
 
 // The error of eMc in the convention of HandEyeEstimate::covariance: (t - t_est, dtheta) with
 // R = exp([dtheta]x) R_est, end-effector frame.
-Eigen::Matrix<double, 6, 1> ErrorOf(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
+Eigen::Matrix<double, 6, 1> ErrorOf(const Eigen::Isometry3d& estimate,
+                                    const Eigen::Isometry3d& truth) {
   Eigen::Matrix<double, 6, 1> error;
   error << truth.translation() - estimate.translation(),
       RotationLog(truth.linear() * estimate.linear().transpose());
@@ -289,8 +291,7 @@ Trial RunTrial(std::uint32_t seed, int station_count,
   options.station_count = station_count;
   options.seed = seed;
   const sim::SimulatedStations simulated = sim::SimulateStations(options);
-  const std::vector<Motion> motions =
-      MotionsFromStations(simulated.stations, selection);
+  const std::vector<Motion> motions = MotionsFromStations(simulated.stations, selection);
   const LinearSystem system = Accumulate(motions);
   const LinearOptions linear;
   const LinearSolution solution =
@@ -385,8 +386,8 @@ TEST(LinearSystemTest, UncertaintyOfDegenerateSolutions) {
   // Nothing solved, nothing bounded.
   const LinearSolution nothing = SolveLinearSystem(LinearSystem(), 0.0, linear);
   EXPECT_EQ(nothing.estimate.observability, Observability::kUnobservable);
-  EXPECT_TRUE(std::isinf(UncertaintyOfLinearSolution(LinearSystem(), nothing, linear)
-                             .rotation_sigma_rad));
+  EXPECT_TRUE(
+      std::isinf(UncertaintyOfLinearSolution(LinearSystem(), nothing, linear).rotation_sigma_rad));
 }
 
 }  // namespace

@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 #include <malloc.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <cmath>
@@ -41,8 +41,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::MatricesNear;
-using test::PosesNear;
 using test::Pose;
+using test::PosesNear;
 using test::Rot;
 
 constexpr double kCameraRotationNoise = 1e-3;     // the simulator's defaults
@@ -56,8 +56,8 @@ std::vector<Station> WithCameraNoise(std::vector<Station> stations, std::mt19937
   for (Station& station : stations) {
     const Eigen::Vector3d w(normal(rng), normal(rng), normal(rng));
     station.cMo.linear() = RotationExp(rotation_noise * w) * station.cMo.linear();
-    station.cMo.translation() += translation_noise * Eigen::Vector3d(normal(rng), normal(rng),
-                                                                      3.0 * normal(rng));
+    station.cMo.translation() +=
+        translation_noise * Eigen::Vector3d(normal(rng), normal(rng), 3.0 * normal(rng));
   }
   return stations;
 }
@@ -81,12 +81,13 @@ OnlineOptions SimulatorOptions(Forgetting forgetting = Forgetting::kDirectional)
   return options;
 }
 
-::testing::AssertionResult SameEstimate(const HandEyeEstimate& online,
-                                        const HandEyeEstimate& batch, double tolerance) {
+::testing::AssertionResult SameEstimate(const HandEyeEstimate& online, const HandEyeEstimate& batch,
+                                        double tolerance) {
   if (online.observability != batch.observability) {
-    return ::testing::AssertionFailure() << "verdicts " << ToString(online.observability)
-                                         << " (online) and " << ToString(batch.observability)
-                                         << " (batch): " << online.message << " / " << batch.message;
+    return ::testing::AssertionFailure()
+           << "verdicts " << ToString(online.observability) << " (online) and "
+           << ToString(batch.observability) << " (batch): " << online.message << " / "
+           << batch.message;
   }
   if (online.observability == Observability::kUnobservable) return ::testing::AssertionSuccess();
   ::testing::AssertionResult poses =
@@ -116,8 +117,7 @@ class EqualsBatchTest : public ::testing::TestWithParam<ScaleModel> {};
 // the same verdict, eMc, scale, free axis.
 TEST_P(EqualsBatchTest, WithoutForgettingEqualsTheBatchMethodAfterEveryMotion) {
   const ScaleModel model = GetParam();
-  const std::vector<Station> stations =
-      Simulated(25, 4, model == ScaleModel::kMetric ? 1.0 : 0.5);
+  const std::vector<Station> stations = Simulated(25, 4, model == ScaleModel::kMetric ? 1.0 : 0.5);
   const std::vector<Motion> motions = MotionsFromStations(
       stations, model == ScaleModel::kPerMotion ? PairSelection::kConsecutive
                                                 : PairSelection::kConsecutiveAndLong);
@@ -169,7 +169,7 @@ class DegenerateStreamTest : public ::testing::Test {
 
   // The updater's and the batch's answers on the consecutive motions of `fMe`.
   std::pair<HandEyeEstimate, HandEyeEstimate> Both(const std::vector<Eigen::Isometry3d>& fMe,
-                                                    bool noisy) {
+                                                   bool noisy) {
     std::vector<Station> stations = test::StationsFromRobotPoses(fMe, eMc_, fMo_);
     if (noisy) stations = WithCameraNoise(stations, rng_, 2e-4, 1e-4);
     const std::vector<Motion> motions = MotionsFromStations(stations, PairSelection::kConsecutive);
@@ -275,10 +275,13 @@ TEST(OnlineHandEyeTest, UpdatesAllocateNothingAndTheStateDoesNotGrow) {
 }
 
 // A camera knocked on its mount: 40 motions with eMc1, then eMc2 = eMc1 rotated by 5 degrees.
-// With the default directional forgetting (beta = 0.98, a memory of about 50 motions) the
-// estimate was measured within 0.5 degree of eMc2 after 73 motions, and stays; without
-// forgetting it is still 2.6 degrees off after 150.
-TEST(OnlineHandEyeTest, DirectionalForgettingTracksAChangedHandEye) {
+// The motion across the change breaks the invariants, and so do the next ones from the last
+// eMc1 keyframes: after 10 rejections in a row the keyframe restarts. The estimate then moves
+// to eMc2; measured, the number of stations after the change (the 10 rejected included) until
+// it is within 0.5 degree of eMc2 for good: 33 with beta = 0.9 (a memory of about 10 motions),
+// 90 with the default beta = 0.98 (about 50), and never within the 150 stations without
+// forgetting (still 0.9 degree off: the 40 old motions keep their share of the sums).
+TEST(OnlineHandEyeTest, ForgettingTracksAChangedHandEye) {
   const Eigen::Isometry3d eMc1 = sim::DefaultHandEye(7);
   Eigen::Isometry3d eMc2 = eMc1;
   eMc2.linear() = eMc1.linear() * Rot(5.0 * M_PI / 180.0, {1, 2, 0});
@@ -292,34 +295,48 @@ TEST(OnlineHandEyeTest, DirectionalForgettingTracksAChangedHandEye) {
   const std::vector<Station> after = sim::SimulateStations(simulation, eMc2, fMo).stations;
 
   const double tolerance = 0.5 * M_PI / 180.0;
-  const auto run = [&](Forgetting forgetting, int* settled_after, double* final_error) {
-    OnlineHandEye updater(SimulatorOptions(forgetting));
+  struct Run {
+    int settled_after = -1;  // stations after the change; -1: never for good
+    double final_error = 0.0;
+  };
+  const auto run = [&](Forgetting forgetting, double beta) {
+    OnlineOptions options = SimulatorOptions(forgetting);
+    options.forgetting_factor = beta;
+    OnlineHandEye updater(options);
     double time = 0.0;
     for (const Station& station : before) updater.AddStation(station, time += 0.1);
     EXPECT_TRUE(PosesNear(updater.Solve().estimate.eMc, eMc1, 0.005, 0.005));
-    *settled_after = -1;
+    Run result;
     for (size_t k = 0; k < after.size(); ++k) {
       updater.AddStation(after[k], time += 0.1);
-      const double error =
+      result.final_error =
           test::RotationErrorRad(updater.Solve().estimate.eMc.linear(), eMc2.linear());
-      if (error > tolerance) *settled_after = -1;
-      if (error <= tolerance && *settled_after < 0) *settled_after = static_cast<int>(k) + 1;
-      *final_error = error;
+      if (result.final_error > tolerance) result.settled_after = -1;
+      if (result.final_error <= tolerance && result.settled_after < 0) {
+        result.settled_after = static_cast<int>(k) + 1;
+      }
     }
-    // The motion across the change breaks the invariants: the gate took it out.
-    EXPECT_GE(updater.keyframes().counts().rejected_angle + updater.keyframes().counts().rejected_pitch,
-              1);
+    const KeyframeCounts& counts = updater.keyframes().counts();
+    EXPECT_EQ(counts.rejected_angle + counts.rejected_pitch, 10);
+    EXPECT_EQ(counts.restarts, 1);
+    return result;
   };
-  int settled = 0, settled_without = 0;
-  double error = 0.0, error_without = 0.0;
-  run(Forgetting::kDirectional, &settled, &error);
-  run(Forgetting::kNone, &settled_without, &error_without);
-  RecordProperty("motions_to_settle", settled);
-  EXPECT_GT(settled, 0);
-  EXPECT_LE(settled, 90);
-  EXPECT_LT(error, 0.2 * M_PI / 180.0);
-  EXPECT_EQ(settled_without, -1);
-  EXPECT_GT(error_without, 1.0 * M_PI / 180.0);
+  const Run fast = run(Forgetting::kDirectional, 0.9);
+  const Run slow = run(Forgetting::kDirectional, 0.98);
+  const Run exponential = run(Forgetting::kExponential, 0.98);
+  const Run never = run(Forgetting::kNone, 1.0);
+  RecordProperty("stations_to_settle_beta_0_9", fast.settled_after);
+  RecordProperty("stations_to_settle_beta_0_98", slow.settled_after);
+  EXPECT_GT(fast.settled_after, 10);
+  EXPECT_LE(fast.settled_after, 40);
+  EXPECT_LT(fast.final_error, 0.2 * M_PI / 180.0);
+  EXPECT_GT(slow.settled_after, fast.settled_after);
+  EXPECT_LE(slow.settled_after, 100);
+  EXPECT_LT(slow.final_error, 0.3 * M_PI / 180.0);
+  // With every direction excited, directional forgetting is exponential forgetting.
+  EXPECT_NEAR(exponential.settled_after, slow.settled_after, 3);
+  EXPECT_EQ(never.settled_after, -1);
+  EXPECT_GT(never.final_error, 0.8 * M_PI / 180.0);
 }
 
 // Stations chained about one robot axis (the robot's z), with camera noise: the motions of a
@@ -439,8 +456,13 @@ TEST(OnlineHandEyeTest, TheGateKeepsWrongDetectionsOut) {
     gated.AddStation(simulated.stations[k], time += 0.1);
     if (k > 0) ungated.AddMotion(MotionBetween(simulated.stations, k - 1, k));
   }
+  // 7 of the 8 wrong stations break the invariants; the eighth keeps them by chance, becomes the
+  // pending keyframe, and is dropped when the next station fails against it but passes against
+  // the confirmed keyframe.
   const KeyframeCounts& counts = gated.keyframes().counts();
-  EXPECT_GE(counts.rejected_angle + counts.rejected_pitch, 8);
+  EXPECT_GE(counts.rejected_angle + counts.rejected_pitch, 7);
+  EXPECT_GE(counts.replaced, 1);
+  EXPECT_GE(counts.rejected_angle + counts.rejected_pitch + counts.replaced, 8);
   EXPECT_TRUE(PosesNear(gated.Solve().estimate.eMc, simulated.eMc, 0.005, 0.005));
   EXPECT_FALSE(PosesNear(ungated.Solve().estimate.eMc, simulated.eMc, 0.005, 0.005));
 }
@@ -496,7 +518,8 @@ class StateFileTest : public ::testing::Test {
 // A servo that saves its state, crashes and restarts continues exactly where it was.
 TEST_F(StateFileTest, SaveLoadAndContinueEqualsNeverStopping) {
   for (const ScaleModel model : {ScaleModel::kMetric, ScaleModel::kCommon}) {
-    const std::vector<Station> stations = Simulated(120, 18, model == ScaleModel::kMetric ? 1.0 : 2.0);
+    const std::vector<Station> stations =
+        Simulated(120, 18, model == ScaleModel::kMetric ? 1.0 : 2.0);
     OnlineOptions options = SimulatorOptions();
     options.linear.scale = model;
     OnlineHandEye running(options);
@@ -549,8 +572,8 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   edited["format"] = "something.else";
   expect_refused("format.json", edited.dump(), "format");
   edited = good;
-  edited["version"] = 2;
-  expect_refused("version.json", edited.dump(), "version: 2 is not supported");
+  edited["version"] = 1;
+  expect_refused("version.json", edited.dump(), "version: 1 is not supported (expected 2)");
   edited = good;
   edited["system"]["translation_gram"].erase(0);
   expect_refused("rows.json", edited.dump(), "system.translation_gram: expected 13 rows");

@@ -1,0 +1,126 @@
+// Cost of the online hand-eye updater (calib/online_handeye.h): one AddMotion, one Solve, one
+// AddStation (keyframe selection, gating, update), the state's JSON text, against the number of
+// motions already added; and the batch SolveLinear on the same motions for comparison.
+//
+// The motions come from sim::SimulateStations (default noise, seed 1), cycled; the updater is
+// filled with `prior` motions outside the timed loop, so that the timings show the cost does
+// not depend on what came before (constant time per update) while the batch method's grows
+// with the number of motions.
+//
+// Run on one core, with medians of five repetitions:
+//   taskset -c 1 build/bin/bench_online_update --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true
+// Names: online/add_motion/<forgetting>/<prior>, online/solve/<forgetting>/<prior>,
+// online/add_station/<prior>, online/to_json, batch/solve_linear/<motions>.
+#include "calib/kronecker.h"
+#include "calib/online_handeye.h"
+#include "calib/station.h"
+#include "sim/station_simulator.h"
+
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+namespace {
+
+using eyeloop::calib::Forgetting;
+using eyeloop::calib::Motion;
+using eyeloop::calib::OnlineHandEye;
+using eyeloop::calib::OnlineOptions;
+using eyeloop::calib::Station;
+
+const std::vector<Station>& Stations() {
+  static const std::vector<Station> stations = [] {
+    eyeloop::sim::StationSimulationOptions options;
+    options.station_count = 500;
+    options.seed = 1;
+    return eyeloop::sim::SimulateStations(options).stations;
+  }();
+  return stations;
+}
+
+const std::vector<Motion>& Motions() {
+  static const std::vector<Motion> motions =
+      eyeloop::calib::MotionsFromStations(Stations(), eyeloop::calib::PairSelection::kConsecutive);
+  return motions;
+}
+
+OnlineOptions Options(Forgetting forgetting) {
+  OnlineOptions options;
+  options.forgetting = forgetting;
+  options.keyframes.camera_rotation_noise_rad = 1e-3;
+  options.keyframes.camera_translation_noise_m = 1.5e-3;
+  return options;
+}
+
+OnlineHandEye Filled(Forgetting forgetting, int prior) {
+  OnlineHandEye updater(Options(forgetting));
+  const std::vector<Motion>& motions = Motions();
+  for (int k = 0; k < prior; ++k) updater.AddMotion(motions[k % motions.size()]);
+  return updater;
+}
+
+Forgetting ForgettingOf(int index) { return static_cast<Forgetting>(index); }
+
+void AddMotion(benchmark::State& state) {
+  OnlineHandEye updater = Filled(ForgettingOf(state.range(0)), static_cast<int>(state.range(1)));
+  const std::vector<Motion>& motions = Motions();
+  size_t k = 0;
+  for (auto _ : state) {
+    updater.AddMotion(motions[k]);
+    k = (k + 1) % motions.size();
+  }
+  state.SetLabel(ToString(ForgettingOf(state.range(0))));
+}
+
+void Solve(benchmark::State& state) {
+  const OnlineHandEye updater =
+      Filled(ForgettingOf(state.range(0)), static_cast<int>(state.range(1)));
+  for (auto _ : state) benchmark::DoNotOptimize(updater.Solve());
+  state.SetLabel(ToString(ForgettingOf(state.range(0))));
+}
+
+void AddStation(benchmark::State& state) {
+  OnlineHandEye updater = Filled(Forgetting::kDirectional, static_cast<int>(state.range(0)));
+  const std::vector<Station>& stations = Stations();
+  size_t k = 0;
+  double time = 0.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(updater.AddStation(stations[k], time += 0.1));
+    k = (k + 1) % stations.size();
+  }
+}
+
+void ToJson(benchmark::State& state) {
+  const OnlineHandEye updater = Filled(Forgetting::kDirectional, 1000);
+  for (auto _ : state) benchmark::DoNotOptimize(updater.ToJson());
+}
+
+void BatchSolveLinear(benchmark::State& state) {
+  std::vector<Motion> motions;
+  for (int k = 0; k < state.range(0); ++k) motions.push_back(Motions()[k % Motions().size()]);
+  for (auto _ : state) benchmark::DoNotOptimize(eyeloop::calib::SolveLinear(motions));
+}
+
+void ForgettingAndPrior(benchmark::internal::Benchmark* benchmark) {
+  benchmark->ArgNames({"forgetting", "prior"});
+  for (int forgetting = 0; forgetting < 3; ++forgetting) {
+    for (int prior : {10, 1000, 100000}) benchmark->Args({forgetting, prior});
+  }
+}
+
+BENCHMARK(AddMotion)->Name("online/add_motion")->Apply(ForgettingAndPrior);
+BENCHMARK(Solve)->Name("online/solve")->Apply(ForgettingAndPrior);
+BENCHMARK(AddStation)->Name("online/add_station")->ArgName("prior")->Arg(10)->Arg(100000);
+BENCHMARK(ToJson)->Name("online/to_json");
+BENCHMARK(BatchSolveLinear)
+    ->Name("batch/solve_linear")
+    ->ArgName("motions")
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000);
+
+}  // namespace
+
+BENCHMARK_MAIN();
