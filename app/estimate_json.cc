@@ -80,4 +80,10 @@ nlohmann::ordered_json EstimateToJson(const calib::HandEyeEstimate& estimate,
   return json;
 }
 
+nlohmann::ordered_json PoseToJson(const Eigen::Isometry3d& aMb) {
+  const Eigen::Vector4d q = calib::QuaternionWxyz(aMb.linear());
+  return {{"translation", {aMb.translation().x(), aMb.translation().y(), aMb.translation().z()}},
+          {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}};
+}
+
 }  // namespace eyeloop::app

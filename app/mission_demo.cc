@@ -1,3 +1,4 @@
+#include "app/estimate_json.h"
 #include "app/mission_demo.h"
 
 #include "app/servo_log.h"
@@ -40,12 +41,6 @@ double Percentile(std::vector<double> values, double fraction) {
   const size_t index =
       std::min(values.size() - 1, static_cast<size_t>(std::floor(fraction * (values.size() - 1))));
   return values[index];
-}
-
-nlohmann::ordered_json PoseJson(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector4d q = calib::QuaternionWxyz(pose.linear());
-  return {{"translation", {pose.translation().x(), pose.translation().y(), pose.translation().z()}},
-          {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}};
 }
 
 }  // namespace
@@ -171,7 +166,7 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   for (size_t k = 0; k < result.goals.size(); ++k) {
     const GoalOutcome& goal = result.goals[k];
     nlohmann::ordered_json row = {
-        {"name", goal.name}, {"cdMo", PoseJson(mission[k].cdMo)}, {"reached", goal.reached}};
+        {"name", goal.name}, {"cdMo", PoseToJson(mission[k].cdMo)}, {"reached", goal.reached}};
     if (goal.reached) {
       row["time_s"] = goal.time_s;
       row["true_translation_error_m"] = goal.true_translation_error_m;
@@ -187,8 +182,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   }
   result.json = {{"mission_complete", result.mission_complete},
                  {"goals", goals},
-                 {"initial_servo_eMc", PoseJson(options.servo.eMc)},
-                 {"final_servo_eMc", PoseJson(node.servo().eMc())},
+                 {"initial_servo_eMc", PoseToJson(options.servo.eMc)},
+                 {"final_servo_eMc", PoseToJson(node.servo().eMc())},
                  {"recalibration", options.servo.recalibration.enabled},
                  {"initial_handeye_error_deg", result.initial_handeye_error.rotation_deg},
                  {"initial_handeye_error_m", result.initial_handeye_error.translation_m},
@@ -196,7 +191,7 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
                  {"final_handeye_error_m", result.final_handeye_error.translation_m},
                  {"motions_accepted", result.motions_accepted},
                  {"handeye_updates", result.handeye_updates},
-                 {"true_eMc", PoseJson(robot.robot().TrueeMc())},
+                 {"true_eMc", PoseToJson(robot.robot().TrueeMc())},
                  {"gain_per_s", lambda},
                  {"images", result.images},
                  {"commands", result.commands},

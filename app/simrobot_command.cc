@@ -1,4 +1,5 @@
 // eyeloop simrobot: the simulated arm and camera as an LCM node (sim/sim_robot_node.h).
+#include "app/estimate_json.h"
 #include "app/command.h"
 #include "app/handeye_file.h"
 #include "app/option_parser.h"
@@ -21,12 +22,6 @@
 
 namespace eyeloop::app {
 namespace {
-
-nlohmann::ordered_json PoseJson(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector4d q = calib::QuaternionWxyz(pose.linear());
-  return {{"translation", {pose.translation().x(), pose.translation().y(), pose.translation().z()}},
-          {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}};
-}
 
 struct ResumedScene {
   sim::Vector6d joints;
@@ -259,10 +254,10 @@ int RunSimRobot(const Arguments& arguments) {
         {"clock_start_utime", robot.clock_start_utime()},
         {"initial_joints", {q0(0), q0(1), q0(2), q0(3), q0(4), q0(5)}},
         {"true_joints", {q(0), q(1), q(2), q(3), q(4), q(5)}},
-        {"true_fMe", PoseJson(robot.TruefMe())},
-        {"true_cMo", PoseJson(robot.TruecMo())},
-        {"true_eMc", PoseJson(robot.TrueeMc())},
-        {"fMo", PoseJson(robot.fMo())},
+        {"true_fMe", PoseToJson(robot.TruefMe())},
+        {"true_cMo", PoseToJson(robot.TruecMo())},
+        {"true_eMc", PoseToJson(robot.TrueeMc())},
+        {"fMo", PoseToJson(robot.fMo())},
         {"moving", robot.IsMoving()},
         {"commands_accepted", gate.accepted()},
         {"commands_refused", refused},
