@@ -7,6 +7,8 @@ add_executable(eyeloop
   estimate_json.cc
   estimate_summary.cc
   handeye_file.cc
+  lcm_connection.cc
+  lcm_recorder.cc
   live_display.cc
   mission_demo.cc
   poses_command.cc

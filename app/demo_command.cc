@@ -164,6 +164,19 @@ int RunDemo(const Arguments& arguments) {
             << std::setprecision(3) << servo_result.final_handeye_error.rotation_deg << " deg, "
             << std::setprecision(2) << 1e3 * servo_result.final_handeye_error.translation_m
             << " mm off\n";
+  if (servo_result.has_estimates) {
+    std::cout << "      the updater's own estimate ("
+              << (servo_result.online_refined
+                      ? "maximum likelihood over its window of " +
+                            std::to_string(servo_result.window_stations) + " stations"
+                      : std::string("linear"))
+              << ") is " << std::setprecision(3) << servo_result.online_error.rotation_deg
+              << " deg, " << std::setprecision(2) << 1e3 * servo_result.online_error.translation_m
+              << " mm off; batch maximum likelihood on all " << servo_result.keyframe_stations
+              << " keyframe stations: " << std::setprecision(3)
+              << servo_result.batch_error.rotation_deg << " deg, " << std::setprecision(2)
+              << 1e3 * servo_result.batch_error.translation_m << " mm\n";
+  }
   std::cout << "      " << servo_result.images << " images, " << servo_result.commands
             << " commands (" << servo_result.commands_refused << " refused by the robot), loop "
             << std::setprecision(2) << servo_result.processing_median_ms << " ms median, "

@@ -1,7 +1,8 @@
-#include "app/estimate_json.h"
 #include "app/mission_demo.h"
+#include "app/estimate_json.h"
 
 #include "app/servo_log.h"
+#include "calib/refinement.h"
 #include "calib/rotation.h"
 #include "calib/station_io.h"
 #include "servo/decay_fit.h"
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <iomanip>
 #include <memory>
+#include <optional>
 
 namespace eyeloop::app {
 namespace {
@@ -100,19 +102,44 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     goal_errors.clear();
   };
 
-  const Eigen::Isometry3d true_eMc = robot.robot().TrueeMc();
-  result.initial_handeye_error = HandEyeErrorAgainst(options.servo.eMc, true_eMc);
+  // The truth is asked for each time: the simulated camera may be knocked during the mission.
+  result.initial_handeye_error = HandEyeErrorAgainst(options.servo.eMc, robot.robot().TrueeMc());
+  // Every keyframe the updater confirmed, for the batch estimate on the same stations.
+  std::vector<calib::Station> keyframes;
+  std::int64_t last_keyframe = -1;
+  int last_excitation = -1;
   node.OnIteration([&](const servo::ServoIteration& iteration) {
     processing_ms.push_back(1e3 * iteration.processing_s);
+    if (const calib::OnlineHandEye* updater = node.updater()) {
+      const std::optional<calib::Keyframe>& keyframe = updater->keyframes().keyframe();
+      if (keyframe && keyframe->index != last_keyframe) {
+        last_keyframe = keyframe->index;
+        keyframes.push_back(keyframe->station);
+      }
+    }
+    if (iteration.detected && iteration.excitation != last_excitation) {
+      if (last_excitation >= 0) {
+        out << "      excitation motion " << last_excitation + 1 << " of 2 made (seed 3.6.2: "
+            << "large turns about distinct axes first)\n";
+      }
+      if (iteration.excitation < 0) {
+        goal_start_utime = iteration.image_utime;
+        goal_times.clear();
+        goal_errors.clear();
+      }
+      last_excitation = iteration.excitation;
+    }
     if (iteration.handeye_updated) {
-      const HandEyeError online = HandEyeErrorAgainst(iteration.online->estimate.eMc, true_eMc);
-      const HandEyeError used = HandEyeErrorAgainst(iteration.eMc_used, true_eMc);
+      const HandEyeError online =
+          HandEyeErrorAgainst(iteration.online->eMc(), robot.robot().TrueeMc());
+      const HandEyeError used = HandEyeErrorAgainst(iteration.eMc_used, robot.robot().TrueeMc());
       out << "      eMc update " << node.counters().handeye_updates << " (motion "
-          << node.counters().motions_accepted << "): estimate " << std::fixed
-          << std::setprecision(3) << online.rotation_deg << " deg " << std::setprecision(2)
-          << 1e3 * online.translation_m << " mm off the truth, servo now uses "
-          << std::setprecision(3) << used.rotation_deg << " deg " << std::setprecision(2)
-          << 1e3 * used.translation_m << " mm off\n";
+          << node.counters().motions_accepted
+          << "): " << (iteration.online->refined_usable ? "window ML" : "linear") << " estimate "
+          << std::fixed << std::setprecision(3) << online.rotation_deg << " deg "
+          << std::setprecision(2) << 1e3 * online.translation_m
+          << " mm off the truth, servo now uses " << std::setprecision(3) << used.rotation_deg
+          << " deg " << std::setprecision(2) << 1e3 * used.translation_m << " mm off\n";
     }
     const servo::Goal& goal = mission[current_goal];
     if (log) {
@@ -120,7 +147,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
                SimulatorTruth{robot.robot().TruecMo(), robot.robot().TruefMe(), goal.cdMo});
     }
     if (goal_start_utime < 0) goal_start_utime = iteration.image_utime;
-    if (iteration.detected && iteration.state == servo::ServoState::kServoing) {
+    if (iteration.detected && iteration.state == servo::ServoState::kServoing &&
+        iteration.excitation < 0) {
       goal_times.push_back(1e-6 * static_cast<double>(iteration.image_utime - goal_start_utime));
       goal_errors.push_back(iteration.step.error_norm);
     }
@@ -158,9 +186,23 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   result.processing_p99_ms = Percentile(processing_ms, 0.99);
   result.wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  result.final_handeye_error = HandEyeErrorAgainst(node.servo().eMc(), true_eMc);
+  result.final_handeye_error = HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueeMc());
   result.motions_accepted = node.counters().motions_accepted;
   result.handeye_updates = node.counters().handeye_updates;
+  if (const calib::OnlineHandEye* updater = node.updater()) {
+    const calib::OnlineEstimate online = updater->Solve();
+    result.keyframe_stations = static_cast<int>(keyframes.size());
+    result.window_stations = static_cast<int>(updater->window().stations().size());
+    if (online.usable()) {
+      const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
+      if (batch.converged) {
+        result.has_estimates = true;
+        result.online_refined = online.refined_usable;
+        result.online_error = HandEyeErrorAgainst(online.eMc(), robot.robot().TrueeMc());
+        result.batch_error = HandEyeErrorAgainst(batch.eMc, robot.robot().TrueeMc());
+      }
+    }
+  }
 
   nlohmann::ordered_json goals = nlohmann::ordered_json::array();
   for (size_t k = 0; k < result.goals.size(); ++k) {
@@ -191,6 +233,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
                  {"final_handeye_error_m", result.final_handeye_error.translation_m},
                  {"motions_accepted", result.motions_accepted},
                  {"handeye_updates", result.handeye_updates},
+                 {"keyframe_stations", result.keyframe_stations},
+                 {"window_stations", result.window_stations},
                  {"true_eMc", PoseToJson(robot.robot().TrueeMc())},
                  {"gain_per_s", lambda},
                  {"images", result.images},
@@ -199,6 +243,15 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
                  {"processing_median_ms", result.processing_median_ms},
                  {"processing_p99_ms", result.processing_p99_ms},
                  {"wall_s", result.wall_s}};
+  if (result.has_estimates) {
+    result.json["online_estimate"] = {
+        {"kind", result.online_refined ? "window maximum likelihood" : "linear"},
+        {"rotation_error_deg", result.online_error.rotation_deg},
+        {"translation_error_m", result.online_error.translation_m}};
+    result.json["batch_maximum_likelihood_on_the_keyframes"] = {
+        {"rotation_error_deg", result.batch_error.rotation_deg},
+        {"translation_error_m", result.batch_error.translation_m}};
+  }
   if (log && !options.plot_path.empty()) {
     log.reset();  // flush
     const std::string problem = PlotServoLog(options.log_path, options.plot_path);

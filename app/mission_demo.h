@@ -58,6 +58,15 @@ struct MissionDemoResult {
   HandEyeError final_handeye_error;
   long motions_accepted = 0;
   long handeye_updates = 0;
+  /// The updater's own final estimate (refined when usable), and the batch maximum-likelihood
+  /// estimate (calib/refinement.h) on every keyframe station the updater confirmed, against the
+  /// truth; `has_estimates` when both exist.
+  bool has_estimates = false;
+  bool online_refined = false;  ///< the online estimate is the window's refinement
+  HandEyeError online_error;
+  HandEyeError batch_error;
+  int keyframe_stations = 0;
+  int window_stations = 0;
   nlohmann::ordered_json json;
 };
 

@@ -4,7 +4,11 @@
 #include "vision/camera_intrinsics.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 namespace eyeloop::app {
 
@@ -93,6 +97,99 @@ servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text) {
   options.tag.tag_id = static_cast<int>(tag_id);
   options.tag.quad_decimate = static_cast<float>(ParseNumber("quad-decimate", text.quad_decimate));
   if (!(options.tag.quad_decimate >= 1.0f)) throw InputError("--quad-decimate: must be >= 1");
+  return options;
+}
+
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+// "DEG,MM" of an angle (rad) and a length (m), as the help shows a default.
+std::string DegreesMillimetres(double rad, double m) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.3g,%.3g", rad / kDegree, 1e3 * m);
+  return text;
+}
+
+std::string DegreesOnly(double rad) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.3g", rad / kDegree);
+  return text;
+}
+
+// Two positive numbers "DEG,MM" of option `name`, as (rad, m).
+std::pair<double, double> ParseAngleLength(const std::string& name, const std::string& text) {
+  const std::vector<double> values = ParseNumberList(name, text, 2);
+  if (!(values[0] > 0.0) || !(values[1] > 0.0) || !std::isfinite(values[0]) ||
+      !std::isfinite(values[1])) {
+    throw InputError("--" + name + ": both must be positive (degrees, millimetres)");
+  }
+  return {values[0] * kDegree, 1e-3 * values[1]};
+}
+
+}  // namespace
+
+void AddRecalibrationOptions(OptionParser& parser, RecalibrationOptionText* text) {
+  const servo::RecalibrationOptions defaults;
+  parser.AddFlag("recalibrate",
+                 "online recalibration: estimate eMc from the servo's own motions and move the "
+                 "servo's eMc towards each usable estimate by a bounded step",
+                 &text->recalibrate);
+  parser.AddOption("recalibration-state", "FILE",
+                   "implies --recalibrate: the updater's state, restored from FILE at start when "
+                   "it exists (the servo then starts from its estimate when usable) and saved "
+                   "to it after each accepted motion; a corrupt FILE, or one saved with other "
+                   "options, is refused: delete it to start afresh",
+                   &text->state_path);
+  parser.AddOption(
+      "max-handeye-step", "DEG,MM",
+      "each usable estimate moves the servo's eMc by at most this rotation and "
+      "translation (default " +
+          DegreesMillimetres(defaults.max_rotation_step_rad, defaults.max_translation_step_m) + ")",
+      &text->max_step);
+  parser.AddOption("handeye-sigma", "DEG,MM",
+                   "an estimate is usable when its one-sigma bounds are within these (default " +
+                       DegreesMillimetres(defaults.updater.max_rotation_sigma_rad,
+                                          defaults.updater.max_translation_sigma_m) +
+                       ")",
+                   &text->sigma);
+  parser.AddOption("excitation", "DEG",
+                   "when nothing usable is known yet at the first detection, the servo first turns "
+                   "the camera by this much about its x axis, then its y axis, both about the "
+                   "tag's centre (the seed's two initial motions), then goes through the mission; "
+                   "0: no such motions (default " +
+                       DegreesOnly(defaults.excitation.angle_rad) + ")",
+                   &text->excitation);
+}
+
+servo::RecalibrationOptions MakeRecalibrationOptions(const RecalibrationOptionText& text) {
+  servo::RecalibrationOptions options;
+  options.enabled = text.recalibrate || !text.state_path.empty();
+  options.state_path = text.state_path;
+  if (!options.enabled) {
+    for (const auto& [name, value] :
+         {std::pair{"--max-handeye-step", &text.max_step},
+          std::pair{"--handeye-sigma", &text.sigma}, std::pair{"--excitation", &text.excitation}}) {
+      if (!value->empty()) {
+        throw InputError(std::string(name) + ": only with --recalibrate or --recalibration-state");
+      }
+    }
+  }
+  if (!text.max_step.empty()) {
+    std::tie(options.max_rotation_step_rad, options.max_translation_step_m) =
+        ParseAngleLength("max-handeye-step", text.max_step);
+  }
+  if (!text.sigma.empty()) {
+    std::tie(options.updater.max_rotation_sigma_rad, options.updater.max_translation_sigma_m) =
+        ParseAngleLength("handeye-sigma", text.sigma);
+  }
+  if (!text.excitation.empty()) {
+    const double degrees = ParseNumber("excitation", text.excitation);
+    if (!(degrees >= 0.0) || !(degrees <= 45.0)) {
+      throw InputError("--excitation: degrees in [0, 45] (the tag stays detectable), 0 for none");
+    }
+    options.excitation.angle_rad = degrees * kDegree;
+  }
   return options;
 }
 

@@ -31,4 +31,25 @@ void AddServoOptions(OptionParser& parser, ServoOptionText* text);
 /// @throws InputError naming the option when a value is invalid.
 servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text);
 
+/// The online recalibration options of `eyeloop servo` as typed. Empty texts stand for the
+/// defaults of servo::RecalibrationOptions and calib::OnlineOptions.
+struct RecalibrationOptionText {
+  bool recalibrate = false;
+  std::string state_path;  ///< implies recalibrate
+  std::string max_step;    ///< "DEG,MM"
+  std::string sigma;       ///< "DEG,MM"
+  std::string excitation;  ///< "DEG"
+};
+
+/// Registers --recalibrate, --recalibration-state, --max-handeye-step, --handeye-sigma and
+/// --excitation on `parser`, their help showing the library's defaults.
+void AddRecalibrationOptions(OptionParser& parser, RecalibrationOptionText* text);
+
+/// The recalibration options of `text`: enabled by --recalibrate or --recalibration-state; the
+/// updater's scale model, forgetting and windows are the library's defaults (a state file saved
+/// with others is refused when loaded), its usable thresholds and the step bounds from `text`.
+/// @throws InputError naming the option when a value is invalid, or when a step, threshold or
+///         excitation is given without recalibration.
+servo::RecalibrationOptions MakeRecalibrationOptions(const RecalibrationOptionText& text);
+
 }  // namespace eyeloop::app

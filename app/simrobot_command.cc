@@ -2,6 +2,7 @@
 #include "app/estimate_json.h"
 #include "app/command.h"
 #include "app/handeye_file.h"
+#include "app/lcm_connection.h"
 #include "app/option_parser.h"
 #include "app/stop_signal.h"
 #include "calib/input_error.h"
@@ -16,6 +17,8 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -72,13 +75,60 @@ ResumedScene LoadResumedScene(const std::string& path) {
   return scene;
 }
 
+// --bump-camera: bumps separated by ';', each T_S,DEG[,MM] (about an axis and along a
+// direction drawn from `seed`) or T_S,RX,RY,RZ,TX,TY,TZ (stated, in the flange frame).
+std::vector<sim::CameraBump> ParseCameraBumps(const std::string& text, std::uint32_t seed) {
+  constexpr double kDegree = M_PI / 180.0;
+  std::vector<sim::CameraBump> bumps;
+  std::stringstream list(text);
+  std::string item;
+  while (std::getline(list, item, ';')) {
+    const int index = static_cast<int>(bumps.size());
+    const std::string where =
+        "--bump-camera: bump " + std::to_string(index + 1) + " '" + item + "': ";
+    std::vector<double> numbers;
+    std::stringstream fields(item);
+    std::string field;
+    while (std::getline(fields, field, ',')) numbers.push_back(ParseNumber("bump-camera", field));
+    if (numbers.empty() || !(numbers[0] >= 0.0)) throw InputError(where + "T_S must be >= 0");
+    sim::CameraBump bump;
+    if (numbers.size() == 2 || numbers.size() == 3) {
+      const double degrees = numbers[1], millimetres = numbers.size() == 3 ? numbers[2] : 0.0;
+      if (!(degrees >= 0.0 && degrees <= 180.0)) {
+        throw InputError(where + "DEG must be in [0, 180]");
+      }
+      if (!(millimetres >= 0.0)) throw InputError(where + "MM must be >= 0");
+      bump = sim::RandomCameraBump(numbers[0], degrees * kDegree, millimetres * 1e-3, seed, index);
+    } else if (numbers.size() == 7) {
+      bump.time_s = numbers[0];
+      bump.rotation_e = kDegree * Eigen::Vector3d(numbers[1], numbers[2], numbers[3]);
+      bump.translation_e = 1e-3 * Eigen::Vector3d(numbers[4], numbers[5], numbers[6]);
+      if (!(bump.rotation_e.norm() <= M_PI)) {
+        throw InputError(where + "the rotation RX,RY,RZ must be at most 180 degrees");
+      }
+    } else {
+      throw InputError(where +
+                       "expected T_S,DEG[,MM] or T_S,RX,RY,RZ,TX,TY,TZ (2, 3 or 7 "
+                       "comma-separated numbers), got " +
+                       std::to_string(numbers.size()));
+    }
+    if (!bumps.empty() && bump.time_s < bumps.back().time_s) {
+      throw InputError(where + "T_S is before the previous bump's: list the bumps in time order");
+    }
+    bumps.push_back(bump);
+  }
+  if (bumps.empty()) throw InputError("--bump-camera: no bump in '" + text + "'");
+  return bumps;
+}
+
 }  // namespace
 
 int RunSimRobot(const Arguments& arguments) {
   std::string lcm_url, mode = "real-time", latency = "0", encoder_noise = "1e-5", image_noise = "2",
                        seed = "1", duration = "0", joints, true_eMc, intrinsics,
                        camera_name = "Camera", tag_size = "0.08", tag_id = "0", report_path,
-                       samples = "16", drop_frames = "0", occlude, fMo, resume;
+                       samples = "16", drop_frames = "0", occlude, fMo, resume, bump_camera,
+                       camera_time_offset = "0";
   OptionParser parser(
       "simrobot [options]",
       "The simulated robot and camera as an LCM node: a Viper 850 arm (ViSP's kinematics, joint\n"
@@ -129,6 +179,22 @@ int RunSimRobot(const Arguments& arguments) {
                    "fault: images without the tag (background only) for DURATION_S from START_S "
                    "after the robot's clock starts (default: never)",
                    &occlude);
+  parser.AddOption("bump-camera", "T_S,DEG[,MM]",
+                   "fault: the camera knocked on its mount T_S s after the robot's clock starts: "
+                   "turned by DEG degrees about its optical centre, about an axis drawn from "
+                   "--seed (uniform in the flange frame), and its centre moved by MM mm (default "
+                   "0) along another direction so drawn; or T_S,RX,RY,RZ,TX,TY,TZ: the turn a "
+                   "rotation vector (axis * angle, degrees) and the move (mm), both in the "
+                   "flange frame. From then on the images are rendered from the new eMc (the "
+                   "report's true_eMc); the arm and the controller are not told. Several bumps: "
+                   "separate them with ';' (quote the argument), in time order",
+                   &bump_camera);
+  parser.AddOption("camera-time-offset", "S",
+                   "fault: the camera's clock runs S s (in [-1, 1], may be negative) off the "
+                   "robot's: images are stamped with their capture time plus S; states, the "
+                   "watchdog and the command gate keep the robot's clock, so commands stamped "
+                   "from the images more than 0.1 s behind it are refused as stale",
+                   &camera_time_offset);
   parser.AddOption("duration", "S", "stop after S wall seconds; 0 runs until SIGINT (default)",
                    &duration);
   parser.AddOption("report", "FILE.json",
@@ -192,17 +258,20 @@ int RunSimRobot(const Arguments& arguments) {
     options.occlusion_start_s = window[0];
     options.occlusion_duration_s = window[1];
   }
+  if (!bump_camera.empty()) options.camera_bumps = ParseCameraBumps(bump_camera, options.seed);
+  options.camera_time_offset_s = ParseNumber("camera-time-offset", camera_time_offset);
+  if (!(std::abs(options.camera_time_offset_s) <= 1.0)) {
+    throw InputError("--camera-time-offset: must be in [-1, 1] s, got '" + camera_time_offset +
+                     "'");
+  }
   options.camera.tag_size_m = ParseNumber("tag-size", tag_size);
   options.camera.tag_id = static_cast<int>(ParseCount("tag-id", tag_id));
   const double duration_s = ParseNumber("duration", duration);
   if (!(duration_s >= 0.0)) throw InputError("--duration: must be >= 0");
 
-  lcm::LCM lcm(lcm_url);
-  if (!lcm.good()) {
-    std::cerr << "eyeloop simrobot: cannot open LCM '" << lcm_url << "'\n";
-    return kExitFailure;
-  }
-  sim::SimRobotNode node(lcm, options);
+  const std::unique_ptr<lcm::LCM> lcm = OpenLcm("simrobot", lcm_url, std::cerr);
+  if (!lcm) return kExitFailure;
+  sim::SimRobotNode node(*lcm, options);
   std::cout << "eyeloop simrobot: " << mode << ", LCM '" << lcm_url << "'" << std::endl;
 
   // One stop flag for the node: a signal, or the end of --duration.

@@ -14,7 +14,9 @@ add_library(eyeloop_calib
   robust_mean.cc
   station.cc
   station_io.cc
+  station_window.cc
   subset_estimates.cc
+  time_offset.cc
 )
 add_library(eyeloop::calib ALIAS eyeloop_calib)
 set_target_properties(eyeloop_calib PROPERTIES EXPORT_NAME calib)

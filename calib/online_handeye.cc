@@ -20,7 +20,7 @@ namespace {
 using Json = nlohmann::json;
 
 constexpr const char* kFormat = "eyeloop.online_handeye";
-constexpr int kVersion = 2;
+constexpr int kVersion = 3;
 
 // The shortest form that reads back to the same double (0.98, not 0.97999999999999998).
 std::string Number(double value) {
@@ -46,6 +46,15 @@ void ValidateOptions(const OnlineOptions& options) {
   if (!(options.max_rotation_sigma_rad >= 0.0) || !(options.max_translation_sigma_m >= 0.0)) {
     fail("max_rotation_sigma_rad and max_translation_sigma_m must be >= 0");
   }
+}
+
+StationWindow WindowFor(const OnlineOptions& options, const StationWindowState* state = nullptr) {
+  StationWindowOptions window = options.window;
+  // Per-motion scales share no scene: there is no fixed target to refine against.
+  if (options.linear.scale == ScaleModel::kPerMotion) window.capacity = 0;
+  const bool estimate_scale = options.linear.scale == ScaleModel::kCommon;
+  if (state == nullptr) return StationWindow(window, estimate_scale);
+  return StationWindow(window, estimate_scale, *state);
 }
 
 KeyframeOptions KeyframeOptionsFor(const OnlineOptions& options) {
@@ -115,6 +124,15 @@ Json KeyframeOptionsJson(const KeyframeOptions& options) {
               {"max_keyframe_age_s", options.max_keyframe_age_s}};
 }
 
+Json WindowOptionsJson(const StationWindowOptions& options) {
+  return Json{{"capacity", options.capacity},
+              {"pose_length_m", options.pose_length_m},
+              {"min_stations", options.min_stations},
+              {"change_chi2", options.change_chi2},
+              {"change_confirmations", options.change_confirmations},
+              {"min_stations_to_judge", options.min_stations_to_judge}};
+}
+
 Json OptionsJson(const OnlineOptions& options) {
   return Json{{"scale", ToString(options.linear.scale)},
               {"determinacy_factor", options.linear.determinacy_factor},
@@ -123,7 +141,8 @@ Json OptionsJson(const OnlineOptions& options) {
               {"noise_window", options.noise_window},
               {"max_rotation_sigma_rad", options.max_rotation_sigma_rad},
               {"max_translation_sigma_m", options.max_translation_sigma_m},
-              {"keyframes", KeyframeOptionsJson(options.keyframes)}};
+              {"keyframes", KeyframeOptionsJson(options.keyframes)},
+              {"window", WindowOptionsJson(options.window)}};
 }
 
 Json SystemJson(const LinearSystem& system) {
@@ -147,6 +166,26 @@ Json KeyframeJson(const std::optional<Keyframe>& keyframe) {
               {"cMo", MatrixJson(keyframe->station.cMo.matrix())},
               {"time_s", keyframe->time_s},
               {"index", keyframe->index}};
+}
+
+Json WindowStateJson(const StationWindowState& state) {
+  Json stations = Json::array(), suspects = Json::array();
+  for (const Keyframe& keyframe : state.stations) stations.push_back(KeyframeJson(keyframe));
+  for (const Keyframe& keyframe : state.suspects) suspects.push_back(KeyframeJson(keyframe));
+  Json refinement;  // null
+  if (state.refinement.valid) {
+    const WindowRefinement& r = state.refinement;
+    refinement = Json{{"stations", r.stations},
+                      {"eMc", MatrixJson(r.eMc.matrix())},
+                      {"fMo", MatrixJson(r.fMo.matrix())},
+                      {"scale", r.scale},
+                      {"eMc_covariance", MatrixJson(r.eMc_covariance)},
+                      {"noise_covariance", MatrixJson(r.noise_covariance)}};
+  }
+  return Json{{"stations", stations},
+              {"suspects", suspects},
+              {"changes", state.changes},
+              {"refinement", refinement}};
 }
 
 Json KeyframeStateJson(const KeyframeState& state) {
@@ -353,6 +392,18 @@ OnlineOptions ReadOptions(const Reader& reader, const Json& root) {
   keyframes.max_consecutive_rejections = static_cast<int>(
       std::min<std::int64_t>(1000000000, reader.Integer(k, "max_consecutive_rejections", path, 1)));
   keyframes.max_keyframe_age_s = reader.Real(k, "max_keyframe_age_s", path);
+  const std::string window_path = "options.window";
+  const Json& w = reader.Field(json, "window", "options");
+  const auto count = [&](const std::string& key, std::int64_t minimum) {
+    return static_cast<int>(
+        std::min<std::int64_t>(1000000, reader.Integer(w, key, window_path, minimum)));
+  };
+  options.window.capacity = count("capacity", 0);
+  options.window.pose_length_m = reader.Real(w, "pose_length_m", window_path);
+  options.window.min_stations = count("min_stations", 3);
+  options.window.change_chi2 = reader.Real(w, "change_chi2", window_path);
+  options.window.change_confirmations = count("change_confirmations", 1);
+  options.window.min_stations_to_judge = count("min_stations_to_judge", 0);
   return options;
 }
 
@@ -377,17 +428,56 @@ LinearSystem ReadSystem(const Reader& reader, const Json& root) {
   return system;
 }
 
-std::optional<Keyframe> ReadKeyframe(const Reader& reader, const Json& object,
-                                     const std::string& key) {
-  const Json& json = reader.Field(object, key, "keyframes");
-  if (json.is_null()) return std::nullopt;
-  const std::string path = "keyframes." + key;
+Keyframe ReadKeyframeAt(const Reader& reader, const Json& json, const std::string& path) {
   Keyframe keyframe;
   keyframe.station.fMe = reader.Pose(json, "fMe", path);
   keyframe.station.cMo = reader.Pose(json, "cMo", path);
   keyframe.time_s = reader.Real(json, "time_s", path);
   keyframe.index = reader.Integer(json, "index", path, 0);
   return keyframe;
+}
+
+std::optional<Keyframe> ReadKeyframe(const Reader& reader, const Json& object,
+                                     const std::string& key) {
+  const Json& json = reader.Field(object, key, "keyframes");
+  if (json.is_null()) return std::nullopt;
+  return ReadKeyframeAt(reader, json, "keyframes." + key);
+}
+
+std::vector<Keyframe> ReadKeyframes(const Reader& reader, const Json& object,
+                                    const std::string& key, const std::string& path) {
+  const Json& json = reader.Field(object, key, path);
+  const std::string field = Reader::Join(path, key);
+  if (!json.is_array()) reader.Fail(field, "expected a list of stations");
+  std::vector<Keyframe> keyframes;
+  for (size_t k = 0; k < json.size(); ++k) {
+    keyframes.push_back(ReadKeyframeAt(reader, json[k], field + "[" + std::to_string(k) + "]"));
+  }
+  return keyframes;
+}
+
+StationWindowState ReadWindowState(const Reader& reader, const Json& root) {
+  const std::string path = "window";
+  const Json& json = reader.Field(root, "window", "");
+  StationWindowState state;
+  state.stations = ReadKeyframes(reader, json, "stations", path);
+  state.suspects = ReadKeyframes(reader, json, "suspects", path);
+  state.changes = reader.Integer(json, "changes", path, 0);
+  const Json& refinement = reader.Field(json, "refinement", path);
+  if (!refinement.is_null()) {
+    const std::string r_path = "window.refinement";
+    WindowRefinement& r = state.refinement;
+    r.valid = true;
+    r.stations = static_cast<int>(
+        std::min<std::int64_t>(1000000, reader.Integer(refinement, "stations", r_path, 0)));
+    r.eMc = reader.Pose(refinement, "eMc", r_path);
+    r.fMo = reader.Pose(refinement, "fMo", r_path);
+    r.scale = reader.Real(refinement, "scale", r_path);
+    if (!(r.scale > 0.0)) reader.Fail(r_path + ".scale", "not positive");
+    r.eMc_covariance = reader.Symmetric<6>(refinement, "eMc_covariance", r_path);
+    r.noise_covariance = reader.Symmetric<6>(refinement, "noise_covariance", r_path);
+  }
+  return state;
 }
 
 KeyframeState ReadKeyframeState(const Reader& reader, const Json& root, int window) {
@@ -443,7 +533,8 @@ std::string ToString(Forgetting forgetting) {
 OnlineHandEye::OnlineHandEye(const OnlineOptions& options)
     : options_(options),
       invariant_residuals_((ValidateOptions(options), options.noise_window)),
-      keyframes_(KeyframeOptionsFor(options)) {}
+      keyframes_(KeyframeOptionsFor(options)),
+      window_(WindowFor(options)) {}
 
 void OnlineHandEye::AddMotion(const Motion& motion) {
   ValidateMotionPose(motion.A, system_.motion_count, "A");
@@ -464,8 +555,37 @@ void OnlineHandEye::AddMotion(const Motion& motion) {
 }
 
 KeyframeResult OnlineHandEye::AddStation(const Station& station, double time_s) {
+  const std::optional<Keyframe> from = keyframes_.keyframe();
   KeyframeResult result = keyframes_.Observe(station, time_s);
-  if (result.motion) AddMotion(*result.motion);
+  if (!result.motion) return result;
+  AddMotion(*result.motion);
+  if (!window_.enabled()) return result;
+  // The motion's two stations: the keyframe it starts from (unless the window has it from the
+  // motion before) and the one it just confirmed.
+  bool changed = false;
+  const std::vector<Keyframe>& kept = window_.stations();
+  if (from && (kept.empty() || kept.back().index != from->index)) {
+    changed = window_.Add(*from) == WindowEvent::kChanged;
+  }
+  changed = window_.Add(*keyframes_.keyframe()) == WindowEvent::kChanged || changed;
+  if (changed) {
+    // The sums describe the old mount: they restart from the motions between the stations that
+    // showed the change (consecutive keyframes).
+    system_ = LinearSystem{};
+    const std::vector<Keyframe>& recent = window_.stations();
+    for (size_t k = 1; k < recent.size(); ++k) {
+      Motion motion;
+      motion.A = recent[k - 1].station.cMo * recent[k].station.cMo.inverse();
+      motion.B = recent[k - 1].station.fMe.inverse() * recent[k].station.fMe;
+      motion.from = static_cast<int>(recent[k - 1].index);
+      motion.to = static_cast<int>(recent[k].index);
+      calib::AddMotion(motion, &system_);
+    }
+  }
+  const OnlineEstimate linear = Solve();
+  if (window_.refinement().valid || linear.estimate.observability == Observability::kFull) {
+    window_.Refine(linear.estimate.eMc, linear.estimate.scale.value_or(1.0));
+  }
   return result;
 }
 
@@ -498,6 +618,10 @@ OnlineEstimate OnlineHandEye::Solve() const {
   result.translation_usable =
       result.rotation_usable && estimate.IsTranslationUsable() &&
       result.uncertainty.translation_sigma_m <= options_.max_translation_sigma_m;
+  result.refined = window_.refinement();
+  result.refined_usable = result.refined.valid && estimate.observability == Observability::kFull &&
+                          result.refined.RotationSigma() <= options_.max_rotation_sigma_rad &&
+                          result.refined.TranslationSigma() <= options_.max_translation_sigma_m;
   return result;
 }
 
@@ -507,7 +631,8 @@ std::string OnlineHandEye::ToJson() const {
                   {"options", OptionsJson(options_)},
                   {"system", SystemJson(system_)},
                   {"invariant_residuals", invariant_residuals_.InOrder()},
-                  {"keyframes", KeyframeStateJson(keyframes_.state())}};
+                  {"keyframes", KeyframeStateJson(keyframes_.state())},
+                  {"window", WindowStateJson(window_.state())}};
   return root.dump(1) + "\n";
 }
 
@@ -545,6 +670,12 @@ OnlineHandEye OnlineHandEye::FromJson(const std::string& text, const std::string
   }
   const KeyframeState state = ReadKeyframeState(reader, root, options.keyframes.noise_window);
   updater->keyframes_ = KeyframeSelector(KeyframeOptionsFor(options), state);
+  const StationWindowState window = ReadWindowState(reader, root);
+  try {
+    updater->window_ = WindowFor(options, &window);
+  } catch (const InputError& error) {
+    reader.Fail("window", error.what());
+  }
   return std::move(*updater);
 }
 
@@ -586,6 +717,12 @@ OnlineHandEye OnlineHandEye::Load(const std::string& path, const OnlineOptions& 
   restored.system_ = updater.system_;
   restored.invariant_residuals_ = updater.invariant_residuals_;
   restored.keyframes_ = KeyframeSelector(KeyframeOptionsFor(expected), updater.keyframes_.state());
+  if (saved.window.capacity != expected.window.capacity) {
+    mismatch("window.capacity", std::to_string(saved.window.capacity),
+             std::to_string(expected.window.capacity));
+  }
+  const StationWindowState window = updater.window_.state();
+  restored.window_ = WindowFor(expected, &window);
   return restored;
 }
 

@@ -22,13 +22,14 @@
 //
 // The state (sums, counts, recent invariant residuals, keyframe, options) saves to a small JSON
 // file, written atomically (WriteFileAtomically), so a restarted servo continues exactly where
-// it stopped. Format (version 2; version 1 was a first cut with one keyframe and no pending
-// one), every matrix a list of rows:
+// it stopped. Format (version 3; version 2 had no station window, version 1 one keyframe and no
+// pending one), every matrix a list of rows:
 //   {"format": "eyeloop.online_handeye", "version": 2,
 //    "options": {"scale": "metric"|"common"|"per_motion", "determinacy_factor",
 //                "forgetting": "none"|"exponential"|"directional", "forgetting_factor",
 //                "noise_window", "max_rotation_sigma_rad", "max_translation_sigma_m",
-//                "keyframes": {every KeyframeOptions field by name}},
+//                "keyframes": {every KeyframeOptions field by name},
+//                "window": {every StationWindowOptions field by name}},
 //    "system": {"motion_count", "motion_weight", "rotation_normal" 9x9, "translation_gram"
 //               13x13, "projected_translation_gram" 12x12, "camera_axis_moment" 3x3,
 //               "robot_axis_moment" 3x3, "cross_axis_moment" 3x3, "rotation_noise_count" 9x9,
@@ -39,7 +40,10 @@
 //                  "to"}, "last_time_s", "consecutive_rejections", "pending_failures",
 //                  "counts": {"stations", "accepted", "too_close", "rejected_angle",
 //                             "rejected_pitch", "replaced", "restarts"},
-//                  "normalized_differences": [oldest ... newest]}}
+//                  "normalized_differences": [oldest ... newest]},
+//    "window": {"stations": [keyframe ...], "suspects": [keyframe ...], "changes",
+//               "refinement": null | {"stations", "eMc" 4x4, "fMo" 4x4, "scale",
+//                                     "eMc_covariance" 6x6, "noise_covariance" 6x6}}}
 // Numbers are written in the shortest form that reads back to the same double, so a restored
 // updater continues bit for bit.
 #pragma once
@@ -49,6 +53,7 @@
 #include "calib/kronecker.h"
 #include "calib/linear_system.h"
 #include "calib/station.h"
+#include "calib/station_window.h"
 
 #include <cstdint>
 #include <string>
@@ -77,7 +82,11 @@ struct OnlineOptions {
   /// Keyframe selection and invariant gating for AddStation. check_pitch is ignored (off) when
   /// the camera translations are known only up to scale.
   KeyframeOptions keyframes;
-  /// An estimate is usable when its one-sigma bounds (LinearUncertainty) are within these.
+  /// The maximum-likelihood stage over a window of keyframe stations (station_window.h); off
+  /// (capacity 0) with per-motion scales, which share no scene.
+  StationWindowOptions window;
+  /// An estimate is usable when its one-sigma bounds (LinearUncertainty, or the refinement's)
+  /// are within these.
   double max_rotation_sigma_rad = 0.005;
   double max_translation_sigma_m = 0.002;
 };
@@ -102,6 +111,15 @@ struct OnlineEstimate {
   /// max_rotation_sigma_rad (rotation) and also max_translation_sigma_m (translation).
   bool rotation_usable = false;
   bool translation_usable = false;
+  /// The maximum-likelihood estimate over the window of keyframe stations, when the window has
+  /// run; usable when it is valid, the linear verdict is full, and its one-sigma bounds are
+  /// within max_rotation_sigma_rad and max_translation_sigma_m.
+  WindowRefinement refined;
+  bool refined_usable = false;
+
+  /// What a servo should use: the refined eMc when usable, else the linear one when usable.
+  bool usable() const { return refined_usable || (rotation_usable && translation_usable); }
+  const Eigen::Isometry3d& eMc() const { return refined_usable ? refined.eMc : estimate.eMc; }
 };
 
 class OnlineHandEye {
@@ -115,10 +133,14 @@ class OnlineHandEye {
   void AddMotion(const Motion& motion);
 
   /// One measured station at time `time_s`: keyframe selection and gating, then AddMotion for
-  /// an accepted motion. @throws InputError as KeyframeSelector::Observe.
+  /// an accepted motion, whose two stations also go to the window, which is then refined (cost
+  /// bounded by the window's capacity). When the window detects a changed eMc, the linear sums
+  /// restart from the motions between the stations that showed the change.
+  /// @throws InputError as KeyframeSelector::Observe.
   KeyframeResult AddStation(const Station& station, double time_s);
 
-  /// The estimate from everything added so far. Constant time.
+  /// The estimate from everything added so far. Constant time (the refinement is the one the
+  /// last accepted station ran).
   OnlineEstimate Solve() const;
 
   /// Writes the state to `path` atomically. @throws InputError "<path>: cannot write: ...".
@@ -142,6 +164,7 @@ class OnlineHandEye {
   const OnlineOptions& options() const { return options_; }
   const LinearSystem& system() const { return system_; }
   const KeyframeSelector& keyframes() const { return keyframes_; }
+  const StationWindow& window() const { return window_; }
   /// Motions added (through AddMotion or AddStation).
   std::int64_t motion_count() const { return system_.motion_count; }
   /// The invariant noise of the recent motions (rad): RotationNoiseFromInvariants over them.
@@ -152,6 +175,7 @@ class OnlineHandEye {
   LinearSystem system_;
   RecentValues invariant_residuals_;
   KeyframeSelector keyframes_;
+  StationWindow window_;
 };
 
 }  // namespace eyeloop::calib

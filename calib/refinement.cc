@@ -113,6 +113,11 @@ Matrix6d EstimateNoise(const std::vector<Vector6d>& residuals, int parameters, N
 
 }  // namespace
 
+Eigen::Matrix<double, 6, 1> PoseResidual(const Station& station, const Eigen::Isometry3d& eMc,
+                                         const Eigen::Isometry3d& fMo, double scale) {
+  return Residual(station, State{eMc, fMo, scale}, nullptr);
+}
+
 Eigen::Isometry3d ChordalMean(const std::vector<Eigen::Isometry3d>& poses) {
   Eigen::Matrix3d rotation_sum = Eigen::Matrix3d::Zero();
   Eigen::Vector3d translation_sum = Eigen::Vector3d::Zero();

@@ -66,6 +66,11 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
                                          double initial_scale = 1.0,
                                          const RefinementOptions& options = {});
 
+/// The residual (r_t, r_R) of one station under (eMc, fMo, scale), as the refinement defines it
+/// (header comment): camera frame, r_t in the units of the measured translations, r_R in rad.
+Eigen::Matrix<double, 6, 1> PoseResidual(const Station& station, const Eigen::Isometry3d& eMc,
+                                         const Eigen::Isometry3d& fMo, double scale = 1.0);
+
 /// The chordal mean of rigid transforms: mean translation, and the rotation nearest to the mean
 /// rotation matrix.
 Eigen::Isometry3d ChordalMean(const std::vector<Eigen::Isometry3d>& poses);

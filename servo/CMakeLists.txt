@@ -2,9 +2,11 @@
 add_library(eyeloop_servo
   control_law.cc
   decay_fit.cc
+  excitation.cc
   handeye_step.cc
   image_message.cc
   interaction_matrix.cc
+  log_stations.cc
   mission.cc
   pose_history.cc
   servo_node.cc

@@ -82,12 +82,11 @@ ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
     if (!recalibration.state_path.empty() && std::filesystem::exists(recalibration.state_path)) {
       updater_ = calib::OnlineHandEye::Load(recalibration.state_path, recalibration.updater);
       const calib::OnlineEstimate online = updater_->Solve();
-      if (online.rotation_usable && online.translation_usable) {
-        servo_.SetHandEye(online.estimate.eMc);
-      }
+      if (online.usable()) servo_.SetHandEye(online.eMc());
     } else {
       updater_.emplace(recalibration.updater);
     }
+    excitation_pending_ = recalibration.excitation.angle_rad > 0.0 && !updater_->Solve().usable();
   }
   subscriptions_.push_back(
       lcm_.subscribe(messages::kCameraImageChannel, &ServoNode::HandleImage, this));
@@ -116,9 +115,28 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer*, const std::string&,
   ++counters_.robot_states;
 }
 
+const Goal& ServoNode::CurrentGoal() const {
+  return excitation_index_ >= 0 ? excitation_goals_[excitation_index_]
+                                : options_.mission[goal_index_];
+}
+
 void ServoNode::RestartGoal() {
-  servo_.SetGoal(options_.mission[goal_index_].cdMo);
+  servo_.SetGoal(CurrentGoal().cdMo);
   tracker_.Reset();
+}
+
+void ServoNode::NextGoal() {
+  if (excitation_index_ >= 0) {
+    excitation_index_ = excitation_index_ + 1 < static_cast<int>(excitation_goals_.size())
+                            ? excitation_index_ + 1
+                            : -1;
+  } else if (goal_index_ + 1 < static_cast<int>(options_.mission.size())) {
+    ++goal_index_;
+  } else {
+    mission_complete_ = true;
+    return;
+  }
+  servo_.SetGoal(CurrentGoal().cdMo);
 }
 
 void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
@@ -197,6 +215,15 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
       restart_goal_ = false;
     }
     iteration.tag = tracker_.Choose(observation, message->utime);
+    if (excitation_pending_) {
+      excitation_pending_ = false;
+      excitation_goals_ =
+          ExcitationGoals(iteration.tag.cMo, options_.recalibration.excitation.angle_rad);
+      excitation_index_ = 0;
+      excitation_start_utime_ = message->utime;
+      servo_.SetGoal(CurrentGoal().cdMo);
+    }
+    iteration.excitation = excitation_index_;
     if (updater_) Recalibrate(iteration.tag.cMo, message->utime, &iteration);
     if (mission_complete_) {
       iteration.state = ServoState::kConverged;
@@ -206,12 +233,17 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
       iteration.step = servo_.Update(measurement, Seconds(message->utime));
       iteration.state = ServoState::kServoing;
       e_twist = iteration.step.end_effector_twist;
-      if (iteration.step.converged) {
-        if (goal_index_ + 1 < static_cast<int>(options_.mission.size())) {
-          ++goal_index_;
-          servo_.SetGoal(options_.mission[goal_index_].cdMo);
-        } else {
-          mission_complete_ = true;
+      const ExcitationOptions& excitation = options_.recalibration.excitation;
+      const bool reached =
+          excitation_index_ >= 0
+              ? (iteration.step.translation_error_m <= excitation.reached_translation_m &&
+                 iteration.step.rotation_error_rad <= excitation.reached_rotation_rad) ||
+                    Seconds(message->utime - excitation_start_utime_) > excitation.max_time_s
+              : iteration.step.converged;
+      if (reached) {
+        excitation_start_utime_ = message->utime;
+        NextGoal();
+        if (mission_complete_) {
           iteration.state = ServoState::kConverged;
           e_twist.setZero();
         }
@@ -240,8 +272,8 @@ void ServoNode::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
     updater_->Save(options_.recalibration.state_path);
   }
   const calib::OnlineEstimate& online = *iteration->online;
-  if (!online.rotation_usable || !online.translation_usable) return;
-  servo_.SetHandEye(BoundedHandEyeStep(servo_.eMc(), online.estimate.eMc,
+  if (!online.usable()) return;
+  servo_.SetHandEye(BoundedHandEyeStep(servo_.eMc(), online.eMc(),
                                        options_.recalibration.max_rotation_step_rad,
                                        options_.recalibration.max_translation_step_m));
   ++counters_.handeye_updates;
@@ -254,14 +286,16 @@ void ServoNode::PublishHandEye(const calib::OnlineEstimate& online, std::int64_t
   eyeloop_msgs::handeye_estimate_t message;
   message.version = eyeloop_msgs::handeye_estimate_t::CURRENT_VERSION;
   message.utime = utime;
-  const Eigen::Vector4d q = calib::QuaternionWxyz(estimate.eMc.linear());
+  const Eigen::Vector4d q = calib::QuaternionWxyz(online.eMc().linear());
   for (int i = 0; i < 3; ++i) {
-    message.eMc_translation[i] = estimate.eMc.translation()(i);
+    message.eMc_translation[i] = online.eMc().translation()(i);
     message.free_translation_axis[i] =
         estimate.free_translation_axis ? (*estimate.free_translation_axis)(i) : 0.0;
   }
   for (int i = 0; i < 4; ++i) message.eMc_quaternion_wxyz[i] = q(i);
-  for (int i = 0; i < 36; ++i) message.covariance[i] = online.uncertainty.covariance(i / 6, i % 6);
+  const Eigen::Matrix<double, 6, 6>& covariance =
+      online.refined_usable ? online.refined.eMc_covariance : online.uncertainty.covariance;
+  for (int i = 0; i < 36; ++i) message.covariance[i] = covariance(i / 6, i % 6);
   switch (estimate.observability) {
     case calib::Observability::kFull:
       message.observability = eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_FULL;
@@ -278,7 +312,7 @@ void ServoNode::PublishHandEye(const calib::OnlineEstimate& online, std::int64_t
       break;
   }
   message.motions_used = static_cast<std::int32_t>(updater_->motion_count());
-  message.scale = estimate.scale.value_or(1.0);
+  message.scale = online.refined_usable ? online.refined.scale : estimate.scale.value_or(1.0);
   message.scale_observable = estimate.scale_observable;
   lcm_.publish(messages::kHandEyeEstimateChannel, &message);
 }
@@ -306,7 +340,7 @@ void ServoNode::Publish(const ServoIteration& iteration, const Vector6d& e_twist
   status.error_norm = iteration.step.error_norm;
   status.task_rank = iteration.step.task_rank;
   status.state = StateCode(iteration.state);
-  status.goal_name = options_.mission[goal_index_].name;
+  status.goal_name = CurrentGoal().name;
   lcm_.publish(messages::kServoStatusChannel, &status);
 }
 

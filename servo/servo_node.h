@@ -8,6 +8,7 @@
 #pragma once
 
 #include "calib/online_handeye.h"
+#include "servo/excitation.h"
 #include "servo/mission.h"
 #include "servo/pose_history.h"
 #include "servo/tag_tracker.h"
@@ -43,6 +44,10 @@ struct RecalibrationOptions {
   /// The updater's state file: restored at start when it exists (the servo then starts from its
   /// estimate when usable), saved atomically after each accepted motion. Empty: none.
   std::string state_path;
+  /// When the updater has no usable estimate at the first detection (a fresh start, not a
+  /// restart from a determined state), the servo first makes the seed's two large motions
+  /// (servo/excitation.h), then goes through the mission.
+  ExcitationOptions excitation;
 };
 
 struct ServoNodeOptions {
@@ -74,6 +79,9 @@ struct ServoIteration {
   std::int64_t image_utime = 0;
   std::int64_t image_seq = 0;
   int goal_index = 0;  ///< into ServoNodeOptions::mission
+  /// During the seed's initial motions (recalibration): which one (0, 1), the mission's goal
+  /// `goal_index` coming after them; -1 otherwise.
+  int excitation = -1;
   ServoState state = ServoState::kWaiting;
   bool detected = false;
   std::string reason;  ///< why not detected / late / waiting; empty otherwise
@@ -86,7 +94,8 @@ struct ServoIteration {
   std::vector<Eigen::Vector3d> model_points_o;  ///< the corners in the tag frame o, m
   bool commanded = false;                       ///< a command was published for this image
   /// Recalibration: a motion was accepted by the updater for this image, and the servo's eMc
-  /// was moved towards a usable estimate (`online`, the updater's answer after the motion).
+  /// was moved towards a usable estimate (`online`, the updater's answer after the motion: its
+  /// refined estimate when usable, else its linear one).
   bool motion_accepted = false;
   bool handeye_updated = false;
   std::optional<calib::OnlineEstimate> online;
@@ -147,6 +156,10 @@ class ServoNode {
   void Publish(const ServoIteration& iteration, const Eigen::Matrix<double, 6, 1>& e_twist,
                std::int64_t command_utime);
   void RestartGoal();
+  const Goal& CurrentGoal() const;
+  // The step converged on the current goal: the next excitation goal, the next mission goal, or
+  // the end of the mission.
+  void NextGoal();
   void Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime, ServoIteration* iteration);
   void PublishHandEye(const calib::OnlineEstimate& online, std::int64_t utime);
 
@@ -161,6 +174,10 @@ class ServoNode {
   std::function<void(const ServoIteration&)> on_iteration_;
   ServoNodeCounters counters_;
   int goal_index_ = 0;
+  std::vector<Goal> excitation_goals_;  ///< the seed's initial motions, made from the first view
+  int excitation_index_ = -1;           ///< into excitation_goals_ while making them
+  std::int64_t excitation_start_utime_ = 0;  ///< image time the current one began
+  bool excitation_pending_ = false;          ///< make them at the next detection
   bool mission_complete_ = false;
   bool restart_goal_ = true;  ///< restart the law's smooth start at the next detection
   std::int64_t command_seq_ = 0;

@@ -1,13 +1,16 @@
 #include "sim/sim_robot.h"
 
 #include "calib/input_error.h"
+#include "calib/rotation.h"
 #include "calib/station_io.h"
 
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/robot/vpViper850.h>
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <utility>
 
@@ -55,7 +58,79 @@ Vector6d CameraToEndEffectorTwist(const Eigen::Isometry3d& eMc, const Vector6d& 
   return e_twist;
 }
 
+std::string Number(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+void ValidateCameraBumps(const std::vector<CameraBump>& bumps) {
+  for (size_t k = 0; k < bumps.size(); ++k) {
+    const CameraBump& bump = bumps[k];
+    const std::string name = "camera_bumps[" + std::to_string(k) + "]";
+    Require(std::isfinite(bump.time_s) && bump.time_s >= 0.0,
+            name + ".time_s must be finite and >= 0, got " + Number(bump.time_s));
+    if (k > 0) {
+      Require(bump.time_s >= bumps[k - 1].time_s,
+              name + ".time_s (" + Number(bump.time_s) + ") is before camera_bumps[" +
+                  std::to_string(k - 1) + "].time_s (" + Number(bumps[k - 1].time_s) +
+                  "): list the bumps in time order");
+    }
+    Require(bump.rotation_e.allFinite(), name + ".rotation_e must be finite");
+    Require(bump.rotation_e.norm() <= M_PI,
+            name + ".rotation_e: angle must be <= pi rad, got " + Number(bump.rotation_e.norm()));
+    Require(bump.translation_e.allFinite(), name + ".translation_e must be finite");
+    if (bump.eMc) {
+      Require(bump.rotation_e.isZero(0.0) && bump.translation_e.isZero(0.0),
+              name + ": give either eMc or a change (rotation_e, translation_e), not both");
+      calib::ValidatePose(*bump.eMc, "SimRobotOptions: " + name + ".eMc");
+    }
+  }
+}
+
+// A uniform sample of [0, 1) from 32 bits of the engine: the same on every platform, unlike
+// the std distributions.
+double UniformFromBits(std::mt19937& engine) {
+  return (static_cast<double>(engine()) + 0.5) * 0x1.0p-32;
+}
+
+Eigen::Vector3d UniformUnitVector(std::mt19937& engine) {
+  const double z = 2.0 * UniformFromBits(engine) - 1.0;
+  const double azimuth = 2.0 * M_PI * UniformFromBits(engine);
+  const double radius = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return Eigen::Vector3d(radius * std::cos(azimuth), radius * std::sin(azimuth), z);
+}
+
 }  // namespace
+
+Eigen::Isometry3d BumpedHandEye(const Eigen::Isometry3d& eMc, const CameraBump& bump) {
+  if (bump.eMc) return *bump.eMc;
+  Eigen::Isometry3d bumped = eMc;
+  bumped.linear() = calib::RotationExp(bump.rotation_e) * eMc.linear();
+  bumped.translation() = eMc.translation() + bump.translation_e;
+  return bumped;
+}
+
+CameraBump RandomCameraBump(double time_s, double angle_rad, double translation_m,
+                            std::uint32_t seed, int index) {
+  const auto require = [](bool condition, const std::string& message) {
+    if (!condition) throw InputError("RandomCameraBump: " + message);
+  };
+  require(std::isfinite(time_s) && time_s >= 0.0,
+          "time_s must be finite and >= 0, got " + Number(time_s));
+  require(std::isfinite(angle_rad) && angle_rad >= 0.0 && angle_rad <= M_PI,
+          "angle_rad must be in [0, pi], got " + Number(angle_rad));
+  require(std::isfinite(translation_m) && translation_m >= 0.0,
+          "translation_m must be finite and >= 0, got " + Number(translation_m));
+  require(index >= 0, "index must be >= 0, got " + std::to_string(index));
+  std::seed_seq sequence{seed, static_cast<std::uint32_t>(index), 0xb0a9'c0deU};
+  std::mt19937 engine(sequence);
+  CameraBump bump;
+  bump.time_s = time_s;
+  bump.rotation_e = angle_rad * UniformUnitVector(engine);
+  bump.translation_e = translation_m * UniformUnitVector(engine);
+  return bump;
+}
 
 Vector6d HomeJoints() {
   Vector6d q;
@@ -113,6 +188,10 @@ void ValidateSimRobotOptions(const SimRobotOptions& options) {
       "image_drop_fraction must be in [0, 1), got " + std::to_string(options.image_drop_fraction));
   RequireNonNegative(options.occlusion_start_s, "occlusion_start_s");
   RequireNonNegative(options.occlusion_duration_s, "occlusion_duration_s");
+  ValidateCameraBumps(options.camera_bumps);
+  Require(
+      std::isfinite(options.camera_time_offset_s) && std::abs(options.camera_time_offset_s) <= 1.0,
+      "camera_time_offset_s must be in [-1, 1] s, got " + Number(options.camera_time_offset_s));
 }
 
 bool DropsImage(const SimRobotOptions& options, int64_t slot) {
@@ -132,6 +211,7 @@ SimRobot::SimRobot(const SimRobotOptions& options)
     : options_(Validated(options)),
       fMo_(ResolvedfMo(options)),
       tool_eMc_(options.tool_eMc.value_or(options.eMc)),
+      eMc_(options.eMc),
       arm_(options.initial_joints, options.joint_velocity_limit_rad_s),
       kinematics_(std::make_unique<vpViper850>()),
       camera_(options.camera),
@@ -140,7 +220,10 @@ SimRobot::SimRobot(const SimRobotOptions& options)
       latency_us_(std::llround(options.command_latency_s * 1e6)),
       watchdog_us_(std::llround(options.watchdog_s * 1e6)),
       occlusion_start_us_(std::llround(options.occlusion_start_s * 1e6)),
-      occlusion_duration_us_(std::llround(options.occlusion_duration_s * 1e6)) {}
+      occlusion_duration_us_(std::llround(options.occlusion_duration_s * 1e6)),
+      camera_time_offset_us_(std::llround(options.camera_time_offset_s * 1e6)) {
+  ApplyDueCameraBumps();
+}
 
 SimRobot::~SimRobot() = default;
 
@@ -175,6 +258,25 @@ void SimRobot::Step() {
   arm_.Step(static_cast<double>(next_utime - now_utime_) * 1e-6);
   now_utime_ = next_utime;
   ++steps_since_start_;
+  ApplyDueCameraBumps();
+}
+
+void SimRobot::ApplyDueCameraBumps() {
+  const std::vector<CameraBump>& bumps = options_.camera_bumps;
+  for (; next_camera_bump_ < bumps.size(); ++next_camera_bump_) {
+    const CameraBump& bump = bumps[next_camera_bump_];
+    if (now_utime_ - clock_start_utime_ < std::llround(bump.time_s * 1e6)) break;
+    eMc_ = BumpedHandEye(eMc_, bump);
+    ++camera_bumps_applied_;
+    last_camera_bump_utime_ = now_utime_;
+  }
+}
+
+void SimRobot::BumpCamera(const Eigen::Isometry3d& eMc) {
+  calib::ValidatePose(eMc, "SimRobot::BumpCamera: eMc");
+  eMc_ = eMc;
+  ++camera_bumps_applied_;
+  last_camera_bump_utime_ = now_utime_;
 }
 
 void SimRobot::StepUntil(int64_t utime) {
@@ -193,6 +295,7 @@ void SimRobot::RestartClockAt(int64_t utime) {
   clock_start_utime_ = utime;
   steps_since_start_ = 0;
   now_utime_ = utime;
+  ApplyDueCameraBumps();
 }
 
 Verdict SimRobot::ReceiveCommand(const Command& command) {
@@ -233,10 +336,10 @@ eyeloop_msgs::robot_state_t SimRobot::State() {
 }
 
 eyeloop_msgs::camera_image_t SimRobot::Image() {
-  return ToCameraImage(camera_.Render(ImagedcMo()), now_utime_, ++image_seq_);
+  return ToCameraImage(camera_.Render(ImagedcMo()), CameraStampUtime(now_utime_), ++image_seq_);
 }
 
-Eigen::Isometry3d SimRobot::TruecMo() const { return (arm_.fMe() * options_.eMc).inverse() * fMo_; }
+Eigen::Isometry3d SimRobot::TruecMo() const { return (arm_.fMe() * eMc_).inverse() * fMo_; }
 
 bool SimRobot::TagOccluded() const {
   const int64_t since_start = now_utime_ - clock_start_utime_;

@@ -20,11 +20,13 @@
 
 #include <Eigen/Geometry>
 
+#include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <memory>
 #include <optional>
 #include <random>
+#include <vector>
 
 class vpViper850;
 
@@ -41,6 +43,41 @@ Vector6d HomeJoints();
 /// cto = (0, 0, 0.5) m, cRo = diag(1, -1, -1).
 Eigen::Isometry3d NominalcMo();
 
+/// A knock that moves the camera on its mount during a run (a fault, for testing a servo that
+/// recalibrates online). From the bump on, the camera's true pose on the flange is
+/// BumpedHandEye(eMc before the bump, bump): the camera renders from there and
+/// SimRobot::TrueeMc() returns it. The arm, fMo and the controller's tool_eMc do not change (the
+/// controller is not told of the knock).
+struct CameraBump {
+  /// When: simulated seconds after the clock's start (SimRobot::clock_start_utime), rounded to
+  /// whole microseconds; the bump takes effect at the first physics step at or after it (at the
+  /// construction for 0); >= 0.
+  double time_s = 0.0;
+  /// The camera turned about its own optical centre, as an angle-axis vector (axis * angle) in
+  /// the end-effector frame e: eRc_new = exp([rotation_e]x) * eRc, rad; angle <= pi.
+  Eigen::Vector3d rotation_e = Eigen::Vector3d::Zero();
+  /// The optical centre moved, in the end-effector frame e: etc_new = etc + translation_e, m.
+  Eigen::Vector3d translation_e = Eigen::Vector3d::Zero();
+  /// Instead of the change above (then both zero): the camera's new pose on the flange itself.
+  std::optional<Eigen::Isometry3d> eMc;
+};
+
+/// The camera's pose on the flange after `bump` (its time_s is not used), from `eMc` before it:
+/// *bump.eMc when given; otherwise the rotation exp([rotation_e]x) * eRc and the translation
+/// etc + translation_e (as a composition, eMc_new = T(etc + translation_e) * R(rotation_e) *
+/// T(-etc) * eMc, T a translation and R a rotation in e). Precondition: `bump` passes
+/// ValidateSimRobotOptions' checks of camera_bumps.
+Eigen::Isometry3d BumpedHandEye(const Eigen::Isometry3d& eMc, const CameraBump& bump);
+
+/// A bump at `time_s` (s) that turns the camera by `angle_rad` (rad, [0, pi]) about an axis and
+/// moves its optical centre by `translation_m` (m, >= 0) along a direction, the axis and the
+/// direction independent and uniform on the unit sphere of the end-effector frame, drawn from
+/// (`seed`, `index`) alone (std::seed_seq and std::mt19937, no std distribution): the same
+/// arguments give the same bump on every platform. `index` tells apart the bumps of one list.
+/// @throws InputError "RandomCameraBump: ..." naming an argument out of range or not finite.
+CameraBump RandomCameraBump(double time_s, double angle_rad, double translation_m,
+                            std::uint32_t seed, int index = 0);
+
 /// How the simulated robot and camera are built and run. The defaults make a working scene:
 /// at HomeJoints the camera sees the tag centred, upright, 0.5 m away.
 struct SimRobotOptions {
@@ -49,12 +86,14 @@ struct SimRobotOptions {
   /// The true hand-eye transform: pose of the camera c in the end-effector frame e. Default
   /// sim::DefaultHandEye(1): the camera 10.3 cm off the flange (etc = (4.6, -2.1, 9.0) cm),
   /// rotated about 90 degrees about the flange's z and a little about x and y. The servo is not
-  /// told it.
+  /// told it. This is the mount at the start: camera_bumps change it during the run
+  /// (SimRobot::TrueeMc() is the current one).
   Eigen::Isometry3d eMc = DefaultHandEye(1);
   /// The tag pose in the base frame. Empty: fMe(initial_joints) * eMc * NominalcMo().
   std::optional<Eigen::Isometry3d> fMo;
   /// The tool frame the robot's controller converts FRAME_CAMERA commands with (eMc as the
-  /// controller was configured). Empty: the true eMc, a perfectly configured controller. The
+  /// controller was configured). Empty: the eMc above, a perfectly configured controller (a
+  /// camera bump does not reconfigure it). The
   /// servo sends FRAME_END_EFFECTOR commands, so it never relies on this.
   std::optional<Eigen::Isometry3d> tool_eMc;
   /// The camera (image size, intrinsics, tag id and size, image noise; its own noise seed).
@@ -85,6 +124,20 @@ struct SimRobotOptions {
   /// >= 0; a duration of 0 never occludes it.
   double occlusion_start_s = 0.0;
   double occlusion_duration_s = 0.0;
+  /// The camera knocked on its mount (CameraBump), in time order: time_s non-decreasing, bumps
+  /// at the same time applied in the list's order, each to the eMc the previous one left.
+  /// Empty: the camera never moves on the flange.
+  std::vector<CameraBump> camera_bumps;
+  /// The camera's clock is not the robot's (or a constant transport delay is stamped in): every
+  /// image is stamped with its capture time on the robot's clock plus this offset, s (rounded
+  /// to whole microseconds); in [-1, 1], may be negative. The robot's clock stays the truth:
+  /// the schedules (image slots, occlusion, bumps), the watchdog and the command gate run on
+  /// it, so a servo that stamps its commands with the image's utime (sim/sim_robot_node.h)
+  /// sends commands shifted by the same offset, and the gate refuses them as stale below
+  /// -messages::kCommandTimeoutS (or from the future beyond CommandGateOptions::future_s = 1
+  /// s). The bound: a larger offset is no clock skew but another clock (the servo takes it for
+  /// a restarted camera), and in lockstep the first images would be stamped before the epoch.
+  double camera_time_offset_s = 0.0;
 };
 
 /// Whether image slot `slot` (0, 1, ... since the clock's start) is dropped under `options`'
@@ -96,7 +149,10 @@ eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utim
 
 /// @throws InputError "SimRobotOptions: <option> ..." naming the first option out of range or
 ///         not finite (a pose that fails calib::ValidatePose, a rate <= 0 or, for state and
-///         camera, above physics_rate_hz, a negative latency or noise, ...).
+///         camera, above physics_rate_hz, a negative latency or noise, a camera bump before the
+///         one listed ahead of it or giving both eMc and a change, a camera time offset beyond
+///         1 s, ...), e.g. "SimRobotOptions: camera_bumps[1].time_s (0.5) is before
+///         camera_bumps[0].time_s (2): list the bumps in time order".
 void ValidateSimRobotOptions(const SimRobotOptions& options);
 
 /// The simulated robot and camera, stepped in simulated time by its caller.
@@ -106,7 +162,8 @@ void ValidateSimRobotOptions(const SimRobotOptions& options);
 /// effect time has come (acceptance time + command_latency_s): the arm follows the last one's
 /// end-effector twist, recomputing the joint velocities through eJe at every step; (2) the
 /// watchdog: when the last command took effect watchdog_s ago or more, the arm stops and stays
-/// still until a new command takes effect.
+/// still until a new command takes effect; then (3) applying the camera bumps
+/// (SimRobotOptions::camera_bumps) due at the new time.
 ///
 /// Not thread-safe.
 class SimRobot {
@@ -132,6 +189,8 @@ class SimRobot {
   void StepUntil(int64_t utime);
   /// Moves the clock to `utime` without simulating the time in between: the arm stops, pending
   /// commands are dropped. The real-time mode starts the clock at the wall clock with it.
+  /// Camera bumps already applied stay; those still to come are timed from the new start (and
+  /// those due at it, time_s 0, are applied).
   /// @throws InputError when utime < now_utime().
   void RestartClockAt(int64_t utime);
 
@@ -147,9 +206,24 @@ class SimRobot {
   /// The robot state at now_utime(): noisy joint positions (encoder_noise_rad), the true joint
   /// velocities, fMe of the noisy joints; seq counts the states made, from 1.
   eyeloop_msgs::robot_state_t State();
-  /// The image seen at the current pose (ImagedcMo()), stamped now_utime(), as ToCameraImage
-  /// makes it; seq counts the images made, from 1.
+  /// The image seen at the current pose (ImagedcMo()), stamped CameraStampUtime(now_utime()),
+  /// as ToCameraImage makes it; seq counts the images made, from 1.
   eyeloop_msgs::camera_image_t Image();
+  /// The utime an image captured at `capture_utime` of the robot's clock is stamped with:
+  /// capture_utime + camera_time_offset_s, us.
+  int64_t CameraStampUtime(int64_t capture_utime) const {
+    return capture_utime + camera_time_offset_us_;
+  }
+
+  /// Bumps the camera now: from now on it renders from `eMc` and TrueeMc() returns it (for a
+  /// change, pass BumpedHandEye(TrueeMc(), change)). Scheduled camera_bumps still to come
+  /// apply on top of it. Counted with the scheduled ones.
+  /// @throws InputError "SimRobot::BumpCamera: eMc: ..." when eMc fails calib::ValidatePose.
+  void BumpCamera(const Eigen::Isometry3d& eMc);
+  /// Camera bumps applied so far: the scheduled ones due and BumpCamera's.
+  int64_t camera_bumps_applied() const { return camera_bumps_applied_; }
+  /// The clock when the camera was last bumped, or 0 before the first bump, us.
+  int64_t last_camera_bump_utime() const { return last_camera_bump_utime_; }
 
   /// The clock's start: kStartUtime, or the last RestartClockAt, us.
   int64_t clock_start_utime() const { return clock_start_utime_; }
@@ -163,8 +237,10 @@ class SimRobot {
   const Vector6d& TrueJoints() const { return arm_.q(); }
   const Vector6d& TrueJointVelocities() const { return arm_.qdot(); }
   Eigen::Isometry3d TruefMe() const { return arm_.fMe(); }
-  const Eigen::Isometry3d& TrueeMc() const { return options_.eMc; }
-  /// inv(fMe * eMc) * fMo.
+  /// The camera's true pose on the flange now: options().eMc until the first camera bump, the
+  /// bumped one after it (the reference follows later bumps).
+  const Eigen::Isometry3d& TrueeMc() const { return eMc_; }
+  /// inv(fMe * TrueeMc()) * fMo.
   Eigen::Isometry3d TruecMo() const;
   const Eigen::Isometry3d& fMo() const { return fMo_; }
   const Eigen::Isometry3d& tool_eMc() const { return tool_eMc_; }
@@ -196,8 +272,11 @@ class SimRobot {
     Vector6d e_twist;
   };
 
+  void ApplyDueCameraBumps();
+
   SimRobotOptions options_;
   Eigen::Isometry3d fMo_, tool_eMc_;
+  Eigen::Isometry3d eMc_;  // the camera's pose on the flange now (bumps applied)
   ViperArm arm_;
   std::unique_ptr<vpViper850> kinematics_;  // fMe of the noisy joints
   TagCamera camera_;
@@ -217,6 +296,10 @@ class SimRobot {
   int64_t last_effected_receipt_utime_ = 0;
   int64_t last_motion_utime_ = 0;
   int64_t occlusion_start_us_, occlusion_duration_us_;
+  int64_t camera_time_offset_us_;
+  size_t next_camera_bump_ = 0;  // options_.camera_bumps[next_camera_bump_] is still to come
+  int64_t camera_bumps_applied_ = 0;
+  int64_t last_camera_bump_utime_ = 0;
   int64_t state_seq_ = 0;
   int64_t image_seq_ = 0;
 };

@@ -6,6 +6,7 @@
 #include <sys/select.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -124,13 +125,15 @@ int64_t SimRobotNode::AdvanceToNextImage() {
     robot_.Step();
   }
   if (robot_.TagOccluded()) ++images_occluded_;
+  // The slots run on the robot's clock; the image carries the camera's stamp.
+  const int64_t capture_utime = robot_.now_utime();
   eyeloop_msgs::camera_image_t image = robot_.Image();
   image.seq = images_published_ + 1;
   lcm_.publish(messages::kCameraImageChannel, &image);
   ++images_published_;
   do {
     ++image_index_;
-  } while (DueUtime(schedule_start_utime_, image_index_, rate_hz) <= image.utime);
+  } while (DueUtime(schedule_start_utime_, image_index_, rate_hz) <= capture_utime);
   return image.utime;
 }
 
@@ -149,7 +152,10 @@ void SimRobotNode::RunLockstep(const std::atomic<bool>& stop, double max_wait_s)
       if (remaining_ms <= 0.0) break;
       // At most 50 ms at a time, to see `stop`.
       const int timeout_ms = static_cast<int>(std::clamp(std::ceil(remaining_ms), 1.0, 50.0));
-      if (lcm_.handleTimeout(timeout_ms) < 0) {
+      // A signal (the Ctrl-C that sets `stop`) interrupts LCM's select with EINTR: not a
+      // failure; the loop looks at `stop` again.
+      errno = 0;
+      if (lcm_.handleTimeout(timeout_ms) < 0 && errno != EINTR) {
         throw std::runtime_error("SimRobotNode::RunLockstep: LCM failed to handle messages");
       }
     }
@@ -224,7 +230,7 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
         std::lock_guard<std::mutex> lock(mutex_);
         cMo = robot_.ImagedcMo();
         occluded = robot_.TagOccluded();
-        utime = robot_.now_utime();
+        utime = robot_.CameraStampUtime(robot_.now_utime());
       }
       const auto render_start = SteadyClock::now();
       vision::GrayImage image = running() ? camera.Render(cMo) : vision::GrayImage();

@@ -53,6 +53,20 @@ struct RealTimeStatistics {
 ///    time has passed (then it goes on anyway, and without commands the watchdog stops the arm
 ///    watchdog_s later in simulated time).
 ///
+/// Camera clock offset (SimRobotOptions::camera_time_offset_s): the image carries the skewed
+/// stamp, capture time on the robot's clock + offset; the robot's clock stays the truth. The
+/// protocol is unchanged: RunLockstep waits for a command stamped at or after the image's stamp
+/// (both on the camera's clock, so the offset cancels) and AdvanceToNextImage returns the
+/// stamp; the image slots, the states' utimes, the watchdog and the command gate run on the
+/// robot's clock. A servo that stamps its commands with the image's utime plus its processing
+/// time therefore sends them `offset` off the robot's clock: the gate accepts them while
+/// -kCommandTimeoutS <= offset + processing time <= its future_s (1 s), and refuses them as
+/// stale below (a fault the servo must be told of: the arm stays still, and RunLockstep waits
+/// max_wait_s for each image in vain).
+/// (eyeloop's servo also drops images more than its late_frame_s (0.1 s) older than the robot
+/// state and waits for the robot when they differ by more than robot_timeout_s (0.5 s), so it
+/// servos for offsets in about (-0.1, 0.5] s.)
+///
 /// Real time: RunRealTime() makes the robot's clock follow the wall clock (utime = microseconds
 /// since the Unix epoch, so that a servo in another process stamping commands with the image's
 /// utime plus its processing time is consistent). The calling thread steps the physics to the
@@ -63,13 +77,15 @@ struct RealTimeStatistics {
 /// on this project's 2-core machine (3 s runs, default options: 640x480, 16 rays per pixel):
 /// rendering took 19 ms per image before TagCamera's noise became a table lookup (now 11-15 ms,
 /// docs/servo_loop.md), and both one and two rendering threads give 200.0 states/s and 30.0
-/// images/s; with two other processes keeping both cores busy, rendering took 32-40 ms and one thread
-/// gives 29.7 images/s (a slot skipped), two threads 30.0 images/s (hence the default 2). An
+/// images/s; with two other processes keeping both cores busy, rendering took 32-40 ms and one
+/// thread gives 29.7 images/s (a slot skipped), two threads 30.0 images/s (hence the default 2). An
 /// image is published about one render time after its utime.
 ///
 /// Faults (SimRobotOptions): the image slots DropsImage picks are neither rendered nor
 /// published, in both modes (in lockstep the node goes on to the next slot); while the tag is
-/// occluded the images show background and noise only.
+/// occluded the images show background and noise only; after a camera bump the images are
+/// rendered from the bumped eMc (in real time from the first image snapshotted after it); the
+/// images' stamps are shifted by camera_time_offset_s (above), in both modes.
 ///
 /// Images' seq counts the node's images from 1, in both modes. The rendering threads' cameras
 /// have noise seeds camera.seed + i, so real-time images are not reproducible (lockstep ones
@@ -86,8 +102,9 @@ class SimRobotNode {
   SimRobotNode& operator=(const SimRobotNode&) = delete;
 
   /// Lockstep, in process: steps until the next image is due, publishing the states due on the
-  /// way, publishes the image and returns its utime. The first call publishes the first state
-  /// and image without stepping. Slots DropsImage picks are stepped past, not published.
+  /// way, publishes the image and returns its utime (the stamp it carries: the robot's time at
+  /// capture plus camera_time_offset_s). The first call publishes the first state and image
+  /// without stepping. Slots DropsImage picks are stepped past, not published.
   int64_t AdvanceToNextImage();
 
   /// Lockstep, for a separate process: until `stop`, AdvanceToNextImage() and then handle LCM

@@ -75,6 +75,8 @@ eyeloop_add_test(servo/mission_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/pose_history_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/tag_tracker_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/servo_node_test LIBRARIES eyeloop::servo eyeloop::sim)
+eyeloop_add_test(servo/excitation_test LIBRARIES eyeloop::servo)
+eyeloop_add_test(servo/recalibration_test LIBRARIES eyeloop::servo eyeloop::sim)
 
 # eyeloop simrobot and eyeloop servo as separate processes over udpm://, in real time: each test
 # runs alone (RUN_SERIAL), so that other tests do not load the cores under its processes.
@@ -89,3 +91,12 @@ add_dependencies(app_multi_process_test eyeloop)
 eyeloop_add_test(calib/linear_system_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/keyframes_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/online_handeye_test LIBRARIES eyeloop::calib eyeloop::sim nlohmann_json::nlohmann_json)
+eyeloop_add_test(calib/station_window_test LIBRARIES eyeloop::calib eyeloop::sim)
+
+# Calibration from an LCM log of a mission, the camera-to-robot time offset, the LCM recorder.
+eyeloop_add_test(calib/time_offset_test LIBRARIES eyeloop::calib)
+eyeloop_add_test(servo/log_stations_test LIBRARIES eyeloop::servo eyeloop::sim)
+target_link_libraries(app_calibrate_command_test PRIVATE eyeloop::sim)
+eyeloop_add_test(app/lcm_recorder_test LIBRARIES eyeloop::servo eyeloop::sim)
+target_sources(app_lcm_recorder_test PRIVATE ${PROJECT_SOURCE_DIR}/app/lcm_recorder.cc)
+target_include_directories(app_lcm_recorder_test PRIVATE ${PROJECT_SOURCE_DIR})

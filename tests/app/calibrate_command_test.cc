@@ -4,6 +4,7 @@
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/sim_log.h"
 
 #include <gtest/gtest.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -163,6 +164,93 @@ TEST_F(CalibrateCommandTest, CommonScaleIsReported) {
   const nlohmann::json json = ReadJson("out.json");
   EXPECT_NEAR(json["scale"].get<double>(), 3.0, 1e-8);
   EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), eMc_, 1e-8, 1e-8));
+}
+
+// --lcm-log: a simulated mission recorded with lcm::LogFile, its images stamped 20 ms late.
+TEST_F(CalibrateCommandTest, LcmLogGivesEMcAndTheTimeOffset) {
+  test::SimLogOptions sim_options;
+  sim_options.image_stamp_delay_s = 0.020;
+  const test::SimLog sim = test::WriteSimLog(Path("mission.lcm"), sim_options);
+  const test::CommandResult result =
+      Run("calibrate", {"--lcm-log", Path("mission.lcm"), "--sim-camera", "--estimate-time-offset",
+                        "0.1", "--json", Path("out.json")});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  EXPECT_NE(result.out.find("time offset: -0.02"), std::string::npos) << result.out;
+  const nlohmann::json json = ReadJson("out.json");
+  EXPECT_EQ(json["observability"], "full");
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), sim.true_eMc, 1e-3, 1e-3));
+  const nlohmann::json& log = json["log"];
+  EXPECT_EQ(log["images"].get<long>(), static_cast<long>(sim.images.size()));
+  EXPECT_EQ(log["robot_states"].get<long>(), sim.robot_states);
+  EXPECT_EQ(log["other_channel_events"].get<long>(), 1);
+  EXPECT_EQ(json["stations"], log["images_with_tag"]);
+  EXPECT_EQ(log["station_image_utimes"].size(), log["images_with_tag"].get<size_t>());
+  const nlohmann::json& offset = log["time_offset"];
+  EXPECT_TRUE(offset["estimated"].get<bool>());
+  ASSERT_TRUE(offset["determined"].get<bool>()) << offset.dump();
+  EXPECT_NEAR(offset["offset_s"].get<double>(), -0.020, 5e-4);
+  EXPECT_GT(offset["sigma_s"].get<double>(), 0.0);
+  EXPECT_LT(offset["sigma_s"].get<double>(), 5e-4);
+  EXPECT_EQ(offset["search_range_s"].get<double>(), 0.1);
+
+  // A known offset applied instead: the same answer, nothing estimated.
+  const test::CommandResult applied =
+      Run("calibrate", {"--lcm-log", Path("mission.lcm"), "--sim-camera", "--time-offset", "-0.02",
+                        "--json", Path("applied.json")});
+  ASSERT_EQ(applied.exit_code, 0) << applied.err;
+  const nlohmann::json applied_json = ReadJson("applied.json");
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(applied_json["eMc"]), sim.true_eMc, 1e-3, 1e-3));
+  EXPECT_EQ(applied_json["log"]["time_offset"]["applied_s"].get<double>(), -0.02);
+  EXPECT_FALSE(applied_json["log"]["time_offset"]["estimated"].get<bool>());
+  EXPECT_FALSE(applied_json["log"]["time_offset"].contains("offset_s"));
+}
+
+TEST_F(CalibrateCommandTest, StillRobotLogExits3WithTheOffsetUndetermined) {
+  test::SimLogOptions sim_options;
+  sim_options.duration_s = 1.0;
+  sim_options.peak_angular_velocity.setZero();
+  test::WriteSimLog(Path("still.lcm"), sim_options);
+  const test::CommandResult result = Run(
+      "calibrate", {"--lcm-log", Path("still.lcm"), "--intrinsics", "600,600,320,240", "--tag-size",
+                    "0.08", "--estimate-time-offset", "0.1", "--json", Path("out.json")});
+  EXPECT_EQ(result.exit_code, 3) << result.out << result.err;
+  EXPECT_NE(result.out.find("\ntime offset not determined: it needs the hand-eye transform"),
+            std::string::npos)
+      << result.out;
+  const nlohmann::json json = ReadJson("out.json");
+  EXPECT_EQ(json["observability"], "unobservable");
+  const nlohmann::json& offset = json["log"]["time_offset"];
+  EXPECT_FALSE(offset["determined"].get<bool>());
+  EXPECT_TRUE(offset["offset_s"].is_null());
+  EXPECT_TRUE(offset["sigma_s"].is_null());
+  EXPECT_NE(offset["message"].get<std::string>().find("not determined"), std::string::npos)
+      << offset["message"];
+}
+
+TEST_F(CalibrateCommandTest, LcmLogUsageErrorsExit2WithTheReason) {
+  const std::string csv = WriteStations(GeneralPoses(4), "s.csv");
+  std::ofstream(Path("text.lcm")) << "not a log\n";
+  const struct {
+    std::vector<std::string> arguments;
+    std::string message;
+  } cases[] = {
+      {{csv, "--lcm-log", Path("text.lcm"), "--sim-camera"}, "either INPUT or --lcm-log"},
+      {{csv, "--tag-size", "0.08"}, "--tag-size applies only with --lcm-log"},
+      {{csv, "--estimate-time-offset", "0.1"}, "--estimate-time-offset applies only"},
+      {{"--lcm-log", Path("text.lcm")}, "needs the camera's intrinsics"},
+      {{"--lcm-log", Path("text.lcm"), "--sim-camera", "--intrinsics", "600,600,320,240"},
+       "exactly one of"},
+      {{"--lcm-log", Path("text.lcm"), "--intrinsics", "600,600,320,240"}, "--tag-size M"},
+      {{"--lcm-log", Path("text.lcm"), "--sim-camera", "--estimate-time-offset", "-1"},
+       "--estimate-time-offset: the search range must be > 0"},
+      {{"--lcm-log", Path("missing.lcm"), "--sim-camera"}, "missing.lcm: no such file"},
+      {{"--lcm-log", Path("text.lcm"), "--sim-camera"}, "text.lcm: not an LCM log"},
+  };
+  for (const auto& [arguments, message] : cases) {
+    const test::CommandResult result = Run("calibrate", arguments);
+    EXPECT_EQ(result.exit_code, 2) << message << ": " << result.out << result.err;
+    EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
+  }
 }
 
 TEST_F(CalibrateCommandTest, HelpExits0) {

@@ -2,7 +2,8 @@
 // network namespace each test makes (no packet leaves the machine): real 640x480 images over
 // LCM, the real-time simulator, the servo converging to the goal as the simulator's truth
 // measures it; then the faults: the servo killed mid-motion, the robot restarted, 30 % of the
-// frames dropped, 100 ms of command latency, the tag occluded for a second.
+// frames dropped, 100 ms of command latency, the tag occluded for a second; and the online
+// recalibration from a wrong eMc resumed from its state file by a servo killed and restarted.
 //
 // Each test writes a bash script that starts the processes and an observer, `lcm-logger` on the
 // state, command and status channels (not the images), and runs it under `unshare -n`. The
@@ -12,6 +13,7 @@
 // Times: the simulator's clock in real time is microseconds since the Unix epoch (the wall
 // clock), as are the observer's receive timestamps, so both can be compared within the clock
 // readings' jitter (about a millisecond).
+#include "calib/online_handeye.h"
 #include "calib/station_io.h"
 #include "messages/channels.h"
 #include "servo/servo_node.h"
@@ -34,6 +36,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -76,6 +79,40 @@ Eigen::Isometry3d PoseFromJson(const nlohmann::json& json) {
 // How far the simulator's true tag pose at the end of its run is from the goal.
 servo::TagPoseError TrueErrorAtEnd(const nlohmann::json& robot_report) {
   return servo::MeasureTagPoseError(PoseFromJson(robot_report.at("true_cMo")), Goal());
+}
+
+// How far a hand-eye transform is from another: rotation angle (rad), camera centres (m).
+struct HandEyeDistance {
+  double rotation_rad;
+  double translation_m;
+};
+HandEyeDistance Distance(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& truth) {
+  return {Eigen::AngleAxisd(eMc.linear().transpose() * truth.linear()).angle(),
+          (eMc.translation() - truth.translation()).norm()};
+}
+
+// The simulator's true eMc turned by `degrees` about a seeded axis and shifted by `millimetres`
+// along a seeded direction, as eyeloop demo makes its wrong initial eMc (a camera knocked on its
+// mount after the calibration).
+Eigen::Isometry3d WrongHandEye(double degrees, double millimetres) {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  const Eigen::Vector3d shift = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  Eigen::Isometry3d eMc = sim::SimRobotOptions().eMc;
+  eMc.linear() = eMc.linear() * Eigen::AngleAxisd(degrees * kDegree, axis).toRotationMatrix();
+  eMc.translation() += 1e-3 * millimetres * shift;
+  return eMc;
+}
+
+// `eMc` as eyeloop calibrate --json writes it, for eyeloop servo --eMc.
+void WriteHandEye(const std::string& path, const Eigen::Isometry3d& eMc) {
+  const Eigen::Vector4d q = calib::QuaternionWxyz(eMc.linear());
+  const nlohmann::json file = {
+      {"eMc",
+       {{"translation", {eMc.translation().x(), eMc.translation().y(), eMc.translation().z()}},
+        {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}}}};
+  std::ofstream(path) << file.dump(2) << "\n";
 }
 
 std::int64_t Utime(const nlohmann::json& report, const char* key) {
@@ -136,14 +173,8 @@ class MultiProcessTest : public test::CliFixture {
     ASSERT_EQ(std::system("command -v lcm-logger >/dev/null 2>&1"), 0)
         << "lcm-logger (Debian package liblcm-bin, which also gives lcm-gen) is not on PATH";
     // The servo is given the true hand-eye transform: these tests are about the processes and
-    // the link between them, not the calibration.
-    const Eigen::Isometry3d eMc = sim::SimRobotOptions().eMc;
-    const Eigen::Vector4d q = calib::QuaternionWxyz(eMc.linear());
-    const nlohmann::json file = {
-        {"eMc",
-         {{"translation", {eMc.translation().x(), eMc.translation().y(), eMc.translation().z()}},
-          {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}}}};
-    std::ofstream(Path("eMc.json")) << file.dump(2) << "\n";
+    // the link between them, not the calibration (but for the recalibration test's).
+    WriteHandEye(Path("eMc.json"), sim::SimRobotOptions().eMc);
   }
 
   // `eyeloop simrobot` in real time, its report in NAME.json, its output in NAME.out.
@@ -151,14 +182,15 @@ class MultiProcessTest : public test::CliFixture {
     return "\"$EYELOOP\" simrobot --lcm-url \"$URL\" --mode real-time --duration 60 --report " +
            name + ".json " + options + " >" + name + ".out 2>&1";
   }
-  // `eyeloop servo` to Goal(), its report in servo.json, its output in servo.out: quiet, or
+  // `eyeloop servo` to Goal(), its report in NAME.json, its output in NAME.out: quiet, or
   // line-buffered progress lines (one per 0.5 s of images, "... mm, ... deg") that the scene's
-  // wait_servoing reads.
-  static std::string Servo(bool progress = false) {
-    return std::string(progress ? "stdbuf -oL " : "") +
-           "\"$EYELOOP\" servo --eMc eMc.json --goal " + PoseText(Goal()) +
-           " --lcm-url \"$URL\" --timeout 40 --report servo.json --log servo.csv" +
-           (progress ? "" : " --quiet") + " >servo.out 2>&1";
+  // wait_servoing reads. `options` replace the true eMc and Goal().
+  static std::string Servo(bool progress = false, const std::string& name = "servo",
+                           const std::string& options = "") {
+    return std::string(progress ? "stdbuf -oL " : "") + "\"$EYELOOP\" servo " +
+           (options.empty() ? "--eMc eMc.json --goal " + PoseText(Goal()) : options) +
+           " --lcm-url \"$URL\" --timeout 40 --report " + name + ".json --log " + name + ".csv" +
+           (progress ? "" : " --quiet") + " >" + name + ".out 2>&1";
   }
 
   // Runs `body` (bash, in the test's folder, with $EYELOOP and $URL set and the observer
@@ -179,10 +211,19 @@ class MultiProcessTest : public test::CliFixture {
            << "  done\n"
            << "  return 1\n"
            << "}\n"
-           // Waits (at most 30 s) until the servo has subscribed and is waiting for the robot.
+           // Waits (at most 30 s) until the servo writing to FILE (default servo.out) has
+           // subscribed and is waiting for the robot.
            << "wait_servo_ready() {\n"
            << "  for i in $(seq 600); do\n"
-           << "    grep -q '^eyeloop servo: session' servo.out 2>/dev/null && return 0\n"
+           << "    grep -q '^eyeloop servo: session' \"${1:-servo.out}\" 2>/dev/null && return 0\n"
+           << "    sleep 0.05\n"
+           << "  done\n"
+           << "  return 1\n"
+           << "}\n"
+           // Waits (at most 60 s) until FILE has a line with PATTERN (grep -E).
+           << "wait_line() {\n"
+           << "  for i in $(seq 1200); do\n"
+           << "    grep -qE \"$2\" \"$1\" 2>/dev/null && return 0\n"
            << "    sleep 0.05\n"
            << "  done\n"
            << "  return 1\n"
@@ -261,13 +302,14 @@ class MultiProcessTest : public test::CliFixture {
 
   // A loaded machine delays images (rendering, detection) and so the commands that answer
   // them; the robot's gate refuses those older than 100 ms as stale, as designed. No command
-  // may be refused for any other reason.
-  static void ExpectOnlyStaleRefusals(const nlohmann::json& robot) {
+  // may be refused for any other reason (but `also_allowed`).
+  static void ExpectOnlyStaleRefusals(const nlohmann::json& robot,
+                                      const std::string& also_allowed = "") {
     long stale = 0;
     for (const auto& [reason, count] : robot.at("commands_refused").items()) {
       if (reason == "stale") {
         stale = count.get<long>();
-      } else {
+      } else if (reason != also_allowed) {
         EXPECT_EQ(count.get<long>(), 0) << "commands refused as " << reason;
       }
     }
@@ -570,6 +612,198 @@ TEST_F(MultiProcessTest, StopsWhileTheTagIsOccludedThenResumes) {
     }
   }
   EXPECT_EQ(nonzero_commands_during, 0);
+}
+
+// The recalibration test's mission: the camera turned about the tag's centre by 15 degrees
+// about its x axis, then about its y axis (from the start view, sim::NominalcMo), then Goal().
+// Rotations about two axes determine eMc; these directions keep the Viper's joints inside
+// their limits from its home pose.
+std::string RecalibrationMission() {
+  const auto turned = [](const Eigen::Vector3d& axis, double degrees) {
+    // The camera c' turned by R about the tag's centre p: cMc' = (R, p - R p).
+    const Eigen::Isometry3d cMo = sim::NominalcMo();
+    Eigen::Isometry3d cMc_turned = Eigen::Isometry3d::Identity();
+    cMc_turned.linear() = Eigen::AngleAxisd(degrees * kDegree, axis).toRotationMatrix();
+    cMc_turned.translation() = cMo.translation() - cMc_turned.linear() * cMo.translation();
+    return cMc_turned.inverse() * cMo;
+  };
+  nlohmann::json goals = nlohmann::json::array();
+  for (const auto& [name, cdMo] : {std::pair<std::string, Eigen::Isometry3d>{
+                                       "turned about x", turned(Eigen::Vector3d::UnitX(), -15.0)},
+                                   {"turned about y", turned(Eigen::Vector3d::UnitY(), 15.0)},
+                                   {"goal", Goal()}}) {
+    const Eigen::Vector4d q = calib::QuaternionWxyz(cdMo.linear());
+    goals.push_back({{"name", name},
+                     {"cdMo",
+                      {{"translation",
+                        {cdMo.translation().x(), cdMo.translation().y(), cdMo.translation().z()}},
+                       {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}}}});
+  }
+  return nlohmann::json({{"goals", goals}}).dump(2) + "\n";
+}
+
+TEST_F(MultiProcessTest, RecalibrationResumesFromItsStateWhenTheServoIsRestarted) {
+  // The servo starts 5 degrees and 20 mm off the true eMc and recalibrates online (default
+  // thresholds and steps) on RecalibrationMission(), instead of the servo's own initial motions
+  // (--excitation 0), with gain 2 /s to halve the time (real time). It is killed (SIGKILL: no
+  // chance to save anything on the way out) after its first eMc update, restarted with the
+  // same state file, and completes the mission.
+  const Eigen::Isometry3d true_eMc = sim::SimRobotOptions().eMc;
+  const Eigen::Isometry3d wrong_eMc = WrongHandEye(5.0, 20.0);
+  WriteHandEye(Path("wrong_eMc.json"), wrong_eMc);
+  std::ofstream(Path("mission.json")) << RecalibrationMission();
+  const std::string options =
+      "--eMc wrong_eMc.json --mission mission.json --gain 2 --recalibration-state state.json "
+      "--excitation 0";
+  RunScene(Servo(true, "servo1", options) +
+           " & servo=$!\n"
+           "wait_servo_ready servo1.out\n" +
+           Robot("robot") +
+           " & robot=$!\n"
+           "wait_line servo1.out 'eMc update'\n"
+           "kill -KILL $servo; wait $servo; echo $? >servo1.rc\n"
+           "cp state.json state_at_kill.json\n" +
+           Servo(true, "servo2", options) +
+           " & servo=$!\n"
+           "wait $servo; echo $? >servo2.rc\n"
+           "kill -TERM $robot; wait $robot; echo $? >robot.rc");
+  ASSERT_EQ(ExitCode("servo1"), 128 + SIGKILL) << "the servo ended before it was killed\n"
+                                               << Outputs({"servo1", "robot"});
+  ASSERT_EQ(ExitCode("servo2"), 0) << Outputs({"servo1", "servo2", "robot"});
+  ASSERT_EQ(ExitCode("robot"), 0) << Outputs({"robot"});
+
+  // What the first servo left: some motions, an estimate usable and better than where it
+  // started.
+  const calib::OnlineHandEye at_kill = calib::OnlineHandEye::Load(Path("state_at_kill.json"));
+  const calib::OnlineEstimate saved = at_kill.Solve();
+  const long accepted_at_kill = static_cast<long>(at_kill.keyframes().counts().accepted);
+  ASSERT_GT(accepted_at_kill, 0);
+  ASSERT_TRUE(saved.usable()) << saved.estimate.message;
+
+  // The restarted servo resumed from it: its first lines and its report say so, and it started
+  // from the saved estimate, not from --eMc.
+  const std::string resumed = "recalibration: resumed from state.json, " +
+                              std::to_string(accepted_at_kill) + " motions accepted";
+  const std::string servo2_out = test::ReadTextFile(Path("servo2.out"));
+  const size_t resumed_at = servo2_out.find(resumed);
+  EXPECT_NE(resumed_at, std::string::npos) << Outputs({"servo2"});
+  EXPECT_LT(resumed_at, servo2_out.find("goal 1/")) << "not before servoing";
+  EXPECT_NE(servo2_out.find("the servo starts from eMc"), std::string::npos);
+  EXPECT_NE(servo2_out.find("(the state's estimate)"), std::string::npos) << servo2_out;
+  const nlohmann::json servo2 = Report("servo2");
+  const nlohmann::json& recalibration = servo2.at("recalibration");
+  EXPECT_EQ(recalibration.at("motions_at_start").get<long>(), accepted_at_kill);
+  EXPECT_GT(recalibration.at("motions_accepted").get<long>(), accepted_at_kill);
+  const Eigen::Isometry3d restart_eMc = PoseFromJson(servo2.at("initial_eMc"));
+  EXPECT_TRUE(restart_eMc.isApprox(saved.eMc(), 1e-12));
+  const Eigen::Isometry3d final_eMc = PoseFromJson(servo2.at("eMc"));
+
+  const HandEyeDistance wrong = Distance(wrong_eMc, true_eMc);
+  const HandEyeDistance restart = Distance(restart_eMc, true_eMc);
+  const HandEyeDistance end = Distance(final_eMc, true_eMc);
+  std::printf(
+      "eMc off the truth: %.2f deg %.1f mm at the start; the estimate at the kill (%ld "
+      "motions) and at the restart %.2f deg %.1f mm; at the end (%ld motions, %ld updates) "
+      "%.2f deg %.1f mm\n",
+      wrong.rotation_rad / kDegree, 1e3 * wrong.translation_m, accepted_at_kill,
+      restart.rotation_rad / kDegree, 1e3 * restart.translation_m,
+      recalibration.at("motions_accepted").get<long>(),
+      recalibration.at("handeye_updates").get<long>(), end.rotation_rad / kDegree,
+      1e3 * end.translation_m);
+  EXPECT_NEAR(wrong.rotation_rad, 5.0 * kDegree, 1e-9);
+  EXPECT_NEAR(wrong.translation_m, 0.020, 1e-9);
+  EXPECT_LT(restart.rotation_rad, 0.5 * wrong.rotation_rad);
+  EXPECT_LT(restart.translation_m, 0.5 * wrong.translation_m);
+  EXPECT_LT(end.rotation_rad, 0.5 * wrong.rotation_rad);
+  EXPECT_LT(end.translation_m, 0.5 * wrong.translation_m);
+
+  // The mission completed on the simulator's truth.
+  const nlohmann::json robot = Report("robot");
+  EXPECT_EQ(servo2.at("result"), "mission_complete");
+  const servo::TagPoseError error = TrueErrorAtEnd(robot);
+  std::printf("true error at the end: %.3f mm, %.4f deg\n", 1e3 * error.translation_m,
+              error.rotation_rad / kDegree);
+  EXPECT_LE(error.translation_m, kTargetTranslationM);
+  EXPECT_LE(error.rotation_rad, kTargetRotationRad);
+  // The robot refuses the restarted servo's commands until the killed one's session is
+  // released (1 s without a command).
+  ExpectOnlyStaleRefusals(robot, "foreign_session");
+  EXPECT_FALSE(robot.at("moving").get<bool>());
+}
+
+// A state file the servo cannot continue from is refused before anything starts, with the
+// file's name, what is wrong, and how to start afresh; the file is left as it was. (No network
+// is needed: the servo checks the state before it opens LCM, and memq:// would be refused too,
+// with another message.)
+class RecalibrationStateTest : public test::CliFixture {};
+
+TEST_F(RecalibrationStateTest, ServoRefusesAStateItCannotContinueFrom) {
+  WriteHandEye(Path("eMc.json"), sim::SimRobotOptions().eMc);
+  calib::OnlineOptions exponential;
+  exponential.forgetting = calib::Forgetting::kExponential;
+  calib::OnlineHandEye(exponential).Save(Path("exponential.json"));
+  std::ofstream(Path("truncated.json")) << calib::OnlineHandEye().ToJson().substr(0, 200);
+  struct Case {
+    std::string file;
+    std::string problem;  // in the message
+  };
+  for (const Case& c : {Case{"truncated.json", "JSON"}, Case{"eMc.json", "format"},
+                        Case{"exponential.json", "forgetting"}}) {
+    const std::string before = test::ReadTextFile(Path(c.file));
+    const test::CommandResult result =
+        Run("servo", {"--eMc", Path("eMc.json"), "--recalibration-state", Path(c.file), "--lcm-url",
+                      "memq://", "--quiet"});
+    EXPECT_EQ(result.exit_code, 2) << c.file << ": " << result.err;
+    EXPECT_NE(result.err.find(Path(c.file)), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find(c.problem), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find("delete the file to start the recalibration afresh"),
+              std::string::npos)
+        << result.err;
+    EXPECT_EQ(test::ReadTextFile(Path(c.file)), before) << c.file << " was changed";
+  }
+  // The step and the thresholds are refused without recalibration.
+  const test::CommandResult result = Run(
+      "servo", {"--eMc", Path("eMc.json"), "--max-handeye-step", "1,3", "--lcm-url", "memq://"});
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_NE(result.err.find("--max-handeye-step: only with --recalibrate"), std::string::npos)
+      << result.err;
+}
+
+// Both nodes open LCM through one helper (app/lcm_connection.h): a URL that cannot work is bad
+// input (exit 2), one LCM cannot open (here udpm:// in a namespace without a multicast route:
+// nothing can leave it) a failure (exit 1), each with a message that says which.
+TEST_F(MultiProcessTest, NodesRefuseAnLcmUrlTheyCannotUseWithAClearMessage) {
+  for (const std::string command : {"servo", "simrobot"}) {
+    const std::vector<std::string> node = command == "servo"
+                                              ? std::vector<std::string>{"--eMc", Path("eMc.json")}
+                                              : std::vector<std::string>{"--duration", "0.1"};
+    for (const auto& [url, message] :
+         {std::pair<std::string, std::string>{"memq://",
+                                              "memq:// delivers only within one process"},
+          {"239.255.76.67:7667", "not an LCM URL"},
+          {"udpn://239.255.76.67:7667", "LCM has no provider 'udpn'"}}) {
+      std::vector<std::string> arguments = node;
+      arguments.insert(arguments.end(), {"--lcm-url", url});
+      const test::CommandResult result = Run(command, arguments);
+      EXPECT_EQ(result.exit_code, 2) << command << " " << url << ": " << result.err;
+      EXPECT_NE(result.err.find("eyeloop " + command + ": --lcm-url '" + url + "': " + message),
+                std::string::npos)
+          << result.err;
+    }
+    std::string line = network_.unshare + " " +
+                       test::ShellQuote(std::string(EYELOOP_BINARY_DIR) + "/bin/eyeloop") + " " +
+                       command;
+    for (const std::string& argument : node) line += " " + test::ShellQuote(argument);
+    line += " --lcm-url " + test::ShellQuote(test::kPrivateLcmUrl) + " >/dev/null 2>" +
+            test::ShellQuote(Path("stderr.txt"));
+    const int status = std::system(line.c_str());
+    const std::string err = test::ReadTextFile(Path("stderr.txt"));
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << command << ": " << err;
+    EXPECT_NE(err.find("eyeloop " + command + ": cannot open LCM '" + test::kPrivateLcmUrl +
+                       "': LCM's reason is above"),
+              std::string::npos)
+        << err;
+  }
 }
 
 // The simulator's faults in lockstep, in process: the dropped slots are stepped past, the

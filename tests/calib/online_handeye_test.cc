@@ -299,9 +299,11 @@ TEST(OnlineHandEyeTest, ForgettingTracksAChangedHandEye) {
     int settled_after = -1;  // stations after the change; -1: never for good
     double final_error = 0.0;
   };
-  const auto run = [&](Forgetting forgetting, double beta) {
+  const auto run = [&](Forgetting forgetting, double beta, int window = 0) {
     OnlineOptions options = SimulatorOptions(forgetting);
     options.forgetting_factor = beta;
+    // Without the window (which detects the change itself, below): the linear sums alone.
+    options.window.capacity = window;
     OnlineHandEye updater(options);
     double time = 0.0;
     for (const Station& station : before) updater.AddStation(station, time += 0.1);
@@ -337,6 +339,15 @@ TEST(OnlineHandEyeTest, ForgettingTracksAChangedHandEye) {
   EXPECT_NEAR(exponential.settled_after, slow.settled_after, 3);
   EXPECT_EQ(never.settled_after, -1);
   EXPECT_GT(never.final_error, 0.8 * M_PI / 180.0);
+
+  // With the window the change is detected (three stations in a row that the refined model
+  // cannot explain) and the sums restart from them: the estimate follows within a few stations
+  // of the keyframe gate's restart, whatever the forgetting, none included.
+  const Run windowed = run(Forgetting::kNone, 1.0, StationWindowOptions().capacity);
+  RecordProperty("stations_to_settle_window", windowed.settled_after);
+  EXPECT_GT(windowed.settled_after, 10);  // the gate's ten rejections come first
+  EXPECT_LE(windowed.settled_after, 20);
+  EXPECT_LT(windowed.final_error, 0.1 * M_PI / 180.0);
 }
 
 // Stations chained about one robot axis (the robot's z), with camera noise: the motions of a
@@ -572,8 +583,8 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   edited["format"] = "something.else";
   expect_refused("format.json", edited.dump(), "format");
   edited = good;
-  edited["version"] = 1;
-  expect_refused("version.json", edited.dump(), "version: 1 is not supported (expected 2)");
+  edited["version"] = 2;
+  expect_refused("version.json", edited.dump(), "version: 2 is not supported (expected 3)");
   edited = good;
   edited["system"]["translation_gram"].erase(0);
   expect_refused("rows.json", edited.dump(), "system.translation_gram: expected 13 rows");

@@ -1,6 +1,7 @@
 // SimRobotNode on memq://: the rates in simulated time, the images (size, and the tag seen at
 // the true pose), commands over LCM, the lockstep protocol in process and in RunLockstep,
-// determinism, and a short real-time run.
+// determinism, a camera bumped on its mount and a camera clock offset, and a short real-time
+// run.
 #include "sim/sim_robot_node.h"
 
 #include "calib/input_error.h"
@@ -10,11 +11,15 @@
 
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <signal.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <mutex>
@@ -151,6 +156,132 @@ TEST(SimRobotNodeTest, ImageAtHomeDecodesAndShowsTheTagAtTheTruePose) {
   EXPECT_LT(rotation_error_rad, 1.0 * M_PI / 180.0);
 }
 
+vision::TargetObservation DetectTag(const Image& message, const SimRobotOptions& options) {
+  vision::GrayImage image;
+  image.width = message.width;
+  image.height = message.height;
+  image.pixels = message.data;
+  image.name = "sim image " + std::to_string(message.seq);
+  vision::AprilTagOptions tag;
+  tag.tag_size_m = options.camera.tag_size_m;
+  return vision::EstimateAprilTagPose(
+      image,
+      vision::MakeIntrinsicsWithoutDistortion(options.camera.px, options.camera.py,
+                                              options.camera.u0, options.camera.v0),
+      tag);
+}
+
+double RotationBetweenRad(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+
+// A knock at 0.5 s (image slot 15 exactly): the images up to slot 14 show the tag where the
+// unbumped camera sees it, from slot 15 on where the bumped one does, 3 deg and about 20 mm away.
+TEST(SimRobotNodeTest, ImagesShowTheBumpFromItsTimeOnAndNotBefore) {
+  lcm::LCM lcm("memq://");
+  Recorder recorder;
+  lcm.subscribe(messages::kCameraImageChannel, &Recorder::OnImage, &recorder);
+  SimRobotOptions options;  // default camera: 16 rays per pixel, for an accurate detection
+  CameraBump bump;
+  bump.time_s = 0.5;
+  bump.rotation_e = 3.0 * M_PI / 180.0 * Eigen::Vector3d(0.0, 1.0, 1.0).normalized();
+  bump.translation_e = Eigen::Vector3d(0.01, 0.0, -0.005);
+  options.camera_bumps = {bump};
+  SimRobotNode node(lcm, options);
+  const Eigen::Isometry3d cMo_before = node.robot().TruecMo();
+  const Eigen::Isometry3d cMo_after =
+      BumpedHandEye(options.eMc, bump).inverse() * options.eMc * cMo_before;
+  std::vector<int64_t> bumps_seen;
+  for (int k = 0; k <= 15; ++k) {
+    node.AdvanceToNextImage();
+    Drain(lcm);
+    bumps_seen.push_back(node.robot().camera_bumps_applied());
+  }
+  ASSERT_EQ(recorder.images.size(), 16u);
+  const int64_t start = SimRobot::kStartUtime;
+  EXPECT_EQ(recorder.images[14].utime, start + 467'000);
+  EXPECT_EQ(recorder.images[15].utime, start + 500'000);
+  for (int k = 0; k < 15; ++k) EXPECT_EQ(bumps_seen[k], 0) << "image " << k;
+  EXPECT_EQ(bumps_seen[15], 1);
+  EXPECT_GT(RotationBetweenRad(cMo_before, cMo_after), 2.9 * M_PI / 180.0);
+
+  const vision::TargetObservation before = DetectTag(recorder.images[14], options);
+  const vision::TargetObservation after = DetectTag(recorder.images[15], options);
+  ASSERT_TRUE(before.detected) << before.reason;
+  ASSERT_TRUE(after.detected) << after.reason;
+  const auto expect_at = [](const vision::TargetObservation& seen, const Eigen::Isometry3d& cMo,
+                            const char* which) {
+    EXPECT_LT((seen.cMo.translation() - cMo.translation()).norm(), 3e-3) << which;
+    EXPECT_LT(RotationBetweenRad(seen.cMo, cMo), 1.0 * M_PI / 180.0) << which;
+  };
+  expect_at(before, cMo_before, "image 14 at the unbumped pose");
+  expect_at(after, cMo_after, "image 15 at the bumped pose");
+}
+
+// Images carry the camera's skewed stamp; states and the slots stay on the robot's clock; a
+// servo-like client answering each image with its stamp plus its processing time runs in
+// lockstep, every command accepted, for offsets the gate's staleness window allows.
+TEST(SimRobotNodeTest, CameraTimeOffsetShiftsTheImageStampsAndLockstepStillRuns) {
+  for (const double offset_s : {-0.05, 0.25, 0.9}) {
+    SCOPED_TRACE("offset " + std::to_string(offset_s) + " s");
+    lcm::LCM lcm("memq://");
+    Recorder recorder;
+    lcm.subscribe(messages::kRobotStateChannel, &Recorder::OnState, &recorder);
+    lcm.subscribe(messages::kCameraImageChannel, &Recorder::OnImage, &recorder);
+    FakeServo servo(lcm);
+    lcm.subscribe(messages::kCameraImageChannel, &FakeServo::OnImage, &servo);
+    SimRobotOptions options = FastOptions();
+    options.camera_time_offset_s = offset_s;
+    SimRobotNode node(lcm, options);
+    const int64_t offset_us = std::llround(offset_s * 1e6);
+    const int64_t start = node.robot().now_utime();
+    const Vector6d q0 = node.robot().TrueJoints();
+    for (int k = 0; k <= 30; ++k) {
+      const int64_t stamp = node.AdvanceToNextImage();
+      EXPECT_EQ(stamp, node.robot().now_utime() + offset_us);
+      Drain(lcm);
+    }
+    ASSERT_EQ(node.robot().now_utime(), start + 1'000'000);
+    ASSERT_EQ(recorder.images.size(), 31u);
+    for (size_t k = 0; k < recorder.images.size(); ++k) {
+      const double due_us = static_cast<double>(k) * 1e6 / 30.0;
+      EXPECT_EQ(recorder.images[k].utime,
+                start + static_cast<int64_t>(std::ceil(due_us / 1000.0)) * 1000 + offset_us)
+          << "image " << k;
+    }
+    for (size_t k = 0; k < recorder.states.size(); ++k) {
+      EXPECT_EQ(recorder.states[k].utime, start + 5000 * static_cast<int64_t>(k));
+    }
+    EXPECT_EQ(node.robot().gate().accepted(), 31);
+    EXPECT_EQ(node.robot().gate().refused_total(), 0);
+    EXPECT_EQ(node.robot().watchdog_stops(), 0);
+    EXPECT_TRUE(node.robot().IsMoving());
+    EXPECT_GT((node.robot().TrueJoints() - q0).norm(), 1e-3);
+    EXPECT_EQ(node.last_accepted_command_utime(),
+              node.robot().now_utime() + offset_us + servo.processing_us);
+  }
+}
+
+// With the camera's clock more than the gate's staleness window behind the robot's, the
+// servo-like client's commands are stale against the robot's clock: refused, counted, and the
+// arm never moves (the fault a servo stamping with the image's utime must be told of).
+TEST(SimRobotNodeTest, CameraClockFarBehindMakesCommandsStampedFromItsImagesStale) {
+  lcm::LCM lcm("memq://");
+  FakeServo servo(lcm);
+  lcm.subscribe(messages::kCameraImageChannel, &FakeServo::OnImage, &servo);
+  SimRobotOptions options = FastOptions();
+  options.camera_time_offset_s = -0.2;
+  SimRobotNode node(lcm, options);
+  const Vector6d q0 = node.robot().TrueJoints();
+  for (int k = 0; k < 10; ++k) {
+    node.AdvanceToNextImage();
+    Drain(lcm);
+  }
+  EXPECT_EQ(node.robot().gate().accepted(), 0);
+  EXPECT_EQ(node.robot().gate().refused(RefusalReason::kStale), 10);
+  EXPECT_TRUE(node.robot().TrueJoints() == q0);
+}
+
 TEST(SimRobotNodeTest, CommandsOverLcmMoveTheArmAndBadOnesAreCounted) {
   lcm::LCM lcm("memq://");
   SimRobotNode node(lcm, FastOptions());
@@ -254,6 +385,79 @@ TEST(SimRobotNodeTest, RunLockstepWaitsForTheAnswerToEachImage) {
   EXPECT_EQ(node.robot().watchdog_stops(), 0);
 }
 
+// The lockstep wait compares the command's stamp with the image's, both on the camera's clock:
+// with the camera's clock behind (commands stamped before the image's capture on the robot's
+// clock) or ahead, RunLockstep still sees each answer at once.
+TEST(SimRobotNodeTest, RunLockstepWaitsForTheAnswerToEachImageWithACameraTimeOffset) {
+  for (const double offset_s : {-0.05, 0.3}) {
+    SCOPED_TRACE("offset " + std::to_string(offset_s) + " s");
+    lcm::LCM lcm("memq://");
+    SimRobotOptions options = FastOptions();
+    options.camera_time_offset_s = offset_s;
+    SimRobotNode node(lcm, options);
+    FakeServo servo(lcm);
+    std::vector<int64_t> accepted_before_image;
+    std::atomic<int> images{0};
+    servo.on_image = [&](const Image&) {
+      accepted_before_image.push_back(node.robot().gate().accepted());
+      ++images;
+    };
+    lcm.subscribe(messages::kCameraImageChannel, &FakeServo::OnImage, &servo);
+    std::atomic<bool> stop{false};
+    // A long max_wait_s: if the node did not see the answers, 10 images would take minutes.
+    const auto begin = std::chrono::steady_clock::now();
+    std::thread runner([&] { node.RunLockstep(stop, 60.0); });
+    const auto deadline = begin + std::chrono::seconds(60);
+    while (images < 10 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    stop = true;
+    runner.join();
+    ASSERT_GE(accepted_before_image.size(), 10u);
+    for (size_t k = 0; k < accepted_before_image.size(); ++k) {
+      EXPECT_EQ(accepted_before_image[k], static_cast<int64_t>(k)) << "image " << k;
+    }
+    EXPECT_EQ(node.robot().gate().refused_total(), 0);
+    EXPECT_EQ(node.robot().watchdog_stops(), 0);
+  }
+}
+
+// A signal interrupting RunLockstep's wait for LCM messages (as Ctrl-C does in eyeloop simrobot
+// before its handler's flag is seen) is no LCM failure: the run goes on until `stop`.
+TEST(SimRobotNodeTest, RunLockstepGoesOnAfterASignalInterruptsItsWait) {
+  struct sigaction ignore {};
+  ignore.sa_handler = [](int) {};
+  sigemptyset(&ignore.sa_mask);
+  ignore.sa_flags = 0;  // no SA_RESTART: select returns EINTR
+  struct sigaction previous {};
+  ASSERT_EQ(sigaction(SIGUSR1, &ignore, &previous), 0);
+  lcm::LCM lcm("memq://");
+  SimRobotNode node(lcm, FastOptions());
+  std::atomic<bool> stop{false};
+  std::exception_ptr error;
+  std::thread runner([&] {
+    try {
+      node.RunLockstep(stop, 10.0);  // no servo: it waits in LCM for the answer to image 1
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (node.images_published() < 1 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (int k = 0; k < 5; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    pthread_kill(runner.native_handle(), SIGUSR1);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  stop = true;
+  runner.join();
+  sigaction(SIGUSR1, &previous, nullptr);
+  EXPECT_EQ(node.images_published(), 1);
+  EXPECT_FALSE(error) << "RunLockstep threw on the signal";
+}
+
 TEST(SimRobotNodeTest, RunLockstepGoesOnWithoutAServo) {
   lcm::LCM lcm("memq://");
   SimRobotNode node(lcm, FastOptions());
@@ -267,6 +471,35 @@ TEST(SimRobotNodeTest, RunLockstepGoesOnWithoutAServo) {
   runner.join();
   EXPECT_GE(node.images_published(), 5);
   EXPECT_EQ(node.robot().gate().accepted(), 0);
+}
+
+// In real time the renderers stamp the images with the camera's clock too: the first image,
+// taken at the clock's start, carries the start plus the offset (plus the few milliseconds by
+// which the snapshot follows its due time).
+TEST(SimRobotNodeTest, RealTimeImagesCarryTheCameraTimeOffset) {
+  lcm::LCM lcm("memq://");
+  Recorder recorder;
+  lcm.subscribe(messages::kRobotStateChannel, &Recorder::OnState, &recorder);
+  lcm.subscribe(messages::kCameraImageChannel, &Recorder::OnImage, &recorder);
+  SimRobotOptions options = FastOptions();
+  options.camera_time_offset_s = 0.5;
+  SimRobotNode node(lcm, options);
+  std::atomic<bool> stop{false};
+  std::thread runner([&] { node.RunRealTime(stop, 1); });
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (node.images_published() < 3 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  stop = true;
+  runner.join();
+  Drain(lcm);
+  ASSERT_FALSE(recorder.states.empty());
+  ASSERT_GE(recorder.images.size(), 3u);
+  const int64_t start = node.robot().clock_start_utime();
+  EXPECT_EQ(recorder.states.front().utime, start);
+  const int64_t first_image_after_start = recorder.images.front().utime - start;
+  EXPECT_GE(first_image_after_start, 500'000);  // the robot's clock is never before its start
+  EXPECT_LE(first_image_after_start, 500'000 + 100'000);  // a loaded machine may be late
 }
 
 TEST(SimRobotNodeTest, InvalidArgumentsAreRefused) {
@@ -321,7 +554,11 @@ TEST(SimRobotNodeTest, RealTimeRunMeetsTheRates) {
   ASSERT_FALSE(recorder.states.empty());
   EXPECT_LT(std::abs(recorder.states.back().utime - wall_utime), 1'000'000);
   EXPECT_GT(node.robot().gate().accepted(), 0);
-  EXPECT_EQ(node.robot().gate().refused_total(), 0);
+  // None refused but as stale: on cores shared with other jobs an image can be published more
+  // than kCommandTimeoutS after its utime (renders of 65-114 ms were seen at a load of 6 on 2
+  // cores), and the answer stamped from it is then rightly stale.
+  EXPECT_EQ(node.robot().gate().refused_total(),
+            node.robot().gate().refused(RefusalReason::kStale));
 }
 
 }  // namespace

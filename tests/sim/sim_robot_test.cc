@@ -1,5 +1,6 @@
 // SimRobot in simulated time: the default scene, refused commands never move the arm, the
-// watchdog, the command latency, camera-frame commands, encoder noise, option checks.
+// watchdog, the command latency, camera-frame commands, encoder noise, the camera bumped on its
+// mount and the camera's clock offset, option checks.
 #include "sim/sim_robot.h"
 
 #include "calib/input_error.h"
@@ -367,6 +368,231 @@ TEST(SimRobotTest, ClockStepsAtThePhysicsRateWithoutDrift) {
   EXPECT_THROW(robot.RestartClockAt(4'000'000), InputError);
 }
 
+constexpr double kDegree = M_PI / 180.0;
+
+// A bump of 2 deg about a stated axis of e and 3 mm along another.
+CameraBump TwoDegreeThreeMillimetreBump(double time_s) {
+  CameraBump bump;
+  bump.time_s = time_s;
+  bump.rotation_e = 2.0 * kDegree * Eigen::Vector3d(1.0, 2.0, -2.0).normalized();
+  bump.translation_e = 3e-3 * Eigen::Vector3d(0.0, 0.6, 0.8);
+  return bump;
+}
+
+TEST(SimRobotTest, BumpedHandEyeTurnsTheCameraAboutItsCentreAndMovesItInTheFlangeFrame) {
+  const Eigen::Isometry3d eMc = DefaultHandEye(1);
+  const CameraBump bump = TwoDegreeThreeMillimetreBump(0.0);
+  const Eigen::Isometry3d bumped = BumpedHandEye(eMc, bump);
+  EXPECT_NEAR(calib::RotationAngle(eMc.linear().transpose() * bumped.linear()), 2.0 * kDegree,
+              1e-14);
+  EXPECT_TRUE(MatricesNear(bumped.linear() * eMc.linear().transpose(),
+                           calib::RotationExp(bump.rotation_e), 1e-15));
+  EXPECT_TRUE(MatricesNear(bumped.translation(), eMc.translation() + bump.translation_e, 1e-16));
+  // The composition the header states: T(etc + t) * R * T(-etc) * eMc.
+  const Eigen::Isometry3d composed = Eigen::Translation3d(eMc.translation() + bump.translation_e) *
+                                     Eigen::AngleAxisd(calib::RotationExp(bump.rotation_e)) *
+                                     Eigen::Translation3d(-eMc.translation()) * eMc;
+  EXPECT_TRUE(MatricesNear(bumped.matrix(), composed.matrix(), 1e-15));
+  // A given eMc replaces the pose.
+  CameraBump absolute;
+  absolute.eMc = DefaultHandEye(2);
+  EXPECT_TRUE(MatricesNear(BumpedHandEye(eMc, absolute).matrix(), DefaultHandEye(2).matrix(), 0.0));
+}
+
+TEST(SimRobotTest, CameraBumpChangesTrueeMcAndTheImagedTagAtItsTimeAndNotBefore) {
+  SimRobotOptions options;
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.25)};
+  SimRobot robot(options);
+  const int64_t start = robot.now_utime();
+  const Eigen::Isometry3d eMc0 = robot.TrueeMc(), cMo0 = robot.TruecMo();
+  const Eigen::Isometry3d fMe0 = robot.TruefMe(), tool_eMc0 = robot.tool_eMc();
+  robot.StepUntil(start + 249'000);
+  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(), eMc0.matrix(), 0.0));
+  EXPECT_TRUE(MatricesNear(robot.ImagedcMo().matrix(), cMo0.matrix(), 0.0));
+  EXPECT_EQ(robot.camera_bumps_applied(), 0);
+  EXPECT_EQ(robot.last_camera_bump_utime(), 0);
+
+  robot.Step();  // to start + 250 ms
+  const Eigen::Isometry3d eMc1 = BumpedHandEye(eMc0, options.camera_bumps[0]);
+  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(), eMc1.matrix(), 0.0));
+  EXPECT_EQ(robot.camera_bumps_applied(), 1);
+  EXPECT_EQ(robot.last_camera_bump_utime(), start + 250'000);
+  // The arm and the tag did not move: the camera's pose relative to them changed by the bump,
+  // the tag turned by 2 deg in the camera frame: cMo1 = inv(eMc1) * eMc0 * cMo0.
+  EXPECT_TRUE(MatricesNear(robot.TruefMe().matrix(), fMe0.matrix(), 0.0));
+  EXPECT_TRUE(PosesNear(robot.ImagedcMo(), eMc1.inverse() * eMc0 * cMo0, 1e-14, 1e-15));
+  EXPECT_TRUE(
+      PosesNear(robot.TruefMe() * robot.TrueeMc() * robot.TruecMo(), robot.fMo(), 1e-14, 1e-15));
+  EXPECT_NEAR(calib::RotationAngle(robot.ImagedcMo().linear() * cMo0.linear().transpose()),
+              2.0 * kDegree, 1e-14);
+  // The controller's tool frame is as configured: it was not told of the knock.
+  EXPECT_TRUE(MatricesNear(robot.tool_eMc().matrix(), tool_eMc0.matrix(), 0.0));
+  EXPECT_TRUE(MatricesNear(robot.options().eMc.matrix(), eMc0.matrix(), 0.0));
+  robot.StepUntil(start + 500'000);
+  EXPECT_EQ(robot.camera_bumps_applied(), 1);
+}
+
+TEST(SimRobotTest, CameraBumpBetweenPhysicsStepsTakesEffectAtTheNextStep) {
+  SimRobotOptions options;
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.1005)};  // physics at 1 ms
+  SimRobot robot(options);
+  const int64_t start = robot.now_utime();
+  robot.StepUntil(start + 100'000);
+  EXPECT_EQ(robot.camera_bumps_applied(), 0);
+  robot.Step();
+  EXPECT_EQ(robot.camera_bumps_applied(), 1);
+  EXPECT_EQ(robot.last_camera_bump_utime(), start + 101'000);
+}
+
+TEST(SimRobotTest, CameraBumpsApplyInOrderEachOnTheLast) {
+  SimRobotOptions options;
+  CameraBump replace;
+  replace.time_s = 0.1;
+  replace.eMc = DefaultHandEye(5);
+  const CameraBump turn = TwoDegreeThreeMillimetreBump(0.1);  // at the same time, after it
+  CameraBump back;
+  back.time_s = 0.2;
+  back.rotation_e = -turn.rotation_e;
+  options.camera_bumps = {replace, turn, back};
+  SimRobot robot(options);
+  const int64_t start = robot.now_utime();
+  robot.StepUntil(start + 100'000);
+  EXPECT_EQ(robot.camera_bumps_applied(), 2);
+  EXPECT_TRUE(
+      MatricesNear(robot.TrueeMc().matrix(), BumpedHandEye(DefaultHandEye(5), turn).matrix(), 0.0));
+  robot.StepUntil(start + 200'000);
+  EXPECT_EQ(robot.camera_bumps_applied(), 3);
+  Eigen::Isometry3d expected = DefaultHandEye(5);
+  expected.translation() += turn.translation_e;
+  EXPECT_TRUE(PosesNear(robot.TrueeMc(), expected, 1e-15, 1e-16));
+}
+
+TEST(SimRobotTest, CameraBumpAtZeroAppliesAtConstruction) {
+  SimRobotOptions options;
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.0)};
+  const SimRobot robot(options);
+  EXPECT_EQ(robot.camera_bumps_applied(), 1);
+  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(),
+                           BumpedHandEye(options.eMc, options.camera_bumps[0]).matrix(), 0.0));
+  // fMo is placed with the eMc as configured: the bumped camera does not see NominalcMo.
+  EXPECT_TRUE(PosesNear(robot.fMo(), robot.TruefMe() * options.eMc * NominalcMo(), 1e-12, 1e-12));
+  EXPECT_FALSE(PosesNear(robot.TruecMo(), NominalcMo(), 1.0 * kDegree, 1e-3));
+}
+
+TEST(SimRobotTest, BumpCameraActsNowAndScheduledBumpsFollowOnTopOfIt) {
+  SimRobotOptions options;
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.2)};
+  SimRobot robot(options);
+  const int64_t start = robot.now_utime();
+  robot.StepUntil(start + 50'000);
+  const Eigen::Isometry3d cMo0 = robot.TruecMo();
+  const Eigen::Isometry3d knocked = DefaultHandEye(3);
+  robot.BumpCamera(knocked);
+  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(), knocked.matrix(), 0.0));
+  EXPECT_EQ(robot.camera_bumps_applied(), 1);
+  EXPECT_EQ(robot.last_camera_bump_utime(), start + 50'000);
+  EXPECT_TRUE(PosesNear(robot.ImagedcMo(), knocked.inverse() * options.eMc * cMo0, 1e-12, 1e-12));
+  robot.StepUntil(start + 200'000);
+  EXPECT_EQ(robot.camera_bumps_applied(), 2);
+  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(),
+                           BumpedHandEye(knocked, options.camera_bumps[0]).matrix(), 0.0));
+
+  Eigen::Isometry3d bad = knocked;
+  bad.linear() *= 1.5;
+  try {
+    robot.BumpCamera(bad);
+    ADD_FAILURE() << "no exception";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("SimRobot::BumpCamera: eMc"), std::string::npos)
+        << error.what();
+  }
+  EXPECT_EQ(robot.camera_bumps_applied(), 2);
+}
+
+// The knock moves the camera, not the arm: camera-frame commands are converted with the
+// controller's tool frame, which the knock does not change.
+TEST(SimRobotTest, CameraBumpDoesNotChangeHowTheArmMoves) {
+  SimRobotOptions bumped_options;
+  bumped_options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.1)};
+  SimRobot bumped(bumped_options);
+  SimRobot steady;
+  const Vector6d c_twist = Twist(0.02, -0.01, 0.03, 0.1, -0.05, 0.2);
+  int64_t seq_bumped = 0, seq_steady = 0;
+  Drive(bumped, c_twist, 0.3, Command::FRAME_CAMERA, &seq_bumped);
+  Drive(steady, c_twist, 0.3, Command::FRAME_CAMERA, &seq_steady);
+  EXPECT_EQ(bumped.camera_bumps_applied(), 1);
+  EXPECT_TRUE(MatricesNear(bumped.TrueJoints(), steady.TrueJoints(), 0.0));
+  EXPECT_FALSE(MatricesNear(bumped.TrueeMc().matrix(), steady.TrueeMc().matrix(), 1e-3));
+}
+
+TEST(SimRobotTest, RestartClockAtTimesTheBumpsStillToComeFromTheNewStart) {
+  SimRobotOptions options;
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.1)};
+  SimRobot robot(options);
+  robot.StepUntil(robot.now_utime() + 50'000);
+  robot.RestartClockAt(5'000'000);
+  robot.StepUntil(5'099'000);
+  EXPECT_EQ(robot.camera_bumps_applied(), 0);
+  robot.StepUntil(5'100'000);
+  EXPECT_EQ(robot.camera_bumps_applied(), 1);
+  EXPECT_EQ(robot.last_camera_bump_utime(), 5'100'000);
+}
+
+TEST(SimRobotTest, RandomCameraBumpIsSeededAndHasTheStatedSize) {
+  const CameraBump a = RandomCameraBump(1.5, 2.0 * kDegree, 4e-3, 7, 0);
+  const CameraBump b = RandomCameraBump(1.5, 2.0 * kDegree, 4e-3, 7, 0);
+  const CameraBump other_index = RandomCameraBump(1.5, 2.0 * kDegree, 4e-3, 7, 1);
+  const CameraBump other_seed = RandomCameraBump(1.5, 2.0 * kDegree, 4e-3, 8, 0);
+  EXPECT_EQ(a.time_s, 1.5);
+  EXPECT_FALSE(a.eMc.has_value());
+  EXPECT_TRUE(MatricesNear(a.rotation_e, b.rotation_e, 0.0));
+  EXPECT_TRUE(MatricesNear(a.translation_e, b.translation_e, 0.0));
+  EXPECT_FALSE(MatricesNear(a.rotation_e, other_index.rotation_e, 1e-6));
+  EXPECT_FALSE(MatricesNear(a.rotation_e, other_seed.rotation_e, 1e-6));
+  EXPECT_NEAR(a.rotation_e.norm(), 2.0 * kDegree, 1e-15);
+  EXPECT_NEAR(a.translation_e.norm(), 4e-3, 1e-17);
+  // The axis and the direction are independent draws.
+  EXPECT_LT(std::abs(a.rotation_e.normalized().dot(a.translation_e.normalized())), 1.0 - 1e-6);
+  const Eigen::Isometry3d eMc = DefaultHandEye(1);
+  EXPECT_NEAR(calib::RotationAngle(eMc.linear().transpose() * BumpedHandEye(eMc, a).linear()),
+              2.0 * kDegree, 1e-14);
+
+  // Uniform on the sphere: over 4000 draws the mean axis is near 0 (its standard error per
+  // component is 1 / sqrt(3 * 4000) = 0.009) and each component's mean square near 1/3.
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_squares = Eigen::Vector3d::Zero();
+  constexpr int kDraws = 4000;
+  for (int k = 0; k < kDraws; ++k) {
+    const Eigen::Vector3d axis = RandomCameraBump(0.0, 1.0, 0.0, 1, k).rotation_e;
+    sum += axis;
+    sum_squares += axis.cwiseProduct(axis);
+  }
+  EXPECT_LT((sum / kDraws).cwiseAbs().maxCoeff(), 0.04);
+  EXPECT_LT((sum_squares / kDraws - Eigen::Vector3d::Constant(1.0 / 3.0)).cwiseAbs().maxCoeff(),
+            0.03);
+
+  EXPECT_THROW(RandomCameraBump(-1.0, 0.1, 0.0, 1), InputError);
+  EXPECT_THROW(RandomCameraBump(1.0, 4.0, 0.0, 1), InputError);
+  EXPECT_THROW(RandomCameraBump(1.0, 0.1, -1e-3, 1), InputError);
+  EXPECT_THROW(RandomCameraBump(1.0, std::nan(""), 0.0, 1), InputError);
+  EXPECT_THROW(RandomCameraBump(1.0, 0.1, 0.0, 1, -1), InputError);
+}
+
+TEST(SimRobotTest, ImagesAreStampedWithTheCameraTimeOffsetAndStatesAreNot) {
+  for (const double offset_s : {0.0375, -0.0125, 1.0, -1.0}) {
+    SimRobotOptions options;
+    options.camera.samples_per_pixel = 1;
+    options.camera_time_offset_s = offset_s;
+    SimRobot robot(options);
+    const int64_t offset_us = std::llround(offset_s * 1e6);
+    for (int k = 0; k < 3; ++k) {
+      robot.StepUntil(robot.now_utime() + 33'000);
+      EXPECT_EQ(robot.Image().utime, robot.now_utime() + offset_us) << offset_s << " s";
+      EXPECT_EQ(robot.State().utime, robot.now_utime()) << offset_s << " s";
+      EXPECT_EQ(robot.CameraStampUtime(1'234'567), 1'234'567 + offset_us);
+    }
+  }
+}
+
 // The message names the option.
 void ExpectRefused(const SimRobotOptions& options, const std::string& option) {
   try {
@@ -411,6 +637,46 @@ TEST(SimRobotTest, InvalidOptionsAreRefusedByName) {
   options = {};
   options.camera.width = 0;
   ExpectRefused(options, "TagCameraOptions");
+}
+
+TEST(SimRobotTest, InvalidCameraBumpsAndTimeOffsetsAreRefusedByName) {
+  SimRobotOptions options;
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(-0.1)};
+  ExpectRefused(options, "camera_bumps[0].time_s must be finite and >= 0");
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(std::nan(""))};
+  ExpectRefused(options, "camera_bumps[0].time_s must be finite and >= 0");
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(2.0), TwoDegreeThreeMillimetreBump(0.5)};
+  ExpectRefused(options,
+                "camera_bumps[1].time_s (0.5) is before camera_bumps[0].time_s (2): list the "
+                "bumps in time order");
+  CameraBump bump = TwoDegreeThreeMillimetreBump(1.0);
+  bump.rotation_e = Eigen::Vector3d(0.0, 0.0, 3.5);
+  options.camera_bumps = {bump};
+  ExpectRefused(options, "camera_bumps[0].rotation_e: angle must be <= pi rad");
+  bump.rotation_e.x() = std::numeric_limits<double>::infinity();
+  options.camera_bumps = {bump};
+  ExpectRefused(options, "camera_bumps[0].rotation_e must be finite");
+  bump = TwoDegreeThreeMillimetreBump(1.0);
+  bump.translation_e.y() = std::nan("");
+  options.camera_bumps = {bump};
+  ExpectRefused(options, "camera_bumps[0].translation_e must be finite");
+  bump = TwoDegreeThreeMillimetreBump(1.0);
+  bump.eMc = DefaultHandEye(2);
+  options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.5), bump};
+  ExpectRefused(options, "camera_bumps[1]: give either eMc or a change");
+  bump = CameraBump();
+  bump.eMc = DefaultHandEye(2);
+  bump.eMc->linear() *= 2.0;
+  options.camera_bumps = {bump};
+  ExpectRefused(options, "SimRobotOptions: camera_bumps[0].eMc: rotation is not orthonormal");
+
+  options = {};
+  options.camera_time_offset_s = 1.5;
+  ExpectRefused(options, "camera_time_offset_s must be in [-1, 1] s, got 1.5");
+  options.camera_time_offset_s = -1.01;
+  ExpectRefused(options, "camera_time_offset_s must be in [-1, 1] s");
+  options.camera_time_offset_s = std::nan("");
+  ExpectRefused(options, "camera_time_offset_s");
 }
 
 }  // namespace

@@ -1,0 +1,155 @@
+#include "calib/station_window.h"
+
+#include "calib/input_error.h"
+#include "calib/rotation.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace eyeloop::calib {
+namespace {
+
+void Validate(const StationWindowOptions& options) {
+  const auto require = [](bool condition, const std::string& message) {
+    if (!condition) throw InputError("StationWindowOptions: " + message);
+  };
+  require(options.capacity >= 0, "capacity must be >= 0");
+  require(options.min_stations >= 3, "min_stations must be >= 3");
+  require(options.pose_length_m > 0.0, "pose_length_m must be > 0");
+  require(options.change_chi2 > 0.0, "change_chi2 must be > 0");
+  require(options.change_confirmations >= 1, "change_confirmations must be >= 1");
+  require(options.min_stations_to_judge >= 0, "min_stations_to_judge must be >= 0");
+}
+
+double PoseDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double length_m) {
+  return RotationAngle(a.linear().transpose() * b.linear()) +
+         (a.translation() - b.translation()).norm() / length_m;
+}
+
+double LargestEigenvalueRoot(const Eigen::Matrix3d& covariance) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, solver.eigenvalues()(2)));
+}
+
+}  // namespace
+
+double WindowRefinement::RotationSigma() const {
+  return LargestEigenvalueRoot(eMc_covariance.bottomRightCorner<3, 3>());
+}
+
+double WindowRefinement::TranslationSigma() const {
+  return LargestEigenvalueRoot(eMc_covariance.topLeftCorner<3, 3>());
+}
+
+StationWindow::StationWindow(const StationWindowOptions& options, bool estimate_scale)
+    : options_((Validate(options), options)), estimate_scale_(estimate_scale) {}
+
+StationWindow::StationWindow(const StationWindowOptions& options, bool estimate_scale,
+                             const StationWindowState& state)
+    : StationWindow(options, estimate_scale) {
+  if (state.stations.size() > static_cast<size_t>(options.capacity)) {
+    throw InputError("StationWindow: " + std::to_string(state.stations.size()) +
+                     " stations saved, more than the capacity " + std::to_string(options.capacity));
+  }
+  if (state.suspects.size() > static_cast<size_t>(options.change_confirmations)) {
+    throw InputError("StationWindow: " + std::to_string(state.suspects.size()) +
+                     " suspects saved, more than change_confirmations " +
+                     std::to_string(options.change_confirmations));
+  }
+  stations_ = state.stations;
+  suspects_ = state.suspects;
+  refinement_ = state.refinement;
+  changes_ = state.changes;
+}
+
+StationWindowState StationWindow::state() const {
+  return StationWindowState{stations_, suspects_, refinement_, changes_};
+}
+
+double StationWindow::Distance(const Station& station) const {
+  if (!refinement_.valid) return 0.0;
+  const Eigen::Matrix<double, 6, 1> r =
+      PoseResidual(station, refinement_.eMc, refinement_.fMo, refinement_.scale);
+  return r.dot(refinement_.noise_covariance.ldlt().solve(r));
+}
+
+void StationWindow::Insert(const Keyframe& keyframe) {
+  if (static_cast<int>(stations_.size()) >= options_.capacity) {
+    // Of the closest pair of robot poses, the older station goes.
+    size_t drop = 0;
+    double closest = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < stations_.size(); ++i) {
+      for (size_t j = i + 1; j < stations_.size(); ++j) {
+        const double distance = PoseDistance(stations_[i].station.fMe, stations_[j].station.fMe,
+                                             options_.pose_length_m);
+        if (distance < closest) {
+          closest = distance;
+          drop = i;
+        }
+      }
+    }
+    // The newcomer competes too: when it is closer to a kept station than any pair, it replaces
+    // that station (the newer of two near-identical stations is kept).
+    for (size_t i = 0; i < stations_.size(); ++i) {
+      const double distance =
+          PoseDistance(stations_[i].station.fMe, keyframe.station.fMe, options_.pose_length_m);
+      if (distance < closest) {
+        closest = distance;
+        drop = i;
+      }
+    }
+    stations_.erase(stations_.begin() + static_cast<std::ptrdiff_t>(drop));
+  }
+  stations_.push_back(keyframe);
+}
+
+WindowEvent StationWindow::Add(const Keyframe& keyframe) {
+  if (!enabled()) return WindowEvent::kAdded;
+  const bool judged =
+      refinement_.valid && static_cast<int>(stations_.size()) >= options_.min_stations_to_judge;
+  if (!judged || Distance(keyframe.station) <= options_.change_chi2) {
+    suspects_.clear();  // a station that agrees: the suspects were wrong detections
+    Insert(keyframe);
+    return WindowEvent::kAdded;
+  }
+  suspects_.push_back(keyframe);
+  if (static_cast<int>(suspects_.size()) < options_.change_confirmations) {
+    return WindowEvent::kSuspect;
+  }
+  stations_ = suspects_;
+  suspects_.clear();
+  refinement_ = WindowRefinement{};
+  ++changes_;
+  return WindowEvent::kChanged;
+}
+
+void StationWindow::Refine(const Eigen::Isometry3d& initial_eMc, double initial_scale) {
+  if (!enabled() || static_cast<int>(stations_.size()) < options_.min_stations) {
+    refinement_ = WindowRefinement{};
+    return;
+  }
+  std::vector<Station> stations;
+  stations.reserve(stations_.size());
+  for (const Keyframe& keyframe : stations_) stations.push_back(keyframe.station);
+  RefinementOptions options;
+  options.estimate_scale = estimate_scale_;
+  const bool warm = refinement_.valid;
+  const RefinementResult result =
+      RefineMaximumLikelihood(stations, warm ? refinement_.eMc : initial_eMc,
+                              warm ? refinement_.scale : initial_scale, options);
+  refinement_ = WindowRefinement{};
+  if (!result.converged) return;
+  refinement_.valid = true;
+  refinement_.stations = static_cast<int>(stations.size());
+  refinement_.eMc = result.eMc;
+  refinement_.fMo = result.fMo;
+  refinement_.scale = result.scale;
+  refinement_.eMc_covariance = result.eMc_covariance;
+  refinement_.noise_covariance = result.noise_covariance;
+}
+
+}  // namespace eyeloop::calib

@@ -1,0 +1,129 @@
+// The online updater's maximum-likelihood stage: a bounded window of keyframe stations, refined
+// with RefineMaximumLikelihood (refinement.h) over eMc and the fixed target pose fMo.
+//
+// Why: the linear method (3.13, 3.14) chains motions and weights every equation alike; a servo's
+// stations all see one fixed target, and the maximum-likelihood fit over (eMc, fMo) uses that, and
+// weights each pose by its own estimated noise. On the same stations it is several times more
+// accurate than the linear answer (docs/accuracy.md), so the updater offers it when it can.
+//
+// Bounded: at most `capacity` stations, so the cost of a refinement does not grow with the
+// mission. When the window is full the least informative station goes: of the two stations
+// whose robot poses fMe are closest (rotation angle + translation / pose_length_m), the older
+// one. The few large motions that determine eMc (the seed's two initial motions, 3.6.2) are thus
+// kept while the many near-identical stations of a converged servo replace one another.
+//
+// A changed eMc (a camera knocked on its mount) makes new stations disagree with the refined
+// model: the Mahalanobis distance of a new station's pose residual, under the estimated residual
+// covariance, beyond change_chi2 (6 degrees of freedom). One such station is held back as a
+// suspect (a wrong detection that passed the keyframe gate); change_confirmations of them in a
+// row are a change: the window then restarts from the suspects, since the older stations
+// described the old mount.
+//
+// Frames as in station.h (fMe, cMo; eMc, fMo estimated); units metres, radians, seconds.
+#pragma once
+
+#include "calib/keyframes.h"
+#include "calib/refinement.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <vector>
+
+namespace eyeloop::calib {
+
+struct StationWindowOptions {
+  /// Stations kept; 0 turns the maximum-likelihood stage off.
+  int capacity = 48;
+  /// Lengths this long count as much as one radian when comparing robot poses (m).
+  double pose_length_m = 0.1;
+  /// The refinement runs, and its estimate may be used, from this many stations on.
+  int min_stations = 8;
+  /// A station is suspect when the squared Mahalanobis distance of its residual exceeds this:
+  /// 100 is ten sigmas, far beyond chance (chi-square with 6 degrees of freedom passes 40 once in
+  /// a million), so that timing errors of a moving arm are not taken for a change, while a knock
+  /// of a few tenths of a degree on a pose noise of 1 mrad still is...
+  double change_chi2 = 100.0;
+  /// ... and this many suspects in a row are a changed eMc.
+  int change_confirmations = 3;
+  /// Stations judged only once the window has this many (a covariance estimated from fewer is
+  /// too rough to test against).
+  int min_stations_to_judge = 12;
+};
+
+/// The last maximum-likelihood answer on the window.
+struct WindowRefinement {
+  bool valid = false;  ///< it ran and converged
+  int stations = 0;    ///< how many stations it used
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d fMo = Eigen::Isometry3d::Identity();
+  double scale = 1.0;  ///< the camera translations' common scale (1 when metric)
+  /// RefinementResult's eMc_covariance (translation, rotation; end-effector frame) and
+  /// noise_covariance (the residuals', camera frame).
+  Eigen::Matrix<double, 6, 6> eMc_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 6> noise_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  /// One-sigma bounds: the square roots of the largest eigenvalues of eMc_covariance's
+  /// rotation (rad) and translation (m) blocks.
+  double RotationSigma() const;
+  double TranslationSigma() const;
+};
+
+/// What Add did with a station.
+enum class WindowEvent {
+  kAdded,    ///< in the window
+  kSuspect,  ///< held back: it disagrees with the refined model
+  kChanged,  ///< the suspects confirmed a change: the window restarted from them
+};
+
+/// Everything a StationWindow holds besides its options (for saving and restoring).
+struct StationWindowState {
+  std::vector<Keyframe> stations;  ///< oldest first
+  std::vector<Keyframe> suspects;  ///< oldest first
+  WindowRefinement refinement;
+  std::int64_t changes = 0;  ///< changes detected
+};
+
+class StationWindow {
+ public:
+  /// `estimate_scale`: the camera translations are known up to one common scale (seed 4.3).
+  /// @throws InputError for options out of range (negative capacity, min_stations < 3,
+  /// non-positive pose_length_m or change_chi2, change_confirmations < 1).
+  explicit StationWindow(const StationWindowOptions& options = {}, bool estimate_scale = false);
+  /// Continues from a saved state. @throws InputError as above, or when the state holds more
+  /// stations than capacity or more suspects than change_confirmations.
+  StationWindow(const StationWindowOptions& options, bool estimate_scale,
+                const StationWindowState& state);
+
+  /// One keyframe station (already through the keyframe gate). Judged against the current
+  /// refinement when there is one and the window holds min_stations_to_judge stations.
+  WindowEvent Add(const Keyframe& keyframe);
+
+  /// Runs the refinement on the window from `initial_eMc` and `initial_scale` (the previous
+  /// refinement's are used instead when it is valid). Needs min_stations stations; otherwise,
+  /// or when it does not converge, the refinement becomes invalid. Cost: a few Gauss-Newton
+  /// iterations over at most `capacity` stations.
+  void Refine(const Eigen::Isometry3d& initial_eMc, double initial_scale = 1.0);
+
+  /// The squared Mahalanobis distance of `station`'s residual under the current refinement
+  /// (0 when there is none).
+  double Distance(const Station& station) const;
+
+  bool enabled() const { return options_.capacity > 0; }
+  const StationWindowOptions& options() const { return options_; }
+  const std::vector<Keyframe>& stations() const { return stations_; }
+  const WindowRefinement& refinement() const { return refinement_; }
+  std::int64_t changes() const { return changes_; }
+  StationWindowState state() const;
+
+ private:
+  void Insert(const Keyframe& keyframe);
+
+  StationWindowOptions options_;
+  bool estimate_scale_ = false;
+  std::vector<Keyframe> stations_;
+  std::vector<Keyframe> suspects_;
+  WindowRefinement refinement_;
+  std::int64_t changes_ = 0;
+};
+
+}  // namespace eyeloop::calib

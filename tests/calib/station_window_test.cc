@@ -1,0 +1,174 @@
+#include "calib/station_window.h"
+
+#include "calib/input_error.h"
+#include "calib/refinement.h"
+#include "calib/rotation.h"
+#include "sim/station_simulator.h"
+#include "test_utilities/eigen_compare.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace eyeloop::calib {
+namespace {
+
+using test::PosesNear;
+
+constexpr double kDegree = M_PI / 180.0;
+
+sim::SimulatedStations Simulated(int count, std::uint32_t seed) {
+  sim::StationSimulationOptions options;
+  options.station_count = count;
+  options.seed = seed;
+  return sim::SimulateStations(options);
+}
+
+std::vector<Keyframe> Keyframes(const std::vector<Station>& stations, std::int64_t first = 0) {
+  std::vector<Keyframe> keyframes;
+  for (size_t k = 0; k < stations.size(); ++k) {
+    const std::int64_t index = first + static_cast<std::int64_t>(k);
+    keyframes.push_back(Keyframe{stations[k], 0.1 * static_cast<double>(index), index});
+  }
+  return keyframes;
+}
+
+TEST(StationWindowTest, RefiningTheWindowIsTheBatchRefinementOfItsStations) {
+  const sim::SimulatedStations simulated = Simulated(20, 3);
+  StationWindow window;
+  for (const Keyframe& keyframe : Keyframes(simulated.stations)) {
+    EXPECT_EQ(window.Add(keyframe), WindowEvent::kAdded);
+  }
+  window.Refine(simulated.eMc);
+  ASSERT_TRUE(window.refinement().valid);
+  const RefinementResult batch = RefineMaximumLikelihood(simulated.stations, simulated.eMc);
+  EXPECT_TRUE(PosesNear(window.refinement().eMc, batch.eMc, 1e-9, 1e-9));
+  EXPECT_EQ(window.refinement().stations, 20);
+  // The one-sigma bounds are those of the batch covariance, and honest: the error is within
+  // three of them.
+  const double rotation_error =
+      RotationAngle(simulated.eMc.linear().transpose() * window.refinement().eMc.linear());
+  const double translation_error =
+      (simulated.eMc.translation() - window.refinement().eMc.translation()).norm();
+  EXPECT_GT(window.refinement().RotationSigma(), 0.0);
+  EXPECT_LT(rotation_error, 3.0 * window.refinement().RotationSigma());
+  EXPECT_LT(translation_error, 3.0 * window.refinement().TranslationSigma());
+}
+
+TEST(StationWindowTest, TooFewStationsGiveNoRefinement) {
+  const sim::SimulatedStations simulated = Simulated(5, 4);
+  StationWindow window;  // min_stations 8
+  for (const Keyframe& keyframe : Keyframes(simulated.stations)) window.Add(keyframe);
+  window.Refine(simulated.eMc);
+  EXPECT_FALSE(window.refinement().valid);
+}
+
+TEST(StationWindowTest, AFullWindowKeepsTheDiverseStationsAndDropsTheRepeatedOnes) {
+  // Ten diverse stations, then two hundred at (almost) one robot pose: a converged servo.
+  const sim::SimulatedStations diverse = Simulated(10, 5);
+  std::vector<Station> repeated;
+  const Station still = diverse.stations.back();
+  for (int k = 0; k < 200; ++k) {
+    Station station = still;
+    station.fMe.translation() += Eigen::Vector3d(1e-5 * k, 0.0, 0.0);
+    repeated.push_back(station);
+  }
+  StationWindowOptions options;
+  options.capacity = 24;
+  StationWindow window(options);
+  for (const Keyframe& keyframe : Keyframes(diverse.stations)) window.Add(keyframe);
+  for (const Keyframe& keyframe : Keyframes(repeated, 10)) window.Add(keyframe);
+  ASSERT_EQ(window.stations().size(), 24u);
+  // The nine distinct stations survive; the repeated ones share the rest, the newest kept.
+  std::vector<std::int64_t> indices;
+  for (const Keyframe& keyframe : window.stations()) indices.push_back(keyframe.index);
+  for (std::int64_t k = 0; k < 9; ++k) EXPECT_EQ(indices[static_cast<size_t>(k)], k);
+  EXPECT_EQ(indices.back(), 209);
+}
+
+TEST(StationWindowTest, AKnockedCameraIsDetectedAndTheWindowRestartsFromIt) {
+  const sim::SimulatedStations before = Simulated(20, 6);
+  Eigen::Isometry3d knocked = before.eMc;
+  knocked.linear() =
+      knocked.linear() * Eigen::AngleAxisd(5.0 * kDegree, Eigen::Vector3d(0, 1, 1).normalized());
+  sim::StationSimulationOptions after_options;
+  after_options.station_count = 12;
+  after_options.seed = 7;
+  const sim::SimulatedStations after = sim::SimulateStations(after_options, knocked, before.fMo);
+
+  StationWindow window;
+  for (const Keyframe& keyframe : Keyframes(before.stations)) window.Add(keyframe);
+  window.Refine(before.eMc);
+  ASSERT_TRUE(window.refinement().valid);
+  const std::vector<Keyframe> later = Keyframes(after.stations, 20);
+  EXPECT_EQ(window.Add(later[0]), WindowEvent::kSuspect);
+  EXPECT_EQ(window.Add(later[1]), WindowEvent::kSuspect);
+  EXPECT_EQ(window.Add(later[2]), WindowEvent::kChanged);
+  EXPECT_EQ(window.changes(), 1);
+  ASSERT_EQ(window.stations().size(), 3u);
+  EXPECT_EQ(window.stations().front().index, 20);
+  EXPECT_FALSE(window.refinement().valid);
+  for (size_t k = 3; k < later.size(); ++k) window.Add(later[k]);
+  window.Refine(knocked);
+  ASSERT_TRUE(window.refinement().valid);
+  EXPECT_LT(RotationAngle(knocked.linear().transpose() * window.refinement().eMc.linear()),
+            0.1 * kDegree);
+}
+
+TEST(StationWindowTest, OneWrongStationIsHeldBackNotTakenForAChange) {
+  const sim::SimulatedStations simulated = Simulated(20, 8);
+  StationWindow window;
+  std::vector<Keyframe> keyframes = Keyframes(simulated.stations);
+  for (size_t k = 0; k < 16; ++k) window.Add(keyframes[k]);
+  window.Refine(simulated.eMc);
+  Keyframe wrong = keyframes[16];
+  wrong.station.cMo.translation() += Eigen::Vector3d(0.0, 0.02, 0.0);
+  EXPECT_EQ(window.Add(wrong), WindowEvent::kSuspect);
+  EXPECT_EQ(window.Add(keyframes[17]), WindowEvent::kAdded);
+  EXPECT_EQ(window.stations().size(), 17u);
+  EXPECT_EQ(window.state().suspects.size(), 0u);
+  EXPECT_EQ(window.changes(), 0);
+  // A consistent station is close to its prediction.
+  EXPECT_LT(window.Distance(keyframes[18].station), 22.46);
+}
+
+TEST(StationWindowTest, ARestoredWindowContinuesTheSame) {
+  const sim::SimulatedStations simulated = Simulated(20, 9);
+  const std::vector<Keyframe> keyframes = Keyframes(simulated.stations);
+  StationWindow window;
+  for (size_t k = 0; k < 14; ++k) window.Add(keyframes[k]);
+  window.Refine(simulated.eMc);
+  StationWindow restored(window.options(), false, window.state());
+  for (size_t k = 14; k < keyframes.size(); ++k) {
+    EXPECT_EQ(window.Add(keyframes[k]), restored.Add(keyframes[k]));
+    window.Refine(simulated.eMc);
+    restored.Refine(simulated.eMc);
+  }
+  EXPECT_TRUE(PosesNear(window.refinement().eMc, restored.refinement().eMc, 0.0, 0.0));
+}
+
+TEST(StationWindowTest, BadOptionsAndStatesAreRefused) {
+  StationWindowOptions options;
+  options.min_stations = 2;
+  EXPECT_THROW(StationWindow{options}, InputError);
+  options = {};
+  options.capacity = -1;
+  EXPECT_THROW(StationWindow{options}, InputError);
+  options = {};
+  options.change_confirmations = 0;
+  EXPECT_THROW(StationWindow{options}, InputError);
+  options = {};
+  options.capacity = 4;
+  StationWindowState state;
+  state.stations = Keyframes(Simulated(5, 10).stations);
+  EXPECT_THROW(StationWindow(options, false, state), InputError);
+  // Capacity 0 turns the stage off: nothing is kept, nothing refined.
+  options.capacity = 0;
+  StationWindow off(options);
+  EXPECT_FALSE(off.enabled());
+  off.Add(state.stations[0]);
+  EXPECT_TRUE(off.stations().empty());
+}
+
+}  // namespace
+}  // namespace eyeloop::calib

@@ -1,0 +1,167 @@
+// Online recalibration in the closed loop: the servo node and the simulated robot on memq://, in
+// lockstep simulated time, the servo starting 10 deg and 5 cm off the true eMc. After the seed's
+// trajectory (two large motions, then the servo's small decaying ones, RR-3507 3.6.2) the
+// updater's estimate is compared with the batch maximum-likelihood estimate on the same keyframe
+// stations, and the servo's decay on the next goal with the ideal exponential, with and without
+// the updater.
+#include "calib/refinement.h"
+#include "calib/rotation.h"
+#include "servo/decay_fit.h"
+#include "servo/servo_node.h"
+#include "sim/in_process_loop.h"
+#include "sim/sim_robot_node.h"
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <cmath>
+#include <optional>
+#include <vector>
+
+namespace eyeloop::servo {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+struct HandEyeError {
+  double rotation_rad = 0.0;
+  double translation_m = 0.0;
+};
+
+HandEyeError ErrorOf(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& truth) {
+  return {calib::RotationAngle(truth.linear().transpose() * eMc.linear()),
+          (eMc.translation() - truth.translation()).norm()};
+}
+
+// The robot a little off its home pose, the tag where the default scene puts it.
+sim::SimRobotOptions RobotOptions() {
+  sim::SimRobotOptions options;
+  options.fMo = sim::SimRobot(options).fMo();
+  sim::Vector6d offset;
+  offset << 0.06, -0.05, 0.04, 0.10, -0.06, 0.15;
+  options.initial_joints = sim::HomeJoints() + offset;
+  return options;
+}
+
+Eigen::Isometry3d Wrong(const Eigen::Isometry3d& eMc) {
+  Eigen::Isometry3d wrong = eMc;
+  wrong.linear() =
+      wrong.linear() * Eigen::AngleAxisd(10.0 * kDegree, Eigen::Vector3d(1, 1, 0).normalized());
+  wrong.translation() += 0.05 * Eigen::Vector3d(2, -2, 1).normalized();
+  return wrong;
+}
+
+// Two goals: where the servo recalibrates (after the excitation), and the one whose decay shows
+// whether the recalibrated eMc makes the servo ideal again.
+std::vector<Goal> Mission() {
+  Eigen::Isometry3d second = sim::NominalcMo();
+  second.translation() += Eigen::Vector3d(0.03, -0.02, 0.06);
+  second.linear() = second.linear() * Eigen::AngleAxisd(15.0 * kDegree, Eigen::Vector3d::UnitZ());
+  return {Goal{"nominal", sim::NominalcMo()}, Goal{"second", second}};
+}
+
+struct Outcome {
+  bool complete = false;
+  HandEyeError online;  ///< the updater's final estimate
+  HandEyeError batch;   ///< batch maximum likelihood on the updater's keyframe stations
+  HandEyeError used;    ///< the servo's eMc at the end
+  bool refined = false;
+  int keyframes = 0;
+  long excitation_images = 0;
+  DecayFit last_goal_decay;
+};
+
+Outcome RunMission(bool recalibrate) {
+  const sim::SimRobotOptions robot_options = RobotOptions();
+  lcm::LCM lcm("memq://");
+  sim::SimRobotNode robot(lcm, robot_options);
+  const Eigen::Isometry3d truth = robot.robot().TrueeMc();
+  ServoNodeOptions options;
+  options.intrinsics = vision::MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0);
+  options.eMc = Wrong(truth);
+  options.mission = Mission();
+  options.servo.law.smooth_start_s = 0.2;
+  options.recalibration.enabled = recalibrate;
+  ServoNode node(lcm, options);
+
+  Outcome outcome;
+  std::vector<calib::Station> keyframes;
+  std::int64_t last_keyframe = -1;
+  std::vector<double> times, errors;
+  node.OnIteration([&](const ServoIteration& iteration) {
+    if (const calib::OnlineHandEye* updater = node.updater()) {
+      const std::optional<calib::Keyframe>& keyframe = updater->keyframes().keyframe();
+      if (keyframe && keyframe->index != last_keyframe) {
+        last_keyframe = keyframe->index;
+        keyframes.push_back(keyframe->station);
+      }
+    }
+    if (iteration.excitation >= 0) ++outcome.excitation_images;
+    if (iteration.goal_index == 1 && iteration.state == ServoState::kServoing) {
+      times.push_back(1e-6 * static_cast<double>(iteration.image_utime));
+      errors.push_back(iteration.step.error_norm);
+    }
+  });
+  sim::RunInProcess(lcm, robot, 60.0, [&]() { return node.MissionComplete(); });
+  outcome.complete = node.MissionComplete();
+  outcome.used = ErrorOf(node.servo().eMc(), truth);
+  for (double& t : times) t -= times.front();
+  outcome.last_goal_decay = FitExponentialDecay(times, errors, options.servo.law.gain.lambda);
+  if (recalibrate) {
+    const calib::OnlineEstimate online = node.updater()->Solve();
+    outcome.refined = online.refined_usable;
+    outcome.online = ErrorOf(online.eMc(), truth);
+    const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
+    EXPECT_TRUE(batch.converged) << batch.message;
+    outcome.batch = ErrorOf(batch.eMc, truth);
+    outcome.keyframes = static_cast<int>(keyframes.size());
+  }
+  return outcome;
+}
+
+TEST(RecalibrationLoopTest, FromTenDegreesAndFiveCentimetresOffTheServoEndsCalibrated) {
+  const Outcome with = RunMission(true);
+  ASSERT_TRUE(with.complete);
+  EXPECT_GT(with.excitation_images, 0) << "the seed's two initial motions were not made";
+  ASSERT_TRUE(with.refined) << "the window's maximum-likelihood estimate was never usable";
+  // Within twice the batch maximum-likelihood error on the same stations (an absolute floor of
+  // 0.02 deg and 0.2 mm keeps a lucky batch estimate from failing a good online one).
+  EXPECT_LE(with.online.rotation_rad, std::max(2.0 * with.batch.rotation_rad, 0.02 * kDegree))
+      << "batch " << with.batch.rotation_rad / kDegree << " deg over " << with.keyframes
+      << " keyframes";
+  EXPECT_LE(with.online.translation_m, std::max(2.0 * with.batch.translation_m, 2e-4))
+      << "batch " << 1e3 * with.batch.translation_m << " mm";
+  // The servo moved all the way to it, in bounded steps.
+  EXPECT_LT(with.used.rotation_rad, 0.2 * kDegree);
+  EXPECT_LT(with.used.translation_m, 2e-3);
+  // After recalibration the next goal's decay is the ideal exponential's.
+  ASSERT_GT(with.last_goal_decay.samples, 30);
+  EXPECT_LT(with.last_goal_decay.relative_rate_error, 0.05) << with.last_goal_decay.rate_per_s;
+  EXPECT_LT(with.last_goal_decay.rms_log_deviation, 0.05);
+  std::printf(
+      "with recalibration: online %.3f deg %.2f mm (%s), batch ML on %d keyframes %.3f deg "
+      "%.2f mm, servo's eMc %.3f deg %.2f mm; last goal decay rate error %.1f %%, rms log "
+      "deviation %.3f\n",
+      with.online.rotation_rad / kDegree, 1e3 * with.online.translation_m,
+      with.refined ? "window ML" : "linear", with.keyframes, with.batch.rotation_rad / kDegree,
+      1e3 * with.batch.translation_m, with.used.rotation_rad / kDegree,
+      1e3 * with.used.translation_m, 100.0 * with.last_goal_decay.relative_rate_error,
+      with.last_goal_decay.rms_log_deviation);
+
+  // The reason for the feature: the same start without the updater keeps the wrong eMc, and the
+  // decay leaves the exponential.
+  const Outcome without = RunMission(false);
+  ASSERT_TRUE(without.complete);
+  EXPECT_GT(without.used.rotation_rad, 9.0 * kDegree);
+  EXPECT_GT(
+      without.last_goal_decay.rms_log_deviation + without.last_goal_decay.relative_rate_error,
+      2.0 * (with.last_goal_decay.rms_log_deviation + with.last_goal_decay.relative_rate_error));
+  std::printf(
+      "without recalibration: last goal decay rate error %.1f %%, rms log deviation %.3f, "
+      "max %.3f\n",
+      100.0 * without.last_goal_decay.relative_rate_error,
+      without.last_goal_decay.rms_log_deviation, without.last_goal_decay.max_log_deviation);
+}
+
+}  // namespace
+}  // namespace eyeloop::servo
