@@ -141,6 +141,13 @@ double KeyframeSelector::noise_scale() const {
   return std::max(1.0, RobustSigma(normalized_differences_.InOrder()));
 }
 
+void KeyframeSelector::Forget() {
+  keyframe_.reset();
+  pending_.reset();
+  consecutive_rejections_ = 0;
+  pending_failures_ = 0;
+}
+
 void KeyframeSelector::Restart(const Keyframe& keyframe) {
   keyframe_ = keyframe;
   pending_.reset();

@@ -168,6 +168,11 @@ class KeyframeSelector {
   /// a non-finite time, or a time earlier than the previous station's.
   KeyframeResult Observe(const Station& station, double time_s);
 
+  /// Drops the keyframe and the pending one, so that the next station is a first keyframe: the
+  /// stations before a changed eMc must not make motions with those after. Counts and the noise
+  /// scale are kept.
+  void Forget();
+
   KeyframeState state() const;
   const KeyframeCounts& counts() const { return counts_; }
   const KeyframeOptions& options() const { return options_; }

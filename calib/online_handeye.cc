@@ -554,34 +554,25 @@ void OnlineHandEye::AddMotion(const Motion& motion) {
   calib::AddMotion(motion, &system_);
 }
 
-KeyframeResult OnlineHandEye::AddStation(const Station& station, double time_s) {
+StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
+  StationResult result;
+  result.window = window_.Judge(Keyframe{station, time_s, -1});
+  if (result.window == WindowEvent::kSuspect) return result;
+  if (result.window == WindowEvent::kChanged) {
+    // The sums and the keyframes describe the old mount: both restart with this station.
+    system_ = LinearSystem{};
+    keyframes_.Forget();
+  }
   const std::optional<Keyframe> from = keyframes_.keyframe();
-  KeyframeResult result = keyframes_.Observe(station, time_s);
-  if (!result.motion) return result;
-  AddMotion(*result.motion);
+  result.keyframe = keyframes_.Observe(station, time_s);
+  if (!result.keyframe.motion) return result;
+  AddMotion(*result.keyframe.motion);
   if (!window_.enabled()) return result;
   // The motion's two stations: the keyframe it starts from (unless the window has it from the
   // motion before) and the one it just confirmed.
-  bool changed = false;
   const std::vector<Keyframe>& kept = window_.stations();
-  if (from && (kept.empty() || kept.back().index != from->index)) {
-    changed = window_.Add(*from) == WindowEvent::kChanged;
-  }
-  changed = window_.Add(*keyframes_.keyframe()) == WindowEvent::kChanged || changed;
-  if (changed) {
-    // The sums describe the old mount: they restart from the motions between the stations that
-    // showed the change (consecutive keyframes).
-    system_ = LinearSystem{};
-    const std::vector<Keyframe>& recent = window_.stations();
-    for (size_t k = 1; k < recent.size(); ++k) {
-      Motion motion;
-      motion.A = recent[k - 1].station.cMo * recent[k].station.cMo.inverse();
-      motion.B = recent[k - 1].station.fMe.inverse() * recent[k].station.fMe;
-      motion.from = static_cast<int>(recent[k - 1].index);
-      motion.to = static_cast<int>(recent[k].index);
-      calib::AddMotion(motion, &system_);
-    }
-  }
+  if (from && (kept.empty() || kept.back().index != from->index)) window_.Add(*from);
+  window_.Add(*keyframes_.keyframe());
   const OnlineEstimate linear = Solve();
   if (window_.refinement().valid || linear.estimate.observability == Observability::kFull) {
     window_.Refine(linear.estimate.eMc, linear.estimate.scale.value_or(1.0));

@@ -122,6 +122,14 @@ struct OnlineEstimate {
   const Eigen::Isometry3d& eMc() const { return refined_usable ? refined.eMc : estimate.eMc; }
 };
 
+/// What AddStation did with a station.
+struct StationResult {
+  /// The window's judgement (kConsistent when the window is off). A suspect station is held
+  /// back: the keyframe selector does not see it (`keyframe` is then a default kFirst).
+  WindowEvent window = WindowEvent::kConsistent;
+  KeyframeResult keyframe;
+};
+
 class OnlineHandEye {
  public:
   /// @throws InputError for options out of range ("OnlineOptions: forgetting_factor 1.5 is not
@@ -132,12 +140,13 @@ class OnlineHandEye {
   /// @throws InputError when A or B fails ValidatePose ("motion 12 A: ...", 0-based count).
   void AddMotion(const Motion& motion);
 
-  /// One measured station at time `time_s`: keyframe selection and gating, then AddMotion for
-  /// an accepted motion, whose two stations also go to the window, which is then refined (cost
-  /// bounded by the window's capacity). When the window detects a changed eMc, the linear sums
-  /// restart from the motions between the stations that showed the change.
+  /// One measured station at time `time_s`: judged by the window first (station_window.h: a
+  /// suspect is held back); then keyframe selection and gating, and AddMotion for an accepted
+  /// motion, whose two stations also go to the window, which is then refined (cost bounded by
+  /// the window's capacity). When the window detects a changed eMc, the linear sums and the
+  /// keyframes restart: nothing measured with the old mount is mixed with the new.
   /// @throws InputError as KeyframeSelector::Observe.
-  KeyframeResult AddStation(const Station& station, double time_s);
+  StationResult AddStation(const Station& station, double time_s);
 
   /// The estimate from everything added so far. Constant time (the refinement is the one the
   /// last accepted station ran).

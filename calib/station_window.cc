@@ -77,7 +77,8 @@ double StationWindow::Distance(const Station& station) const {
   return r.dot(refinement_.noise_covariance.ldlt().solve(r));
 }
 
-void StationWindow::Insert(const Keyframe& keyframe) {
+void StationWindow::Add(const Keyframe& keyframe) {
+  if (!enabled()) return;
   if (static_cast<int>(stations_.size()) >= options_.capacity) {
     // Of the closest pair of robot poses, the older station goes.
     size_t drop = 0;
@@ -107,16 +108,15 @@ void StationWindow::Insert(const Keyframe& keyframe) {
   stations_.push_back(keyframe);
 }
 
-WindowEvent StationWindow::Add(const Keyframe& keyframe) {
-  if (!enabled()) return WindowEvent::kAdded;
+WindowEvent StationWindow::Judge(const Keyframe& station) {
+  if (!enabled()) return WindowEvent::kConsistent;
   const bool judged =
       refinement_.valid && static_cast<int>(stations_.size()) >= options_.min_stations_to_judge;
-  if (!judged || Distance(keyframe.station) <= options_.change_chi2) {
+  if (!judged || Distance(station.station) <= options_.change_chi2) {
     suspects_.clear();  // a station that agrees: the suspects were wrong detections
-    Insert(keyframe);
-    return WindowEvent::kAdded;
+    return WindowEvent::kConsistent;
   }
-  suspects_.push_back(keyframe);
+  suspects_.push_back(station);
   if (static_cast<int>(suspects_.size()) < options_.change_confirmations) {
     return WindowEvent::kSuspect;
   }

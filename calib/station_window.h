@@ -13,11 +13,11 @@
 // kept while the many near-identical stations of a converged servo replace one another.
 //
 // A changed eMc (a camera knocked on its mount) makes new stations disagree with the refined
-// model: the Mahalanobis distance of a new station's pose residual, under the estimated residual
-// covariance, beyond change_chi2 (6 degrees of freedom). One such station is held back as a
-// suspect (a wrong detection that passed the keyframe gate); change_confirmations of them in a
-// row are a change: the window then restarts from the suspects, since the older stations
-// described the old mount.
+// model: the Mahalanobis distance of a station's pose residual, under the estimated residual
+// covariance, beyond change_chi2 (6 degrees of freedom). Every station is judged, keyframe or
+// not, so a knock is seen even while the servo stands still. One such station is held back as a
+// suspect (a wrong detection); change_confirmations of them in a row are a change: the window
+// then restarts from the suspects, since the older stations described the old mount.
 //
 // Frames as in station.h (fMe, cMo; eMc, fMo estimated); units metres, radians, seconds.
 #pragma once
@@ -44,8 +44,9 @@ struct StationWindowOptions {
   /// a million), so that timing errors of a moving arm are not taken for a change, while a knock
   /// of a few tenths of a degree on a pose noise of 1 mrad still is...
   double change_chi2 = 100.0;
-  /// ... and this many suspects in a row are a changed eMc.
-  int change_confirmations = 3;
+  /// ... and this many suspects in a row (a third of a second of images at 30 Hz) are a changed
+  /// eMc: a wrong detection, or a pose flip the tracker corrects, lasts less.
+  int change_confirmations = 10;
   /// Stations judged only once the window has this many (a covariance estimated from fewer is
   /// too rough to test against).
   int min_stations_to_judge = 12;
@@ -68,11 +69,11 @@ struct WindowRefinement {
   double TranslationSigma() const;
 };
 
-/// What Add did with a station.
+/// What Judge made of a station.
 enum class WindowEvent {
-  kAdded,    ///< in the window
-  kSuspect,  ///< held back: it disagrees with the refined model
-  kChanged,  ///< the suspects confirmed a change: the window restarted from them
+  kConsistent,  ///< it agrees with the refined model (or there is none to judge by yet)
+  kSuspect,     ///< held back: it disagrees with the refined model
+  kChanged,     ///< the suspects confirmed a change: the window restarted from them
 };
 
 /// Everything a StationWindow holds besides its options (for saving and restoring).
@@ -94,9 +95,13 @@ class StationWindow {
   StationWindow(const StationWindowOptions& options, bool estimate_scale,
                 const StationWindowState& state);
 
-  /// One keyframe station (already through the keyframe gate). Judged against the current
-  /// refinement when there is one and the window holds min_stations_to_judge stations.
-  WindowEvent Add(const Keyframe& keyframe);
+  /// Judges a station (each one measured, keyframe or not) against the current refinement, when
+  /// there is one and the window holds min_stations_to_judge stations. Constant time.
+  WindowEvent Judge(const Keyframe& station);
+
+  /// Adds a keyframe station (one the keyframe gate accepted, judged consistent); when the
+  /// window is full, the least informative station goes.
+  void Add(const Keyframe& keyframe);
 
   /// Runs the refinement on the window from `initial_eMc` and `initial_scale` (the previous
   /// refinement's are used instead when it is valid). Needs min_stations stations; otherwise,
@@ -116,8 +121,6 @@ class StationWindow {
   StationWindowState state() const;
 
  private:
-  void Insert(const Keyframe& keyframe);
-
   StationWindowOptions options_;
   bool estimate_scale_ = false;
   std::vector<Keyframe> stations_;

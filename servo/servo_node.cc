@@ -82,11 +82,14 @@ ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
     if (!recalibration.state_path.empty() && std::filesystem::exists(recalibration.state_path)) {
       updater_ = calib::OnlineHandEye::Load(recalibration.state_path, recalibration.updater);
       const calib::OnlineEstimate online = updater_->Solve();
-      if (online.usable()) servo_.SetHandEye(online.eMc());
+      if (online.usable()) {
+        target_eMc_ = online.eMc();
+        servo_.SetHandEye(online.eMc());
+      }
     } else {
       updater_.emplace(recalibration.updater);
     }
-    excitation_pending_ = recalibration.excitation.angle_rad > 0.0 && !updater_->Solve().usable();
+    excitation_pending_ = recalibration.excitation.angle_rad != 0.0 && !updater_->Solve().usable();
   }
   subscriptions_.push_back(
       lcm_.subscribe(messages::kCameraImageChannel, &ServoNode::HandleImage, this));
@@ -224,7 +227,10 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
       servo_.SetGoal(CurrentGoal().cdMo);
     }
     iteration.excitation = excitation_index_;
-    if (updater_) Recalibrate(iteration.tag.cMo, message->utime, &iteration);
+    if (updater_) {
+      Recalibrate(iteration.tag.cMo, message->utime, &iteration);
+      StepHandEye();
+    }
     if (mission_complete_) {
       iteration.state = ServoState::kConverged;
     } else {
@@ -262,9 +268,18 @@ void ServoNode::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
                             ServoIteration* iteration) {
   const std::optional<Eigen::Isometry3d> fMe = robot_poses_.At(utime);
   if (!fMe) return;  // no robot state around the image's time
-  const calib::KeyframeResult result =
+  const std::int64_t changes = updater_->window().changes();
+  const calib::StationResult result =
       updater_->AddStation(calib::Station{*fMe, cMo}, Seconds(utime));
-  if (result.decision != calib::KeyframeDecision::kAccepted) return;
+  if (updater_->window().changes() != changes) {
+    // A knocked camera: the updater restarted from the stations after the knock. The servo
+    // keeps its eMc until a new estimate is usable; the seed's two large motions make one soon.
+    target_eMc_.reset();
+    if (excitation_index_ < 0 && options_.recalibration.excitation.angle_rad != 0.0) {
+      excitation_pending_ = true;
+    }
+  }
+  if (result.keyframe.decision != calib::KeyframeDecision::kAccepted) return;
   ++counters_.motions_accepted;
   iteration->motion_accepted = true;
   iteration->online = updater_->Solve();
@@ -273,12 +288,17 @@ void ServoNode::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
   }
   const calib::OnlineEstimate& online = *iteration->online;
   if (!online.usable()) return;
-  servo_.SetHandEye(BoundedHandEyeStep(servo_.eMc(), online.eMc(),
-                                       options_.recalibration.max_rotation_step_rad,
-                                       options_.recalibration.max_translation_step_m));
+  target_eMc_ = online.eMc();
   ++counters_.handeye_updates;
   iteration->handeye_updated = true;
   PublishHandEye(online, utime);
+}
+
+void ServoNode::StepHandEye() {
+  if (!target_eMc_) return;
+  servo_.SetHandEye(BoundedHandEyeStep(servo_.eMc(), *target_eMc_,
+                                       options_.recalibration.max_rotation_step_rad,
+                                       options_.recalibration.max_translation_step_m));
 }
 
 void ServoNode::PublishHandEye(const calib::OnlineEstimate& online, std::int64_t utime) {

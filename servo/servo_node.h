@@ -38,15 +38,17 @@ namespace eyeloop::servo {
 struct RecalibrationOptions {
   bool enabled = false;
   calib::OnlineOptions updater;
-  /// Each usable estimate moves the servo's eMc by at most these (rad, m).
-  double max_rotation_step_rad = M_PI / 180.0;
-  double max_translation_step_m = 0.003;
+  /// Each image with the tag moves the servo's eMc towards the latest usable estimate by at most
+  /// these (rad, m): at 30 images/s, 3 deg/s and 15 mm/s.
+  double max_rotation_step_rad = 0.1 * M_PI / 180.0;
+  double max_translation_step_m = 0.0005;
   /// The updater's state file: restored at start when it exists (the servo then starts from its
   /// estimate when usable), saved atomically after each accepted motion. Empty: none.
   std::string state_path;
   /// When the updater has no usable estimate at the first detection (a fresh start, not a
   /// restart from a determined state), the servo first makes the seed's two large motions
-  /// (servo/excitation.h), then goes through the mission.
+  /// (servo/excitation.h), then goes through the mission; and again, from where it is, when the
+  /// updater detects a changed eMc (a knocked camera), then resumes its goal.
   ExcitationOptions excitation;
 };
 
@@ -93,9 +95,9 @@ struct ServoIteration {
   std::vector<Eigen::Vector2d> corners_px;
   std::vector<Eigen::Vector3d> model_points_o;  ///< the corners in the tag frame o, m
   bool commanded = false;                       ///< a command was published for this image
-  /// Recalibration: a motion was accepted by the updater for this image, and the servo's eMc
-  /// was moved towards a usable estimate (`online`, the updater's answer after the motion: its
-  /// refined estimate when usable, else its linear one).
+  /// Recalibration: a motion was accepted by the updater for this image (`online`, the
+  /// updater's answer after it), and its estimate (the refined one when usable, else the linear
+  /// one) was usable: it became the eMc the servo moves to, in bounded steps, and was published.
   bool motion_accepted = false;
   bool handeye_updated = false;
   std::optional<calib::OnlineEstimate> online;
@@ -161,6 +163,8 @@ class ServoNode {
   // the end of the mission.
   void NextGoal();
   void Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime, ServoIteration* iteration);
+  // One bounded step of the servo's eMc towards target_eMc_.
+  void StepHandEye();
   void PublishHandEye(const calib::OnlineEstimate& online, std::int64_t utime);
 
   lcm::LCM& lcm_;
@@ -170,6 +174,7 @@ class ServoNode {
   vision::AprilTagEstimator estimator_;
   PoseHistory robot_poses_;
   std::optional<calib::OnlineHandEye> updater_;
+  std::optional<Eigen::Isometry3d> target_eMc_;  ///< the latest usable estimate
   std::vector<lcm::Subscription*> subscriptions_;
   std::function<void(const ServoIteration&)> on_iteration_;
   ServoNodeCounters counters_;

@@ -319,8 +319,14 @@ TEST(OnlineHandEyeTest, ForgettingTracksAChangedHandEye) {
       }
     }
     const KeyframeCounts& counts = updater.keyframes().counts();
-    EXPECT_EQ(counts.rejected_angle + counts.rejected_pitch, 10);
-    EXPECT_EQ(counts.restarts, 1);
+    if (window == 0) {
+      EXPECT_EQ(counts.rejected_angle + counts.rejected_pitch, 10);
+      EXPECT_EQ(counts.restarts, 1);
+    } else {
+      // The window holds the knocked stations back and restarts the keyframes itself.
+      EXPECT_EQ(counts.rejected_angle + counts.rejected_pitch, 0);
+      EXPECT_EQ(updater.window().changes(), 1);
+    }
     return result;
   };
   const Run fast = run(Forgetting::kDirectional, 0.9);
@@ -340,12 +346,12 @@ TEST(OnlineHandEyeTest, ForgettingTracksAChangedHandEye) {
   EXPECT_EQ(never.settled_after, -1);
   EXPECT_GT(never.final_error, 0.8 * M_PI / 180.0);
 
-  // With the window the change is detected (three stations in a row that the refined model
-  // cannot explain) and the sums restart from them: the estimate follows within a few stations
-  // of the keyframe gate's restart, whatever the forgetting, none included.
+  // With the window the change is detected (ten stations in a row that the refined model
+  // cannot explain) and the sums and keyframes restart: the estimate follows within a few
+  // stations of it, whatever the forgetting, none included.
   const Run windowed = run(Forgetting::kNone, 1.0, StationWindowOptions().capacity);
   RecordProperty("stations_to_settle_window", windowed.settled_after);
-  EXPECT_GT(windowed.settled_after, 10);  // the gate's ten rejections come first
+  EXPECT_GT(windowed.settled_after, 10);  // ten suspects confirm the change first
   EXPECT_LE(windowed.settled_after, 20);
   EXPECT_LT(windowed.final_error, 0.1 * M_PI / 180.0);
 }
@@ -412,7 +418,8 @@ TEST(OnlineHandEyeTest, AStationaryServoForgetsNothing) {
   const std::vector<Station> still(500, stations.back());
   const std::int64_t motions = updater.motion_count();
   for (const Station& station : WithCameraNoise(still, rng)) {
-    EXPECT_EQ(updater.AddStation(station, time += 0.01).decision, KeyframeDecision::kTooClose);
+    EXPECT_EQ(updater.AddStation(station, time += 0.01).keyframe.decision,
+              KeyframeDecision::kTooClose);
   }
   EXPECT_EQ(updater.motion_count(), motions);
   EXPECT_EQ(updater.keyframes().counts().too_close, 500);
@@ -458,13 +465,20 @@ TEST(OnlineHandEyeTest, TheGateKeepsWrongDetectionsOut) {
   simulation.outlier_fraction = 0.1;
   simulation.seed = 16;
   const sim::SimulatedStations simulated = sim::SimulateStations(simulation);
-  OnlineHandEye gated(SimulatorOptions());
+  OnlineOptions gate_only = SimulatorOptions();
+  gate_only.window.capacity = 0;  // the keyframe gate alone; the window's own check below
+  OnlineHandEye gated(gate_only);
+  OnlineHandEye windowed(SimulatorOptions());
   OnlineOptions options = SimulatorOptions();
   options.forgetting = Forgetting::kNone;
   OnlineHandEye ungated(options);
   double time = 0.0;
+  int held_back = 0;
   for (size_t k = 0; k < simulated.stations.size(); ++k) {
     gated.AddStation(simulated.stations[k], time += 0.1);
+    if (windowed.AddStation(simulated.stations[k], time).window == WindowEvent::kSuspect) {
+      ++held_back;
+    }
     if (k > 0) ungated.AddMotion(MotionBetween(simulated.stations, k - 1, k));
   }
   // 7 of the 8 wrong stations break the invariants; the eighth keeps them by chance, becomes the
@@ -476,6 +490,17 @@ TEST(OnlineHandEyeTest, TheGateKeepsWrongDetectionsOut) {
   EXPECT_GE(counts.rejected_angle + counts.rejected_pitch + counts.replaced, 8);
   EXPECT_TRUE(PosesNear(gated.Solve().estimate.eMc, simulated.eMc, 0.005, 0.005));
   EXPECT_FALSE(PosesNear(ungated.Solve().estimate.eMc, simulated.eMc, 0.005, 0.005));
+  // Once the window's refinement runs, it holds wrong stations back before the gate sees them;
+  // the ones before it are the gate's. Either way none is used, and none is taken for a knock.
+  const KeyframeCounts& windowed_counts = windowed.keyframes().counts();
+  EXPECT_GE(held_back + windowed_counts.rejected_angle + windowed_counts.rejected_pitch +
+                windowed_counts.replaced,
+            8);
+  EXPECT_GE(held_back, 1);
+  EXPECT_EQ(windowed.window().changes(), 0);
+  const OnlineEstimate refined = windowed.Solve();
+  ASSERT_TRUE(refined.refined.valid);
+  EXPECT_TRUE(PosesNear(refined.refined.eMc, simulated.eMc, 0.002, 0.002));
 }
 
 // Usable means determined well enough: a verdict of full from three small motions is not.

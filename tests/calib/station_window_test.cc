@@ -37,7 +37,8 @@ TEST(StationWindowTest, RefiningTheWindowIsTheBatchRefinementOfItsStations) {
   const sim::SimulatedStations simulated = Simulated(20, 3);
   StationWindow window;
   for (const Keyframe& keyframe : Keyframes(simulated.stations)) {
-    EXPECT_EQ(window.Add(keyframe), WindowEvent::kAdded);
+    EXPECT_EQ(window.Judge(keyframe), WindowEvent::kConsistent);
+    window.Add(keyframe);
   }
   window.Refine(simulated.eMc);
   ASSERT_TRUE(window.refinement().valid);
@@ -96,14 +97,16 @@ TEST(StationWindowTest, AKnockedCameraIsDetectedAndTheWindowRestartsFromIt) {
   after_options.seed = 7;
   const sim::SimulatedStations after = sim::SimulateStations(after_options, knocked, before.fMo);
 
-  StationWindow window;
+  StationWindowOptions options;
+  options.change_confirmations = 3;
+  StationWindow window(options);
   for (const Keyframe& keyframe : Keyframes(before.stations)) window.Add(keyframe);
   window.Refine(before.eMc);
   ASSERT_TRUE(window.refinement().valid);
   const std::vector<Keyframe> later = Keyframes(after.stations, 20);
-  EXPECT_EQ(window.Add(later[0]), WindowEvent::kSuspect);
-  EXPECT_EQ(window.Add(later[1]), WindowEvent::kSuspect);
-  EXPECT_EQ(window.Add(later[2]), WindowEvent::kChanged);
+  EXPECT_EQ(window.Judge(later[0]), WindowEvent::kSuspect);
+  EXPECT_EQ(window.Judge(later[1]), WindowEvent::kSuspect);
+  EXPECT_EQ(window.Judge(later[2]), WindowEvent::kChanged);
   EXPECT_EQ(window.changes(), 1);
   ASSERT_EQ(window.stations().size(), 3u);
   EXPECT_EQ(window.stations().front().index, 20);
@@ -123,13 +126,15 @@ TEST(StationWindowTest, OneWrongStationIsHeldBackNotTakenForAChange) {
   window.Refine(simulated.eMc);
   Keyframe wrong = keyframes[16];
   wrong.station.cMo.translation() += Eigen::Vector3d(0.0, 0.02, 0.0);
-  EXPECT_EQ(window.Add(wrong), WindowEvent::kSuspect);
-  EXPECT_EQ(window.Add(keyframes[17]), WindowEvent::kAdded);
-  EXPECT_EQ(window.stations().size(), 17u);
+  for (int k = 0; k < window.options().change_confirmations - 1; ++k) {
+    EXPECT_EQ(window.Judge(wrong), WindowEvent::kSuspect);
+  }
+  EXPECT_EQ(window.Judge(keyframes[17]), WindowEvent::kConsistent);
+  EXPECT_EQ(window.stations().size(), 16u);
   EXPECT_EQ(window.state().suspects.size(), 0u);
   EXPECT_EQ(window.changes(), 0);
   // A consistent station is close to its prediction.
-  EXPECT_LT(window.Distance(keyframes[18].station), 22.46);
+  EXPECT_LT(window.Distance(keyframes[18].station), window.options().change_chi2);
 }
 
 TEST(StationWindowTest, ARestoredWindowContinuesTheSame) {
@@ -140,7 +145,9 @@ TEST(StationWindowTest, ARestoredWindowContinuesTheSame) {
   window.Refine(simulated.eMc);
   StationWindow restored(window.options(), false, window.state());
   for (size_t k = 14; k < keyframes.size(); ++k) {
-    EXPECT_EQ(window.Add(keyframes[k]), restored.Add(keyframes[k]));
+    EXPECT_EQ(window.Judge(keyframes[k]), restored.Judge(keyframes[k]));
+    window.Add(keyframes[k]);
+    restored.Add(keyframes[k]);
     window.Refine(simulated.eMc);
     restored.Refine(simulated.eMc);
   }

@@ -60,6 +60,12 @@ std::vector<Goal> Mission() {
   return {Goal{"nominal", sim::NominalcMo()}, Goal{"second", second}};
 }
 
+struct Scenario {
+  bool recalibrate = true;
+  bool wrong_start = true;  ///< start 10 deg and 5 cm off, else from the true eMc
+  std::vector<sim::CameraBump> bumps;
+};
+
 struct Outcome {
   bool complete = false;
   HandEyeError online;  ///< the updater's final estimate
@@ -69,25 +75,35 @@ struct Outcome {
   int keyframes = 0;
   long excitation_images = 0;
   DecayFit last_goal_decay;
+  // With a bump: the largest change of the servo's eMc from one image to the next, the changes
+  // the updater detected, and the motions it accepted from the bump until the servo's eMc was
+  // within 0.5 deg and 5 mm of the new truth for good (-1: never).
+  double largest_rotation_step_rad = 0.0;
+  double largest_translation_step_m = 0.0;
+  std::int64_t changes = 0;
+  long motions_to_follow = -1;
 };
 
-Outcome RunMission(bool recalibrate) {
-  const sim::SimRobotOptions robot_options = RobotOptions();
+Outcome RunMission(const Scenario& scenario) {
+  sim::SimRobotOptions robot_options = RobotOptions();
+  robot_options.camera_bumps = scenario.bumps;
   lcm::LCM lcm("memq://");
   sim::SimRobotNode robot(lcm, robot_options);
-  const Eigen::Isometry3d truth = robot.robot().TrueeMc();
+  const Eigen::Isometry3d initial_truth = robot.robot().TrueeMc();
   ServoNodeOptions options;
   options.intrinsics = vision::MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0);
-  options.eMc = Wrong(truth);
+  options.eMc = scenario.wrong_start ? Wrong(initial_truth) : initial_truth;
   options.mission = Mission();
   options.servo.law.smooth_start_s = 0.2;
-  options.recalibration.enabled = recalibrate;
+  options.recalibration.enabled = scenario.recalibrate;
   ServoNode node(lcm, options);
 
   Outcome outcome;
   std::vector<calib::Station> keyframes;
   std::int64_t last_keyframe = -1;
   std::vector<double> times, errors;
+  Eigen::Isometry3d last_used = options.eMc;
+  long motions_at_bump = -1;
   node.OnIteration([&](const ServoIteration& iteration) {
     if (const calib::OnlineHandEye* updater = node.updater()) {
       const std::optional<calib::Keyframe>& keyframe = updater->keyframes().keyframe();
@@ -97,30 +113,55 @@ Outcome RunMission(bool recalibrate) {
       }
     }
     if (iteration.excitation >= 0) ++outcome.excitation_images;
-    if (iteration.goal_index == 1 && iteration.state == ServoState::kServoing) {
+    if (iteration.goal_index == 1 && iteration.state == ServoState::kServoing &&
+        iteration.excitation < 0) {
       times.push_back(1e-6 * static_cast<double>(iteration.image_utime));
       errors.push_back(iteration.step.error_norm);
     }
+    if (iteration.commanded) {
+      const HandEyeError step = ErrorOf(iteration.eMc_used, last_used);
+      outcome.largest_rotation_step_rad =
+          std::max(outcome.largest_rotation_step_rad, step.rotation_rad);
+      outcome.largest_translation_step_m =
+          std::max(outcome.largest_translation_step_m, step.translation_m);
+      last_used = iteration.eMc_used;
+    }
+    if (robot.robot().camera_bumps_applied() > 0) {
+      const long motions = node.counters().motions_accepted;
+      if (motions_at_bump < 0) motions_at_bump = motions;
+      const HandEyeError error = ErrorOf(node.servo().eMc(), robot.robot().TrueeMc());
+      const bool close = error.rotation_rad < 0.5 * kDegree && error.translation_m < 5e-3;
+      if (!close) outcome.motions_to_follow = -1;
+      if (close && outcome.motions_to_follow < 0) {
+        outcome.motions_to_follow = motions - motions_at_bump;
+      }
+    }
   });
-  sim::RunInProcess(lcm, robot, 60.0, [&]() { return node.MissionComplete(); });
+  sim::RunInProcess(lcm, robot, 90.0, [&]() { return node.MissionComplete(); });
+  const Eigen::Isometry3d truth = robot.robot().TrueeMc();
   outcome.complete = node.MissionComplete();
   outcome.used = ErrorOf(node.servo().eMc(), truth);
-  for (double& t : times) t -= times.front();
-  outcome.last_goal_decay = FitExponentialDecay(times, errors, options.servo.law.gain.lambda);
-  if (recalibrate) {
+  if (!times.empty()) {
+    for (double& t : times) t -= times.front();
+    outcome.last_goal_decay = FitExponentialDecay(times, errors, options.servo.law.gain.lambda);
+  }
+  if (scenario.recalibrate) {
     const calib::OnlineEstimate online = node.updater()->Solve();
     outcome.refined = online.refined_usable;
     outcome.online = ErrorOf(online.eMc(), truth);
-    const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
-    EXPECT_TRUE(batch.converged) << batch.message;
-    outcome.batch = ErrorOf(batch.eMc, truth);
-    outcome.keyframes = static_cast<int>(keyframes.size());
+    outcome.changes = node.updater()->window().changes();
+    if (scenario.bumps.empty()) {
+      const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
+      EXPECT_TRUE(batch.converged) << batch.message;
+      outcome.batch = ErrorOf(batch.eMc, truth);
+      outcome.keyframes = static_cast<int>(keyframes.size());
+    }
   }
   return outcome;
 }
 
 TEST(RecalibrationLoopTest, FromTenDegreesAndFiveCentimetresOffTheServoEndsCalibrated) {
-  const Outcome with = RunMission(true);
+  const Outcome with = RunMission(Scenario{});
   ASSERT_TRUE(with.complete);
   EXPECT_GT(with.excitation_images, 0) << "the seed's two initial motions were not made";
   ASSERT_TRUE(with.refined) << "the window's maximum-likelihood estimate was never usable";
@@ -150,17 +191,43 @@ TEST(RecalibrationLoopTest, FromTenDegreesAndFiveCentimetresOffTheServoEndsCalib
 
   // The reason for the feature: the same start without the updater keeps the wrong eMc, and the
   // decay leaves the exponential.
-  const Outcome without = RunMission(false);
+  const Outcome without = RunMission(Scenario{false, true, {}});
   ASSERT_TRUE(without.complete);
   EXPECT_GT(without.used.rotation_rad, 9.0 * kDegree);
-  EXPECT_GT(
-      without.last_goal_decay.rms_log_deviation + without.last_goal_decay.relative_rate_error,
-      2.0 * (with.last_goal_decay.rms_log_deviation + with.last_goal_decay.relative_rate_error));
+  EXPECT_GT(without.last_goal_decay.rms_log_deviation,
+            2.0 * with.last_goal_decay.rms_log_deviation);
   std::printf(
       "without recalibration: last goal decay rate error %.1f %%, rms log deviation %.3f, "
       "max %.3f\n",
       100.0 * without.last_goal_decay.relative_rate_error,
       without.last_goal_decay.rms_log_deviation, without.last_goal_decay.max_log_deviation);
+}
+
+// A camera knocked by 5 deg mid-mission, after the servo has calibrated itself: the updater
+// detects the change, the servo makes the seed's two motions again, and its eMc follows the new
+// mount in bounded steps.
+TEST(RecalibrationLoopTest, AKnockedCameraIsFollowedInBoundedSteps) {
+  Scenario scenario;
+  scenario.wrong_start = false;
+  scenario.bumps = {sim::RandomCameraBump(16.0, 5.0 * kDegree, 0.0, 11)};
+  const Outcome knocked = RunMission(scenario);
+  ASSERT_TRUE(knocked.complete);
+  EXPECT_GE(knocked.changes, 1);
+  EXPECT_LT(knocked.used.rotation_rad, 0.2 * kDegree);
+  EXPECT_LT(knocked.used.translation_m, 2e-3);
+  // No jump larger than the bounded step (0.1 deg and 0.5 mm per image by default).
+  const RecalibrationOptions defaults;
+  EXPECT_LE(knocked.largest_rotation_step_rad, defaults.max_rotation_step_rad + 1e-9);
+  EXPECT_LE(knocked.largest_translation_step_m, defaults.max_translation_step_m + 1e-9);
+  // Followed within a stated number of keyframe motions.
+  EXPECT_GE(knocked.motions_to_follow, 0);
+  EXPECT_LE(knocked.motions_to_follow, 30);
+  std::printf(
+      "knocked 5 deg: %lld change(s) detected, servo's eMc within 0.5 deg / 5 mm of the new "
+      "mount after %ld motions, final %.3f deg %.2f mm; largest step %.3f deg %.2f mm\n",
+      static_cast<long long>(knocked.changes), knocked.motions_to_follow,
+      knocked.used.rotation_rad / kDegree, 1e3 * knocked.used.translation_m,
+      knocked.largest_rotation_step_rad / kDegree, 1e3 * knocked.largest_translation_step_m);
 }
 
 }  // namespace
