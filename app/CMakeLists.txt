@@ -2,6 +2,7 @@
 add_executable(eyeloop
   main.cc
   option_parser.cc
+  bump_option.cc
   calibrate_command.cc
   demo_command.cc
   estimate_json.cc

@@ -3,6 +3,7 @@
 // simulated arm and camera and eyeloop's servo in one process on memq://, servoing through a
 // mission with that eMc; a summary against the simulator's truth, a JSON result, a CSV log and
 // a PNG plot.
+#include "app/bump_option.h"
 #include "app/command.h"
 #include "app/mission_demo.h"
 #include "app/option_parser.h"
@@ -37,6 +38,7 @@ void MakeFolder(const std::string& folder) {
 int RunDemo(const Arguments& arguments) {
   std::string stations = "20", outliers = "0.15", noise = "0.5,1.0", seed = "1", json_path,
               csv_path, output = "eyeloop-demo", latency = "0", initial_error = "5,20";
+  std::string bump_camera, record;
   bool no_recalibration = false;
   ServoOptionText servo_text;
   OptionParser parser(
@@ -68,6 +70,15 @@ int RunDemo(const Arguments& arguments) {
                    &initial_error);
   parser.AddFlag("no-recalibration", "servo with the initial eMc, without the online updater",
                  &no_recalibration);
+  parser.AddOption("bump-camera", "T_S,DEG[,MM]",
+                   "knock the simulated camera on its mount T_S simulated seconds into the "
+                   "mission: turned DEG degrees, moved MM mm (axis and direction drawn from "
+                   "--seed; several bumps separated by ';', as eyeloop simrobot takes them)",
+                   &bump_camera);
+  parser.AddOption("record", "FILE",
+                   "record every LCM message of the mission in an LCM log (about 9 MB per "
+                   "simulated second), for eyeloop calibrate --lcm-log FILE --sim-camera",
+                   &record);
   parser.AddOption("output", "DIR", "folder of the result, log and plot (default eyeloop-demo)",
                    &output);
   parser.AddOption("json", "FILE", "also write the JSON result here", &json_path);
@@ -103,6 +114,9 @@ int RunDemo(const Arguments& arguments) {
   mission.robot.seed = simulation.seed;
   mission.robot.camera.seed = simulation.seed;
   mission.robot.command_latency_s = ParseNumber("latency", latency);
+  if (!bump_camera.empty())
+    mission.robot.camera_bumps = ParseCameraBumps(bump_camera, simulation.seed);
+  mission.record_path = record;
   if (!(mission.robot.command_latency_s >= 0.0)) throw InputError("--latency: must be >= 0");
   MakeFolder(output);
   mission.log_path = output + "/servo_log.csv";

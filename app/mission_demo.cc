@@ -1,6 +1,7 @@
 #include "app/mission_demo.h"
 #include "app/estimate_json.h"
 
+#include "app/lcm_recorder.h"
 #include "app/servo_log.h"
 #include "calib/refinement.h"
 #include "calib/rotation.h"
@@ -64,6 +65,9 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   lcm::LCM lcm("memq://");
   sim::SimRobotNode robot(lcm, options.robot);
   servo::ServoNode node(lcm, options.servo);
+  std::unique_ptr<LcmRecorder> recorder;
+  if (!options.record_path.empty())
+    recorder = std::make_unique<LcmRecorder>(lcm, options.record_path);
   const std::vector<servo::Goal>& mission = options.servo.mission;
   const double lambda = options.servo.servo.law.gain.lambda;
 
@@ -106,11 +110,25 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   result.initial_handeye_error = HandEyeErrorAgainst(options.servo.eMc, robot.robot().TrueeMc());
   // Every keyframe the updater confirmed, for the batch estimate on the same stations.
   std::vector<calib::Station> keyframes;
-  std::int64_t last_keyframe = -1;
+  std::int64_t last_keyframe = -1, changes = 0;
   int last_excitation = -1;
+  long bumps = 0;
   node.OnIteration([&](const servo::ServoIteration& iteration) {
     processing_ms.push_back(1e3 * iteration.processing_s);
+    if (robot.robot().camera_bumps_applied() != bumps) {
+      bumps = robot.robot().camera_bumps_applied();
+      const HandEyeError knock = HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueeMc());
+      out << "      the simulated camera was knocked: the servo's eMc is now " << std::fixed
+          << std::setprecision(2) << knock.rotation_deg << " deg, " << std::setprecision(1)
+          << 1e3 * knock.translation_m << " mm off its new mount\n";
+    }
     if (const calib::OnlineHandEye* updater = node.updater()) {
+      if (updater->window().changes() != changes) {
+        changes = updater->window().changes();
+        keyframes.clear();  // the batch estimate is of the new mount
+        out << "      the updater detected a changed eMc: it restarts from the new stations, the "
+               "servo makes the two large motions again\n";
+      }
       const std::optional<calib::Keyframe>& keyframe = updater->keyframes().keyframe();
       if (keyframe && keyframe->index != last_keyframe) {
         last_keyframe = keyframe->index;
@@ -189,7 +207,15 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   result.final_handeye_error = HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueeMc());
   result.motions_accepted = node.counters().motions_accepted;
   result.handeye_updates = node.counters().handeye_updates;
+  result.camera_bumps = robot.robot().camera_bumps_applied();
+  if (recorder) {
+    recorder->Flush();
+    result.events_recorded = recorder->events_written();
+    out << "      recorded " << result.events_recorded << " LCM messages in " << options.record_path
+        << " (eyeloop calibrate --lcm-log " << options.record_path << " --sim-camera)\n";
+  }
   if (const calib::OnlineHandEye* updater = node.updater()) {
+    result.changes_detected = updater->window().changes();
     const calib::OnlineEstimate online = updater->Solve();
     result.keyframe_stations = static_cast<int>(keyframes.size());
     result.window_stations = static_cast<int>(updater->window().stations().size());
@@ -234,6 +260,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
                  {"motions_accepted", result.motions_accepted},
                  {"handeye_updates", result.handeye_updates},
                  {"keyframe_stations", result.keyframe_stations},
+                 {"camera_bumps", result.camera_bumps},
+                 {"changes_detected", result.changes_detected},
                  {"window_stations", result.window_stations},
                  {"true_eMc", PoseToJson(robot.robot().TrueeMc())},
                  {"gain_per_s", lambda},

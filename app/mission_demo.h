@@ -20,6 +20,9 @@ struct MissionDemoOptions {
   double max_goal_s = 30.0;       ///< simulated seconds allowed per goal
   std::string log_path;           ///< CSV log (ServoLog); empty: none
   std::string plot_path;          ///< PNG plot of the log; empty: none (needs log_path)
+  /// An LCM log of every message of the mission (app/lcm_recorder.h), for
+  /// `eyeloop calibrate --lcm-log`; empty: none.
+  std::string record_path;
 };
 
 /// How far a hand-eye transform is from the truth: rotation angle (deg), translation (m).
@@ -59,14 +62,17 @@ struct MissionDemoResult {
   long motions_accepted = 0;
   long handeye_updates = 0;
   /// The updater's own final estimate (refined when usable), and the batch maximum-likelihood
-  /// estimate (calib/refinement.h) on every keyframe station the updater confirmed, against the
-  /// truth; `has_estimates` when both exist.
+  /// estimate (calib/refinement.h) on every keyframe station the updater confirmed (since the
+  /// last knock it detected), against the truth; `has_estimates` when both exist.
   bool has_estimates = false;
   bool online_refined = false;  ///< the online estimate is the window's refinement
   HandEyeError online_error;
   HandEyeError batch_error;
   int keyframe_stations = 0;
   int window_stations = 0;
+  long camera_bumps = 0;              ///< knocks the simulator made
+  std::int64_t changes_detected = 0;  ///< by the updater
+  long events_recorded = 0;           ///< in record_path
   nlohmann::ordered_json json;
 };
 

@@ -154,10 +154,11 @@ void AddRecalibrationOptions(OptionParser& parser, RecalibrationOptionText* text
                        ")",
                    &text->sigma);
   parser.AddOption("excitation", "DEG",
-                   "when nothing usable is known yet at the first detection, the servo first turns "
-                   "the camera by this much about its x axis, then its y axis, both about the "
-                   "tag's centre (the seed's two initial motions), then goes through the mission; "
-                   "0: no such motions (default " +
+                   "when nothing usable is known yet at the first detection (and after a "
+                   "knocked camera is detected), the servo first turns the camera by this much "
+                   "about its x axis (the sign is the sense), then about its optical axis, both "
+                   "about the tag's centre (the seed's two initial motions), then goes through "
+                   "the mission; 0: no such motions (default " +
                        DegreesOnly(defaults.excitation.angle_rad) + ")",
                    &text->excitation);
 }
@@ -185,8 +186,9 @@ servo::RecalibrationOptions MakeRecalibrationOptions(const RecalibrationOptionTe
   }
   if (!text.excitation.empty()) {
     const double degrees = ParseNumber("excitation", text.excitation);
-    if (!(degrees >= 0.0) || !(degrees <= 45.0)) {
-      throw InputError("--excitation: degrees in [0, 45] (the tag stays detectable), 0 for none");
+    if (!(std::abs(degrees) <= 45.0)) {
+      throw InputError(
+          "--excitation: degrees in [-45, 45] (the tag stays detectable), 0 for none");
     }
     options.excitation.angle_rad = degrees * kDegree;
   }

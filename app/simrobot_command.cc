@@ -1,6 +1,7 @@
 // eyeloop simrobot: the simulated arm and camera as an LCM node (sim/sim_robot_node.h).
-#include "app/estimate_json.h"
+#include "app/bump_option.h"
 #include "app/command.h"
+#include "app/estimate_json.h"
 #include "app/handeye_file.h"
 #include "app/lcm_connection.h"
 #include "app/option_parser.h"
@@ -73,52 +74,6 @@ ResumedScene LoadResumedScene(const std::string& path) {
     throw InputError(path + ": fMo: " + error.what());
   }
   return scene;
-}
-
-// --bump-camera: bumps separated by ';', each T_S,DEG[,MM] (about an axis and along a
-// direction drawn from `seed`) or T_S,RX,RY,RZ,TX,TY,TZ (stated, in the flange frame).
-std::vector<sim::CameraBump> ParseCameraBumps(const std::string& text, std::uint32_t seed) {
-  constexpr double kDegree = M_PI / 180.0;
-  std::vector<sim::CameraBump> bumps;
-  std::stringstream list(text);
-  std::string item;
-  while (std::getline(list, item, ';')) {
-    const int index = static_cast<int>(bumps.size());
-    const std::string where =
-        "--bump-camera: bump " + std::to_string(index + 1) + " '" + item + "': ";
-    std::vector<double> numbers;
-    std::stringstream fields(item);
-    std::string field;
-    while (std::getline(fields, field, ',')) numbers.push_back(ParseNumber("bump-camera", field));
-    if (numbers.empty() || !(numbers[0] >= 0.0)) throw InputError(where + "T_S must be >= 0");
-    sim::CameraBump bump;
-    if (numbers.size() == 2 || numbers.size() == 3) {
-      const double degrees = numbers[1], millimetres = numbers.size() == 3 ? numbers[2] : 0.0;
-      if (!(degrees >= 0.0 && degrees <= 180.0)) {
-        throw InputError(where + "DEG must be in [0, 180]");
-      }
-      if (!(millimetres >= 0.0)) throw InputError(where + "MM must be >= 0");
-      bump = sim::RandomCameraBump(numbers[0], degrees * kDegree, millimetres * 1e-3, seed, index);
-    } else if (numbers.size() == 7) {
-      bump.time_s = numbers[0];
-      bump.rotation_e = kDegree * Eigen::Vector3d(numbers[1], numbers[2], numbers[3]);
-      bump.translation_e = 1e-3 * Eigen::Vector3d(numbers[4], numbers[5], numbers[6]);
-      if (!(bump.rotation_e.norm() <= M_PI)) {
-        throw InputError(where + "the rotation RX,RY,RZ must be at most 180 degrees");
-      }
-    } else {
-      throw InputError(where +
-                       "expected T_S,DEG[,MM] or T_S,RX,RY,RZ,TX,TY,TZ (2, 3 or 7 "
-                       "comma-separated numbers), got " +
-                       std::to_string(numbers.size()));
-    }
-    if (!bumps.empty() && bump.time_s < bumps.back().time_s) {
-      throw InputError(where + "T_S is before the previous bump's: list the bumps in time order");
-    }
-    bumps.push_back(bump);
-  }
-  if (bumps.empty()) throw InputError("--bump-camera: no bump in '" + text + "'");
-  return bumps;
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // Cost of the online hand-eye updater (calib/online_handeye.h): one AddMotion, one Solve, one
-// AddStation (keyframe selection, gating, update), the state's JSON text, against the number of
-// motions already added; and the batch SolveLinear on the same motions for comparison.
+// AddStation (the window's judgement, keyframe selection, gating, update and, the stations here
+// being diverse enough for every one to be a keyframe, the window's maximum-likelihood
+// refinement each time: the worst case), the state's JSON text, against the number of motions
+// already added; and the batch SolveLinear on the same motions for comparison.
 //
 // The motions come from sim::SimulateStations (default noise, seed 1), cycled; the updater is
 // filled with `prior` motions outside the timed loop, so that the timings show the cost does
