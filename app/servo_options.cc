@@ -143,8 +143,8 @@ void AddRecalibrationOptions(OptionParser& parser, RecalibrationOptionText* text
                    &text->state_path);
   parser.AddOption(
       "max-handeye-step", "DEG,MM",
-      "each usable estimate moves the servo's eMc by at most this rotation and "
-      "translation (default " +
+      "on each image the servo's eMc moves towards the latest usable estimate by at most this "
+      "rotation and translation (default " +
           DegreesMillimetres(defaults.max_rotation_step_rad, defaults.max_translation_step_m) + ")",
       &text->max_step);
   parser.AddOption("handeye-sigma", "DEG,MM",
@@ -161,6 +161,11 @@ void AddRecalibrationOptions(OptionParser& parser, RecalibrationOptionText* text
                    "the mission; 0: no such motions (default " +
                        DegreesOnly(defaults.excitation.angle_rad) + ")",
                    &text->excitation);
+  parser.AddOption("time-offset", "S",
+                   "the robot pose of an image stamped t is the one at t + S, seconds (a camera "
+                   "whose clock or transport lags: negative); measure it with eyeloop calibrate "
+                   "--lcm-log FILE --estimate-time-offset RANGE_S (default 0)",
+                   &text->time_offset);
 }
 
 servo::RecalibrationOptions MakeRecalibrationOptions(const RecalibrationOptionText& text) {
@@ -170,7 +175,8 @@ servo::RecalibrationOptions MakeRecalibrationOptions(const RecalibrationOptionTe
   if (!options.enabled) {
     for (const auto& [name, value] :
          {std::pair{"--max-handeye-step", &text.max_step},
-          std::pair{"--handeye-sigma", &text.sigma}, std::pair{"--excitation", &text.excitation}}) {
+          std::pair{"--handeye-sigma", &text.sigma}, std::pair{"--excitation", &text.excitation},
+          std::pair{"--time-offset", &text.time_offset}}) {
       if (!value->empty()) {
         throw InputError(std::string(name) + ": only with --recalibrate or --recalibration-state");
       }
@@ -187,10 +193,15 @@ servo::RecalibrationOptions MakeRecalibrationOptions(const RecalibrationOptionTe
   if (!text.excitation.empty()) {
     const double degrees = ParseNumber("excitation", text.excitation);
     if (!(std::abs(degrees) <= 45.0)) {
-      throw InputError(
-          "--excitation: degrees in [-45, 45] (the tag stays detectable), 0 for none");
+      throw InputError("--excitation: degrees in [-45, 45] (the tag stays detectable), 0 for none");
     }
     options.excitation.angle_rad = degrees * kDegree;
+  }
+  if (!text.time_offset.empty()) {
+    options.time_offset_s = ParseNumber("time-offset", text.time_offset);
+    if (!(std::abs(options.time_offset_s) <= 1.0)) {
+      throw InputError("--time-offset: seconds in [-1, 1]");
+    }
   }
   return options;
 }

@@ -35,14 +35,15 @@ servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text);
 /// defaults of servo::RecalibrationOptions and calib::OnlineOptions.
 struct RecalibrationOptionText {
   bool recalibrate = false;
-  std::string state_path;  ///< implies recalibrate
-  std::string max_step;    ///< "DEG,MM"
-  std::string sigma;       ///< "DEG,MM"
-  std::string excitation;  ///< "DEG"
+  std::string state_path;   ///< implies recalibrate
+  std::string max_step;     ///< "DEG,MM"
+  std::string sigma;        ///< "DEG,MM"
+  std::string excitation;   ///< "DEG"
+  std::string time_offset;  ///< "S"
 };
 
-/// Registers --recalibrate, --recalibration-state, --max-handeye-step, --handeye-sigma and
-/// --excitation on `parser`, their help showing the library's defaults.
+/// Registers --recalibrate, --recalibration-state, --max-handeye-step, --handeye-sigma,
+/// --excitation and --time-offset on `parser`, their help showing the library's defaults.
 void AddRecalibrationOptions(OptionParser& parser, RecalibrationOptionText* text);
 
 /// The recalibration options of `text`: enabled by --recalibrate or --recalibration-state; the

@@ -79,6 +79,9 @@ ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
         !(recalibration.max_translation_step_m > 0.0)) {
       throw InputError("servo: the hand-eye step bounds must be positive");
     }
+    if (!(std::abs(recalibration.time_offset_s) <= 1.0)) {
+      throw InputError("servo: the camera-to-robot time offset must be within 1 s");
+    }
     if (!recalibration.state_path.empty() && std::filesystem::exists(recalibration.state_path)) {
       updater_ = calib::OnlineHandEye::Load(recalibration.state_path, recalibration.updater);
       const calib::OnlineEstimate online = updater_->Solve();
@@ -266,7 +269,8 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
 
 void ServoNode::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
                             ServoIteration* iteration) {
-  const std::optional<Eigen::Isometry3d> fMe = robot_poses_.At(utime);
+  const std::optional<Eigen::Isometry3d> fMe = robot_poses_.At(
+      utime + static_cast<std::int64_t>(std::llround(1e6 * options_.recalibration.time_offset_s)));
   if (!fMe) return;  // no robot state around the image's time
   const std::int64_t changes = updater_->window().changes();
   const calib::StationResult result =

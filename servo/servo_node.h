@@ -45,6 +45,10 @@ struct RecalibrationOptions {
   /// The updater's state file: restored at start when it exists (the servo then starts from its
   /// estimate when usable), saved atomically after each accepted motion. Empty: none.
   std::string state_path;
+  /// The camera-to-robot time offset (calib/time_offset.h's convention): the robot pose of an
+  /// image stamped t is the one at t + time_offset_s. `eyeloop calibrate --lcm-log FILE
+  /// --estimate-time-offset` measures it on a recording of a mission.
+  double time_offset_s = 0.0;
   /// When the updater has no usable estimate at the first detection (a fresh start, not a
   /// restart from a determined state), the servo first makes the seed's two large motions
   /// (servo/excitation.h), then goes through the mission; and again, from where it is, when the

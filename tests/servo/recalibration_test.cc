@@ -64,6 +64,8 @@ struct Scenario {
   bool recalibrate = true;
   bool wrong_start = true;  ///< start 10 deg and 5 cm off, else from the true eMc
   std::vector<sim::CameraBump> bumps;
+  double camera_time_offset_s = 0.0;  ///< the simulated camera's stamps: capture time + this
+  double servo_time_offset_s = 0.0;   ///< RecalibrationOptions::time_offset_s
 };
 
 struct Outcome {
@@ -72,6 +74,7 @@ struct Outcome {
   HandEyeError batch;   ///< batch maximum likelihood on the updater's keyframe stations
   HandEyeError used;    ///< the servo's eMc at the end
   bool refined = false;
+  bool usable = false;  ///< the updater's final estimate is usable
   int keyframes = 0;
   long excitation_images = 0;
   DecayFit last_goal_decay;
@@ -87,6 +90,7 @@ struct Outcome {
 Outcome RunMission(const Scenario& scenario) {
   sim::SimRobotOptions robot_options = RobotOptions();
   robot_options.camera_bumps = scenario.bumps;
+  robot_options.camera_time_offset_s = scenario.camera_time_offset_s;
   lcm::LCM lcm("memq://");
   sim::SimRobotNode robot(lcm, robot_options);
   const Eigen::Isometry3d initial_truth = robot.robot().TrueeMc();
@@ -96,6 +100,7 @@ Outcome RunMission(const Scenario& scenario) {
   options.mission = Mission();
   options.servo.law.smooth_start_s = 0.2;
   options.recalibration.enabled = scenario.recalibrate;
+  options.recalibration.time_offset_s = scenario.servo_time_offset_s;
   ServoNode node(lcm, options);
 
   Outcome outcome;
@@ -148,9 +153,10 @@ Outcome RunMission(const Scenario& scenario) {
   if (scenario.recalibrate) {
     const calib::OnlineEstimate online = node.updater()->Solve();
     outcome.refined = online.refined_usable;
+    outcome.usable = online.usable();
     outcome.online = ErrorOf(online.eMc(), truth);
     outcome.changes = node.updater()->window().changes();
-    if (scenario.bumps.empty()) {
+    if (scenario.bumps.empty() && outcome.usable) {
       const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
       EXPECT_TRUE(batch.converged) << batch.message;
       outcome.batch = ErrorOf(batch.eMc, truth);
@@ -228,6 +234,32 @@ TEST(RecalibrationLoopTest, AKnockedCameraIsFollowedInBoundedSteps) {
       static_cast<long long>(knocked.changes), knocked.motions_to_follow,
       knocked.used.rotation_rad / kDegree, 1e3 * knocked.used.translation_m,
       knocked.largest_rotation_step_rad / kDegree, 1e3 * knocked.largest_translation_step_m);
+}
+
+// A camera whose stamps lag its images by 40 ms: the robot poses paired with them are the wrong
+// ones while the arm moves. The servo told the offset (as eyeloop calibrate --lcm-log
+// --estimate-time-offset measures it) pairs them right again.
+TEST(RecalibrationLoopTest, ACameraClockOffsetIsCompensatedByTheTimeOffset) {
+  Scenario lagging;
+  lagging.camera_time_offset_s = 0.04;
+  const Outcome uncorrected = RunMission(lagging);
+  lagging.servo_time_offset_s = -0.04;
+  const Outcome corrected = RunMission(lagging);
+  ASSERT_TRUE(uncorrected.complete);
+  ASSERT_TRUE(corrected.complete);
+  ASSERT_TRUE(corrected.usable);
+  EXPECT_LT(corrected.online.rotation_rad, 0.05 * kDegree);
+  EXPECT_LT(corrected.online.translation_m, 0.5e-3);
+  // Uncorrected, the motions break the rigidity invariants or the refined model: the updater
+  // either never has a usable estimate (it says so) or a much worse one.
+  EXPECT_TRUE(!uncorrected.usable ||
+              uncorrected.online.rotation_rad > 2.0 * corrected.online.rotation_rad);
+  std::printf(
+      "images stamped 40 ms late: uncorrected, the updater's estimate is %s (%.3f deg "
+      "%.2f mm); with the time offset %.3f deg %.2f mm\n",
+      uncorrected.usable ? "usable" : "never usable", uncorrected.online.rotation_rad / kDegree,
+      1e3 * uncorrected.online.translation_m, corrected.online.rotation_rad / kDegree,
+      1e3 * corrected.online.translation_m);
 }
 
 }  // namespace
