@@ -161,8 +161,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     }
     const servo::Goal& goal = mission[current_goal];
     if (log) {
-      log->Add(iteration,
-               SimulatorTruth{robot.robot().TruecMo(), robot.robot().TruefMe(), goal.cdMo});
+      log->Add(iteration, SimulatorTruth{robot.robot().TruecMo(), robot.robot().TruefMe(),
+                                         goal.cdMo, robot.robot().TrueeMc()});
     }
     if (goal_start_utime < 0) goal_start_utime = iteration.image_utime;
     if (iteration.detected && iteration.state == servo::ServoState::kServoing &&

@@ -1,6 +1,8 @@
 #include "app/servo_log.h"
 
 #include "calib/input_error.h"
+#include "calib/rotation.h"
+#include "calib/station_io.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -31,7 +33,9 @@ ServoLog::ServoLog(const std::string& path) : path_(path), file_(path) {
   if (!file_) throw InputError(path + ": cannot write the servo log");
   file_ << "time_s,goal,state,detected,error_norm,translation_error_m,rotation_error_deg,gain,"
            "c_vx,c_vy,c_vz,c_wx,c_wy,c_wz,e_vx,e_vy,e_vz,e_wx,e_wy,e_wz,processing_ms,"
-           "true_translation_error_m,true_rotation_error_deg,true_fMe_x,true_fMe_y,true_fMe_z\n";
+           "true_translation_error_m,true_rotation_error_deg,true_fMe_x,true_fMe_y,true_fMe_z,"
+           "excitation,motion_accepted,handeye_updated,eMc_tx,eMc_ty,eMc_tz,eMc_qw,eMc_qx,eMc_qy,"
+           "eMc_qz,true_handeye_error_deg,true_handeye_error_m\n";
   file_ << std::setprecision(9);
 }
 
@@ -53,6 +57,18 @@ void ServoLog::Add(const servo::ServoIteration& iteration,
   } else {
     file_ << ",,,,,";
   }
+  const Eigen::Isometry3d& eMc = iteration.eMc_used;
+  file_ << "," << iteration.excitation << "," << (iteration.motion_accepted ? 1 : 0) << ","
+        << (iteration.handeye_updated ? 1 : 0);
+  for (int i = 0; i < 3; ++i) file_ << "," << eMc.translation()(i);
+  const Eigen::Vector4d q = calib::QuaternionWxyz(eMc.linear());
+  for (int i = 0; i < 4; ++i) file_ << "," << q(i);
+  if (truth) {
+    file_ << "," << calib::RotationAngle(truth->eMc.linear().transpose() * eMc.linear()) / kDegree
+          << "," << (eMc.translation() - truth->eMc.translation()).norm();
+  } else {
+    file_ << ",,";
+  }
   file_ << "\n";
 }
 
@@ -64,11 +80,11 @@ std::string PlotServoLog(const std::string& csv_path, const std::string& png_pat
   {
     std::ofstream script(script_path);
     if (!script) return script_path + ": cannot write";
-    script << "set terminal pngcairo size 1200,1000 noenhanced\n"
+    script << "set terminal pngcairo size 1200,1300 noenhanced\n"
            << "set output '" << png_path << "'\n"
            << "set datafile separator ','\n"
            << "set key autotitle columnhead\n"
-           << "set multiplot layout 3,1 title 'eyeloop servo'\n"
+           << "set multiplot layout 4,1 title 'eyeloop servo'\n"
            << "set logscale y\nset ylabel 'true error'\nset xlabel 'time (s)'\n"
            << "plot '" << csv_path << "' using 1:($22*1000) with lines title 'translation (mm)', "
            << "'' using 1:23 with lines title 'rotation (deg)'\n"
@@ -76,6 +92,9 @@ std::string PlotServoLog(const std::string& csv_path, const std::string& png_pat
            << "plot for [c=15:20] '" << csv_path << "' using 1:c with lines\n"
            << "set ylabel 'flange position (m)'\n"
            << "plot for [c=24:26] '" << csv_path << "' using 1:c with lines\n"
+           << "set logscale y\nset ylabel 'servo eMc vs true mount'\n"
+           << "plot '" << csv_path << "' using 1:37 with lines title 'rotation (deg)', "
+           << "'' using 1:($38*1000) with lines title 'translation (mm)'\n"
            << "unset multiplot\n";
   }
   const std::string command = "gnuplot '" + script_path + "' 2>&1";

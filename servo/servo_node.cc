@@ -156,6 +156,7 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
   iteration.robot_utime = robot_utime_.value_or(0);
   if (robot_utime_) iteration.fMe = fMe_;
   const auto finish = [&]() {
+    iteration.eMc_used = servo_.eMc();
     iteration.processing_s = std::chrono::duration<double>(Clock::now() - received).count();
     if (on_iteration_) on_iteration_(iteration);
   };
@@ -263,7 +264,6 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
       std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - received).count();
   Publish(iteration, e_twist, message->utime + processed_us);
   iteration.commanded = true;
-  iteration.eMc_used = servo_.eMc();
   finish();
 }
 
