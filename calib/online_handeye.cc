@@ -555,8 +555,17 @@ void OnlineHandEye::AddMotion(const Motion& motion) {
 }
 
 StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
+  // Checked before the window judges it, as Observe would (a non-finite pose is no suspect).
+  if (!LooksRigid(station.fMe) || !LooksRigid(station.cMo) || !std::isfinite(time_s)) {
+    const std::string where = "station " + std::to_string(keyframes_.counts().stations);
+    ValidatePose(station.fMe, where + " fMe");
+    ValidatePose(station.cMo, where + " cMo");
+    if (!std::isfinite(time_s)) throw InputError(where + ": time is not finite");
+  }
   StationResult result;
-  result.window = window_.Judge(Keyframe{station, time_s, -1});
+  // A held-back station takes the index the keyframe selector would give the next one; the
+  // station that confirms a change is then the same index in the window and as a keyframe.
+  result.window = window_.Judge(Keyframe{station, time_s, keyframes_.counts().stations});
   if (result.window == WindowEvent::kSuspect) return result;
   if (result.window == WindowEvent::kChanged) {
     // The sums and the keyframes describe the old mount: both restart with this station.
@@ -570,9 +579,8 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
   if (!window_.enabled()) return result;
   // The motion's two stations: the keyframe it starts from (unless the window has it from the
   // motion before) and the one it just confirmed.
-  const std::vector<Keyframe>& kept = window_.stations();
-  if (from && (kept.empty() || kept.back().index != from->index)) window_.Add(*from);
-  window_.Add(*keyframes_.keyframe());
+  if (from && !window_.Contains(from->index)) window_.Add(*from);
+  if (!window_.Contains(keyframes_.keyframe()->index)) window_.Add(*keyframes_.keyframe());
   const OnlineEstimate linear = Solve();
   if (window_.refinement().valid || linear.estimate.observability == Observability::kFull) {
     window_.Refine(linear.estimate.eMc, linear.estimate.scale.value_or(1.0));

@@ -24,7 +24,7 @@
 // file, written atomically (WriteFileAtomically), so a restarted servo continues exactly where
 // it stopped. Format (version 3; version 2 had no station window, version 1 one keyframe and no
 // pending one), every matrix a list of rows:
-//   {"format": "eyeloop.online_handeye", "version": 2,
+//   {"format": "eyeloop.online_handeye", "version": 3,
 //    "options": {"scale": "metric"|"common"|"per_motion", "determinacy_factor",
 //                "forgetting": "none"|"exponential"|"directional", "forgetting_factor",
 //                "noise_window", "max_rotation_sigma_rad", "max_translation_sigma_m",

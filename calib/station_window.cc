@@ -18,10 +18,12 @@ void Validate(const StationWindowOptions& options) {
     if (!condition) throw InputError("StationWindowOptions: " + message);
   };
   require(options.capacity >= 0, "capacity must be >= 0");
+  require(options.change_confirmations >= 1, "change_confirmations must be >= 1");
+  require(options.capacity == 0 || options.capacity >= options.change_confirmations,
+          "capacity must be 0 or at least change_confirmations (the window restarts from them)");
   require(options.min_stations >= 3, "min_stations must be >= 3");
   require(options.pose_length_m > 0.0, "pose_length_m must be > 0");
   require(options.change_chi2 > 0.0, "change_chi2 must be > 0");
-  require(options.change_confirmations >= 1, "change_confirmations must be >= 1");
   require(options.min_stations_to_judge >= 0, "min_stations_to_judge must be >= 0");
 }
 
@@ -75,6 +77,13 @@ double StationWindow::Distance(const Station& station) const {
   const Eigen::Matrix<double, 6, 1> r =
       PoseResidual(station, refinement_.eMc, refinement_.fMo, refinement_.scale);
   return r.dot(refinement_.noise_covariance.ldlt().solve(r));
+}
+
+bool StationWindow::Contains(std::int64_t index) const {
+  for (const Keyframe& kept : stations_) {
+    if (kept.index == index) return true;
+  }
+  return false;
 }
 
 void StationWindow::Add(const Keyframe& keyframe) {

@@ -88,7 +88,8 @@ class StationWindow {
  public:
   /// `estimate_scale`: the camera translations are known up to one common scale (seed 4.3).
   /// @throws InputError for options out of range (negative capacity, min_stations < 3,
-  /// non-positive pose_length_m or change_chi2, change_confirmations < 1).
+  /// non-positive pose_length_m or change_chi2, change_confirmations < 1, a capacity below
+  /// change_confirmations).
   explicit StationWindow(const StationWindowOptions& options = {}, bool estimate_scale = false);
   /// Continues from a saved state. @throws InputError as above, or when the state holds more
   /// stations than capacity or more suspects than change_confirmations.
@@ -108,6 +109,9 @@ class StationWindow {
   /// or when it does not converge, the refinement becomes invalid. Cost: a few Gauss-Newton
   /// iterations over at most `capacity` stations.
   void Refine(const Eigen::Isometry3d& initial_eMc, double initial_scale = 1.0);
+
+  /// A station of this index (Keyframe::index) is in the window.
+  bool Contains(std::int64_t index) const;
 
   /// The squared Mahalanobis distance of `station`'s residual under the current refinement
   /// (0 when there is none).

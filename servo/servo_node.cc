@@ -222,7 +222,7 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
       restart_goal_ = false;
     }
     iteration.tag = tracker_.Choose(observation, message->utime);
-    if (excitation_pending_) {
+    if (excitation_pending_ && !mission_complete_) {
       excitation_pending_ = false;
       excitation_goals_ =
           ExcitationGoals(iteration.tag.cMo, options_.recalibration.excitation.angle_rad);
@@ -279,8 +279,13 @@ void ServoNode::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
     // A knocked camera: the updater restarted from the stations after the knock. The servo
     // keeps its eMc until a new estimate is usable; the seed's two large motions make one soon.
     target_eMc_.reset();
-    if (excitation_index_ < 0 && options_.recalibration.excitation.angle_rad != 0.0) {
+    if (excitation_index_ < 0 && !mission_complete_ &&
+        options_.recalibration.excitation.angle_rad != 0.0) {
       excitation_pending_ = true;
+    }
+    // A restart must not bring the old mount's estimate back.
+    if (!options_.recalibration.state_path.empty()) {
+      updater_->Save(options_.recalibration.state_path);
     }
   }
   if (result.keyframe.decision != calib::KeyframeDecision::kAccepted) return;

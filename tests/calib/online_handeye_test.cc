@@ -584,6 +584,42 @@ TEST_F(StateFileTest, SaveLoadAndContinueEqualsNeverStopping) {
 }
 
 // What Load refuses, and that the message names the file and what is wrong with it.
+// After a detected knock the window holds the stations that showed it: the state saved then
+// loads, and the restored updater continues exactly as the running one.
+TEST(OnlineHandEyeTest, AStateSavedAfterAKnockLoadsAndContinuesTheSame) {
+  const Eigen::Isometry3d eMc1 = sim::DefaultHandEye(7);
+  Eigen::Isometry3d eMc2 = eMc1;
+  eMc2.linear() = eMc1.linear() * Rot(5.0 * M_PI / 180.0, {1, 2, 0});
+  const Eigen::Isometry3d fMo = Pose(Rot(0.3, {0, 0, 1}), {0.6, 0.1, 0.0});
+  sim::StationSimulationOptions simulation;
+  simulation.station_count = 41;
+  simulation.seed = 8;
+  const std::vector<Station> before = sim::SimulateStations(simulation, eMc1, fMo).stations;
+  simulation.station_count = 40;
+  simulation.seed = 9;
+  const std::vector<Station> after = sim::SimulateStations(simulation, eMc2, fMo).stations;
+  OnlineHandEye running(SimulatorOptions());
+  double time = 0.0;
+  for (const Station& station : before) running.AddStation(station, time += 0.1);
+  for (size_t k = 0; k < 15; ++k) running.AddStation(after[k], time += 0.1);
+  ASSERT_EQ(running.window().changes(), 1);
+  OnlineHandEye restored = OnlineHandEye::FromJson(running.ToJson(), "state");
+  EXPECT_EQ(restored.window().stations().size(), running.window().stations().size());
+  const double resumed_at = time;
+  for (size_t k = 15; k < after.size(); ++k) running.AddStation(after[k], time += 0.1);
+  time = resumed_at;
+  for (size_t k = 15; k < after.size(); ++k) restored.AddStation(after[k], time += 0.1);
+  EXPECT_TRUE(PosesNear(restored.Solve().eMc(), running.Solve().eMc(), 0.0, 0.0));
+  EXPECT_TRUE(PosesNear(running.Solve().eMc(), eMc2, 0.002, 0.002));
+  // No station twice in the window (the one that confirmed the change is also a keyframe).
+  const std::vector<Keyframe>& kept = running.window().stations();
+  for (size_t i = 0; i < kept.size(); ++i) {
+    for (size_t j = i + 1; j < kept.size(); ++j) {
+      EXPECT_FALSE(kept[i].time_s == kept[j].time_s) << "station at " << kept[i].time_s << " s";
+    }
+  }
+}
+
 TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   OnlineHandEye updater(SimulatorOptions());
   const std::vector<Station> stations = Simulated(10, 19);
