@@ -39,7 +39,9 @@ std::string OptionParser::Help() const {
     help << "  --" << option.name;
     if (!option.metavar.empty()) help << " " << option.metavar;
     help << "\n      " << option.help;
-    if (option.value != nullptr && !option.value->empty()) {
+    // The value's default, unless the help states it already.
+    if (option.value != nullptr && !option.value->empty() &&
+        option.help.find("(default") == std::string::npos) {
       help << " (default: " << *option.value << ")";
     }
     help << "\n";
