@@ -1,34 +1,14 @@
 #include "servo/pose_history.h"
 
-#include "calib/rotation.h"
+#include "calib/time_offset.h"
 
 #include <algorithm>
 #include <cassert>
 
 namespace eyeloop::servo {
-namespace {
-
-// V(w) of SE(3)'s exponential: t = V(w) v for the twist (v, w) of unit time.
-Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  const Eigen::Matrix3d W = calib::Skew(w);
-  if (angle < 1e-8) return Eigen::Matrix3d::Identity() + 0.5 * W;
-  const double a = (1.0 - std::cos(angle)) / (angle * angle);
-  const double b = (angle - std::sin(angle)) / (angle * angle * angle);
-  return Eigen::Matrix3d::Identity() + a * W + b * W * W;
-}
-
-}  // namespace
-
 Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
                                   double s) {
-  const Eigen::Isometry3d delta = a.inverse() * b;
-  const Eigen::Vector3d w = calib::RotationLog(delta.linear());
-  const Eigen::Vector3d v = LeftJacobian(w).inverse() * delta.translation();
-  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
-  step.linear() = calib::RotationExp(s * w);
-  step.translation() = LeftJacobian(s * w) * (s * v);
-  return a * step;
+  return calib::MoveByBodyTwist(a, calib::BodyTwistBetween(a, b, 1.0), s);
 }
 
 PoseHistory::PoseHistory(std::size_t capacity) : capacity_(std::max<std::size_t>(2, capacity)) {}

@@ -274,6 +274,28 @@ TEST(OnlineHandEyeTest, UpdatesAllocateNothingAndTheStateDoesNotGrow) {
   }
 }
 
+// 41 stations of a camera at eMc1, then `after_count` of the same camera knocked by 5 deg (eMc2).
+struct KnockedStations {
+  Eigen::Isometry3d eMc1, eMc2;
+  std::vector<Station> before, after;
+};
+
+KnockedStations Knocked(int after_count) {
+  KnockedStations knocked;
+  knocked.eMc1 = sim::DefaultHandEye(7);
+  knocked.eMc2 = knocked.eMc1;
+  knocked.eMc2.linear() = knocked.eMc1.linear() * Rot(5.0 * M_PI / 180.0, {1, 2, 0});
+  const Eigen::Isometry3d fMo = Pose(Rot(0.3, {0, 0, 1}), {0.6, 0.1, 0.0});
+  sim::StationSimulationOptions simulation;
+  simulation.station_count = 41;
+  simulation.seed = 8;
+  knocked.before = sim::SimulateStations(simulation, knocked.eMc1, fMo).stations;
+  simulation.station_count = after_count;
+  simulation.seed = 9;
+  knocked.after = sim::SimulateStations(simulation, knocked.eMc2, fMo).stations;
+  return knocked;
+}
+
 // A camera knocked on its mount: 40 motions with eMc1, then eMc2 = eMc1 rotated by 5 degrees.
 // The motion across the change breaks the invariants, and so do the next ones from the last
 // eMc1 keyframes: after 10 rejections in a row the keyframe restarts. The estimate then moves
@@ -282,17 +304,9 @@ TEST(OnlineHandEyeTest, UpdatesAllocateNothingAndTheStateDoesNotGrow) {
 // 90 with the default beta = 0.98 (about 50), and never within the 150 stations without
 // forgetting (still 0.9 degree off: the 40 old motions keep their share of the sums).
 TEST(OnlineHandEyeTest, ForgettingTracksAChangedHandEye) {
-  const Eigen::Isometry3d eMc1 = sim::DefaultHandEye(7);
-  Eigen::Isometry3d eMc2 = eMc1;
-  eMc2.linear() = eMc1.linear() * Rot(5.0 * M_PI / 180.0, {1, 2, 0});
-  const Eigen::Isometry3d fMo = Pose(Rot(0.3, {0, 0, 1}), {0.6, 0.1, 0.0});
-  sim::StationSimulationOptions simulation;
-  simulation.station_count = 41;
-  simulation.seed = 8;
-  const std::vector<Station> before = sim::SimulateStations(simulation, eMc1, fMo).stations;
-  simulation.station_count = 150;
-  simulation.seed = 9;
-  const std::vector<Station> after = sim::SimulateStations(simulation, eMc2, fMo).stations;
+  const KnockedStations knocked = Knocked(150);
+  const Eigen::Isometry3d &eMc1 = knocked.eMc1, &eMc2 = knocked.eMc2;
+  const std::vector<Station>&before = knocked.before, &after = knocked.after;
 
   const double tolerance = 0.5 * M_PI / 180.0;
   struct Run {
@@ -587,17 +601,9 @@ TEST_F(StateFileTest, SaveLoadAndContinueEqualsNeverStopping) {
 // After a detected knock the window holds the stations that showed it: the state saved then
 // loads, and the restored updater continues exactly as the running one.
 TEST(OnlineHandEyeTest, AStateSavedAfterAKnockLoadsAndContinuesTheSame) {
-  const Eigen::Isometry3d eMc1 = sim::DefaultHandEye(7);
-  Eigen::Isometry3d eMc2 = eMc1;
-  eMc2.linear() = eMc1.linear() * Rot(5.0 * M_PI / 180.0, {1, 2, 0});
-  const Eigen::Isometry3d fMo = Pose(Rot(0.3, {0, 0, 1}), {0.6, 0.1, 0.0});
-  sim::StationSimulationOptions simulation;
-  simulation.station_count = 41;
-  simulation.seed = 8;
-  const std::vector<Station> before = sim::SimulateStations(simulation, eMc1, fMo).stations;
-  simulation.station_count = 40;
-  simulation.seed = 9;
-  const std::vector<Station> after = sim::SimulateStations(simulation, eMc2, fMo).stations;
+  const KnockedStations knocked = Knocked(40);
+  const Eigen::Isometry3d& eMc2 = knocked.eMc2;
+  const std::vector<Station>&before = knocked.before, &after = knocked.after;
   OnlineHandEye running(SimulatorOptions());
   double time = 0.0;
   for (const Station& station : before) running.AddStation(station, time += 0.1);

@@ -356,11 +356,13 @@ TEST(SimRobotNodeTest, LockstepRunsAreDeterministic) {
   EXPECT_NE(states_a.front().fMe_translation[0], states_a.back().fMe_translation[0]);
 }
 
-// RunLockstep publishes the next image only once the command answering the previous one has
-// been accepted (the servo's handler runs inside RunLockstep's handling, on memq).
-TEST(SimRobotNodeTest, RunLockstepWaitsForTheAnswerToEachImage) {
+// Runs `options` in lockstep with a servo-like client until it has seen `images` images; checks
+// that each image came only after the answer to the one before had been accepted (the servo's
+// handler runs inside RunLockstep's handling, on memq). A long max_wait_s: if the node did not
+// see the answers, this would take minutes.
+void ExpectLockstepAnswerPerImage(const SimRobotOptions& options, int images_wanted) {
   lcm::LCM lcm("memq://");
-  SimRobotNode node(lcm, FastOptions());
+  SimRobotNode node(lcm, options);
   FakeServo servo(lcm);
   std::vector<int64_t> accepted_before_image;
   std::atomic<int> images{0};
@@ -370,19 +372,23 @@ TEST(SimRobotNodeTest, RunLockstepWaitsForTheAnswerToEachImage) {
   };
   lcm.subscribe(messages::kCameraImageChannel, &FakeServo::OnImage, &servo);
   std::atomic<bool> stop{false};
-  // A long max_wait_s: if the node did not see the answers, this test would take minutes.
   std::thread runner([&] { node.RunLockstep(stop, 60.0); });
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (images < 20 && std::chrono::steady_clock::now() < deadline) {
+  while (images < images_wanted && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   stop = true;
   runner.join();
-  ASSERT_GE(accepted_before_image.size(), 20u);
+  ASSERT_GE(accepted_before_image.size(), static_cast<size_t>(images_wanted));
   for (size_t k = 0; k < accepted_before_image.size(); ++k) {
     EXPECT_EQ(accepted_before_image[k], static_cast<int64_t>(k)) << "image " << k;
   }
+  EXPECT_EQ(node.robot().gate().refused_total(), 0);
   EXPECT_EQ(node.robot().watchdog_stops(), 0);
+}
+
+TEST(SimRobotNodeTest, RunLockstepWaitsForTheAnswerToEachImage) {
+  ExpectLockstepAnswerPerImage(FastOptions(), 20);
 }
 
 // The lockstep wait compares the command's stamp with the image's, both on the camera's clock:
@@ -391,34 +397,9 @@ TEST(SimRobotNodeTest, RunLockstepWaitsForTheAnswerToEachImage) {
 TEST(SimRobotNodeTest, RunLockstepWaitsForTheAnswerToEachImageWithACameraTimeOffset) {
   for (const double offset_s : {-0.05, 0.3}) {
     SCOPED_TRACE("offset " + std::to_string(offset_s) + " s");
-    lcm::LCM lcm("memq://");
     SimRobotOptions options = FastOptions();
     options.camera_time_offset_s = offset_s;
-    SimRobotNode node(lcm, options);
-    FakeServo servo(lcm);
-    std::vector<int64_t> accepted_before_image;
-    std::atomic<int> images{0};
-    servo.on_image = [&](const Image&) {
-      accepted_before_image.push_back(node.robot().gate().accepted());
-      ++images;
-    };
-    lcm.subscribe(messages::kCameraImageChannel, &FakeServo::OnImage, &servo);
-    std::atomic<bool> stop{false};
-    // A long max_wait_s: if the node did not see the answers, 10 images would take minutes.
-    const auto begin = std::chrono::steady_clock::now();
-    std::thread runner([&] { node.RunLockstep(stop, 60.0); });
-    const auto deadline = begin + std::chrono::seconds(60);
-    while (images < 10 && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    stop = true;
-    runner.join();
-    ASSERT_GE(accepted_before_image.size(), 10u);
-    for (size_t k = 0; k < accepted_before_image.size(); ++k) {
-      EXPECT_EQ(accepted_before_image[k], static_cast<int64_t>(k)) << "image " << k;
-    }
-    EXPECT_EQ(node.robot().gate().refused_total(), 0);
-    EXPECT_EQ(node.robot().watchdog_stops(), 0);
+    ExpectLockstepAnswerPerImage(options, 10);
   }
 }
 
