@@ -587,6 +587,11 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
   return solution;
 }
 
+double LargestSigma(const Eigen::Matrix3d& covariance) {
+  return std::sqrt(std::max(
+      0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvalues().maxCoeff()));
+}
+
 LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
                                               const LinearSolution& solution,
                                               const LinearOptions& options) {
@@ -699,12 +704,8 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
     covariance_e.leftCols<3>().setZero();
   }
   uncertainty.covariance = covariance_e;
-  const auto largest_sigma = [](const Eigen::Matrix3d& block) {
-    return std::sqrt(std::max(
-        0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(block).eigenvalues().maxCoeff()));
-  };
-  uncertainty.rotation_sigma_rad = largest_sigma(covariance_e.bottomRightCorner<3, 3>());
-  if (d > 0) uncertainty.translation_sigma_m = largest_sigma(covariance_e.topLeftCorner<3, 3>());
+  uncertainty.rotation_sigma_rad = LargestSigma(covariance_e.bottomRightCorner<3, 3>());
+  if (d > 0) uncertainty.translation_sigma_m = LargestSigma(covariance_e.topLeftCorner<3, 3>());
   if (common) uncertainty.scale_sigma = std::sqrt(std::max(0.0, covariance(n - 1, n - 1)));
   return uncertainty;
 }

@@ -162,6 +162,10 @@ struct LinearUncertainty {
   double translation_row_sigma = 0.0;
 };
 
+/// The one-sigma bound of a 3x3 covariance block along its worst direction: the square root of
+/// its largest eigenvalue (0 for a block that is not positive).
+double LargestSigma(const Eigen::Matrix3d& covariance);
+
 /// The uncertainty of `solution` (computed from `system` with `options`).
 LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
                                               const LinearSolution& solution,

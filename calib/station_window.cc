@@ -1,10 +1,10 @@
 #include "calib/station_window.h"
 
 #include "calib/input_error.h"
+#include "calib/linear_system.h"
 #include "calib/rotation.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <limits>
@@ -32,19 +32,14 @@ double PoseDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, doub
          (a.translation() - b.translation()).norm() / length_m;
 }
 
-double LargestEigenvalueRoot(const Eigen::Matrix3d& covariance) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance, Eigen::EigenvaluesOnly);
-  return std::sqrt(std::max(0.0, solver.eigenvalues()(2)));
-}
-
 }  // namespace
 
 double WindowRefinement::RotationSigma() const {
-  return LargestEigenvalueRoot(eMc_covariance.bottomRightCorner<3, 3>());
+  return LargestSigma(eMc_covariance.bottomRightCorner<3, 3>());
 }
 
 double WindowRefinement::TranslationSigma() const {
-  return LargestEigenvalueRoot(eMc_covariance.topLeftCorner<3, 3>());
+  return LargestSigma(eMc_covariance.topLeftCorner<3, 3>());
 }
 
 StationWindow::StationWindow(const StationWindowOptions& options, bool estimate_scale)
