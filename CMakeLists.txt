@@ -21,17 +21,20 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # vpServo) only in the tests that check eyeloop's servo against ViSP's.
 find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_detection visp_io visp_robot
   visp_gui visp_visual_features visp_vs)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+# features2d: SIFT features for autocalibration without a target (autocalib/).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
 add_subdirectory(calib)
+add_subdirectory(projection)
 add_subdirectory(messages)
 add_subdirectory(servo)
 add_subdirectory(sim)
 add_subdirectory(vision)
+add_subdirectory(autocalib)
 add_subdirectory(app)
 
 if(BUILD_TESTING)

@@ -17,6 +17,7 @@ enum ExitCode : int {
 
 using Arguments = std::vector<std::string>;
 
+int RunAutocalibrate(const Arguments& arguments);
 int RunCalibrate(const Arguments& arguments);
 int RunPoses(const Arguments& arguments);
 int RunDemo(const Arguments& arguments);

@@ -3,6 +3,7 @@
 // simulated arm and camera and eyeloop's servo in one process on memq://, servoing through a
 // mission with that eMc; a summary against the simulator's truth, a JSON result, a CSV log and
 // a PNG plot.
+#include "app/autocalibration_demo.h"
 #include "app/bump_option.h"
 #include "app/command.h"
 #include "app/mission_demo.h"
@@ -36,10 +37,11 @@ void MakeFolder(const std::string& folder) {
 }  // namespace
 
 int RunDemo(const Arguments& arguments) {
-  std::string stations = "20", outliers = "0.15", noise = "0.5,1.0", seed = "1", json_path,
-              csv_path, output = "eyeloop-demo", latency = "0", initial_error = "5,20";
+  std::string stations, outliers = "0.15", noise = "0.5,1.0", seed = "1", json_path, csv_path,
+                        output = "eyeloop-demo", latency = "0", initial_error = "5,20";
   std::string bump_camera, record;
-  bool no_recalibration = false;
+  bool no_recalibration = false, autocalibrate = false, planar_scene = false,
+       pure_rotations = false;
   ServoOptionText servo_text;
   OptionParser parser(
       "demo [options]",
@@ -52,8 +54,23 @@ int RunDemo(const Arguments& arguments) {
       "    goals, recalibrating eMc online from the servo's own motions (by default starting\n"
       "    from a wrong eMc, --initial-eMc-error); the summary compares each goal and the final\n"
       "    eMc with the simulator's truth and the error decay with the ideal exponential.\n"
-      "Writes OUTPUT/result.json, OUTPUT/servo_log.csv and OUTPUT/servo_plot.png.");
-  parser.AddOption("stations", "N", "number of simulated stations (default 20)", &stations);
+      "Writes OUTPUT/result.json, OUTPUT/servo_log.csv and OUTPUT/servo_plot.png.\n"
+      "With --autocalibrate, instead: calibration without a target. The arm takes the camera\n"
+      "round an unknown scene of textured planes, an image is rendered at each station, and\n"
+      "`eyeloop autocalibrate`'s pipeline finds eMc and the scale lambda from the images and\n"
+      "the robot poses alone; compared with the truth. Writes OUTPUT/autocalibration/ (the\n"
+      "images and robot_poses.csv, to rerun it with eyeloop autocalibrate),\n"
+      "OUTPUT/autocalibration.json and OUTPUT/scene.ply.");
+  parser.AddOption("stations", "N",
+                   "number of simulated stations (default 20; 12 with --autocalibrate)", &stations);
+  parser.AddFlag("autocalibrate", "the target-free autocalibration demo (see above)",
+                 &autocalibrate);
+  parser.AddFlag("planar-scene",
+                 "--autocalibrate: the scene is one textured plane (the homography path)",
+                 &planar_scene);
+  parser.AddFlag("pure-rotations",
+                 "--autocalibrate: the flange only rotates (lambda unobservable, seed 4.2)",
+                 &pure_rotations);
   parser.AddOption("outliers", "FRACTION",
                    "fraction of stations with a wrong target pose (default 0.15)", &outliers);
   parser.AddOption("noise", "MM,MRAD",
@@ -85,6 +102,21 @@ int RunDemo(const Arguments& arguments) {
   parser.AddOption("csv", "FILE", "write the simulated stations as an interchange CSV", &csv_path);
   AddServoOptions(parser, &servo_text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
+  if (stations.empty()) stations = autocalibrate ? "12" : "20";
+  if (autocalibrate) {
+    AutocalibrationDemoOptions demo;
+    demo.stations = static_cast<int>(ParseCount("stations", stations));
+    if (demo.stations < 3) throw InputError("--stations: at least 3");
+    demo.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
+    demo.planar_scene = planar_scene;
+    demo.pure_rotations = pure_rotations;
+    demo.output = output;
+    return RunAutocalibrationDemo(demo, std::cout);
+  }
+  if (planar_scene || pure_rotations) {
+    throw InputError(std::string("--") + (planar_scene ? "planar-scene" : "pure-rotations") +
+                     " applies only with --autocalibrate");
+  }
 
   sim::StationSimulationOptions simulation;
   simulation.station_count = static_cast<int>(ParseCount("stations", stations));

@@ -18,6 +18,8 @@ struct Command {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
+      {"autocalibrate", "hand-eye calibration without a target, from images of any scene",
+       eyeloop::app::RunAutocalibrate},
       {"calibrate", "hand-eye calibration from robot and camera poses (CSV or ViSP YAML)",
        eyeloop::app::RunCalibrate},
       {"demo", "the embedded demo: calibration, then a servo mission, all simulated",
@@ -36,7 +38,7 @@ void PrintHelp(std::ostream& out) {
          "eyeloop servos a robot arm with an eye-in-hand camera and estimates the hand-eye\n"
          "transform eMc (camera pose in the end-effector frame).\n\ncommands:\n";
   for (const Command& command : Commands()) {
-    out << "  " << command.name << std::string(12 - std::string(command.name).size(), ' ')
+    out << "  " << command.name << std::string(15 - std::string(command.name).size(), ' ')
         << command.summary << "\n";
   }
   out << "\n'eyeloop <command> --help' describes a command.\n"

@@ -26,3 +26,9 @@ target_link_libraries(bench_loop_latency PRIVATE eyeloop::servo eyeloop::sim eye
 add_executable(bench_online_update online_update_benchmark.cc)
 target_compile_features(bench_online_update PRIVATE cxx_std_17)
 target_link_libraries(bench_online_update PRIVATE eyeloop::calib eyeloop::sim benchmark::benchmark)
+
+# build/bin/bench_autocalibration [trials] [csv]   target-free calibration's accuracy against the
+#                                                  truth (docs/autocalibration.md)
+add_executable(bench_autocalibration autocalibration_benchmark.cc)
+target_compile_features(bench_autocalibration PRIVATE cxx_std_17)
+target_link_libraries(bench_autocalibration PRIVATE eyeloop::autocalib eyeloop::calib eyeloop::sim)

@@ -24,7 +24,8 @@ std::string Describe(Observability observability) {
       return "the rotation is determined, the translation only up to a line along the single "
              "rotation axis (every motion rotates about one axis)";
     case Observability::kRotationOnly:
-      return "only the rotation is determined; the translation is not (the motions do not rotate)";
+      return "only the rotation is determined; the translation is not (the motions do not rotate, "
+             "or the scale is unknown and the robot only rotates)";
     case Observability::kUnobservable:
       return "nothing is determined: the motions carry no usable information";
   }

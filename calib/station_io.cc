@@ -134,6 +134,14 @@ std::optional<std::pair<size_t, size_t>> FindDuplicate(const std::vector<Station
   return best;
 }
 
+// The first duplicate pair of robot poses, as FindDuplicate finds duplicate stations.
+std::optional<std::pair<size_t, size_t>> FindDuplicatePose(
+    const std::vector<Eigen::Isometry3d>& poses) {
+  std::vector<Station> stations(poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) stations[i].fMe = poses[i];
+  return FindDuplicate(stations);
+}
+
 // Writes `content` to a new temporary file next to `path`, flushes it to disk, then renames it
 // over `path`: readers see the old file or the new one, never a part.
 void WriteFileAtomicallyImpl(const std::string& path, const std::string& content) {
@@ -196,10 +204,22 @@ std::ifstream OpenForReading(const std::string& path) {
 
 // ---- CSV ----
 
-constexpr int kCsvColumns = 14;
-constexpr std::array<const char*, kCsvColumns> kCsvColumnNames = {
-    "fMe_tx", "fMe_ty", "fMe_tz", "fMe_qw", "fMe_qx", "fMe_qy", "fMe_qz",
-    "cMo_tx", "cMo_ty", "cMo_tz", "cMo_qw", "cMo_qx", "cMo_qy", "cMo_qz"};
+// The columns of a pose CSV: 7 per pose (tx, ty, tz, qw, qx, qy, qz), named <pose>_<field>.
+std::vector<std::string> PoseColumnNames(const std::vector<std::string>& pose_names) {
+  std::vector<std::string> columns;
+  for (const std::string& pose : pose_names) {
+    for (const char* field : {"tx", "ty", "tz", "qw", "qx", "qy", "qz"}) {
+      columns.push_back(pose + "_" + field);
+    }
+  }
+  return columns;
+}
+
+std::string JoinCommas(const std::vector<std::string>& columns) {
+  std::string line;
+  for (const std::string& column : columns) line += (line.empty() ? "" : ",") + column;
+  return line;
+}
 
 std::vector<std::string_view> SplitCommas(std::string_view text) {
   std::vector<std::string_view> fields;
@@ -215,9 +235,9 @@ std::vector<std::string_view> SplitCommas(std::string_view text) {
   }
 }
 
-bool LooksLikeStation(std::string_view content) {
+bool LooksLikeDataLine(std::string_view content, size_t column_count) {
   const std::vector<std::string_view> fields = SplitCommas(content);
-  if (fields.size() != kCsvColumns) return false;
+  if (fields.size() != column_count) return false;
   double value = 0.0;
   for (std::string_view field : fields) {
     if (ParseDouble(Trim(field), &value) != NumberStatus::kOk) return false;
@@ -226,23 +246,23 @@ bool LooksLikeStation(std::string_view content) {
 }
 
 // " (column 11 is 'cMo_qW', expected 'cMo_qw')": where a wrong header first departs from ours.
-std::string HeaderDifference(std::string_view found) {
+std::string HeaderDifference(std::string_view found, const std::vector<std::string>& columns) {
   const std::vector<std::string_view> fields = SplitCommas(found);
-  for (size_t k = 0; k < fields.size() && k < kCsvColumnNames.size(); ++k) {
-    if (Trim(fields[k]) != kCsvColumnNames[k]) {
+  for (size_t k = 0; k < fields.size() && k < columns.size(); ++k) {
+    if (Trim(fields[k]) != columns[k]) {
       return " (column " + std::to_string(k + 1) + " is " + Quote(Trim(fields[k])) +
-             ", expected '" + kCsvColumnNames[k] + "')";
+             ", expected '" + columns[k] + "')";
     }
   }
-  if (fields.size() != kCsvColumnNames.size()) {
+  if (fields.size() != columns.size()) {
     return " (" + std::to_string(fields.size()) + " columns, expected " +
-           std::to_string(kCsvColumnNames.size()) + ")";
+           std::to_string(columns.size()) + ")";
   }
   return std::string();
 }
 
 // One pose from 7 CSV values (tx, ty, tz, qw, qx, qy, qz); `name` is "fMe" or "cMo".
-Eigen::Isometry3d CsvPose(const double* values, const std::string& where, const char* name) {
+Eigen::Isometry3d CsvPose(const double* values, const std::string& where, const std::string& name) {
   const Eigen::Vector3d translation(values[0], values[1], values[2]);
   const Eigen::Vector4d wxyz(values[3], values[4], values[5], values[6]);
   const double norm = wxyz.norm();
@@ -503,11 +523,19 @@ Eigen::Vector4d QuaternionWxyz(const Eigen::Matrix3d& aRb) {
 
 // ---- Interchange CSV ----
 
-std::vector<Station> ReadStationsCsv(const std::string& path) {
+// The rows of a pose CSV whose header names `pose_names`' columns (PoseColumnNames), with the
+// 1-based line of each row and the file's last line.
+struct PoseCsv {
+  std::vector<std::vector<Eigen::Isometry3d>> rows;
+  std::vector<int> lines;
+  int last_line = 0;
+};
+
+PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pose_names) {
   std::ifstream file = OpenForReading(path);
-  const std::string header = kStationsCsvHeader;
-  std::vector<Station> stations;
-  std::vector<int> station_lines;
+  const std::vector<std::string> columns = PoseColumnNames(pose_names);
+  const std::string header = JoinCommas(columns);
+  PoseCsv csv;
   bool have_header = false;
   std::string line;
   int line_number = 0;
@@ -519,47 +547,75 @@ std::vector<Station> ReadStationsCsv(const std::string& path) {
     const std::string where = At(path, line_number);
     if (!have_header) {
       if (content != header) {
-        if (LooksLikeStation(content)) {
-          Fail(where + ": missing header line; expected '" + header + "' before the stations");
+        if (LooksLikeDataLine(content, columns.size())) {
+          Fail(where + ": missing header line; expected '" + header + "' before the data");
         }
         Fail(where + ": wrong header; expected '" + header + "', found " + Quote(content) +
-             HeaderDifference(content));
+             HeaderDifference(content, columns));
       }
       have_header = true;
       continue;
     }
     const std::vector<std::string_view> fields = SplitCommas(content);
-    if (static_cast<int>(fields.size()) != kCsvColumns) {
+    if (fields.size() != columns.size()) {
       Fail(where + ": " + std::to_string(fields.size()) + " columns, expected " +
-           std::to_string(kCsvColumns) + " (" + header + ")");
+           std::to_string(columns.size()) + " (" + header + ")");
     }
-    std::array<double, kCsvColumns> values{};
-    for (int k = 0; k < kCsvColumns; ++k) {
-      values[k] =
-          ParseFiniteNumber(Trim(fields[k]), where, std::string("column ") + kCsvColumnNames[k]);
+    std::vector<double> values(columns.size());
+    for (size_t k = 0; k < columns.size(); ++k) {
+      values[k] = ParseFiniteNumber(Trim(fields[k]), where, "column " + columns[k]);
     }
-    Station station;
-    station.fMe = CsvPose(values.data(), where, "fMe");
-    station.cMo = CsvPose(values.data() + 7, where, "cMo");
-    stations.push_back(station);
-    station_lines.push_back(line_number);
+    std::vector<Eigen::Isometry3d> poses;
+    for (size_t p = 0; p < pose_names.size(); ++p) {
+      poses.push_back(CsvPose(values.data() + 7 * p, where, pose_names[p]));
+    }
+    csv.rows.push_back(poses);
+    csv.lines.push_back(line_number);
   }
   if (file.bad()) Fail(path + ": read error");
   if (!have_header) {
     Fail(At(path, std::max(line_number, 1)) + ": no header line (the file is empty or all " +
          "comments); expected '" + header + "'");
   }
+  csv.last_line = std::max(line_number, 1);
+  return csv;
+}
+
+std::vector<Station> ReadStationsCsv(const std::string& path) {
+  const PoseCsv csv = ReadPoseCsv(path, {"fMe", "cMo"});
+  std::vector<Station> stations;
+  for (const std::vector<Eigen::Isometry3d>& row : csv.rows) {
+    Station station;
+    station.fMe = row[0];
+    station.cMo = row[1];
+    stations.push_back(station);
+  }
   if (const auto duplicate = FindDuplicate(stations)) {
-    Fail(At(path, station_lines[duplicate->second]) + ": station identical to the one on line " +
-         std::to_string(station_lines[duplicate->first]) + " (within " +
-         Short(kDuplicateTolerance) + ")");
+    Fail(At(path, csv.lines[duplicate->second]) + ": station identical to the one on line " +
+         std::to_string(csv.lines[duplicate->first]) + " (within " + Short(kDuplicateTolerance) +
+         ")");
   }
   if (static_cast<int>(stations.size()) < kMinimumStations) {
-    Fail(At(path, std::max(line_number, 1)) + ": end of file after " +
-         std::to_string(stations.size()) + " station(s); at least " +
-         std::to_string(kMinimumStations) + " are needed");
+    Fail(At(path, csv.last_line) + ": end of file after " + std::to_string(stations.size()) +
+         " station(s); at least " + std::to_string(kMinimumStations) + " are needed");
   }
   return stations;
+}
+
+std::vector<Eigen::Isometry3d> ReadRobotPosesCsv(const std::string& path) {
+  const PoseCsv csv = ReadPoseCsv(path, {"fMe"});
+  std::vector<Eigen::Isometry3d> poses;
+  for (const std::vector<Eigen::Isometry3d>& row : csv.rows) poses.push_back(row[0]);
+  if (const auto duplicate = FindDuplicatePose(poses)) {
+    Fail(At(path, csv.lines[duplicate->second]) + ": robot pose identical to the one on line " +
+         std::to_string(csv.lines[duplicate->first]) + " (within " + Short(kDuplicateTolerance) +
+         "): no motion between them");
+  }
+  if (static_cast<int>(poses.size()) < kMinimumStations) {
+    Fail(At(path, csv.last_line) + ": end of file after " + std::to_string(poses.size()) +
+         " robot pose(s); at least " + std::to_string(kMinimumStations) + " are needed");
+  }
+  return poses;
 }
 
 void WriteStationsCsv(const std::string& path, const std::vector<Station>& stations) {
@@ -607,7 +663,11 @@ Eigen::Isometry3d ReadVispPose(const std::string& path) {
   return aMb;
 }
 
-std::vector<Station> ReadVispPoseFolder(const std::string& folder) {
+// The ViSP pose files of `folder`: kind ("fPe", "rPe", "cPo") -> index -> file name, indices
+// in numeric order.
+using PoseFiles = std::map<std::string, std::map<long, std::string>>;
+
+PoseFiles ListPoseFiles(const std::string& folder) {
   const fs::path directory(folder);
   std::error_code error;
   const fs::file_status status = fs::status(directory, error);
@@ -615,8 +675,7 @@ std::vector<Station> ReadVispPoseFolder(const std::string& folder) {
   if (error) Fail(folder + ": cannot access the folder: " + error.message());
   if (!fs::is_directory(status)) Fail(folder + ": not a folder");
 
-  // kind -> index -> file name; std::map keeps indices in numeric order.
-  std::map<std::string, std::map<long, std::string>> files;
+  PoseFiles files;
   fs::directory_iterator entries(directory, error);
   if (error) Fail(folder + ": cannot list the folder: " + error.message());
   for (const fs::directory_entry& entry : entries) {
@@ -635,21 +694,36 @@ std::vector<Station> ReadVispPoseFolder(const std::string& folder) {
            std::to_string(parsed->index));
     }
   }
+  return files;
+}
+
+// The robot pose files: pose_fPe_<i>.yaml or pose_rPe_<i>.yaml, never both.
+struct RobotPoseFiles {
+  std::string kind;  // "fPe" or "rPe"
+  std::map<long, std::string> files;
+};
+
+RobotPoseFiles RobotFiles(const std::string& folder, PoseFiles& files) {
   const std::map<long, std::string>& f_files = files["fPe"];
   const std::map<long, std::string>& r_files = files["rPe"];
-  const std::map<long, std::string>& camera_files = files["cPo"];
-  if (f_files.empty() && r_files.empty() && camera_files.empty()) {
-    Fail(folder + ": no ViSP pose files (pose_fPe_<i>.yaml or pose_rPe_<i>.yaml, with " +
-         "pose_cPo_<i>.yaml)");
-  }
   if (!f_files.empty() && !r_files.empty()) {
     Fail(folder + ": both pose_fPe_<i>.yaml (" + std::to_string(f_files.size()) +
          " files) and pose_rPe_<i>.yaml (" + std::to_string(r_files.size()) +
          " files) are present; ambiguous which are the robot poses");
   }
-  const bool use_r = !r_files.empty();
-  const std::string robot_kind = use_r ? "rPe" : "fPe";
-  const std::map<long, std::string>& robot_files = use_r ? r_files : f_files;
+  return r_files.empty() ? RobotPoseFiles{"fPe", f_files} : RobotPoseFiles{"rPe", r_files};
+}
+
+std::vector<Station> ReadVispPoseFolder(const std::string& folder) {
+  PoseFiles files = ListPoseFiles(folder);
+  const RobotPoseFiles robot = RobotFiles(folder, files);
+  const std::map<long, std::string>& camera_files = files["cPo"];
+  if (robot.files.empty() && camera_files.empty()) {
+    Fail(folder + ": no ViSP pose files (pose_fPe_<i>.yaml or pose_rPe_<i>.yaml, with " +
+         "pose_cPo_<i>.yaml)");
+  }
+  const std::string& robot_kind = robot.kind;
+  const std::map<long, std::string>& robot_files = robot.files;
 
   std::vector<std::string> unmatched;
   for (const auto& [index, name] : robot_files) {
@@ -689,8 +763,8 @@ std::vector<Station> ReadVispPoseFolder(const std::string& folder) {
   std::vector<long> indices;
   for (const auto& [index, robot_name] : robot_files) {
     Station station;
-    station.fMe = ReadVispPose((directory / robot_name).string());
-    station.cMo = ReadVispPose((directory / camera_files.at(index)).string());
+    station.fMe = ReadVispPose((fs::path(folder) / robot_name).string());
+    station.cMo = ReadVispPose((fs::path(folder) / camera_files.at(index)).string());
     stations.push_back(station);
     indices.push_back(index);
   }
@@ -706,6 +780,30 @@ std::vector<Station> ReadVispPoseFolder(const std::string& folder) {
          std::to_string(kMinimumStations) + " are needed");
   }
   return stations;
+}
+
+std::vector<Eigen::Isometry3d> ReadVispRobotPoseFolder(const std::string& folder) {
+  PoseFiles files = ListPoseFiles(folder);
+  const RobotPoseFiles robot = RobotFiles(folder, files);
+  if (robot.files.empty()) {
+    Fail(folder + ": no robot pose files (pose_fPe_<i>.yaml or pose_rPe_<i>.yaml)");
+  }
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<long> indices;
+  for (const auto& [index, name] : robot.files) {
+    poses.push_back(ReadVispPose((fs::path(folder) / name).string()));
+    indices.push_back(index);
+  }
+  if (const auto duplicate = FindDuplicatePose(poses)) {
+    Fail(folder + ": " + PoseFileNameFor(robot.kind, indices[duplicate->second]) +
+         " is identical to " + PoseFileNameFor(robot.kind, indices[duplicate->first]) + " within " +
+         Short(kDuplicateTolerance) + ": no motion between them");
+  }
+  if (static_cast<int>(poses.size()) < kMinimumStations) {
+    Fail(folder + ": " + std::to_string(poses.size()) + " robot pose(s); at least " +
+         std::to_string(kMinimumStations) + " are needed");
+  }
+  return poses;
 }
 
 void WriteVispPose(const std::string& path, const Eigen::Isometry3d& aMb) {

@@ -95,6 +95,16 @@ Eigen::Vector4d QuaternionWxyz(const Eigen::Matrix3d& aRb);
 ///   be read.
 std::vector<Station> ReadStationsCsv(const std::string& path);
 
+/// The header of a robot-pose CSV (target-free autocalibration: the camera poses come from the
+/// images): fMe's seven columns of kStationsCsvHeader.
+inline constexpr const char* kRobotPosesCsvHeader =
+    "fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz";
+
+/// Reads a robot-pose CSV: the header kRobotPosesCsvHeader, then one end-effector pose fMe per
+/// line, with the rules and messages of ReadStationsCsv (7 columns instead of 14; two identical
+/// poses are refused, since no motion separates them).
+std::vector<Eigen::Isometry3d> ReadRobotPosesCsv(const std::string& path);
+
 /// Writes `stations` as an interchange CSV that ReadStationsCsv reads back: the header, then
 /// one line per station, numbers printed as %.17g (exact round trip of every double),
 /// quaternions in QuaternionWxyz's canonical sign. Replaces `path` atomically (temporary file in
@@ -146,6 +156,11 @@ Eigen::Isometry3d ReadVispPose(const std::string& path);
 ///   files give one index (pose_cPo_1.yaml and pose_cPo_01.yaml); a file fails ReadVispPose;
 ///   fewer than kMinimumStations stations; two stations are duplicates (naming both indices).
 std::vector<Station> ReadVispPoseFolder(const std::string& folder);
+
+/// Reads only the robot poses of a folder of ViSP pose files (pose_fPe_<i>.yaml or
+/// pose_rPe_<i>.yaml; pose_cPo_<i>.yaml files are ignored), in increasing index order, with the
+/// rules and messages of ReadVispPoseFolder.
+std::vector<Eigen::Isometry3d> ReadVispRobotPoseFolder(const std::string& folder);
 
 /// Writes the pose aMb as a vpPoseVector YAML file (the layout ReadVispPose documents, byte for
 /// byte what vpPoseVector::saveYAML writes, which vpPoseVector::loadYAML reads back) but with

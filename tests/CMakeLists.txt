@@ -41,6 +41,7 @@ add_dependencies(app_poses_command_test eyeloop)
 eyeloop_add_test(sim/station_simulator_test LIBRARIES eyeloop::sim)
 eyeloop_add_test(sim/viper_arm_test LIBRARIES eyeloop::sim)
 eyeloop_add_test(sim/tag_camera_test LIBRARIES eyeloop::sim eyeloop::vision)
+eyeloop_add_test(sim/scene_camera_test LIBRARIES eyeloop::sim eyeloop::vision opencv_core opencv_features2d)
 eyeloop_add_test(calib/refinement_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/pipeline_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/peer_methods_test LIBRARIES eyeloop::calib visp_core visp_vision)
@@ -100,3 +101,19 @@ target_link_libraries(app_calibrate_command_test PRIVATE eyeloop::sim)
 eyeloop_add_test(app/lcm_recorder_test LIBRARIES eyeloop::servo eyeloop::sim)
 target_sources(app_lcm_recorder_test PRIVATE ${PROJECT_SOURCE_DIR}/app/lcm_recorder.cc)
 target_include_directories(app_lcm_recorder_test PRIVATE ${PROJECT_SOURCE_DIR})
+
+# Camera models of the second seed (Lingrand, RR-3682): projection/.
+eyeloop_add_test(projection/camera_model_test LIBRARIES eyeloop::projection)
+eyeloop_add_test(projection/fundamental_matrix_test LIBRARIES eyeloop::projection)
+eyeloop_add_test(projection/homography_test LIBRARIES eyeloop::projection)
+eyeloop_add_test(projection/homography_conditions_test LIBRARIES eyeloop::projection)
+eyeloop_add_test(projection/disparity_test LIBRARIES eyeloop::projection)
+
+# Autocalibration without a target: autocalib/.
+# AUTOCALIB TESTS
+eyeloop_add_test(autocalib/autocalibration_test LIBRARIES eyeloop::autocalib eyeloop::sim)
+eyeloop_add_test(app/autocalibrate_command_test LIBRARIES nlohmann_json::nlohmann_json)
+add_dependencies(app_autocalibrate_command_test eyeloop)
+eyeloop_add_test(autocalib/two_view_motion_test LIBRARIES eyeloop::autocalib)
+eyeloop_add_test(autocalib/triangulation_test LIBRARIES eyeloop::autocalib)
+eyeloop_add_test(autocalib/bundle_adjustment_test LIBRARIES eyeloop::autocalib)

@@ -42,4 +42,17 @@ void ValidateGrayImage(const GrayImage& image) {
   }
 }
 
+void WriteGrayImage(const std::string& path, const GrayImage& image) {
+  ValidateGrayImage(image);
+  const cv::Mat mat(image.height, image.width, CV_8UC1,
+                    const_cast<std::uint8_t*>(image.pixels.data()));
+  bool written = false;
+  try {
+    written = cv::imwrite(path, mat);
+  } catch (const cv::Exception& error) {
+    throw InputError(path + ": cannot write the image (" + error.msg + ")");
+  }
+  if (!written) throw InputError(path + ": cannot write the image");
+}
+
 }  // namespace eyeloop::vision

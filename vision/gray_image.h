@@ -22,6 +22,11 @@ struct GrayImage {
 /// @throws InputError "<path>: ..." when the file cannot be opened or is not a readable image.
 GrayImage ReadGrayImage(const std::string& path);
 
+/// Writes `image` to `path` in the format its extension names (.png, .pgm, ...), with OpenCV's
+/// imwrite.
+/// @throws InputError "<path>: ..." when the image is malformed or cannot be written.
+void WriteGrayImage(const std::string& path, const GrayImage& image);
+
 /// @throws InputError naming `image.name` unless width, height > 0 and the pixel count matches.
 void ValidateGrayImage(const GrayImage& image);
 

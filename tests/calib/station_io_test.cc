@@ -389,6 +389,68 @@ TEST_F(StationIoTest, CsvFewerThanThreeStationsNamesTheCount) {
   EXPECT_THAT(CsvError(Header()), HasSubstr("poses.csv:1: end of file after 0 station(s)"));
 }
 
+// ---- Robot-pose CSV (autocalibration: camera poses come from the images) ----
+
+TEST_F(StationIoTest, RobotPosesCsvReadsFmeColumnsAndRefusesStationFilesAndDuplicates) {
+  std::mt19937 rng(31);
+  std::vector<Station> stations = RandomStations(rng, 4);
+  WriteStationsCsv(Path("stations.csv"), stations);
+  // A station CSV is not a robot-pose CSV: the header says which columns it expected.
+  EXPECT_THAT(InputErrorMessage([&] { ReadRobotPosesCsv(Path("stations.csv")); }),
+              HasSubstr(std::string("wrong header; expected '") + kRobotPosesCsvHeader));
+  // The robot-pose form of the same stations: fMe's seven columns.
+  std::string text = std::string(kRobotPosesCsvHeader) + "\n";
+  std::string first_line;
+  for (const Station& station : stations) {
+    const Eigen::Vector3d t = station.fMe.translation();
+    const Eigen::Vector4d q = QuaternionWxyz(station.fMe.linear());
+    char line[256];
+    std::snprintf(line, sizeof(line), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t.x(), t.y(),
+                  t.z(), q[0], q[1], q[2], q[3]);
+    text += line;
+    if (first_line.empty()) first_line = line;
+  }
+  const std::vector<Eigen::Isometry3d> poses = ReadRobotPosesCsv(Csv(text));
+  ASSERT_EQ(poses.size(), stations.size());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_TRUE(MatricesNear(poses[i].matrix(), stations[i].fMe.matrix(), 1e-15)) << i;
+  }
+  // The same pose twice: no motion between them.
+  EXPECT_THAT(InputErrorMessage([&] { ReadRobotPosesCsv(Csv(text + first_line)); }),
+              HasSubstr("poses.csv:6: robot pose identical to the one on line 2"));
+  EXPECT_THAT(InputErrorMessage([&] {
+                ReadRobotPosesCsv(Csv(std::string(kRobotPosesCsvHeader) + "\n0,0,0,1,0,0,0,9\n"));
+              }),
+              HasSubstr("poses.csv:2: 8 columns, expected 7"));
+  EXPECT_THAT(InputErrorMessage([&] {
+                ReadRobotPosesCsv(Csv(std::string(kRobotPosesCsvHeader) + "\n0,0,0,1,0,0,0\n"));
+              }),
+              HasSubstr("after 1 robot pose(s); at least 3 are needed"));
+}
+
+TEST_F(StationIoTest, VispRobotPoseFolderReadsFPeFilesAloneInIndexOrder) {
+  std::mt19937 rng(37);
+  std::vector<Eigen::Isometry3d> written;
+  for (int i : {2, 10, 1}) {
+    written.push_back(test::RandomPose(rng, M_PI, 1.0));
+    WriteVispPose(Path("pose_fPe_" + std::to_string(i) + ".yaml"), written.back());
+  }
+  WriteVispFiles(folder_.string(), "cPo", {1}, rng);  // ignored: no camera poses are needed
+  const std::vector<Eigen::Isometry3d> poses = ReadVispRobotPoseFolder(folder_.string());
+  ASSERT_EQ(poses.size(), 3u);
+  EXPECT_TRUE(PosesNear(poses[0], written[2], 1e-14, 1e-15));  // index 1
+  EXPECT_TRUE(PosesNear(poses[1], written[0], 1e-14, 1e-15));  // index 2
+  EXPECT_TRUE(PosesNear(poses[2], written[1], 1e-14, 1e-15));  // index 10
+  WriteVispPose(Path("pose_fPe_11.yaml"), written[0]);
+  EXPECT_THAT(InputErrorMessage([&] { ReadVispRobotPoseFolder(folder_.string()); }),
+              HasSubstr("pose_fPe_11.yaml is identical to pose_fPe_2.yaml"));
+  fs::remove_all(folder_);
+  fs::create_directories(folder_);
+  WriteVispFiles(folder_.string(), "cPo", {1, 2, 3}, rng);
+  EXPECT_THAT(InputErrorMessage([&] { ReadVispRobotPoseFolder(folder_.string()); }),
+              HasSubstr("no robot pose files"));
+}
+
 TEST_F(StationIoTest, CsvWriteRejectsInvalidPosesAndLeavesTheOldFileAlone) {
   std::mt19937 rng(5);
   const std::string path = Path("poses.csv");

@@ -46,6 +46,23 @@ TEST_F(GrayImageTest, ReadsAGreyPngPixelForPixel) {
   EXPECT_NO_THROW(ValidateGrayImage(image));
 }
 
+TEST_F(GrayImageTest, WritesWhatReadGivesBackAndNamesAnUnwritablePath) {
+  GrayImage image{5, 2, {0, 1, 2, 3, 4, 250, 251, 252, 253, 254}, "written"};
+  WriteGrayImage(Path("written.png"), image);
+  const GrayImage read = ReadGrayImage(Path("written.png"));
+  EXPECT_EQ(read.width, 5);
+  EXPECT_EQ(read.height, 2);
+  EXPECT_EQ(read.pixels, image.pixels);
+  try {
+    WriteGrayImage(Path("no-such-folder/written.png"), image);
+    FAIL() << "wrote into a missing folder";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("no-such-folder/written.png: cannot write"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
 TEST_F(GrayImageTest, ConvertsColourToGrey) {
   const cv::Mat colour(2, 2, CV_8UC3, cv::Scalar(200, 200, 200));
   ASSERT_TRUE(cv::imwrite(Path("colour.png"), colour));

@@ -1,0 +1,148 @@
+// eyeloop autocalibrate: hand-eye calibration without a target, from the images of an unknown
+// static scene taken at known robot poses (seed RR-3507, chapter 4).
+#include "app/autocalibration_report.h"
+#include "app/command.h"
+#include "app/estimate_json.h"
+#include "app/estimate_summary.h"
+#include "app/option_parser.h"
+#include "app/ply_file.h"
+#include "autocalib/autocalibration.h"
+#include "calib/input_error.h"
+#include "calib/station_io.h"
+#include "vision/camera_intrinsics.h"
+#include "vision/gray_image.h"
+
+#include <filesystem>
+#include <iostream>
+
+namespace eyeloop::app {
+namespace {
+
+// --intrinsics: a ViSP camera XML file, or PX,PY,U0,V0 (pixels, no distortion).
+vision::CameraIntrinsics ReadIntrinsics(const std::string& text, const std::string& camera_name) {
+  if (text.empty()) throw InputError("--intrinsics is required (a ViSP camera XML file)");
+  if (std::filesystem::path(text).extension() == ".xml" || std::filesystem::exists(text)) {
+    return vision::LoadCameraIntrinsicsXml(text, camera_name);
+  }
+  const std::vector<double> values = ParseNumberList("intrinsics", text, 4);
+  try {
+    return vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2], values[3]);
+  } catch (const InputError& error) {
+    throw InputError(std::string("--intrinsics: ") + error.what());
+  }
+}
+
+std::vector<Eigen::Isometry3d> ReadRobotPoses(const std::string& input) {
+  if (input.empty()) throw InputError("--robot-poses is required (a CSV file or a folder)");
+  if (std::filesystem::is_directory(input)) return calib::ReadVispRobotPoseFolder(input);
+  return calib::ReadRobotPosesCsv(input);
+}
+
+}  // namespace
+
+int RunAutocalibrate(const Arguments& arguments) {
+  std::vector<std::string> image_paths;
+  std::string intrinsics_text, camera_name = "Camera", poses_path, json_path, ply_path;
+  std::string max_features = "4000", noise_px = "0.5", seed = "1";
+  OptionParser parser(
+      "autocalibrate --intrinsics FILE.xml --robot-poses POSES [options] IMAGES...",
+      "Estimates the hand-eye transform eMc (camera pose in the end-effector frame) without a\n"
+      "calibration target: from images of any static, textured scene taken at the robot poses\n"
+      "fMe (Andreff, Espiau and Horaud, INRIA RR-3507, chapter 4). SIFT features are matched\n"
+      "between consecutive images; each pair's motion is read from an essential matrix or, when\n"
+      "the images are related by a homography (no translation, or a planar scene: Lingrand,\n"
+      "INRIA RR-3682, section 6), from the homography, the choice and its reason reported per\n"
+      "pair. The sequence is chained into one reconstruction up to one scale (triangulation,\n"
+      "PnP, bundle adjustment), and eMc comes out with the scale lambda: metric camera\n"
+      "translation = lambda x reconstructed translation (seed eq. 4.1). When the chain breaks,\n"
+      "each motion gets its own scale (eq. 4.4). When the robot only rotates, lambda is\n"
+      "unobservable (4.2) and is reported so.\n"
+      "Exit codes: 0 ok (the verdict says what is determined), 2 bad input (unreadable image,\n"
+      "too few features, unequal numbers of images and poses, ...), 3 the data determine\n"
+      "nothing.");
+  parser.AddPositionals("IMAGES",
+                        "the image taken at each robot pose, in the poses' order (any format "
+                        "OpenCV reads)",
+                        &image_paths, 0);
+  parser.AddOption("intrinsics", "FILE.xml",
+                   "camera intrinsics: a ViSP camera XML file (or PX,PY,U0,V0 in pixels, no "
+                   "distortion)",
+                   &intrinsics_text);
+  parser.AddOption("camera-name", "NAME", "the camera's name in the XML file", &camera_name);
+  parser.AddOption("robot-poses", "POSES",
+                   "the robot poses fMe: a CSV file with the header "
+                   "fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz\n      (metres, unit "
+                   "quaternion w x y z), or a folder of ViSP pose_fPe_<i>.yaml files",
+                   &poses_path);
+  parser.AddOption("json", "FILE",
+                   "write the result as JSON: as `eyeloop calibrate --json`, plus an "
+                   "\"autocalibration\"\n      section (per-pair model and reason, per-image "
+                   "placement, scale model)",
+                   &json_path);
+  parser.AddOption("ply", "FILE",
+                   "write the reconstructed scene points as an ASCII PLY file (frame w: the "
+                   "first image's camera;\n      metres when lambda is determined)",
+                   &ply_path);
+  parser.AddOption("max-features", "N", "SIFT keypoints kept per image", &max_features);
+  parser.AddOption("noise-px", "SIGMA",
+                   "image noise of a keypoint, pixels per coordinate (model selection and "
+                   "inlier thresholds)",
+                   &noise_px);
+  parser.AddOption("seed", "S", "seed of the robust estimations' random draws", &seed);
+  if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
+  if (image_paths.empty()) throw InputError("no IMAGES given: one image per robot pose");
+
+  autocalib::AutocalibrationOptions options;
+  options.features.max_features = static_cast<int>(ParseCount("max-features", max_features));
+  const double sigma = ParseNumber("noise-px", noise_px);
+  if (!(sigma > 0.0)) throw InputError("--noise-px: must be > 0 pixels");
+  options.reconstruction.two_view.noise_sigma_px = sigma;
+  options.reconstruction.two_view.inlier_threshold_px = 3.0 * sigma;
+  options.reconstruction.two_view.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
+  options.calibration.subsets.seed = options.reconstruction.two_view.seed;
+
+  const vision::CameraIntrinsics intrinsics = ReadIntrinsics(intrinsics_text, camera_name);
+  const std::vector<Eigen::Isometry3d> fMe = ReadRobotPoses(poses_path);
+  if (fMe.size() != image_paths.size()) {
+    throw InputError(poses_path + ": " + std::to_string(fMe.size()) + " robot poses but " +
+                     std::to_string(image_paths.size()) + " images: one image per robot pose");
+  }
+  std::vector<vision::GrayImage> images;
+  for (const std::string& path : image_paths) images.push_back(vision::ReadGrayImage(path));
+
+  const autocalib::AutocalibrationResult result =
+      autocalib::Autocalibrate(fMe, images, intrinsics, options);
+  PrintAutocalibrationReport(std::cout, result, image_paths);
+  EstimateJsonContext context;
+  context.scale_requested = true;
+  context.station_count = static_cast<int>(images.size());
+  PrintSummary(std::cout, result.estimate, context);
+  if (!json_path.empty()) {
+    nlohmann::ordered_json json = EstimateToJson(result.estimate, context);
+    json["autocalibration"] = AutocalibrationToJson(result, image_paths);
+    calib::WriteFileAtomically(json_path, json.dump(2) + "\n");
+    std::cout << "wrote " << json_path << "\n";
+  }
+  if (!ply_path.empty()) {
+    std::vector<Eigen::Vector3d> points = result.reconstruction.points;
+    std::string unit = "unit: the reconstruction's (first two cameras 1 apart); lambda unknown";
+    if (result.estimate.scale && result.scale_model == calib::ScaleModel::kCommon) {
+      for (Eigen::Vector3d& point : points) point *= *result.estimate.scale;
+      unit = "unit: metres (reconstruction scaled by lambda = " +
+             std::to_string(*result.estimate.scale) + ")";
+    }
+    std::string frame = "frame: w of each point's segment, the camera frame of";
+    for (const int origin : result.reconstruction.segment_origin) {
+      frame += " " + image_paths[origin];
+    }
+    WritePointsPly(ply_path, points, result.reconstruction.point_segment,
+                   {"eyeloop autocalibrate: scene points", frame, unit});
+    std::cout << "wrote " << ply_path << " (" << points.size() << " points)\n";
+  }
+  if (result.estimate.observability == calib::Observability::kUnobservable) {
+    return kExitUndetermined;
+  }
+  return kExitOk;
+}
+
+}  // namespace eyeloop::app

@@ -1,0 +1,91 @@
+#include "app/autocalibration_report.h"
+
+#include <cmath>
+#include <iomanip>
+
+namespace eyeloop::app {
+namespace {
+
+const char* ScaleModelName(calib::ScaleModel model) {
+  return model == calib::ScaleModel::kPerMotion ? "per-motion" : "common";
+}
+
+nlohmann::ordered_json FiniteOrNull(double value) {
+  return std::isfinite(value) ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
+}
+
+}  // namespace
+
+void PrintAutocalibrationReport(std::ostream& out, const autocalib::AutocalibrationResult& result,
+                                const std::vector<std::string>& image_names) {
+  const autocalib::SceneReconstruction& reconstruction = result.reconstruction;
+  out << "image pairs (model chosen per pair, seed RR-3682 section 6 and Torr's GRIC):\n";
+  for (const autocalib::PairReport& pair : reconstruction.pairs) {
+    out << "  " << image_names[pair.from] << " -> " << image_names[pair.to] << ": "
+        << autocalib::TwoViewModelName(pair.motion.model) << ", " << pair.motion.inliers.size()
+        << " of " << pair.matches << " matches, " << (pair.chained ? "chained" : "NOT chained")
+        << "; " << pair.motion.reason << "\n";
+  }
+  for (size_t i = 0; i < reconstruction.images.size(); ++i) {
+    if (!reconstruction.cMw[i]) {
+      out << "  " << image_names[i] << ": " << reconstruction.images[i].how << "\n";
+    }
+  }
+  const std::ios::fmtflags flags = out.flags();
+  out << "reconstruction: " << reconstruction.PlacedImages() << " of " << image_names.size()
+      << " images placed in " << reconstruction.segment_count << " segment(s), "
+      << reconstruction.points.size() << " scene points, reprojection RMS " << std::fixed
+      << std::setprecision(3) << reconstruction.rms_px << " px\n";
+  out.flags(flags);
+  out << "scale model: " << ScaleModelName(result.scale_model)
+      << (result.scale_model == calib::ScaleModel::kCommon
+              ? " (one scale for the whole sequence, seed eq. 4.3)"
+              : " (one scale per motion, seed eq. 4.4)")
+      << "\n";
+  if (!result.notes.empty()) out << "notes: " << result.notes << "\n";
+}
+
+nlohmann::ordered_json AutocalibrationToJson(const autocalib::AutocalibrationResult& result,
+                                             const std::vector<std::string>& image_names) {
+  const autocalib::SceneReconstruction& reconstruction = result.reconstruction;
+  nlohmann::ordered_json images = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < reconstruction.images.size(); ++i) {
+    const autocalib::ImageReport& image = reconstruction.images[i];
+    images.push_back(
+        {{"name", image_names[i]},
+         {"keypoints", i < result.keypoints.size() ? nlohmann::ordered_json(result.keypoints[i])
+                                                   : nlohmann::ordered_json()},
+         {"placed", reconstruction.cMw[i].has_value()},
+         {"segment",
+          image.segment >= 0 ? nlohmann::ordered_json(image.segment) : nlohmann::ordered_json()},
+         {"observations", image.observations},
+         {"how", image.how}});
+  }
+  nlohmann::ordered_json pairs = nlohmann::ordered_json::array();
+  for (const autocalib::PairReport& pair : reconstruction.pairs) {
+    const autocalib::TwoViewMotion& motion = pair.motion;
+    pairs.push_back({{"from", pair.from},
+                     {"to", pair.to},
+                     {"matches", pair.matches},
+                     {"model", autocalib::TwoViewModelName(motion.model)},
+                     {"inliers", motion.inliers.size()},
+                     {"chained", pair.chained},
+                     {"rms_px", motion.rms_px},
+                     {"median_parallax_px", motion.median_parallax_px},
+                     {"gric",
+                      {{"essential", FiniteOrNull(motion.gric_essential)},
+                       {"homography", FiniteOrNull(motion.gric_homography)},
+                       {"rotation", FiniteOrNull(motion.gric_rotation)}}},
+                     {"reason", motion.reason}});
+  }
+  return {{"scale_model", ScaleModelName(result.scale_model)},
+          {"segments", reconstruction.segment_count},
+          {"reprojection_rms_px", reconstruction.rms_px},
+          {"points", reconstruction.points.size()},
+          {"images_used", result.images_used},
+          {"images", images},
+          {"pairs", pairs},
+          {"notes", result.notes}};
+}
+
+}  // namespace eyeloop::app

@@ -1,0 +1,153 @@
+#include "autocalib/autocalibration.h"
+
+#include "calib/input_error.h"
+#include "calib/station.h"
+#include "calib/station_io.h"
+
+#include <algorithm>
+#include <set>
+
+namespace eyeloop::autocalib {
+namespace {
+
+std::string PairName(const FeatureSequence& sequence, int from, int to) {
+  return sequence.image_names[from] + " -> " + sequence.image_names[to];
+}
+
+// Calibrates with one common scale on the stations of the placed images.
+void CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
+                          const AutocalibrationOptions& options, AutocalibrationResult* result) {
+  const SceneReconstruction& reconstruction = result->reconstruction;
+  std::vector<calib::Station> stations;
+  for (int i = 0; i < static_cast<int>(fMe.size()); ++i) {
+    if (!reconstruction.cMw[i]) continue;
+    calib::Station station;
+    station.fMe = fMe[i];
+    station.cMo = *reconstruction.cMw[i];  // the scene's frame w plays the target's part
+    stations.push_back(station);
+    result->images_used.push_back(i);
+  }
+  calib::PipelineOptions calibration = options.calibration;
+  calibration.scale = calib::ScaleModel::kCommon;
+  result->scale_model = calib::ScaleModel::kCommon;
+  result->estimate = calib::Calibrate(stations, calibration);
+  for (std::vector<int>* indices : {&result->estimate.inliers, &result->estimate.outliers}) {
+    for (int& index : *indices) index = result->images_used[index];
+  }
+}
+
+// Calibrates with one scale per motion: inside a segment from its poses, across a break from
+// the pair's own two-view motion.
+void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const FeatureSequence& sequence,
+                        const AutocalibrationOptions& options, AutocalibrationResult* result) {
+  const SceneReconstruction& reconstruction = result->reconstruction;
+  std::vector<calib::Motion> motions;
+  std::set<int> used;
+  for (const PairReport& pair : reconstruction.pairs) {
+    calib::Motion motion;
+    motion.from = pair.from;
+    motion.to = pair.to;
+    motion.B = fMe[pair.from].inverse() * fMe[pair.to];
+    if (pair.chained) {
+      // A = c_from M c_to = c_from M w * w M c_to (calib/station.h).
+      motion.A = *reconstruction.cMw[pair.from] * reconstruction.cMw[pair.to]->inverse();
+    } else if (pair.motion.model == TwoViewModel::kEssential ||
+               pair.motion.model == TwoViewModel::kHomographyPlane) {
+      motion.A = pair.motion.c1Mc2;
+    } else {
+      result->notes += "motion " + PairName(sequence, pair.from, pair.to) + " left out (" +
+                       TwoViewModelName(pair.motion.model) + "): no translation to scale; ";
+      continue;
+    }
+    motions.push_back(motion);
+    used.insert(pair.from);
+    used.insert(pair.to);
+  }
+  result->images_used.assign(used.begin(), used.end());
+  result->scale_model = calib::ScaleModel::kPerMotion;
+  calib::LinearOptions linear;
+  linear.scale = calib::ScaleModel::kPerMotion;
+  if (motions.empty()) {
+    result->estimate = calib::HandEyeEstimate{};
+    result->estimate.method = "eyeloop-autocalibration";
+    result->estimate.message = "no image pair gives a motion with a visible translation";
+    return;
+  }
+  result->estimate = calib::SolveLinear(motions, linear);
+  result->estimate.inliers = result->images_used;
+}
+
+}  // namespace
+
+AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometry3d>& fMe,
+                                                const FeatureSequence& sequence,
+                                                const AutocalibrationOptions& options) {
+  if (fMe.size() != sequence.normalized.size()) {
+    throw InputError("autocalibration: " + std::to_string(sequence.normalized.size()) +
+                     " images but " + std::to_string(fMe.size()) + " robot poses");
+  }
+  for (size_t i = 0; i < fMe.size(); ++i) {
+    calib::ValidatePose(fMe[i], "robot pose " + std::to_string(i) + " fMe");
+  }
+  AutocalibrationResult result;
+  result.reconstruction = ReconstructSequence(sequence, options.reconstruction);
+  const SceneReconstruction& reconstruction = result.reconstruction;
+  for (size_t i = 0; i < fMe.size(); ++i) {
+    if (!reconstruction.cMw[i]) {
+      result.notes += sequence.image_names[i] + " " + reconstruction.images[i].how + "; ";
+    }
+  }
+  if (reconstruction.segment_count == 1) {
+    CalibrateCommonScale(fMe, options, &result);
+  } else {
+    if (reconstruction.segment_count > 1) {
+      result.notes += "the chain breaks into " + std::to_string(reconstruction.segment_count) +
+                      " segments: one scale per motion (seed eq. 4.4); ";
+    }
+    CalibratePerMotion(fMe, sequence, options, &result);
+  }
+  result.estimate.method = "eyeloop-autocalibration";
+  if (!result.notes.empty()) result.notes.resize(result.notes.size() - 2);  // the last "; "
+  return result;
+}
+
+AutocalibrationResult Autocalibrate(const std::vector<Eigen::Isometry3d>& fMe,
+                                    const std::vector<vision::GrayImage>& images,
+                                    const vision::CameraIntrinsics& intrinsics,
+                                    const AutocalibrationOptions& options) {
+  if (fMe.size() != images.size()) {
+    throw InputError("autocalibration: " + std::to_string(images.size()) + " images but " +
+                     std::to_string(fMe.size()) + " robot poses: one image per robot pose");
+  }
+  vision::ValidateIntrinsics(intrinsics, "autocalibration: intrinsics");
+  FeatureSequence sequence;
+  std::vector<ImageFeatures> features;
+  std::vector<int> keypoints;
+  for (const vision::GrayImage& image : images) {
+    vision::ValidateGrayImage(image);
+    vision::CheckImageSize(intrinsics, image.width, image.height, image.name);
+    features.push_back(DetectFeatures(image, options.features));
+    keypoints.push_back(features.back().size());
+    if (features.back().size() < options.min_keypoints) {
+      throw InputError(image.name + ": " + std::to_string(features.back().size()) +
+                       " SIFT keypoints, fewer than the " + std::to_string(options.min_keypoints) +
+                       " needed to place it (is the image textured, in focus, well exposed?)");
+    }
+    sequence.image_names.push_back(image.name);
+    std::vector<Eigen::Vector2d> normalized;
+    for (const Eigen::Vector2d& pixel : features.back().pixels) {
+      normalized.push_back(vision::PixelToNormalized(intrinsics, pixel));
+    }
+    sequence.normalized.push_back(std::move(normalized));
+  }
+  for (size_t i = 0; i + 1 < features.size(); ++i) {
+    sequence.matches.push_back(MatchFeatures(features[i], features[i + 1], options.features));
+  }
+  AutocalibrationOptions with_focal = options;
+  with_focal.reconstruction.two_view.focal_px = intrinsics.px;
+  AutocalibrationResult result = AutocalibrateFromFeatures(fMe, sequence, with_focal);
+  result.keypoints = std::move(keypoints);
+  return result;
+}
+
+}  // namespace eyeloop::autocalib

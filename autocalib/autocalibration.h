@@ -1,0 +1,79 @@
+// Hand-eye calibration without a calibration target (seed RR-3507, chapter 4): the camera's
+// motions come from images of an unknown static scene, reconstructed up to scale
+// (sequence_reconstruction.h), and the hand-eye transform and the scale come out together from
+// calib's scale-aware solver.
+//
+// Frames and units: f robot base, e end-effector, c camera, w the reconstruction's world frame
+// (the camera frame of the first image of the first segment). fMe_i is the robot pose at image
+// i, in metres. The answer is eMc (metres) and the scale lambda: metric camera translation =
+// lambda * reconstructed translation (seed eq. 4.1), i.e. lambda is the length, in metres, of
+// the reconstruction's unit.
+//
+// Which scale model (seed 4.3 / 4.4):
+//  - the whole sequence chains into one segment (images that could not be placed are left out
+//    and reported): every motion shares one scale; the stations (fMe_i, c_iMw) go to
+//    calib::Calibrate with ScaleModel::kCommon (linear, robust, maximum likelihood with the
+//    scale). When the robot only rotates, lambda is unobservable (seed 4.2) and calib says so;
+//  - the chain breaks into several segments: each consecutive motion gets its own scale (the
+//    motions inside a segment from its poses, a link between segments from its pair's
+//    two-view motion); the linear per-motion solver (4.4) answers. Pure-rotation links carry no
+//    translation and so no scale equation: they are left out.
+#pragma once
+
+#include "autocalib/features.h"
+#include "autocalib/sequence_reconstruction.h"
+#include "calib/handeye_estimate.h"
+#include "calib/kronecker.h"
+#include "calib/pipeline.h"
+#include "vision/camera_intrinsics.h"
+#include "vision/gray_image.h"
+
+#include <Eigen/Geometry>
+
+#include <string>
+#include <vector>
+
+namespace eyeloop::autocalib {
+
+struct AutocalibrationOptions {
+  FeatureOptions features;
+  /// An image with fewer keypoints than this cannot be placed reliably: refused, named.
+  int min_keypoints = 100;
+  /// Its two_view.focal_px is replaced by the camera's px when calibrating from images.
+  ReconstructionOptions reconstruction;
+  /// Its scale model is chosen here (file comment); the rest is passed to calib::Calibrate.
+  calib::PipelineOptions calibration;
+};
+
+struct AutocalibrationResult {
+  calib::HandEyeEstimate estimate;  ///< eMc, lambda (scale / scales), verdict, covariance
+  calib::ScaleModel scale_model = calib::ScaleModel::kCommon;
+  SceneReconstruction reconstruction;
+  std::vector<int> keypoints;  ///< per image (image input only)
+  /// The images whose stations the estimate used (0-based, input order); calib's inliers and
+  /// outliers in `estimate` are image indices too.
+  std::vector<int> images_used;
+  /// Why some images or motions were left out, in words; empty when none was.
+  std::string notes;
+};
+
+/// Autocalibrates from keypoints and matches already in normalized coordinates (e.g. tracked by
+/// the caller, or synthetic ones in a benchmark).
+/// @throws InputError when fMe and the sequence disagree in size, a pose is not a rigid
+///         transform, or the sequence is malformed (see ReconstructSequence).
+AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometry3d>& fMe,
+                                                const FeatureSequence& sequence,
+                                                const AutocalibrationOptions& options = {});
+
+/// Autocalibrates from the images taken at robot poses fMe: SIFT keypoints (features.h),
+/// undistorted with the intrinsics, matched between consecutive images, then as
+/// AutocalibrateFromFeatures.
+/// @throws InputError when the numbers of images and poses differ, an image is malformed or of
+///         another size than the intrinsics state, or an image has fewer than min_keypoints
+///         keypoints (named, with the count).
+AutocalibrationResult Autocalibrate(const std::vector<Eigen::Isometry3d>& fMe,
+                                    const std::vector<vision::GrayImage>& images,
+                                    const vision::CameraIntrinsics& intrinsics,
+                                    const AutocalibrationOptions& options = {});
+
+}  // namespace eyeloop::autocalib

@@ -1,0 +1,107 @@
+// Camera poses and scene points from a sequence of images of an unknown, static scene, known up
+// to one scale: the camera motions of target-free hand-eye calibration (seed RR-3507, ch. 4).
+//
+// Frames: c_i is the camera frame at image i. A reconstruction is made of segments of images
+// chained together; segment s has its own world frame w_s, the camera frame of its first image,
+// and its own length unit, the distance between the centres of its first two cameras. cMw[i]
+// is the pose of w_s in c_i (ViSP aMb: maps w_s-coordinates to c_i-coordinates), its
+// translation in that unit. Metric length = lambda * reconstructed length, for an unknown
+// lambda per segment (seed eq. 4.1).
+//
+// Method, image pair by image pair (i, i + 1):
+//  1. two_view_motion.h on the pair's matches: the model (essential matrix or homography, and
+//     why), the motion up to scale, and the matches that agree with it;
+//  2. tracks: the agreeing matches linked through the images (a keypoint matched forwards and
+//     backwards is one scene point); a track that meets an image twice is dropped;
+//  3. a segment starts at a pair whose motion has a visible translation (essential, or a plane
+//     homography): its two cameras, its points triangulated; every following image is placed by
+//     PnP (OpenCV's RANSAC, then Levenberg-Marquardt) on the points it sees, new points are
+//     triangulated, and the whole segment is bundle adjusted (bundle_adjustment.h), dropping
+//     observations that stay far out. A pure-rotation pair needs no translation: PnP places it
+//     as any other. When an image sees too few reconstructed points, the chain breaks there and
+//     a new segment starts at the next pair with a visible translation; images before a
+//     segment's start are then tried backwards.
+// Every image's chaining is reported, so that one broken link is seen and said.
+#pragma once
+
+#include "autocalib/bundle_adjustment.h"
+#include "autocalib/features.h"
+#include "autocalib/triangulation.h"
+#include "autocalib/two_view_motion.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace eyeloop::autocalib {
+
+/// The input: every image's keypoints in undistorted normalized coordinates (x = X / Z,
+/// y = Y / Z; vision::PixelToNormalized of the keypoint's pixel) and the candidate matches of
+/// each consecutive pair, which may include wrong ones.
+struct FeatureSequence {
+  std::vector<std::string> image_names;                  ///< for messages; one per image
+  std::vector<std::vector<Eigen::Vector2d>> normalized;  ///< keypoints of image i
+  /// matches[i]: keypoint of image i, keypoint of image i + 1; size = images - 1.
+  std::vector<std::vector<FeatureMatch>> matches;
+};
+
+struct ReconstructionOptions {
+  /// Per pair. Its focal_px is also the pixel scale of every threshold below; set it to the
+  /// camera's focal length.
+  TwoViewOptions two_view;
+  TriangulationOptions triangulation;
+  BundleAdjustmentOptions bundle;
+  /// An image is placed when at least this many reconstructed points agree with its PnP pose.
+  int min_pnp_inliers = 30;
+  double pnp_threshold_px = 2.0;  ///< PnP RANSAC inlier threshold, pixels
+  /// Observations whose residual stays above this after bundle adjustment are dropped, pixels.
+  double max_residual_px = 3.0;
+};
+
+/// What happened to one consecutive image pair.
+struct PairReport {
+  int from = 0;
+  int to = 0;
+  int matches = 0;       ///< candidate matches
+  TwoViewMotion motion;  ///< the model and why (motion.reason); its inliers index the matches
+  /// Whether images `from` and `to` ended in one segment (their motion shares its scale).
+  bool chained = false;
+};
+
+/// What happened to one image.
+struct ImageReport {
+  int segment = -1;      ///< its segment, -1 when it could not be placed
+  int observations = 0;  ///< its observations of reconstructed points, after outlier removal
+  std::string how;       ///< "first camera", "pair 3-4 motion", "PnP on 412 points", or why not
+};
+
+struct SceneReconstruction {
+  /// Pose of the segment's world frame in camera i; empty when image i could not be placed.
+  std::vector<std::optional<Eigen::Isometry3d>> cMw;
+  std::vector<ImageReport> images;
+  std::vector<PairReport> pairs;
+  int segment_count = 0;
+  /// segment_origin[s]: the image whose camera frame is segment s's world frame w.
+  std::vector<int> segment_origin;
+  /// Reconstructed points, in the frame w of their segment (point_segment).
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> point_segment;
+  /// RMS reprojection error (px, per coordinate) of the final bundle adjustments.
+  double rms_px = 0.0;
+
+  /// True when every image was placed in one segment: all motions share one scale.
+  bool IsOneSegment() const;
+  int PlacedImages() const;
+};
+
+/// Reconstructs the sequence (file comment). Never throws for images that cannot be chained:
+/// the reports say why.
+/// @throws InputError when the sizes disagree (names and keypoints per image, matches per
+///         pair), a match index is out of range, or a keypoint is not finite.
+SceneReconstruction ReconstructSequence(const FeatureSequence& sequence,
+                                        const ReconstructionOptions& options = {});
+
+}  // namespace eyeloop::autocalib

@@ -1,0 +1,84 @@
+#include "sim/scene_stations.h"
+
+#include "calib/input_error.h"
+
+#include <cmath>
+#include <random>
+
+namespace eyeloop::sim {
+namespace {
+
+Eigen::Matrix3d RotationExp(const Eigen::Vector3d& rotation_vector) {
+  const double angle = rotation_vector.norm();
+  if (angle == 0.0) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, rotation_vector / angle).toRotationMatrix();
+}
+
+// The camera looking at the scene's origin from the direction (tilt about x of w, tilt about y
+// of w) off the normal, rolled about its optical axis: wMc.
+Eigen::Isometry3d CameraInScene(double tilt_x, double tilt_y, double roll, double distance) {
+  Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
+  wMc.linear() = RotationExp(Eigen::Vector3d(tilt_x, tilt_y, 0.0)) *
+                 RotationExp(Eigen::Vector3d(M_PI, 0.0, 0.0)) *
+                 RotationExp(Eigen::Vector3d(0.0, 0.0, roll));
+  wMc.translation() = -distance * wMc.linear().col(2);
+  return wMc;
+}
+
+void Validate(const SceneStationOptions& options) {
+  if (options.station_count < 3) throw InputError("scene stations: station_count must be >= 3");
+  if (!(options.viewing_distance_m > 0.0)) {
+    throw InputError("scene stations: viewing_distance_m must be > 0");
+  }
+  if (!(options.view_angle_rad >= 0.0 && options.view_angle_rad < 1.2)) {
+    throw InputError("scene stations: view_angle_rad must be in [0, 1.2)");
+  }
+  if (!(options.roll_angle_rad >= 0.0 && options.roll_angle_rad <= M_PI)) {
+    throw InputError("scene stations: roll_angle_rad must be in [0, pi]");
+  }
+}
+
+}  // namespace
+
+SceneStations SimulateSceneStations(const SceneStationOptions& options,
+                                    const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& fMw) {
+  Validate(options);
+  std::mt19937 rng(options.seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  SceneStations result;
+  result.eMc = eMc;
+  result.fMw = fMw;
+  const int n = options.station_count;
+  // Directions round a cone, 1.3 turns over the sequence, the cone's opening breathing
+  // between half and all of view_angle_rad; the roll swings back and forth: consecutive
+  // stations differ by a rotation about an axis that turns as the sequence goes.
+  const Eigen::Isometry3d wMc_first = CameraInScene(0.0, 0.0, 0.0, options.viewing_distance_m);
+  const Eigen::Isometry3d fMe_first = fMw * wMc_first * eMc.inverse();
+  for (int i = 0; i < n; ++i) {
+    const double phase = 2.0 * M_PI * 1.3 * i / n + 0.2 * unit(rng);
+    const double opening = options.view_angle_rad * (0.75 + 0.25 * std::cos(3.0 * phase));
+    const double roll =
+        options.roll_angle_rad * std::sin(2.0 * M_PI * 0.9 * i / n) + 0.05 * unit(rng);
+    Eigen::Isometry3d fMe;
+    if (options.pure_rotations) {
+      // Same flange centre; the orientation turned as the camera would be by the tilts.
+      const Eigen::Matrix3d turn =
+          RotationExp(Eigen::Vector3d(opening * std::cos(phase), opening * std::sin(phase), 0.0));
+      const Eigen::Matrix3d fRe = fMw.linear() * turn * fMw.linear().transpose() *
+                                  fMe_first.linear() *
+                                  RotationExp(eMc.linear() * Eigen::Vector3d(0, 0, roll));
+      fMe = fMe_first;
+      fMe.linear() = fRe;
+    } else {
+      const double distance = options.viewing_distance_m * (1.0 + 0.1 * unit(rng));
+      const Eigen::Isometry3d wMc =
+          CameraInScene(opening * std::cos(phase), opening * std::sin(phase), roll, distance);
+      fMe = fMw * wMc * eMc.inverse();
+    }
+    result.fMe.push_back(fMe);
+    result.cMw.push_back((fMe * eMc).inverse() * fMw);
+  }
+  return result;
+}
+
+}  // namespace eyeloop::sim

@@ -1,0 +1,45 @@
+// A sequence of robot stations around an unknown scene, for hand-eye autocalibration from
+// images (autocalib/): an eye-in-hand camera that keeps the scene in view while the arm moves
+// from one station to the next by a rotation of some 10-20 degrees about a changing axis, so
+// that consecutive images overlap (their features match) and the rotations span several axes
+// (seed RR-3507, 3.2: two independent rotation axes determine eMc).
+//
+// Frames (ViSP's aMb): f robot base, e end-effector, c camera, w the scene's frame
+// (sim/scene_camera.h: cameras in front of the scene look along its -z). Truth:
+//   fMe_i * eMc * cMw_i = fMw   for every station i.
+// Units: metres, radians.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <vector>
+
+namespace eyeloop::sim {
+
+struct SceneStationOptions {
+  int station_count = 12;           ///< >= 3
+  double viewing_distance_m = 0.6;  ///< camera centre to the scene's origin; > 0
+  /// Largest tilt of the viewing direction from the scene's normal (+z of w); the stations
+  /// go round a cone of directions up to this.
+  double view_angle_rad = 0.35;
+  double roll_angle_rad = 0.5;  ///< largest rotation about the optical axis
+  /// The end-effector only rotates about the flange's centre (t_B = 0, seed 4.2: the scale is
+  /// then unobservable); its rotations stay within view_angle_rad of the first station's.
+  bool pure_rotations = false;
+  std::uint32_t seed = 1;
+};
+
+struct SceneStations {
+  std::vector<Eigen::Isometry3d> fMe;  ///< end-effector in the robot base, per station
+  std::vector<Eigen::Isometry3d> cMw;  ///< scene in the camera, per station (truth)
+  Eigen::Isometry3d eMc;               ///< truth
+  Eigen::Isometry3d fMw;               ///< truth
+};
+
+/// The stations for the given truth.
+/// @throws InputError naming the option when one is out of range.
+SceneStations SimulateSceneStations(const SceneStationOptions& options,
+                                    const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& fMw);
+
+}  // namespace eyeloop::sim

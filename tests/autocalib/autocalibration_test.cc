@@ -1,0 +1,177 @@
+// Target-free hand-eye calibration end to end: keypoints of a simulated scene (noisy, with
+// wrong matches) or rendered images, through the reconstruction up to scale and calib's
+// scale-aware solver, against the truth.
+#include "autocalib/autocalibration.h"
+
+#include "calib/input_error.h"
+#include "sim/feature_simulator.h"
+#include "sim/scene_camera.h"
+#include "sim/scene_stations.h"
+#include "sim/station_simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace eyeloop::autocalib {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+struct Truth {
+  sim::SceneStations stations;
+  double lambda = 0.0;  // metres per reconstruction unit: the first two camera centres' distance
+};
+
+Truth MakeTruth(const sim::SceneStationOptions& options) {
+  Truth truth;
+  Eigen::Isometry3d fMw = Eigen::Isometry3d::Identity();
+  fMw.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  fMw.translation() = Eigen::Vector3d(0.7, 0.1, 0.0);
+  truth.stations = sim::SimulateSceneStations(options, sim::DefaultHandEye(options.seed), fMw);
+  const auto centre = [&](int i) -> Eigen::Vector3d {
+    return truth.stations.cMw[i].inverse().translation();
+  };
+  truth.lambda = (centre(1) - centre(0)).norm();
+  return truth;
+}
+
+double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle() / kDegree;
+}
+
+double TranslationErrorMm(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.translation() - b.translation()).norm() * 1e3;
+}
+
+TEST(AutocalibrationTest, NoisyKeypointsWithWrongMatchesGiveEmcAndLambda) {
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    sim::SceneStationOptions station_options;
+    station_options.seed = seed;
+    const Truth truth = MakeTruth(station_options);
+    sim::FeatureSimulationOptions features;
+    features.seed = seed;
+    const FeatureSequence sequence = sim::SimulateFeatureSequence(
+        truth.stations.cMw, sim::LayeredScenePoints(3000, seed), features);
+    const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
+    ASSERT_EQ(result.estimate.observability, calib::Observability::kFull)
+        << result.estimate.message;
+    EXPECT_EQ(result.scale_model, calib::ScaleModel::kCommon);
+    EXPECT_TRUE(result.reconstruction.IsOneSegment()) << result.notes;
+    ASSERT_TRUE(result.estimate.scale.has_value());
+    const double rotation = RotationErrorDeg(result.estimate.eMc, truth.stations.eMc);
+    const double translation = TranslationErrorMm(result.estimate.eMc, truth.stations.eMc);
+    const double lambda_error = std::abs(*result.estimate.scale / truth.lambda - 1.0);
+    EXPECT_LT(rotation, 0.5) << "seed " << seed;
+    EXPECT_LT(translation, 3.0) << "seed " << seed;
+    EXPECT_LT(lambda_error, 0.01) << "seed " << seed;
+    EXPECT_LT(result.reconstruction.rms_px, 0.7) << "seed " << seed;
+    for (const PairReport& pair : result.reconstruction.pairs) {
+      EXPECT_EQ(pair.motion.model, TwoViewModel::kEssential) << pair.motion.reason;
+    }
+    std::cout << "seed " << seed << ": eMc off by " << rotation << " deg, " << translation
+              << " mm; lambda off by " << 100 * lambda_error << " %; reprojection RMS "
+              << result.reconstruction.rms_px << " px\n";
+  }
+}
+
+TEST(AutocalibrationTest, PureRobotRotationsLeaveTheScaleUnobservableButTheRotationRight) {
+  sim::SceneStationOptions station_options;
+  station_options.pure_rotations = true;
+  const Truth truth = MakeTruth(station_options);
+  const FeatureSequence sequence = sim::SimulateFeatureSequence(
+      truth.stations.cMw, sim::LayeredScenePoints(3000, 5), sim::FeatureSimulationOptions{});
+  const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
+  EXPECT_FALSE(result.estimate.scale_observable) << result.estimate.message;
+  EXPECT_FALSE(result.estimate.scale.has_value());
+  ASSERT_TRUE(result.estimate.IsRotationUsable()) << result.estimate.message;
+  EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.5);
+  EXPECT_NE(result.estimate.message.find("scale"), std::string::npos) << result.estimate.message;
+}
+
+TEST(AutocalibrationTest, PlanarSceneTakesTheHomographyPathAndStaysRight) {
+  sim::SceneStationOptions station_options;
+  station_options.seed = 4;
+  const Truth truth = MakeTruth(station_options);
+  const FeatureSequence sequence = sim::SimulateFeatureSequence(
+      truth.stations.cMw, sim::PlanarScenePoints(2000, 4), sim::FeatureSimulationOptions{});
+  const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
+  for (const PairReport& pair : result.reconstruction.pairs) {
+    EXPECT_EQ(pair.motion.model, TwoViewModel::kHomographyPlane) << pair.motion.reason;
+  }
+  ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
+  ASSERT_TRUE(result.estimate.scale.has_value());
+  EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.5);
+  EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc), 3.0);
+  EXPECT_LT(std::abs(*result.estimate.scale / truth.lambda - 1.0), 0.01);
+}
+
+TEST(AutocalibrationTest, ABrokenChainFallsBackToOneScalePerMotion) {
+  sim::SceneStationOptions station_options;
+  station_options.station_count = 12;
+  station_options.seed = 6;
+  const Truth truth = MakeTruth(station_options);
+  FeatureSequence sequence = sim::SimulateFeatureSequence(
+      truth.stations.cMw, sim::LayeredScenePoints(3000, 6), sim::FeatureSimulationOptions{});
+  // Images 5 and 6 share no features: the chain breaks between them.
+  sequence.matches[5].clear();
+  const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
+  EXPECT_EQ(result.reconstruction.segment_count, 2);
+  EXPECT_EQ(result.scale_model, calib::ScaleModel::kPerMotion);
+  EXPECT_EQ(result.reconstruction.pairs[5].motion.model, TwoViewModel::kUnusable);
+  EXPECT_FALSE(result.reconstruction.pairs[5].chained);
+  ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
+  EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.5);
+  EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc), 3.0);
+  EXPECT_FALSE(result.estimate.scales.empty());
+  EXPECT_NE(result.notes.find("2 segments"), std::string::npos) << result.notes;
+}
+
+TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
+  sim::SceneStationOptions station_options;
+  station_options.station_count = 10;
+  station_options.seed = 7;
+  const Truth truth = MakeTruth(station_options);
+  sim::SceneCameraOptions camera_options;
+  sim::SceneCamera camera(camera_options, sim::MakeLayeredScene(7));
+  std::vector<vision::GrayImage> images;
+  for (size_t i = 0; i < truth.stations.cMw.size(); ++i) {
+    images.push_back(camera.Render(truth.stations.cMw[i]));
+    images.back().name = "image-" + std::to_string(i) + ".png";
+  }
+  const vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
+      camera_options.px, camera_options.py, camera_options.u0, camera_options.v0);
+  const AutocalibrationResult result = Autocalibrate(truth.stations.fMe, images, intrinsics);
+  ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
+  ASSERT_TRUE(result.estimate.scale.has_value());
+  const double rotation = RotationErrorDeg(result.estimate.eMc, truth.stations.eMc);
+  const double translation = TranslationErrorMm(result.estimate.eMc, truth.stations.eMc);
+  const double lambda_error = std::abs(*result.estimate.scale / truth.lambda - 1.0);
+  EXPECT_LT(rotation, 0.5);
+  EXPECT_LT(translation, 3.0);
+  EXPECT_LT(lambda_error, 0.01);
+  std::cout << "rendered: eMc off by " << rotation << " deg, " << translation
+            << " mm; lambda off by " << 100 * lambda_error << " %; reprojection RMS "
+            << result.reconstruction.rms_px << " px, " << result.reconstruction.points.size()
+            << " points\n";
+}
+
+TEST(AutocalibrationTest, BadInputIsNamed) {
+  const Truth truth = MakeTruth(sim::SceneStationOptions{});
+  const vision::CameraIntrinsics intrinsics =
+      vision::MakeIntrinsicsWithoutDistortion(600, 600, 320, 240);
+  vision::GrayImage flat{640, 480, std::vector<std::uint8_t>(640 * 480, 128), "flat.png"};
+  std::vector<vision::GrayImage> images(truth.stations.fMe.size(), flat);
+  try {
+    Autocalibrate(truth.stations.fMe, images, intrinsics);
+    FAIL() << "a textureless image was accepted";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("flat.png: 0 SIFT keypoints"), std::string::npos)
+        << error.what();
+  }
+  images.pop_back();
+  EXPECT_THROW(Autocalibrate(truth.stations.fMe, images, intrinsics), InputError);
+}
+
+}  // namespace
+}  // namespace eyeloop::autocalib
