@@ -24,6 +24,9 @@ vision::CameraIntrinsics ReadIntrinsics(const std::string& text, const std::stri
   if (std::filesystem::path(text).extension() == ".xml" || std::filesystem::exists(text)) {
     return vision::LoadCameraIntrinsicsXml(text, camera_name);
   }
+  if (camera_name != "Camera") {
+    throw InputError("--camera-name applies only with --intrinsics FILE.xml");
+  }
   const std::vector<double> values = ParseNumberList("intrinsics", text, 4);
   try {
     return vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2], values[3]);
@@ -80,26 +83,39 @@ int RunAutocalibrate(const Arguments& arguments) {
                    "placement, scale model)",
                    &json_path);
   parser.AddOption("ply", "FILE",
-                   "write the reconstructed scene points as an ASCII PLY file (frame w: the "
-                   "first image's camera;\n      metres when lambda is determined)",
+                   "write the reconstructed scene points as an ASCII PLY file (frame w of "
+                   "their segment: the\n      camera of the image it started at; metres when "
+                   "lambda is determined)",
                    &ply_path);
   parser.AddOption("max-features", "N", "SIFT keypoints kept per image", &max_features);
   parser.AddOption("noise-px", "SIGMA",
-                   "image noise of a keypoint, pixels per coordinate (model selection and "
-                   "inlier thresholds)",
+                   "image noise of a keypoint, pixels per coordinate: model selection, and "
+                   "every inlier and\n      outlier threshold in proportion (3, 4 and 6 sigma)",
                    &noise_px);
   parser.AddOption("seed", "S", "seed of the robust estimations' random draws", &seed);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   if (image_paths.empty()) throw InputError("no IMAGES given: one image per robot pose");
 
   autocalib::AutocalibrationOptions options;
-  options.features.max_features = static_cast<int>(ParseCount("max-features", max_features));
+  const long feature_count = ParseCount("max-features", max_features);
+  if (feature_count < 100 || feature_count > 100000) {
+    throw InputError("--max-features: " + max_features + " is outside 100..100000");
+  }
+  options.features.max_features = static_cast<int>(feature_count);
   const double sigma = ParseNumber("noise-px", noise_px);
-  if (!(sigma > 0.0)) throw InputError("--noise-px: must be > 0 pixels");
-  options.reconstruction.two_view.noise_sigma_px = sigma;
-  options.reconstruction.two_view.inlier_threshold_px = 3.0 * sigma;
-  options.reconstruction.two_view.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
-  options.calibration.subsets.seed = options.reconstruction.two_view.seed;
+  if (!(sigma > 0.0 && sigma <= 10.0)) throw InputError("--noise-px: must be in (0, 10] pixels");
+  // Every pixel threshold in proportion to the noise; at 0.5 px these are the defaults.
+  autocalib::ReconstructionOptions& reconstruction = options.reconstruction;
+  reconstruction.two_view.noise_sigma_px = sigma;
+  reconstruction.two_view.inlier_threshold_px = 3.0 * sigma;
+  reconstruction.two_view.min_parallax_px = 2.0 * sigma;
+  reconstruction.pnp_threshold_px = 4.0 * sigma;
+  reconstruction.max_residual_px = 6.0 * sigma;
+  reconstruction.bundle.huber_threshold_px = 3.0 * sigma;
+  const long seed_value = ParseCount("seed", seed);
+  if (seed_value > 0xffffffffL) throw InputError("--seed: at most 4294967295");
+  reconstruction.two_view.seed = static_cast<std::uint32_t>(seed_value);
+  options.calibration.subsets.seed = reconstruction.two_view.seed;
 
   const vision::CameraIntrinsics intrinsics = ReadIntrinsics(intrinsics_text, camera_name);
   const std::vector<Eigen::Isometry3d> fMe = ReadRobotPoses(poses_path);

@@ -6,6 +6,7 @@
 #include "app/estimate_summary.h"
 #include "app/ply_file.h"
 #include "autocalib/autocalibration.h"
+#include "calib/input_error.h"
 #include "calib/station_io.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
@@ -43,7 +44,9 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   namespace fs = std::filesystem;
   const auto start = std::chrono::steady_clock::now();
   const fs::path folder = fs::path(options.output) / "autocalibration";
-  fs::create_directories(folder);
+  std::error_code error;
+  fs::create_directories(folder, error);
+  if (error) throw InputError(folder.string() + ": cannot create the folder: " + error.message());
 
   sim::SceneStationOptions station_options;
   station_options.station_count = options.stations;
@@ -131,18 +134,19 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   json["truth"] = {{"eMc", PoseToJson(truth.eMc)}, {"comparison", comparison}};
   const std::string json_path = (fs::path(options.output) / "autocalibration.json").string();
   calib::WriteFileAtomically(json_path, json.dump(2) + "\n");
+  if (!options.json_copy.empty()) {
+    calib::WriteFileAtomically(options.json_copy, json.dump(2) + "\n");
+  }
   std::vector<Eigen::Vector3d> points = result.reconstruction.points;
   if (estimate.scale && result.scale_model == calib::ScaleModel::kCommon) {
     for (Eigen::Vector3d& point : points) point *= *estimate.scale;
   }
   const std::string ply_path = (fs::path(options.output) / "scene.ply").string();
-  WritePointsPly(
-      ply_path, points, result.reconstruction.point_segment,
-      {"eyeloop demo --autocalibrate: reconstructed scene points",
-       "frame: the camera frame of " + names[result.reconstruction.segment_origin.empty()
-                                                 ? 0
-                                                 : result.reconstruction.segment_origin.front()],
-       "unit: metres when lambda is determined"});
+  std::string frame = "frame: w of each point's segment, the camera frame of";
+  for (const int origin : result.reconstruction.segment_origin) frame += " " + names[origin];
+  WritePointsPly(ply_path, points, result.reconstruction.point_segment,
+                 {"eyeloop demo --autocalibrate: reconstructed scene points", frame,
+                  "unit: metres when lambda is determined"});
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out << "wrote " << json_path << " and " << ply_path << " (" << points.size() << " points) in "

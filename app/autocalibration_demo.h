@@ -17,6 +17,7 @@ struct AutocalibrationDemoOptions {
   bool pure_rotations = false;  ///< the flange only rotates: lambda unobservable (seed 4.2)
   /// Where the images, robot_poses.csv, autocalibration.json and scene.ply go.
   std::string output = "eyeloop-demo";
+  std::string json_copy;  ///< also write the JSON result here, when not empty
 };
 
 /// Runs the demo, printing progress and the result on `out`.

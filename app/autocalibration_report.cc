@@ -78,6 +78,14 @@ nlohmann::ordered_json AutocalibrationToJson(const autocalib::AutocalibrationRes
                        {"rotation", FiniteOrNull(motion.gric_rotation)}}},
                      {"reason", motion.reason}});
   }
+  nlohmann::ordered_json motions = nlohmann::ordered_json::array();
+  for (size_t k = 0; k < result.scaled_motions.size(); ++k) {
+    motions.push_back({{"from", result.scaled_motions[k].first},
+                       {"to", result.scaled_motions[k].second},
+                       {"scale", k < result.estimate.scales.size()
+                                     ? nlohmann::ordered_json(result.estimate.scales[k])
+                                     : nlohmann::ordered_json()}});
+  }
   return {{"scale_model", ScaleModelName(result.scale_model)},
           {"segments", reconstruction.segment_count},
           {"reprojection_rms_px", reconstruction.rms_px},
@@ -85,6 +93,7 @@ nlohmann::ordered_json AutocalibrationToJson(const autocalib::AutocalibrationRes
           {"images_used", result.images_used},
           {"images", images},
           {"pairs", pairs},
+          {"scaled_motions", motions},
           {"notes", result.notes}};
 }
 

@@ -19,7 +19,9 @@ void PrintAutocalibrationReport(std::ostream& out, const autocalib::Autocalibrat
 /// {"scale_model": "common" | "per-motion", "segments": n, "reprojection_rms_px": r,
 ///  "points": n, "images": [{"name", "keypoints", "placed", "segment", "observations", "how"}],
 ///  "pairs": [{"from", "to", "matches", "model", "inliers", "chained", "rms_px",
-///             "median_parallax_px", "gric": {...}, "reason"}], "notes": "..."}
+///             "median_parallax_px", "gric": {...}, "reason"}], "images_used": [...],
+///  "scaled_motions": [{"from", "to", "scale"}] (per-motion only: estimate.scales by motion),
+///  "notes": "..."}
 nlohmann::ordered_json AutocalibrationToJson(const autocalib::AutocalibrationResult& result,
                                              const std::vector<std::string>& image_names);
 

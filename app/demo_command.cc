@@ -103,6 +103,7 @@ int RunDemo(const Arguments& arguments) {
   AddServoOptions(parser, &servo_text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   if (stations.empty()) stations = autocalibrate ? "12" : "20";
+  if (ParseCount("seed", seed) > 0xffffffffL) throw InputError("--seed: at most 4294967295");
   if (autocalibrate) {
     AutocalibrationDemoOptions demo;
     demo.stations = static_cast<int>(ParseCount("stations", stations));
@@ -111,6 +112,20 @@ int RunDemo(const Arguments& arguments) {
     demo.planar_scene = planar_scene;
     demo.pure_rotations = pure_rotations;
     demo.output = output;
+    demo.json_copy = json_path;
+    const std::pair<bool, const char*> not_here[] = {
+        {!csv_path.empty(), "csv"},
+        {!record.empty(), "record"},
+        {!bump_camera.empty(), "bump-camera"},
+        {no_recalibration, "no-recalibration"},
+        {outliers != "0.15", "outliers"},
+        {noise != "0.5,1.0", "noise"},
+        {latency != "0", "latency"},
+        {initial_error != "5,20", "initial-eMc-error"}};
+    for (const auto& [given, name] : not_here) {
+      if (given)
+        throw InputError(std::string("--") + name + " does not apply with --autocalibrate");
+    }
     return RunAutocalibrationDemo(demo, std::cout);
   }
   if (planar_scene || pure_rotations) {

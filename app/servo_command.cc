@@ -270,11 +270,12 @@ int RunServo(const Arguments& arguments) {
       if (iteration.handeye_updated) {
         const HandEyeDistance step = Distance(servo_eMc, iteration.eMc_used);
         const HandEyeDistance left = Distance(iteration.eMc_used, online.eMc());
-        std::cout << std::fixed << ": eMc update " << node.counters().handeye_updates << ", moved since the previous one "
-                  << std::setprecision(2) << step.rotation_rad / kDegree << " deg "
-                  << std::setprecision(1) << 1e3 * step.translation_m << " mm, now "
-                  << std::setprecision(2) << left.rotation_rad / kDegree << " deg "
-                  << std::setprecision(1) << 1e3 * left.translation_m << " mm from the estimate\n";
+        std::cout << std::fixed << ": eMc update " << node.counters().handeye_updates
+                  << ", moved since the previous one " << std::setprecision(2)
+                  << step.rotation_rad / kDegree << " deg " << std::setprecision(1)
+                  << 1e3 * step.translation_m << " mm, now " << std::setprecision(2)
+                  << left.rotation_rad / kDegree << " deg " << std::setprecision(1)
+                  << 1e3 * left.translation_m << " mm from the estimate\n";
       } else {
         std::cout << ": eMc unchanged\n";
       }

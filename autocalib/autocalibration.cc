@@ -5,6 +5,7 @@
 #include "calib/station_io.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 namespace eyeloop::autocalib {
@@ -36,6 +37,23 @@ void CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
   }
 }
 
+// The camera motion c_from M c_to of a pair read alone. A plane homography has two readings
+// that its two images cannot tell apart (two_view_motion.h); the camera and the robot turn by
+// the same angle (A X = X B makes R_A and R_B similar), so the reading whose angle is nearer
+// the robot's is taken.
+Eigen::Isometry3d PlaneSolutionLikeTheRobot(const TwoViewMotion& motion,
+                                            const Eigen::Isometry3d& B) {
+  const double robot_angle = Eigen::AngleAxisd(B.linear()).angle();
+  const auto mismatch = [&](const Eigen::Isometry3d& A) {
+    return std::abs(Eigen::AngleAxisd(A.linear()).angle() - robot_angle);
+  };
+  Eigen::Isometry3d best = motion.c1Mc2;
+  for (const PlaneSolution& alternative : motion.plane_alternatives) {
+    if (mismatch(alternative.c1Mc2) < mismatch(best)) best = alternative.c1Mc2;
+  }
+  return best;
+}
+
 // Calibrates with one scale per motion: inside a segment from its poses, across a break from
 // the pair's own two-view motion.
 void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const FeatureSequence& sequence,
@@ -53,13 +71,18 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const Feature
       motion.A = *reconstruction.cMw[pair.from] * reconstruction.cMw[pair.to]->inverse();
     } else if (pair.motion.model == TwoViewModel::kEssential ||
                pair.motion.model == TwoViewModel::kHomographyPlane) {
-      motion.A = pair.motion.c1Mc2;
+      motion.A = PlaneSolutionLikeTheRobot(pair.motion, motion.B);
+    } else if (pair.motion.model == TwoViewModel::kHomographyRotation) {
+      result->notes += "motion " + PairName(sequence, pair.from, pair.to) +
+                       " left out (a pure rotation): no translation to scale; ";
+      continue;
     } else {
-      result->notes += "motion " + PairName(sequence, pair.from, pair.to) + " left out (" +
-                       TwoViewModelName(pair.motion.model) + "): no translation to scale; ";
+      result->notes += "motion " + PairName(sequence, pair.from, pair.to) +
+                       " left out: " + pair.motion.reason + "; ";
       continue;
     }
     motions.push_back(motion);
+    result->scaled_motions.emplace_back(pair.from, pair.to);
     used.insert(pair.from);
     used.insert(pair.to);
   }
@@ -71,6 +94,7 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const Feature
     result->estimate = calib::HandEyeEstimate{};
     result->estimate.method = "eyeloop-autocalibration";
     result->estimate.message = "no image pair gives a motion with a visible translation";
+    result->estimate.scale_observable = false;
     return;
   }
   result->estimate = calib::SolveLinear(motions, linear);

@@ -4,10 +4,10 @@
 // calib's scale-aware solver.
 //
 // Frames and units: f robot base, e end-effector, c camera, w the reconstruction's world frame
-// (the camera frame of the first image of the first segment). fMe_i is the robot pose at image
-// i, in metres. The answer is eMc (metres) and the scale lambda: metric camera translation =
-// lambda * reconstructed translation (seed eq. 4.1), i.e. lambda is the length, in metres, of
-// the reconstruction's unit.
+// (the camera frame of the image where the first segment started, segment_origin[0]). fMe_i is the
+// robot pose at image i, in metres. The answer is eMc (metres) and the scale lambda: metric camera
+// translation = lambda * reconstructed translation (seed eq. 4.1), i.e. lambda is the length, in
+// metres, of the reconstruction's unit.
 //
 // Which scale model (seed 4.3 / 4.4):
 //  - the whole sequence chains into one segment (images that could not be placed are left out
@@ -31,6 +31,7 @@
 #include <Eigen/Geometry>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace eyeloop::autocalib {
@@ -53,6 +54,9 @@ struct AutocalibrationResult {
   /// The images whose stations the estimate used (0-based, input order); calib's inliers and
   /// outliers in `estimate` are image indices too.
   std::vector<int> images_used;
+  /// ScaleModel::kPerMotion: the (from, to) images of each motion, in the order of
+  /// estimate.scales.
+  std::vector<std::pair<int, int>> scaled_motions;
   /// Why some images or motions were left out, in words; empty when none was.
   std::string notes;
 };

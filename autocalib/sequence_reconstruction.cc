@@ -193,7 +193,8 @@ class Reconstructor {
     const cv::Matx33d identity = cv::Matx33d::eye();
     cv::Mat rvec, tvec;
     std::vector<int> inliers;
-    cv::setRNGSeed(static_cast<int>(options_.two_view.seed) + k);
+    cv::setRNGSeed(
+        static_cast<int>((options_.two_view.seed + static_cast<std::uint32_t>(k)) & 0x7fffffffu));
     const bool found = cv::solvePnPRansac(
         object_points, image_points, identity, cv::noArray(), rvec, tvec, false, 1000,
         options_.pnp_threshold_px / options_.two_view.focal_px, 0.9999, inliers, cv::SOLVEPNP_AP3P);

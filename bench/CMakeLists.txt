@@ -32,3 +32,9 @@ target_link_libraries(bench_online_update PRIVATE eyeloop::calib eyeloop::sim be
 add_executable(bench_autocalibration autocalibration_benchmark.cc)
 target_compile_features(bench_autocalibration PRIVATE cxx_std_17)
 target_link_libraries(bench_autocalibration PRIVATE eyeloop::autocalib eyeloop::calib eyeloop::sim)
+
+# build/bin/bench_affine_models   the affine camera models' error against perspective at the
+#                                 autocalibration demo's geometry and farther (docs/autocalibration.md)
+add_executable(bench_affine_models affine_models_benchmark.cc)
+target_compile_features(bench_affine_models PRIVATE cxx_std_17)
+target_link_libraries(bench_affine_models PRIVATE eyeloop::projection eyeloop::sim)

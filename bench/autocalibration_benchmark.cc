@@ -40,7 +40,6 @@ struct Errors {
 
 struct Trial {
   sim::SceneStations truth;
-  double lambda = 0.0;
 };
 
 Trial MakeTrial(std::uint32_t seed, bool pure_rotations) {
@@ -52,9 +51,6 @@ Trial MakeTrial(std::uint32_t seed, bool pure_rotations) {
   fMw.translation() = Eigen::Vector3d(0.7, 0.1, 0.0);
   Trial trial;
   trial.truth = sim::SimulateSceneStations(options, sim::DefaultHandEye(seed), fMw);
-  trial.lambda =
-      (trial.truth.cMw[1].inverse().translation() - trial.truth.cMw[0].inverse().translation())
-          .norm();
   return trial;
 }
 

@@ -531,7 +531,9 @@ struct PoseCsv {
   int last_line = 0;
 };
 
-PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pose_names) {
+// `what` names the rows in messages ("stations", "robot poses").
+PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pose_names,
+                    const std::string& what) {
   std::ifstream file = OpenForReading(path);
   const std::vector<std::string> columns = PoseColumnNames(pose_names);
   const std::string header = JoinCommas(columns);
@@ -548,7 +550,7 @@ PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pos
     if (!have_header) {
       if (content != header) {
         if (LooksLikeDataLine(content, columns.size())) {
-          Fail(where + ": missing header line; expected '" + header + "' before the data");
+          Fail(where + ": missing header line; expected '" + header + "' before the " + what);
         }
         Fail(where + ": wrong header; expected '" + header + "', found " + Quote(content) +
              HeaderDifference(content, columns));
@@ -582,7 +584,7 @@ PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pos
 }
 
 std::vector<Station> ReadStationsCsv(const std::string& path) {
-  const PoseCsv csv = ReadPoseCsv(path, {"fMe", "cMo"});
+  const PoseCsv csv = ReadPoseCsv(path, {"fMe", "cMo"}, "stations");
   std::vector<Station> stations;
   for (const std::vector<Eigen::Isometry3d>& row : csv.rows) {
     Station station;
@@ -603,7 +605,7 @@ std::vector<Station> ReadStationsCsv(const std::string& path) {
 }
 
 std::vector<Eigen::Isometry3d> ReadRobotPosesCsv(const std::string& path) {
-  const PoseCsv csv = ReadPoseCsv(path, {"fMe"});
+  const PoseCsv csv = ReadPoseCsv(path, {"fMe"}, "robot poses");
   std::vector<Eigen::Isometry3d> poses;
   for (const std::vector<Eigen::Isometry3d>& row : csv.rows) poses.push_back(row[0]);
   if (const auto duplicate = FindDuplicatePose(poses)) {

@@ -39,7 +39,12 @@ autocalib::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isom
         "wrong_match_fraction in [0, 1] are required");
   }
   std::mt19937 rng(options.seed);
-  std::normal_distribution<double> noise(0.0, options.noise_px / options.focal_px);
+  // std::normal_distribution needs a positive sigma; no noise is drawn without one.
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double sigma = options.noise_px / options.focal_px;
+  const auto noise = [&](std::mt19937& generator) {
+    return sigma > 0.0 ? sigma * normal(generator) : 0.0;
+  };
   autocalib::FeatureSequence sequence;
   std::vector<std::map<int, int>> keypoint_of_point(cMw.size());  // [image]: point -> keypoint
   for (size_t i = 0; i < cMw.size(); ++i) {

@@ -25,7 +25,8 @@ struct SceneStationOptions {
   double view_angle_rad = 0.35;
   double roll_angle_rad = 0.5;  ///< largest rotation about the optical axis
   /// The end-effector only rotates about the flange's centre (t_B = 0, seed 4.2: the scale is
-  /// then unobservable); its rotations stay within view_angle_rad of the first station's.
+  /// then unobservable): tilts of up to view_angle_rad from the first station's orientation,
+  /// then a roll of up to roll_angle_rad about the optical axis.
   bool pure_rotations = false;
   std::uint32_t seed = 1;
 };
@@ -33,8 +34,8 @@ struct SceneStationOptions {
 struct SceneStations {
   std::vector<Eigen::Isometry3d> fMe;  ///< end-effector in the robot base, per station
   std::vector<Eigen::Isometry3d> cMw;  ///< scene in the camera, per station (truth)
-  Eigen::Isometry3d eMc;               ///< truth
-  Eigen::Isometry3d fMw;               ///< truth
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();  ///< truth
+  Eigen::Isometry3d fMw = Eigen::Isometry3d::Identity();  ///< truth
 };
 
 /// The stations for the given truth.

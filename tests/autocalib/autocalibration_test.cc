@@ -123,8 +123,53 @@ TEST(AutocalibrationTest, ABrokenChainFallsBackToOneScalePerMotion) {
   ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
   EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.5);
   EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc), 3.0);
-  EXPECT_FALSE(result.estimate.scales.empty());
+  ASSERT_EQ(result.estimate.scales.size(), result.scaled_motions.size());
+  ASSERT_FALSE(result.estimate.scales.empty());
+  // Each motion's scale is its segment's unit in metres, or, for the link read alone, the
+  // metric length of that motion.
+  const auto centre = [&](int i) -> Eigen::Vector3d {
+    return truth.stations.cMw[i].inverse().translation();
+  };
+  for (size_t k = 0; k < result.scaled_motions.size(); ++k) {
+    const auto [from, to] = result.scaled_motions[k];
+    const Eigen::Isometry3d A_unit =
+        result.reconstruction.pairs[from].chained
+            ? *result.reconstruction.cMw[from] * result.reconstruction.cMw[to]->inverse()
+            : result.reconstruction.pairs[from].motion.c1Mc2;
+    const double metric = (centre(to) - centre(from)).norm();
+    EXPECT_NEAR(result.estimate.scales[k] * A_unit.translation().norm() / metric, 1.0, 0.05)
+        << "motion " << from << "-" << to;
+  }
   EXPECT_NE(result.notes.find("2 segments"), std::string::npos) << result.notes;
+}
+
+TEST(AutocalibrationTest, AnImageThatCannotBePlacedIsLeftOutAndTheRestStayOneScale) {
+  sim::SceneStationOptions station_options;
+  station_options.seed = 8;
+  const Truth truth = MakeTruth(station_options);
+  FeatureSequence sequence = sim::SimulateFeatureSequence(
+      truth.stations.cMw, sim::LayeredScenePoints(3000, 8), sim::FeatureSimulationOptions{});
+  sequence.matches[0].clear();  // image 0 matches nothing: the segment starts at image 1
+  const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
+  EXPECT_FALSE(result.reconstruction.cMw[0].has_value());
+  EXPECT_EQ(result.reconstruction.segment_count, 1);
+  EXPECT_EQ(result.reconstruction.segment_origin, std::vector<int>{1});
+  EXPECT_EQ(result.scale_model, calib::ScaleModel::kCommon);
+  std::vector<int> expected_images;
+  for (int i = 1; i < static_cast<int>(truth.stations.fMe.size()); ++i)
+    expected_images.push_back(i);
+  EXPECT_EQ(result.images_used, expected_images);
+  EXPECT_EQ(result.estimate.inliers, expected_images);  // calib's indices, remapped to images
+  ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
+  ASSERT_TRUE(result.estimate.scale.has_value());
+  const auto centre = [&](int i) -> Eigen::Vector3d {
+    return truth.stations.cMw[i].inverse().translation();
+  };
+  const double lambda = (centre(2) - centre(1)).norm();  // the unit: images 1 and 2
+  EXPECT_LT(std::abs(*result.estimate.scale / lambda - 1.0), 0.01);
+  EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.5);
+  EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc), 3.0);
+  EXPECT_NE(result.notes.find("image 0"), std::string::npos) << result.notes;
 }
 
 TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {

@@ -303,8 +303,10 @@ TEST_F(StationIoTest, CsvCannotOpen) {
 }
 
 TEST_F(StationIoTest, CsvMissingHeaderSaysWhatWasExpected) {
-  EXPECT_THAT(CsvError(GoodCsvLine(0) + GoodCsvLine(1) + GoodCsvLine(2)),
-              AllOf(HasSubstr("poses.csv:1: missing header"), HasSubstr(kStationsCsvHeader)));
+  EXPECT_THAT(
+      CsvError(GoodCsvLine(0) + GoodCsvLine(1) + GoodCsvLine(2)),
+      AllOf(HasSubstr("poses.csv:1: missing header"),
+            HasSubstr(std::string("expected '") + kStationsCsvHeader + "' before the stations")));
 }
 
 TEST_F(StationIoTest, CsvWrongHeaderSaysWhatWasExpectedAndFound) {
