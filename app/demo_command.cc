@@ -19,6 +19,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <random>
@@ -250,8 +251,10 @@ int RunDemo(const Arguments& arguments) {
   const std::string text = json.dump(2) + "\n";
   calib::WriteFileAtomically(output + "/result.json", text);
   if (!json_path.empty()) calib::WriteFileAtomically(json_path, text);
-  std::cout << "wrote " << output << "/result.json, " << mission.log_path << ", "
-            << mission.plot_path << (json_path.empty() ? "" : ", " + json_path) << "\n";
+  const bool plotted = std::filesystem::exists(mission.plot_path);  // needs gnuplot
+  std::cout << "wrote " << output << "/result.json, " << mission.log_path
+            << (plotted ? ", " + mission.plot_path : std::string())
+            << (json_path.empty() ? "" : ", " + json_path) << "\n";
   std::cout << "result: "
             << (all_within ? "every goal reached within 0.5 mm and 0.1 deg"
                            : "NOT every goal reached within 0.5 mm and 0.1 deg")

@@ -87,6 +87,17 @@ TEST_F(AutocalibrateCommandTest, DemoThenCommandOnItsFilesFindEmcAndLambda) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("broken.png: not a readable image"), std::string::npos) << bad.err;
 
+  // A textureless image (a uniform grey PGM of the camera's size) cannot be placed.
+  {
+    std::ofstream flat(Path("flat.pgm"), std::ios::binary);
+    flat << "P5\n640 480\n255\n" << std::string(640 * 480, static_cast<char>(128));
+  }
+  images = Images(8);
+  images[5] = Path("flat.pgm");
+  bad = Run("autocalibrate", Arguments(images));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("flat.pgm: 0 SIFT keypoints"), std::string::npos) << bad.err;
+
   bad = Run("autocalibrate", {"--robot-poses", Poses(), Images(8)[0]});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--intrinsics is required"), std::string::npos) << bad.err;

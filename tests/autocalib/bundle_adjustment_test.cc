@@ -2,6 +2,7 @@
 
 #include "calib/input_error.h"
 #include "test_utilities/eigen_compare.h"
+#include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"
 
 #include <gtest/gtest.h>
@@ -111,20 +112,6 @@ double MeanCentreError(const std::vector<Eigen::Isometry3d>& cMw,
   double sum = 0.0;
   for (size_t k = 1; k < cMw.size(); ++k) sum += (Centre(cMw[k]) - Centre(truth[k])).norm();
   return sum / static_cast<double>(cMw.size() - 1);
-}
-
-template <typename Function>
-::testing::AssertionResult ThrowsInputError(Function function, const std::string& expected) {
-  try {
-    function();
-  } catch (const InputError& error) {
-    if (std::string(error.what()).find(expected) != std::string::npos) {
-      return ::testing::AssertionSuccess();
-    }
-    return ::testing::AssertionFailure()
-           << "message \"" << error.what() << "\" does not contain \"" << expected << "\"";
-  }
-  return ::testing::AssertionFailure() << "no InputError thrown";
 }
 
 Eigen::Matrix4d TwistMatrix(const Vector6d& delta) {
@@ -440,52 +427,58 @@ TEST(BundleAdjustmentTest, BadInputThrowsNamingTheProblem) {
   const BundleAdjustmentProblem& good = scene.start;
   BundleAdjustmentProblem problem = good;
   problem.cMw.resize(1);
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(problem); }, "at least 2 cameras, got 1"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(problem); },
+                                                        "at least 2 cameras, got 1"));
   problem = good;
   problem.observations[7].camera = 3;
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(problem); },
-                               "observation 7: camera index 3 out of range [0, 3)"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { BundleAdjust(problem); }, "observation 7: camera index 3 out of range [0, 3)"));
   problem = good;
   problem.observations[2].point = -1;
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(problem); },
-                               "observation 2: point index -1 out of range [0, 20)"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { BundleAdjust(problem); }, "observation 2: point index -1 out of range [0, 20)"));
   problem = good;
   problem.observations[5].xy.y() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(problem); },
-                               "observation 5: coordinates are not finite"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { BundleAdjust(problem); }, "observation 5: coordinates are not finite"));
   problem = good;
   problem.w_p[4].x() = std::numeric_limits<double>::infinity();
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(problem); }, "point 4: coordinates"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(problem); },
+                                                        "point 4: coordinates"));
   problem = good;
   problem.cMw[1].translation().z() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(
-      ThrowsInputError([&] { BundleAdjust(problem); }, "camera 1: pose cMw has non-finite"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(problem); },
+                                                        "camera 1: pose cMw has non-finite"));
   problem = good;
   problem.cMw[2].linear() *= 1.01;
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(problem); }, "camera 2: rotation"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(problem); },
+                                                        "camera 2: rotation"));
 
   BundleAdjustmentOptions options;
   options.scale_camera = 3;
-  EXPECT_TRUE(
-      ThrowsInputError([&] { BundleAdjust(good, options); }, "scale_camera 3 out of range"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(good, options); },
+                                                        "scale_camera 3 out of range"));
   options.scale_camera = 0;
-  EXPECT_TRUE(
-      ThrowsInputError([&] { BundleAdjust(good, options); }, "scale_camera 0 out of range"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(good, options); },
+                                                        "scale_camera 0 out of range"));
   problem = good;
   problem.cMw[1].translation() = problem.cMw[1].linear() * -Centre(problem.cMw[0]);
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(problem); }, "share a centre"));
+  EXPECT_TRUE(
+      eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(problem); }, "share a centre"));
   options = {};
   options.fixed_cameras = {5};
-  EXPECT_TRUE(
-      ThrowsInputError([&] { BundleAdjust(good, options); }, "fixed camera 5 out of range"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(good, options); },
+                                                        "fixed camera 5 out of range"));
   options = {};
   options.focal_px = 0.0;
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(good, options); }, "focal_px"));
+  EXPECT_TRUE(
+      eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(good, options); }, "focal_px"));
   options = {};
   options.huber_threshold_px = -1.0;
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjust(good, options); }, "huber_threshold_px"));
-  EXPECT_TRUE(ThrowsInputError([&] { BundleAdjustRejectingOutliers(good, 0.0); },
-                               "max_residual_px must be positive"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { BundleAdjust(good, options); },
+                                                        "huber_threshold_px"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { BundleAdjustRejectingOutliers(good, 0.0); }, "max_residual_px must be positive"));
 }
 
 }  // namespace

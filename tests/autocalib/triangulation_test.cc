@@ -2,6 +2,7 @@
 
 #include "calib/input_error.h"
 #include "test_utilities/eigen_compare.h"
+#include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"
 
 #include <gtest/gtest.h>
@@ -54,20 +55,6 @@ std::vector<Eigen::Isometry3d> RandomViews(std::mt19937& rng, const Eigen::Vecto
     views.push_back(LookAt(centre, target, 0.5 * uniform(rng)));
   }
   return views;
-}
-
-template <typename Function>
-::testing::AssertionResult ThrowsInputError(Function function, const std::string& expected) {
-  try {
-    function();
-  } catch (const InputError& error) {
-    if (std::string(error.what()).find(expected) != std::string::npos) {
-      return ::testing::AssertionSuccess();
-    }
-    return ::testing::AssertionFailure()
-           << "message \"" << error.what() << "\" does not contain \"" << expected << "\"";
-  }
-  return ::testing::AssertionFailure() << "no InputError thrown";
 }
 
 TEST(TriangulationTest, ExactObservationsGiveThePoint) {
@@ -217,24 +204,25 @@ TEST(TriangulationTest, BadInputThrowsNamingTheProblem) {
   const std::vector<Eigen::Isometry3d> two = {Eigen::Isometry3d::Identity(),
                                               Pose(Eigen::Matrix3d::Identity(), {-0.1, 0, 0})};
   const std::vector<Eigen::Vector2d> observations = {{0.0, 0.0}, {0.1, 0.0}};
-  EXPECT_TRUE(
-      ThrowsInputError([&] { TriangulatePoint({two[0]}, {observations[0]}); }, "at least 2 views"));
-  EXPECT_TRUE(ThrowsInputError([&] { TriangulatePoint(two, {observations[0]}); },
-                               "2 poses but 1 observations"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { TriangulatePoint({two[0]}, {observations[0]}); }, "at least 2 views"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { TriangulatePoint(two, {observations[0]}); }, "2 poses but 1 observations"));
   std::vector<Eigen::Vector2d> not_finite = observations;
   not_finite[1].x() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(ThrowsInputError([&] { TriangulatePoint(two, not_finite); },
-                               "view 1: observation is not finite"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { TriangulatePoint(two, not_finite); },
+                                                        "view 1: observation is not finite"));
   std::vector<Eigen::Isometry3d> bad_pose = two;
   bad_pose[0].translation().y() = std::numeric_limits<double>::infinity();
-  EXPECT_TRUE(ThrowsInputError([&] { TriangulatePoint(bad_pose, observations); },
-                               "view 0: pose cMw has non-finite entries"));
+  EXPECT_TRUE(
+      eyeloop::test::ThrowsInputErrorMentioning([&] { TriangulatePoint(bad_pose, observations); },
+                                                "view 0: pose cMw has non-finite entries"));
   bad_pose = two;
   bad_pose[1].linear() *= 2.0;
-  EXPECT_TRUE(
-      ThrowsInputError([&] { TriangulatePoint(bad_pose, observations); }, "view 1: rotation"));
-  EXPECT_TRUE(ThrowsInputError([&] { MaxParallaxAngle(two, {observations[0]}); },
-                               "2 poses but 1 observations"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { TriangulatePoint(bad_pose, observations); }, "view 1: rotation"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { MaxParallaxAngle(two, {observations[0]}); }, "2 poses but 1 observations"));
 }
 
 }  // namespace

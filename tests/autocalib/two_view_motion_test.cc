@@ -1,6 +1,7 @@
 #include "autocalib/two_view_motion.h"
 
 #include "test_utilities/eigen_compare.h"
+#include "test_utilities/input_error.h"
 
 #include <gtest/gtest.h>
 
@@ -466,40 +467,26 @@ TEST(TwoViewMotionTest, SameSeedGivesTheSameAnswer) {
   EXPECT_EQ(first.reason, second.reason);
 }
 
-::testing::AssertionResult ThrowsInputErrorMentioning(const std::function<void()>& call,
-                                                      const std::string& expected) {
-  try {
-    call();
-  } catch (const InputError& error) {
-    if (std::string(error.what()).find(expected) != std::string::npos) {
-      return ::testing::AssertionSuccess();
-    }
-    return ::testing::AssertionFailure()
-           << "message \"" << error.what() << "\" does not mention \"" << expected << "\"";
-  }
-  return ::testing::AssertionFailure() << "no InputError thrown";
-}
-
 TEST(TwoViewMotionTest, MalformedInputThrows) {
   const std::vector<Eigen::Vector2d> three(3, Eigen::Vector2d(0.1, 0.1));
   const std::vector<Eigen::Vector2d> two(2, Eigen::Vector2d(0.1, 0.1));
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateTwoViewMotion(three, two); },
-                                         "3 points in image 1 but 2 in image 2"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { EstimateTwoViewMotion(three, two); },
+                                                        "3 points in image 1 but 2 in image 2"));
   std::vector<Eigen::Vector2d> with_nan = three;
   with_nan[1].y() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateTwoViewMotion(three, with_nan); },
-                                         "correspondence 1 (0-based)"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { EstimateTwoViewMotion(three, with_nan); }, "correspondence 1 (0-based)"));
   TwoViewOptions options;
   options.focal_px = 0.0;
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateTwoViewMotion(three, three, options); },
-                                         "focal_px"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { EstimateTwoViewMotion(three, three, options); }, "focal_px"));
   options = TwoViewOptions();
   options.ransac_confidence = 1.0;
   options.min_inliers = 4;
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateTwoViewMotion(three, three, options); },
-                                         "ransac_confidence"));
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateTwoViewMotion(three, three, options); },
-                                         "min_inliers"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { EstimateTwoViewMotion(three, three, options); }, "ransac_confidence"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { EstimateTwoViewMotion(three, three, options); }, "min_inliers"));
 }
 
 TEST(TwoViewMotionTest, ModelNames) {

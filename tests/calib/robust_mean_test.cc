@@ -1,6 +1,7 @@
 #include "calib/robust_mean.h"
 
 #include "test_utilities/eigen_compare.h"
+#include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"
 
 #include <gtest/gtest.h>
@@ -53,20 +54,6 @@ double AngularDistance(double a, double b) { return std::abs(std::remainder(a - 
   if (distance <= tolerance) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << "angles " << a << " and " << b << " are " << distance
                                        << " rad apart on the circle > tolerance " << tolerance;
-}
-
-::testing::AssertionResult ThrowsInputErrorMentioning(const std::function<void()>& call,
-                                                      const std::string& expected) {
-  try {
-    call();
-  } catch (const InputError& error) {
-    if (std::string(error.what()).find(expected) != std::string::npos) {
-      return ::testing::AssertionSuccess();
-    }
-    return ::testing::AssertionFailure()
-           << "message \"" << error.what() << "\" does not mention \"" << expected << "\"";
-  }
-  return ::testing::AssertionFailure() << "no InputError thrown";
 }
 
 double SortedMedian(std::vector<double> samples) {
@@ -214,23 +201,28 @@ TEST(RobustMeanTest, IterationLimitIsReportedAsNotConverged) {
 
 TEST(RobustMeanTest, BadInputThrows) {
   const RobustMeanOptions options;
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateLocation({}, options); }, "no samples"));
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { CircularLocation({}, options); }, "no samples"));
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { MeanTransform({}, options); }, "no transforms"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { EstimateLocation({}, options); },
+                                                        "no samples"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { CircularLocation({}, options); },
+                                                        "no samples"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { MeanTransform({}, options); },
+                                                        "no transforms"));
   const std::vector<double> with_nan = {1.0, 2.0, std::nan("")};
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateLocation(with_nan, options); }, "sample 2"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { EstimateLocation(with_nan, options); }, "sample 2"));
   Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
   bad.translation().x() = std::numeric_limits<double>::infinity();
   const std::vector<Eigen::Isometry3d> with_infinity = {Eigen::Isometry3d::Identity(), bad};
-  EXPECT_TRUE(
-      ThrowsInputErrorMentioning([&] { MeanTransform(with_infinity, options); }, "transform 1"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { MeanTransform(with_infinity, options); }, "transform 1"));
   RobustMeanOptions no_iterations;
   no_iterations.max_iterations = 0;
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateLocation({1.0}, no_iterations); },
-                                         "max_iterations"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
+      [&] { EstimateLocation({1.0}, no_iterations); }, "max_iterations"));
   RobustMeanOptions zero_k;
   zero_k.huber_k = 0.0;
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { EstimateLocation({1.0}, zero_k); }, "huber_k"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning([&] { EstimateLocation({1.0}, zero_k); },
+                                                        "huber_k"));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -533,7 +525,7 @@ TEST(RobustMeanTest, AxesSpreadOverTheSphereThrow) {
         FromRotation(Eigen::AngleAxisd(1.0, Eigen::Vector3d::Unit(j)).toRotationMatrix(),
                      Eigen::Vector3d::Zero()));
   }
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [&] { MeanTransform(estimates, Options(LocationEstimator::kMedian)); }, "axis is zero"));
 }
 
@@ -544,9 +536,10 @@ TEST(RobustMeanTest, ParsesCommandLineNames) {
   EXPECT_EQ(ParseLocationEstimator("median"), LocationEstimator::kMedian);
   EXPECT_EQ(ParseLocationEstimator("huber-newton"), LocationEstimator::kHuberResidual);
   EXPECT_EQ(ParseLocationEstimator("huber-irls"), LocationEstimator::kHuberWeight);
-  EXPECT_TRUE(ThrowsInputErrorMentioning([] { ParseRotationParameterization("quaternion"); },
-                                         "\"quaternion\" (valid choices: rpy, axis-angle)"));
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(
+      eyeloop::test::ThrowsInputErrorMentioning([] { ParseRotationParameterization("quaternion"); },
+                                                "\"quaternion\" (valid choices: rpy, axis-angle)"));
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [] { ParseLocationEstimator("Mean"); },
       "\"Mean\" (valid choices: mean, median, huber-newton, huber-irls)"));
 }

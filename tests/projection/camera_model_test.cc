@@ -2,6 +2,7 @@
 
 #include "projection/projection_test_scene.h"
 #include "test_utilities/eigen_compare.h"
+#include "test_utilities/input_error.h"
 
 #include <gtest/gtest.h>
 
@@ -18,21 +19,6 @@ using test::SkewedIntrinsics;
 constexpr ProjectionModel kModels[] = {
     ProjectionModel::kPerspective, ProjectionModel::kParaPerspective,
     ProjectionModel::kOrthoPerspective, ProjectionModel::kOrthographic};
-
-template <typename Function>
-::testing::AssertionResult ThrowsInputErrorMentioning(Function function,
-                                                      const std::string& expected) {
-  try {
-    function();
-  } catch (const InputError& error) {
-    if (std::string(error.what()).find(expected) != std::string::npos) {
-      return ::testing::AssertionSuccess();
-    }
-    return ::testing::AssertionFailure()
-           << "message \"" << error.what() << "\" lacks \"" << expected << "\"";
-  }
-  return ::testing::AssertionFailure() << "no InputError thrown";
-}
 
 // The image of a camera-frame point by the pinhole of eq. 1.
 Eigen::Vector2d Perspective(const PinholeIntrinsics& k, const Eigen::Vector3d& c_point) {
@@ -56,9 +42,9 @@ TEST(CameraModelTest, ModalParametersAreTheSeedTable) {
                                 ProjectionModel::kOrthographic}) {
     EXPECT_EQ(ModelOfModalParameters(ModalParametersOf(model)), model);
   }
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [] { ModalParametersOf(ProjectionModel::kOrthoPerspective); }, "eq. 6"));
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [] {
         ModelOfModalParameters({0, 1});
       },
@@ -117,7 +103,7 @@ TEST(CameraModelTest, CombinedMatrixIsEquations1_4_5) {
   EXPECT_TRUE(MatricesNear(CombinedProjectionMatrix({1, 1}, perspective), eq1, 0.0));
   EXPECT_TRUE(MatricesNear(CombinedProjectionMatrix({1, 0}, k), eq4, 0.0));
   EXPECT_TRUE(MatricesNear(CombinedProjectionMatrix({0, 0}, k), eq5, 0.0));
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [&] {
         CombinedProjectionMatrix({2, 0}, k);
       },
@@ -143,7 +129,7 @@ TEST(CameraModelTest, Equation2RoundTrips) {
     EXPECT_NEAR(para.u0 - para.beta_u * c_centroid.z() - 320.0,
                 2.0 * (800.0 * c_centroid.x() + 1.5 * c_centroid.y()) / c_centroid.z(), 1e-9);
   }
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [] { PinholeFromParaPerspective(CombinedIntrinsics{}, 0.0); }, "Z0 must be > 0"));
 }
 
@@ -292,14 +278,14 @@ TEST(CameraModelTest, ProjectUsesThePose) {
 TEST(CameraModelTest, BadInputThrows) {
   PinholeIntrinsics flat = SkewedIntrinsics();
   flat.alpha_u = 0.0;
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [&] {
         CameraFrameProjectionMatrix(ProjectionModel::kPerspective, flat, {0, 0, 1});
       },
       "alpha_u must be > 0, got 0"));
   PinholeIntrinsics not_finite = SkewedIntrinsics();
   not_finite.v0 = std::nan("");
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [&] {
         CameraFrameProjectionMatrix(ProjectionModel::kPerspective, not_finite, {0, 0, 1});
       },
@@ -307,7 +293,7 @@ TEST(CameraModelTest, BadInputThrows) {
   for (ProjectionModel model :
        {ProjectionModel::kParaPerspective, ProjectionModel::kOrthoPerspective,
         ProjectionModel::kOrthographic}) {
-    EXPECT_TRUE(ThrowsInputErrorMentioning(
+    EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
         [&] {
           CameraFrameProjectionMatrix(model, SkewedIntrinsics(), {0.1, 0.1, -2.0});
         },
@@ -315,7 +301,7 @@ TEST(CameraModelTest, BadInputThrows) {
   }
   Camera camera;
   camera.intrinsics = SkewedIntrinsics();
-  EXPECT_TRUE(ThrowsInputErrorMentioning(
+  EXPECT_TRUE(eyeloop::test::ThrowsInputErrorMentioning(
       [&] {
         Project(camera, {1.0, 1.0, 0.0});
       },
