@@ -101,9 +101,7 @@ class Reconstructor {
     tracks_ = BuildTracks(sequence_, result_.pairs);
     dropped_.resize(images);
 
-    for (int start = 0; start + 1 < images; ++start) {
-      const PairReport& pair = result_.pairs[start];
-      if (result_.cMw[start] || result_.cMw[start + 1] || !HasTranslation(pair.motion)) continue;
+    for (int start = BestStart(); start >= 0; start = BestStart()) {
       Segment segment;
       segment.id = result_.segment_count++;
       result_.segment_origin.push_back(start);
@@ -133,6 +131,22 @@ class Reconstructor {
   }
 
  private:
+  // The pair of unplaced images whose motion shows its translation best (the largest
+  // rotation-compensated parallax): the best-conditioned start for a segment, since a small
+  // baseline leaves the first two cameras' relative rotation and translation entangled (the
+  // bas-relief ambiguity) and the whole segment inherits that error. -1 when there is none.
+  int BestStart() const {
+    int best = -1;
+    for (int start = 0; start < static_cast<int>(result_.pairs.size()); ++start) {
+      const TwoViewMotion& motion = result_.pairs[start].motion;
+      if (result_.cMw[start] || result_.cMw[start + 1] || !HasTranslation(motion)) continue;
+      if (best < 0 || motion.median_parallax_px > result_.pairs[best].motion.median_parallax_px) {
+        best = start;
+      }
+    }
+    return best;
+  }
+
   PairReport EstimatePair(int i) {
     PairReport pair;
     pair.from = i;

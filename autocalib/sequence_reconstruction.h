@@ -13,14 +13,16 @@
 //     why), the motion up to scale, and the matches that agree with it;
 //  2. tracks: the agreeing matches linked through the images (a keypoint matched forwards and
 //     backwards is one scene point); a track that meets an image twice is dropped;
-//  3. a segment starts at a pair whose motion has a visible translation (essential, or a plane
-//     homography): its two cameras, its points triangulated; every following image is placed by
+//  3. a segment starts at the pair of unplaced images whose motion shows its translation best
+//     (essential or plane homography, the largest rotation-compensated parallax: a small
+//     baseline would leave the segment with the first pair's bas-relief ambiguity): its two
+//     cameras, its points triangulated; every following image is placed by
 //     PnP (OpenCV's RANSAC, then Levenberg-Marquardt) on the points it sees, new points are
 //     triangulated, and the whole segment is bundle adjusted (bundle_adjustment.h), dropping
 //     observations that stay far out. A pure-rotation pair needs no translation: PnP places it
-//     as any other. When an image sees too few reconstructed points, the chain breaks there and
-//     a new segment starts at the next pair with a visible translation; images before a
-//     segment's start are then tried backwards.
+//     as any other, and the images before the start are placed backwards the same way. When an
+//     image sees too few reconstructed points, the chain breaks there, and a new segment starts
+//     at the best remaining pair.
 // Every image's chaining is reported, so that one broken link is seen and said.
 #pragma once
 
@@ -52,7 +54,14 @@ struct ReconstructionOptions {
   /// Per pair. Its focal_px is also the pixel scale of every threshold below; set it to the
   /// camera's focal length.
   TwoViewOptions two_view;
-  TriangulationOptions triangulation;
+  /// Points are triangulated from rays at least 0.5 deg apart (triangulation.h's default is
+  /// 1.5): the bundle adjustment refines such points, and they hold together a sequence of
+  /// small baselines, such as the lever arm's few centimetres under pure robot rotations.
+  TriangulationOptions triangulation = [] {
+    TriangulationOptions options;
+    options.min_parallax_rad = 0.5 * 3.14159265358979323846 / 180.0;
+    return options;
+  }();
   BundleAdjustmentOptions bundle;
   /// An image is placed when at least this many reconstructed points agree with its PnP pose.
   int min_pnp_inliers = 30;

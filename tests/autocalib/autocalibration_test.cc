@@ -20,7 +20,6 @@ constexpr double kDegree = M_PI / 180.0;
 
 struct Truth {
   sim::SceneStations stations;
-  double lambda = 0.0;  // metres per reconstruction unit: the first two camera centres' distance
 };
 
 Truth MakeTruth(const sim::SceneStationOptions& options) {
@@ -29,11 +28,17 @@ Truth MakeTruth(const sim::SceneStationOptions& options) {
   fMw.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   fMw.translation() = Eigen::Vector3d(0.7, 0.1, 0.0);
   truth.stations = sim::SimulateSceneStations(options, sim::DefaultHandEye(options.seed), fMw);
+  return truth;
+}
+
+// Metres per reconstruction unit: the distance between the centres of the first segment's
+// first two cameras (its start image and the next).
+double TrueLambda(const Truth& truth, const SceneReconstruction& reconstruction) {
+  const int origin = reconstruction.segment_origin.at(0);
   const auto centre = [&](int i) -> Eigen::Vector3d {
     return truth.stations.cMw[i].inverse().translation();
   };
-  truth.lambda = (centre(1) - centre(0)).norm();
-  return truth;
+  return (centre(origin + 1) - centre(origin)).norm();
 }
 
 double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
@@ -61,7 +66,8 @@ TEST(AutocalibrationTest, NoisyKeypointsWithWrongMatchesGiveEmcAndLambda) {
     ASSERT_TRUE(result.estimate.scale.has_value());
     const double rotation = RotationErrorDeg(result.estimate.eMc, truth.stations.eMc);
     const double translation = TranslationErrorMm(result.estimate.eMc, truth.stations.eMc);
-    const double lambda_error = std::abs(*result.estimate.scale / truth.lambda - 1.0);
+    const double lambda_error =
+        std::abs(*result.estimate.scale / TrueLambda(truth, result.reconstruction) - 1.0);
     EXPECT_LT(rotation, 0.5) << "seed " << seed;
     EXPECT_LT(translation, 3.0) << "seed " << seed;
     EXPECT_LT(lambda_error, 0.01) << "seed " << seed;
@@ -76,17 +82,25 @@ TEST(AutocalibrationTest, NoisyKeypointsWithWrongMatchesGiveEmcAndLambda) {
 }
 
 TEST(AutocalibrationTest, PureRobotRotationsLeaveTheScaleUnobservableButTheRotationRight) {
-  sim::SceneStationOptions station_options;
-  station_options.pure_rotations = true;
-  const Truth truth = MakeTruth(station_options);
-  const FeatureSequence sequence = sim::SimulateFeatureSequence(
-      truth.stations.cMw, sim::LayeredScenePoints(3000, 5), sim::FeatureSimulationOptions{});
-  const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
-  EXPECT_FALSE(result.estimate.scale_observable) << result.estimate.message;
-  EXPECT_FALSE(result.estimate.scale.has_value());
-  ASSERT_TRUE(result.estimate.IsRotationUsable()) << result.estimate.message;
-  EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.5);
-  EXPECT_NE(result.estimate.message.find("scale"), std::string::npos) << result.estimate.message;
+  // Seed 101 started from its first pair, a 2 cm baseline, before segments started at the
+  // pair with the most parallax: a 1 deg bas-relief error there gave eMc 3.4 deg off.
+  for (std::uint32_t seed : {5u, 101u, 115u}) {
+    sim::SceneStationOptions station_options;
+    station_options.pure_rotations = true;
+    station_options.seed = seed;
+    const Truth truth = MakeTruth(station_options);
+    sim::FeatureSimulationOptions features;
+    features.seed = seed;
+    const FeatureSequence sequence = sim::SimulateFeatureSequence(
+        truth.stations.cMw, sim::LayeredScenePoints(3000, seed), features);
+    const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
+    EXPECT_FALSE(result.estimate.scale_observable) << result.estimate.message;
+    EXPECT_FALSE(result.estimate.scale.has_value());
+    EXPECT_TRUE(result.reconstruction.IsOneSegment()) << "seed " << seed << ": " << result.notes;
+    ASSERT_TRUE(result.estimate.IsRotationUsable()) << result.estimate.message;
+    EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.2) << "seed " << seed;
+    EXPECT_NE(result.estimate.message.find("scale"), std::string::npos) << result.estimate.message;
+  }
 }
 
 TEST(AutocalibrationTest, PlanarSceneTakesTheHomographyPathAndStaysRight) {
@@ -103,7 +117,8 @@ TEST(AutocalibrationTest, PlanarSceneTakesTheHomographyPathAndStaysRight) {
   ASSERT_TRUE(result.estimate.scale.has_value());
   EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.5);
   EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc), 3.0);
-  EXPECT_LT(std::abs(*result.estimate.scale / truth.lambda - 1.0), 0.01);
+  EXPECT_LT(std::abs(*result.estimate.scale / TrueLambda(truth, result.reconstruction) - 1.0),
+            0.01);
 }
 
 TEST(AutocalibrationTest, ABrokenChainFallsBackToOneScalePerMotion) {
@@ -153,7 +168,6 @@ TEST(AutocalibrationTest, AnImageThatCannotBePlacedIsLeftOutAndTheRestStayOneSca
   const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
   EXPECT_FALSE(result.reconstruction.cMw[0].has_value());
   EXPECT_EQ(result.reconstruction.segment_count, 1);
-  EXPECT_EQ(result.reconstruction.segment_origin, std::vector<int>{1});
   EXPECT_EQ(result.scale_model, calib::ScaleModel::kCommon);
   std::vector<int> expected_images;
   for (int i = 1; i < static_cast<int>(truth.stations.fMe.size()); ++i)
@@ -162,11 +176,8 @@ TEST(AutocalibrationTest, AnImageThatCannotBePlacedIsLeftOutAndTheRestStayOneSca
   EXPECT_EQ(result.estimate.inliers, expected_images);  // calib's indices, remapped to images
   ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
   ASSERT_TRUE(result.estimate.scale.has_value());
-  const auto centre = [&](int i) -> Eigen::Vector3d {
-    return truth.stations.cMw[i].inverse().translation();
-  };
-  const double lambda = (centre(2) - centre(1)).norm();  // the unit: images 1 and 2
-  EXPECT_LT(std::abs(*result.estimate.scale / lambda - 1.0), 0.01);
+  EXPECT_LT(std::abs(*result.estimate.scale / TrueLambda(truth, result.reconstruction) - 1.0),
+            0.01);
   EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.5);
   EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc), 3.0);
   EXPECT_NE(result.notes.find("image 0"), std::string::npos) << result.notes;
@@ -191,7 +202,8 @@ TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
   ASSERT_TRUE(result.estimate.scale.has_value());
   const double rotation = RotationErrorDeg(result.estimate.eMc, truth.stations.eMc);
   const double translation = TranslationErrorMm(result.estimate.eMc, truth.stations.eMc);
-  const double lambda_error = std::abs(*result.estimate.scale / truth.lambda - 1.0);
+  const double lambda_error =
+      std::abs(*result.estimate.scale / TrueLambda(truth, result.reconstruction) - 1.0);
   EXPECT_LT(rotation, 0.5);
   EXPECT_LT(translation, 3.0);
   EXPECT_LT(lambda_error, 0.01);
