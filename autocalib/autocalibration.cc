@@ -1,11 +1,16 @@
 #include "autocalib/autocalibration.h"
 
+#include "autocalib/bundle_adjustment.h"
 #include "calib/input_error.h"
+#include "calib/refinement.h"
 #include "calib/station.h"
 #include "calib/station_io.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
+#include <optional>
 #include <set>
 
 namespace eyeloop::autocalib {
@@ -13,6 +18,57 @@ namespace {
 
 std::string PairName(const FeatureSequence& sequence, int from, int to) {
   return sequence.image_names[from] + " -> " + sequence.image_names[to];
+}
+
+// eMc's covariance from the reconstruction's camera covariance: the maximum-likelihood
+// estimate's sensitivity to each inlier camera pose, by central differences (noise weights
+// held), through the bundle adjustment's 6n x 6n covariance. calib's own covariance treats the
+// stations as independent, which the poses of one bundle adjustment are not: they share its
+// errors, and its covariance says how.
+std::optional<Eigen::Matrix<double, 6, 6>> PropagatedCovariance(
+    const std::vector<Eigen::Isometry3d>& fMe, const SceneReconstruction& reconstruction,
+    const calib::HandEyeEstimate& estimate) {
+  if (reconstruction.camera_covariances.size() != 1 || !estimate.scale ||
+      !estimate.IsTranslationUsable() || !estimate.noise_covariance) {  // not refined
+    return std::nullopt;
+  }
+  const SceneReconstruction::CameraCovariance& cameras = reconstruction.camera_covariances[0];
+  if (cameras.covariance.size() == 0) return std::nullopt;
+  std::vector<calib::Station> stations;
+  std::map<int, int> station_of_image;
+  for (const int image : estimate.inliers) {
+    station_of_image[image] = static_cast<int>(stations.size());
+    stations.push_back({fMe[image], *reconstruction.cMw[image]});
+  }
+  calib::RefinementOptions refinement;
+  refinement.estimate_scale = true;
+  refinement.known_noise_covariance = estimate.noise_covariance;
+  constexpr double kStep = 1e-5;  // rad, and units of the reconstruction (~0.1 m)
+  const int blocks = static_cast<int>(cameras.images.size());
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(6, 6 * blocks);
+  for (int block = 0; block < blocks; ++block) {
+    const auto station = station_of_image.find(cameras.images[block]);
+    if (station == station_of_image.end()) continue;  // an outlier: not in the estimate
+    for (int d = 0; d < 6; ++d) {
+      std::array<Eigen::Isometry3d, 2> eMc;
+      for (int side = 0; side < 2; ++side) {
+        Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
+        delta[d] = side == 0 ? kStep : -kStep;
+        std::vector<calib::Station> perturbed = stations;
+        perturbed[station->second].cMo = PerturbPose(delta) * perturbed[station->second].cMo;
+        const calib::RefinementResult refined =
+            calib::RefineMaximumLikelihood(perturbed, estimate.eMc, *estimate.scale, refinement);
+        if (!refined.converged) return std::nullopt;
+        eMc[side] = refined.eMc;
+      }
+      jacobian.block<3, 1>(0, 6 * block + d) =
+          (eMc[0].translation() - eMc[1].translation()) / (2.0 * kStep);
+      jacobian.block<3, 1>(3, 6 * block + d) =
+          Eigen::AngleAxisd(eMc[0].linear() * eMc[1].linear().transpose()).angle() *
+          Eigen::AngleAxisd(eMc[0].linear() * eMc[1].linear().transpose()).axis() / (2.0 * kStep);
+    }
+  }
+  return Eigen::Matrix<double, 6, 6>(jacobian * cameras.covariance * jacobian.transpose());
 }
 
 // Calibrates with one common scale on the stations of the placed images.
@@ -34,6 +90,9 @@ void CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
   result->estimate = calib::Calibrate(stations, calibration);
   for (std::vector<int>* indices : {&result->estimate.inliers, &result->estimate.outliers}) {
     for (int& index : *indices) index = result->images_used[index];
+  }
+  if (const auto covariance = PropagatedCovariance(fMe, reconstruction, result->estimate)) {
+    result->estimate.covariance = covariance;
   }
 }
 

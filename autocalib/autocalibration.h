@@ -13,7 +13,9 @@
 //  - the whole sequence chains into one segment (images that could not be placed are left out
 //    and reported): every motion shares one scale; the stations (fMe_i, c_iMw) go to
 //    calib::Calibrate with ScaleModel::kCommon (linear, robust, maximum likelihood with the
-//    scale). When the robot only rotates, lambda is unobservable (seed 4.2) and calib says so;
+//    scale). When the robot only rotates, lambda is unobservable (seed 4.2) and calib says so.
+//    eMc's covariance is then propagated from the bundle adjustment's camera covariance (its
+//    poses share their errors, which calib's per-station noise model does not know);
 //  - the chain breaks into several segments: each consecutive motion gets its own scale (the
 //    motions inside a segment from its poses, a link between segments from its pair's
 //    two-view motion); the linear per-motion solver (4.4) answers. Pure-rotation links carry no

@@ -110,6 +110,7 @@ class Reconstructor {
       }
       for (int k = start - 1; k >= 0 && !result_.cMw[k] && AddImage(k, &segment); --k) {
       }
+      Adjust(&segment, /*covariance=*/true);
       Finish(segment);
     }
     for (int i = 0; i < images; ++i) {
@@ -265,7 +266,8 @@ class Reconstructor {
   }
 
   // Bundle adjusts the segment, dropping the observations that stay far out.
-  void Adjust(Segment* segment) {
+  // With `covariance`, also records the segment's camera covariance (the final adjustment).
+  void Adjust(Segment* segment, bool covariance = false) {
     BundleAdjustmentProblem problem;
     std::map<int, int> camera_of_image;
     for (int image : segment->images) {
@@ -286,8 +288,23 @@ class Reconstructor {
     BundleAdjustmentOptions bundle = options_.bundle;
     bundle.focal_px = options_.two_view.focal_px;
     bundle.scale_camera = 1;
+    bundle.compute_covariance = covariance;
     const BundleAdjustmentResult adjusted =
         BundleAdjustRejectingOutliers(problem, options_.max_residual_px, bundle);
+    if (covariance) {
+      SceneReconstruction::CameraCovariance& recorded = result_.camera_covariances.emplace_back();
+      if (adjusted.IsSolutionUsable() && adjusted.HasCovariance()) {
+        recorded.images = segment->images;
+        // The adjustment scales its covariance by the noise its residuals show; below the
+        // keypoint noise the caller declared (two_view.noise_sigma_px) that is not trusted:
+        // feature positions in real (and rendered) images have errors that are not
+        // independent, which the residuals under-report.
+        const double declared = options_.two_view.noise_sigma_px;
+        const double seen = adjusted.noise_sigma_px;
+        const double inflation = seen > 0.0 && seen < declared ? std::pow(declared / seen, 2) : 1.0;
+        recorded.covariance = inflation * adjusted.camera_covariance;
+      }
+    }
     if (!adjusted.IsSolutionUsable()) return;
     for (const auto& [image, camera] : camera_of_image) result_.cMw[image] = adjusted.cMw[camera];
     segment->points = adjusted.w_p;

@@ -101,6 +101,18 @@ struct SceneReconstruction {
   /// RMS reprojection error (px, per coordinate) of the final bundle adjustments.
   double rms_px = 0.0;
 
+  /// The uncertainty of one segment's camera poses from its final bundle adjustment.
+  struct CameraCovariance {
+    std::vector<int> images;  ///< the image of each camera block, in block order
+    /// 6n x 6n covariance of the pose perturbations of bundle_adjustment.h (cMw <- Exp(delta)
+    /// cMw, delta = (v, w) in the camera frame), cross terms included, in the segment's gauge
+    /// (its first camera fixed, its first baseline held), for a keypoint noise of at least
+    /// two_view.noise_sigma_px (the adjustment's own estimate when larger): empty when not
+    /// computed.
+    Eigen::MatrixXd covariance;
+  };
+  std::vector<CameraCovariance> camera_covariances;  ///< one per segment
+
   /// True when every image was placed in one segment: all motions share one scale.
   bool IsOneSegment() const;
   int PlacedImages() const;

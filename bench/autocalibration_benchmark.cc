@@ -35,6 +35,9 @@ struct Errors {
   double rotation_deg = NAN;
   double translation_mm = NAN;
   double lambda_percent = NAN;
+  /// e^T C^-1 e of eMc's error e = (dt, dtheta) under the reported covariance C: 6 on
+  /// average (median 5.35) when C is right.
+  double normalized_error = NAN;
   std::string verdict;
 };
 
@@ -65,6 +68,13 @@ Errors Compare(const calib::HandEyeEstimate& estimate, const Trial& trial, int o
   if (estimate.IsTranslationUsable()) {
     errors.translation_mm =
         (estimate.eMc.translation() - trial.truth.eMc.translation()).norm() * 1e3;
+  }
+  if (estimate.IsTranslationUsable() && estimate.covariance) {
+    Eigen::Matrix<double, 6, 1> error;
+    error.head<3>() = estimate.eMc.translation() - trial.truth.eMc.translation();
+    const Eigen::AngleAxisd rotation(estimate.eMc.linear() * trial.truth.eMc.linear().transpose());
+    error.tail<3>() = rotation.angle() * rotation.axis();
+    errors.normalized_error = error.dot(estimate.covariance->ldlt().solve(error));
   }
   if (estimate.scale && origin >= 0) {
     const auto centre = [&](int i) -> Eigen::Vector3d {
@@ -180,31 +190,34 @@ int main(int argc, char** argv) {
   std::ofstream csv;
   if (!csv_path.empty()) {
     csv.open(csv_path);
-    csv << "condition,trial,rotation_error_deg,translation_error_mm,lambda_error_percent,verdict\n";
+    csv << "condition,trial,rotation_error_deg,translation_error_mm,lambda_error_percent,"
+           "normalized_error,verdict\n";
   }
-  std::printf("%-58s %5s %21s %21s %21s  %s\n", "condition", "n", "rotation deg (med/p90)",
-              "translation mm", "lambda % ", "verdicts");
+  std::printf("%-58s %5s %21s %21s %21s %9s  %s\n", "condition", "n", "rotation deg (med/p90)",
+              "translation mm", "lambda % ", "NEES med", "verdicts");
   for (const auto& [name, rows] : table.rows) {
-    std::vector<double> rotation, translation, lambda;
+    std::vector<double> rotation, translation, lambda, normalized;
     std::map<std::string, int> verdicts;
     for (size_t k = 0; k < rows.size(); ++k) {
       rotation.push_back(rows[k].rotation_deg);
       translation.push_back(rows[k].translation_mm);
       lambda.push_back(rows[k].lambda_percent);
+      normalized.push_back(rows[k].normalized_error);
       ++verdicts[rows[k].verdict];
       if (csv.is_open()) {
         csv << name << "," << k << "," << rows[k].rotation_deg << "," << rows[k].translation_mm
-            << "," << rows[k].lambda_percent << "," << rows[k].verdict << "\n";
+            << "," << rows[k].lambda_percent << "," << rows[k].normalized_error << ","
+            << rows[k].verdict << "\n";
       }
     }
     std::string verdict_text;
     for (const auto& [verdict, count] : verdicts) {
       verdict_text += verdict + " x" + std::to_string(count) + " ";
     }
-    std::printf("%-58s %5zu %10.4f / %8.4f %10.3f / %8.3f %10.3f / %8.3f  %s\n", name.c_str(),
+    std::printf("%-58s %5zu %10.4f / %8.4f %10.3f / %8.3f %10.3f / %8.3f %9.2f  %s\n", name.c_str(),
                 rows.size(), Percentile(rotation, 0.5), Percentile(rotation, 0.9),
                 Percentile(translation, 0.5), Percentile(translation, 0.9), Percentile(lambda, 0.5),
-                Percentile(lambda, 0.9), verdict_text.c_str());
+                Percentile(lambda, 0.9), Percentile(normalized, 0.5), verdict_text.c_str());
   }
   return 0;
 }

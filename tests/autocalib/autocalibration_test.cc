@@ -41,6 +41,16 @@ double TrueLambda(const Truth& truth, const SceneReconstruction& reconstruction)
   return (centre(origin + 1) - centre(origin)).norm();
 }
 
+// e^T C^-1 e for eMc's error e = (dt, dtheta) under the estimate's covariance C: chi-square
+// with 6 degrees of freedom when C is right (99.9 % below 22.5).
+double NormalizedError(const calib::HandEyeEstimate& estimate, const Eigen::Isometry3d& eMc) {
+  Eigen::Matrix<double, 6, 1> error;
+  error.head<3>() = estimate.eMc.translation() - eMc.translation();
+  const Eigen::AngleAxisd rotation(estimate.eMc.linear() * eMc.linear().transpose());
+  error.tail<3>() = rotation.angle() * rotation.axis();
+  return error.dot(estimate.covariance->ldlt().solve(error));
+}
+
 double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle() / kDegree;
 }
@@ -72,6 +82,11 @@ TEST(AutocalibrationTest, NoisyKeypointsWithWrongMatchesGiveEmcAndLambda) {
     EXPECT_LT(translation, 3.0) << "seed " << seed;
     EXPECT_LT(lambda_error, 0.01) << "seed " << seed;
     EXPECT_LT(result.reconstruction.rms_px, 0.7) << "seed " << seed;
+    // The covariance comes from the bundle adjustment's: neither over- nor far under-confident.
+    ASSERT_TRUE(result.estimate.covariance.has_value());
+    const double normalized = NormalizedError(result.estimate, truth.stations.eMc);
+    EXPECT_LT(normalized, 22.5) << "seed " << seed;
+    EXPECT_GT(normalized, 0.2) << "seed " << seed;
     for (const PairReport& pair : result.reconstruction.pairs) {
       EXPECT_EQ(pair.motion.model, TwoViewModel::kEssential) << pair.motion.reason;
     }
@@ -204,6 +219,10 @@ TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
   const double translation = TranslationErrorMm(result.estimate.eMc, truth.stations.eMc);
   const double lambda_error =
       std::abs(*result.estimate.scale / TrueLambda(truth, result.reconstruction) - 1.0);
+  // SIFT on rendered images: the error is within the reported uncertainty, which assumes at
+  // least the declared 0.5 px keypoint noise (the residuals show less).
+  ASSERT_TRUE(result.estimate.covariance.has_value());
+  EXPECT_LT(NormalizedError(result.estimate, truth.stations.eMc), 22.5);
   EXPECT_LT(rotation, 0.5);
   EXPECT_LT(translation, 3.0);
   EXPECT_LT(lambda_error, 0.01);
