@@ -1,6 +1,7 @@
 #include "sim/scene_camera.h"
 
 #include "calib/input_error.h"
+#include "sim/pixel_lattice.h"
 
 #include <algorithm>
 #include <cmath>
@@ -488,22 +489,14 @@ vision::GrayImage SceneCamera::Render(const Eigen::Isometry3d& cMw) {
     views.push_back(view);
   }
 
-  // The rays of a pixel: the rank-1 lattice of TagCamera (sim/tag_camera.cc), offsets
-  // du_k = (k + 0.5) / n - 0.5 and dv_k = ((k * stride) mod n + 0.5) / n - 0.5: all n columns and
-  // all n rows distinct.
+  // The rays of a pixel: the rank-1 lattice TagCamera uses too.
   const int samples = options_.samples_per_pixel;
-  int stride = 1;
-  for (int candidate = static_cast<int>(std::lround(0.618 * samples)); candidate > 1; --candidate) {
-    if (std::gcd(candidate, samples) == 1) {
-      stride = candidate;
-      break;
-    }
-  }
   std::vector<double> du(static_cast<size_t>(samples));
   std::vector<double> dv(static_cast<size_t>(samples));
-  for (int k = 0; k < samples; ++k) {
-    du[static_cast<size_t>(k)] = (k + 0.5) / samples - 0.5;
-    dv[static_cast<size_t>(k)] = ((k * stride) % samples + 0.5) / samples - 0.5;
+  const std::vector<PixelOffset> offsets = RankOneLattice(samples);
+  for (size_t k = 0; k < offsets.size(); ++k) {
+    du[k] = offsets[k].du;
+    dv[k] = offsets[k].dv;
   }
 
   const double background = options_.background_grey_level;

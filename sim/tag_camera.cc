@@ -1,6 +1,7 @@
 #include "sim/tag_camera.h"
 
 #include "calib/input_error.h"
+#include "sim/pixel_lattice.h"
 
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
@@ -13,7 +14,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <numeric>
 #include <random>
 #include <string>
 #include <vector>
@@ -204,18 +204,10 @@ vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
 
   // Antialiasing: each pixel is the mean of `samples_per_pixel` rays, each pass of
   // vpImageSimulator shifting the principal point so that pixel (u, v) shows the ray through
-  // (u + du, v + dv). The offsets form a rank-1 lattice, du_k = (k + 0.5) / n and
-  // dv_k = ((k * stride) mod n + 0.5) / n, minus 0.5: all n columns and all n rows distinct, so
-  // an edge aligned with the pixel grid is placed to 1 / (2 n) px, not 1 / (2 sqrt(n)) px as with
-  // a regular sqrt(n) x sqrt(n) grid (a frontal tag 0.3 m away then reads 0.2 % too small).
+  // (u + du, v + dv). The offsets form a rank-1 lattice (sim/pixel_lattice.h): with a regular
+  // sqrt(n) x sqrt(n) grid instead, a frontal tag 0.3 m away reads 0.2 % too small.
   const int samples = options_.samples_per_pixel;
-  int stride = 1;
-  for (int candidate = static_cast<int>(std::lround(0.618 * samples)); candidate > 1; --candidate) {
-    if (std::gcd(candidate, samples) == 1) {
-      stride = candidate;
-      break;
-    }
-  }
+  const std::vector<PixelOffset> offsets = RankOneLattice(samples);
   const auto background = static_cast<unsigned char>(std::lround(options_.background_grey_level));
   std::vector<int> sums(static_cast<size_t>(width) * static_cast<size_t>(height),
                         any_in_front ? 0 : background * samples);
@@ -226,11 +218,9 @@ vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
     }
     renderer_->simulator.setCameraPosition(cMo_visp);
     vpImage<unsigned char> pass(static_cast<unsigned>(height), static_cast<unsigned>(width));
-    for (int k = 0; k < samples; ++k) {
-      const double du = (k + 0.5) / samples - 0.5;
-      const double dv = ((k * stride) % samples + 0.5) / samples - 0.5;
-      const vpCameraParameters shifted(options_.px, options_.py, options_.u0 - du,
-                                       options_.v0 - dv);
+    for (const PixelOffset& offset : offsets) {
+      const vpCameraParameters shifted(options_.px, options_.py, options_.u0 - offset.du,
+                                       options_.v0 - offset.dv);
       pass = background;
       renderer_->simulator.getImage(pass, shifted);
       const unsigned char* bitmap = pass.bitmap;

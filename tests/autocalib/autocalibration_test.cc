@@ -51,6 +51,15 @@ double NormalizedError(const calib::HandEyeEstimate& estimate, const Eigen::Isom
   return error.dot(estimate.covariance->ldlt().solve(error));
 }
 
+// Noisy keypoints (0.5 px, 10 % wrong matches) of 3000 layered scene points seen from the
+// truth's stations.
+FeatureSequence LayeredSequence(const Truth& truth, std::uint32_t seed) {
+  sim::FeatureSimulationOptions features;
+  features.seed = seed;
+  return sim::SimulateFeatureSequence(truth.stations.cMw, sim::LayeredScenePoints(3000, seed),
+                                      features);
+}
+
 double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle() / kDegree;
 }
@@ -64,10 +73,7 @@ TEST(AutocalibrationTest, NoisyKeypointsWithWrongMatchesGiveEmcAndLambda) {
     sim::SceneStationOptions station_options;
     station_options.seed = seed;
     const Truth truth = MakeTruth(station_options);
-    sim::FeatureSimulationOptions features;
-    features.seed = seed;
-    const FeatureSequence sequence = sim::SimulateFeatureSequence(
-        truth.stations.cMw, sim::LayeredScenePoints(3000, seed), features);
+    const FeatureSequence sequence = LayeredSequence(truth, seed);
     const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
     ASSERT_EQ(result.estimate.observability, calib::Observability::kFull)
         << result.estimate.message;
@@ -104,10 +110,7 @@ TEST(AutocalibrationTest, PureRobotRotationsLeaveTheScaleUnobservableButTheRotat
     station_options.pure_rotations = true;
     station_options.seed = seed;
     const Truth truth = MakeTruth(station_options);
-    sim::FeatureSimulationOptions features;
-    features.seed = seed;
-    const FeatureSequence sequence = sim::SimulateFeatureSequence(
-        truth.stations.cMw, sim::LayeredScenePoints(3000, seed), features);
+    const FeatureSequence sequence = LayeredSequence(truth, seed);
     const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
     EXPECT_FALSE(result.estimate.scale_observable) << result.estimate.message;
     EXPECT_FALSE(result.estimate.scale.has_value());
