@@ -12,6 +12,7 @@ add_executable(eyeloop
   estimate_json.cc
   estimate_summary.cc
   handeye_file.cc
+  intrinsics_option.cc
   lcm_connection.cc
   lcm_recorder.cc
   live_display.cc

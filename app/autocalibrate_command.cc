@@ -4,8 +4,8 @@
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
+#include "app/intrinsics_option.h"
 #include "app/option_parser.h"
-#include "app/ply_file.h"
 #include "autocalib/autocalibration.h"
 #include "calib/input_error.h"
 #include "calib/station_io.h"
@@ -27,12 +27,7 @@ vision::CameraIntrinsics ReadIntrinsics(const std::string& text, const std::stri
   if (camera_name != "Camera") {
     throw InputError("--camera-name applies only with --intrinsics FILE.xml");
   }
-  const std::vector<double> values = ParseNumberList("intrinsics", text, 4);
-  try {
-    return vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2], values[3]);
-  } catch (const InputError& error) {
-    throw InputError(std::string("--intrinsics: ") + error.what());
-  }
+  return ParseIntrinsicsOption(text);
 }
 
 std::vector<Eigen::Isometry3d> ReadRobotPoses(const std::string& input) {
@@ -140,20 +135,9 @@ int RunAutocalibrate(const Arguments& arguments) {
     std::cout << "wrote " << json_path << "\n";
   }
   if (!ply_path.empty()) {
-    std::vector<Eigen::Vector3d> points = result.reconstruction.points;
-    std::string unit = "unit: the reconstruction's (first two cameras 1 apart); lambda unknown";
-    if (result.estimate.scale && result.scale_model == calib::ScaleModel::kCommon) {
-      for (Eigen::Vector3d& point : points) point *= *result.estimate.scale;
-      unit = "unit: metres (reconstruction scaled by lambda = " +
-             std::to_string(*result.estimate.scale) + ")";
-    }
-    std::string frame = "frame: w of each point's segment, the camera frame of";
-    for (const int origin : result.reconstruction.segment_origin) {
-      frame += " " + image_paths[origin];
-    }
-    WritePointsPly(ply_path, points, result.reconstruction.point_segment,
-                   {"eyeloop autocalibrate: scene points", frame, unit});
-    std::cout << "wrote " << ply_path << " (" << points.size() << " points)\n";
+    const int points =
+        WriteScenePly(ply_path, result, image_paths, "eyeloop autocalibrate: scene points");
+    std::cout << "wrote " << ply_path << " (" << points << " points)\n";
   }
   if (result.estimate.observability == calib::Observability::kUnobservable) {
     return kExitUndetermined;

@@ -4,7 +4,6 @@
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
-#include "app/ply_file.h"
 #include "autocalib/autocalibration.h"
 #include "calib/input_error.h"
 #include "calib/station_io.h"
@@ -24,20 +23,6 @@ namespace {
 
 constexpr double kDegree = M_PI / 180.0;
 
-// The robot poses as `eyeloop autocalibrate --robot-poses` reads them.
-void WriteRobotPosesCsv(const std::string& path, const std::vector<Eigen::Isometry3d>& fMe) {
-  std::string content = std::string(calib::kRobotPosesCsvHeader) + "\n";
-  char line[256];
-  for (const Eigen::Isometry3d& pose : fMe) {
-    const Eigen::Vector3d t = pose.translation();
-    const Eigen::Vector4d q = calib::QuaternionWxyz(pose.linear());
-    std::snprintf(line, sizeof(line), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t.x(), t.y(),
-                  t.z(), q[0], q[1], q[2], q[3]);
-    content += line;
-  }
-  calib::WriteFileAtomically(path, content);
-}
-
 }  // namespace
 
 int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostream& out) {
@@ -52,11 +37,7 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   station_options.station_count = options.stations;
   station_options.seed = options.seed;
   station_options.pure_rotations = options.pure_rotations;
-  Eigen::Isometry3d fMw = Eigen::Isometry3d::Identity();
-  fMw.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  fMw.translation() = Eigen::Vector3d(0.7, 0.1, 0.0);
-  const sim::SceneStations truth =
-      sim::SimulateSceneStations(station_options, sim::DefaultHandEye(options.seed), fMw);
+  const sim::SceneStations truth = sim::SimulateSceneStations(station_options);
 
   out << "1. the arm takes the camera to " << options.stations << " stations round an unknown "
       << (options.planar_scene ? "textured plane" : "scene of textured planes at several depths")
@@ -75,7 +56,7 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
     out << "   rendered " << names.back() << "\n" << std::flush;
   }
   const std::string poses_path = (folder / "robot_poses.csv").string();
-  WriteRobotPosesCsv(poses_path, truth.fMe);
+  calib::WriteRobotPosesCsv(poses_path, truth.fMe);
 
   out << "2. autocalibration from the images and the robot poses alone (the same as\n"
       << "   eyeloop autocalibrate --intrinsics " << camera_options.px << "," << camera_options.py
@@ -95,11 +76,6 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   context.station_count = static_cast<int>(images.size());
   PrintSummary(out, result.estimate, context);
 
-  // The truth: lambda is the metric length of the reconstruction's unit, the distance between
-  // the centres of its segment's first two cameras.
-  const auto centre = [&](int i) -> Eigen::Vector3d {
-    return truth.cMw[i].inverse().translation();
-  };
   nlohmann::ordered_json comparison;
   out << "3. against the simulator's truth:\n" << std::fixed;
   const calib::HandEyeEstimate& estimate = result.estimate;
@@ -117,7 +93,9 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   }
   if (estimate.scale && result.scale_model == calib::ScaleModel::kCommon) {
     const int origin = result.reconstruction.segment_origin.front();
-    const double lambda = (centre(origin + 1) - centre(origin)).norm();
+    // The truth: the metric length of the reconstruction's unit, the distance between the
+    // centres of its segment's first two cameras.
+    const double lambda = sim::DistanceBetweenCameras(truth, origin, origin + 1);
     const double lambda_error = *estimate.scale / lambda - 1.0;
     out << "   lambda " << std::setprecision(5) << *estimate.scale << " m per unit, truth "
         << lambda << ": off by " << std::setprecision(3) << 100.0 * lambda_error << " %\n";
@@ -137,19 +115,12 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   if (!options.json_copy.empty()) {
     calib::WriteFileAtomically(options.json_copy, json.dump(2) + "\n");
   }
-  std::vector<Eigen::Vector3d> points = result.reconstruction.points;
-  if (estimate.scale && result.scale_model == calib::ScaleModel::kCommon) {
-    for (Eigen::Vector3d& point : points) point *= *estimate.scale;
-  }
   const std::string ply_path = (fs::path(options.output) / "scene.ply").string();
-  std::string frame = "frame: w of each point's segment, the camera frame of";
-  for (const int origin : result.reconstruction.segment_origin) frame += " " + names[origin];
-  WritePointsPly(ply_path, points, result.reconstruction.point_segment,
-                 {"eyeloop demo --autocalibrate: reconstructed scene points", frame,
-                  "unit: metres when lambda is determined"});
+  const int points = WriteScenePly(ply_path, result, names,
+                                   "eyeloop demo --autocalibrate: reconstructed scene points");
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  out << "wrote " << json_path << " and " << ply_path << " (" << points.size() << " points) in "
+  out << "wrote " << json_path << " and " << ply_path << " (" << points << " points) in "
       << std::setprecision(3) << seconds << " s\n";
   return estimate.observability == calib::Observability::kUnobservable ? kExitUndetermined
                                                                        : kExitOk;

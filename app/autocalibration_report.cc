@@ -1,5 +1,7 @@
 #include "app/autocalibration_report.h"
 
+#include "app/ply_file.h"
+
 #include <cmath>
 #include <iomanip>
 
@@ -43,6 +45,21 @@ void PrintAutocalibrationReport(std::ostream& out, const autocalib::Autocalibrat
               : " (one scale per motion, seed eq. 4.4)")
       << "\n";
   if (!result.notes.empty()) out << "notes: " << result.notes << "\n";
+}
+
+int WriteScenePly(const std::string& path, const autocalib::AutocalibrationResult& result,
+                  const std::vector<std::string>& image_names, const std::string& title) {
+  std::vector<Eigen::Vector3d> points = result.reconstruction.points;
+  std::string unit = "unit: the reconstruction's (first two cameras 1 apart); lambda unknown";
+  if (result.estimate.scale && result.scale_model == calib::ScaleModel::kCommon) {
+    for (Eigen::Vector3d& point : points) point *= *result.estimate.scale;
+    unit = "unit: metres (reconstruction scaled by lambda = " +
+           std::to_string(*result.estimate.scale) + ")";
+  }
+  std::string frame = "frame: w of each point's segment, the camera frame of";
+  for (const int origin : result.reconstruction.segment_origin) frame += " " + image_names[origin];
+  WritePointsPly(path, points, result.reconstruction.point_segment, {title, frame, unit});
+  return static_cast<int>(points.size());
 }
 
 nlohmann::ordered_json AutocalibrationToJson(const autocalib::AutocalibrationResult& result,

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include <ostream>
+#include <string>
+#include <vector>
 
 namespace eyeloop::app {
 
@@ -15,6 +17,14 @@ namespace eyeloop::app {
 /// <reason>") and per image left out, then the scale model and the reconstruction's figures.
 void PrintAutocalibrationReport(std::ostream& out, const autocalib::AutocalibrationResult& result,
                                 const std::vector<std::string>& image_names);
+
+/// Writes the reconstruction's scene points as a PLY file (ply_file.h): in metres when one
+/// common lambda is determined, else in the reconstruction's unit, the header comments naming
+/// `title`, the frame (each segment's origin image) and the unit.
+/// @return the number of points written.
+/// @throws InputError when the file cannot be written.
+int WriteScenePly(const std::string& path, const autocalib::AutocalibrationResult& result,
+                  const std::vector<std::string>& image_names, const std::string& title);
 
 /// {"scale_model": "common" | "per-motion", "segments": n, "reprojection_rms_px": r,
 ///  "points": n, "images": [{"name", "keypoints", "placed", "segment", "observations", "how"}],

@@ -3,6 +3,7 @@
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
+#include "app/intrinsics_option.h"
 #include "app/option_parser.h"
 #include "calib/input_error.h"
 #include "calib/kronecker.h"
@@ -119,13 +120,7 @@ servo::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) {
     options.tag.tag_size_m = simulator.tag_size_m;
     options.tag.tag_id = simulator.tag_id;
   } else if (!text.intrinsics.empty()) {
-    const std::vector<double> values = ParseNumberList("intrinsics", text.intrinsics, 4);
-    try {
-      options.intrinsics =
-          vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2], values[3]);
-    } catch (const InputError& error) {
-      throw InputError(std::string("--intrinsics: ") + error.what());
-    }
+    options.intrinsics = ParseIntrinsicsOption(text.intrinsics);
   } else {
     options.intrinsics = vision::LoadCameraIntrinsicsXml(text.camera_xml, text.camera_name);
   }

@@ -104,12 +104,13 @@ int RunDemo(const Arguments& arguments) {
   AddServoOptions(parser, &servo_text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   if (stations.empty()) stations = autocalibrate ? "12" : "20";
-  if (ParseCount("seed", seed) > 0xffffffffL) throw InputError("--seed: at most 4294967295");
+  const long seed_value = ParseCount("seed", seed);
+  if (seed_value > 0xffffffffL) throw InputError("--seed: at most 4294967295");
   if (autocalibrate) {
     AutocalibrationDemoOptions demo;
     demo.stations = static_cast<int>(ParseCount("stations", stations));
     if (demo.stations < 3) throw InputError("--stations: at least 3");
-    demo.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
+    demo.seed = static_cast<std::uint32_t>(seed_value);
     demo.planar_scene = planar_scene;
     demo.pure_rotations = pure_rotations;
     demo.output = output;
@@ -144,7 +145,7 @@ int RunDemo(const Arguments& arguments) {
   const std::vector<double> sigmas = ParseNumberList("noise", noise, 2);
   simulation.camera_translation_noise_m = 1e-3 * sigmas[0];
   simulation.camera_rotation_noise_rad = 1e-3 * sigmas[1];
-  simulation.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
+  simulation.seed = static_cast<std::uint32_t>(seed_value);
 
   MissionDemoOptions mission;
   mission.servo = MakeServoNodeOptions(servo_text);

@@ -3,6 +3,7 @@
 #include "autocalib/bundle_adjustment.h"
 #include "calib/input_error.h"
 #include "calib/refinement.h"
+#include "calib/rotation.h"
 #include "calib/station.h"
 #include "calib/station_io.h"
 
@@ -64,8 +65,7 @@ std::optional<Eigen::Matrix<double, 6, 6>> PropagatedCovariance(
       jacobian.block<3, 1>(0, 6 * block + d) =
           (eMc[0].translation() - eMc[1].translation()) / (2.0 * kStep);
       jacobian.block<3, 1>(3, 6 * block + d) =
-          Eigen::AngleAxisd(eMc[0].linear() * eMc[1].linear().transpose()).angle() *
-          Eigen::AngleAxisd(eMc[0].linear() * eMc[1].linear().transpose()).axis() / (2.0 * kStep);
+          calib::RotationLog(eMc[0].linear() * eMc[1].linear().transpose()) / (2.0 * kStep);
     }
   }
   return Eigen::Matrix<double, 6, 6>(jacobian * cameras.covariance * jacobian.transpose());
@@ -102,9 +102,9 @@ void CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
 // the robot's is taken.
 Eigen::Isometry3d PlaneSolutionLikeTheRobot(const TwoViewMotion& motion,
                                             const Eigen::Isometry3d& B) {
-  const double robot_angle = Eigen::AngleAxisd(B.linear()).angle();
+  const double robot_angle = calib::RotationAngle(B.linear());
   const auto mismatch = [&](const Eigen::Isometry3d& A) {
-    return std::abs(Eigen::AngleAxisd(A.linear()).angle() - robot_angle);
+    return std::abs(calib::RotationAngle(A.linear()) - robot_angle);
   };
   Eigen::Isometry3d best = motion.c1Mc2;
   for (const PlaneSolution& alternative : motion.plane_alternatives) {
@@ -116,7 +116,7 @@ Eigen::Isometry3d PlaneSolutionLikeTheRobot(const TwoViewMotion& motion,
 // Calibrates with one scale per motion: inside a segment from its poses, across a break from
 // the pair's own two-view motion.
 void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const FeatureSequence& sequence,
-                        const AutocalibrationOptions& options, AutocalibrationResult* result) {
+                        AutocalibrationResult* result) {
   const SceneReconstruction& reconstruction = result->reconstruction;
   std::vector<calib::Motion> motions;
   std::set<int> used;
@@ -187,7 +187,7 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
       result.notes += "the chain breaks into " + std::to_string(reconstruction.segment_count) +
                       " segments: one scale per motion (seed eq. 4.4); ";
     }
-    CalibratePerMotion(fMe, sequence, options, &result);
+    CalibratePerMotion(fMe, sequence, &result);
   }
   result.estimate.method = "eyeloop-autocalibration";
   if (!result.notes.empty()) result.notes.resize(result.notes.size() - 2);  // the last "; "

@@ -12,6 +12,7 @@
 // Prints the median and the 90th percentile of each error; docs/autocalibration.md has them.
 #include "autocalib/autocalibration.h"
 #include "calib/kronecker.h"
+#include "calib/rotation.h"
 #include "sim/feature_simulator.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
@@ -49,11 +50,8 @@ Trial MakeTrial(std::uint32_t seed, bool pure_rotations) {
   sim::SceneStationOptions options;
   options.seed = seed;
   options.pure_rotations = pure_rotations;
-  Eigen::Isometry3d fMw = Eigen::Isometry3d::Identity();
-  fMw.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  fMw.translation() = Eigen::Vector3d(0.7, 0.1, 0.0);
   Trial trial;
-  trial.truth = sim::SimulateSceneStations(options, sim::DefaultHandEye(seed), fMw);
+  trial.truth = sim::SimulateSceneStations(options);
   return trial;
 }
 
@@ -72,15 +70,12 @@ Errors Compare(const calib::HandEyeEstimate& estimate, const Trial& trial, int o
   if (estimate.IsTranslationUsable() && estimate.covariance) {
     Eigen::Matrix<double, 6, 1> error;
     error.head<3>() = estimate.eMc.translation() - trial.truth.eMc.translation();
-    const Eigen::AngleAxisd rotation(estimate.eMc.linear() * trial.truth.eMc.linear().transpose());
-    error.tail<3>() = rotation.angle() * rotation.axis();
+    error.tail<3>() =
+        calib::RotationLog(estimate.eMc.linear() * trial.truth.eMc.linear().transpose());
     errors.normalized_error = error.dot(estimate.covariance->ldlt().solve(error));
   }
   if (estimate.scale && origin >= 0) {
-    const auto centre = [&](int i) -> Eigen::Vector3d {
-      return trial.truth.cMw[i].inverse().translation();
-    };
-    const double lambda = (centre(origin + 1) - centre(origin)).norm();
+    const double lambda = sim::DistanceBetweenCameras(trial.truth, origin, origin + 1);
     errors.lambda_percent = 100.0 * std::abs(*estimate.scale / lambda - 1.0);
   }
   if (!estimate.scale_observable) errors.verdict += " (scale unobservable)";

@@ -634,6 +634,16 @@ void WriteStationsCsv(const std::string& path, const std::vector<Station>& stati
   WriteFileAtomicallyImpl(path, content);
 }
 
+void WriteRobotPosesCsv(const std::string& path, const std::vector<Eigen::Isometry3d>& fMe) {
+  std::string content = std::string(kRobotPosesCsvHeader) + "\n";
+  for (size_t i = 0; i < fMe.size(); ++i) {
+    ValidatePose(fMe[i], path + ": robot pose " + std::to_string(i) + " fMe");
+    AppendCsvPose(fMe[i], &content);
+    content += "\n";
+  }
+  WriteFileAtomicallyImpl(path, content);
+}
+
 // ---- ViSP pose files ----
 
 Eigen::Isometry3d ReadVispPose(const std::string& path) {

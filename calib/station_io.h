@@ -105,6 +105,11 @@ inline constexpr const char* kRobotPosesCsvHeader =
 /// poses are refused, since no motion separates them).
 std::vector<Eigen::Isometry3d> ReadRobotPosesCsv(const std::string& path);
 
+/// Writes `fMe` as a robot-pose CSV that ReadRobotPosesCsv reads back, with WriteStationsCsv's
+/// number format and atomic replacement.
+/// @throws InputError as WriteStationsCsv.
+void WriteRobotPosesCsv(const std::string& path, const std::vector<Eigen::Isometry3d>& fMe);
+
 /// Writes `stations` as an interchange CSV that ReadStationsCsv reads back: the header, then
 /// one line per station, numbers printed as %.17g (exact round trip of every double),
 /// quaternions in QuaternionWxyz's canonical sign. Replaces `path` atomically (temporary file in

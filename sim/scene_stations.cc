@@ -1,6 +1,8 @@
 #include "sim/scene_stations.h"
 
 #include "calib/input_error.h"
+#include "calib/rotation.h"
+#include "sim/station_simulator.h"
 
 #include <cmath>
 #include <random>
@@ -8,22 +10,7 @@
 namespace eyeloop::sim {
 namespace {
 
-Eigen::Matrix3d RotationExp(const Eigen::Vector3d& rotation_vector) {
-  const double angle = rotation_vector.norm();
-  if (angle == 0.0) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, rotation_vector / angle).toRotationMatrix();
-}
-
-// The camera looking at the scene's origin from the direction (tilt about x of w, tilt about y
-// of w) off the normal, rolled about its optical axis: wMc.
-Eigen::Isometry3d CameraInScene(double tilt_x, double tilt_y, double roll, double distance) {
-  Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
-  wMc.linear() = RotationExp(Eigen::Vector3d(tilt_x, tilt_y, 0.0)) *
-                 RotationExp(Eigen::Vector3d(M_PI, 0.0, 0.0)) *
-                 RotationExp(Eigen::Vector3d(0.0, 0.0, roll));
-  wMc.translation() = -distance * wMc.linear().col(2);
-  return wMc;
-}
+using calib::RotationExp;
 
 void Validate(const SceneStationOptions& options) {
   if (options.station_count < 3) throw InputError("scene stations: station_count must be >= 3");
@@ -40,6 +27,23 @@ void Validate(const SceneStationOptions& options) {
 
 }  // namespace
 
+Eigen::Isometry3d DefaultSceneInBase() {
+  Eigen::Isometry3d fMw = Eigen::Isometry3d::Identity();
+  fMw.linear() = RotationExp(Eigen::Vector3d(0.0, 0.0, 0.3));
+  fMw.translation() = Eigen::Vector3d(0.7, 0.1, 0.0);
+  return fMw;
+}
+
+SceneStations SimulateSceneStations(const SceneStationOptions& options) {
+  return SimulateSceneStations(options, DefaultHandEye(options.seed), DefaultSceneInBase());
+}
+
+double DistanceBetweenCameras(const SceneStations& stations, int first, int second) {
+  const Eigen::Vector3d first_centre = stations.cMw.at(first).inverse().translation();
+  const Eigen::Vector3d second_centre = stations.cMw.at(second).inverse().translation();
+  return (second_centre - first_centre).norm();
+}
+
 SceneStations SimulateSceneStations(const SceneStationOptions& options,
                                     const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& fMw) {
   Validate(options);
@@ -52,7 +56,7 @@ SceneStations SimulateSceneStations(const SceneStationOptions& options,
   // Directions round a cone, 1.3 turns over the sequence, the cone's opening breathing
   // between half and all of view_angle_rad; the roll swings back and forth: consecutive
   // stations differ by a rotation about an axis that turns as the sequence goes.
-  const Eigen::Isometry3d wMc_first = CameraInScene(0.0, 0.0, 0.0, options.viewing_distance_m);
+  const Eigen::Isometry3d wMc_first = CameraInTarget(0.0, 0.0, 0.0, options.viewing_distance_m);
   const Eigen::Isometry3d fMe_first = fMw * wMc_first * eMc.inverse();
   for (int i = 0; i < n; ++i) {
     const double phase = 2.0 * M_PI * 1.3 * i / n + 0.2 * unit(rng);
@@ -72,7 +76,7 @@ SceneStations SimulateSceneStations(const SceneStationOptions& options,
     } else {
       const double distance = options.viewing_distance_m * (1.0 + 0.1 * unit(rng));
       const Eigen::Isometry3d wMc =
-          CameraInScene(opening * std::cos(phase), opening * std::sin(phase), roll, distance);
+          CameraInTarget(opening * std::cos(phase), opening * std::sin(phase), roll, distance);
       fMe = fMw * wMc * eMc.inverse();
     }
     result.fMe.push_back(fMe);

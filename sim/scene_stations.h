@@ -38,6 +38,18 @@ struct SceneStations {
   Eigen::Isometry3d fMw = Eigen::Isometry3d::Identity();  ///< truth
 };
 
+/// The scene 0.7 m in front of the robot base, turned 0.3 rad about its z: fMw.
+Eigen::Isometry3d DefaultSceneInBase();
+
+/// The stations for DefaultHandEye(options.seed) and DefaultSceneInBase().
+/// @throws InputError naming the option when one is out of range.
+SceneStations SimulateSceneStations(const SceneStationOptions& options);
+
+/// The true distance (metres) between the camera centres of stations `first` and `second`: the
+/// metric length of a reconstruction's unit when those are its first two cameras
+/// (autocalib/sequence_reconstruction.h), i.e. the true lambda.
+double DistanceBetweenCameras(const SceneStations& stations, int first, int second);
+
 /// The stations for the given truth.
 /// @throws InputError naming the option when one is out of range.
 SceneStations SimulateSceneStations(const SceneStationOptions& options,

@@ -18,8 +18,8 @@ Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   return pose;
 }
 
-// Camera looking at the target origin along its -z normal direction (camera z towards the
-// target), from a direction tilted by (tilt_x, tilt_y) and rolled about its optical axis.
+}  // namespace
+
 Eigen::Isometry3d CameraInTarget(double tilt_x, double tilt_y, double roll, double distance) {
   const Eigen::Matrix3d oRc = RotationExp(Eigen::Vector3d(tilt_x, tilt_y, 0.0)) *
                               RotationExp(Eigen::Vector3d(M_PI, 0.0, 0.0)) *
@@ -27,8 +27,6 @@ Eigen::Isometry3d CameraInTarget(double tilt_x, double tilt_y, double roll, doub
   const Eigen::Vector3d optical_axis = oRc.col(2);
   return Pose(oRc, -distance * optical_axis);
 }
-
-}  // namespace
 
 Eigen::Isometry3d DefaultHandEye(std::uint32_t seed) {
   std::mt19937 rng(seed);

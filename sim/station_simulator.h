@@ -56,6 +56,12 @@ SimulatedStations SimulateStations(const StationSimulationOptions& options);
 SimulatedStations SimulateStations(const StationSimulationOptions& options,
                                    const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& fMo);
 
+/// oMc: a camera `distance` metres from the origin of frame o (a target, or a scene), looking at
+/// it along o's -z (camera z towards o), from a direction tilted by tilt_x and tilt_y (rad,
+/// about o's x and y) and rolled by `roll` about its optical axis. tilt_x = tilt_y = roll = 0
+/// gives oRc = diag(1, -1, -1).
+Eigen::Isometry3d CameraInTarget(double tilt_x, double tilt_y, double roll, double distance);
+
 /// A plausible true eMc: camera 5-10 cm off the flange, rotated about 90 degrees about z and
 /// a little about x and y, drawn from `seed`.
 Eigen::Isometry3d DefaultHandEye(std::uint32_t seed);

@@ -4,6 +4,7 @@
 #include "autocalib/autocalibration.h"
 
 #include "calib/input_error.h"
+#include "calib/rotation.h"
 #include "sim/feature_simulator.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
@@ -24,10 +25,7 @@ struct Truth {
 
 Truth MakeTruth(const sim::SceneStationOptions& options) {
   Truth truth;
-  Eigen::Isometry3d fMw = Eigen::Isometry3d::Identity();
-  fMw.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  fMw.translation() = Eigen::Vector3d(0.7, 0.1, 0.0);
-  truth.stations = sim::SimulateSceneStations(options, sim::DefaultHandEye(options.seed), fMw);
+  truth.stations = sim::SimulateSceneStations(options);
   return truth;
 }
 
@@ -35,10 +33,7 @@ Truth MakeTruth(const sim::SceneStationOptions& options) {
 // first two cameras (its start image and the next).
 double TrueLambda(const Truth& truth, const SceneReconstruction& reconstruction) {
   const int origin = reconstruction.segment_origin.at(0);
-  const auto centre = [&](int i) -> Eigen::Vector3d {
-    return truth.stations.cMw[i].inverse().translation();
-  };
-  return (centre(origin + 1) - centre(origin)).norm();
+  return sim::DistanceBetweenCameras(truth.stations, origin, origin + 1);
 }
 
 // e^T C^-1 e for eMc's error e = (dt, dtheta) under the estimate's covariance C: chi-square
@@ -46,8 +41,7 @@ double TrueLambda(const Truth& truth, const SceneReconstruction& reconstruction)
 double NormalizedError(const calib::HandEyeEstimate& estimate, const Eigen::Isometry3d& eMc) {
   Eigen::Matrix<double, 6, 1> error;
   error.head<3>() = estimate.eMc.translation() - eMc.translation();
-  const Eigen::AngleAxisd rotation(estimate.eMc.linear() * eMc.linear().transpose());
-  error.tail<3>() = rotation.angle() * rotation.axis();
+  error.tail<3>() = calib::RotationLog(estimate.eMc.linear() * eMc.linear().transpose());
   return error.dot(estimate.covariance->ldlt().solve(error));
 }
 
@@ -160,16 +154,13 @@ TEST(AutocalibrationTest, ABrokenChainFallsBackToOneScalePerMotion) {
   ASSERT_FALSE(result.estimate.scales.empty());
   // Each motion's scale is its segment's unit in metres, or, for the link read alone, the
   // metric length of that motion.
-  const auto centre = [&](int i) -> Eigen::Vector3d {
-    return truth.stations.cMw[i].inverse().translation();
-  };
   for (size_t k = 0; k < result.scaled_motions.size(); ++k) {
     const auto [from, to] = result.scaled_motions[k];
     const Eigen::Isometry3d A_unit =
         result.reconstruction.pairs[from].chained
             ? *result.reconstruction.cMw[from] * result.reconstruction.cMw[to]->inverse()
             : result.reconstruction.pairs[from].motion.c1Mc2;
-    const double metric = (centre(to) - centre(from)).norm();
+    const double metric = sim::DistanceBetweenCameras(truth.stations, from, to);
     EXPECT_NEAR(result.estimate.scales[k] * A_unit.translation().norm() / metric, 1.0, 0.05)
         << "motion " << from << "-" << to;
   }

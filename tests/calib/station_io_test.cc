@@ -401,18 +401,15 @@ TEST_F(StationIoTest, RobotPosesCsvReadsFmeColumnsAndRefusesStationFilesAndDupli
   EXPECT_THAT(InputErrorMessage([&] { ReadRobotPosesCsv(Path("stations.csv")); }),
               HasSubstr(std::string("wrong header; expected '") + kRobotPosesCsvHeader));
   // The robot-pose form of the same stations: fMe's seven columns.
-  std::string text = std::string(kRobotPosesCsvHeader) + "\n";
-  std::string first_line;
-  for (const Station& station : stations) {
-    const Eigen::Vector3d t = station.fMe.translation();
-    const Eigen::Vector4d q = QuaternionWxyz(station.fMe.linear());
-    char line[256];
-    std::snprintf(line, sizeof(line), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t.x(), t.y(),
-                  t.z(), q[0], q[1], q[2], q[3]);
-    text += line;
-    if (first_line.empty()) first_line = line;
-  }
-  const std::vector<Eigen::Isometry3d> poses = ReadRobotPosesCsv(Csv(text));
+  std::vector<Eigen::Isometry3d> fMe;
+  for (const Station& station : stations) fMe.push_back(station.fMe);
+  WriteRobotPosesCsv(Path("robot_poses.csv"), fMe);
+  const std::string text = ReadText(Path("robot_poses.csv"));
+  EXPECT_EQ(text.substr(0, text.find('\n')), kRobotPosesCsvHeader);
+  const size_t second_line = text.find('\n') + 1;
+  const std::string first_line =
+      text.substr(second_line, text.find('\n', second_line) + 1 - second_line);
+  const std::vector<Eigen::Isometry3d> poses = ReadRobotPosesCsv(Path("robot_poses.csv"));
   ASSERT_EQ(poses.size(), stations.size());
   for (size_t i = 0; i < poses.size(); ++i) {
     EXPECT_TRUE(MatricesNear(poses[i].matrix(), stations[i].fMe.matrix(), 1e-15)) << i;
