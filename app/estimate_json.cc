@@ -72,6 +72,9 @@ nlohmann::ordered_json EstimateToJson(const calib::HandEyeEstimate& estimate,
     residuals["camera_translation_noise_sigma_m"] = Vector(sigma.head(3));
     residuals["camera_rotation_noise_sigma_rad"] = Vector(sigma.tail(3));
   }
+  if (estimate.robot_rotation_noise) {
+    residuals["robot_rotation_noise_sigma_rad"] = *estimate.robot_rotation_noise;
+  }
   json["residuals"] = residuals;
   json["decoupled"] = estimate.decoupled;
   json["method"] = estimate.method;

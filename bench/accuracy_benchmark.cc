@@ -2,7 +2,7 @@
 // maximum-likelihood estimate that knows the true noise. Writes one CSV per experiment into the
 // folder given as the only argument, and prints the targets' verdicts.
 //
-//   bench_accuracy <csv-folder> [--quick]
+//   bench_accuracy <csv-folder> [--quick] [--trials N] [--only EXPERIMENT]
 //
 // Part (a), the seed's simulations (Andreff, Espiau, Horaud, RR-3507, 3.5), error measures of 3.4:
 //   a random hand-eye transform X = cMe (roll-pitch-yaw angles ~ N(0, 1 rad), translation
@@ -24,7 +24,10 @@
 //   each peer, and the known-noise maximum-likelihood estimate on the clean stations
 //   (RefineMaximumLikelihood with known_noise_covariance = the simulator's camera noise, in the
 //   units of the measured translations),
-//   started at the truth ("oracle") and at the pipeline's answer ("oracle-from-ours").
+//   started at the truth ("oracle") and at the pipeline's answer ("oracle-from-ours"); with
+//   robot noise the oracle knows the robot's levels too (RefinementOptions::known_robot_noise).
+//   "oracle-isotropic" knows the noise levels but not their shape: one translation and one
+//   rotation variance, the means of the true ones.
 //   With an unknown common scale (sim scale 2, ScaleModel::kCommon) the peers, which have no
 //   scale model, run on the stations as reported and again at the true scale
 //   ("<peer>@true-scale"), a comparison that favours them.
@@ -46,6 +49,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -436,6 +440,7 @@ std::vector<std::string> RealisticMethodNames(bool unknown_scale) {
   }
   names.push_back("oracle");
   names.push_back("oracle-from-ours");
+  names.push_back("oracle-isotropic");
   return names;
 }
 
@@ -492,6 +497,7 @@ std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int
     covariance.topRows<3>() /= true_scale;
     covariance.leftCols<3>() /= true_scale;
     known.known_noise_covariance = covariance;
+    known.known_robot_noise = {options.robot_translation_noise_m, options.robot_rotation_noise_rad};
     known.estimate_scale = unknown_scale;
     const std::vector<Station> clean = WithoutOutliers(simulated);
     start = std::chrono::steady_clock::now();
@@ -510,6 +516,21 @@ std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int
     }
     AddRealisticError(oracle_from_ours, simulated, true_scale, unknown_scale, SecondsSince(start),
                       &errors["oracle-from-ours"]);
+
+    // The estimate that knows the true noise levels but not their shape: one translation and
+    // one rotation variance, the true ones' means, so no depth noise.
+    eyeloop::calib::RefinementOptions isotropic = known;
+    Eigen::Matrix<double, 6, 6> levels = Eigen::Matrix<double, 6, 6>::Zero();
+    levels.diagonal().head<3>().setConstant(covariance.diagonal().head<3>().mean());
+    levels.diagonal().tail<3>().setConstant(covariance.diagonal().tail<3>().mean());
+    isotropic.known_noise_covariance = levels;
+    start = std::chrono::steady_clock::now();
+    const HandEyeEstimate oracle_isotropic =
+        FromRefinement(eyeloop::calib::RefineMaximumLikelihood(
+                           clean, simulated.eMc, unknown_scale ? true_scale : 1.0, isotropic),
+                       "oracle-isotropic", unknown_scale);
+    AddRealisticError(oracle_isotropic, simulated, true_scale, unknown_scale, SecondsSince(start),
+                      &errors["oracle-isotropic"]);
   }
   return errors;
 }
@@ -618,8 +639,11 @@ std::string Status(double value, double low, double limit) {
   return low <= limit ? "missed within noise" : "MISSED";
 }
 
+std::string only_experiment;  // --only: the one realistic experiment to run, if set
+
 void RunRealisticExperiment(const std::string& folder, const std::string& experiment,
                             const std::vector<Scenario>& scenarios, int trials) {
+  if (!only_experiment.empty() && experiment != only_experiment) return;
   std::ofstream csv(folder + "/" + experiment + ".csv");
   csv << kRealisticHeader;
   std::uint32_t first_seed = 1000;
@@ -701,13 +725,42 @@ void WriteVerdicts(const std::string& folder) {
 
 }  // namespace
 
+void Usage(const char* program) {
+  std::fprintf(stderr,
+               "usage: %s <csv-folder> [--quick] [--trials N] [--only EXPERIMENT]\n"
+               "  --quick          20 draws and 30 trials per point: a smoke run\n"
+               "  --trials N       realistic trials per scenario (default 1000)\n"
+               "  --only NAME      only the realistic experiment NAME (e.g. realistic_robot_noise)\n",
+               program);
+}
+
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s <csv-folder> [--quick]\n", argv[0]);
+  if (argc < 2 || argv[1][0] == '-') {
+    Usage(argv[0]);
     return 2;
   }
   const std::string folder = argv[1];
-  const bool quick = argc > 2 && std::string(argv[2]) == "--quick";
+  bool quick = false;
+  int trials = 1000;
+  std::string& only = only_experiment;
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--quick") {
+      quick = true;
+      trials = 30;
+    } else if (arg == "--trials" && i + 1 < argc) {
+      trials = std::atoi(argv[++i]);
+      if (trials < 10) {
+        std::fprintf(stderr, "--trials: at least 10, not %s\n", argv[i]);
+        return 2;
+      }
+    } else if (arg == "--only" && i + 1 < argc) {
+      only = argv[++i];
+    } else {
+      Usage(argv[0]);
+      return 2;
+    }
+  }
   {
     std::ofstream probe(folder + "/targets.csv");
     if (!probe) {
@@ -716,14 +769,15 @@ int main(int argc, char** argv) {
     }
   }
   const int seed_draws = quick ? 20 : 100;
-  const int trials = quick ? 30 : 200;
   const auto start = std::chrono::steady_clock::now();
 
-  std::fprintf(stderr, "(a) the seed's simulations, %d draws per point\n", seed_draws);
-  RunSeedNoiseExperiment(folder, "seed_noise_large_motions", kLargeMotions, seed_draws, 1);
-  RunSeedNoiseExperiment(folder, "seed_noise_small_motions", kSmallMotions, seed_draws, 2);
-  RunSeedMotionCountExperiment(folder, "seed_small_pure_rotations", seed_draws, 3);
-  std::fprintf(stderr, "  %.1f s\n", SecondsSince(start));
+  if (only.empty()) {
+    std::fprintf(stderr, "(a) the seed's simulations, %d draws per point\n", seed_draws);
+    RunSeedNoiseExperiment(folder, "seed_noise_large_motions", kLargeMotions, seed_draws, 1);
+    RunSeedNoiseExperiment(folder, "seed_noise_small_motions", kSmallMotions, seed_draws, 2);
+    RunSeedMotionCountExperiment(folder, "seed_small_pure_rotations", seed_draws, 3);
+    std::fprintf(stderr, "  %.1f s\n", SecondsSince(start));
+  }
 
   std::fprintf(stderr, "(b) realistic stations, %d trials per point\n", trials);
   {

@@ -63,6 +63,9 @@ struct HandEyeEstimate {
   std::optional<double> station_rotation_rms;
   std::optional<double> station_translation_rms;
   std::optional<Eigen::Matrix<double, 6, 6>> noise_covariance;
+  /// The robot's rotation noise the refinement found (rad per axis, end-effector frame; 0 when
+  /// its noise model has none: refinement.h).
+  std::optional<double> robot_rotation_noise;
 
   bool IsRotationUsable() const { return observability != Observability::kUnobservable; }
   bool IsTranslationUsable() const { return observability == Observability::kFull; }

@@ -20,7 +20,7 @@ namespace {
 using Json = nlohmann::json;
 
 constexpr const char* kFormat = "eyeloop.online_handeye";
-constexpr int kVersion = 3;
+constexpr int kVersion = 4;
 
 // The shortest form that reads back to the same double (0.98, not 0.97999999999999998).
 std::string Number(double value) {
@@ -180,7 +180,9 @@ Json WindowStateJson(const StationWindowState& state) {
                       {"fMo", MatrixJson(r.fMo.matrix())},
                       {"scale", r.scale},
                       {"eMc_covariance", MatrixJson(r.eMc_covariance)},
-                      {"noise_covariance", MatrixJson(r.noise_covariance)}};
+                      {"noise_covariance", MatrixJson(r.noise_covariance)},
+                      {"robot_noise",
+                       Json::array({r.robot_noise.translation_m, r.robot_noise.rotation_rad})}};
   }
   return Json{{"stations", stations},
               {"suspects", suspects},
@@ -476,6 +478,11 @@ StationWindowState ReadWindowState(const Reader& reader, const Json& root) {
     if (!(r.scale > 0.0)) reader.Fail(r_path + ".scale", "not positive");
     r.eMc_covariance = reader.Symmetric<6>(refinement, "eMc_covariance", r_path);
     r.noise_covariance = reader.Symmetric<6>(refinement, "noise_covariance", r_path);
+    const std::vector<double> robot = reader.Reals(refinement, "robot_noise", r_path, 2);
+    if (robot.size() != 2 || robot[0] < 0.0 || robot[1] < 0.0) {
+      reader.Fail(r_path + ".robot_noise", "expected [translation_m, rotation_rad], both >= 0");
+    }
+    r.robot_noise = {robot[0], robot[1]};
   }
   return state;
 }

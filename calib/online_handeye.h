@@ -24,7 +24,7 @@
 // file, written atomically (WriteFileAtomically), so a restarted servo continues exactly where
 // it stopped. Format (version 3; version 2 had no station window, version 1 one keyframe and no
 // pending one), every matrix a list of rows:
-//   {"format": "eyeloop.online_handeye", "version": 3,
+//   {"format": "eyeloop.online_handeye", "version": 4,
 //    "options": {"scale": "metric"|"common"|"per_motion", "determinacy_factor",
 //                "forgetting": "none"|"exponential"|"directional", "forgetting_factor",
 //                "noise_window", "max_rotation_sigma_rad", "max_translation_sigma_m",
@@ -43,7 +43,8 @@
 //                  "normalized_differences": [oldest ... newest]},
 //    "window": {"stations": [keyframe ...], "suspects": [keyframe ...], "changes",
 //               "refinement": null | {"stations", "eMc" 4x4, "fMo" 4x4, "scale",
-//                                     "eMc_covariance" 6x6, "noise_covariance" 6x6}}}
+//                                     "eMc_covariance" 6x6, "noise_covariance" 6x6,
+//                                     "robot_noise": [translation_m, rotation_rad]}}}
 // Numbers are written in the shortest form that reads back to the same double, so a restored
 // updater continues bit for bit.
 #pragma once

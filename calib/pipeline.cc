@@ -88,9 +88,7 @@ std::vector<int> Complement(int count, const std::vector<int>& excluded) {
 
 // Stations whose refined residual is far out, as indices into `inliers`.
 std::vector<int> FarResiduals(const RefinementResult& refined) {
-  const Eigen::Matrix<double, 6, 6> information = refined.noise_covariance.inverse();
-  std::vector<double> distances;
-  for (const auto& r : refined.residuals) distances.push_back(r.dot(information * r));
+  const std::vector<double>& distances = refined.squared_mahalanobis;
   std::vector<double> sorted = distances;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double limit = std::max(kChiSquare6At999, 4.5 * sorted[sorted.size() / 2]);
@@ -166,6 +164,7 @@ HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOp
       estimate.has_fMo = true;
       estimate.covariance = refined.eMc_covariance;
       estimate.noise_covariance = refined.noise_covariance;
+      estimate.robot_rotation_noise = refined.robot_noise.rotation_rad;
       if (options.scale == ScaleModel::kCommon) estimate.scale = refined.scale;
       double rotation = 0.0, translation = 0.0;
       for (const auto& r : refined.residuals) {

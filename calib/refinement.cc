@@ -55,11 +55,15 @@ Vector6d Residual(const Station& station, const State& state, JacobianRow* jacob
   return r;
 }
 
-double Cost(const std::vector<Station>& stations, const State& state, const Matrix6d& information) {
+// The information (inverse covariance) of each station's residual.
+using Informations = std::vector<Matrix6d>;
+
+double Cost(const std::vector<Station>& stations, const State& state,
+            const Informations& information) {
   double cost = 0.0;
-  for (const Station& station : stations) {
-    const Vector6d r = Residual(station, state, nullptr);
-    cost += r.dot(information * r);
+  for (size_t i = 0; i < stations.size(); ++i) {
+    const Vector6d r = Residual(stations[i], state, nullptr);
+    cost += r.dot(information[i] * r);
   }
   return cost;
 }
@@ -74,30 +78,104 @@ State Update(const State& state, const ParameterVector& delta) {
   return next;
 }
 
-// Residual covariance from the residuals, with the parameters' share of the degrees of freedom
-// removed. Tiny floors keep exact data invertible.
+Matrix6d RobotNoiseMapAt(const Station& station, const State& state) {
+  const Eigen::Matrix3d R_ce = state.eMc.linear().transpose();
+  const Eigen::Vector3d t_ce = -(R_ce * state.eMc.translation());
+  const Eigen::Matrix3d R_ef = station.fMe.linear().transpose();
+  const Eigen::Vector3d t_co =
+      R_ce * (R_ef * (state.fMo.translation() - station.fMe.translation()) -
+              state.eMc.translation());
+  const double inverse_scale = 1.0 / state.scale;
+  Matrix6d G = Matrix6d::Zero();
+  G.topLeftCorner<3, 3>() = inverse_scale * R_ce;
+  G.topRightCorner<3, 3>() = inverse_scale * Skew(t_ce - t_co) * R_ce;
+  G.bottomRightCorner<3, 3>() = R_ce;
+  return G;
+}
+
+// The camera part of the noise and the robot's variances (translation, rotation; m^2, rad^2).
+struct Noise {
+  Matrix6d camera = Matrix6d::Zero();
+  double robot_translation = 0.0;
+  double robot_rotation = 0.0;
+};
+
+Matrix6d CovarianceOf(const Matrix6d& G, const Noise& noise) {
+  Matrix6d covariance = noise.camera;
+  if (noise.robot_translation > 0.0) {
+    covariance.noalias() +=
+        noise.robot_translation * G.leftCols<3>() * G.leftCols<3>().transpose();
+  }
+  if (noise.robot_rotation > 0.0) {
+    covariance.noalias() += noise.robot_rotation * G.rightCols<3>() * G.rightCols<3>().transpose();
+  }
+  return covariance;
+}
+
+Informations InformationsOf(const std::vector<Station>& stations, const State& state,
+                            const Noise& noise) {
+  if (noise.robot_translation <= 0.0 && noise.robot_rotation <= 0.0) {
+    return Informations(stations.size(), noise.camera.inverse());
+  }
+  Informations information;
+  information.reserve(stations.size());
+  for (const Station& station : stations) {
+    information.push_back(CovarianceOf(RobotNoiseMapAt(station, state), noise).inverse());
+  }
+  return information;
+}
+
+// Trigamma psi'(x), x > 0: the variance of log(chi^2_d / d) is psi'(d / 2).
+double Trigamma(double x) {
+  double sum = 0.0;
+  for (; x < 6.0; x += 1.0) sum += 1.0 / (x * x);
+  const double inverse = 1.0 / x, inverse2 = inverse * inverse;
+  return sum + inverse + 0.5 * inverse2 +
+         inverse * inverse2 * (1.0 / 6.0 - inverse2 * (1.0 / 30.0 - inverse2 / 42.0));
+}
+
+// The six variances (translation, rotation), each estimated from `effective` residuals, pulled
+// towards their group's mean so that a few stations do not give wild weights.
+//  - Translation: depth noise is several times the lateral one in any monocular pose, a
+//    difference that a few stations cannot measure but that pooling would throw away; so each
+//    variance is only shrunk with the weight of one residual towards the mean.
+//  - Rotation: the axes differ less, so the three are pooled as far as the data cannot tell
+//    them apart, by empirical Bayes. On the log scale each estimate scatters with variance
+//    sigma^2 = psi'(effective / 2) about its true value, the true values about theirs with tau^2,
+//    estimated by moments from the spread S of the three logs (E S = 2 (sigma^2 + tau^2)). Each
+//    estimate keeps the share tau^2 / (sigma^2 + tau^2) of its distance from the mean: pooled
+//    when the axes look alike (few stations, or equal noise), left apart when they clearly differ.
+Vector6d ShrinkTowardsGroupMeans(Vector6d variances, double effective) {
+  auto translation = variances.head<3>();
+  const double translation_mean = translation.mean();
+  translation = ((effective * translation.array() + translation_mean) / (effective + 1.0)).matrix();
+
+  auto rotation = variances.tail<3>();
+  const double rotation_mean = rotation.mean();
+  if (rotation_mean > 0.0 && rotation.minCoeff() > 0.0) {
+    const Eigen::Array3d log_ratio = (rotation.array() / rotation_mean).log();
+    const double spread = (log_ratio - log_ratio.mean()).square().sum();
+    const double sigma2 = Trigamma(0.5 * effective);
+    const double keep = spread > 0.0 ? std::max(0.0, 1.0 - 2.0 * sigma2 / spread) : 0.0;
+    rotation = (rotation_mean * (keep * log_ratio).exp()).matrix();
+  }
+  return variances;
+}
+
+// Tiny floors keep exact data invertible.
+constexpr double kVarianceFloor = 1e-24;
+
+// The number of residuals per component, with the parameters' share of the degrees of freedom
+// removed.
+double EffectiveCount(size_t residuals, int parameters) {
+  return std::max(1.0, static_cast<double>(residuals) - parameters / 6.0);
+}
+
+// Residual covariance from the residuals (camera part only).
 Matrix6d EstimateNoise(const std::vector<Vector6d>& residuals, int parameters, NoiseModel model) {
-  const double n = static_cast<double>(residuals.size());
-  const double effective = std::max(1.0, n - parameters / 6.0);
+  const double effective = EffectiveCount(residuals.size(), parameters);
   Matrix6d covariance = Matrix6d::Zero();
-  if (model == NoiseModel::kFullCovariance || model == NoiseModel::kDiagonal) {
-    for (const Vector6d& r : residuals) covariance += r * r.transpose();
-    covariance /= effective;
-    if (model == NoiseModel::kDiagonal) {
-      // Each variance is shrunk towards its group's mean (translation, rotation) with the weight
-      // of kPriorResiduals residuals, so that few stations do not give wild variances.
-      constexpr double kPriorResiduals = 1.0;
-      Vector6d variances = covariance.diagonal();
-      for (int group = 0; group < 2; ++group) {
-        const double mean = variances.segment<3>(3 * group).mean();
-        for (int j = 0; j < 3; ++j) {
-          double& v = variances(3 * group + j);
-          v = (effective * v + kPriorResiduals * mean) / (effective + kPriorResiduals);
-        }
-      }
-      covariance = Matrix6d(variances.asDiagonal());
-    }
-  } else {
+  if (model == NoiseModel::kTwoVariances) {
     double translation = 0.0, rotation = 0.0;
     for (const Vector6d& r : residuals) {
       translation += r.head<3>().squaredNorm();
@@ -105,10 +183,55 @@ Matrix6d EstimateNoise(const std::vector<Vector6d>& residuals, int parameters, N
     }
     covariance.topLeftCorner<3, 3>().diagonal().setConstant(translation / (3.0 * effective));
     covariance.bottomRightCorner<3, 3>().diagonal().setConstant(rotation / (3.0 * effective));
+  } else {
+    for (const Vector6d& r : residuals) covariance += r * r.transpose();
+    covariance /= effective;
+    if (model != NoiseModel::kFullCovariance) {
+      covariance = Matrix6d(ShrinkTowardsGroupMeans(covariance.diagonal(), effective).asDiagonal());
+    }
   }
-  constexpr double kFloor = 1e-24;
-  covariance.diagonal().array() += kFloor;
+  covariance.diagonal().array() += kVarianceFloor;
   return covariance;
+}
+
+// kCameraAndRobot: r_i = a_i + B_i w_i with a_i ~ N(0, D), D diagonal (the camera), and
+// w_i ~ N(0, s I3) the robot's rotation noise, B_i the rotation columns of RobotNoiseMap.
+// Maximum likelihood of (D, s) by expectation-maximisation, from `start`.
+Noise EstimateCameraAndRobotNoise(const std::vector<Vector6d>& residuals,
+                                  const std::vector<Matrix6d>& maps, int parameters,
+                                  const Noise& start) {
+  const double effective = EffectiveCount(residuals.size(), parameters);
+  Vector6d D = start.camera.diagonal();
+  double s = std::max(start.robot_rotation, 0.25 * D.tail<3>().mean());
+  constexpr int kMaxIterations = 200;
+  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+    const Vector6d D_inverse = D.cwiseInverse();
+    Vector6d camera_sum = Vector6d::Zero();
+    double robot_sum = 0.0;
+    for (size_t i = 0; i < residuals.size(); ++i) {
+      const Eigen::Matrix<double, 6, 3> B = maps[i].rightCols<3>();
+      const Eigen::Matrix<double, 3, 6> BtDi = B.transpose() * D_inverse.asDiagonal();
+      Eigen::Matrix3d A = BtDi * B;
+      A.diagonal().array() += 1.0 / s;
+      const Eigen::Matrix3d P = A.inverse();  // posterior covariance of w_i
+      const Eigen::Vector3d m = P * (BtDi * residuals[i]);
+      robot_sum += m.squaredNorm() + P.trace();
+      camera_sum += (residuals[i] - B * m).cwiseAbs2() + (B * P * B.transpose()).diagonal();
+    }
+    const Vector6d next_D =
+        (ShrinkTowardsGroupMeans(camera_sum / effective, effective).array() + kVarianceFloor)
+            .matrix();
+    const double next_s = robot_sum / (3.0 * effective) + kVarianceFloor;
+    const double change = std::max((next_D - D).cwiseQuotient(D).cwiseAbs().maxCoeff(),
+                                   std::abs(next_s - s) / (s + 1e-6 * D.tail<3>().mean()));
+    D = next_D;
+    s = next_s;
+    if (change < 1e-5) break;
+  }
+  Noise noise;
+  noise.camera = Matrix6d(D.asDiagonal());
+  noise.robot_rotation = s;
+  return noise;
 }
 
 }  // namespace
@@ -132,6 +255,21 @@ Eigen::Isometry3d ChordalMean(const std::vector<Eigen::Isometry3d>& poses) {
   return mean;
 }
 
+Eigen::Matrix<double, 6, 6> RobotNoiseMap(const Station& station, const Eigen::Isometry3d& eMc,
+                                          const Eigen::Isometry3d& fMo, double scale) {
+  return RobotNoiseMapAt(station, State{eMc, fMo, scale});
+}
+
+Eigen::Matrix<double, 6, 6> ResidualCovariance(const Station& station,
+                                               const Eigen::Isometry3d& eMc,
+                                               const Eigen::Isometry3d& fMo, double scale,
+                                               const Eigen::Matrix<double, 6, 6>& camera_noise,
+                                               const RobotNoise& robot_noise) {
+  const Noise noise{camera_noise, robot_noise.translation_m * robot_noise.translation_m,
+                    robot_noise.rotation_rad * robot_noise.rotation_rad};
+  return CovarianceOf(RobotNoiseMap(station, eMc, fMo, scale), noise);
+}
+
 RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
                                          const Eigen::Isometry3d& initial_eMc, double initial_scale,
                                          const RefinementOptions& options) {
@@ -152,8 +290,9 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     state.fMo = ChordalMean(fMo_samples);
   }
   const NoiseModel model = options.noise_model != NoiseModel::kAuto ? options.noise_model
-                           : stations.size() >= 100                 ? NoiseModel::kFullCovariance
-                                                                    : NoiseModel::kDiagonal;
+                           : stations.size() >= 100 ? NoiseModel::kFullCovariance
+                           : stations.size() >= 10  ? NoiseModel::kCameraAndRobot
+                                                    : NoiseModel::kDiagonal;
 
   std::vector<Vector6d> residuals(stations.size());
   const auto compute_residuals = [&] {
@@ -161,26 +300,38 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
       residuals[i] = Residual(stations[i], state, nullptr);
   };
   compute_residuals();
-  Matrix6d noise = options.known_noise_covariance
-                       ? *options.known_noise_covariance
-                       : EstimateNoise(residuals, parameters, NoiseModel::kTwoVariances);
+  const bool known = options.known_noise_covariance.has_value();
+  Noise noise;
+  if (known) {
+    noise.camera = *options.known_noise_covariance;
+    noise.robot_translation =
+        options.known_robot_noise.translation_m * options.known_robot_noise.translation_m;
+    noise.robot_rotation =
+        options.known_robot_noise.rotation_rad * options.known_robot_noise.rotation_rad;
+  } else {
+    noise.camera = EstimateNoise(residuals, parameters, NoiseModel::kTwoVariances);
+  }
+  const bool robot_known = known && (noise.robot_translation > 0.0 || noise.robot_rotation > 0.0);
   NormalMatrix H;
   ParameterVector g;
   JacobianRow J;
+  // Known noise needs one round, or a few when the robot's part moves with the state (the
+  // lever arms of RobotNoiseMap).
   const int rounds =
-      options.known_noise_covariance ? 1 : std::max(1, options.noise_estimation_rounds);
+      known ? (robot_known ? 3 : 1) : std::max(1, options.noise_estimation_rounds);
   bool converged = false;
+  Informations information;
   for (int round = 0; round < rounds; ++round) {
-    const Matrix6d information = noise.inverse();
+    information = InformationsOf(stations, state, noise);
     double cost = Cost(stations, state, information);
     converged = false;
     for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
       ++result.iterations;
       H.setZero();
       g.setZero();
-      for (const Station& station : stations) {
-        const Vector6d r = Residual(station, state, &J);
-        const Eigen::Matrix<double, kMaxParameters, 6> JtW = J.transpose() * information;
+      for (size_t i = 0; i < stations.size(); ++i) {
+        const Vector6d r = Residual(stations[i], state, &J);
+        const Eigen::Matrix<double, kMaxParameters, 6> JtW = J.transpose() * information[i];
         H.noalias() += JtW.lazyProduct(J);
         g.noalias() += JtW * r;
       }
@@ -211,26 +362,43 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
       }
     }
     compute_residuals();
-    if (options.known_noise_covariance) break;
-    const Matrix6d previous = noise;
-    noise = EstimateNoise(residuals, parameters, model);
+    if (known) continue;
+    const Noise previous = noise;
+    if (model == NoiseModel::kCameraAndRobot) {
+      std::vector<Matrix6d> maps;
+      maps.reserve(stations.size());
+      for (const Station& station : stations) maps.push_back(RobotNoiseMapAt(station, state));
+      Noise start = noise;
+      if (round == 0) start.camera = EstimateNoise(residuals, parameters, NoiseModel::kDiagonal);
+      noise = EstimateCameraAndRobotNoise(residuals, maps, parameters, start);
+    } else {
+      noise.camera = EstimateNoise(residuals, parameters, model);
+    }
     // Another round changes little once the noise estimate has settled.
-    if (((noise - previous).diagonal().cwiseQuotient(previous.diagonal())).cwiseAbs().maxCoeff() <
-        0.01)
-      break;
+    const double change =
+        std::max(((noise.camera - previous.camera).diagonal().cwiseQuotient(
+                      previous.camera.diagonal()))
+                     .cwiseAbs()
+                     .maxCoeff(),
+                 std::abs(noise.robot_rotation - previous.robot_rotation) /
+                     (previous.robot_rotation + 0.01 * noise.camera.diagonal().tail<3>().mean()));
+    if (change < 0.01) break;
   }
 
   // Covariance from the Gauss-Newton information at the solution and the final noise estimate.
-  const Matrix6d information = noise.inverse();
+  information = InformationsOf(stations, state, noise);
   H.setZero();
-  for (const Station& station : stations) {
-    Residual(station, state, &J);
-    H.noalias() += (J.transpose() * information).lazyProduct(J);
+  result.squared_mahalanobis.resize(stations.size());
+  for (size_t i = 0; i < stations.size(); ++i) {
+    Residual(stations[i], state, &J);
+    H.noalias() += (J.transpose() * information[i]).lazyProduct(J);
+    result.squared_mahalanobis[i] = residuals[i].dot(information[i] * residuals[i]);
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
       H.topLeftCorner(parameters, parameters));
   if (eigen.eigenvalues()(0) <= 1e-12 * eigen.eigenvalues().maxCoeff()) {
     result.message = "the stations do not determine eMc and fMo (singular information matrix)";
+    result.squared_mahalanobis.clear();
     return result;
   }
   const Eigen::MatrixXd covariance = eigen.eigenvectors() *
@@ -242,7 +410,9 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   result.fMo = state.fMo;
   result.scale = state.scale;
   result.eMc_covariance = covariance.topLeftCorner<6, 6>();
-  result.noise_covariance = noise;
+  result.noise_covariance = noise.camera;
+  result.robot_noise.translation_m = std::sqrt(noise.robot_translation);
+  result.robot_noise.rotation_rad = std::sqrt(noise.robot_rotation);
   result.residuals = residuals;
   return result;
 }

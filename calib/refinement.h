@@ -4,11 +4,23 @@
 // zero-mean Gaussian noise on (translation, rotation) in the camera frame:
 //   r_t = t_pred / scale - t_meas                      (units of t_meas: m when metric)
 //   r_R = log(R_pred * R_meas^T)                       (rad, rotation vector)
-// The 6x6 covariance of (r_t, r_R) is estimated from the data themselves (alternating with the
-// pose estimate), so no noise level is hand-set: six variances (depth noise is typically several
-// times the lateral one), each shrunk towards its group's mean so that a few stations still give
-// sane weights, and the full 6x6 covariance (correlated translation and rotation) once there are
-// enough stations to estimate it. Robot noise maps into the same residuals.
+// The covariance of (r_t, r_R) is estimated from the data themselves (alternating with the pose
+// estimate), so no noise level is hand-set: six camera variances (depth noise is typically
+// several times the lateral one), each shrunk towards its group's mean so that a few stations
+// still give sane weights; with enough stations, the robot's own pose noise too; with many, the
+// full 6x6 covariance.
+//
+// Robot noise: fMe_meas = fMe * exp(xi), xi = (translation, rotation) in the end-effector frame,
+// isotropic. The camera then sees the target moved by exp(-Ad(cMe) xi), so station i's residual
+// gets the extra covariance G_i Sigma_xi G_i^T with
+//   G_i = [R_ce / scale, [t_ce - t_co,i]x R_ce / scale; 0, R_ce]           (RobotNoiseMap)
+// where t_co,i is the predicted target position: the end-effector's rotation noise turns the
+// target about the flange, a lever arm of the viewing distance, which couples r_t with r_R
+// differently at every station. Its translation noise adds sigma^2 I3 to r_t, which the camera's
+// translation variances already hold, so only the rotation level is estimated
+// (NoiseModel::kCameraAndRobot). Eye-to-hand stations in eye-in-hand form (ToEyeInHandForm)
+// invert the robot pose, which moves its noise to the other side: there the model is a
+// structured correlation that fits only as far as the data say (its level is estimated).
 #pragma once
 
 #include "calib/station.h"
@@ -24,11 +36,20 @@ namespace eyeloop::calib {
 
 /// How the residual covariance is estimated.
 enum class NoiseModel {
-  kAuto,            ///< kDiagonal below 100 stations, kFullCovariance from 100 on (21
-                    ///< unknowns need many residuals before they beat six)
+  kAuto,            ///< kDiagonal below 10 stations, kCameraAndRobot from 10, kFullCovariance
+                    ///< from 100 on (its 21 unknowns need many residuals before they beat
+                    ///< seven); docs/accuracy.md has the measurements behind the switches
   kTwoVariances,    ///< sigma_t^2 I3 and sigma_R^2 I3
   kDiagonal,        ///< six variances: depth noise differs from lateral noise
+  kCameraAndRobot,  ///< kDiagonal plus the robot's rotation noise (header comment): seven
+                    ///< unknowns, the per-station coupling of r_t and r_R included
   kFullCovariance,  ///< 21 unknowns: correlated translation and rotation noise too
+};
+
+/// Robot pose noise (header comment): standard deviations per axis, end-effector frame.
+struct RobotNoise {
+  double translation_m = 0.0;
+  double rotation_rad = 0.0;
 };
 
 struct RefinementOptions {
@@ -37,6 +58,9 @@ struct RefinementOptions {
   /// translations, rotation) is this, not estimated: the estimate that "knows the true noise",
   /// used by the accuracy benchmark.
   std::optional<Eigen::Matrix<double, 6, 6>> known_noise_covariance;
+  /// With known_noise_covariance: the robot's noise, also known (the estimate that knows all the
+  /// noise). Ignored otherwise.
+  RobotNoise known_robot_noise;
   bool estimate_scale = false;  ///< one common scale on the camera translations (seed 4.3)
   int max_iterations = 30;
   int noise_estimation_rounds = 3;
@@ -52,10 +76,15 @@ struct RefinementResult {
   /// Covariance of eMc's (translation, rotation), both in the end-effector frame
   /// (t = t_est + dt, R = exp([dtheta]x) R_est).
   Eigen::Matrix<double, 6, 6> eMc_covariance = Eigen::Matrix<double, 6, 6>::Zero();
-  /// The estimated (or given) residual covariance, camera frame, (translation, rotation).
+  /// The estimated (or given) camera part of the residual covariance, camera frame,
+  /// (translation, rotation).
   Eigen::Matrix<double, 6, 6> noise_covariance = Eigen::Matrix<double, 6, 6>::Zero();
-  /// Per-station residuals (r_t, r_R) at the solution.
+  /// The robot's part (zero unless kCameraAndRobot found some, or it was given).
+  RobotNoise robot_noise;
+  /// Per-station residuals (r_t, r_R) at the solution, and r^T S_i^-1 r under each station's
+  /// residual covariance S_i (ResidualCovariance).
   std::vector<Eigen::Matrix<double, 6, 1>> residuals;
+  std::vector<double> squared_mahalanobis;
 };
 
 /// Refines eMc and fMo from an initial eMc (e.g. the linear one). fMo is initialised as the
@@ -70,6 +99,17 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
 /// (header comment): camera frame, r_t in the units of the measured translations, r_R in rad.
 Eigen::Matrix<double, 6, 1> PoseResidual(const Station& station, const Eigen::Isometry3d& eMc,
                                          const Eigen::Isometry3d& fMo, double scale = 1.0);
+
+/// d(residual) / d(robot noise xi) of one station (header comment), 6x6.
+Eigen::Matrix<double, 6, 6> RobotNoiseMap(const Station& station, const Eigen::Isometry3d& eMc,
+                                          const Eigen::Isometry3d& fMo, double scale = 1.0);
+
+/// A station's residual covariance: camera part plus G_i diag(sigma_t^2 I3, sigma_R^2 I3) G_i^T.
+Eigen::Matrix<double, 6, 6> ResidualCovariance(const Station& station,
+                                               const Eigen::Isometry3d& eMc,
+                                               const Eigen::Isometry3d& fMo, double scale,
+                                               const Eigen::Matrix<double, 6, 6>& camera_noise,
+                                               const RobotNoise& robot_noise);
 
 /// The chordal mean of rigid transforms: mean translation, and the rotation nearest to the mean
 /// rotation matrix.

@@ -71,7 +71,10 @@ double StationWindow::Distance(const Station& station) const {
   if (!refinement_.valid) return 0.0;
   const Eigen::Matrix<double, 6, 1> r =
       PoseResidual(station, refinement_.eMc, refinement_.fMo, refinement_.scale);
-  return r.dot(refinement_.noise_covariance.ldlt().solve(r));
+  return r.dot(ResidualCovariance(station, refinement_.eMc, refinement_.fMo, refinement_.scale,
+                                  refinement_.noise_covariance, refinement_.robot_noise)
+                   .ldlt()
+                   .solve(r));
 }
 
 bool StationWindow::Contains(std::int64_t index) const {
@@ -154,6 +157,7 @@ void StationWindow::Refine(const Eigen::Isometry3d& initial_eMc, double initial_
   refinement_.scale = result.scale;
   refinement_.eMc_covariance = result.eMc_covariance;
   refinement_.noise_covariance = result.noise_covariance;
+  refinement_.robot_noise = result.robot_noise;
 }
 
 }  // namespace eyeloop::calib

@@ -60,9 +60,10 @@ struct WindowRefinement {
   Eigen::Isometry3d fMo = Eigen::Isometry3d::Identity();
   double scale = 1.0;  ///< the camera translations' common scale (1 when metric)
   /// RefinementResult's eMc_covariance (translation, rotation; end-effector frame) and
-  /// noise_covariance (the residuals', camera frame).
+  /// noise_covariance (the residuals' camera part, camera frame).
   Eigen::Matrix<double, 6, 6> eMc_covariance = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 6> noise_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  RobotNoise robot_noise;  ///< RefinementResult's robot_noise
   /// One-sigma bounds: the square roots of the largest eigenvalues of eMc_covariance's
   /// rotation (rad) and translation (m) blocks.
   double RotationSigma() const;

@@ -13,7 +13,6 @@ namespace eyeloop::calib {
 namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 // V(w) of SE(3)'s exponential: t = V(w) v for the twist (v, w) of unit time.
 Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& w) {
@@ -48,18 +47,19 @@ class Profile {
     return RefineMaximumLikelihood(StationsAt(offset_s), initial_eMc);
   }
 
-  // sum r^T S^-1 r at the refinement's solution with S = `noise` held fixed; +inf when the
-  // refinement has no solution.
-  double Cost(double offset_s, const Eigen::Isometry3d& initial_eMc, const Matrix6d& noise) {
+  // sum r^T S_i^-1 r at the refinement's solution with the noise of `noise` (its camera and
+  // robot parts) held fixed; +inf when the refinement has no solution.
+  double Cost(double offset_s, const Eigen::Isometry3d& initial_eMc,
+              const RefinementResult& noise) {
     ++evaluations_;
     RefinementOptions options;
-    options.known_noise_covariance = noise;
+    options.known_noise_covariance = noise.noise_covariance;
+    options.known_robot_noise = noise.robot_noise;
     const RefinementResult result =
         RefineMaximumLikelihood(StationsAt(offset_s), initial_eMc, 1.0, options);
-    if (result.residuals.empty()) return std::numeric_limits<double>::infinity();
-    const Matrix6d information = noise.inverse();
+    if (result.squared_mahalanobis.empty()) return std::numeric_limits<double>::infinity();
     double cost = 0.0;
-    for (const Vector6d& r : result.residuals) cost += r.dot(information * r);
+    for (double d : result.squared_mahalanobis) cost += d;
     return cost;
   }
 
@@ -185,7 +185,7 @@ TimeOffsetEstimate EstimateTimeOffset(const StationsAtOffset& stations_at,
   double best_cost = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) {
     const double cost =
-        profile.Cost(-options.range_s + i * step, start_eMc, at_zero.noise_covariance);
+        profile.Cost(-options.range_s + i * step, start_eMc, at_zero);
     if (cost < best_cost) {
       best_cost = cost;
       best = i;
@@ -205,13 +205,13 @@ TimeOffsetEstimate EstimateTimeOffset(const StationsAtOffset& stations_at,
   // Golden section within the grid's best cell, twice, each time with the noise re-estimated
   // at the current best offset (the noise at offset 0 includes the offset's own errors).
   double offset = -options.range_s + best * step;
-  Matrix6d noise = at_zero.noise_covariance;
+  RefinementResult noise = at_zero;
   for (int pass = 0; pass < 2; ++pass) {
     const RefinementResult here = profile.Refine(offset, start_eMc);
     if (here.residuals.empty()) {
       return Undetermined(estimate, "no refinement at " + Seconds(offset), profile);
     }
-    noise = here.noise_covariance;
+    noise = here;
     const auto cost = [&](double d) { return profile.Cost(d, start_eMc, noise); };
     offset = GoldenSection(cost, offset - step, offset + step, options.tolerance_s);
   }

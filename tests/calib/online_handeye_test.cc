@@ -650,8 +650,8 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   edited["format"] = "something.else";
   expect_refused("format.json", edited.dump(), "format");
   edited = good;
-  edited["version"] = 2;
-  expect_refused("version.json", edited.dump(), "version: 2 is not supported (expected 3)");
+  edited["version"] = 3;
+  expect_refused("version.json", edited.dump(), "version: 3 is not supported (expected 4)");
   edited = good;
   edited["system"]["translation_gram"].erase(0);
   expect_refused("rows.json", edited.dump(), "system.translation_gram: expected 13 rows");

@@ -77,7 +77,7 @@ class RefinementTest : public test::StationFixture {
 };
 
 TEST_F(RefinementTest, ExactStationsRecoverTheTruthFromAPerturbedStart) {
-  for (int count : {3, 5, 10, 50}) {  // each noise model of kAuto
+  for (int count : {3, 5, 10, 50, 120}) {  // each noise model of kAuto
     const std::vector<Station> stations = RandomStations(count);
     const RefinementResult result =
         RefineMaximumLikelihood(stations, Perturbed(eMc_, 2.0 * kDegree, 0.01));
@@ -201,8 +201,8 @@ TEST(RefinementNoiseTest, EstimatedNoiseIsNearlyAsAccurateAsKnownNoise) {
   EXPECT_LT(Median(known_distance), 2e-3);
 }
 
-// kAuto estimates the full 6x6 covariance from 40 stations on. A variance estimated from N
-// residuals has a relative standard deviation of sqrt(2 / N): 23% at 40 stations, so a factor
+// kAuto's noise estimate, from 40 stations on. A variance estimated from N residuals has a
+// relative standard deviation of sqrt(2 / N): 23% at 40 stations, so a factor
 // 1.5 on a single trial is only a 2-sigma bound there (seeds 5 and 8 give ratios of 0.60 and
 // 0.57). Hence: unbiased on average at 40 and 80 stations, and within a factor 1.5 on every
 // trial at 200 stations (a 3.3-sigma bound).
@@ -308,6 +308,117 @@ TEST(RefinementNoiseTest, CommonScaleIsUnbiasedWithManyStations) {
   }
   EXPECT_NEAR(relative_error_sum / kTrials, 0.0, 1e-3)
       << "the scale estimate is biased (see the comment above the test)";
+}
+
+// RobotNoiseMap is the derivative of the residual with respect to robot pose noise
+// fMe_meas = fMe * exp(xi), xi = (translation, rotation) in the end-effector frame.
+TEST(RobotNoiseMapTest, IsTheResidualsDerivativeWithRespectToTheRobotsPoseNoise) {
+  // Exact stations: the residual is zero there, where its derivative is G exactly.
+  sim::StationSimulationOptions exact = Simulation(5, 3);
+  exact.camera_translation_noise_m = 0.0;
+  exact.camera_rotation_noise_rad = 0.0;
+  const sim::SimulatedStations simulated = sim::SimulateStations(exact);
+  for (double scale : {1.0, 2.5}) {
+    for (const Station& measured : simulated.stations) {
+      Station station = measured;
+      station.cMo.translation() /= scale;
+      const Matrix6d G = RobotNoiseMap(station, simulated.eMc, simulated.fMo, scale);
+      constexpr double kStep = 1e-6;
+      for (int k = 0; k < 6; ++k) {
+        Station moved = station;
+        Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
+        if (k < 3) {
+          noise.translation()(k) = kStep;
+        } else {
+          noise.linear() = Eigen::AngleAxisd(kStep, Eigen::Vector3d::Unit(k - 3)).toRotationMatrix();
+        }
+        moved.fMe = station.fMe * noise;
+        const Vector6d difference =
+            (PoseResidual(moved, simulated.eMc, simulated.fMo, scale) -
+             PoseResidual(station, simulated.eMc, simulated.fMo, scale)) /
+            kStep;
+        // Only the sign is a convention: the covariance G S G^T does not see it.
+        EXPECT_TRUE(MatricesNear(-difference, G.col(k), 1e-6))
+            << "scale " << scale << ", column " << k << ": " << difference.transpose() << " vs "
+            << G.col(k).transpose();
+      }
+    }
+  }
+}
+
+sim::StationSimulationOptions WithRobotNoise(int station_count, std::uint32_t seed,
+                                             double rotation_rad) {
+  sim::StationSimulationOptions options = Simulation(station_count, seed);
+  options.robot_rotation_noise_rad = rotation_rad;
+  options.robot_translation_noise_m = rotation_rad;  // 1 mm per mrad
+  return options;
+}
+
+// kCameraAndRobot finds the robot's rotation noise from the coupling of r_t and r_R it makes,
+// and finds none where there is none. The robot's translation noise is isotropic, so it is
+// counted in the camera's translation variances.
+TEST(RefinementNoiseTest, CameraAndRobotModelFindsTheRobotsRotationNoise) {
+  RefinementOptions options;
+  options.noise_model = NoiseModel::kCameraAndRobot;
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    for (double robot_rad : {0.0, 1e-3}) {
+      const sim::SimulatedStations simulated =
+          sim::SimulateStations(WithRobotNoise(200, seed, robot_rad));
+      const RefinementResult result =
+          RefineMaximumLikelihood(simulated.stations, simulated.eMc, 1.0, options);
+      ASSERT_TRUE(result.converged) << result.message;
+      // 600 rotation residuals: the level is found to within 5 % here (seeds 1-5). With none,
+      // the variance sits on its boundary and what is found (0.24-0.33 mrad) stays under a fifth
+      // of the camera's rotation variance.
+      if (robot_rad > 0.0) {
+        EXPECT_TRUE(WithinFactor(result.robot_noise.rotation_rad, robot_rad, 1.2))
+            << "seed " << seed;
+      } else {
+        EXPECT_LT(result.robot_noise.rotation_rad, 0.45e-3) << "seed " << seed;
+      }
+      // A variance from 200 residuals scatters by 10 %; seed 4 drew depth noise whose mean
+      // square at the truth is 0.69 of the nominal one, hence the factor 1.6.
+      Vector6d camera = simulated.camera_noise_covariance.diagonal();
+      camera.head<3>().array() += robot_rad * robot_rad;
+      for (int j = 0; j < 6; ++j) {
+        EXPECT_TRUE(WithinFactor(result.noise_covariance(j, j), camera(j), 1.6))
+            << "seed " << seed << ", robot noise " << robot_rad << ", variance " << j;
+      }
+      ASSERT_EQ(result.squared_mahalanobis.size(), simulated.stations.size());
+      double mean = 0.0;
+      for (double d : result.squared_mahalanobis) mean += d / result.squared_mahalanobis.size();
+      // 6 per station, less the 12 parameters' share.
+      EXPECT_NEAR(mean, 6.0 * (1.0 - 12.0 / (6.0 * 200)), 0.6) << "seed " << seed;
+    }
+  }
+}
+
+// With robot noise, modelling it brings the estimate to the one that knows every noise level.
+TEST(RefinementNoiseTest, CameraAndRobotModelIsNearlyAsAccurateAsKnownNoise) {
+  std::vector<double> estimated_angle, estimated_distance, known_angle, known_distance;
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    const sim::SimulatedStations simulated =
+        sim::SimulateStations(WithRobotNoise(20, 500 + seed, 1e-3));
+    RefinementOptions model;
+    model.noise_model = NoiseModel::kCameraAndRobot;
+    const RefinementResult estimated =
+        RefineMaximumLikelihood(simulated.stations, simulated.eMc, 1.0, model);
+    RefinementOptions known;
+    known.known_noise_covariance = simulated.camera_noise_covariance;
+    known.known_robot_noise = {1e-3, 1e-3};
+    const RefinementResult oracle =
+        RefineMaximumLikelihood(simulated.stations, simulated.eMc, 1.0, known);
+    ASSERT_TRUE(estimated.converged) << estimated.message;
+    ASSERT_TRUE(oracle.converged) << oracle.message;
+    EXPECT_NEAR(oracle.robot_noise.rotation_rad, 1e-3, 1e-15);
+    const Eigen::Isometry3d& truth = simulated.eMc;
+    estimated_angle.push_back(test::RotationErrorRad(estimated.eMc.linear(), truth.linear()));
+    estimated_distance.push_back((estimated.eMc.translation() - truth.translation()).norm());
+    known_angle.push_back(test::RotationErrorRad(oracle.eMc.linear(), truth.linear()));
+    known_distance.push_back((oracle.eMc.translation() - truth.translation()).norm());
+  }
+  EXPECT_LE(Median(estimated_angle), 1.15 * Median(known_angle));
+  EXPECT_LE(Median(estimated_distance), 1.15 * Median(known_distance));
 }
 
 }  // namespace
