@@ -41,6 +41,7 @@ STYLES = {
     "opencv-daniilidis": dict(color="tab:brown", linestyle=":"),
     "visp": dict(color="tab:red", linestyle="--", marker="^"),
     "oracle": dict(color="tab:gray", linestyle="-", linewidth=3, alpha=0.6),
+    "oracle-isotropic": dict(color="tab:gray", linestyle="--", linewidth=2, alpha=0.6),
 }
 
 

@@ -196,41 +196,63 @@ Matrix6d EstimateNoise(const std::vector<Vector6d>& residuals, int parameters, N
 
 // kCameraAndRobot: r_i = a_i + B_i w_i with a_i ~ N(0, D), D diagonal (the camera), and
 // w_i ~ N(0, s I3) the robot's rotation noise, B_i the rotation columns of RobotNoiseMap.
-// Maximum likelihood of (D, s) by expectation-maximisation, from `start`.
+// Maximum likelihood of (D, s) by expectation-maximisation from `start`, accelerated by SQUAREM
+// (Varadhan and Roland 2008) on the logs of the seven variances: plain EM creeps when the
+// robot's share is small.
 Noise EstimateCameraAndRobotNoise(const std::vector<Vector6d>& residuals,
                                   const std::vector<Matrix6d>& maps, int parameters,
                                   const Noise& start) {
+  using Vector7d = Eigen::Matrix<double, 7, 1>;
   const double effective = EffectiveCount(residuals.size(), parameters);
-  Vector6d D = start.camera.diagonal();
-  double s = std::max(start.robot_rotation, 0.25 * D.tail<3>().mean());
-  constexpr int kMaxIterations = 200;
-  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
-    const Vector6d D_inverse = D.cwiseInverse();
+  // One EM step on the logs of (D, s).
+  const auto step = [&](const Vector7d& log_variances) {
+    const Vector7d variances = log_variances.array().exp();
+    const Vector6d D_inverse = variances.head<6>().cwiseInverse();
     Vector6d camera_sum = Vector6d::Zero();
     double robot_sum = 0.0;
     for (size_t i = 0; i < residuals.size(); ++i) {
       const Eigen::Matrix<double, 6, 3> B = maps[i].rightCols<3>();
       const Eigen::Matrix<double, 3, 6> BtDi = B.transpose() * D_inverse.asDiagonal();
       Eigen::Matrix3d A = BtDi * B;
-      A.diagonal().array() += 1.0 / s;
+      A.diagonal().array() += 1.0 / variances(6);
       const Eigen::Matrix3d P = A.inverse();  // posterior covariance of w_i
       const Eigen::Vector3d m = P * (BtDi * residuals[i]);
       robot_sum += m.squaredNorm() + P.trace();
       camera_sum += (residuals[i] - B * m).cwiseAbs2() + (B * P * B.transpose()).diagonal();
     }
-    const Vector6d next_D =
-        (ShrinkTowardsGroupMeans(camera_sum / effective, effective).array() + kVarianceFloor)
-            .matrix();
-    const double next_s = robot_sum / (3.0 * effective) + kVarianceFloor;
-    const double change = std::max((next_D - D).cwiseQuotient(D).cwiseAbs().maxCoeff(),
-                                   std::abs(next_s - s) / (s + 1e-6 * D.tail<3>().mean()));
-    D = next_D;
-    s = next_s;
-    if (change < 1e-5) break;
+    Vector7d next;
+    next.head<6>() = ShrinkTowardsGroupMeans(camera_sum / effective, effective);
+    next(6) = robot_sum / (3.0 * effective);
+    return Vector7d((next.array() + kVarianceFloor).log());
+  };
+  Vector7d theta;
+  theta.head<6>() = start.camera.diagonal().array().log();
+  theta(6) = std::log(std::max(start.robot_rotation, 0.25 * start.camera.diagonal().tail<3>().mean()) +
+                      kVarianceFloor);
+  // The rounds of RefineMaximumLikelihood stop at a 1 % change of the noise, so 0.1 % is
+  // enough here.
+  constexpr int kMaxIterations = 50;
+  constexpr double kTolerance = 1e-3;
+  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+    const Vector7d theta1 = step(theta);
+    const Vector7d theta2 = step(theta1);
+    const Vector7d r = theta1 - theta;
+    const Vector7d v = theta2 - theta1 - r;
+    Vector7d next = theta2;
+    if (v.norm() > 0.0) {
+      const double alpha = std::min(-1.0, -r.norm() / v.norm());
+      const Vector7d extrapolated = theta - 2.0 * alpha * r + alpha * alpha * v;
+      if (extrapolated.allFinite()) next = step(extrapolated);
+    }
+    if (!next.allFinite()) next = theta2;
+    // On the logs, 1e-3 is a 0.1 % change of a variance.
+    const double change = (next - theta).cwiseAbs().maxCoeff();
+    theta = next;
+    if (change < kTolerance) break;
   }
   Noise noise;
-  noise.camera = Matrix6d(D.asDiagonal());
-  noise.robot_rotation = s;
+  noise.camera = Matrix6d(Vector6d(theta.head<6>().array().exp()).asDiagonal());
+  noise.robot_rotation = std::exp(theta(6));
   return noise;
 }
 

@@ -7,8 +7,9 @@
 // The covariance of (r_t, r_R) is estimated from the data themselves (alternating with the pose
 // estimate), so no noise level is hand-set: six camera variances (depth noise is typically
 // several times the lateral one), each shrunk towards its group's mean so that a few stations
-// still give sane weights; with enough stations, the robot's own pose noise too; with many, the
-// full 6x6 covariance.
+// still give sane weights (the rotation ones pooled as far as the data cannot tell them
+// apart); with enough stations, the robot's own pose noise too; with many, the full 6x6
+// covariance.
 //
 // Robot noise: fMe_meas = fMe * exp(xi), xi = (translation, rotation) in the end-effector frame,
 // isotropic. The camera then sees the target moved by exp(-Ad(cMe) xi), so station i's residual
