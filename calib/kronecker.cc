@@ -85,7 +85,7 @@ HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOpti
   // Accumulate the constant-size sums, solve from them (linear_system.h): the online updater
   // runs the same solve on the same sums.
   LinearSystem system;
-  for (const Motion& motion : motions) AddMotion(motion, &system);
+  AddMotions(motions, &system);
   const LinearSolution solution =
       SolveLinearSystem(system, RotationNoiseFromInvariants(motions), options);
   HandEyeEstimate estimate = solution.estimate;

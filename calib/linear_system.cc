@@ -89,6 +89,39 @@ Eigen::Matrix<double, 3, 13> TranslationRows(const Motion& motion) {
   return rows;
 }
 
+// Z^T Z for Z = TranslationRows(motion), from its blocks [I3 (x) t_B^T | I - R_A | -t_A]: about
+// 80 products instead of the 507 of the dense product (the solve time is mostly this, per
+// motion).
+Matrix13d TranslationGramOf(const Motion& motion) {
+  const Eigen::Vector3d t_B = motion.B.translation();
+  const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - motion.A.linear();
+  const Eigen::Vector3d c = -motion.A.translation();
+  const Eigen::Matrix3d t_B_outer = t_B * t_B.transpose();
+  Matrix13d gram = Matrix13d::Zero();
+  for (int r = 0; r < 3; ++r) {
+    gram.block<3, 3>(3 * r, 3 * r) = t_B_outer;
+    gram.block<3, 3>(3 * r, kTranslationOffset) = t_B * M.row(r);
+    gram.block<3, 1>(3 * r, kScaleIndex) = c(r) * t_B;
+  }
+  gram.block<3, 3>(kTranslationOffset, kTranslationOffset) = M.transpose() * M;
+  gram.block<3, 1>(kTranslationOffset, kScaleIndex) = M.transpose() * c;
+  gram(kScaleIndex, kScaleIndex) = c.squaredNorm();
+  gram.triangularView<Eigen::StrictlyLower>() = gram.transpose();
+  return gram;
+}
+
+// Z_P^T Z_P for Z_P = ProjectedTranslationRows(motion) = P Z', P = I - u u^T a projector:
+// Z'^T Z' - v v^T with v = Z'^T u, Z'^T Z' the first 12 rows and columns of `gram`.
+Matrix12d ProjectedTranslationGramOf(const Motion& motion, const Matrix13d& gram) {
+  const Eigen::Vector3d t_A = motion.A.translation();
+  if (!(t_A.norm() > 0.0)) return gram.topLeftCorner<12, 12>();
+  const Eigen::Vector3d u = t_A.normalized();
+  Vector12d v;
+  for (int r = 0; r < 3; ++r) v.segment<3>(3 * r) = u(r) * motion.B.translation();
+  v.tail<3>() = (Eigen::Matrix3d::Identity() - motion.A.linear()).transpose() * u;
+  return gram.topLeftCorner<12, 12>() - v * v.transpose();
+}
+
 // P Z' with Z' the first 12 columns of Z and P = I - u u^T removing the direction of t_A.
 Eigen::Matrix<double, 3, 12> ProjectedTranslationRows(const Motion& motion) {
   const Eigen::Matrix<double, 3, 12> rows = TranslationRows(motion).leftCols<12>();
@@ -424,26 +457,39 @@ Eigen::Matrix<double, 9, 3> RotationJacobian(const Eigen::Matrix3d& R) {
   return J;
 }
 
-}  // namespace
-
-void AddMotion(const Motion& motion, LinearSystem* system) {
+// AddMotion without the noise counts and the motion tallies.
+void AddMotionSums(const Motion& motion, LinearSystem* system) {
   const Matrix9d k = Kronecker(motion.A.linear(), motion.B.linear());
   // (I - K)^T (I - K) = 2I - K - K^T, K being orthogonal.
   system->rotation_normal += 2.0 * Matrix9d::Identity() - k - k.transpose();
-  const Eigen::Matrix<double, 3, 13> rows = TranslationRows(motion);
-  system->translation_gram.noalias() += rows.transpose() * rows;
-  const Eigen::Matrix<double, 3, 12> projected = ProjectedTranslationRows(motion);
-  system->projected_translation_gram.noalias() += projected.transpose() * projected;
+  const Matrix13d gram = TranslationGramOf(motion);
+  system->translation_gram += gram;
+  system->projected_translation_gram += ProjectedTranslationGramOf(motion, gram);
   const Eigen::Vector3d w_A = RotationLog(motion.A.linear());
   const Eigen::Vector3d w_B = RotationLog(motion.B.linear());
   system->camera_axis_moment += w_A * w_A.transpose();
   system->robot_axis_moment += w_B * w_B.transpose();
   system->cross_axis_moment += w_A * w_B.transpose();
-  system->rotation_noise_count += Matrix9d::Identity();
-  system->translation_noise_count += Matrix13d::Identity();
-  system->projected_translation_noise_count += Matrix12d::Identity();
-  system->motion_weight += 1.0;
-  ++system->motion_count;
+}
+
+void AddCounts(double count, LinearSystem* system) {
+  system->rotation_noise_count.diagonal().array() += count;
+  system->translation_noise_count.diagonal().array() += count;
+  system->projected_translation_noise_count.diagonal().array() += count;
+  system->motion_weight += count;
+  system->motion_count += static_cast<std::int64_t>(count);
+}
+
+}  // namespace
+
+void AddMotion(const Motion& motion, LinearSystem* system) {
+  AddMotionSums(motion, system);
+  AddCounts(1.0, system);
+}
+
+void AddMotions(const std::vector<Motion>& motions, LinearSystem* system) {
+  for (const Motion& motion : motions) AddMotionSums(motion, system);
+  AddCounts(static_cast<double>(motions.size()), system);
 }
 
 void ForgetExponentially(double factor, LinearSystem* system) {

@@ -39,6 +39,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace eyeloop::calib {
 
@@ -73,6 +74,10 @@ struct LinearSystem {
 
 /// Adds one motion with weight 1 (and I to each noise count). Constant time, no allocation.
 void AddMotion(const Motion& motion, LinearSystem* system);
+
+/// The same as AddMotion for each motion in turn, with the noise counts added once at the end
+/// (n I, exactly what n additions of I give): the batch solve's sums.
+void AddMotions(const std::vector<Motion>& motions, LinearSystem* system);
 
 /// Exponential forgetting: every sum, noise count and motion_weight times `factor` in (0, 1].
 void ForgetExponentially(double factor, LinearSystem* system);
