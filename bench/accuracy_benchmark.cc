@@ -500,22 +500,25 @@ std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int
     known.known_robot_noise = {options.robot_translation_noise_m, options.robot_rotation_noise_rad};
     known.estimate_scale = unknown_scale;
     const std::vector<Station> clean = WithoutOutliers(simulated);
-    start = std::chrono::steady_clock::now();
-    const HandEyeEstimate oracle =
-        FromRefinement(eyeloop::calib::RefineMaximumLikelihood(
-                           clean, simulated.eMc, unknown_scale ? true_scale : 1.0, known),
-                       "oracle", unknown_scale);
-    AddRealisticError(oracle, simulated, true_scale, unknown_scale, SecondsSince(start),
-                      &errors["oracle"]);
-    HandEyeEstimate oracle_from_ours;
-    start = std::chrono::steady_clock::now();
+    // A refinement with known noise on the clean stations, timed and scored as `name`.
+    const auto add_known_noise_estimate = [&](const std::string& name,
+                                              const eyeloop::calib::RefinementOptions& noise,
+                                              const Eigen::Isometry3d& start_eMc,
+                                              double start_scale) {
+      const auto begin = std::chrono::steady_clock::now();
+      const HandEyeEstimate estimate = FromRefinement(
+          eyeloop::calib::RefineMaximumLikelihood(clean, start_eMc, start_scale, noise), name,
+          unknown_scale);
+      AddRealisticError(estimate, simulated, true_scale, unknown_scale, SecondsSince(begin),
+                        &errors[name]);
+    };
+    add_known_noise_estimate("oracle", known, simulated.eMc, unknown_scale ? true_scale : 1.0);
     if (ours.IsTranslationUsable()) {
-      oracle_from_ours = FromRefinement(
-          eyeloop::calib::RefineMaximumLikelihood(clean, ours.eMc, ours.scale.value_or(1.0), known),
-          "oracle-from-ours", unknown_scale);
+      add_known_noise_estimate("oracle-from-ours", known, ours.eMc, ours.scale.value_or(1.0));
+    } else {
+      AddRealisticError(HandEyeEstimate{}, simulated, true_scale, unknown_scale, 0.0,
+                        &errors["oracle-from-ours"]);
     }
-    AddRealisticError(oracle_from_ours, simulated, true_scale, unknown_scale, SecondsSince(start),
-                      &errors["oracle-from-ours"]);
 
     // The estimate that knows the true noise levels but not their shape: one translation and
     // one rotation variance, the true ones' means, so no depth noise.
@@ -524,13 +527,8 @@ std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int
     levels.diagonal().head<3>().setConstant(covariance.diagonal().head<3>().mean());
     levels.diagonal().tail<3>().setConstant(covariance.diagonal().tail<3>().mean());
     isotropic.known_noise_covariance = levels;
-    start = std::chrono::steady_clock::now();
-    const HandEyeEstimate oracle_isotropic =
-        FromRefinement(eyeloop::calib::RefineMaximumLikelihood(
-                           clean, simulated.eMc, unknown_scale ? true_scale : 1.0, isotropic),
-                       "oracle-isotropic", unknown_scale);
-    AddRealisticError(oracle_isotropic, simulated, true_scale, unknown_scale, SecondsSince(start),
-                      &errors["oracle-isotropic"]);
+    add_known_noise_estimate("oracle-isotropic", isotropic, simulated.eMc,
+                             unknown_scale ? true_scale : 1.0);
   }
   return errors;
 }
