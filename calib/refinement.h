@@ -101,7 +101,8 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
 Eigen::Matrix<double, 6, 1> PoseResidual(const Station& station, const Eigen::Isometry3d& eMc,
                                          const Eigen::Isometry3d& fMo, double scale = 1.0);
 
-/// d(residual) / d(robot noise xi) of one station (header comment), 6x6.
+/// G_i of the header comment: how robot noise xi moves one station's residual, r = r_0 - G_i xi
+/// to first order (the sign is lost in the covariance G_i S G_i^T).
 Eigen::Matrix<double, 6, 6> RobotNoiseMap(const Station& station, const Eigen::Isometry3d& eMc,
                                           const Eigen::Isometry3d& fMo, double scale = 1.0);
 

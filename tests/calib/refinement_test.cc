@@ -346,6 +346,21 @@ TEST(RobotNoiseMapTest, IsTheResidualsDerivativeWithRespectToTheRobotsPoseNoise)
   }
 }
 
+TEST(RobotNoiseMapTest, ResidualCovarianceAddsTheMappedRobotNoise) {
+  const sim::SimulatedStations simulated = sim::SimulateStations(Simulation(3, 4));
+  const Station& station = simulated.stations[1];
+  const Matrix6d camera = simulated.camera_noise_covariance;
+  EXPECT_TRUE(MatricesNear(
+      ResidualCovariance(station, simulated.eMc, simulated.fMo, 1.0, camera, {}), camera, 0.0));
+  const Matrix6d G = RobotNoiseMap(station, simulated.eMc, simulated.fMo, 2.0);
+  Vector6d robot_variances;
+  robot_variances << 4e-6, 4e-6, 4e-6, 9e-6, 9e-6, 9e-6;
+  const Matrix6d expected = camera + G * robot_variances.asDiagonal() * G.transpose();
+  EXPECT_TRUE(MatricesNear(
+      ResidualCovariance(station, simulated.eMc, simulated.fMo, 2.0, camera, {2e-3, 3e-3}),
+      expected, 1e-18));
+}
+
 sim::StationSimulationOptions WithRobotNoise(int station_count, std::uint32_t seed,
                                              double rotation_rad) {
   sim::StationSimulationOptions options = Simulation(station_count, seed);
