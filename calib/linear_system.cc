@@ -472,24 +472,26 @@ void AddMotionSums(const Motion& motion, LinearSystem* system) {
   system->cross_axis_moment += w_A * w_B.transpose();
 }
 
-void AddCounts(double count, LinearSystem* system) {
-  system->rotation_noise_count.diagonal().array() += count;
-  system->translation_noise_count.diagonal().array() += count;
-  system->projected_translation_noise_count.diagonal().array() += count;
-  system->motion_weight += count;
-  system->motion_count += static_cast<std::int64_t>(count);
+// `count` motions of weight 1: each adds I to every noise count.
+void AddCounts(std::int64_t count, LinearSystem* system) {
+  const double weight = static_cast<double>(count);
+  system->rotation_noise_count.diagonal().array() += weight;
+  system->translation_noise_count.diagonal().array() += weight;
+  system->projected_translation_noise_count.diagonal().array() += weight;
+  system->motion_weight += weight;
+  system->motion_count += count;
 }
 
 }  // namespace
 
 void AddMotion(const Motion& motion, LinearSystem* system) {
   AddMotionSums(motion, system);
-  AddCounts(1.0, system);
+  AddCounts(1, system);
 }
 
 void AddMotions(const std::vector<Motion>& motions, LinearSystem* system) {
   for (const Motion& motion : motions) AddMotionSums(motion, system);
-  AddCounts(static_cast<double>(motions.size()), system);
+  AddCounts(static_cast<std::int64_t>(motions.size()), system);
 }
 
 void ForgetExponentially(double factor, LinearSystem* system) {

@@ -98,7 +98,14 @@ struct Noise {
   Matrix6d camera = Matrix6d::Zero();
   double robot_translation = 0.0;
   double robot_rotation = 0.0;
+
+  bool HasRobot() const { return robot_translation > 0.0 || robot_rotation > 0.0; }
 };
+
+Noise NoiseOf(const Matrix6d& camera, const RobotNoise& robot) {
+  return Noise{camera, robot.translation_m * robot.translation_m,
+               robot.rotation_rad * robot.rotation_rad};
+}
 
 Matrix6d CovarianceOf(const Matrix6d& G, const Noise& noise) {
   Matrix6d covariance = noise.camera;
@@ -112,16 +119,13 @@ Matrix6d CovarianceOf(const Matrix6d& G, const Noise& noise) {
   return covariance;
 }
 
-Informations InformationsOf(const std::vector<Station>& stations, const State& state,
+// `maps`: RobotNoiseMapAt of each station; not read when `noise` has no robot part.
+Informations InformationsOf(const std::vector<Matrix6d>& maps, size_t stations,
                             const Noise& noise) {
-  if (noise.robot_translation <= 0.0 && noise.robot_rotation <= 0.0) {
-    return Informations(stations.size(), noise.camera.inverse());
-  }
+  if (!noise.HasRobot()) return Informations(stations, noise.camera.inverse());
   Informations information;
-  information.reserve(stations.size());
-  for (const Station& station : stations) {
-    information.push_back(CovarianceOf(RobotNoiseMapAt(station, state), noise).inverse());
-  }
+  information.reserve(stations);
+  for (const Matrix6d& G : maps) information.push_back(CovarianceOf(G, noise).inverse());
   return information;
 }
 
@@ -287,9 +291,7 @@ Eigen::Matrix<double, 6, 6> ResidualCovariance(const Station& station,
                                                const Eigen::Isometry3d& fMo, double scale,
                                                const Eigen::Matrix<double, 6, 6>& camera_noise,
                                                const RobotNoise& robot_noise) {
-  const Noise noise{camera_noise, robot_noise.translation_m * robot_noise.translation_m,
-                    robot_noise.rotation_rad * robot_noise.rotation_rad};
-  return CovarianceOf(RobotNoiseMap(station, eMc, fMo, scale), noise);
+  return CovarianceOf(RobotNoiseMap(station, eMc, fMo, scale), NoiseOf(camera_noise, robot_noise));
 }
 
 RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
@@ -316,24 +318,25 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
                            : stations.size() >= 10  ? NoiseModel::kCameraAndRobot
                                                     : NoiseModel::kDiagonal;
 
+  const bool known = options.known_noise_covariance.has_value();
+  const bool robot_known = known && (options.known_robot_noise.translation_m > 0.0 ||
+                                     options.known_robot_noise.rotation_rad > 0.0);
+  const bool robot_estimated = !known && model == NoiseModel::kCameraAndRobot;
+  // The residuals and, where the robot's noise is modelled, each station's RobotNoiseMap, at
+  // the current state.
   std::vector<Vector6d> residuals(stations.size());
+  std::vector<Matrix6d> maps;
   const auto compute_residuals = [&] {
     for (size_t i = 0; i < stations.size(); ++i)
       residuals[i] = Residual(stations[i], state, nullptr);
+    if (robot_known || robot_estimated) {
+      maps.clear();
+      for (const Station& station : stations) maps.push_back(RobotNoiseMapAt(station, state));
+    }
   };
   compute_residuals();
-  const bool known = options.known_noise_covariance.has_value();
-  Noise noise;
-  if (known) {
-    noise.camera = *options.known_noise_covariance;
-    noise.robot_translation =
-        options.known_robot_noise.translation_m * options.known_robot_noise.translation_m;
-    noise.robot_rotation =
-        options.known_robot_noise.rotation_rad * options.known_robot_noise.rotation_rad;
-  } else {
-    noise.camera = EstimateNoise(residuals, parameters, NoiseModel::kTwoVariances);
-  }
-  const bool robot_known = known && (noise.robot_translation > 0.0 || noise.robot_rotation > 0.0);
+  Noise noise = known ? NoiseOf(*options.known_noise_covariance, options.known_robot_noise)
+                      : Noise{EstimateNoise(residuals, parameters, NoiseModel::kTwoVariances)};
   NormalMatrix H;
   ParameterVector g;
   JacobianRow J;
@@ -344,7 +347,7 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   bool converged = false;
   Informations information;
   for (int round = 0; round < rounds; ++round) {
-    information = InformationsOf(stations, state, noise);
+    information = InformationsOf(maps, stations.size(), noise);
     double cost = Cost(stations, state, information);
     converged = false;
     for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
@@ -386,10 +389,7 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     compute_residuals();
     if (known) continue;
     const Noise previous = noise;
-    if (model == NoiseModel::kCameraAndRobot) {
-      std::vector<Matrix6d> maps;
-      maps.reserve(stations.size());
-      for (const Station& station : stations) maps.push_back(RobotNoiseMapAt(station, state));
+    if (robot_estimated) {
       Noise start = noise;
       if (round == 0) start.camera = EstimateNoise(residuals, parameters, NoiseModel::kDiagonal);
       noise = EstimateCameraAndRobotNoise(residuals, maps, parameters, start);
@@ -408,7 +408,7 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   }
 
   // Covariance from the Gauss-Newton information at the solution and the final noise estimate.
-  information = InformationsOf(stations, state, noise);
+  information = InformationsOf(maps, stations.size(), noise);
   H.setZero();
   result.squared_mahalanobis.resize(stations.size());
   for (size_t i = 0; i < stations.size(); ++i) {
