@@ -28,14 +28,19 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
-add_subdirectory(calib)
-add_subdirectory(projection)
-add_subdirectory(messages)
-add_subdirectory(servo)
-add_subdirectory(sim)
-add_subdirectory(vision)
-add_subdirectory(autocalib)
-add_subdirectory(app)
+# The libraries, each on the ones above it (README, "Layout"):
+add_subdirectory(core)        # errors, rotations and poses, numbers as text, files, units
+add_subdirectory(calib)       # the mathematics of hand-eye calibration, online updater
+add_subdirectory(projection)  # camera models of Lingrand (RR-3682)
+add_subdirectory(io)          # file formats: station CSV, ViSP YAML, MoveIt JSON, updater state
+add_subdirectory(peers)       # OpenCV's and ViSP's hand-eye methods, for comparison
+add_subdirectory(vision)      # target poses from images, camera intrinsics
+add_subdirectory(messages)    # LCM types, channels, message conversions
+add_subdirectory(recording)   # LCM logs of missions, and stations from them
+add_subdirectory(servo)       # the task-function servo and its node
+add_subdirectory(autocalib)   # calibration without a target
+add_subdirectory(sim)         # the simulated stations, arm, camera and scene
+add_subdirectory(app)         # the eyeloop executable's commands, and its main
 
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)

@@ -1,6 +1,6 @@
-# The single executable build/bin/eyeloop and its subcommands.
-add_executable(eyeloop
-  main.cc
+# eyeloop::app: the commands of build/bin/eyeloop (option parsing, reports, the demos), a library
+# so that tests call them directly; the executable is main.cc alone.
+add_library(eyeloop_app STATIC
   autocalibrate_command.cc
   autocalibration_demo.cc
   autocalibration_report.cc
@@ -14,7 +14,6 @@ add_executable(eyeloop
   handeye_file.cc
   intrinsics_option.cc
   lcm_connection.cc
-  lcm_recorder.cc
   live_display.cc
   mission_demo.cc
   poses_command.cc
@@ -25,8 +24,13 @@ add_executable(eyeloop
   station_demo.cc
   stop_signal.cc
 )
-target_compile_features(eyeloop PRIVATE cxx_std_17)
-target_include_directories(eyeloop PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(eyeloop PRIVATE eyeloop::autocalib eyeloop::calib eyeloop::servo eyeloop::sim eyeloop::vision
-  nlohmann_json::nlohmann_json visp_core visp_gui)
+add_library(eyeloop::app ALIAS eyeloop_app)
+target_compile_features(eyeloop_app PUBLIC cxx_std_17)
+target_include_directories(eyeloop_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(eyeloop_app PUBLIC eyeloop::autocalib eyeloop::calib eyeloop::core eyeloop::io
+  eyeloop::messages eyeloop::peers eyeloop::recording eyeloop::servo eyeloop::sim eyeloop::vision
+  nlohmann_json::nlohmann_json PRIVATE visp_core visp_gui)
+
+add_executable(eyeloop main.cc)
+target_link_libraries(eyeloop PRIVATE eyeloop::app)
 install(TARGETS eyeloop EXPORT eyeloopTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

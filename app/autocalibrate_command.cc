@@ -7,8 +7,10 @@
 #include "app/intrinsics_option.h"
 #include "app/option_parser.h"
 #include "autocalib/autocalibration.h"
-#include "calib/input_error.h"
-#include "calib/station_io.h"
+#include "core/file_io.h"
+#include "core/input_error.h"
+#include "io/stations_csv.h"
+#include "io/visp_pose_yaml.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/gray_image.h"
 
@@ -32,8 +34,8 @@ vision::CameraIntrinsics ReadIntrinsics(const std::string& text, const std::stri
 
 std::vector<Eigen::Isometry3d> ReadRobotPoses(const std::string& input) {
   if (input.empty()) throw InputError("--robot-poses is required (a CSV file or a folder)");
-  if (std::filesystem::is_directory(input)) return calib::ReadVispRobotPoseFolder(input);
-  return calib::ReadRobotPosesCsv(input);
+  if (std::filesystem::is_directory(input)) return io::ReadVispRobotPoseFolder(input);
+  return io::ReadRobotPosesCsv(input);
 }
 
 }  // namespace
@@ -131,7 +133,7 @@ int RunAutocalibrate(const Arguments& arguments) {
   if (!json_path.empty()) {
     nlohmann::ordered_json json = EstimateToJson(result.estimate, context);
     json["autocalibration"] = AutocalibrationToJson(result, image_paths);
-    calib::WriteFileAtomically(json_path, json.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(json_path, json.dump(2) + "\n");
     std::cout << "wrote " << json_path << "\n";
   }
   if (!ply_path.empty()) {

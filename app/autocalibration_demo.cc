@@ -5,8 +5,10 @@
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
 #include "autocalib/autocalibration.h"
-#include "calib/input_error.h"
-#include "calib/station_io.h"
+#include "core/file_io.h"
+#include "core/input_error.h"
+#include "core/pose_json.h"
+#include "io/stations_csv.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
 #include "sim/station_simulator.h"
@@ -56,7 +58,7 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
     out << "   rendered " << names.back() << "\n" << std::flush;
   }
   const std::string poses_path = (folder / "robot_poses.csv").string();
-  calib::WriteRobotPosesCsv(poses_path, truth.fMe);
+  io::WriteRobotPosesCsv(poses_path, truth.fMe);
 
   out << "2. autocalibration from the images and the robot poses alone (the same as\n"
       << "   eyeloop autocalibrate --intrinsics " << camera_options.px << "," << camera_options.py
@@ -111,9 +113,9 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   json["autocalibration"] = AutocalibrationToJson(result, names);
   json["truth"] = {{"eMc", PoseToJson(truth.eMc)}, {"comparison", comparison}};
   const std::string json_path = (fs::path(options.output) / "autocalibration.json").string();
-  calib::WriteFileAtomically(json_path, json.dump(2) + "\n");
+  eyeloop::WriteFileAtomically(json_path, json.dump(2) + "\n");
   if (!options.json_copy.empty()) {
-    calib::WriteFileAtomically(options.json_copy, json.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(options.json_copy, json.dump(2) + "\n");
   }
   const std::string ply_path = (fs::path(options.output) / "scene.ply").string();
   const int points = WriteScenePly(ply_path, result, names,

@@ -1,7 +1,7 @@
 #include "app/bump_option.h"
 
 #include "app/option_parser.h"
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <cmath>
 #include <sstream>

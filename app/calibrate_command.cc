@@ -5,15 +5,19 @@
 #include "app/estimate_summary.h"
 #include "app/intrinsics_option.h"
 #include "app/option_parser.h"
-#include "calib/input_error.h"
 #include "calib/kronecker.h"
-#include "calib/peer_methods.h"
 #include "calib/pipeline.h"
 #include "calib/robust_mean.h"
-#include "calib/station_io.h"
 #include "calib/subset_estimates.h"
 #include "calib/time_offset.h"
-#include "servo/log_stations.h"
+#include "core/file_io.h"
+#include "core/input_error.h"
+#include "io/moveit_samples.h"
+#include "io/station_checks.h"
+#include "io/stations_csv.h"
+#include "io/visp_pose_yaml.h"
+#include "peers/peer_methods.h"
+#include "recording/log_stations.h"
 #include "sim/tag_camera.h"
 #include "vision/camera_intrinsics.h"
 
@@ -33,9 +37,9 @@ calib::ScaleModel ParseScale(const std::string& name) {
 }
 
 std::vector<calib::Station> ReadStations(const std::string& input) {
-  if (std::filesystem::is_directory(input)) return calib::ReadVispPoseFolder(input);
-  if (std::filesystem::path(input).extension() == ".json") return calib::ReadMoveItSamples(input);
-  return calib::ReadStationsCsv(input);
+  if (std::filesystem::is_directory(input)) return io::ReadVispPoseFolder(input);
+  if (std::filesystem::path(input).extension() == ".json") return io::ReadMoveItSamples(input);
+  return io::ReadStationsCsv(input);
 }
 
 // The options of an LCM log input (--lcm-log), as typed.
@@ -101,8 +105,8 @@ void ForbidWithoutLog(const LogOptionText& text) {
   }
 }
 
-servo::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) {
-  servo::LogStationsOptions options;
+recording::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) {
+  recording::LogStationsOptions options;
   if (text.sim_camera + !text.camera_xml.empty() + !text.intrinsics.empty() != 1) {
     throw InputError(
         "--lcm-log needs the camera's intrinsics: give exactly one of --camera-xml FILE, "
@@ -150,9 +154,9 @@ struct TimeOffsetReport {
   }
 };
 
-void PrintLogSummary(std::ostream& out, const std::string& path, const servo::LogStations& log,
+void PrintLogSummary(std::ostream& out, const std::string& path, const recording::LogStations& log,
                      const TimeOffsetReport& offset) {
-  const servo::LogCounts& c = log.counts;
+  const recording::LogCounts& c = log.counts;
   out << "log: " << path << ": " << c.events << " events, " << c.robot_states << " robot states ("
       << c.robot_states_refused << " refused), " << c.images << " images: " << c.detected
       << " with the tag, " << c.images_without_tag << " without, " << c.images_without_robot_pose
@@ -174,9 +178,9 @@ void PrintLogSummary(std::ostream& out, const std::string& path, const servo::Lo
   out.flags(flags);
 }
 
-nlohmann::ordered_json LogToJson(const std::string& path, const servo::LogStations& log,
+nlohmann::ordered_json LogToJson(const std::string& path, const recording::LogStations& log,
                                  const TimeOffsetReport& offset) {
-  const servo::LogCounts& c = log.counts;
+  const recording::LogCounts& c = log.counts;
   nlohmann::ordered_json time_offset = {{"applied_s", offset.applied_s},
                                         {"estimated", offset.estimate.has_value()}};
   if (offset.estimate) {
@@ -193,7 +197,7 @@ nlohmann::ordered_json LogToJson(const std::string& path, const servo::LogStatio
   time_offset["sign"] =
       "the robot pose of an image stamped t is the one at t + offset (robot clock)";
   std::vector<std::int64_t> image_utimes;
-  for (const servo::LogStation& station : log.stations) image_utimes.push_back(station.image_utime);
+  for (const recording::LogStation& station : log.stations) image_utimes.push_back(station.image_utime);
   return {{"file", path},
           {"events", c.events},
           {"robot_states", c.robot_states},
@@ -292,13 +296,13 @@ int RunCalibrate(const Arguments& arguments) {
   mean_options.rotation = calib::ParseRotationParameterization(average);
   mean_options.estimator = calib::ParseLocationEstimator(estimator);
   const bool is_peer = method != "eyeloop" && method != "linear" && method != "subset-mean";
-  const calib::PeerMethod peer =
-      is_peer ? calib::ParsePeerMethod(method) : calib::PeerMethod::kVisp;
+  const peers::PeerMethod peer =
+      is_peer ? peers::ParsePeerMethod(method) : peers::PeerMethod::kVisp;
   if (is_peer && options.scale != calib::ScaleModel::kMetric) {
     throw InputError("--scale " + scale + " needs method eyeloop, linear or subset-mean; " +
                      method + " assumes metric camera poses");
   }
-  std::optional<servo::LogStationsOptions> log_options;
+  std::optional<recording::LogStationsOptions> log_options;
   std::optional<double> offset_range_s;
   if (from_log) {
     log_options = MakeLogStationsOptions(log_text);
@@ -324,19 +328,19 @@ int RunCalibrate(const Arguments& arguments) {
       subsets.linear.scale = options.scale;
       return calib::SubsetMean(stations, subsets, mean_options);
     }
-    return calib::CalibrateWithPeer(stations, peer);
+    return peers::CalibrateWithPeer(stations, peer);
   };
 
-  std::optional<servo::LogStations> log;
+  std::optional<recording::LogStations> log;
   std::vector<calib::Station> stations;
   if (from_log) {
-    log = servo::ReadLogStations(log_text.path, *log_options);
-    stations = servo::RetimedStations(*log, 0.0);
-    if (static_cast<int>(stations.size()) < calib::kMinimumStations) {
+    log = recording::ReadLogStations(log_text.path, *log_options);
+    stations = recording::RetimedStations(*log, 0.0);
+    if (static_cast<int>(stations.size()) < io::kMinimumStations) {
       PrintLogSummary(std::cout, log_text.path, *log, {});
       throw InputError(log_text.path + ": " + std::to_string(stations.size()) +
                        " images with the tag and a robot pose; calibration needs at least " +
-                       std::to_string(calib::kMinimumStations));
+                       std::to_string(io::kMinimumStations));
     }
   } else {
     stations = ReadStations(inputs[0]);
@@ -361,7 +365,7 @@ int RunCalibrate(const Arguments& arguments) {
         for (int i = 0; i < static_cast<int>(stations.size()); ++i) inliers.push_back(i);
       }
       const calib::StationsAtOffset inliers_at = [&](double offset_s) {
-        const std::vector<calib::Station> all = servo::RetimedStations(*log, offset_s);
+        const std::vector<calib::Station> all = recording::RetimedStations(*log, offset_s);
         std::vector<calib::Station> selected;
         for (const int i : inliers) selected.push_back(all[i]);
         return selected;
@@ -371,7 +375,7 @@ int RunCalibrate(const Arguments& arguments) {
       offset_options.eye_to_hand = eye_to_hand;
       offset.estimate = calib::EstimateTimeOffset(inliers_at, estimate.eMc, offset_options);
       if (offset.estimate->determined) {
-        stations = servo::RetimedStations(*log, *offset.estimate->offset_s);
+        stations = recording::RetimedStations(*log, *offset.estimate->offset_s);
         estimate = solve(stations);
       }
     }
@@ -386,7 +390,7 @@ int RunCalibrate(const Arguments& arguments) {
   if (!json_path.empty()) {
     nlohmann::ordered_json json = EstimateToJson(estimate, context);
     if (log) json["log"] = LogToJson(log_text.path, *log, offset);
-    calib::WriteFileAtomically(json_path, json.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(json_path, json.dump(2) + "\n");
     std::cout << "wrote " << json_path << "\n";
   }
   if (estimate.observability == calib::Observability::kUnobservable) return kExitUndetermined;
@@ -397,7 +401,7 @@ int RunCalibrate(const Arguments& arguments) {
                    "determined\n";
       return kExitUndetermined;
     }
-    calib::WriteVispPose(yaml_path, estimate.eMc);
+    io::WriteVispPose(yaml_path, estimate.eMc);
     std::cout << "wrote " << yaml_path << "\n";
   }
   return kExitOk;

@@ -10,8 +10,8 @@
 #include "app/option_parser.h"
 #include "app/servo_options.h"
 #include "app/station_demo.h"
-#include "calib/input_error.h"
-#include "calib/station_io.h"
+#include "core/file_io.h"
+#include "core/input_error.h"
 #include "sim/station_simulator.h"
 
 #include <sys/stat.h>
@@ -250,8 +250,8 @@ int RunDemo(const Arguments& arguments) {
   json["servo"] = servo_result.json;
   json["all_goals_within_target"] = all_within;
   const std::string text = json.dump(2) + "\n";
-  calib::WriteFileAtomically(output + "/result.json", text);
-  if (!json_path.empty()) calib::WriteFileAtomically(json_path, text);
+  eyeloop::WriteFileAtomically(output + "/result.json", text);
+  if (!json_path.empty()) eyeloop::WriteFileAtomically(json_path, text);
   const bool plotted = std::filesystem::exists(mission.plot_path);  // needs gnuplot
   std::cout << "wrote " << output << "/result.json, " << mission.log_path
             << (plotted ? ", " + mission.plot_path : std::string())

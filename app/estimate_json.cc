@@ -1,6 +1,7 @@
 #include "app/estimate_json.h"
 
-#include "calib/station_io.h"
+#include "core/pose.h"
+#include "core/pose_json.h"
 
 namespace eyeloop::app {
 namespace {
@@ -22,7 +23,7 @@ nlohmann::ordered_json Pose(const Eigen::Isometry3d& pose, bool rotation_known,
   return {
       {"translation", translation_known ? Vector(pose.translation()) : nlohmann::ordered_json()},
       {"quaternion_wxyz",
-       rotation_known ? Vector(calib::QuaternionWxyz(pose.linear())) : nlohmann::ordered_json()}};
+       rotation_known ? Vector(eyeloop::QuaternionWxyz(pose.linear())) : nlohmann::ordered_json()}};
 }
 
 }  // namespace
@@ -83,10 +84,5 @@ nlohmann::ordered_json EstimateToJson(const calib::HandEyeEstimate& estimate,
   return json;
 }
 
-nlohmann::ordered_json PoseToJson(const Eigen::Isometry3d& aMb) {
-  const Eigen::Vector4d q = calib::QuaternionWxyz(aMb.linear());
-  return {{"translation", {aMb.translation().x(), aMb.translation().y(), aMb.translation().z()}},
-          {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}};
-}
 
 }  // namespace eyeloop::app

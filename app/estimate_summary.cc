@@ -1,6 +1,6 @@
 #include "app/estimate_summary.h"
 
-#include "calib/station_io.h"
+#include "core/pose.h"
 
 #include <cmath>
 #include <iomanip>
@@ -19,7 +19,7 @@ void PrintSummary(std::ostream& out, const calib::HandEyeEstimate& estimate,
       << calib::Describe(estimate.observability) << "\n";
   if (!estimate.message.empty()) out << "note: " << estimate.message << "\n";
   if (estimate.IsRotationUsable()) {
-    const Eigen::Vector4d q = calib::QuaternionWxyz(estimate.eMc.linear());
+    const Eigen::Vector4d q = eyeloop::QuaternionWxyz(estimate.eMc.linear());
     const Eigen::AngleAxisd angle_axis(estimate.eMc.linear());
     const Eigen::Vector3d theta_u = angle_axis.angle() * angle_axis.axis();
     out << name << " rotation: quaternion (w x y z) " << q.transpose() << "\n"

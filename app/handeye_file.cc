@@ -1,7 +1,8 @@
 #include "app/handeye_file.h"
 
-#include "calib/input_error.h"
-#include "calib/station_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "io/visp_pose_yaml.h"
 
 #include <nlohmann/json.hpp>
 
@@ -53,7 +54,7 @@ Eigen::Isometry3d FromCalibrateJson(const std::string& path) {
   const Eigen::Vector3d translation = numbers("translation", 3);
   const Eigen::Vector4d wxyz = numbers("quaternion_wxyz", 4);
   try {
-    return calib::PoseFromTranslationQuaternion(translation, wxyz);
+    return eyeloop::PoseFromTranslationQuaternion(translation, wxyz);
   } catch (const InputError& error) {
     throw InputError(path + ": eMc: " + error.what());
   }
@@ -63,7 +64,7 @@ Eigen::Isometry3d FromCalibrateJson(const std::string& path) {
 
 Eigen::Isometry3d LoadHandEye(const std::string& path) {
   if (EndsWith(path, ".json")) return FromCalibrateJson(path);
-  return calib::ReadVispPose(path);
+  return io::ReadVispPose(path);
 }
 
 }  // namespace eyeloop::app

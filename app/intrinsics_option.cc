@@ -1,7 +1,7 @@
 #include "app/intrinsics_option.h"
 
 #include "app/option_parser.h"
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 namespace eyeloop::app {
 

@@ -1,6 +1,6 @@
 #include "app/lcm_connection.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <algorithm>
 #include <array>

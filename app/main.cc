@@ -1,6 +1,7 @@
 // build/bin/eyeloop: one executable, one subcommand per job.
 #include "app/command.h"
-#include "calib/input_error.h"
+#include "core/input_error.h"
+#include "core/internal_error.h"
 
 #include <exception>
 #include <functional>
@@ -65,6 +66,10 @@ int main(int argc, char** argv) {
     } catch (const eyeloop::InputError& error) {
       std::cerr << "eyeloop " << name << ": " << error.what() << "\n";
       return eyeloop::app::kExitBadInput;
+    } catch (const eyeloop::InternalError& error) {
+      std::cerr << "eyeloop " << name << ": internal error (this is a bug): " << error.what()
+                << "\n";
+      return eyeloop::app::kExitFailure;
     } catch (const std::exception& error) {
       std::cerr << "eyeloop " << name << ": internal error: " << error.what() << "\n";
       return eyeloop::app::kExitFailure;

@@ -1,11 +1,12 @@
-#include "app/mission_demo.h"
 #include "app/estimate_json.h"
+#include "app/mission_demo.h"
+#include "core/pose_json.h"
 
-#include "app/lcm_recorder.h"
 #include "app/servo_log.h"
 #include "calib/refinement.h"
-#include "calib/rotation.h"
-#include "calib/station_io.h"
+#include "core/rotation.h"
+#include "recording/lcm_recorder.h"
+
 #include "servo/decay_fit.h"
 #include "sim/in_process_loop.h"
 #include "sim/sim_robot_node.h"
@@ -49,7 +50,7 @@ double Percentile(std::vector<double> values, double fraction) {
 }  // namespace
 
 HandEyeError HandEyeErrorAgainst(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& truth) {
-  return {calib::RotationAngle(truth.linear().transpose() * eMc.linear()) / kDegree,
+  return {eyeloop::RotationAngle(truth.linear().transpose() * eMc.linear()) / kDegree,
           (eMc.translation() - truth.translation()).norm()};
 }
 
@@ -65,9 +66,9 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   lcm::LCM lcm("memq://");
   sim::SimRobotNode robot(lcm, options.robot);
   servo::ServoNode node(lcm, options.servo);
-  std::unique_ptr<LcmRecorder> recorder;
+  std::unique_ptr<recording::LcmRecorder> recorder;
   if (!options.record_path.empty())
-    recorder = std::make_unique<LcmRecorder>(lcm, options.record_path);
+    recorder = std::make_unique<recording::LcmRecorder>(lcm, options.record_path);
   const std::vector<servo::Goal>& mission = options.servo.mission;
   const double lambda = options.servo.servo.law.gain.lambda;
 

@@ -1,6 +1,6 @@
 #include "app/option_parser.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <cmath>
 #include <cstdlib>

@@ -1,7 +1,7 @@
 #include "app/ply_file.h"
 
-#include "calib/input_error.h"
-#include "calib/station_io.h"
+#include "core/file_io.h"
+#include "core/input_error.h"
 
 #include <cstdio>
 
@@ -27,7 +27,7 @@ void WritePointsPly(const std::string& path, const std::vector<Eigen::Vector3d>&
     if (!segments.empty()) content += " " + std::to_string(segments[i]);
     content += "\n";
   }
-  calib::WriteFileAtomically(path, content);
+  eyeloop::WriteFileAtomically(path, content);
 }
 
 }  // namespace eyeloop::app

@@ -2,7 +2,7 @@
 // ViSP pose files pose_cPo_<index>.yaml and/or one CSV file.
 #include "app/command.h"
 #include "app/option_parser.h"
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/chessboard_estimator.h"

@@ -8,10 +8,13 @@
 #include "app/servo_log.h"
 #include "app/servo_options.h"
 #include "app/stop_signal.h"
-#include "calib/input_error.h"
 #include "calib/observability.h"
 #include "calib/online_handeye.h"
-#include "calib/station_io.h"
+#include "core/file_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "core/pose_json.h"
+#include "io/online_handeye_state.h"
 #include "servo/mission.h"
 #include "servo/servo_node.h"
 #include "vision/camera_intrinsics.h"
@@ -96,7 +99,7 @@ HandEyeDistance Distance(const Eigen::Isometry3d& eMc_a, const Eigen::Isometry3d
 // "t (x, y, z) mm, q (w, x, y, z)": an eMc on one line.
 std::string PoseLine(const Eigen::Isometry3d& eMc) {
   const Eigen::Vector3d t = 1e3 * eMc.translation();
-  const Eigen::Vector4d q = calib::QuaternionWxyz(eMc.linear());
+  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(eMc.linear());
   std::ostringstream text;
   text << std::fixed << std::setprecision(2) << "t (" << t.x() << ", " << t.y() << ", " << t.z()
        << ") mm, q (" << std::setprecision(5) << q(0) << ", " << q(1) << ", " << q(2) << ", "
@@ -165,14 +168,14 @@ void CheckRecalibrationState(const servo::RecalibrationOptions& recalibration) {
   if (path.empty()) return;
   if (!std::filesystem::exists(path)) {
     try {
-      calib::OnlineHandEye(recalibration.updater).Save(path);
+      io::SaveOnlineHandEye(path, calib::OnlineHandEye(recalibration.updater));
     } catch (const InputError& error) {
       throw InputError(std::string("--recalibration-state: ") + error.what());
     }
     return;
   }
   try {
-    calib::OnlineHandEye::Load(path, recalibration.updater);
+    io::LoadOnlineHandEye(path, recalibration.updater);
   } catch (const InputError& error) {
     throw InputError(std::string("--recalibration-state: ") + error.what() +
                      " (the servo does not start over on its own: delete the file to start the "
@@ -404,7 +407,7 @@ int RunServo(const Arguments& arguments) {
       recalibration["verdict"] = VerdictToJson(updater->Solve());
     }
     report["recalibration"] = recalibration;
-    calib::WriteFileAtomically(report_path, report.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(report_path, report.dump(2) + "\n");
   }
   return node.MissionComplete() ? kExitOk : kExitFailure;
 }

@@ -1,8 +1,8 @@
 #include "app/servo_log.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
-#include "calib/station_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "core/rotation.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -61,10 +61,10 @@ void ServoLog::Add(const servo::ServoIteration& iteration,
   file_ << "," << iteration.excitation << "," << (iteration.motion_accepted ? 1 : 0) << ","
         << (iteration.handeye_updated ? 1 : 0);
   for (int i = 0; i < 3; ++i) file_ << "," << eMc.translation()(i);
-  const Eigen::Vector4d q = calib::QuaternionWxyz(eMc.linear());
+  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(eMc.linear());
   for (int i = 0; i < 4; ++i) file_ << "," << q(i);
   if (truth) {
-    file_ << "," << calib::RotationAngle(truth->eMc.linear().transpose() * eMc.linear()) / kDegree
+    file_ << "," << eyeloop::RotationAngle(truth->eMc.linear().transpose() * eMc.linear()) / kDegree
           << "," << (eMc.translation() - truth->eMc.translation()).norm();
   } else {
     file_ << ",,";

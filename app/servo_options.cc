@@ -1,6 +1,6 @@
 #include "app/servo_options.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "vision/camera_intrinsics.h"
 
 #include <cmath>

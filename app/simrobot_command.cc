@@ -6,8 +6,10 @@
 #include "app/lcm_connection.h"
 #include "app/option_parser.h"
 #include "app/stop_signal.h"
-#include "calib/input_error.h"
-#include "calib/station_io.h"
+#include "core/file_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "core/pose_json.h"
 #include "sim/sim_robot_node.h"
 #include "vision/camera_intrinsics.h"
 
@@ -68,7 +70,7 @@ ResumedScene LoadResumedScene(const std::string& path) {
   const std::vector<double> wxyz =
       numbers(fMo.value("quaternion_wxyz", nlohmann::json()), 4, "fMo quaternion_wxyz");
   try {
-    scene.fMo = calib::PoseFromTranslationQuaternion(
+    scene.fMo = eyeloop::PoseFromTranslationQuaternion(
         Eigen::Vector3d(t[0], t[1], t[2]), Eigen::Vector4d(wxyz[0], wxyz[1], wxyz[2], wxyz[3]));
   } catch (const InputError& error) {
     throw InputError(path + ": fMo: " + error.what());
@@ -195,7 +197,7 @@ int RunSimRobot(const Arguments& arguments) {
     const std::vector<double> pose = ParseNumberList("fMo", fMo, 7);
     try {
       options.fMo =
-          calib::PoseFromTranslationQuaternion(Eigen::Vector3d(pose[0], pose[1], pose[2]),
+          eyeloop::PoseFromTranslationQuaternion(Eigen::Vector3d(pose[0], pose[1], pose[2]),
                                                Eigen::Vector4d(pose[3], pose[4], pose[5], pose[6]));
     } catch (const InputError& error) {
       throw InputError(std::string("--fMo: ") + error.what());
@@ -300,7 +302,7 @@ int RunSimRobot(const Arguments& arguments) {
         {"images_dropped", node.images_dropped()},
         {"images_occluded", node.images_occluded()},
         {"image_slots_skipped", statistics.images_skipped}};
-    calib::WriteFileAtomically(report_path, report.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(report_path, report.dump(2) + "\n");
   }
   return kExitOk;
 }

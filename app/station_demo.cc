@@ -3,9 +3,10 @@
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
 #include "calib/kronecker.h"
-#include "calib/peer_methods.h"
 #include "calib/pipeline.h"
-#include "calib/station_io.h"
+#include "core/pose.h"
+#include "io/stations_csv.h"
+#include "peers/peer_methods.h"
 
 #include <chrono>
 #include <cmath>
@@ -38,7 +39,7 @@ StationDemoResult RunStationDemo(const sim::StationSimulationOptions& simulation
   result.simulated = sim::SimulateStations(simulation);
   const sim::SimulatedStations& simulated = result.simulated;
   if (!csv_path.empty()) {
-    calib::WriteStationsCsv(csv_path, simulated.stations);
+    io::WriteStationsCsv(csv_path, simulated.stations);
     out << "      wrote " << csv_path << "\n";
   }
 
@@ -83,8 +84,8 @@ StationDemoResult RunStationDemo(const sim::StationSimulationOptions& simulation
   calib::HandEyeEstimate linear = calib::SolveLinear(simulated.stations);
   linear.method = "linear (seed alone)";
   report(linear, -1.0);
-  for (calib::PeerMethod method : calib::AllPeerMethods()) {
-    report(calib::CalibrateWithPeer(simulated.stations, method), -1.0);
+  for (peers::PeerMethod method : peers::AllPeerMethods()) {
+    report(peers::CalibrateWithPeer(simulated.stations, method), -1.0);
   }
   const Errors errors = ErrorsAgainst(estimate.eMc, simulated.eMc);
   out << "      eMc within " << std::setprecision(3) << errors.rotation_deg << " deg and "
@@ -96,7 +97,7 @@ StationDemoResult RunStationDemo(const sim::StationSimulationOptions& simulation
   json["true_eMc"] = {{"translation",
                        {simulated.eMc.translation().x(), simulated.eMc.translation().y(),
                         simulated.eMc.translation().z()}}};
-  const Eigen::Vector4d q = calib::QuaternionWxyz(simulated.eMc.linear());
+  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(simulated.eMc.linear());
   json["true_eMc"]["quaternion_wxyz"] = {q(0), q(1), q(2), q(3)};
   json["true_outliers"] = simulated.outliers;
   json["comparison"] = comparison;

@@ -15,7 +15,7 @@ set_target_properties(eyeloop_autocalib PROPERTIES EXPORT_NAME autocalib)
 target_compile_features(eyeloop_autocalib PUBLIC cxx_std_17)
 target_include_directories(eyeloop_autocalib PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
-target_link_libraries(eyeloop_autocalib PUBLIC eyeloop::calib eyeloop::vision Eigen3::Eigen
+target_link_libraries(eyeloop_autocalib PUBLIC eyeloop::calib eyeloop::core eyeloop::vision Eigen3::Eigen
   PRIVATE opencv_core opencv_imgproc opencv_features2d opencv_calib3d)
 install(TARGETS eyeloop_autocalib EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,11 +1,11 @@
 #include "autocalib/autocalibration.h"
 
 #include "autocalib/bundle_adjustment.h"
-#include "calib/input_error.h"
 #include "calib/refinement.h"
-#include "calib/rotation.h"
 #include "calib/station.h"
-#include "calib/station_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "core/rotation.h"
 
 #include <algorithm>
 #include <array>
@@ -17,7 +17,7 @@
 namespace eyeloop::autocalib {
 namespace {
 
-std::string PairName(const FeatureSequence& sequence, int from, int to) {
+std::string PairName(const vision::FeatureSequence& sequence, int from, int to) {
   return sequence.image_names[from] + " -> " + sequence.image_names[to];
 }
 
@@ -65,7 +65,7 @@ std::optional<Eigen::Matrix<double, 6, 6>> PropagatedCovariance(
       jacobian.block<3, 1>(0, 6 * block + d) =
           (eMc[0].translation() - eMc[1].translation()) / (2.0 * kStep);
       jacobian.block<3, 1>(3, 6 * block + d) =
-          calib::RotationLog(eMc[0].linear() * eMc[1].linear().transpose()) / (2.0 * kStep);
+          eyeloop::RotationLog(eMc[0].linear() * eMc[1].linear().transpose()) / (2.0 * kStep);
     }
   }
   return Eigen::Matrix<double, 6, 6>(jacobian * cameras.covariance * jacobian.transpose());
@@ -102,9 +102,9 @@ void CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
 // the robot's is taken.
 Eigen::Isometry3d PlaneSolutionLikeTheRobot(const TwoViewMotion& motion,
                                             const Eigen::Isometry3d& B) {
-  const double robot_angle = calib::RotationAngle(B.linear());
+  const double robot_angle = eyeloop::RotationAngle(B.linear());
   const auto mismatch = [&](const Eigen::Isometry3d& A) {
-    return std::abs(calib::RotationAngle(A.linear()) - robot_angle);
+    return std::abs(eyeloop::RotationAngle(A.linear()) - robot_angle);
   };
   Eigen::Isometry3d best = motion.c1Mc2;
   for (const PlaneSolution& alternative : motion.plane_alternatives) {
@@ -115,7 +115,7 @@ Eigen::Isometry3d PlaneSolutionLikeTheRobot(const TwoViewMotion& motion,
 
 // Calibrates with one scale per motion: inside a segment from its poses, across a break from
 // the pair's own two-view motion.
-void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const FeatureSequence& sequence,
+void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const vision::FeatureSequence& sequence,
                         AutocalibrationResult* result) {
   const SceneReconstruction& reconstruction = result->reconstruction;
   std::vector<calib::Motion> motions;
@@ -163,14 +163,14 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const Feature
 }  // namespace
 
 AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometry3d>& fMe,
-                                                const FeatureSequence& sequence,
+                                                const vision::FeatureSequence& sequence,
                                                 const AutocalibrationOptions& options) {
   if (fMe.size() != sequence.normalized.size()) {
     throw InputError("autocalibration: " + std::to_string(sequence.normalized.size()) +
                      " images but " + std::to_string(fMe.size()) + " robot poses");
   }
   for (size_t i = 0; i < fMe.size(); ++i) {
-    calib::ValidatePose(fMe[i], "robot pose " + std::to_string(i) + " fMe");
+    eyeloop::ValidatePose(fMe[i], "robot pose " + std::to_string(i) + " fMe");
   }
   AutocalibrationResult result;
   result.reconstruction = ReconstructSequence(sequence, options.reconstruction);
@@ -203,7 +203,7 @@ AutocalibrationResult Autocalibrate(const std::vector<Eigen::Isometry3d>& fMe,
                      std::to_string(fMe.size()) + " robot poses: one image per robot pose");
   }
   vision::ValidateIntrinsics(intrinsics, "autocalibration: intrinsics");
-  FeatureSequence sequence;
+  vision::FeatureSequence sequence;
   std::vector<ImageFeatures> features;
   std::vector<int> keypoints;
   for (const vision::GrayImage& image : images) {

@@ -68,7 +68,7 @@ struct AutocalibrationResult {
 /// @throws InputError when fMe and the sequence disagree in size, a pose is not a rigid
 ///         transform, or the sequence is malformed (see ReconstructSequence).
 AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometry3d>& fMe,
-                                                const FeatureSequence& sequence,
+                                                const vision::FeatureSequence& sequence,
                                                 const AutocalibrationOptions& options = {});
 
 /// Autocalibrates from the images taken at robot poses fMe: SIFT keypoints (features.h),

@@ -1,12 +1,12 @@
 #include "autocalib/bundle_adjustment.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/internal_error.h"
+#include "core/rotation.h"
 
 #include <Eigen/Cholesky>
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -17,7 +17,7 @@ namespace {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Matrix63 = Eigen::Matrix<double, 6, 3>;
-using calib::Skew;
+using eyeloop::Skew;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -608,7 +608,7 @@ BundleAdjustmentResult Run(const BundleAdjustmentProblem& problem,
 }  // namespace
 
 Eigen::Matrix<double, 6, 6> BundleAdjustmentResult::CameraCovariance(int k, int l) const {
-  assert(HasCovariance());
+  EYELOOP_DEMAND(HasCovariance());
   return camera_covariance.block<6, 6>(6 * k, 6 * l);
 }
 
@@ -628,7 +628,7 @@ Eigen::Isometry3d PerturbPose(const Eigen::Matrix<double, 6, 1>& delta) {
     c = (angle - std::sin(angle)) / (angle * angle * angle);
   }
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = calib::RotationExp(w);
+  pose.linear() = eyeloop::RotationExp(w);
   pose.translation() = (Eigen::Matrix3d::Identity() + b * K + c * K * K) * v;
   return pose;
 }

@@ -1,6 +1,6 @@
 #include "autocalib/features.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
@@ -66,7 +66,7 @@ ImageFeatures DetectFeatures(const vision::GrayImage& image, const FeatureOption
   return features;
 }
 
-std::vector<FeatureMatch> MatchFeatures(const ImageFeatures& first, const ImageFeatures& second,
+std::vector<vision::FeatureMatch> MatchFeatures(const ImageFeatures& first, const ImageFeatures& second,
                                         const FeatureOptions& options) {
   ValidateOptions(options);
   for (const ImageFeatures* features : {&first, &second}) {
@@ -83,7 +83,7 @@ std::vector<FeatureMatch> MatchFeatures(const ImageFeatures& first, const ImageF
       RatioNeighbours(first_descriptors, second_descriptors, options.ratio);
   const std::vector<int> backward =
       RatioNeighbours(second_descriptors, first_descriptors, options.ratio);
-  std::vector<FeatureMatch> matches;
+  std::vector<vision::FeatureMatch> matches;
   for (int i = 0; i < static_cast<int>(forward.size()); ++i) {
     const int j = forward[i];
     if (j >= 0 && backward[j] == i) matches.emplace_back(i, j);

@@ -12,6 +12,7 @@
 // pixel, as in vision/camera_intrinsics.h). Nothing here knows the intrinsics.
 #pragma once
 
+#include "vision/feature_sequence.h"
 #include "vision/gray_image.h"
 
 #include <Eigen/Core>
@@ -39,9 +40,6 @@ struct ImageFeatures {
   int size() const { return static_cast<int>(pixels.size()); }
 };
 
-/// A match: index of the keypoint in the first image, index in the second.
-using FeatureMatch = std::pair<int, int>;
-
 /// Detects SIFT keypoints in `image`. An image without texture gives few or none: the caller
 /// decides how many it needs.
 /// @throws InputError naming the image when it is malformed, or an option is out of range.
@@ -50,7 +48,7 @@ ImageFeatures DetectFeatures(const vision::GrayImage& image, const FeatureOption
 /// Mutual nearest neighbours that pass the ratio test, in increasing order of the first index.
 /// Geometry is not checked here: the two-view estimation (two_view_motion.h) removes the wrong
 /// matches that survive.
-std::vector<FeatureMatch> MatchFeatures(const ImageFeatures& first, const ImageFeatures& second,
+std::vector<vision::FeatureMatch> MatchFeatures(const ImageFeatures& first, const ImageFeatures& second,
                                         const FeatureOptions& options = {});
 
 }  // namespace eyeloop::autocalib

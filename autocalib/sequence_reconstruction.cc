@@ -1,6 +1,6 @@
 #include "autocalib/sequence_reconstruction.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -32,7 +32,7 @@ int FindRoot(std::vector<int>& parent, int node) {
 }
 
 // Links the matches that agree with each pair's motion into tracks.
-Tracks BuildTracks(const FeatureSequence& sequence, const std::vector<PairReport>& pairs) {
+Tracks BuildTracks(const vision::FeatureSequence& sequence, const std::vector<PairReport>& pairs) {
   const int images = static_cast<int>(sequence.normalized.size());
   std::vector<int> offset(images + 1, 0);
   for (int i = 0; i < images; ++i) {
@@ -42,7 +42,7 @@ Tracks BuildTracks(const FeatureSequence& sequence, const std::vector<PairReport
   std::iota(parent.begin(), parent.end(), 0);
   for (const PairReport& pair : pairs) {
     for (int inlier : pair.motion.inliers) {
-      const FeatureMatch& match = sequence.matches[pair.from][inlier];
+      const vision::FeatureMatch& match = sequence.matches[pair.from][inlier];
       const int a = FindRoot(parent, offset[pair.from] + match.first);
       const int b = FindRoot(parent, offset[pair.to] + match.second);
       if (a != b) parent[std::max(a, b)] = std::min(a, b);
@@ -89,7 +89,7 @@ struct Segment {
 
 class Reconstructor {
  public:
-  Reconstructor(const FeatureSequence& sequence, const ReconstructionOptions& options,
+  Reconstructor(const vision::FeatureSequence& sequence, const ReconstructionOptions& options,
                 SceneReconstruction* result)
       : sequence_(sequence), options_(options), result_(*result) {}
 
@@ -152,10 +152,10 @@ class Reconstructor {
     PairReport pair;
     pair.from = i;
     pair.to = i + 1;
-    const std::vector<FeatureMatch>& matches = sequence_.matches[i];
+    const std::vector<vision::FeatureMatch>& matches = sequence_.matches[i];
     pair.matches = static_cast<int>(matches.size());
     std::vector<Eigen::Vector2d> x1, x2;
-    for (const FeatureMatch& match : matches) {
+    for (const vision::FeatureMatch& match : matches) {
       x1.push_back(sequence_.normalized[i][match.first]);
       x2.push_back(sequence_.normalized[i + 1][match.second]);
     }
@@ -331,7 +331,7 @@ class Reconstructor {
     segment_rms_.emplace_back(segment.rms_px, segment.observation_count);
   }
 
-  const FeatureSequence& sequence_;
+  const vision::FeatureSequence& sequence_;
   const ReconstructionOptions& options_;
   SceneReconstruction& result_;
   Tracks tracks_;
@@ -339,7 +339,7 @@ class Reconstructor {
   std::vector<std::pair<double, int>> segment_rms_;
 };
 
-void Validate(const FeatureSequence& sequence) {
+void Validate(const vision::FeatureSequence& sequence) {
   const size_t images = sequence.normalized.size();
   if (sequence.image_names.size() != images) {
     throw InputError("reconstruction: " + std::to_string(sequence.image_names.size()) +
@@ -358,7 +358,7 @@ void Validate(const FeatureSequence& sequence) {
   for (size_t i = 0; i + 1 < images; ++i) {
     const int first = static_cast<int>(sequence.normalized[i].size());
     const int second = static_cast<int>(sequence.normalized[i + 1].size());
-    for (const FeatureMatch& match : sequence.matches[i]) {
+    for (const vision::FeatureMatch& match : sequence.matches[i]) {
       if (match.first < 0 || match.first >= first || match.second < 0 || match.second >= second) {
         throw InputError("reconstruction: a match of " + sequence.image_names[i] + " and " +
                          sequence.image_names[i + 1] + " names keypoint (" +
@@ -381,7 +381,7 @@ int SceneReconstruction::PlacedImages() const {
       std::count_if(cMw.begin(), cMw.end(), [](const auto& pose) { return pose.has_value(); }));
 }
 
-SceneReconstruction ReconstructSequence(const FeatureSequence& sequence,
+SceneReconstruction ReconstructSequence(const vision::FeatureSequence& sequence,
                                         const ReconstructionOptions& options) {
   Validate(sequence);
   SceneReconstruction result;

@@ -30,6 +30,7 @@
 #include "autocalib/features.h"
 #include "autocalib/triangulation.h"
 #include "autocalib/two_view_motion.h"
+#include "vision/feature_sequence.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -40,15 +41,6 @@
 
 namespace eyeloop::autocalib {
 
-/// The input: every image's keypoints in undistorted normalized coordinates (x = X / Z,
-/// y = Y / Z; vision::PixelToNormalized of the keypoint's pixel) and the candidate matches of
-/// each consecutive pair, which may include wrong ones.
-struct FeatureSequence {
-  std::vector<std::string> image_names;                  ///< for messages; one per image
-  std::vector<std::vector<Eigen::Vector2d>> normalized;  ///< keypoints of image i
-  /// matches[i]: keypoint of image i, keypoint of image i + 1; size = images - 1.
-  std::vector<std::vector<FeatureMatch>> matches;
-};
 
 struct ReconstructionOptions {
   /// Per pair. Its focal_px is also the pixel scale of every threshold below; set it to the
@@ -122,7 +114,7 @@ struct SceneReconstruction {
 /// the reports say why.
 /// @throws InputError when the sizes disagree (names and keypoints per image, matches per
 ///         pair), a match index is out of range, or a keypoint is not finite.
-SceneReconstruction ReconstructSequence(const FeatureSequence& sequence,
+SceneReconstruction ReconstructSequence(const vision::FeatureSequence& sequence,
                                         const ReconstructionOptions& options = {});
 
 }  // namespace eyeloop::autocalib

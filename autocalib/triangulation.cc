@@ -1,6 +1,6 @@
 #include "autocalib/triangulation.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>

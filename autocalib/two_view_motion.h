@@ -19,7 +19,7 @@
 // dimension and number of parameters.
 #pragma once
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <Eigen/Geometry>
 

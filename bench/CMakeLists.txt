@@ -9,11 +9,11 @@
 #                                                           render time (docs/servo_loop.md)
 add_executable(bench_solve_time solve_time_benchmark.cc)
 target_compile_features(bench_solve_time PRIVATE cxx_std_17)
-target_link_libraries(bench_solve_time PRIVATE eyeloop::calib eyeloop::sim benchmark::benchmark)
+target_link_libraries(bench_solve_time PRIVATE eyeloop::calib eyeloop::peers eyeloop::sim benchmark::benchmark)
 
 add_executable(bench_accuracy accuracy_benchmark.cc)
 target_compile_features(bench_accuracy PRIVATE cxx_std_17)
-target_link_libraries(bench_accuracy PRIVATE eyeloop::calib eyeloop::sim)
+target_link_libraries(bench_accuracy PRIVATE eyeloop::calib eyeloop::peers eyeloop::sim)
 
 # A plain main, not Google Benchmark: it reports medians and p99 of per-image latencies, which
 # Google Benchmark's per-iteration means do not give.
@@ -25,7 +25,7 @@ target_link_libraries(bench_loop_latency PRIVATE eyeloop::servo eyeloop::sim eye
 # build/bin/bench_online_update   AddMotion, Solve, AddStation of the online hand-eye updater
 add_executable(bench_online_update online_update_benchmark.cc)
 target_compile_features(bench_online_update PRIVATE cxx_std_17)
-target_link_libraries(bench_online_update PRIVATE eyeloop::calib eyeloop::sim benchmark::benchmark)
+target_link_libraries(bench_online_update PRIVATE eyeloop::calib eyeloop::io eyeloop::sim benchmark::benchmark)
 
 # build/bin/bench_autocalibration [trials] [csv]   target-free calibration's accuracy against the
 #                                                  truth (docs/autocalibration.md)

@@ -37,10 +37,10 @@
 // count failures.
 #include "calib/handeye_estimate.h"
 #include "calib/kronecker.h"
-#include "calib/peer_methods.h"
 #include "calib/pipeline.h"
 #include "calib/refinement.h"
 #include "calib/station.h"
+#include "peers/peer_methods.h"
 #include "sim/station_simulator.h"
 
 #include <Eigen/Geometry>
@@ -179,10 +179,10 @@ std::vector<Method> SeedMethods() {
       {"eyeloop", [](const std::vector<Station>& stations, const std::vector<Motion>&) {
          return eyeloop::calib::Calibrate(stations);
        }});
-  for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
-    methods.push_back({eyeloop::calib::ToString(peer),
+  for (eyeloop::peers::PeerMethod peer : eyeloop::peers::AllPeerMethods()) {
+    methods.push_back({eyeloop::peers::ToString(peer),
                        [peer](const std::vector<Station>& stations, const std::vector<Motion>&) {
-                         return eyeloop::calib::CalibrateWithPeer(stations, peer);
+                         return eyeloop::peers::CalibrateWithPeer(stations, peer);
                        }});
   }
   return methods;
@@ -426,8 +426,8 @@ const char* const kTrueScaleSuffix = "@true-scale";
 
 std::vector<std::string> PeerNames(const std::string& suffix) {
   std::vector<std::string> names;
-  for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
-    names.push_back(eyeloop::calib::ToString(peer) + suffix);
+  for (eyeloop::peers::PeerMethod peer : eyeloop::peers::AllPeerMethods()) {
+    names.push_back(eyeloop::peers::ToString(peer) + suffix);
   }
   return names;
 }
@@ -473,19 +473,19 @@ std::map<std::string, RealisticErrors> RunScenario(const Scenario& scenario, int
 
     // The peers have no scale model: they get the stations as reported and, with an unknown
     // scale, also at the true scale (named <peer>@true-scale), which favours them.
-    for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
+    for (eyeloop::peers::PeerMethod peer : eyeloop::peers::AllPeerMethods()) {
       start = std::chrono::steady_clock::now();
-      const HandEyeEstimate estimate = eyeloop::calib::CalibrateWithPeer(stations, peer);
+      const HandEyeEstimate estimate = eyeloop::peers::CalibrateWithPeer(stations, peer);
       AddRealisticError(estimate, simulated, true_scale, false, SecondsSince(start),
-                        &errors[eyeloop::calib::ToString(peer)]);
+                        &errors[eyeloop::peers::ToString(peer)]);
     }
     if (unknown_scale) {
       const std::vector<Station> metric = Metric(stations, true_scale);
-      for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
+      for (eyeloop::peers::PeerMethod peer : eyeloop::peers::AllPeerMethods()) {
         start = std::chrono::steady_clock::now();
-        const HandEyeEstimate estimate = eyeloop::calib::CalibrateWithPeer(metric, peer);
+        const HandEyeEstimate estimate = eyeloop::peers::CalibrateWithPeer(metric, peer);
         AddRealisticError(estimate, simulated, true_scale, false, SecondsSince(start),
-                          &errors[eyeloop::calib::ToString(peer) + kTrueScaleSuffix]);
+                          &errors[eyeloop::peers::ToString(peer) + kTrueScaleSuffix]);
       }
     }
 

@@ -12,7 +12,7 @@
 // Prints the median and the 90th percentile of each error; docs/autocalibration.md has them.
 #include "autocalib/autocalibration.h"
 #include "calib/kronecker.h"
-#include "calib/rotation.h"
+#include "core/rotation.h"
 #include "sim/feature_simulator.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
@@ -71,7 +71,7 @@ Errors Compare(const calib::HandEyeEstimate& estimate, const Trial& trial, int o
     Eigen::Matrix<double, 6, 1> error;
     error.head<3>() = estimate.eMc.translation() - trial.truth.eMc.translation();
     error.tail<3>() =
-        calib::RotationLog(estimate.eMc.linear() * trial.truth.eMc.linear().transpose());
+        eyeloop::RotationLog(estimate.eMc.linear() * trial.truth.eMc.linear().transpose());
     errors.normalized_error = error.dot(estimate.covariance->ldlt().solve(error));
   }
   if (estimate.scale && origin >= 0) {
@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
       const Trial trial = MakeTrial(seed, false);
       sim::FeatureSimulationOptions features;
       features.seed = seed;
-      const autocalib::FeatureSequence sequence = sim::SimulateFeatureSequence(
+      const vision::FeatureSequence sequence = sim::SimulateFeatureSequence(
           trial.truth.cMw,
           planar ? sim::PlanarScenePoints(2000, seed) : sim::LayeredScenePoints(3000, seed),
           features);
@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
       const Trial trial = MakeTrial(seed, true);
       sim::FeatureSimulationOptions features;
       features.seed = seed;
-      const autocalib::FeatureSequence sequence = sim::SimulateFeatureSequence(
+      const vision::FeatureSequence sequence = sim::SimulateFeatureSequence(
           trial.truth.cMw, sim::LayeredScenePoints(3000, seed), features);
       const autocalib::AutocalibrationResult result =
           autocalib::AutocalibrateFromFeatures(trial.truth.fMe, sequence);

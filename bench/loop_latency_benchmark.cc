@@ -15,7 +15,7 @@
 //    thread CPU time. CPU time is the robust figure on a shared machine, where wall time also
 //    counts other processes' share of the core.
 //  - breakdown: the stages of the handler timed one by one on the same images (thread CPU
-//    time): the message's copy into a vision::GrayImage (servo::DecodeCameraImage, as the node
+//    time): the message's copy into a vision::GrayImage (messages::DecodeCameraImage, as the node
 //    decodes it), the copy into a vpImage (as the estimator does it), ViSP's detector alone
 //    (vpDetectorAprilTag::detect) without and with the estimator's quad_sigma, ViSP's getPose
 //    after it with the estimator's pose methods before (HOMOGRAPHY_VIRTUAL_VS) and now
@@ -41,7 +41,7 @@
 // image of the loop was not detected or not answered, 2 on a bad flag.
 // Percentiles are of the pooled samples, nearest rank below: sorted[floor(p (n - 1))].
 #include "messages/channels.h"
-#include "servo/image_message.h"
+#include "messages/image_message.h"
 #include "servo/servo_node.h"
 #include "servo/tag_tracker.h"
 #include "servo/visual_servo.h"
@@ -402,14 +402,14 @@ Rows MeasureBreakdown(const Flags& flags, const sim::TagCameraOptions& camera,
 
   // Each stage writes into buffers kept from one image to the next, as the node and the
   // estimator do (fresh 307 kB buffers would add the kernel's first-touch page faults).
-  rows.emplace_back("message -> GrayImage (servo::DecodeCameraImage)",
+  rows.emplace_back("message -> GrayImage (messages::DecodeCameraImage)",
                     TimeStage(count, [&](size_t k) {
-                      const vision::GrayImage image = servo::DecodeCameraImage(messages[k]);
+                      const vision::GrayImage image = messages::DecodeCameraImage(messages[k]);
                       if (image.pixels.empty()) std::abort();
                     }));
   std::vector<vision::GrayImage> images;
   for (const eyeloop_msgs::camera_image_t& message : messages)
-    images.push_back(servo::DecodeCameraImage(message));
+    images.push_back(messages::DecodeCameraImage(message));
   vpImage<unsigned char> visp_image(static_cast<unsigned>(camera.height),
                                     static_cast<unsigned>(camera.width));
   const auto copy = [&](size_t k) {
@@ -541,7 +541,7 @@ std::vector<AccuracyFigures> MeasureAccuracy(
     AccuracyFigures row;
     for (size_t k = 0; k < messages.size(); ++k) {
       const vision::TargetObservation observation =
-          estimator.Estimate(servo::DecodeCameraImage(messages[k]), intrinsics);
+          estimator.Estimate(messages::DecodeCameraImage(messages[k]), intrinsics);
       if (!observation.detected) continue;
       ++row.detected;
       const Eigen::Isometry3d& cMo = poses[k];

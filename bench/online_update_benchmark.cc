@@ -17,6 +17,7 @@
 #include "calib/kronecker.h"
 #include "calib/online_handeye.h"
 #include "calib/station.h"
+#include "io/online_handeye_state.h"
 #include "sim/station_simulator.h"
 
 #include <benchmark/benchmark.h>
@@ -96,7 +97,7 @@ void AddStation(benchmark::State& state) {
 
 void ToJson(benchmark::State& state) {
   const OnlineHandEye updater = Filled(Forgetting::kDirectional, 1000);
-  for (auto _ : state) benchmark::DoNotOptimize(updater.ToJson());
+  for (auto _ : state) benchmark::DoNotOptimize(eyeloop::io::OnlineHandEyeToJson(updater.state()));
 }
 
 void BatchSolveLinear(benchmark::State& state) {

@@ -18,9 +18,9 @@
 // (one command line).
 // Names are solve/<method>/<N>, so --benchmark_filter=solve/linear runs one method.
 #include "calib/kronecker.h"
-#include "calib/peer_methods.h"
 #include "calib/pipeline.h"
 #include "calib/station.h"
+#include "peers/peer_methods.h"
 #include "sim/station_simulator.h"
 
 #include <benchmark/benchmark.h>
@@ -68,10 +68,10 @@ std::vector<Method> Methods() {
   methods.push_back({"eyeloop",
                      [](const std::vector<Station>& s) { return eyeloop::calib::Calibrate(s); },
                      false});
-  for (eyeloop::calib::PeerMethod peer : eyeloop::calib::AllPeerMethods()) {
-    methods.push_back({eyeloop::calib::ToString(peer),
+  for (eyeloop::peers::PeerMethod peer : eyeloop::peers::AllPeerMethods()) {
+    methods.push_back({eyeloop::peers::ToString(peer),
                        [peer](const std::vector<Station>& s) {
-                         return eyeloop::calib::CalibrateWithPeer(s, peer);
+                         return eyeloop::peers::CalibrateWithPeer(s, peer);
                        },
                        true});
   }

@@ -1,6 +1,8 @@
-# eyeloop::calib: hand-eye calibration (the seed's linear method, observability, robust
-# averaging, outlier rejection, maximum-likelihood refinement, the peers' methods, station I/O,
-# and the online updater: the linear method's sums with forgetting, keyframes, a saved state).
+# eyeloop::calib: the mathematics of hand-eye calibration. The linear method of Andreff et al.
+# (RR-3507), observability, robust averaging, outlier rejection, maximum-likelihood refinement,
+# the camera-to-robot time offset, and the online updater (the linear method's sums with
+# forgetting, keyframes, a window of stations). Eigen and eyeloop::core only: files are io/'s,
+# the peer methods peers/'s.
 add_library(eyeloop_calib
   keyframes.cc
   kronecker.cc
@@ -8,12 +10,11 @@ add_library(eyeloop_calib
   observability.cc
   online_handeye.cc
   outliers.cc
-  peer_methods.cc
   pipeline.cc
+  pose_history.cc
   refinement.cc
   robust_mean.cc
   station.cc
-  station_io.cc
   station_window.cc
   subset_estimates.cc
   time_offset.cc
@@ -23,8 +24,7 @@ set_target_properties(eyeloop_calib PROPERTIES EXPORT_NAME calib)
 target_compile_features(eyeloop_calib PUBLIC cxx_std_17)
 target_include_directories(eyeloop_calib PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
-target_link_libraries(eyeloop_calib PUBLIC Eigen3::Eigen PRIVATE visp_core visp_vision opencv_core opencv_calib3d
-  nlohmann_json::nlohmann_json)
+target_link_libraries(eyeloop_calib PUBLIC eyeloop::core Eigen3::Eigen)
 install(TARGETS eyeloop_calib EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/calib FILES_MATCHING PATTERN "*.h")

@@ -1,9 +1,9 @@
 #include "calib/keyframes.h"
 
-#include "calib/input_error.h"
 #include "calib/kronecker.h"
-#include "calib/rotation.h"
-#include "calib/station_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "core/rotation.h"
 
 #include <algorithm>
 #include <charconv>

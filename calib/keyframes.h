@@ -164,7 +164,7 @@ class KeyframeSelector {
   KeyframeSelector(const KeyframeOptions& options, const KeyframeState& state);
 
   /// One station measured at `time_s`. Constant time and memory.
-  /// @throws InputError for a pose failing ValidatePose (station_io.h; "station 12 fMe: ..."),
+  /// @throws InputError for a pose failing ValidatePose (core/pose.h; "station 12 fMe: ..."),
   /// a non-finite time, or a time earlier than the previous station's.
   KeyframeResult Observe(const Station& station, double time_s);
 

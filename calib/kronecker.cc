@@ -1,13 +1,12 @@
 #include "calib/kronecker.h"
 
 #include "calib/linear_system.h"
-#include "calib/rotation.h"
+#include "core/rotation.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 
 namespace eyeloop::calib {
@@ -41,6 +40,18 @@ void FillResiduals(const std::vector<Motion>& motions, const Eigen::Matrix3d& R_
 
 }  // namespace
 
+std::string ToString(ScaleModel scale) {
+  switch (scale) {
+    case ScaleModel::kMetric:
+      return "metric";
+    case ScaleModel::kCommon:
+      return "common";
+    case ScaleModel::kPerMotion:
+      return "per_motion";
+  }
+  return "metric";
+}
+
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
@@ -51,7 +62,9 @@ Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M) {
 Eigen::Matrix3d RotationFromKernelVector(const Eigen::Matrix<double, 9, 1>& v) {
   const Eigen::Matrix3d V = Unvec(v);
   const double det = V.determinant();
-  assert(det != 0.0);
+  // A singular V (degenerate or non-finite data) has no scale to remove; its nearest rotation is
+  // still defined, and the verdict judges the data.
+  if (det == 0.0) return NearestRotation(V);
   const double sign = det < 0.0 ? -1.0 : 1.0;
   return NearestRotation(sign / std::cbrt(std::abs(det)) * V);
 }

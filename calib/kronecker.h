@@ -29,6 +29,7 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 namespace eyeloop::calib {
@@ -39,6 +40,9 @@ enum class ScaleModel {
   kCommon,     ///< one unknown factor for all motions (eq. 4.3)
   kPerMotion,  ///< one unknown factor per motion (eq. 4.4)
 };
+
+/// "metric", "common", "per_motion".
+std::string ToString(ScaleModel scale);
 
 struct LinearOptions {
   ScaleModel scale = ScaleModel::kMetric;

@@ -1,6 +1,6 @@
 #include "calib/linear_system.h"
 
-#include "calib/rotation.h"
+#include "core/rotation.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>

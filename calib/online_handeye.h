@@ -20,33 +20,9 @@
 // Frames as in station.h and kronecker.h: motions A = cMo_i * inv(cMo_j), B = inv(fMe_i) *
 // fMe_j; the estimate is eMc. Units: metres, radians, seconds.
 //
-// The state (sums, counts, recent invariant residuals, keyframe, options) saves to a small JSON
-// file, written atomically (WriteFileAtomically), so a restarted servo continues exactly where
-// it stopped. Format (version 3; version 2 had no station window, version 1 one keyframe and no
-// pending one), every matrix a list of rows:
-//   {"format": "eyeloop.online_handeye", "version": 4,
-//    "options": {"scale": "metric"|"common"|"per_motion", "determinacy_factor",
-//                "forgetting": "none"|"exponential"|"directional", "forgetting_factor",
-//                "noise_window", "max_rotation_sigma_rad", "max_translation_sigma_m",
-//                "keyframes": {every KeyframeOptions field by name},
-//                "window": {every StationWindowOptions field by name}},
-//    "system": {"motion_count", "motion_weight", "rotation_normal" 9x9, "translation_gram"
-//               13x13, "projected_translation_gram" 12x12, "camera_axis_moment" 3x3,
-//               "robot_axis_moment" 3x3, "cross_axis_moment" 3x3, "rotation_noise_count" 9x9,
-//               "translation_noise_count" 13x13, "projected_translation_noise_count" 12x12},
-//    "invariant_residuals": [oldest ... newest] (rad, at most noise_window),
-//    "keyframes": {"keyframe": null | {"fMe" 4x4, "cMo" 4x4, "time_s", "index"},
-//                  "pending": null | {the same}, "pending_motion": {"A" 4x4, "B" 4x4, "from",
-//                  "to"}, "last_time_s", "consecutive_rejections", "pending_failures",
-//                  "counts": {"stations", "accepted", "too_close", "rejected_angle",
-//                             "rejected_pitch", "replaced", "restarts"},
-//                  "normalized_differences": [oldest ... newest]},
-//    "window": {"stations": [keyframe ...], "suspects": [keyframe ...], "changes",
-//               "refinement": null | {"stations", "eMc" 4x4, "fMo" 4x4, "scale",
-//                                     "eMc_covariance" 6x6, "noise_covariance" 6x6,
-//                                     "robot_noise": [translation_m, rotation_rad]}}}
-// Numbers are written in the shortest form that reads back to the same double, so a restored
-// updater continues bit for bit.
+// The state (sums, counts, recent invariant residuals, keyframes, station window, options) is
+// a plain value, OnlineHandEyeState, so that a restarted servo continues exactly where it
+// stopped; io/online_handeye_state.h saves it to a file and reads it back.
 #pragma once
 
 #include "calib/handeye_estimate.h"
@@ -58,6 +34,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace eyeloop::calib {
 
@@ -131,6 +108,15 @@ struct StationResult {
   KeyframeResult keyframe;
 };
 
+/// The whole state of an OnlineHandEye (what a saved state file holds).
+struct OnlineHandEyeState {
+  OnlineOptions options;
+  LinearSystem system;
+  std::vector<double> invariant_residuals;  ///< rad, oldest first, at most options.noise_window
+  KeyframeState keyframes;
+  StationWindowState window;
+};
+
 class OnlineHandEye {
  public:
   /// @throws InputError for options out of range ("OnlineOptions: forgetting_factor 1.5 is not
@@ -153,23 +139,18 @@ class OnlineHandEye {
   /// last accepted station ran).
   OnlineEstimate Solve() const;
 
-  /// Writes the state to `path` atomically. @throws InputError "<path>: cannot write: ...".
-  void Save(const std::string& path) const;
-  /// The state as the JSON text Save writes.
-  std::string ToJson() const;
+  /// Everything the updater holds, as plain values.
+  OnlineHandEyeState state() const;
 
-  /// An updater continuing from a saved state, with the options it was saved with.
-  /// @throws InputError "<path>: <what is wrong>" for a missing or unreadable file, a file that
-  /// is not JSON, not this format or version, or that lacks a field or has one of the wrong
-  /// type, size or range (named, e.g. "<path>: system.translation_gram: expected 13 rows").
-  static OnlineHandEye Load(const std::string& path);
+  /// An updater continuing from `state`, with the options it holds.
+  /// @throws InputError for invalid options (as the constructor), more invariant residuals
+  /// than noise_window, or a window state the options cannot hold.
+  static OnlineHandEye FromState(const OnlineHandEyeState& state);
   /// The same, insisting that the state was made with `expected`'s scale model, forgetting,
   /// forgetting factor and window sizes (what the saved sums and buffers mean); the other
   /// options (thresholds) are taken from `expected`.
-  /// @throws InputError as above, or "<path>: saved with forgetting_factor 0.98, expected 0.95".
-  static OnlineHandEye Load(const std::string& path, const OnlineOptions& expected);
-  /// Load from JSON text; `name` stands for the path in messages.
-  static OnlineHandEye FromJson(const std::string& text, const std::string& name);
+  /// @throws InputError as FromState, or "saved with forgetting_factor 0.98, expected 0.95".
+  static OnlineHandEye Resume(const OnlineHandEyeState& saved, const OnlineOptions& expected);
 
   const OnlineOptions& options() const { return options_; }
   const LinearSystem& system() const { return system_; }

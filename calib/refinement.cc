@@ -1,7 +1,7 @@
 #include "calib/refinement.h"
 
 #include "calib/kronecker.h"
-#include "calib/rotation.h"
+#include "core/rotation.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

@@ -13,7 +13,7 @@
 // seed's wrap-around rule before estimating.
 #pragma once
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <Eigen/Geometry>
 

@@ -1,12 +1,13 @@
 #include "calib/station.h"
 
+#include "core/internal_error.h"
+
 #include <algorithm>
-#include <cassert>
 
 namespace eyeloop::calib {
 
 Motion MotionBetween(const std::vector<Station>& stations, int from, int to) {
-  assert(from >= 0 && to >= 0 && from < static_cast<int>(stations.size()) &&
+  EYELOOP_DEMAND(from >= 0 && to >= 0 && from < static_cast<int>(stations.size()) &&
          to < static_cast<int>(stations.size()));
   Motion motion;
   motion.A = stations[from].cMo * stations[to].cMo.inverse();

@@ -1,8 +1,8 @@
 #include "calib/station_window.h"
 
-#include "calib/input_error.h"
 #include "calib/linear_system.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 
 #include <Eigen/Cholesky>
 

@@ -1,10 +1,10 @@
 #include "calib/time_offset.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/internal_error.h"
+#include "core/rotation.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -157,7 +157,7 @@ TimeOffsetEstimate EstimateTimeOffset(const StationsAtOffset& stations_at,
   Profile profile(stations_at, options.eye_to_hand);
   const std::vector<Station> earliest = stations_at(-options.range_s);
   const std::vector<Station> latest = stations_at(options.range_s);
-  assert(earliest.size() == latest.size());
+  EYELOOP_DEMAND(earliest.size() == latest.size());
   if (earliest.size() < 3) return Undetermined(estimate, "fewer than 3 stations", profile);
   // An offset moves each robot pose along the robot's motion: with none it changes nothing.
   bool moves = false;

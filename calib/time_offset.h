@@ -11,7 +11,7 @@
 // an image stamped 20 ms late (after the instant it shows) needs offset = -0.020 s.
 //
 // Re-timing a station to another offset: either by a callback that interpolates the robot's
-// states again (StationsAtOffset; servo::RetimedStations does it for a log), or cheaply along
+// states again (StationsAtOffset; recording::RetimedStations does it for a log), or cheaply along
 // the end-effector's body twist that a TimedStation keeps, e_twist = (v, w) with
 // d/dt fMe = fMe [e_twist]^ (v the velocity of e's origin, w its angular velocity, both
 // expressed in e):
@@ -88,7 +88,7 @@ using StationsAtOffset = std::function<std::vector<Station>(double offset_s)>;
 
 /// Estimates the offset that makes the stations (eye-in-hand unless options.eye_to_hand) most
 /// consistent with one eMc and one fMo, re-timing them with `stations_at` (e.g. by
-/// re-interpolating the robot's states, servo::RetimedStations).
+/// re-interpolating the robot's states, recording::RetimedStations).
 ///
 /// Profile cost: for an offset d, the maximum-likelihood refinement (calib/refinement.h) of eMc
 /// and fMo on stations_at(d), with the camera-pose noise covariance S held fixed, and
@@ -116,7 +116,7 @@ TimeOffsetEstimate EstimateTimeOffset(const StationsAtOffset& stations_at,
 /// in the offset, so biased where the twist changes fast (measured at a 20 ms offset: 0.025 ms
 /// on a smooth trajectory turning at 0.4 rad/s, but 5.3 ms on the simulated Viper mission,
 /// whose joint velocity limit bends the trajectory sharply). Re-interpolating the robot's states
-/// (servo::RetimedStations) has no such bias.
+/// (recording::RetimedStations) has no such bias.
 TimeOffsetEstimate EstimateTimeOffset(const std::vector<TimedStation>& stations,
                                       const Eigen::Isometry3d& initial_eMc,
                                       const TimeOffsetOptions& options = {});

@@ -1,5 +1,6 @@
 # eyeloop::messages: the LCM types of eyeloop's nodes, generated to C++ headers with lcm-gen
-# (LCM 1.3.1 ships no CMake support), and the channel names and rates (channels.h).
+# (LCM 1.3.1 ships no CMake support), the channel names and rates (channels.h), and the
+# conversions between messages and eyeloop's types (image_message.h).
 find_program(LCM_GEN lcm-gen REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
@@ -27,15 +28,19 @@ foreach(type ${EYELOOP_LCM_TYPES})
 endforeach()
 add_custom_target(eyeloop_messages_generated DEPENDS ${generated_headers})
 
-add_library(eyeloop_messages INTERFACE)
+add_library(eyeloop_messages
+  image_message.cc
+  ${generated_headers}
+)
 add_library(eyeloop::messages ALIAS eyeloop_messages)
 set_target_properties(eyeloop_messages PROPERTIES EXPORT_NAME messages)
 add_dependencies(eyeloop_messages eyeloop_messages_generated)
-target_compile_features(eyeloop_messages INTERFACE cxx_std_17)
-target_include_directories(eyeloop_messages INTERFACE
+target_compile_features(eyeloop_messages PUBLIC cxx_std_17)
+target_include_directories(eyeloop_messages PUBLIC
   $<BUILD_INTERFACE:${generated_dir}> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
-target_link_libraries(eyeloop_messages INTERFACE PkgConfig::LCM)
-install(TARGETS eyeloop_messages EXPORT eyeloopTargets)
-install(FILES channels.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/messages)
+target_link_libraries(eyeloop_messages PUBLIC eyeloop::core eyeloop::vision PkgConfig::LCM)
+install(TARGETS eyeloop_messages EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES channels.h image_message.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/messages)
 install(FILES ${generated_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/eyeloop_msgs)

@@ -14,8 +14,7 @@ set_target_properties(eyeloop_projection PROPERTIES EXPORT_NAME projection)
 target_compile_features(eyeloop_projection PUBLIC cxx_std_17)
 target_include_directories(eyeloop_projection PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
-# The public headers use Eigen, the standard library and the header-only calib/input_error.h.
-target_link_libraries(eyeloop_projection PUBLIC Eigen3::Eigen)
+target_link_libraries(eyeloop_projection PUBLIC eyeloop::core Eigen3::Eigen)
 install(TARGETS eyeloop_projection EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/projection FILES_MATCHING PATTERN "*.h")

@@ -22,7 +22,7 @@
 // whose denominator is the first-degree polynomial the seed prints in section 3.3.
 #pragma once
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <Eigen/Geometry>
 

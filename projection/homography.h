@@ -5,7 +5,7 @@
 // images 1 and 2; the fitted H maps image 1 to image 2: lambda (u2, v2, 1)^T = H (u1, v1, 1)^T.
 #pragma once
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <Eigen/Core>
 

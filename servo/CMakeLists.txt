@@ -4,11 +4,8 @@ add_library(eyeloop_servo
   decay_fit.cc
   excitation.cc
   handeye_step.cc
-  image_message.cc
   interaction_matrix.cc
-  log_stations.cc
   mission.cc
-  pose_history.cc
   servo_node.cc
   tag_tracker.cc
   twist_transform.cc
@@ -19,7 +16,7 @@ set_target_properties(eyeloop_servo PROPERTIES EXPORT_NAME servo)
 target_compile_features(eyeloop_servo PUBLIC cxx_std_17)
 target_include_directories(eyeloop_servo PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
-target_link_libraries(eyeloop_servo PUBLIC eyeloop::calib eyeloop::messages eyeloop::vision
+target_link_libraries(eyeloop_servo PUBLIC eyeloop::calib eyeloop::core eyeloop::io eyeloop::messages eyeloop::vision
   Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 install(TARGETS eyeloop_servo EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

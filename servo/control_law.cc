@@ -1,6 +1,6 @@
 #include "servo/control_law.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <Eigen/SVD>
 

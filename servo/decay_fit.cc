@@ -1,7 +1,8 @@
 #include "servo/decay_fit.h"
 
+#include "core/internal_error.h"
+
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 
 namespace eyeloop::servo {
@@ -9,7 +10,7 @@ namespace eyeloop::servo {
 DecayFit FitExponentialDecay(const std::vector<double>& times_s,
                              const std::vector<double>& error_norms, double ideal_rate_per_s,
                              double from_fraction, double to_fraction) {
-  assert(times_s.size() == error_norms.size());
+  EYELOOP_DEMAND(times_s.size() == error_norms.size());
   DecayFit fit;
   fit.ideal_rate_per_s = ideal_rate_per_s;
   if (error_norms.empty() || !(error_norms.front() > 0.0)) return fit;

@@ -1,7 +1,7 @@
 #include "servo/interaction_matrix.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 
 #include <sstream>
 
@@ -150,7 +150,7 @@ Eigen::Matrix3d ThetaUInteraction(const Eigen::Vector3d& thetau) {
     const double half = 0.5 * theta;
     c = (1.0 - half * std::cos(half) / std::sin(half)) / (theta * theta);
   }
-  const Eigen::Matrix3d skew = calib::Skew(thetau);
+  const Eigen::Matrix3d skew = eyeloop::Skew(thetau);
   return Eigen::Matrix3d::Identity() + 0.5 * skew + c * skew * skew;
 }
 
@@ -160,7 +160,7 @@ Vector6d PoseError(const Eigen::Isometry3d& cMo, const Eigen::Isometry3d& cdMo) 
   }
   const Eigen::Matrix3d cdRc = cdMo.linear() * cMo.linear().transpose();
   Vector6d error;
-  error << cMo.translation() - cdMo.translation(), calib::RotationLog(cdRc);
+  error << cMo.translation() - cdMo.translation(), eyeloop::RotationLog(cdRc);
   return error;
 }
 
@@ -169,7 +169,7 @@ PoseFeatures ComputePoseFeatures(const Eigen::Isometry3d& cMo, const Eigen::Isom
   features.error = PoseError(cMo, cdMo);
   features.interaction.setZero();
   features.interaction.topLeftCorner<3, 3>() = -Eigen::Matrix3d::Identity();
-  features.interaction.topRightCorner<3, 3>() = calib::Skew(cMo.translation());
+  features.interaction.topRightCorner<3, 3>() = eyeloop::Skew(cMo.translation());
   features.interaction.bottomRightCorner<3, 3>() = ThetaUInteraction(features.error.tail<3>());
   return features;
 }

@@ -1,7 +1,8 @@
 #include "servo/mission.h"
 
-#include "calib/input_error.h"
-#include "calib/station_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "core/pose_json.h"
 
 #include <nlohmann/json.hpp>
 
@@ -11,37 +12,15 @@
 namespace eyeloop::servo {
 namespace {
 
-Goal CheckedGoal(const std::string& name, const Eigen::Vector3d& translation,
-                 const Eigen::Vector4d& wxyz, const std::string& where) {
-  Goal goal;
-  goal.name = name;
-  try {
-    goal.cdMo = calib::PoseFromTranslationQuaternion(translation, wxyz);
-  } catch (const InputError& error) {
-    throw InputError(where + ": " + error.what());
-  }
-  if (!(goal.cdMo.translation().z() > 0.0)) {
+// The goal `cdMo` named `name`, checked: the tag must be in front of the camera.
+Goal CheckedGoal(const std::string& name, const Eigen::Isometry3d& cdMo, const std::string& where) {
+  if (!(cdMo.translation().z() > 0.0)) {
     throw InputError(where + ": the tag is not in front of the camera (translation z <= 0)");
   }
+  Goal goal;
+  goal.name = name;
+  goal.cdMo = cdMo;
   return goal;
-}
-
-template <int N>
-Eigen::Matrix<double, N, 1> NumberArray(const nlohmann::json& value, const char* key,
-                                        const std::string& where) {
-  if (!value.contains(key) || !value[key].is_array() || value[key].size() != N) {
-    throw InputError(where + ": \"" + key + "\" must be an array of " + std::to_string(N) +
-                     " numbers");
-  }
-  Eigen::Matrix<double, N, 1> out;
-  for (int i = 0; i < N; ++i) {
-    if (!value[key][i].is_number()) {
-      throw InputError(where + ": \"" + key + "\" must be an array of " + std::to_string(N) +
-                       " numbers");
-    }
-    out(i) = value[key][i].get<double>();
-  }
-  return out;
 }
 
 }  // namespace
@@ -71,8 +50,7 @@ std::vector<Goal> LoadMission(const std::string& path) {
       if (!entry["name"].is_string()) throw InputError(where + ": \"name\" must be a string");
       name = entry["name"].get<std::string>();
     }
-    goals.push_back(CheckedGoal(name, NumberArray<3>(entry["cdMo"], "translation", where),
-                                NumberArray<4>(entry["cdMo"], "quaternion_wxyz", where), where));
+    goals.push_back(CheckedGoal(name, PoseFromJson(entry["cdMo"], where), where));
   }
   return goals;
 }
@@ -94,8 +72,14 @@ Goal ParseGoal(const std::string& name, const std::string& text) {
     throw InputError(name + ": expected tx,ty,tz,qw,qx,qy,qz (7 numbers), got " +
                      std::to_string(values.size()));
   }
-  return CheckedGoal(name, Eigen::Vector3d(values[0], values[1], values[2]),
-                     Eigen::Vector4d(values[3], values[4], values[5], values[6]), name);
+  Eigen::Isometry3d cdMo;
+  try {
+    cdMo = PoseFromTranslationQuaternion(Eigen::Vector3d(values[0], values[1], values[2]),
+                                         Eigen::Vector4d(values[3], values[4], values[5], values[6]));
+  } catch (const InputError& error) {
+    throw InputError(name + ": " + error.what());
+  }
+  return CheckedGoal(name, cdMo, name);
 }
 
 }  // namespace eyeloop::servo

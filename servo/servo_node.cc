@@ -1,10 +1,11 @@
+#include "io/online_handeye_state.h"
 #include "servo/servo_node.h"
 
-#include "calib/input_error.h"
-#include "calib/station_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
 #include "messages/channels.h"
+#include "messages/image_message.h"
 #include "servo/handeye_step.h"
-#include "servo/image_message.h"
 
 #include <eyeloop_msgs/handeye_estimate_t.hpp>
 #include <eyeloop_msgs/servo_status_t.hpp>
@@ -83,7 +84,7 @@ ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
       throw InputError("servo: the camera-to-robot time offset must be within 1 s");
     }
     if (!recalibration.state_path.empty() && std::filesystem::exists(recalibration.state_path)) {
-      updater_ = calib::OnlineHandEye::Load(recalibration.state_path, recalibration.updater);
+      updater_ = io::LoadOnlineHandEye(recalibration.state_path, recalibration.updater);
       const calib::OnlineEstimate online = updater_->Solve();
       if (online.usable()) {
         target_eMc_ = online.eMc();
@@ -112,7 +113,7 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer*, const std::string&,
   const Eigen::Vector4d wxyz(state->fMe_quaternion_wxyz[0], state->fMe_quaternion_wxyz[1],
                              state->fMe_quaternion_wxyz[2], state->fMe_quaternion_wxyz[3]);
   try {
-    fMe_ = calib::PoseFromTranslationQuaternion(translation, wxyz);
+    fMe_ = eyeloop::PoseFromTranslationQuaternion(translation, wxyz);
   } catch (const InputError&) {
     return;  // a malformed state is not a robot state
   }
@@ -197,7 +198,7 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
   vision::GrayImage image;
   vision::TargetObservation observation;
   try {
-    image = DecodeCameraImage(*message);
+    image = messages::DecodeCameraImage(*message);
     iteration.image = &image;
     observation = estimator_.Estimate(image, options_.intrinsics);
     iteration.corners_px = observation.image_points_px;
@@ -285,7 +286,7 @@ void ServoNode::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
     }
     // A restart must not bring the old mount's estimate back.
     if (!options_.recalibration.state_path.empty()) {
-      updater_->Save(options_.recalibration.state_path);
+      io::SaveOnlineHandEye(options_.recalibration.state_path, *updater_);
     }
   }
   if (result.keyframe.decision != calib::KeyframeDecision::kAccepted) return;
@@ -293,7 +294,7 @@ void ServoNode::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
   iteration->motion_accepted = true;
   iteration->online = updater_->Solve();
   if (!options_.recalibration.state_path.empty()) {
-    updater_->Save(options_.recalibration.state_path);
+    io::SaveOnlineHandEye(options_.recalibration.state_path, *updater_);
   }
   const calib::OnlineEstimate& online = *iteration->online;
   if (!online.usable()) return;
@@ -315,7 +316,7 @@ void ServoNode::PublishHandEye(const calib::OnlineEstimate& online, std::int64_t
   eyeloop_msgs::handeye_estimate_t message;
   message.version = eyeloop_msgs::handeye_estimate_t::CURRENT_VERSION;
   message.utime = utime;
-  const Eigen::Vector4d q = calib::QuaternionWxyz(online.eMc().linear());
+  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(online.eMc().linear());
   for (int i = 0; i < 3; ++i) {
     message.eMc_translation[i] = online.eMc().translation()(i);
     message.free_translation_axis[i] =

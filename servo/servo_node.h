@@ -8,9 +8,9 @@
 #pragma once
 
 #include "calib/online_handeye.h"
+#include "calib/pose_history.h"
 #include "servo/excitation.h"
 #include "servo/mission.h"
-#include "servo/pose_history.h"
 #include "servo/tag_tracker.h"
 #include "servo/visual_servo.h"
 #include "vision/apriltag_estimator.h"
@@ -176,7 +176,7 @@ class ServoNode {
   VisualServo servo_;
   TagTracker tracker_;
   vision::AprilTagEstimator estimator_;
-  PoseHistory robot_poses_;
+  calib::PoseHistory robot_poses_;
   std::optional<calib::OnlineHandEye> updater_;
   std::optional<Eigen::Isometry3d> target_eMc_;  ///< the latest usable estimate
   std::vector<lcm::Subscription*> subscriptions_;

@@ -1,15 +1,14 @@
 #include "servo/tag_tracker.h"
 
-#include "calib/rotation.h"
-
-#include <cassert>
+#include "core/internal_error.h"
+#include "core/rotation.h"
 
 namespace eyeloop::servo {
 
 TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options) {}
 
 TrackedTag TagTracker::Choose(const vision::TargetObservation& observation, std::int64_t utime) {
-  assert(observation.detected);
+  EYELOOP_DEMAND(observation.detected);
   TrackedTag chosen;
   chosen.cMo = observation.cMo;
   chosen.reprojection_rms_px = observation.reprojection_rms_px;
@@ -23,10 +22,10 @@ TrackedTag TagTracker::Choose(const vision::TargetObservation& observation, std:
         options_.ambiguity_ratio * observation.reprojection_rms_px + options_.ambiguity_margin_px;
     const Eigen::Matrix3d& previous_rotation = previous_->cMo.linear();
     const double to_best =
-        calib::RotationAngle(previous_rotation.transpose() * observation.cMo.linear());
+        eyeloop::RotationAngle(previous_rotation.transpose() * observation.cMo.linear());
     const double to_alternative =
-        calib::RotationAngle(previous_rotation.transpose() * observation.alternative_cMo->linear());
-    const double between = calib::RotationAngle(observation.cMo.linear().transpose() *
+        eyeloop::RotationAngle(previous_rotation.transpose() * observation.alternative_cMo->linear());
+    const double between = eyeloop::RotationAngle(observation.cMo.linear().transpose() *
                                                 observation.alternative_cMo->linear());
     if (plausible && between >= options_.min_flip_rad && to_alternative < to_best) {
       chosen.cMo = *observation.alternative_cMo;

@@ -1,13 +1,13 @@
 #include "servo/visual_servo.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 
 namespace eyeloop::servo {
 
 TagPoseError MeasureTagPoseError(const Eigen::Isometry3d& cMo, const Eigen::Isometry3d& cdMo) {
   return {(cMo.translation() - cdMo.translation()).norm(),
-          calib::RotationAngle(cMo.linear() * cdMo.linear().transpose())};
+          eyeloop::RotationAngle(cMo.linear() * cdMo.linear().transpose())};
 }
 
 VisualServo::VisualServo(const VisualServoOptions& options,

@@ -1,6 +1,6 @@
 #include "sim/command_gate.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <cmath>
 #include <numeric>

@@ -1,6 +1,6 @@
 #include "sim/feature_simulator.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <algorithm>
 #include <map>
@@ -28,7 +28,7 @@ std::vector<Eigen::Vector3d> PlanarScenePoints(int count, std::uint32_t seed) {
   return points;
 }
 
-autocalib::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isometry3d>& cMw,
+vision::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isometry3d>& cMw,
                                                    const std::vector<Eigen::Vector3d>& w_points,
                                                    const FeatureSimulationOptions& options) {
   if (!(options.focal_px > 0.0) || !(options.noise_px >= 0.0) ||
@@ -44,7 +44,7 @@ autocalib::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isom
   const auto noise = [&](std::mt19937& generator) {
     return sigma > 0.0 ? sigma * normal(generator) : 0.0;
   };
-  autocalib::FeatureSequence sequence;
+  vision::FeatureSequence sequence;
   std::vector<std::map<int, int>> keypoint_of_point(cMw.size());  // [image]: point -> keypoint
   for (size_t i = 0; i < cMw.size(); ++i) {
     std::vector<int> seen;
@@ -67,7 +67,7 @@ autocalib::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isom
     sequence.image_names.push_back("image " + std::to_string(i));
   }
   for (size_t i = 0; i + 1 < cMw.size(); ++i) {
-    std::vector<autocalib::FeatureMatch> matches;
+    std::vector<vision::FeatureMatch> matches;
     for (const auto& [point, keypoint] : keypoint_of_point[i]) {
       const auto other = keypoint_of_point[i + 1].find(point);
       if (other != keypoint_of_point[i + 1].end()) matches.emplace_back(keypoint, other->second);
@@ -75,7 +75,7 @@ autocalib::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isom
     const int second_count = static_cast<int>(sequence.normalized[i + 1].size());
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::uniform_int_distribution<int> any(0, std::max(0, second_count - 1));
-    for (autocalib::FeatureMatch& match : matches) {
+    for (vision::FeatureMatch& match : matches) {
       if (unit(rng) < options.wrong_match_fraction) match.second = any(rng);
     }
     std::sort(matches.begin(), matches.end());

@@ -6,7 +6,7 @@
 // Units: metres; noise in pixels, converted to normalized coordinates with focal_px.
 #pragma once
 
-#include "autocalib/sequence_reconstruction.h"
+#include "vision/feature_sequence.h"
 
 #include <Eigen/Geometry>
 
@@ -37,7 +37,7 @@ std::vector<Eigen::Vector3d> PlanarScenePoints(int count, std::uint32_t seed);
 /// Every point in front of camera i and inside its image becomes a keypoint of image i (in a
 /// shuffled order, with noise); consecutive images are matched through the points both see,
 /// then wrong_match_fraction of those matches are replaced by random pairings.
-autocalib::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isometry3d>& cMw,
+vision::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isometry3d>& cMw,
                                                    const std::vector<Eigen::Vector3d>& w_points,
                                                    const FeatureSimulationOptions& options = {});
 

@@ -1,7 +1,7 @@
 #include "sim/scene_stations.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 #include "sim/station_simulator.h"
 
 #include <cmath>
@@ -10,7 +10,7 @@
 namespace eyeloop::sim {
 namespace {
 
-using calib::RotationExp;
+using eyeloop::RotationExp;
 
 void Validate(const SceneStationOptions& options) {
   if (options.station_count < 3) throw InputError("scene stations: station_count must be >= 3");

@@ -1,8 +1,8 @@
 #include "sim/sim_robot.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
-#include "calib/station_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "core/rotation.h"
 
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -83,7 +83,7 @@ void ValidateCameraBumps(const std::vector<CameraBump>& bumps) {
     if (bump.eMc) {
       Require(bump.rotation_e.isZero(0.0) && bump.translation_e.isZero(0.0),
               name + ": give either eMc or a change (rotation_e, translation_e), not both");
-      calib::ValidatePose(*bump.eMc, "SimRobotOptions: " + name + ".eMc");
+      eyeloop::ValidatePose(*bump.eMc, "SimRobotOptions: " + name + ".eMc");
     }
   }
 }
@@ -106,7 +106,7 @@ Eigen::Vector3d UniformUnitVector(std::mt19937& engine) {
 Eigen::Isometry3d BumpedHandEye(const Eigen::Isometry3d& eMc, const CameraBump& bump) {
   if (bump.eMc) return *bump.eMc;
   Eigen::Isometry3d bumped = eMc;
-  bumped.linear() = calib::RotationExp(bump.rotation_e) * eMc.linear();
+  bumped.linear() = eyeloop::RotationExp(bump.rotation_e) * eMc.linear();
   bumped.translation() = eMc.translation() + bump.translation_e;
   return bumped;
 }
@@ -167,9 +167,9 @@ void ValidateSimRobotOptions(const SimRobotOptions& options) {
   } catch (const InputError& error) {
     Require(false, std::string("initial_joints: ") + error.what());
   }
-  calib::ValidatePose(options.eMc, "SimRobotOptions: eMc");
-  if (options.fMo) calib::ValidatePose(*options.fMo, "SimRobotOptions: fMo");
-  if (options.tool_eMc) calib::ValidatePose(*options.tool_eMc, "SimRobotOptions: tool_eMc");
+  eyeloop::ValidatePose(options.eMc, "SimRobotOptions: eMc");
+  if (options.fMo) eyeloop::ValidatePose(*options.fMo, "SimRobotOptions: fMo");
+  if (options.tool_eMc) eyeloop::ValidatePose(*options.tool_eMc, "SimRobotOptions: tool_eMc");
   RequirePositive(options.physics_rate_hz, "physics_rate_hz");
   Require(options.physics_rate_hz <= 1e6, "physics_rate_hz must be <= 1e6 (one step per us)");
   RequirePositive(options.state_rate_hz, "state_rate_hz");
@@ -273,7 +273,7 @@ void SimRobot::ApplyDueCameraBumps() {
 }
 
 void SimRobot::BumpCamera(const Eigen::Isometry3d& eMc) {
-  calib::ValidatePose(eMc, "SimRobot::BumpCamera: eMc");
+  eyeloop::ValidatePose(eMc, "SimRobot::BumpCamera: eMc");
   eMc_ = eMc;
   ++camera_bumps_applied_;
   last_camera_bump_utime_ = now_utime_;
@@ -330,7 +330,7 @@ eyeloop_msgs::robot_state_t SimRobot::State() {
     for (int j = 0; j < 3; ++j) fRe(i, j) = fMe[i][j];
     state.fMe_translation[i] = fMe[i][3];
   }
-  const Eigen::Vector4d wxyz = calib::QuaternionWxyz(fRe);
+  const Eigen::Vector4d wxyz = eyeloop::QuaternionWxyz(fRe);
   for (int i = 0; i < 4; ++i) state.fMe_quaternion_wxyz[i] = wxyz(i);
   return state;
 }

@@ -148,7 +148,7 @@ bool DropsImage(const SimRobotOptions& options, int64_t slot);
 eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utime, int64_t seq);
 
 /// @throws InputError "SimRobotOptions: <option> ..." naming the first option out of range or
-///         not finite (a pose that fails calib::ValidatePose, a rate <= 0 or, for state and
+///         not finite (a pose that fails eyeloop::ValidatePose, a rate <= 0 or, for state and
 ///         camera, above physics_rate_hz, a negative latency or noise, a camera bump before the
 ///         one listed ahead of it or giving both eMc and a change, a camera time offset beyond
 ///         1 s, ...), e.g. "SimRobotOptions: camera_bumps[1].time_s (0.5) is before
@@ -218,7 +218,7 @@ class SimRobot {
   /// Bumps the camera now: from now on it renders from `eMc` and TrueeMc() returns it (for a
   /// change, pass BumpedHandEye(TrueeMc(), change)). Scheduled camera_bumps still to come
   /// apply on top of it. Counted with the scheduled ones.
-  /// @throws InputError "SimRobot::BumpCamera: eMc: ..." when eMc fails calib::ValidatePose.
+  /// @throws InputError "SimRobot::BumpCamera: eMc: ..." when eMc fails eyeloop::ValidatePose.
   void BumpCamera(const Eigen::Isometry3d& eMc);
   /// Camera bumps applied so far: the scheduled ones due and BumpCamera's.
   int64_t camera_bumps_applied() const { return camera_bumps_applied_; }

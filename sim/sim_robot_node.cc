@@ -1,6 +1,6 @@
 #include "sim/sim_robot_node.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "messages/channels.h"
 
 #include <sys/select.h>

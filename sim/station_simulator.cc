@@ -1,6 +1,6 @@
 #include "sim/station_simulator.h"
 
-#include "calib/rotation.h"
+#include "core/rotation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 namespace eyeloop::sim {
 namespace {
 
-using calib::RotationExp;
+using eyeloop::RotationExp;
 
 Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

@@ -1,6 +1,6 @@
 #include "sim/tag_camera.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "sim/pixel_lattice.h"
 
 #include <apriltag/apriltag.h>

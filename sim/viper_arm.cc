@@ -1,6 +1,6 @@
 #include "sim/viper_arm.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpHomogeneousMatrix.h>

@@ -12,18 +12,35 @@ target_compile_definitions(eyeloop_test_utilities INTERFACE
   EYELOOP_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(eyeloop_test_utilities INTERFACE GTest::gtest GTest::gtest_main Eigen3::Eigen)
 
-# eyeloop_add_test(<folder>/<name>_test LIBRARIES ...)
+# eyeloop_add_test(<folder>/<name>_test [LABEL unit|integration|slow] LIBRARIES ...)
+# One label per test: `unit` (the default) for tests of a library's functions, quick enough for
+# the edit-test loop (`ctest -L unit -j2`, well under a minute); `integration` for tests that run
+# the executable, an LCM node, a log or a whole pipeline end to end; `slow` for the integration
+# tests whose cases take tens of seconds (simulated missions; `ctest -LE slow` skips them).
+# Timeouts are per test case: 60 s for a unit test, 300 s otherwise.
 function(eyeloop_add_test path)
-  cmake_parse_arguments(ARG "" "" "LIBRARIES" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "LIBRARIES" ${ARGN})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL unit)
+  endif()
+  if(ARG_LABEL STREQUAL "unit")
+    set(timeout 60)
+  else()
+    set(timeout 300)
+  endif()
   string(REPLACE "/" "_" target ${path})
   add_executable(${target} ${path}.cc)
   target_link_libraries(${target} PRIVATE eyeloop_test_utilities ${ARG_LIBRARIES})
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT ${timeout} LABELS ${ARG_LABEL})
 endfunction()
 
 eyeloop_add_test(calib/kronecker_test LIBRARIES eyeloop::calib)
 eyeloop_add_test(calib/robust_mean_test LIBRARIES eyeloop::calib)
-eyeloop_add_test(calib/station_io_test LIBRARIES eyeloop::calib visp_core)
+eyeloop_add_test(core/pose_test LIBRARIES eyeloop::core)
+eyeloop_add_test(core/stdout_capture_test LIBRARIES eyeloop::core)
+eyeloop_add_test(core/text_test LIBRARIES eyeloop::core)
+eyeloop_add_test(io/station_io_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(calib/station_test LIBRARIES eyeloop::calib)
 
 # eyeloop::vision: synthetic images rendered with libapriltag's tag36h11 (tests only;
@@ -34,7 +51,7 @@ eyeloop_add_test(vision/camera_intrinsics_test LIBRARIES eyeloop::vision visp_co
 eyeloop_add_test(vision/gray_image_test LIBRARIES eyeloop::vision opencv_core opencv_imgcodecs)
 eyeloop_add_test(vision/apriltag_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 eyeloop_add_test(vision/chessboard_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
-eyeloop_add_test(app/poses_command_test LIBRARIES eyeloop::vision visp_core opencv_core opencv_imgcodecs PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+eyeloop_add_test(app/poses_command_test LABEL integration LIBRARIES eyeloop::vision visp_core opencv_core opencv_imgcodecs PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 add_dependencies(app_poses_command_test eyeloop)
 
 # Hand-eye calibration methods and the station simulator they are tested with.
@@ -44,20 +61,21 @@ eyeloop_add_test(sim/tag_camera_test LIBRARIES eyeloop::sim eyeloop::vision)
 eyeloop_add_test(sim/scene_camera_test LIBRARIES eyeloop::sim eyeloop::vision opencv_core opencv_features2d)
 eyeloop_add_test(calib/refinement_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/pipeline_test LIBRARIES eyeloop::calib eyeloop::sim)
-eyeloop_add_test(calib/peer_methods_test LIBRARIES eyeloop::calib visp_core visp_vision)
+eyeloop_add_test(peers/peer_methods_test LIBRARIES eyeloop::peers visp_core visp_vision)
 eyeloop_add_test(calib/outliers_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/subset_estimates_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/observability_test LIBRARIES eyeloop::calib)
-eyeloop_add_test(calib/real_data_test LIBRARIES eyeloop::calib)
+eyeloop_add_test(calib/real_data_test LIBRARIES eyeloop::calib eyeloop::io)
 
 # The executable's commands, run as a user would.
-eyeloop_add_test(app/calibrate_command_test LIBRARIES eyeloop::calib visp_core nlohmann_json::nlohmann_json)
+eyeloop_add_test(app/calibrate_command_test LABEL integration LIBRARIES eyeloop::calib eyeloop::io visp_core nlohmann_json::nlohmann_json)
 add_dependencies(app_calibrate_command_test eyeloop)
-eyeloop_add_test(app/demo_command_test LIBRARIES nlohmann_json::nlohmann_json)
+eyeloop_add_test(app/demo_command_test LABEL slow LIBRARIES nlohmann_json::nlohmann_json)
 add_dependencies(app_demo_command_test eyeloop)
 
 # LCM message types.
 eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)
+eyeloop_add_test(messages/image_message_test LIBRARIES eyeloop::messages)
 
 # The servo's interaction matrices and control law.
 eyeloop_add_test(servo/interaction_matrix_test LIBRARIES eyeloop::servo visp_core visp_visual_features)
@@ -67,42 +85,40 @@ eyeloop_add_test(servo/control_law_test LIBRARIES eyeloop::servo visp_core visp_
 # The simulated robot node.
 eyeloop_add_test(sim/command_gate_test LIBRARIES eyeloop::sim)
 eyeloop_add_test(sim/sim_robot_test LIBRARIES eyeloop::sim)
-eyeloop_add_test(sim/sim_robot_node_test LIBRARIES eyeloop::sim eyeloop::vision)
+eyeloop_add_test(sim/sim_robot_node_test LABEL integration LIBRARIES eyeloop::sim eyeloop::vision)
 
 # The servo node, its tag tracking, missions, and the loop closed with the simulated robot.
 eyeloop_add_test(servo/decay_fit_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/handeye_step_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/mission_test LIBRARIES eyeloop::servo)
-eyeloop_add_test(servo/pose_history_test LIBRARIES eyeloop::servo)
+eyeloop_add_test(calib/pose_history_test LIBRARIES eyeloop::calib)
 eyeloop_add_test(servo/tag_tracker_test LIBRARIES eyeloop::servo)
-eyeloop_add_test(servo/servo_node_test LIBRARIES eyeloop::servo eyeloop::sim)
+eyeloop_add_test(servo/servo_node_test LABEL slow LIBRARIES eyeloop::servo eyeloop::sim)
 eyeloop_add_test(servo/excitation_test LIBRARIES eyeloop::servo)
-eyeloop_add_test(servo/recalibration_test LIBRARIES eyeloop::servo eyeloop::sim)
+eyeloop_add_test(servo/recalibration_test LABEL slow LIBRARIES eyeloop::servo eyeloop::sim)
 
 # eyeloop simrobot and eyeloop servo as separate processes over udpm://, in real time: each test
 # runs alone (RUN_SERIAL), so that other tests do not load the cores under its processes.
 add_executable(app_multi_process_test app/multi_process_test.cc)
 target_link_libraries(app_multi_process_test PRIVATE eyeloop_test_utilities eyeloop::sim
-  eyeloop::servo eyeloop::calib eyeloop::messages nlohmann_json::nlohmann_json)
+  eyeloop::servo eyeloop::calib eyeloop::io eyeloop::messages nlohmann_json::nlohmann_json)
 gtest_discover_tests(app_multi_process_test DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
 add_dependencies(app_multi_process_test eyeloop)
 
 # The online hand-eye updater.
 eyeloop_add_test(calib/linear_system_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/keyframes_test LIBRARIES eyeloop::calib eyeloop::sim)
-eyeloop_add_test(calib/online_handeye_test LIBRARIES eyeloop::calib eyeloop::sim nlohmann_json::nlohmann_json)
+eyeloop_add_test(calib/online_handeye_test LIBRARIES eyeloop::calib eyeloop::io eyeloop::sim nlohmann_json::nlohmann_json)
 eyeloop_add_test(calib/station_window_test LIBRARIES eyeloop::calib eyeloop::sim)
 
 # Calibration from an LCM log of a mission, the camera-to-robot time offset, the LCM recorder.
 eyeloop_add_test(calib/time_offset_test LIBRARIES eyeloop::calib)
-eyeloop_add_test(servo/log_stations_test LIBRARIES eyeloop::servo eyeloop::sim)
-target_link_libraries(app_calibrate_command_test PRIVATE eyeloop::sim)
-eyeloop_add_test(app/lcm_recorder_test LIBRARIES eyeloop::servo eyeloop::sim)
-target_sources(app_lcm_recorder_test PRIVATE ${PROJECT_SOURCE_DIR}/app/lcm_recorder.cc)
-target_include_directories(app_lcm_recorder_test PRIVATE ${PROJECT_SOURCE_DIR})
+eyeloop_add_test(recording/log_stations_test LABEL integration LIBRARIES eyeloop::recording eyeloop::sim)
+target_link_libraries(app_calibrate_command_test PRIVATE eyeloop::io eyeloop::sim)
+eyeloop_add_test(recording/lcm_recorder_test LABEL integration LIBRARIES eyeloop::recording eyeloop::sim)
 
-# Camera models of the second seed (Lingrand, RR-3682): projection/.
+# Camera models of Lingrand (RR-3682): projection/.
 eyeloop_add_test(projection/camera_model_test LIBRARIES eyeloop::projection)
 eyeloop_add_test(projection/fundamental_matrix_test LIBRARIES eyeloop::projection)
 eyeloop_add_test(projection/homography_test LIBRARIES eyeloop::projection)
@@ -111,8 +127,8 @@ eyeloop_add_test(projection/disparity_test LIBRARIES eyeloop::projection)
 
 # Autocalibration without a target: autocalib/.
 # AUTOCALIB TESTS
-eyeloop_add_test(autocalib/autocalibration_test LIBRARIES eyeloop::autocalib eyeloop::sim)
-eyeloop_add_test(app/autocalibrate_command_test LIBRARIES nlohmann_json::nlohmann_json)
+eyeloop_add_test(autocalib/autocalibration_test LABEL integration LIBRARIES eyeloop::autocalib eyeloop::sim)
+eyeloop_add_test(app/autocalibrate_command_test LABEL slow LIBRARIES nlohmann_json::nlohmann_json)
 add_dependencies(app_autocalibrate_command_test eyeloop)
 eyeloop_add_test(autocalib/two_view_motion_test LIBRARIES eyeloop::autocalib)
 eyeloop_add_test(autocalib/triangulation_test LIBRARIES eyeloop::autocalib)

@@ -11,9 +11,9 @@ set_target_properties(eyeloop_vision PROPERTIES EXPORT_NAME vision)
 target_compile_features(eyeloop_vision PUBLIC cxx_std_17)
 target_include_directories(eyeloop_vision PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/eyeloop>)
-# The public headers use only Eigen and the standard library (and the header-only
-# calib/input_error.h); ViSP and OpenCV stay behind the .cc files.
-target_link_libraries(eyeloop_vision PUBLIC Eigen3::Eigen
+# The public headers use only Eigen, the standard library and eyeloop::core; ViSP and OpenCV stay
+# behind the .cc files.
+target_link_libraries(eyeloop_vision PUBLIC eyeloop::core Eigen3::Eigen
   PRIVATE visp_core visp_vision visp_detection opencv_core opencv_imgproc opencv_imgcodecs
           opencv_calib3d)
 install(TARGETS eyeloop_vision EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

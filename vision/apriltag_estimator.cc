@@ -1,6 +1,6 @@
 #include "vision/apriltag_estimator.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpException.h>

@@ -1,6 +1,7 @@
 #include "vision/camera_intrinsics.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
+#include "core/stdout_capture.h"
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpException.h>
@@ -9,35 +10,16 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <iostream>
 #include <limits>
-#include <mutex>
 #include <sstream>
 #include <vector>
 
 namespace eyeloop::vision {
 namespace {
 
-// vpXmlParserCamera::parse prints "Found camera with name: ..." on std::cout. A library must not
-// print, so the parse runs with std::cout redirected into a buffer; the names it printed are
+// vpXmlParserCamera::parse prints "Found camera with name: ..." on standard output. A library
+// must not print, so the parse runs inside a StandardOutputCapture; the names it printed are
 // reused in the error message when the camera is not found.
-class CoutCapture {
- public:
-  CoutCapture() : lock_(Mutex()), previous_(std::cout.rdbuf(captured_.rdbuf())) {}
-  ~CoutCapture() { std::cout.rdbuf(previous_); }
-  CoutCapture(const CoutCapture&) = delete;
-  CoutCapture& operator=(const CoutCapture&) = delete;
-  std::string Text() const { return captured_.str(); }
-
- private:
-  static std::mutex& Mutex() {
-    static std::mutex mutex;
-    return mutex;
-  }
-  std::lock_guard<std::mutex> lock_;
-  std::ostringstream captured_;
-  std::streambuf* previous_;
-};
 
 std::vector<std::string> CameraNamesPrinted(const std::string& text) {
   const std::string marker = "Found camera with name: \"";
@@ -64,7 +46,7 @@ ParseResult Parse(const std::string& path, const std::string& camera_name, unsig
   ParseResult result;
   vpXmlParserCamera parser;
   try {
-    CoutCapture capture;
+    const StandardOutputCapture capture;
     result.ok = parser.parse(result.camera, path, camera_name, model, width, height) ==
                 vpXmlParserCamera::SEQUENCE_OK;
     result.names_in_file = CameraNamesPrinted(capture.Text());

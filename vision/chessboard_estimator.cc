@@ -1,6 +1,6 @@
 #include "vision/chessboard_estimator.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>

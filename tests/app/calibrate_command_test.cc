@@ -1,5 +1,6 @@
 // Runs build/bin/eyeloop calibrate (and demo) on station files written to a temporary folder.
-#include "calib/station_io.h"
+#include "core/pose.h"
+#include "io/stations_csv.h"
 
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/eigen_compare.h"
@@ -28,7 +29,7 @@ class CalibrateCommandTest : public test::CliFixture {
   }
   std::string WriteStations(const std::vector<Eigen::Isometry3d>& fMe, const std::string& name) {
     const std::string path = Path(name);
-    calib::WriteStationsCsv(path, test::StationsFromRobotPoses(fMe, eMc_, fMo_));
+    io::WriteStationsCsv(path, test::StationsFromRobotPoses(fMe, eMc_, fMo_));
     return path;
   }
   std::vector<Eigen::Isometry3d> GeneralPoses(int count) {
@@ -45,7 +46,7 @@ class CalibrateCommandTest : public test::CliFixture {
 
 Eigen::Isometry3d PoseFromJson(const nlohmann::json& pose) {
   const std::vector<double> t = pose["translation"], q = pose["quaternion_wxyz"];
-  return calib::PoseFromTranslationQuaternion(Eigen::Vector3d(t[0], t[1], t[2]),
+  return eyeloop::PoseFromTranslationQuaternion(Eigen::Vector3d(t[0], t[1], t[2]),
                                               Eigen::Vector4d(q[0], q[1], q[2], q[3]));
 }
 
@@ -143,7 +144,7 @@ TEST_F(CalibrateCommandTest, EyeToHandNamesFMcAndEMo) {
   for (const Eigen::Isometry3d& fMe : GeneralPoses(6)) {
     stations.push_back({fMe, fMc.inverse() * fMe * eMo});
   }
-  calib::WriteStationsCsv(Path("eth.csv"), stations);
+  io::WriteStationsCsv(Path("eth.csv"), stations);
   const test::CommandResult result =
       Run("calibrate", {Path("eth.csv"), "--eye-to-hand", "--json", Path("out.json")});
   ASSERT_EQ(result.exit_code, 0) << result.err;
@@ -157,7 +158,7 @@ TEST_F(CalibrateCommandTest, EyeToHandNamesFMcAndEMo) {
 TEST_F(CalibrateCommandTest, CommonScaleIsReported) {
   std::vector<calib::Station> stations = test::StationsFromRobotPoses(GeneralPoses(6), eMc_, fMo_);
   for (calib::Station& station : stations) station.cMo.translation() /= 3.0;
-  calib::WriteStationsCsv(Path("scaled.csv"), stations);
+  io::WriteStationsCsv(Path("scaled.csv"), stations);
   const test::CommandResult result =
       Run("calibrate", {Path("scaled.csv"), "--scale", "common", "--json", Path("out.json")});
   ASSERT_EQ(result.exit_code, 0) << result.err;

@@ -14,7 +14,8 @@
 // clock), as are the observer's receive timestamps, so both can be compared within the clock
 // readings' jitter (about a millisecond).
 #include "calib/online_handeye.h"
-#include "calib/station_io.h"
+#include "core/pose.h"
+#include "io/online_handeye_state.h"
 #include "messages/channels.h"
 #include "servo/servo_node.h"
 #include "servo/visual_servo.h"
@@ -59,7 +60,7 @@ Eigen::Isometry3d Goal() {
 }
 
 std::string PoseText(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector4d q = calib::QuaternionWxyz(pose.linear());
+  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(pose.linear());
   char text[256];
   std::snprintf(text, sizeof(text), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
                 pose.translation().x(), pose.translation().y(), pose.translation().z(), q(0), q(1),
@@ -70,7 +71,7 @@ std::string PoseText(const Eigen::Isometry3d& pose) {
 Eigen::Isometry3d PoseFromJson(const nlohmann::json& json) {
   const auto& t = json.at("translation");
   const auto& q = json.at("quaternion_wxyz");
-  return calib::PoseFromTranslationQuaternion(
+  return eyeloop::PoseFromTranslationQuaternion(
       Eigen::Vector3d(t[0].get<double>(), t[1].get<double>(), t[2].get<double>()),
       Eigen::Vector4d(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(),
                       q[3].get<double>()));
@@ -107,7 +108,7 @@ Eigen::Isometry3d WrongHandEye(double degrees, double millimetres) {
 
 // `eMc` as eyeloop calibrate --json writes it, for eyeloop servo --eMc.
 void WriteHandEye(const std::string& path, const Eigen::Isometry3d& eMc) {
-  const Eigen::Vector4d q = calib::QuaternionWxyz(eMc.linear());
+  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(eMc.linear());
   const nlohmann::json file = {
       {"eMc",
        {{"translation", {eMc.translation().x(), eMc.translation().y(), eMc.translation().z()}},
@@ -632,7 +633,7 @@ std::string RecalibrationMission() {
                                        "turned about x", turned(Eigen::Vector3d::UnitX(), -15.0)},
                                    {"turned about y", turned(Eigen::Vector3d::UnitY(), 15.0)},
                                    {"goal", Goal()}}) {
-    const Eigen::Vector4d q = calib::QuaternionWxyz(cdMo.linear());
+    const Eigen::Vector4d q = eyeloop::QuaternionWxyz(cdMo.linear());
     goals.push_back({{"name", name},
                      {"cdMo",
                       {{"translation",
@@ -674,7 +675,7 @@ TEST_F(MultiProcessTest, RecalibrationResumesFromItsStateWhenTheServoIsRestarted
 
   // What the first servo left: some motions, an estimate usable and better than where it
   // started.
-  const calib::OnlineHandEye at_kill = calib::OnlineHandEye::Load(Path("state_at_kill.json"));
+  const calib::OnlineHandEye at_kill = io::LoadOnlineHandEye(Path("state_at_kill.json"));
   const calib::OnlineEstimate saved = at_kill.Solve();
   const long accepted_at_kill = static_cast<long>(at_kill.keyframes().counts().accepted);
   ASSERT_GT(accepted_at_kill, 0);
@@ -741,8 +742,8 @@ TEST_F(RecalibrationStateTest, ServoRefusesAStateItCannotContinueFrom) {
   WriteHandEye(Path("eMc.json"), sim::SimRobotOptions().eMc);
   calib::OnlineOptions exponential;
   exponential.forgetting = calib::Forgetting::kExponential;
-  calib::OnlineHandEye(exponential).Save(Path("exponential.json"));
-  std::ofstream(Path("truncated.json")) << calib::OnlineHandEye().ToJson().substr(0, 200);
+  io::SaveOnlineHandEye(Path("exponential.json"), calib::OnlineHandEye(exponential));
+  std::ofstream(Path("truncated.json")) << io::OnlineHandEyeToJson(calib::OnlineHandEye().state()).substr(0, 200);
   struct Case {
     std::string file;
     std::string problem;  // in the message

@@ -3,8 +3,8 @@
 // scale-aware solver, against the truth.
 #include "autocalib/autocalibration.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 #include "sim/feature_simulator.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
@@ -41,13 +41,13 @@ double TrueLambda(const Truth& truth, const SceneReconstruction& reconstruction)
 double NormalizedError(const calib::HandEyeEstimate& estimate, const Eigen::Isometry3d& eMc) {
   Eigen::Matrix<double, 6, 1> error;
   error.head<3>() = estimate.eMc.translation() - eMc.translation();
-  error.tail<3>() = calib::RotationLog(estimate.eMc.linear() * eMc.linear().transpose());
+  error.tail<3>() = eyeloop::RotationLog(estimate.eMc.linear() * eMc.linear().transpose());
   return error.dot(estimate.covariance->ldlt().solve(error));
 }
 
 // Noisy keypoints (0.5 px, 10 % wrong matches) of 3000 layered scene points seen from the
 // truth's stations.
-FeatureSequence LayeredSequence(const Truth& truth, std::uint32_t seed) {
+vision::FeatureSequence LayeredSequence(const Truth& truth, std::uint32_t seed) {
   sim::FeatureSimulationOptions features;
   features.seed = seed;
   return sim::SimulateFeatureSequence(truth.stations.cMw, sim::LayeredScenePoints(3000, seed),
@@ -67,7 +67,7 @@ TEST(AutocalibrationTest, NoisyKeypointsWithWrongMatchesGiveEmcAndLambda) {
     sim::SceneStationOptions station_options;
     station_options.seed = seed;
     const Truth truth = MakeTruth(station_options);
-    const FeatureSequence sequence = LayeredSequence(truth, seed);
+    const vision::FeatureSequence sequence = LayeredSequence(truth, seed);
     const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
     ASSERT_EQ(result.estimate.observability, calib::Observability::kFull)
         << result.estimate.message;
@@ -104,7 +104,7 @@ TEST(AutocalibrationTest, PureRobotRotationsLeaveTheScaleUnobservableButTheRotat
     station_options.pure_rotations = true;
     station_options.seed = seed;
     const Truth truth = MakeTruth(station_options);
-    const FeatureSequence sequence = LayeredSequence(truth, seed);
+    const vision::FeatureSequence sequence = LayeredSequence(truth, seed);
     const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
     EXPECT_FALSE(result.estimate.scale_observable) << result.estimate.message;
     EXPECT_FALSE(result.estimate.scale.has_value());
@@ -119,7 +119,7 @@ TEST(AutocalibrationTest, PlanarSceneTakesTheHomographyPathAndStaysRight) {
   sim::SceneStationOptions station_options;
   station_options.seed = 4;
   const Truth truth = MakeTruth(station_options);
-  const FeatureSequence sequence = sim::SimulateFeatureSequence(
+  const vision::FeatureSequence sequence = sim::SimulateFeatureSequence(
       truth.stations.cMw, sim::PlanarScenePoints(2000, 4), sim::FeatureSimulationOptions{});
   const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);
   for (const PairReport& pair : result.reconstruction.pairs) {
@@ -138,7 +138,7 @@ TEST(AutocalibrationTest, ABrokenChainFallsBackToOneScalePerMotion) {
   station_options.station_count = 12;
   station_options.seed = 6;
   const Truth truth = MakeTruth(station_options);
-  FeatureSequence sequence = sim::SimulateFeatureSequence(
+  vision::FeatureSequence sequence = sim::SimulateFeatureSequence(
       truth.stations.cMw, sim::LayeredScenePoints(3000, 6), sim::FeatureSimulationOptions{});
   // Images 5 and 6 share no features: the chain breaks between them.
   sequence.matches[5].clear();
@@ -171,7 +171,7 @@ TEST(AutocalibrationTest, AnImageThatCannotBePlacedIsLeftOutAndTheRestStayOneSca
   sim::SceneStationOptions station_options;
   station_options.seed = 8;
   const Truth truth = MakeTruth(station_options);
-  FeatureSequence sequence = sim::SimulateFeatureSequence(
+  vision::FeatureSequence sequence = sim::SimulateFeatureSequence(
       truth.stations.cMw, sim::LayeredScenePoints(3000, 8), sim::FeatureSimulationOptions{});
   sequence.matches[0].clear();  // image 0 matches nothing: the segment starts at image 1
   const AutocalibrationResult result = AutocalibrateFromFeatures(truth.stations.fMe, sequence);

@@ -1,6 +1,6 @@
 #include "autocalib/triangulation.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"

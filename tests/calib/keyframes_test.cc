@@ -1,7 +1,7 @@
 #include "calib/keyframes.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"

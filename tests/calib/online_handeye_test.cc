@@ -1,8 +1,9 @@
 #include "calib/online_handeye.h"
+#include "io/online_handeye_state.h"
 
-#include "calib/input_error.h"
 #include "calib/kronecker.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
@@ -256,7 +257,7 @@ TEST(OnlineHandEyeTest, UpdatesAllocateNothingAndTheStateDoesNotGrow) {
     options.noise_window = 64;
     OnlineHandEye updater(options);
     for (const Motion& motion : motions) updater.AddMotion(motion);  // the rings fill up
-    const size_t state_size = nlohmann::json::parse(updater.ToJson()).dump().size();
+    const size_t state_size = nlohmann::json::parse(io::OnlineHandEyeToJson(updater.state())).dump().size();
     const long allocations_before = allocation_count.load();
     const size_t heap_before = mallinfo2().uordblks;
     for (int round = 0; round < 50; ++round) {
@@ -267,7 +268,7 @@ TEST(OnlineHandEyeTest, UpdatesAllocateNothingAndTheStateDoesNotGrow) {
     EXPECT_EQ(updater.motion_count(), 51 * static_cast<std::int64_t>(motions.size()));
     // The same numbers, as many of them (the shortest decimal forms may differ in length by a
     // few characters each).
-    const nlohmann::json later = nlohmann::json::parse(updater.ToJson());
+    const nlohmann::json later = nlohmann::json::parse(io::OnlineHandEyeToJson(updater.state()));
     EXPECT_EQ(later["invariant_residuals"].size(), 64u);
     EXPECT_NEAR(static_cast<double>(later.dump().size()), static_cast<double>(state_size),
                 0.1 * state_size);
@@ -425,7 +426,7 @@ TEST(OnlineHandEyeTest, AStationaryServoForgetsNothing) {
   OnlineHandEye updater(SimulatorOptions());
   double time = 0.0;
   for (const Station& station : stations) updater.AddStation(station, time += 0.1);
-  const std::string before = updater.ToJson();
+  const std::string before = io::OnlineHandEyeToJson(updater.state());
   const OnlineEstimate estimate_before = updater.Solve();
   ASSERT_EQ(estimate_before.estimate.observability, Observability::kFull);
   std::mt19937 rng(13);
@@ -575,9 +576,9 @@ TEST_F(StateFileTest, SaveLoadAndContinueEqualsNeverStopping) {
     OnlineHandEye running(options);
     double time = 0.0;
     for (int k = 0; k < 60; ++k) running.AddStation(stations[k], time += 0.1);
-    running.Save(Path("state.json"));
-    OnlineHandEye restarted = OnlineHandEye::Load(Path("state.json"), options);
-    EXPECT_EQ(restarted.ToJson(), running.ToJson());
+    io::SaveOnlineHandEye(Path("state.json"), running);
+    OnlineHandEye restarted = io::LoadOnlineHandEye(Path("state.json"), options);
+    EXPECT_EQ(io::OnlineHandEyeToJson(restarted.state()), io::OnlineHandEyeToJson(running.state()));
     const double restart_time = time;
     for (int k = 60; k < 120; ++k) running.AddStation(stations[k], time += 0.1);
     time = restart_time;
@@ -585,16 +586,16 @@ TEST_F(StateFileTest, SaveLoadAndContinueEqualsNeverStopping) {
     const OnlineEstimate a = running.Solve(), b = restarted.Solve();
     EXPECT_TRUE(SameEstimate(b.estimate, a.estimate, 1e-12));
     EXPECT_TRUE(MatricesNear(*b.estimate.covariance, *a.estimate.covariance, 1e-12));
-    EXPECT_EQ(restarted.ToJson(), running.ToJson());  // bit for bit
+    EXPECT_EQ(io::OnlineHandEyeToJson(restarted.state()), io::OnlineHandEyeToJson(running.state()));  // bit for bit
     EXPECT_EQ(restarted.keyframes().counts().accepted, running.keyframes().counts().accepted);
     EXPECT_EQ(a.estimate.observability, Observability::kFull);
   }
   // Saving again replaces the file and leaves no temporary behind.
-  OnlineHandEye().Save(Path("state.json"));
+  io::SaveOnlineHandEye(Path("state.json"), OnlineHandEye());
   int files = 0;
   for ([[maybe_unused]] const auto& entry : fs::directory_iterator(directory_)) ++files;
   EXPECT_EQ(files, 1);
-  EXPECT_EQ(OnlineHandEye::Load(Path("state.json")).motion_count(), 0);
+  EXPECT_EQ(io::LoadOnlineHandEye(Path("state.json")).motion_count(), 0);
 }
 
 // What Load refuses, and that the message names the file and what is wrong with it.
@@ -609,7 +610,7 @@ TEST(OnlineHandEyeTest, AStateSavedAfterAKnockLoadsAndContinuesTheSame) {
   for (const Station& station : before) running.AddStation(station, time += 0.1);
   for (size_t k = 0; k < 15; ++k) running.AddStation(after[k], time += 0.1);
   ASSERT_EQ(running.window().changes(), 1);
-  OnlineHandEye restored = OnlineHandEye::FromJson(running.ToJson(), "state");
+  OnlineHandEye restored = OnlineHandEye::FromState(io::OnlineHandEyeStateFromJson(io::OnlineHandEyeToJson(running.state()), "state"));
   EXPECT_EQ(restored.window().stations().size(), running.window().stations().size());
   const double resumed_at = time;
   for (size_t k = 15; k < after.size(); ++k) running.AddStation(after[k], time += 0.1);
@@ -630,13 +631,13 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   OnlineHandEye updater(SimulatorOptions());
   const std::vector<Station> stations = Simulated(10, 19);
   for (size_t k = 0; k < stations.size(); ++k) updater.AddStation(stations[k], 0.1 * k);
-  const nlohmann::json good = nlohmann::json::parse(updater.ToJson());
+  const nlohmann::json good = nlohmann::json::parse(io::OnlineHandEyeToJson(updater.state()));
 
   const auto expect_refused = [&](const std::string& name, const std::string& text,
                                   const std::string& expected_part) {
     Write(name, text);
     try {
-      OnlineHandEye::Load(Path(name));
+      io::LoadOnlineHandEye(Path(name));
       ADD_FAILURE() << name << ": loaded";
     } catch (const InputError& error) {
       const std::string message = error.what();
@@ -677,19 +678,19 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   edited["invariant_residuals"] = std::vector<double>(300, 0.0);
   expect_refused("window.json", edited.dump(), "invariant_residuals: 300 values");
   try {
-    OnlineHandEye::Load(Path("absent.json"));
+    io::LoadOnlineHandEye(Path("absent.json"));
     ADD_FAILURE() << "loaded a missing file";
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("absent.json: cannot open"), std::string::npos);
   }
 
   // A good file made with other state options is refused by the Load that expects them.
-  updater.Save(Path("good.json"));
-  EXPECT_NO_THROW(OnlineHandEye::Load(Path("good.json"), SimulatorOptions()));
+  io::SaveOnlineHandEye(Path("good.json"), updater);
+  EXPECT_NO_THROW(io::LoadOnlineHandEye(Path("good.json"), SimulatorOptions()));
   OnlineOptions other = SimulatorOptions();
   other.forgetting_factor = 0.95;
   try {
-    OnlineHandEye::Load(Path("good.json"), other);
+    io::LoadOnlineHandEye(Path("good.json"), other);
     ADD_FAILURE() << "loaded with another forgetting factor";
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("saved with forgetting_factor 0.98"),
@@ -698,12 +699,12 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   }
   other = SimulatorOptions();
   other.linear.scale = ScaleModel::kCommon;
-  EXPECT_THROW(OnlineHandEye::Load(Path("good.json"), other), InputError);
+  EXPECT_THROW(io::LoadOnlineHandEye(Path("good.json"), other), InputError);
   // Thresholds may change across a restart.
   other = SimulatorOptions();
   other.max_rotation_sigma_rad = 0.01;
   other.keyframes.min_rotation_rad = 0.1;
-  EXPECT_EQ(OnlineHandEye::Load(Path("good.json"), other).options().keyframes.min_rotation_rad,
+  EXPECT_EQ(io::LoadOnlineHandEye(Path("good.json"), other).options().keyframes.min_rotation_rad,
             0.1);
 }
 

@@ -1,7 +1,8 @@
 // The default pipeline on the shared real data sets, against their reference answers
 // (../shared/data/handeye/README.md). Skipped, saying why, when the data are absent.
 #include "calib/pipeline.h"
-#include "calib/station_io.h"
+#include "io/moveit_samples.h"
+#include "io/visp_pose_yaml.h"
 
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
@@ -20,7 +21,7 @@ const std::string kHandEyeData = std::string(EYELOOP_SHARED_DATA_DIR) + "/handey
 TEST(RealDataTest, VispTutorialSetAgreesWithVispsOwnAnswer) {
   const std::string folder = kHandEyeData + "/visp-3.5-tutorial";
   if (!std::filesystem::is_directory(folder)) GTEST_SKIP() << folder << " is absent";
-  const HandEyeEstimate estimate = Calibrate(ReadVispPoseFolder(folder));
+  const HandEyeEstimate estimate = Calibrate(io::ReadVispPoseFolder(folder));
   ASSERT_EQ(estimate.observability, Observability::kFull) << estimate.message;
   // ViSP's estimate, not a truth: its own check spreads fMo over 0.4 deg and 2.8 mm.
   const Eigen::Vector3d theta_u(-0.0234728216, -0.07938837693, 1.574587196);
@@ -34,7 +35,7 @@ TEST(RealDataTest, VispTutorialSetAgreesWithVispsOwnAnswer) {
 TEST(RealDataTest, MoveItEyeToHandSetNearItsReference) {
   const std::string path = kHandEyeData + "/moveit-eye-to-hand/pose_samples.json";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
-  const HandEyeEstimate estimate = Calibrate(ToEyeInHandForm(ReadMoveItSamples(path)));
+  const HandEyeEstimate estimate = Calibrate(ToEyeInHandForm(io::ReadMoveItSamples(path)));
   ASSERT_EQ(estimate.observability, Observability::kFull) << estimate.message;
   const Eigen::Isometry3d& fMc = estimate.eMc;  // eye-to-hand: the camera in the robot base
   // MoveIt's test: translation (0.659, -0.249, 0.830) and R.eulerAngles(0, 1, 2) =

@@ -1,8 +1,8 @@
 #include "calib/station_window.h"
 
-#include "calib/input_error.h"
 #include "calib/refinement.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 

@@ -3,9 +3,9 @@
 // the spread over seeds), and the cases that determine nothing.
 #include "calib/time_offset.h"
 
-#include "calib/input_error.h"
 #include "calib/pipeline.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
 

@@ -1,7 +1,7 @@
 #include "servo/control_law.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 #include "servo/interaction_matrix.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
@@ -62,7 +62,7 @@ Eigen::Isometry3d FarPose() { return Pose(Rot(0.9, {0.2, -0.5, 1.0}), {0.12, -0.
 // order: the target seen from the new camera c' is c'Mo = inv(cMc') * cMo.
 Eigen::Isometry3d MoveCamera(const Eigen::Isometry3d& cMo, const Vector6d& c_twist, double dt) {
   const Eigen::Isometry3d cMc_next =
-      Pose(calib::RotationExp(dt * c_twist.tail<3>()), dt * c_twist.head<3>());
+      Pose(eyeloop::RotationExp(dt * c_twist.tail<3>()), dt * c_twist.head<3>());
   return cMc_next.inverse() * cMo;
 }
 
@@ -411,14 +411,14 @@ TEST(ControlLawTest, EndEffectorTwistMovesTheCameraWithTheCameraTwist) {
   const Vector6d e_twist = EndEffectorTwist(c_twist, eMc);
   EXPECT_TRUE(MatricesNear(e_twist, TwistTransform(eMc) * c_twist, 0.0));
   const auto fMc = [&](double h) {
-    return fMe * Pose(calib::RotationExp(h * e_twist.tail<3>()), h * e_twist.head<3>()) * eMc;
+    return fMe * Pose(eyeloop::RotationExp(h * e_twist.tail<3>()), h * e_twist.head<3>()) * eMc;
   };
   constexpr double h = 1e-6;
   const Eigen::Isometry3d plus = fMc(0.0).inverse() * fMc(h);
   const Eigen::Isometry3d minus = fMc(0.0).inverse() * fMc(-h);
   Vector6d numeric;
   numeric << (plus.translation() - minus.translation()) / (2 * h),
-      (calib::RotationLog(plus.linear()) - calib::RotationLog(minus.linear())) / (2 * h);
+      (eyeloop::RotationLog(plus.linear()) - eyeloop::RotationLog(minus.linear())) / (2 * h);
   EXPECT_TRUE(MatricesNear(numeric, c_twist, 1e-8));
 }
 

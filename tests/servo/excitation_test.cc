@@ -1,6 +1,6 @@
 #include "servo/excitation.h"
 
-#include "calib/rotation.h"
+#include "core/rotation.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #include "servo/handeye_step.h"
 
-#include "calib/rotation.h"
+#include "core/rotation.h"
 #include "test_utilities/eigen_compare.h"
 
 #include <gtest/gtest.h>
@@ -14,7 +14,7 @@ constexpr double kDegree = M_PI / 180.0;
 
 Eigen::Isometry3d Pose(const Eigen::Vector3d& rotation_vector, const Eigen::Vector3d& t) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = calib::RotationExp(rotation_vector);
+  pose.linear() = eyeloop::RotationExp(rotation_vector);
   pose.translation() = t;
   return pose;
 }
@@ -29,10 +29,10 @@ TEST(HandEyeStepTest, ANearTargetIsReachedInOneStep) {
 TEST(HandEyeStepTest, AFarTargetIsApproachedByTheBoundAlongTheWay) {
   const Eigen::Isometry3d current = Pose({0.1, 0.2, -0.3}, {0.05, -0.02, 0.09});
   Eigen::Isometry3d target = current;
-  target.linear() = current.linear() * calib::RotationExp(Eigen::Vector3d(0, 10 * kDegree, 0));
+  target.linear() = current.linear() * eyeloop::RotationExp(Eigen::Vector3d(0, 10 * kDegree, 0));
   target.translation() += Eigen::Vector3d(0.001, 0.0, 0.0);
   const Eigen::Isometry3d step = BoundedHandEyeStep(current, target, 1 * kDegree, 0.002);
-  EXPECT_NEAR(calib::RotationAngle(current.linear().transpose() * step.linear()), 1 * kDegree,
+  EXPECT_NEAR(eyeloop::RotationAngle(current.linear().transpose() * step.linear()), 1 * kDegree,
               1e-12);
   // The translation moved by the same fraction (a tenth) of its way.
   EXPECT_NEAR((step.translation() - current.translation()).norm(), 1e-4, 1e-12);
@@ -47,7 +47,7 @@ TEST(HandEyeStepTest, TheTranslationBoundLimitsTooAndKeepsTheDirection) {
   const Eigen::Isometry3d target = Pose({0, 0, 0.001}, {0.03, 0.04, 0});
   const Eigen::Isometry3d step = BoundedHandEyeStep(current, target, 1 * kDegree, 0.005);
   EXPECT_TRUE(test::MatricesNear(step.translation(), Eigen::Vector3d(0.003, 0.004, 0), 1e-12));
-  EXPECT_NEAR(calib::RotationAngle(step.linear()), 0.0001, 1e-12);
+  EXPECT_NEAR(eyeloop::RotationAngle(step.linear()), 0.0001, 1e-12);
 }
 
 }  // namespace

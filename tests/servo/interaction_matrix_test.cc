@@ -1,7 +1,7 @@
 #include "servo/interaction_matrix.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
+#include "core/input_error.h"
+#include "core/rotation.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
 
@@ -73,7 +73,7 @@ std::vector<Eigen::Vector3d> TestPoints() {
 // The pose of the camera after moving for time h with the twist (v, w) expressed in frame c, to
 // first order in h (enough for central differences): cMc' = (exp([w h]x), v h).
 Eigen::Isometry3d CameraDisplacement(const Vector6d& c_twist, double h) {
-  return test::Pose(calib::RotationExp(h * c_twist.tail<3>()), h * c_twist.head<3>());
+  return test::Pose(eyeloop::RotationExp(h * c_twist.tail<3>()), h * c_twist.head<3>());
 }
 
 TEST(InteractionMatrixTest, UnskewedProjectionIsTheCameraIntrinsicsProjection) {
@@ -293,9 +293,9 @@ TEST(InteractionMatrixTest, ThetaUInteractionIsAccurateNearZeroRotation) {
   const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
   const Eigen::Vector3d below = (1e-3 - 1e-12) * axis, above = (1e-3 + 1e-12) * axis;
   EXPECT_TRUE(MatricesNear(ThetaUInteraction(above) - ThetaUInteraction(below),
-                           0.5 * calib::Skew(above - below), 4 * kEpsilon));
+                           0.5 * eyeloop::Skew(above - below), 4 * kEpsilon));
   for (const double angle : {1e-8, 1e-5, 1e-3, 1e-2, 1.0, 3.0}) {
-    const Eigen::Isometry3d cdMc = test::Pose(calib::RotationExp(angle * axis), {0.0, 0.0, 0.0});
+    const Eigen::Isometry3d cdMc = test::Pose(eyeloop::RotationExp(angle * axis), {0.0, 0.0, 0.0});
     vpFeatureThetaU thetau(vpFeatureThetaU::cdRc);
     thetau.buildFrom(ToVisp(cdMc));
     EXPECT_TRUE(MatricesNear(ThetaUInteraction(angle * axis),

@@ -5,7 +5,7 @@
 // stations, and the servo's decay on the next goal with the ideal exponential, with and without
 // the updater.
 #include "calib/refinement.h"
-#include "calib/rotation.h"
+#include "core/rotation.h"
 #include "servo/decay_fit.h"
 #include "servo/servo_node.h"
 #include "sim/in_process_loop.h"
@@ -29,7 +29,7 @@ struct HandEyeError {
 };
 
 HandEyeError ErrorOf(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& truth) {
-  return {calib::RotationAngle(truth.linear().transpose() * eMc.linear()),
+  return {eyeloop::RotationAngle(truth.linear().transpose() * eMc.linear()),
           (eMc.translation() - truth.translation()).norm()};
 }
 

@@ -1,6 +1,6 @@
 #include "servo/twist_transform.h"
 
-#include "calib/rotation.h"
+#include "core/rotation.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
 
@@ -33,7 +33,7 @@ Vector6d TestTwist() {
 // The twist (v, w) of the motion aMb over unit time, to first order: (atb, thetau(aRb)).
 Vector6d TwistOf(const Eigen::Isometry3d& aMb) {
   Vector6d twist;
-  twist << aMb.translation(), calib::RotationLog(aMb.linear());
+  twist << aMb.translation(), eyeloop::RotationLog(aMb.linear());
   return twist;
 }
 
@@ -79,7 +79,7 @@ TEST(TwistTransformTest, MatchesFiniteDifferencesOfARigidMotion) {
     const Eigen::Isometry3d bMa = aMb.inverse();
     const auto wMa = [&](double time) {
       const Eigen::Isometry3d motion =
-          test::Pose(calib::RotationExp(time * b_twist.tail<3>()), time * b_twist.head<3>());
+          test::Pose(eyeloop::RotationExp(time * b_twist.tail<3>()), time * b_twist.head<3>());
       return wMb * motion * bMa;
     };
     const Vector6d numeric =

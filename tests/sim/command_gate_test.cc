@@ -3,7 +3,7 @@
 // session_release_s.
 #include "sim/command_gate.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #include "sim/scene_camera.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "vision/camera_intrinsics.h"
 
 #include <gtest/gtest.h>

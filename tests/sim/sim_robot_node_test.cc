@@ -4,7 +4,7 @@
 // run.
 #include "sim/sim_robot_node.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "messages/channels.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"

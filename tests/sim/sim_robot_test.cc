@@ -3,9 +3,9 @@
 // mount and the camera's clock offset, option checks.
 #include "sim/sim_robot.h"
 
-#include "calib/input_error.h"
-#include "calib/rotation.h"
-#include "calib/station_io.h"
+#include "core/input_error.h"
+#include "core/pose.h"
+#include "core/rotation.h"
 #include "test_utilities/eigen_compare.h"
 
 #include <gtest/gtest.h>
@@ -51,14 +51,14 @@ Eigen::Isometry3d BodyTwistDisplacement(const Vector6d& twist, double duration_s
   const Eigen::Vector3d v = twist.head<3>() * duration_s;
   const Eigen::Vector3d w = twist.tail<3>() * duration_s;
   const double angle = w.norm();
-  const Eigen::Matrix3d K = calib::Skew(w);
+  const Eigen::Matrix3d K = eyeloop::Skew(w);
   Eigen::Matrix3d V = Eigen::Matrix3d::Identity();
   if (angle > 0.0) {
     V += (1.0 - std::cos(angle)) / (angle * angle) * K +
          (angle - std::sin(angle)) / (angle * angle * angle) * K * K;
   }
   Eigen::Isometry3d aMb = Eigen::Isometry3d::Identity();
-  aMb.linear() = calib::RotationExp(w);
+  aMb.linear() = eyeloop::RotationExp(w);
   aMb.translation() = V * v;
   return aMb;
 }
@@ -255,7 +255,7 @@ TEST(SimRobotTest, CameraFrameTwistUsesTheControllersToolFrame) {
   SimRobotOptions options;
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
   offset.translation() = Eigen::Vector3d(0.01, -0.02, 0.005);
-  offset.linear() = calib::RotationExp(Eigen::Vector3d(0.05, 0.0, -0.03));
+  offset.linear() = eyeloop::RotationExp(Eigen::Vector3d(0.05, 0.0, -0.03));
   options.tool_eMc = options.eMc * offset;
   SimRobot robot(options);
   const Vector6d c_twist = Twist(0.0, 0.02, 0.0, 0.0, 0.1, 0.1);
@@ -313,7 +313,7 @@ TEST(SimRobotTest, PublishedPoseIsTheForwardKinematicsOfThePublishedJoints) {
   EXPECT_EQ(state.utime, robot.now_utime());
   Vector6d q;
   for (int i = 0; i < 6; ++i) q(i) = state.joint_position[i];
-  const Eigen::Isometry3d published = calib::PoseFromTranslationQuaternion(
+  const Eigen::Isometry3d published = eyeloop::PoseFromTranslationQuaternion(
       Eigen::Vector3d(state.fMe_translation),
       Eigen::Vector4d(state.fMe_quaternion_wxyz[0], state.fMe_quaternion_wxyz[1],
                       state.fMe_quaternion_wxyz[2], state.fMe_quaternion_wxyz[3]));
@@ -383,14 +383,14 @@ TEST(SimRobotTest, BumpedHandEyeTurnsTheCameraAboutItsCentreAndMovesItInTheFlang
   const Eigen::Isometry3d eMc = DefaultHandEye(1);
   const CameraBump bump = TwoDegreeThreeMillimetreBump(0.0);
   const Eigen::Isometry3d bumped = BumpedHandEye(eMc, bump);
-  EXPECT_NEAR(calib::RotationAngle(eMc.linear().transpose() * bumped.linear()), 2.0 * kDegree,
+  EXPECT_NEAR(eyeloop::RotationAngle(eMc.linear().transpose() * bumped.linear()), 2.0 * kDegree,
               1e-14);
   EXPECT_TRUE(MatricesNear(bumped.linear() * eMc.linear().transpose(),
-                           calib::RotationExp(bump.rotation_e), 1e-15));
+                           eyeloop::RotationExp(bump.rotation_e), 1e-15));
   EXPECT_TRUE(MatricesNear(bumped.translation(), eMc.translation() + bump.translation_e, 1e-16));
   // The composition the header states: T(etc + t) * R * T(-etc) * eMc.
   const Eigen::Isometry3d composed = Eigen::Translation3d(eMc.translation() + bump.translation_e) *
-                                     Eigen::AngleAxisd(calib::RotationExp(bump.rotation_e)) *
+                                     Eigen::AngleAxisd(eyeloop::RotationExp(bump.rotation_e)) *
                                      Eigen::Translation3d(-eMc.translation()) * eMc;
   EXPECT_TRUE(MatricesNear(bumped.matrix(), composed.matrix(), 1e-15));
   // A given eMc replaces the pose.
@@ -423,7 +423,7 @@ TEST(SimRobotTest, CameraBumpChangesTrueeMcAndTheImagedTagAtItsTimeAndNotBefore)
   EXPECT_TRUE(PosesNear(robot.ImagedcMo(), eMc1.inverse() * eMc0 * cMo0, 1e-14, 1e-15));
   EXPECT_TRUE(
       PosesNear(robot.TruefMe() * robot.TrueeMc() * robot.TruecMo(), robot.fMo(), 1e-14, 1e-15));
-  EXPECT_NEAR(calib::RotationAngle(robot.ImagedcMo().linear() * cMo0.linear().transpose()),
+  EXPECT_NEAR(eyeloop::RotationAngle(robot.ImagedcMo().linear() * cMo0.linear().transpose()),
               2.0 * kDegree, 1e-14);
   // The controller's tool frame is as configured: it was not told of the knock.
   EXPECT_TRUE(MatricesNear(robot.tool_eMc().matrix(), tool_eMc0.matrix(), 0.0));
@@ -554,7 +554,7 @@ TEST(SimRobotTest, RandomCameraBumpIsSeededAndHasTheStatedSize) {
   // The axis and the direction are independent draws.
   EXPECT_LT(std::abs(a.rotation_e.normalized().dot(a.translation_e.normalized())), 1.0 - 1e-6);
   const Eigen::Isometry3d eMc = DefaultHandEye(1);
-  EXPECT_NEAR(calib::RotationAngle(eMc.linear().transpose() * BumpedHandEye(eMc, a).linear()),
+  EXPECT_NEAR(eyeloop::RotationAngle(eMc.linear().transpose() * BumpedHandEye(eMc, a).linear()),
               2.0 * kDegree, 1e-14);
 
   // Uniform on the sphere: over 4000 draws the mean axis is near 0 (its standard error per

@@ -1,6 +1,6 @@
 #include "sim/tag_camera.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
 

@@ -1,7 +1,7 @@
 // A check that a call throws eyeloop::InputError with a message that says the expected thing.
 #pragma once
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #include "vision/apriltag_estimator.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 #include "test_utilities/eigen_compare.h"
 #include "vision/synthetic_camera.h"
 

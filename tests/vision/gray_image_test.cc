@@ -1,6 +1,6 @@
 #include "vision/gray_image.h"
 
-#include "calib/input_error.h"
+#include "core/input_error.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>

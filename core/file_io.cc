@@ -1,0 +1,92 @@
+#include "core/file_io.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <system_error>
+
+namespace eyeloop {
+namespace {
+
+namespace fs = std::filesystem;
+
+[[noreturn]] void Fail(const std::string& message) { throw InputError(message); }
+
+std::string ErrnoText(int error) { return std::generic_category().message(error); }
+
+}  // namespace
+
+// Writes `content` to a new temporary file next to `path`, flushes it to disk, then renames it
+// over `path`: readers see the old file or the new one, never a part.
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  const fs::path target(path);
+  if (!target.has_filename()) Fail(path + ": cannot write: not a file name");
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  static std::atomic<unsigned> counter{0};
+  std::string temporary;
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    temporary = (folder / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+                           "-" + std::to_string(counter++)))
+                    .string();
+    fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) {
+      Fail(path + ": cannot write: cannot create a temporary file in " + folder.string() + ": " +
+           ErrnoText(errno));
+    }
+  }
+  if (fd < 0) Fail(path + ": cannot write: no free temporary file name in " + folder.string());
+
+  const auto give_up = [&](const std::string& step, int error) {
+    ::close(fd);
+    ::unlink(temporary.c_str());
+    Fail(path + ": cannot write: " + step + ": " + ErrnoText(error));
+  };
+  size_t written = 0;
+  while (written < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      give_up("write", errno);
+    }
+    written += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0) give_up("fsync", errno);
+  if (::close(fd) != 0) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    Fail(path + ": cannot write: close: " + ErrnoText(error));
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    Fail(path + ": cannot write: rename: " + ErrnoText(error));
+  }
+}
+
+// Opens `path` for reading or throws "<path>: cannot open file: <reason>".
+std::ifstream OpenForReading(const std::string& path) {
+  std::error_code ignored;
+  if (fs::is_directory(path, ignored)) Fail(path + ": cannot open file: it is a folder");
+  errno = 0;
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    Fail(path + ": cannot open file" + (errno != 0 ? ": " + ErrnoText(errno) : std::string()));
+  }
+  return file;
+}
+
+std::string ReadFileText(const std::string& path) {
+  std::ifstream file = OpenForReading(path);
+  std::ostringstream text;
+  text << file.rdbuf();
+  if (file.bad()) throw InputError(path + ": cannot read: " + ErrnoText(errno));
+  return text.str();
+}
+
+}  // namespace eyeloop
