@@ -8,6 +8,7 @@ add_library(eyeloop_app STATIC
   ply_file.cc
   bump_option.cc
   calibrate_command.cc
+  calibrate_time_offset.cc
   demo_command.cc
   estimate_json.cc
   estimate_summary.cc
@@ -16,10 +17,12 @@ add_library(eyeloop_app STATIC
   lcm_connection.cc
   live_display.cc
   mission_demo.cc
+  option_groups.cc
   poses_command.cc
   servo_command.cc
   servo_log.cc
   servo_options.cc
+  servo_report.cc
   simrobot_command.cc
   station_demo.cc
   stop_signal.cc

@@ -1,10 +1,11 @@
 // eyeloop autocalibrate: hand-eye calibration without a target, from the images of an unknown
-// static scene taken at known robot poses (seed RR-3507, chapter 4).
+// static scene taken at known robot poses (Andreff et al., RR-3507, chapter 4).
 #include "app/autocalibration_report.h"
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
 #include "app/intrinsics_option.h"
+#include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "autocalib/autocalibration.h"
 #include "core/file_io.h"
@@ -26,7 +27,7 @@ vision::CameraIntrinsics ReadIntrinsics(const std::string& text, const std::stri
   if (std::filesystem::path(text).extension() == ".xml" || std::filesystem::exists(text)) {
     return vision::LoadCameraIntrinsicsXml(text, camera_name);
   }
-  if (camera_name != "Camera") {
+  if (camera_name != kDefaultCameraName) {
     throw InputError("--camera-name applies only with --intrinsics FILE.xml");
   }
   return ParseIntrinsicsOption(text);
@@ -42,8 +43,8 @@ std::vector<Eigen::Isometry3d> ReadRobotPoses(const std::string& input) {
 
 int RunAutocalibrate(const Arguments& arguments) {
   std::vector<std::string> image_paths;
-  std::string intrinsics_text, camera_name = "Camera", poses_path, json_path, ply_path;
-  std::string max_features = "4000", noise_px = "0.5", seed = "1";
+  std::string intrinsics_text, camera_name, poses_path, json_path, ply_path;
+  std::string max_features = "4000", noise_px = "0.5", seed;
   OptionParser parser(
       "autocalibrate --intrinsics FILE.xml --robot-poses POSES [options] IMAGES...",
       "Estimates the hand-eye transform eMc (camera pose in the end-effector frame) without a\n"
@@ -54,7 +55,7 @@ int RunAutocalibrate(const Arguments& arguments) {
       "INRIA RR-3682, section 6), from the homography, the choice and its reason reported per\n"
       "pair. The sequence is chained into one reconstruction up to one scale (triangulation,\n"
       "PnP, bundle adjustment), and eMc comes out with the scale lambda: metric camera\n"
-      "translation = lambda x reconstructed translation (seed eq. 4.1). When the chain breaks,\n"
+      "translation = lambda x reconstructed translation (RR-3507 eq. 4.1). When the chain breaks,\n"
       "each motion gets its own scale (eq. 4.4). When the robot only rotates, lambda is\n"
       "unobservable (4.2) and is reported so.\n"
       "Exit codes: 0 ok (the verdict says what is determined), 2 bad input (unreadable image,\n"
@@ -68,7 +69,7 @@ int RunAutocalibrate(const Arguments& arguments) {
                    "camera intrinsics: a ViSP camera XML file (or PX,PY,U0,V0 in pixels, no "
                    "distortion)",
                    &intrinsics_text);
-  parser.AddOption("camera-name", "NAME", "the camera's name in the XML file", &camera_name);
+  AddCameraNameOption(parser, &camera_name);
   parser.AddOption("robot-poses", "POSES",
                    "the robot poses fMe: a CSV file with the header "
                    "fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz\n      (metres, unit "
@@ -89,7 +90,7 @@ int RunAutocalibrate(const Arguments& arguments) {
                    "image noise of a keypoint, pixels per coordinate: model selection, and "
                    "every inlier and\n      outlier threshold in proportion (3, 4 and 6 sigma)",
                    &noise_px);
-  parser.AddOption("seed", "S", "seed of the robust estimations' random draws", &seed);
+  AddSeedOption(parser, &seed, "the robust estimations' random draws");
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   if (image_paths.empty()) throw InputError("no IMAGES given: one image per robot pose");
 
@@ -109,9 +110,7 @@ int RunAutocalibrate(const Arguments& arguments) {
   reconstruction.pnp_threshold_px = 4.0 * sigma;
   reconstruction.max_residual_px = 6.0 * sigma;
   reconstruction.bundle.huber_threshold_px = 3.0 * sigma;
-  const long seed_value = ParseCount("seed", seed);
-  if (seed_value > 0xffffffffL) throw InputError("--seed: at most 4294967295");
-  reconstruction.two_view.seed = static_cast<std::uint32_t>(seed_value);
+  reconstruction.two_view.seed = ParseSeed(seed);
   options.calibration.subsets.seed = reconstruction.two_view.seed;
 
   const vision::CameraIntrinsics intrinsics = ReadIntrinsics(intrinsics_text, camera_name);

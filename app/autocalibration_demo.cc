@@ -8,6 +8,7 @@
 #include "core/file_io.h"
 #include "core/input_error.h"
 #include "core/pose_json.h"
+#include "core/units.h"
 #include "io/stations_csv.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
@@ -22,8 +23,6 @@
 
 namespace eyeloop::app {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 }  // namespace
 
@@ -105,7 +104,7 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
     comparison["lambda_error"] = lambda_error;
   } else if (!estimate.scale_observable) {
     out << "   lambda not reported: the robot only rotated, which leaves it unobservable "
-           "(seed 4.2), as it should\n";
+           "(RR-3507 4.2), as it should\n";
   }
   out << std::defaultfloat;
 

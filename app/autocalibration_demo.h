@@ -14,7 +14,7 @@ struct AutocalibrationDemoOptions {
   int stations = 12;
   std::uint32_t seed = 1;
   bool planar_scene = false;    ///< one textured plane: the homography path
-  bool pure_rotations = false;  ///< the flange only rotates: lambda unobservable (seed 4.2)
+  bool pure_rotations = false;  ///< the flange only rotates: lambda unobservable (RR-3507 4.2)
   /// Where the images, robot_poses.csv, autocalibration.json and scene.ply go.
   std::string output = "eyeloop-demo";
   std::string json_copy;  ///< also write the JSON result here, when not empty

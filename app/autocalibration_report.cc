@@ -21,7 +21,7 @@ nlohmann::ordered_json FiniteOrNull(double value) {
 void PrintAutocalibrationReport(std::ostream& out, const autocalib::AutocalibrationResult& result,
                                 const std::vector<std::string>& image_names) {
   const autocalib::SceneReconstruction& reconstruction = result.reconstruction;
-  out << "image pairs (model chosen per pair, seed RR-3682 section 6 and Torr's GRIC):\n";
+  out << "image pairs (model chosen per pair, Lingrand, RR-3682 section 6 and Torr's GRIC):\n";
   for (const autocalib::PairReport& pair : reconstruction.pairs) {
     out << "  " << image_names[pair.from] << " -> " << image_names[pair.to] << ": "
         << autocalib::TwoViewModelName(pair.motion.model) << ", " << pair.motion.inliers.size()
@@ -41,8 +41,8 @@ void PrintAutocalibrationReport(std::ostream& out, const autocalib::Autocalibrat
   out.flags(flags);
   out << "scale model: " << ScaleModelName(result.scale_model)
       << (result.scale_model == calib::ScaleModel::kCommon
-              ? " (one scale for the whole sequence, seed eq. 4.3)"
-              : " (one scale per motion, seed eq. 4.4)")
+              ? " (one scale for the whole sequence, RR-3507 eq. 4.3)"
+              : " (one scale per motion, RR-3507 eq. 4.4)")
       << "\n";
   if (!result.notes.empty()) out << "notes: " << result.notes << "\n";
 }

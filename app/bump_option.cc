@@ -2,6 +2,7 @@
 
 #include "app/option_parser.h"
 #include "core/input_error.h"
+#include "core/units.h"
 
 #include <cmath>
 #include <sstream>
@@ -9,7 +10,6 @@
 namespace eyeloop::app {
 
 std::vector<sim::CameraBump> ParseCameraBumps(const std::string& text, std::uint32_t seed) {
-  constexpr double kDegree = M_PI / 180.0;
   std::vector<sim::CameraBump> bumps;
   std::stringstream list(text);
   std::string item;

@@ -3,13 +3,14 @@
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
+#include "app/calibrate_time_offset.h"
 #include "app/intrinsics_option.h"
+#include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "calib/kronecker.h"
 #include "calib/pipeline.h"
 #include "calib/robust_mean.h"
 #include "calib/subset_estimates.h"
-#include "calib/time_offset.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
 #include "io/moveit_samples.h"
@@ -18,7 +19,6 @@
 #include "io/visp_pose_yaml.h"
 #include "peers/peer_methods.h"
 #include "recording/log_stations.h"
-#include "sim/tag_camera.h"
 #include "vision/camera_intrinsics.h"
 
 #include <filesystem>
@@ -45,7 +45,7 @@ std::vector<calib::Station> ReadStations(const std::string& input) {
 // The options of an LCM log input (--lcm-log), as typed.
 struct LogOptionText {
   std::string path;
-  std::string camera_xml, camera_name = "Camera", intrinsics;
+  std::string camera_xml, camera_name, intrinsics;
   bool sim_camera = false;
   std::string tag_size, tag_id;
   std::string time_offset = "0";
@@ -59,26 +59,13 @@ void AddLogOptions(OptionParser& parser, LogOptionText* text) {
                    "      (EYELOOP_ROBOT_STATE) interpolated on SE(3) at each image's utime (+ "
                    "--time-offset)",
                    &text->path);
-  parser.AddOption("camera-xml", "FILE",
-                   "--lcm-log: camera intrinsics, a ViSP camera XML file (images carry none)",
-                   &text->camera_xml);
-  parser.AddOption("camera-name", "NAME", "--lcm-log: the camera's name in the XML file",
-                   &text->camera_name);
-  parser.AddOption("intrinsics", "PX,PY,U0,V0",
-                   "--lcm-log: camera intrinsics without distortion (pixels), instead of "
-                   "--camera-xml",
-                   &text->intrinsics);
-  parser.AddFlag("sim-camera",
-                 "--lcm-log: the simulator's camera (640x480, px = py = 600, principal point "
-                 "(320, 240))\n      and tag (36h11 id 0, 0.08 m) instead of --camera-xml or "
-                 "--intrinsics",
-                 &text->sim_camera);
-  parser.AddOption("tag-size", "M",
-                   "--lcm-log: edge of the AprilTag 36h11's black border, metres (required "
-                   "unless --sim-camera)",
-                   &text->tag_size);
-  parser.AddOption("tag-id", "N", "--lcm-log: the tag to use (default: the only tag in the image)",
-                   &text->tag_id);
+  const std::string context = "--lcm-log: ";
+  AddCameraXmlOption(parser, &text->camera_xml, context, "images carry none");
+  AddCameraNameOption(parser, &text->camera_name, context);
+  AddPixelIntrinsicsOption(parser, &text->intrinsics, context);
+  AddSimCameraFlag(parser, &text->sim_camera, context);
+  AddTagSizeOption(parser, &text->tag_size, context, "required unless --sim-camera");
+  AddTagIdOption(parser, &text->tag_id, context);
   parser.AddOption("time-offset", "S",
                    "--lcm-log: the robot pose of an image stamped t is the one at t + S "
                    "(seconds; positive:\n      the images are stamped early)",
@@ -99,7 +86,7 @@ void ForbidWithoutLog(const LogOptionText& text) {
       {!text.tag_id.empty(), "tag-id"},
       {text.time_offset != "0", "time-offset"},
       {!text.estimate_time_offset.empty(), "estimate-time-offset"},
-      {text.camera_name != "Camera", "camera-name"}};
+      {text.camera_name != kDefaultCameraName, "camera-name"}};
   for (const auto& [given, name] : log_only) {
     if (given) throw InputError(std::string("--") + name + " applies only with --lcm-log FILE");
   }
@@ -112,47 +99,28 @@ recording::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) 
         "--lcm-log needs the camera's intrinsics: give exactly one of --camera-xml FILE, "
         "--intrinsics PX,PY,U0,V0 and --sim-camera");
   }
-  if (text.camera_name != "Camera" && text.camera_xml.empty()) {
+  if (text.camera_name != kDefaultCameraName && text.camera_xml.empty()) {
     throw InputError("--camera-name applies only with --camera-xml FILE");
   }
-  const sim::TagCameraOptions simulator;
   if (text.sim_camera) {
-    options.intrinsics = vision::MakeIntrinsicsWithoutDistortion(simulator.px, simulator.py,
-                                                                 simulator.u0, simulator.v0);
-    options.intrinsics.image_width = static_cast<unsigned>(simulator.width);
-    options.intrinsics.image_height = static_cast<unsigned>(simulator.height);
-    options.tag.tag_size_m = simulator.tag_size_m;
-    options.tag.tag_id = simulator.tag_id;
+    options.intrinsics = SimulatorCameraIntrinsics();
+    const vision::AprilTagOptions simulator_tag = SimulatorTag();
+    options.tag.tag_size_m = simulator_tag.tag_size_m;
+    options.tag.tag_id = simulator_tag.tag_id;
   } else if (!text.intrinsics.empty()) {
     options.intrinsics = ParseIntrinsicsOption(text.intrinsics);
   } else {
     options.intrinsics = vision::LoadCameraIntrinsicsXml(text.camera_xml, text.camera_name);
   }
   if (!text.tag_size.empty()) {
-    options.tag.tag_size_m = ParseNumber("tag-size", text.tag_size);
+    options.tag.tag_size_m = ParseTagSize(text.tag_size);
   } else if (!text.sim_camera) {
     throw InputError("--lcm-log needs --tag-size M (or --sim-camera)");
   }
-  if (!(options.tag.tag_size_m > 0.0)) throw InputError("--tag-size: must be > 0 metres");
-  if (!text.tag_id.empty()) {
-    const long id = ParseCount("tag-id", text.tag_id);
-    if (id > 586) throw InputError("--tag-id: AprilTag 36h11 ids are 0..586, got " + text.tag_id);
-    options.tag.tag_id = static_cast<int>(id);
-  }
+  if (!text.tag_id.empty()) options.tag.tag_id = ParseTagId(text.tag_id);
   options.time_offset_s = ParseNumber("time-offset", text.time_offset);
   return options;
 }
-
-// The time offset as asked and as found, for the summary and the JSON.
-struct TimeOffsetReport {
-  double applied_s = 0.0;  ///< --time-offset
-  std::optional<calib::TimeOffsetEstimate> estimate;
-  /// applied_s + the estimate when determined.
-  std::optional<double> total_s() const {
-    if (!estimate || !estimate->offset_s) return std::nullopt;
-    return applied_s + *estimate->offset_s;
-  }
-};
 
 void PrintLogSummary(std::ostream& out, const std::string& path, const recording::LogStations& log,
                      const TimeOffsetReport& offset) {
@@ -181,21 +149,6 @@ void PrintLogSummary(std::ostream& out, const std::string& path, const recording
 nlohmann::ordered_json LogToJson(const std::string& path, const recording::LogStations& log,
                                  const TimeOffsetReport& offset) {
   const recording::LogCounts& c = log.counts;
-  nlohmann::ordered_json time_offset = {{"applied_s", offset.applied_s},
-                                        {"estimated", offset.estimate.has_value()}};
-  if (offset.estimate) {
-    const calib::TimeOffsetEstimate& estimate = *offset.estimate;
-    const std::optional<double> total = offset.total_s();
-    time_offset["determined"] = estimate.determined;
-    time_offset["offset_s"] = total ? nlohmann::ordered_json(*total) : nlohmann::ordered_json();
-    time_offset["sigma_s"] =
-        estimate.sigma_s ? nlohmann::ordered_json(*estimate.sigma_s) : nlohmann::ordered_json();
-    time_offset["search_range_s"] = estimate.range_s;
-    time_offset["cost_decrease"] = estimate.cost_decrease;
-    time_offset["message"] = estimate.message;
-  }
-  time_offset["sign"] =
-      "the robot pose of an image stamped t is the one at t + offset (robot clock)";
   std::vector<std::int64_t> image_utimes;
   for (const recording::LogStation& station : log.stations) image_utimes.push_back(station.image_utime);
   return {{"file", path},
@@ -210,19 +163,214 @@ nlohmann::ordered_json LogToJson(const std::string& path, const recording::LogSt
           {"other_channel_events", c.other_channel_events},
           {"first_robot_utime", log.robot_states.front().utime},
           {"last_robot_utime", log.robot_states.back().utime},
-          {"time_offset", time_offset},
+          {"time_offset", TimeOffsetToJson(offset)},
           {"station_image_utimes", image_utimes}};
+}
+
+// Every option of the command, as typed.
+struct CalibrateOptionText {
+  std::vector<std::string> inputs;
+  std::string method = "eyeloop", scale = "metric", json_path, yaml_path;
+  std::string subset_size = "3", subset_count = "30", average = "axis-angle",
+              estimator = "huber-irls", seed;
+  bool eye_to_hand = false, keep_outliers = false;
+  LogOptionText log;
+};
+
+void AddCalibrateOptions(OptionParser& parser, CalibrateOptionText* text) {
+  parser.AddPositionals(
+      "INPUT",
+      "a CSV file with the header fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz,cMo_tx,...,"
+      "cMo_qz\n      (metres, unit quaternions w x y z), a folder of ViSP pose files "
+      "(pose_fPe_%d.yaml or\n      pose_rPe_%d.yaml with pose_cPo_%d.yaml), or MoveIt's "
+      "pose_samples.json; or none with --lcm-log",
+      &text->inputs, 0);
+  parser.AddOption("method", "NAME",
+                   "eyeloop | linear (RR-3507's method alone) | subset-mean (RR-3507's robust "
+                   "mean of\n      subset estimates, 3.3) | opencv-tsai | opencv-park | "
+                   "opencv-horaud | opencv-andreff |\n      opencv-daniilidis | visp",
+                   &text->method);
+  parser.AddFlag("eye-to-hand", "fixed camera, target on the end-effector: solve for fMc and eMo",
+                 &text->eye_to_hand);
+  parser.AddOption("scale", "MODEL",
+                   "metric | common (camera translations up to one unknown factor, eq. 4.3) | "
+                   "per-motion (one\n      factor per consecutive motion, eq. 4.4)",
+                   &text->scale);
+  parser.AddOption("json", "FILE", "write the result as JSON", &text->json_path);
+  parser.AddOption("visp-yaml", "FILE",
+                   "write eMc (fMc) as a vpPoseVector YAML that vpPoseVector::loadYAML reads",
+                   &text->yaml_path);
+  parser.AddFlag("keep-outliers", "do not look for wrong stations (eyeloop method)",
+                 &text->keep_outliers);
+  parser.AddOption("subset-size", "K", "stations per random subset (subset-mean, robust start)",
+                   &text->subset_size);
+  parser.AddOption("subsets", "N", "number of random subsets", &text->subset_count);
+  parser.AddOption("average", "KIND", "subset-mean rotation averaging: rpy | axis-angle",
+                   &text->average);
+  parser.AddOption("estimator", "NAME",
+                   "subset-mean location estimator: mean | median | huber-newton | huber-irls",
+                   &text->estimator);
+  AddSeedOption(parser, &text->seed, "the random subsets");
+  AddLogOptions(parser, &text->log);
+}
+
+// The options checked and converted, before any input is read.
+struct CalibrateSettings {
+  std::string input;     ///< empty with --lcm-log
+  std::string log_path;  ///< --lcm-log
+  std::string method;
+  std::string json_path, yaml_path;
+  bool eye_to_hand = false;
+  calib::PipelineOptions pipeline;
+  calib::RobustMeanOptions mean;
+  std::optional<peers::PeerMethod> peer;  ///< set for a peer method
+  std::optional<recording::LogStationsOptions> log;
+  std::optional<double> offset_range_s;  ///< --estimate-time-offset
+};
+
+CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text) {
+  CalibrateSettings settings;
+  const bool from_log = !text.log.path.empty();
+  if (from_log && !text.inputs.empty()) {
+    throw InputError("give either INPUT or --lcm-log FILE, not both");
+  }
+  if (!from_log) {
+    if (text.inputs.size() != 1) {
+      throw InputError("expected exactly one INPUT (or --lcm-log FILE), got " +
+                       std::to_string(text.inputs.size()));
+    }
+    ForbidWithoutLog(text.log);
+    settings.input = text.inputs[0];
+  }
+  settings.log_path = text.log.path;
+  settings.method = text.method;
+  settings.json_path = text.json_path;
+  settings.yaml_path = text.yaml_path;
+  settings.eye_to_hand = text.eye_to_hand;
+
+  calib::PipelineOptions& options = settings.pipeline;
+  options.scale = ParseScale(text.scale);
+  options.reject_outliers = !text.keep_outliers;
+  options.subsets.subset_size = static_cast<int>(ParseCount("subset-size", text.subset_size));
+  options.subsets.subset_count = static_cast<int>(ParseCount("subsets", text.subset_count));
+  options.subsets.seed = ParseSeed(text.seed);
+  if (options.subsets.subset_size < 3) throw InputError("--subset-size: at least 3 stations");
+  settings.mean.rotation = calib::ParseRotationParameterization(text.average);
+  settings.mean.estimator = calib::ParseLocationEstimator(text.estimator);
+  const std::string& method = text.method;
+  if (method != "eyeloop" && method != "linear" && method != "subset-mean") {
+    settings.peer = peers::ParsePeerMethod(method);
+    if (options.scale != calib::ScaleModel::kMetric) {
+      throw InputError("--scale " + text.scale + " needs method eyeloop, linear or subset-mean; " +
+                       method + " assumes metric camera poses");
+    }
+  }
+  if (from_log) {
+    settings.log = MakeLogStationsOptions(text.log);
+    if (!text.log.estimate_time_offset.empty()) {
+      settings.offset_range_s = ParseNumber("estimate-time-offset", text.log.estimate_time_offset);
+      if (!(*settings.offset_range_s > 0.0)) {
+        throw InputError("--estimate-time-offset: the search range must be > 0 seconds");
+      }
+    }
+  }
+  return settings;
+}
+
+// One solve of the chosen method.
+calib::HandEyeEstimate Solve(const CalibrateSettings& settings,
+                             const std::vector<calib::Station>& input_stations) {
+  const std::vector<calib::Station> stations =
+      settings.eye_to_hand ? calib::ToEyeInHandForm(input_stations) : input_stations;
+  if (settings.peer) return peers::CalibrateWithPeer(stations, *settings.peer);
+  if (settings.method == "eyeloop") return calib::Calibrate(stations, settings.pipeline);
+  if (settings.method == "linear") {
+    calib::LinearOptions linear;
+    linear.scale = settings.pipeline.scale;
+    return calib::SolveLinear(stations, linear);
+  }
+  calib::SubsetOptions subsets = settings.pipeline.subsets;
+  subsets.linear.scale = settings.pipeline.scale;
+  return calib::SubsetMean(stations, subsets, settings.mean);
+}
+
+// What the command found: the stations solved, the estimate, and with --lcm-log the log and
+// the time offset.
+struct Calibration {
+  std::optional<recording::LogStations> log;
+  std::vector<calib::Station> stations;
+  calib::HandEyeEstimate estimate;
+  TimeOffsetReport offset;
+};
+
+Calibration CalibrateFromInput(const CalibrateSettings& settings) {
+  Calibration calibration;
+  if (!settings.log) {
+    calibration.stations = ReadStations(settings.input);
+    calibration.estimate = Solve(settings, calibration.stations);
+    return calibration;
+  }
+  const recording::LogStations& log = calibration.log.emplace(
+      recording::ReadLogStations(settings.log_path, *settings.log));
+  calibration.stations = recording::RetimedStations(log, 0.0);
+  if (static_cast<int>(calibration.stations.size()) < io::kMinimumStations) {
+    PrintLogSummary(std::cout, settings.log_path, log, {});
+    throw InputError(settings.log_path + ": " + std::to_string(calibration.stations.size()) +
+                     " images with the tag and a robot pose; calibration needs at least " +
+                     std::to_string(io::kMinimumStations));
+  }
+  calibration.estimate = Solve(settings, calibration.stations);
+  calibration.offset.applied_s = settings.log->time_offset_s;
+  if (settings.offset_range_s) {
+    TimeOffsetResolution resolved = ResolveAtEstimatedTimeOffset(
+        [&](double offset_s) { return recording::RetimedStations(log, offset_s); },
+        std::move(calibration.stations), std::move(calibration.estimate),
+        [&](const std::vector<calib::Station>& stations) { return Solve(settings, stations); },
+        settings.log->time_offset_s, *settings.offset_range_s, settings.eye_to_hand);
+    calibration.offset = resolved.report;
+    calibration.stations = std::move(resolved.stations);
+    calibration.estimate = std::move(resolved.estimate);
+  }
+  return calibration;
+}
+
+// The summary, the JSON and the ViSP YAML; returns the exit code.
+int Report(const CalibrateSettings& settings, const Calibration& calibration) {
+  const calib::HandEyeEstimate& estimate = calibration.estimate;
+  EstimateJsonContext context;
+  context.eye_to_hand = settings.eye_to_hand;
+  context.scale_requested = settings.pipeline.scale != calib::ScaleModel::kMetric;
+  context.station_count = static_cast<int>(calibration.stations.size());
+  if (calibration.log) {
+    PrintLogSummary(std::cout, settings.log_path, *calibration.log, calibration.offset);
+  }
+  PrintSummary(std::cout, estimate, context);
+  if (!settings.json_path.empty()) {
+    nlohmann::ordered_json json = EstimateToJson(estimate, context);
+    if (calibration.log) {
+      json["log"] = LogToJson(settings.log_path, *calibration.log, calibration.offset);
+    }
+    eyeloop::WriteFileAtomically(settings.json_path, json.dump(2) + "\n");
+    std::cout << "wrote " << settings.json_path << "\n";
+  }
+  if (estimate.observability == calib::Observability::kUnobservable) return kExitUndetermined;
+  if (!settings.yaml_path.empty()) {
+    if (!estimate.IsTranslationUsable()) {
+      std::cerr << "eyeloop calibrate: not writing " << settings.yaml_path
+                << ": a vpPoseVector needs the whole transform, and the translation is not "
+                   "determined\n";
+      return kExitUndetermined;
+    }
+    io::WriteVispPose(settings.yaml_path, estimate.eMc);
+    std::cout << "wrote " << settings.yaml_path << "\n";
+  }
+  return kExitOk;
 }
 
 }  // namespace
 
 int RunCalibrate(const Arguments& arguments) {
-  std::vector<std::string> inputs;
-  std::string method = "eyeloop", scale = "metric", json_path, yaml_path;
-  std::string subset_size = "3", subset_count = "30", average = "axis-angle",
-              estimator = "huber-irls", seed = "1";
-  bool eye_to_hand = false, keep_outliers = false;
-  LogOptionText log_text;
+  CalibrateOptionText text;
   OptionParser parser(
       "calibrate [options] INPUT\n   or: eyeloop calibrate [options] --lcm-log FILE "
       "(--camera-xml FILE | --intrinsics PX,PY,U0,V0 |\n           --sim-camera) [--tag-size M] "
@@ -239,172 +387,10 @@ int RunCalibrate(const Arguments& arguments) {
       "with its 1-sigma, or says that the motion does not determine it.\n"
       "Exit codes: 0 ok (the verdict says what is determined), 2 bad input, 3 the data\n"
       "determine nothing (or not what --visp-yaml needs).");
-  parser.AddPositionals(
-      "INPUT",
-      "a CSV file with the header fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz,cMo_tx,...,"
-      "cMo_qz\n      (metres, unit quaternions w x y z), a folder of ViSP pose files "
-      "(pose_fPe_%d.yaml or\n      pose_rPe_%d.yaml with pose_cPo_%d.yaml), or MoveIt's "
-      "pose_samples.json; or none with --lcm-log",
-      &inputs, 0);
-  parser.AddOption("method", "NAME",
-                   "eyeloop | linear (the seed's method alone) | subset-mean (the seed's robust "
-                   "mean of\n      subset estimates, 3.3) | opencv-tsai | opencv-park | "
-                   "opencv-horaud | opencv-andreff |\n      opencv-daniilidis | visp",
-                   &method);
-  parser.AddFlag("eye-to-hand", "fixed camera, target on the end-effector: solve for fMc and eMo",
-                 &eye_to_hand);
-  parser.AddOption("scale", "MODEL",
-                   "metric | common (camera translations up to one unknown factor, eq. 4.3) | "
-                   "per-motion (one\n      factor per consecutive motion, eq. 4.4)",
-                   &scale);
-  parser.AddOption("json", "FILE", "write the result as JSON", &json_path);
-  parser.AddOption("visp-yaml", "FILE",
-                   "write eMc (fMc) as a vpPoseVector YAML that vpPoseVector::loadYAML reads",
-                   &yaml_path);
-  parser.AddFlag("keep-outliers", "do not look for wrong stations (eyeloop method)",
-                 &keep_outliers);
-  parser.AddOption("subset-size", "K", "stations per random subset (subset-mean, robust start)",
-                   &subset_size);
-  parser.AddOption("subsets", "N", "number of random subsets", &subset_count);
-  parser.AddOption("average", "KIND", "subset-mean rotation averaging: rpy | axis-angle", &average);
-  parser.AddOption("estimator", "NAME",
-                   "subset-mean location estimator: mean | median | huber-newton | huber-irls",
-                   &estimator);
-  parser.AddOption("seed", "S", "seed of the random subsets", &seed);
-  AddLogOptions(parser, &log_text);
+  AddCalibrateOptions(parser, &text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
-  const bool from_log = !log_text.path.empty();
-  if (from_log && !inputs.empty()) {
-    throw InputError("give either INPUT or --lcm-log FILE, not both");
-  }
-  if (!from_log) {
-    if (inputs.size() != 1) {
-      throw InputError("expected exactly one INPUT (or --lcm-log FILE), got " +
-                       std::to_string(inputs.size()));
-    }
-    ForbidWithoutLog(log_text);
-  }
-
-  calib::PipelineOptions options;
-  options.scale = ParseScale(scale);
-  options.reject_outliers = !keep_outliers;
-  options.subsets.subset_size = static_cast<int>(ParseCount("subset-size", subset_size));
-  options.subsets.subset_count = static_cast<int>(ParseCount("subsets", subset_count));
-  options.subsets.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
-  if (options.subsets.subset_size < 3) throw InputError("--subset-size: at least 3 stations");
-  calib::RobustMeanOptions mean_options;
-  mean_options.rotation = calib::ParseRotationParameterization(average);
-  mean_options.estimator = calib::ParseLocationEstimator(estimator);
-  const bool is_peer = method != "eyeloop" && method != "linear" && method != "subset-mean";
-  const peers::PeerMethod peer =
-      is_peer ? peers::ParsePeerMethod(method) : peers::PeerMethod::kVisp;
-  if (is_peer && options.scale != calib::ScaleModel::kMetric) {
-    throw InputError("--scale " + scale + " needs method eyeloop, linear or subset-mean; " +
-                     method + " assumes metric camera poses");
-  }
-  std::optional<recording::LogStationsOptions> log_options;
-  std::optional<double> offset_range_s;
-  if (from_log) {
-    log_options = MakeLogStationsOptions(log_text);
-    if (!log_text.estimate_time_offset.empty()) {
-      offset_range_s = ParseNumber("estimate-time-offset", log_text.estimate_time_offset);
-      if (!(*offset_range_s > 0.0)) {
-        throw InputError("--estimate-time-offset: the search range must be > 0 seconds");
-      }
-    }
-  }
-
-  const auto solve = [&](const std::vector<calib::Station>& input_stations) {
-    const std::vector<calib::Station> stations =
-        eye_to_hand ? calib::ToEyeInHandForm(input_stations) : input_stations;
-    if (method == "eyeloop") return calib::Calibrate(stations, options);
-    if (method == "linear") {
-      calib::LinearOptions linear;
-      linear.scale = options.scale;
-      return calib::SolveLinear(stations, linear);
-    }
-    if (method == "subset-mean") {
-      calib::SubsetOptions subsets = options.subsets;
-      subsets.linear.scale = options.scale;
-      return calib::SubsetMean(stations, subsets, mean_options);
-    }
-    return peers::CalibrateWithPeer(stations, peer);
-  };
-
-  std::optional<recording::LogStations> log;
-  std::vector<calib::Station> stations;
-  if (from_log) {
-    log = recording::ReadLogStations(log_text.path, *log_options);
-    stations = recording::RetimedStations(*log, 0.0);
-    if (static_cast<int>(stations.size()) < io::kMinimumStations) {
-      PrintLogSummary(std::cout, log_text.path, *log, {});
-      throw InputError(log_text.path + ": " + std::to_string(stations.size()) +
-                       " images with the tag and a robot pose; calibration needs at least " +
-                       std::to_string(io::kMinimumStations));
-    }
-  } else {
-    stations = ReadStations(inputs[0]);
-  }
-  calib::HandEyeEstimate estimate = solve(stations);
-
-  TimeOffsetReport offset;
-  if (log_options) offset.applied_s = log_options->time_offset_s;
-  if (offset_range_s) {
-    if (!estimate.IsTranslationUsable()) {
-      calib::TimeOffsetEstimate undetermined;
-      undetermined.range_s = *offset_range_s;
-      undetermined.message =
-          "time offset not determined: it needs the hand-eye transform fully determined at the "
-          "applied offset, and the verdict there is " +
-          calib::ToString(estimate.observability);
-      offset.estimate = undetermined;
-    } else {
-      // The inliers at the applied offset, their robot poses re-interpolated at each offset.
-      std::vector<int> inliers = estimate.inliers;
-      if (inliers.empty()) {  // the method does not say
-        for (int i = 0; i < static_cast<int>(stations.size()); ++i) inliers.push_back(i);
-      }
-      const calib::StationsAtOffset inliers_at = [&](double offset_s) {
-        const std::vector<calib::Station> all = recording::RetimedStations(*log, offset_s);
-        std::vector<calib::Station> selected;
-        for (const int i : inliers) selected.push_back(all[i]);
-        return selected;
-      };
-      calib::TimeOffsetOptions offset_options;
-      offset_options.range_s = *offset_range_s;
-      offset_options.eye_to_hand = eye_to_hand;
-      offset.estimate = calib::EstimateTimeOffset(inliers_at, estimate.eMc, offset_options);
-      if (offset.estimate->determined) {
-        stations = recording::RetimedStations(*log, *offset.estimate->offset_s);
-        estimate = solve(stations);
-      }
-    }
-  }
-
-  EstimateJsonContext context;
-  context.eye_to_hand = eye_to_hand;
-  context.scale_requested = options.scale != calib::ScaleModel::kMetric;
-  context.station_count = static_cast<int>(stations.size());
-  if (log) PrintLogSummary(std::cout, log_text.path, *log, offset);
-  PrintSummary(std::cout, estimate, context);
-  if (!json_path.empty()) {
-    nlohmann::ordered_json json = EstimateToJson(estimate, context);
-    if (log) json["log"] = LogToJson(log_text.path, *log, offset);
-    eyeloop::WriteFileAtomically(json_path, json.dump(2) + "\n");
-    std::cout << "wrote " << json_path << "\n";
-  }
-  if (estimate.observability == calib::Observability::kUnobservable) return kExitUndetermined;
-  if (!yaml_path.empty()) {
-    if (!estimate.IsTranslationUsable()) {
-      std::cerr << "eyeloop calibrate: not writing " << yaml_path
-                << ": a vpPoseVector needs the whole transform, and the translation is not "
-                   "determined\n";
-      return kExitUndetermined;
-    }
-    io::WriteVispPose(yaml_path, estimate.eMc);
-    std::cout << "wrote " << yaml_path << "\n";
-  }
-  return kExitOk;
+  const CalibrateSettings settings = MakeCalibrateSettings(text);
+  return Report(settings, CalibrateFromInput(settings));
 }
 
 }  // namespace eyeloop::app

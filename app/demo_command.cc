@@ -7,11 +7,13 @@
 #include "app/bump_option.h"
 #include "app/command.h"
 #include "app/mission_demo.h"
+#include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "app/servo_options.h"
 #include "app/station_demo.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
+#include "core/units.h"
 #include "sim/station_simulator.h"
 
 #include <sys/stat.h>
@@ -22,12 +24,9 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <random>
 
 namespace eyeloop::app {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 void MakeFolder(const std::string& folder) {
   if (::mkdir(folder.c_str(), 0777) != 0 && errno != EEXIST) {
@@ -35,15 +34,198 @@ void MakeFolder(const std::string& folder) {
   }
 }
 
-}  // namespace
-
-int RunDemo(const Arguments& arguments) {
-  std::string stations, outliers = "0.15", noise = "0.5,1.0", seed = "1", json_path, csv_path,
+// Every option of the command, as typed.
+struct DemoOptionText {
+  std::string stations, outliers = "0.15", noise = "0.5,1.0", seed, json_path, csv_path,
                         output = "eyeloop-demo", latency = "0", initial_error = "5,20";
   std::string bump_camera, record;
   bool no_recalibration = false, autocalibrate = false, planar_scene = false,
        pure_rotations = false;
-  ServoOptionText servo_text;
+  ServoOptionText servo;
+};
+
+void AddDemoOptions(OptionParser& parser, DemoOptionText* text) {
+  parser.AddOption("stations", "N",
+                   "number of simulated stations (default 20; 12 with --autocalibrate)",
+                   &text->stations);
+  parser.AddFlag("autocalibrate", "the target-free autocalibration demo (see above)",
+                 &text->autocalibrate);
+  parser.AddFlag("planar-scene",
+                 "--autocalibrate: the scene is one textured plane (the homography path)",
+                 &text->planar_scene);
+  parser.AddFlag("pure-rotations",
+                 "--autocalibrate: the flange only rotates (lambda unobservable, RR-3507 4.2)",
+                 &text->pure_rotations);
+  parser.AddOption("outliers", "FRACTION",
+                   "fraction of stations with a wrong target pose (default 0.15)",
+                   &text->outliers);
+  parser.AddOption("noise", "MM,MRAD",
+                   "camera-pose noise of the stations: lateral translation sigma (mm; depth gets "
+                   "3x) and rotation sigma (mrad) (default 0.5,1.0)",
+                   &text->noise);
+  AddSeedOption(parser, &text->seed, "the simulation");
+  parser.AddOption("latency", "S", "command latency of the simulated robot, s (default 0)",
+                   &text->latency);
+  parser.AddOption("initial-eMc-error", "DEG,MM",
+                   "the servo starts with the true eMc turned and shifted by this much (a camera "
+                   "knocked after the calibration), to show the online recalibration; 0,0 starts "
+                   "from step 1's estimate (default 5,20)",
+                   &text->initial_error);
+  parser.AddFlag("no-recalibration", "servo with the initial eMc, without the online updater",
+                 &text->no_recalibration);
+  parser.AddOption("bump-camera", "T_S,DEG[,MM]",
+                   "knock the simulated camera on its mount T_S simulated seconds into the "
+                   "mission: turned DEG degrees, moved MM mm (axis and direction drawn from "
+                   "--seed; several bumps separated by ';', as eyeloop simrobot takes them)",
+                   &text->bump_camera);
+  parser.AddOption("record", "FILE",
+                   "record every LCM message of the mission in an LCM log (about 9 MB per "
+                   "simulated second), for eyeloop calibrate --lcm-log FILE --sim-camera",
+                   &text->record);
+  parser.AddOption("output", "DIR", "folder of the result, log and plot (default eyeloop-demo)",
+                   &text->output);
+  parser.AddOption("json", "FILE", "also write the JSON result here", &text->json_path);
+  parser.AddOption("csv", "FILE", "write the simulated stations as an interchange CSV",
+                   &text->csv_path);
+  AddServoOptions(parser, &text->servo);
+}
+
+// --autocalibrate: the options of the target-free demo (those of the other demo refused).
+AutocalibrationDemoOptions MakeAutocalibrationDemoOptions(const DemoOptionText& text,
+                                                          std::uint32_t seed) {
+  AutocalibrationDemoOptions demo;
+  demo.stations = static_cast<int>(ParseCount("stations", text.stations));
+  if (demo.stations < 3) throw InputError("--stations: at least 3");
+  demo.seed = seed;
+  demo.planar_scene = text.planar_scene;
+  demo.pure_rotations = text.pure_rotations;
+  demo.output = text.output;
+  demo.json_copy = text.json_path;
+  const std::pair<bool, const char*> not_here[] = {
+      {!text.csv_path.empty(), "csv"},
+      {!text.record.empty(), "record"},
+      {!text.bump_camera.empty(), "bump-camera"},
+      {text.no_recalibration, "no-recalibration"},
+      {text.outliers != "0.15", "outliers"},
+      {text.noise != "0.5,1.0", "noise"},
+      {text.latency != "0", "latency"},
+      {text.initial_error != "5,20", "initial-eMc-error"}};
+  for (const auto& [given, name] : not_here) {
+    if (given) throw InputError(std::string("--") + name + " does not apply with --autocalibrate");
+  }
+  return demo;
+}
+
+// Step 1's simulated stations.
+sim::StationSimulationOptions MakeStationSimulation(const DemoOptionText& text,
+                                                    std::uint32_t seed) {
+  sim::StationSimulationOptions simulation;
+  simulation.station_count = static_cast<int>(ParseCount("stations", text.stations));
+  if (simulation.station_count < 3) throw InputError("--stations: at least 3");
+  simulation.outlier_fraction = ParseNumber("outliers", text.outliers);
+  if (simulation.outlier_fraction < 0.0 || simulation.outlier_fraction > 0.5) {
+    throw InputError("--outliers: a fraction in [0, 0.5]");
+  }
+  const std::vector<double> sigmas = ParseNumberList("noise", text.noise, 2);
+  simulation.camera_translation_noise_m = 1e-3 * sigmas[0];
+  simulation.camera_rotation_noise_rad = 1e-3 * sigmas[1];
+  simulation.seed = seed;
+  return simulation;
+}
+
+// Step 2's servo and simulated robot; the servo's initial eMc is set once step 1 has run.
+MissionDemoOptions MakeMissionDemoOptions(const DemoOptionText& text, std::uint32_t seed) {
+  MissionDemoOptions mission;
+  mission.servo = MakeServoNodeOptions(text.servo);
+  mission.servo.mission = DefaultDemoMission();
+  mission.servo.recalibration.enabled = !text.no_recalibration;
+  // The linear updater's one-sigma bounds are conservative (about 3x the errors measured in
+  // this demo): estimates within 1.7 deg and 15 mm are taken, in bounded steps.
+  mission.servo.recalibration.updater.max_rotation_sigma_rad = 0.03;
+  mission.servo.recalibration.updater.max_translation_sigma_m = 0.015;
+  mission.robot.eMc = sim::DefaultHandEye(seed);
+  mission.robot.seed = seed;
+  mission.robot.camera.seed = seed;
+  mission.robot.command_latency_s = ParseNumber("latency", text.latency);
+  if (!text.bump_camera.empty()) {
+    mission.robot.camera_bumps = ParseCameraBumps(text.bump_camera, seed);
+  }
+  mission.record_path = text.record;
+  if (!(mission.robot.command_latency_s >= 0.0)) throw InputError("--latency: must be >= 0");
+  return mission;
+}
+
+// --initial-eMc-error as (degrees, millimetres), both >= 0.
+std::pair<double, double> ParseInitialHandEyeError(const std::string& text) {
+  const std::vector<double> errors = ParseNumberList("initial-eMc-error", text, 2);
+  if (!(errors[0] >= 0.0) || !(errors[1] >= 0.0)) {
+    throw InputError("--initial-eMc-error: both must be >= 0");
+  }
+  return {errors[0], errors[1]};
+}
+
+// The summary table of step 2 against the simulator's truth; whether every goal was reached
+// within the target.
+bool PrintMissionSummary(std::ostream& out, const MissionDemoResult& servo_result,
+                         bool recalibration) {
+  out << "\nsummary (truth from the simulator; target 0.5 mm and 0.1 deg):\n"
+      << "      " << std::left << std::setw(22) << "goal" << std::right << std::setw(9)
+      << "time s" << std::setw(10) << "error mm" << std::setw(11) << "error deg"
+      << std::setw(22) << "decay rate vs lambda\n";
+  bool all_within = servo_result.mission_complete;
+  for (const GoalOutcome& goal : servo_result.goals) {
+    out << "      " << std::left << std::setw(22) << goal.name << std::right;
+    if (!goal.reached) {
+      out << "   not reached\n";
+      all_within = false;
+      continue;
+    }
+    out << std::fixed << std::setprecision(2) << std::setw(9) << goal.time_s
+        << std::setprecision(3) << std::setw(10) << 1e3 * goal.true_translation_error_m
+        << std::setw(11) << goal.true_rotation_error_rad / kDegree;
+    if (goal.decay_rate_per_s > 0.0) {
+      out << std::setw(12) << std::setprecision(3) << goal.decay_rate_per_s << " /s ("
+          << std::setprecision(1) << 100.0 * goal.decay_rate_error << " %)";
+    }
+    out << "\n";
+    all_within = all_within && goal.true_translation_error_m <= 5e-4 &&
+                 goal.true_rotation_error_rad <= 0.1 * kDegree;
+  }
+  out << "      hand-eye: the servo started " << std::setprecision(2)
+      << servo_result.initial_handeye_error.rotation_deg << " deg, " << std::setprecision(1)
+      << 1e3 * servo_result.initial_handeye_error.translation_m << " mm off the truth; "
+      << (recalibration
+              ? "after " + std::to_string(servo_result.motions_accepted) +
+                    " keyframe motions and " + std::to_string(servo_result.handeye_updates) +
+                    " updates it uses an eMc "
+              : "without recalibration it still uses an eMc ")
+      << std::setprecision(3) << servo_result.final_handeye_error.rotation_deg << " deg, "
+      << std::setprecision(2) << 1e3 * servo_result.final_handeye_error.translation_m
+      << " mm off\n";
+  if (servo_result.has_estimates) {
+    out << "      the updater's own estimate ("
+        << (servo_result.online_refined
+                ? "maximum likelihood over its window of " +
+                      std::to_string(servo_result.window_stations) + " stations"
+                : std::string("linear"))
+        << ") is " << std::setprecision(3) << servo_result.online_error.rotation_deg << " deg, "
+        << std::setprecision(2) << 1e3 * servo_result.online_error.translation_m
+        << " mm off; batch maximum likelihood on all " << servo_result.keyframe_stations
+        << " keyframe stations: " << std::setprecision(3) << servo_result.batch_error.rotation_deg
+        << " deg, " << std::setprecision(2) << 1e3 * servo_result.batch_error.translation_m
+        << " mm\n";
+  }
+  out << "      " << servo_result.images << " images, " << servo_result.commands << " commands ("
+      << servo_result.commands_refused << " refused by the robot), loop " << std::setprecision(2)
+      << servo_result.processing_median_ms << " ms median, " << servo_result.processing_p99_ms
+      << " ms p99; " << servo_result.wall_s << " s wall\n";
+  return all_within;
+}
+
+}  // namespace
+
+int RunDemo(const Arguments& arguments) {
+  DemoOptionText text;
   OptionParser parser(
       "demo [options]",
       "The embedded demo, all simulated, nothing to download:\n"
@@ -62,200 +244,50 @@ int RunDemo(const Arguments& arguments) {
       "the robot poses alone; compared with the truth. Writes OUTPUT/autocalibration/ (the\n"
       "images and robot_poses.csv, to rerun it with eyeloop autocalibrate),\n"
       "OUTPUT/autocalibration.json and OUTPUT/scene.ply.");
-  parser.AddOption("stations", "N",
-                   "number of simulated stations (default 20; 12 with --autocalibrate)", &stations);
-  parser.AddFlag("autocalibrate", "the target-free autocalibration demo (see above)",
-                 &autocalibrate);
-  parser.AddFlag("planar-scene",
-                 "--autocalibrate: the scene is one textured plane (the homography path)",
-                 &planar_scene);
-  parser.AddFlag("pure-rotations",
-                 "--autocalibrate: the flange only rotates (lambda unobservable, seed 4.2)",
-                 &pure_rotations);
-  parser.AddOption("outliers", "FRACTION",
-                   "fraction of stations with a wrong target pose (default 0.15)", &outliers);
-  parser.AddOption("noise", "MM,MRAD",
-                   "camera-pose noise of the stations: lateral translation sigma (mm; depth gets "
-                   "3x) and rotation sigma (mrad) (default 0.5,1.0)",
-                   &noise);
-  parser.AddOption("seed", "S", "seed of the simulation (default 1)", &seed);
-  parser.AddOption("latency", "S", "command latency of the simulated robot, s (default 0)",
-                   &latency);
-  parser.AddOption("initial-eMc-error", "DEG,MM",
-                   "the servo starts with the true eMc turned and shifted by this much (a camera "
-                   "knocked after the calibration), to show the online recalibration; 0,0 starts "
-                   "from step 1's estimate (default 5,20)",
-                   &initial_error);
-  parser.AddFlag("no-recalibration", "servo with the initial eMc, without the online updater",
-                 &no_recalibration);
-  parser.AddOption("bump-camera", "T_S,DEG[,MM]",
-                   "knock the simulated camera on its mount T_S simulated seconds into the "
-                   "mission: turned DEG degrees, moved MM mm (axis and direction drawn from "
-                   "--seed; several bumps separated by ';', as eyeloop simrobot takes them)",
-                   &bump_camera);
-  parser.AddOption("record", "FILE",
-                   "record every LCM message of the mission in an LCM log (about 9 MB per "
-                   "simulated second), for eyeloop calibrate --lcm-log FILE --sim-camera",
-                   &record);
-  parser.AddOption("output", "DIR", "folder of the result, log and plot (default eyeloop-demo)",
-                   &output);
-  parser.AddOption("json", "FILE", "also write the JSON result here", &json_path);
-  parser.AddOption("csv", "FILE", "write the simulated stations as an interchange CSV", &csv_path);
-  AddServoOptions(parser, &servo_text);
+  AddDemoOptions(parser, &text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
-  if (stations.empty()) stations = autocalibrate ? "12" : "20";
-  const long seed_value = ParseCount("seed", seed);
-  if (seed_value > 0xffffffffL) throw InputError("--seed: at most 4294967295");
-  if (autocalibrate) {
-    AutocalibrationDemoOptions demo;
-    demo.stations = static_cast<int>(ParseCount("stations", stations));
-    if (demo.stations < 3) throw InputError("--stations: at least 3");
-    demo.seed = static_cast<std::uint32_t>(seed_value);
-    demo.planar_scene = planar_scene;
-    demo.pure_rotations = pure_rotations;
-    demo.output = output;
-    demo.json_copy = json_path;
-    const std::pair<bool, const char*> not_here[] = {
-        {!csv_path.empty(), "csv"},
-        {!record.empty(), "record"},
-        {!bump_camera.empty(), "bump-camera"},
-        {no_recalibration, "no-recalibration"},
-        {outliers != "0.15", "outliers"},
-        {noise != "0.5,1.0", "noise"},
-        {latency != "0", "latency"},
-        {initial_error != "5,20", "initial-eMc-error"}};
-    for (const auto& [given, name] : not_here) {
-      if (given)
-        throw InputError(std::string("--") + name + " does not apply with --autocalibrate");
-    }
-    return RunAutocalibrationDemo(demo, std::cout);
+  if (text.stations.empty()) text.stations = text.autocalibrate ? "12" : "20";
+  const std::uint32_t seed = ParseSeed(text.seed);
+  if (text.autocalibrate) {
+    return RunAutocalibrationDemo(MakeAutocalibrationDemoOptions(text, seed), std::cout);
   }
-  if (planar_scene || pure_rotations) {
-    throw InputError(std::string("--") + (planar_scene ? "planar-scene" : "pure-rotations") +
+  if (text.planar_scene || text.pure_rotations) {
+    throw InputError(std::string("--") + (text.planar_scene ? "planar-scene" : "pure-rotations") +
                      " applies only with --autocalibrate");
   }
 
-  sim::StationSimulationOptions simulation;
-  simulation.station_count = static_cast<int>(ParseCount("stations", stations));
-  if (simulation.station_count < 3) throw InputError("--stations: at least 3");
-  simulation.outlier_fraction = ParseNumber("outliers", outliers);
-  if (simulation.outlier_fraction < 0.0 || simulation.outlier_fraction > 0.5) {
-    throw InputError("--outliers: a fraction in [0, 0.5]");
-  }
-  const std::vector<double> sigmas = ParseNumberList("noise", noise, 2);
-  simulation.camera_translation_noise_m = 1e-3 * sigmas[0];
-  simulation.camera_rotation_noise_rad = 1e-3 * sigmas[1];
-  simulation.seed = static_cast<std::uint32_t>(seed_value);
-
-  MissionDemoOptions mission;
-  mission.servo = MakeServoNodeOptions(servo_text);
-  mission.servo.mission = DefaultDemoMission();
-  mission.servo.recalibration.enabled = !no_recalibration;
-  // The linear updater's one-sigma bounds are conservative (about 3x the errors measured in
-  // this demo): estimates within 1.7 deg and 15 mm are taken, in bounded steps.
-  mission.servo.recalibration.updater.max_rotation_sigma_rad = 0.03;
-  mission.servo.recalibration.updater.max_translation_sigma_m = 0.015;
-  const std::vector<double> initial_errors = ParseNumberList("initial-eMc-error", initial_error, 2);
-  if (!(initial_errors[0] >= 0.0) || !(initial_errors[1] >= 0.0)) {
-    throw InputError("--initial-eMc-error: both must be >= 0");
-  }
-  mission.robot.eMc = sim::DefaultHandEye(simulation.seed);
-  mission.robot.seed = simulation.seed;
-  mission.robot.camera.seed = simulation.seed;
-  mission.robot.command_latency_s = ParseNumber("latency", latency);
-  if (!bump_camera.empty())
-    mission.robot.camera_bumps = ParseCameraBumps(bump_camera, simulation.seed);
-  mission.record_path = record;
-  if (!(mission.robot.command_latency_s >= 0.0)) throw InputError("--latency: must be >= 0");
-  MakeFolder(output);
-  mission.log_path = output + "/servo_log.csv";
-  mission.plot_path = output + "/servo_plot.png";
+  const sim::StationSimulationOptions simulation = MakeStationSimulation(text, seed);
+  MissionDemoOptions mission = MakeMissionDemoOptions(text, seed);
+  const auto [initial_error_deg, initial_error_mm] = ParseInitialHandEyeError(text.initial_error);
+  MakeFolder(text.output);
+  mission.log_path = text.output + "/servo_log.csv";
+  mission.plot_path = text.output + "/servo_plot.png";
 
   const StationDemoResult stations_result =
-      RunStationDemo(simulation, csv_path, "[1/2]", std::cout);
+      RunStationDemo(simulation, text.csv_path, "[1/2]", std::cout);
   if (!stations_result.estimate.IsTranslationUsable()) {
     std::cout << "result: the stations did not determine eMc; no servo\n";
     return kExitUndetermined;
   }
-  mission.servo.eMc = stations_result.estimate.eMc;
-  if (initial_errors[0] != 0.0 || initial_errors[1] != 0.0) {
-    // A seeded direction for the error, the same for a given --seed.
-    std::mt19937 rng(simulation.seed);
-    std::normal_distribution<double> normal(0.0, 1.0);
-    const Eigen::Vector3d axis =
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
-    const Eigen::Vector3d shift =
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
-    mission.servo.eMc = mission.robot.eMc;
-    mission.servo.eMc.linear() =
-        mission.robot.eMc.linear() * Eigen::AngleAxisd(initial_errors[0] * kDegree, axis);
-    mission.servo.eMc.translation() += 1e-3 * initial_errors[1] * shift;
-  }
+  mission.servo.eMc =
+      initial_error_deg != 0.0 || initial_error_mm != 0.0
+          ? DisplacedHandEye(mission.robot.eMc, initial_error_deg, initial_error_mm, seed)
+          : stations_result.estimate.eMc;
   const MissionDemoResult servo_result = RunMissionDemo(mission, "[2/2]", std::cout);
-
-  std::cout << "\nsummary (truth from the simulator; target 0.5 mm and 0.1 deg):\n"
-            << "      " << std::left << std::setw(22) << "goal" << std::right << std::setw(9)
-            << "time s" << std::setw(10) << "error mm" << std::setw(11) << "error deg"
-            << std::setw(22) << "decay rate vs lambda\n";
-  bool all_within = servo_result.mission_complete;
-  for (const GoalOutcome& goal : servo_result.goals) {
-    std::cout << "      " << std::left << std::setw(22) << goal.name << std::right;
-    if (!goal.reached) {
-      std::cout << "   not reached\n";
-      all_within = false;
-      continue;
-    }
-    std::cout << std::fixed << std::setprecision(2) << std::setw(9) << goal.time_s
-              << std::setprecision(3) << std::setw(10) << 1e3 * goal.true_translation_error_m
-              << std::setw(11) << goal.true_rotation_error_rad / kDegree;
-    if (goal.decay_rate_per_s > 0.0) {
-      std::cout << std::setw(12) << std::setprecision(3) << goal.decay_rate_per_s << " /s ("
-                << std::setprecision(1) << 100.0 * goal.decay_rate_error << " %)";
-    }
-    std::cout << "\n";
-    all_within = all_within && goal.true_translation_error_m <= 5e-4 &&
-                 goal.true_rotation_error_rad <= 0.1 * kDegree;
-  }
-  std::cout << "      hand-eye: the servo started " << std::setprecision(2)
-            << servo_result.initial_handeye_error.rotation_deg << " deg, " << std::setprecision(1)
-            << 1e3 * servo_result.initial_handeye_error.translation_m << " mm off the truth; "
-            << (mission.servo.recalibration.enabled
-                    ? "after " + std::to_string(servo_result.motions_accepted) +
-                          " keyframe motions and " + std::to_string(servo_result.handeye_updates) +
-                          " updates it uses an eMc "
-                    : "without recalibration it still uses an eMc ")
-            << std::setprecision(3) << servo_result.final_handeye_error.rotation_deg << " deg, "
-            << std::setprecision(2) << 1e3 * servo_result.final_handeye_error.translation_m
-            << " mm off\n";
-  if (servo_result.has_estimates) {
-    std::cout << "      the updater's own estimate ("
-              << (servo_result.online_refined
-                      ? "maximum likelihood over its window of " +
-                            std::to_string(servo_result.window_stations) + " stations"
-                      : std::string("linear"))
-              << ") is " << std::setprecision(3) << servo_result.online_error.rotation_deg
-              << " deg, " << std::setprecision(2) << 1e3 * servo_result.online_error.translation_m
-              << " mm off; batch maximum likelihood on all " << servo_result.keyframe_stations
-              << " keyframe stations: " << std::setprecision(3)
-              << servo_result.batch_error.rotation_deg << " deg, " << std::setprecision(2)
-              << 1e3 * servo_result.batch_error.translation_m << " mm\n";
-  }
-  std::cout << "      " << servo_result.images << " images, " << servo_result.commands
-            << " commands (" << servo_result.commands_refused << " refused by the robot), loop "
-            << std::setprecision(2) << servo_result.processing_median_ms << " ms median, "
-            << servo_result.processing_p99_ms << " ms p99; " << servo_result.wall_s << " s wall\n";
+  const bool all_within =
+      PrintMissionSummary(std::cout, servo_result, mission.servo.recalibration.enabled);
 
   nlohmann::ordered_json json;
   json["calibration"] = stations_result.json;
   json["servo"] = servo_result.json;
   json["all_goals_within_target"] = all_within;
-  const std::string text = json.dump(2) + "\n";
-  eyeloop::WriteFileAtomically(output + "/result.json", text);
-  if (!json_path.empty()) eyeloop::WriteFileAtomically(json_path, text);
+  const std::string result_text = json.dump(2) + "\n";
+  eyeloop::WriteFileAtomically(text.output + "/result.json", result_text);
+  if (!text.json_path.empty()) eyeloop::WriteFileAtomically(text.json_path, result_text);
   const bool plotted = std::filesystem::exists(mission.plot_path);  // needs gnuplot
-  std::cout << "wrote " << output << "/result.json, " << mission.log_path
+  std::cout << "wrote " << text.output << "/result.json, " << mission.log_path
             << (plotted ? ", " + mission.plot_path : std::string())
-            << (json_path.empty() ? "" : ", " + json_path) << "\n";
+            << (text.json_path.empty() ? "" : ", " + text.json_path) << "\n";
   std::cout << "result: "
             << (all_within ? "every goal reached within 0.5 mm and 0.1 deg"
                            : "NOT every goal reached within 0.5 mm and 0.1 deg")

@@ -5,6 +5,7 @@
 #include "app/servo_log.h"
 #include "calib/refinement.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "recording/lcm_recorder.h"
 
 #include "servo/decay_fit.h"
@@ -19,11 +20,10 @@
 #include <iomanip>
 #include <memory>
 #include <optional>
+#include <random>
 
 namespace eyeloop::app {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 // The tag at (x, y, z) in the camera frame, facing the camera, then turned by `tilt_x`,
 // `tilt_y` about its own axes and `spin` about its normal (degrees).
@@ -54,11 +54,120 @@ HandEyeError HandEyeErrorAgainst(const Eigen::Isometry3d& eMc, const Eigen::Isom
           (eMc.translation() - truth.translation()).norm()};
 }
 
+Eigen::Isometry3d DisplacedHandEye(const Eigen::Isometry3d& eMc, double rotation_deg,
+                                   double translation_mm, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Eigen::Vector3d axis =
+      Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  const Eigen::Vector3d shift =
+      Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  Eigen::Isometry3d displaced = eMc;
+  displaced.linear() = eMc.linear() * Eigen::AngleAxisd(rotation_deg * kDegree, axis);
+  displaced.translation() += 1e-3 * translation_mm * shift;
+  return displaced;
+}
+
 std::vector<servo::Goal> DefaultDemoMission() {
   return {FacingGoal("closer, tilted", 0.02, -0.015, 0.40, 12.0, 0.0, 10.0),
           FacingGoal("off-centre, turned", -0.04, 0.03, 0.55, 0.0, -10.0, -25.0),
           FacingGoal("nominal view", 0.0, 0.0, 0.5, 0.0, 0.0, 0.0)};
 }
+
+namespace {
+
+// A goal reached after `time_s`: the true tag pose's error against the goal, and how far the
+// camera centre is from where the goal puts it.
+void MeasureGoal(const Eigen::Isometry3d& true_cMo, const Eigen::Isometry3d& cdMo, double time_s,
+                 GoalOutcome* outcome) {
+  outcome->reached = true;
+  outcome->time_s = time_s;
+  const servo::TagPoseError error = servo::MeasureTagPoseError(true_cMo, cdMo);
+  outcome->true_translation_error_m = error.translation_m;
+  outcome->true_rotation_error_rad = error.rotation_rad;
+  outcome->true_camera_centre_error_m = (cdMo * true_cMo.inverse()).translation().norm();
+}
+
+// The updater's state at the end, and its final estimate and the batch maximum-likelihood one on
+// every keyframe station against the truth, when both exist.
+void AddUpdaterEstimates(const calib::OnlineHandEye& updater,
+                         const std::vector<calib::Station>& keyframes,
+                         const Eigen::Isometry3d& true_eMc, MissionDemoResult* result) {
+  result->changes_detected = updater.window().changes();
+  const calib::OnlineEstimate online = updater.Solve();
+  result->keyframe_stations = static_cast<int>(keyframes.size());
+  result->window_stations = static_cast<int>(updater.window().stations().size());
+  if (!online.usable()) return;
+  const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
+  if (!batch.converged) return;
+  result->has_estimates = true;
+  result->online_refined = online.refined_usable;
+  result->online_error = HandEyeErrorAgainst(online.eMc(), true_eMc);
+  result->batch_error = HandEyeErrorAgainst(batch.eMc, true_eMc);
+}
+
+// The demo's "servo" JSON: the mission's outcome per goal, the hand-eye errors, the counts and
+// the timing.
+nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
+                                       const MissionDemoOptions& options,
+                                       const Eigen::Isometry3d& final_servo_eMc,
+                                       const Eigen::Isometry3d& true_eMc) {
+  nlohmann::ordered_json goals = nlohmann::ordered_json::array();
+  for (size_t k = 0; k < result.goals.size(); ++k) {
+    const GoalOutcome& goal = result.goals[k];
+    nlohmann::ordered_json row = {{"name", goal.name},
+                                  {"cdMo", PoseToJson(options.servo.mission[k].cdMo)},
+                                  {"reached", goal.reached}};
+    if (goal.reached) {
+      row["time_s"] = goal.time_s;
+      row["true_translation_error_m"] = goal.true_translation_error_m;
+      row["true_rotation_error_deg"] = goal.true_rotation_error_rad / kDegree;
+      row["true_camera_centre_error_m"] = goal.true_camera_centre_error_m;
+      if (goal.decay_rate_per_s > 0.0) {
+        row["decay_rate_per_s"] = goal.decay_rate_per_s;
+        row["decay_rate_relative_error"] = goal.decay_rate_error;
+        row["decay_rms_log_deviation"] = goal.decay_log_deviation;
+      }
+    }
+    goals.push_back(row);
+  }
+  nlohmann::ordered_json json = {
+      {"mission_complete", result.mission_complete},
+      {"goals", goals},
+      {"initial_servo_eMc", PoseToJson(options.servo.eMc)},
+      {"final_servo_eMc", PoseToJson(final_servo_eMc)},
+      {"recalibration", options.servo.recalibration.enabled},
+      {"initial_handeye_error_deg", result.initial_handeye_error.rotation_deg},
+      {"initial_handeye_error_m", result.initial_handeye_error.translation_m},
+      {"final_handeye_error_deg", result.final_handeye_error.rotation_deg},
+      {"final_handeye_error_m", result.final_handeye_error.translation_m},
+      {"motions_accepted", result.motions_accepted},
+      {"handeye_updates", result.handeye_updates},
+      {"keyframe_stations", result.keyframe_stations},
+      {"camera_bumps", result.camera_bumps},
+      {"changes_detected", result.changes_detected},
+      {"window_stations", result.window_stations},
+      {"true_eMc", PoseToJson(true_eMc)},
+      {"gain_per_s", options.servo.servo.law.gain.lambda},
+      {"images", result.images},
+      {"commands", result.commands},
+      {"commands_refused", result.commands_refused},
+      {"processing_median_ms", result.processing_median_ms},
+      {"processing_p99_ms", result.processing_p99_ms},
+      {"wall_s", result.wall_s}};
+  if (result.has_estimates) {
+    json["online_estimate"] = {
+        {"kind", result.online_refined ? "window maximum likelihood" : "linear"},
+        {"rotation_error_deg", result.online_error.rotation_deg},
+        {"translation_error_m", result.online_error.translation_m}};
+    json["batch_maximum_likelihood_on_the_keyframes"] = {
+        {"rotation_error_deg", result.batch_error.rotation_deg},
+        {"translation_error_m", result.batch_error.translation_m}};
+  }
+  return json;
+}
+
+}  // namespace
 
 MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::string& step,
                                  std::ostream& out) {
@@ -84,15 +193,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
 
   const auto close_goal = [&](std::int64_t utime) {
     GoalOutcome& outcome = result.goals[current_goal];
-    outcome.reached = true;
-    outcome.time_s = 1e-6 * static_cast<double>(utime - goal_start_utime);
-    const Eigen::Isometry3d true_cMo = robot.robot().TruecMo();
-    const servo::TagPoseError error =
-        servo::MeasureTagPoseError(true_cMo, mission[current_goal].cdMo);
-    outcome.true_translation_error_m = error.translation_m;
-    outcome.true_rotation_error_rad = error.rotation_rad;
-    outcome.true_camera_centre_error_m =
-        (mission[current_goal].cdMo * true_cMo.inverse()).translation().norm();
+    MeasureGoal(robot.robot().TruecMo(), mission[current_goal].cdMo,
+                1e-6 * static_cast<double>(utime - goal_start_utime), &outcome);
     if (!options.servo.servo.law.gain.adaptive) {
       const servo::DecayFit fit = servo::FitExponentialDecay(goal_times, goal_errors, lambda);
       outcome.decay_rate_per_s = fit.rate_per_s;
@@ -138,7 +240,7 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     }
     if (iteration.detected && iteration.excitation != last_excitation) {
       if (last_excitation >= 0) {
-        out << "      excitation motion " << last_excitation + 1 << " of 2 made (seed 3.6.2: "
+        out << "      excitation motion " << last_excitation + 1 << " of 2 made (RR-3507 3.6.2: "
             << "large turns about distinct axes first)\n";
       }
       if (iteration.excitation < 0) {
@@ -216,71 +318,10 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
         << " (eyeloop calibrate --lcm-log " << options.record_path << " --sim-camera)\n";
   }
   if (const calib::OnlineHandEye* updater = node.updater()) {
-    result.changes_detected = updater->window().changes();
-    const calib::OnlineEstimate online = updater->Solve();
-    result.keyframe_stations = static_cast<int>(keyframes.size());
-    result.window_stations = static_cast<int>(updater->window().stations().size());
-    if (online.usable()) {
-      const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
-      if (batch.converged) {
-        result.has_estimates = true;
-        result.online_refined = online.refined_usable;
-        result.online_error = HandEyeErrorAgainst(online.eMc(), robot.robot().TrueeMc());
-        result.batch_error = HandEyeErrorAgainst(batch.eMc, robot.robot().TrueeMc());
-      }
-    }
+    AddUpdaterEstimates(*updater, keyframes, robot.robot().TrueeMc(), &result);
   }
 
-  nlohmann::ordered_json goals = nlohmann::ordered_json::array();
-  for (size_t k = 0; k < result.goals.size(); ++k) {
-    const GoalOutcome& goal = result.goals[k];
-    nlohmann::ordered_json row = {
-        {"name", goal.name}, {"cdMo", PoseToJson(mission[k].cdMo)}, {"reached", goal.reached}};
-    if (goal.reached) {
-      row["time_s"] = goal.time_s;
-      row["true_translation_error_m"] = goal.true_translation_error_m;
-      row["true_rotation_error_deg"] = goal.true_rotation_error_rad / kDegree;
-      row["true_camera_centre_error_m"] = goal.true_camera_centre_error_m;
-      if (goal.decay_rate_per_s > 0.0) {
-        row["decay_rate_per_s"] = goal.decay_rate_per_s;
-        row["decay_rate_relative_error"] = goal.decay_rate_error;
-        row["decay_rms_log_deviation"] = goal.decay_log_deviation;
-      }
-    }
-    goals.push_back(row);
-  }
-  result.json = {{"mission_complete", result.mission_complete},
-                 {"goals", goals},
-                 {"initial_servo_eMc", PoseToJson(options.servo.eMc)},
-                 {"final_servo_eMc", PoseToJson(node.servo().eMc())},
-                 {"recalibration", options.servo.recalibration.enabled},
-                 {"initial_handeye_error_deg", result.initial_handeye_error.rotation_deg},
-                 {"initial_handeye_error_m", result.initial_handeye_error.translation_m},
-                 {"final_handeye_error_deg", result.final_handeye_error.rotation_deg},
-                 {"final_handeye_error_m", result.final_handeye_error.translation_m},
-                 {"motions_accepted", result.motions_accepted},
-                 {"handeye_updates", result.handeye_updates},
-                 {"keyframe_stations", result.keyframe_stations},
-                 {"camera_bumps", result.camera_bumps},
-                 {"changes_detected", result.changes_detected},
-                 {"window_stations", result.window_stations},
-                 {"true_eMc", PoseToJson(robot.robot().TrueeMc())},
-                 {"gain_per_s", lambda},
-                 {"images", result.images},
-                 {"commands", result.commands},
-                 {"commands_refused", result.commands_refused},
-                 {"processing_median_ms", result.processing_median_ms},
-                 {"processing_p99_ms", result.processing_p99_ms},
-                 {"wall_s", result.wall_s}};
-  if (result.has_estimates) {
-    result.json["online_estimate"] = {
-        {"kind", result.online_refined ? "window maximum likelihood" : "linear"},
-        {"rotation_error_deg", result.online_error.rotation_deg},
-        {"translation_error_m", result.online_error.translation_m}};
-    result.json["batch_maximum_likelihood_on_the_keyframes"] = {
-        {"rotation_error_deg", result.batch_error.rotation_deg},
-        {"translation_error_m", result.batch_error.translation_m}};
-  }
+  result.json = MissionDemoJson(result, options, node.servo().eMc(), robot.robot().TrueeMc());
   if (log && !options.plot_path.empty()) {
     log.reset();  // flush
     const std::string problem = PlotServoLog(options.log_path, options.plot_path);

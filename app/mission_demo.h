@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -31,6 +32,14 @@ struct HandEyeError {
   double translation_m = 0.0;
 };
 HandEyeError HandEyeErrorAgainst(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& truth);
+
+/// `eMc` turned by `rotation_deg` about an axis through the camera centre (axis in the camera
+/// frame) and that centre moved by `translation_mm` (in the end-effector frame), the axis and
+/// the direction drawn from `seed` (the same for a given seed): a camera knocked after its
+/// calibration. Its HandEyeErrorAgainst(eMc) is (rotation_deg, translation_mm / 1000) for
+/// rotations up to 180 deg.
+Eigen::Isometry3d DisplacedHandEye(const Eigen::Isometry3d& eMc, double rotation_deg,
+                                   double translation_mm, std::uint32_t seed);
 
 struct GoalOutcome {
   std::string name;

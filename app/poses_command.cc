@@ -1,6 +1,8 @@
 // eyeloop poses: the target pose cMo in each image (AprilTag 36h11 or chessboard), written as
 // ViSP pose files pose_cPo_<index>.yaml and/or one CSV file.
 #include "app/command.h"
+#include "app/intrinsics_option.h"
+#include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "core/input_error.h"
 #include "vision/apriltag_estimator.h"
@@ -70,7 +72,7 @@ struct Settings {
   std::string board;
   std::string square;
   std::string camera_xml;
-  std::string camera_name = "Camera";
+  std::string camera_name;
   std::string image_size;
   std::string projection = "auto";
   std::string intrinsics;
@@ -190,13 +192,7 @@ vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* d
   std::ostringstream text;
   vision::CameraIntrinsics intrinsics;
   if (!settings.intrinsics.empty()) {
-    const std::vector<double> values = ParseNumberList("intrinsics", settings.intrinsics, 4);
-    try {
-      intrinsics =
-          vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2], values[3]);
-    } catch (const InputError& error) {
-      throw InputError(std::string("--") + error.what());
-    }
+    intrinsics = ParseIntrinsicsOption(settings.intrinsics);
     text << "--intrinsics, without distortion";
   } else {
     unsigned width = 0, height = 0;
@@ -234,26 +230,20 @@ int RunPoses(const Arguments& arguments) {
   OptionParser parser(kUsage, kDescription);
   parser.AddOption("target", "apriltag|chessboard", "the calibration target (required)",
                    &settings.target);
-  parser.AddOption("tag-size", "M", "apriltag: edge of the tag's black border, metres",
-                   &settings.tag_size);
-  parser.AddOption("tag-id", "N", "apriltag: the tag to use (default: the only tag in the image)",
-                   &settings.tag_id);
+  AddTagSizeOption(parser, &settings.tag_size, "apriltag: ");
+  AddTagIdOption(parser, &settings.tag_id, "apriltag: ");
   parser.AddOption("board", "COLSxROWS", "chessboard: inner corners along a row x along a column",
                    &settings.board);
   parser.AddOption("square", "M", "chessboard: edge of a square, metres", &settings.square);
-  parser.AddOption("camera-xml", "FILE", "camera intrinsics, a ViSP camera XML file",
-                   &settings.camera_xml);
-  parser.AddOption("camera-name", "NAME", "the camera's name in the XML file",
-                   &settings.camera_name);
+  AddCameraXmlOption(parser, &settings.camera_xml);
+  AddCameraNameOption(parser, &settings.camera_name);
   parser.AddOption("image-size", "WxH",
                    "the image size of the calibration to take from the XML file (default: any)",
                    &settings.image_size);
   parser.AddOption("projection", "auto|with-distortion|without-distortion",
                    "the XML model to use; auto takes the one with distortion if present",
                    &settings.projection);
-  parser.AddOption("intrinsics", "PX,PY,U0,V0",
-                   "camera intrinsics without distortion (pixels), instead of --camera-xml",
-                   &settings.intrinsics);
+  AddPixelIntrinsicsOption(parser, &settings.intrinsics);
   parser.AddOption("output-dir", "DIR", "write DIR/pose_cPo_<index>.yaml per detection",
                    &settings.output_dir);
   parser.AddOption("csv", "FILE", "write all detections to one CSV file", &settings.csv);
@@ -277,13 +267,8 @@ int RunPoses(const Arguments& arguments) {
     Forbid(settings.board, "board", "--target chessboard");
     Forbid(settings.square, "square", "--target chessboard");
     if (settings.tag_size.empty()) throw InputError("--target apriltag needs --tag-size M");
-    tag_options.tag_size_m = ParseNumber("tag-size", settings.tag_size);
-    if (!(tag_options.tag_size_m > 0.0)) throw InputError("--tag-size: must be > 0 metres");
-    if (!settings.tag_id.empty())
-      tag_options.tag_id = static_cast<int>(ParseCount("tag-id", settings.tag_id));
-    if (tag_options.tag_id && *tag_options.tag_id > 586) {
-      throw InputError("--tag-id: AprilTag 36h11 ids are 0..586, got " + settings.tag_id);
-    }
+    tag_options.tag_size_m = ParseTagSize(settings.tag_size);
+    if (!settings.tag_id.empty()) tag_options.tag_id = ParseTagId(settings.tag_id);
   } else {
     Forbid(settings.tag_size, "tag-size", "--target apriltag");
     Forbid(settings.tag_id, "tag-id", "--target apriltag");
@@ -304,7 +289,7 @@ int RunPoses(const Arguments& arguments) {
     throw InputError("give exactly one of --camera-xml FILE and --intrinsics PX,PY,U0,V0");
   }
   if (!settings.intrinsics.empty()) {
-    if (settings.camera_name != "Camera")
+    if (settings.camera_name != kDefaultCameraName)
       Forbid(settings.camera_name, "camera-name", "--camera-xml");
     Forbid(settings.image_size, "image-size", "--camera-xml");
     if (settings.projection != "auto") Forbid(settings.projection, "projection", "--camera-xml");

@@ -3,6 +3,7 @@
 #include "core/input_error.h"
 #include "core/pose.h"
 #include "core/rotation.h"
+#include "core/units.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -24,8 +25,6 @@ const char* StateName(servo::ServoState state) {
   }
   return "unknown";
 }
-
-constexpr double kDegree = M_PI / 180.0;
 
 }  // namespace
 

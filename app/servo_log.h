@@ -26,7 +26,7 @@ struct SimulatorTruth {
 /// camera twist c_vx..c_wz, end-effector twist e_vx..e_wz, processing_ms, then with a simulator
 /// true_translation_error_m, true_rotation_error_deg (the TagPoseError of the true cMo),
 /// true_fMe_x, _y, _z (trajectory of the flange in the base frame, m); then the recalibration:
-/// excitation (-1, or which of the seed's two initial motions), motion_accepted and
+/// excitation (-1, or which of RR-3507's two initial motions), motion_accepted and
 /// handeye_updated (0/1: a keyframe motion, a new usable estimate taken and published), the
 /// servo's eMc after the image, eMc_tx, _ty, _tz (m), eMc_qw, _qx, _qy, _qz, and with a
 /// simulator true_handeye_error_deg, true_handeye_error_m (that eMc against the true mount).

@@ -1,6 +1,8 @@
 #include "app/servo_options.h"
 
+#include "app/option_groups.h"
 #include "core/input_error.h"
+#include "core/units.h"
 #include "vision/camera_intrinsics.h"
 
 #include <cmath>
@@ -32,15 +34,10 @@ void AddServoOptions(OptionParser& parser, ServoOptionText* text) {
                    "a goal is reached when the tag is within these of its goal pose, mean of the "
                    "last 10 images (default 0.2,0.05)",
                    &text->tolerance);
-  parser.AddOption("intrinsics", "FILE.xml",
-                   "ViSP camera XML (default: the simulator's camera, 640x480, px = py = 600, "
-                   "principal point (320, 240))",
-                   &text->intrinsics);
-  parser.AddOption("camera-name", "NAME", "camera name in the XML (default Camera)",
-                   &text->camera_name);
-  parser.AddOption("tag-size", "M", "edge of the tag's black border, m (default 0.08)",
-                   &text->tag_size);
-  parser.AddOption("tag-id", "N", "AprilTag 36h11 id to servo on (default 0)", &text->tag_id);
+  AddIntrinsicsXmlOption(parser, &text->intrinsics);
+  AddCameraNameOption(parser, &text->camera_name);
+  AddTagSizeOption(parser, &text->tag_size);
+  AddTagIdOption(parser, &text->tag_id);
   parser.AddOption("quad-decimate", "D",
                    "AprilTag quad decimation: 1 slowest, 2 default (corners are refined anyway)",
                    &text->quad_decimate);
@@ -85,24 +82,24 @@ servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text) {
     throw InputError("--tolerance: both must be positive");
   }
   options.servo.converged_translation_m = 1e-3 * tolerance[0];
-  options.servo.converged_rotation_rad = tolerance[1] * M_PI / 180.0;
+  options.servo.converged_rotation_rad = tolerance[1] * kDegree;
 
-  options.intrinsics = text.intrinsics.empty()
-                           ? vision::MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0)
-                           : vision::LoadCameraIntrinsicsXml(text.intrinsics, text.camera_name);
-  options.tag.tag_size_m = ParseNumber("tag-size", text.tag_size);
-  if (!(options.tag.tag_size_m > 0.0)) throw InputError("--tag-size: must be positive");
-  const long tag_id = ParseCount("tag-id", text.tag_id);
-  if (tag_id > 586) throw InputError("--tag-id: 36h11 ids are 0..586");
-  options.tag.tag_id = static_cast<int>(tag_id);
+  if (text.intrinsics.empty()) {
+    // The simulator's camera, its image size left open (a servo may watch any camera).
+    options.intrinsics = SimulatorCameraIntrinsics();
+    options.intrinsics.image_width = 0;
+    options.intrinsics.image_height = 0;
+  } else {
+    options.intrinsics = vision::LoadCameraIntrinsicsXml(text.intrinsics, text.camera_name);
+  }
+  options.tag.tag_size_m = ParseTagSize(text.tag_size);
+  options.tag.tag_id = ParseTagId(text.tag_id);
   options.tag.quad_decimate = static_cast<float>(ParseNumber("quad-decimate", text.quad_decimate));
   if (!(options.tag.quad_decimate >= 1.0f)) throw InputError("--quad-decimate: must be >= 1");
   return options;
 }
 
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 // "DEG,MM" of an angle (rad) and a length (m), as the help shows a default.
 std::string DegreesMillimetres(double rad, double m) {
@@ -157,8 +154,8 @@ void AddRecalibrationOptions(OptionParser& parser, RecalibrationOptionText* text
                    "when nothing usable is known yet at the first detection (and after a "
                    "knocked camera is detected), the servo first turns the camera by this much "
                    "about its x axis (the sign is the sense), then about its optical axis, both "
-                   "about the tag's centre (the seed's two initial motions), then goes through "
-                   "the mission; 0: no such motions (default " +
+                   "about the tag's centre (the two initial motions of Andreff et al., "
+                   "RR-3507), then goes through the mission; 0: no such motions (default " +
                        DegreesOnly(defaults.excitation.angle_rad) + ")",
                    &text->excitation);
   parser.AddOption("time-offset", "S",

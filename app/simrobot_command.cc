@@ -4,6 +4,7 @@
 #include "app/estimate_json.h"
 #include "app/handeye_file.h"
 #include "app/lcm_connection.h"
+#include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "app/stop_signal.h"
 #include "core/file_io.h"
@@ -78,64 +79,56 @@ ResumedScene LoadResumedScene(const std::string& path) {
   return scene;
 }
 
-}  // namespace
-
-int RunSimRobot(const Arguments& arguments) {
-  std::string lcm_url, mode = "real-time", latency = "0", encoder_noise = "1e-5", image_noise = "2",
-                       seed = "1", duration = "0", joints, true_eMc, intrinsics,
-                       camera_name = "Camera", tag_size = "0.08", tag_id = "0", report_path,
-                       samples = "16", drop_frames = "0", occlude, fMo, resume, bump_camera,
+// Every option of the command, as typed.
+struct SimRobotOptionText {
+  std::string lcm_url, mode = "real-time", latency = "0", encoder_noise = "1e-5",
+                       image_noise = "2", seed, duration = "0", joints, true_eMc, intrinsics,
+                       camera_name, tag_size = "0.08", tag_id = "0", report_path, samples = "16",
+                       drop_frames = "0", occlude, fMo, resume, bump_camera,
                        camera_time_offset = "0";
-  OptionParser parser(
-      "simrobot [options]",
-      "The simulated robot and camera as an LCM node: a Viper 850 arm (ViSP's kinematics, joint\n"
-      "and velocity limits) with a camera on its flange at a true eMc, looking at an AprilTag\n"
-      "36h11. Publishes robot states (200 Hz) and 640x480 grey images (30 Hz), obeys velocity\n"
-      "commands through a watchdog (100 ms) and a gate that refuses malformed, non-finite,\n"
-      "stale, replayed and foreign-session commands (channels in messages/channels.h).\n"
-      "--mode lockstep: simulated time that waits for the servo's answer to each image\n"
-      "(deterministic); real-time: the wall clock.");
-  parser.AddOption("lcm-url", "URL", "LCM provider URL (default: LCM's own default)", &lcm_url);
+};
+
+void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text) {
+  AddLcmUrlOption(parser, &text->lcm_url);
   parser.AddOption("mode", "real-time|lockstep", "clock of the simulation (default real-time)",
-                   &mode);
-  parser.AddOption("latency", "S", "command latency, s (default 0)", &latency);
+                   &text->mode);
+  parser.AddOption("latency", "S", "command latency, s (default 0)", &text->latency);
   parser.AddOption("encoder-noise", "RAD", "joint encoder noise sigma, rad (default 1e-5)",
-                   &encoder_noise);
+                   &text->encoder_noise);
   parser.AddOption("image-noise", "GREY", "image noise sigma, grey levels (default 2)",
-                   &image_noise);
-  parser.AddOption("samples", "N", "rays per pixel when rendering, 1..256 (default 16)", &samples);
-  parser.AddOption("seed", "S", "seed of the noise (default 1)", &seed);
+                   &text->image_noise);
+  parser.AddOption("samples", "N", "rays per pixel when rendering, 1..256 (default 16)",
+                   &text->samples);
+  AddSeedOption(parser, &text->seed, "the noise");
   parser.AddOption("joints", "Q1,...,Q6",
                    "initial joint positions, rad (default: the home pose, camera 0.5 m from the "
                    "tag)",
-                   &joints);
+                   &text->joints);
   parser.AddOption("fMo", "TX,TY,TZ,QW,QX,QY,QZ",
                    "the tag's pose in the robot base frame (m, quaternion w,x,y,z; default: "
                    "where the camera at the initial joints sees it as at home, 0.5 m ahead)",
-                   &fMo);
+                   &text->fMo);
   parser.AddOption("resume", "REPORT.json",
                    "start where a previous run's --report left the arm and the tag (its "
                    "true_joints and fMo), as a restarted robot controller would; --joints and "
                    "--fMo override it",
-                   &resume);
+                   &text->resume);
   parser.AddOption("true-eMc", "FILE",
                    "the camera's true pose on the flange (JSON or ViSP YAML, as eyeloop "
                    "calibrate writes; default the simulator's own)",
-                   &true_eMc);
-  parser.AddOption("intrinsics", "FILE.xml",
-                   "camera XML, without distortion (default px = py = 600, (320, 240))",
-                   &intrinsics);
-  parser.AddOption("camera-name", "NAME", "camera name in the XML (default Camera)", &camera_name);
-  parser.AddOption("tag-size", "M", "edge of the tag's black border, m (default 0.08)", &tag_size);
-  parser.AddOption("tag-id", "N", "AprilTag 36h11 id (default 0)", &tag_id);
+                   &text->true_eMc);
+  AddIntrinsicsXmlOption(parser, &text->intrinsics, "its model without distortion");
+  AddCameraNameOption(parser, &text->camera_name);
+  AddTagSizeOption(parser, &text->tag_size);
+  AddTagIdOption(parser, &text->tag_id);
   parser.AddOption("drop-frames", "FRACTION",
                    "fault: do not publish this fraction of the images, [0, 1), the slots picked "
                    "by --seed",
-                   &drop_frames);
+                   &text->drop_frames);
   parser.AddOption("occlude", "START_S,DURATION_S",
                    "fault: images without the tag (background only) for DURATION_S from START_S "
                    "after the robot's clock starts (default: never)",
-                   &occlude);
+                   &text->occlude);
   parser.AddOption("bump-camera", "T_S,DEG[,MM]",
                    "fault: the camera knocked on its mount T_S s after the robot's clock starts: "
                    "turned by DEG degrees about its optical centre, about an axis drawn from "
@@ -145,45 +138,59 @@ int RunSimRobot(const Arguments& arguments) {
                    "flange frame. From then on the images are rendered from the new eMc (the "
                    "report's true_eMc); the arm and the controller are not told. Several bumps: "
                    "separate them with ';' (quote the argument), in time order",
-                   &bump_camera);
+                   &text->bump_camera);
   parser.AddOption("camera-time-offset", "S",
                    "fault: the camera's clock runs S s (in [-1, 1], may be negative) off the "
                    "robot's: images are stamped with their capture time plus S; states, the "
                    "watchdog and the command gate keep the robot's clock, so commands stamped "
                    "from the images more than 0.1 s behind it are refused as stale",
-                   &camera_time_offset);
+                   &text->camera_time_offset);
   parser.AddOption("duration", "S", "stop after S wall seconds; 0 runs until SIGINT (default)",
-                   &duration);
+                   &text->duration);
   parser.AddOption("report", "FILE.json",
                    "on exit, write the truth (initial and final joints, fMe, cMo, eMc, fMo), the "
                    "command, watchdog and image counters and the times (robot clock, us) of the "
                    "last command received, watchdog stop and motion",
-                   &report_path);
-  if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
+                   &text->report_path);
+}
 
-  if (mode != "real-time" && mode != "lockstep") {
-    throw InputError("--mode: 'real-time' or 'lockstep', not '" + mode + "'");
+// The options checked and converted.
+struct SimRobotSettings {
+  sim::SimRobotOptions robot;
+  std::string lcm_url;
+  bool lockstep = false;
+  double duration_s = 0.0;  ///< 0: until a signal
+  std::string report_path;
+};
+
+SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
+  if (text.mode != "real-time" && text.mode != "lockstep") {
+    throw InputError("--mode: 'real-time' or 'lockstep', not '" + text.mode + "'");
   }
-  sim::SimRobotOptions options;
-  options.command_latency_s = ParseNumber("latency", latency);
-  options.encoder_noise_rad = ParseNumber("encoder-noise", encoder_noise);
-  options.camera.noise_grey_levels = ParseNumber("image-noise", image_noise);
-  options.camera.samples_per_pixel = static_cast<int>(ParseCount("samples", samples));
-  options.seed = static_cast<std::uint32_t>(ParseCount("seed", seed));
+  SimRobotSettings settings;
+  settings.lcm_url = text.lcm_url;
+  settings.lockstep = text.mode == "lockstep";
+  settings.report_path = text.report_path;
+  sim::SimRobotOptions& options = settings.robot;
+  options.command_latency_s = ParseNumber("latency", text.latency);
+  options.encoder_noise_rad = ParseNumber("encoder-noise", text.encoder_noise);
+  options.camera.noise_grey_levels = ParseNumber("image-noise", text.image_noise);
+  options.camera.samples_per_pixel = static_cast<int>(ParseCount("samples", text.samples));
+  options.seed = ParseSeed(text.seed);
   options.camera.seed = options.seed;
-  if (!resume.empty()) {
-    const ResumedScene scene = LoadResumedScene(resume);
+  if (!text.resume.empty()) {
+    const ResumedScene scene = LoadResumedScene(text.resume);
     options.initial_joints = scene.joints;
     options.fMo = scene.fMo;
   }
-  if (!joints.empty()) {
-    const std::vector<double> q = ParseNumberList("joints", joints, 6);
+  if (!text.joints.empty()) {
+    const std::vector<double> q = ParseNumberList("joints", text.joints, 6);
     for (int i = 0; i < 6; ++i) options.initial_joints(i) = q[static_cast<size_t>(i)];
   }
-  if (!true_eMc.empty()) options.eMc = LoadHandEye(true_eMc);
-  if (!intrinsics.empty()) {
+  if (!text.true_eMc.empty()) options.eMc = LoadHandEye(text.true_eMc);
+  if (!text.intrinsics.empty()) {
     const vision::CameraIntrinsics camera = vision::LoadCameraIntrinsicsXml(
-        intrinsics, camera_name, 0, 0, vision::ProjectionModel::kWithoutDistortion);
+        text.intrinsics, text.camera_name, 0, 0, vision::ProjectionModel::kWithoutDistortion);
     options.camera.px = camera.px;
     options.camera.py = camera.py;
     options.camera.u0 = camera.u0;
@@ -193,8 +200,8 @@ int RunSimRobot(const Arguments& arguments) {
       options.camera.height = static_cast<int>(camera.image_height);
     }
   }
-  if (!fMo.empty()) {
-    const std::vector<double> pose = ParseNumberList("fMo", fMo, 7);
+  if (!text.fMo.empty()) {
+    const std::vector<double> pose = ParseNumberList("fMo", text.fMo, 7);
     try {
       options.fMo =
           eyeloop::PoseFromTranslationQuaternion(Eigen::Vector3d(pose[0], pose[1], pose[2]),
@@ -203,35 +210,37 @@ int RunSimRobot(const Arguments& arguments) {
       throw InputError(std::string("--fMo: ") + error.what());
     }
   }
-  options.image_drop_fraction = ParseNumber("drop-frames", drop_frames);
+  options.image_drop_fraction = ParseNumber("drop-frames", text.drop_frames);
   if (!(options.image_drop_fraction >= 0.0 && options.image_drop_fraction < 1.0)) {
-    throw InputError("--drop-frames: must be in [0, 1), got '" + drop_frames + "'");
+    throw InputError("--drop-frames: must be in [0, 1), got '" + text.drop_frames + "'");
   }
-  if (!occlude.empty()) {
-    const std::vector<double> window = ParseNumberList("occlude", occlude, 2);
+  if (!text.occlude.empty()) {
+    const std::vector<double> window = ParseNumberList("occlude", text.occlude, 2);
     if (!(window[0] >= 0.0) || !(window[1] >= 0.0)) {
       throw InputError("--occlude: START_S and DURATION_S must be >= 0");
     }
     options.occlusion_start_s = window[0];
     options.occlusion_duration_s = window[1];
   }
-  if (!bump_camera.empty()) options.camera_bumps = ParseCameraBumps(bump_camera, options.seed);
-  options.camera_time_offset_s = ParseNumber("camera-time-offset", camera_time_offset);
-  if (!(std::abs(options.camera_time_offset_s) <= 1.0)) {
-    throw InputError("--camera-time-offset: must be in [-1, 1] s, got '" + camera_time_offset +
-                     "'");
+  if (!text.bump_camera.empty()) {
+    options.camera_bumps = ParseCameraBumps(text.bump_camera, options.seed);
   }
-  options.camera.tag_size_m = ParseNumber("tag-size", tag_size);
-  options.camera.tag_id = static_cast<int>(ParseCount("tag-id", tag_id));
-  const double duration_s = ParseNumber("duration", duration);
-  if (!(duration_s >= 0.0)) throw InputError("--duration: must be >= 0");
+  options.camera_time_offset_s = ParseNumber("camera-time-offset", text.camera_time_offset);
+  if (!(std::abs(options.camera_time_offset_s) <= 1.0)) {
+    throw InputError("--camera-time-offset: must be in [-1, 1] s, got '" +
+                     text.camera_time_offset + "'");
+  }
+  options.camera.tag_size_m = ParseTagSize(text.tag_size);
+  options.camera.tag_id = ParseTagId(text.tag_id);
+  settings.duration_s = ParseNumber("duration", text.duration);
+  if (!(settings.duration_s >= 0.0)) throw InputError("--duration: must be >= 0");
+  return settings;
+}
 
-  const std::unique_ptr<lcm::LCM> lcm = OpenLcm("simrobot", lcm_url, std::cerr);
-  if (!lcm) return kExitFailure;
-  sim::SimRobotNode node(*lcm, options);
-  std::cout << "eyeloop simrobot: " << mode << ", LCM '" << lcm_url << "'" << std::endl;
-
+// Runs the node until a signal or the end of --duration; the real-time clock's statistics.
+sim::RealTimeStatistics RunUntilStopped(sim::SimRobotNode& node, const SimRobotSettings& settings) {
   // One stop flag for the node: a signal, or the end of --duration.
+  const double duration_s = settings.duration_s;
   const std::atomic<bool>& signalled = InstallStopSignalHandlers();
   std::atomic<bool> stop{false};
   std::thread timer([&]() {
@@ -244,7 +253,7 @@ int RunSimRobot(const Arguments& arguments) {
     stop = true;
   });
   sim::RealTimeStatistics statistics;
-  if (mode == "lockstep") {
+  if (settings.lockstep) {
     node.RunLockstep(stop);
   } else {
     statistics = node.RunRealTime(stop);
@@ -253,56 +262,99 @@ int RunSimRobot(const Arguments& arguments) {
   }
   stop = true;
   timer.join();
+  return statistics;
+}
 
-  const sim::SimRobot& robot = node.robot();
-  const sim::CommandGate& gate = robot.gate();
-  std::cout << "eyeloop simrobot: " << gate.accepted() << " commands accepted, "
-            << gate.refused_total() << " refused";
+// The command gate's refusals by reason, for the report.
+nlohmann::ordered_json RefusalsToJson(const sim::CommandGate& gate) {
   nlohmann::ordered_json refused;
   for (int k = 0; k < sim::kRefusalReasonCount; ++k) {
     const auto reason = static_cast<sim::RefusalReason>(k);
     refused[sim::ToString(reason)] = gate.refused(reason);
-    if (gate.refused(reason) > 0)
-      std::cout << " " << sim::ToString(reason) << " " << gate.refused(reason);
   }
-  std::cout << "; " << robot.watchdog_stops() << " watchdog stops";
-  if (node.images_dropped() > 0) std::cout << "; " << node.images_dropped() << " images dropped";
-  if (node.images_occluded() > 0) {
-    std::cout << "; " << node.images_occluded() << " images occluded";
+  return refused;
+}
+
+void PrintCounters(std::ostream& out, const sim::SimRobotNode& node) {
+  const sim::SimRobot& robot = node.robot();
+  const sim::CommandGate& gate = robot.gate();
+  out << "eyeloop simrobot: " << gate.accepted() << " commands accepted, " << gate.refused_total()
+      << " refused";
+  for (int k = 0; k < sim::kRefusalReasonCount; ++k) {
+    const auto reason = static_cast<sim::RefusalReason>(k);
+    if (gate.refused(reason) > 0) {
+      out << " " << sim::ToString(reason) << " " << gate.refused(reason);
+    }
   }
-  std::cout << "\n";
-  if (!report_path.empty()) {
-    const sim::Vector6d& q = robot.TrueJoints();
-    const sim::Vector6d& q0 = robot.options().initial_joints;
-    nlohmann::ordered_json report = {
-        {"mode", mode},
-        {"utime", robot.now_utime()},
-        {"clock_start_utime", robot.clock_start_utime()},
-        {"initial_joints", {q0(0), q0(1), q0(2), q0(3), q0(4), q0(5)}},
-        {"true_joints", {q(0), q(1), q(2), q(3), q(4), q(5)}},
-        {"true_fMe", PoseToJson(robot.TruefMe())},
-        {"true_cMo", PoseToJson(robot.TruecMo())},
-        {"true_eMc", PoseToJson(robot.TrueeMc())},
-        {"fMo", PoseToJson(robot.fMo())},
-        {"moving", robot.IsMoving()},
-        {"commands_accepted", gate.accepted()},
-        {"commands_refused", refused},
-        {"last_command_utime", node.last_accepted_command_utime()},
-        {"last_command_receipt_utime", robot.last_command_receipt_utime()},
-        {"last_command_effect_utime", robot.last_command_effect_utime()},
-        {"last_effected_command_receipt_utime", robot.last_effected_command_receipt_utime()},
-        {"command_latency_s", robot.options().command_latency_s},
-        {"watchdog_s", robot.options().watchdog_s},
-        {"watchdog_stops", robot.watchdog_stops()},
-        {"last_watchdog_stop_utime", robot.last_watchdog_stop_utime()},
-        {"last_motion_utime", robot.last_motion_utime()},
-        {"physics_step_us", std::llround(1e6 / robot.options().physics_rate_hz)},
-        {"states_published", node.states_published()},
-        {"images_published", node.images_published()},
-        {"images_dropped", node.images_dropped()},
-        {"images_occluded", node.images_occluded()},
-        {"image_slots_skipped", statistics.images_skipped}};
-    eyeloop::WriteFileAtomically(report_path, report.dump(2) + "\n");
+  out << "; " << robot.watchdog_stops() << " watchdog stops";
+  if (node.images_dropped() > 0) out << "; " << node.images_dropped() << " images dropped";
+  if (node.images_occluded() > 0) out << "; " << node.images_occluded() << " images occluded";
+  out << "\n";
+}
+
+// The --report JSON: the truth, the counters and the times of the last events.
+nlohmann::ordered_json SimRobotReport(const sim::SimRobotNode& node, const std::string& mode,
+                                      const sim::RealTimeStatistics& statistics) {
+  const sim::SimRobot& robot = node.robot();
+  const sim::CommandGate& gate = robot.gate();
+  const sim::Vector6d& q = robot.TrueJoints();
+  const sim::Vector6d& q0 = robot.options().initial_joints;
+  return {{"mode", mode},
+          {"utime", robot.now_utime()},
+          {"clock_start_utime", robot.clock_start_utime()},
+          {"initial_joints", {q0(0), q0(1), q0(2), q0(3), q0(4), q0(5)}},
+          {"true_joints", {q(0), q(1), q(2), q(3), q(4), q(5)}},
+          {"true_fMe", PoseToJson(robot.TruefMe())},
+          {"true_cMo", PoseToJson(robot.TruecMo())},
+          {"true_eMc", PoseToJson(robot.TrueeMc())},
+          {"fMo", PoseToJson(robot.fMo())},
+          {"moving", robot.IsMoving()},
+          {"commands_accepted", gate.accepted()},
+          {"commands_refused", RefusalsToJson(gate)},
+          {"last_command_utime", node.last_accepted_command_utime()},
+          {"last_command_receipt_utime", robot.last_command_receipt_utime()},
+          {"last_command_effect_utime", robot.last_command_effect_utime()},
+          {"last_effected_command_receipt_utime", robot.last_effected_command_receipt_utime()},
+          {"command_latency_s", robot.options().command_latency_s},
+          {"watchdog_s", robot.options().watchdog_s},
+          {"watchdog_stops", robot.watchdog_stops()},
+          {"last_watchdog_stop_utime", robot.last_watchdog_stop_utime()},
+          {"last_motion_utime", robot.last_motion_utime()},
+          {"physics_step_us", std::llround(1e6 / robot.options().physics_rate_hz)},
+          {"states_published", node.states_published()},
+          {"images_published", node.images_published()},
+          {"images_dropped", node.images_dropped()},
+          {"images_occluded", node.images_occluded()},
+          {"image_slots_skipped", statistics.images_skipped}};
+}
+
+}  // namespace
+
+int RunSimRobot(const Arguments& arguments) {
+  SimRobotOptionText text;
+  OptionParser parser(
+      "simrobot [options]",
+      "The simulated robot and camera as an LCM node: a Viper 850 arm (ViSP's kinematics, joint\n"
+      "and velocity limits) with a camera on its flange at a true eMc, looking at an AprilTag\n"
+      "36h11. Publishes robot states (200 Hz) and 640x480 grey images (30 Hz), obeys velocity\n"
+      "commands through a watchdog (100 ms) and a gate that refuses malformed, non-finite,\n"
+      "stale, replayed and foreign-session commands (channels in messages/channels.h).\n"
+      "--mode lockstep: simulated time that waits for the servo's answer to each image\n"
+      "(deterministic); real-time: the wall clock.");
+  AddSimRobotOptions(parser, &text);
+  if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
+  const SimRobotSettings settings = MakeSimRobotSettings(text);
+
+  const std::unique_ptr<lcm::LCM> lcm = OpenLcm("simrobot", settings.lcm_url, std::cerr);
+  if (!lcm) return kExitFailure;
+  sim::SimRobotNode node(*lcm, settings.robot);
+  std::cout << "eyeloop simrobot: " << text.mode << ", LCM '" << settings.lcm_url << "'"
+            << std::endl;
+  const sim::RealTimeStatistics statistics = RunUntilStopped(node, settings);
+  PrintCounters(std::cout, node);
+  if (!settings.report_path.empty()) {
+    eyeloop::WriteFileAtomically(settings.report_path,
+                                 SimRobotReport(node, text.mode, statistics).dump(2) + "\n");
   }
   return kExitOk;
 }

@@ -82,7 +82,7 @@ StationDemoResult RunStationDemo(const sim::StationSimulationOptions& simulation
   };
   report(estimate, elapsed_ms);
   calib::HandEyeEstimate linear = calib::SolveLinear(simulated.stations);
-  linear.method = "linear (seed alone)";
+  linear.method = "linear (RR-3507 alone)";
   report(linear, -1.0);
   for (peers::PeerMethod method : peers::AllPeerMethods()) {
     report(peers::CalibrateWithPeer(simulated.stations, method), -1.0);

@@ -1,0 +1,110 @@
+#include "app/option_groups.h"
+
+#include "core/input_error.h"
+#include "sim/tag_camera.h"
+
+namespace eyeloop::app {
+namespace {
+
+std::string WithNote(const std::string& help, const std::string& note) {
+  return note.empty() ? help : help + " (" + note + ")";
+}
+
+}  // namespace
+
+void AddCameraXmlOption(OptionParser& parser, std::string* path, const std::string& context,
+                        const std::string& note) {
+  parser.AddOption("camera-xml", "FILE",
+                   WithNote(context + "camera intrinsics, a ViSP camera XML file", note), path);
+}
+
+void AddCameraNameOption(OptionParser& parser, std::string* name, const std::string& context) {
+  *name = kDefaultCameraName;
+  parser.AddOption("camera-name", "NAME", context + "the camera's name in the XML file", name);
+}
+
+void AddPixelIntrinsicsOption(OptionParser& parser, std::string* text,
+                              const std::string& context) {
+  parser.AddOption("intrinsics", "PX,PY,U0,V0",
+                   context + "camera intrinsics without distortion (pixels), instead of "
+                             "--camera-xml",
+                   text);
+}
+
+void AddIntrinsicsXmlOption(OptionParser& parser, std::string* path, const std::string& note) {
+  std::string help = "camera intrinsics, a ViSP camera XML file";
+  if (!note.empty()) help += ", " + note;
+  parser.AddOption("intrinsics", "FILE.xml",
+                   help + " (default: the simulator's camera, 640x480, px = py = 600, principal "
+                          "point (320, 240))",
+                   path);
+}
+
+void AddSimCameraFlag(OptionParser& parser, bool* flag, const std::string& context) {
+  parser.AddFlag("sim-camera",
+                 context +
+                     "the simulator's camera (640x480, px = py = 600, principal point "
+                     "(320, 240))\n      and tag (36h11 id 0, 0.08 m) instead of --camera-xml or "
+                     "--intrinsics",
+                 flag);
+}
+
+vision::CameraIntrinsics SimulatorCameraIntrinsics() {
+  const sim::TagCameraOptions simulator;
+  vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
+      simulator.px, simulator.py, simulator.u0, simulator.v0);
+  intrinsics.image_width = static_cast<unsigned>(simulator.width);
+  intrinsics.image_height = static_cast<unsigned>(simulator.height);
+  return intrinsics;
+}
+
+vision::AprilTagOptions SimulatorTag() {
+  const sim::TagCameraOptions simulator;
+  vision::AprilTagOptions tag;
+  tag.tag_size_m = simulator.tag_size_m;
+  tag.tag_id = simulator.tag_id;
+  return tag;
+}
+
+void AddTagSizeOption(OptionParser& parser, std::string* value, const std::string& context,
+                      const std::string& note) {
+  parser.AddOption("tag-size", "M",
+                   WithNote(context + "edge of the AprilTag 36h11's black border, metres", note),
+                   value);
+}
+
+void AddTagIdOption(OptionParser& parser, std::string* value, const std::string& context) {
+  parser.AddOption("tag-id", "N",
+                   context + "the AprilTag 36h11 id of the tag to use, 0..586" +
+                       (value->empty() ? " (default: the only tag in the image)" : ""),
+                   value);
+}
+
+double ParseTagSize(const std::string& text) {
+  const double size = ParseNumber("tag-size", text);
+  if (!(size > 0.0)) throw InputError("--tag-size: must be > 0 metres");
+  return size;
+}
+
+int ParseTagId(const std::string& text) {
+  const long id = ParseCount("tag-id", text);
+  if (id > 586) throw InputError("--tag-id: AprilTag 36h11 ids are 0..586, got " + text);
+  return static_cast<int>(id);
+}
+
+void AddLcmUrlOption(OptionParser& parser, std::string* url) {
+  parser.AddOption("lcm-url", "URL", "LCM provider URL (default: LCM's own default)", url);
+}
+
+void AddSeedOption(OptionParser& parser, std::string* seed, const std::string& purpose) {
+  *seed = "1";
+  parser.AddOption("seed", "S", "seed of " + purpose, seed);
+}
+
+std::uint32_t ParseSeed(const std::string& text) {
+  const long seed = ParseCount("seed", text);
+  if (seed > 0xffffffffL) throw InputError("--seed: at most 4294967295");
+  return static_cast<std::uint32_t>(seed);
+}
+
+}  // namespace eyeloop::app

@@ -1,0 +1,83 @@
+// What `eyeloop servo` reports: the --report JSON (the result, the counters, the target losses
+// and gaps in the image stream, the hand-eye transforms and the recalibration), and the lines
+// it prints of the online recalibration.
+#pragma once
+
+#include "calib/online_handeye.h"
+#include "servo/servo_node.h"
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace eyeloop::app {
+
+/// What --report says of the image stream: when the tag was lost and whether the servo detected
+/// it again, and the gaps between received images longer than the robot timeout (the robot
+/// away).
+class StreamEvents {
+ public:
+  /// Counts one image. Every image counts, late ones included (they arrived); one not newer
+  /// than the last is out of order, not a gap, and is ignored.
+  void Add(const servo::ServoIteration& iteration, double robot_timeout_s);
+
+  /// Sets target_lost_images, first_target_lost_image_utime, last_target_lost_image_utime,
+  /// detected_after_last_target_lost, image_gaps (after_image_utime, before_image_utime, gap_s),
+  /// detected_after_last_gap and last_image_utime (0 before any image) in `report`.
+  void AddTo(nlohmann::ordered_json& report) const;
+
+ private:
+  std::optional<std::int64_t> last_image_utime_;
+  long target_lost_images_ = 0;
+  std::int64_t first_target_lost_utime_ = 0, last_target_lost_utime_ = 0;
+  long detected_since_target_lost_ = 0, detected_since_gap_ = 0;
+  nlohmann::ordered_json gaps_ = nlohmann::ordered_json::array();
+};
+
+/// "mission_complete", "stopped", "timed_out" or "lcm_failed".
+const char* RunResultName(servo::ServoNode::RunResult result);
+
+/// The online updater's verdict for --report: the linear estimate's, the refined one's, and the
+/// eMc the servo takes from them; SI units, undetermined values null.
+nlohmann::ordered_json VerdictToJson(const calib::OnlineEstimate& online);
+
+/// The updater's verdict in words: "full, usable: refined over 12 stations, 1-sigma 0.21 deg,
+/// 1.3 mm"; the bounds of the estimate the servo would take (the refined one when usable).
+std::string VerdictLine(const calib::OnlineEstimate& online);
+
+/// "t (x, y, z) mm, q (w, x, y, z)": an eMc on one line.
+std::string PoseLine(const Eigen::Isometry3d& eMc);
+
+/// The recalibration's part of the report, when it ran.
+struct RecalibrationReport {
+  std::string state_path;
+  std::int64_t motions_at_start = 0;  ///< accepted before this run (a restored state's)
+  std::int64_t motions_accepted = 0;  ///< since the state began
+  std::int64_t motions_in_estimate = 0;
+  std::int64_t changes_detected = 0;
+  calib::OnlineEstimate verdict;  ///< the updater's final answer
+};
+
+/// Everything --report writes, gathered from the node at the end of the run.
+struct ServoReport {
+  servo::ServoNode::RunResult result = servo::ServoNode::RunResult::kStopped;
+  bool mission_complete = false;
+  int goal_count = 0;  ///< goals in the mission
+  int goal_index = 0;  ///< the goal being servoed to at the end
+  std::string session_id;
+  servo::ServoNodeCounters counters;
+  StreamEvents events;
+  Eigen::Isometry3d initial_eMc = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();  ///< the servo's at the end
+  std::optional<RecalibrationReport> recalibration;       ///< empty: recalibration off
+};
+
+/// The --report JSON: result, mission_complete, goals_reached (all when complete, else
+/// goal_index), session_id, the image and command counters, the StreamEvents fields,
+/// initial_eMc, eMc, and recalibration ({"enabled": false}, or its counts and verdict).
+nlohmann::ordered_json ServoReportToJson(const ServoReport& report);
+
+}  // namespace eyeloop::app
