@@ -2,11 +2,11 @@
 #   build/bin/bench_solve_time --benchmark_repetitions=5   solve time against the station count
 #   build/bin/bench_accuracy <csv-folder>                   the seed's 3.5 simulations and the
 #                                                           realistic-station comparisons
-#   python3 bench/plot_accuracy.py <csv-folder> docs/figures   the PNGs of docs/accuracy.md, speed.md
+#   python3 bench/plot_accuracy.py <csv-folder> docs/benchmarks/figures   the PNGs of docs/benchmarks/accuracy.md, speed.md
 #   taskset -c 1 build/bin/bench_loop_latency --json=loop.json   the servo loop's latency (image in
 #                                                           the node's handler to command
 #                                                           published), its breakdown, TagCamera's
-#                                                           render time (docs/servo_loop.md)
+#                                                           render time (docs/benchmarks/servo_loop.md)
 add_executable(bench_solve_time solve_time_benchmark.cc)
 target_compile_features(bench_solve_time PRIVATE cxx_std_17)
 target_link_libraries(bench_solve_time PRIVATE eyeloop::calib eyeloop::sim benchmark::benchmark)
@@ -28,13 +28,13 @@ target_compile_features(bench_online_update PRIVATE cxx_std_17)
 target_link_libraries(bench_online_update PRIVATE eyeloop::calib eyeloop::sim benchmark::benchmark)
 
 # build/bin/bench_autocalibration [trials] [csv]   target-free calibration's accuracy against the
-#                                                  truth (docs/autocalibration.md)
+#                                                  truth (docs/benchmarks/autocalibration.md)
 add_executable(bench_autocalibration autocalibration_benchmark.cc)
 target_compile_features(bench_autocalibration PRIVATE cxx_std_17)
 target_link_libraries(bench_autocalibration PRIVATE eyeloop::autocalib eyeloop::calib eyeloop::sim)
 
 # build/bin/bench_affine_models   the affine camera models' error against perspective at the
-#                                 autocalibration demo's geometry and farther (docs/autocalibration.md)
+#                                 autocalibration demo's geometry and farther (docs/benchmarks/autocalibration.md)
 add_executable(bench_affine_models affine_models_benchmark.cc)
 target_compile_features(bench_affine_models PRIVATE cxx_std_17)
 target_link_libraries(bench_affine_models PRIVATE eyeloop::projection eyeloop::sim)

@@ -7,7 +7,7 @@
 // stations (a scene 1 m wide and 0.4 m deep, 0.6 m away, seen with a 56-degree field) and for
 // the same stations and scene farther away through a longer lens (focal length scaled with the
 // distance, so the scene fills the same image: a small field), the RMS and largest pixel
-// distance between each approximation and the perspective image (docs/autocalibration.md).
+// distance between each approximation and the perspective image (docs/benchmarks/autocalibration.md).
 #include "projection/camera_model.h"
 #include "sim/feature_simulator.h"
 #include "sim/scene_stations.h"

@@ -9,7 +9,7 @@
 //   linear-common    the same reconstruction, the seed's linear solver with one scale (4.3);
 //   two-view         each pair's two-view motion on its own (unit translation), the seed's
 //                    linear solver with one scale per motion (4.4): no chaining at all.
-// Prints the median and the 90th percentile of each error; docs/autocalibration.md has them.
+// Prints the median and the 90th percentile of each error; docs/benchmarks/autocalibration.md has them.
 #include "autocalib/autocalibration.h"
 #include "calib/kronecker.h"
 #include "calib/rotation.h"

@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Turns the CSVs of bench_accuracy and the JSON of bench_solve_time into the PNGs of
-docs/accuracy.md and docs/speed.md.
+docs/benchmarks/accuracy.md and docs/benchmarks/speed.md.
 
-    /usr/bin/python3 bench/plot_accuracy.py [--csv docs/figures] [--solve-time solve_time.json]
-                                            [--out docs/figures]
+    /usr/bin/python3 bench/plot_accuracy.py [--csv docs/benchmarks/figures] [--solve-time solve_time.json]
+                                            [--out docs/benchmarks/figures]
 
 Debian's interpreter (/usr/bin/python3) has python3-matplotlib; a pyenv one may not.
 --solve-time: Google Benchmark's JSON (--benchmark_out_format=json, with repetitions); its
@@ -235,9 +235,9 @@ def plot_solve_time(rows, path):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    parser.add_argument("--csv", default="docs/figures", help="folder of bench_accuracy's CSVs")
+    parser.add_argument("--csv", default="docs/benchmarks/figures", help="folder of bench_accuracy's CSVs")
     parser.add_argument("--solve-time", help="bench_solve_time's JSON output")
-    parser.add_argument("--out", default="docs/figures", help="folder for the PNGs")
+    parser.add_argument("--out", default="docs/benchmarks/figures", help="folder for the PNGs")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
 

@@ -39,7 +39,7 @@ namespace eyeloop::calib {
 enum class NoiseModel {
   kAuto,            ///< kDiagonal below 10 stations, kCameraAndRobot from 10, kFullCovariance
                     ///< from 100 on (its 21 unknowns need many residuals before they beat
-                    ///< seven); docs/accuracy.md has the measurements behind the switches
+                    ///< seven); docs/benchmarks/accuracy.md has the measurements behind the switches
   kTwoVariances,    ///< sigma_t^2 I3 and sigma_R^2 I3
   kDiagonal,        ///< six variances: depth noise differs from lateral noise
   kCameraAndRobot,  ///< kDiagonal plus the robot's rotation noise (header comment): seven

@@ -4,7 +4,7 @@
 // Why: the linear method (3.13, 3.14) chains motions and weights every equation alike; a servo's
 // stations all see one fixed target, and the maximum-likelihood fit over (eMc, fMo) uses that, and
 // weights each pose by its own estimated noise. On the same stations it is several times more
-// accurate than the linear answer (docs/accuracy.md), so the updater offers it when it can.
+// accurate than the linear answer (docs/benchmarks/accuracy.md), so the updater offers it when it can.
 //
 // Bounded: at most `capacity` stations, so the cost of a refinement does not grow with the
 // mission. When the window is full the least informative station goes: of the two stations

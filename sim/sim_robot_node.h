@@ -76,7 +76,7 @@ struct RealTimeStatistics {
 /// utime), renders and publishes, in order; slots already a period late are skipped. Measured
 /// on this project's 2-core machine (3 s runs, default options: 640x480, 16 rays per pixel):
 /// rendering took 19 ms per image before TagCamera's noise became a table lookup (now 11-15 ms,
-/// docs/servo_loop.md), and both one and two rendering threads give 200.0 states/s and 30.0
+/// docs/benchmarks/servo_loop.md), and both one and two rendering threads give 200.0 states/s and 30.0
 /// images/s; with two other processes keeping both cores busy, rendering took 32-40 ms and one
 /// thread gives 29.7 images/s (a slot skipped), two threads 30.0 images/s (hence the default 2). An
 /// image is published about one render time after its utime.

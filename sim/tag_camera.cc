@@ -34,7 +34,7 @@ bool IsGreyLevel(double value) { return std::isfinite(value) && value >= 0.0 && 
 // The pixel noise's standard normal samples, by inverse transform sampling from a table (see
 // TagCameraOptions::noise_grey_levels). Drawing them with std::normal_distribution took 13 ms
 // per 640 x 480 image here, more than half of a 16-ray render, and was done even at noise 0;
-// the table takes 1 ms (bench/loop_latency_benchmark.cc, docs/servo_loop.md).
+// the table takes 1 ms (bench/loop_latency_benchmark.cc, docs/benchmarks/servo_loop.md).
 class StandardNormalTable {
  public:
   static constexpr int kIndexBits = 16;

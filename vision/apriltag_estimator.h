@@ -27,7 +27,7 @@ struct AprilTagOptions {
   /// AprilTag's quad_sigma: the standard deviation (pixels of the decimated image) of a Gaussian
   /// blur applied before looking for quads; 0: none. Without it, pixel noise of 2 grey levels
   /// makes AprilTag's adaptive threshold cut flat areas into speckle, which is slow to segment:
-  /// on 640x480 images with that noise (docs/servo_loop.md), 0.8 detects in about 2 ms instead
+  /// on 640x480 images with that noise (docs/benchmarks/servo_loop.md), 0.8 detects in about 2 ms instead
   /// of 10-12 ms at quad_decimate 2 and 6 ms instead of 43 ms at quad_decimate 1, and finds as
   /// many tags as without blur down to 19 px wide (1.0 is faster but misses a third of the tags
   /// 24 px wide); on a noiseless image the blur costs 0.3 ms. Only the quads come from the blurred
