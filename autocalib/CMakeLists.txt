@@ -1,5 +1,5 @@
-# eyeloop::autocalib: hand-eye calibration without a target (seed RR-3507, chapter 4): camera
-# motions from images of an unknown scene, reconstructed up to one scale, then calib's
+# eyeloop::autocalib: hand-eye calibration without a target (Andreff et al., RR-3507, chapter 4):
+# camera motions from images of an unknown scene, reconstructed up to one scale, then calib's
 # scale-aware solver.
 add_library(eyeloop_autocalib
   # AUTOCALIB SOURCES

@@ -185,7 +185,7 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
   } else {
     if (reconstruction.segment_count > 1) {
       result.notes += "the chain breaks into " + std::to_string(reconstruction.segment_count) +
-                      " segments: one scale per motion (seed eq. 4.4); ";
+                      " segments: one scale per motion (RR-3507 eq. 4.4); ";
     }
     CalibratePerMotion(fMe, sequence, &result);
   }

@@ -1,19 +1,19 @@
-// Hand-eye calibration without a calibration target (seed RR-3507, chapter 4): the camera's
-// motions come from images of an unknown static scene, reconstructed up to scale
+// Hand-eye calibration without a calibration target (Andreff et al., RR-3507, chapter 4): the
+// camera's motions come from images of an unknown static scene, reconstructed up to scale
 // (sequence_reconstruction.h), and the hand-eye transform and the scale come out together from
 // calib's scale-aware solver.
 //
 // Frames and units: f robot base, e end-effector, c camera, w the reconstruction's world frame
 // (the camera frame of the image where the first segment started, segment_origin[0]). fMe_i is the
 // robot pose at image i, in metres. The answer is eMc (metres) and the scale lambda: metric camera
-// translation = lambda * reconstructed translation (seed eq. 4.1), i.e. lambda is the length, in
+// translation = lambda * reconstructed translation (RR-3507 eq. 4.1), i.e. lambda is the length, in
 // metres, of the reconstruction's unit.
 //
-// Which scale model (seed 4.3 / 4.4):
+// Which scale model (RR-3507 4.3 / 4.4):
 //  - the whole sequence chains into one segment (images that could not be placed are left out
 //    and reported): every motion shares one scale; the stations (fMe_i, c_iMw) go to
 //    calib::Calibrate with ScaleModel::kCommon (linear, robust, maximum likelihood with the
-//    scale). When the robot only rotates, lambda is unobservable (seed 4.2) and calib says so.
+//    scale). When the robot only rotates, lambda is unobservable (RR-3507 4.2) and calib says so.
 //    eMc's covariance is then propagated from the bundle adjustment's camera covariance (its
 //    poses share their errors, which calib's per-station noise model does not know);
 //  - the chain breaks into several segments: each consecutive motion gets its own scale (the

@@ -1,12 +1,13 @@
-// Camera poses and scene points from a sequence of images of an unknown, static scene, known up
-// to one scale: the camera motions of target-free hand-eye calibration (seed RR-3507, ch. 4).
+// Camera poses and scene points from a sequence of images of an unknown, static scene, known up to
+// one scale: the camera motions of target-free hand-eye calibration (Andreff et al., RR-3507, ch.
+// 4).
 //
 // Frames: c_i is the camera frame at image i. A reconstruction is made of segments of images
 // chained together; segment s has its own world frame w_s, the camera frame of its first image,
 // and its own length unit, the distance between the centres of its first two cameras. cMw[i]
 // is the pose of w_s in c_i (ViSP aMb: maps w_s-coordinates to c_i-coordinates), its
 // translation in that unit. Metric length = lambda * reconstructed length, for an unknown
-// lambda per segment (seed eq. 4.1).
+// lambda per segment (RR-3507 eq. 4.1).
 //
 // Method, image pair by image pair (i, i + 1):
 //  1. two_view_motion.h on the pair's matches: the model (essential matrix or homography, and

@@ -3,14 +3,14 @@
 //
 // Frames: c1 and c2 are the camera frames at images 1 and 2 (x right, y down, z along the
 // optical axis). The result is c1Mc2, the pose of camera 2 in camera 1: it maps c2-coordinates to
-// c1-coordinates, c1_X = c1Rc2 * c2_X + c1tc2. The second seed (Lingrand, RR-3682, section 6)
+// c1-coordinates, c1_X = c1Rc2 * c2_X + c1tc2. Lingrand (RR-3682, section 6)
 // writes the motion the other way, M2 = R M1 + t: its R is c2Rc1 = c1Rc2^T and its t is
 // c2tc1 = -c1Rc2^T c1tc2; its plane n^T M1 = d is expressed in c1, as plane_normal_c1 here.
 // Units: inputs are normalized image coordinates (x = X / Z, y = Y / Z, no unit); thresholds are
 // in pixels and converted with TwoViewOptions::focal_px; the translation has no unit (two views
 // fix a motion only up to scale): it has norm 1 when it is known and is zero for a rotation.
 //
-// The models (seed 6.1): a homography relates two perspective images exactly when the camera
+// The models (RR-3682 6.1): a homography relates two perspective images exactly when the camera
 // does not translate (H = c2Rc1) or the scene is a plane (H = c2Rc1 + c2tc1 n^T / d); any other
 // motion of a general scene gives epipolar geometry, the essential matrix E = [c2tc1]x c2Rc1
 // with x2^T E x1 = 0. All three are fitted (OpenCV's USAC for E and H, then Gauss-Newton with
@@ -35,10 +35,10 @@ enum class TwoViewModel {
   /// Epipolar geometry of a translating camera and a general scene: rotation and translation
   /// direction are both known.
   kEssential,
-  /// A homography with no translation (seed 6.1, t = 0): the rotation is known, the translation
+  /// A homography with no translation (RR-3682 6.1, t = 0): the rotation is known, the translation
   /// is zero, or too small to be seen in the images.
   kHomographyRotation,
-  /// A homography induced by a scene plane (seed 6.1, H = R + t n^T / d): rotation, translation
+  /// A homography induced by a scene plane (RR-3682 6.1, H = R + t n^T / d): rotation, translation
   /// direction and the plane are known, up to the two-fold ambiguity of the decomposition.
   kHomographyPlane,
   /// Too few correspondences, or no model could be fitted: see TwoViewMotion::reason.
@@ -152,7 +152,7 @@ struct TwoViewMotion {
 /// selection", 1997), GRIC = sum_i min(e_i^2 / sigma^2, 2 (4 - d)) + ln(4) d n + ln(4 n) k,
 /// wins. The sum runs over the n correspondences that some model explains (an inlier of E, H or
 /// the rotation), not over all: Torr's cap charges a gross outlier 0.6 more under H than under
-/// E, so 20 % outliers, which say nothing about the scene, would hand planes to E. Seed 6.1's
+/// E, so 20 % outliers, which say nothing about the scene, would hand planes to E. RR-3682 6.1's
 /// two homography cases are told apart the same way, the rotation being the
 /// homography with 3 parameters instead of 8, i.e. "H is a rotation within the noise". Then, if
 /// the median rotation-compensated parallax is below options.min_parallax_px, the translation

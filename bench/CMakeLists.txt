@@ -1,6 +1,6 @@
 # Benchmarks: they measure, they do not test, so none is registered with ctest.
 #   build/bin/bench_solve_time --benchmark_repetitions=5   solve time against the station count
-#   build/bin/bench_accuracy <csv-folder>                   the seed's 3.5 simulations and the
+#   build/bin/bench_accuracy <csv-folder>                   RR-3507's 3.5 simulations and the
 #                                                           realistic-station comparisons
 #   python3 bench/plot_accuracy.py <csv-folder> docs/benchmarks/figures   the PNGs of docs/benchmarks/accuracy.md, speed.md
 #   taskset -c 1 build/bin/bench_loop_latency --json=loop.json   the servo loop's latency (image in

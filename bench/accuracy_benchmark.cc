@@ -4,17 +4,17 @@
 //
 //   bench_accuracy <csv-folder> [--quick] [--trials N] [--only EXPERIMENT]
 //
-// Part (a), the seed's simulations (Andreff, Espiau, Horaud, RR-3507, 3.5), error measures of 3.4:
+// Part (a), the simulations of Andreff, Espiau and Horaud (RR-3507, 3.5), error measures of 3.4:
 //   a random hand-eye transform X = cMe (roll-pitch-yaw angles ~ N(0, 1 rad), translation
 //   coefficients ~ N(0, 0.1 m)), robot motions B drawn directly, camera motions A = X B X^-1,
-//   then the camera motions noised as the seed does:
+//   then the camera motions noised as RR-3507 does:
 //     t~_A = t_A + noise * |t_A| * n,  n ~ N(0, I3);   alpha~ = alpha (1 + noise * r),  r ~ N(0, 1)
 //   for each of A's roll, pitch and yaw angles. Errors: ||q_est - q_true|| of sign-aligned unit
 //   quaternions and ||t_est - t_true|| / ||t_true|| of X's translation, as RMS over the trials.
 //   Experiments: 2 general motions (large amplitude), 2 small motions, noise 0 to 0.2; then 2 to
 //   15 small pure rotations of the robot at noise 0.01. 100 draws per point.
 //   The linear method runs on the motions themselves, with its observability verdict ("linear")
-//   and without it ("linear-always", determinacy_factor 0: the seed's method as it always
+//   and without it ("linear-always", determinacy_factor 0: RR-3507's method as it always
 //   answers); the pipeline and the peers, which take
 //   stations, get the stations of the motion chain fMe_0 = I, fMe_k+1 = fMe_k B_k and
 //   cMo_k+1 = inv(A~_k) cMo_k, whose consecutive motions are exactly the noisy motions.
@@ -33,7 +33,7 @@
 //   ("<peer>@true-scale"), a comparison that favours them.
 //
 // A failure (a verdict short of what is measured: no rotation, or no full translation) counts
-// as an infinite error in medians and percentiles and is left out of the seed's RMS; the CSVs
+// as an infinite error in medians and percentiles and is left out of RR-3507's RMS; the CSVs
 // count failures.
 #include "calib/handeye_estimate.h"
 #include "calib/kronecker.h"
@@ -98,8 +98,8 @@ double RotationAngle(const Eigen::Matrix3d& estimated, const Eigen::Matrix3d& tr
   return Eigen::AngleAxisd(estimated.transpose() * truth).angle();
 }
 
-// The seed's 3.4 rotation error ||q_est - q_true||, the quaternions' signs aligned (q and -q are
-// the same rotation). ||q_est - q_true||^2 = 2 - 2 cos(alpha / 2): the seed's Table 3.2.
+// RR-3507's 3.4 rotation error ||q_est - q_true||, the quaternions' signs aligned (q and -q are
+// the same rotation). ||q_est - q_true||^2 = 2 - 2 cos(alpha / 2): RR-3507's Table 3.2.
 double QuaternionError(const Eigen::Matrix3d& estimated, const Eigen::Matrix3d& truth) {
   const Eigen::Quaterniond q_est(estimated), q_true(truth);
   const double sign = q_est.dot(q_true) < 0.0 ? -1.0 : 1.0;
@@ -158,7 +158,7 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 
 struct Method {
   std::string name;
-  // Takes the stations and, for the seed's experiments, the motions they were built from.
+  // Takes the stations and, for RR-3507's experiments, the motions they were built from.
   std::function<HandEyeEstimate(const std::vector<Station>&, const std::vector<Motion>&)> solve;
 };
 
@@ -168,7 +168,7 @@ std::vector<Method> SeedMethods() {
                        return eyeloop::calib::SolveLinear(motions);
                      }});
   // The same without the observability verdict (every direction counts as determined): the
-  // seed's method as its figures show it, always answering.
+  // RR-3507's method as its figures show it, always answering.
   methods.push_back(
       {"linear-always", [](const std::vector<Station>&, const std::vector<Motion>& motions) {
          eyeloop::calib::LinearOptions options;
@@ -189,7 +189,7 @@ std::vector<Method> SeedMethods() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Part (a): the seed's simulations.
+// Part (a): RR-3507's simulations.
 
 struct SeedMotionLaw {
   double angle_sigma_rad;      // each of roll, pitch, yaw ~ N(0, sigma)
@@ -203,7 +203,7 @@ constexpr double kHandEyeAngleSigmaRad = 1.0;
 constexpr double kHandEyeTranslationSigmaM = 0.1;
 
 struct SeedDraw {
-  Eigen::Isometry3d cMe;             // the seed's X
+  Eigen::Isometry3d cMe;             // RR-3507's X
   std::vector<Motion> true_motions;  // A = X B X^-1
 };
 
@@ -225,7 +225,7 @@ SeedDraw DrawSeedProblem(int motion_count, const SeedMotionLaw& law, std::mt1993
   return draw;
 }
 
-// The seed's noise on the camera motions (3.5.1).
+// RR-3507's noise on the camera motions (3.5.1).
 std::vector<Motion> NoisedCameraMotions(const std::vector<Motion>& motions, double noise,
                                         std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -770,7 +770,7 @@ int main(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
 
   if (only.empty()) {
-    std::fprintf(stderr, "(a) the seed's simulations, %d draws per point\n", seed_draws);
+    std::fprintf(stderr, "(a) RR-3507's simulations, %d draws per point\n", seed_draws);
     RunSeedNoiseExperiment(folder, "seed_noise_large_motions", kLargeMotions, seed_draws, 1);
     RunSeedNoiseExperiment(folder, "seed_noise_small_motions", kSmallMotions, seed_draws, 2);
     RunSeedMotionCountExperiment(folder, "seed_small_pure_rotations", seed_draws, 3);

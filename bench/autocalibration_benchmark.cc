@@ -5,9 +5,9 @@
 // sim/scene_camera.h; for each, eMc's rotation and translation errors and lambda's relative
 // error against the truth, for eyeloop's pipeline and for two simpler ones on the same data:
 //   eyeloop          chained reconstruction (one scale), bundle adjustment, calib's robust
-//                    maximum-likelihood solver with the scale (seed 4.3 + refinement);
-//   linear-common    the same reconstruction, the seed's linear solver with one scale (4.3);
-//   two-view         each pair's two-view motion on its own (unit translation), the seed's
+//                    maximum-likelihood solver with the scale (RR-3507 4.3 + refinement);
+//   linear-common    the same reconstruction, RR-3507's linear solver with one scale (4.3);
+//   two-view         each pair's two-view motion on its own (unit translation), RR-3507's
 //                    linear solver with one scale per motion (4.4): no chaining at all.
 // Prints the median and the 90th percentile of each error; docs/benchmarks/autocalibration.md has them.
 #include "autocalib/autocalibration.h"
@@ -82,7 +82,7 @@ Errors Compare(const calib::HandEyeEstimate& estimate, const Trial& trial, int o
   return errors;
 }
 
-// The seed's per-motion method on the pairs' own two-view motions, nothing chained.
+// RR-3507's per-motion method on the pairs' own two-view motions, nothing chained.
 calib::HandEyeEstimate TwoViewOnly(const autocalib::AutocalibrationResult& result,
                                    const std::vector<Eigen::Isometry3d>& fMe) {
   std::vector<calib::Motion> motions;

@@ -79,7 +79,7 @@ def finite(xs, ys):
 
 
 def plot_seed(rows, title, xlabel, path):
-    """The seed's Figures 3.2, 3.4, 3.5: RMS rotation and translation errors, plus the share of
+    """RR-3507's Figures 3.2, 3.4, 3.5: RMS rotation and translation errors, plus the share of
     trials answered (our methods decline when the data do not determine the transform)."""
     methods = list(dict.fromkeys(r["method"] for r in rows))
     figure, axes = plt.subplots(1, 3, figsize=(13, 3.8))
@@ -108,7 +108,7 @@ def plot_seed(rows, title, xlabel, path):
 
 
 def plot_seed_time(large_rows, count_rows, path):
-    """The seed's Figures 3.3 and 3.6: mean computation time."""
+    """RR-3507's Figures 3.3 and 3.6: mean computation time."""
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     for axis, rows, xlabel in ((axes[0], large_rows, "noise (2 large motions)"),
                                (axes[1], count_rows, "number of small pure rotations (noise 0.01)")):
@@ -121,7 +121,7 @@ def plot_seed_time(large_rows, count_rows, path):
         axis.set_ylabel("mean time per calibration (us)")
         axis.grid(True, which="both", alpha=0.3)
     axes[1].legend(fontsize=7, ncol=2)
-    figure.suptitle("Mean solve time in the seed's simulations (one shared core; wall clock)",
+    figure.suptitle("Mean solve time in RR-3507's simulations (one shared core; wall clock)",
                     fontsize=10)
     figure.tight_layout()
     save(figure, path)
@@ -248,11 +248,11 @@ def main():
         large = read_csv(csv_path("seed_noise_large_motions"))
         small = read_csv(csv_path("seed_noise_small_motions"))
         count = read_csv(csv_path("seed_small_pure_rotations"))
-        plot_seed(large, "Seed Fig. 3.2 redone: 2 general (large) motions, errors against noise",
+        plot_seed(large, "RR-3507 Fig. 3.2 redone: 2 general (large) motions, errors against noise",
                   "noise", os.path.join(args.out, "seed_noise_large_motions.png"))
-        plot_seed(small, "Seed Fig. 3.4 redone: 2 small motions, errors against noise", "noise",
+        plot_seed(small, "RR-3507 Fig. 3.4 redone: 2 small motions, errors against noise", "noise",
                   os.path.join(args.out, "seed_noise_small_motions.png"))
-        plot_seed(count, "Seed Fig. 3.5 redone: small pure robot rotations, noise 0.01",
+        plot_seed(count, "RR-3507 Fig. 3.5 redone: small pure robot rotations, noise 0.01",
                   "number of motions", os.path.join(args.out, "seed_small_pure_rotations.png"))
         plot_seed_time(large, count, os.path.join(args.out, "seed_time.png"))
     if os.path.exists(csv_path("realistic_station_count")):

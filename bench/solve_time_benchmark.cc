@@ -1,4 +1,4 @@
-// Solve time against the number of stations N, for the seed's linear method (SolveLinear on
+// Solve time against the number of stations N, for RR-3507's linear method (SolveLinear on
 // stations), eyeloop's default pipeline (Calibrate) and the peers (OpenCV's five methods and
 // ViSP, through CalibrateWithPeer).
 //

@@ -33,14 +33,14 @@ struct HandEyeEstimate {
   /// Unit free direction of the translation, in the end-effector frame (kTranslationUpToLine).
   std::optional<Eigen::Vector3d> free_translation_axis;
 
-  /// Scale: metric camera translation = scale * input camera translation (seed eq. 4.1).
+  /// Scale: metric camera translation = scale * input camera translation (RR-3507 eq. 4.1).
   /// `scale` for one common factor, `scales` for one per motion; absent when not asked for or
   /// not observable (then scale_observable is false and `message` says so).
   std::optional<double> scale;
   std::vector<double> scales;
   bool scale_observable = true;
 
-  /// The robot only rotated (t_B = 0 for every motion): the solution is the seed's decoupled
+  /// The robot only rotated (t_B = 0 for every motion): the solution is RR-3507's decoupled
   /// one, (3.10)-(3.11).
   bool decoupled = false;
 

@@ -1,17 +1,17 @@
 // Which motion pairs an online hand-eye calibration should use, and which it should refuse.
 //
 // Near convergence a servo's successive frames barely move: their relative motion is mostly pose
-// noise, and the seed (RR-3507, 1.5 and 3.6.2) shows small motions are useful only while they
+// noise, and RR-3507 (1.5 and 3.6.2) shows small motions are useful only while they
 // stay large against it. KeyframeSelector keeps the last keyframe station (fMe, cMo, time) and
 // takes a new station as the next keyframe only when the motion to it is large against the pose
 // noise, so the motions chain keyframe to keyframe (PairSelection::kConsecutive between
 // keyframes, as one scale per motion needs).
 //
-// Each candidate motion is gated by the rigidity invariants of AX = XB (seed 3.2.2): A and B are
+// Each candidate motion is gated by the rigidity invariants of AX = XB (RR-3507 3.2.2): A and B are
 // conjugate, so
 //   angle(R_A) = angle(R_B)                  (rotation angle)
 //   n_A . t_A = n_B . t_B                    (screw pitch: translation along the rotation axis;
-//                                             n_A . (I - R_A) t_X = 0 since R_A^T n_A = n_A).
+//                                             n_A . (I - R_A) cte = 0 since R_A^T n_A = n_A).
 // A wrong detection breaks them. The noise of each difference comes from a first-order model of
 // the configured pose noise, times a robust scale estimated from the recent candidates (so a
 // model that is too optimistic does not reject everything); a candidate beyond `gate_sigmas` of

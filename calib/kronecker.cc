@@ -12,7 +12,7 @@
 namespace eyeloop::calib {
 namespace {
 
-// vec^-1 of the seed's row-major vec.
+// vec^-1 of RR-3507's row-major vec.
 Eigen::Matrix3d Unvec(const Eigen::Matrix<double, 9, 1>& v) {
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(v.data());
 }
@@ -20,17 +20,17 @@ Eigen::Matrix3d Unvec(const Eigen::Matrix<double, 9, 1>& v) {
 // The residuals of AX = XB over the motions, from the motions themselves: the RMS rotation
 // angle of (A X)^-1 X B (rad) and the RMS translation residual (m); lambda_k the scale of motion
 // k (the common one, or the per-motion ones, or 1).
-void FillResiduals(const std::vector<Motion>& motions, const Eigen::Matrix3d& R_X,
-                   const Eigen::Vector3d& t_X, double common_scale,
+void FillResiduals(const std::vector<Motion>& motions, const Eigen::Matrix3d& cRe,
+                   const Eigen::Vector3d& cte, double common_scale,
                    const std::vector<double>& scales, HandEyeEstimate* estimate) {
   double rotation_sum = 0.0, translation_sum = 0.0;
   for (size_t k = 0; k < motions.size(); ++k) {
     const Motion& motion = motions[k];
     rotation_sum +=
-        std::pow(RotationAngle((motion.A.linear() * R_X).transpose() * R_X * motion.B.linear()), 2);
+        std::pow(RotationAngle((motion.A.linear() * cRe).transpose() * cRe * motion.B.linear()), 2);
     const double lambda = k < scales.size() ? scales[k] : common_scale;
-    translation_sum += ((Eigen::Matrix3d::Identity() - motion.A.linear()) * t_X +
-                        R_X * motion.B.translation() - lambda * motion.A.translation())
+    translation_sum += ((Eigen::Matrix3d::Identity() - motion.A.linear()) * cte +
+                        cRe * motion.B.translation() - lambda * motion.A.translation())
                            .squaredNorm();
   }
   const double n = std::max<size_t>(1, motions.size());
@@ -110,14 +110,14 @@ HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOpti
     for (const Motion& motion : motions) {
       const Eigen::Vector3d t_tilde = motion.A.translation();
       const Eigen::Vector3d explained =
-          (Eigen::Matrix3d::Identity() - motion.A.linear()) * solution.t_X +
-          solution.R_X * motion.B.translation();
+          (Eigen::Matrix3d::Identity() - motion.A.linear()) * solution.cte +
+          solution.cRe * motion.B.translation();
       scales.push_back(t_tilde.squaredNorm() > 0.0 ? t_tilde.dot(explained) / t_tilde.squaredNorm()
                                                    : 0.0);
     }
     estimate.scales = scales;
   }
-  FillResiduals(motions, solution.R_X, solution.t_X, solution.lambda, scales, &estimate);
+  FillResiduals(motions, solution.cRe, solution.cte, solution.lambda, scales, &estimate);
   return estimate;
 }
 

@@ -1,27 +1,27 @@
-// The seed's linear hand-eye method (Andreff, Espiau, Horaud, INRIA RR-3507, chapters 3-4).
+// The linear hand-eye method of Andreff, Espiau and Horaud (INRIA RR-3507, chapters 3-4).
 //
-// Mapping onto this project's frames (see station.h): the seed solves AX = XB with
+// Mapping onto this project's frames (see station.h): RR-3507 solves AX = XB with
 //   A = c_i M c_j = cMo_i * inv(cMo_j)   (camera motion, "exprimé dans le repère caméra"),
 //   B = e_i M e_j = inv(fMe_i) * fMe_j   (robot motion, in the end-effector frame),
-//   X = cMe = inv(eMc).
+//   X = cMe = inv(eMc), so RR-3507's R_X and t_X are written cRe and cte here.
 // Its vec() is row-major (M11, M12, ..., M33), so that
-//   vec(R_A R_X R_B^T) = (R_A (x) R_B) vec(R_X)   and the rotation system (3.13) is
-//   (I9 - R_A (x) R_B) vec(R_X) = 0,
-// while the translation system (3.14) is (I3 - R_A) t_X = t_A - R_X t_B, or with an unknown
-// scale (4.1) (I3 - R_A) t_X = lambda t~_A - R_X t_B.
+//   vec(R_A cRe R_B^T) = (R_A (x) R_B) vec(cRe)   and the rotation system (3.13) is
+//   (I9 - R_A (x) R_B) vec(cRe) = 0,
+// while the translation system (3.14) is (I3 - R_A) cte = t_A - cRe t_B, or with an unknown
+// scale (4.1) (I3 - R_A) cte = lambda t~_A - cRe t_B.
 //
 // Each motion adds its rows to constant-size sums (linear_system.h: the 9x9 normal matrix of
-// (3.13), the 13x13 Gram of the translation rows, jointly linear in (vec R_X, t_X, lambda)), so
+// (3.13), the 13x13 Gram of the translation rows, jointly linear in (vec cRe, cte, lambda)), so
 // the cost is O(motions) and the solve is constant-size; SolveLinear is "accumulate the motions
 // into a LinearSystem, then SolveLinearSystem", which is also what the online updater
 // (online_handeye.h) runs on its own sums. Since R_A (x) R_B is orthogonal,
 // (I - K)^T (I - K) = 2I - K - K^T.
 //
-// Beyond the seed's two steps, two degenerate classes of Table 3.1 are solved exactly as the
-// seed's rank study describes them: pure translations give R_X alone (by orthogonal Procrustes on
-// R_X t_B = t_A, which needs only two independent translations instead of the seed's three for
-// the 9-unknown linear system), and a single rotation axis gives R_X from the joint system (3.12)
-// restricted to the 3-dimensional kernel of (3.13), then t_X = t_perp + alpha n.
+// Beyond RR-3507's two steps, two degenerate classes of Table 3.1 are solved exactly as RR-3507's
+// rank study describes them: pure translations give cRe alone (by orthogonal Procrustes on cRe t_B
+// = t_A, which needs only two independent translations instead of RR-3507's three for the 9-unknown
+// linear system), and a single rotation axis gives cRe from the joint system (3.12) restricted to
+// the 3-dimensional kernel of (3.13), then cte = t_perp + alpha n.
 #pragma once
 
 #include "calib/handeye_estimate.h"
@@ -34,7 +34,7 @@
 
 namespace eyeloop::calib {
 
-/// How camera translations relate to metric ones (seed chapter 4).
+/// How camera translations relate to metric ones (RR-3507 chapter 4).
 enum class ScaleModel {
   kMetric,     ///< camera translations in metres (pose from a known target)
   kCommon,     ///< one unknown factor for all motions (eq. 4.3)
@@ -51,7 +51,7 @@ struct LinearOptions {
   double determinacy_factor = 9.0;
 };
 
-/// The seed's linear method on motions. Never throws on degenerate data: the verdict and the
+/// RR-3507's linear method on motions. Never throws on degenerate data: the verdict and the
 /// message of the estimate say what could be determined. The residuals are computed from the
 /// motions (RMS angle of (AX)^-1 XB, RMS translation), per-motion scales (kPerMotion) too.
 HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOptions& options = {});
@@ -69,7 +69,7 @@ Eigen::Matrix3d RotationFromKernelVector(const Eigen::Matrix<double, 9, 1>& v);
 /// The nearest rotation matrix (Frobenius norm) to M.
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M);
 
-/// angle(R_A) - angle(R_B) for each motion (rad): zero for a rigid motion (seed 3.2.2).
+/// angle(R_A) - angle(R_B) for each motion (rad): zero for a rigid motion (RR-3507 3.2.2).
 std::vector<double> RotationInvariantResiduals(const std::vector<Motion>& motions);
 
 /// Rotation noise seen in the motions, from the rigidity invariant angle(R_A) = angle(R_B):

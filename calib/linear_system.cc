@@ -26,7 +26,7 @@ using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 7, 
 using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 7, 1>;
 using Basis3 = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3>;
 
-// Offsets of the joint unknowns x = (vec R_X, t_X, lambda).
+// Offsets of the joint unknowns x = (vec cRe, cte, lambda).
 constexpr int kTranslationOffset = 9;
 constexpr int kScaleIndex = 12;
 
@@ -38,7 +38,7 @@ constexpr double kNumericalFloorPerMotion = 1e-12;
 // and the covariance is then of the order of round-off instead of a division by zero.
 constexpr double kSmallestVariance = 1e-30;
 
-// R_A (x) R_B, the seed's Kronecker product: block (i, j) is A(i, j) * B.
+// R_A (x) R_B, RR-3507's Kronecker product: block (i, j) is A(i, j) * B.
 Matrix9d Kronecker(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   Matrix9d k;
   for (int i = 0; i < 3; ++i) {
@@ -47,7 +47,7 @@ Matrix9d Kronecker(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return k;
 }
 
-// The seed's row-major vec.
+// RR-3507's row-major vec.
 Vector9d Vec(const Eigen::Matrix3d& m) {
   Vector9d v;
   for (int i = 0; i < 3; ++i) {
@@ -80,7 +80,7 @@ int CountBelow(const Vector& ascending_eigenvalues, const Vector& floors) {
   return count;
 }
 
-// Z = [I3 (x) t_B^T | I3 - R_A | -t_A]: Z x = R_X t_B + (I - R_A) t_X - lambda t_A.
+// Z = [I3 (x) t_B^T | I3 - R_A | -t_A]: Z x = cRe t_B + (I - R_A) cte - lambda t_A.
 Eigen::Matrix<double, 3, 13> TranslationRows(const Motion& motion) {
   Eigen::Matrix<double, 3, 13> rows = Eigen::Matrix<double, 3, 13>::Zero();
   for (int r = 0; r < 3; ++r) rows.block<1, 3>(r, 3 * r) = motion.B.translation().transpose();
@@ -202,7 +202,7 @@ double CountAlong(const Eigen::Matrix<double, N, N>& noise_count,
 
 struct TranslationSolution {
   int determined_directions = 0;
-  Eigen::Vector3d t_X = Eigen::Vector3d::Zero();  // cte, perpendicular to the free axis
+  Eigen::Vector3d cte = Eigen::Vector3d::Zero();  // cte, perpendicular to the free axis
   Eigen::Vector3d free_axis_c = Eigen::Vector3d::Zero();
   Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();
   Eigen::Vector3d floors = Eigen::Vector3d::Zero();
@@ -210,9 +210,9 @@ struct TranslationSolution {
   bool scale_observable = true;
 };
 
-// (3.14), (4.3) or (4.4) given R_X; only the directions of t_X that the motions excite beyond
+// (3.14), (4.3) or (4.4) given cRe; only the directions of cte that the motions excite beyond
 // `floor` are solved for, the others are left at zero and reported.
-TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Matrix3d& R_X,
+TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Matrix3d& cRe,
                                      ScaleModel scale_model, double floor_per_count,
                                      double factor) {
   const Matrix13d& G = system.translation_gram;
@@ -240,10 +240,10 @@ TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Ma
     solution.scale_observable = false;
     return solution;
   }
-  // Parametrise t_X = U a over the determined directions; the unknowns (a, [lambda]) enter the
-  // joint coordinates through T, the known part (vec R_X, 0, [1]) through `known`.
+  // Parametrise cte = U a over the determined directions; the unknowns (a, [lambda]) enter the
+  // joint coordinates through T, the known part (vec cRe, 0, [1]) through `known`.
   const Basis3 U = eigen.eigenvectors().rightCols(d);
-  const Vector9d r = Vec(R_X);
+  const Vector9d r = Vec(cRe);
   const int unknowns = d + (common ? 1 : 0);
   SmallMatrix normal_reduced;
   SmallVector rhs;
@@ -267,10 +267,10 @@ TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Ma
     rhs = -(T.transpose() * (G * known));
   }
   const SmallVector x = normal_reduced.ldlt().solve(rhs);
-  solution.t_X = U * x.head(d);
+  solution.cte = U * x.head(d);
 
   if (scale_model == ScaleModel::kMetric) return solution;
-  // The scale is seen only through the robot's translations (seed 4.2): when they are no larger
+  // The scale is seen only through the robot's translations (RR-3507 4.2): when they are no larger
   // than what the fit leaves unexplained, the scale is unobservable. Both are compared per
   // motion they hold (the same m without forgetting).
   Vector13d robot_part = Vector13d::Zero();
@@ -280,12 +280,12 @@ TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Ma
   double residual = 0.0, residual_count = 1.0;
   if (common) {
     Vector13d full;
-    full << r, solution.t_X, x(d);
+    full << r, solution.cte, x(d);
     residual = Energy(G, full);
     residual_count = CountAlong<13>(system.translation_noise_count, full);
   } else {
     Vector12d full;
-    full << r, solution.t_X;
+    full << r, solution.cte;
     residual = Energy(G_P, full);
     residual_count = CountAlong<12>(system.projected_translation_noise_count, full);
   }
@@ -295,10 +295,10 @@ TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Ma
   return solution;
 }
 
-// Pure translations (rows I3 (x) t_B^T of 3.7): R_X t_B = scale * t~_A, solved by orthogonal
+// Pure translations (rows I3 (x) t_B^T of 3.7): cRe t_B = scale * t~_A, solved by orthogonal
 // Procrustes on H = sum t~_A t_B^T (a block of G). Returns false when the translations span
 // fewer than two directions.
-bool SolvePureTranslations(const LinearSystem& system, Eigen::Matrix3d* R_X) {
+bool SolvePureTranslations(const LinearSystem& system, Eigen::Matrix3d* cRe) {
   const Matrix13d& G = system.translation_gram;
   Eigen::Matrix3d H;
   for (int i = 0; i < 3; ++i) {
@@ -308,13 +308,13 @@ bool SolvePureTranslations(const LinearSystem& system, Eigen::Matrix3d* R_X) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
   S(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-  *R_X = svd.matrixU() * S * svd.matrixV().transpose();
+  *cRe = svd.matrixU() * S * svd.matrixV().transpose();
   // Judge the second direction against what the fit leaves unexplained.
   const double camera_square_sum = G(kScaleIndex, kScaleIndex);
   const double scale =
       camera_square_sum > 0.0 ? svd.singularValues().sum() / camera_square_sum : 0.0;
   Vector13d x = Vector13d::Zero();
-  x.head<9>() = Vec(*R_X);
+  x.head<9>() = Vec(*cRe);
   x(kScaleIndex) = scale;
   // The noise of H: the residual per motion (over the motions it holds) times the robot's
   // translations.
@@ -333,24 +333,24 @@ Eigen::Vector3d PrincipalAxis(const Eigen::Matrix3d& moment) {
   return eigen.eigenvectors().col(2);
 }
 
-// One rotation axis (Table 3.1, the "t_X(alpha)" cells): every R_A = Rot(n_A, theta_k) and
-// R_B = Rot(n_B, theta_k), so the rotations solving (3.13) are R_X = Q Rot(n_B, phi) with Q any
+// One rotation axis (Table 3.1, the "cte(alpha)" cells): every R_A = Rot(n_A, theta_k) and
+// R_B = Rot(n_B, theta_k), so the rotations solving (3.13) are cRe = Q Rot(n_B, phi) with Q any
 // rotation taking n_B to n_A. The axes are the principal directions of sum w w^T (no sign to
-// choose per motion), oriented so that n_A^T (sum w_A w_B^T) n_B > 0, as w_A = R_X w_B makes it.
-// Since R_X = cos phi Q (I - n n^T) + sin phi Q [n]x + Q n n^T (n = n_B), the translation rows of
-// (3.12), R_X t_B + (I - R_A) t_X = lambda t~_A, are linear in (cos phi, sin phi, t_X, lambda)
-// and are the rows Z T for a fixed T; t_X along n_A is free. Solved as the null vector of the
+// choose per motion), oriented so that n_A^T (sum w_A w_B^T) n_B > 0, as w_A = cRe w_B makes it.
+// Since cRe = cos phi Q (I - n n^T) + sin phi Q [n]x + Q n n^T (n = n_B), the translation rows of
+// (3.12), cRe t_B + (I - R_A) cte = lambda t~_A, are linear in (cos phi, sin phi, cte, lambda)
+// and are the rows Z T for a fixed T; cte along n_A is free. Solved as the null vector of the
 // homogeneous system (so planar robot translations, which carry no n_A component, work), then
 // normalised to cos^2 + sin^2 = 1. Returns false when the translations do not fix phi.
 bool SolveSingleAxisRotation(const LinearSystem& system, ScaleModel scale_model, double factor,
-                             Eigen::Matrix3d* R_X) {
+                             Eigen::Matrix3d* cRe) {
   const Eigen::Vector3d n_B = PrincipalAxis(system.robot_axis_moment);
   Eigen::Vector3d n_A = PrincipalAxis(system.camera_axis_moment);
   if (n_B.squaredNorm() == 0.0 || n_A.squaredNorm() == 0.0) return false;
   if (n_A.dot(system.cross_axis_moment * n_B) < 0.0) n_A = -n_A;
   const Eigen::Matrix3d Q = Eigen::Quaterniond::FromTwoVectors(n_B, n_A).toRotationMatrix();
 
-  // Basis of the plane perpendicular to n_A for t_X.
+  // Basis of the plane perpendicular to n_A for cte.
   const Eigen::JacobiSVD<Eigen::Matrix3d> plane(n_A * n_A.transpose(), Eigen::ComputeFullU);
   const Eigen::Matrix<double, 3, 2> U = plane.matrixU().rightCols<2>();
 
@@ -359,7 +359,7 @@ bool SolveSingleAxisRotation(const LinearSystem& system, ScaleModel scale_model,
   const Vector9d v_sin = Vec(Q * Skew(n_B));
   const Vector9d v_axis = Vec(Q * along);
 
-  // Unknowns: cos phi, sin phi, t_X in the plane (2), [lambda,] w (the known-term coefficient).
+  // Unknowns: cos phi, sin phi, cte in the plane (2), [lambda,] w (the known-term coefficient).
   const bool common = scale_model == ScaleModel::kCommon;
   const int unknowns = common ? 6 : 5;
   SmallMatrix gram;
@@ -412,7 +412,7 @@ bool SolveSingleAxisRotation(const LinearSystem& system, ScaleModel scale_model,
   if (std::hypot(x(0), x(1)) == 0.0 || w == 0.0) return false;
   // The known term enters with coefficient +1, which fixes the sign of the null vector.
   const double phi = std::atan2(x(1) / w, x(0) / w);
-  *R_X = Q * Eigen::AngleAxisd(phi, n_B).toRotationMatrix();
+  *cRe = Q * Eigen::AngleAxisd(phi, n_B).toRotationMatrix();
   return true;
 }
 
@@ -422,20 +422,20 @@ struct Residuals {
   double translation_energy = 0.0, translation_count = 1.0;
 };
 
-Residuals ResidualsAt(const LinearSystem& system, const Eigen::Matrix3d& R_X,
-                      const Eigen::Vector3d& t_X, double lambda, bool per_motion_scales) {
+Residuals ResidualsAt(const LinearSystem& system, const Eigen::Matrix3d& cRe,
+                      const Eigen::Vector3d& cte, double lambda, bool per_motion_scales) {
   Residuals residuals;
-  const Vector9d r = Vec(R_X);
+  const Vector9d r = Vec(cRe);
   residuals.rotation_energy = Energy(system.rotation_normal, r);
   residuals.rotation_count = CountAlong<9>(system.rotation_noise_count, r);
   if (per_motion_scales) {
     Vector12d x;
-    x << r, t_X;
+    x << r, cte;
     residuals.translation_energy = Energy(system.projected_translation_gram, x);
     residuals.translation_count = CountAlong<12>(system.projected_translation_noise_count, x);
   } else {
     Vector13d x;
-    x << r, t_X, lambda;
+    x << r, cte, lambda;
     residuals.translation_energy = Energy(system.translation_gram, x);
     residuals.translation_count = CountAlong<13>(system.translation_noise_count, x);
   }
@@ -535,7 +535,7 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
   }
   const double sigma = rotation_noise_rad;
   // A noisy motion adds about 2 sigma^2 to the eigenvalue of a kernel direction of (3.13) and
-  // of (3.14) (||I - exp([delta])||_F^2 / 3 for a unit vec(R_X) / sqrt(3)); a direction holds
+  // of (3.14) (||I - exp([delta])||_F^2 / 3 for a unit vec(cRe) / sqrt(3)); a direction holds
   // v^T C v motions' worth of it.
   const double floor_per_count =
       options.determinacy_factor * (2.0 * sigma * sigma + kNumericalFloorPerMotion);
@@ -549,13 +549,13 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
       std::max(1, CountBelow(solution.rotation_eigenvalues, solution.rotation_floors));
   solution.rotation_nullity = rotation_nullity;
 
-  Eigen::Matrix3d R_X;
+  Eigen::Matrix3d cRe;
   RotationSource source = RotationSource::kNone;
   if (rotation_nullity == 1) {
-    R_X = RotationFromKernelVector(rotation_eigen.eigenvectors().col(0));
+    cRe = RotationFromKernelVector(rotation_eigen.eigenvectors().col(0));
     source = RotationSource::kKernel;
   } else if (rotation_nullity == 9) {
-    if (!SolvePureTranslations(system, &R_X)) {
+    if (!SolvePureTranslations(system, &cRe)) {
       estimate.message =
           "no motion rotates, and the translations span fewer than two independent directions: "
           "the rotation is not determined (Table 3.1 needs independent translations)";
@@ -563,7 +563,7 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
     }
     source = RotationSource::kTranslations;
   } else {
-    if (!SolveSingleAxisRotation(system, options.scale, options.determinacy_factor, &R_X)) {
+    if (!SolveSingleAxisRotation(system, options.scale, options.determinacy_factor, &cRe)) {
       estimate.message =
           "every motion rotates about one axis and the translations do not fix the rotation "
           "about it: the hand-eye rotation is not determined";
@@ -572,35 +572,35 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
     source = RotationSource::kSingleAxis;
   }
   solution.rotation_source = source;
-  solution.R_X = R_X;
+  solution.cRe = cRe;
 
   const Matrix13d& G = system.translation_gram;
   TranslationSolution translation;
   if (source == RotationSource::kTranslations) {
     translation.determined_directions = 0;
     if (options.scale == ScaleModel::kCommon) {
-      // sum t~_A . R_X t_B over sum |t~_A|^2.
-      const double numerator = -Vec(R_X).dot(G.block<9, 1>(0, kScaleIndex));
+      // sum t~_A . cRe t_B over sum |t~_A|^2.
+      const double numerator = -Vec(cRe).dot(G.block<9, 1>(0, kScaleIndex));
       translation.scale = numerator / G(kScaleIndex, kScaleIndex);
     }
   } else {
     translation =
-        SolveTranslation(system, R_X, options.scale, floor_per_count, options.determinacy_factor);
+        SolveTranslation(system, cRe, options.scale, floor_per_count, options.determinacy_factor);
   }
   solution.translation_eigenvalues = translation.eigenvalues;
   solution.translation_floors = translation.floors;
   solution.translation_directions = translation.determined_directions;
-  solution.t_X = translation.t_X;
+  solution.cte = translation.cte;
   solution.lambda = translation.scale.value_or(1.0);
 
-  // Report eMc = inv(X), X = cMe = (R_X, t_X).
-  estimate.eMc.linear() = R_X.transpose();
-  estimate.eMc.translation() = -R_X.transpose() * translation.t_X;
+  // Report eMc = inv(X), X = cMe = (cRe, cte).
+  estimate.eMc.linear() = cRe.transpose();
+  estimate.eMc.translation() = -cRe.transpose() * translation.cte;
   estimate.decoupled = G.topLeftCorner<3, 3>().trace() == 0.0;  // every t_B = 0
   estimate.scale = translation.scale;
   estimate.scale_observable = options.scale == ScaleModel::kMetric || translation.scale_observable;
   FillAlgebraicResiduals(
-      ResidualsAt(system, R_X, translation.t_X, solution.lambda,
+      ResidualsAt(system, cRe, translation.cte, solution.lambda,
                   options.scale == ScaleModel::kPerMotion && translation.scale_observable),
       &estimate);
 
@@ -608,29 +608,29 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
     estimate.observability = Observability::kFull;
   } else if (translation.determined_directions == 2) {
     estimate.observability = Observability::kTranslationUpToLine;
-    estimate.free_translation_axis = R_X.transpose() * translation.free_axis_c;
+    estimate.free_translation_axis = cRe.transpose() * translation.free_axis_c;
     estimate.message =
         "every motion rotates about the same axis: the translation is known only up to a line "
-        "along it (seed Table 3.1)";
+        "along it (RR-3507 Table 3.1)";
   } else {
     estimate.observability = Observability::kRotationOnly;
     estimate.eMc.translation().setZero();
     estimate.message = source == RotationSource::kTranslations
-                           ? "pure translations: only the rotation is determined (seed 3.2.2)"
+                           ? "pure translations: only the rotation is determined (RR-3507 3.2.2)"
                            : "the rotations are too small against the noise to determine the "
                              "translation: only the rotation is determined";
   }
   if (!estimate.scale_observable && options.scale != ScaleModel::kMetric) {
     estimate.scale.reset();
     if (estimate.observability != Observability::kRotationOnly) {
-      // Without the scale, t_X is known only up to that same factor (seed 4.2).
+      // Without the scale, cte is known only up to that same factor (RR-3507 4.2).
       estimate.observability = Observability::kRotationOnly;
       estimate.eMc.translation().setZero();
       estimate.free_translation_axis.reset();
     }
     estimate.message =
         "the robot only rotates, so the scale of the camera translations is unobservable "
-        "(seed 4.2): the rotation is determined, the translation and the scale are not";
+        "(RR-3507 4.2): the rotation is determined, the translation and the scale are not";
   }
   return solution;
 }
@@ -649,18 +649,18 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
       estimate.observability == Observability::kUnobservable) {
     return uncertainty;
   }
-  const Eigen::Matrix3d& R_X = solution.R_X;
-  const Eigen::Vector3d& t_X = solution.t_X;
+  const Eigen::Matrix3d& cRe = solution.cRe;
+  const Eigen::Vector3d& cte = solution.cte;
   // The rotation unknowns in the eigenbasis V of (3.13)'s information, theta = V theta': for a
   // single axis one of them is the rotation about that axis, which only (3.14) fixes, and the
   // unit-diagonal scaling can then tell it from the two that (3.13) fixes.
-  const Eigen::Matrix<double, 9, 3> J_theta = RotationJacobian(R_X);
+  const Eigen::Matrix<double, 9, 3> J_theta = RotationJacobian(cRe);
   const Eigen::Matrix3d V = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
                                 J_theta.transpose() * system.rotation_normal * J_theta)
                                 .eigenvectors();
   const Eigen::Matrix<double, 9, 3> J = J_theta * V;
 
-  // The translation unknowns that were determined: t_X = U a, and the common scale.
+  // The translation unknowns that were determined: cte = U a, and the common scale.
   int d = 0;
   Basis3 U(3, 0);
   if (estimate.observability == Observability::kFull) {
@@ -668,7 +668,7 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
     U = Eigen::Matrix3d::Identity();
   } else if (estimate.observability == Observability::kTranslationUpToLine) {
     d = 2;
-    const Eigen::Vector3d free_c = R_X * estimate.free_translation_axis.value();
+    const Eigen::Vector3d free_c = cRe * estimate.free_translation_axis.value();
     const Eigen::JacobiSVD<Eigen::Matrix3d> plane(free_c * free_c.transpose(), Eigen::ComputeFullU);
     U = plane.matrixU().rightCols<2>();
   }
@@ -694,10 +694,10 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
     A = T.transpose() * system.translation_gram * T;
   }
   // Row variances from the residuals, over the motions whose noise they hold. A motion's
-  // residual of (3.13), vec(R_X - R_A R_X R_B^T) ~ vec([eps]x R_X), lies in the 3-dimensional
-  // tangent space at R_X (whatever the rank 6 of its 9 rows); of (3.14), in 3 dimensions (2
+  // residual of (3.13), vec(cRe - R_A cRe R_B^T) ~ vec([eps]x cRe), lies in the 3-dimensional
+  // tangent space at cRe (whatever the rank 6 of its 9 rows); of (3.14), in 3 dimensions (2
   // once its own scale is eliminated).
-  const Residuals residuals = ResidualsAt(system, R_X, t_X, solution.lambda, per_motion);
+  const Residuals residuals = ResidualsAt(system, cRe, cte, solution.lambda, per_motion);
   const double translation_rows_per_motion = per_motion ? 2.0 : 3.0;
   const double translation_variance =
       std::max(kSmallestVariance,
@@ -711,11 +711,11 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
   const Eigen::Matrix3d rotation_information =
       J.transpose() * system.rotation_normal * J / rotation_variance;
 
-  // Covariance of (theta', a, [lambda]), theta = V theta' the left perturbation of R_X (camera
+  // Covariance of (theta', a, [lambda]), theta = V theta' the left perturbation of cRe (camera
   // frame).
   SmallMatrix covariance = SmallMatrix::Zero(n, n);
   if (solution.rotation_source == RotationSource::kKernel) {
-    // Two steps: R_X from (3.13) alone, then (a, lambda) given R_X.
+    // Two steps: cRe from (3.13) alone, then (a, lambda) given cRe.
     SmallMatrix theta_covariance;
     if (!InvertPositiveDefinite(rotation_information, &theta_covariance)) return uncertainty;
     covariance.topLeftCorner<3, 3>() = theta_covariance;
@@ -738,13 +738,13 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
     if (!InvertPositiveDefinite(information, &covariance)) return uncertainty;
   }
 
-  // To eMc = inv(X) in the end-effector frame: t_e = -R_X^T t_X, so
-  // dt_e = -R_X^T U da - R_X^T [t_X]x dtheta and dtheta_e = -R_X^T dtheta.
+  // To eMc = inv(X) in the end-effector frame: t_e = -cRe^T cte, so
+  // dt_e = -cRe^T U da - cRe^T [cte]x dtheta and dtheta_e = -cRe^T dtheta.
   Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 7> to_e =
       Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 7>::Zero(6, n);
-  to_e.block<3, 3>(0, 0) = -R_X.transpose() * Skew(t_X) * V;
-  to_e.block(0, 3, 3, d) = -R_X.transpose() * U;
-  to_e.block<3, 3>(3, 0) = -R_X.transpose() * V;
+  to_e.block<3, 3>(0, 0) = -cRe.transpose() * Skew(cte) * V;
+  to_e.block(0, 3, 3, d) = -cRe.transpose() * U;
+  to_e.block<3, 3>(3, 0) = -cRe.transpose() * V;
   Matrix6d covariance_e = to_e * covariance * to_e.transpose();
   Symmetrize(&covariance_e);
   if (d == 0) {

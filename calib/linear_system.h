@@ -1,4 +1,4 @@
-// The seed's linear hand-eye method (Andreff, Espiau, Horaud, RR-3507, eqs. 3.12-3.14 and 4.1-4.4)
+// The linear hand-eye method of Andreff, Espiau and Horaud (RR-3507, eqs. 3.12-3.14, 4.1-4.4)
 // as a constant-size sufficient statistic: every motion adds to a few fixed-size sums, and the
 // solve reads only those sums. The batch method (SolveLinear in kronecker.h) accumulates all its
 // motions into one LinearSystem and solves it; the online updater (online_handeye.h) adds one
@@ -7,15 +7,15 @@
 //
 // Frames and notation as in kronecker.h: AX = XB with A = cMo_i * inv(cMo_j) (camera motion),
 // B = inv(fMe_i) * fMe_j (robot motion, end-effector frame), X = cMe = inv(eMc); vec() is
-// row-major, so vec(R_A R_X R_B^T) = (R_A (x) R_B) vec(R_X).
+// row-major, so vec(R_A cRe R_B^T) = (R_A (x) R_B) vec(cRe).
 //
 // The sums, for motions k (each weighted 1 without forgetting):
 //  - the rotation system (3.13): M = sum (I9 - R_A (x) R_B)^T (I9 - R_A (x) R_B), 9x9;
 //  - the translation system (3.14) with the scale of (4.3): the rows
-//      (I3 (x) t_B^T) vec(R_X) + (I3 - R_A) t_X - lambda t_A = 0
-//    are linear jointly in x = (vec R_X, t_X, lambda) (13 unknowns; lambda = 1 for metric camera
-//    translations), since (I3 (x) t_B^T) vec(R_X) = R_X t_B. With Z_k = [I3 (x) t_B^T | I3 - R_A |
-//    -t_A] (3x13), G = sum Z_k^T Z_k (13x13) holds the translation solve for a known R_X, the
+//      (I3 (x) t_B^T) vec(cRe) + (I3 - R_A) cte - lambda t_A = 0
+//    are linear jointly in x = (vec cRe, cte, lambda) (13 unknowns; lambda = 1 for metric camera
+//    translations), since (I3 (x) t_B^T) vec(cRe) = cRe t_B. With Z_k = [I3 (x) t_B^T | I3 - R_A |
+//    -t_A] (3x13), G = sum Z_k^T Z_k (13x13) holds the translation solve for a known cRe, the
 //    scale-observability test of 4.2, the pure-translation Procrustes (sum t_A t_B^T is a block of
 //    G) and the single-axis system (its rows are Z_k T for a fixed 13x6 T);
 //  - the per-motion scales of (4.4), eliminated motion by motion with the projector
@@ -24,7 +24,7 @@
 //    principal directions are the common axes of a single-axis motion set;
 //  - for each of M, G, G_P a noise count C (same size): how many motions' worth of noise the
 //    matrix holds along each direction v, v^T C v for a unit v. Every motion adds I; without
-//    forgetting C = m I, and the seed's test "an eigenvalue of M above what the noise of m
+//    forgetting C = m I, and RR-3507's test "an eigenvalue of M above what the noise of m
 //    motions gives" is lambda_v > factor * (2 sigma^2) * v^T C v. Forgetting transforms C exactly
 //    as it transforms the matrix it counts for, so the floor stays right when directional
 //    forgetting keeps some directions (and their noise) far longer than others.
@@ -43,8 +43,8 @@
 
 namespace eyeloop::calib {
 
-/// The sufficient statistic of the seed's linear method (see the file comment for each sum).
-/// Coordinates of the 13 joint unknowns: vec(R_X) row-major (0-8), t_X (9-11, metres, camera
+/// The sufficient statistic of RR-3507's linear method (see the file comment for each sum).
+/// Coordinates of the 13 joint unknowns: vec(cRe) row-major (0-8), cte (9-11, metres, camera
 /// frame), lambda (12, dimensionless: metric camera translation = lambda * given one).
 /// A plain value: copy it, save it, restore it; change it through the functions below.
 struct LinearSystem {
@@ -99,7 +99,7 @@ enum class RotationSource {
   kNone,          ///< not determined
   kKernel,        ///< the one-dimensional kernel of (3.13) (Proposition 2)
   kSingleAxis,    ///< one rotation axis: (3.13)'s 3-dimensional kernel plus the translation rows
-  kTranslations,  ///< no rotation: orthogonal Procrustes on R_X t_B = lambda t_A
+  kTranslations,  ///< no rotation: orthogonal Procrustes on cRe t_B = lambda t_A
 };
 
 /// The solve of a LinearSystem: the estimate and how it was reached.
@@ -108,15 +108,15 @@ struct LinearSolution {
   /// what the sums can give): rotation_residual_rms = 2 asin(sqrt(r^T M r / (8 m))), the rotation
   /// angle whose ||I - exp([angle])||_F^2 = 8 sin^2(angle / 2) equals the mean residual of (3.13)
   /// (the RMS angle to first order), and translation_residual_rms = sqrt(x^T G x / m) (m), with
-  /// r = vec(R_X), x = (r, t_X, lambda) (x^T G_P x for kPerMotion) and m the noise count along r
+  /// r = vec(cRe), x = (r, cte, lambda) (x^T G_P x for kPerMotion) and m the noise count along r
   /// (resp. x), which is the number of motions without forgetting. Per-motion scales (`scales`)
   /// are not filled: they need the motions.
   HandEyeEstimate estimate;
   RotationSource rotation_source = RotationSource::kNone;
-  /// X = cMe as solved: R_X, and t_X before it is cleared for kRotationOnly (zero when not
+  /// X = cMe as solved: cRe, and cte before it is cleared for kRotationOnly (zero when not
   /// solved); lambda the scale used for the residuals (1 when not estimated).
-  Eigen::Matrix3d R_X = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t_X = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cRe = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d cte = Eigen::Vector3d::Zero();
   double lambda = 1.0;
   /// Eigenvalues (ascending) of M and of the translation normal matrix, and the thresholds each
   /// was judged against: determinacy_factor * (2 sigma^2 + 1e-12) * v^T C v for its unit
@@ -127,10 +127,10 @@ struct LinearSolution {
   Eigen::Vector3d translation_eigenvalues = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_floors = Eigen::Vector3d::Zero();
   int rotation_nullity = 0;        ///< eigenvalues of M at or below the floor (at least 1)
-  int translation_directions = 0;  ///< directions of t_X above the floor (0 to 3)
+  int translation_directions = 0;  ///< directions of cte above the floor (0 to 3)
 };
 
-/// Solves the sums as the seed's linear method does (the verdict full / translation_up_to_line /
+/// Solves the sums as RR-3507's linear method does (the verdict full / translation_up_to_line /
 /// rotation_only / unobservable, pure translations, a single axis, the scale models of chapter 4).
 /// `rotation_noise_rad` is the noise of the rigidity invariant angle(R_A) = angle(R_B) (see
 /// RotationNoiseFromInvariants). Never throws on degenerate sums.
@@ -142,10 +142,10 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
 /// What it is: the covariance of the linearised least-squares estimator that SolveLinearSystem
 /// is, with every row of (3.13) and of (3.14) taken as independent noise of one variance per
 /// system, each estimated from that system's own residual (r^T M r over 3m - 3 degrees of
-/// freedom, since a motion's residual of (3.13) lies in the 3-dimensional tangent space at R_X;
+/// freedom, since a motion's residual of (3.13) lies in the 3-dimensional tangent space at cRe;
 /// x^T G x over 3m minus the translation unknowns; m the noise count along r, resp. x). The
 /// rotation from the kernel of (3.13) gets Sigma_theta = s_R^2 (J^T M J)^-1, J = d
-/// vec(exp([theta]x) R_X) / d theta; the translation (and common scale) solved given it adds the
+/// vec(exp([theta]x) cRe) / d theta; the translation (and common scale) solved given it adds the
 /// propagated rotation error; the single-axis and pure-translation cases, solved jointly, invert
 /// the joint information. Consecutive motions share a station, so the rows are not truly
 /// independent: read it as an order of magnitude (the tests find it within a factor of about 2 of

@@ -1,4 +1,5 @@
-// What a set of motions determines of the hand-eye transform (seed RR-3507, Table 3.1, 3.2.2).
+// What a set of motions determines of the hand-eye transform (Andreff et al., RR-3507, Table 3.1,
+// 3.2.2).
 #pragma once
 
 #include <string>

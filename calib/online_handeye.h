@@ -1,5 +1,6 @@
-// Online hand-eye recalibration: the seed's linear method (RR-3507, 3.13, 3.14, 4.3, 4.4)
-// updated one motion at a time, for a servo that keeps calibrating while it works (seed 1.5 and
+// Online hand-eye recalibration: the linear method of Andreff et al. (RR-3507, 3.13, 3.14,
+// 4.3, 4.4)
+// updated one motion at a time, for a servo that keeps calibrating while it works (RR-3507 1.5 and
 // 3.6.2: a few large motions, then small, exponentially decaying ones).
 //
 // Each motion updates the constant-size sums of linear_system.h (constant cost and memory per

@@ -1,4 +1,4 @@
-// eyeloop's default calibration: the seed's linear method, made robust to wrong stations, then
+// eyeloop's default calibration: RR-3507's linear method, made robust to wrong stations, then
 // refined to the maximum-likelihood estimate with its covariance.
 //
 //  1. Linear method on all stations (kronecker.h): the observability verdict. Anything short of

@@ -28,29 +28,29 @@ struct State {
 
 // Residual of station i and, when `jacobian` is given, its derivative with respect to
 // (d t_ec, phi, d t_fo, psi[, d scale]) (see the header for the perturbations). The translation
-// residual is in the units of the measured camera translations, t_pred / scale - t_meas: there
+// residual is in the units of the measured camera translations, predicted_cto / scale - t_meas: there
 // the noise is what the camera made it, whatever the scale (a residual in metric units,
-// t_pred - scale * t_meas, would reward a smaller scale for shrinking the noise and bias it).
+// predicted_cto - scale * t_meas, would reward a smaller scale for shrinking the noise and bias it).
 Vector6d Residual(const Station& station, const State& state, JacobianRow* jacobian) {
-  const Eigen::Matrix3d R_ce = state.eMc.linear().transpose();
-  const Eigen::Matrix3d R_ef = station.fMe.linear().transpose();
+  const Eigen::Matrix3d cRe = state.eMc.linear().transpose();
+  const Eigen::Matrix3d eRf = station.fMe.linear().transpose();
   const Eigen::Vector3d p =
-      R_ef * (state.fMo.translation() - station.fMe.translation()) - state.eMc.translation();
-  const Eigen::Matrix3d R_pred = R_ce * R_ef * state.fMo.linear();
+      eRf * (state.fMo.translation() - station.fMe.translation()) - state.eMc.translation();
+  const Eigen::Matrix3d predicted_cRo = cRe * eRf * state.fMo.linear();
   const double inverse_scale = 1.0 / state.scale;
-  const Eigen::Vector3d t_pred = R_ce * p;
+  const Eigen::Vector3d predicted_cto = cRe * p;
   Vector6d r;
-  r.head<3>() = inverse_scale * t_pred - station.cMo.translation();
-  r.tail<3>() = RotationLog(R_pred * station.cMo.linear().transpose());
+  r.head<3>() = inverse_scale * predicted_cto - station.cMo.translation();
+  r.tail<3>() = RotationLog(predicted_cRo * station.cMo.linear().transpose());
   if (jacobian != nullptr) {
     jacobian->setZero();
-    const Eigen::Matrix3d R_cf = R_ce * R_ef;
-    jacobian->block<3, 3>(0, 0) = -inverse_scale * R_ce;
-    jacobian->block<3, 3>(0, 3) = inverse_scale * R_ce * Skew(p);
-    jacobian->block<3, 3>(0, 6) = inverse_scale * R_cf;
-    jacobian->block<3, 3>(3, 3) = -R_ce;
-    jacobian->block<3, 3>(3, 9) = R_cf;
-    jacobian->block<3, 1>(0, 12) = -inverse_scale * inverse_scale * t_pred;
+    const Eigen::Matrix3d cRf = cRe * eRf;
+    jacobian->block<3, 3>(0, 0) = -inverse_scale * cRe;
+    jacobian->block<3, 3>(0, 3) = inverse_scale * cRe * Skew(p);
+    jacobian->block<3, 3>(0, 6) = inverse_scale * cRf;
+    jacobian->block<3, 3>(3, 3) = -cRe;
+    jacobian->block<3, 3>(3, 9) = cRf;
+    jacobian->block<3, 1>(0, 12) = -inverse_scale * inverse_scale * predicted_cto;
   }
   return r;
 }
@@ -79,17 +79,17 @@ State Update(const State& state, const ParameterVector& delta) {
 }
 
 Matrix6d RobotNoiseMapAt(const Station& station, const State& state) {
-  const Eigen::Matrix3d R_ce = state.eMc.linear().transpose();
-  const Eigen::Vector3d t_ce = -(R_ce * state.eMc.translation());
-  const Eigen::Matrix3d R_ef = station.fMe.linear().transpose();
-  const Eigen::Vector3d t_co =
-      R_ce * (R_ef * (state.fMo.translation() - station.fMe.translation()) -
+  const Eigen::Matrix3d cRe = state.eMc.linear().transpose();
+  const Eigen::Vector3d cte = -(cRe * state.eMc.translation());
+  const Eigen::Matrix3d eRf = station.fMe.linear().transpose();
+  const Eigen::Vector3d cto =
+      cRe * (eRf * (state.fMo.translation() - station.fMe.translation()) -
               state.eMc.translation());
   const double inverse_scale = 1.0 / state.scale;
   Matrix6d G = Matrix6d::Zero();
-  G.topLeftCorner<3, 3>() = inverse_scale * R_ce;
-  G.topRightCorner<3, 3>() = inverse_scale * Skew(t_ce - t_co) * R_ce;
-  G.bottomRightCorner<3, 3>() = R_ce;
+  G.topLeftCorner<3, 3>() = inverse_scale * cRe;
+  G.topRightCorner<3, 3>() = inverse_scale * Skew(cte - cto) * cRe;
+  G.bottomRightCorner<3, 3>() = cRe;
   return G;
 }
 

@@ -2,8 +2,8 @@
 //
 // Model: every measured target pose cMo_i is the true one, inv(eMc) * inv(fMe_i) * fMo, with
 // zero-mean Gaussian noise on (translation, rotation) in the camera frame:
-//   r_t = t_pred / scale - t_meas                      (units of t_meas: m when metric)
-//   r_R = log(R_pred * R_meas^T)                       (rad, rotation vector)
+//   r_t = predicted_cto / scale - t_meas                      (units of t_meas: m when metric)
+//   r_R = log(predicted_cRo * R_meas^T)                       (rad, rotation vector)
 // The covariance of (r_t, r_R) is estimated from the data themselves (alternating with the pose
 // estimate), so no noise level is hand-set: six camera variances (depth noise is typically
 // several times the lateral one), each shrunk towards its group's mean so that a few stations
@@ -14,8 +14,8 @@
 // Robot noise: fMe_meas = fMe * exp(xi), xi = (translation, rotation) in the end-effector frame,
 // isotropic. The camera then sees the target moved by exp(-Ad(cMe) xi), so station i's residual
 // gets the extra covariance G_i Sigma_xi G_i^T with
-//   G_i = [R_ce / scale, [t_ce - t_co,i]x R_ce / scale; 0, R_ce]           (RobotNoiseMap)
-// where t_co,i is the predicted target position: the end-effector's rotation noise turns the
+//   G_i = [cRe / scale, [cte - cto_i]x cRe / scale; 0, cRe]           (RobotNoiseMap)
+// where cto_i is the predicted target position: the end-effector's rotation noise turns the
 // target about the flange, a lever arm of the viewing distance, which couples r_t with r_R
 // differently at every station. Its translation noise adds sigma^2 I3 to r_t, which the camera's
 // translation variances already hold, so only the rotation level is estimated
@@ -62,7 +62,7 @@ struct RefinementOptions {
   /// With known_noise_covariance: the robot's noise, also known (the estimate that knows all the
   /// noise). Ignored otherwise.
   RobotNoise known_robot_noise;
-  bool estimate_scale = false;  ///< one common scale on the camera translations (seed 4.3)
+  bool estimate_scale = false;  ///< one common scale on the camera translations (RR-3507 4.3)
   int max_iterations = 30;
   int noise_estimation_rounds = 3;
 };

@@ -72,7 +72,7 @@ void ValidateSamples(const std::vector<double>& samples) {
 
 double HuberPsi(double residual, double k) { return std::clamp(residual, -k, k); }
 
-// The seed's residual method: Newton-Raphson on f(T) = sum psi((x_i - T) / S0) = 0, whose slope
+// RR-3507's residual method: Newton-Raphson on f(T) = sum psi((x_i - T) / S0) = 0, whose slope
 // is -(number of |r_i| <= k) / S0, since psi' = 1 inside [-k, k] and 0 outside. f is piecewise
 // linear, so once T is in the right piece the next step lands on the root.
 LocationEstimate HuberResidual(const std::vector<double>& samples, double start, double scale,
@@ -101,8 +101,8 @@ LocationEstimate HuberResidual(const std::vector<double>& samples, double start,
   return estimate;
 }
 
-// The seed's weight method: iterate the weighted mean of eq. 3.17 with
-// w_i = psi(r_i) / r_i = min(1, k / |r_i|), r_i = (x_i - T_k) / S0. The seed prints the update as
+// RR-3507's weight method: iterate the weighted mean of eq. 3.17 with
+// w_i = psi(r_i) / r_i = min(1, k / |r_i|), r_i = (x_i - T_k) / S0. RR-3507 prints the update as
 // "T_{k+1} = T_k + sum w_i x_i / sum w_i", a typo: its fixed point must satisfy eq. 3.17, so the
 // update is the weighted mean itself, T_{k+1} = sum w_i x_i / sum w_i.
 LocationEstimate HuberWeight(const std::vector<double>& samples, double start, double scale,
@@ -180,7 +180,7 @@ Eigen::Matrix3d FromRollPitchYaw(const RollPitchYaw& angles) {
       .toRotationMatrix();
 }
 
-// Seed 3.3.1: each angle on its own; pitch never wraps, being kept in [-pi/2, pi/2].
+// RR-3507 3.3.1: each angle on its own; pitch never wraps, being kept in [-pi/2, pi/2].
 Eigen::Matrix3d AverageRollPitchYaw(const std::vector<Eigen::Matrix3d>& aRb_estimates,
                                     ComponentAverager& averager) {
   std::vector<double> roll;
@@ -216,7 +216,7 @@ Eigen::Matrix3d MeanRotationRollPitchYaw(const std::vector<Eigen::Matrix3d>& aRb
   return AverageRollPitchYaw(aRt_estimates, averager) * bRt.transpose();
 }
 
-// Seed 3.3.2, with one change. The seed forces an axis coefficient positive only when the mean
+// RR-3507 3.3.2, with one change. RR-3507 forces an axis coefficient positive only when the mean
 // angle is near pi, and then keeps, of the angles with and without the sign change carried over
 // (theta -> -theta), the set of smaller variance. Here the sign is always carried,
 // (theta, n) -> (2pi - theta, -n), which is the same rotation, because:
@@ -224,7 +224,7 @@ Eigen::Matrix3d MeanRotationRollPitchYaw(const std::vector<Eigen::Matrix3d>& aRb
 //    out as (d, -n): near 0 the axes need a common sign too, and the carried angles 2pi - d then
 //    sit just below 2pi, where CircularLocation handles them;
 //  - near pi the uncarried angles, all folded into [0, pi], always have the smaller variance, so
-//    the seed's test would always keep them, turning each (pi + d, n) into (pi - d, n): a 2d
+//    RR-3507's test would always keep them, turning each (pi + d, n) into (pi - d, n): a 2d
 //    rotation error per estimate and a mean angle biased about 0.8 sigma below pi.
 // Away from 0 and pi the axes already share a sign, and flipping them all changes no rotation.
 Eigen::Matrix3d MeanRotationAxisAngle(const std::vector<Eigen::Matrix3d>& aRb_estimates,
@@ -300,7 +300,7 @@ LocationEstimate CircularLocation(const std::vector<double>& angles,
     unsigned_angles.push_back(WrapToZeroTwoPi(angle));
     signed_angles.push_back(WrapToMinusPiPi(angle));
   }
-  // The seed compares variances with the same 1 / (n - 1) factor; the sums compare alike and
+  // RR-3507 compares variances with the same 1 / (n - 1) factor; the sums compare alike and
   // stay defined for one angle.
   const bool use_signed =
       SumOfSquaredDeviations(unsigned_angles) > SumOfSquaredDeviations(signed_angles);

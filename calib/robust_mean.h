@@ -1,4 +1,4 @@
-// The robust "mean" of several estimates of one rigid transform, after the seed's section 3.3
+// The robust "mean" of several estimates of one rigid transform, after RR-3507's section 3.3
 // "Transformation moyenne" (Andreff, Espiau, Horaud, RR-3507): drawing subsets of the stations
 // gives n estimates of the hand-eye transform, and their mean is the answer.
 //
@@ -6,11 +6,11 @@
 // e.g. eMc); the result is again an aMb. The linear part of each input must be a rotation.
 // Units: radians and metres; outputs are in the inputs' units.
 //
-// Method (seed 3.3): the rotation is reduced to scalar components, either roll-pitch-yaw angles
-// (3.3.1) or an axis and an angle (3.3.2); each component, and each translation coordinate, gets
-// a location estimate (arithmetic mean, median, or Huber's M-estimator, seed 3.3.3); the rotation
+// Method (RR-3507 3.3): the rotation is reduced to scalar components, either roll-pitch-yaw angles
+// (3.3.1) or an axis and an angle (3.3.2); each component, and each translation coordinate, gets a
+// location estimate (arithmetic mean, median, or Huber's M-estimator, RR-3507 3.3.3); the rotation
 // is rebuilt from the estimated components. Angles are circular: CircularLocation applies the
-// seed's wrap-around rule before estimating.
+// RR-3507's wrap-around rule before estimating.
 #pragma once
 
 #include "core/input_error.h"
@@ -24,10 +24,10 @@ namespace eyeloop::calib {
 
 /// How a rotation is reduced to scalars before averaging.
 enum class RotationParameterization {
-  /// Seed 3.3.1: aRb = Rz(yaw) * Ry(pitch) * Rx(roll) (ViSP's vpRzyxVector order), each angle
+  /// RR-3507 3.3.1: aRb = Rz(yaw) * Ry(pitch) * Rx(roll) (ViSP's vpRzyxVector order), each angle
   /// averaged on its own. Near the singularity pitch = +-pi/2 see MeanTransform.
   kRollPitchYaw,
-  /// Seed 3.3.2: aRb = AngleAxis(angle, axis); the angle is averaged on the circle, the axis
+  /// RR-3507 3.3.2: aRb = AngleAxis(angle, axis); the angle is averaged on the circle, the axis
   /// coefficient by coefficient, then normalised. When the rotation angle is comparable to the
   /// noise the axis is poorly defined and this is biased (0.01 rad noise, angles of 0.005 to
   /// 0.03 rad: errors of 0.003 to 0.006 rad where roll-pitch-yaw errs by 0.0012); prefer
@@ -35,14 +35,14 @@ enum class RotationParameterization {
   kAxisAngle,
 };
 
-/// The location estimator applied to every scalar component (seed 3.3.3).
+/// The location estimator applied to every scalar component (RR-3507 3.3.3).
 enum class LocationEstimator {
   kMean,    ///< arithmetic mean
   kMedian,  ///< median (the mean of the two middle samples when their number is even)
-  /// Huber's M-estimator by the seed's residual method: Newton-Raphson on
-  /// sum psi((x_i - T) / S0) = 0 (seed eq. 3.16).
+  /// Huber's M-estimator by RR-3507's residual method: Newton-Raphson on
+  /// sum psi((x_i - T) / S0) = 0 (RR-3507 eq. 3.16).
   kHuberResidual,
-  /// Huber's M-estimator by the seed's weight method: iteratively reweighted mean (eq. 3.17).
+  /// Huber's M-estimator by RR-3507's weight method: iteratively reweighted mean (eq. 3.17).
   kHuberWeight,
 };
 
@@ -76,13 +76,13 @@ struct LocationEstimate {
 
 /// The location of scalar samples by `options.estimator` (`options.rotation` is unused).
 /// The Huber estimators start from T0 = median, fix the scale S0 = mad_to_sigma * MAD around
-/// T0 (seed 3.3.3 following [HRRS86]: scale estimated once, apart from the location), and
+/// T0 (RR-3507 3.3.3 following [HRRS86]: scale estimated once, apart from the location), and
 /// return the median when S0 = 0 (more than half of the samples equal).
 /// @throws InputError if `samples` is empty, a sample is not finite, or an option is invalid.
 LocationEstimate EstimateLocation(const std::vector<double>& samples,
                                   const RobustMeanOptions& options);
 
-/// The location of angles (radians, any real values) on the circle, by the seed's rule (3.3.1):
+/// The location of angles (radians, any real values) on the circle, by RR-3507's rule (3.3.1):
 /// the angles are expressed both in [0, 2pi) and in (-pi, pi]; the expression whose variance
 /// is smaller is kept (the (-pi, pi] one only when strictly smaller), and `options.estimator`
 /// is applied to it, so a cluster split by one interval's end is estimated whole in the other.
@@ -98,7 +98,7 @@ struct MeanTransformResult {
   bool converged = true;
 };
 
-/// The robust mean of `aMb_estimates`, all estimates of one transform aMb (seed 3.3).
+/// The robust mean of `aMb_estimates`, all estimates of one transform aMb (RR-3507 3.3).
 ///
 /// Translation: each coordinate atb.x, .y, .z (metres) by EstimateLocation.
 ///
@@ -114,7 +114,7 @@ struct MeanTransformResult {
 /// mean magnitude is made non-negative in every estimate, the sign change being carried to the
 /// angle: (theta, n) -> (2pi - theta, -n), the same rotation. The angles, now in [0, 2pi), are
 /// averaged by CircularLocation, the axis coefficients by EstimateLocation, and the axis is
-/// normalised. (The seed does this only near theta = pi and chooses by variance whether to carry
+/// normalised. (RR-3507 does this only near theta = pi and chooses by variance whether to carry
 /// the sign to the angle; see robust_mean.cc for why the sign is always carried here.)
 ///
 /// @throws InputError if `aMb_estimates` is empty, an element is not finite, an option is

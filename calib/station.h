@@ -26,7 +26,7 @@ struct Station {
   Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();  ///< target in camera
 };
 
-/// The relative motion between stations `from` and `to`, in the seed's notation AX = XB
+/// The relative motion between stations `from` and `to`, in RR-3507's notation AX = XB
 /// (Andreff, Espiau, Horaud, RR-3507, eq. 3.1):
 ///   A = c_from M c_to = cMo_from * inv(cMo_to)   camera motion, in the camera frame,
 ///   B = e_from M e_to = inv(fMe_from) * fMe_to   robot motion, in the end-effector frame,
@@ -49,7 +49,7 @@ enum class PairSelection {
   /// trajectory gives them) and one long one (large rotations condition the translation system).
   kConsecutiveAndLong,
   /// Only (i, i+1): what a sequence reconstructed motion by motion provides; required when each
-  /// motion has its own unknown scale (seed eq. 4.4).
+  /// motion has its own unknown scale (RR-3507 eq. 4.4).
   kConsecutive,
 };
 

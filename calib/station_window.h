@@ -9,7 +9,7 @@
 // Bounded: at most `capacity` stations, so the cost of a refinement does not grow with the
 // mission. When the window is full the least informative station goes: of the two stations
 // whose robot poses fMe are closest (rotation angle + translation / pose_length_m), the older
-// one. The few large motions that determine eMc (the seed's two initial motions, 3.6.2) are thus
+// one. The few large motions that determine eMc (RR-3507's two initial motions, 3.6.2) are thus
 // kept while the many near-identical stations of a converged servo replace one another.
 //
 // A changed eMc (a camera knocked on its mount) makes new stations disagree with the refined
@@ -87,7 +87,7 @@ struct StationWindowState {
 
 class StationWindow {
  public:
-  /// `estimate_scale`: the camera translations are known up to one common scale (seed 4.3).
+  /// `estimate_scale`: the camera translations are known up to one common scale (RR-3507 4.3).
   /// @throws InputError for options out of range (negative capacity, min_stations < 3,
   /// non-positive pose_length_m or change_chi2, change_confirmations < 1, a capacity below
   /// change_confirmations).

@@ -1,6 +1,6 @@
-// Estimates of eMc from random subsets of the stations (seed RR-3507, 3.3: "En effectuant n
-// tirages aléatoires de k images parmi la séquence disponible, on peut calculer n estimations de
-// la transformation pince-caméra"), and their robust mean.
+// Estimates of eMc from random subsets of the stations (Andreff et al., RR-3507, 3.3: "En
+// effectuant n tirages aléatoires de k images parmi la séquence disponible, on peut calculer n
+// estimations de la transformation pince-caméra"), and their robust mean.
 #pragma once
 
 #include "calib/handeye_estimate.h"
@@ -30,7 +30,7 @@ struct SubsetEstimate {
 std::vector<SubsetEstimate> EstimateOnRandomSubsets(const std::vector<Station>& stations,
                                                     const SubsetOptions& options);
 
-/// The seed's robust "mean" transform: the subset estimates averaged by MeanTransform.
+/// RR-3507's robust "mean" transform: the subset estimates averaged by MeanTransform.
 /// kUnobservable with a message when no subset determined eMc.
 HandEyeEstimate SubsetMean(const std::vector<Station>& stations, const SubsetOptions& options,
                            const RobustMeanOptions& mean_options);

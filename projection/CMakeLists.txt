@@ -1,4 +1,4 @@
-# eyeloop::projection: the camera models of the second seed (Lingrand, RR-3682): perspective,
+# eyeloop::projection: the camera models of Lingrand (RR-3682): perspective,
 # para-perspective, ortho-perspective and orthographic projection with the combined model of
 # eq. 6, the fundamental matrix of any of them (section 5.2), the homography conditions of
 # section 6 and the vector disparity of section 4. Eigen only.

@@ -71,7 +71,7 @@ ModalParameters ModalParametersOf(ProjectionModel model) {
       break;
   }
   throw InputError("modal parameters: the " + ModelName(model) +
-                   " model is not an instance of the combined model (seed eq. 6)");
+                   " model is not an instance of the combined model (RR-3682 eq. 6)");
 }
 
 ProjectionModel ModelOfModalParameters(const ModalParameters& modal) {
@@ -80,7 +80,7 @@ ProjectionModel ModelOfModalParameters(const ModalParameters& modal) {
   if (modal.lambda == 0 && modal.mu == 0) return ProjectionModel::kOrthographic;
   std::ostringstream message;
   message << "modal parameters: (lambda, mu) = (" << modal.lambda << ", " << modal.mu
-          << ") is not in the seed's table (valid: (1, 1), (1, 0), (0, 0))";
+          << ") is not in RR-3682's table (valid: (1, 1), (1, 0), (0, 0))";
   throw InputError(message.str());
 }
 
@@ -129,7 +129,7 @@ CombinedIntrinsics CombinedIntrinsicsOf(ProjectionModel model, const PinholeIntr
       break;
   }
   throw InputError("combined intrinsics: the " + ModelName(model) +
-                   " model has no column in the seed's table of intrinsic parameters");
+                   " model has no column in RR-3682's table of intrinsic parameters");
 }
 
 PinholeAndCentroid PinholeFromParaPerspective(const CombinedIntrinsics& para, double Z0) {

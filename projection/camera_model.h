@@ -1,13 +1,13 @@
-// Camera models of the second seed (Lingrand, "Approximations de la projection perspective :
+// Camera models of Lingrand (RR-3682) (Lingrand, "Approximations de la projection perspective :
 // modèle combiné et étude des singularités homographiques", INRIA RR-3682, 1999), sections 2-3:
 // the perspective projection (eq. 1) and its approximations, para-perspective (eqs. 2-4),
 // ortho-perspective (section 3.3) and orthographic or weak perspective (eq. 5), with the combined
 // model of eq. 6, its modal parameters (lambda, mu) and the table of intrinsic parameters.
 //
 // Frames: camera frame c, x right, y down, z along the optical axis, origin at the optical centre
-// (the seed's R'); world frame w. A camera's pose is cMw, ViSP's aMb convention: the pose of w in
+// (RR-3682's R'); world frame w. A camera's pose is cMw, ViSP's aMb convention: the pose of w in
 // c, mapping w-coordinates to c-coordinates (c_X = cMw * w_X). Image points (u, v) are pixels,
-// u to the right and v down from the top-left corner (the seed's R_i).
+// u to the right and v down from the top-left corner (RR-3682's R_i).
 //
 // Units: metres for scene points; pixels for u, v, u0, v0. The perspective alpha_u, alpha_v and
 // gamma are pixels (focal length times pixel density); the hatted (para-perspective and
@@ -19,7 +19,7 @@
 // projection the last row of P is (0, 0, 0, 1), so kappa = 1 (affine cameras). The ortho-
 // perspective projection is not an instance of eq. 6, but it too is a 3x4 matrix (the
 // composition of an affine orthogonal projection onto a plane and a perspective projection),
-// whose denominator is the first-degree polynomial the seed prints in section 3.3.
+// whose denominator is the first-degree polynomial RR-3682 prints in section 3.3.
 #pragma once
 
 #include "core/input_error.h"
@@ -33,12 +33,12 @@ namespace eyeloop::projection {
 /// A 3x4 projection matrix (pixels from homogeneous metres).
 using Matrix34d = Eigen::Matrix<double, 3, 4>;
 
-/// The projection models of the seed.
+/// The projection models of RR-3682.
 enum class ProjectionModel {
-  kPerspective,       ///< seed eq. 1, the pinhole camera
-  kParaPerspective,   ///< seed 3.2, eqs. 2-4: parallel projection along the ray to the centroid
-  kOrthoPerspective,  ///< seed 3.3: orthogonal projection onto the plane normal to that ray
-  kOrthographic,      ///< seed 3.4, eq. 5: weak perspective (scaled orthographic)
+  kPerspective,       ///< RR-3682 eq. 1, the pinhole camera
+  kParaPerspective,   ///< RR-3682 3.2, eqs. 2-4: parallel projection along the ray to the centroid
+  kOrthoPerspective,  ///< RR-3682 3.3: orthogonal projection onto the plane normal to that ray
+  kOrthographic,      ///< RR-3682 3.4, eq. 5: weak perspective (scaled orthographic)
 };
 
 /// "perspective", "para-perspective", "ortho-perspective" or "orthographic".
@@ -54,7 +54,7 @@ struct PinholeIntrinsics {
   double v0 = 0.0;
 };
 
-/// The intrinsic parameters of the combined model (eq. 6), the seed's hatted values: pixels
+/// The intrinsic parameters of the combined model (eq. 6), RR-3682's hatted values: pixels
 /// per metre for the linear ones (pixels for the perspective model), pixels for u0, v0.
 struct CombinedIntrinsics {
   double alpha_u = 1.0;
@@ -66,14 +66,14 @@ struct CombinedIntrinsics {
   double v0 = 0.0;
 };
 
-/// The modal parameters of eq. 6, each 0 or 1 (seed 3.5): perspective (1, 1), para-perspective
+/// The modal parameters of eq. 6, each 0 or 1 (RR-3682 3.5): perspective (1, 1), para-perspective
 /// (1, 0), orthographic (0, 0).
 struct ModalParameters {
   int lambda = 1;
   int mu = 1;
 };
 
-/// The modal parameters of `model` (seed 3.5, first table).
+/// The modal parameters of `model` (RR-3682 3.5, first table).
 /// @throws InputError for kOrthoPerspective, which eq. 6 does not cover.
 ModalParameters ModalParametersOf(ProjectionModel model);
 
@@ -81,7 +81,7 @@ ModalParameters ModalParametersOf(ProjectionModel model);
 /// @throws InputError unless (lambda, mu) is one of the table's (1, 1), (1, 0), (0, 0).
 ProjectionModel ModelOfModalParameters(const ModalParameters& modal);
 
-/// The seed's second table (3.5): the hatted intrinsics of `model` from the physical intrinsics
+/// RR-3682's second table (3.5): the hatted intrinsics of `model` from the physical intrinsics
 /// and the scene centroid M0 = (X0, Y0, Z0) in the camera frame (metres).
 ///  - perspective: alpha, gamma, u0, v0 unchanged, beta = 0 (the centroid is unused);
 ///  - para-perspective: eq. 2, alpha / Z0, gamma / Z0, beta_u = -(alpha_u X0 + gamma Y0) / Z0^2,
@@ -104,9 +104,9 @@ struct PinholeAndCentroid {
 };
 
 /// Eq. 2 from right to left: the physical intrinsics and the centroid from the para-perspective
-/// intrinsics and the mean depth Z0 (metres), which the seed calls a scale factor: the seven
+/// intrinsics and the mean depth Z0 (metres), which RR-3682 calls a scale factor: the seven
 /// para-perspective values fix the five intrinsics and the viewing direction (X0/Z0, Y0/Z0), not
-/// Z0. Note: the seed prints u0 = u0_para - beta_u Z0 and v0 = v0_para - beta_v Z0; the forward
+/// Z0. Note: RR-3682 prints u0 = u0_para - beta_u Z0 and v0 = v0_para - beta_v Z0; the forward
 /// half of eq. 2 gives u0 = u0_para + beta_u Z0, v0 = v0_para + beta_v Z0, used here.
 /// @throws InputError unless `para` has alpha_u, alpha_v > 0, finite values, and Z0 > 0.
 PinholeAndCentroid PinholeFromParaPerspective(const CombinedIntrinsics& para, double Z0);
@@ -124,7 +124,7 @@ Matrix34d CombinedProjectionMatrix(const ModalParameters& modal,
 /// The 3x4 projection matrix of `model` in the camera frame: eq. 1, 4 or 5 (through eq. 6 and
 /// the table) or, for the ortho-perspective model, K [I - g g^T / |g|^2 | g] with K the 3x3
 /// upper-triangular intrinsic matrix of eq. 1 and g = c_centroid: the orthogonal projection onto
-/// the plane through M0 normal to g, followed by the perspective projection (seed 3.3).
+/// the plane through M0 normal to g, followed by the perspective projection (RR-3682 3.3).
 /// @throws InputError as CombinedIntrinsicsOf; for kOrthoPerspective when Z0 is not > 0.
 Matrix34d CameraFrameProjectionMatrix(ProjectionModel model, const PinholeIntrinsics& intrinsics,
                                       const Eigen::Vector3d& c_centroid);
@@ -132,7 +132,7 @@ Matrix34d CameraFrameProjectionMatrix(ProjectionModel model, const PinholeIntrin
 /// @throws InputError naming the field, unless alpha_u, alpha_v > 0 and every value is finite.
 void ValidateIntrinsics(const PinholeIntrinsics& intrinsics);
 
-/// A camera of one of the seed's models at a pose.
+/// A camera of one of RR-3682's models at a pose.
 struct Camera {
   ProjectionModel model = ProjectionModel::kPerspective;
   PinholeIntrinsics intrinsics;

@@ -1,10 +1,10 @@
 // The vector disparity between two images (Lingrand, RR-3682, section 4): du = u2 - u1,
 // dv = v2 - v1, the retinal motion of a scene point. For para-perspective and orthographic
-// cameras and the points of a plane it is affine in (u1, v1) (seed 4.2, 4.3):
+// cameras and the points of a plane it is affine in (u1, v1) (RR-3682 4.2, 4.3):
 //   du = Cu + a u + b v,   dv = Cv + c u + d v;
-// for perspective cameras it is rational (seed 4.1), affine only in special cases such as a
+// for perspective cameras it is rational (RR-3682 4.1), affine only in special cases such as a
 // retinal motion (translation parallel to the image plane, rotation about the optical axis,
-// seed 4.4) or the configurations of eq. 7.
+// RR-3682 4.4) or the configurations of eq. 7.
 //
 // Frames and units: cameras carry cMw (camera_model.h); planes and points are in the world frame
 // w (metres); (u, v) and the disparities are pixels.
@@ -46,7 +46,7 @@ struct AffineDisparityFit {
 AffineDisparityFit FitAffineDisparity(const std::vector<Eigen::Vector2d>& points1,
                                       const std::vector<Eigen::Vector2d>& points2);
 
-/// The closed-form D of seed 4.2 (para-perspective) or 4.3 (orthographic) for the points of the
+/// The closed-form D of RR-3682 4.2 (para-perspective) or 4.3 (orthographic) for the points of the
 /// plane `w_plane`: with H = PlaneInducedHomography(P1, P2, w_plane) scaled so that its last row
 /// is (0, 0, 1) (the cameras being affine), D = [H row 1 - (1, 0, 0); H row 2 - (0, 1, 0)].
 /// @throws InputError unless both cameras are para-perspective or orthographic, or if the plane

@@ -1,4 +1,4 @@
-// The task-function control law of the seed paper's introduction (section 1.2), as ViSP's vpServo
+// The task-function control law of RR-3507 paper's introduction (section 1.2), as ViSP's vpServo
 // computes it for an eye-in-hand camera (EYEINHAND_CAMERA) with the interaction matrix at the
 // current features (CURRENT) and its pseudo-inverse (PSEUDO_INVERSE):
 //

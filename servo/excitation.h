@@ -1,4 +1,4 @@
-// The seed's trajectory 2 (RR-3507, 3.6.2): two large initial motions about distinct axes before
+// RR-3507's trajectory 2 (RR-3507, 3.6.2): two large initial motions about distinct axes before
 // the servo's small, exponentially decaying ones. Rotations about two axes determine all of eMc
 // (Table 3.1), so an online updater starting from nothing has a full estimate after them, and
 // the servo's later small motions only refine it.

@@ -1,6 +1,6 @@
 // Interaction matrices of the servo's visual features: s_dot = L * c_twist, where c_twist = (v, w)
 // is the camera's velocity twist expressed in the camera frame c (m/s, rad/s) and the target o is
-// fixed. This is the matrix the seed paper (Andreff, Espiau, Horaud, INRIA RR-3507, introduction)
+// fixed. This is the matrix RR-3507 paper (Andreff, Espiau, Horaud, INRIA RR-3507, introduction)
 // builds from the intrinsic parameters, and ViSP's vpBasicFeature::interaction() convention.
 //
 // Two kinds of features:
@@ -23,7 +23,7 @@
 
 namespace eyeloop::servo {
 
-/// The pinhole camera with skewed pixel axes (the seed's model, after Faugeras), in pixels.
+/// The pinhole camera with skewed pixel axes (RR-3507's model, after Faugeras), in pixels.
 ///
 /// A point c_p = (X, Y, Z) of the camera frame c (metres) has normalized coordinates
 /// (x, y) = (X / Z, Y / Z) and pixel

@@ -1,5 +1,5 @@
 // One goal of the task-function servo: from a measurement of the tag (its pose cMo and its
-// corners), the camera twist of the seed's control law (introduction, 1.2),
+// corners), the camera twist of RR-3507's control law (introduction, 1.2),
 // T_c = -lambda L^+ (s - s*), carried to the end-effector through the hand-eye estimate eMc, and
 // whether the goal is reached. No I/O: servo/servo_node.h feeds it from LCM.
 //

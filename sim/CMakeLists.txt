@@ -24,7 +24,7 @@ target_include_directories(eyeloop_sim PUBLIC
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EYELOOP_SIM_APRILTAG REQUIRED apriltag)
 # The simulated robot node's headers use the LCM message types (and lcm-cpp.hpp).
-target_link_libraries(eyeloop_sim PUBLIC eyeloop::calib eyeloop::core eyeloop::io eyeloop::messages eyeloop::vision
+target_link_libraries(eyeloop_sim PUBLIC eyeloop::calib eyeloop::core eyeloop::messages eyeloop::vision
   Eigen3::Eigen
   PRIVATE visp_core visp_robot apriltag apriltag-utils Threads::Threads)
 install(TARGETS eyeloop_sim EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -2,7 +2,7 @@
 // images (autocalib/): an eye-in-hand camera that keeps the scene in view while the arm moves
 // from one station to the next by a rotation of some 10-20 degrees about a changing axis, so
 // that consecutive images overlap (their features match) and the rotations span several axes
-// (seed RR-3507, 3.2: two independent rotation axes determine eMc).
+// (Andreff et al., RR-3507, 3.2: two independent rotation axes determine eMc).
 //
 // Frames (ViSP's aMb): f robot base, e end-effector, c camera, w the scene's frame
 // (sim/scene_camera.h: cameras in front of the scene look along its -z). Truth:
@@ -24,7 +24,7 @@ struct SceneStationOptions {
   /// go round a cone of directions up to this.
   double view_angle_rad = 0.35;
   double roll_angle_rad = 0.5;  ///< largest rotation about the optical axis
-  /// The end-effector only rotates about the flange's centre (t_B = 0, seed 4.2: the scale is
+  /// The end-effector only rotates about the flange's centre (t_B = 0, RR-3507 4.2: the scale is
   /// then unobservable): tilts of up to view_angle_rad from the first station's orientation,
   /// then a roll of up to roll_angle_rad about the optical axis.
   bool pure_rotations = false;

@@ -37,10 +37,17 @@ endfunction()
 
 eyeloop_add_test(calib/kronecker_test LIBRARIES eyeloop::calib)
 eyeloop_add_test(calib/robust_mean_test LIBRARIES eyeloop::calib)
+# The README's Layout table against the CMake link lines.
+add_test(NAME ReadmeLayoutMatchesTheLinkLines
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_layout_test.cmake)
+set_tests_properties(ReadmeLayoutMatchesTheLinkLines PROPERTIES LABELS unit TIMEOUT 60)
+
 eyeloop_add_test(core/pose_test LIBRARIES eyeloop::core)
 eyeloop_add_test(core/stdout_capture_test LIBRARIES eyeloop::core)
 eyeloop_add_test(core/text_test LIBRARIES eyeloop::core)
-eyeloop_add_test(io/station_io_test LIBRARIES eyeloop::io visp_core)
+eyeloop_add_test(io/stations_csv_test LIBRARIES eyeloop::io visp_core)
+eyeloop_add_test(io/visp_pose_yaml_test LIBRARIES eyeloop::io visp_core)
+eyeloop_add_test(io/moveit_samples_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(calib/station_test LIBRARIES eyeloop::calib)
 
 # eyeloop::vision: synthetic images rendered with libapriltag's tag36h11 (tests only;

@@ -104,7 +104,7 @@ TEST_F(CalibrateCommandTest, PureTranslationsReportTheRotationOnlyAndRefuseTheYa
   EXPECT_FALSE(json["eMc"]["quaternion_wxyz"].is_null());
 }
 
-// Translations along one line determine nothing (seed Table 3.1 needs independent ones).
+// Translations along one line determine nothing (RR-3507 Table 3.1 needs independent ones).
 TEST_F(CalibrateCommandTest, TranslationsAlongOneLineExit3) {
   const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
   std::vector<Eigen::Isometry3d> fMe;

@@ -530,7 +530,7 @@ TEST_F(MultiProcessTest, ConvergesWithThirtyPercentOfTheFramesDropped) {
   std::printf("%.0f images dropped, %.0f published (%.1f %%); the servo got %ld\n", dropped,
               published, 100.0 * dropped / (dropped + published),
               servo_report.at("images").get<long>());
-  // The seed's slots: 26 % of the first 600, 22-31 % of the first 100 to 600.
+  // RR-3507's slots: 26 % of the first 600, 22-31 % of the first 100 to 600.
   EXPECT_NEAR(dropped / (dropped + published), 0.3, 0.1);
   EXPECT_LE(servo_report.at("images").get<double>(), published);
 }

@@ -67,8 +67,8 @@ TEST(RecentValuesTest, RobustSigmaOfGaussiansIsTheirSigma) {
 }
 
 // The first station is the keyframe, the second pending, the third confirms the second: the
-// emitted motion is the seed's A = cMo_0 inv(cMo_1), B = inv(fMe_0) fMe_1.
-TEST(KeyframeSelectorTest, MotionsChainKeyframeToKeyframeInTheSeedsConvention) {
+// emitted motion is RR-3507's A = cMo_0 inv(cMo_1), B = inv(fMe_0) fMe_1.
+TEST(KeyframeSelectorTest, MotionsChainKeyframeToKeyframeInAndreffsConvention) {
   const std::vector<Station> stations = Simulated(4, 2).stations;
   KeyframeSelector selector(SimulatorNoise());
   EXPECT_EQ(selector.Observe(stations[0], 0.0).decision, KeyframeDecision::kFirst);

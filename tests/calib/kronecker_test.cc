@@ -68,7 +68,7 @@ TEST_F(KroneckerTest, PureRobotRotationsGiveTheDecoupledSolution) {
   EXPECT_TRUE(PosesNear(estimate.eMc, eMc_, 1e-9, 1e-9));
 }
 
-// Table 3.1, one rotation axis with translations: R_X and t_X = t_perp + alpha n.
+// Table 3.1, one rotation axis with translations: cRe and cte = t_perp + alpha n.
 TEST_F(KroneckerTest, SingleRotationAxisDeterminesTranslationUpToALine) {
   const Eigen::Vector3d axis_f(0, 0, 1);
   std::vector<Eigen::Isometry3d> fMe;
@@ -105,7 +105,7 @@ TEST_F(KroneckerTest, SingleRotationAxisWithCommonScale) {
   EXPECT_NEAR(*estimate.scale, 4.0, 1e-9);
 }
 
-// Table 3.1, translation x translation: R_X only.
+// Table 3.1, translation x translation: cRe only.
 TEST_F(KroneckerTest, PureTranslationsDetermineTheRotationOnly) {
   const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
   std::vector<Eigen::Isometry3d> fMe = {start};
@@ -184,7 +184,7 @@ TEST_F(KroneckerTest, PerMotionScalesRecoveredWithEMc) {
   EXPECT_TRUE(PosesNear(estimate.eMc, eMc_, 1e-9, 1e-9));
 }
 
-// Seed 4.2: with pure robot rotations the scale is unobservable; the rotation is still right.
+// RR-3507 4.2: with pure robot rotations the scale is unobservable; the rotation is still right.
 TEST_F(KroneckerTest, PureRobotRotationsLeaveTheScaleUnobservable) {
   const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
   std::vector<Eigen::Isometry3d> fMe = {start};

@@ -72,7 +72,7 @@ LinearSystem Accumulate(const std::vector<Motion>& motions) {
 
 double Scale(const Eigen::MatrixXd& m) { return std::max(1.0, m.cwiseAbs().maxCoeff()); }
 
-// The sums are the normal matrices of the seed's stacked systems (3.13) and (3.12)/(4.3), built
+// The sums are the normal matrices of RR-3507's stacked systems (3.13) and (3.12)/(4.3), built
 // here row by row, and of (4.4) with the per-motion scales eliminated.
 TEST(LinearSystemTest, SumsAreTheNormalMatricesOfTheStackedSystems) {
   std::mt19937 rng(7);
@@ -106,13 +106,13 @@ TEST(LinearSystemTest, SumsAreTheNormalMatricesOfTheStackedSystems) {
   EXPECT_TRUE(MatricesNear(system.translation_noise_count, n * Matrix13d::Identity(), 0.0));
   EXPECT_EQ(system.motion_weight, n);
   EXPECT_EQ(system.motion_count, n);
-  // The rows act as the seed writes them: (I3 (x) t_B^T) vec(R) = R t_B.
+  // The rows act as RR-3507 writes them: (I3 (x) t_B^T) vec(R) = R t_B.
   const Eigen::Matrix3d R = Rot(0.4, {1, 2, 3});
   const Eigen::Vector3d t_B = motions[0].B.translation();
   EXPECT_TRUE(MatricesNear(translation_rows.block<3, 9>(0, 0) * RowMajorVec(R), R * t_B, 1e-15));
 }
 
-// For exact data the truth (vec R_X, t_X, lambda) lies in the kernel of every sum.
+// For exact data the truth (vec cRe, cte, lambda) lies in the kernel of every sum.
 TEST(LinearSystemTest, TheTruthIsInTheKernels) {
   std::mt19937 rng(8);
   const Eigen::Isometry3d X = test::RandomPose(rng, 2.0, 0.2);
@@ -124,7 +124,7 @@ TEST(LinearSystemTest, TheTruthIsInTheKernels) {
   EXPECT_LT((system.rotation_normal * r).norm(), 1e-12);
   EXPECT_LT((system.translation_gram * x).norm(), 1e-12);
   EXPECT_LT((system.projected_translation_gram * x.head<12>()).norm(), 1e-12);
-  // ... and sum w_A w_B^T = R_X sum w_B w_B^T, since w_A = R_X w_B.
+  // ... and sum w_A w_B^T = cRe sum w_B w_B^T, since w_A = cRe w_B.
   EXPECT_TRUE(MatricesNear(system.cross_axis_moment, X.linear() * system.robot_axis_moment, 1e-12));
 }
 

@@ -443,10 +443,10 @@ TEST(OnlineHandEyeTest, AStationaryServoForgetsNothing) {
                            estimate_before.estimate.eMc.matrix(), 0.0));
 }
 
-// The seed's second trajectory (3.6.2): two large motions about different axes, then 60 small
+// RR-3507's second trajectory (3.6.2): two large motions about different axes, then 60 small
 // ones decaying exponentially. The keyframes drop the motions lost in the noise; the estimate
 // stays full and close to the truth.
-TEST(OnlineHandEyeTest, TheSeedsTwoLargeThenSixtySmallTrajectory) {
+TEST(OnlineHandEyeTest, AndreffsTwoLargeThenSixtySmallTrajectory) {
   const Eigen::Isometry3d eMc = sim::DefaultHandEye(14);
   const Eigen::Isometry3d fMo = Pose(Rot(0.3, {0, 0, 1}), {0.6, 0.1, 0.0});
   const Eigen::Isometry3d start = fMo * Pose(Rot(M_PI, {1, 0, 0}), {0, 0, 0.5}) * eMc.inverse();

@@ -230,7 +230,7 @@ TEST(PipelineScaleTest, CommonScaleIsRecovered) {
   }
 }
 
-// Seed eq. 4.4: one scale per motion is the linear method's; nothing is refined.
+// RR-3507 eq. 4.4: one scale per motion is the linear method's; nothing is refined.
 TEST(PipelineScaleTest, PerMotionScalesGiveTheLinearAnswer) {
   sim::StationSimulationOptions simulation;
   simulation.station_count = 10;

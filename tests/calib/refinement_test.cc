@@ -288,10 +288,10 @@ TEST(RefinementNoiseTest, CommonScaleIsRecovered) {
   }
 }
 
-// The scale multiplies the camera translations; a residual in metric units, t_pred - scale *
+// The scale multiplies the camera translations; a residual in metric units, predicted_cto - scale *
 // t_meas, with the noise covariance held fixed would reward a smaller scale (bias about -0.3%
 // with the simulator's default noise, growing with sigma_t^2 whatever N). The residual in the
-// measured units, t_pred / scale - t_meas, is unbiased: this test holds it to that.
+// measured units, predicted_cto / scale - t_meas, is unbiased: this test holds it to that.
 TEST(RefinementNoiseTest, CommonScaleIsUnbiasedWithManyStations) {
   constexpr int kTrials = 20;
   double relative_error_sum = 0.0;

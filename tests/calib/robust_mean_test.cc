@@ -356,7 +356,7 @@ TEST(RobustMeanTest, MeanRotationHandlesWrapAround) {
 }
 
 // The axis-angle sign ambiguity at pi: (pi - e, n) and (pi - e, -n) = (pi + e, n) are 2e apart
-// and their mean is (pi, n). Keeping the folded angles (the seed's variance choice) would give
+// and their mean is (pi, n). Keeping the folded angles (RR-3507's variance choice) would give
 // pi - e, e away.
 TEST(RobustMeanTest, AxisAngleResolvesTheSignAmbiguityAtPi) {
   const double e = 0.01;

@@ -109,7 +109,7 @@ TEST_F(SubsetEstimatesTest, SubsetsThatDetermineNothingAreDropped) {
   EXPECT_FALSE(mean.message.empty());
 }
 
-// Seed 3.3: the robust mean of subset estimates resists wrong stations that spoil the linear
+// RR-3507 3.3: the robust mean of subset estimates resists wrong stations that spoil the linear
 // method on all of them (here by 0.07 to 0.38 rad and 12 to 30 cm, against a few mrad and mm).
 TEST(SubsetMeanTest, RobustMeanBeatsTheLinearMethodWithOutliers) {
   for (std::uint32_t seed = 1; seed <= 8; ++seed) {

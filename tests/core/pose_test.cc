@@ -2,6 +2,7 @@
 #include "core/pose.h"
 
 #include "test_utilities/eigen_compare.h"
+#include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"
 
 #include <gmock/gmock.h>
@@ -18,17 +19,7 @@ namespace {
 using test::MatricesNear;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-
-// The message of the InputError that `action` throws; a test failure if it throws none.
-std::string InputErrorMessage(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "no InputError was thrown";
-  return "<no InputError>";
-}
+using test::InputErrorMessage;
 
 TEST(PoseHelpersTest, QuaternionWxyzRoundTripsWithCanonicalSign) {
   std::mt19937 rng(11);

@@ -31,7 +31,7 @@ Eigen::Vector2d ProjectInCameraFrame(ProjectionModel model, const PinholeIntrins
   return (CameraFrameProjectionMatrix(model, k, c_centroid) * c_point.homogeneous()).hnormalized();
 }
 
-TEST(CameraModelTest, ModalParametersAreTheSeedTable) {
+TEST(CameraModelTest, ModalParametersAreLingrandsTable) {
   EXPECT_EQ(ModalParametersOf(ProjectionModel::kPerspective).lambda, 1);
   EXPECT_EQ(ModalParametersOf(ProjectionModel::kPerspective).mu, 1);
   EXPECT_EQ(ModalParametersOf(ProjectionModel::kParaPerspective).lambda, 1);
@@ -48,12 +48,12 @@ TEST(CameraModelTest, ModalParametersAreTheSeedTable) {
       [] {
         ModelOfModalParameters({0, 1});
       },
-      "(lambda, mu) = (0, 1) is not in the seed's table"));
+      "(lambda, mu) = (0, 1) is not in RR-3682's table"));
 }
 
-// The seed's second table (3.5), entry by entry, for alpha = (800, 780), gamma = 1.5,
+// RR-3682's second table (3.5), entry by entry, for alpha = (800, 780), gamma = 1.5,
 // (u0, v0) = (320, 240) px and M0 = (0.4, -0.3, 4) m, computed by hand.
-TEST(CameraModelTest, IntrinsicsAreTheSeedTable) {
+TEST(CameraModelTest, IntrinsicsAreLingrandsTable) {
   const Eigen::Vector3d c_centroid(0.4, -0.3, 4.0);
   const CombinedIntrinsics perspective =
       CombinedIntrinsicsOf(ProjectionModel::kPerspective, SkewedIntrinsics(), c_centroid);
@@ -107,10 +107,10 @@ TEST(CameraModelTest, CombinedMatrixIsEquations1_4_5) {
       [&] {
         CombinedProjectionMatrix({2, 0}, k);
       },
-      "not in the seed's table"));
+      "not in RR-3682's table"));
 }
 
-// Eq. 2 both ways. The seed prints u0 = u0_para - beta_u Z0; its forward half gives +.
+// Eq. 2 both ways. RR-3682 prints u0 = u0_para - beta_u Z0; its forward half gives +.
 TEST(CameraModelTest, Equation2RoundTrips) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> lateral(-1.0, 1.0);
@@ -133,7 +133,7 @@ TEST(CameraModelTest, Equation2RoundTrips) {
       [] { PinholeFromParaPerspective(CombinedIntrinsics{}, 0.0); }, "Z0 must be > 0"));
 }
 
-// Seed 3.2.1: parallel projection along CM0 onto the plane Z = Z0, then perspective projection.
+// RR-3682 3.2.1: parallel projection along CM0 onto the plane Z = Z0, then perspective projection.
 TEST(CameraModelTest, ParaPerspectiveIsTheGeometricConstruction) {
   std::mt19937 rng(5);
   const Eigen::Vector3d M0(0.4, -0.3, 4.0);
@@ -147,9 +147,9 @@ TEST(CameraModelTest, ParaPerspectiveIsTheGeometricConstruction) {
   }
 }
 
-// Seed 3.3: orthogonal projection onto the plane through M0 normal to C M0, then perspective;
-// and the seed's closed form of u, and of v once its missing term + Y0 Z0 Z is restored.
-TEST(CameraModelTest, OrthoPerspectiveIsTheGeometricConstructionAndTheSeedFormula) {
+// RR-3682 3.3: orthogonal projection onto the plane through M0 normal to C M0, then perspective;
+// and RR-3682's closed form of u, and of v once its missing term + Y0 Z0 Z is restored.
+TEST(CameraModelTest, OrthoPerspectiveIsTheGeometricConstructionAndLingrandsFormula) {
   std::mt19937 rng(7);
   const PinholeIntrinsics k = SkewedIntrinsics();
   const double X0 = 0.4, Y0 = -0.3, Z0 = 4.0;
@@ -182,7 +182,7 @@ TEST(CameraModelTest, OrthoPerspectiveIsTheGeometricConstructionAndTheSeedFormul
   EXPECT_GT(largest_printed_v_error, 1.0);  // pixels: the printed v lacks the Z term
 }
 
-// Seed 3.4.1: the orthographic projection is the para-perspective one looking straight ahead.
+// RR-3682 3.4.1: the orthographic projection is the para-perspective one looking straight ahead.
 TEST(CameraModelTest, OrthographicIsParaPerspectiveLookingStraightAhead) {
   const Eigen::Vector3d straight_ahead(0.0, 0.0, 3.0);
   EXPECT_TRUE(MatricesNear(CameraFrameProjectionMatrix(ProjectionModel::kOrthographic,
@@ -206,7 +206,7 @@ TEST(CameraModelTest, OrthographicIsParaPerspectiveLookingStraightAhead) {
 // Seeds 3.2.2 and 3.4.2: para-perspective (and ortho-perspective) projection is the first-order
 // expansion of the perspective one about M0, the orthographic one the zeroth order: halving the
 // offset from M0 divides the error by 4, resp. 2. All agree with perspective at M0 itself.
-TEST(CameraModelTest, ApproximationsHaveTheSeedOrders) {
+TEST(CameraModelTest, ApproximationsHaveLingrandsOrders) {
   const PinholeIntrinsics k = SkewedIntrinsics();
   const Eigen::Vector3d M0(0.4, -0.3, 4.0);
   const Eigen::Vector3d direction = Eigen::Vector3d(0.3, 0.5, 0.8).normalized();

@@ -15,7 +15,7 @@ namespace {
 using eyeloop::test::MatricesNear;
 using test::SceneCentroid;
 
-// Camera 1 is the world frame, as in the seed; both cameras linearise about the scene centroid.
+// Camera 1 is the world frame, as in RR-3682; both cameras linearise about the scene centroid.
 Camera FirstCamera(ProjectionModel model,
                    const PinholeIntrinsics& intrinsics = test::SkewedIntrinsics()) {
   return CameraLookingAt(model, intrinsics, Eigen::Isometry3d::Identity(), SceneCentroid());
@@ -85,11 +85,11 @@ TEST(DisparityTest, IsAffineOnAPlaneForAffineCameras) {
   }
 }
 
-// Seed 4.3's coefficients for gamma = 0, with the plane Z = NX X + NY Y + ZN of camera 1's
+// RR-3682 4.3's coefficients for gamma = 0, with the plane Z = NX X + NY Y + ZN of camera 1's
 // frame, [R | t] = c2Mc1, hatted alpha of camera 1 and primed ones of camera 2 (c read as
 // alpha'_v / alpha_u, printed "alpha_v / alpha_p"). With gamma != 0 the printed b, Cu, Cv lose
 // a factor 1 / alpha_v in their gamma terms; gamma = 0 avoids them.
-TEST(DisparityTest, OrthographicMatchesTheSeedFormulas) {
+TEST(DisparityTest, OrthographicMatchesLingrandsFormulas) {
   std::mt19937 rng(107);
   const PinholeIntrinsics intrinsics = test::ZeroSkewIntrinsics();
   const double NX = 0.3, NY = -0.2, ZN = 4.1;
@@ -120,7 +120,7 @@ TEST(DisparityTest, OrthographicMatchesTheSeedFormulas) {
   }
 }
 
-// Seed 4.1, 4.4: under perspective the disparity is rational, not affine, even for points at one
+// RR-3682 4.1, 4.4: under perspective the disparity is rational, not affine, even for points at one
 // depth; it is affine for a retinal motion (t2 = 0, rotation axis along the optical axis).
 TEST(DisparityTest, IsNotAffineForPerspectiveExceptRetinalMotion) {
   std::mt19937 rng(109);
@@ -147,7 +147,7 @@ TEST(DisparityTest, IsNotAffineForPerspectiveExceptRetinalMotion) {
   }
 }
 
-// Seed eq. 7: for the plane Z = NX X + NY Y + ZN the perspective disparity is affine when the
+// RR-3682 eq. 7: for the plane Z = NX X + NY Y + ZN the perspective disparity is affine when the
 // coefficients e and g of 4.4 vanish, i.e. (Cayley rotation, in which e and g are written)
 // t2 NX = ZN r31 and t2 NY = ZN r32. Eq. 7's first line is the first; the second, solved for r2,
 // reads r2 = 2 (NX r0 + NY r1) / (NY r0 - NX r1), not the printed 2 (NY / NX)(r0 - NX r1) /

@@ -21,7 +21,7 @@ constexpr ProjectionModel kModels[] = {
     ProjectionModel::kPerspective, ProjectionModel::kParaPerspective,
     ProjectionModel::kOrthoPerspective, ProjectionModel::kOrthographic};
 
-// Camera 1 is the world frame (the seed's convention); camera 2 is at c2Mc1. Both linearise
+// Camera 1 is the world frame (RR-3682's convention); camera 2 is at c2Mc1. Both linearise
 // about the same scene centroid.
 struct CameraPair {
   Camera camera1;
@@ -83,7 +83,7 @@ TEST(FundamentalMatrixTest, EpipolarConstraintHoldsForEveryModel) {
   }
 }
 
-// Seed 5.2: det F = 0 "by a simple computation", for every model; F has rank exactly 2.
+// RR-3682 5.2: det F = 0 "by a simple computation", for every model; F has rank exactly 2.
 TEST(FundamentalMatrixTest, DeterminantIsZeroForEveryModel) {
   std::mt19937 rng(17);
   for (ProjectionModel model : kModels) {
@@ -124,7 +124,7 @@ TEST(FundamentalMatrixTest, IsTheExpansionOfEquation15) {
   }
 }
 
-// Seed 5.2: for affine cameras a_3 = a_6 = (0, 0, 0, 1), so every minor holding rows 3 and 6
+// RR-3682 5.2: for affine cameras a_3 = a_6 = (0, 0, 0, 1), so every minor holding rows 3 and 6
 // vanishes and F = [0 0 d1256; 0 0 -d1246; d2345 -d1345 d1245]. Not so for perspective cameras
 // in a general motion.
 TEST(FundamentalMatrixTest, AffineCamerasHaveAZeroUpperLeftBlock) {
@@ -146,7 +146,7 @@ TEST(FundamentalMatrixTest, AffineCamerasHaveAZeroUpperLeftBlock) {
   }
 }
 
-// Seed 5.2 citing [VL95]: under perspective, a retinal motion (translation parallel to the image
+// RR-3682 5.2 citing [VL95]: under perspective, a retinal motion (translation parallel to the image
 // plane, rotation about the optical axis) gives the same structure. Tilting the axis by 0.05 rad
 // or adding a translation along the optical axis breaks it.
 TEST(FundamentalMatrixTest, RetinalMotionGivesTheAffineStructureUnderPerspective) {
@@ -175,8 +175,8 @@ TEST(FundamentalMatrixTest, RetinalMotionGivesTheAffineStructureUnderPerspective
   }
 }
 
-// Seed 5.1: for perspective cameras F = [A2 t]x A2 R A1^-1 (up to scale), with [R | t] = c2Mc1;
-// it vanishes for a pure rotation (seed 6.1).
+// RR-3682 5.1: for perspective cameras F = [A2 t]x A2 R A1^-1 (up to scale), with [R | t] = c2Mc1;
+// it vanishes for a pure rotation (RR-3682 6.1).
 TEST(FundamentalMatrixTest, PerspectiveIsTheClosedFormOfSection5_1) {
   std::mt19937 rng(31);
   const Eigen::Matrix3d A = test::PinholeMatrix(test::SkewedIntrinsics());
@@ -198,10 +198,10 @@ TEST(FundamentalMatrixTest, PerspectiveIsTheClosedFormOfSection5_1) {
   }
 }
 
-// Seed 5.2, orthographic with gamma = 0: the four non-zero off-corner entries as printed, in the
+// RR-3682 5.2, orthographic with gamma = 0: the four non-zero off-corner entries as printed, in the
 // Cayley rotation (4 + |r|^2) R = (4 - |r|^2) I + 2 r r^T + 4 [r]x, times 1 / (4 + |r|^2). The
 // printed common factor (1 + t2) of F13 and F23 is not there: F does not depend on t2.
-TEST(FundamentalMatrixTest, OrthographicMatchesTheSeedClosedForm) {
+TEST(FundamentalMatrixTest, OrthographicMatchesLingrandsClosedForm) {
   std::mt19937 rng(37);
   std::uniform_real_distribution<double> component(-0.8, 0.8);
   const PinholeIntrinsics intrinsics = test::ZeroSkewIntrinsics();

@@ -17,12 +17,12 @@ namespace {
 using test::SceneCentroid;
 using test::SkewedIntrinsics;
 
-// Camera 1 is the world frame, as in the seed; it linearises about the scene centroid.
+// Camera 1 is the world frame, as in RR-3682; it linearises about the scene centroid.
 Camera FirstCamera(ProjectionModel model) {
   return CameraLookingAt(model, SkewedIntrinsics(), Eigen::Isometry3d::Identity(), SceneCentroid());
 }
 
-// The seed's assumption in 6.2.2 and 6.3.1: one set of (hatted) intrinsics for both images, i.e.
+// RR-3682's assumption in 6.2.2 and 6.3.1: one set of (hatted) intrinsics for both images, i.e.
 // the same centroid coordinates in both camera frames.
 Camera SecondCameraWithTheSameIntrinsics(const Camera& camera1, const Eigen::Isometry3d& c2Mc1) {
   Camera camera2 = camera1;
@@ -57,7 +57,7 @@ double LargestTransferError(const Eigen::Matrix3d& H, const Camera& camera1, con
   return *std::max_element(errors.begin(), errors.end());
 }
 
-// (M)_-3 of seed 6.2: the 3x4 matrix without its third column.
+// (M)_-3 of RR-3682 6.2: the 3x4 matrix without its third column.
 Eigen::Matrix3d WithoutThirdColumn(const Matrix34d& M) {
   Eigen::Matrix3d reduced;
   reduced << M.col(0), M.col(1), M.col(3);
@@ -76,7 +76,7 @@ Eigen::Matrix3d SeedHomographyOfTheMotion(const Camera& camera1, const Camera& c
 }
 
 // H_para of 6.2.1 (and H_ortho of 6.3.2) for the plane Z = n . (X, Y, 1) of camera 1's frame:
-// m2 = [(A2 [R|t])_-3 + (A2 [R|t])_3 n] B^-1 m1 with B = (A1)_-3 + (A1)_3 n. (The seed prints
+// m2 = [(A2 [R|t])_-3 + (A2 [R|t])_3 n] B^-1 m1 with B = (A1)_-3 + (A1)_3 n. (RR-3682 prints
 // (A2 [R|t])_-3 ((A1)_-3)^-1 + n B^-1, whose terms do not have matching sizes.)
 Eigen::Matrix3d SeedHomographyOfThePlane(const Camera& camera1, const Camera& camera2,
                                          const Eigen::RowVector3d& n) {
@@ -87,7 +87,7 @@ Eigen::Matrix3d SeedHomographyOfThePlane(const Camera& camera1, const Camera& ca
   return (WithoutThirdColumn(A2Rt) + A2Rt.col(2) * n) * B.inverse();
 }
 
-// Seed 6.1, motion condition: a perspective pair without translation. 5 cm of translation
+// RR-3682 6.1, motion condition: a perspective pair without translation. 5 cm of translation
 // leaves a parallax of the order of f t dZ / Z^2 = 0.5 px over the scene's depth.
 TEST(HomographyConditionsTest, PerspectiveWithoutTranslation) {
   std::mt19937 rng(67);
@@ -120,7 +120,7 @@ TEST(HomographyConditionsTest, PerspectiveWithoutTranslation) {
   }
 }
 
-// Seed 6.1, geometric condition: any plane (through neither centre), any motion; the plane's
+// RR-3682 6.1, geometric condition: any plane (through neither centre), any motion; the plane's
 // homography is A2 (R + t n^T / d) A1^-1 with n^T M1 = d in camera 1's frame.
 TEST(HomographyConditionsTest, PerspectivePlane) {
   std::mt19937 rng(71);
@@ -162,7 +162,7 @@ TEST(HomographyConditionsTest, PerspectivePlane) {
   }
 }
 
-// Seed 6.2.2 with one set of intrinsics (one viewing direction g in both camera frames): the
+// RR-3682 6.2.2 with one set of intrinsics (one viewing direction g in both camera frames): the
 // rotation axis along g, any angle, any translation. The skew gamma != 0 does not move the axis:
 // the direction of projection is the ray to the centroid whatever gamma. Tilting the axis by
 // 0.05 rad breaks the homography.
@@ -225,7 +225,7 @@ TEST(HomographyConditionsTest, ParaPerspectiveCentresOnOneRayToTheCentroid) {
   }
 }
 
-// Seed 6.2.1: a plane Z = a (X - X0) + b (Y - Y0) + Z0 through the centroid, any motion, unless
+// RR-3682 6.2.1: a plane Z = a (X - X0) + b (Y - Y0) + Z0 through the centroid, any motion, unless
 // the plane contains the optical centre (Z0 = a X0 + b Y0, the table's footnote).
 TEST(HomographyConditionsTest, ParaPerspectivePlane) {
   std::mt19937 rng(83);
@@ -268,7 +268,7 @@ TEST(HomographyConditionsTest, ParaPerspectivePlane) {
   EXPECT_LE(through_centre.plane_clearance, 1e-12);
 }
 
-// Seed 6.3.1: orthographic cameras, rotation axis along the optical axis, any translation
+// RR-3682 6.3.1: orthographic cameras, rotation axis along the optical axis, any translation
 // (also along the axis, which only rescales the image).
 TEST(HomographyConditionsTest, OrthographicRotationAboutTheOpticalAxis) {
   std::mt19937 rng(89);
@@ -299,7 +299,7 @@ TEST(HomographyConditionsTest, OrthographicRotationAboutTheOpticalAxis) {
   }
 }
 
-// Seed 6.3.2: a plane Z = a X + b Y + Z0, any motion; a plane parallel to the optical axis
+// RR-3682 6.3.2: a plane Z = a X + b Y + Z0, any motion; a plane parallel to the optical axis
 // images to a line.
 TEST(HomographyConditionsTest, OrthographicPlane) {
   std::mt19937 rng(97);
@@ -328,7 +328,7 @@ TEST(HomographyConditionsTest, OrthographicPlane) {
   EXPECT_FALSE(parallel_to_axis.HomographyExists());
 }
 
-// Not in the seed's table: the ortho-perspective camera's centre is at infinity along its ray to
+// Not in RR-3682's table: the ortho-perspective camera's centre is at infinity along its ray to
 // the centroid too, so the para-perspective rule applies.
 TEST(HomographyConditionsTest, OrthoPerspectiveRotationAboutTheViewingDirection) {
   std::mt19937 rng(101);

@@ -17,7 +17,7 @@ namespace eyeloop::projection::test {
 /// A camera of 800 x 780 px focal lengths with a small skew.
 inline PinholeIntrinsics SkewedIntrinsics() { return {800.0, 780.0, 1.5, 320.0, 240.0}; }
 
-/// The same without skew (the seed's closed forms assume gamma = 0).
+/// The same without skew (RR-3682's closed forms assume gamma = 0).
 inline PinholeIntrinsics ZeroSkewIntrinsics() { return {800.0, 780.0, 0.0, 320.0, 240.0}; }
 
 /// The scene centroid in the world frame, which is camera 1's frame in most tests (metres).
@@ -40,7 +40,7 @@ inline Eigen::Vector3d RandomDirection(std::mt19937& rng) {
   return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
 }
 
-/// The Cayley (Rodrigues-Gibbs) rotation of vector r, in which the seed's closed forms of
+/// The Cayley (Rodrigues-Gibbs) rotation of vector r, in which RR-3682's closed forms of
 /// sections 4.4 and 5.2 are written: (4 + |r|^2) R = (4 - |r|^2) I + 2 r r^T + 4 [r]x.
 inline Eigen::Matrix3d CayleyRotation(const Eigen::Vector3d& r) {
   Eigen::Matrix3d skew;

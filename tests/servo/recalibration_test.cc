@@ -1,5 +1,5 @@
 // Online recalibration in the closed loop: the servo node and the simulated robot on memq://, in
-// lockstep simulated time, the servo starting 10 deg and 5 cm off the true eMc. After the seed's
+// lockstep simulated time, the servo starting 10 deg and 5 cm off the true eMc. After RR-3507's
 // trajectory (two large motions, then the servo's small decaying ones, RR-3507 3.6.2) the
 // updater's estimate is compared with the batch maximum-likelihood estimate on the same keyframe
 // stations, and the servo's decay on the next goal with the ideal exponential, with and without
@@ -169,7 +169,7 @@ Outcome RunMission(const Scenario& scenario) {
 TEST(RecalibrationLoopTest, FromTenDegreesAndFiveCentimetresOffTheServoEndsCalibrated) {
   const Outcome with = RunMission(Scenario{});
   ASSERT_TRUE(with.complete);
-  EXPECT_GT(with.excitation_images, 0) << "the seed's two initial motions were not made";
+  EXPECT_GT(with.excitation_images, 0) << "RR-3507's two initial motions were not made";
   ASSERT_TRUE(with.refined) << "the window's maximum-likelihood estimate was never usable";
   // Within twice the batch maximum-likelihood error on the same stations (an absolute floor of
   // 0.02 deg and 0.2 mm keeps a lucky batch estimate from failing a good online one).
@@ -210,7 +210,7 @@ TEST(RecalibrationLoopTest, FromTenDegreesAndFiveCentimetresOffTheServoEndsCalib
 }
 
 // A camera knocked by 5 deg mid-mission, after the servo has calibrated itself: the updater
-// detects the change, the servo makes the seed's two motions again, and its eMc follows the new
+// detects the change, the servo makes RR-3507's two motions again, and its eMc follows the new
 // mount in bounded steps.
 TEST(RecalibrationLoopTest, AKnockedCameraIsFollowedInBoundedSteps) {
   Scenario scenario;

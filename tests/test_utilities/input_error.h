@@ -25,4 +25,16 @@ inline ::testing::AssertionResult ThrowsInputErrorMentioning(const std::function
   return ::testing::AssertionFailure() << "no InputError thrown";
 }
 
+/// The message of the InputError that `call` throws; a test failure (and "<no InputError>") if
+/// it throws none.
+inline std::string InputErrorMessage(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  ADD_FAILURE() << "no InputError was thrown";
+  return "<no InputError>";
+}
+
 }  // namespace eyeloop::test
