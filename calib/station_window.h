@@ -4,12 +4,12 @@
 // Why: the linear method (3.13, 3.14) chains motions and weights every equation alike; a servo's
 // stations all see one fixed target, and the maximum-likelihood fit over (eMc, fMo) uses that, and
 // weights each pose by its own estimated noise. On the same stations it is several times more
-// accurate than the linear answer (docs/accuracy.md), so the updater offers it when it can.
+// accurate than the linear answer (docs/benchmarks/accuracy.md), so the updater offers it when it can.
 //
 // Bounded: at most `capacity` stations, so the cost of a refinement does not grow with the
 // mission. When the window is full the least informative station goes: of the two stations
 // whose robot poses fMe are closest (rotation angle + translation / pose_length_m), the older
-// one. The few large motions that determine eMc (the seed's two initial motions, 3.6.2) are thus
+// one. The few large motions that determine eMc (RR-3507's two initial motions, 3.6.2) are thus
 // kept while the many near-identical stations of a converged servo replace one another.
 //
 // A changed eMc (a camera knocked on its mount) makes new stations disagree with the refined
@@ -87,7 +87,7 @@ struct StationWindowState {
 
 class StationWindow {
  public:
-  /// `estimate_scale`: the camera translations are known up to one common scale (seed 4.3).
+  /// `estimate_scale`: the camera translations are known up to one common scale (RR-3507 4.3).
   /// @throws InputError for options out of range (negative capacity, min_stations < 3,
   /// non-positive pose_length_m or change_chi2, change_confirmations < 1, a capacity below
   /// change_confirmations).
