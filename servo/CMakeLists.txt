@@ -1,4 +1,5 @@
-# eyeloop::servo: the task-function servo (interaction matrices, control law) and its LCM node.
+# eyeloop::servo: the task-function servo (interaction matrices, control law), its transport-free
+# loop (servo_loop.h) and the loop's LCM node.
 add_library(eyeloop_servo
   control_law.cc
   decay_fit.cc
@@ -6,6 +7,7 @@ add_library(eyeloop_servo
   handeye_step.cc
   interaction_matrix.cc
   mission.cc
+  servo_loop.cc
   servo_node.cc
   tag_tracker.cc
   twist_transform.cc

@@ -1,0 +1,273 @@
+#include "servo/servo_loop.h"
+
+#include "core/input_error.h"
+#include "io/online_handeye_state.h"
+#include "servo/handeye_step.h"
+
+#include <cmath>
+#include <filesystem>
+
+namespace eyeloop::servo {
+namespace {
+
+double Seconds(std::int64_t utime_difference) {
+  return static_cast<double>(utime_difference) * 1e-6;
+}
+
+ServoLoopOptions Validated(ServoLoopOptions options) {
+  if (options.mission.empty()) throw InputError("servo: the mission has no goal");
+  if (!(options.robot_timeout_s > 0.0) || !(options.late_frame_s > 0.0)) {
+    throw InputError("servo: the robot timeout and the late-frame age must be positive");
+  }
+  if (!(options.tag.tag_size_m > 0.0)) throw InputError("servo: the tag size must be positive");
+  return options;
+}
+
+}  // namespace
+
+vision::AprilTagOptions ServoLoopOptions::DefaultTagOptions() {
+  vision::AprilTagOptions tag;
+  tag.tag_size_m = 0.08;
+  tag.tag_id = 0;
+  return tag;
+}
+
+ServoLoop::ServoLoop(ServoLoopOptions options)
+    : options_(Validated(std::move(options))),
+      servo_(options_.servo, options_.intrinsics, options_.eMc),
+      tracker_(options_.tracker),
+      estimator_(options_.tag) {
+  servo_.SetGoal(options_.mission.front().cdMo);
+  if (!options_.recalibration.enabled) return;
+  const RecalibrationOptions& recalibration = options_.recalibration;
+  if (!(recalibration.max_rotation_step_rad > 0.0) ||
+      !(recalibration.max_translation_step_m > 0.0)) {
+    throw InputError("servo: the hand-eye step bounds must be positive");
+  }
+  if (!(std::abs(recalibration.time_offset_s) <= 1.0)) {
+    throw InputError("servo: the camera-to-robot time offset must be within 1 s");
+  }
+  if (!recalibration.state_path.empty() && std::filesystem::exists(recalibration.state_path)) {
+    updater_ = io::LoadOnlineHandEye(recalibration.state_path, recalibration.updater);
+    const calib::OnlineEstimate online = updater_->Solve();
+    if (online.usable()) {
+      target_eMc_ = online.eMc();
+      servo_.SetHandEye(online.eMc());
+    }
+  } else {
+    updater_.emplace(recalibration.updater);
+  }
+  if (recalibration.excitation.angle_rad != 0.0 && !updater_->Solve().usable()) {
+    sequence_.phase = Phase::kExcitationPending;
+  }
+}
+
+void ServoLoop::AddRobotState(std::int64_t utime, const Eigen::Isometry3d& fMe) {
+  fMe_ = fMe;
+  robot_utime_ = utime;
+  robot_poses_.Add(utime, fMe_);
+  ++counters_.robot_states;
+}
+
+const Goal& ServoLoop::CurrentGoal() const {
+  return sequence_.phase == Phase::kExcitation
+             ? sequence_.excitation_goals[sequence_.excitation_index]
+             : options_.mission[sequence_.goal_index];
+}
+
+void ServoLoop::RestartGoal() {
+  servo_.SetGoal(CurrentGoal().cdMo);
+  tracker_.Reset();
+}
+
+void ServoLoop::NextGoal(std::int64_t utime) {
+  sequence_.excitation_start_utime = utime;
+  if (sequence_.phase == Phase::kExcitation) {
+    if (sequence_.excitation_index + 1 < static_cast<int>(sequence_.excitation_goals.size())) {
+      ++sequence_.excitation_index;
+    } else {
+      sequence_.phase = Phase::kMission;
+    }
+  } else if (sequence_.goal_index + 1 < static_cast<int>(options_.mission.size())) {
+    ++sequence_.goal_index;
+  } else {
+    sequence_.phase = Phase::kComplete;
+    return;
+  }
+  servo_.SetGoal(CurrentGoal().cdMo);
+}
+
+ServoStatusReport ServoLoop::Status(const ServoIteration& iteration) const {
+  return ServoStatusReport{iteration.state, iteration.step.error_norm, iteration.step.task_rank,
+                           CurrentGoal().name};
+}
+
+std::optional<std::string> ServoLoop::TimingGate(std::int64_t utime) {
+  // A camera that jumped back by more than the robot timeout restarted; a smaller step back, or
+  // an image much older than the robot's state, is a late frame.
+  if (last_image_utime_) {
+    const double step = Seconds(utime - *last_image_utime_);
+    if (step < -options_.robot_timeout_s) {
+      restart_goal_ = true;
+    } else if (step <= 0.0) {
+      return std::string("late frame (not newer than the previous image)");
+    } else if (step > options_.robot_timeout_s) {
+      restart_goal_ = true;
+    }
+  }
+  if (robot_utime_ && Seconds(*robot_utime_ - utime) > options_.late_frame_s &&
+      Seconds(*robot_utime_ - utime) <= options_.robot_timeout_s) {
+    return "late frame (older than the robot state by more than " +
+           std::to_string(options_.late_frame_s) + " s)";
+  }
+  return std::nullopt;
+}
+
+ServoLoopOutput ServoLoop::HandleImage(const ImageInput& input) {
+  ++counters_.images;
+  ServoLoopOutput output;
+  ServoIteration& iteration = output.iteration;
+  iteration.image_utime = input.utime;
+  iteration.image_seq = input.seq;
+  iteration.goal_index = sequence_.goal_index;
+  iteration.robot_utime = robot_utime_.value_or(0);
+  if (robot_utime_) iteration.fMe = fMe_;
+  const auto finish = [&]() {
+    iteration.eMc_used = servo_.eMc();
+    iteration.commanded = output.e_twist.has_value();
+    if (output.e_twist) ++counters_.commands;
+    return std::move(output);
+  };
+
+  if (std::optional<std::string> late = TimingGate(input.utime)) {
+    ++counters_.late;
+    iteration.reason = std::move(*late);
+    return finish();
+  }
+  last_image_utime_ = input.utime;
+
+  if (!robot_utime_ || std::abs(Seconds(input.utime - *robot_utime_)) > options_.robot_timeout_s) {
+    ++counters_.waiting;
+    restart_goal_ = true;
+    iteration.state = ServoState::kWaiting;
+    iteration.reason = "waiting for the robot state";
+    output.status = Status(iteration);
+    return finish();
+  }
+
+  vision::TargetObservation observation;
+  try {
+    image_ = input.decode();
+    iteration.image = &image_;
+    observation = estimator_.Estimate(image_, options_.intrinsics);
+    iteration.corners_px = observation.image_points_px;
+    iteration.model_points_o = observation.model_points_o;
+  } catch (const InputError& error) {
+    ++counters_.malformed;
+    iteration.reason = std::string("image refused: ") + error.what();
+    return finish();
+  }
+
+  if (!observation.detected) {
+    ++counters_.not_detected;
+    restart_goal_ = true;
+    iteration.state = MissionComplete() ? ServoState::kConverged : ServoState::kTargetLost;
+    iteration.reason = observation.reason;
+    output.e_twist = Vector6d::Zero();
+  } else {
+    output.e_twist = ServoDetected(observation, input.utime, &output);
+  }
+  output.status = Status(iteration);
+  return finish();
+}
+
+Vector6d ServoLoop::ServoDetected(const vision::TargetObservation& observation,
+                                  std::int64_t utime, ServoLoopOutput* output) {
+  ServoIteration& iteration = output->iteration;
+  ++counters_.detected;
+  iteration.detected = true;
+  if (restart_goal_) {
+    RestartGoal();
+    restart_goal_ = false;
+  }
+  iteration.tag = tracker_.Choose(observation, utime);
+  if (sequence_.phase == Phase::kExcitationPending) {
+    sequence_.phase = Phase::kExcitation;
+    sequence_.excitation_goals =
+        ExcitationGoals(iteration.tag.cMo, options_.recalibration.excitation.angle_rad);
+    sequence_.excitation_index = 0;
+    sequence_.excitation_start_utime = utime;
+    servo_.SetGoal(CurrentGoal().cdMo);
+  }
+  iteration.excitation = sequence_.phase == Phase::kExcitation ? sequence_.excitation_index : -1;
+  if (updater_) {
+    Recalibrate(iteration.tag.cMo, utime, output);
+    StepHandEye();
+  }
+  if (MissionComplete()) {
+    iteration.state = ServoState::kConverged;
+    return Vector6d::Zero();
+  }
+  TagMeasurement measurement{iteration.tag.cMo, observation.image_points_px,
+                             observation.model_points_o};
+  iteration.step = servo_.Update(measurement, Seconds(utime));
+  iteration.state = ServoState::kServoing;
+  const ExcitationOptions& excitation = options_.recalibration.excitation;
+  const bool reached =
+      sequence_.phase == Phase::kExcitation
+          ? (iteration.step.translation_error_m <= excitation.reached_translation_m &&
+             iteration.step.rotation_error_rad <= excitation.reached_rotation_rad) ||
+                Seconds(utime - sequence_.excitation_start_utime) > excitation.max_time_s
+          : iteration.step.converged;
+  if (!reached) return iteration.step.end_effector_twist;
+  NextGoal(utime);
+  if (!MissionComplete()) return iteration.step.end_effector_twist;
+  iteration.state = ServoState::kConverged;
+  return Vector6d::Zero();
+}
+
+void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
+                            ServoLoopOutput* output) {
+  const std::optional<Eigen::Isometry3d> fMe = robot_poses_.At(
+      utime + static_cast<std::int64_t>(std::llround(1e6 * options_.recalibration.time_offset_s)));
+  if (!fMe) return;  // no robot state around the image's time
+  const std::int64_t changes = updater_->window().changes();
+  const calib::StationResult result =
+      updater_->AddStation(calib::Station{*fMe, cMo}, Seconds(utime));
+  if (updater_->window().changes() != changes) {
+    // A knocked camera: the updater restarted from the stations after the knock. The servo
+    // keeps its eMc until a new estimate is usable; the seed's two large motions make one soon
+    // (from where it is, then it resumes its goal; not in the middle of an excitation).
+    target_eMc_.reset();
+    if (sequence_.phase == Phase::kMission && options_.recalibration.excitation.angle_rad != 0.0) {
+      sequence_.phase = Phase::kExcitationPending;
+    }
+    // A restart must not bring the old mount's estimate back.
+    if (!options_.recalibration.state_path.empty()) {
+      io::SaveOnlineHandEye(options_.recalibration.state_path, *updater_);
+    }
+  }
+  if (result.keyframe.decision != calib::KeyframeDecision::kAccepted) return;
+  ServoIteration& iteration = output->iteration;
+  ++counters_.motions_accepted;
+  iteration.motion_accepted = true;
+  iteration.online = updater_->Solve();
+  if (!options_.recalibration.state_path.empty()) {
+    io::SaveOnlineHandEye(options_.recalibration.state_path, *updater_);
+  }
+  const calib::OnlineEstimate& online = *iteration.online;
+  if (!online.usable()) return;
+  target_eMc_ = online.eMc();
+  ++counters_.handeye_updates;
+  iteration.handeye_updated = true;
+  output->handeye = HandEyeReport{utime, online, updater_->motion_count()};
+}
+
+void ServoLoop::StepHandEye() {
+  if (!target_eMc_) return;
+  servo_.SetHandEye(BoundedHandEyeStep(servo_.eMc(), *target_eMc_,
+                                       options_.recalibration.max_rotation_step_rad,
+                                       options_.recalibration.max_translation_step_m));
+}
+
+}  // namespace eyeloop::servo
