@@ -193,7 +193,7 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
 
   const auto close_goal = [&](std::int64_t utime) {
     GoalOutcome& outcome = result.goals[current_goal];
-    MeasureGoal(robot.robot().TruecMo(), mission[current_goal].cdMo,
+    MeasureGoal(robot.robot().TrueTagInCamera(), mission[current_goal].cdMo,
                 1e-6 * static_cast<double>(utime - goal_start_utime), &outcome);
     if (!options.servo.servo.law.gain.adaptive) {
       const servo::DecayFit fit = servo::FitExponentialDecay(goal_times, goal_errors, lambda);
@@ -210,7 +210,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   };
 
   // The truth is asked for each time: the simulated camera may be knocked during the mission.
-  result.initial_handeye_error = HandEyeErrorAgainst(options.servo.eMc, robot.robot().TrueeMc());
+  result.initial_handeye_error =
+      HandEyeErrorAgainst(options.servo.eMc, robot.robot().TrueHandEye());
   // Every keyframe the updater confirmed, for the batch estimate on the same stations.
   std::vector<calib::Station> keyframes;
   std::int64_t last_keyframe = -1, changes = 0;
@@ -220,7 +221,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     processing_ms.push_back(1e3 * iteration.processing_s);
     if (robot.robot().camera_bumps_applied() != bumps) {
       bumps = robot.robot().camera_bumps_applied();
-      const HandEyeError knock = HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueeMc());
+      const HandEyeError knock =
+          HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueHandEye());
       out << "      the simulated camera was knocked: the servo's eMc is now " << std::fixed
           << std::setprecision(2) << knock.rotation_deg << " deg, " << std::setprecision(1)
           << 1e3 * knock.translation_m << " mm off its new mount\n";
@@ -252,8 +254,9 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     }
     if (iteration.handeye_updated) {
       const HandEyeError online =
-          HandEyeErrorAgainst(iteration.online->eMc(), robot.robot().TrueeMc());
-      const HandEyeError used = HandEyeErrorAgainst(iteration.eMc_used, robot.robot().TrueeMc());
+          HandEyeErrorAgainst(iteration.online->eMc(), robot.robot().TrueHandEye());
+      const HandEyeError used =
+          HandEyeErrorAgainst(iteration.eMc_used, robot.robot().TrueHandEye());
       out << "      eMc update " << node.counters().handeye_updates << " (motion "
           << node.counters().motions_accepted
           << "): " << (iteration.online->refined_usable ? "window ML" : "linear") << " estimate "
@@ -264,8 +267,9 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     }
     const servo::Goal& goal = mission[current_goal];
     if (log) {
-      log->Add(iteration, SimulatorTruth{robot.robot().TruecMo(), robot.robot().TruefMe(),
-                                         goal.cdMo, robot.robot().TrueeMc()});
+      log->Add(iteration,
+               SimulatorTruth{robot.robot().TrueTagInCamera(), robot.robot().TrueEndEffectorPose(),
+                              goal.cdMo, robot.robot().TrueHandEye()});
     }
     if (goal_start_utime < 0) goal_start_utime = iteration.image_utime;
     if (iteration.detected && iteration.state == servo::ServoState::kServoing &&
@@ -307,7 +311,7 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   result.processing_p99_ms = Percentile(processing_ms, 0.99);
   result.wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  result.final_handeye_error = HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueeMc());
+  result.final_handeye_error = HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueHandEye());
   result.motions_accepted = node.counters().motions_accepted;
   result.handeye_updates = node.counters().handeye_updates;
   result.camera_bumps = robot.robot().camera_bumps_applied();
@@ -318,10 +322,10 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
         << " (eyeloop calibrate --lcm-log " << options.record_path << " --sim-camera)\n";
   }
   if (const calib::OnlineHandEye* updater = node.updater()) {
-    AddUpdaterEstimates(*updater, keyframes, robot.robot().TrueeMc(), &result);
+    AddUpdaterEstimates(*updater, keyframes, robot.robot().TrueHandEye(), &result);
   }
 
-  result.json = MissionDemoJson(result, options, node.servo().eMc(), robot.robot().TrueeMc());
+  result.json = MissionDemoJson(result, options, node.servo().eMc(), robot.robot().TrueHandEye());
   if (log && !options.plot_path.empty()) {
     log.reset();  // flush
     const std::string problem = PlotServoLog(options.log_path, options.plot_path);

@@ -36,10 +36,10 @@ const SimRobotOptions& Validated(const SimRobotOptions& options) {
   return options;
 }
 
-Eigen::Isometry3d ResolvedfMo(const SimRobotOptions& options) {
+Eigen::Isometry3d TagInBase(const SimRobotOptions& options) {
   if (options.fMo) return *options.fMo;
   const ViperArm arm(options.initial_joints, options.joint_velocity_limit_rad_s);
-  return arm.fMe() * options.eMc * NominalcMo();
+  return arm.fMe() * options.eMc * NominalTagInCamera();
 }
 
 CommandGateOptions GateOptions(const SimRobotOptions& options) {
@@ -139,7 +139,7 @@ Vector6d HomeJoints() {
   return q;
 }
 
-Eigen::Isometry3d NominalcMo() {
+Eigen::Isometry3d NominalTagInCamera() {
   Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
   cMo.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
   cMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
@@ -209,7 +209,7 @@ bool DropsImage(const SimRobotOptions& options, int64_t slot) {
 
 SimRobot::SimRobot(const SimRobotOptions& options)
     : options_(Validated(options)),
-      fMo_(ResolvedfMo(options)),
+      fMo_(TagInBase(options)),
       tool_eMc_(options.tool_eMc.value_or(options.eMc)),
       eMc_(options.eMc),
       arm_(options.initial_joints, options.joint_velocity_limit_rad_s),
@@ -336,10 +336,11 @@ eyeloop_msgs::robot_state_t SimRobot::State() {
 }
 
 eyeloop_msgs::camera_image_t SimRobot::Image() {
-  return ToCameraImage(camera_.Render(ImagedcMo()), CameraStampUtime(now_utime_), ++image_seq_);
+  return ToCameraImage(camera_.Render(RenderedTagInCamera()), CameraStampUtime(now_utime_),
+                       ++image_seq_);
 }
 
-Eigen::Isometry3d SimRobot::TruecMo() const { return (arm_.fMe() * eMc_).inverse() * fMo_; }
+Eigen::Isometry3d SimRobot::TrueTagInCamera() const { return (arm_.fMe() * eMc_).inverse() * fMo_; }
 
 bool SimRobot::TagOccluded() const {
   const int64_t since_start = now_utime_ - clock_start_utime_;
@@ -347,9 +348,9 @@ bool SimRobot::TagOccluded() const {
          since_start < occlusion_start_us_ + occlusion_duration_us_;
 }
 
-Eigen::Isometry3d SimRobot::ImagedcMo() const {
-  if (!TagOccluded()) return TruecMo();
-  Eigen::Isometry3d behind = NominalcMo();
+Eigen::Isometry3d SimRobot::RenderedTagInCamera() const {
+  if (!TagOccluded()) return TrueTagInCamera();
+  Eigen::Isometry3d behind = NominalTagInCamera();
   behind.translation().z() = -1.0;
   return behind;
 }

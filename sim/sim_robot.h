@@ -41,13 +41,13 @@ Vector6d HomeJoints();
 /// The pose of the tag in the camera frame that SimRobotOptions' default fMo puts the camera at
 /// in HomeJoints: the tag upright and centred in the image, 0.5 m in front of the camera:
 /// cto = (0, 0, 0.5) m, cRo = diag(1, -1, -1).
-Eigen::Isometry3d NominalcMo();
+Eigen::Isometry3d NominalTagInCamera();
 
 /// A knock that moves the camera on its mount during a run (a fault, for testing a servo that
 /// recalibrates online). From the bump on, the camera's true pose on the flange is
 /// BumpedHandEye(eMc before the bump, bump): the camera renders from there and
-/// SimRobot::TrueeMc() returns it. The arm, fMo and the controller's tool_eMc do not change (the
-/// controller is not told of the knock).
+/// SimRobot::TrueHandEye() returns it. The arm, fMo and the controller's tool_eMc do not change
+/// (the controller is not told of the knock).
 struct CameraBump {
   /// When: simulated seconds after the clock's start (SimRobot::clock_start_utime), rounded to
   /// whole microseconds; the bump takes effect at the first physics step at or after it (at the
@@ -87,9 +87,9 @@ struct SimRobotOptions {
   /// sim::DefaultHandEye(1): the camera 10.3 cm off the flange (etc = (4.6, -2.1, 9.0) cm),
   /// rotated about 90 degrees about the flange's z and a little about x and y. The servo is not
   /// told it. This is the mount at the start: camera_bumps change it during the run
-  /// (SimRobot::TrueeMc() is the current one).
+  /// (SimRobot::TrueHandEye() is the current one).
   Eigen::Isometry3d eMc = DefaultHandEye(1);
-  /// The tag pose in the base frame. Empty: fMe(initial_joints) * eMc * NominalcMo().
+  /// The tag pose in the base frame. Empty: fMe(initial_joints) * eMc * NominalTagInCamera().
   std::optional<Eigen::Isometry3d> fMo;
   /// The tool frame the robot's controller converts FRAME_CAMERA commands with (eMc as the
   /// controller was configured). Empty: the eMc above, a perfectly configured controller (a
@@ -206,8 +206,8 @@ class SimRobot {
   /// The robot state at now_utime(): noisy joint positions (encoder_noise_rad), the true joint
   /// velocities, fMe of the noisy joints; seq counts the states made, from 1.
   eyeloop_msgs::robot_state_t State();
-  /// The image seen at the current pose (ImagedcMo()), stamped CameraStampUtime(now_utime()),
-  /// as ToCameraImage makes it; seq counts the images made, from 1.
+  /// The image seen at the current pose (RenderedTagInCamera()), stamped
+  /// CameraStampUtime(now_utime()), as ToCameraImage makes it; seq counts the images made, from 1.
   eyeloop_msgs::camera_image_t Image();
   /// The utime an image captured at `capture_utime` of the robot's clock is stamped with:
   /// capture_utime + camera_time_offset_s, us.
@@ -215,8 +215,8 @@ class SimRobot {
     return capture_utime + camera_time_offset_us_;
   }
 
-  /// Bumps the camera now: from now on it renders from `eMc` and TrueeMc() returns it (for a
-  /// change, pass BumpedHandEye(TrueeMc(), change)). Scheduled camera_bumps still to come
+  /// Bumps the camera now: from now on it renders from `eMc` and TrueHandEye() returns it (for a
+  /// change, pass BumpedHandEye(TrueHandEye(), change)). Scheduled camera_bumps still to come
   /// apply on top of it. Counted with the scheduled ones.
   /// @throws InputError "SimRobot::BumpCamera: eMc: ..." when eMc fails eyeloop::ValidatePose.
   void BumpCamera(const Eigen::Isometry3d& eMc);
@@ -229,19 +229,19 @@ class SimRobot {
   int64_t clock_start_utime() const { return clock_start_utime_; }
   /// True when the tag is occluded at now_utime() (SimRobotOptions::occlusion_start_s).
   bool TagOccluded() const;
-  /// The tag pose the camera renders: TruecMo(), or while TagOccluded() a pose 1 m behind the
-  /// camera, which TagCamera renders as background and noise only.
-  Eigen::Isometry3d ImagedcMo() const;
+  /// The tag pose the camera renders: TrueTagInCamera(), or while TagOccluded() a pose 1 m behind
+  /// the camera, which TagCamera renders as background and noise only.
+  Eigen::Isometry3d RenderedTagInCamera() const;
 
   // Truth, for tests and the demo's summary.
   const Vector6d& TrueJoints() const { return arm_.q(); }
   const Vector6d& TrueJointVelocities() const { return arm_.qdot(); }
-  Eigen::Isometry3d TruefMe() const { return arm_.fMe(); }
+  Eigen::Isometry3d TrueEndEffectorPose() const { return arm_.fMe(); }
   /// The camera's true pose on the flange now: options().eMc until the first camera bump, the
   /// bumped one after it (the reference follows later bumps).
-  const Eigen::Isometry3d& TrueeMc() const { return eMc_; }
-  /// inv(fMe * TrueeMc()) * fMo.
-  Eigen::Isometry3d TruecMo() const;
+  const Eigen::Isometry3d& TrueHandEye() const { return eMc_; }
+  /// inv(fMe * TrueHandEye()) * fMo.
+  Eigen::Isometry3d TrueTagInCamera() const;
   const Eigen::Isometry3d& fMo() const { return fMo_; }
   const Eigen::Isometry3d& tool_eMc() const { return tool_eMc_; }
   /// True when a joint velocity is not zero.

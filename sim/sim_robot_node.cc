@@ -228,7 +228,7 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
       bool occluded;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        cMo = robot_.ImagedcMo();
+        cMo = robot_.RenderedTagInCamera();
         occluded = robot_.TagOccluded();
         utime = robot_.CameraStampUtime(robot_.now_utime());
       }

@@ -51,9 +51,9 @@ constexpr double kTargetTranslationM = 0.5e-3;
 constexpr double kTargetRotationRad = 0.1 * kDegree;
 
 // The goal: the tag 2 cm right, 1 cm up and 5 cm closer than the simulator's start view
-// (sim::NominalcMo, the tag centred 0.5 m ahead) and turned 10 degrees about its normal.
+// (sim::NominalTagInCamera, the tag centred 0.5 m ahead) and turned 10 degrees about its normal.
 Eigen::Isometry3d Goal() {
-  Eigen::Isometry3d cdMo = sim::NominalcMo();
+  Eigen::Isometry3d cdMo = sim::NominalTagInCamera();
   cdMo.linear() = cdMo.linear() * Eigen::AngleAxisd(10.0 * kDegree, Eigen::Vector3d::UnitZ());
   cdMo.translation() = Eigen::Vector3d(0.02, -0.01, 0.45);
   return cdMo;
@@ -327,7 +327,7 @@ class MultiProcessTest : public test::CliFixture {
 
 TEST_F(MultiProcessTest, ServoConvergesOnTheSimulatedRobotOverUdpm) {
   // The goal is far from the start view, so converging means moving.
-  const servo::TagPoseError start = servo::MeasureTagPoseError(sim::NominalcMo(), Goal());
+  const servo::TagPoseError start = servo::MeasureTagPoseError(sim::NominalTagInCamera(), Goal());
   ASSERT_GT(start.translation_m, 0.05);
   ASSERT_GT(start.rotation_rad, 9.0 * kDegree);
 
@@ -616,13 +616,13 @@ TEST_F(MultiProcessTest, StopsWhileTheTagIsOccludedThenResumes) {
 }
 
 // The recalibration test's mission: the camera turned about the tag's centre by 15 degrees
-// about its x axis, then about its y axis (from the start view, sim::NominalcMo), then Goal().
-// Rotations about two axes determine eMc; these directions keep the Viper's joints inside
+// about its x axis, then about its y axis (from the start view, sim::NominalTagInCamera), then
+// Goal(). Rotations about two axes determine eMc; these directions keep the Viper's joints inside
 // their limits from its home pose.
 std::string RecalibrationMission() {
   const auto turned = [](const Eigen::Vector3d& axis, double degrees) {
     // The camera c' turned by R about the tag's centre p: cMc' = (R, p - R p).
-    const Eigen::Isometry3d cMo = sim::NominalcMo();
+    const Eigen::Isometry3d cMo = sim::NominalTagInCamera();
     Eigen::Isometry3d cMc_turned = Eigen::Isometry3d::Identity();
     cMc_turned.linear() = Eigen::AngleAxisd(degrees * kDegree, axis).toRotationMatrix();
     cMc_turned.translation() = cMo.translation() - cMc_turned.linear() * cMo.translation();

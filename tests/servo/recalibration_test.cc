@@ -54,10 +54,10 @@ Eigen::Isometry3d Wrong(const Eigen::Isometry3d& eMc) {
 // Two goals: where the servo recalibrates (after the excitation), and the one whose decay shows
 // whether the recalibrated eMc makes the servo ideal again.
 std::vector<Goal> Mission() {
-  Eigen::Isometry3d second = sim::NominalcMo();
+  Eigen::Isometry3d second = sim::NominalTagInCamera();
   second.translation() += Eigen::Vector3d(0.03, -0.02, 0.06);
   second.linear() = second.linear() * Eigen::AngleAxisd(15.0 * kDegree, Eigen::Vector3d::UnitZ());
-  return {Goal{"nominal", sim::NominalcMo()}, Goal{"second", second}};
+  return {Goal{"nominal", sim::NominalTagInCamera()}, Goal{"second", second}};
 }
 
 struct Scenario {
@@ -93,7 +93,7 @@ Outcome RunMission(const Scenario& scenario) {
   robot_options.camera_time_offset_s = scenario.camera_time_offset_s;
   lcm::LCM lcm("memq://");
   sim::SimRobotNode robot(lcm, robot_options);
-  const Eigen::Isometry3d initial_truth = robot.robot().TrueeMc();
+  const Eigen::Isometry3d initial_truth = robot.robot().TrueHandEye();
   ServoNodeOptions options;
   options.intrinsics = vision::MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0);
   options.eMc = scenario.wrong_start ? Wrong(initial_truth) : initial_truth;
@@ -134,7 +134,7 @@ Outcome RunMission(const Scenario& scenario) {
     if (robot.robot().camera_bumps_applied() > 0) {
       const long motions = node.counters().motions_accepted;
       if (motions_at_bump < 0) motions_at_bump = motions;
-      const HandEyeError error = ErrorOf(node.servo().eMc(), robot.robot().TrueeMc());
+      const HandEyeError error = ErrorOf(node.servo().eMc(), robot.robot().TrueHandEye());
       const bool close = error.rotation_rad < 0.5 * kDegree && error.translation_m < 5e-3;
       if (!close) outcome.motions_to_follow = -1;
       if (close && outcome.motions_to_follow < 0) {
@@ -143,7 +143,7 @@ Outcome RunMission(const Scenario& scenario) {
     }
   });
   sim::RunInProcess(lcm, robot, 90.0, [&]() { return node.MissionComplete(); });
-  const Eigen::Isometry3d truth = robot.robot().TrueeMc();
+  const Eigen::Isometry3d truth = robot.robot().TrueHandEye();
   outcome.complete = node.MissionComplete();
   outcome.used = ErrorOf(node.servo().eMc(), truth);
   if (!times.empty()) {

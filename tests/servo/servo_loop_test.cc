@@ -26,7 +26,7 @@ ServoLoopOptions LoopOptions(std::vector<Goal> mission) {
 
 // The tag 5 cm farther and a little off the nominal goal.
 Eigen::Isometry3d Seen() {
-  Eigen::Isometry3d cMo = sim::NominalcMo();
+  Eigen::Isometry3d cMo = sim::NominalTagInCamera();
   cMo.translation() += Eigen::Vector3d(0.02, -0.01, 0.05);
   return cMo;
 }
@@ -60,7 +60,7 @@ class ServoLoopTest : public ::testing::Test {
 };
 
 TEST_F(ServoLoopTest, WithoutRobotStateTheLoopWaitsCommandsNothingAndDecodesNothing) {
-  ServoLoop loop(LoopOptions({Goal{"goal", sim::NominalcMo()}}));
+  ServoLoop loop(LoopOptions({Goal{"goal", sim::NominalTagInCamera()}}));
   const ServoLoopOutput output = loop.HandleImage(Image(kStart, Seen()));
   EXPECT_FALSE(output.e_twist.has_value());
   EXPECT_FALSE(output.iteration.commanded);
@@ -80,7 +80,7 @@ TEST_F(ServoLoopTest, WithoutRobotStateTheLoopWaitsCommandsNothingAndDecodesNoth
 }
 
 TEST_F(ServoLoopTest, AnUnseenTagGivesAZeroTwistAndASeenOneMovesTheArm) {
-  ServoLoop loop(LoopOptions({Goal{"goal", sim::NominalcMo()}}));
+  ServoLoop loop(LoopOptions({Goal{"goal", sim::NominalTagInCamera()}}));
   const std::vector<Eigen::Isometry3d> poses = {Seen(), Seen(), Behind(), Seen(), Seen()};
   std::vector<ServoLoopOutput> outputs;
   for (size_t k = 0; k < poses.size(); ++k) {
@@ -100,8 +100,8 @@ TEST_F(ServoLoopTest, AnUnseenTagGivesAZeroTwistAndASeenOneMovesTheArm) {
 }
 
 TEST_F(ServoLoopTest, AReachedGoalGivesTheNextOneAndTheLastCompletesTheMission) {
-  ServoLoopOptions options =
-      LoopOptions({Goal{"first", Seen()}, Goal{"second", Seen()}, Goal{"far", sim::NominalcMo()}});
+  ServoLoopOptions options = LoopOptions(
+      {Goal{"first", Seen()}, Goal{"second", Seen()}, Goal{"far", sim::NominalTagInCamera()}});
   options.servo.converged_frames = 1;
   options.servo.converged_translation_m = 0.01;
   options.servo.converged_rotation_rad = 5.0 * M_PI / 180.0;
@@ -136,7 +136,7 @@ TEST_F(ServoLoopTest, AReachedGoalGivesTheNextOneAndTheLastCompletesTheMission) 
 }
 
 TEST_F(ServoLoopTest, RecalibrationFromNothingMakesTheTwoExcitationMotionsThenTheMission) {
-  ServoLoopOptions options = LoopOptions({Goal{"goal", sim::NominalcMo()}});
+  ServoLoopOptions options = LoopOptions({Goal{"goal", sim::NominalTagInCamera()}});
   options.recalibration.enabled = true;
   options.recalibration.excitation.max_time_s = 0.1;  // each motion given up after 0.1 s
   ServoLoop loop(options);
@@ -156,12 +156,12 @@ TEST_F(ServoLoopTest, RecalibrationFromNothingMakesTheTwoExcitationMotionsThenTh
   EXPECT_EQ(loop.goal_index(), 0);
 
   // Control: without recalibration there is no excitation.
-  ServoLoop plain(LoopOptions({Goal{"goal", sim::NominalcMo()}}));
+  ServoLoop plain(LoopOptions({Goal{"goal", sim::NominalTagInCamera()}}));
   EXPECT_EQ(Step(plain, kStart, Seen()).iteration.excitation, -1);
 }
 
 TEST_F(ServoLoopTest, LateAndMalformedFramesAreDroppedUndecodedAndCounted) {
-  ServoLoop loop(LoopOptions({Goal{"goal", sim::NominalcMo()}}));
+  ServoLoop loop(LoopOptions({Goal{"goal", sim::NominalTagInCamera()}}));
   ASSERT_TRUE(Step(loop, 2'000'000, Seen()).e_twist.has_value());
   ASSERT_EQ(decoded_, 1);
 

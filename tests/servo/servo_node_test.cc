@@ -50,7 +50,8 @@ LoopOutcome RunToGoal(const sim::SimRobotOptions& robot_options, ServoNodeOption
   sim::RunInProcess(lcm, robot, 25.0, [&]() { return node.MissionComplete(); });
   LoopOutcome outcome;
   outcome.complete = node.MissionComplete();
-  outcome.true_error = MeasureTagPoseError(robot.robot().TruecMo(), options.mission[0].cdMo);
+  outcome.true_error =
+      MeasureTagPoseError(robot.robot().TrueTagInCamera(), options.mission[0].cdMo);
   for (double& t : times) t -= times.front();
   outcome.initial_error = errors.empty() ? 0.0 : errors.front();
   outcome.decay = FitExponentialDecay(times, errors, options.servo.law.gain.lambda);
@@ -82,7 +83,7 @@ TEST(ServoNodeLoopTest, PositionBasedServoConvergesFromSeveralStartsWithExponent
     const sim::SimRobotOptions robot = StartingAt(start);
     const sim::SimRobot reference(robot);
     const LoopOutcome outcome =
-        RunToGoal(robot, NodeOptions(reference.TrueeMc(), sim::NominalcMo()));
+        RunToGoal(robot, NodeOptions(reference.TrueHandEye(), sim::NominalTagInCamera()));
     ASSERT_TRUE(outcome.complete) << "start " << start.transpose();
     EXPECT_LE(outcome.true_error.translation_m, 0.5e-3);
     EXPECT_LE(outcome.true_error.rotation_rad, 0.1 * kDegree);
@@ -100,7 +101,7 @@ TEST(ServoNodeLoopTest, PositionBasedServoConvergesFromSeveralStartsWithExponent
 TEST(ServoNodeLoopTest, ImageBasedServoConvergesToo) {
   const sim::SimRobotOptions robot = StartingAt(StartingJoints()[0]);
   const sim::SimRobot reference(robot);
-  ServoNodeOptions options = NodeOptions(reference.TrueeMc(), sim::NominalcMo());
+  ServoNodeOptions options = NodeOptions(reference.TrueHandEye(), sim::NominalTagInCamera());
   options.servo.features = FeatureKind::kImagePoints;
   const LoopOutcome outcome = RunToGoal(robot, options);
   ASSERT_TRUE(outcome.complete);
@@ -111,11 +112,11 @@ TEST(ServoNodeLoopTest, ImageBasedServoConvergesToo) {
 TEST(ServoNodeLoopTest, AWrongHandEyeStillConvergesButTheDecayIsNotTheIdealOne) {
   const sim::SimRobotOptions robot = StartingAt(StartingJoints()[1]);
   const sim::SimRobot reference(robot);
-  Eigen::Isometry3d wrong = reference.TrueeMc();
+  Eigen::Isometry3d wrong = reference.TrueHandEye();
   wrong.linear() =
       wrong.linear() * Eigen::AngleAxisd(10.0 * kDegree, Eigen::Vector3d(1, 1, 0).normalized());
   wrong.translation() += Eigen::Vector3d(0.03, -0.03, 0.02);
-  const LoopOutcome outcome = RunToGoal(robot, NodeOptions(wrong, sim::NominalcMo()));
+  const LoopOutcome outcome = RunToGoal(robot, NodeOptions(wrong, sim::NominalTagInCamera()));
   ASSERT_TRUE(outcome.complete);
   EXPECT_LE(outcome.true_error.translation_m, 0.5e-3);
   EXPECT_GT(outcome.decay.max_log_deviation + outcome.decay.relative_rate_error, 0.05);
@@ -165,7 +166,7 @@ class ServoNodeInputTest : public ::testing::Test {
     lcm_.publish(messages::kCameraImageChannel, &image);
   }
   static Eigen::Isometry3d Seen() {
-    Eigen::Isometry3d cMo = sim::NominalcMo();
+    Eigen::Isometry3d cMo = sim::NominalTagInCamera();
     cMo.translation() += Eigen::Vector3d(0.02, -0.01, 0.05);
     return cMo;
   }
@@ -178,7 +179,7 @@ class ServoNodeInputTest : public ::testing::Test {
 };
 
 TEST_F(ServoNodeInputTest, WithoutRobotStateTheServoWaitsAndCommandsNothing) {
-  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalcMo()));
+  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalTagInCamera()));
   PublishImage(1'000'000, Seen());
   Drain();
   EXPECT_TRUE(commands_.empty());
@@ -188,7 +189,7 @@ TEST_F(ServoNodeInputTest, WithoutRobotStateTheServoWaitsAndCommandsNothing) {
 }
 
 TEST_F(ServoNodeInputTest, ACommandPerImageStampedAtTheImageOneSessionIncreasingSeq) {
-  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalcMo()));
+  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalTagInCamera()));
   for (int k = 0; k < 3; ++k) {
     PublishState(1'000'000 + 33'333 * k);
     PublishImage(1'000'000 + 33'333 * k, Seen());
@@ -210,7 +211,7 @@ TEST_F(ServoNodeInputTest, ACommandPerImageStampedAtTheImageOneSessionIncreasing
 }
 
 TEST_F(ServoNodeInputTest, LateAndMalformedFramesAreDroppedAndCounted) {
-  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalcMo()));
+  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalTagInCamera()));
   PublishState(2'000'000);
   PublishImage(2'000'000, Seen());
   Drain();
@@ -236,7 +237,7 @@ TEST_F(ServoNodeInputTest, LateAndMalformedFramesAreDroppedAndCounted) {
 }
 
 TEST_F(ServoNodeInputTest, ALostTagGivesZeroVelocityThenTheServoResumes) {
-  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalcMo()));
+  ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalTagInCamera()));
   Eigen::Isometry3d behind = Seen();
   behind.translation().z() = -0.5;
   const std::vector<Eigen::Isometry3d> poses = {Seen(), Seen(), behind, Seen(), Seen()};

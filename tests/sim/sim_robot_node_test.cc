@@ -146,7 +146,7 @@ TEST(SimRobotNodeTest, ImageAtHomeDecodesAndShowsTheTagAtTheTruePose) {
                                               options.camera.u0, options.camera.v0),
       tag);
   ASSERT_TRUE(observation.detected) << observation.reason;
-  const Eigen::Isometry3d cMo = node.robot().TruecMo();
+  const Eigen::Isometry3d cMo = node.robot().TrueTagInCamera();
   const double translation_error_m = (observation.cMo.translation() - cMo.translation()).norm();
   const double rotation_error_rad =
       Eigen::AngleAxisd(observation.cMo.linear() * cMo.linear().transpose()).angle();
@@ -188,7 +188,7 @@ TEST(SimRobotNodeTest, ImagesShowTheBumpFromItsTimeOnAndNotBefore) {
   bump.translation_e = Eigen::Vector3d(0.01, 0.0, -0.005);
   options.camera_bumps = {bump};
   SimRobotNode node(lcm, options);
-  const Eigen::Isometry3d cMo_before = node.robot().TruecMo();
+  const Eigen::Isometry3d cMo_before = node.robot().TrueTagInCamera();
   const Eigen::Isometry3d cMo_after =
       BumpedHandEye(options.eMc, bump).inverse() * options.eMc * cMo_before;
   std::vector<int64_t> bumps_seen;

@@ -79,16 +79,16 @@ TEST(SimRobotTest, DefaultSceneShowsTheTagCentredHalfAMetreAway) {
   EXPECT_EQ(robot.now_utime(), SimRobot::kStartUtime);
   EXPECT_TRUE(MatricesNear(robot.TrueJoints(), HomeJoints(), 0.0));
   // HomeJoints points the flange straight down.
-  EXPECT_TRUE(MatricesNear(robot.TruefMe().linear(),
+  EXPECT_TRUE(MatricesNear(robot.TrueEndEffectorPose().linear(),
                            Eigen::Vector3d(-1.0, 1.0, -1.0).asDiagonal().toDenseMatrix(), 1e-12));
-  EXPECT_TRUE(PosesNear(robot.TruecMo(), NominalcMo(), 1e-12, 1e-12));
-  EXPECT_TRUE(
-      PosesNear(robot.TruefMe() * robot.TrueeMc() * robot.TruecMo(), robot.fMo(), 1e-12, 1e-12));
-  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(), DefaultHandEye(1).matrix(), 0.0));
-  EXPECT_TRUE(MatricesNear(robot.tool_eMc().matrix(), robot.TrueeMc().matrix(), 0.0));
+  EXPECT_TRUE(PosesNear(robot.TrueTagInCamera(), NominalTagInCamera(), 1e-12, 1e-12));
+  EXPECT_TRUE(PosesNear(robot.TrueEndEffectorPose() * robot.TrueHandEye() * robot.TrueTagInCamera(),
+                        robot.fMo(), 1e-12, 1e-12));
+  EXPECT_TRUE(MatricesNear(robot.TrueHandEye().matrix(), DefaultHandEye(1).matrix(), 0.0));
+  EXPECT_TRUE(MatricesNear(robot.tool_eMc().matrix(), robot.TrueHandEye().matrix(), 0.0));
   // The camera is a plausible offset off the flange (10.3 cm for DefaultHandEye(1)).
-  EXPECT_GT(robot.TrueeMc().translation().norm(), 0.03);
-  EXPECT_LT(robot.TrueeMc().translation().norm(), 0.12);
+  EXPECT_GT(robot.TrueHandEye().translation().norm(), 0.03);
+  EXPECT_LT(robot.TrueHandEye().translation().norm(), 0.12);
   EXPECT_FALSE(robot.IsMoving());
 }
 
@@ -151,12 +151,12 @@ TEST(SimRobotTest, ValidStreamMovesTheArm) {
   SimRobot robot;
   int64_t seq = 0;
   const Vector6d twist = Twist(0.02, -0.01, 0.0, 0.0, 0.0, 0.1);
-  const Eigen::Isometry3d fMe0 = robot.TruefMe();
+  const Eigen::Isometry3d fMe0 = robot.TrueEndEffectorPose();
   Drive(robot, twist, 0.5, Command::FRAME_END_EFFECTOR, &seq);
   EXPECT_TRUE(robot.IsMoving());
   EXPECT_EQ(robot.gate().accepted(), seq);
-  EXPECT_TRUE(
-      PosesNear(fMe0.inverse() * robot.TruefMe(), BodyTwistDisplacement(twist, 0.5), 1e-5, 1e-5));
+  EXPECT_TRUE(PosesNear(fMe0.inverse() * robot.TrueEndEffectorPose(),
+                        BodyTwistDisplacement(twist, 0.5), 1e-5, 1e-5));
 }
 
 TEST(SimRobotTest, ForeignSessionMovesTheArmOnlyAfterTheHolderIsReleased) {
@@ -236,10 +236,11 @@ TEST(SimRobotTest, LatencyDelaysTheEffectByTheConfiguredTime) {
 TEST(SimRobotTest, CameraFrameTwistMovesTheCameraAsCommanded) {
   SimRobot robot;
   const Vector6d c_twist = Twist(0.02, -0.01, 0.03, 0.1, -0.05, 0.2);
-  const Eigen::Isometry3d fMc0 = robot.TruefMe() * robot.TrueeMc();
+  const Eigen::Isometry3d fMc0 = robot.TrueEndEffectorPose() * robot.TrueHandEye();
   int64_t seq = 0;
   Drive(robot, c_twist, 0.3, Command::FRAME_CAMERA, &seq);
-  const Eigen::Isometry3d c0Mc1 = fMc0.inverse() * robot.TruefMe() * robot.TrueeMc();
+  const Eigen::Isometry3d c0Mc1 =
+      fMc0.inverse() * robot.TrueEndEffectorPose() * robot.TrueHandEye();
   EXPECT_TRUE(PosesNear(c0Mc1, BodyTwistDisplacement(c_twist, 0.3), 1e-5, 1e-5));
 
   // The same numbers as an end-effector twist move the camera differently (eMc is not the
@@ -247,7 +248,8 @@ TEST(SimRobotTest, CameraFrameTwistMovesTheCameraAsCommanded) {
   SimRobot other;
   seq = 0;
   Drive(other, c_twist, 0.3, Command::FRAME_END_EFFECTOR, &seq);
-  const Eigen::Isometry3d other_c0Mc1 = fMc0.inverse() * other.TruefMe() * other.TrueeMc();
+  const Eigen::Isometry3d other_c0Mc1 =
+      fMc0.inverse() * other.TrueEndEffectorPose() * other.TrueHandEye();
   EXPECT_FALSE(PosesNear(other_c0Mc1, BodyTwistDisplacement(c_twist, 0.3), 1e-3, 1e-3));
 }
 
@@ -259,10 +261,10 @@ TEST(SimRobotTest, CameraFrameTwistUsesTheControllersToolFrame) {
   options.tool_eMc = options.eMc * offset;
   SimRobot robot(options);
   const Vector6d c_twist = Twist(0.0, 0.02, 0.0, 0.0, 0.1, 0.1);
-  const Eigen::Isometry3d fMt0 = robot.TruefMe() * robot.tool_eMc();
+  const Eigen::Isometry3d fMt0 = robot.TrueEndEffectorPose() * robot.tool_eMc();
   int64_t seq = 0;
   Drive(robot, c_twist, 0.3, Command::FRAME_CAMERA, &seq);
-  EXPECT_TRUE(PosesNear(fMt0.inverse() * robot.TruefMe() * robot.tool_eMc(),
+  EXPECT_TRUE(PosesNear(fMt0.inverse() * robot.TrueEndEffectorPose() * robot.tool_eMc(),
                         BodyTwistDisplacement(c_twist, 0.3), 1e-5, 1e-5));
 }
 
@@ -318,7 +320,7 @@ TEST(SimRobotTest, PublishedPoseIsTheForwardKinematicsOfThePublishedJoints) {
       Eigen::Vector4d(state.fMe_quaternion_wxyz[0], state.fMe_quaternion_wxyz[1],
                       state.fMe_quaternion_wxyz[2], state.fMe_quaternion_wxyz[3]));
   EXPECT_TRUE(PosesNear(published, ViperArm(q).fMe(), 1e-12, 1e-12));
-  EXPECT_FALSE(PosesNear(published, robot.TruefMe(), 1e-4, 1e-4));
+  EXPECT_FALSE(PosesNear(published, robot.TrueEndEffectorPose(), 1e-4, 1e-4));
 }
 
 TEST(SimRobotTest, EncoderNoiseIsSeeded) {
@@ -404,27 +406,28 @@ TEST(SimRobotTest, CameraBumpChangesTrueeMcAndTheImagedTagAtItsTimeAndNotBefore)
   options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.25)};
   SimRobot robot(options);
   const int64_t start = robot.now_utime();
-  const Eigen::Isometry3d eMc0 = robot.TrueeMc(), cMo0 = robot.TruecMo();
-  const Eigen::Isometry3d fMe0 = robot.TruefMe(), tool_eMc0 = robot.tool_eMc();
+  const Eigen::Isometry3d eMc0 = robot.TrueHandEye(), cMo0 = robot.TrueTagInCamera();
+  const Eigen::Isometry3d fMe0 = robot.TrueEndEffectorPose(), tool_eMc0 = robot.tool_eMc();
   robot.StepUntil(start + 249'000);
-  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(), eMc0.matrix(), 0.0));
-  EXPECT_TRUE(MatricesNear(robot.ImagedcMo().matrix(), cMo0.matrix(), 0.0));
+  EXPECT_TRUE(MatricesNear(robot.TrueHandEye().matrix(), eMc0.matrix(), 0.0));
+  EXPECT_TRUE(MatricesNear(robot.RenderedTagInCamera().matrix(), cMo0.matrix(), 0.0));
   EXPECT_EQ(robot.camera_bumps_applied(), 0);
   EXPECT_EQ(robot.last_camera_bump_utime(), 0);
 
   robot.Step();  // to start + 250 ms
   const Eigen::Isometry3d eMc1 = BumpedHandEye(eMc0, options.camera_bumps[0]);
-  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(), eMc1.matrix(), 0.0));
+  EXPECT_TRUE(MatricesNear(robot.TrueHandEye().matrix(), eMc1.matrix(), 0.0));
   EXPECT_EQ(robot.camera_bumps_applied(), 1);
   EXPECT_EQ(robot.last_camera_bump_utime(), start + 250'000);
   // The arm and the tag did not move: the camera's pose relative to them changed by the bump,
   // the tag turned by 2 deg in the camera frame: cMo1 = inv(eMc1) * eMc0 * cMo0.
-  EXPECT_TRUE(MatricesNear(robot.TruefMe().matrix(), fMe0.matrix(), 0.0));
-  EXPECT_TRUE(PosesNear(robot.ImagedcMo(), eMc1.inverse() * eMc0 * cMo0, 1e-14, 1e-15));
-  EXPECT_TRUE(
-      PosesNear(robot.TruefMe() * robot.TrueeMc() * robot.TruecMo(), robot.fMo(), 1e-14, 1e-15));
-  EXPECT_NEAR(eyeloop::RotationAngle(robot.ImagedcMo().linear() * cMo0.linear().transpose()),
-              2.0 * kDegree, 1e-14);
+  EXPECT_TRUE(MatricesNear(robot.TrueEndEffectorPose().matrix(), fMe0.matrix(), 0.0));
+  EXPECT_TRUE(PosesNear(robot.RenderedTagInCamera(), eMc1.inverse() * eMc0 * cMo0, 1e-14, 1e-15));
+  EXPECT_TRUE(PosesNear(robot.TrueEndEffectorPose() * robot.TrueHandEye() * robot.TrueTagInCamera(),
+                        robot.fMo(), 1e-14, 1e-15));
+  EXPECT_NEAR(
+      eyeloop::RotationAngle(robot.RenderedTagInCamera().linear() * cMo0.linear().transpose()),
+      2.0 * kDegree, 1e-14);
   // The controller's tool frame is as configured: it was not told of the knock.
   EXPECT_TRUE(MatricesNear(robot.tool_eMc().matrix(), tool_eMc0.matrix(), 0.0));
   EXPECT_TRUE(MatricesNear(robot.options().eMc.matrix(), eMc0.matrix(), 0.0));
@@ -458,13 +461,13 @@ TEST(SimRobotTest, CameraBumpsApplyInOrderEachOnTheLast) {
   const int64_t start = robot.now_utime();
   robot.StepUntil(start + 100'000);
   EXPECT_EQ(robot.camera_bumps_applied(), 2);
-  EXPECT_TRUE(
-      MatricesNear(robot.TrueeMc().matrix(), BumpedHandEye(DefaultHandEye(5), turn).matrix(), 0.0));
+  EXPECT_TRUE(MatricesNear(robot.TrueHandEye().matrix(),
+                           BumpedHandEye(DefaultHandEye(5), turn).matrix(), 0.0));
   robot.StepUntil(start + 200'000);
   EXPECT_EQ(robot.camera_bumps_applied(), 3);
   Eigen::Isometry3d expected = DefaultHandEye(5);
   expected.translation() += turn.translation_e;
-  EXPECT_TRUE(PosesNear(robot.TrueeMc(), expected, 1e-15, 1e-16));
+  EXPECT_TRUE(PosesNear(robot.TrueHandEye(), expected, 1e-15, 1e-16));
 }
 
 TEST(SimRobotTest, CameraBumpAtZeroAppliesAtConstruction) {
@@ -472,11 +475,12 @@ TEST(SimRobotTest, CameraBumpAtZeroAppliesAtConstruction) {
   options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.0)};
   const SimRobot robot(options);
   EXPECT_EQ(robot.camera_bumps_applied(), 1);
-  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(),
+  EXPECT_TRUE(MatricesNear(robot.TrueHandEye().matrix(),
                            BumpedHandEye(options.eMc, options.camera_bumps[0]).matrix(), 0.0));
-  // fMo is placed with the eMc as configured: the bumped camera does not see NominalcMo.
-  EXPECT_TRUE(PosesNear(robot.fMo(), robot.TruefMe() * options.eMc * NominalcMo(), 1e-12, 1e-12));
-  EXPECT_FALSE(PosesNear(robot.TruecMo(), NominalcMo(), 1.0 * kDegree, 1e-3));
+  // fMo is placed with the eMc as configured: the bumped camera does not see NominalTagInCamera.
+  EXPECT_TRUE(PosesNear(
+      robot.fMo(), robot.TrueEndEffectorPose() * options.eMc * NominalTagInCamera(), 1e-12, 1e-12));
+  EXPECT_FALSE(PosesNear(robot.TrueTagInCamera(), NominalTagInCamera(), 1.0 * kDegree, 1e-3));
 }
 
 TEST(SimRobotTest, BumpCameraActsNowAndScheduledBumpsFollowOnTopOfIt) {
@@ -485,16 +489,17 @@ TEST(SimRobotTest, BumpCameraActsNowAndScheduledBumpsFollowOnTopOfIt) {
   SimRobot robot(options);
   const int64_t start = robot.now_utime();
   robot.StepUntil(start + 50'000);
-  const Eigen::Isometry3d cMo0 = robot.TruecMo();
+  const Eigen::Isometry3d cMo0 = robot.TrueTagInCamera();
   const Eigen::Isometry3d knocked = DefaultHandEye(3);
   robot.BumpCamera(knocked);
-  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(), knocked.matrix(), 0.0));
+  EXPECT_TRUE(MatricesNear(robot.TrueHandEye().matrix(), knocked.matrix(), 0.0));
   EXPECT_EQ(robot.camera_bumps_applied(), 1);
   EXPECT_EQ(robot.last_camera_bump_utime(), start + 50'000);
-  EXPECT_TRUE(PosesNear(robot.ImagedcMo(), knocked.inverse() * options.eMc * cMo0, 1e-12, 1e-12));
+  EXPECT_TRUE(
+      PosesNear(robot.RenderedTagInCamera(), knocked.inverse() * options.eMc * cMo0, 1e-12, 1e-12));
   robot.StepUntil(start + 200'000);
   EXPECT_EQ(robot.camera_bumps_applied(), 2);
-  EXPECT_TRUE(MatricesNear(robot.TrueeMc().matrix(),
+  EXPECT_TRUE(MatricesNear(robot.TrueHandEye().matrix(),
                            BumpedHandEye(knocked, options.camera_bumps[0]).matrix(), 0.0));
 
   Eigen::Isometry3d bad = knocked;
@@ -522,7 +527,7 @@ TEST(SimRobotTest, CameraBumpDoesNotChangeHowTheArmMoves) {
   Drive(steady, c_twist, 0.3, Command::FRAME_CAMERA, &seq_steady);
   EXPECT_EQ(bumped.camera_bumps_applied(), 1);
   EXPECT_TRUE(MatricesNear(bumped.TrueJoints(), steady.TrueJoints(), 0.0));
-  EXPECT_FALSE(MatricesNear(bumped.TrueeMc().matrix(), steady.TrueeMc().matrix(), 1e-3));
+  EXPECT_FALSE(MatricesNear(bumped.TrueHandEye().matrix(), steady.TrueHandEye().matrix(), 1e-3));
 }
 
 TEST(SimRobotTest, RestartClockAtTimesTheBumpsStillToComeFromTheNewStart) {

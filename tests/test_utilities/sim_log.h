@@ -70,7 +70,7 @@ inline SimLog WriteSimLog(const std::string& path, const SimLogOptions& options 
   if (!log.good()) throw std::runtime_error("cannot create " + path);
 
   SimLog result;
-  result.true_eMc = robot.TrueeMc();
+  result.true_eMc = robot.TrueHandEye();
   const std::int64_t start = robot.now_utime();
   const std::int64_t end = start + std::llround(options.duration_s * 1e6);
   const std::int64_t delay_us = std::llround(options.image_stamp_delay_s * 1e6);
@@ -85,7 +85,7 @@ inline SimLog WriteSimLog(const std::string& path, const SimLogOptions& options 
       const Eigen::Vector3d w(peak.x() * std::sin(2.0 * M_PI * t / 2.0),
                               peak.y() * std::sin(2.0 * M_PI * t / 2.6 + 1.0),
                               peak.z() * std::sin(2.0 * M_PI * t / 3.3 + 2.0));
-      const Eigen::Vector3d v = -w.cross(robot.TruecMo().translation());
+      const Eigen::Vector3d v = -w.cross(robot.TrueTagInCamera().translation());
       sim::SimRobot::Command command{};
       command.version = sim::SimRobot::Command::CURRENT_VERSION;
       command.utime = now;
@@ -103,7 +103,7 @@ inline SimLog WriteSimLog(const std::string& path, const SimLogOptions& options 
       eyeloop_msgs::camera_image_t image = robot.Image();
       image.utime += delay_us;
       WriteLogEvent(log, messages::kCameraImageChannel, image, image.utime);
-      result.images.push_back({image.utime, robot.TruefMe()});
+      result.images.push_back({image.utime, robot.TrueEndEffectorPose()});
       next_image += 33'333;
     }
     robot.Step();
