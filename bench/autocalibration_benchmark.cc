@@ -13,6 +13,7 @@
 #include "autocalib/autocalibration.h"
 #include "calib/kronecker.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "sim/feature_simulator.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
@@ -30,7 +31,6 @@
 namespace {
 
 using namespace eyeloop;
-constexpr double kDegree = M_PI / 180.0;
 
 struct Errors {
   double rotation_deg = NAN;

@@ -40,6 +40,7 @@
 // --noise=GREY_LEVELS (2), --json=PATH (also write the figures as JSON). Exit status 1 when an
 // image of the loop was not detected or not answered, 2 on a bad flag.
 // Percentiles are of the pooled samples, nearest rank below: sorted[floor(p (n - 1))].
+#include "core/units.h"
 #include "messages/channels.h"
 #include "messages/image_message.h"
 #include "servo/servo_node.h"
@@ -81,7 +82,6 @@ namespace {
 
 using namespace eyeloop;
 
-constexpr double kDegree = M_PI / 180.0;
 constexpr std::int64_t kStartUtime = 1'000'000'000;
 constexpr std::int64_t kImagePeriodUs = 33'333;  // 30 images/s
 

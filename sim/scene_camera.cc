@@ -1,6 +1,7 @@
 #include "sim/scene_camera.h"
 
 #include "core/input_error.h"
+#include "core/units.h"
 #include "sim/pixel_lattice.h"
 
 #include <algorithm>
@@ -16,7 +17,6 @@
 namespace eyeloop::sim {
 namespace {
 
-constexpr double kDegree = M_PI / 180.0;
 // More shapes than this (28 bytes each, plus their grid entries) is a mistake in the options.
 constexpr double kMaxShapes = 5e6;
 // Rays meet patches only this far in front of their origin, so that a camera lying in a

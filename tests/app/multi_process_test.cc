@@ -15,6 +15,7 @@
 // readings' jitter (about a millisecond).
 #include "calib/online_handeye.h"
 #include "core/pose.h"
+#include "core/units.h"
 #include "io/online_handeye_state.h"
 #include "messages/channels.h"
 #include "servo/servo_node.h"
@@ -45,7 +46,6 @@
 namespace eyeloop {
 namespace {
 
-constexpr double kDegree = M_PI / 180.0;
 // The convergence target, measured from the simulator's truth.
 constexpr double kTargetTranslationM = 0.5e-3;
 constexpr double kTargetRotationRad = 0.1 * kDegree;

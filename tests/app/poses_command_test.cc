@@ -1,4 +1,5 @@
 // Runs build/bin/eyeloop poses on synthetic images written to a temporary folder.
+#include "core/units.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/eigen_compare.h"
 #include "vision/synthetic_camera.h"
@@ -28,7 +29,6 @@ using test::PosesNear;
 
 constexpr int kWidth = 640;
 constexpr int kHeight = 480;
-constexpr double kDegree = M_PI / 180.0;
 
 constexpr char kCameraXml[] = R"(<?xml version="1.0"?>
 <root>

@@ -5,6 +5,7 @@
 
 #include "core/input_error.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "sim/feature_simulator.h"
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
@@ -16,8 +17,6 @@
 
 namespace eyeloop::autocalib {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 struct Truth {
   sim::SceneStations stations;

@@ -1,6 +1,7 @@
 #include "autocalib/triangulation.h"
 
 #include "core/input_error.h"
+#include "core/units.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"
@@ -21,7 +22,6 @@ using test::MatricesNear;
 using test::Pose;
 using test::Rot;
 
-constexpr double kDegree = M_PI / 180.0;
 constexpr double kFocalPx = 600.0;
 
 // The pose cMw of a camera at centre w_c (in w) looking at w_target, rolled by `roll` rad about

@@ -1,5 +1,6 @@
 #include "autocalib/two_view_motion.h"
 
+#include "core/units.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/input_error.h"
 
@@ -20,7 +21,6 @@ namespace {
 using test::RotationErrorRad;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegree = kPi / 180.0;
 constexpr double kFocalPx = 600.0;
 // Image 1 spans +-0.4 in normalized coordinates (480 x 480 px at 600 px focal length); image 2
 // keeps the points within +-0.5.

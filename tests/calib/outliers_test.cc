@@ -1,5 +1,6 @@
 #include "calib/outliers.h"
 
+#include "core/units.h"
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
@@ -16,8 +17,6 @@ namespace {
 
 using test::Pose;
 using test::Rot;
-
-constexpr double kDegree = M_PI / 180.0;
 
 ::testing::AssertionResult AllBelow(const std::vector<double>& values, double limit) {
   for (size_t i = 0; i < values.size(); ++i) {

@@ -1,6 +1,7 @@
 #include "calib/refinement.h"
 
 #include "calib/kronecker.h"
+#include "core/units.h"
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
@@ -23,8 +24,6 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using test::MatricesNear;
 using test::PosesNear;
-
-constexpr double kDegree = M_PI / 180.0;
 
 Eigen::Vector3d Log(const Eigen::Matrix3d& R) {
   const Eigen::AngleAxisd angle_axis(R);

@@ -3,6 +3,7 @@
 #include "calib/refinement.h"
 #include "core/input_error.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
 
@@ -14,8 +15,6 @@ namespace eyeloop::calib {
 namespace {
 
 using test::PosesNear;
-
-constexpr double kDegree = M_PI / 180.0;
 
 sim::SimulatedStations Simulated(int count, std::uint32_t seed) {
   sim::StationSimulationOptions options;

@@ -1,3 +1,4 @@
+#include "core/units.h"
 #include "servo/excitation.h"
 
 #include "core/rotation.h"
@@ -6,8 +7,6 @@
 
 namespace eyeloop::servo {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 TEST(ExcitationTest, TwoTurnsAboutTheCameraAxesThatKeepTheTagCentreInPlace) {
   Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();

@@ -1,6 +1,7 @@
 #include "servo/handeye_step.h"
 
 #include "core/rotation.h"
+#include "core/units.h"
 #include "test_utilities/eigen_compare.h"
 
 #include <gtest/gtest.h>
@@ -9,8 +10,6 @@
 
 namespace eyeloop::servo {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 Eigen::Isometry3d Pose(const Eigen::Vector3d& rotation_vector, const Eigen::Vector3d& t) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

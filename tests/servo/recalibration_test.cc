@@ -6,6 +6,7 @@
 // the updater.
 #include "calib/refinement.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "servo/decay_fit.h"
 #include "servo/servo_node.h"
 #include "sim/in_process_loop.h"
@@ -20,8 +21,6 @@
 
 namespace eyeloop::servo {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 struct HandEyeError {
   double rotation_rad = 0.0;

@@ -2,6 +2,7 @@
 // time (the in-process integration test), and its answers to what real loops meet.
 #include "servo/servo_node.h"
 
+#include "core/units.h"
 #include "messages/channels.h"
 #include "servo/decay_fit.h"
 #include "sim/in_process_loop.h"
@@ -17,8 +18,6 @@
 
 namespace eyeloop::servo {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 ServoNodeOptions NodeOptions(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& cdMo) {
   ServoNodeOptions options;

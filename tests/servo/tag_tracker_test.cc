@@ -1,3 +1,4 @@
+#include "core/units.h"
 #include "servo/tag_tracker.h"
 
 #include "test_utilities/eigen_compare.h"
@@ -8,8 +9,6 @@
 
 namespace eyeloop::servo {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 Eigen::Isometry3d Tilted(double tilt_deg) {
   Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();

@@ -1,6 +1,7 @@
 #include "sim/scene_camera.h"
 
 #include "core/input_error.h"
+#include "core/units.h"
 #include "vision/camera_intrinsics.h"
 
 #include <gtest/gtest.h>
@@ -16,8 +17,6 @@
 
 namespace eyeloop::sim {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 // The camera looking straight at the scene from distance `distance_m` along z of w
 // (cRw = diag(1, -1, -1), camera centre at w-point (0, 0, distance_m)), then orbited about the

@@ -6,6 +6,7 @@
 #include "core/input_error.h"
 #include "core/pose.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "test_utilities/eigen_compare.h"
 
 #include <gtest/gtest.h>
@@ -369,8 +370,6 @@ TEST(SimRobotTest, ClockStepsAtThePhysicsRateWithoutDrift) {
   EXPECT_EQ(robot.NextStepUtime(), 5'003'333);
   EXPECT_THROW(robot.RestartClockAt(4'000'000), InputError);
 }
-
-constexpr double kDegree = M_PI / 180.0;
 
 // A bump of 2 deg about a stated axis of e and 3 mm along another.
 CameraBump TwoDegreeThreeMillimetreBump(double time_s) {

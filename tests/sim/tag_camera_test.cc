@@ -1,6 +1,7 @@
 #include "sim/tag_camera.h"
 
 #include "core/input_error.h"
+#include "core/units.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
 
@@ -12,8 +13,6 @@
 
 namespace eyeloop::sim {
 namespace {
-
-constexpr double kDegree = M_PI / 180.0;
 
 // A camera at distance `distance_m` in front of the tag centre offset by (x, y) in the image,
 // looking at an upright tag (cRo = diag(1, -1, -1)) tilted by `tilt_rad` about the in-plane

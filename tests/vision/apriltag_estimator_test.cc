@@ -1,6 +1,7 @@
 #include "vision/apriltag_estimator.h"
 
 #include "core/input_error.h"
+#include "core/units.h"
 #include "test_utilities/eigen_compare.h"
 #include "vision/synthetic_camera.h"
 
@@ -18,7 +19,6 @@ using test::PosesNear;
 
 constexpr int kWidth = 640;
 constexpr int kHeight = 480;
-constexpr double kDegree = M_PI / 180.0;
 
 CameraIntrinsics TestIntrinsics() {
   return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);

@@ -1,6 +1,7 @@
 #include "vision/chessboard_estimator.h"
 
 #include "core/input_error.h"
+#include "core/units.h"
 #include "test_utilities/eigen_compare.h"
 #include "vision/synthetic_camera.h"
 
@@ -17,7 +18,6 @@ using test::PosesNear;
 
 constexpr int kWidth = 640;
 constexpr int kHeight = 480;
-constexpr double kDegree = M_PI / 180.0;
 constexpr int kCols = 9;
 constexpr int kRows = 6;
 constexpr double kSquare = 0.025;
