@@ -236,8 +236,9 @@ void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
       updater_->AddStation(calib::Station{*fMe, cMo}, Seconds(utime));
   if (updater_->window().changes() != changes) {
     // A knocked camera: the updater restarted from the stations after the knock. The servo
-    // keeps its eMc until a new estimate is usable; the seed's two large motions make one soon
-    // (from where it is, then it resumes its goal; not in the middle of an excitation).
+    // keeps its eMc until a new estimate is usable; the two large motions of Andreff et al.
+    // (RR-3507) make one soon (from where it is, then it resumes its goal; not in the middle of an
+    // excitation).
     target_eMc_.reset();
     if (sequence_.phase == Phase::kMission && options_.recalibration.excitation.angle_rad != 0.0) {
       sequence_.phase = Phase::kExcitationPending;

@@ -1,8 +1,8 @@
 // eyeloop's servo loop without transport: it takes robot states and camera images as plain
 // values, detects the tag, runs the task-function servo (servo/visual_servo.h) through a mission
-// of goals (with the seed's excitation motions and the online recalibration of eMc when enabled),
-// and answers each image with what to publish: a velocity command (end-effector frame), a servo
-// status, a hand-eye estimate. servo/servo_node.h is its LCM adapter.
+// of goals (with the excitation motions of Andreff et al., RR-3507, and the online recalibration
+// of eMc when enabled), and answers each image with what to publish: a velocity command
+// (end-effector frame), a servo status, a hand-eye estimate. servo/servo_node.h is its LCM adapter.
 //
 // Times are the messages' utime (microseconds, the camera's and robot's clock): the loop never
 // reads a clock, so it behaves the same in real time and in a simulator's lockstep time.
@@ -48,9 +48,9 @@ struct RecalibrationOptions {
   /// --estimate-time-offset` measures it on a recording of a mission.
   double time_offset_s = 0.0;
   /// When the updater has no usable estimate at the first detection (a fresh start, not a
-  /// restart from a determined state), the servo first makes the seed's two large motions
-  /// (servo/excitation.h), then goes through the mission; and again, from where it is, when the
-  /// updater detects a changed eMc (a knocked camera), then resumes its goal.
+  /// restart from a determined state), the servo first makes the two large motions of Andreff et
+  /// al. (RR-3507) (servo/excitation.h), then goes through the mission; and again, from where it
+  /// is, when the updater detects a changed eMc (a knocked camera), then resumes its goal.
   ExcitationOptions excitation;
 };
 
@@ -82,7 +82,7 @@ struct ServoIteration {
   std::int64_t image_utime = 0;
   std::int64_t image_seq = 0;
   int goal_index = 0;  ///< into ServoLoopOptions::mission, when the image arrived
-  /// During the seed's initial motions (recalibration): which one (0, 1), the mission's goal
+  /// During the initial motions of RR-3507 (recalibration): which one (0, 1), the mission's goal
   /// `goal_index` coming after them; -1 otherwise.
   int excitation = -1;
   ServoState state = ServoState::kWaiting;

@@ -68,8 +68,8 @@ Matrix34d CameraFrameMatrix(const Camera& camera) {
   return CameraFrameProjectionMatrix(camera.model, camera.intrinsics, camera.c_centroid);
 }
 
-// H_inf of seeds 6.2.2 and 6.3.1: (A2 [R|t])_-3 ((A1)_-3)^-1.
-Eigen::Matrix3d SeedHomographyOfTheMotion(const Camera& camera1, const Camera& camera2) {
+// H_inf of Lingrand (RR-3682), sections 6.2.2 and 6.3.1: (A2 [R|t])_-3 ((A1)_-3)^-1.
+Eigen::Matrix3d LingrandsHomographyOfTheMotion(const Camera& camera1, const Camera& camera2) {
   const Eigen::Isometry3d c2Mc1 = camera2.cMw * camera1.cMw.inverse();
   return WithoutThirdColumn(CameraFrameMatrix(camera2) * c2Mc1.matrix()) *
          WithoutThirdColumn(CameraFrameMatrix(camera1)).inverse();
@@ -180,8 +180,9 @@ TEST(HomographyConditionsTest, ParaPerspectiveRotationAboutTheViewingDirection) 
     const HomographyConditions conditions = CheckHomographyConditions(camera1, camera2);
     EXPECT_TRUE(conditions.motion);
     EXPECT_NE(conditions.description.find("rotation axis is along it"), std::string::npos);
-    EXPECT_LE(test::ProjectiveDistance(conditions.H, SeedHomographyOfTheMotion(camera1, camera2)),
-              1e-12);
+    EXPECT_LE(
+        test::ProjectiveDistance(conditions.H, LingrandsHomographyOfTheMotion(camera1, camera2)),
+        1e-12);
     EXPECT_LE(LargestTransferError(conditions.H, camera1, camera2, points), 1e-9);
     EXPECT_LE(ExactFitError("fit", camera1, camera2, points), 1e-9);
 
@@ -284,8 +285,9 @@ TEST(HomographyConditionsTest, OrthographicRotationAboutTheOpticalAxis) {
       const HomographyConditions conditions = CheckHomographyConditions(camera1, camera2);
       EXPECT_TRUE(conditions.motion);
       EXPECT_NE(conditions.description.find("optical axes are parallel"), std::string::npos);
-      EXPECT_LE(test::ProjectiveDistance(conditions.H, SeedHomographyOfTheMotion(camera1, camera2)),
-                1e-12);
+      EXPECT_LE(
+          test::ProjectiveDistance(conditions.H, LingrandsHomographyOfTheMotion(camera1, camera2)),
+          1e-12);
       EXPECT_LE(ExactFitError("fit", camera1, camera2, points), 1e-9);
     }
     const Camera off_camera = SecondCameraWithTheSameIntrinsics(
