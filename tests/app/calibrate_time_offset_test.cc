@@ -110,9 +110,9 @@ TEST(CalibrateTimeOffsetTest, WithoutAFullVerdictNothingIsSearchedOrSolved) {
 }
 
 TEST(CalibrateTimeOffsetTest, AnUndeterminedOffsetKeepsTheStationsAndTheEstimate) {
-  // The camera stamps 0.3 s early, beyond the +-0.1 s searched: the best fit is at the edge of
+  // The camera stamps 0.08 s early, beyond the +-0.04 s searched: the best fit is at the edge of
   // the range, which is not reported as found.
-  const calib::StationsAtOffset stations_at = ImagesStampedEarlyBy(0.3);
+  const calib::StationsAtOffset stations_at = ImagesStampedEarlyBy(0.08);
   int solves = 0;
   const HandEyeSolver solve = [&](const std::vector<calib::Station>& stations) {
     ++solves;
@@ -122,7 +122,7 @@ TEST(CalibrateTimeOffsetTest, AnUndeterminedOffsetKeepsTheStationsAndTheEstimate
   const calib::HandEyeEstimate before = calib::Calibrate(at_applied);
   ASSERT_EQ(before.observability, calib::Observability::kFull);
   const TimeOffsetResolution resolution =
-      ResolveAtEstimatedTimeOffset(stations_at, at_applied, before, solve, 0.0, 0.1, false);
+      ResolveAtEstimatedTimeOffset(stations_at, at_applied, before, solve, 0.0, 0.04, false);
   ASSERT_TRUE(resolution.report.estimate.has_value());
   EXPECT_FALSE(resolution.report.estimate->determined);
   EXPECT_EQ(solves, 0);
