@@ -140,9 +140,7 @@ int RunAutocalibrate(const Arguments& arguments) {
         WriteScenePly(ply_path, result, image_paths, "eyeloop autocalibrate: scene points");
     std::cout << "wrote " << ply_path << " (" << points << " points)\n";
   }
-  if (result.estimate.observability == calib::Observability::kUnobservable) {
-    return kExitUndetermined;
-  }
+  if (!result.estimate.IsRotationUsable()) return kExitUndetermined;
   return kExitOk;
 }
 

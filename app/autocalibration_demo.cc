@@ -123,8 +123,7 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out << "wrote " << json_path << " and " << ply_path << " (" << points << " points) in "
       << std::setprecision(3) << seconds << " s\n";
-  return estimate.observability == calib::Observability::kUnobservable ? kExitUndetermined
-                                                                       : kExitOk;
+  return estimate.IsRotationUsable() ? kExitOk : kExitUndetermined;
 }
 
 }  // namespace eyeloop::app

@@ -353,7 +353,7 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
     eyeloop::WriteFileAtomically(settings.json_path, json.dump(2) + "\n");
     std::cout << "wrote " << settings.json_path << "\n";
   }
-  if (estimate.observability == calib::Observability::kUnobservable) return kExitUndetermined;
+  if (!estimate.IsRotationUsable()) return kExitUndetermined;
   if (!settings.yaml_path.empty()) {
     if (!estimate.IsTranslationUsable()) {
       std::cerr << "eyeloop calibrate: not writing " << settings.yaml_path

@@ -13,6 +13,7 @@ add_library(eyeloop_calib
   pipeline.cc
   pose_history.cc
   refinement.cc
+  rigidity.cc
   robust_mean.cc
   station.cc
   station_window.cc

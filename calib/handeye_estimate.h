@@ -21,6 +21,7 @@ namespace eyeloop::calib {
 ///    free_translation_axis), the true one is t_perp + alpha * free_translation_axis.
 ///  - kRotationOnly: eMc's rotation only; its translation is zero and means nothing.
 ///  - kUnobservable: nothing; `message` says why.
+///  - kInconsistent: nothing; the data contradict a rigid eMc, and `message` says how.
 struct HandEyeEstimate {
   Observability observability = Observability::kUnobservable;
   std::string message;  ///< why, in words, when something is not determined
@@ -67,7 +68,10 @@ struct HandEyeEstimate {
   /// its noise model has none: refinement.h).
   std::optional<double> robot_rotation_noise;
 
-  bool IsRotationUsable() const { return observability != Observability::kUnobservable; }
+  bool IsRotationUsable() const {
+    return observability != Observability::kUnobservable &&
+           observability != Observability::kInconsistent;
+  }
   bool IsTranslationUsable() const { return observability == Observability::kFull; }
 };
 

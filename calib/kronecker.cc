@@ -38,6 +38,16 @@ void FillResiduals(const std::vector<Motion>& motions, const Eigen::Matrix3d& cR
   estimate->translation_residual_rms = std::sqrt(translation_sum / n);
 }
 
+HandEyeEstimate NotDetermined(Observability observability, const std::string& message,
+                              size_t motion_count) {
+  HandEyeEstimate estimate;
+  estimate.method = "linear";
+  estimate.observability = observability;
+  estimate.message = message;
+  estimate.motion_count = static_cast<int>(motion_count);
+  return estimate;
+}
+
 }  // namespace
 
 std::string ToString(ScaleModel scale) {
@@ -95,6 +105,10 @@ double RotationNoiseFromInvariants(const std::vector<Motion>& motions) {
 }
 
 HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOptions& options) {
+  ValidateMotions(motions);
+  if (const auto violation = RotationInvariantViolation(motions, options.rigidity)) {
+    return NotDetermined(Observability::kInconsistent, *violation, motions.size());
+  }
   // Accumulate the constant-size sums, solve from them (linear_system.h): the online updater
   // runs the same solve on the same sums.
   LinearSystem system;
@@ -118,10 +132,19 @@ HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOpti
     estimate.scales = scales;
   }
   FillResiduals(motions, solution.cRe, solution.cte, solution.lambda, scales, &estimate);
+  if (const auto violation = RotationResidualViolation(motions, solution.cRe, options.rigidity)) {
+    return NotDetermined(Observability::kInconsistent, *violation, motions.size());
+  }
+  if (!estimate.eMc.matrix().allFinite()) {
+    return NotDetermined(Observability::kUnobservable,
+                         "numerical failure: the linear solve gave a non-finite transform",
+                         motions.size());
+  }
   return estimate;
 }
 
 HandEyeEstimate SolveLinear(const std::vector<Station>& stations, const LinearOptions& options) {
+  ValidateStations(stations);
   const PairSelection selection = options.scale == ScaleModel::kPerMotion
                                       ? PairSelection::kConsecutive
                                       : PairSelection::kConsecutiveAndLong;
@@ -129,5 +152,25 @@ HandEyeEstimate SolveLinear(const std::vector<Station>& stations, const LinearOp
   for (int i = 0; i < static_cast<int>(stations.size()); ++i) estimate.inliers.push_back(i);
   return estimate;
 }
+
+void FillMotionResiduals(const std::vector<Station>& stations, const Eigen::Isometry3d& eMc,
+                         double scale, HandEyeEstimate* estimate) {
+  std::vector<Station> scaled = stations;
+  for (Station& station : scaled) station.cMo.translation() *= scale;
+  const std::vector<Motion> motions =
+      MotionsFromStations(scaled, PairSelection::kConsecutiveAndLong);
+  const Eigen::Isometry3d X = eMc.inverse();
+  double rotation = 0.0, translation = 0.0;
+  for (const Motion& motion : motions) {
+    const Eigen::Isometry3d AX = motion.A * X, XB = X * motion.B;
+    rotation += std::pow(Eigen::AngleAxisd(AX.linear().transpose() * XB.linear()).angle(), 2);
+    translation += (AX.translation() - XB.translation()).squaredNorm();
+  }
+  const double n = std::max<size_t>(1, motions.size());
+  estimate->rotation_residual_rms = std::sqrt(rotation / n);
+  estimate->translation_residual_rms = std::sqrt(translation / n);
+  estimate->motion_count = static_cast<int>(motions.size());
+}
+
 
 }  // namespace eyeloop::calib

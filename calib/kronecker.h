@@ -25,6 +25,7 @@
 #pragma once
 
 #include "calib/handeye_estimate.h"
+#include "calib/rigidity.h"
 #include "calib/station.h"
 
 #include <Eigen/Core>
@@ -49,17 +50,29 @@ struct LinearOptions {
   /// A direction of a system counts as determined when its eigenvalue exceeds this many times
   /// the eigenvalue that the data's own noise would produce (a 3-sigma test is 9).
   double determinacy_factor = 9.0;
+  /// When the motions contradict a rigid eMc (rigidity.h), the verdict is kInconsistent.
+  RigidityOptions rigidity;
 };
 
 /// RR-3507's linear method on motions. Never throws on degenerate data: the verdict and the
-/// message of the estimate say what could be determined. The residuals are computed from the
-/// motions (RMS angle of (AX)^-1 XB, RMS translation), per-motion scales (kPerMotion) too.
+/// message of the estimate say what could be determined, and motions that no rigid eMc explains
+/// (rigidity.h) are kInconsistent. The residuals are computed from the motions (RMS angle of
+/// (AX)^-1 XB, RMS translation), per-motion scales (kPerMotion) too.
+/// @throws InputError when a motion is not a finite rigid transform (ValidateMotions).
 HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOptions& options = {});
 
 /// Convenience: motions from stations (PairSelection::kConsecutiveAndLong, or kConsecutive for
 /// ScaleModel::kPerMotion), then SolveLinear. Fills `inliers` with every station index.
+/// @throws InputError when a station is not a finite rigid transform (ValidateStations).
 HandEyeEstimate SolveLinear(const std::vector<Station>& stations,
                             const LinearOptions& options = {});
+
+/// Sets the estimate's rotation_residual_rms (rad), translation_residual_rms (m) and
+/// motion_count from the AX = XB residuals of `eMc` over the motions of `stations`
+/// (PairSelection::kConsecutiveAndLong), the camera translations multiplied by `scale` first:
+/// how well any method's answer fits the data, measured the same way for all.
+void FillMotionResiduals(const std::vector<Station>& stations, const Eigen::Isometry3d& eMc,
+                         double scale, HandEyeEstimate* estimate);
 
 /// Proposition 2: the rotation from a kernel vector v of (3.13),
 /// R = sgn(det V) / |det V|^(1/3) V with V = vec^-1(v) (row-major), then the nearest rotation

@@ -645,8 +645,7 @@ LinearUncertainty UncertaintyOfLinearSolution(const LinearSystem& system,
                                               const LinearOptions& options) {
   LinearUncertainty uncertainty;
   const HandEyeEstimate& estimate = solution.estimate;
-  if (solution.rotation_source == RotationSource::kNone ||
-      estimate.observability == Observability::kUnobservable) {
+  if (solution.rotation_source == RotationSource::kNone || !estimate.IsRotationUsable()) {
     return uncertainty;
   }
   const Eigen::Matrix3d& cRe = solution.cRe;

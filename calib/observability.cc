@@ -12,6 +12,8 @@ std::string ToString(Observability observability) {
       return "rotation_only";
     case Observability::kUnobservable:
       return "unobservable";
+    case Observability::kInconsistent:
+      return "inconsistent";
   }
   return "unobservable";
 }
@@ -28,6 +30,8 @@ std::string Describe(Observability observability) {
              "or the scale is unknown and the robot only rotates)";
     case Observability::kUnobservable:
       return "nothing is determined: the motions carry no usable information";
+    case Observability::kInconsistent:
+      return "nothing is determined: no rigid hand-eye transform explains the data";
   }
   return "unknown";
 }

@@ -18,9 +18,14 @@ enum class Observability {
   kRotationOnly,
   /// No usable motion: nothing is determined.
   kUnobservable,
+  /// The data contradict every rigid hand-eye transform (the rigidity invariants of RR-3507
+  /// 3.2.2 fail, or no rotation fits the motions): wrong pairing of robot and camera poses, a
+  /// robot pose that is not the one the camera saw, a target that moved. Nothing is determined.
+  kInconsistent,
 };
 
-/// "full", "translation_up_to_line", "rotation_only", "unobservable" (the JSON spelling).
+/// "full", "translation_up_to_line", "rotation_only", "unobservable", "inconsistent" (the JSON
+/// spelling).
 std::string ToString(Observability observability);
 
 /// A sentence for people, e.g. "rotation and translation are both determined".

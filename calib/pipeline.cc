@@ -99,25 +99,6 @@ std::vector<int> FarResiduals(const RefinementResult& refined) {
   return far;
 }
 
-void FillMotionResiduals(const std::vector<Station>& stations, const Eigen::Isometry3d& eMc,
-                         double scale, HandEyeEstimate* estimate) {
-  std::vector<Station> scaled = stations;
-  for (Station& station : scaled) station.cMo.translation() *= scale;
-  const std::vector<Motion> motions =
-      MotionsFromStations(scaled, PairSelection::kConsecutiveAndLong);
-  const Eigen::Isometry3d X = eMc.inverse();
-  double rotation = 0.0, translation = 0.0;
-  for (const Motion& motion : motions) {
-    const Eigen::Isometry3d AX = motion.A * X, XB = X * motion.B;
-    rotation += std::pow(Eigen::AngleAxisd(AX.linear().transpose() * XB.linear()).angle(), 2);
-    translation += (AX.translation() - XB.translation()).squaredNorm();
-  }
-  const double n = std::max<size_t>(1, motions.size());
-  estimate->rotation_residual_rms = std::sqrt(rotation / n);
-  estimate->translation_residual_rms = std::sqrt(translation / n);
-  estimate->motion_count = static_cast<int>(motions.size());
-}
-
 }  // namespace
 
 HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOptions& options) {

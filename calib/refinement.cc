@@ -1,7 +1,10 @@
 #include "calib/refinement.h"
 
 #include "calib/kronecker.h"
+#include "core/input_error.h"
+#include "core/pose.h"
 #include "core/rotation.h"
+#include "core/text.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -297,6 +300,11 @@ Eigen::Matrix<double, 6, 6> ResidualCovariance(const Station& station,
 RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
                                          const Eigen::Isometry3d& initial_eMc, double initial_scale,
                                          const RefinementOptions& options) {
+  ValidateStations(stations);
+  ValidatePose(initial_eMc, "initial eMc");
+  if (!(std::isfinite(initial_scale) && initial_scale > 0.0)) {
+    throw InputError("initial scale " + ShortNumber(initial_scale) + " is not a positive number");
+  }
   RefinementResult result;
   if (stations.size() < 3) {
     result.message = "refinement needs at least 3 stations";
@@ -426,6 +434,12 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   const Eigen::MatrixXd covariance = eigen.eigenvectors() *
                                      eigen.eigenvalues().cwiseInverse().asDiagonal() *
                                      eigen.eigenvectors().transpose();
+  if (!state.eMc.matrix().allFinite() || !state.fMo.matrix().allFinite() ||
+      !std::isfinite(state.scale) || !covariance.allFinite()) {
+    result.message = "numerical failure: the refinement reached a non-finite state";
+    result.squared_mahalanobis.clear();
+    return result;
+  }
   result.converged = converged;
   if (!converged) result.message = "Gauss-Newton did not converge within the iteration limit";
   result.eMc = state.eMc;

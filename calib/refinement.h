@@ -91,6 +91,8 @@ struct RefinementResult {
 /// Refines eMc and fMo from an initial eMc (e.g. the linear one). fMo is initialised as the
 /// chordal mean of fMe_i * eMc * cMo_i. Needs at least 3 stations with rotations about two axes;
 /// otherwise `converged` is false and `message` says why.
+/// @throws InputError when a station or initial_eMc is not a finite rigid transform, or
+///         initial_scale is not a positive number.
 RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
                                          const Eigen::Isometry3d& initial_eMc,
                                          double initial_scale = 1.0,

@@ -1,10 +1,28 @@
 #include "calib/station.h"
 
 #include "core/internal_error.h"
+#include "core/pose.h"
 
 #include <algorithm>
+#include <string>
 
 namespace eyeloop::calib {
+
+void ValidateStations(const std::vector<Station>& stations) {
+  for (size_t i = 0; i < stations.size(); ++i) {
+    const std::string where = "station " + std::to_string(i) + " (0-based): ";
+    ValidatePose(stations[i].fMe, where + "fMe");
+    ValidatePose(stations[i].cMo, where + "cMo");
+  }
+}
+
+void ValidateMotions(const std::vector<Motion>& motions) {
+  for (size_t k = 0; k < motions.size(); ++k) {
+    const std::string where = "motion " + std::to_string(k) + " (0-based): ";
+    ValidatePose(motions[k].A, where + "A");
+    ValidatePose(motions[k].B, where + "B");
+  }
+}
 
 Motion MotionBetween(const std::vector<Station>& stations, int from, int to) {
   EYELOOP_DEMAND(from >= 0 && to >= 0 && from < static_cast<int>(stations.size()) &&

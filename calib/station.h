@@ -39,6 +39,15 @@ struct Motion {
   int to = 0;    ///< index of the second station
 };
 
+/// Checks every station's fMe and cMo with ValidatePose (core/pose.h): finite, rigid, within
+/// kMaxTranslation. The solvers call it on entry: NaN or garbage is bad input, not data.
+/// @throws InputError "station 3 (0-based): cMo: <problem>".
+void ValidateStations(const std::vector<Station>& stations);
+
+/// Checks every motion's A and B the same way.
+/// @throws InputError "motion 3 (0-based): A: <problem>".
+void ValidateMotions(const std::vector<Motion>& motions);
+
 /// The motion between two stations (see Motion for the formulas).
 Motion MotionBetween(const std::vector<Station>& stations, int from, int to);
 

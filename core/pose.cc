@@ -16,6 +16,11 @@ void ValidatePose(const Eigen::Isometry3d& pose, const std::string& where) {
          ShortNumber(matrix(3, 1)) + ", " + ShortNumber(matrix(3, 2)) + ", " +
          ShortNumber(matrix(3, 3)) + "], expected [0, 0, 0, 1]");
   }
+  const double largest = matrix.topRightCorner<3, 1>().cwiseAbs().maxCoeff();
+  if (largest > kMaxTranslation) {
+    fail("translation coordinate of " + ShortNumber(largest) + " m is beyond the +-" +
+         ShortNumber(kMaxTranslation) + " m a pose may have (a wrong column or unit?)");
+  }
   const Eigen::Matrix3d aRb = matrix.topLeftCorner<3, 3>();
   const double orthogonality_error =
       (aRb.transpose() * aRb - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();

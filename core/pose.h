@@ -20,9 +20,15 @@ inline constexpr double kQuaternionNormTolerance = 1e-3;
 /// A rotation matrix is accepted when every element of |R^T R - I| is <= this and det R > 0.
 inline constexpr double kRotationTolerance = 1e-6;
 
+/// The largest translation coordinate (absolute value) a pose may have, metres: far beyond any robot cell, yet small enough
+/// that the solvers' sums of squared translations stay exact to double precision. Beyond it a
+/// value is a wrong column, a unit error or garbage.
+inline constexpr double kMaxTranslation = 1e6;
+
 /// Checks that `pose` is a rigid transform: every element finite, the bottom row of its 4x4
-/// matrix exactly [0 0 0 1], and its rotation R orthonormal (every element of |R^T R - I| <=
-/// kRotationTolerance) with det R > 0 (a rotation, not a reflection).
+/// matrix exactly [0 0 0 1], its rotation R orthonormal (every element of |R^T R - I| <=
+/// kRotationTolerance) with det R > 0 (a rotation, not a reflection), and no translation
+/// coordinate beyond +-kMaxTranslation.
 /// @param pose   the pose to check, any frames aMb.
 /// @param where  what the pose is and where it came from, prefixed to the message, e.g.
 ///               "poses.csv:14: fMe". May be empty.

@@ -1,5 +1,6 @@
 #include "peers/peer_methods.h"
 
+#include "calib/kronecker.h"
 #include "core/input_error.h"
 #include "core/stdout_capture.h"
 
@@ -124,6 +125,41 @@ HandEyeEstimate CalibrateWithVisp(const std::vector<Station>& stations) {
   return Finish(estimate);
 }
 
+// The peers give an answer whatever the data: near-identical stations get a translation of
+// kilometres, motions no rigid eMc explains a rotation. Their answer is judged like eyeloop's:
+// its residuals measured on the motions, and its verdict the one eyeloop's linear method
+// (kronecker.h) finds on the same stations; what the data do not determine is not reported.
+HandEyeEstimate Judged(HandEyeEstimate peer, const std::vector<Station>& stations) {
+  if (!peer.IsRotationUsable()) return peer;
+  calib::FillMotionResiduals(stations, peer.eMc, 1.0, &peer);
+  const HandEyeEstimate verdict = calib::SolveLinear(stations);
+  const std::string note = peer.method + "'s answer is judged by what the motions determine: ";
+  switch (verdict.observability) {
+    case Observability::kFull:
+      return peer;
+    case Observability::kTranslationUpToLine: {
+      const Eigen::Vector3d axis = verdict.free_translation_axis.value();
+      peer.observability = Observability::kTranslationUpToLine;
+      peer.free_translation_axis = axis;
+      peer.eMc.translation() -= axis.dot(peer.eMc.translation()) * axis;
+      peer.message = note + verdict.message;
+      return peer;
+    }
+    case Observability::kRotationOnly:
+      peer.observability = Observability::kRotationOnly;
+      peer.eMc.translation().setZero();
+      peer.message = note + verdict.message;
+      return peer;
+    case Observability::kUnobservable:
+    case Observability::kInconsistent:
+      break;
+  }
+  peer.observability = verdict.observability;
+  peer.eMc = Eigen::Isometry3d::Identity();
+  peer.message = note + verdict.message;
+  return peer;
+}
+
 }  // namespace
 
 const std::vector<PeerMethod>& AllPeerMethods() {
@@ -161,8 +197,10 @@ PeerMethod ParsePeerMethod(const std::string& name) {
 }
 
 HandEyeEstimate CalibrateWithPeer(const std::vector<Station>& stations, PeerMethod method) {
-  if (method == PeerMethod::kVisp) return CalibrateWithVisp(stations);
-  return CalibrateWithOpenCv(stations, method);
+  calib::ValidateStations(stations);
+  return Judged(method == PeerMethod::kVisp ? CalibrateWithVisp(stations)
+                                            : CalibrateWithOpenCv(stations, method),
+                stations);
 }
 
 }  // namespace eyeloop::peers

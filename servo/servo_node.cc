@@ -72,6 +72,7 @@ eyeloop_msgs::handeye_estimate_t HandEyeMessage(const HandEyeReport& report) {
       message.observability = eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_ROTATION_ONLY;
       break;
     case calib::Observability::kUnobservable:
+    case calib::Observability::kInconsistent:
       message.observability = eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_UNOBSERVABLE;
       break;
   }

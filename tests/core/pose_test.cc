@@ -86,6 +86,13 @@ TEST(PoseHelpersTest, ValidatePoseAcceptsRotationsAndNamesEachProblemAfterWhere)
   EXPECT_THAT(InputErrorMessage([&] { ValidatePose(scaled, "here"); }),
               AllOf(::testing::StartsWith("here: "), HasSubstr("not orthonormal")));
 
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation().z() = -1e200;
+  EXPECT_THAT(InputErrorMessage([&] { ValidatePose(far, "here"); }),
+              AllOf(::testing::StartsWith("here: "), HasSubstr("translation coordinate of 1e+200 m")));
+  far.translation().z() = -kMaxTranslation;  // the bound itself: accepted
+  EXPECT_NO_THROW(ValidatePose(far, "here"));
+
   Eigen::Isometry3d barely = Eigen::Isometry3d::Identity();
   barely.linear()(0, 1) = 1e-7;  // |R^T R - I| = 1e-7 <= 1e-6: accepted
   EXPECT_NO_THROW(ValidatePose(barely, "here"));

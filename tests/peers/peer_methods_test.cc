@@ -82,6 +82,79 @@ TEST_F(PeerMethodsTest, TooFewStationsAreAFailureNotAnException) {
   }
 }
 
+// Near-identical stations (the robot did not move): OpenCV's tsai, horaud and daniilidis used
+// to answer with a translation of about 100 km, reported as determined.
+TEST_F(PeerMethodsTest, StationsWithoutMotionAreNotDeterminedWhateverThePeerAnswers) {
+  std::vector<Station> stations(6, RandomStations(1).front());
+  std::mt19937 noise(5);
+  for (Station& station : stations) {
+    station.cMo = station.cMo * test::RandomPose(noise, 1e-4, 1e-5);
+  }
+  for (PeerMethod method : AllPeerMethods()) {
+    const HandEyeEstimate estimate = CalibrateWithPeer(stations, method);
+    EXPECT_FALSE(estimate.IsTranslationUsable()) << ToString(method);
+    EXPECT_NE(estimate.message.find(ToString(method)), std::string::npos) << estimate.message;
+  }
+  // Control: stations that move are determined by every peer.
+  for (PeerMethod method : AllPeerMethods()) {
+    EXPECT_TRUE(CalibrateWithPeer(RandomStations(6), method).IsTranslationUsable());
+  }
+}
+
+// Every motion about one axis: the peers' translation is known only up to that line, as
+// eyeloop's own verdict says; the reported one is the peer's, off the free axis.
+TEST_F(PeerMethodsTest, RotationsAboutOneAxisGiveTheTranslationUpToALine) {
+  const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
+  const Eigen::Vector3d axis_e = Eigen::Vector3d(0.2, -0.4, 1.0).normalized();
+  std::vector<Eigen::Isometry3d> fMe;
+  for (int i = 0; i < 6; ++i) {
+    fMe.push_back(start * Pose(Rot(0.3 * i, axis_e), {0.02 * i, 0.0, 0.01 * i}));
+  }
+  const std::vector<Station> stations = test::StationsFromRobotPoses(fMe, eMc_, fMo_);
+  for (PeerMethod method : {PeerMethod::kOpenCvPark, PeerMethod::kVisp}) {
+    const HandEyeEstimate estimate = CalibrateWithPeer(stations, method);
+    ASSERT_EQ(estimate.observability, Observability::kTranslationUpToLine)
+        << ToString(method) << ": " << estimate.message;
+    const Eigen::Vector3d free = estimate.free_translation_axis.value();
+    EXPECT_NEAR(std::abs(free.dot(axis_e)), 1.0, 1e-6);
+    EXPECT_NEAR(free.dot(estimate.eMc.translation()), 0.0, 1e-12);
+  }
+}
+
+TEST_F(PeerMethodsTest, DataNoRigidEMcExplainsAreInconsistentForThePeersToo) {
+  std::vector<Station> stations = RandomStations(8);
+  for (Station& station : stations) station.fMe.linear() = stations.front().fMe.linear();
+  for (PeerMethod method : AllPeerMethods()) {
+    const HandEyeEstimate estimate = CalibrateWithPeer(stations, method);
+    EXPECT_EQ(estimate.observability, Observability::kInconsistent)
+        << ToString(method) << ": " << estimate.message;
+  }
+}
+
+TEST_F(PeerMethodsTest, ThePeersResidualsAreMeasuredOnTheMotions) {
+  std::vector<Station> stations = RandomStations(8);
+  for (PeerMethod method : AllPeerMethods()) {
+    const HandEyeEstimate exact = CalibrateWithPeer(stations, method);
+    EXPECT_LT(exact.rotation_residual_rms, 1e-9) << ToString(method);
+    EXPECT_GT(exact.motion_count, 0) << ToString(method);
+  }
+  std::mt19937 noise(9);
+  for (Station& station : stations) station.cMo = station.cMo * test::RandomPose(noise, 0.01, 0.002);
+  for (PeerMethod method : AllPeerMethods()) {
+    const HandEyeEstimate noisy = CalibrateWithPeer(stations, method);
+    EXPECT_GT(noisy.rotation_residual_rms, 1e-4) << ToString(method);
+    EXPECT_GT(noisy.translation_residual_rms, 1e-5) << ToString(method);
+  }
+}
+
+TEST_F(PeerMethodsTest, NonFiniteStationsAreBadInput) {
+  std::vector<Station> stations = RandomStations(6);
+  stations[2].fMe.translation().y() = 1e200;
+  for (PeerMethod method : AllPeerMethods()) {
+    EXPECT_THROW(CalibrateWithPeer(stations, method), InputError) << ToString(method);
+  }
+}
+
 TEST(PeerMethodNamesTest, NamesRoundTrip) {
   std::set<std::string> names;
   for (PeerMethod method : AllPeerMethods()) {
