@@ -129,11 +129,15 @@ HandEyeEstimate CalibrateWithVisp(const std::vector<Station>& stations) {
 // kilometres, motions no rigid eMc explains a rotation. Their answer is judged like eyeloop's:
 // its residuals measured on the motions, and its verdict the one eyeloop's linear method
 // (kronecker.h) finds on the same stations; what the data do not determine is not reported.
+// Data that determine nothing, or that no rigid eMc explains, are said to be so even when the
+// peer failed on them: that is the more useful message.
 HandEyeEstimate Judged(HandEyeEstimate peer, const std::vector<Station>& stations) {
-  if (!peer.IsRotationUsable()) return peer;
-  calib::FillMotionResiduals(stations, peer.eMc, 1.0, &peer);
   const HandEyeEstimate verdict = calib::SolveLinear(stations);
   const std::string note = peer.method + "'s answer is judged by what the motions determine: ";
+  if (verdict.IsRotationUsable()) {
+    if (!peer.IsRotationUsable()) return peer;
+    calib::FillMotionResiduals(stations, peer.eMc, 1.0, &peer);
+  }
   switch (verdict.observability) {
     case Observability::kFull:
       return peer;
@@ -157,6 +161,7 @@ HandEyeEstimate Judged(HandEyeEstimate peer, const std::vector<Station>& station
   peer.observability = verdict.observability;
   peer.eMc = Eigen::Isometry3d::Identity();
   peer.message = note + verdict.message;
+  peer.motion_count = verdict.motion_count;
   return peer;
 }
 

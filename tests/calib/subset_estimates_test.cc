@@ -110,7 +110,8 @@ TEST_F(SubsetEstimatesTest, SubsetsThatDetermineNothingAreDropped) {
 }
 
 // RR-3507 3.3: the robust mean of subset estimates resists wrong stations that spoil the linear
-// method on all of them (here by 0.07 to 0.38 rad and 12 to 30 cm, against a few mrad and mm).
+// method on all of them (here by 0.07 to 0.38 rad and 12 to 30 cm, against a few mrad and mm),
+// or make it say that no rigid eMc explains all the motions (rigidity.h).
 TEST(SubsetMeanTest, RobustMeanBeatsTheLinearMethodWithOutliers) {
   for (std::uint32_t seed = 1; seed <= 8; ++seed) {
     sim::StationSimulationOptions simulation;
@@ -123,15 +124,18 @@ TEST(SubsetMeanTest, RobustMeanBeatsTheLinearMethodWithOutliers) {
     const HandEyeEstimate robust = SubsetMean(simulated.stations, options, RobustMeanOptions{});
     const HandEyeEstimate linear = SolveLinear(simulated.stations);
     ASSERT_EQ(robust.observability, Observability::kFull) << robust.message;
-    ASSERT_TRUE(linear.IsRotationUsable()) << linear.message;
     const Eigen::Isometry3d& truth = simulated.eMc;
+    EXPECT_TRUE(PosesNear(robust.eMc, truth, 0.01, 0.01)) << "seed " << seed;
+    if (!linear.IsRotationUsable()) {
+      EXPECT_EQ(linear.observability, Observability::kInconsistent) << linear.message;
+      continue;
+    }
     const double robust_angle = test::RotationErrorRad(robust.eMc.linear(), truth.linear());
     const double linear_angle = test::RotationErrorRad(linear.eMc.linear(), truth.linear());
     const double robust_distance = (robust.eMc.translation() - truth.translation()).norm();
     const double linear_distance = (linear.eMc.translation() - truth.translation()).norm();
     EXPECT_LT(10.0 * robust_angle, linear_angle) << "seed " << seed;
     EXPECT_LT(10.0 * robust_distance, linear_distance) << "seed " << seed;
-    EXPECT_TRUE(PosesNear(robust.eMc, truth, 0.01, 0.01)) << "seed " << seed;
   }
 }
 

@@ -111,14 +111,18 @@ TEST_F(PeerMethodsTest, RotationsAboutOneAxisGiveTheTranslationUpToALine) {
     fMe.push_back(start * Pose(Rot(0.3 * i, axis_e), {0.02 * i, 0.0, 0.01 * i}));
   }
   const std::vector<Station> stations = test::StationsFromRobotPoses(fMe, eMc_, fMo_);
-  for (PeerMethod method : {PeerMethod::kOpenCvPark, PeerMethod::kVisp}) {
+  int answered = 0;
+  for (PeerMethod method : AllPeerMethods()) {
     const HandEyeEstimate estimate = CalibrateWithPeer(stations, method);
-    ASSERT_EQ(estimate.observability, Observability::kTranslationUpToLine)
-        << ToString(method) << ": " << estimate.message;
+    // Some peers fail on such data (a non-rigid answer); none may call the translation known.
+    EXPECT_FALSE(estimate.IsTranslationUsable()) << ToString(method);
+    if (estimate.observability != Observability::kTranslationUpToLine) continue;
+    ++answered;
     const Eigen::Vector3d free = estimate.free_translation_axis.value();
     EXPECT_NEAR(std::abs(free.dot(axis_e)), 1.0, 1e-6);
     EXPECT_NEAR(free.dot(estimate.eMc.translation()), 0.0, 1e-12);
   }
+  EXPECT_GE(answered, 3);
 }
 
 TEST_F(PeerMethodsTest, DataNoRigidEMcExplainsAreInconsistentForThePeersToo) {
