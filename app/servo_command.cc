@@ -347,6 +347,10 @@ int RunServo(const Arguments& arguments) {
   if (result == servo::ServoNode::RunResult::kTimedOut) {
     std::cerr << "eyeloop servo: timed out after " << settings.timeout_s << " s\n";
   }
+  if (result == servo::ServoNode::RunResult::kNumericalFailure) {
+    std::cerr << "eyeloop servo: gave up after " << settings.node.max_consecutive_failures
+              << " numerical failures in a row (zero velocity commanded)\n";
+  }
   if (!settings.report_path.empty()) {
     const ServoReport report =
         GatherReport(node, settings, result, progress.events(), initial_eMc, initial_motions);

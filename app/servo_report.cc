@@ -55,6 +55,8 @@ const char* RunResultName(servo::ServoNode::RunResult result) {
       return "timed_out";
     case servo::ServoNode::RunResult::kLcmFailed:
       return "lcm_failed";
+    case servo::ServoNode::RunResult::kNumericalFailure:
+      return "numerical_failure";
   }
   return "unknown";
 }
@@ -131,8 +133,10 @@ nlohmann::ordered_json ServoReportToJson(const ServoReport& report) {
       {"late", counters.late},
       {"malformed", counters.malformed},
       {"waiting", counters.waiting},
+      {"numerical_failures", counters.numerical_failures},
       {"commands", counters.commands},
-      {"robot_states", counters.robot_states}};
+      {"robot_states", counters.robot_states},
+      {"malformed_robot_states", counters.malformed_robot_states}};
   report.events.AddTo(json);
   json["initial_eMc"] = PoseToJson(report.initial_eMc);
   json["eMc"] = PoseToJson(report.eMc);

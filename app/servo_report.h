@@ -37,7 +37,7 @@ class StreamEvents {
   nlohmann::ordered_json gaps_ = nlohmann::ordered_json::array();
 };
 
-/// "mission_complete", "stopped", "timed_out" or "lcm_failed".
+/// "mission_complete", "stopped", "timed_out", "lcm_failed" or "numerical_failure".
 const char* RunResultName(servo::ServoNode::RunResult result);
 
 /// The online updater's verdict for --report: the linear estimate's, the refined one's, and the

@@ -1,6 +1,8 @@
 #include "servo/control_law.h"
 
 #include "core/input_error.h"
+#include "core/internal_error.h"
+#include "core/numerical_error.h"
 
 #include <Eigen/SVD>
 
@@ -90,11 +92,12 @@ TaskFunctionLaw::Output TaskFunctionLaw::Compute(const Eigen::VectorXd& error,
     message << "TaskFunctionLaw::Compute: the interaction matrix is " << interaction.rows() << "x"
             << interaction.cols() << " for an error of size " << error.size()
             << "; it must be m x 6 for an error of size m >= 1";
-    throw InputError(message.str());
+    throw InternalError(message.str());
   }
-  Require(error.allFinite(), "TaskFunctionLaw::Compute: the error is not finite");
-  Require(interaction.allFinite(),
-          "TaskFunctionLaw::Compute: the interaction matrix is not finite");
+  if (!error.allFinite()) throw NumericalError("TaskFunctionLaw::Compute: the error is not finite");
+  if (!interaction.allFinite()) {
+    throw NumericalError("TaskFunctionLaw::Compute: the interaction matrix is not finite");
+  }
   Require(std::isfinite(time_since_start_s) && time_since_start_s >= 0.0,
           "TaskFunctionLaw::Compute: the time must be finite and >= 0");
 

@@ -95,8 +95,11 @@ class TaskFunctionLaw {
   ///   (ViSP refreshes d0 whenever t == 0; here only Reset does);
   /// then saturation (SaturateTwist) with the velocity limits.
   ///
-  /// @throws InputError when L is not m x 6 with m = error.size() >= 1, a value is not finite,
-  ///         or the time is not finite, negative, or before the first call since Reset.
+  /// @throws NumericalError when the error or L has a value that is not finite (a degenerate
+  ///         measurement: the servo loop commands zero velocity and counts it).
+  /// @throws InputError when the time is not finite, negative, or before the first call since
+  ///         Reset.
+  /// @throws InternalError when L is not m x 6 with m = error.size() >= 1 (a bug of the caller's).
   Output Compute(const Eigen::VectorXd& error, const Eigen::MatrixXd& interaction,
                  double time_since_start_s);
 

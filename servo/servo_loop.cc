@@ -1,6 +1,8 @@
 #include "servo/servo_loop.h"
 
 #include "core/input_error.h"
+#include "core/numerical_error.h"
+#include "core/pose.h"
 #include "io/online_handeye_state.h"
 #include "servo/handeye_step.h"
 
@@ -20,6 +22,9 @@ ServoLoopOptions Validated(ServoLoopOptions options) {
     throw InputError("servo: the robot timeout and the late-frame age must be positive");
   }
   if (!(options.tag.tag_size_m > 0.0)) throw InputError("servo: the tag size must be positive");
+  if (options.max_consecutive_failures < 1) {
+    throw InputError("servo: max_consecutive_failures must be at least 1");
+  }
   return options;
 }
 
@@ -63,6 +68,12 @@ ServoLoop::ServoLoop(ServoLoopOptions options)
 }
 
 void ServoLoop::AddRobotState(std::int64_t utime, const Eigen::Isometry3d& fMe) {
+  try {
+    ValidatePose(fMe, "robot state fMe");
+  } catch (const InputError&) {
+    ++counters_.malformed_robot_states;
+    return;
+  }
   fMe_ = fMe;
   robot_utime_ = utime;
   robot_poses_.Add(utime, fMe_);
@@ -175,10 +186,28 @@ ServoLoopOutput ServoLoop::HandleImage(const ImageInput& input) {
     iteration.reason = observation.reason;
     output.e_twist = Vector6d::Zero();
   } else {
-    output.e_twist = ServoDetected(observation, input.utime, &output);
+    // A degenerate detection (a non-finite pose or interaction matrix) or a pose the updater
+    // refuses stops nothing but this step: zero is commanded, and the goal restarts smoothly.
+    try {
+      output.e_twist = ServoDetected(observation, input.utime, &output);
+      consecutive_failures_ = 0;
+    } catch (const NumericalError& error) {
+      Failed(error.what(), &output);
+    } catch (const InputError& error) {
+      Failed(error.what(), &output);
+    }
   }
   output.status = Status(iteration);
   return finish();
+}
+
+void ServoLoop::Failed(const std::string& what, ServoLoopOutput* output) {
+  ++counters_.numerical_failures;
+  ++consecutive_failures_;
+  restart_goal_ = true;
+  output->iteration.state = MissionComplete() ? ServoState::kConverged : ServoState::kTargetLost;
+  output->iteration.reason = "numerical failure: " + what;
+  output->e_twist = Vector6d::Zero();
 }
 
 Vector6d ServoLoop::ServoDetected(const vision::TargetObservation& observation,

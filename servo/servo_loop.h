@@ -71,6 +71,10 @@ struct ServoLoopOptions {
   /// image, is late: dropped, no command (seconds). A jump back in time by more than
   /// robot_timeout_s is a restarted camera, not a late frame.
   double late_frame_s = 0.1;
+  /// A numerical failure in the servo or recalibration step (a non-finite pose, error or
+  /// interaction matrix: core/numerical_error.h) commands a zero twist and is counted; this many
+  /// in a row end the run (GaveUp). At 30 images/s, 30 is one second without a usable step.
+  int max_consecutive_failures = 30;
 
   static vision::AprilTagOptions DefaultTagOptions();
 };
@@ -122,6 +126,8 @@ struct ServoNodeCounters {
   long robot_states = 0;
   long motions_accepted = 0;  ///< by the online updater
   long handeye_updates = 0;   ///< usable estimates applied to the servo
+  long numerical_failures = 0;  ///< servo or recalibration steps that failed (zero commanded)
+  long malformed_robot_states = 0;  ///< robot states dropped: fMe not a finite rigid transform
 };
 
 /// One camera image as the loop takes it.
@@ -171,7 +177,8 @@ class ServoLoop {
   explicit ServoLoop(ServoLoopOptions options);
 
   /// A robot state: the end-effector pose fMe (frame e in the robot base f, m) measured at
-  /// `utime` (robot clock, us).
+  /// `utime` (robot clock, us). One that is not a finite rigid transform (ValidatePose) is
+  /// dropped and counted (ServoNodeCounters::malformed_robot_states).
   void AddRobotState(std::int64_t utime, const Eigen::Isometry3d& fMe);
 
   /// Handles one image: the timing gates, decoding, detection, the servo step, the mission and
@@ -185,6 +192,9 @@ class ServoLoop {
   int goal_index() const { return sequence_.goal_index; }
   /// Every goal reached; the loop then commands zero twists.
   bool MissionComplete() const { return sequence_.phase == Phase::kComplete; }
+  /// ServoLoopOptions::max_consecutive_failures numerical failures in a row: the run must end
+  /// (the loop keeps commanding zero twists).
+  bool GaveUp() const { return consecutive_failures_ >= options_.max_consecutive_failures; }
   const ServoNodeCounters& counters() const { return counters_; }
   /// The online updater, when recalibration is enabled.
   const calib::OnlineHandEye* updater() const { return updater_ ? &*updater_ : nullptr; }
@@ -216,6 +226,8 @@ class ServoLoop {
   // the end of the mission.
   void NextGoal(std::int64_t utime);
   void Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime, ServoLoopOutput* output);
+  // A failed step: zero twist, counted, the goal restarted at the next detection.
+  void Failed(const std::string& what, ServoLoopOutput* output);
   // One bounded step of the servo's eMc towards target_eMc_.
   void StepHandEye();
   ServoStatusReport Status(const ServoIteration& iteration) const;
@@ -230,6 +242,7 @@ class ServoLoop {
   ServoNodeCounters counters_;
   Sequence sequence_;
   bool restart_goal_ = true;  ///< restart the law's smooth start at the next detection
+  int consecutive_failures_ = 0;
   std::optional<std::int64_t> last_image_utime_;
   std::optional<std::int64_t> robot_utime_;
   Eigen::Isometry3d fMe_ = Eigen::Isometry3d::Identity();

@@ -159,6 +159,7 @@ ServoNode::RunResult ServoNode::Run(const std::atomic<bool>& stop, double linger
   std::optional<Clock::time_point> completed_at;
   while (!stop) {
     if (lcm_.handleTimeout(50) < 0) return RunResult::kLcmFailed;
+    if (loop_.GaveUp()) return RunResult::kNumericalFailure;
     const Clock::time_point now = Clock::now();
     if (loop_.MissionComplete() && !completed_at) completed_at = now;
     if (completed_at && std::chrono::duration<double>(now - *completed_at).count() >= linger_s) {

@@ -53,10 +53,11 @@ class ServoNode {
   /// The online updater, when recalibration is enabled.
   const calib::OnlineHandEye* updater() const { return loop_.updater(); }
 
-  enum class RunResult { kMissionComplete, kStopped, kTimedOut, kLcmFailed };
+  enum class RunResult { kMissionComplete, kStopped, kTimedOut, kLcmFailed, kNumericalFailure };
   /// Handles LCM messages until the mission is complete and `linger_s` more seconds have
-  /// passed (wall time, zero commands holding the arm), `stop` is set, or `timeout_s` wall
-  /// seconds have passed (0: no timeout).
+  /// passed (wall time, zero commands holding the arm), `stop` is set, `timeout_s` wall
+  /// seconds have passed (0: no timeout), or the loop gave up after numerical failures in a
+  /// row (ServoLoop::GaveUp; its last command was a zero twist).
   RunResult Run(const std::atomic<bool>& stop, double linger_s = 0.2, double timeout_s = 0.0);
 
  private:

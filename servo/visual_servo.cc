@@ -1,6 +1,8 @@
 #include "servo/visual_servo.h"
 
 #include "core/input_error.h"
+#include "core/numerical_error.h"
+#include "core/pose.h"
 #include "core/rotation.h"
 
 namespace eyeloop::servo {
@@ -28,6 +30,11 @@ void VisualServo::SetGoal(const Eigen::Isometry3d& cdMo) {
   law_.Reset();
   goal_started_ = false;
   recent_errors_.clear();
+}
+
+void VisualServo::SetHandEye(const Eigen::Isometry3d& eMc) {
+  ValidatePose(eMc, "VisualServo::SetHandEye: eMc");
+  eMc_ = eMc;
 }
 
 ServoStep VisualServo::Update(const TagMeasurement& measurement, double t_s) {
@@ -65,6 +72,9 @@ ServoStep VisualServo::Update(const TagMeasurement& measurement, double t_s) {
   ServoStep step;
   step.camera_twist = output.camera_twist;
   step.end_effector_twist = EndEffectorTwist(output.camera_twist, eMc_);
+  if (!step.end_effector_twist.allFinite()) {
+    throw NumericalError("VisualServo::Update: the end-effector twist is not finite");
+  }
   step.error_norm = error.norm();
   step.gain = output.gain;
   step.task_rank = output.task_rank;

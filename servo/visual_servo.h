@@ -78,7 +78,8 @@ class VisualServo {
   const Eigen::Isometry3d& goal() const { return cdMo_; }
 
   /// The hand-eye estimate the twist is carried through from now on (the online updater's).
-  void SetHandEye(const Eigen::Isometry3d& eMc) { eMc_ = eMc; }
+  /// @throws InputError unless eMc is a finite rigid transform (ValidatePose, core/pose.h).
+  void SetHandEye(const Eigen::Isometry3d& eMc);
   const Eigen::Isometry3d& eMc() const { return eMc_; }
 
   /// The control for one image taken at time `t_s` (seconds, any origin, increasing).

@@ -1,6 +1,8 @@
 #include "servo/control_law.h"
 
 #include "core/input_error.h"
+#include "core/internal_error.h"
+#include "core/numerical_error.h"
 #include "core/rotation.h"
 #include "servo/interaction_matrix.h"
 #include "test_utilities/eigen_compare.h"
@@ -354,15 +356,16 @@ TEST(ControlLawTest, BadInputsAreRefused) {
   const Eigen::VectorXd error = Eigen::VectorXd::Ones(6);
   const Eigen::MatrixXd L = Eigen::MatrixXd::Identity(6, 6);
   EXPECT_NO_THROW(law.Compute(error, L, 0.0));
-  EXPECT_THROW(law.Compute(Eigen::VectorXd::Ones(4), L, 0.0), InputError);
-  EXPECT_THROW(law.Compute(error, Eigen::MatrixXd::Identity(6, 5), 0.0), InputError);
-  EXPECT_THROW(law.Compute(Eigen::VectorXd(0), Eigen::MatrixXd(0, 6), 0.0), InputError);
+  // Mismatched shapes are the caller's bug; non-finite values a numerical failure of the loop.
+  EXPECT_THROW(law.Compute(Eigen::VectorXd::Ones(4), L, 0.0), InternalError);
+  EXPECT_THROW(law.Compute(error, Eigen::MatrixXd::Identity(6, 5), 0.0), InternalError);
+  EXPECT_THROW(law.Compute(Eigen::VectorXd(0), Eigen::MatrixXd(0, 6), 0.0), InternalError);
   Eigen::VectorXd nan_error = error;
   nan_error(2) = std::nan("");
-  EXPECT_THROW(law.Compute(nan_error, L, 0.0), InputError);
+  EXPECT_THROW(law.Compute(nan_error, L, 0.0), NumericalError);
   Eigen::MatrixXd infinite_L = L;
   infinite_L(1, 4) = kInfinity;
-  EXPECT_THROW(law.Compute(error, infinite_L, 0.0), InputError);
+  EXPECT_THROW(law.Compute(error, infinite_L, 0.0), NumericalError);
   EXPECT_THROW(law.Compute(error, L, -1.0), InputError);
   EXPECT_THROW(law.Compute(error, L, std::nan("")), InputError);
   EXPECT_THROW(Gain(GainOptions{}, -1.0), InputError);

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -187,6 +188,37 @@ TEST_F(ServoLoopTest, LateAndMalformedFramesAreDroppedUndecodedAndCounted) {
   EXPECT_TRUE(Step(loop, 2'320'000, Seen()).e_twist.has_value());
   EXPECT_EQ(loop.counters().commands, 2);
   EXPECT_EQ(loop.counters().images, 5);
+}
+
+TEST_F(ServoLoopTest, ARobotStateThatIsNotARigidTransformIsDroppedAndCounted) {
+  ServoLoop loop(LoopOptions({Goal{"goal", sim::NominalTagInCamera()}}));
+  Eigen::Isometry3d nan_pose = Eigen::Isometry3d::Identity();
+  nan_pose.translation().x() = std::nan("");
+  Eigen::Isometry3d sheared = Eigen::Isometry3d::Identity();
+  sheared.linear()(0, 1) = 0.5;
+  loop.AddRobotState(kStart, nan_pose);
+  loop.AddRobotState(kStart + 1, sheared);
+  EXPECT_EQ(loop.counters().malformed_robot_states, 2);
+  EXPECT_EQ(loop.counters().robot_states, 0);
+  // Without a usable robot state the loop waits: nothing is commanded.
+  const ServoLoopOutput waiting = loop.HandleImage(Image(kStart, Seen()));
+  EXPECT_FALSE(waiting.e_twist.has_value());
+  EXPECT_EQ(waiting.status->state, ServoState::kWaiting);
+  // Control: a rigid robot state is taken and the image commanded.
+  const ServoLoopOutput commanded = Step(loop, kStart + kFrame, Seen());
+  ASSERT_TRUE(commanded.e_twist.has_value());
+  EXPECT_TRUE(commanded.e_twist->allFinite());
+  EXPECT_EQ(loop.counters().robot_states, 1);
+  EXPECT_EQ(loop.counters().numerical_failures, 0);
+  EXPECT_FALSE(loop.GaveUp());
+}
+
+TEST_F(ServoLoopTest, TheServoRefusesANonRigidHandEye) {
+  ServoLoop loop(LoopOptions({Goal{"goal", sim::NominalTagInCamera()}}));
+  Eigen::Isometry3d nan_eMc = sim::DefaultHandEye(1);
+  nan_eMc.translation().z() = INFINITY;
+  EXPECT_THROW(loop.servo().SetHandEye(nan_eMc), InputError);
+  EXPECT_TRUE(loop.servo().eMc().matrix().allFinite());
 }
 
 TEST(ServoLoopOptionsTest, AMissionWithoutGoalIsRefused) {
