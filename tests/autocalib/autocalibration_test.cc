@@ -114,6 +114,22 @@ TEST(AutocalibrationTest, PureRobotRotationsLeaveTheScaleUnobservableButTheRotat
   }
 }
 
+// Robot poses that never rotate while the camera turns between the images: no rigid eMc relates
+// them, and autocalibration says so instead of giving a rotation.
+TEST(AutocalibrationTest, ARobotThatNeverRotatesWhileTheCameraDoesIsInconsistent) {
+  const Truth truth = MakeTruth(sim::SceneStationOptions{});
+  const vision::FeatureSequence sequence = LayeredSequence(truth, 3);
+  std::vector<Eigen::Isometry3d> fMe = truth.stations.fMe;
+  for (Eigen::Isometry3d& pose : fMe) pose.linear() = fMe.front().linear();
+  const AutocalibrationResult result = AutocalibrateFromFeatures(fMe, sequence);
+  EXPECT_EQ(result.estimate.observability, calib::Observability::kInconsistent)
+      << result.estimate.message;
+  EXPECT_FALSE(result.estimate.IsRotationUsable());
+  // Control: the robot's own poses are determined.
+  EXPECT_EQ(AutocalibrateFromFeatures(truth.stations.fMe, sequence).estimate.observability,
+            calib::Observability::kFull);
+}
+
 TEST(AutocalibrationTest, PlanarSceneTakesTheHomographyPathAndStaysRight) {
   sim::SceneStationOptions station_options;
   station_options.seed = 4;
