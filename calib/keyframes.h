@@ -175,6 +175,10 @@ class KeyframeSelector {
 
   KeyframeState state() const;
   const KeyframeCounts& counts() const { return counts_; }
+  /// The time of the last station observed (s); none before the first.
+  std::optional<double> LastTime() const {
+    return counts_.stations > 0 ? std::optional<double>(last_time_s_) : std::nullopt;
+  }
   const KeyframeOptions& options() const { return options_; }
   /// The last confirmed keyframe, and the pending one.
   const std::optional<Keyframe>& keyframe() const { return keyframe_; }

@@ -260,9 +260,15 @@ void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
   const std::optional<Eigen::Isometry3d> fMe = robot_poses_.At(
       utime + static_cast<std::int64_t>(std::llround(1e6 * options_.recalibration.time_offset_s)));
   if (!fMe) return;  // no robot state around the image's time
+  double time_s = Seconds(utime) + updater_clock_offset_s_;
+  if (const std::optional<double> last = updater_->keyframes().LastTime(); last && time_s < *last) {
+    // The images' clock is behind the updater's: a state saved by a run whose clock was ahead,
+    // or a restarted camera. The updater's clock carries on from its last station.
+    updater_clock_offset_s_ += *last - time_s;
+    time_s = *last;
+  }
   const std::int64_t changes = updater_->window().changes();
-  const calib::StationResult result =
-      updater_->AddStation(calib::Station{*fMe, cMo}, Seconds(utime));
+  const calib::StationResult result = updater_->AddStation(calib::Station{*fMe, cMo}, time_s);
   if (updater_->window().changes() != changes) {
     // A knocked camera: the updater restarted from the stations after the knock. The servo
     // keeps its eMc until a new estimate is usable; the two large motions of Andreff et al.

@@ -243,6 +243,8 @@ class ServoLoop {
   Sequence sequence_;
   bool restart_goal_ = true;  ///< restart the law's smooth start at the next detection
   int consecutive_failures_ = 0;
+  /// Added to the images' times for the updater, whose clock never goes back (Recalibrate).
+  double updater_clock_offset_s_ = 0.0;
   std::optional<std::int64_t> last_image_utime_;
   std::optional<std::int64_t> robot_utime_;
   Eigen::Isometry3d fMe_ = Eigen::Isometry3d::Identity();

@@ -221,6 +221,26 @@ TEST_F(ServoLoopTest, TheServoRefusesANonRigidHandEye) {
   EXPECT_TRUE(loop.servo().eMc().matrix().allFinite());
 }
 
+// A recalibration state saved by a run whose clock was ahead, or a restarted camera: the images'
+// clock goes back, and the updater's carries on instead of refusing every station.
+TEST_F(ServoLoopTest, ImagesOlderThanTheUpdatersLastStationStillRecalibrate) {
+  ServoLoopOptions options = LoopOptions({Goal{"goal", sim::NominalTagInCamera()}});
+  options.recalibration.enabled = true;
+  options.recalibration.excitation.angle_rad = 0.0;
+  ServoLoop loop(options);
+  for (int k = 0; k < 5; ++k) Step(loop, 100'000'000 + kFrame * k, Seen());
+  // Each image but the first of a clock has robot states around it, so makes a station.
+  const long before = loop.updater()->keyframes().counts().stations;
+  ASSERT_EQ(before, 4);
+  for (int k = 0; k < 5; ++k) {
+    const ServoLoopOutput output = Step(loop, kStart + kFrame * k, Seen());
+    EXPECT_TRUE(output.e_twist.has_value()) << "image " << k;
+  }
+  EXPECT_EQ(loop.counters().numerical_failures, 0);
+  EXPECT_EQ(loop.updater()->keyframes().counts().stations, before + 4);
+  EXPECT_GE(*loop.updater()->keyframes().LastTime(), 100.0);
+}
+
 TEST(ServoLoopOptionsTest, AMissionWithoutGoalIsRefused) {
   EXPECT_THROW(ServoLoop(LoopOptions({})), InputError);
 }
