@@ -104,6 +104,38 @@ TEST_F(CalibrateCommandTest, PureTranslationsReportTheRotationOnlyAndRefuseTheYa
   EXPECT_FALSE(json["eMc"]["quaternion_wxyz"].is_null());
 }
 
+// A robot that reports one orientation while the camera turns: no rigid eMc explains the data,
+// and no method, eyeloop's or a peer's, may call anything determined.
+TEST_F(CalibrateCommandTest, DataNoRigidEMcExplainsAreInconsistentForEveryMethod) {
+  std::vector<calib::Station> stations = test::StationsFromRobotPoses(GeneralPoses(8), eMc_, fMo_);
+  for (calib::Station& station : stations) station.fMe.linear() = stations.front().fMe.linear();
+  io::WriteStationsCsv(Path("never_rotates.csv"), stations);
+  for (const std::string method : {"eyeloop", "linear", "opencv-tsai", "opencv-daniilidis", "visp"}) {
+    const test::CommandResult result =
+        Run("calibrate", {Path("never_rotates.csv"), "--method", method, "--json",
+                          Path("out.json"), "--visp-yaml", Path("eMc.yaml")});
+    EXPECT_EQ(result.exit_code, 3) << method << ": " << result.out << result.err;
+    EXPECT_NE(result.out.find("inconsistent"), std::string::npos) << method << ": " << result.out;
+    EXPECT_EQ(ReadJson("out.json")["observability"], "inconsistent") << method;
+    EXPECT_FALSE(std::filesystem::exists(Path("eMc.yaml"))) << method;
+  }
+}
+
+// Near-identical stations: OpenCV's tsai, horaud and daniilidis answered 107 km, "full".
+TEST_F(CalibrateCommandTest, StationsWithoutMotionAreNotDeterminedByThePeersEither) {
+  std::vector<Eigen::Isometry3d> fMe(6, test::RandomPose(rng_, 1.0, 0.5));
+  for (size_t i = 0; i < fMe.size(); ++i) fMe[i].translation().x() += 1e-7 * i;
+  const std::string csv = WriteStations(fMe, "still.csv");
+  for (const std::string method : {"opencv-tsai", "opencv-horaud", "opencv-daniilidis"}) {
+    const test::CommandResult result = Run(
+        "calibrate", {csv, "--method", method, "--json", Path("out.json"), "--visp-yaml",
+                      Path("eMc.yaml")});
+    EXPECT_EQ(result.exit_code, 3) << method << ": " << result.out << result.err;
+    EXPECT_NE(ReadJson("out.json")["observability"], "full") << method;
+    EXPECT_FALSE(std::filesystem::exists(Path("eMc.yaml"))) << method;
+  }
+}
+
 // Translations along one line determine nothing (RR-3507 Table 3.1 needs independent ones).
 TEST_F(CalibrateCommandTest, TranslationsAlongOneLineExit3) {
   const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
