@@ -38,3 +38,9 @@ target_link_libraries(bench_autocalibration PRIVATE eyeloop::autocalib eyeloop::
 add_executable(bench_affine_models affine_models_benchmark.cc)
 target_compile_features(bench_affine_models PRIVATE cxx_std_17)
 target_link_libraries(bench_affine_models PRIVATE eyeloop::projection eyeloop::sim)
+
+# build/bin/bench_lcm_flood [--rate HZ] [--seconds S]   malformed messages on every channel, for
+#                                                       the soak test (scripts/soak)
+add_executable(bench_lcm_flood lcm_flood.cc)
+target_compile_features(bench_lcm_flood PRIVATE cxx_std_17)
+target_link_libraries(bench_lcm_flood PRIVATE eyeloop::messages)
