@@ -1,5 +1,8 @@
-# eyeloop::app: the commands of build/bin/eyeloop (option parsing, reports, the demos), a library
-# so that tests call them directly; the executable is main.cc alone.
+# eyeloop::app: the commands (option parsing, reports, the demos), a library so that tests call
+# them directly. Two executables (app/dispatch.h): build/bin/eyeloop (main.cc) runs `calibrate`
+# on station files itself and execs libexec/eyeloop/eyeloop-full (main_full.cc) for the rest;
+# linked with --as-needed, the former loads no ViSP vision module nor OpenCV codec
+# (docs/benchmarks/startup.md).
 add_library(eyeloop_app STATIC
   autocalibrate_command.cc
   autocalibration_demo.cc
@@ -7,9 +10,12 @@ add_library(eyeloop_app STATIC
   option_parser.cc
   ply_file.cc
   bump_option.cc
+  calibrate_backends.cc
   calibrate_command.cc
+  calibrate_log.cc
   calibrate_time_offset.cc
   demo_command.cc
+  dispatch.cc
   estimate_json.cc
   estimate_summary.cc
   handeye_file.cc
@@ -24,6 +30,7 @@ add_library(eyeloop_app STATIC
   servo_options.cc
   servo_report.cc
   simrobot_command.cc
+  simulator_defaults.cc
   station_demo.cc
   stop_signal.cc
 )
@@ -34,6 +41,14 @@ target_link_libraries(eyeloop_app PUBLIC eyeloop::autocalib eyeloop::calib eyelo
   eyeloop::messages eyeloop::peers eyeloop::recording eyeloop::servo eyeloop::sim eyeloop::vision
   nlohmann_json::nlohmann_json PRIVATE visp_core visp_gui)
 
+add_executable(eyeloop_full main_full.cc)
+target_link_libraries(eyeloop_full PRIVATE eyeloop::app)
+set_target_properties(eyeloop_full PROPERTIES OUTPUT_NAME eyeloop-full
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/libexec/eyeloop)
+install(TARGETS eyeloop_full RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/eyeloop)
+
 add_executable(eyeloop main.cc)
 target_link_libraries(eyeloop PRIVATE eyeloop::app)
+target_link_options(eyeloop PRIVATE -Wl,--as-needed)
+add_dependencies(eyeloop eyeloop_full)
 install(TARGETS eyeloop EXPORT eyeloopTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,10 +1,10 @@
 // eyeloop calibrate: hand-eye calibration from robot and camera poses, or from an LCM log of a
 // mission (with the camera-to-robot time offset).
+#include "app/calibrate_command.h"
+#include "app/calibrate_log.h"
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
-#include "app/calibrate_time_offset.h"
-#include "app/intrinsics_option.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "calib/kronecker.h"
@@ -17,9 +17,6 @@
 #include "io/station_checks.h"
 #include "io/stations_csv.h"
 #include "io/visp_pose_yaml.h"
-#include "peers/peer_methods.h"
-#include "recording/log_stations.h"
-#include "vision/camera_intrinsics.h"
 
 #include <filesystem>
 #include <iomanip>
@@ -41,16 +38,6 @@ std::vector<calib::Station> ReadStations(const std::string& input) {
   if (std::filesystem::path(input).extension() == ".json") return io::ReadMoveItSamples(input);
   return io::ReadStationsCsv(input);
 }
-
-// The options of an LCM log input (--lcm-log), as typed.
-struct LogOptionText {
-  std::string path;
-  std::string camera_xml, camera_name, intrinsics;
-  bool sim_camera = false;
-  std::string tag_size, tag_id;
-  std::string time_offset = "0";
-  std::string estimate_time_offset;  // the search range, s; empty: not asked
-};
 
 void AddLogOptions(OptionParser& parser, LogOptionText* text) {
   parser.AddOption("lcm-log", "FILE",
@@ -90,81 +77,6 @@ void ForbidWithoutLog(const LogOptionText& text) {
   for (const auto& [given, name] : log_only) {
     if (given) throw InputError(std::string("--") + name + " applies only with --lcm-log FILE");
   }
-}
-
-recording::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) {
-  recording::LogStationsOptions options;
-  if (text.sim_camera + !text.camera_xml.empty() + !text.intrinsics.empty() != 1) {
-    throw InputError(
-        "--lcm-log needs the camera's intrinsics: give exactly one of --camera-xml FILE, "
-        "--intrinsics PX,PY,U0,V0 and --sim-camera");
-  }
-  if (text.camera_name != kDefaultCameraName && text.camera_xml.empty()) {
-    throw InputError("--camera-name applies only with --camera-xml FILE");
-  }
-  if (text.sim_camera) {
-    options.intrinsics = SimulatorCameraIntrinsics();
-    const vision::AprilTagOptions simulator_tag = SimulatorTag();
-    options.tag.tag_size_m = simulator_tag.tag_size_m;
-    options.tag.tag_id = simulator_tag.tag_id;
-  } else if (!text.intrinsics.empty()) {
-    options.intrinsics = ParseIntrinsicsOption(text.intrinsics);
-  } else {
-    options.intrinsics = vision::LoadCameraIntrinsicsXml(text.camera_xml, text.camera_name);
-  }
-  if (!text.tag_size.empty()) {
-    options.tag.tag_size_m = ParseTagSize(text.tag_size);
-  } else if (!text.sim_camera) {
-    throw InputError("--lcm-log needs --tag-size M (or --sim-camera)");
-  }
-  if (!text.tag_id.empty()) options.tag.tag_id = ParseTagId(text.tag_id);
-  options.time_offset_s = ParseNumber("time-offset", text.time_offset);
-  return options;
-}
-
-void PrintLogSummary(std::ostream& out, const std::string& path, const recording::LogStations& log,
-                     const TimeOffsetReport& offset) {
-  const recording::LogCounts& c = log.counts;
-  out << "log: " << path << ": " << c.events << " events, " << c.robot_states << " robot states ("
-      << c.robot_states_refused << " refused), " << c.images << " images: " << c.detected
-      << " with the tag, " << c.images_without_tag << " without, " << c.images_without_robot_pose
-      << " without a robot pose around, " << c.images_undecodable << " undecodable; "
-      << c.other_channel_events << " events on other channels ignored\n";
-  const std::ios::fmtflags flags = out.flags();
-  out << std::setprecision(6) << std::fixed;
-  if (offset.estimate) {
-    const calib::TimeOffsetEstimate& estimate = *offset.estimate;
-    if (estimate.determined) {
-      out << "time offset: " << *offset.total_s() << " s +- " << *estimate.sigma_s
-          << " s (1-sigma; the robot pose of an image stamped t is the one at t + offset)\n";
-    } else {
-      out << estimate.message << "; stations at the applied offset " << offset.applied_s << " s\n";
-    }
-  } else if (offset.applied_s != 0.0) {
-    out << "time offset: " << offset.applied_s << " s (applied, not estimated)\n";
-  }
-  out.flags(flags);
-}
-
-nlohmann::ordered_json LogToJson(const std::string& path, const recording::LogStations& log,
-                                 const TimeOffsetReport& offset) {
-  const recording::LogCounts& c = log.counts;
-  std::vector<std::int64_t> image_utimes;
-  for (const recording::LogStation& station : log.stations) image_utimes.push_back(station.image_utime);
-  return {{"file", path},
-          {"events", c.events},
-          {"robot_states", c.robot_states},
-          {"robot_states_refused", c.robot_states_refused},
-          {"images", c.images},
-          {"images_with_tag", c.detected},
-          {"images_without_tag", c.images_without_tag},
-          {"images_without_robot_pose", c.images_without_robot_pose},
-          {"images_undecodable", c.images_undecodable},
-          {"other_channel_events", c.other_channel_events},
-          {"first_robot_utime", log.robot_states.front().utime},
-          {"last_robot_utime", log.robot_states.back().utime},
-          {"time_offset", TimeOffsetToJson(offset)},
-          {"station_image_utimes", image_utimes}};
 }
 
 // Every option of the command, as typed.
@@ -223,14 +135,15 @@ struct CalibrateSettings {
   bool eye_to_hand = false;
   calib::PipelineOptions pipeline;
   calib::RobustMeanOptions mean;
-  std::optional<peers::PeerMethod> peer;  ///< set for a peer method
-  std::optional<recording::LogStationsOptions> log;
-  std::optional<double> offset_range_s;  ///< --estimate-time-offset
+  PeerSolver peer;  ///< set for a peer method
+  LogOptionText log;
 };
 
-CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text) {
+CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
+                                        const CalibrateBackends& backends) {
   CalibrateSettings settings;
   const bool from_log = !text.log.path.empty();
+  if (from_log && !backends.log) throw NeedsFullExecutable();
   if (from_log && !text.inputs.empty()) {
     throw InputError("give either INPUT or --lcm-log FILE, not both");
   }
@@ -259,21 +172,14 @@ CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text) {
   settings.mean.estimator = calib::ParseLocationEstimator(text.estimator);
   const std::string& method = text.method;
   if (method != "eyeloop" && method != "linear" && method != "subset-mean") {
-    settings.peer = peers::ParsePeerMethod(method);
+    if (!backends.peer) throw NeedsFullExecutable();
+    settings.peer = backends.peer(method);
     if (options.scale != calib::ScaleModel::kMetric) {
       throw InputError("--scale " + text.scale + " needs method eyeloop, linear or subset-mean; " +
                        method + " assumes metric camera poses");
     }
   }
-  if (from_log) {
-    settings.log = MakeLogStationsOptions(text.log);
-    if (!text.log.estimate_time_offset.empty()) {
-      settings.offset_range_s = ParseNumber("estimate-time-offset", text.log.estimate_time_offset);
-      if (!(*settings.offset_range_s > 0.0)) {
-        throw InputError("--estimate-time-offset: the search range must be > 0 seconds");
-      }
-    }
-  }
+  settings.log = text.log;
   return settings;
 }
 
@@ -282,7 +188,7 @@ calib::HandEyeEstimate Solve(const CalibrateSettings& settings,
                              const std::vector<calib::Station>& input_stations) {
   const std::vector<calib::Station> stations =
       settings.eye_to_hand ? calib::ToEyeInHandForm(input_stations) : input_stations;
-  if (settings.peer) return peers::CalibrateWithPeer(stations, *settings.peer);
+  if (settings.peer) return settings.peer(stations);
   if (settings.method == "eyeloop") return calib::Calibrate(stations, settings.pipeline);
   if (settings.method == "linear") {
     calib::LinearOptions linear;
@@ -294,43 +200,28 @@ calib::HandEyeEstimate Solve(const CalibrateSettings& settings,
   return calib::SubsetMean(stations, subsets, settings.mean);
 }
 
-// What the command found: the stations solved, the estimate, and with --lcm-log the log and
-// the time offset.
+// What the command found: the stations solved, the estimate, and with --lcm-log the log's
+// summary and JSON.
 struct Calibration {
-  std::optional<recording::LogStations> log;
   std::vector<calib::Station> stations;
   calib::HandEyeEstimate estimate;
-  TimeOffsetReport offset;
+  std::optional<LogCalibration> log;
 };
 
-Calibration CalibrateFromInput(const CalibrateSettings& settings) {
+Calibration CalibrateFromInput(const CalibrateSettings& settings,
+                               const CalibrateBackends& backends) {
   Calibration calibration;
-  if (!settings.log) {
+  if (settings.log_path.empty()) {
     calibration.stations = ReadStations(settings.input);
     calibration.estimate = Solve(settings, calibration.stations);
     return calibration;
   }
-  const recording::LogStations& log = calibration.log.emplace(
-      recording::ReadLogStations(settings.log_path, *settings.log));
-  calibration.stations = recording::RetimedStations(log, 0.0);
-  if (static_cast<int>(calibration.stations.size()) < io::kMinimumStations) {
-    PrintLogSummary(std::cout, settings.log_path, log, {});
-    throw InputError(settings.log_path + ": " + std::to_string(calibration.stations.size()) +
-                     " images with the tag and a robot pose; calibration needs at least " +
-                     std::to_string(io::kMinimumStations));
-  }
-  calibration.estimate = Solve(settings, calibration.stations);
-  calibration.offset.applied_s = settings.log->time_offset_s;
-  if (settings.offset_range_s) {
-    TimeOffsetResolution resolved = ResolveAtEstimatedTimeOffset(
-        [&](double offset_s) { return recording::RetimedStations(log, offset_s); },
-        std::move(calibration.stations), std::move(calibration.estimate),
-        [&](const std::vector<calib::Station>& stations) { return Solve(settings, stations); },
-        settings.log->time_offset_s, *settings.offset_range_s, settings.eye_to_hand);
-    calibration.offset = resolved.report;
-    calibration.stations = std::move(resolved.stations);
-    calibration.estimate = std::move(resolved.estimate);
-  }
+  LogCalibration& log = calibration.log.emplace(backends.log(
+      settings.log, settings.eye_to_hand,
+      [&](const std::vector<calib::Station>& stations) { return Solve(settings, stations); },
+      std::cout));
+  calibration.stations = log.stations;
+  calibration.estimate = log.estimate;
   return calibration;
 }
 
@@ -341,15 +232,11 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
   context.eye_to_hand = settings.eye_to_hand;
   context.scale_requested = settings.pipeline.scale != calib::ScaleModel::kMetric;
   context.station_count = static_cast<int>(calibration.stations.size());
-  if (calibration.log) {
-    PrintLogSummary(std::cout, settings.log_path, *calibration.log, calibration.offset);
-  }
+  if (calibration.log) std::cout << calibration.log->summary;
   PrintSummary(std::cout, estimate, context);
   if (!settings.json_path.empty()) {
     nlohmann::ordered_json json = EstimateToJson(estimate, context);
-    if (calibration.log) {
-      json["log"] = LogToJson(settings.log_path, *calibration.log, calibration.offset);
-    }
+    if (calibration.log) json["log"] = calibration.log->json;
     eyeloop::WriteFileAtomically(settings.json_path, json.dump(2) + "\n");
     std::cout << "wrote " << settings.json_path << "\n";
   }
@@ -369,7 +256,7 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
 
 }  // namespace
 
-int RunCalibrate(const Arguments& arguments) {
+int RunCalibrateWith(const Arguments& arguments, const CalibrateBackends& backends) {
   CalibrateOptionText text;
   OptionParser parser(
       "calibrate [options] INPUT\n   or: eyeloop calibrate [options] --lcm-log FILE "
@@ -389,8 +276,8 @@ int RunCalibrate(const Arguments& arguments) {
       "determine nothing (or not what --visp-yaml needs).");
   AddCalibrateOptions(parser, &text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
-  const CalibrateSettings settings = MakeCalibrateSettings(text);
-  return Report(settings, CalibrateFromInput(settings));
+  const CalibrateSettings settings = MakeCalibrateSettings(text, backends);
+  return Report(settings, CalibrateFromInput(settings, backends));
 }
 
 }  // namespace eyeloop::app

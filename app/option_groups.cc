@@ -1,7 +1,6 @@
 #include "app/option_groups.h"
 
 #include "core/input_error.h"
-#include "sim/tag_camera.h"
 
 namespace eyeloop::app {
 namespace {
@@ -47,23 +46,6 @@ void AddSimCameraFlag(OptionParser& parser, bool* flag, const std::string& conte
                      "(320, 240))\n      and tag (36h11 id 0, 0.08 m) instead of --camera-xml or "
                      "--intrinsics",
                  flag);
-}
-
-vision::CameraIntrinsics SimulatorCameraIntrinsics() {
-  const sim::TagCameraOptions simulator;
-  vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
-      simulator.px, simulator.py, simulator.u0, simulator.v0);
-  intrinsics.image_width = static_cast<unsigned>(simulator.width);
-  intrinsics.image_height = static_cast<unsigned>(simulator.height);
-  return intrinsics;
-}
-
-vision::AprilTagOptions SimulatorTag() {
-  const sim::TagCameraOptions simulator;
-  vision::AprilTagOptions tag;
-  tag.tag_size_m = simulator.tag_size_m;
-  tag.tag_id = simulator.tag_id;
-  return tag;
 }
 
 void AddTagSizeOption(OptionParser& parser, std::string* value, const std::string& context,

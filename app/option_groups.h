@@ -32,14 +32,8 @@ void AddPixelIntrinsicsOption(OptionParser& parser, std::string* text,
 /// --intrinsics FILE.xml: a ViSP camera XML file, the simulator's camera when absent (servo,
 /// simrobot). `note` is added to the help after a comma when not empty.
 void AddIntrinsicsXmlOption(OptionParser& parser, std::string* path, const std::string& note = "");
-/// --sim-camera: the simulator's camera and tag (SimulatorCameraIntrinsics, SimulatorTag).
+/// --sim-camera: the simulator's camera and tag (app/simulator_defaults.h).
 void AddSimCameraFlag(OptionParser& parser, bool* flag, const std::string& context = "");
-
-/// The simulator's camera (sim/tag_camera.h): 640x480, px = py = 600, principal point
-/// (320, 240), without distortion, image size set.
-vision::CameraIntrinsics SimulatorCameraIntrinsics();
-/// The simulator's tag (sim/tag_camera.h): 36h11 id 0, 0.08 m.
-vision::AprilTagOptions SimulatorTag();
 
 // ---- target: one AprilTag 36h11 ----
 

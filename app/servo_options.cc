@@ -1,6 +1,7 @@
 #include "app/servo_options.h"
 
 #include "app/option_groups.h"
+#include "app/simulator_defaults.h"
 #include "core/input_error.h"
 #include "core/units.h"
 #include "vision/camera_intrinsics.h"

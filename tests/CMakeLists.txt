@@ -81,6 +81,8 @@ add_dependencies(app_calibrate_command_test eyeloop)
 eyeloop_add_test(app/demo_command_test LABEL slow LIBRARIES nlohmann_json::nlohmann_json)
 add_dependencies(app_demo_command_test eyeloop)
 # The commands' logic, called directly.
+eyeloop_add_test(app/main_test LABEL integration)
+add_dependencies(app_main_test eyeloop)
 eyeloop_add_test(app/calibrate_time_offset_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/mission_demo_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/servo_report_test LIBRARIES eyeloop::app)
