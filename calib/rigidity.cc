@@ -57,7 +57,8 @@ std::optional<std::string> RotationInvariantViolation(const std::vector<Motion>&
   return "the camera's rotation angles differ from the robot's by a median " + Degrees(median) +
          Over(motions, median_motion) +
          ": no rigid eMc relates them (RR-3507 3.2.2: angle(R_A) = angle(R_B)); are the robot and "
-         "camera poses paired correctly, and did the target stay still?";
+         "camera poses paired correctly, did the target stay still, or is the pose noise as "
+         "large as a quarter of the motions?";
 }
 
 std::optional<std::string> RotationResidualViolation(const std::vector<Motion>& motions,
@@ -76,7 +77,7 @@ std::optional<std::string> RotationResidualViolation(const std::vector<Motion>& 
   return "the best-fitting hand-eye rotation leaves a median AX = XB rotation residual of " +
          Degrees(median) + Over(motions, median_motion) +
          ": no rigid eMc explains the motions; are the robot and camera poses paired correctly, "
-         "and did the target stay still?";
+         "did the target stay still, or is the pose noise as large as a quarter of the motions?";
 }
 
 }  // namespace eyeloop::calib

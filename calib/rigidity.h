@@ -11,7 +11,10 @@
 // (noisy small motions determine little, but they do not contradict a rigid mount).
 //
 // Typical causes: robot and camera poses paired wrongly (shifted by one, from different runs),
-// a robot that reports a pose it is not at, a target that moved, a camera knocked mid-run.
+// a robot that reports a pose it is not at, a target that moved, a camera knocked mid-run; or
+// pose noise so large that it is a quarter of the motions (RR-3507's 3.5 simulations reach it
+// from a relative noise of about 0.1: docs/benchmarks/accuracy.md), where no answer is worth
+// calling determined either.
 //
 // Units: radians. Frames and motions: station.h.
 #pragma once
