@@ -6,6 +6,7 @@
 #include "calib/pipeline.h"
 #include "core/rotation.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/smooth_trajectory.h"
 
 #include <gtest/gtest.h>
 
@@ -18,17 +19,6 @@ namespace {
 using test::Pose;
 using test::Rot;
 
-// A smooth robot trajectory fMe(t): rotations about three axes and translations, with periods
-// of 2-3.3 s (as tests/calib/time_offset_test.cc).
-Eigen::Isometry3d TrajectoryfMe(double t) {
-  const Eigen::Vector3d angles(0.3 * std::sin(2.0 * M_PI * t / 2.0),
-                               0.3 * std::sin(2.0 * M_PI * t / 2.6 + 1.0),
-                               0.4 * std::sin(2.0 * M_PI * t / 3.3 + 2.0));
-  const Eigen::Vector3d position(0.5 + 0.1 * std::sin(2.0 * M_PI * t / 2.9),
-                                 0.1 * std::cos(2.0 * M_PI * t / 2.3), 0.4);
-  return Pose(Rot(M_PI, {1, 0, 0}) * RotationExp(angles), position);
-}
-
 const Eigen::Isometry3d kTrueeMc = Pose(Rot(1.4, {0.1, 0.2, 1.0}), {0.046, -0.021, 0.09});
 const Eigen::Isometry3d kfMo = Pose(Eigen::Matrix3d::Identity(), {0.6, 0.0, -0.1});
 
@@ -40,8 +30,8 @@ calib::StationsAtOffset ImagesStampedEarlyBy(double late_s) {
     for (int i = 0; i < 120; ++i) {
       const double t = i / 30.0;
       const Eigen::Isometry3d cMo =
-          kTrueeMc.inverse() * TrajectoryfMe(t + late_s).inverse() * kfMo;
-      stations.push_back({TrajectoryfMe(t + offset_s), cMo});
+          kTrueeMc.inverse() * test::SmoothTrajectoryfMe(t + late_s).inverse() * kfMo;
+      stations.push_back({test::SmoothTrajectoryfMe(t + offset_s), cMo});
     }
     return stations;
   };
@@ -72,7 +62,7 @@ TEST(CalibrateTimeOffsetTest, TheOffsetFoundIsWhereTheStationsAreSolvedAgain) {
   EXPECT_EQ(solves, 1);
   ASSERT_EQ(resolution.stations.size(), at_applied.size());
   EXPECT_TRUE(resolution.stations[5].fMe.isApprox(
-      TrajectoryfMe(5 / 30.0 + *resolution.report.estimate->offset_s), 1e-12));
+      test::SmoothTrajectoryfMe(5 / 30.0 + *resolution.report.estimate->offset_s), 1e-12));
   // Solved again at the offset, eMc is the truth; at the applied offset it was not.
   EXPECT_LT(RotationError(resolution.estimate.eMc, kTrueeMc), 1e-5);
   EXPECT_LT((resolution.estimate.eMc.translation() - kTrueeMc.translation()).norm(), 1e-5);

@@ -8,6 +8,7 @@
 #include "core/rotation.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/smooth_trajectory.h"
 
 #include <gtest/gtest.h>
 
@@ -21,17 +22,6 @@ using test::Pose;
 using test::PosesNear;
 using test::Rot;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
-
-// A smooth robot trajectory fMe(t): rotations about three axes (up to 0.3 rad) and translations
-// (up to 0.1 m), with periods of 2-3.3 s.
-Eigen::Isometry3d TrajectoryfMe(double t) {
-  const Eigen::Vector3d angles(0.3 * std::sin(2.0 * M_PI * t / 2.0),
-                               0.3 * std::sin(2.0 * M_PI * t / 2.6 + 1.0),
-                               0.4 * std::sin(2.0 * M_PI * t / 3.3 + 2.0));
-  const Eigen::Vector3d position(0.5 + 0.1 * std::sin(2.0 * M_PI * t / 2.9),
-                                 0.1 * std::cos(2.0 * M_PI * t / 2.3), 0.4);
-  return Pose(Rot(M_PI, {1, 0, 0}) * RotationExp(angles), position);
-}
 
 struct Scene {
   Eigen::Isometry3d eMc = Pose(Rot(1.4, {0.1, 0.2, 1.0}), {0.046, -0.021, 0.09});
@@ -53,9 +43,11 @@ std::vector<TimedStation> MakeStations(const Scene& scene, double offset_s, doub
   for (double t = 0.0; t < duration_s; t += 1.0 / 30.0) {
     TimedStation timed;
     timed.time_s = t;
-    timed.station.fMe = TrajectoryfMe(t);
-    timed.e_twist = BodyTwistBetween(TrajectoryfMe(t - 0.01), TrajectoryfMe(t + 0.01), 0.02);
-    Eigen::Isometry3d cMo = scene.eMc.inverse() * TrajectoryfMe(t + offset_s).inverse() * scene.fMo;
+    timed.station.fMe = test::SmoothTrajectoryfMe(t);
+    timed.e_twist = BodyTwistBetween(test::SmoothTrajectoryfMe(t - 0.01),
+                                     test::SmoothTrajectoryfMe(t + 0.01), 0.02);
+    Eigen::Isometry3d cMo =
+        scene.eMc.inverse() * test::SmoothTrajectoryfMe(t + offset_s).inverse() * scene.fMo;
     if (noise != nullptr) {
       const Eigen::Vector3d dt(normal(*rng), normal(*rng), normal(*rng));
       const Eigen::Vector3d dr(normal(*rng), normal(*rng), normal(*rng));
@@ -73,7 +65,7 @@ StationsAtOffset ExactlyRetimed(const std::vector<TimedStation>& stations) {
   return [stations](double offset_s) {
     std::vector<Station> retimed;
     for (const TimedStation& timed : stations) {
-      retimed.push_back({TrajectoryfMe(timed.time_s + offset_s), timed.station.cMo});
+      retimed.push_back({test::SmoothTrajectoryfMe(timed.time_s + offset_s), timed.station.cMo});
     }
     return retimed;
   };
@@ -109,7 +101,8 @@ TEST(TimeOffsetTest, RetimedMovesEveryRobotPoseAlongItsTwist) {
   ASSERT_EQ(retimed.size(), timed.size());
   for (size_t i = 0; i < timed.size(); ++i) {
     // First order in the offset: the true pose 4 ms later within the twist's curvature error.
-    EXPECT_TRUE(PosesNear(retimed[i].fMe, TrajectoryfMe(timed[i].time_s + 0.004), 3e-5, 1e-5));
+    EXPECT_TRUE(
+        PosesNear(retimed[i].fMe, test::SmoothTrajectoryfMe(timed[i].time_s + 0.004), 3e-5, 1e-5));
     EXPECT_TRUE(test::MatricesNear(retimed[i].cMo.matrix(), timed[i].station.cMo.matrix(), 0.0));
   }
 }
@@ -225,9 +218,10 @@ TEST(TimeOffsetTest, EyeToHandStationsAreRetimedBeforeTheirInversion) {
   for (double t = 0.0; t < 4.0; t += 1.0 / 30.0) {
     TimedStation timed;
     timed.time_s = t;
-    timed.station.fMe = TrajectoryfMe(t);
-    timed.e_twist = BodyTwistBetween(TrajectoryfMe(t - 0.01), TrajectoryfMe(t + 0.01), 0.02);
-    timed.station.cMo = fMc.inverse() * TrajectoryfMe(t + offset) * eMo;
+    timed.station.fMe = test::SmoothTrajectoryfMe(t);
+    timed.e_twist = BodyTwistBetween(test::SmoothTrajectoryfMe(t - 0.01),
+                                     test::SmoothTrajectoryfMe(t + 0.01), 0.02);
+    timed.station.cMo = fMc.inverse() * test::SmoothTrajectoryfMe(t + offset) * eMo;
     stations.push_back(timed);
   }
   TimeOffsetOptions options;
