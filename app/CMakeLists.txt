@@ -10,6 +10,7 @@ add_library(eyeloop_app STATIC
   calibrate_command.cc
   calibrate_time_offset.cc
   demo_command.cc
+  drop_log.cc
   estimate_json.cc
   estimate_summary.cc
   handeye_file.cc

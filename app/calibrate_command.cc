@@ -1,6 +1,7 @@
 // eyeloop calibrate: hand-eye calibration from robot and camera poses, or from an LCM log of a
 // mission (with the camera-to-robot time offset).
 #include "app/command.h"
+#include "app/drop_log.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
 #include "app/calibrate_time_offset.h"
@@ -161,6 +162,10 @@ nlohmann::ordered_json LogToJson(const std::string& path, const recording::LogSt
           {"images_without_robot_pose", c.images_without_robot_pose},
           {"images_undecodable", c.images_undecodable},
           {"other_channel_events", c.other_channel_events},
+          {"events_rejected", DropCountsToJson(c.rejected)},
+          {"unreadable", {{"regions", log.read.unreadable_regions},
+                          {"bytes_skipped", log.read.bytes_skipped},
+                          {"events_lost", log.read.events_lost}}},
           {"first_robot_utime", log.robot_states.front().utime},
           {"last_robot_utime", log.robot_states.back().utime},
           {"time_offset", TimeOffsetToJson(offset)},
@@ -312,6 +317,11 @@ Calibration CalibrateFromInput(const CalibrateSettings& settings) {
   }
   const recording::LogStations& log = calibration.log.emplace(
       recording::ReadLogStations(settings.log_path, *settings.log));
+  if (log.read.any_skipped()) {
+    std::cerr << "eyeloop calibrate: warning: " << settings.log_path << ": "
+              << recording::DescribeSkipped(log.read) << "; " << log.read.events
+              << " readable events used\n";
+  }
   calibration.stations = recording::RetimedStations(log, 0.0);
   if (static_cast<int>(calibration.stations.size()) < io::kMinimumStations) {
     PrintLogSummary(std::cout, settings.log_path, log, {});

@@ -11,6 +11,7 @@
 #include "app/option_parser.h"
 #include "app/servo_options.h"
 #include "app/station_demo.h"
+#include "app/stop_signal.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
 #include "core/units.h"
@@ -263,8 +264,22 @@ int RunDemo(const Arguments& arguments) {
   mission.log_path = text.output + "/servo_log.csv";
   mission.plot_path = text.output + "/servo_plot.png";
 
+  // SIGINT or SIGTERM is a normal stop: the result so far is written, exit 0.
+  const std::atomic<bool>& stop = InstallStopSignalHandlers();
+  mission.stop = &stop;
+  const auto write_result = [&](const nlohmann::ordered_json& json) {
+    const std::string result_text = json.dump(2) + "\n";
+    eyeloop::WriteFileAtomically(text.output + "/result.json", result_text);
+    if (!text.json_path.empty()) eyeloop::WriteFileAtomically(text.json_path, result_text);
+  };
   const StationDemoResult stations_result =
       RunStationDemo(simulation, text.csv_path, "[1/2]", std::cout);
+  if (stop) {
+    write_result({{"result", "stopped"}, {"calibration", stations_result.json}});
+    std::cout << "result: stopped by a signal before the servo; wrote " << text.output
+              << "/result.json\n";
+    return kExitOk;
+  }
   if (!stations_result.estimate.IsTranslationUsable()) {
     std::cout << "result: the stations did not determine eMc; no servo\n";
     return kExitUndetermined;
@@ -278,16 +293,19 @@ int RunDemo(const Arguments& arguments) {
       PrintMissionSummary(std::cout, servo_result, mission.servo.recalibration.enabled);
 
   nlohmann::ordered_json json;
+  json["result"] = servo_result.stopped ? "stopped" : "finished";
   json["calibration"] = stations_result.json;
   json["servo"] = servo_result.json;
   json["all_goals_within_target"] = all_within;
-  const std::string result_text = json.dump(2) + "\n";
-  eyeloop::WriteFileAtomically(text.output + "/result.json", result_text);
-  if (!text.json_path.empty()) eyeloop::WriteFileAtomically(text.json_path, result_text);
+  write_result(json);
   const bool plotted = std::filesystem::exists(mission.plot_path);  // needs gnuplot
   std::cout << "wrote " << text.output << "/result.json, " << mission.log_path
             << (plotted ? ", " + mission.plot_path : std::string())
             << (text.json_path.empty() ? "" : ", " + text.json_path) << "\n";
+  if (servo_result.stopped) {
+    std::cout << "result: stopped by a signal\n";
+    return kExitOk;
+  }
   std::cout << "result: "
             << (all_within ? "every goal reached within 0.5 mm and 0.1 deg"
                            : "NOT every goal reached within 0.5 mm and 0.1 deg")

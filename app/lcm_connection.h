@@ -18,7 +18,9 @@ std::string EffectiveLcmUrl(const std::string& url);
 /// "simrobot"), which must reach other processes.
 /// @throws InputError "--lcm-url 'URL': ..." when the URL cannot be right: not
 ///         "provider://...", a provider LCM 1.3.1 does not have (udpm, mpudpm, tcpq, file,
-///         memq), or memq://, which delivers only within one process.
+///         memq), memq://, which delivers only within one process, or tcpq://HOST:PORT whose
+///         hub does not accept a TCP connection within 0.5 s (LCM 1.3.1 aborts the process
+///         then).
 /// @return nullptr when LCM cannot open a well-formed URL, after writing to `err` one line
 ///         "eyeloop COMMAND: cannot open LCM 'URL': ..." with the likely cause (for udpm://, no
 ///         multicast route); LCM itself writes its own reason to standard error before it.

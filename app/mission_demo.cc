@@ -6,6 +6,7 @@
 #include "calib/refinement.h"
 #include "core/rotation.h"
 #include "core/units.h"
+#include "messages/lcm_wait.h"
 #include "recording/lcm_recorder.h"
 
 #include "servo/decay_fit.h"
@@ -133,6 +134,7 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
   }
   nlohmann::ordered_json json = {
       {"mission_complete", result.mission_complete},
+      {"stopped", result.stopped},
       {"goals", goals},
       {"initial_servo_eMc", PoseToJson(options.servo.eMc)},
       {"final_servo_eMc", PoseToJson(final_servo_eMc)},
@@ -301,7 +303,15 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
       << " goals (memq://, lockstep simulated time, " << std::defaultfloat
       << options.robot.camera_rate_hz << " images/s, lambda " << lambda << " 1/s)\n";
   const double max_s = options.max_goal_s * static_cast<double>(mission.size());
-  sim::RunInProcess(lcm, robot, max_s, [&]() { return node.MissionComplete(); });
+  const auto stop_requested = [&options] { return options.stop != nullptr && *options.stop; };
+  sim::RunInProcess(lcm, robot, max_s,
+                    [&]() { return node.MissionComplete() || stop_requested(); });
+  result.stopped = !node.MissionComplete() && stop_requested();
+  if (result.stopped) {
+    node.PublishZeroCommand();
+    messages::HandlePending(lcm);  // the robot receives it
+    out << "      stopped by a signal: zero velocity commanded\n";
+  }
 
   result.mission_complete = node.MissionComplete();
   result.images = node.counters().images;

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
+
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -24,6 +26,9 @@ struct MissionDemoOptions {
   /// An LCM log of every message of the mission (app/lcm_recorder.h), for
   /// `eyeloop calibrate --lcm-log`; empty: none.
   std::string record_path;
+  /// When given and set (a signal: app/stop_signal.h), the mission stops after the current
+  /// image, the servo commanding zero velocity (MissionDemoResult::stopped).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// How far a hand-eye transform is from the truth: rotation angle (deg), translation (m).
@@ -58,6 +63,7 @@ struct GoalOutcome {
 struct MissionDemoResult {
   std::vector<GoalOutcome> goals;
   bool mission_complete = false;
+  bool stopped = false;  ///< MissionDemoOptions::stop ended the mission before it was complete
   long images = 0;
   long commands = 0;
   long commands_refused = 0;          ///< by the robot's gate (should be 0)

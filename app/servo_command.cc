@@ -1,5 +1,6 @@
 // eyeloop servo: the servoing executable, an LCM node (servo/servo_node.h).
 #include "app/command.h"
+#include "app/drop_log.h"
 #include "app/handeye_file.h"
 #include "app/lcm_connection.h"
 #include "app/live_display.h"
@@ -274,7 +275,8 @@ void PrintEnd(servo::ServoNode& node) {
   const servo::ServoNodeCounters& counters = node.counters();
   std::cout << "eyeloop servo: " << counters.images << " images (" << counters.detected
             << " with the tag, " << counters.late << " late, " << counters.malformed
-            << " refused), " << counters.commands << " commands; "
+            << " refused), " << counters.commands << " commands, " << node.drops().total()
+            << " messages dropped; "
             << (node.MissionComplete() ? "mission complete" : "mission not complete") << "\n";
   if (const calib::OnlineHandEye* updater = node.updater()) {
     std::cout << "eyeloop servo: recalibration: " << MotionsAccepted(*updater)
@@ -295,6 +297,7 @@ ServoReport GatherReport(servo::ServoNode& node, const ServoCommandSettings& set
   report.goal_index = node.goal_index();
   report.session_id = node.session_id();
   report.counters = node.counters();
+  report.drops = node.drops();
   report.events = events;
   report.initial_eMc = initial_eMc;
   report.eMc = node.servo().eMc();
@@ -321,7 +324,8 @@ int RunServo(const Arguments& arguments) {
       "mission in turn, and publishes end-effector velocity commands and servo status\n"
       "(channels in messages/channels.h). A goal is the desired tag pose in the camera frame.\n"
       "With --recalibrate, eMc is estimated online from the servo's own motions (each applied\n"
-      "update printed). Exits 0 once every goal is reached.");
+      "update printed). Exits 0 once every goal is reached, or on SIGINT/SIGTERM (zero\n"
+      "velocity commanded, the report's result \"stopped\").");
   AddServoCommandOptions(parser, &text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   const ServoCommandSettings settings = MakeServoCommandSettings(text);
@@ -335,24 +339,35 @@ int RunServo(const Arguments& arguments) {
   const std::int64_t initial_motions = node.updater() ? MotionsAccepted(*node.updater()) : 0;
   ServoProgress progress(node, settings);
   node.OnIteration([&](const servo::ServoIteration& iteration) { progress.Add(iteration); });
+  DropLog drop_log("servo", std::cerr);
+  node.OnDrop([&](const std::string& channel, const messages::Rejection& rejection) {
+    drop_log.Add(channel, rejection);
+  });
   if (!settings.quiet) PrintStart(node, settings, initial_eMc, initial_motions);
 
+  // A signal is a normal stop: Run commands zero velocity, the report is written, exit 0. The
+  // recalibration's state is saved after each accepted motion, so it is already on disk.
   const servo::ServoNode::RunResult result =
       node.Run(InstallStopSignalHandlers(), 0.2, settings.timeout_s);
+  drop_log.Flush();
   PrintEnd(node);
   if (result == servo::ServoNode::RunResult::kLcmFailed) {
-    std::cerr << "eyeloop servo: LCM failed\n";
-    return kExitFailure;
+    std::cerr << "eyeloop servo: LCM failed: it cannot receive any more messages\n";
   }
   if (result == servo::ServoNode::RunResult::kTimedOut) {
     std::cerr << "eyeloop servo: timed out after " << settings.timeout_s << " s\n";
+  }
+  if (result == servo::ServoNode::RunResult::kStopped && !settings.quiet) {
+    std::cout << "eyeloop servo: stopped by a signal; zero velocity commanded\n";
   }
   if (!settings.report_path.empty()) {
     const ServoReport report =
         GatherReport(node, settings, result, progress.events(), initial_eMc, initial_motions);
     eyeloop::WriteFileAtomically(settings.report_path, ServoReportToJson(report).dump(2) + "\n");
   }
-  return node.MissionComplete() ? kExitOk : kExitFailure;
+  return node.MissionComplete() || result == servo::ServoNode::RunResult::kStopped
+             ? kExitOk
+             : kExitFailure;
 }
 
 }  // namespace eyeloop::app

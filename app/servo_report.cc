@@ -1,5 +1,7 @@
 #include "app/servo_report.h"
 
+#include "app/drop_log.h"
+
 #include "app/estimate_json.h"
 #include "calib/observability.h"
 #include "core/pose.h"
@@ -132,7 +134,8 @@ nlohmann::ordered_json ServoReportToJson(const ServoReport& report) {
       {"malformed", counters.malformed},
       {"waiting", counters.waiting},
       {"commands", counters.commands},
-      {"robot_states", counters.robot_states}};
+      {"robot_states", counters.robot_states},
+      {"messages_dropped", DropCountsToJson(report.drops)}};
   report.events.AddTo(json);
   json["initial_eMc"] = PoseToJson(report.initial_eMc);
   json["eMc"] = PoseToJson(report.eMc);

@@ -69,6 +69,7 @@ struct ServoReport {
   int goal_index = 0;  ///< the goal being servoed to at the end
   std::string session_id;
   servo::ServoNodeCounters counters;
+  messages::DropCounts drops;  ///< messages refused by validation (ServoNode::drops)
   StreamEvents events;
   Eigen::Isometry3d initial_eMc = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();  ///< the servo's at the end
@@ -76,7 +77,8 @@ struct ServoReport {
 };
 
 /// The --report JSON: result, mission_complete, goals_reached (all when complete, else
-/// goal_index), session_id, the image and command counters, the StreamEvents fields,
+/// goal_index), session_id, the image and command counters, messages_dropped (DropCountsToJson,
+/// app/drop_log.h), the StreamEvents fields,
 /// initial_eMc, eMc, and recalibration ({"enabled": false}, or its counts and verdict).
 nlohmann::ordered_json ServoReportToJson(const ServoReport& report);
 

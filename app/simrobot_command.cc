@@ -1,6 +1,7 @@
 // eyeloop simrobot: the simulated arm and camera as an LCM node (sim/sim_robot_node.h).
 #include "app/bump_option.h"
 #include "app/command.h"
+#include "app/drop_log.h"
 #include "app/estimate_json.h"
 #include "app/handeye_file.h"
 #include "app/lcm_connection.h"
@@ -237,7 +238,8 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   return settings;
 }
 
-// Runs the node until a signal or the end of --duration; the real-time clock's statistics.
+// Runs the node until a signal, the end of --duration or an LCM failure; the real-time clock's
+// statistics (and, in both modes, why it ended).
 sim::RealTimeStatistics RunUntilStopped(sim::SimRobotNode& node, const SimRobotSettings& settings) {
   // One stop flag for the node: a signal, or the end of --duration.
   const double duration_s = settings.duration_s;
@@ -254,7 +256,7 @@ sim::RealTimeStatistics RunUntilStopped(sim::SimRobotNode& node, const SimRobotS
   });
   sim::RealTimeStatistics statistics;
   if (settings.lockstep) {
-    node.RunLockstep(stop);
+    statistics.end = node.RunLockstep(stop);
   } else {
     statistics = node.RunRealTime(stop);
     std::cout << "eyeloop simrobot: " << statistics.state_rate_hz() << " states/s, "
@@ -286,6 +288,8 @@ void PrintCounters(std::ostream& out, const sim::SimRobotNode& node) {
       out << " " << sim::ToString(reason) << " " << gate.refused(reason);
     }
   }
+  const messages::DropCounts drops = node.drops();
+  if (drops.total() > 0) out << " (" << drops.total() << " not well-formed messages)";
   out << "; " << robot.watchdog_stops() << " watchdog stops";
   if (node.images_dropped() > 0) out << "; " << node.images_dropped() << " images dropped";
   if (node.images_occluded() > 0) out << "; " << node.images_occluded() << " images occluded";
@@ -325,7 +329,9 @@ nlohmann::ordered_json SimRobotReport(const sim::SimRobotNode& node, const std::
           {"images_published", node.images_published()},
           {"images_dropped", node.images_dropped()},
           {"images_occluded", node.images_occluded()},
-          {"image_slots_skipped", statistics.images_skipped}};
+          {"image_slots_skipped", statistics.images_skipped},
+          {"result", statistics.end == sim::RunEnd::kLcmFailed ? "lcm_failed" : "stopped"},
+          {"messages_dropped", DropCountsToJson(node.drops())}};
 }
 
 }  // namespace
@@ -355,6 +361,10 @@ int RunSimRobot(const Arguments& arguments) {
   if (!settings.report_path.empty()) {
     eyeloop::WriteFileAtomically(settings.report_path,
                                  SimRobotReport(node, text.mode, statistics).dump(2) + "\n");
+  }
+  if (statistics.end == sim::RunEnd::kLcmFailed) {
+    std::cerr << "eyeloop simrobot: LCM failed: it cannot receive any more messages\n";
+    return kExitFailure;
   }
   return kExitOk;
 }

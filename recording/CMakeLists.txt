@@ -3,6 +3,7 @@
 # poses detected in its images, robot poses interpolated at the images' times), for
 # `eyeloop calibrate --lcm-log`.
 add_library(eyeloop_recording
+  lcm_log_reader.cc
   lcm_recorder.cc
   log_stations.cc
 )

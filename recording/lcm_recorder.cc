@@ -1,13 +1,7 @@
 #include "recording/lcm_recorder.h"
 
 #include "core/input_error.h"
-
-#include <eyeloop_msgs/camera_image_t.hpp>
-#include <eyeloop_msgs/handeye_estimate_t.hpp>
-#include <eyeloop_msgs/robot_state_t.hpp>
-#include <eyeloop_msgs/servo_status_t.hpp>
-#include <eyeloop_msgs/tag_detections_t.hpp>
-#include <eyeloop_msgs/velocity_command_t.hpp>
+#include "messages/validated_decode.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -16,21 +10,33 @@
 namespace eyeloop::recording {
 namespace {
 
-// The message's utime when it decodes as `Message` (decode checks the type's fingerprint first,
-// so a message of another type is refused after 8 bytes).
+// The message's utime when it is a well-formed eyeloop_msgs message (its type known by its
+// fingerprint; messages/validated_decode.h: nothing allocated before its sizes are checked).
 template <typename Message>
 std::optional<std::int64_t> UtimeAs(const lcm::ReceiveBuffer& buffer) {
-  Message message;
-  if (message.decode(buffer.data, 0, static_cast<int>(buffer.data_size)) < 0) return std::nullopt;
-  return message.utime;
+  const messages::Decoded<Message> decoded =
+      messages::DecodeWellFormed<Message>(buffer.data, buffer.data_size);
+  if (!decoded) return std::nullopt;
+  return decoded.message->utime;
 }
 
 std::optional<std::int64_t> MessageUtime(const lcm::ReceiveBuffer& buffer) {
-  for (const auto& utime :
-       {UtimeAs<eyeloop_msgs::robot_state_t>, UtimeAs<eyeloop_msgs::camera_image_t>,
-        UtimeAs<eyeloop_msgs::velocity_command_t>, UtimeAs<eyeloop_msgs::servo_status_t>,
-        UtimeAs<eyeloop_msgs::tag_detections_t>, UtimeAs<eyeloop_msgs::handeye_estimate_t>}) {
-    if (const std::optional<std::int64_t> value = utime(buffer)) return value;
+  const std::optional<messages::MessageType> type =
+      messages::TypeOfFingerprint(buffer.data, buffer.data_size);
+  if (!type) return std::nullopt;
+  switch (*type) {
+    case messages::MessageType::kCameraImage:
+      return UtimeAs<eyeloop_msgs::camera_image_t>(buffer);
+    case messages::MessageType::kRobotState:
+      return UtimeAs<eyeloop_msgs::robot_state_t>(buffer);
+    case messages::MessageType::kVelocityCommand:
+      return UtimeAs<eyeloop_msgs::velocity_command_t>(buffer);
+    case messages::MessageType::kServoStatus:
+      return UtimeAs<eyeloop_msgs::servo_status_t>(buffer);
+    case messages::MessageType::kTagDetections:
+      return UtimeAs<eyeloop_msgs::tag_detections_t>(buffer);
+    case messages::MessageType::kHandEyeEstimate:
+      return UtimeAs<eyeloop_msgs::handeye_estimate_t>(buffer);
   }
   return std::nullopt;
 }

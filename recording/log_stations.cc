@@ -4,17 +4,14 @@
 #include "core/input_error.h"
 #include "core/pose.h"
 #include "messages/image_message.h"
-
-#include <eyeloop_msgs/camera_image_t.hpp>
-#include <eyeloop_msgs/robot_state_t.hpp>
-#include <lcm/lcm-cpp.hpp>
+#include "messages/validated_decode.h"
+#include "recording/lcm_log_reader.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <optional>
 
 namespace eyeloop::recording {
@@ -87,28 +84,22 @@ std::optional<RobotMotion> MotionAt(const std::vector<RobotSample>& states, std:
                               (since(high) - since(low)) * 1e-6)};
 }
 
-std::optional<Eigen::Isometry3d> DecodeRobotPose(const lcm::LogEvent& event, std::int64_t* utime) {
-  eyeloop_msgs::robot_state_t state;
-  if (state.decode(event.data, 0, event.datalen) < 0 ||
-      state.version != eyeloop_msgs::robot_state_t::CURRENT_VERSION) {
+// The robot pose of a robot_state_t event that passes validation; counts a refusal in `drops`.
+std::optional<Eigen::Isometry3d> DecodeRobotPose(const LogEvent& event, std::int64_t* utime,
+                                                 messages::DropCounts* drops) {
+  const messages::Decoded<eyeloop_msgs::robot_state_t> decoded =
+      messages::DecodeValid<eyeloop_msgs::robot_state_t>(event.data.data(), event.data.size());
+  if (!decoded) {
+    drops->Add(event.channel, decoded.rejection.kind);
     return std::nullopt;
   }
-  try {
-    *utime = state.utime;
-    return eyeloop::PoseFromTranslationQuaternion(
-        Eigen::Vector3d(state.fMe_translation[0], state.fMe_translation[1],
-                        state.fMe_translation[2]),
-        Eigen::Vector4d(state.fMe_quaternion_wxyz[0], state.fMe_quaternion_wxyz[1],
-                        state.fMe_quaternion_wxyz[2], state.fMe_quaternion_wxyz[3]));
-  } catch (const InputError&) {
-    return std::nullopt;
-  }
-}
-
-std::unique_ptr<lcm::LogFile> OpenLog(const std::string& path) {
-  auto log = std::make_unique<lcm::LogFile>(path, "r");
-  if (!log->good()) throw InputError(path + ": cannot be opened as an LCM log");
-  return log;
+  const eyeloop_msgs::robot_state_t& state = *decoded.message;
+  *utime = state.utime;
+  return eyeloop::PoseFromTranslationQuaternion(
+      Eigen::Vector3d(state.fMe_translation[0], state.fMe_translation[1],
+                      state.fMe_translation[2]),
+      Eigen::Vector4d(state.fMe_quaternion_wxyz[0], state.fMe_quaternion_wxyz[1],
+                      state.fMe_quaternion_wxyz[2], state.fMe_quaternion_wxyz[3]));
 }
 
 }  // namespace
@@ -128,8 +119,8 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
   LogCounts& counts = result.counts;
   std::vector<RobotSample>& states = result.robot_states;
   {
-    const std::unique_ptr<lcm::LogFile> log = OpenLog(path);
-    while (const lcm::LogEvent* event = log->readNextEvent()) {
+    LcmLogReader log(path);
+    while (const LogEvent* event = log.Next()) {
       ++counts.events;
       if (event->channel == options.image_channel) {
         ++counts.images;
@@ -137,7 +128,8 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
         ++counts.other_channel_events;
       } else {
         std::int64_t utime = 0;
-        const std::optional<Eigen::Isometry3d> fMe = DecodeRobotPose(*event, &utime);
+        const std::optional<Eigen::Isometry3d> fMe =
+            DecodeRobotPose(*event, &utime, &counts.rejected);
         if (fMe && (states.empty() || utime > states.back().utime)) {
           states.push_back({utime, *fMe});
           ++counts.robot_states;
@@ -146,6 +138,7 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
         }
       }
     }
+    result.read = log.counts();
   }
   if (counts.events == 0) throw InputError(path + ": not an LCM log (no readable event)");
   if (states.empty()) {
@@ -160,19 +153,23 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
   const double offset_us = options.time_offset_s * 1e6;
   const double max_gap_us = options.max_robot_gap_s * 1e6;
   const double window_us = options.twist_window_s * 1e6;
-  const std::unique_ptr<lcm::LogFile> log = OpenLog(path);
+  LcmLogReader log(path);
   long event_index = 0;
-  while (const lcm::LogEvent* event = log->readNextEvent()) {
+  while (const LogEvent* event = log.Next()) {
     ++event_index;
     if (event->channel != options.image_channel) continue;
-    eyeloop_msgs::camera_image_t message;
+    const messages::Decoded<eyeloop_msgs::camera_image_t> decoded =
+        messages::DecodeValid<eyeloop_msgs::camera_image_t>(event->data.data(),
+                                                            event->data.size());
+    if (!decoded) {
+      counts.rejected.Add(event->channel, decoded.rejection.kind);
+      ++counts.images_undecodable;
+      continue;
+    }
+    const eyeloop_msgs::camera_image_t& message = *decoded.message;
     vision::GrayImage image;
     try {
-      if (message.decode(event->data, 0, event->datalen) < 0 ||
-          message.version != eyeloop_msgs::camera_image_t::CURRENT_VERSION) {
-        throw InputError("not a camera_image_t");
-      }
-      image = messages::DecodeCameraImage(message);
+      image = messages::DecodeCameraImage(message);  // GRAY8 only
     } catch (const InputError&) {
       ++counts.images_undecodable;
       continue;

@@ -1,4 +1,5 @@
-// Calibration stations from an LCM log of a mission (an lcm-logger recording, lcm::LogFile):
+// Calibration stations from an LCM log of a mission (an lcm-logger recording, read by
+// recording/lcm_log_reader.h, every event validated by messages/validated_decode.h):
 // every image in which the tag is found, with the robot pose interpolated at the image's time.
 //
 // Frames (calib/station.h): f robot base, e end-effector, c camera, o the tag (the frame of
@@ -17,6 +18,8 @@
 
 #include "calib/time_offset.h"
 #include "messages/channels.h"
+#include "messages/validated_decode.h"
+#include "recording/lcm_log_reader.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
 
@@ -53,15 +56,19 @@ struct LogCounts {
   long events = 0;
   long other_channel_events = 0;  ///< on neither channel: ignored
   long robot_states = 0;          ///< decoded and kept
-  /// On the robot channel but not decodable, of another version, with a bad quaternion, or not
-  /// after the previous state (duplicate or out of order).
+  /// On the robot channel but refused by validation (messages/validated_decode.h: malformed,
+  /// another version, not finite, not a rigid fMe), or not after the previous state (duplicate
+  /// or out of order).
   long robot_states_refused = 0;
-  long images = 0;              ///< events on the image channel
-  long images_undecodable = 0;  ///< not a camera_image_t, or not a GRAY8 image of its size
+  long images = 0;  ///< events on the image channel
+  /// Refused by validation (messages/validated_decode.h), or not GRAY8.
+  long images_undecodable = 0;
   /// Image time (+ offset) before the first robot state, after the last, or in a gap.
   long images_without_robot_pose = 0;
   long images_without_tag = 0;  ///< decoded, robot pose known, tag not found
   long detected = 0;            ///< = stations
+  /// The events of the two channels refused by validation, by channel and kind.
+  messages::DropCounts rejected;
 };
 
 /// One image's station.
@@ -81,6 +88,8 @@ struct RobotSample {
 struct LogStations {
   std::vector<LogStation> stations;  ///< in the log's order
   LogCounts counts;
+  /// What the log reader skipped (recording/lcm_log_reader.h): garbage, a cut last event.
+  LogReadCounts read;
   std::vector<RobotSample> robot_states;  ///< every state kept, in time order
   double time_offset_s = 0.0;             ///< LogStationsOptions::time_offset_s, applied
   double max_robot_gap_s = 0.0;           ///< LogStationsOptions::max_robot_gap_s

@@ -4,10 +4,8 @@
 #include "core/pose.h"
 #include "messages/channels.h"
 #include "messages/image_message.h"
+#include "messages/lcm_wait.h"
 
-#include <eyeloop_msgs/handeye_estimate_t.hpp>
-#include <eyeloop_msgs/servo_status_t.hpp>
-#include <eyeloop_msgs/velocity_command_t.hpp>
 
 #include <unistd.h>
 
@@ -85,6 +83,8 @@ eyeloop_msgs::handeye_estimate_t HandEyeMessage(const HandEyeReport& report) {
 
 ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
     : lcm_(lcm), loop_(options), session_id_(SessionId(options.session_id)) {
+  // Raw subscriptions: lcm-gen's typed handlers would decode (and allocate what the size fields
+  // say) before eyeloop could look at the bytes.
   subscriptions_.push_back(
       lcm_.subscribe(messages::kCameraImageChannel, &ServoNode::HandleImage, this));
   subscriptions_.push_back(
@@ -95,28 +95,64 @@ ServoNode::~ServoNode() {
   for (lcm::Subscription* subscription : subscriptions_) lcm_.unsubscribe(subscription);
 }
 
-void ServoNode::HandleRobotState(const lcm::ReceiveBuffer*, const std::string&,
-                                 const eyeloop_msgs::robot_state_t* state) {
-  if (state->version != eyeloop_msgs::robot_state_t::CURRENT_VERSION) return;
-  const Eigen::Vector3d translation(state->fMe_translation[0], state->fMe_translation[1],
-                                    state->fMe_translation[2]);
-  const Eigen::Vector4d wxyz(state->fMe_quaternion_wxyz[0], state->fMe_quaternion_wxyz[1],
-                             state->fMe_quaternion_wxyz[2], state->fMe_quaternion_wxyz[3]);
-  Eigen::Isometry3d fMe;
-  try {
-    fMe = eyeloop::PoseFromTranslationQuaternion(translation, wxyz);
-  } catch (const InputError&) {
-    return;  // a malformed state is not a robot state
-  }
-  loop_.AddRobotState(state->utime, fMe);
+void ServoNode::Drop(const std::string& channel, const messages::Rejection& rejection) {
+  drops_.Add(channel, rejection.kind);
+  if (on_drop_) on_drop_(channel, rejection);
 }
 
-void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
-                            const eyeloop_msgs::camera_image_t* message) {
+void ServoNode::HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
+  messages::Decoded<eyeloop_msgs::robot_state_t> decoded =
+      messages::DecodeValid<eyeloop_msgs::robot_state_t>(buffer->data, buffer->data_size);
+  if (!decoded) {
+    Drop(channel, decoded.rejection);
+    return;
+  }
+  const eyeloop_msgs::robot_state_t& state = *decoded.message;
+  // Validated: finite, |t| bounded, a unit quaternion; this cannot throw.
+  const Eigen::Isometry3d fMe = eyeloop::PoseFromTranslationQuaternion(
+      Eigen::Vector3d(state.fMe_translation[0], state.fMe_translation[1],
+                      state.fMe_translation[2]),
+      Eigen::Vector4d(state.fMe_quaternion_wxyz[0], state.fMe_quaternion_wxyz[1],
+                      state.fMe_quaternion_wxyz[2], state.fMe_quaternion_wxyz[3]));
+  loop_.AddRobotState(state.utime, fMe);
+}
+
+void ServoNode::PublishCommand(const Vector6d& e_twist, std::int64_t utime) {
+  eyeloop_msgs::velocity_command_t command;
+  command.version = eyeloop_msgs::velocity_command_t::CURRENT_VERSION;
+  command.utime = utime;
+  command.seq = ++command_seq_;
+  command.session_id = session_id_;
+  command.frame = eyeloop_msgs::velocity_command_t::FRAME_END_EFFECTOR;
+  for (int i = 0; i < 3; ++i) {
+    command.linear_velocity[i] = e_twist(i);
+    command.angular_velocity[i] = e_twist(3 + i);
+  }
+  lcm_.publish(messages::kVelocityCommandChannel, &command);
+}
+
+void ServoNode::PublishZeroCommand() {
+  if (command_seq_ == 0) return;
+  const std::int64_t since_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                                    Clock::now() - last_image_received_)
+                                    .count();
+  PublishCommand(Vector6d::Zero(), last_image_utime_ + since_us);
+}
+
+void ServoNode::HandleImage(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
   const Clock::time_point received = Clock::now();
+  messages::Decoded<eyeloop_msgs::camera_image_t> decoded =
+      messages::DecodeValid<eyeloop_msgs::camera_image_t>(buffer->data, buffer->data_size);
+  if (!decoded) {
+    Drop(channel, decoded.rejection);
+    return;
+  }
+  const eyeloop_msgs::camera_image_t& message = *decoded.message;
+  last_image_utime_ = message.utime;
+  last_image_received_ = received;
   ServoLoopOutput output = loop_.HandleImage(
-      ImageInput{message->utime, message->seq, [message]() {
-                   return messages::DecodeCameraImage(*message);
+      ImageInput{message.utime, message.seq, [&message]() {
+                   return messages::DecodeCameraImage(message);
                  }});
   if (output.handeye) {
     const eyeloop_msgs::handeye_estimate_t estimate = HandEyeMessage(*output.handeye);
@@ -125,22 +161,12 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer*, const std::string&,
   if (output.e_twist) {
     const std::int64_t processed_us =
         std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - received).count();
-    eyeloop_msgs::velocity_command_t command;
-    command.version = eyeloop_msgs::velocity_command_t::CURRENT_VERSION;
-    command.utime = message->utime + processed_us;
-    command.seq = ++command_seq_;
-    command.session_id = session_id_;
-    command.frame = eyeloop_msgs::velocity_command_t::FRAME_END_EFFECTOR;
-    for (int i = 0; i < 3; ++i) {
-      command.linear_velocity[i] = (*output.e_twist)(i);
-      command.angular_velocity[i] = (*output.e_twist)(3 + i);
-    }
-    lcm_.publish(messages::kVelocityCommandChannel, &command);
+    PublishCommand(*output.e_twist, message.utime + processed_us);
   }
   if (output.status) {
     eyeloop_msgs::servo_status_t status;
     status.version = eyeloop_msgs::servo_status_t::CURRENT_VERSION;
-    status.utime = message->utime;
+    status.utime = message.utime;
     status.iteration = ++status_seq_;
     status.error_norm = output.status->error_norm;
     status.task_rank = output.status->task_rank;
@@ -156,18 +182,24 @@ ServoNode::RunResult ServoNode::Run(const std::atomic<bool>& stop, double linger
                                     double timeout_s) {
   const Clock::time_point start = Clock::now();
   std::optional<Clock::time_point> completed_at;
+  const auto stopped = [this](RunResult result) {
+    PublishZeroCommand();
+    return result;
+  };
   while (!stop) {
-    if (lcm_.handleTimeout(50) < 0) return RunResult::kLcmFailed;
+    if (messages::WaitAndHandle(lcm_, std::chrono::milliseconds(50)) == messages::LcmWait::kFailed) {
+      return stopped(RunResult::kLcmFailed);
+    }
     const Clock::time_point now = Clock::now();
     if (loop_.MissionComplete() && !completed_at) completed_at = now;
     if (completed_at && std::chrono::duration<double>(now - *completed_at).count() >= linger_s) {
       return RunResult::kMissionComplete;
     }
     if (timeout_s > 0.0 && std::chrono::duration<double>(now - start).count() >= timeout_s) {
-      return RunResult::kTimedOut;
+      return stopped(RunResult::kTimedOut);
     }
   }
-  return RunResult::kStopped;
+  return stopped(RunResult::kStopped);
 }
 
 }  // namespace eyeloop::servo

@@ -3,18 +3,22 @@
 // them to the loop, and publishes what the loop answers for each image: a velocity command
 // (end-effector frame), a servo status, and a hand-eye estimate when recalibration made one.
 //
+// Every received message is validated before it is decoded (messages/validated_decode.h): one
+// that fails is dropped, counted by channel and kind (drops()), and given to the drop callback;
+// the node keeps running.
+//
 // Channels and rates: messages/channels.h. Timing: each command is stamped with the utime of the
 // image it answers plus the node's processing time, so it is consistent with the camera's clock
 // both in real time and in a simulator's lockstep time (sim/sim_robot_node.h).
 #pragma once
 
+#include "messages/validated_decode.h"
 #include "servo/servo_loop.h"
 
-#include <eyeloop_msgs/camera_image_t.hpp>
-#include <eyeloop_msgs/robot_state_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -50,26 +54,45 @@ class ServoNode {
   /// Every goal reached; the node then commands zero twists.
   bool MissionComplete() const { return loop_.MissionComplete(); }
   const ServoNodeCounters& counters() const { return loop_.counters(); }
+  /// The messages refused by validation, by channel and kind.
+  const messages::DropCounts& drops() const { return drops_; }
+  /// Called for each refused message, in the thread that handles LCM (the executable logs it;
+  /// the node prints nothing).
+  void OnDrop(std::function<void(const std::string& channel, const messages::Rejection&)> callback) {
+    on_drop_ = std::move(callback);
+  }
   /// The online updater, when recalibration is enabled.
   const calib::OnlineHandEye* updater() const { return loop_.updater(); }
 
   enum class RunResult { kMissionComplete, kStopped, kTimedOut, kLcmFailed };
   /// Handles LCM messages until the mission is complete and `linger_s` more seconds have
   /// passed (wall time, zero commands holding the arm), `stop` is set, or `timeout_s` wall
-  /// seconds have passed (0: no timeout).
+  /// seconds have passed (0: no timeout). A signal interrupting the wait is not a failure: the
+  /// loop looks at `stop` again (messages/lcm_wait.h); kLcmFailed only when LCM cannot receive.
+  /// When it returns for `stop`, a timeout or an LCM failure after commanding the arm, it first
+  /// publishes a zero twist (PublishZeroCommand).
   RunResult Run(const std::atomic<bool>& stop, double linger_s = 0.2, double timeout_s = 0.0);
 
+  /// Publishes a zero end-effector twist in this session, stamped as the last image's utime
+  /// plus the wall time since it was received (consistent with the commands before it), so
+  /// that the arm stops now rather than at its watchdog. Nothing before the first command.
+  void PublishZeroCommand();
+
  private:
-  void HandleImage(const lcm::ReceiveBuffer*, const std::string&,
-                   const eyeloop_msgs::camera_image_t* image);
-  void HandleRobotState(const lcm::ReceiveBuffer*, const std::string&,
-                        const eyeloop_msgs::robot_state_t* state);
+  void HandleImage(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  void HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  void Drop(const std::string& channel, const messages::Rejection& rejection);
+  void PublishCommand(const Vector6d& e_twist, std::int64_t utime);
 
   lcm::LCM& lcm_;
   ServoLoop loop_;
   std::string session_id_;
   std::vector<lcm::Subscription*> subscriptions_;
   std::function<void(const ServoIteration&)> on_iteration_;
+  std::function<void(const std::string&, const messages::Rejection&)> on_drop_;
+  messages::DropCounts drops_;
+  std::int64_t last_image_utime_ = 0;                            ///< of the last image handled
+  std::chrono::steady_clock::time_point last_image_received_;  ///< when it arrived
   std::int64_t command_seq_ = 0;  ///< of the last command published
   std::int64_t status_seq_ = 0;   ///< of the last status published (its `iteration` field)
 };

@@ -1,5 +1,7 @@
 #include "sim/in_process_loop.h"
 
+#include "messages/lcm_wait.h"
+
 namespace eyeloop::sim {
 
 double RunInProcess(lcm::LCM& lcm, SimRobotNode& robot, double max_simulated_s,
@@ -8,8 +10,7 @@ double RunInProcess(lcm::LCM& lcm, SimRobotNode& robot, double max_simulated_s,
   const int64_t end = start + static_cast<int64_t>(max_simulated_s * 1e6);
   while (robot.robot().now_utime() < end) {
     robot.AdvanceToNextImage();
-    while (lcm.handleTimeout(0) > 0) {
-    }
+    messages::HandlePending(lcm);
     if (done()) break;
   }
   return 1e-6 * static_cast<double>(robot.robot().now_utime() - start);

@@ -2,18 +2,16 @@
 
 #include "core/input_error.h"
 #include "messages/channels.h"
-
-#include <sys/select.h>
+#include "messages/lcm_wait.h"
+#include "messages/validated_decode.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
 #include <memory>
 #include <set>
-#include <stdexcept>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -47,18 +45,6 @@ class WallClock {
   int64_t start_utime_;
 };
 
-// Waits up to `timeout_us` for a message on `lcm`'s file descriptor; true when one is ready.
-bool WaitForMessage(lcm::LCM& lcm, int64_t timeout_us) {
-  const int fd = lcm.getFileno();
-  fd_set readable;
-  FD_ZERO(&readable);
-  FD_SET(fd, &readable);
-  timeval timeout{};
-  timeout.tv_sec = static_cast<time_t>(timeout_us / 1'000'000);
-  timeout.tv_usec = static_cast<suseconds_t>(timeout_us % 1'000'000);
-  return select(fd + 1, &readable, nullptr, nullptr, &timeout) > 0;
-}
-
 }  // namespace
 
 SimRobotNode::SimRobotNode(lcm::LCM& lcm, const SimRobotOptions& options)
@@ -83,16 +69,26 @@ void SimRobotNode::RestartSchedules() {
   image_index_ = 0;
 }
 
-void SimRobotNode::HandleCommand(const lcm::ReceiveBuffer* buffer, const std::string&) {
-  eyeloop_msgs::velocity_command_t command;
-  const int size = static_cast<int>(buffer->data_size);
-  const bool decoded = command.decode(buffer->data, 0, size) == size;
+void SimRobotNode::HandleCommand(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
+  // The structure only: the command gate judges the contents (version, frame, finiteness, time,
+  // session) and counts its refusals by its own reasons.
+  const messages::Decoded<eyeloop_msgs::velocity_command_t> decoded =
+      messages::DecodeWellFormed<eyeloop_msgs::velocity_command_t>(buffer->data,
+                                                                   buffer->data_size);
   std::lock_guard<std::mutex> lock(mutex_);
   if (!decoded) {
+    drops_.Add(channel, decoded.rejection.kind);
     robot_.RefuseUndecodableCommand();
     return;
   }
-  if (robot_.ReceiveCommand(command).accepted) last_accepted_command_utime_ = command.utime;
+  if (robot_.ReceiveCommand(*decoded.message).accepted) {
+    last_accepted_command_utime_ = decoded.message->utime;
+  }
+}
+
+messages::DropCounts SimRobotNode::drops() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return drops_;
 }
 
 void SimRobotNode::PublishStateIfDue() {
@@ -137,7 +133,7 @@ int64_t SimRobotNode::AdvanceToNextImage() {
   return image.utime;
 }
 
-void SimRobotNode::RunLockstep(const std::atomic<bool>& stop, double max_wait_s) {
+RunEnd SimRobotNode::RunLockstep(const std::atomic<bool>& stop, double max_wait_s) {
   if (!std::isfinite(max_wait_s) || !(max_wait_s > 0.0)) {
     throw InputError("SimRobotNode::RunLockstep: max_wait_s must be finite and > 0, got " +
                      std::to_string(max_wait_s));
@@ -150,16 +146,15 @@ void SimRobotNode::RunLockstep(const std::atomic<bool>& stop, double max_wait_s)
       const double remaining_ms =
           std::chrono::duration<double, std::milli>(deadline - SteadyClock::now()).count();
       if (remaining_ms <= 0.0) break;
-      // At most 50 ms at a time, to see `stop`.
-      const int timeout_ms = static_cast<int>(std::clamp(std::ceil(remaining_ms), 1.0, 50.0));
-      // A signal (the Ctrl-C that sets `stop`) interrupts LCM's select with EINTR: not a
-      // failure; the loop looks at `stop` again.
-      errno = 0;
-      if (lcm_.handleTimeout(timeout_ms) < 0 && errno != EINTR) {
-        throw std::runtime_error("SimRobotNode::RunLockstep: LCM failed to handle messages");
+      // At most 50 ms at a time, to see `stop` (a signal also ends the wait early).
+      const auto timeout = std::chrono::milliseconds(
+          static_cast<int>(std::clamp(std::ceil(remaining_ms), 1.0, 50.0)));
+      if (messages::WaitAndHandle(lcm_, timeout) == messages::LcmWait::kFailed) {
+        return RunEnd::kLcmFailed;
       }
     }
   }
+  return RunEnd::kStopped;
 }
 
 RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int render_threads) {
@@ -289,9 +284,12 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
         }
         next_step_utime = robot_.NextStepUtime();
       }
-      if (WaitForMessage(lcm_, std::max<int64_t>(0, next_step_utime - clock.NowUtime()))) {
-        while (lcm_.handleTimeout(0) > 0) {
-        }
+      messages::LcmWait wait = messages::WaitAndHandle(
+          lcm_, std::chrono::microseconds(next_step_utime - clock.NowUtime()));
+      if (wait == messages::LcmWait::kHandled) messages::HandlePending(lcm_, &wait);
+      if (wait == messages::LcmWait::kFailed) {
+        statistics.end = RunEnd::kLcmFailed;
+        break;
       }
     }
   } catch (...) {

@@ -4,6 +4,7 @@
 // real time.
 #pragma once
 
+#include "messages/validated_decode.h"
 #include "sim/sim_robot.h"
 
 #include <lcm/lcm-cpp.hpp>
@@ -14,6 +15,12 @@
 #include <string>
 
 namespace eyeloop::sim {
+
+/// Why a Run method returned.
+enum class RunEnd {
+  kStopped,    ///< `stop` was set
+  kLcmFailed,  ///< LCM could not receive any more (messages/lcm_wait.h)
+};
 
 /// What RunRealTime achieved. Rates are counted between the first and the last message of the
 /// run by their utimes (the wall clock), so the images still being rendered at the stop do not
@@ -27,13 +34,15 @@ struct RealTimeStatistics {
   int64_t images_skipped = 0;  ///< image slots missed because rendering fell behind
   double mean_render_s = 0.0;  ///< mean time to render one image, s
   double max_render_s = 0.0;   ///< longest time to render one image, s
+  RunEnd end = RunEnd::kStopped;
   double state_rate_hz() const { return state_span_s > 0.0 ? (states - 1) / state_span_s : 0.0; }
   double image_rate_hz() const { return image_span_s > 0.0 ? (images - 1) / image_span_s : 0.0; }
 };
 
 /// The LCM glue of SimRobot. Subscribes messages::kVelocityCommandChannel (every message is
-/// passed to SimRobot::ReceiveCommand at the robot's current time; one that does not decode is
-/// counted as malformed); publishes eyeloop_msgs::robot_state_t on messages::kRobotStateChannel
+/// passed to SimRobot::ReceiveCommand at the robot's current time; one that is not a
+/// well-formed velocity_command_t, messages/validated_decode.h's DecodeWellFormed, is refused as
+/// malformed by the gate and counted in drops() by kind, before anything is allocated for it); publishes eyeloop_msgs::robot_state_t on messages::kRobotStateChannel
 /// every 1 / state_rate_hz and eyeloop_msgs::camera_image_t on messages::kCameraImageChannel
 /// every 1 / camera_rate_hz of the robot's clock, both from its start (the first state and image
 /// at the clock's first instant), at the first physics step at or after each due time.
@@ -107,12 +116,13 @@ class SimRobotNode {
   /// without stepping. Slots DropsImage picks are stepped past, not published.
   int64_t AdvanceToNextImage();
 
-  /// Lockstep, for a separate process: until `stop`, AdvanceToNextImage() and then handle LCM
-  /// until an accepted command stamped at or after that image has arrived, at most
-  /// `max_wait_s` (> 0) of wall time per image.
-  void RunLockstep(const std::atomic<bool>& stop, double max_wait_s = 1.0);
+  /// Lockstep, for a separate process: until `stop` (or LCM fails), AdvanceToNextImage() and
+  /// then handle LCM until an accepted command stamped at or after that image has arrived, at
+  /// most `max_wait_s` (> 0) of wall time per image. A signal interrupting the wait is not a
+  /// failure.
+  RunEnd RunLockstep(const std::atomic<bool>& stop, double max_wait_s = 1.0);
 
-  /// Real time until `stop` (see the class comment), rendering with `render_threads` (1..8)
+  /// Real time until `stop` or an LCM failure (RealTimeStatistics::end; see the class comment), rendering with `render_threads` (1..8)
   /// threads. Restarts the robot's clock at the wall clock (SimRobot::RestartClockAt: the arm
   /// starts at rest).
   /// @throws InputError when render_threads is out of range.
@@ -128,6 +138,8 @@ class SimRobotNode {
   int64_t images_dropped() const { return images_dropped_; }
   /// Images published with the tag occluded (SimRobot::TagOccluded when taken).
   int64_t images_occluded() const { return images_occluded_; }
+  /// Messages on the command channel that were not well-formed velocity commands, by kind.
+  messages::DropCounts drops() const;
   /// The utime of the latest accepted command, or 0 before the first.
   int64_t last_accepted_command_utime() const { return last_accepted_command_utime_; }
 
@@ -140,7 +152,8 @@ class SimRobotNode {
   lcm::LCM& lcm_;
   SimRobot robot_;
   lcm::Subscription* subscription_ = nullptr;
-  std::mutex mutex_;  // guards robot_ (but its camera) while RunRealTime runs
+  mutable std::mutex mutex_;  // guards robot_ (but its camera) and drops_ while RunRealTime runs
+  messages::DropCounts drops_;
   int64_t schedule_start_utime_ = 0;
   int64_t state_index_ = 0;  // states published since schedule_start_utime_
   int64_t image_index_ = 0;  // images published since schedule_start_utime_
