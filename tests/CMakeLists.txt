@@ -87,6 +87,8 @@ eyeloop_add_test(app/servo_report_test LIBRARIES eyeloop::app)
 # LCM message types.
 eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/image_message_test LIBRARIES eyeloop::messages)
+eyeloop_add_test(messages/validated_decode_test LIBRARIES eyeloop::messages)
+eyeloop_add_test(messages/lcm_wait_test LIBRARIES eyeloop::messages)
 
 # The servo's interaction matrices and control law.
 eyeloop_add_test(servo/interaction_matrix_test LIBRARIES eyeloop::servo visp_core visp_visual_features)
@@ -106,6 +108,7 @@ eyeloop_add_test(calib/pose_history_test LIBRARIES eyeloop::calib)
 eyeloop_add_test(servo/tag_tracker_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/servo_loop_test LIBRARIES eyeloop::servo eyeloop::sim)
 eyeloop_add_test(servo/servo_node_test LABEL slow LIBRARIES eyeloop::servo eyeloop::sim)
+eyeloop_add_test(servo/servo_node_messages_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/excitation_test LIBRARIES eyeloop::servo)
 eyeloop_add_test(servo/recalibration_test LABEL slow LIBRARIES eyeloop::servo eyeloop::sim)
 
@@ -129,6 +132,7 @@ eyeloop_add_test(calib/time_offset_test LIBRARIES eyeloop::calib)
 eyeloop_add_test(recording/log_stations_test LABEL integration LIBRARIES eyeloop::recording eyeloop::sim)
 target_link_libraries(app_calibrate_command_test PRIVATE eyeloop::io eyeloop::sim)
 eyeloop_add_test(recording/lcm_recorder_test LABEL integration LIBRARIES eyeloop::recording eyeloop::sim)
+eyeloop_add_test(recording/lcm_log_reader_test LIBRARIES eyeloop::recording)
 
 # Camera models of Lingrand (RR-3682): projection/.
 eyeloop_add_test(projection/camera_model_test LIBRARIES eyeloop::projection)
@@ -145,3 +149,10 @@ add_dependencies(app_autocalibrate_command_test eyeloop)
 eyeloop_add_test(autocalib/two_view_motion_test LIBRARIES eyeloop::autocalib)
 eyeloop_add_test(autocalib/triangulation_test LIBRARIES eyeloop::autocalib)
 eyeloop_add_test(autocalib/bundle_adjustment_test LIBRARIES eyeloop::autocalib)
+
+# libFuzzer targets of the LCM messages' validated decoding and the LCM log reader
+# (tests/fuzz/lcm/CMakeLists.txt; clang only).
+option(EYELOOP_FUZZ "Build the libFuzzer targets (needs clang: -DCMAKE_CXX_COMPILER=clang++)" OFF)
+if(EYELOOP_FUZZ)
+  add_subdirectory(fuzz/lcm)
+endif()

@@ -1,0 +1,35 @@
+# libFuzzer targets of what eyeloop reads from the network and from LCM logs: each LCM
+# message's validated decoding (messages/validated_decode.h) and the LCM log reader
+# (recording/lcm_log_reader.h). Built only with -DEYELOOP_FUZZ=ON and clang:
+#   cmake -S . -B build-fuzz -DEYELOOP_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang
+#   cmake --build build-fuzz --target lcm_message_fuzzer lcm_log_fuzzer
+#   build-fuzz/tests/fuzz/lcm/lcm_message_fuzzer tests/fuzz/corpus/lcm_message_fuzzer
+# The targets compile the sources they test with the sanitizers (not the libraries, which are
+# built without them), so they need only the generated LCM headers.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "EYELOOP_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+set(lcm_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
+function(eyeloop_add_lcm_fuzzer name)
+  add_executable(${name} ${name}.cc ${ARGN})
+  add_dependencies(${name} eyeloop_messages_generated)
+  target_compile_features(${name} PRIVATE cxx_std_17)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}
+    ${PROJECT_BINARY_DIR}/messages/include)
+  target_compile_options(${name} PRIVATE ${lcm_fuzz_flags})
+  target_link_options(${name} PRIVATE ${lcm_fuzz_flags})
+  target_link_libraries(${name} PRIVATE Eigen3::Eigen)
+endfunction()
+
+eyeloop_add_lcm_fuzzer(lcm_message_fuzzer
+  ${PROJECT_SOURCE_DIR}/messages/validated_decode.cc
+  ${PROJECT_SOURCE_DIR}/core/internal_error.cc)
+eyeloop_add_lcm_fuzzer(lcm_log_fuzzer
+  ${PROJECT_SOURCE_DIR}/messages/validated_decode.cc
+  ${PROJECT_SOURCE_DIR}/recording/lcm_log_reader.cc
+  ${PROJECT_SOURCE_DIR}/core/internal_error.cc)
+
+# The seed corpora's generator (tests/fuzz/corpus/lcm_*), run by hand when a type changes.
+add_executable(lcm_fuzz_corpus make_corpus.cc)
+target_link_libraries(lcm_fuzz_corpus PRIVATE eyeloop::messages)
