@@ -97,10 +97,13 @@ std::optional<Rejection> SkipString(Walker& walker, const char* name) {
                          std::string(name) + ": length 0 (it counts the terminating NUL)");
   }
   if (walker.remaining() < static_cast<std::size_t>(length)) return walker.Truncated(name);
-  if (walker.here()[length - 1] != '\0') {
+  // Exactly one NUL, at the end: lcm-gen's encoder counts a string up to its first NUL, so one
+  // inside would not survive a re-encode (the fuzzer's finding).
+  const void* nul = std::memchr(walker.here(), '\0', static_cast<std::size_t>(length));
+  if (nul != walker.here() + length - 1) {
     return walker.Reject(RejectionKind::kSizeField,
                          std::string(name) + ": its " + std::to_string(length) +
-                             " bytes do not end with a NUL");
+                             " bytes do not end with their only NUL");
   }
   walker.Skip(static_cast<std::size_t>(length));
   return std::nullopt;

@@ -83,6 +83,8 @@ add_dependencies(app_demo_command_test eyeloop)
 eyeloop_add_test(app/calibrate_time_offset_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/mission_demo_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/servo_report_test LIBRARIES eyeloop::app)
+eyeloop_add_test(app/drop_log_test LIBRARIES eyeloop::app)
+eyeloop_add_test(app/lcm_connection_test LIBRARIES eyeloop::app)
 
 # LCM message types.
 eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)
@@ -120,6 +122,13 @@ target_link_libraries(app_multi_process_test PRIVATE eyeloop_test_utilities eyel
 gtest_discover_tests(app_multi_process_test DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
 add_dependencies(app_multi_process_test eyeloop)
+# SIGINT and SIGTERM to each long-running command, in a private network namespace.
+add_executable(app_stop_signal_test app/stop_signal_test.cc)
+target_link_libraries(app_stop_signal_test PRIVATE eyeloop_test_utilities eyeloop::sim
+  eyeloop::core nlohmann_json::nlohmann_json)
+gtest_discover_tests(app_stop_signal_test DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
+add_dependencies(app_stop_signal_test eyeloop)
 
 # The online hand-eye updater.
 eyeloop_add_test(calib/linear_system_test LIBRARIES eyeloop::calib eyeloop::sim)

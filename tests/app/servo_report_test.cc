@@ -109,6 +109,20 @@ TEST(ServoReportTest, GoalsReachedAreAllWhenCompleteElseTheCurrentIndex) {
   EXPECT_EQ(json["result"], "mission_complete");
 }
 
+// The messages the node dropped, by channel and kind; none is a zero total (the control).
+TEST(ServoReportTest, DroppedMessagesAreReportedByChannelAndKind) {
+  ServoReport report;
+  EXPECT_EQ(ServoReportToJson(report)["messages_dropped"]["total"], 0);
+  report.drops.Add("EYELOOP_ROBOT_STATE", messages::RejectionKind::kTooLarge);
+  report.drops.Add("EYELOOP_ROBOT_STATE", messages::RejectionKind::kTooLarge);
+  report.drops.Add("EYELOOP_CAMERA_IMAGE", messages::RejectionKind::kTooSmall);
+  const nlohmann::ordered_json dropped = ServoReportToJson(report)["messages_dropped"];
+  EXPECT_EQ(dropped["total"], 3);
+  EXPECT_EQ(dropped["by_channel"]["EYELOOP_ROBOT_STATE"]["too_large"], 2);
+  EXPECT_EQ(dropped["by_channel"]["EYELOOP_CAMERA_IMAGE"]["too_small"], 1);
+  EXPECT_FALSE(dropped["by_channel"]["EYELOOP_CAMERA_IMAGE"].contains("too_large"));
+}
+
 TEST(ServoReportTest, RecalibrationSectionOnlyWhenItRan) {
   ServoReport report;
   report.initial_eMc.translation() << 0.01, 0.02, 0.03;

@@ -289,7 +289,7 @@ TEST(ValidatedDecodeTest, ContentsOfTheOtherTypesAreChecked) {
       RefusedAs<eyeloop_msgs::handeye_estimate_t>(Encode(estimate), RejectionKind::kOutOfRange));
 }
 
-// A string whose byte count does not end at a NUL, which lcm-gen would read past its end.
+// A string whose byte count does not end at its only NUL.
 TEST(ValidatedDecodeTest, AStringNotEndingWithItsNulIsASizeField) {
   Bytes bytes = Encode(Command());
   const std::size_t session_length = kAfterSeq;
@@ -297,6 +297,11 @@ TEST(ValidatedDecodeTest, AStringNotEndingWithItsNulIsASizeField) {
   EXPECT_TRUE(RefusedAs<eyeloop_msgs::velocity_command_t>(bytes, RejectionKind::kSizeField));
   PutInt32(&bytes, session_length, 0);
   EXPECT_TRUE(RefusedAs<eyeloop_msgs::velocity_command_t>(bytes, RejectionKind::kSizeField));
+  // A NUL inside (found by the fuzzer): lcm-gen would re-encode a shorter string.
+  eyeloop_msgs::servo_status_t status = Status();
+  Bytes with_nul = Encode(status);
+  with_nul[with_nul.size() - 4] = '\0';  // "goal 1\0" -> "goa\0 1\0"
+  EXPECT_TRUE(RefusedAs<eyeloop_msgs::servo_status_t>(with_nul, RejectionKind::kSizeField));
 }
 
 // The robot's gate judges a command's contents itself: DecodeWellFormed passes a NaN command

@@ -282,6 +282,35 @@ TEST(SimRobotNodeTest, CameraClockFarBehindMakesCommandsStampedFromItsImagesStal
   EXPECT_TRUE(node.robot().TrueJoints() == q0);
 }
 
+// A command whose session_id length is negative or claims 2^31-1 bytes is refused as
+// malformed before anything is allocated for it, and counted in drops() by kind; a well-formed
+// command after them (the control) is judged by the gate.
+TEST(SimRobotNodeTest, CommandsWithBadSizeFieldsAreMalformedAndCountedByKind) {
+  lcm::LCM lcm("memq://");
+  SimRobotNode node(lcm, FastOptions());
+  Command command{};
+  command.version = Command::CURRENT_VERSION;
+  command.utime = node.robot().now_utime();
+  command.seq = 1;
+  command.session_id = "servo";
+  std::vector<unsigned char> bytes(static_cast<size_t>(command.getEncodedSize()));
+  command.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const size_t session_length = 8 + 2 + 8 + 8;
+  for (const std::uint32_t length : {0xFFFFFFFFu, 0x7FFFFFFFu}) {
+    std::vector<unsigned char> bad = bytes;
+    for (int i = 0; i < 4; ++i) bad[session_length + i] = static_cast<unsigned char>(length >> (24 - 8 * i));
+    lcm.publish(messages::kVelocityCommandChannel, bad.data(), static_cast<unsigned>(bad.size()));
+  }
+  lcm.publish(messages::kVelocityCommandChannel, &command);
+  Drain(lcm);
+  EXPECT_EQ(node.robot().gate().refused(RefusalReason::kMalformed), 2);
+  EXPECT_EQ(node.drops().count(messages::kVelocityCommandChannel,
+                               messages::RejectionKind::kSizeField), 1);
+  EXPECT_EQ(node.drops().count(messages::kVelocityCommandChannel,
+                               messages::RejectionKind::kTooLarge), 1);
+  EXPECT_EQ(node.robot().gate().accepted(), 1);
+}
+
 TEST(SimRobotNodeTest, CommandsOverLcmMoveTheArmAndBadOnesAreCounted) {
   lcm::LCM lcm("memq://");
   SimRobotNode node(lcm, FastOptions());
@@ -416,9 +445,10 @@ TEST(SimRobotNodeTest, RunLockstepGoesOnAfterASignalInterruptsItsWait) {
   SimRobotNode node(lcm, FastOptions());
   std::atomic<bool> stop{false};
   std::exception_ptr error;
+  RunEnd end = RunEnd::kLcmFailed;
   std::thread runner([&] {
     try {
-      node.RunLockstep(stop, 10.0);  // no servo: it waits in LCM for the answer to image 1
+      end = node.RunLockstep(stop, 10.0);  // no servo: it waits in LCM for the answer to image 1
     } catch (...) {
       error = std::current_exception();
     }
@@ -437,6 +467,7 @@ TEST(SimRobotNodeTest, RunLockstepGoesOnAfterASignalInterruptsItsWait) {
   sigaction(SIGUSR1, &previous, nullptr);
   EXPECT_EQ(node.images_published(), 1);
   EXPECT_FALSE(error) << "RunLockstep threw on the signal";
+  EXPECT_EQ(end, RunEnd::kStopped);
 }
 
 TEST(SimRobotNodeTest, RunLockstepGoesOnWithoutAServo) {
