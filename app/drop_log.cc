@@ -9,7 +9,8 @@ nlohmann::ordered_json DropCountsToJson(const messages::DropCounts& drops) {
   for (const auto& [channel, counts] : drops.by_channel()) {
     nlohmann::ordered_json kinds = nlohmann::ordered_json::object();
     for (int k = 0; k < messages::kRejectionKindCount; ++k) {
-      if (counts[k] > 0) kinds[messages::ToString(static_cast<messages::RejectionKind>(k))] = counts[k];
+      if (counts[k] > 0)
+        kinds[messages::ToString(static_cast<messages::RejectionKind>(k))] = counts[k];
     }
     by_channel[channel] = kinds;
   }

@@ -6,6 +6,7 @@
 
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
@@ -74,8 +75,7 @@ std::optional<Rejection> ReadCount(Walker& walker, const char* name, std::int64_
                          std::string(name) + " " + std::to_string(*read) + " is negative");
   }
   if (*read > limit) {
-    return walker.Reject(RejectionKind::kTooLarge, std::string(name) + " " +
-                                                       std::to_string(*read) +
+    return walker.Reject(RejectionKind::kTooLarge, std::string(name) + " " + std::to_string(*read) +
                                                        " is above the limit " +
                                                        std::to_string(limit));
   }
@@ -101,9 +101,9 @@ std::optional<Rejection> SkipString(Walker& walker, const char* name) {
   // inside would not survive a re-encode (the fuzzer's finding).
   const void* nul = std::memchr(walker.here(), '\0', static_cast<std::size_t>(length));
   if (nul != walker.here() + length - 1) {
-    return walker.Reject(RejectionKind::kSizeField,
-                         std::string(name) + ": its " + std::to_string(length) +
-                             " bytes do not end with their only NUL");
+    return walker.Reject(RejectionKind::kSizeField, std::string(name) + ": its " +
+                                                        std::to_string(length) +
+                                                        " bytes do not end with their only NUL");
   }
   walker.Skip(static_cast<std::size_t>(length));
   return std::nullopt;
@@ -154,9 +154,9 @@ std::optional<Rejection> WalkCameraImage(Walker& walker) {
   const std::optional<std::int64_t> size = walker.Integer(4);
   if (!size) return walker.Truncated("size");
   if (*size != *row_stride * side[1]) {
-    return walker.Reject(RejectionKind::kSizeField,
-                         "size " + std::to_string(*size) + " is not row_stride x height = " +
-                             std::to_string(*row_stride * side[1]));
+    return walker.Reject(RejectionKind::kSizeField, "size " + std::to_string(*size) +
+                                                        " is not row_stride x height = " +
+                                                        std::to_string(*row_stride * side[1]));
   }
   return SkipArray(walker, "data", *size, 1);
 }
@@ -263,6 +263,13 @@ constexpr MessageType TypeOf<eyeloop_msgs::handeye_estimate_t>() {
   return MessageType::kHandEyeEstimate;
 }
 
+// A number for a reason, short ("1e+300", not 300 digits).
+std::string Number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.6g", value);
+  return text;
+}
+
 // The contents' checks, on a decoded message of a sound structure.
 class ContentCheck {
  public:
@@ -270,20 +277,22 @@ class ContentCheck {
 
   void Version(int version, int current) {
     if (!rejection_ && version != current) {
-      Fail(RejectionKind::kVersion, "version " + std::to_string(version) + ", this build reads " +
-                                        std::to_string(current));
+      Fail(RejectionKind::kVersion,
+           "version " + std::to_string(version) + ", this build reads " + std::to_string(current));
     }
   }
   void Finite(const char* name, const double* values, std::size_t count) {
     for (std::size_t i = 0; i < count && !rejection_; ++i) {
       if (!std::isfinite(values[i])) {
         Fail(RejectionKind::kNotFinite,
-             std::string(name) + "[" + std::to_string(i) + "] is " + std::to_string(values[i]));
+             std::string(name) + "[" + std::to_string(i) + "] is " + Number(values[i]));
       }
     }
   }
-  void Range(bool within, const std::string& what) {
-    if (!rejection_ && !within) Fail(RejectionKind::kOutOfRange, what);
+  // `what` makes the reason, only for a refusal (valid messages cost no text).
+  template <typename What>
+  void Range(bool within, What&& what) {
+    if (!rejection_ && !within) Fail(RejectionKind::kOutOfRange, what());
   }
   // A rigid transform aMb from its translation (m) and unit quaternion (w, x, y, z).
   void Pose(const char* name, const double* translation, const double* wxyz) {
@@ -291,17 +300,19 @@ class ContentCheck {
     Finite((prefix + "_translation").c_str(), translation, 3);
     Finite((prefix + "_quaternion_wxyz").c_str(), wxyz, 4);
     for (int i = 0; i < 3; ++i) {
-      Range(std::abs(translation[i]) <= kMaxTranslationM,
-            prefix + "_translation[" + std::to_string(i) + "] " + std::to_string(translation[i]) +
-                " m is beyond " + std::to_string(kMaxTranslationM) + " m");
+      Range(std::abs(translation[i]) <= kMaxTranslationM, [&] {
+        return prefix + "_translation[" + std::to_string(i) + "] " + Number(translation[i]) +
+               " m is beyond " + Number(kMaxTranslationM) + " m";
+      });
     }
     if (rejection_) return;
     double squared = 0.0;
     for (int i = 0; i < 4; ++i) squared += wxyz[i] * wxyz[i];
     const double norm = std::sqrt(squared);
-    Range(std::abs(norm - 1.0) <= kQuaternionNormTolerance,
-          prefix + "_quaternion_wxyz has norm " + std::to_string(norm) + " (expected 1 within " +
-              std::to_string(kQuaternionNormTolerance) + ")");
+    Range(std::abs(norm - 1.0) <= kQuaternionNormTolerance, [&] {
+      return prefix + "_quaternion_wxyz has norm " + Number(norm) + " (expected 1 within " +
+             Number(kQuaternionNormTolerance) + ")";
+    });
   }
   const std::optional<Rejection>& rejection() const { return rejection_; }
 
@@ -335,7 +346,10 @@ std::optional<Rejection> CheckContents(const eyeloop_msgs::velocity_command_t& m
   check.Finite("linear_velocity", message.linear_velocity, 3);
   check.Finite("angular_velocity", message.angular_velocity, 3);
   check.Range(message.frame == Type::FRAME_END_EFFECTOR || message.frame == Type::FRAME_CAMERA,
-              "frame " + std::to_string(message.frame) + " is not FRAME_END_EFFECTOR or FRAME_CAMERA");
+              [&] {
+                return "frame " + std::to_string(message.frame) +
+                       " is not FRAME_END_EFFECTOR or FRAME_CAMERA";
+              });
   return check.rejection();
 }
 
@@ -344,12 +358,13 @@ std::optional<Rejection> CheckContents(const eyeloop_msgs::servo_status_t& messa
   ContentCheck check(MessageType::kServoStatus);
   check.Version(message.version, Type::CURRENT_VERSION);
   check.Finite("error_norm", &message.error_norm, 1);
-  check.Range(message.error_norm >= 0.0, "error_norm " + std::to_string(message.error_norm) +
-                                             " is negative");
-  check.Range(message.task_rank >= 0 && message.task_rank <= 6,
-              "task_rank " + std::to_string(message.task_rank) + " is not in [0, 6]");
+  check.Range(message.error_norm >= 0.0,
+              [&] { return "error_norm " + Number(message.error_norm) + " is negative"; });
+  check.Range(message.task_rank >= 0 && message.task_rank <= 6, [&] {
+    return "task_rank " + std::to_string(message.task_rank) + " is not in [0, 6]";
+  });
   check.Range(message.state >= Type::STATE_IDLE && message.state <= Type::STATE_FAILED,
-              "state " + std::to_string(message.state) + " is not a STATE_*");
+              [&] { return "state " + std::to_string(message.state) + " is not a STATE_*"; });
   return check.rejection();
 }
 
@@ -373,11 +388,15 @@ std::optional<Rejection> CheckContents(const eyeloop_msgs::handeye_estimate_t& m
   check.Finite("scale", &message.scale, 1);
   check.Range(message.observability >= Type::OBSERVABILITY_FULL &&
                   message.observability <= Type::OBSERVABILITY_UNOBSERVABLE,
-              "observability " + std::to_string(message.observability) +
-                  " is not an OBSERVABILITY_*");
-  check.Range(message.motions_used >= 0,
-              "motions_used " + std::to_string(message.motions_used) + " is negative");
-  check.Range(message.scale > 0.0, "scale " + std::to_string(message.scale) + " is not > 0");
+              [&] {
+                return "observability " + std::to_string(message.observability) +
+                       " is not an OBSERVABILITY_*";
+              });
+  check.Range(message.motions_used >= 0, [&] {
+    return "motions_used " + std::to_string(message.motions_used) + " is negative";
+  });
+  check.Range(message.scale > 0.0,
+              [&] { return "scale " + Number(message.scale) + " is not > 0"; });
   return check.rejection();
 }
 
@@ -484,9 +503,9 @@ std::optional<Rejection> CheckEncoding(MessageType type, const void* data, std::
   }
   if (rejection) return rejection;
   if (walker.remaining() != 0) {
-    return walker.Reject(RejectionKind::kTrailingBytes,
-                         std::to_string(walker.remaining()) + " bytes after its last field (of " +
-                             std::to_string(size) + ")");
+    return walker.Reject(RejectionKind::kTrailingBytes, std::to_string(walker.remaining()) +
+                                                            " bytes after its last field (of " +
+                                                            std::to_string(size) + ")");
   }
   return std::nullopt;
 }
@@ -517,7 +536,7 @@ Decoded<Message> DecodeValid(const void* data, std::size_t size) {
   return decoded;
 }
 
-#define EYELOOP_INSTANTIATE_DECODE(Message)                                            \
+#define EYELOOP_INSTANTIATE_DECODE(Message)                                      \
   template Decoded<Message> DecodeWellFormed<Message>(const void*, std::size_t); \
   template Decoded<Message> DecodeValid<Message>(const void*, std::size_t);
 EYELOOP_INSTANTIATE_DECODE(eyeloop_msgs::camera_image_t)

@@ -68,8 +68,7 @@ bool LcmLogReader::ReadEventAt(std::int64_t at) {
   const std::int64_t channel_bytes = BigEndian(&header[20], 4);
   const std::int64_t data_bytes = BigEndian(&header[24], 4);
   if (channel_bytes < 1 || channel_bytes > kMaxLogChannelBytes || data_bytes < 0 ||
-      data_bytes > kMaxLogEventBytes ||
-      channel_bytes + data_bytes > size_ - at - kHeaderBytes) {
+      data_bytes > kMaxLogEventBytes || channel_bytes + data_bytes > size_ - at - kHeaderBytes) {
     return false;
   }
   event_.channel.resize(static_cast<std::size_t>(channel_bytes));

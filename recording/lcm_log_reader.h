@@ -36,9 +36,9 @@ struct LogEvent {
 
 /// What the reader met: the events read and the parts of the file it could not read.
 struct LogReadCounts {
-  long events = 0;                  ///< readable events returned
-  std::int64_t bytes_skipped = 0;   ///< bytes in no readable event
-  long unreadable_regions = 0;      ///< runs of such bytes (garbage, a cut last event)
+  long events = 0;                 ///< readable events returned
+  std::int64_t bytes_skipped = 0;  ///< bytes in no readable event
+  long unreadable_regions = 0;     ///< runs of such bytes (garbage, a cut last event)
   /// Events missing in the numbering across the skipped regions (eventnum after a region minus
   /// eventnum before it, minus one): how many events the garbage cost, when the writer numbered
   /// them (lcm-logger, lcm::LogFile do).

@@ -86,12 +86,17 @@ class StopSignalTest : public test::CliFixture {
         "stdbuf -oL \"$EYELOOP\" servo --eMc eMc.json --goal 0.02,-0.01,0.45,0,1,0,0 "
         "--lcm-url \"$URL\" --report servo.json >servo.out 2>&1 & servo=$!\n"
         "wait_line servo.out ' mm, ' || exit 1\n"
-        "stop servo " + servo_signal + "\n"
-        "stop robot " + robot_signal + "\n"
+        "stop servo " +
+        servo_signal +
+        "\n"
+        "stop robot " +
+        robot_signal +
+        "\n"
         "stdbuf -oL \"$EYELOOP\" demo --output demo >demo.out 2>&1 & demo=$!\n"
         "wait_line demo.out '^\\[2/2\\]' || exit 1\n"
         "sleep 0.5\n"
-        "stop demo " + demo_signal + "\n");
+        "stop demo " +
+        demo_signal + "\n");
     EXPECT_EQ(ExitCode("servo"), 0) << test::ReadTextFile(Path("servo.out"));
     const nlohmann::json servo = Json("servo.json");
     EXPECT_EQ(servo.value("result", ""), "stopped");

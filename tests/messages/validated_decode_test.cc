@@ -125,9 +125,9 @@ template <typename Message>
   const Decoded<Message> decoded = DecodeValid<Message>(bytes.data(), bytes.size());
   if (decoded) return ::testing::AssertionFailure() << "accepted; expected " << ToString(kind);
   if (decoded.rejection.kind != kind) {
-    return ::testing::AssertionFailure() << "refused as " << ToString(decoded.rejection.kind)
-                                         << " (" << decoded.rejection.reason << "), expected "
-                                         << ToString(kind);
+    return ::testing::AssertionFailure()
+           << "refused as " << ToString(decoded.rejection.kind) << " (" << decoded.rejection.reason
+           << "), expected " << ToString(kind);
   }
   return ::testing::AssertionSuccess() << decoded.rejection.reason;
 }
@@ -136,8 +136,8 @@ template <typename Message>
 ::testing::AssertionResult Accepted(const Bytes& bytes) {
   const Decoded<Message> decoded = DecodeValid<Message>(bytes.data(), bytes.size());
   if (decoded) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "refused as " << ToString(decoded.rejection.kind) << ": "
-                                       << decoded.rejection.reason;
+  return ::testing::AssertionFailure()
+         << "refused as " << ToString(decoded.rejection.kind) << ": " << decoded.rejection.reason;
 }
 
 // The control of every test below: real encodes pass, and decode to what was encoded.
@@ -184,10 +184,10 @@ TEST(ValidatedDecodeTest, AnImageWhoseSizeIsNotRowStrideTimesHeightIsASizeField)
 }
 
 TEST(ValidatedDecodeTest, ImagesBelowTheMinimumOrAboveTheMaximumSideAreRefused) {
-  EXPECT_TRUE(RefusedAs<eyeloop_msgs::camera_image_t>(Encode(Image(640, 2)),
-                                                      RejectionKind::kTooSmall));
-  EXPECT_TRUE(RefusedAs<eyeloop_msgs::camera_image_t>(Encode(Image(1, 1)),
-                                                      RejectionKind::kTooSmall));
+  EXPECT_TRUE(
+      RefusedAs<eyeloop_msgs::camera_image_t>(Encode(Image(640, 2)), RejectionKind::kTooSmall));
+  EXPECT_TRUE(
+      RefusedAs<eyeloop_msgs::camera_image_t>(Encode(Image(1, 1)), RejectionKind::kTooSmall));
   EXPECT_TRUE(RefusedAs<eyeloop_msgs::camera_image_t>(Encode(Image(kMinImageSide - 1, 480)),
                                                       RejectionKind::kTooSmall));
   // A header claiming a 5000 x 5000 image: refused before its (absent) pixels are looked for.
@@ -261,7 +261,8 @@ TEST(ValidatedDecodeTest, ContentsOfTheOtherTypesAreChecked) {
       RefusedAs<eyeloop_msgs::velocity_command_t>(Encode(command), RejectionKind::kOutOfRange));
   command = Command();
   command.version = 2;
-  EXPECT_TRUE(RefusedAs<eyeloop_msgs::velocity_command_t>(Encode(command), RejectionKind::kVersion));
+  EXPECT_TRUE(
+      RefusedAs<eyeloop_msgs::velocity_command_t>(Encode(command), RejectionKind::kVersion));
   command = Command();
   command.session_id = std::string(kMaxStringBytes, 'x');  // + its NUL: one byte too many
   EXPECT_TRUE(
@@ -314,7 +315,8 @@ TEST(ValidatedDecodeTest, DecodeWellFormedChecksTheStructureOnly) {
   EXPECT_FALSE(DecodeValid<eyeloop_msgs::velocity_command_t>(bytes.data(), bytes.size()));
   Bytes negative = Encode(Command());
   PutInt32(&negative, kAfterSeq, -1);
-  EXPECT_FALSE(DecodeWellFormed<eyeloop_msgs::velocity_command_t>(negative.data(), negative.size()));
+  EXPECT_FALSE(
+      DecodeWellFormed<eyeloop_msgs::velocity_command_t>(negative.data(), negative.size()));
 }
 
 TEST(ValidatedDecodeTest, ChannelsNameTheirTypes) {

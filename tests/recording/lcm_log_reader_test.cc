@@ -66,7 +66,8 @@ ReadOutcome ReadAll(const Bytes& bytes) {
 long ReadWithLogFile(const Bytes& bytes) {
   const std::string path = ::testing::TempDir() + "/lcm_log_reader_test_logfile.log";
   std::ofstream(path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
   lcm::LogFile log(path, "r");
   long events = 0;
   while (log.readNextEvent() != nullptr) ++events;
@@ -80,8 +81,8 @@ Bytes Garbage(std::size_t size, unsigned seed) {
   Bytes garbage(size);
   for (unsigned char& b : garbage) b = static_cast<unsigned char>(byte(random));
   // A sync word with an impossible header in it, as garbage may hold.
-  const unsigned char fake[] = {0xED, 0xA1, 0xDA, 0x01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
-                                0,    0,    0,    0,    0x7f, 0xff, 0xff, 0xff};
+  const unsigned char fake[] = {0xED, 0xA1, 0xDA, 0x01, 0, 0, 0, 0, 0,    0,    0,    0,
+                                0,    0,    0,    0,    0, 0, 0, 0, 0x7f, 0xff, 0xff, 0xff};
   std::copy(std::begin(fake), std::end(fake), garbage.begin() + 10);
   return garbage;
 }
@@ -122,8 +123,7 @@ TEST(LcmLogReaderTest, EventsOverwrittenByGarbageAreCountedAsLost) {
   EXPECT_EQ(outcome.counts.events, 1200 - 12);
   EXPECT_EQ(outcome.counts.events_lost, 12);
   EXPECT_EQ(outcome.counts.unreadable_regions, 1);
-  EXPECT_EQ(outcome.counts.bytes_skipped,
-            static_cast<std::int64_t>(offsets[111] - offsets[99]));
+  EXPECT_EQ(outcome.counts.bytes_skipped, static_cast<std::int64_t>(offsets[111] - offsets[99]));
   EXPECT_EQ(outcome.timestamps[99], 1000 * 111);
 }
 

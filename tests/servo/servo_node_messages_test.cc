@@ -80,7 +80,7 @@ void PutInt32(Bytes* bytes, std::size_t offset, std::int32_t value) {
   const auto u = static_cast<std::uint32_t>(value);
   for (int i = 0; i < 4; ++i) (*bytes)[offset + i] = static_cast<unsigned char>(u >> (24 - 8 * i));
 }
-constexpr std::size_t kNumJoints = 8 + 2 + 8 + 8;        // robot_state_t::num_joints
+constexpr std::size_t kNumJoints = 8 + 2 + 8 + 8;       // robot_state_t::num_joints
 constexpr std::size_t kImageSize = 8 + 2 + 8 + 8 + 13;  // camera_image_t::size
 
 struct Commands {
@@ -114,8 +114,8 @@ TEST_F(ServoNodeMessagesTest, MalformedRobotStatesAreDroppedAndCountedAndTheNode
   eyeloop_msgs::robot_state_t bad_quaternion = RobotState(1'000'000);
   bad_quaternion.fMe_quaternion_wxyz[3] = 1e300;
   std::int64_t utime = 1'000'000;
-  for (const Bytes& bad : {huge, negative, Encode(nan_state), Encode(far_state),
-                           Encode(bad_quaternion)}) {
+  for (const Bytes& bad :
+       {huge, negative, Encode(nan_state), Encode(far_state), Encode(bad_quaternion)}) {
     Publish(channel, bad);
     Publish(channel, Encode(RobotState(utime += 5000)));  // the control: accepted
   }

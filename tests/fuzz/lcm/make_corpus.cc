@@ -25,7 +25,8 @@ Bytes Encode(const Message& message) {
 
 void Write(const std::string& path, const Bytes& bytes) {
   std::ofstream(path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
 }
 
 }  // namespace
@@ -88,17 +89,17 @@ int main(int argc, char** argv) {
 
   const std::string messages = root + "/lcm_message_fuzzer/";
   const std::vector<std::pair<std::string, Bytes>> encodes = {
-      {"camera_image_t", Encode(image)},           {"robot_state_t", Encode(state)},
-      {"velocity_command_t", Encode(command)},     {"servo_status_t", Encode(status)},
-      {"tag_detections_t", Encode(detections)},    {"handeye_estimate_t", Encode(estimate)}};
+      {"camera_image_t", Encode(image)},        {"robot_state_t", Encode(state)},
+      {"velocity_command_t", Encode(command)},  {"servo_status_t", Encode(status)},
+      {"tag_detections_t", Encode(detections)}, {"handeye_estimate_t", Encode(estimate)}};
   for (const auto& [name, bytes] : encodes) Write(messages + name + ".bin", bytes);
 
   const std::string log_path = root + "/lcm_log_fuzzer/mission.lcmlog";
   lcm::LogFile log(log_path, "w");
   const char* channels[] = {
-      eyeloop::messages::kCameraImageChannel,   eyeloop::messages::kRobotStateChannel,
+      eyeloop::messages::kCameraImageChannel,     eyeloop::messages::kRobotStateChannel,
       eyeloop::messages::kVelocityCommandChannel, eyeloop::messages::kServoStatusChannel,
-      eyeloop::messages::kTagDetectionsChannel, eyeloop::messages::kHandEyeEstimateChannel};
+      eyeloop::messages::kTagDetectionsChannel,   eyeloop::messages::kHandEyeEstimateChannel};
   for (std::size_t k = 0; k < encodes.size(); ++k) {
     Bytes data = encodes[k].second;
     lcm::LogEvent event;
