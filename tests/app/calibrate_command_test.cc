@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace eyeloop {
 namespace {
@@ -204,6 +205,32 @@ TEST_F(CalibrateCommandTest, LcmLogGivesEMcAndTheTimeOffset) {
   EXPECT_EQ(applied_json["log"]["time_offset"]["applied_s"].get<double>(), -0.02);
   EXPECT_FALSE(applied_json["log"]["time_offset"]["estimated"].get<bool>());
   EXPECT_FALSE(applied_json["log"]["time_offset"].contains("offset_s"));
+}
+
+// --lcm-log with garbage after its first event: the command reads past it, warns with the
+// counts and reports them; the control, the clean log, gives no warning.
+TEST_F(CalibrateCommandTest, LcmLogWithGarbageIsReadPastItWithAWarning) {
+  test::WriteSimLog(Path("mission.lcm"));
+  const test::CommandResult clean =
+      Run("calibrate", {"--lcm-log", Path("mission.lcm"), "--sim-camera"});
+  ASSERT_EQ(clean.exit_code, 0) << clean.err;
+  EXPECT_EQ(clean.err.find("unreadable"), std::string::npos) << clean.err;
+  std::string bytes;
+  {
+    std::ifstream in(Path("mission.lcm"), std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::ofstream(Path("garbage.lcm"), std::ios::binary)
+      << bytes.substr(0, 4) << std::string(777, '\x5a') << bytes.substr(4);
+  const test::CommandResult result = Run(
+      "calibrate", {"--lcm-log", Path("garbage.lcm"), "--sim-camera", "--json", Path("out.json")});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("warning: " + Path("garbage.lcm") + ": 1 unreadable region, "),
+            std::string::npos)
+      << result.err;
+  const nlohmann::json log = ReadJson("out.json")["log"];
+  EXPECT_EQ(log["unreadable"]["regions"], 1);
+  EXPECT_GT(log["unreadable"]["bytes_skipped"].get<long>(), 777);
 }
 
 TEST_F(CalibrateCommandTest, StillRobotLogExits3WithTheOffsetUndetermined) {

@@ -17,7 +17,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <iterator>
+#include <random>
 #include <type_traits>
+#include <vector>
 
 #include <unistd.h>
 
@@ -200,6 +203,13 @@ TEST_F(LogStationsTest, BadEventsAreCountedAndImagesOfAnotherSizeNamed) {
   EXPECT_EQ(log.counts.images, 2);
   EXPECT_EQ(log.counts.images_undecodable, 1);
   EXPECT_EQ(log.counts.images_without_robot_pose, 1);
+  EXPECT_EQ(log.counts.rejected.count(messages::kRobotStateChannel,
+                                      messages::RejectionKind::kFingerprint),
+            1);
+  EXPECT_EQ(log.counts.rejected.count(messages::kCameraImageChannel,
+                                      messages::RejectionKind::kFingerprint),
+            1);
+  EXPECT_FALSE(log.read.any_skipped());
   EXPECT_TRUE(log.stations.empty());
 
   // An image of another size than the intrinsics' one is a wrong camera, not a bad frame.
@@ -224,6 +234,37 @@ TEST_F(LogStationsTest, BadEventsAreCountedAndImagesOfAnotherSizeNamed) {
         << error.what();
     EXPECT_NE(std::string(error.what()).find("320x240"), std::string::npos) << error.what();
   }
+}
+
+// Garbage in the middle of a mission's log: the reader skips it (and the event it cut) and
+// goes on, and the log says how much it skipped. The control: the clean log, nothing skipped.
+TEST_F(LogStationsTest, GarbageInTheMiddleIsSkippedAndReported) {
+  test::WriteSimLog(Path("clean.lcm"));
+  const LogStations clean = ReadLogStations(Path("clean.lcm"), SimulatorOptions());
+  EXPECT_FALSE(clean.read.any_skipped());
+  std::string bytes;
+  {
+    std::ifstream in(Path("clean.lcm"), std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::mt19937 random(7);
+  std::string garbage(1000, '\0');
+  for (char& c : garbage) c = static_cast<char>(random() & 0xff);
+  // Before the middle event (the tester's log was used up to such garbage, silently).
+  std::vector<std::int64_t> offsets;
+  {
+    LcmLogReader reader(Path("clean.lcm"));
+    while (const LogEvent* event = reader.Next()) offsets.push_back(event->offset);
+  }
+  bytes.insert(static_cast<std::size_t>(offsets[offsets.size() / 2]), garbage);
+  std::ofstream(Path("garbage.lcm"), std::ios::binary) << bytes;
+  const LogStations log = ReadLogStations(Path("garbage.lcm"), SimulatorOptions());
+  EXPECT_EQ(log.read.unreadable_regions, 1);
+  EXPECT_EQ(log.read.bytes_skipped, 1000);
+  EXPECT_EQ(log.counts.events, clean.counts.events);
+  EXPECT_EQ(log.stations.size(), clean.stations.size());
+  EXPECT_NE(DescribeSkipped(log.read).find("1 unreadable region, 1000 bytes skipped"),
+            std::string::npos);
 }
 
 TEST_F(LogStationsTest, FilesThatAreNotUsableLogsGiveClearErrors) {
