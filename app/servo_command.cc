@@ -358,7 +358,8 @@ int RunServo(const Arguments& arguments) {
     std::cerr << "eyeloop servo: timed out after " << settings.timeout_s << " s\n";
   }
   if (result == servo::ServoNode::RunResult::kStopped && !settings.quiet) {
-    std::cout << "eyeloop servo: stopped by a signal; zero velocity commanded\n";
+    std::cout << "eyeloop servo: stopped by a signal"
+              << (node.counters().commands > 0 ? "; zero velocity commanded" : "") << "\n";
   }
   if (!settings.report_path.empty()) {
     const ServoReport report =
