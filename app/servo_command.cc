@@ -357,6 +357,10 @@ int RunServo(const Arguments& arguments) {
   if (result == servo::ServoNode::RunResult::kTimedOut) {
     std::cerr << "eyeloop servo: timed out after " << settings.timeout_s << " s\n";
   }
+  if (result == servo::ServoNode::RunResult::kNumericalFailure) {
+    std::cerr << "eyeloop servo: gave up after " << settings.node.max_consecutive_failures
+              << " numerical failures in a row (zero velocity commanded)\n";
+  }
   if (result == servo::ServoNode::RunResult::kStopped && !settings.quiet) {
     std::cout << "eyeloop servo: stopped by a signal"
               << (node.counters().commands > 0 ? "; zero velocity commanded" : "") << "\n";

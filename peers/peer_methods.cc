@@ -1,5 +1,6 @@
 #include "peers/peer_methods.h"
 
+#include "calib/kronecker.h"
 #include "core/input_error.h"
 #include "core/stdout_capture.h"
 
@@ -124,6 +125,46 @@ HandEyeEstimate CalibrateWithVisp(const std::vector<Station>& stations) {
   return Finish(estimate);
 }
 
+// The peers give an answer whatever the data: near-identical stations get a translation of
+// kilometres, motions no rigid eMc explains a rotation. Their answer is judged like eyeloop's:
+// its residuals measured on the motions, and its verdict the one eyeloop's linear method
+// (kronecker.h) finds on the same stations; what the data do not determine is not reported.
+// Data that determine nothing, or that no rigid eMc explains, are said to be so even when the
+// peer failed on them: that is the more useful message.
+HandEyeEstimate Judged(HandEyeEstimate peer, const std::vector<Station>& stations) {
+  const HandEyeEstimate verdict = calib::SolveLinear(stations);
+  const std::string note = peer.method + "'s answer is judged by what the motions determine: ";
+  if (verdict.IsRotationUsable()) {
+    if (!peer.IsRotationUsable()) return peer;
+    calib::FillMotionResiduals(stations, peer.eMc, 1.0, &peer);
+  }
+  switch (verdict.observability) {
+    case Observability::kFull:
+      return peer;
+    case Observability::kTranslationUpToLine: {
+      const Eigen::Vector3d axis = verdict.free_translation_axis.value();
+      peer.observability = Observability::kTranslationUpToLine;
+      peer.free_translation_axis = axis;
+      peer.eMc.translation() -= axis.dot(peer.eMc.translation()) * axis;
+      peer.message = note + verdict.message;
+      return peer;
+    }
+    case Observability::kRotationOnly:
+      peer.observability = Observability::kRotationOnly;
+      peer.eMc.translation().setZero();
+      peer.message = note + verdict.message;
+      return peer;
+    case Observability::kUnobservable:
+    case Observability::kInconsistent:
+      break;
+  }
+  peer.observability = verdict.observability;
+  peer.eMc = Eigen::Isometry3d::Identity();
+  peer.message = note + verdict.message;
+  peer.motion_count = verdict.motion_count;
+  return peer;
+}
+
 }  // namespace
 
 const std::vector<PeerMethod>& AllPeerMethods() {
@@ -161,8 +202,10 @@ PeerMethod ParsePeerMethod(const std::string& name) {
 }
 
 HandEyeEstimate CalibrateWithPeer(const std::vector<Station>& stations, PeerMethod method) {
-  if (method == PeerMethod::kVisp) return CalibrateWithVisp(stations);
-  return CalibrateWithOpenCv(stations, method);
+  calib::ValidateStations(stations);
+  return Judged(method == PeerMethod::kVisp ? CalibrateWithVisp(stations)
+                                            : CalibrateWithOpenCv(stations, method),
+                stations);
 }
 
 }  // namespace eyeloop::peers

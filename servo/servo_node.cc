@@ -70,6 +70,7 @@ eyeloop_msgs::handeye_estimate_t HandEyeMessage(const HandEyeReport& report) {
       message.observability = eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_ROTATION_ONLY;
       break;
     case calib::Observability::kUnobservable:
+    case calib::Observability::kInconsistent:
       message.observability = eyeloop_msgs::handeye_estimate_t::OBSERVABILITY_UNOBSERVABLE;
       break;
   }
@@ -190,6 +191,7 @@ ServoNode::RunResult ServoNode::Run(const std::atomic<bool>& stop, double linger
     if (messages::WaitAndHandle(lcm_, std::chrono::milliseconds(50)) == messages::LcmWait::kFailed) {
       return stopped(RunResult::kLcmFailed);
     }
+    if (loop_.GaveUp()) return RunResult::kNumericalFailure;
     const Clock::time_point now = Clock::now();
     if (loop_.MissionComplete() && !completed_at) completed_at = now;
     if (completed_at && std::chrono::duration<double>(now - *completed_at).count() >= linger_s) {
