@@ -55,8 +55,8 @@ struct RealTimeStatistics {
 ///  - In process: AdvanceToNextImage() steps the simulation, publishing states on schedule,
 ///    until the next image is due, publishes it and returns; it handles no LCM messages. The
 ///    caller shares one lcm::LCM (memq://) with the servo in the same thread and drains it,
-///    `while (lcm.handleTimeout(0) > 0) {}`, between calls: the servo receives the states and
-///    the image, publishes its command, and the node receives it at the image's time.
+///    messages::HandlePending(lcm) (messages/lcm_wait.h), between calls: the servo receives the
+///    states and the image, publishes its command, and the node receives it at the image's time.
 ///  - In a separate process: RunLockstep() repeats AdvanceToNextImage(), then handles LCM until
 ///    an accepted command with utime >= that image's utime has arrived, or max_wait_s of wall
 ///    time has passed (then it goes on anyway, and without commands the watchdog stops the arm
