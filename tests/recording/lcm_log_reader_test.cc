@@ -26,6 +26,7 @@ Bytes MakeLog(int count, std::vector<std::size_t>* offsets) {
   const std::string path = ::testing::TempDir() + "/lcm_log_reader_test.log";
   {
     lcm::LogFile log(path, "w");
+    std::size_t next_offset = 0;  // of the event being written: 28 header bytes, channel, data
     for (int k = 0; k < count; ++k) {
       std::vector<unsigned char> data(20 + k % 7, static_cast<unsigned char>(k));
       lcm::LogEvent event;
@@ -35,11 +36,8 @@ Bytes MakeLog(int count, std::vector<std::size_t>* offsets) {
       event.datalen = static_cast<std::int32_t>(data.size());
       event.data = data.data();
       EXPECT_EQ(log.writeEvent(&event), 0);
-      if (offsets) {
-        offsets->push_back(offsets->empty() ? 0
-                                            : offsets->back() + 28 + event.channel.size() +
-                                                  static_cast<std::size_t>(event.datalen));
-      }
+      if (offsets) offsets->push_back(next_offset);
+      next_offset += 28 + event.channel.size() + static_cast<std::size_t>(event.datalen);
     }
   }
   std::ifstream in(path, std::ios::binary);
