@@ -16,6 +16,7 @@ add_library(eyeloop_app STATIC
   calibrate_time_offset.cc
   demo_command.cc
   dispatch.cc
+  drop_log.cc
   estimate_json.cc
   estimate_summary.cc
   handeye_file.cc

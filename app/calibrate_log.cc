@@ -1,6 +1,7 @@
 #include "app/calibrate_log.h"
 
 #include "app/calibrate_time_offset.h"
+#include "app/drop_log.h"
 #include "app/intrinsics_option.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
@@ -11,6 +12,7 @@
 #include "vision/camera_intrinsics.h"
 
 #include <iomanip>
+#include <iostream>
 #include <optional>
 #include <sstream>
 
@@ -86,6 +88,10 @@ nlohmann::ordered_json LogToJson(const std::string& path, const recording::LogSt
           {"images_without_robot_pose", c.images_without_robot_pose},
           {"images_undecodable", c.images_undecodable},
           {"other_channel_events", c.other_channel_events},
+          {"events_rejected", DropCountsToJson(c.rejected)},
+          {"unreadable", {{"regions", log.read.unreadable_regions},
+                          {"bytes_skipped", log.read.bytes_skipped},
+                          {"events_lost", log.read.events_lost}}},
           {"first_robot_utime", log.robot_states.front().utime},
           {"last_robot_utime", log.robot_states.back().utime},
           {"time_offset", TimeOffsetToJson(offset)},
@@ -105,6 +111,11 @@ LogCalibration CalibrateFromLog(const LogOptionText& text, bool eye_to_hand,
     }
   }
   const recording::LogStations log = recording::ReadLogStations(text.path, options);
+  if (log.read.any_skipped()) {
+    std::cerr << "eyeloop calibrate: warning: " << text.path << ": "
+              << recording::DescribeSkipped(log.read) << "; " << log.read.events
+              << " readable events used\n";
+  }
   LogCalibration calibration;
   calibration.stations = recording::RetimedStations(log, 0.0);
   if (static_cast<int>(calibration.stations.size()) < io::kMinimumStations) {
