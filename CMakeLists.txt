@@ -9,6 +9,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 option(EYELOOP_BUILD_BENCHMARKS "Build the Google Benchmark binaries in bench/" ON)
+# Checked builds, clang++ only (cmake/sanitizers.cmake): scripts/sanitize and scripts/fuzz.
+option(EYELOOP_SANITIZE "Compile everything with -fsanitize=address,undefined" OFF)
+option(EYELOOP_FUZZ "Build only the libFuzzer targets of tests/fuzz and what they link" OFF)
 
 include(GNUInstallDirs)
 include(CTest)
@@ -27,6 +30,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+include(cmake/sanitizers.cmake)
 
 # The libraries, each on the ones above it (README, "Layout"):
 add_subdirectory(core)        # errors, rotations and poses, numbers as text, files, units
@@ -42,11 +46,17 @@ add_subdirectory(autocalib)   # calibration without a target
 add_subdirectory(sim)         # the simulated stations, arm, camera and scene
 add_subdirectory(app)         # the eyeloop executable's commands, and its main
 
-if(BUILD_TESTING)
+if(EYELOOP_FUZZ)
+  # `all` is the fuzzers and the libraries they link, nothing else.
+  foreach(folder core calib projection io peers vision messages recording servo autocalib sim app)
+    set_property(DIRECTORY ${folder} PROPERTY EXCLUDE_FROM_ALL ON)
+  endforeach()
+  add_subdirectory(tests/fuzz)
+elseif(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
-if(EYELOOP_BUILD_BENCHMARKS)
+if(EYELOOP_BUILD_BENCHMARKS AND NOT EYELOOP_FUZZ)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()

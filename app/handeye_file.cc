@@ -2,6 +2,7 @@
 
 #include "core/input_error.h"
 #include "core/pose.h"
+#include "core/text.h"
 #include "io/visp_pose_yaml.h"
 
 #include <nlohmann/json.hpp>
@@ -30,6 +31,16 @@ Eigen::Isometry3d FromCalibrateJson(const std::string& path) {
   }
   if (!json.is_object() || !json.contains("eMc") || !json["eMc"].is_object()) {
     throw InputError(path + ": no \"eMc\" (expected the output of eyeloop calibrate --json)");
+  }
+  // calibrate writes the translation of a "translation_up_to_line" verdict as one point of the
+  // line (with free_translation_axis): a number, but not a determined one.
+  if (json.contains("observability") && json["observability"] != "full") {
+    const std::string verdict = json["observability"].is_string()
+                                    ? json["observability"].get<std::string>()
+                                    : json["observability"].dump();
+    throw InputError(path + ": eMc is not fully determined (observability " + verdict +
+                     "); the servo needs the whole transform: calibrate again with stations "
+                     "that rotate about two different axes");
   }
   const nlohmann::json& eMc = json["eMc"];
   const auto numbers = [&](const char* key, size_t count) {
@@ -63,8 +74,15 @@ Eigen::Isometry3d FromCalibrateJson(const std::string& path) {
 }  // namespace
 
 Eigen::Isometry3d LoadHandEye(const std::string& path) {
-  if (EndsWith(path, ".json")) return FromCalibrateJson(path);
-  return io::ReadVispPose(path);
+  const Eigen::Isometry3d eMc =
+      EndsWith(path, ".json") ? FromCalibrateJson(path) : io::ReadVispPose(path);
+  const double length = eMc.translation().norm();
+  if (!(length <= kMaxHandEyeTranslationM)) {
+    throw InputError(path + ": eMc translation is " + ShortestNumber(length) +
+                     " m long, more than the plausible " +
+                     ShortestNumber(kMaxHandEyeTranslationM) + " m");
+  }
+  return eMc;
 }
 
 }  // namespace eyeloop::app

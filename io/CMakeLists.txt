@@ -3,6 +3,7 @@
 # online hand-eye updater's saved state. ViSP reads its own pose files (vpPoseVector::loadYAML).
 add_library(eyeloop_io
   moveit_samples.cc
+  online_handeye_plausibility.cc
   online_handeye_state.cc
   station_checks.cc
   stations_csv.cc

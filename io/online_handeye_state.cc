@@ -1,5 +1,7 @@
 #include "io/online_handeye_state.h"
 
+#include "io/online_handeye_plausibility.h"
+
 #include "core/file_io.h"
 #include "core/pose.h"
 #include "core/text.h"
@@ -515,6 +517,7 @@ calib::OnlineHandEyeState OnlineHandEyeStateFromJson(const std::string& text,
                                            static_cast<size_t>(state.options.noise_window));
   state.keyframes = ReadKeyframeState(reader, root, state.options.keyframes.noise_window);
   state.window = ReadWindowState(reader, root);
+  CheckOnlineHandEyePlausible(state, name);
   try {
     (void)calib::OnlineHandEye::FromState(state);
   } catch (const InputError& error) {

@@ -45,7 +45,8 @@ void SaveOnlineHandEye(const std::string& path, const calib::OnlineHandEye& upda
 /// The state held in JSON `text`; `name` stands for the path in messages.
 /// @throws InputError "<name>: <what is wrong>" for text that is not JSON, not this format or
 /// version, or that lacks a field or has one of the wrong type, size or range (named, e.g.
-/// "<name>: system.translation_gram: expected 13 rows").
+/// "<name>: system.translation_gram: expected 13 rows"), or that is not plausible
+/// (CheckOnlineHandEyePlausible, io/online_handeye_plausibility.h).
 calib::OnlineHandEyeState OnlineHandEyeStateFromJson(const std::string& text,
                                                      const std::string& name);
 

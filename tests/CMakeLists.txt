@@ -17,7 +17,9 @@ target_link_libraries(eyeloop_test_utilities INTERFACE GTest::gtest GTest::gtest
 # the edit-test loop (`ctest -L unit -j2`, well under a minute); `integration` for tests that run
 # the executable, an LCM node, a log or a whole pipeline end to end; `slow` for the integration
 # tests whose cases take tens of seconds (simulated missions; `ctest -LE slow` skips them).
-# Timeouts are per test case: 60 s for a unit test, 300 s otherwise.
+# Timeouts are per test case: 60 s for a unit test, 300 s otherwise. The target
+# eyeloop_unit_tests builds the unit tests alone (scripts/sanitize).
+add_custom_target(eyeloop_unit_tests)
 function(eyeloop_add_test path)
   cmake_parse_arguments(ARG "" "LABEL" "LIBRARIES" ${ARGN})
   if(NOT ARG_LABEL)
@@ -31,6 +33,9 @@ function(eyeloop_add_test path)
   string(REPLACE "/" "_" target ${path})
   add_executable(${target} ${path}.cc)
   target_link_libraries(${target} PRIVATE eyeloop_test_utilities ${ARG_LIBRARIES})
+  if(ARG_LABEL STREQUAL "unit")
+    add_dependencies(eyeloop_unit_tests ${target})
+  endif()
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT ${timeout} LABELS ${ARG_LABEL})
 endfunction()
@@ -48,6 +53,7 @@ eyeloop_add_test(core/text_test LIBRARIES eyeloop::core)
 eyeloop_add_test(io/stations_csv_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(io/visp_pose_yaml_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(io/moveit_samples_test LIBRARIES eyeloop::io visp_core)
+eyeloop_add_test(io/online_handeye_plausibility_test LIBRARIES eyeloop::io eyeloop::sim)
 eyeloop_add_test(calib/station_test LIBRARIES eyeloop::calib)
 
 # eyeloop::vision: synthetic images rendered with libapriltag's tag36h11 (tests only;
@@ -57,6 +63,7 @@ pkg_check_modules(EYELOOP_APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 eyeloop_add_test(vision/camera_intrinsics_test LIBRARIES eyeloop::vision visp_core opencv_core opencv_calib3d)
 eyeloop_add_test(vision/gray_image_test LIBRARIES eyeloop::vision opencv_core opencv_imgcodecs)
 eyeloop_add_test(vision/apriltag_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+eyeloop_add_test(vision/apriltag_preconditions_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 eyeloop_add_test(vision/chessboard_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 eyeloop_add_test(app/poses_command_test LABEL integration LIBRARIES eyeloop::vision visp_core opencv_core opencv_imgcodecs PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 add_dependencies(app_poses_command_test eyeloop)
@@ -83,6 +90,7 @@ add_dependencies(app_demo_command_test eyeloop)
 eyeloop_add_test(app/calibrate_time_offset_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/mission_demo_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/servo_report_test LIBRARIES eyeloop::app)
+eyeloop_add_test(app/handeye_file_test LIBRARIES eyeloop::app nlohmann_json::nlohmann_json)
 
 # LCM message types.
 eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)

@@ -231,26 +231,60 @@ std::optional<std::vector<Eigen::Vector2d>> RefineCornersOnEdges(
 }
 
 void ValidateAprilTagOptions(const AprilTagOptions& options) {
-  if (!std::isfinite(options.tag_size_m) || !(options.tag_size_m > 0.0)) {
+  if (!(options.tag_size_m >= kMinAprilTagSizeM && options.tag_size_m <= kMaxAprilTagSizeM)) {
     std::ostringstream message;
-    message << "AprilTag size must be a positive length in metres, got " << options.tag_size_m;
+    message << "AprilTag size must be a length of " << kMinAprilTagSizeM << ".."
+            << kMaxAprilTagSizeM << " m, got " << options.tag_size_m;
     throw InputError(message.str());
   }
   if (options.tag_id && (*options.tag_id < 0 || *options.tag_id >= kTag36h11Count)) {
     throw InputError("AprilTag 36h11 id must be in 0.." + std::to_string(kTag36h11Count - 1) +
                      ", got " + std::to_string(*options.tag_id));
   }
-  if (!(options.quad_decimate >= 1.0f)) {
-    throw InputError("AprilTag quad_decimate must be >= 1, got " +
-                     std::to_string(options.quad_decimate));
+  if (!std::isfinite(options.quad_decimate) || !(options.quad_decimate >= 1.0f)) {
+    std::ostringstream message;
+    message << "AprilTag quad_decimate must be finite and >= 1, got " << options.quad_decimate;
+    throw InputError(message.str());
   }
-  if (!std::isfinite(options.quad_sigma) || !(options.quad_sigma >= 0.0f)) {
-    throw InputError("AprilTag quad_sigma must be finite and >= 0, got " +
-                     std::to_string(options.quad_sigma));
+  if (!(options.quad_sigma >= 0.0f && options.quad_sigma <= kMaxQuadSigmaPx)) {
+    std::ostringstream message;
+    message << "AprilTag quad_sigma must be in 0.." << kMaxQuadSigmaPx << " px, got "
+            << options.quad_sigma;
+    throw InputError(message.str());
+  }
+}
+
+// The image-dependent preconditions (apriltag_estimator.h).
+void CheckDecimatedImage(const GrayImage& image, const AprilTagOptions& options) {
+  const auto [width, height] = DecimatedImageSize(image.width, image.height, options.quad_decimate);
+  const int kernel = BlurKernelSizePx(options.quad_sigma);
+  if (std::min(width, height) < std::max(kMinDecimatedImageSidePx, kernel)) {
+    std::ostringstream message;
+    message << image.name << ": a " << image.width << "x" << image.height
+            << " image is too small for AprilTag: it is " << width << "x" << height
+            << " after quad_decimate " << options.quad_decimate << ", and AprilTag needs at least "
+            << std::max(kMinDecimatedImageSidePx, kernel) << " px on each side";
+    if (kernel > kMinDecimatedImageSidePx) message << " (the blur kernel of quad_sigma)";
+    throw InputError(message.str());
   }
 }
 
 }  // namespace
+
+std::pair<int, int> DecimatedImageSize(int width, int height, float quad_decimate) {
+  if (quad_decimate == 1.5f) return {width / 3 * 2, height / 3 * 2};
+  // Integer division by floor(quad_decimate), which may exceed every int.
+  const double factor = std::floor(static_cast<double>(quad_decimate));
+  return {static_cast<int>(std::floor(width / factor)),
+          static_cast<int>(std::floor(height / factor))};
+}
+
+int BlurKernelSizePx(float quad_sigma) {
+  if (!(quad_sigma > 0.0f)) return 1;
+  int size = static_cast<int>(4.0f * quad_sigma);
+  if ((size & 1) == 0) ++size;
+  return size;
+}
 
 // getPose's method is HOMOGRAPHY: its VIRTUAL_VS would refine the pose on AprilTag's own corners,
 // which Estimate then refines again on the refined ones; once is enough. AprilTag's second
@@ -287,8 +321,8 @@ TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
   const AprilTagOptions& options = options_;
   vpDetectorAprilTag& detector = detector_->detector;
   ValidateGrayImage(image);
-  ValidateIntrinsics(intrinsics, image.name);
-  CheckImageSize(intrinsics, image.width, image.height, image.name);
+  ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
+  CheckDecimatedImage(image, options);
 
   vpImage<unsigned char>& visp_image = detector_->image;
   if (visp_image.getHeight() != static_cast<unsigned>(image.height) ||

@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <optional>
+#include <utility>
 
 namespace eyeloop::vision {
 
@@ -18,11 +19,14 @@ namespace eyeloop::vision {
 /// The model points (TargetObservation::model_points_o) are the four outer corners of the black
 /// border, in the order bottom-left, bottom-right, top-right, top-left, at z = 0.
 struct AprilTagOptions {
-  /// Edge length of the tag's black border (ViSP's tag size), metres; must be > 0.
+  /// Edge length of the tag's black border (ViSP's tag size), metres; within
+  /// kMinAprilTagSizeM..kMaxAprilTagSizeM.
   double tag_size_m = 0.0;
   /// The tag to use. Empty: the image must show a single tag.
   std::optional<int> tag_id;
-  /// AprilTag's quad_decimate: 1 detects quads at full resolution (most accurate).
+  /// AprilTag's quad_decimate: 1 detects quads at full resolution (most accurate). Finite,
+  /// >= 1, and small enough for each image to keep kMinDecimatedImageSidePx (see
+  /// DecimatedImageSize).
   float quad_decimate = 1.0f;
   /// AprilTag's quad_sigma: the standard deviation (pixels of the decimated image) of a Gaussian
   /// blur applied before looking for quads; 0: none. Without it, pixel noise of 2 grey levels
@@ -33,12 +37,37 @@ struct AprilTagOptions {
   /// 24 px wide); on a noiseless image the blur costs 0.3 ms. Only the quads come from the blurred
   /// image: with quad_decimate > 1 AprilTag decodes the tag and fits its edges on the input image;
   /// with quad_decimate 1, AprilTag 3.1 blurs its input in place, so on the blurred image. The
-  /// corner refinement reads the caller's image. Must be finite and >= 0.
+  /// corner refinement reads the caller's image. Finite, within 0..kMaxQuadSigmaPx, and its
+  /// kernel (see BlurKernelSizePx) no wider than the decimated image.
   float quad_sigma = 0.8f;
   /// Refine AprilTag's corners by fitting lines to sub-pixel points on the outer edges of the
   /// black border (see EstimateAprilTagPose); false keeps the corners ViSP reports.
   bool refine_corners = true;
 };
+
+/// The preconditions of the AprilTag 3.1 that ViSP 3.5 bundles, which segfaults or aborts on an
+/// assertion outside them instead of failing (checked before every call; see
+/// tests/vision/apriltag_preconditions_test.cc):
+/// - a tag size of 1e300 or 1e-300 m aborts its pose estimate (matd.cpp); 1e-4 and 100 m do not.
+constexpr double kMinAprilTagSizeM = 1e-4;
+constexpr double kMaxAprilTagSizeM = 100.0;
+/// - an image of 4 rows or less segfaults it, whatever its width, after decimation too
+///   (quad_decimate 240 on 640x480 images); 8 px is also the least in which the 8 cells across a
+///   36h11 tag's black border can be told apart.
+constexpr int kMinDecimatedImageSidePx = 8;
+/// - a Gaussian kernel wider than the image writes outside it (its convolve), and the kernel's
+///   width is 4 quad_sigma: quad_sigma 1000 aborts on a 640x480 image.
+constexpr float kMaxQuadSigmaPx = 10.0f;
+
+/// The size (width, height) of the image AprilTag 3.1 finds quads in, for an image of
+/// `width` x `height` and `quad_decimate`: (width / 3 * 2, height / 3 * 2) for 1.5, else
+/// width / floor(quad_decimate) (integer division, the smaller of the formulas of AprilTag's
+/// versions, 1 + (width - 1) / factor and width / factor). Precondition: quad_decimate >= 1.
+std::pair<int, int> DecimatedImageSize(int width, int height, float quad_decimate);
+
+/// The width of AprilTag 3.1's blur kernel for quad_sigma, pixels of the decimated image:
+/// floor(4 sigma), made odd; no blur (1) below 0.25.
+int BlurKernelSizePx(float quad_sigma);
 
 /// Detects AprilTag 36h11 tags in `image` and estimates the pose cMo of the chosen tag.
 ///
@@ -58,10 +87,13 @@ struct AprilTagOptions {
 ///
 /// Not detected (with the reason) when no tag is found, the chosen tag is not among those found
 /// or is found twice, or no pose fits.
-/// @throws InputError when tag_size_m <= 0 or not finite, tag_id is not in 0..586,
-///         quad_decimate < 1, quad_sigma < 0 or not finite, the intrinsics are invalid, the image
-///         is empty or its size differs from the intrinsics' one, or several tags are seen and no
-///         tag_id is given (the message names the image and the ids seen).
+/// @throws InputError when tag_size_m is not in kMinAprilTagSizeM..kMaxAprilTagSizeM, tag_id is
+///         not in 0..586, quad_decimate is not finite or < 1, quad_sigma is not in
+///         0..kMaxQuadSigmaPx, the intrinsics are invalid for the image
+///         (ValidateIntrinsicsForImage), the image is empty or its size differs from the
+///         intrinsics' one, the decimated image has a side below kMinDecimatedImageSidePx or is
+///         narrower than the blur kernel, or several tags are seen and no tag_id is given (the
+///         message names the image and the ids seen).
 TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
                                        const AprilTagOptions& options);
 

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 namespace eyeloop::vision {
@@ -64,6 +65,26 @@ void RequireFinite(double value, const char* name, const std::string& where) {
   }
 }
 
+void RequirePrincipalPointNear(double value, double centre, unsigned size, const char* name,
+                                const char* dimension, unsigned width, unsigned height,
+                                const std::string& where) {
+  if (!(std::abs(value - centre) <= kMaxPrincipalPointOffsetImageSizes * size)) {
+    std::ostringstream message;
+    message << where << ": camera intrinsic " << name << " = " << value << " px is more than "
+            << kMaxPrincipalPointOffsetImageSizes << " image " << dimension
+            << " from the centre of a " << width << "x" << height << " image";
+    throw InputError(message.str());
+  }
+}
+
+void RequirePrincipalPointInRange(const CameraIntrinsics& intrinsics, unsigned width,
+                                  unsigned height, const std::string& where) {
+  RequirePrincipalPointNear(intrinsics.u0, width / 2.0, width, "u0", "widths", width, height,
+                            where);
+  RequirePrincipalPointNear(intrinsics.v0, height / 2.0, height, "v0", "heights", width, height,
+                            where);
+}
+
 }  // namespace
 
 const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
@@ -80,7 +101,35 @@ const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
             << ", py = " << intrinsics.py;
     throw InputError(message.str());
   }
+  for (const auto& [name, value] : {std::pair<const char*, double>{"px", intrinsics.px},
+                                    std::pair<const char*, double>{"py", intrinsics.py}}) {
+    if (value < kMinFocalLengthPx || value > kMaxFocalLengthPx) {
+      std::ostringstream message;
+      message << where << ": camera intrinsic " << name << " = " << value << " px is outside "
+              << kMinFocalLengthPx << ".." << kMaxFocalLengthPx << " px";
+      throw InputError(message.str());
+    }
+  }
+  const double ratio = intrinsics.px / intrinsics.py;
+  if (ratio > kMaxFocalLengthRatio || ratio < 1.0 / kMaxFocalLengthRatio) {
+    std::ostringstream message;
+    message << where << ": camera intrinsics px = " << intrinsics.px << " and py = "
+            << intrinsics.py << " differ by more than a factor " << kMaxFocalLengthRatio;
+    throw InputError(message.str());
+  }
+  if (intrinsics.image_width != 0 || intrinsics.image_height != 0) {
+    RequirePrincipalPointInRange(intrinsics, intrinsics.image_width, intrinsics.image_height,
+                                 where);
+  }
   return intrinsics;
+}
+
+void ValidateIntrinsicsForImage(const CameraIntrinsics& intrinsics, int image_width,
+                                int image_height, const std::string& image_name) {
+  ValidateIntrinsics(intrinsics, image_name);
+  CheckImageSize(intrinsics, image_width, image_height, image_name);
+  RequirePrincipalPointInRange(intrinsics, static_cast<unsigned>(image_width),
+                               static_cast<unsigned>(image_height), image_name);
 }
 
 CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::string& camera_name,

@@ -37,6 +37,21 @@ struct CameraIntrinsics {
   unsigned image_height = 0;
 };
 
+/// The range of focal lengths eyeloop accepts, pixels: beyond it ViSP's AprilTag pose estimate
+/// (AprilTag 3.1's homography decomposition and orthogonal iteration, as bundled in ViSP 3.5)
+/// aborts on an assertion (matd.cpp) instead of failing; it does at px = py = 1e6 on a 640x480
+/// image, and at px / py = 1e5 with the principal point ten image sizes away. Lenses are far
+/// inside: 1 px is a field of view of nearly 180 degrees over two pixels, 1e5 px a telephoto
+/// lens of 0.4 degrees over 640 pixels.
+constexpr double kMinFocalLengthPx = 1.0;
+constexpr double kMaxFocalLengthPx = 1e5;
+/// The largest px / py (and py / px): pixels are nearly square.
+constexpr double kMaxFocalLengthRatio = 10.0;
+/// The principal point must lie within this many image sizes of the image centre:
+/// |u0 - width / 2| <= 10 width and |v0 - height / 2| <= 10 height. AprilTag's pose estimate
+/// aborts with u0 or v0 at +-1e6 px on a 640x480 image and not within this bound.
+constexpr double kMaxPrincipalPointOffsetImageSizes = 10.0;
+
 /// Which of the projection models of a ViSP camera XML to load.
 enum class ProjectionModel {
   kPreferDistortion,   ///< perspectiveProjWithDistortion if the file has it, else without
@@ -58,13 +73,24 @@ CameraIntrinsics LoadCameraIntrinsicsXml(
     unsigned image_height = 0, ProjectionModel model = ProjectionModel::kPreferDistortion);
 
 /// Intrinsics without distortion, for any image size.
-/// @throws InputError unless px, py > 0 and all four values are finite.
+/// @throws InputError as ValidateIntrinsics.
 CameraIntrinsics MakeIntrinsicsWithoutDistortion(double px, double py, double u0, double v0);
 
-/// Checks that the values are usable (px, py > 0, all finite) and returns `intrinsics`.
+/// Checks that the values are usable and returns `intrinsics`: all finite, px and py within
+/// kMinFocalLengthPx..kMaxFocalLengthPx and within a factor kMaxFocalLengthRatio of each other,
+/// and, when the intrinsics state their image size, the principal point within
+/// kMaxPrincipalPointOffsetImageSizes of that image's centre.
 /// @throws InputError saying which value is wrong; `where` prefixes the message.
 const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
                                            const std::string& where);
+
+/// ValidateIntrinsics, then CheckImageSize, then the principal point against this image's size
+/// (for intrinsics that state none): what the target estimators need before they call ViSP.
+/// @throws InputError "<image_name>: ..." naming the value that is wrong, e.g.
+///         "grey.png: camera intrinsic u0 = -1e+06 px is more than 10 image widths from the
+///         centre of a 640x480 image".
+void ValidateIntrinsicsForImage(const CameraIntrinsics& intrinsics, int image_width,
+                                int image_height, const std::string& image_name);
 
 /// The pixel (u, v) of point c_p (metres, camera frame c). NaN when Z <= 0 (behind the camera).
 Eigen::Vector2d ProjectToPixel(const CameraIntrinsics& intrinsics, const Eigen::Vector3d& c_p);

@@ -114,8 +114,7 @@ bool ChessboardOriginIsUnique(const ChessboardOptions& options) {
 TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
                                          const ChessboardOptions& options) {
   ValidateGrayImage(image);
-  ValidateIntrinsics(intrinsics, image.name);
-  CheckImageSize(intrinsics, image.width, image.height, image.name);
+  ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
   if (options.cols < 2 || options.rows < 2) {
     throw InputError("chessboard needs at least 2x2 inner corners, got " + BoardName(options));
   }
@@ -130,15 +129,20 @@ TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraInt
                      const_cast<std::uint8_t*>(image.pixels.data()));
   const cv::Size pattern(options.cols, options.rows);
   std::vector<cv::Point2f> corners;
-  const bool found = cv::findChessboardCorners(
-      gray, pattern, corners,
-      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
-  if (!found || corners.size() != static_cast<size_t>(options.cols * options.rows)) {
-    return NotDetected("no chessboard with " + BoardName(options) + " inner corners found");
+  // OpenCV throws on images too small for its windows (a 1x1 image, a board larger than it).
+  try {
+    const bool found = cv::findChessboardCorners(
+        gray, pattern, corners,
+        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
+    if (!found || corners.size() != static_cast<size_t>(options.cols * options.rows)) {
+      return NotDetected("no chessboard with " + BoardName(options) + " inner corners found");
+    }
+    const int half_window = SubPixelHalfWindow(corners, options.cols, options.rows);
+    cv::cornerSubPix(gray, corners, cv::Size(half_window, half_window), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  } catch (const cv::Exception& error) {
+    return NotDetected("OpenCV could not find the board: " + error.msg);
   }
-  const int half_window = SubPixelHalfWindow(corners, options.cols, options.rows);
-  cv::cornerSubPix(gray, corners, cv::Size(half_window, half_window), cv::Size(-1, -1),
-                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
   std::vector<Eigen::Vector2d> corners_px;
   for (const cv::Point2f& corner : corners) corners_px.emplace_back(corner.x, corner.y);
   corners_px = CanonicalChessboardCornerOrder(image, options, std::move(corners_px));

@@ -1,0 +1,94 @@
+#include "app/handeye_file.h"
+
+#include "app/estimate_json.h"
+#include "calib/pipeline.h"
+#include "test_utilities/eigen_compare.h"
+#include "test_utilities/input_error.h"
+#include "test_utilities/random_poses.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace eyeloop::app {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Pose;
+using test::Rot;
+
+class HandEyeFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    directory_ = fs::temp_directory_path() / ("eyeloop_handeye_file_" + std::to_string(getpid()));
+    fs::create_directories(directory_);
+  }
+  void TearDown() override { fs::remove_all(directory_); }
+  std::string Path(const std::string& name) const { return (directory_ / name).string(); }
+
+  // What `eyeloop calibrate --json` writes for these robot poses.
+  std::string CalibrateJson(const std::vector<Eigen::Isometry3d>& fMe, const std::string& name) {
+    const std::vector<calib::Station> stations = test::StationsFromRobotPoses(fMe, eMc_, fMo_);
+    const calib::HandEyeEstimate estimate = calib::Calibrate(stations);
+    EstimateJsonContext context;
+    context.station_count = static_cast<int>(stations.size());
+    std::ofstream(Path(name)) << EstimateToJson(estimate, context).dump(2) << "\n";
+    return Path(name);
+  }
+
+  fs::path directory_;
+  std::mt19937 rng_{1301};
+  const Eigen::Isometry3d eMc_ = Pose(Rot(0.3, {1, 2, 3}), {0.05, -0.02, 0.1});
+  const Eigen::Isometry3d fMo_ = Pose(Rot(2.0, {0, 0, 1}), {0.6, 0.1, -0.1});
+};
+
+// The control: stations that rotate about several axes give a file the servo takes.
+TEST_F(HandEyeFileTest, AFullyDeterminedCalibrationLoads) {
+  std::vector<Eigen::Isometry3d> fMe;
+  for (int i = 0; i < 6; ++i) fMe.push_back(test::RandomPose(rng_, 0.6, 0.3));
+  const Eigen::Isometry3d loaded = LoadHandEye(CalibrateJson(fMe, "full.json"));
+  EXPECT_TRUE(test::PosesNear(loaded, eMc_, 1e-8, 1e-8));
+}
+
+// Every motion about one axis determines the translation only up to a line: calibrate writes
+// one point of it as "translation", and the servo must not start from that point.
+TEST_F(HandEyeFileTest, ATranslationUpToALineIsRefused) {
+  const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
+  const Eigen::Vector3d axis(0.2, 0.3, 1.0);
+  std::vector<Eigen::Isometry3d> fMe;
+  for (int i = 0; i < 5; ++i) {
+    fMe.push_back(start * Pose(Rot(0.3 * i, axis), {0.04 * i, -0.03 * i * i, 0.02 * i}));
+  }
+  const std::string path = CalibrateJson(fMe, "line.json");
+  {
+    std::ifstream file(path);
+    const nlohmann::json json = nlohmann::json::parse(file);
+    ASSERT_EQ(json["observability"], "translation_up_to_line");
+    ASSERT_TRUE(json["eMc"]["translation"].is_array());  // a number, not a determined one
+  }
+  const std::string message = test::InputErrorMessage([&] { LoadHandEye(path); });
+  EXPECT_NE(message.find(path + ": eMc is not fully determined (observability "
+                                "translation_up_to_line)"),
+            std::string::npos)
+      << message;
+}
+
+TEST_F(HandEyeFileTest, ATranslationBeyondTenMetresIsRefused) {
+  std::ofstream(Path("far.json"))
+      << R"({"eMc": {"translation": [1e6, 0, 0], "quaternion_wxyz": [1, 0, 0, 0]},
+             "observability": "full"})";
+  EXPECT_TRUE(test::ThrowsInputErrorMentioning([&] { LoadHandEye(Path("far.json")); },
+                                               "eMc translation is 1e+06 m long"));
+  std::ofstream(Path("near.json"))
+      << R"({"eMc": {"translation": [9.9, 0, 0], "quaternion_wxyz": [1, 0, 0, 0]},
+             "observability": "full"})";
+  EXPECT_NEAR(LoadHandEye(Path("near.json")).translation().x(), 9.9, 1e-15);
+}
+
+}  // namespace
+}  // namespace eyeloop::app
