@@ -69,6 +69,8 @@ TEST_F(PlausibilityTest, ARefinedTranslationOfAThousandKilometresIsRefusedWhenLo
   nlohmann::json json = nlohmann::json::parse(OnlineHandEyeToJson(*running_));
   EXPECT_NO_THROW(OnlineHandEyeStateFromJson(json.dump(), "recalibration.json"));
   json["window"]["refinement"]["eMc"][0][3] = 1e6;
+  json["window"]["refinement"]["eMc"][1][3] = 0.0;
+  json["window"]["refinement"]["eMc"][2][3] = 0.0;
   EXPECT_TRUE(ThrowsInputErrorMentioning(
       [&] { OnlineHandEyeStateFromJson(json.dump(), "recalibration.json"); },
       "recalibration.json: window.refinement.eMc: translation is 1e+06 m long, more than the "
@@ -76,15 +78,15 @@ TEST_F(PlausibilityTest, ARefinedTranslationOfAThousandKilometresIsRefusedWhenLo
 }
 
 TEST_F(PlausibilityTest, PosesMustBeRigidAndWithinReach) {
-  EXPECT_TRUE(Refused([](auto* s) { s->window.refinement.fMo.translation().z() = -11.0; },
+  EXPECT_TRUE(Refused([](auto* s) { s->window.refinement.fMo.translation() = Eigen::Vector3d(0, 0, -11); },
                       "window.refinement.fMo: translation is 11 m long"));
   EXPECT_TRUE(Refused([](auto* s) { s->window.refinement.eMc.linear()(0, 0) = 2.0; },
                       "window.refinement.eMc: rotation is not orthonormal"));
-  EXPECT_TRUE(Refused([](auto* s) { s->window.stations[2].station.cMo.translation().x() = 50.0; },
+  EXPECT_TRUE(Refused([](auto* s) { s->window.stations[2].station.cMo.translation() = Eigen::Vector3d(50, 0, 0); },
                       "window.stations[2].cMo: translation is 50 m long"));
   EXPECT_TRUE(Refused([](auto* s) { s->keyframes.keyframe->station.fMe.translation() *= 1e3; },
                       "keyframes.keyframe.fMe: translation is"));
-  EXPECT_TRUE(Refused([](auto* s) { s->keyframes.pending_motion.B.translation().y() = 25.0; },
+  EXPECT_TRUE(Refused([](auto* s) { s->keyframes.pending_motion.B.translation() = Eigen::Vector3d(0, 25, 0); },
                       "keyframes.pending_motion.B: translation is 25 m long, more than the "
                       "plausible 20 m"));
 }

@@ -29,6 +29,11 @@ CameraIntrinsics TestIntrinsics() {
   return MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0);
 }
 
+// Intrinsics centred on an image of that size (the principal point bound is relative to it).
+CameraIntrinsics CentredIntrinsics(int width, int height) {
+  return MakeIntrinsicsWithoutDistortion(600.0, 600.0, width / 2.0, height / 2.0);
+}
+
 GrayImage Noise(int width, int height) {
   GrayImage image;
   image.width = width;
@@ -77,11 +82,11 @@ TEST(AprilTagPreconditionsTest, ImagesOfFourRowsOrLessAreRefused) {
     const int width = size.first, height = size.second;
     const GrayImage image = Noise(width, height);
     EXPECT_TRUE(ThrowsInputErrorMentioning(
-        [&] { estimator.Estimate(image, TestIntrinsics()); },
+        [&] { estimator.Estimate(image, CentredIntrinsics(width, height)); },
         "noise.png: a " + std::to_string(width) + "x" + std::to_string(height) +
             " image is too small for AprilTag"));
   }
-  EXPECT_FALSE(estimator.Estimate(Noise(8, 8), TestIntrinsics()).detected);
+  EXPECT_FALSE(estimator.Estimate(Noise(8, 8), CentredIntrinsics(8, 8)).detected);
 }
 
 // `servo --quad-decimate 240` on 640x480 images segfaulted.
@@ -109,9 +114,9 @@ TEST(AprilTagPreconditionsTest, ABlurWiderThanTheImageIsRefused) {
                                          "quad_sigma must be in 0..10 px, got 1000"));
   options.quad_sigma = 10.0f;  // a kernel of 41 px
   EXPECT_TRUE(ThrowsInputErrorMentioning(
-      [&] { EstimateAprilTagPose(Noise(40, 40), TestIntrinsics(), options); },
+      [&] { EstimateAprilTagPose(Noise(40, 40), CentredIntrinsics(40, 40), options); },
       "needs at least 41 px on each side (the blur kernel of quad_sigma)"));
-  EXPECT_FALSE(EstimateAprilTagPose(Noise(41, 41), TestIntrinsics(), options).detected);
+  EXPECT_FALSE(EstimateAprilTagPose(Noise(41, 41), CentredIntrinsics(41, 41), options).detected);
   EXPECT_EQ(BlurKernelSizePx(0.8f), 3);
   EXPECT_EQ(BlurKernelSizePx(0.2f), 1);
   EXPECT_EQ(BlurKernelSizePx(0.0f), 1);
