@@ -53,7 +53,7 @@ const GrayImage& TagImage() {
     cMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
     cMo.translation() = Eigen::Vector3d(0.01, -0.02, 0.5);
     return test::RenderPlane(TestIntrinsics(), kWidth, kHeight, cMo, test::AprilTagTexture(3, 0.1),
-                             &rng);
+                             &rng, 2.0, 0.0, 1);
   }();
   return image;
 }
