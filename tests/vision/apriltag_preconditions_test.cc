@@ -146,20 +146,30 @@ TEST(AprilTagPreconditionsTest, ACameraXmlWithAFarPrincipalPointIsRefusedWhenLoa
 <model><type>perspectiveProjWithoutDistortion</type>
 <px>600</px><py>600</py><u0>-1e6</u0><v0>240</v0></model></camera></root>
 )";
-  EXPECT_TRUE(ThrowsInputErrorMentioning([&] { LoadCameraIntrinsicsXml(path, "Camera"); },
+  // Unguarded, the file loads and the estimate aborts.
+  EXPECT_TRUE(ThrowsInputErrorMentioning(
+      [&] {
+        EstimateAprilTagPose(TagImage(), LoadCameraIntrinsicsXml(path, "Camera"), Options());
+      },
                                          path + ": camera 'Camera': camera intrinsic u0 = "
                                                 "-1e+06 px is more than 10 image widths"));
   std::filesystem::remove(path);
 }
 
 TEST(AprilTagPreconditionsTest, FocalLengthsOutsideTheRangeAreRefused) {
+  // Unguarded, both estimates abort.
+  AprilTagEstimator estimator(Options());
   EXPECT_TRUE(ThrowsInputErrorMentioning(
-      [] { MakeIntrinsicsWithoutDistortion(1e6, 1e6, 320.0, 240.0); },
+      [&] {
+        estimator.Estimate(TagImage(), MakeIntrinsicsWithoutDistortion(1e6, 1e6, 320.0, 240.0));
+      },
       "camera intrinsic px = 1e+06 px is outside 1..100000 px"));
   EXPECT_TRUE(ThrowsInputErrorMentioning(
-      [] { MakeIntrinsicsWithoutDistortion(1e5, 1.0, 320.0, 240.0); },
+      [&] {
+        estimator.Estimate(TagImage(),
+                           MakeIntrinsicsWithoutDistortion(1e5, 1.0, 320.0 + 6400.0, 240.0 + 4800.0));
+      },
       "differ by more than a factor 10"));
-  AprilTagEstimator estimator(Options());
   EXPECT_NO_THROW(estimator.Estimate(TagImage(), MakeIntrinsicsWithoutDistortion(1e5, 1e5, 320.0, 240.0)));
   EXPECT_NO_THROW(estimator.Estimate(TagImage(), MakeIntrinsicsWithoutDistortion(1.0, 1.0, 320.0, 240.0)));
 }
@@ -167,8 +177,9 @@ TEST(AprilTagPreconditionsTest, FocalLengthsOutsideTheRangeAreRefused) {
 // `--tag-size 1e300` and `--tag-size 1e-300` aborted.
 TEST(AprilTagPreconditionsTest, TagSizesOutsideTheRangeAreRefused) {
   for (const double size : {1e300, 1e-300}) {
-    EXPECT_TRUE(ThrowsInputErrorMentioning([&] { AprilTagEstimator estimator(Options(size)); },
-                                           "AprilTag size must be a length of 0.0001..100 m"));
+    EXPECT_TRUE(ThrowsInputErrorMentioning(
+        [&] { EstimateAprilTagPose(TagImage(), TestIntrinsics(), Options(size)); },
+        "AprilTag size must be a length of 0.0001..100 m"));
   }
   for (const double size : {1e-4, 100.0}) {
     EXPECT_NO_THROW(EstimateAprilTagPose(TagImage(), TestIntrinsics(), Options(size)));
