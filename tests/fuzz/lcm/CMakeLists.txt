@@ -1,9 +1,7 @@
 # libFuzzer targets of what eyeloop reads from the network and from LCM logs: each LCM
 # message's validated decoding (messages/validated_decode.h) and the LCM log reader
-# (recording/lcm_log_reader.h). Built only with -DEYELOOP_FUZZ=ON and clang:
-#   cmake -S . -B build-fuzz -DEYELOOP_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang
-#   cmake --build build-fuzz --target lcm_message_fuzzer lcm_log_fuzzer
-#   build-fuzz/tests/fuzz/lcm/lcm_message_fuzzer tests/fuzz/corpus/lcm_message_fuzzer
+# (recording/lcm_log_reader.h). Added by tests/fuzz/CMakeLists.txt (-DEYELOOP_FUZZ=ON, clang);
+# written to ${EYELOOP_FUZZER_DIR} with the others, where scripts/fuzz runs them.
 # The targets compile the sources they test with the sanitizers (not the libraries, which are
 # built without them), so they need only the generated LCM headers.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -20,6 +18,7 @@ function(eyeloop_add_lcm_fuzzer name)
   target_compile_options(${name} PRIVATE ${lcm_fuzz_flags})
   target_link_options(${name} PRIVATE ${lcm_fuzz_flags})
   target_link_libraries(${name} PRIVATE Eigen3::Eigen)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${EYELOOP_FUZZER_DIR})
 endfunction()
 
 eyeloop_add_lcm_fuzzer(lcm_message_fuzzer
