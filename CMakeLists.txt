@@ -28,6 +28,17 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
+# libFuzzer targets (tests/fuzz/, clang only): every library is built with the fuzzer's coverage
+# and the address and undefined-behaviour sanitizers, so that the fuzzers see into the parsers.
+option(EYELOOP_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang++)" OFF)
+if(EYELOOP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "EYELOOP_FUZZ needs clang++ (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # The libraries, each on the ones above it (README, "Layout"):
 add_subdirectory(core)        # errors, rotations and poses, numbers as text, files, units
 add_subdirectory(calib)       # the mathematics of hand-eye calibration, online updater
@@ -45,6 +56,9 @@ add_subdirectory(app)         # the eyeloop executable's commands, and its main
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(EYELOOP_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(EYELOOP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -10,6 +10,7 @@
 #include "autocalib/autocalibration.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
+#include "core/json_file.h"
 #include "io/stations_csv.h"
 #include "io/visp_pose_yaml.h"
 #include "vision/camera_intrinsics.h"
@@ -95,11 +96,8 @@ int RunAutocalibrate(const Arguments& arguments) {
   if (image_paths.empty()) throw InputError("no IMAGES given: one image per robot pose");
 
   autocalib::AutocalibrationOptions options;
-  const long feature_count = ParseCount("max-features", max_features);
-  if (feature_count < 100 || feature_count > 100000) {
-    throw InputError("--max-features: " + max_features + " is outside 100..100000");
-  }
-  options.features.max_features = static_cast<int>(feature_count);
+  options.features.max_features =
+      static_cast<int>(ParseInteger("max-features", max_features, 100, 100000));
   const double sigma = ParseNumber("noise-px", noise_px);
   if (!(sigma > 0.0 && sigma <= 10.0)) throw InputError("--noise-px: must be in (0, 10] pixels");
   // Every pixel threshold in proportion to the noise; at 0.5 px these are the defaults.
@@ -132,7 +130,7 @@ int RunAutocalibrate(const Arguments& arguments) {
   if (!json_path.empty()) {
     nlohmann::ordered_json json = EstimateToJson(result.estimate, context);
     json["autocalibration"] = AutocalibrationToJson(result, image_paths);
-    eyeloop::WriteFileAtomically(json_path, json.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(json_path, JsonFileText(json));
     std::cout << "wrote " << json_path << "\n";
   }
   if (!ply_path.empty()) {

@@ -7,6 +7,7 @@
 #include "autocalib/autocalibration.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
+#include "core/json_file.h"
 #include "core/pose_json.h"
 #include "core/units.h"
 #include "io/stations_csv.h"
@@ -23,6 +24,9 @@
 
 namespace eyeloop::app {
 namespace {
+
+// The digits of an image's number in its name: enough for the demo's largest --stations.
+constexpr size_t kImageNumberDigits = 3;
 
 }  // namespace
 
@@ -51,7 +55,11 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   std::vector<std::string> names;
   for (size_t i = 0; i < truth.cMw.size(); ++i) {
     images.push_back(camera.Render(truth.cMw[i]));
-    names.push_back((folder / ("image-" + std::to_string(i) + ".png")).string());
+    // Zero-padded, so that the shell's image-*.png lists them in the robot poses' order.
+    std::string number = std::to_string(i);
+    number.insert(0, number.size() < kImageNumberDigits ? kImageNumberDigits - number.size() : 0,
+                  '0');
+    names.push_back((folder / ("image-" + number + ".png")).string());
     images.back().name = names.back();
     vision::WriteGrayImage(names.back(), images.back());
     out << "   rendered " << names.back() << "\n" << std::flush;
@@ -112,9 +120,9 @@ int RunAutocalibrationDemo(const AutocalibrationDemoOptions& options, std::ostre
   json["autocalibration"] = AutocalibrationToJson(result, names);
   json["truth"] = {{"eMc", PoseToJson(truth.eMc)}, {"comparison", comparison}};
   const std::string json_path = (fs::path(options.output) / "autocalibration.json").string();
-  eyeloop::WriteFileAtomically(json_path, json.dump(2) + "\n");
+  eyeloop::WriteFileAtomically(json_path, JsonFileText(json));
   if (!options.json_copy.empty()) {
-    eyeloop::WriteFileAtomically(options.json_copy, json.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(options.json_copy, JsonFileText(json));
   }
   const std::string ply_path = (fs::path(options.output) / "scene.ply").string();
   const int points = WriteScenePly(ply_path, result, names,

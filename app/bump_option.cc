@@ -2,33 +2,45 @@
 
 #include "app/option_parser.h"
 #include "core/input_error.h"
+#include "core/text.h"
 #include "core/units.h"
 
 #include <cmath>
-#include <sstream>
 
 namespace eyeloop::app {
+namespace {
+
+// A knock on the camera beyond these is a typing error: a bump later than about 115 days, or a
+// camera moved by more than a metre on its mount.
+constexpr double kMaxBumpTimeS = 1e7;
+constexpr double kMaxBumpMillimetres = 1000.0;
+
+}  // namespace
 
 std::vector<sim::CameraBump> ParseCameraBumps(const std::string& text, std::uint32_t seed) {
   std::vector<sim::CameraBump> bumps;
-  std::stringstream list(text);
-  std::string item;
-  while (std::getline(list, item, ';')) {
+  for (const std::string_view item_view : Split(text, ';')) {
+    const std::string item(item_view);
     const int index = static_cast<int>(bumps.size());
     const std::string where =
-        "--bump-camera: bump " + std::to_string(index + 1) + " '" + item + "': ";
+        "--bump-camera: bump " + std::to_string(index + 1) + " " + Quote(item) + ": ";
     std::vector<double> numbers;
-    std::stringstream fields(item);
-    std::string field;
-    while (std::getline(fields, field, ',')) numbers.push_back(ParseNumber("bump-camera", field));
-    if (numbers.empty() || !(numbers[0] >= 0.0)) throw InputError(where + "T_S must be >= 0");
+    for (const std::string_view field : Split(item, ',')) {
+      numbers.push_back(ParseNumber("bump-camera", std::string(field)));
+    }
+    if (!(numbers[0] >= 0.0)) throw InputError(where + "T_S must be >= 0");
+    if (!(numbers[0] <= kMaxBumpTimeS)) {
+      throw InputError(where + "T_S must be at most " + ShortNumber(kMaxBumpTimeS) + " s");
+    }
     sim::CameraBump bump;
     if (numbers.size() == 2 || numbers.size() == 3) {
       const double degrees = numbers[1], millimetres = numbers.size() == 3 ? numbers[2] : 0.0;
       if (!(degrees >= 0.0 && degrees <= 180.0)) {
         throw InputError(where + "DEG must be in [0, 180]");
       }
-      if (!(millimetres >= 0.0)) throw InputError(where + "MM must be >= 0");
+      if (!(millimetres >= 0.0 && millimetres <= kMaxBumpMillimetres)) {
+        throw InputError(where + "MM must be in [0, " + ShortNumber(kMaxBumpMillimetres) + "]");
+      }
       bump = sim::RandomCameraBump(numbers[0], degrees * kDegree, millimetres * 1e-3, seed, index);
     } else if (numbers.size() == 7) {
       bump.time_s = numbers[0];
@@ -36,6 +48,10 @@ std::vector<sim::CameraBump> ParseCameraBumps(const std::string& text, std::uint
       bump.translation_e = 1e-3 * Eigen::Vector3d(numbers[4], numbers[5], numbers[6]);
       if (!(bump.rotation_e.norm() <= M_PI)) {
         throw InputError(where + "the rotation RX,RY,RZ must be at most 180 degrees");
+      }
+      if (!(bump.translation_e.norm() <= 1e-3 * kMaxBumpMillimetres)) {
+        throw InputError(where + "the move TX,TY,TZ must be at most " +
+                         ShortNumber(kMaxBumpMillimetres) + " mm");
       }
     } else {
       throw InputError(where +
@@ -48,7 +64,6 @@ std::vector<sim::CameraBump> ParseCameraBumps(const std::string& text, std::uint
     }
     bumps.push_back(bump);
   }
-  if (bumps.empty()) throw InputError("--bump-camera: no bump in '" + text + "'");
   return bumps;
 }
 

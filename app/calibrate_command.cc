@@ -13,6 +13,8 @@
 #include "calib/subset_estimates.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
+#include "core/json_file.h"
+#include "core/text.h"
 #include "io/moveit_samples.h"
 #include "io/station_checks.h"
 #include "io/stations_csv.h"
@@ -29,11 +31,27 @@
 namespace eyeloop::app {
 namespace {
 
+// The bounds of the options' values: beyond them a value is a typing error, and would cost
+// time and memory in proportion (subsets) or search a span no log covers (time offsets, s).
+constexpr long long kMaxSubsetSize = 1000;
+constexpr long long kMaxSubsets = 100000;
+constexpr double kMaxTimeOffsetS = 1.0;
+
 calib::ScaleModel ParseScale(const std::string& name) {
   if (name == "metric") return calib::ScaleModel::kMetric;
   if (name == "common") return calib::ScaleModel::kCommon;
   if (name == "per-motion") return calib::ScaleModel::kPerMotion;
   throw InputError("--scale: unknown value '" + name + "' (valid: metric, common, per-motion)");
+}
+
+// A peer method's name; the message lists eyeloop's own methods too.
+peers::PeerMethod ParseMethod(const std::string& name) {
+  std::string valid = "eyeloop, linear, subset-mean";
+  for (const peers::PeerMethod method : peers::AllPeerMethods()) {
+    if (peers::ToString(method) == name) return method;
+    valid += ", " + peers::ToString(method);
+  }
+  throw InputError("--method: unknown method " + Quote(name) + " (valid: " + valid + ")");
 }
 
 std::vector<calib::Station> ReadStations(const std::string& input) {
@@ -118,7 +136,8 @@ recording::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) 
     throw InputError("--lcm-log needs --tag-size M (or --sim-camera)");
   }
   if (!text.tag_id.empty()) options.tag.tag_id = ParseTagId(text.tag_id);
-  options.time_offset_s = ParseNumber("time-offset", text.time_offset);
+  options.time_offset_s =
+      ParseNumberInRange("time-offset", text.time_offset, -kMaxTimeOffsetS, kMaxTimeOffsetS, "s");
   return options;
 }
 
@@ -251,15 +270,17 @@ CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text) {
   calib::PipelineOptions& options = settings.pipeline;
   options.scale = ParseScale(text.scale);
   options.reject_outliers = !text.keep_outliers;
-  options.subsets.subset_size = static_cast<int>(ParseCount("subset-size", text.subset_size));
-  options.subsets.subset_count = static_cast<int>(ParseCount("subsets", text.subset_count));
+  options.subsets.subset_size = static_cast<int>(
+      ParseInteger("subset-size", text.subset_size, 3, kMaxSubsetSize, "stations"));
+  // One subset has no spread to average over: the subset mean needs two at least.
+  options.subsets.subset_count =
+      static_cast<int>(ParseInteger("subsets", text.subset_count, 2, kMaxSubsets));
   options.subsets.seed = ParseSeed(text.seed);
-  if (options.subsets.subset_size < 3) throw InputError("--subset-size: at least 3 stations");
   settings.mean.rotation = calib::ParseRotationParameterization(text.average);
   settings.mean.estimator = calib::ParseLocationEstimator(text.estimator);
   const std::string& method = text.method;
   if (method != "eyeloop" && method != "linear" && method != "subset-mean") {
-    settings.peer = peers::ParsePeerMethod(method);
+    settings.peer = ParseMethod(method);
     if (options.scale != calib::ScaleModel::kMetric) {
       throw InputError("--scale " + text.scale + " needs method eyeloop, linear or subset-mean; " +
                        method + " assumes metric camera poses");
@@ -271,6 +292,11 @@ CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text) {
       settings.offset_range_s = ParseNumber("estimate-time-offset", text.log.estimate_time_offset);
       if (!(*settings.offset_range_s > 0.0)) {
         throw InputError("--estimate-time-offset: the search range must be > 0 seconds");
+      }
+      if (!(*settings.offset_range_s <= kMaxTimeOffsetS)) {
+        throw InputError("--estimate-time-offset: the search range must be at most " +
+                         ShortNumber(kMaxTimeOffsetS) + " s (a camera-to-robot offset is a "
+                         "fraction of a second), got " + text.log.estimate_time_offset);
       }
     }
   }
@@ -350,7 +376,7 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
     if (calibration.log) {
       json["log"] = LogToJson(settings.log_path, *calibration.log, calibration.offset);
     }
-    eyeloop::WriteFileAtomically(settings.json_path, json.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(settings.json_path, JsonFileText(json));
     std::cout << "wrote " << settings.json_path << "\n";
   }
   if (estimate.observability == calib::Observability::kUnobservable) return kExitUndetermined;

@@ -13,6 +13,7 @@
 #include "app/station_demo.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
+#include "core/json_file.h"
 #include "core/units.h"
 #include "sim/station_simulator.h"
 
@@ -94,8 +95,8 @@ void AddDemoOptions(OptionParser& parser, DemoOptionText* text) {
 AutocalibrationDemoOptions MakeAutocalibrationDemoOptions(const DemoOptionText& text,
                                                           std::uint32_t seed) {
   AutocalibrationDemoOptions demo;
-  demo.stations = static_cast<int>(ParseCount("stations", text.stations));
-  if (demo.stations < 3) throw InputError("--stations: at least 3");
+  demo.stations = static_cast<int>(ParseInteger("stations", text.stations, 3, 100,
+                                               "with --autocalibrate (one rendered image each)"));
   demo.seed = seed;
   demo.planar_scene = text.planar_scene;
   demo.pure_rotations = text.pure_rotations;
@@ -120,13 +121,16 @@ AutocalibrationDemoOptions MakeAutocalibrationDemoOptions(const DemoOptionText& 
 sim::StationSimulationOptions MakeStationSimulation(const DemoOptionText& text,
                                                     std::uint32_t seed) {
   sim::StationSimulationOptions simulation;
-  simulation.station_count = static_cast<int>(ParseCount("stations", text.stations));
-  if (simulation.station_count < 3) throw InputError("--stations: at least 3");
+  simulation.station_count =
+      static_cast<int>(ParseInteger("stations", text.stations, 3, 10000));
   simulation.outlier_fraction = ParseNumber("outliers", text.outliers);
   if (simulation.outlier_fraction < 0.0 || simulation.outlier_fraction > 0.5) {
     throw InputError("--outliers: a fraction in [0, 0.5]");
   }
   const std::vector<double> sigmas = ParseNumberList("noise", text.noise, 2);
+  if (!(sigmas[0] >= 0.0 && sigmas[0] <= 1000.0) || !(sigmas[1] >= 0.0 && sigmas[1] <= 1000.0)) {
+    throw InputError("--noise: both sigmas in [0, 1000] (mm, mrad), got '" + text.noise + "'");
+  }
   simulation.camera_translation_noise_m = 1e-3 * sigmas[0];
   simulation.camera_rotation_noise_rad = 1e-3 * sigmas[1];
   simulation.seed = seed;
@@ -146,12 +150,11 @@ MissionDemoOptions MakeMissionDemoOptions(const DemoOptionText& text, std::uint3
   mission.robot.eMc = sim::DefaultHandEye(seed);
   mission.robot.seed = seed;
   mission.robot.camera.seed = seed;
-  mission.robot.command_latency_s = ParseNumber("latency", text.latency);
+  mission.robot.command_latency_s = ParseNumberInRange("latency", text.latency, 0.0, 1.0, "s");
   if (!text.bump_camera.empty()) {
     mission.robot.camera_bumps = ParseCameraBumps(text.bump_camera, seed);
   }
   mission.record_path = text.record;
-  if (!(mission.robot.command_latency_s >= 0.0)) throw InputError("--latency: must be >= 0");
   return mission;
 }
 
@@ -160,6 +163,9 @@ std::pair<double, double> ParseInitialHandEyeError(const std::string& text) {
   const std::vector<double> errors = ParseNumberList("initial-eMc-error", text, 2);
   if (!(errors[0] >= 0.0) || !(errors[1] >= 0.0)) {
     throw InputError("--initial-eMc-error: both must be >= 0");
+  }
+  if (!(errors[0] <= 180.0) || !(errors[1] <= 1000.0)) {
+    throw InputError("--initial-eMc-error: at most 180 degrees and 1000 mm");
   }
   return {errors[0], errors[1]};
 }
@@ -281,7 +287,7 @@ int RunDemo(const Arguments& arguments) {
   json["calibration"] = stations_result.json;
   json["servo"] = servo_result.json;
   json["all_goals_within_target"] = all_within;
-  const std::string result_text = json.dump(2) + "\n";
+  const std::string result_text = JsonFileText(json);
   eyeloop::WriteFileAtomically(text.output + "/result.json", result_text);
   if (!text.json_path.empty()) eyeloop::WriteFileAtomically(text.json_path, result_text);
   const bool plotted = std::filesystem::exists(mission.plot_path);  // needs gnuplot

@@ -1,12 +1,12 @@
 #include "app/handeye_file.h"
 
 #include "core/input_error.h"
+#include "core/json_file.h"
 #include "core/pose.h"
 #include "io/visp_pose_yaml.h"
 
 #include <nlohmann/json.hpp>
 
-#include <fstream>
 
 namespace eyeloop::app {
 namespace {
@@ -17,14 +17,7 @@ bool EndsWith(const std::string& text, const std::string& suffix) {
 }
 
 Eigen::Isometry3d FromCalibrateJson(const std::string& path) {
-  std::ifstream file(path);
-  if (!file) throw InputError(path + ": cannot read the hand-eye file");
-  nlohmann::json json;
-  try {
-    file >> json;
-  } catch (const nlohmann::json::exception& error) {
-    throw InputError(path + ": not JSON: " + error.what());
-  }
+  const nlohmann::json json = ReadJsonFile(path);
   if (json.is_object() && json.contains("fMc")) {
     throw InputError(path + ": an eye-to-hand result (fMc); the servo needs eMc (eye-in-hand)");
   }

@@ -1,6 +1,7 @@
 #include "app/option_groups.h"
 
 #include "core/input_error.h"
+#include "core/text.h"
 #include "sim/tag_camera.h"
 
 namespace eyeloop::app {
@@ -83,13 +84,15 @@ void AddTagIdOption(OptionParser& parser, std::string* value, const std::string&
 double ParseTagSize(const std::string& text) {
   const double size = ParseNumber("tag-size", text);
   if (!(size > 0.0)) throw InputError("--tag-size: must be > 0 metres");
+  if (!(size <= kMaxTagSizeM)) {
+    throw InputError("--tag-size: " + text + " metres is more than " + ShortNumber(kMaxTagSizeM) +
+                     " (the edge of the tag's black border, in metres)");
+  }
   return size;
 }
 
 int ParseTagId(const std::string& text) {
-  const long id = ParseCount("tag-id", text);
-  if (id > 586) throw InputError("--tag-id: AprilTag 36h11 ids are 0..586, got " + text);
-  return static_cast<int>(id);
+  return static_cast<int>(ParseInteger("tag-id", text, 0, 586, "(AprilTag 36h11 ids)"));
 }
 
 void AddLcmUrlOption(OptionParser& parser, std::string* url) {
@@ -102,9 +105,7 @@ void AddSeedOption(OptionParser& parser, std::string* seed, const std::string& p
 }
 
 std::uint32_t ParseSeed(const std::string& text) {
-  const long seed = ParseCount("seed", text);
-  if (seed > 0xffffffffL) throw InputError("--seed: at most 4294967295");
-  return static_cast<std::uint32_t>(seed);
+  return static_cast<std::uint32_t>(ParseInteger("seed", text, 0, 0xffffffffLL));
 }
 
 }  // namespace eyeloop::app

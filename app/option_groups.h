@@ -50,7 +50,10 @@ void AddTagSizeOption(OptionParser& parser, std::string* value, const std::strin
 /// --tag-id N: the AprilTag 36h11 id, 0..586. The default is `*value` as given; empty: the only
 /// tag in the image.
 void AddTagIdOption(OptionParser& parser, std::string* value, const std::string& context = "");
-/// @throws InputError "--tag-size: ..." unless `text` is a number > 0.
+/// The largest --tag-size, metres: beyond it a number is a wrong unit (millimetres?), and the
+/// tag's corners would be placed kilometres away.
+inline constexpr double kMaxTagSizeM = 10.0;
+/// @throws InputError "--tag-size: ..." unless `text` is a number in (0, kMaxTagSizeM].
 double ParseTagSize(const std::string& text);
 /// @throws InputError "--tag-id: ..." unless `text` is an integer in 0..586.
 int ParseTagId(const std::string& text);

@@ -1,12 +1,25 @@
 #include "app/option_parser.h"
 
 #include "core/input_error.h"
+#include "core/text.h"
 
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
+#include <string_view>
 
 namespace eyeloop::app {
+
+namespace {
+
+// An argument that is an option, not a value: "--name", "-h", but not "-0.5" or "-1,2" (a
+// negative number or list, which the option's own parser accepts or refuses) nor "-".
+bool LooksLikeOption(const std::string& argument) {
+  if (argument.size() < 2 || argument[0] != '-') return false;
+  const char next = argument[1];
+  return !((next >= '0' && next <= '9') || next == '.');
+}
+
+}  // namespace
 
 OptionParser::OptionParser(std::string usage, std::string description)
     : usage_(std::move(usage)), description_(std::move(description)) {}
@@ -64,7 +77,7 @@ std::optional<int> OptionParser::Parse(const Arguments& arguments, std::ostream&
       return kExitOk;
     }
     if (argument.rfind("--", 0) != 0 || argument == "--") {
-      if (positionals_ == nullptr) return usage_error("unexpected argument '" + argument + "'");
+      if (positionals_ == nullptr) return usage_error("unexpected argument " + Quote(argument));
       positionals_->push_back(argument);
       continue;
     }
@@ -78,18 +91,25 @@ std::optional<int> OptionParser::Parse(const Arguments& arguments, std::ostream&
     for (const Option& option : options_) {
       if (option.name == name) match = &option;
     }
-    if (match == nullptr) return usage_error("unknown option --" + name);
+    if (match == nullptr) return usage_error("unknown option --" + Printable(name));
     if (match->flag != nullptr) {
       if (inline_value) return usage_error("--" + name + " takes no value");
       *match->flag = true;
       continue;
     }
     if (inline_value) {
+      if (inline_value->empty()) return usage_error("--" + name + "=: the value is empty");
       *match->value = *inline_value;
-    } else if (i + 1 < arguments.size()) {
+    } else if (i + 1 < arguments.size() && !LooksLikeOption(arguments[i + 1])) {
+      if (arguments[i + 1].empty()) return usage_error("--" + name + ": the value is empty");
       *match->value = arguments[++i];
     } else {
-      return usage_error("--" + name + " needs a value " + match->metavar);
+      return usage_error(
+          "--" + name + " needs a value " + match->metavar +
+          (i + 1 < arguments.size()
+               ? ", found the option " + Quote(arguments[i + 1]) + " (write --" + name +
+                     "=VALUE for a value that starts with '-')"
+               : std::string()));
     }
   }
   if (positionals_ != nullptr && positionals_->size() < min_positionals_) {
@@ -100,33 +120,46 @@ std::optional<int> OptionParser::Parse(const Arguments& arguments, std::ostream&
 }
 
 double ParseNumber(const std::string& name, const std::string& text) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
-    throw InputError("--" + name + ": '" + text + "' is not a finite number");
+  double value = 0.0;
+  if (ParseDouble(text, &value) != NumberStatus::kOk || !std::isfinite(value)) {
+    throw InputError("--" + name + ": " + Quote(text) + " is not a finite number");
   }
   return value;
 }
 
-long ParseCount(const std::string& name, const std::string& text) {
-  char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || value < 0) {
-    throw InputError("--" + name + ": '" + text + "' is not a non-negative integer");
+double ParseNumberInRange(const std::string& name, const std::string& text, double minimum,
+                          double maximum, const std::string& unit) {
+  const double value = ParseNumber(name, text);
+  if (!(value >= minimum && value <= maximum)) {
+    throw InputError("--" + name + ": " + Quote(text) + " is outside [" + ShortNumber(minimum) +
+                     ", " + ShortNumber(maximum) + "]" + (unit.empty() ? "" : " " + unit));
+  }
+  return value;
+}
+
+long long ParseInteger(const std::string& name, const std::string& text, long long minimum,
+                       long long maximum, const std::string& meaning) {
+  long long value = 0;
+  const NumberStatus status = eyeloop::ParseInteger(text, &value);
+  if (status == NumberStatus::kNotANumber) {
+    throw InputError("--" + name + ": " + Quote(text) + " is not an integer");
+  }
+  if (status == NumberStatus::kOutOfRange || value < minimum || value > maximum) {
+    throw InputError("--" + name + ": " + Quote(text) + " is outside " + std::to_string(minimum) +
+                     ".." + std::to_string(maximum) + (meaning.empty() ? "" : " " + meaning));
   }
   return value;
 }
 
 std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
                                     size_t count) {
-  std::vector<double> values;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) values.push_back(ParseNumber(name, item));
-  if (values.size() != count) {
+  const std::vector<std::string_view> items = Split(text, ',');
+  if (items.size() != count) {
     throw InputError("--" + name + ": expected " + std::to_string(count) +
-                     " comma-separated numbers, got '" + text + "'");
+                     " comma-separated numbers, got " + Quote(text));
   }
+  std::vector<double> values;
+  for (std::string_view item : items) values.push_back(ParseNumber(name, std::string(item)));
   return values;
 }
 

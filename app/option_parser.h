@@ -50,11 +50,31 @@ class OptionParser {
   size_t min_positionals_ = 0;
 };
 
-/// Parses a number given to option `name`; throws InputError naming the option otherwise.
+// The values of options, parsed strictly: the whole text ("5abc", " 5", "0x10" and "1,2," are
+// refused), within a stated range, never wrapped around. Every message starts "--<name>: ".
+
+/// The finite number given to option `name`.
+/// @throws InputError "--<name>: '<text>' is not a finite number".
 double ParseNumber(const std::string& name, const std::string& text);
-/// Parses a non-negative integer given to option `name`; throws InputError otherwise.
-long ParseCount(const std::string& name, const std::string& text);
-/// Parses "a,b,c" into numbers for option `name`, exactly `count` of them.
+
+/// The number given to option `name`, in [minimum, maximum]; `unit` (e.g. "seconds") follows
+/// the range in the message.
+/// @throws InputError as ParseNumber, or "--<name>: <value> is outside [<minimum>, <maximum>]
+///         <unit>".
+double ParseNumberInRange(const std::string& name, const std::string& text, double minimum,
+                          double maximum, const std::string& unit = "");
+
+/// The integer given to option `name`, in minimum..maximum; `meaning` (e.g. "AprilTag 36h11
+/// ids") follows the range in the message.
+/// @throws InputError "--<name>: '<text>' is not an integer" or "--<name>: '<text>' is outside
+///         <minimum>..<maximum> <meaning>" (also when it does not fit a long long).
+long long ParseInteger(const std::string& name, const std::string& text, long long minimum,
+                       long long maximum, const std::string& meaning = "");
+
+/// "a,b,c" as exactly `count` finite numbers for option `name` (an empty item, as in "1,2," or
+/// "1,,2", is refused).
+/// @throws InputError as ParseNumber, or "--<name>: expected <count> comma-separated numbers,
+///         got '<text>'".
 std::vector<double> ParseNumberList(const std::string& name, const std::string& text, size_t count);
 
 }  // namespace eyeloop::app

@@ -5,6 +5,7 @@
 #include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "core/input_error.h"
+#include "core/text.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/chessboard_estimator.h"
@@ -65,6 +66,11 @@ constexpr char kDescription[] =
     "Exit codes: 0 at least one image had a detection, 2 bad input or usage (unreadable image\n"
     "or camera file, several tags and no --tag-id, ...), 3 no image had a detection.";
 
+// The largest --image-size side and --board corner count: beyond them a number is a typing
+// error (and a board's corner list would fill the memory).
+constexpr int kMaxImageSide = 100000;
+constexpr int kMaxBoardCorners = 1000;
+
 struct Settings {
   std::string target;
   std::string tag_size;
@@ -81,24 +87,23 @@ struct Settings {
   std::vector<std::string> images;
 };
 
-// "AxB" (or "AXB") into two positive integers, for option `name`.
+// "AxB" (or "AXB") into two integers in 1..`maximum`, for option `name`.
 std::pair<int, int> ParsePair(const std::string& name, const std::string& text,
-                              const std::string& form) {
+                              const std::string& form, int maximum) {
   const size_t x = text.find_first_of("xX");
   const auto bad = [&] {
-    return InputError("--" + name + ": expected " + form + ", got '" + text + "'");
+    return InputError("--" + name + ": expected " + form + ", got " + Quote(text));
   };
   if (x == std::string::npos) throw bad();
-  long first = 0, second = 0;
-  try {
-    first = ParseCount(name, text.substr(0, x));
-    second = ParseCount(name, text.substr(x + 1));
-  } catch (const InputError&) {
+  long long first = 0, second = 0;
+  if (eyeloop::ParseInteger(text.substr(0, x), &first) != NumberStatus::kOk ||
+      eyeloop::ParseInteger(text.substr(x + 1), &second) != NumberStatus::kOk || first <= 0 ||
+      second <= 0) {
     throw bad();
   }
-  if (first <= 0 || second <= 0 || first > std::numeric_limits<int>::max() ||
-      second > std::numeric_limits<int>::max()) {
-    throw bad();
+  if (first > maximum || second > maximum) {
+    throw InputError("--" + name + ": " + Quote(text) + ": each at most " +
+                     std::to_string(maximum));
   }
   return {static_cast<int>(first), static_cast<int>(second)};
 }
@@ -197,7 +202,8 @@ vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* d
   } else {
     unsigned width = 0, height = 0;
     if (!settings.image_size.empty()) {
-      const auto size = ParsePair("image-size", settings.image_size, "WIDTHxHEIGHT, e.g. 640x480");
+      const auto size = ParsePair("image-size", settings.image_size, "WIDTHxHEIGHT, e.g. 640x480",
+                                  kMaxImageSide);
       width = static_cast<unsigned>(size.first);
       height = static_cast<unsigned>(size.second);
     }
@@ -275,7 +281,8 @@ int RunPoses(const Arguments& arguments) {
     if (settings.board.empty() || settings.square.empty()) {
       throw InputError("--target chessboard needs --board COLSxROWS and --square M");
     }
-    const auto board = ParsePair("board", settings.board, "COLSxROWS inner corners, e.g. 9x6");
+    const auto board = ParsePair("board", settings.board, "COLSxROWS inner corners, e.g. 9x6",
+                                 kMaxBoardCorners);
     board_options.cols = board.first;
     board_options.rows = board.second;
     if (board_options.cols < 2 || board_options.rows < 2) {
@@ -284,6 +291,9 @@ int RunPoses(const Arguments& arguments) {
     }
     board_options.square_size_m = ParseNumber("square", settings.square);
     if (!(board_options.square_size_m > 0.0)) throw InputError("--square: must be > 0 metres");
+    if (!(board_options.square_size_m <= 1.0)) {
+      throw InputError("--square: " + settings.square + " metres is more than 1 (metres, not mm?)");
+    }
   }
   if (settings.camera_xml.empty() == settings.intrinsics.empty()) {
     throw InputError("give exactly one of --camera-xml FILE and --intrinsics PX,PY,U0,V0");

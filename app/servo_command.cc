@@ -12,6 +12,7 @@
 #include "calib/online_handeye.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
+#include "core/json_file.h"
 #include "core/units.h"
 #include "io/online_handeye_state.h"
 #include "servo/mission.h"
@@ -131,8 +132,8 @@ ServoCommandSettings MakeServoCommandSettings(const ServoCommandText& text) {
           ? servo::LoadMission(text.mission_path)
           : std::vector<servo::Goal>{
                 servo::ParseGoal("--goal", text.goal.empty() ? "0,0,0.5,0,1,0,0" : text.goal)};
-  settings.timeout_s = ParseNumber("timeout", text.timeout);
-  if (!(settings.timeout_s >= 0.0)) throw InputError("--timeout: must be >= 0");
+  // At most about 115 days: a larger number would overflow the clock's microseconds.
+  settings.timeout_s = ParseNumberInRange("timeout", text.timeout, 0.0, 1e7, "s");
   settings.lcm_url = text.lcm_url;
   settings.log_path = text.log_path;
   settings.report_path = text.report_path;
@@ -350,7 +351,7 @@ int RunServo(const Arguments& arguments) {
   if (!settings.report_path.empty()) {
     const ServoReport report =
         GatherReport(node, settings, result, progress.events(), initial_eMc, initial_motions);
-    eyeloop::WriteFileAtomically(settings.report_path, ServoReportToJson(report).dump(2) + "\n");
+    eyeloop::WriteFileAtomically(settings.report_path, JsonFileText(ServoReportToJson(report)));
   }
   return node.MissionComplete() ? kExitOk : kExitFailure;
 }

@@ -71,15 +71,25 @@ servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text) {
   if (!(limits[0] > 0.0) || !(limits[1] > 0.0)) {
     throw InputError("--max-velocity: both limits must be positive");
   }
+  if (!(limits[0] <= 10.0) || !(limits[1] <= 10.0)) {
+    throw InputError("--max-velocity: at most 10 m/s and 10 rad/s, got '" + text.max_velocity +
+                     "'");
+  }
   options.servo.law.max_linear_velocity_m_s = limits[0];
   options.servo.law.max_angular_velocity_rad_s = limits[1];
   options.servo.law.smooth_start_s = ParseNumber("smooth-start", text.smooth_start);
   if (!(options.servo.law.smooth_start_s >= 0.0)) {
     throw InputError("--smooth-start: must be >= 0");
   }
+  if (!(options.servo.law.smooth_start_s <= 60.0)) {
+    throw InputError("--smooth-start: at most 60 s, got '" + text.smooth_start + "'");
+  }
   const std::vector<double> tolerance = ParseNumberList("tolerance", text.tolerance, 2);
   if (!(tolerance[0] > 0.0) || !(tolerance[1] > 0.0)) {
     throw InputError("--tolerance: both must be positive");
+  }
+  if (!(tolerance[0] <= 1000.0) || !(tolerance[1] <= 180.0)) {
+    throw InputError("--tolerance: at most 1000 mm and 180 degrees, got '" + text.tolerance + "'");
   }
   options.servo.converged_translation_m = 1e-3 * tolerance[0];
   options.servo.converged_rotation_rad = tolerance[1] * kDegree;
@@ -96,6 +106,9 @@ servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text) {
   options.tag.tag_id = ParseTagId(text.tag_id);
   options.tag.quad_decimate = static_cast<float>(ParseNumber("quad-decimate", text.quad_decimate));
   if (!(options.tag.quad_decimate >= 1.0f)) throw InputError("--quad-decimate: must be >= 1");
+  if (!(options.tag.quad_decimate <= 16.0f)) {
+    throw InputError("--quad-decimate: at most 16 (the tag would not be found)");
+  }
   return options;
 }
 
@@ -117,9 +130,11 @@ std::string DegreesOnly(double rad) {
 // Two positive numbers "DEG,MM" of option `name`, as (rad, m).
 std::pair<double, double> ParseAngleLength(const std::string& name, const std::string& text) {
   const std::vector<double> values = ParseNumberList(name, text, 2);
-  if (!(values[0] > 0.0) || !(values[1] > 0.0) || !std::isfinite(values[0]) ||
-      !std::isfinite(values[1])) {
+  if (!(values[0] > 0.0) || !(values[1] > 0.0)) {
     throw InputError("--" + name + ": both must be positive (degrees, millimetres)");
+  }
+  if (!(values[0] <= 180.0) || !(values[1] <= 1000.0)) {
+    throw InputError("--" + name + ": at most 180 degrees and 1000 mm, got '" + text + "'");
   }
   return {values[0] * kDegree, 1e-3 * values[1]};
 }

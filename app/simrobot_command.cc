@@ -9,8 +9,10 @@
 #include "app/stop_signal.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
+#include "core/json_file.h"
 #include "core/pose.h"
 #include "core/pose_json.h"
+#include "core/text.h"
 #include "sim/sim_robot_node.h"
 #include "vision/camera_intrinsics.h"
 
@@ -19,7 +21,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -30,6 +31,10 @@
 namespace eyeloop::app {
 namespace {
 
+// The longest --duration (and --occlude time), seconds: about 115 days, beyond any run; a
+// larger number would overflow the clock's microseconds.
+constexpr double kMaxDurationS = 1e7;
+
 struct ResumedScene {
   sim::Vector6d joints;
   Eigen::Isometry3d fMo;
@@ -37,14 +42,7 @@ struct ResumedScene {
 
 // The arm's joints and the tag's pose from a --report file of an earlier run.
 ResumedScene LoadResumedScene(const std::string& path) {
-  std::ifstream file(path);
-  if (!file) throw InputError(path + ": cannot read the report to resume from");
-  nlohmann::json report;
-  try {
-    file >> report;
-  } catch (const nlohmann::json::exception& error) {
-    throw InputError(path + ": not JSON: " + error.what());
-  }
+  const nlohmann::json report = ReadJsonFile(path);
   const auto numbers = [&](const nlohmann::json& value, size_t count, const std::string& what) {
     if (!value.is_array() || value.size() != count) {
       throw InputError(path + ": " + what + " must be " + std::to_string(count) + " numbers");
@@ -172,10 +170,13 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   settings.lockstep = text.mode == "lockstep";
   settings.report_path = text.report_path;
   sim::SimRobotOptions& options = settings.robot;
-  options.command_latency_s = ParseNumber("latency", text.latency);
-  options.encoder_noise_rad = ParseNumber("encoder-noise", text.encoder_noise);
-  options.camera.noise_grey_levels = ParseNumber("image-noise", text.image_noise);
-  options.camera.samples_per_pixel = static_cast<int>(ParseCount("samples", text.samples));
+  options.command_latency_s = ParseNumberInRange("latency", text.latency, 0.0, 1.0, "s");
+  options.encoder_noise_rad =
+      ParseNumberInRange("encoder-noise", text.encoder_noise, 0.0, 0.1, "rad");
+  options.camera.noise_grey_levels =
+      ParseNumberInRange("image-noise", text.image_noise, 0.0, 255.0, "grey levels");
+  options.camera.samples_per_pixel =
+      static_cast<int>(ParseInteger("samples", text.samples, 1, 256));
   options.seed = ParseSeed(text.seed);
   options.camera.seed = options.seed;
   if (!text.resume.empty()) {
@@ -185,6 +186,12 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   }
   if (!text.joints.empty()) {
     const std::vector<double> q = ParseNumberList("joints", text.joints, 6);
+    for (double angle : q) {
+      if (!(std::abs(angle) <= 2.0 * M_PI)) {
+        throw InputError("--joints: each joint position within [-2 pi, 2 pi] rad, got '" +
+                         text.joints + "'");
+      }
+    }
     for (int i = 0; i < 6; ++i) options.initial_joints(i) = q[static_cast<size_t>(i)];
   }
   if (!text.true_eMc.empty()) options.eMc = LoadHandEye(text.true_eMc);
@@ -219,6 +226,10 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
     if (!(window[0] >= 0.0) || !(window[1] >= 0.0)) {
       throw InputError("--occlude: START_S and DURATION_S must be >= 0");
     }
+    if (!(window[0] <= kMaxDurationS) || !(window[1] <= kMaxDurationS)) {
+      throw InputError("--occlude: START_S and DURATION_S must be at most " +
+                       ShortNumber(kMaxDurationS) + " s");
+    }
     options.occlusion_start_s = window[0];
     options.occlusion_duration_s = window[1];
   }
@@ -232,8 +243,7 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   }
   options.camera.tag_size_m = ParseTagSize(text.tag_size);
   options.camera.tag_id = ParseTagId(text.tag_id);
-  settings.duration_s = ParseNumber("duration", text.duration);
-  if (!(settings.duration_s >= 0.0)) throw InputError("--duration: must be >= 0");
+  settings.duration_s = ParseNumberInRange("duration", text.duration, 0.0, kMaxDurationS, "s");
   return settings;
 }
 
@@ -354,7 +364,7 @@ int RunSimRobot(const Arguments& arguments) {
   PrintCounters(std::cout, node);
   if (!settings.report_path.empty()) {
     eyeloop::WriteFileAtomically(settings.report_path,
-                                 SimRobotReport(node, text.mode, statistics).dump(2) + "\n");
+                                 JsonFileText(SimRobotReport(node, text.mode, statistics)));
   }
   return kExitOk;
 }

@@ -4,6 +4,7 @@
 add_library(eyeloop_core
   file_io.cc
   internal_error.cc
+  json_file.cc
   text.cc
   pose.cc
   pose_json.cc

@@ -7,7 +7,6 @@
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 #include <system_error>
 
 namespace eyeloop {
@@ -81,12 +80,22 @@ std::ifstream OpenForReading(const std::string& path) {
   return file;
 }
 
-std::string ReadFileText(const std::string& path) {
+std::string ReadFileText(const std::string& path, std::size_t max_bytes) {
   std::ifstream file = OpenForReading(path);
-  std::ostringstream text;
-  text << file.rdbuf();
-  if (file.bad()) throw InputError(path + ": cannot read: " + ErrnoText(errno));
-  return text.str();
+  std::string text;
+  char buffer[65536];
+  // Read in pieces rather than asking for the size: a pipe or a device has none.
+  while (file) {
+    file.read(buffer, sizeof buffer);
+    const std::size_t count = static_cast<std::size_t>(file.gcount());
+    if (count > max_bytes - text.size()) {
+      Fail(path + ": larger than " + std::to_string(max_bytes) +
+           " bytes, the most eyeloop reads from a text file");
+    }
+    text.append(buffer, count);
+  }
+  if (file.bad()) Fail(path + ": cannot read: " + ErrnoText(errno));
+  return text;
 }
 
 }  // namespace eyeloop

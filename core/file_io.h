@@ -3,6 +3,7 @@
 
 #include "core/input_error.h"
 
+#include <cstddef>
 #include <fstream>
 #include <string>
 
@@ -13,9 +14,15 @@ namespace eyeloop {
 ///         "<path>: cannot open file: <reason>".
 std::ifstream OpenForReading(const std::string& path);
 
-/// The whole content of `path`.
-/// @throws InputError as OpenForReading, or "<path>: cannot read: <reason>".
-std::string ReadFileText(const std::string& path);
+/// The largest text file (CSV, YAML, JSON) a reader takes, bytes: 64 MiB, some hundred thousand
+/// stations, far beyond any calibration; a larger input (or an endless one such as /dev/zero)
+/// is refused before it fills the memory.
+inline constexpr std::size_t kMaxTextFileBytes = std::size_t{64} << 20;
+
+/// The whole content of `path`, at most `max_bytes` bytes.
+/// @throws InputError as OpenForReading, "<path>: cannot read: <reason>", or "<path>: larger
+///         than <max_bytes> bytes ...".
+std::string ReadFileText(const std::string& path, std::size_t max_bytes = kMaxTextFileBytes);
 
 /// Writes `content` to `path` atomically: a temporary file in the same folder, flushed to disk,
 /// then renamed over `path`, so readers see the old file or the new one, never a part.

@@ -6,11 +6,30 @@
 
 namespace eyeloop {
 
+void CheckTranslationBound(double value, const std::string& what) {
+  if (!(std::abs(value) <= kMaxTranslationM)) {
+    throw InputError(what + ": " + ShortNumber(value) + " m is beyond the bound |translation| <= " +
+                     ShortNumber(kMaxTranslationM) + " m");
+  }
+}
+
+namespace {
+
+void CheckTranslation(const Eigen::Vector3d& atb, const std::string& prefix) {
+  static const char* const kAxes[] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    CheckTranslationBound(atb[i], prefix + "translation " + kAxes[i]);
+  }
+}
+
+}  // namespace
+
 void ValidatePose(const Eigen::Isometry3d& pose, const std::string& where) {
   const std::string prefix = where.empty() ? std::string() : where + ": ";
   const auto fail = [&](const std::string& problem) { throw InputError(prefix + problem); };
   const Eigen::Matrix4d& matrix = pose.matrix();
   if (!matrix.allFinite()) fail("pose has a non-finite element (NaN or Inf)");
+  CheckTranslation(pose.translation(), prefix);
   if (matrix.row(3) != Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)) {
     fail("bottom row of the 4x4 matrix is [" + ShortNumber(matrix(3, 0)) + ", " +
          ShortNumber(matrix(3, 1)) + ", " + ShortNumber(matrix(3, 2)) + ", " +
@@ -35,6 +54,7 @@ Eigen::Isometry3d PoseFromTranslationQuaternion(const Eigen::Vector3d& atb,
   if (!atb.allFinite() || !wxyz.allFinite()) {
     throw InputError("translation or quaternion has a non-finite element (NaN or Inf)");
   }
+  CheckTranslation(atb, "");
   const double norm = wxyz.norm();
   if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance)) {
     throw InputError("quaternion (w, x, y, z) has norm " + ShortNumber(norm) +

@@ -20,7 +20,18 @@ inline constexpr double kQuaternionNormTolerance = 1e-3;
 /// A rotation matrix is accepted when every element of |R^T R - I| is <= this and det R > 0.
 inline constexpr double kRotationTolerance = 1e-6;
 
-/// Checks that `pose` is a rigid transform: every element finite, the bottom row of its 4x4
+/// The largest translation element a pose may have, metres: 1000 km. No robot, camera or target
+/// of a hand-eye calibration is that far from another; a larger number is a wrong column or a
+/// wrong unit, and squaring it in a solver would overflow a double.
+inline constexpr double kMaxTranslationM = 1e6;
+
+/// "<what>: <value> m is beyond the bound |translation| <= 1e+06 m" unless |value| <=
+/// kMaxTranslationM (NaN fails too). For readers that name the column or element themselves.
+/// @throws InputError as above.
+void CheckTranslationBound(double value, const std::string& what);
+
+/// Checks that `pose` is a rigid transform: every element finite, every translation element
+/// within kMaxTranslationM, the bottom row of its 4x4
 /// matrix exactly [0 0 0 1], and its rotation R orthonormal (every element of |R^T R - I| <=
 /// kRotationTolerance) with det R > 0 (a rotation, not a reflection).
 /// @param pose   the pose to check, any frames aMb.
@@ -32,7 +43,8 @@ void ValidatePose(const Eigen::Isometry3d& pose, const std::string& where);
 
 /// The pose aMb with translation `atb` (metres) and rotation aRb given by the quaternion `wxyz`
 /// = (w, x, y, z), which is normalised first.
-/// @throws InputError if an element is not finite or |norm(wxyz) - 1| > kQuaternionNormTolerance
+/// @throws InputError if an element is not finite, a translation element is beyond
+///         kMaxTranslationM, or |norm(wxyz) - 1| > kQuaternionNormTolerance
 ///         (message e.g. "quaternion (w, x, y, z) has norm 0 (expected 1 within 0.001)").
 Eigen::Isometry3d PoseFromTranslationQuaternion(const Eigen::Vector3d& atb,
                                                 const Eigen::Vector4d& wxyz);

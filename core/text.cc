@@ -45,10 +45,107 @@ NumberStatus ParseDouble(std::string_view text, double* value) {
   return NumberStatus::kOk;
 }
 
+NumberStatus ParseInteger(std::string_view text, long long* value) {
+  const bool plus = !text.empty() && text.front() == '+';
+  if (plus) text.remove_prefix(1);
+  const size_t digits_from = !plus && !text.empty() && text.front() == '-' ? 1 : 0;
+  if (text.size() == digits_from) return NumberStatus::kNotANumber;
+  for (size_t k = digits_from; k < text.size(); ++k) {
+    if (text[k] < '0' || text[k] > '9') return NumberStatus::kNotANumber;
+  }
+  const std::from_chars_result result =
+      std::from_chars(text.data(), text.data() + text.size(), *value);
+  if (result.ec == std::errc::result_out_of_range) return NumberStatus::kOutOfRange;
+  if (result.ec != std::errc() || result.ptr != text.data() + text.size()) {
+    return NumberStatus::kNotANumber;
+  }
+  return NumberStatus::kOk;
+}
+
 std::string Quote(std::string_view text) {
   constexpr size_t kMaxLength = 120;
-  if (text.size() <= kMaxLength) return "'" + std::string(text) + "'";
-  return "'" + std::string(text.substr(0, kMaxLength)) + "...'";
+  if (text.size() <= kMaxLength) return "'" + Printable(text) + "'";
+  return "'" + Printable(text.substr(0, kMaxLength)) + "...'";
+}
+
+namespace {
+
+// The length of the well-formed UTF-8 sequence of 2 to 4 bytes at the start of `text`, or 0.
+size_t Utf8SequenceLength(std::string_view text) {
+  const auto byte = [&](size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char lead = byte(0);
+  size_t length = 0;
+  unsigned char second_min = 0x80, second_max = 0xBF;
+  if (lead >= 0xC2 && lead <= 0xDF) {
+    length = 2;
+  } else if (lead >= 0xE0 && lead <= 0xEF) {
+    length = 3;
+    if (lead == 0xE0) second_min = 0xA0;  // no overlong form
+    if (lead == 0xED) second_max = 0x9F;  // no UTF-16 surrogate
+  } else if (lead >= 0xF0 && lead <= 0xF4) {
+    length = 4;
+    if (lead == 0xF0) second_min = 0x90;
+    if (lead == 0xF4) second_max = 0x8F;  // at most U+10FFFF
+  } else {
+    return 0;
+  }
+  if (text.size() < length || byte(1) < second_min || byte(1) > second_max) return 0;
+  for (size_t k = 2; k < length; ++k) {
+    if (byte(k) < 0x80 || byte(k) > 0xBF) return 0;
+  }
+  return length;
+}
+
+}  // namespace
+
+std::string Printable(std::string_view text) {
+  std::string printable;
+  printable.reserve(text.size());
+  for (size_t k = 0; k < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[k]);
+    if (c >= 0x20 && c < 0x7F) {
+      printable += static_cast<char>(c);
+      ++k;
+      continue;
+    }
+    // Well-formed UTF-8 is kept, but for the invisible byte-order mark U+FEFF and the C1
+    // control characters U+0080..U+009F.
+    const size_t length = c >= 0x80 ? Utf8SequenceLength(text.substr(k)) : 0;
+    const bool invisible = text.substr(k, length) == kUtf8ByteOrderMark ||
+                           (length == 2 && c == 0xC2 && static_cast<unsigned char>(text[k + 1]) < 0xA0);
+    if (length > 0 && !invisible) {
+      printable.append(text.substr(k, length));
+      k += length;
+      continue;
+    }
+    static const char kHex[] = "0123456789ABCDEF";
+    printable += "\\x";
+    printable += kHex[c >> 4];
+    printable += kHex[c & 0xF];
+    ++k;
+  }
+  return printable;
+}
+
+std::vector<std::string_view> Split(std::string_view text, char separator) {
+  std::vector<std::string_view> fields;
+  size_t start = 0;
+  while (true) {
+    const size_t at = text.find(separator, start);
+    if (at == std::string_view::npos) {
+      fields.push_back(text.substr(start));
+      return fields;
+    }
+    fields.push_back(text.substr(start, at - start));
+    start = at + 1;
+  }
+}
+
+std::string_view WithoutByteOrderMark(std::string_view text) {
+  if (text.substr(0, kUtf8ByteOrderMark.size()) == kUtf8ByteOrderMark) {
+    text.remove_prefix(kUtf8ByteOrderMark.size());
+  }
+  return text;
 }
 
 std::string_view Trim(std::string_view text) {

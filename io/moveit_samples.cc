@@ -1,6 +1,6 @@
 #include "io/moveit_samples.h"
 
-#include "core/file_io.h"
+#include "core/json_file.h"
 #include "core/pose.h"
 #include "core/text.h"
 #include "io/station_checks.h"
@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <fstream>
 
 namespace eyeloop::io {
 namespace {
@@ -29,7 +28,7 @@ Eigen::Isometry3d ReadJsonPose(const nlohmann::json& value, const std::string& w
       const nlohmann::json& element = row[static_cast<size_t>(c)];
       const std::string element_where =
           where + ": element (" + std::to_string(r) + ", " + std::to_string(c) + ")";
-      if (!element.is_number()) throw InputError(element_where + " is not a number: " + element.dump());
+      if (!element.is_number()) throw InputError(element_where + " is not a number: " + JsonExcerpt(element));
       matrix(r, c) = element.get<double>();
       if (!std::isfinite(matrix(r, c))) throw InputError(element_where + " is not finite");
     }
@@ -49,13 +48,7 @@ Eigen::Isometry3d ReadJsonPose(const nlohmann::json& value, const std::string& w
 }  // namespace
 
 std::vector<calib::Station> ReadMoveItSamples(const std::string& path) {
-  std::ifstream file = OpenForReading(path);
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(file);
-  } catch (const nlohmann::json::exception& error) {
-    throw InputError(path + ": not valid JSON: " + error.what());
-  }
+  const nlohmann::json root = ReadJsonFile(path);
   if (!root.is_array()) {
     throw InputError(path + ": expected a JSON list of [eef_wrt_world, obj_wrt_sensor] samples, found " +
          std::string(root.type_name()));

@@ -30,7 +30,8 @@ namespace eyeloop::io {
 /// eye-to-hand; this reads them as they are (see ToEyeInHandForm to solve them).
 /// @return the stations in file order.
 /// @throws InputError "<path>: <problem>" when the file cannot be opened, is not valid JSON
-///   (with nlohmann's line and column) or is not a list; "<path>: item [k]: ..." or
+///   or has anything after the document ("not valid JSON at line L, column C: ..."), nests
+///   deeper than kMaxJsonDepth (ReadJsonFile, core/json_file.h), or is not a list; "<path>: item [k]: ..." or
 ///   "<path>: item [k][m] (eef_wrt_world|obj_wrt_sensor): ..." (k, m 0-based) for an item that is
 ///   not a pair, a matrix that is not 4x4, an element that is not a finite number, a bottom row
 ///   other than [0 0 0 1] (within 1e-9), a rotation failing ValidatePose; "<path>: item [k] is

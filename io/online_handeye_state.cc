@@ -1,6 +1,7 @@
 #include "io/online_handeye_state.h"
 
 #include "core/file_io.h"
+#include "core/json_file.h"
 #include "core/pose.h"
 #include "core/text.h"
 
@@ -477,7 +478,7 @@ std::string OnlineHandEyeToJson(const calib::OnlineHandEyeState& state) {
                   {"invariant_residuals", state.invariant_residuals},
                   {"keyframes", KeyframeStateJson(state.keyframes)},
                   {"window", WindowStateJson(state.window)}};
-  return root.dump(1) + "\n";
+  return JsonFileText(root, 1);
 }
 
 void SaveOnlineHandEye(const std::string& path, const calib::OnlineHandEye& updater) {
@@ -487,12 +488,7 @@ void SaveOnlineHandEye(const std::string& path, const calib::OnlineHandEye& upda
 calib::OnlineHandEyeState OnlineHandEyeStateFromJson(const std::string& text,
                                                      const std::string& name) {
   const Reader reader(name);
-  Json root;
-  try {
-    root = Json::parse(text);
-  } catch (const Json::exception& error) {
-    reader.Fail("", std::string("not valid JSON: ") + error.what());
-  }
+  const Json root = ParseJsonText(text, name);
   if (!root.is_object()) reader.Fail("", "expected a JSON object");
   if (reader.Text(root, "format", "") != kFormat) {
     reader.Fail("format",

@@ -8,7 +8,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <string_view>
 
 namespace eyeloop::io {
@@ -31,22 +31,8 @@ std::string JoinCommas(const std::vector<std::string>& columns) {
   return line;
 }
 
-std::vector<std::string_view> SplitCommas(std::string_view text) {
-  std::vector<std::string_view> fields;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = text.find(',', start);
-    if (comma == std::string_view::npos) {
-      fields.push_back(text.substr(start));
-      return fields;
-    }
-    fields.push_back(text.substr(start, comma - start));
-    start = comma + 1;
-  }
-}
-
 bool LooksLikeDataLine(std::string_view content, size_t column_count) {
-  const std::vector<std::string_view> fields = SplitCommas(content);
+  const std::vector<std::string_view> fields = Split(content, ',');
   if (fields.size() != column_count) return false;
   double value = 0.0;
   for (std::string_view field : fields) {
@@ -57,7 +43,7 @@ bool LooksLikeDataLine(std::string_view content, size_t column_count) {
 
 // " (column 11 is 'cMo_qW', expected 'cMo_qw')": where a wrong header first departs from ours.
 std::string HeaderDifference(std::string_view found, const std::vector<std::string>& columns) {
-  const std::vector<std::string_view> fields = SplitCommas(found);
+  const std::vector<std::string_view> fields = Split(found, ',');
   for (size_t k = 0; k < fields.size() && k < columns.size(); ++k) {
     if (Trim(fields[k]) != columns[k]) {
       return " (column " + std::to_string(k + 1) + " is " + Quote(Trim(fields[k])) +
@@ -101,7 +87,10 @@ struct PoseCsv {
 // `what` names the rows in messages ("stations", "robot poses").
 PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pose_names,
                     const std::string& what) {
-  std::ifstream file = OpenForReading(path);
+  // Read whole (ReadFileText bounds the size), so that no line of an endless input can grow
+  // without bound; a byte-order mark at the start is skipped.
+  const std::string text = ReadFileText(path);
+  std::istringstream file{std::string(WithoutByteOrderMark(text))};
   const std::vector<std::string> columns = PoseColumnNames(pose_names);
   const std::string header = JoinCommas(columns);
   PoseCsv csv;
@@ -125,7 +114,7 @@ PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pos
       have_header = true;
       continue;
     }
-    const std::vector<std::string_view> fields = SplitCommas(content);
+    const std::vector<std::string_view> fields = Split(content, ',');
     if (fields.size() != columns.size()) {
       throw InputError(where + ": " + std::to_string(fields.size()) + " columns, expected " +
            std::to_string(columns.size()) + " (" + header + ")");
@@ -133,6 +122,7 @@ PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pos
     std::vector<double> values(columns.size());
     for (size_t k = 0; k < columns.size(); ++k) {
       values[k] = ParseFiniteNumber(Trim(fields[k]), where, "column " + columns[k]);
+      if (k % 7 < 3) CheckTranslationBound(values[k], where + ": column " + columns[k]);
     }
     std::vector<Eigen::Isometry3d> poses;
     for (size_t p = 0; p < pose_names.size(); ++p) {
@@ -141,7 +131,6 @@ PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pos
     csv.rows.push_back(poses);
     csv.lines.push_back(line_number);
   }
-  if (file.bad()) throw InputError(path + ": read error");
   if (!have_header) {
     throw InputError(FileAndLine(path, std::max(line_number, 1)) + ": no header line (the file is empty or all " +
          "comments); expected '" + header + "'");

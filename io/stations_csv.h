@@ -34,16 +34,19 @@ inline constexpr const char* kStationsCsvHeader =
 /// 14 comma-separated numbers in the header's order (metres; unit quaternions w, x, y, z; spaces
 /// around a number are allowed). Blank lines and lines whose first non-blank character is '#'
 /// are ignored anywhere, also before the header. Quaternions within kQuaternionNormTolerance of
-/// unit norm are normalised. Windows line ends (CR LF) are accepted.
+/// unit norm are normalised. Windows line ends (CR LF) and a UTF-8 byte-order mark at the start
+/// are accepted. The file is read whole, at most kMaxTextFileBytes (core/file_io.h).
 /// @param path  the file; messages name it as given.
 /// @return the stations in file order (at least kMinimumStations).
 /// @throws InputError "<path>:<line>: <problem>" (1-based line) for: a missing or wrong header
 ///   (the message quotes the expected one); a wrong column count (says how many); a field that
-///   is not a number (quoted, with its column's name); NaN or Inf; a quaternion norm off by
+///   is not a number (quoted, made printable, with its column's name); NaN or Inf; a
+///   translation beyond kMaxTranslationM ("column cMo_ty: 1e+155 m is beyond the bound
+///   |translation| <= 1e+06 m"); a quaternion norm off by
 ///   more than kQuaternionNormTolerance ("cMo quaternion has norm 0 ..."); a station equal to
 ///   an earlier one within kDuplicateTolerance (names both lines); fewer than kMinimumStations
 ///   stations (names the count, at the last line). "<path>: cannot open file ..." when it cannot
-///   be read.
+///   be read or is a folder, "<path>: larger than ..." beyond the size bound.
 std::vector<calib::Station> ReadStationsCsv(const std::string& path);
 
 /// The header of a robot-pose CSV (target-free autocalibration: the camera poses come from the

@@ -12,7 +12,6 @@
 #include <charconv>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <string_view>
@@ -49,7 +48,15 @@ struct PoseFileValue {
 // Checks that `path` is laid out exactly as vpPoseVector::saveYAML writes it, which is what
 // vpPoseVector::loadYAML reads correctly, and returns its 6 values with their lines.
 std::vector<PoseFileValue> CheckPoseFileLayout(const std::string& path) {
-  std::ifstream file = OpenForReading(path);
+  // Read whole (ReadFileText bounds the size), so that no line of an endless input can grow
+  // without bound.
+  const std::string text = ReadFileText(path);
+  if (text.compare(0, kUtf8ByteOrderMark.size(), kUtf8ByteOrderMark) == 0) {
+    throw InputError(FileAndLine(path, 1) +
+                     ": the file starts with a UTF-8 byte-order mark, which ViSP's "
+                     "vpPoseVector::loadYAML cannot read; save it without one");
+  }
+  std::istringstream file(text);
   int rows = -1, cols = -1, rows_line = 0;
   bool in_data = false;
   size_t bracket_column = std::string::npos;
@@ -116,9 +123,12 @@ std::vector<PoseFileValue> CheckPoseFileLayout(const std::string& path) {
     value.line = line_number;
     value.text = std::string(inside);
     value.value = ParseFiniteNumber(inside, where, "value");
+    static const char* const kTranslationNames[] = {"tx", "ty", "tz"};
+    if (values.size() < 3) {
+      CheckTranslationBound(value.value, where + ": value " + kTranslationNames[values.size()]);
+    }
     values.push_back(value);
   }
-  if (file.bad()) throw InputError(path + ": read error");
   if (!in_data) {
     throw InputError(FileAndLine(path, std::max(line_number, 1)) +
          ": end of file without a 'data:' line; not a vpPoseVector YAML file");

@@ -44,7 +44,9 @@ namespace eyeloop::io {
 /// @return the pose aMb the file stores (fMe for pose_fPe_*.yaml, cMo for pose_cPo_*.yaml).
 /// @throws InputError "<path>:<line>: <problem>" when the file cannot be opened, is not laid out
 ///   as above (rows/cols other than 6/1, a missing "data:", other than 6 data lines, a value
-///   that is not a number, indentation that loadYAML would misread), or holds NaN or Inf.
+///   that is not a number, indentation that loadYAML would misread, a UTF-8 byte-order mark,
+///   which loadYAML cannot read), holds NaN or Inf, or a translation beyond kMaxTranslationM;
+///   "<path>: cannot open file: it is a folder" or "<path>: larger than ..." (ReadFileText).
 Eigen::Isometry3d ReadVispPose(const std::string& path);
 
 /// Reads a folder of ViSP hand-eye tutorial files: robot poses pose_fPe_<i>.yaml (or

@@ -1,13 +1,15 @@
 #include "servo/mission.h"
 
 #include "core/input_error.h"
+#include "core/json_file.h"
 #include "core/pose.h"
 #include "core/pose_json.h"
+#include "core/text.h"
 
 #include <nlohmann/json.hpp>
 
-#include <fstream>
-#include <sstream>
+#include <cmath>
+#include <string_view>
 
 namespace eyeloop::servo {
 namespace {
@@ -26,14 +28,7 @@ Goal CheckedGoal(const std::string& name, const Eigen::Isometry3d& cdMo, const s
 }  // namespace
 
 std::vector<Goal> LoadMission(const std::string& path) {
-  std::ifstream file(path);
-  if (!file) throw InputError(path + ": cannot read the mission file");
-  nlohmann::json document;
-  try {
-    file >> document;
-  } catch (const nlohmann::json::exception& error) {
-    throw InputError(path + ": not JSON: " + error.what());
-  }
+  const nlohmann::json document = ReadJsonFile(path);
   if (!document.is_object() || !document.contains("goals") || !document["goals"].is_array() ||
       document["goals"].empty()) {
     throw InputError(path + ": expected {\"goals\": [...]} with at least one goal");
@@ -57,16 +52,12 @@ std::vector<Goal> LoadMission(const std::string& path) {
 
 Goal ParseGoal(const std::string& name, const std::string& text) {
   std::vector<double> values;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
-    try {
-      size_t used = 0;
-      values.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw InputError(name + ": '" + item + "' is not a number");
+  for (const std::string_view item : Split(text, ',')) {
+    double value = 0.0;
+    if (ParseDouble(item, &value) != NumberStatus::kOk || !std::isfinite(value)) {
+      throw InputError(name + ": " + Quote(item) + " is not a number");
     }
+    values.push_back(value);
   }
   if (values.size() != 7) {
     throw InputError(name + ": expected tx,ty,tz,qw,qx,qy,qz (7 numbers), got " +

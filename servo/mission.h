@@ -24,8 +24,8 @@ struct Goal {
 ///
 /// Quaternions are (w, x, y, z) of unit norm (within 1e-3); a goal without a name is named
 /// "goal <k>" (from 1). (0, 1, 0, 0) is the camera facing the tag upright (cRo = diag(1,-1,-1)).
-/// @throws InputError "<path>: goal <k>: <problem>" when the file cannot be read, is not such
-///         JSON, has no goal, or a goal's pose is missing, not finite, has a zero quaternion, or
+/// @throws InputError "<path>: goal <k>: <problem>" when the file cannot be read (ReadJsonFile:
+///         a folder, trailing text, too deep a nesting), is not such JSON, has no goal, or a goal's pose is missing, not finite, has a zero quaternion, or
 ///         puts the tag behind the camera (translation z <= 0).
 std::vector<Goal> LoadMission(const std::string& path);
 

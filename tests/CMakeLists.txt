@@ -45,6 +45,8 @@ set_tests_properties(ReadmeLayoutMatchesTheLinkLines PROPERTIES LABELS unit TIME
 eyeloop_add_test(core/pose_test LIBRARIES eyeloop::core)
 eyeloop_add_test(core/stdout_capture_test LIBRARIES eyeloop::core)
 eyeloop_add_test(core/text_test LIBRARIES eyeloop::core)
+eyeloop_add_test(core/json_file_test LIBRARIES eyeloop::core)
+eyeloop_add_test(core/file_io_test LIBRARIES eyeloop::core)
 eyeloop_add_test(io/stations_csv_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(io/visp_pose_yaml_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(io/moveit_samples_test LIBRARIES eyeloop::io visp_core)
@@ -83,6 +85,9 @@ add_dependencies(app_demo_command_test eyeloop)
 eyeloop_add_test(app/calibrate_time_offset_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/mission_demo_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/servo_report_test LIBRARIES eyeloop::app)
+eyeloop_add_test(app/option_parser_test LIBRARIES eyeloop::app)
+eyeloop_add_test(app/option_groups_test LIBRARIES eyeloop::app)
+eyeloop_add_test(app/handeye_file_test LIBRARIES eyeloop::app)
 
 # LCM message types.
 eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)

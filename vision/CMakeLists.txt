@@ -3,6 +3,7 @@
 add_library(eyeloop_vision
   apriltag_estimator.cc
   camera_intrinsics.cc
+  camera_xml_scan.cc
   chessboard_estimator.cc
   gray_image.cc
 )

@@ -1,7 +1,10 @@
 #include "vision/camera_intrinsics.h"
 
+#include "core/file_io.h"
 #include "core/input_error.h"
 #include "core/stdout_capture.h"
+#include "core/text.h"
+#include "vision/camera_xml_scan.h"
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpException.h>
@@ -9,9 +12,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <system_error>
+#include <utility>
 #include <vector>
 
 namespace eyeloop::vision {
@@ -58,6 +64,31 @@ ParseResult Parse(const std::string& path, const std::string& camera_name, unsig
   return result;
 }
 
+// "; camera 'Camera' has a model of type 'perspectiveProjWithDistorsion', expected
+// 'perspectiveProjWithoutDistortion'" when the camera named is in the file but none of its
+// models has a type asked for; empty otherwise.
+std::string ModelTypeHint(const std::vector<CameraXmlEntry>& cameras, const std::string& name,
+                          ProjectionModel model) {
+  std::vector<std::string> wanted;
+  if (model != ProjectionModel::kWithoutDistortion) wanted.push_back("perspectiveProjWithDistortion");
+  if (model != ProjectionModel::kWithDistortion) wanted.push_back("perspectiveProjWithoutDistortion");
+  std::vector<std::string> found;
+  for (const CameraXmlEntry& camera : cameras) {
+    if (camera.name != name) continue;
+    for (const std::string& type : camera.model_types) {
+      if (std::find(wanted.begin(), wanted.end(), type) != wanted.end()) return "";
+      found.push_back(Quote(type));
+    }
+  }
+  if (found.empty()) return "";
+  std::string hint = "; camera '" + name + "' has " +
+                     (found.size() == 1 ? "a model of type " : "models of types ");
+  for (size_t k = 0; k < found.size(); ++k) hint += (k == 0 ? "" : ", ") + found[k];
+  hint += ", expected '" + wanted[0] + "'";
+  if (wanted.size() > 1) hint += " or '" + wanted[1] + "'";
+  return hint;
+}
+
 void RequireFinite(double value, const char* name, const std::string& where) {
   if (!std::isfinite(value)) {
     throw InputError(where + ": camera intrinsic " + name + " is not finite");
@@ -80,6 +111,22 @@ const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
             << ", py = " << intrinsics.py;
     throw InputError(message.str());
   }
+  for (const auto& [value, name] : {std::pair{intrinsics.px, "px"}, std::pair{intrinsics.py, "py"}}) {
+    if (!(value >= kMinFocalLengthPx && value <= kMaxFocalLengthPx)) {
+      std::ostringstream message;
+      message << where << ": camera intrinsic " << name << " = " << value
+              << " pixels is outside [" << kMinFocalLengthPx << ", " << kMaxFocalLengthPx << "]";
+      throw InputError(message.str());
+    }
+  }
+  for (const auto& [value, name] : {std::pair{intrinsics.u0, "u0"}, std::pair{intrinsics.v0, "v0"}}) {
+    if (!(std::abs(value) <= kMaxPrincipalPointPx)) {
+      std::ostringstream message;
+      message << where << ": camera intrinsic " << name << " = " << value
+              << " pixels is beyond +-" << kMaxPrincipalPointPx;
+      throw InputError(message.str());
+    }
+  }
   return intrinsics;
 }
 
@@ -89,6 +136,11 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
   if (!std::ifstream(path).good()) {
     throw InputError(path + ": cannot open the camera XML file");
   }
+  std::error_code ignored;
+  if (std::filesystem::is_directory(path, ignored)) {
+    throw InputError(path + ": cannot open the camera XML file: it is a folder");
+  }
+  const std::vector<CameraXmlEntry> cameras_in_file = ScanCameraXml(ReadFileText(path), path);
   if (camera_name.empty()) {
     throw InputError(path + ": no camera name given (ViSP's parser needs one)");
   }
@@ -127,6 +179,7 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
       for (const std::string& name : parsed.names_in_file) message << " '" << name << "'";
       message << ")";
     }
+    message << ModelTypeHint(cameras_in_file, camera_name, model);
     throw InputError(message.str());
   }
   CameraIntrinsics intrinsics;

@@ -58,10 +58,18 @@ CameraIntrinsics LoadCameraIntrinsicsXml(
     unsigned image_height = 0, ProjectionModel model = ProjectionModel::kPreferDistortion);
 
 /// Intrinsics without distortion, for any image size.
-/// @throws InputError unless px, py > 0 and all four values are finite.
+/// @throws InputError unless all four values are finite and within ValidateIntrinsics' ranges.
 CameraIntrinsics MakeIntrinsicsWithoutDistortion(double px, double py, double u0, double v0);
 
-/// Checks that the values are usable (px, py > 0, all finite) and returns `intrinsics`.
+/// The range of the focal lengths px, py, pixels: below one pixel or above a million (a 0.06
+/// degree field of view on a 1000-pixel image), a value is a wrong unit or a typing error.
+inline constexpr double kMinFocalLengthPx = 1.0;
+inline constexpr double kMaxFocalLengthPx = 1e6;
+/// The largest |u0|, |v0|, pixels.
+inline constexpr double kMaxPrincipalPointPx = 1e6;
+
+/// Checks that the values are usable (all finite, px and py in [kMinFocalLengthPx,
+/// kMaxFocalLengthPx], |u0| and |v0| at most kMaxPrincipalPointPx) and returns `intrinsics`.
 /// @throws InputError saying which value is wrong; `where` prefixes the message.
 const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
                                            const std::string& where);

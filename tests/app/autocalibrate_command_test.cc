@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -22,7 +23,9 @@ class AutocalibrateCommandTest : public test::CliFixture {
   std::vector<std::string> Images(int stations) const {
     std::vector<std::string> images;
     for (int i = 0; i < stations; ++i) {
-      images.push_back(Path("out/autocalibration/image-" + std::to_string(i) + ".png"));
+      char name[32];
+      std::snprintf(name, sizeof name, "image-%03d.png", i);
+      images.push_back(Path(std::string("out/autocalibration/") + name));
     }
     return images;
   }

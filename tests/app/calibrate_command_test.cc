@@ -254,6 +254,93 @@ TEST_F(CalibrateCommandTest, LcmLogUsageErrorsExit2WithTheReason) {
   }
 }
 
+// ---- Strict input (issue 13): every case exits 2 naming the option, file or line ----
+
+TEST_F(CalibrateCommandTest, AnOptionMissingItsValueDoesNotSwallowTheNextOne) {
+  const std::string csv = WriteStations(GeneralPoses(6), "s.csv");
+  const test::CommandResult swallowed = Run("calibrate", {csv, "--json", "--keep-outliers"});
+  EXPECT_EQ(swallowed.exit_code, 2) << swallowed.out << swallowed.err;
+  EXPECT_NE(swallowed.err.find("--json needs a value FILE, found the option '--keep-outliers'"),
+            std::string::npos)
+      << swallowed.err;
+  EXPECT_FALSE(std::filesystem::exists("--keep-outliers"));
+  // Control: with a value the same command runs.
+  EXPECT_EQ(Run("calibrate", {csv, "--json", Path("out.json"), "--keep-outliers"}).exit_code, 0);
+}
+
+TEST_F(CalibrateCommandTest, OutOfRangeCountsAreUsageErrors) {
+  const std::string csv = WriteStations(GeneralPoses(6), "s.csv");
+  const struct {
+    std::vector<std::string> arguments;
+    std::string message;
+  } cases[] = {
+      {{"--method", "subset-mean", "--subsets", "0"}, "--subsets: '0' is outside 2..100000"},
+      {{"--method", "subset-mean", "--subsets", "1"}, "--subsets: '1' is outside 2..100000"},
+      {{"--subsets", "4294967326"}, "--subsets: '4294967326' is outside"},
+      {{"--subset-size", "4294967299"}, "--subset-size: '4294967299' is outside 3..1000"},
+      {{"--seed", "4294967296"}, "--seed: '4294967296' is outside 0..4294967295"},
+      {{"--seed", "0x10"}, "--seed: '0x10' is not an integer"},
+      {{"--method", "foo"},
+       "--method: unknown method 'foo' (valid: eyeloop, linear, subset-mean, opencv-tsai"},
+  };
+  for (const auto& [options, message] : cases) {
+    std::vector<std::string> arguments = {csv};
+    arguments.insert(arguments.end(), options.begin(), options.end());
+    const test::CommandResult result = Run("calibrate", arguments);
+    EXPECT_EQ(result.exit_code, 2) << message << ": " << result.out << result.err;
+    EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
+  }
+  // Control: two subsets are enough to run.
+  EXPECT_EQ(Run("calibrate", {csv, "--method", "subset-mean", "--subsets", "2"}).exit_code, 0);
+}
+
+TEST_F(CalibrateCommandTest, AHugeCoordinateIsNamedWithFileLineAndColumn) {
+  const std::string csv = WriteStations(GeneralPoses(5), "s.csv");
+  std::string text = test::ReadTextFile(csv);
+  const size_t line_3 = text.find('\n', text.find('\n') + 1) + 1;
+  text.replace(line_3, text.find(',', line_3) - line_3, "1e155");
+  std::ofstream(Path("huge.csv")) << text;
+  const test::CommandResult result = Run("calibrate", {Path("huge.csv")});
+  EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
+  EXPECT_NE(result.err.find("huge.csv:3: column fMe_tx: 1e+155 m is beyond the bound"),
+            std::string::npos)
+      << result.err;
+}
+
+TEST_F(CalibrateCommandTest, AnImplausibleTimeOffsetRangeIsAUsageError) {
+  std::ofstream(Path("text.lcm")) << "not a log\n";
+  const test::CommandResult result =
+      Run("calibrate", {"--lcm-log", Path("text.lcm"), "--sim-camera", "--estimate-time-offset",
+                        "1e300"});
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_NE(result.err.find("--estimate-time-offset: the search range must be at most 1 s"),
+            std::string::npos)
+      << result.err;
+  const test::CommandResult offset = Run(
+      "calibrate", {"--lcm-log", Path("text.lcm"), "--sim-camera", "--time-offset", "1e300"});
+  EXPECT_EQ(offset.exit_code, 2);
+  EXPECT_NE(offset.err.find("--time-offset: '1e300' is outside [-1, 1] s"), std::string::npos)
+      << offset.err;
+  // Control: a plausible range passes the option checks and reaches the log.
+  EXPECT_NE(Run("calibrate", {"--lcm-log", Path("text.lcm"), "--sim-camera",
+                              "--estimate-time-offset", "0.1"})
+                .err.find("text.lcm: not an LCM log"),
+            std::string::npos);
+}
+
+TEST_F(CalibrateCommandTest, ANonUtf8FileNameStillGivesTheJsonReport) {
+  test::SimLogOptions sim_options;
+  sim_options.duration_s = 1.0;
+  sim_options.peak_angular_velocity.setZero();
+  const std::string log = Path("still\xE9.lcm");
+  test::WriteSimLog(log, sim_options);
+  const test::CommandResult result =
+      Run("calibrate", {"--lcm-log", log, "--sim-camera", "--json", Path("out.json")});
+  EXPECT_EQ(result.exit_code, 3) << result.out << result.err;  // a still robot: nothing determined
+  const nlohmann::json json = ReadJson("out.json");
+  EXPECT_EQ(json["log"]["file"], Path("still\xEF\xBF\xBD.lcm"));  // U+FFFD for the bad byte
+}
+
 TEST_F(CalibrateCommandTest, HelpExits0) {
   for (const std::string command : {"calibrate", "demo", "poses", "servo", "simrobot"}) {
     const test::CommandResult result = Run(command, {"--help"});

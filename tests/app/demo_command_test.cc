@@ -61,5 +61,44 @@ TEST_F(DemoCommandTest, BadOptionsExit2NamingTheOption) {
   EXPECT_NE(simrobot.err.find("--mode"), std::string::npos) << simrobot.err;
 }
 
+// Issue 13: values that used to wrap around, reach a library as an "internal error" or swallow
+// the next option are usage errors (exit 2) naming the option, before any work is done.
+TEST_F(DemoCommandTest, OutOfRangeValuesAndFoldersAreUsageErrors) {
+  std::filesystem::create_directories(Path("folder.json"));
+  std::ofstream(Path("eMc.json"))
+      << R"({"eMc": {"translation": [0, 0, 0.1], "quaternion_wxyz": [1, 0, 0, 0]}})";
+  const struct {
+    std::string command;
+    std::vector<std::string> arguments;
+    std::string message;
+  } cases[] = {
+      {"demo", {"--stations", "99999999999"}, "--stations: '99999999999' is outside 3..10000"},
+      {"demo", {"--autocalibrate", "--stations", "101"}, "--stations: '101' is outside 3..100"},
+      {"demo", {"--noise", "-1,1"}, "--noise: both sigmas in [0, 1000]"},
+      {"demo", {"--latency", "1e300"}, "--latency: '1e300' is outside [0, 1] s"},
+      {"servo", {"--eMc", Path("folder.json")}, "folder.json: cannot open file: it is a folder"},
+      {"servo", {"--eMc", Path("eMc.json"), "--mission", Path("folder.json")},
+       "folder.json: cannot open file: it is a folder"},
+      {"servo", {"--eMc", Path("eMc.json"), "--timeout", "1e300"}, "--timeout: '1e300' is outside"},
+      {"servo", {"--eMc", Path("eMc.json"), "--tag-id", "4294967296"},
+       "--tag-id: '4294967296' is outside 0..586"},
+      {"servo", {"--eMc", Path("eMc.json"), "--goal", "0,0,0.5,0,1,0,0,"}, "--goal"},
+      {"simrobot", {"--samples", "4294967297"}, "--samples: '4294967297' is outside 1..256"},
+      {"simrobot", {"--seed", "-1"}, "--seed: '-1' is outside 0..4294967295"},
+      {"simrobot", {"--report", "--duration"}, "--report needs a value FILE.json"},
+      {"poses", {"--target", "chessboard", "--board", "100000x100000", "--square", "0.02",
+                 "--intrinsics", "600,600,320,240", "--csv", Path("p.csv"), Path("i.png")},
+       "--board: '100000x100000': each at most 1000"},
+      {"poses", {"--target", "apriltag", "--tag-size", "0.08", "--intrinsics", "1e-10,1,1,1",
+                 "--csv", Path("p.csv"), Path("i.png")},
+       "camera intrinsic px = 1e-10 pixels is outside [1, 1e+06]"},
+  };
+  for (const auto& [command, arguments, message] : cases) {
+    const test::CommandResult result = Run(command, arguments);
+    EXPECT_EQ(result.exit_code, 2) << command << " " << message << ": " << result.err;
+    EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
+  }
+}
+
 }  // namespace
 }  // namespace eyeloop

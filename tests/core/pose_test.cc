@@ -101,5 +101,19 @@ TEST(PoseHelpersTest, ValidatePoseAcceptsRotationsAndNamesEachProblemAfterWhere)
               HasSubstr("bottom row"));
 }
 
+TEST(PoseHelpersTest, TranslationsBeyondTheBoundAreRefusedNamingTheAxis) {
+  const Eigen::Vector4d identity(1, 0, 0, 0);
+  EXPECT_NO_THROW(PoseFromTranslationQuaternion(Eigen::Vector3d(kMaxTranslationM, 0, 0), identity));
+  EXPECT_TRUE(test::ThrowsInputErrorMentioning(
+      [&] { PoseFromTranslationQuaternion(Eigen::Vector3d(0, 0, -1e155), identity); },
+      "translation z: -1e+155 m is beyond the bound |translation| <= 1e+06 m"));
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation().y() = 2e6;
+  EXPECT_TRUE(test::ThrowsInputErrorMentioning([&] { ValidatePose(pose, "f.csv:3: fMe"); },
+                                               "f.csv:3: fMe: translation y: 2e+06 m"));
+  pose.translation().y() = -1e6;
+  EXPECT_NO_THROW(ValidatePose(pose, "control"));
+}
+
 }  // namespace
 }  // namespace eyeloop

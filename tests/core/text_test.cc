@@ -65,5 +65,42 @@ TEST(TextTest, TrimQuoteAndLineEnds) {
   EXPECT_EQ(FileAndLine("poses.csv", 14), "poses.csv:14");
 }
 
+TEST(TextTest, ParseIntegerTakesDecimalDigitsOnlyAndNeverWraps) {
+  long long value = 0;
+  EXPECT_EQ(ParseInteger("4294967296", &value), NumberStatus::kOk);
+  EXPECT_EQ(value, 4294967296LL);
+  EXPECT_EQ(ParseInteger("-12", &value), NumberStatus::kOk);
+  EXPECT_EQ(value, -12);
+  EXPECT_EQ(ParseInteger("+7", &value), NumberStatus::kOk);
+  EXPECT_EQ(value, 7);
+  for (const char* bad : {"", "+", "-", "+-1", "0x10", "1e3", "1.0", " 1", "1 ", "5abc", "1,"}) {
+    EXPECT_EQ(ParseInteger(bad, &value), NumberStatus::kNotANumber) << "'" << bad << "'";
+  }
+  EXPECT_EQ(ParseInteger("99999999999999999999", &value), NumberStatus::kOutOfRange);
+  EXPECT_EQ(ParseInteger("-99999999999999999999", &value), NumberStatus::kOutOfRange);
+}
+
+TEST(TextTest, PrintableEscapesWhatATerminalWouldHideOrCut) {
+  EXPECT_EQ(Printable(std::string("a\0b", 3)), "a\\x00b");
+  EXPECT_EQ(Printable("tab\there\n"), "tab\\x09here\\x0A");
+  EXPECT_EQ(Printable("caf\xC3\xA9"), "caf\xC3\xA9");  // control: UTF-8 is kept
+  EXPECT_EQ(Printable("x\xFFy"), "x\\xFFy");          // a stray byte
+  EXPECT_EQ(Printable("\xC3"), "\\xC3");              // a cut sequence
+  EXPECT_EQ(Printable("\xEF\xBB\xBFid"), "\\xEF\\xBB\\xBFid");  // the invisible BOM
+  EXPECT_EQ(Quote(std::string("a\0b", 3)), "'a\\x00b'");
+}
+
+TEST(TextTest, SplitKeepsEmptyFields) {
+  EXPECT_EQ(Split("1,2,", ','), (std::vector<std::string_view>{"1", "2", ""}));
+  EXPECT_EQ(Split("", ','), (std::vector<std::string_view>{""}));
+  EXPECT_EQ(Split("a;b", ';'), (std::vector<std::string_view>{"a", "b"}));
+}
+
+TEST(TextTest, WithoutByteOrderMarkRemovesOneAtTheStart) {
+  EXPECT_EQ(WithoutByteOrderMark("\xEF\xBB\xBFx"), "x");
+  EXPECT_EQ(WithoutByteOrderMark("x\xEF\xBB\xBF"), "x\xEF\xBB\xBF");
+  EXPECT_EQ(WithoutByteOrderMark("\xEF\xBB"), "\xEF\xBB");
+}
+
 }  // namespace
 }  // namespace eyeloop

@@ -99,5 +99,23 @@ TEST_F(MoveItErrorTest, DuplicatesAndTooFewSamples) {
               HasSubstr("samples.json: 2 sample(s); at least 3"));
 }
 
+TEST_F(MoveItErrorTest, DeepElementTrailingGarbageAndAFolderAreRefusedByName) {
+  // A 100000-deep array as a matrix element: refused before anything recurses into it.
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  EXPECT_THAT(Error("[" + three_ + ",[" + Matrix(0.4) + ",[[1,0,0," + deep +
+                    "],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]]"),
+              HasSubstr("samples.json: line 1, column"));
+  // Control: a shallow array there is named as not a number, its text cut short.
+  std::string long_list = "[1";
+  for (int k = 0; k < 500; ++k) long_list += ",1";
+  const std::string message = Error("[" + three_ + ",[" + Matrix(0.4) + ",[[1,0,0," + long_list +
+                                    "]],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]]");
+  EXPECT_THAT(message, HasSubstr("element (0, 3) is not a number: [1,1,1"));
+  EXPECT_LT(message.size(), 300u);
+  EXPECT_THAT(Error("[" + three_ + "] []"), HasSubstr("samples.json: not valid JSON at line 1"));
+  EXPECT_THAT(InputErrorMessage([&] { ReadMoveItSamples(folder_.string()); }),
+              HasSubstr(": cannot open file: it is a folder"));
+}
+
 }  // namespace
 }  // namespace eyeloop::io

@@ -2,6 +2,7 @@
 // malformed file refused naming the file, the line and the problem.
 #include "io/stations_csv.h"
 
+#include "core/text.h"
 #include "test_utilities/station_files.h"
 
 #include <gmock/gmock.h>
@@ -236,6 +237,55 @@ TEST_F(StationIoTest, CsvWriteRejectsInvalidPosesAndLeavesTheOldFileAlone) {
                 WriteStationsCsv(Path("no_such_folder/poses.csv"), RandomStations(rng, 3));
               }),
               AllOf(HasSubstr("no_such_folder/poses.csv"), HasSubstr("cannot write")));
+}
+
+// ---- Strict reading (issue 13) ----
+
+TEST_F(StationIoTest, CsvRefusesAHugeTranslationNamingFileLineAndColumn) {
+  const std::string huge =
+      CsvLine(Eigen::Vector3d(1, 0, 0), Eigen::Vector4d(1, 0, 0, 0), Eigen::Vector3d(0, 1e155, 1),
+              Eigen::Vector4d(1, 0, 0, 0));
+  EXPECT_THAT(CsvError(Header() + GoodCsvLine(0) + huge + GoodCsvLine(2) + GoodCsvLine(3)),
+              HasSubstr("poses.csv:3: column cMo_ty: 1e+155 m is beyond the bound "
+                        "|translation| <= 1e+06 m"));
+  // Control: at the bound the station is read.
+  const std::string at_bound =
+      CsvLine(Eigen::Vector3d(1e6, 0, 0), Eigen::Vector4d(1, 0, 0, 0), Eigen::Vector3d(0, -1e6, 1),
+              Eigen::Vector4d(1, 0, 0, 0));
+  EXPECT_EQ(ReadStationsCsv(Csv(Header() + GoodCsvLine(0) + at_bound + GoodCsvLine(2))).size(), 3u);
+}
+
+TEST_F(StationIoTest, CsvAcceptsAByteOrderMarkAtTheStartOnly) {
+  const std::string stations = GoodCsvLine(0) + GoodCsvLine(1) + GoodCsvLine(2);
+  EXPECT_EQ(ReadStationsCsv(Csv(std::string(eyeloop::kUtf8ByteOrderMark) + Header() + stations)).size(), 3u);
+  // Control: elsewhere it is a wrong header, and the message shows it escaped.
+  EXPECT_THAT(CsvError("# comment\n" + std::string(eyeloop::kUtf8ByteOrderMark) + Header() + stations),
+              HasSubstr("column 1 is '\\xEF\\xBB\\xBFfMe_tx', expected 'fMe_tx'"));
+}
+
+TEST_F(StationIoTest, CsvMessagesShowNulAndControlBytesEscaped) {
+  const std::string message = CsvError(Header() + "1,2" + std::string(1, '\0') + "x,3\n");
+  EXPECT_THAT(message, HasSubstr("columns, expected 14"));
+  const std::string field_message =
+      CsvError(Header() + "1" + std::string(1, '\0') + "5,0.25,-0.5,1,0,0,0,0.1,0.2,1,1,0,0,0\n");
+  EXPECT_THAT(field_message, HasSubstr("column fMe_tx: '1\\x005' is not a number"));
+  EXPECT_EQ(field_message.find('\0'), std::string::npos);
+}
+
+TEST_F(StationIoTest, CsvRefusesHexadecimalAndLooseNumbers) {
+  for (const char* bad : {"0x10", "5abc", "1e", "--1", "inf"}) {
+    std::string line = GoodCsvLine(1);
+    line.replace(0, 1, bad);
+    EXPECT_THAT(CsvError(Header() + GoodCsvLine(0) + line + GoodCsvLine(2)),
+                HasSubstr("poses.csv:3: column fMe_tx")) << bad;
+  }
+}
+
+TEST_F(StationIoTest, CsvRefusesAFolderAndAnEndlessFileByName) {
+  EXPECT_THAT(InputErrorMessage([&] { ReadStationsCsv(folder_.string()); }),
+              HasSubstr(folder_.string() + ": cannot open file: it is a folder"));
+  EXPECT_THAT(InputErrorMessage([&] { ReadStationsCsv("/dev/zero"); }),
+              HasSubstr("/dev/zero: larger than"));
 }
 
 }  // namespace

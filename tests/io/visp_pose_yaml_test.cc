@@ -234,5 +234,24 @@ TEST_F(StationIoTest, WriteVispPoseRejectsInvalidPoseAndBadPath) {
               AllOf(HasSubstr("absent/p.yaml"), HasSubstr("cannot write")));
 }
 
+TEST_F(StationIoTest, VispPoseFileRefusesAByteOrderMarkAndHugeTranslationsByName) {
+  const std::string path = Path("pose_fPe_1.yaml");
+  const std::string body = "rows: 6\ncols: 1\ndata: \n  - [0.1]\n  - [1e155]\n  - [0.3]\n"
+                           "  - [0]\n  - [0]\n  - [0]\n";
+  WriteText(path, body);
+  EXPECT_THAT(InputErrorMessage([&] { ReadVispPose(path); }),
+              HasSubstr("pose_fPe_1.yaml:5: value ty: 1e+155 m is beyond the bound"));
+  WriteText(path, "\xEF\xBB\xBF" "rows: 6\ncols: 1\ndata: \n  - [0.1]\n  - [0.2]\n  - [0.3]\n"
+                  "  - [0]\n  - [0]\n  - [0]\n");
+  EXPECT_THAT(InputErrorMessage([&] { ReadVispPose(path); }),
+              HasSubstr("pose_fPe_1.yaml:1: the file starts with a UTF-8 byte-order mark"));
+  // Control: the same file without the mark is read.
+  WriteText(path, "rows: 6\ncols: 1\ndata: \n  - [0.1]\n  - [0.2]\n  - [0.3]\n"
+                  "  - [0]\n  - [0]\n  - [0]\n");
+  EXPECT_EQ(ReadVispPose(path).translation().y(), 0.2);
+  EXPECT_THAT(InputErrorMessage([&] { ReadVispPose(folder_.string()); }),
+              HasSubstr("cannot open file: it is a folder"));
+}
+
 }  // namespace
 }  // namespace eyeloop::io

@@ -48,7 +48,7 @@ TEST_F(MissionTest, ReadsGoalsInOrderWithTheirPoses) {
 }
 
 TEST_F(MissionTest, BadFilesAreRefusedNamingTheGoalAndTheProblem) {
-  EXPECT_NE(ErrorOf("not json").find("not JSON"), std::string::npos);
+  EXPECT_NE(ErrorOf("not json").find("not valid JSON at line 1, column 1"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"goals": []})").find("at least one goal"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"goals": [{"name": "a"}]})").find("goal 1"), std::string::npos);
   const std::string bad_quaternion = ErrorOf(
@@ -74,6 +74,31 @@ TEST(ParseGoalTest, ReadsSevenNumbersAndRefusesOthers) {
   EXPECT_THROW(ParseGoal("--goal", "0,0,0.5,0,1,0"), InputError);
   EXPECT_THROW(ParseGoal("--goal", "0,0,0.5,0,1,0,x"), InputError);
   EXPECT_THROW(ParseGoal("--goal", "0,0,0,0,1,0,0"), InputError);
+}
+
+TEST_F(MissionTest, TrailingGarbageFoldersAndLooseGoalNumbersAreRefused) {
+  const std::string good =
+      R"({"goals": [{"cdMo": {"translation": [0, 0, 0.5], "quaternion_wxyz": [0, 1, 0, 0]}}]})";
+  EXPECT_EQ(LoadMission(Write(good)).size(), 1u);  // control
+  EXPECT_NE(ErrorOf(good + "\n{}").find("mission_test.json: not valid JSON at line 2, column 1"),
+            std::string::npos)
+      << ErrorOf(good + "\n{}");
+  EXPECT_NE(ErrorOf(R"({"goals": [{"cdMo": {"translation": [0, 0, 1e155],
+                        "quaternion_wxyz": [0, 1, 0, 0]}}]})")
+                .find("goal 1: cdMo: translation z: 1e+155 m is beyond the bound"),
+            std::string::npos);
+  try {
+    LoadMission(::testing::TempDir());
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("cannot open file: it is a folder"),
+              std::string::npos)
+        << error.what();
+  }
+  EXPECT_EQ(ParseGoal("--goal", "0,0,0.5,0,1,0,0").cdMo.translation().z(), 0.5);  // control
+  for (const char* bad : {"0x0,0,0.5,0,1,0,0", "0,0,0.5,0,1,0,0,", " 0,0,0.5,0,1,0,0"}) {
+    EXPECT_THROW(ParseGoal("--goal", bad), InputError) << bad;
+  }
 }
 
 }  // namespace

@@ -277,5 +277,67 @@ TEST(CameraIntrinsicsTest, CheckImageSizeNamesTheImage) {
   }
 }
 
+TEST_F(CameraXmlTest, ANumberWithTrailingTextIsRefusedNamingTheLine) {
+  std::string xml = kCameraXml;
+  xml.replace(xml.find("<px>600.5</px>"), 14, "<px>5abc</px>");
+  std::ofstream(path_) << xml;
+  try {
+    LoadCameraIntrinsicsXml(path_, "Camera");
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_EQ(std::string(error.what()), path_ + ":9: <px>: '5abc' is not a number");
+  }
+  xml.replace(xml.find("<px>5abc</px>"), 13, "<px>\n  600.5 </px>");
+  std::ofstream(path_) << xml;
+  EXPECT_EQ(LoadCameraIntrinsicsXml(path_, "Camera", 640, 480, ProjectionModel::kWithoutDistortion)
+                .px,
+            600.5);  // control: white space around the number is fine
+}
+
+TEST_F(CameraXmlTest, AWrongModelTypeIsNamedWithTheOneExpected) {
+  std::ofstream(path_) << R"(<?xml version="1.0"?>
+<root>
+  <camera>
+    <name>Camera</name>
+    <model>
+      <type>perspectiveProjWithDistorsion</type>
+      <px>600</px> <py>600</py> <u0>320</u0> <v0>240</v0> <kud>0</kud> <kdu>0</kdu>
+    </model>
+  </camera>
+</root>
+)";
+  try {
+    LoadCameraIntrinsicsXml(path_, "Camera");
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what())
+                  .find("camera 'Camera' has a model of type 'perspectiveProjWithDistorsion', "
+                        "expected 'perspectiveProjWithDistortion' or "
+                        "'perspectiveProjWithoutDistortion'"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
+TEST_F(CameraXmlTest, AFolderAndImplausibleFocalLengthsAreNamed) {
+  try {
+    LoadCameraIntrinsicsXml(directory_.string(), "Camera");
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("it is a folder"), std::string::npos) << error.what();
+  }
+  std::string xml = kCameraXml;
+  xml.replace(xml.find("<px>610</px>"), 12, "<px>1e-10</px>");
+  std::ofstream(path_) << xml;
+  try {
+    LoadCameraIntrinsicsXml(path_, "Camera", 640, 480);
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("camera intrinsic px = 1e-10 pixels is outside"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
 }  // namespace
 }  // namespace eyeloop::vision
