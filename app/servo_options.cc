@@ -67,6 +67,15 @@ servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text) {
     throw InputError(std::string(text.adaptive_gain.empty() ? "--gain: " : "--adaptive-gain: ") +
                      error.what());
   }
+  // A gain beyond 100/s would halve the error in 7 ms, faster than any camera's frame rate:
+  // a typing error, not a setting.
+  constexpr double kMaxGainPerS = 100.0;
+  if (!(gain.lambda <= kMaxGainPerS) ||
+      (gain.adaptive && !(gain.lambda_zero <= kMaxGainPerS && gain.slope_at_zero <= 1e6))) {
+    throw InputError(std::string(text.adaptive_gain.empty() ? "--gain" : "--adaptive-gain") +
+                     ": lambda at most " + std::to_string(static_cast<int>(kMaxGainPerS)) +
+                     " 1/s (and the slope at most 1e6)");
+  }
   const std::vector<double> limits = ParseNumberList("max-velocity", text.max_velocity, 2);
   if (!(limits[0] > 0.0) || !(limits[1] > 0.0)) {
     throw InputError("--max-velocity: both limits must be positive");

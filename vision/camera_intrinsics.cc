@@ -152,9 +152,14 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
     attempts.push_back(vpCameraParameters::perspectiveProjWithoutDistortion);
   }
   ParseResult parsed;
-  for (const auto attempt : attempts) {
-    parsed = Parse(path, camera_name, image_width, image_height, attempt);
-    if (parsed.ok) break;
+  try {
+    for (const auto attempt : attempts) {
+      parsed = Parse(path, camera_name, image_width, image_height, attempt);
+      if (parsed.ok) break;
+    }
+  } catch (const InputError& error) {
+    // ViSP's parser may throw on a type it does not know: say which type the file has.
+    throw InputError(error.what() + ModelTypeHint(cameras_in_file, camera_name, model));
   }
   if (!parsed.ok) {
     std::ostringstream message;
