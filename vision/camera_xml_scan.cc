@@ -2,6 +2,7 @@
 
 #include "core/input_error.h"
 #include "core/text.h"
+#include "vision/camera_intrinsics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -73,6 +74,12 @@ std::vector<CameraXmlEntry> ScanCameraXml(const std::string& text, const std::st
       double value = 0.0;
       if (ParseDouble(content, &value) != NumberStatus::kOk || !std::isfinite(value)) {
         throw InputError(where() + " is not a number");
+      }
+      // ViSP's parser throws "Camera parameter px = 0" on a tiny focal length: say the range.
+      if ((name == "px" || name == "py") &&
+          !(value >= kMinFocalLengthPx && value <= kMaxFocalLengthPx)) {
+        throw InputError(where() + " is outside [" + ShortNumber(kMinFocalLengthPx) + ", " +
+                         ShortNumber(kMaxFocalLengthPx) + "] pixels");
       }
     } else if (IsOneOf(name, kSizeElements, std::size(kSizeElements))) {
       long long value = 0;

@@ -18,7 +18,7 @@ struct CameraXmlEntry {
 /// The cameras of the camera XML text `text`, after checking that every numeric element (px,
 /// py, u0, v0, kud, kdu, image_width, image_height, subsampling_width, subsampling_height) holds
 /// one number and nothing else (white space around it allowed; the sizes a non-negative
-/// integer). XML comments are skipped.
+/// integer, px and py within ValidateIntrinsics' range). XML comments are skipped.
 /// @param path  the file, the prefix of every message.
 /// @throws InputError "<path>:<line>: <px>: '5abc' is not a number" (or "... is not a
 ///         non-negative integer").

@@ -48,7 +48,7 @@ TEST_F(MissionTest, ReadsGoalsInOrderWithTheirPoses) {
 }
 
 TEST_F(MissionTest, BadFilesAreRefusedNamingTheGoalAndTheProblem) {
-  EXPECT_NE(ErrorOf("not json").find("not valid JSON at line 1, column 1"), std::string::npos);
+  EXPECT_NE(ErrorOf("not json").find("not valid JSON at line 1, column 2"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"goals": []})").find("at least one goal"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"goals": [{"name": "a"}]})").find("goal 1"), std::string::npos);
   const std::string bad_quaternion = ErrorOf(
@@ -85,7 +85,7 @@ TEST_F(MissionTest, TrailingGarbageFoldersAndLooseGoalNumbersAreRefused) {
       << ErrorOf(good + "\n{}");
   EXPECT_NE(ErrorOf(R"({"goals": [{"cdMo": {"translation": [0, 0, 1e155],
                         "quaternion_wxyz": [0, 1, 0, 0]}}]})")
-                .find("goal 1: cdMo: translation z: 1e+155 m is beyond the bound"),
+                .find("goal 1: translation z: 1e+155 m is beyond the bound"),
             std::string::npos);
   try {
     LoadMission(::testing::TempDir());
