@@ -141,6 +141,20 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
     throw InputError(path + ": cannot open the camera XML file: it is a folder");
   }
   const std::vector<CameraXmlEntry> cameras_in_file = ScanCameraXml(ReadFileText(path), path);
+  // ViSP's parser throws "Camera parameter px = 0" on a tiny focal length: name the line.
+  for (const CameraXmlEntry& camera : cameras_in_file) {
+    if (camera.name != camera_name) continue;
+    for (const CameraXmlEntry::FocalLength& focal : camera.focal_lengths) {
+      if (focal.value > 0.0 &&
+          !(focal.value >= kMinFocalLengthPx && focal.value <= kMaxFocalLengthPx)) {
+        std::ostringstream message;
+        message << path << ":" << focal.line << ": <" << focal.element << ">: " << focal.value
+                << " pixels is outside [" << kMinFocalLengthPx << ", " << kMaxFocalLengthPx
+                << "]";
+        throw InputError(message.str());
+      }
+    }
+  }
   if (camera_name.empty()) {
     throw InputError(path + ": no camera name given (ViSP's parser needs one)");
   }

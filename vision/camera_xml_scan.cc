@@ -2,7 +2,6 @@
 
 #include "core/input_error.h"
 #include "core/text.h"
-#include "vision/camera_intrinsics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -75,11 +74,8 @@ std::vector<CameraXmlEntry> ScanCameraXml(const std::string& text, const std::st
       if (ParseDouble(content, &value) != NumberStatus::kOk || !std::isfinite(value)) {
         throw InputError(where() + " is not a number");
       }
-      // ViSP's parser throws "Camera parameter px = 0" on a tiny focal length: say the range.
-      if ((name == "px" || name == "py") &&
-          !(value >= kMinFocalLengthPx && value <= kMaxFocalLengthPx)) {
-        throw InputError(where() + " is outside [" + ShortNumber(kMinFocalLengthPx) + ", " +
-                         ShortNumber(kMaxFocalLengthPx) + "] pixels");
+      if (in_camera && (name == "px" || name == "py")) {
+        cameras.back().focal_lengths.push_back({std::string(name), value, line_at(open)});
       }
     } else if (IsOneOf(name, kSizeElements, std::size(kSizeElements))) {
       long long value = 0;
