@@ -13,6 +13,8 @@
 #include "calib/subset_estimates.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
+#include "core/json_file.h"
+#include "core/text.h"
 #include "io/moveit_samples.h"
 #include "io/station_checks.h"
 #include "io/stations_csv.h"
@@ -25,6 +27,11 @@
 
 namespace eyeloop::app {
 namespace {
+
+// The bounds of the options' values: beyond them a value is a typing error, and would cost
+// time and memory in proportion.
+constexpr long long kMaxSubsetSize = 1000;
+constexpr long long kMaxSubsets = 100000;
 
 calib::ScaleModel ParseScale(const std::string& name) {
   if (name == "metric") return calib::ScaleModel::kMetric;
@@ -164,10 +171,12 @@ CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
   calib::PipelineOptions& options = settings.pipeline;
   options.scale = ParseScale(text.scale);
   options.reject_outliers = !text.keep_outliers;
-  options.subsets.subset_size = static_cast<int>(ParseCount("subset-size", text.subset_size));
-  options.subsets.subset_count = static_cast<int>(ParseCount("subsets", text.subset_count));
+  options.subsets.subset_size = static_cast<int>(
+      ParseInteger("subset-size", text.subset_size, 3, kMaxSubsetSize, "stations"));
+  // One subset has no spread to average over: the subset mean needs two at least.
+  options.subsets.subset_count =
+      static_cast<int>(ParseInteger("subsets", text.subset_count, 2, kMaxSubsets));
   options.subsets.seed = ParseSeed(text.seed);
-  if (options.subsets.subset_size < 3) throw InputError("--subset-size: at least 3 stations");
   settings.mean.rotation = calib::ParseRotationParameterization(text.average);
   settings.mean.estimator = calib::ParseLocationEstimator(text.estimator);
   const std::string& method = text.method;
@@ -237,7 +246,7 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
   if (!settings.json_path.empty()) {
     nlohmann::ordered_json json = EstimateToJson(estimate, context);
     if (calibration.log) json["log"] = calibration.log->json;
-    eyeloop::WriteFileAtomically(settings.json_path, json.dump(2) + "\n");
+    eyeloop::WriteFileAtomically(settings.json_path, JsonFileText(json));
     std::cout << "wrote " << settings.json_path << "\n";
   }
   if (!estimate.IsRotationUsable()) return kExitUndetermined;

@@ -7,6 +7,7 @@
 #include "app/option_parser.h"
 #include "app/simulator_defaults.h"
 #include "core/input_error.h"
+#include "core/text.h"
 #include "io/station_checks.h"
 #include "recording/log_stations.h"
 #include "vision/camera_intrinsics.h"
@@ -18,6 +19,10 @@
 
 namespace eyeloop::app {
 namespace {
+
+// A camera-to-robot time offset is a fraction of a second: a larger one, or a larger search,
+// is a typing error, and would search a span no log covers (s).
+constexpr double kMaxTimeOffsetS = 1.0;
 
 recording::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) {
   recording::LogStationsOptions options;
@@ -45,7 +50,8 @@ recording::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) 
     throw InputError("--lcm-log needs --tag-size M (or --sim-camera)");
   }
   if (!text.tag_id.empty()) options.tag.tag_id = ParseTagId(text.tag_id);
-  options.time_offset_s = ParseNumber("time-offset", text.time_offset);
+  options.time_offset_s =
+      ParseNumberInRange("time-offset", text.time_offset, -kMaxTimeOffsetS, kMaxTimeOffsetS, "s");
   return options;
 }
 
@@ -108,6 +114,11 @@ LogCalibration CalibrateFromLog(const LogOptionText& text, bool eye_to_hand,
     range_s = ParseNumber("estimate-time-offset", text.estimate_time_offset);
     if (!(*range_s > 0.0)) {
       throw InputError("--estimate-time-offset: the search range must be > 0 seconds");
+    }
+    if (!(*range_s <= kMaxTimeOffsetS)) {
+      throw InputError("--estimate-time-offset: the search range must be at most " +
+                       ShortNumber(kMaxTimeOffsetS) + " s (a camera-to-robot offset is a "
+                       "fraction of a second), got " + text.estimate_time_offset);
     }
   }
   const recording::LogStations log = recording::ReadLogStations(text.path, options);

@@ -40,7 +40,7 @@ struct Motion {
 };
 
 /// Checks every station's fMe and cMo with ValidatePose (core/pose.h): finite, rigid, within
-/// kMaxTranslation. The solvers call it on entry: NaN or garbage is bad input, not data.
+/// kMaxTranslationM. The solvers call it on entry: NaN or garbage is bad input, not data.
 /// @throws InputError "station 3 (0-based): cMo: <problem>".
 void ValidateStations(const std::vector<Station>& stations);
 

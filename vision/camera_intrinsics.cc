@@ -1,7 +1,10 @@
 #include "vision/camera_intrinsics.h"
 
+#include "core/file_io.h"
 #include "core/input_error.h"
 #include "core/stdout_capture.h"
+#include "core/text.h"
+#include "vision/camera_xml_scan.h"
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpException.h>
@@ -9,9 +12,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -57,6 +62,31 @@ ParseResult Parse(const std::string& path, const std::string& camera_name, unsig
   result.width = parser.getWidth();
   result.height = parser.getHeight();
   return result;
+}
+
+// "; camera 'Camera' has a model of type 'perspectiveProjWithDistorsion', expected
+// 'perspectiveProjWithoutDistortion'" when the camera named is in the file but none of its
+// models has a type asked for; empty otherwise.
+std::string ModelTypeHint(const std::vector<CameraXmlEntry>& cameras, const std::string& name,
+                          ProjectionModel model) {
+  std::vector<std::string> wanted;
+  if (model != ProjectionModel::kWithoutDistortion) wanted.push_back("perspectiveProjWithDistortion");
+  if (model != ProjectionModel::kWithDistortion) wanted.push_back("perspectiveProjWithoutDistortion");
+  std::vector<std::string> found;
+  for (const CameraXmlEntry& camera : cameras) {
+    if (camera.name != name) continue;
+    for (const std::string& type : camera.model_types) {
+      if (std::find(wanted.begin(), wanted.end(), type) != wanted.end()) return "";
+      found.push_back(Quote(type));
+    }
+  }
+  if (found.empty()) return "";
+  std::string hint = "; camera '" + name + "' has " +
+                     (found.size() == 1 ? "a model of type " : "models of types ");
+  for (size_t k = 0; k < found.size(); ++k) hint += (k == 0 ? "" : ", ") + found[k];
+  hint += ", expected '" + wanted[0] + "'";
+  if (wanted.size() > 1) hint += " or '" + wanted[1] + "'";
+  return hint;
 }
 
 void RequireFinite(double value, const char* name, const std::string& where) {
@@ -138,6 +168,25 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
   if (!std::ifstream(path).good()) {
     throw InputError(path + ": cannot open the camera XML file");
   }
+  std::error_code ignored;
+  if (std::filesystem::is_directory(path, ignored)) {
+    throw InputError(path + ": cannot open the camera XML file: it is a folder");
+  }
+  const std::vector<CameraXmlEntry> cameras_in_file = ScanCameraXml(ReadFileText(path), path);
+  // ViSP's parser throws "Camera parameter px = 0" on a tiny focal length: name the line.
+  for (const CameraXmlEntry& camera : cameras_in_file) {
+    if (camera.name != camera_name) continue;
+    for (const CameraXmlEntry::FocalLength& focal : camera.focal_lengths) {
+      if (focal.value > 0.0 &&
+          !(focal.value >= kMinFocalLengthPx && focal.value <= kMaxFocalLengthPx)) {
+        std::ostringstream message;
+        message << path << ":" << focal.line << ": <" << focal.element << ">: " << focal.value
+                << " pixels is outside [" << kMinFocalLengthPx << ", " << kMaxFocalLengthPx
+                << "]";
+        throw InputError(message.str());
+      }
+    }
+  }
   if (camera_name.empty()) {
     throw InputError(path + ": no camera name given (ViSP's parser needs one)");
   }
@@ -149,9 +198,14 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
     attempts.push_back(vpCameraParameters::perspectiveProjWithoutDistortion);
   }
   ParseResult parsed;
-  for (const auto attempt : attempts) {
-    parsed = Parse(path, camera_name, image_width, image_height, attempt);
-    if (parsed.ok) break;
+  try {
+    for (const auto attempt : attempts) {
+      parsed = Parse(path, camera_name, image_width, image_height, attempt);
+      if (parsed.ok) break;
+    }
+  } catch (const InputError& error) {
+    // ViSP's parser may throw on a type it does not know: say which type the file has.
+    throw InputError(error.what() + ModelTypeHint(cameras_in_file, camera_name, model));
   }
   if (!parsed.ok) {
     std::ostringstream message;
@@ -176,6 +230,7 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
       for (const std::string& name : parsed.names_in_file) message << " '" << name << "'";
       message << ")";
     }
+    message << ModelTypeHint(cameras_in_file, camera_name, model);
     throw InputError(message.str());
   }
   CameraIntrinsics intrinsics;

@@ -123,7 +123,7 @@ TEST(RigidityTest, NonFiniteOrHugePosesAreBadInputNamingTheStation) {
     SolveLinear(stations);
     FAIL() << "no InputError";
   } catch (const InputError& error) {
-    EXPECT_THAT(error.what(), HasSubstr("station 4 (0-based): cMo: translation coordinate"));
+    EXPECT_THAT(error.what(), HasSubstr("station 4 (0-based): cMo: translation x: 1e+200 m is beyond"));
   }
   EXPECT_THROW(Calibrate(stations), InputError);
   stations[4].cMo.translation().x() = std::nan("");

@@ -89,8 +89,8 @@ TEST(PoseHelpersTest, ValidatePoseAcceptsRotationsAndNamesEachProblemAfterWhere)
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
   far.translation().z() = -1e200;
   EXPECT_THAT(InputErrorMessage([&] { ValidatePose(far, "here"); }),
-              AllOf(::testing::StartsWith("here: "), HasSubstr("translation coordinate of 1e+200 m")));
-  far.translation().z() = -kMaxTranslation;  // the bound itself: accepted
+              AllOf(::testing::StartsWith("here: "), HasSubstr("translation z: -1e+200 m is beyond")));
+  far.translation().z() = -kMaxTranslationM;  // the bound itself: accepted
   EXPECT_NO_THROW(ValidatePose(far, "here"));
 
   Eigen::Isometry3d barely = Eigen::Isometry3d::Identity();
@@ -106,6 +106,20 @@ TEST(PoseHelpersTest, ValidatePoseAcceptsRotationsAndNamesEachProblemAfterWhere)
   bad_bottom.matrix()(3, 0) = 0.5;
   EXPECT_THAT(InputErrorMessage([&] { ValidatePose(bad_bottom, "here"); }),
               HasSubstr("bottom row"));
+}
+
+TEST(PoseHelpersTest, TranslationsBeyondTheBoundAreRefusedNamingTheAxis) {
+  const Eigen::Vector4d identity(1, 0, 0, 0);
+  EXPECT_NO_THROW(PoseFromTranslationQuaternion(Eigen::Vector3d(kMaxTranslationM, 0, 0), identity));
+  EXPECT_TRUE(test::ThrowsInputErrorMentioning(
+      [&] { PoseFromTranslationQuaternion(Eigen::Vector3d(0, 0, -1e155), identity); },
+      "translation z: -1e+155 m is beyond the bound |translation| <= 1e+06 m"));
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation().y() = 2e6;
+  EXPECT_TRUE(test::ThrowsInputErrorMentioning([&] { ValidatePose(pose, "f.csv:3: fMe"); },
+                                               "f.csv:3: fMe: translation y: 2e+06 m"));
+  pose.translation().y() = -1e6;
+  EXPECT_NO_THROW(ValidatePose(pose, "control"));
 }
 
 }  // namespace
