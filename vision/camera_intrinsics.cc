@@ -151,6 +151,15 @@ const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
     RequirePrincipalPointInRange(intrinsics, intrinsics.image_width, intrinsics.image_height,
                                  where);
   }
+  for (const auto& [name, value] : {std::pair<const char*, double>{"u0", intrinsics.u0},
+                                    std::pair<const char*, double>{"v0", intrinsics.v0}}) {
+    if (std::abs(value) > kMaxPrincipalPointPx) {
+      std::ostringstream message;
+      message << where << ": camera intrinsic " << name << " = " << value << " px is beyond +-"
+              << kMaxPrincipalPointPx << " px";
+      throw InputError(message.str());
+    }
+  }
   return intrinsics;
 }
 

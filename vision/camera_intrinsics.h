@@ -51,6 +51,9 @@ constexpr double kMaxFocalLengthRatio = 10.0;
 /// |u0 - width / 2| <= 10 width and |v0 - height / 2| <= 10 height. AprilTag's pose estimate
 /// aborts with u0 or v0 at +-1e6 px on a 640x480 image and not within this bound.
 constexpr double kMaxPrincipalPointOffsetImageSizes = 10.0;
+/// Whatever the image size (and when it is not known), |u0| and |v0| are at most this, pixels:
+/// beyond it a value is a wrong unit or a typing error.
+constexpr double kMaxPrincipalPointPx = 1e6;
 
 /// Which of the projection models of a ViSP camera XML to load.
 enum class ProjectionModel {
@@ -78,8 +81,8 @@ CameraIntrinsics MakeIntrinsicsWithoutDistortion(double px, double py, double u0
 
 /// Checks that the values are usable and returns `intrinsics`: all finite, px and py within
 /// kMinFocalLengthPx..kMaxFocalLengthPx and within a factor kMaxFocalLengthRatio of each other,
-/// and, when the intrinsics state their image size, the principal point within
-/// kMaxPrincipalPointOffsetImageSizes of that image's centre.
+/// |u0| and |v0| at most kMaxPrincipalPointPx, and, when the intrinsics state their image size,
+/// the principal point within kMaxPrincipalPointOffsetImageSizes of that image's centre.
 /// @throws InputError saying which value is wrong; `where` prefixes the message.
 const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
                                            const std::string& where);

@@ -37,12 +37,12 @@ TEST(IntrinsicsOptionTest, TinyOrHugeFocalLengthsAreBadInput) {
   const vision::CameraIntrinsics good = ParseIntrinsicsOption("600,601,320,240");  // control
   EXPECT_EQ(good.py, 601.0);
   EXPECT_THAT(InputErrorMessage([] { ParseIntrinsicsOption("1e-10,600,320,240"); }),
-              HasSubstr("--intrinsics: intrinsics: camera intrinsic px = 1e-10 pixels is outside "
-                        "[1, 1e+06]"));
+              HasSubstr("--intrinsics: intrinsics: camera intrinsic px = 1e-10 px is outside "
+                        "1..100000 px"));
   EXPECT_THAT(InputErrorMessage([] { ParseIntrinsicsOption("600,1e300,320,240"); }),
-              HasSubstr("camera intrinsic py = 1e+300 pixels is outside"));
+              HasSubstr("camera intrinsic py = 1e+300 px is outside"));
   EXPECT_THAT(InputErrorMessage([] { ParseIntrinsicsOption("600,600,1e7,240"); }),
-              HasSubstr("camera intrinsic u0 = 1e+07 pixels is beyond +-1e+06"));
+              HasSubstr("camera intrinsic u0 = 1e+07 px is beyond +-1e+06 px"));
   EXPECT_THAT(InputErrorMessage([] { ParseIntrinsicsOption("600,600,320,240,"); }),
               HasSubstr("expected 4 comma-separated numbers"));
   EXPECT_THAT(InputErrorMessage([] { ParseIntrinsicsOption("0x258,600,320,240"); }),

@@ -333,7 +333,7 @@ TEST_F(CameraXmlTest, AFolderAndImplausibleFocalLengthsAreNamed) {
     LoadCameraIntrinsicsXml(path_, "Camera", 640, 480);
     FAIL() << "expected InputError";
   } catch (const InputError& error) {
-    EXPECT_NE(std::string(error.what()).find(":16: <px>: 1e-10 pixels is outside [1, 1e+06]"),
+    EXPECT_NE(std::string(error.what()).find(":16: <px>: 1e-10 pixels is outside [1, 100000]"),
               std::string::npos)
         << error.what();
   }
