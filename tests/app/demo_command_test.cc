@@ -91,7 +91,7 @@ TEST_F(DemoCommandTest, OutOfRangeValuesAndFoldersAreUsageErrors) {
        "--board: '100000x100000': each at most 1000"},
       {"poses", {"--target", "apriltag", "--tag-size", "0.08", "--intrinsics", "1e-10,1,1,1",
                  "--csv", Path("p.csv"), Path("i.png")},
-       "camera intrinsic px = 1e-10 pixels is outside [1, 1e+06]"},
+       "camera intrinsic px = 1e-10 px is outside 1..100000 px"},
   };
   for (const auto& [command, arguments, message] : cases) {
     const test::CommandResult result = Run(command, arguments);

@@ -4,6 +4,7 @@
 
 #include "core/units.h"
 #include "messages/channels.h"
+#include "messages/validated_decode.h"
 #include "servo/decay_fit.h"
 #include "sim/in_process_loop.h"
 #include "sim/sim_robot_node.h"
@@ -231,7 +232,9 @@ TEST_F(ServoNodeInputTest, LateAndMalformedFramesAreDroppedAndCounted) {
   broken.data.assign(10, 0);
   lcm_.publish(messages::kCameraImageChannel, &broken);
   Drain();
-  EXPECT_EQ(node.counters().malformed, 1);
+  // Its size field disagrees with its width and height: refused before decoding, and counted.
+  EXPECT_EQ(node.drops().count(messages::kCameraImageChannel, messages::RejectionKind::kSizeField),
+            1);
   EXPECT_EQ(commands_.size(), 1u);
 }
 
