@@ -169,6 +169,17 @@ ServoLoopOutput ServoLoop::HandleImage(const ImageInput& input) {
   vision::TargetObservation observation;
   try {
     image_ = input.decode();
+    // An image of another size than the camera's is another camera's (or another sender's):
+    // its detections would be measured with the wrong intrinsics.
+    const vision::CameraIntrinsics& camera = options_.intrinsics;
+    if (camera.image_width != 0 &&
+        (image_.width != static_cast<int>(camera.image_width) ||
+         image_.height != static_cast<int>(camera.image_height))) {
+      throw InputError(std::to_string(image_.width) + "x" + std::to_string(image_.height) +
+                       " image, the camera's intrinsics are for " +
+                       std::to_string(camera.image_width) + "x" +
+                       std::to_string(camera.image_height));
+    }
     iteration.image = &image_;
     observation = estimator_.Estimate(image_, options_.intrinsics);
     iteration.corners_px = observation.image_points_px;

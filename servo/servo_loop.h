@@ -61,7 +61,9 @@ struct ServoLoopOptions {
   TagTrackerOptions tracker;
   /// The tag to servo on: tag_size_m (default 0.08 m, the simulator's), tag_id (default 0).
   vision::AprilTagOptions tag = DefaultTagOptions();
-  vision::CameraIntrinsics intrinsics;  ///< of the images received; their size must match
+  /// Of the images received. When it states the image size, an image of another size is
+  /// refused (counted as malformed): another camera's or another sender's.
+  vision::CameraIntrinsics intrinsics;
   Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();  ///< the initial hand-eye estimate
   std::vector<Goal> mission;                              ///< at least one goal
   /// No robot state for this long (image time) before an image: the servo waits, commanding

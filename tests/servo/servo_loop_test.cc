@@ -241,6 +241,28 @@ TEST_F(ServoLoopTest, ImagesOlderThanTheUpdatersLastStationStillRecalibrate) {
   EXPECT_GE(*loop.updater()->keyframes().LastTime(), 100.0);
 }
 
+TEST_F(ServoLoopTest, AnImageOfAnotherSizeThanTheCamerasIsRefused) {
+  ServoLoopOptions options = LoopOptions({Goal{"goal", sim::NominalTagInCamera()}});
+  options.intrinsics.image_width = 640;
+  options.intrinsics.image_height = 480;
+  ServoLoop loop(options);
+  loop.AddRobotState(kStart, Eigen::Isometry3d::Identity());
+  const ServoLoopOutput small = loop.HandleImage(ImageInput{kStart, ++seq_, []() {
+    vision::GrayImage image;
+    image.width = 64;
+    image.height = 48;
+    image.pixels.assign(64 * 48, 128);
+    return image;
+  }});
+  EXPECT_FALSE(small.e_twist.has_value());
+  EXPECT_EQ(small.iteration.reason,
+            "image refused: 64x48 image, the camera's intrinsics are for 640x480");
+  EXPECT_EQ(loop.counters().malformed, 1);
+  // Control: the camera's own 640x480 image is servoed on.
+  EXPECT_TRUE(Step(loop, kStart + kFrame, Seen()).e_twist.has_value());
+  EXPECT_EQ(loop.counters().malformed, 1);
+}
+
 TEST(ServoLoopOptionsTest, AMissionWithoutGoalIsRefused) {
   EXPECT_THROW(ServoLoop(LoopOptions({})), InputError);
 }
