@@ -104,8 +104,13 @@ double RotationNoiseFromInvariants(const std::vector<Motion>& motions) {
   return RotationNoiseFromInvariantResiduals(RotationInvariantResiduals(motions));
 }
 
-HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOptions& options) {
-  ValidateMotions(motions);
+namespace {
+
+// SolveLinear on motions already checked: those of validated stations are rigid by
+// construction, and checking them again would also refuse a motion between two stations each
+// within the translation bound but together beyond it.
+HandEyeEstimate SolveCheckedMotions(const std::vector<Motion>& motions,
+                                    const LinearOptions& options) {
   if (const auto violation = RotationInvariantViolation(motions, options.rigidity)) {
     return NotDetermined(Observability::kInconsistent, *violation, motions.size());
   }
@@ -143,12 +148,20 @@ HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOpti
   return estimate;
 }
 
+}  // namespace
+
+HandEyeEstimate SolveLinear(const std::vector<Motion>& motions, const LinearOptions& options) {
+  ValidateMotions(motions);
+  return SolveCheckedMotions(motions, options);
+}
+
 HandEyeEstimate SolveLinear(const std::vector<Station>& stations, const LinearOptions& options) {
   ValidateStations(stations);
   const PairSelection selection = options.scale == ScaleModel::kPerMotion
                                       ? PairSelection::kConsecutive
                                       : PairSelection::kConsecutiveAndLong;
-  HandEyeEstimate estimate = SolveLinear(MotionsFromStations(stations, selection), options);
+  HandEyeEstimate estimate =
+      SolveCheckedMotions(MotionsFromStations(stations, selection), options);
   for (int i = 0; i < static_cast<int>(stations.size()); ++i) estimate.inliers.push_back(i);
   return estimate;
 }
