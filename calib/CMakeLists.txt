@@ -4,6 +4,7 @@
 # forgetting, keyframes, a window of stations). Eigen and eyeloop::core only: files are io/'s,
 # the peer methods peers/'s.
 add_library(eyeloop_calib
+  change_detector.cc
   keyframes.cc
   kronecker.cc
   linear_system.cc

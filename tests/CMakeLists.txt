@@ -149,6 +149,7 @@ add_dependencies(app_stop_signal_test eyeloop)
 eyeloop_add_test(calib/linear_system_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/keyframes_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/online_handeye_test LIBRARIES eyeloop::calib eyeloop::io eyeloop::sim nlohmann_json::nlohmann_json)
+eyeloop_add_test(calib/change_detector_test LIBRARIES eyeloop::calib eyeloop::sim)
 eyeloop_add_test(calib/station_window_test LIBRARIES eyeloop::calib eyeloop::sim)
 
 # Calibration from an LCM log of a mission, the camera-to-robot time offset, the LCM recorder.
