@@ -209,18 +209,29 @@ bool PrintMissionSummary(std::ostream& out, const MissionDemoResult& servo_resul
       << std::setprecision(3) << servo_result.final_handeye_error.rotation_deg << " deg, "
       << std::setprecision(2) << 1e3 * servo_result.final_handeye_error.translation_m
       << " mm off\n";
-  if (servo_result.has_estimates) {
+  if (recalibration) {
     out << "      the updater's own estimate ("
         << (servo_result.online_refined
                 ? "maximum likelihood over its window of " +
-                      std::to_string(servo_result.window_stations) + " stations"
+                      std::to_string(servo_result.window_stations) + " stations, " +
+                      std::to_string(servo_result.window_stations_current_mount) +
+                      " of the current mount"
                 : std::string("linear"))
-        << ") is " << std::setprecision(3) << servo_result.online_error.rotation_deg << " deg, "
-        << std::setprecision(2) << 1e3 * servo_result.online_error.translation_m
-        << " mm off; batch maximum likelihood on all " << servo_result.keyframe_stations
-        << " keyframe stations: " << std::setprecision(3) << servo_result.batch_error.rotation_deg
-        << " deg, " << std::setprecision(2) << 1e3 * servo_result.batch_error.translation_m
-        << " mm\n";
+        << (servo_result.online_usable ? ", usable" : ", not usable") << ") is "
+        << std::setprecision(3) << servo_result.online_error.rotation_deg << " deg, "
+        << std::setprecision(2) << 1e3 * servo_result.online_error.translation_m << " mm off\n";
+  }
+  if (servo_result.has_batch) {
+    out << "      batch maximum likelihood on all " << servo_result.current_mount_stations
+        << " stations of the current mount: " << std::setprecision(3)
+        << servo_result.batch_error.rotation_deg << " deg, " << std::setprecision(2)
+        << 1e3 * servo_result.batch_error.translation_m << " mm off\n";
+  }
+  if (!servo_result.knocks.empty() || !servo_result.changes.empty()) {
+    long false_alarms = 0;
+    for (const ChangeReport& change : servo_result.changes) false_alarms += change.latency_s < 0.0;
+    out << "      " << servo_result.knocks.size() << " knocks, " << servo_result.changes.size()
+        << " changes found, " << false_alarms << " false alarms\n";
   }
   out << "      " << servo_result.images << " images, " << servo_result.commands << " commands ("
       << servo_result.commands_refused << " refused by the robot), loop " << std::setprecision(2)
@@ -303,6 +314,7 @@ int RunDemo(const Arguments& arguments) {
   json["calibration"] = stations_result.json;
   json["servo"] = servo_result.json;
   json["all_goals_within_target"] = all_within;
+  json["handeye_within_target"] = servo_result.handeye_within_target;
   write_result(json);
   const bool plotted = std::filesystem::exists(mission.plot_path);  // needs gnuplot
   std::cout << "wrote " << text.output << "/result.json, " << mission.log_path
@@ -316,7 +328,15 @@ int RunDemo(const Arguments& arguments) {
             << (all_within ? "every goal reached within 0.5 mm and 0.1 deg"
                            : "NOT every goal reached within 0.5 mm and 0.1 deg")
             << "\n";
-  return all_within ? kExitOk : kExitFailure;
+  // Reaching the goals is not enough while recalibrating: the eMc the servo ends with must be
+  // the current mount's.
+  const bool handeye_ok =
+      !mission.servo.recalibration.enabled || servo_result.handeye_within_target;
+  if (!handeye_ok) {
+    std::cout << "result: the servo's final eMc is NOT within 0.1 deg and 1 mm of the current "
+                 "mount\n";
+  }
+  return all_within && handeye_ok ? kExitOk : kExitFailure;
 }
 
 }  // namespace eyeloop::app

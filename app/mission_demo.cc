@@ -89,21 +89,30 @@ void MeasureGoal(const Eigen::Isometry3d& true_cMo, const Eigen::Isometry3d& cdM
   outcome->true_camera_centre_error_m = (cdMo * true_cMo.inverse()).translation().norm();
 }
 
-// The updater's state at the end, and its final estimate and the batch maximum-likelihood one on
-// every keyframe station against the truth, when both exist.
-void AddUpdaterEstimates(const calib::OnlineHandEye& updater,
-                         const std::vector<calib::Station>& keyframes,
-                         const Eigen::Isometry3d& true_eMc, MissionDemoResult* result) {
+// The updater's state at the end: its own estimate against the truth, and how many of its
+// window's stations come from the current mount (measured at or after `mount_utime`).
+void AddUpdaterEstimate(const calib::OnlineHandEye& updater, const Eigen::Isometry3d& true_eMc,
+                        std::int64_t mount_utime, MissionDemoResult* result) {
   result->changes_detected = updater.window().changes();
-  const calib::OnlineEstimate online = updater.Solve();
-  result->keyframe_stations = static_cast<int>(keyframes.size());
   result->window_stations = static_cast<int>(updater.window().stations().size());
-  if (!online.usable()) return;
-  const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
-  if (!batch.converged) return;
-  result->has_estimates = true;
+  for (const calib::Keyframe& keyframe : updater.window().stations()) {
+    if (std::llround(1e6 * keyframe.time_s) >= mount_utime) ++result->window_stations_current_mount;
+  }
+  const calib::OnlineEstimate online = updater.Solve();
+  result->online_usable = online.usable();
   result->online_refined = online.refined_usable;
   result->online_error = HandEyeErrorAgainst(online.eMc(), true_eMc);
+}
+
+// The batch maximum-likelihood estimate on every station of the current mount.
+void AddBatchEstimate(const std::vector<calib::Station>& stations,
+                      const Eigen::Isometry3d& initial_eMc, const Eigen::Isometry3d& true_eMc,
+                      MissionDemoResult* result) {
+  result->current_mount_stations = static_cast<int>(stations.size());
+  if (stations.size() < 3) return;
+  const calib::RefinementResult batch = calib::RefineMaximumLikelihood(stations, initial_eMc);
+  if (!batch.converged) return;
+  result->has_batch = true;
   result->batch_error = HandEyeErrorAgainst(batch.eMc, true_eMc);
 }
 
@@ -143,12 +152,11 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
       {"initial_handeye_error_m", result.initial_handeye_error.translation_m},
       {"final_handeye_error_deg", result.final_handeye_error.rotation_deg},
       {"final_handeye_error_m", result.final_handeye_error.translation_m},
+      {"handeye_within_0.1_deg_1_mm", result.handeye_within_target},
       {"motions_accepted", result.motions_accepted},
       {"handeye_updates", result.handeye_updates},
-      {"keyframe_stations", result.keyframe_stations},
       {"camera_bumps", result.camera_bumps},
       {"changes_detected", result.changes_detected},
-      {"window_stations", result.window_stations},
       {"true_eMc", PoseToJson(true_eMc)},
       {"gain_per_s", options.servo.servo.law.gain.lambda},
       {"images", result.images},
@@ -157,15 +165,44 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
       {"processing_median_ms", result.processing_median_ms},
       {"processing_p99_ms", result.processing_p99_ms},
       {"wall_s", result.wall_s}};
-  if (result.has_estimates) {
+  nlohmann::ordered_json knocks = nlohmann::ordered_json::array();
+  for (const KnockReport& knock : result.knocks) {
+    knocks.push_back({{"time_s", knock.time_s},
+                      {"rotation_deg", knock.size.rotation_deg},
+                      {"translation_m", knock.size.translation_m}});
+  }
+  json["knocks"] = knocks;
+  nlohmann::ordered_json changes = nlohmann::ordered_json::array();
+  for (const ChangeReport& change : result.changes) {
+    nlohmann::ordered_json row = {
+        {"time_s", change.time_s},
+        {"latency_s", change.latency_s >= 0.0 ? nlohmann::ordered_json(change.latency_s)
+                                              : nlohmann::ordered_json(nullptr)},
+        {"false_alarm", change.latency_s < 0.0},
+        {"by", change.by_change_detector ? "change detector" : "window test"}};
+    if (change.by_change_detector) {
+      row["estimated_rotation_deg"] = change.rotation_deg;
+      row["estimated_translation_m"] = change.translation_m;
+    }
+    changes.push_back(row);
+  }
+  json["changes"] = changes;
+  if (options.servo.recalibration.enabled) {
     json["online_estimate"] = {
+        {"usable", result.online_usable},
         {"kind", result.online_refined ? "window maximum likelihood" : "linear"},
         {"rotation_error_deg", result.online_error.rotation_deg},
-        {"translation_error_m", result.online_error.translation_m}};
-    json["batch_maximum_likelihood_on_the_keyframes"] = {
-        {"rotation_error_deg", result.batch_error.rotation_deg},
-        {"translation_error_m", result.batch_error.translation_m}};
+        {"translation_error_m", result.online_error.translation_m},
+        {"window_stations", result.window_stations},
+        {"window_stations_of_the_current_mount", result.window_stations_current_mount}};
   }
+  nlohmann::ordered_json batch = {{"stations", result.current_mount_stations},
+                                  {"converged", result.has_batch}};
+  if (result.has_batch) {
+    batch["rotation_error_deg"] = result.batch_error.rotation_deg;
+    batch["translation_error_m"] = result.batch_error.translation_m;
+  }
+  json["batch_maximum_likelihood_on_the_current_mount"] = batch;
   return json;
 }
 
@@ -214,33 +251,65 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   // The truth is asked for each time: the simulated camera may be knocked during the mission.
   result.initial_handeye_error =
       HandEyeErrorAgainst(options.servo.eMc, robot.robot().TrueHandEye());
-  // Every keyframe the updater confirmed, for the batch estimate on the same stations.
-  std::vector<calib::Station> keyframes;
-  std::int64_t last_keyframe = -1, changes = 0;
+  // Every station measured on the current mount (the simulator knows when it knocked the
+  // camera), for the batch estimate to compare with.
+  std::vector<calib::Station> current_mount;
+  std::int64_t mount_utime = 0;
+  size_t next_bump = 0;
+  const std::vector<sim::CameraBump>& bumps_planned = options.robot.camera_bumps;
+  const auto bump_utime = [&](size_t k) {
+    return sim::SimRobot::kStartUtime + std::llround(1e6 * bumps_planned[k].time_s);
+  };
   int last_excitation = -1;
   long bumps = 0;
+  Eigen::Isometry3d mount_before = robot.robot().TrueHandEye();
   node.OnIteration([&](const servo::ServoIteration& iteration) {
     processing_ms.push_back(1e3 * iteration.processing_s);
     if (robot.robot().camera_bumps_applied() != bumps) {
       bumps = robot.robot().camera_bumps_applied();
       const HandEyeError knock =
           HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueHandEye());
-      out << "      the simulated camera was knocked: the servo's eMc is now " << std::fixed
-          << std::setprecision(2) << knock.rotation_deg << " deg, " << std::setprecision(1)
-          << 1e3 * knock.translation_m << " mm off its new mount\n";
+      result.knocks.push_back(KnockReport{
+          1e-6 * static_cast<double>(bump_utime(std::min(next_bump, bumps_planned.size() - 1)) -
+                                     sim::SimRobot::kStartUtime),
+          HandEyeErrorAgainst(robot.robot().TrueHandEye(), mount_before)});
+      mount_before = robot.robot().TrueHandEye();
+      out << "      the simulated camera was knocked at t = " << std::fixed << std::setprecision(2)
+          << result.knocks.back().time_s << " s: the servo's eMc is now " << knock.rotation_deg
+          << " deg, " << std::setprecision(1) << 1e3 * knock.translation_m
+          << " mm off its new mount\n";
     }
-    if (const calib::OnlineHandEye* updater = node.updater()) {
-      if (updater->window().changes() != changes) {
-        changes = updater->window().changes();
-        keyframes.clear();  // the batch estimate is of the new mount
-        out << "      the updater detected a changed eMc: it restarts from the new stations, the "
-               "servo makes the two large motions again\n";
+    while (next_bump < bumps_planned.size() && iteration.image_utime >= bump_utime(next_bump)) {
+      mount_utime = bump_utime(next_bump++);
+      current_mount.clear();
+    }
+    if (iteration.station) current_mount.push_back(*iteration.station);
+    if (iteration.handeye_changed) {
+      ChangeReport change;
+      change.time_s =
+          1e-6 * static_cast<double>(iteration.image_utime - sim::SimRobot::kStartUtime);
+      if (next_bump > 0) {
+        change.latency_s = 1e-6 * static_cast<double>(iteration.image_utime - mount_utime);
       }
-      const std::optional<calib::Keyframe>& keyframe = updater->keyframes().keyframe();
-      if (keyframe && keyframe->index != last_keyframe) {
-        last_keyframe = keyframe->index;
-        keyframes.push_back(keyframe->station);
+      if (next_bump > 0 && result.changes.size() > 0 &&
+          result.changes.back().time_s * 1e6 + sim::SimRobot::kStartUtime >= mount_utime) {
+        change.latency_s = -1.0;  // the knock was found already: this one is a false alarm
       }
+      change.by_change_detector = iteration.change.has_value();
+      if (iteration.change) {
+        change.rotation_deg = iteration.change->rotation_rad.norm() / kDegree;
+        change.translation_m = iteration.change->translation_m.norm();
+      }
+      result.changes.push_back(change);
+      out << "      t = " << std::fixed << std::setprecision(2) << change.time_s
+          << " s: the updater found the camera's mount changed ("
+          << (change.by_change_detector ? "change-point test" : "window test")
+          << (change.latency_s >= 0.0
+                  ? ", " + std::to_string(static_cast<int>(std::lround(1e3 * change.latency_s))) +
+                        " ms after the knock"
+                  : std::string(", a FALSE ALARM: no knock since the last change"))
+          << "); it restarts from the new stations, the servo holds its eMc and makes the two "
+             "large motions again\n";
     }
     if (iteration.detected && iteration.excitation != last_excitation) {
       if (last_excitation >= 0) {
@@ -332,8 +401,11 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
         << " (eyeloop calibrate --lcm-log " << options.record_path << " --sim-camera)\n";
   }
   if (const calib::OnlineHandEye* updater = node.updater()) {
-    AddUpdaterEstimates(*updater, keyframes, robot.robot().TrueHandEye(), &result);
+    AddUpdaterEstimate(*updater, robot.robot().TrueHandEye(), mount_utime, &result);
   }
+  AddBatchEstimate(current_mount, node.servo().eMc(), robot.robot().TrueHandEye(), &result);
+  result.handeye_within_target = result.final_handeye_error.rotation_deg <= 0.1 &&
+                                 result.final_handeye_error.translation_m <= 1e-3;
 
   result.json = MissionDemoJson(result, options, node.servo().eMc(), robot.robot().TrueHandEye());
   if (log && !options.plot_path.empty()) {

@@ -60,6 +60,23 @@ struct GoalOutcome {
   double decay_log_deviation = 0.0;  ///< RMS deviation of ln ||e|| from the fitted exponential
 };
 
+/// A change of the camera's mount the updater reported.
+struct ChangeReport {
+  double time_s = 0.0;  ///< simulated seconds from the start, of the image that confirmed it
+  /// From the simulator's last knock before it (s); negative when there was none: a false alarm.
+  double latency_s = -1.0;
+  bool by_change_detector = false;  ///< else by the window's test against its settled estimate
+  /// The knock as the change detector estimated it (deg, m); zero otherwise.
+  double rotation_deg = 0.0;
+  double translation_m = 0.0;
+};
+
+/// A knock the simulator made.
+struct KnockReport {
+  double time_s = 0.0;  ///< simulated seconds from the start
+  HandEyeError size;    ///< the new mount against the old one
+};
+
 struct MissionDemoResult {
   std::vector<GoalOutcome> goals;
   bool mission_complete = false;
@@ -76,17 +93,26 @@ struct MissionDemoResult {
   HandEyeError final_handeye_error;
   long motions_accepted = 0;
   long handeye_updates = 0;
-  /// The updater's own final estimate (refined when usable), and the batch maximum-likelihood
-  /// estimate (calib/refinement.h) on every keyframe station the updater confirmed (since the
-  /// last knock it detected), against the truth; `has_estimates` when both exist.
-  bool has_estimates = false;
-  bool online_refined = false;  ///< the online estimate is the window's refinement
+  /// The servo's final eMc is within 0.1 deg and 1 mm of the current mount (the simulator's
+  /// truth after its last knock).
+  bool handeye_within_target = false;
+  /// The updater's own final estimate: usable or not, refined (the window's maximum likelihood)
+  /// or linear, and how many of the window's stations were measured on the current mount.
+  bool online_usable = false;
+  bool online_refined = false;
   HandEyeError online_error;
-  HandEyeError batch_error;
-  int keyframe_stations = 0;
   int window_stations = 0;
+  int window_stations_current_mount = 0;
+  /// The batch maximum-likelihood estimate (calib/refinement.h) on every station measured since
+  /// the simulator's last knock (every image with the tag, not the updater's keyframes), against
+  /// the truth, and the ratio of the servo's final error to it; `has_batch` when it converged.
+  bool has_batch = false;
+  HandEyeError batch_error;
+  int current_mount_stations = 0;
   long camera_bumps = 0;              ///< knocks the simulator made
   std::int64_t changes_detected = 0;  ///< by the updater
+  std::vector<KnockReport> knocks;
+  std::vector<ChangeReport> changes;
   long events_recorded = 0;           ///< in record_path
   nlohmann::ordered_json json;
 };

@@ -86,7 +86,24 @@ OnlineHandEye::OnlineHandEye(const OnlineOptions& options)
     : options_(options),
       invariant_residuals_((ValidateOptions(options), options.noise_window)),
       keyframes_(KeyframeOptionsFor(options)),
-      window_(WindowFor(options)) {}
+      window_(WindowFor(options)),
+      detector_(options.change) {}
+
+void OnlineHandEye::SetPriorHandEye(const Eigen::Isometry3d& eMc) {
+  ValidatePose(eMc, "prior eMc");
+  if (!reference_eMc_ || Solve().estimate.observability != Observability::kFull) {
+    reference_eMc_ = eMc;
+  }
+}
+
+bool OnlineHandEye::DetectsChanges() const {
+  return options_.detect_changes && options_.linear.scale == ScaleModel::kMetric;
+}
+
+void OnlineHandEye::Restart() {
+  system_ = LinearSystem{};
+  keyframes_.Forget();
+}
 
 void OnlineHandEye::AddMotion(const Motion& motion) {
   ValidateMotionPose(motion.A, system_.motion_count, "A");
@@ -117,12 +134,24 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
   StationResult result;
   // A held-back station takes the index the keyframe selector would give the next one; the
   // station that confirms a change is then the same index in the window and as a keyframe.
-  result.window = window_.Judge(Keyframe{station, time_s, keyframes_.counts().stations});
-  if (result.window == WindowEvent::kSuspect) return result;
-  if (result.window == WindowEvent::kChanged) {
-    // The sums and the keyframes describe the old mount: both restart with this station.
-    system_ = LinearSystem{};
-    keyframes_.Forget();
+  const std::int64_t index = keyframes_.counts().stations;
+  if (DetectsChanges() && reference_eMc_) {
+    result.change = detector_.Add(station, index, time_s, *reference_eMc_);
+  }
+  if (result.change) {
+    // The sums and the keyframes describe the old mount: both restart with this station; the
+    // window keeps the keyframes of the new mount.
+    window_.RestartFrom(result.change->first_index);
+    detected_changes_.push_back(*result.change);
+    result.window = WindowEvent::kChanged;
+    Restart();
+  } else {
+    result.window = window_.Judge(Keyframe{station, time_s, index});
+    if (result.window == WindowEvent::kSuspect) return result;
+    if (result.window == WindowEvent::kChanged) {
+      Restart();
+      detector_.Clear();
+    }
   }
   const std::optional<Keyframe> from = keyframes_.keyframe();
   result.keyframe = keyframes_.Observe(station, time_s);
@@ -136,6 +165,11 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
   const OnlineEstimate linear = Solve();
   if (window_.refinement().valid || linear.estimate.observability == Observability::kFull) {
     window_.Refine(linear.estimate.eMc, linear.estimate.scale.value_or(1.0));
+  }
+  if (window_.refinement().valid) {
+    reference_eMc_ = window_.refinement().eMc;
+  } else if (linear.estimate.observability == Observability::kFull) {
+    reference_eMc_ = linear.estimate.eMc;
   }
   return result;
 }
@@ -199,6 +233,12 @@ OnlineHandEye OnlineHandEye::FromState(const OnlineHandEyeState& state) {
   }
   updater.keyframes_ = KeyframeSelector(KeyframeOptionsFor(state.options), state.keyframes);
   updater.window_ = WindowFor(state.options, &state.window);
+  if (updater.window_.refinement().valid) {
+    updater.reference_eMc_ = updater.window_.refinement().eMc;
+  } else if (const HandEyeEstimate linear = updater.Solve().estimate;
+             linear.observability == Observability::kFull) {
+    updater.reference_eMc_ = linear.eMc;
+  }
   return updater;
 }
 

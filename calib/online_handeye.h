@@ -23,9 +23,11 @@
 //
 // The state (sums, counts, recent invariant residuals, keyframes, station window, options) is
 // a plain value, OnlineHandEyeState, so that a restarted servo continues exactly where it
-// stopped; io/online_handeye_state.h saves it to a file and reads it back.
+// stopped; io/online_handeye_state.h saves it to a file and reads it back. The change
+// detector's two seconds of stations are not saved: they refill after a restart.
 #pragma once
 
+#include "calib/change_detector.h"
 #include "calib/handeye_estimate.h"
 #include "calib/keyframes.h"
 #include "calib/kronecker.h"
@@ -34,6 +36,7 @@
 #include "calib/station_window.h"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +67,11 @@ struct OnlineOptions {
   /// The maximum-likelihood stage over a window of keyframe stations (station_window.h); off
   /// (capacity 0) with per-motion scales, which share no scene.
   StationWindowOptions window;
+  /// The change-point test over the last stations (change_detector.h), which finds a knocked
+  /// camera at any moment, before the window has a settled estimate too. Metric camera
+  /// translations only (off otherwise).
+  bool detect_changes = true;
+  ChangeDetectorOptions change;
   /// An estimate is usable when its one-sigma bounds (LinearUncertainty, or the refinement's)
   /// are within these.
   double max_rotation_sigma_rad = 0.005;
@@ -105,7 +113,10 @@ struct OnlineEstimate {
 struct StationResult {
   /// The window's judgement (kConsistent when the window is off). A suspect station is held
   /// back: the keyframe selector does not see it (`keyframe` is then a default kFirst).
+  /// kChanged also when the change detector found a knock (`change`).
   WindowEvent window = WindowEvent::kConsistent;
+  /// The knock the change detector confirmed with this station, if any.
+  std::optional<DetectedChange> change;
   KeyframeResult keyframe;
 };
 
@@ -128,13 +139,18 @@ class OnlineHandEye {
   /// @throws InputError when A or B fails ValidatePose ("motion 12 A: ...", 0-based count).
   void AddMotion(const Motion& motion);
 
-  /// One measured station at time `time_s`: judged by the window first (station_window.h: a
-  /// suspect is held back); then keyframe selection and gating, and AddMotion for an accepted
-  /// motion, whose two stations also go to the window, which is then refined (cost bounded by
-  /// the window's capacity). When the window detects a changed eMc, the linear sums and the
-  /// keyframes restart: nothing measured with the old mount is mixed with the new.
+  /// One measured station at time `time_s`: tested by the change detector (change_detector.h)
+  /// and judged by the window (station_window.h: a suspect is held back); then keyframe
+  /// selection and gating, and AddMotion for an accepted motion, whose two stations also go to
+  /// the window, which is then refined (cost bounded by the window's capacity). When either
+  /// finds a changed eMc, the linear sums and the keyframes restart, and the window keeps only
+  /// the stations of the new mount: nothing measured with the old mount is mixed with the new.
   /// @throws InputError as KeyframeSelector::Observe.
   StationResult AddStation(const Station& station, double time_s);
+
+  /// The eMc the change detector starts its fits from while the updater has no estimate of its
+  /// own (a servo's initial eMc).
+  void SetPriorHandEye(const Eigen::Isometry3d& eMc);
 
   /// The estimate from everything added so far. Constant time (the refinement is the one the
   /// last accepted station ran).
@@ -157,17 +173,28 @@ class OnlineHandEye {
   const LinearSystem& system() const { return system_; }
   const KeyframeSelector& keyframes() const { return keyframes_; }
   const StationWindow& window() const { return window_; }
+  const ChangeDetector& change_detector() const { return detector_; }
+  /// Every change the detector confirmed, oldest first (the window's changes() counts these and
+  /// the ones its own test found).
+  const std::vector<DetectedChange>& detected_changes() const { return detected_changes_; }
   /// Motions added (through AddMotion or AddStation).
   std::int64_t motion_count() const { return system_.motion_count; }
   /// The invariant noise of the recent motions (rad): RotationNoiseFromInvariants over them.
   double RotationNoise() const;
 
  private:
+  bool DetectsChanges() const;
+  void Restart();  // the linear sums and the keyframes, after a changed eMc
+
   OnlineOptions options_;
   LinearSystem system_;
   RecentValues invariant_residuals_;
   KeyframeSelector keyframes_;
   StationWindow window_;
+  // Not part of OnlineHandEyeState: a restarted updater refills it within a second.
+  ChangeDetector detector_;
+  std::optional<Eigen::Isometry3d> reference_eMc_;  // the detector's starting point
+  std::vector<DetectedChange> detected_changes_;
 };
 
 }  // namespace eyeloop::calib

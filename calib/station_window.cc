@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 namespace eyeloop::calib {
 namespace {
@@ -132,6 +133,17 @@ WindowEvent StationWindow::Judge(const Keyframe& station) {
   refinement_ = WindowRefinement{};
   ++changes_;
   return WindowEvent::kChanged;
+}
+
+void StationWindow::RestartFrom(std::int64_t first_index) {
+  std::vector<Keyframe> kept;
+  for (const Keyframe& keyframe : stations_) {
+    if (keyframe.index >= first_index) kept.push_back(keyframe);
+  }
+  stations_ = std::move(kept);
+  suspects_.clear();
+  refinement_ = WindowRefinement{};
+  ++changes_;
 }
 
 void StationWindow::Refine(const Eigen::Isometry3d& initial_eMc, double initial_scale) {

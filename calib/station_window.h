@@ -101,6 +101,10 @@ class StationWindow {
   /// there is one and the window holds min_stations_to_judge stations. Constant time.
   WindowEvent Judge(const Keyframe& station);
 
+  /// A changed eMc found elsewhere (change_detector.h): keeps the stations from index
+  /// `first_index` on, drops the suspects and the refinement, and counts the change.
+  void RestartFrom(std::int64_t first_index);
+
   /// Adds a keyframe station (one the keyframe gate accepted, judged consistent); when the
   /// window is full, the least informative station goes.
   void Add(const Keyframe& keyframe);

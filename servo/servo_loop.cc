@@ -62,6 +62,7 @@ ServoLoop::ServoLoop(ServoLoopOptions options)
   } else {
     updater_.emplace(recalibration.updater);
   }
+  updater_->SetPriorHandEye(options_.eMc);
   if (recalibration.excitation.angle_rad != 0.0 && !updater_->Solve().usable()) {
     sequence_.phase = Phase::kExcitationPending;
   }
@@ -279,13 +280,17 @@ void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
     time_s = *last;
   }
   const std::int64_t changes = updater_->window().changes();
-  const calib::StationResult result = updater_->AddStation(calib::Station{*fMe, cMo}, time_s);
+  output->iteration.station = calib::Station{*fMe, cMo};
+  const calib::StationResult result = updater_->AddStation(*output->iteration.station, time_s);
   if (updater_->window().changes() != changes) {
     // A knocked camera: the updater restarted from the stations after the knock. The servo
     // keeps its eMc until a new estimate is usable; the two large motions of Andreff et al.
     // (RR-3507) make one soon (from where it is, then it resumes its goal; not in the middle of an
     // excitation).
     target_eMc_.reset();
+    output->iteration.handeye_changed = true;
+    output->iteration.change = result.change;
+    ++counters_.handeye_changes;
     if (sequence_.phase == Phase::kMission && options_.recalibration.excitation.angle_rad != 0.0) {
       sequence_.phase = Phase::kExcitationPending;
     }

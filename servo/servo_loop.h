@@ -107,6 +107,15 @@ struct ServoIteration {
   /// one) was usable: it became the eMc the servo moves to, in bounded steps, and was published.
   bool motion_accepted = false;
   bool handeye_updated = false;
+  /// Recalibration: the updater found the camera knocked (its mount changed) with this image;
+  /// `change` is set when its change detector found it (calib/change_detector.h), unset when
+  /// the window's test against its settled estimate did. The servo then holds its eMc and makes
+  /// the excitation motions again.
+  bool handeye_changed = false;
+  std::optional<calib::DetectedChange> change;
+  /// Recalibration: the station given to the updater for this image (the robot pose at the
+  /// image's time and the tag pose), when there was one.
+  std::optional<calib::Station> station;
   std::optional<calib::OnlineEstimate> online;
   Eigen::Isometry3d eMc_used = Eigen::Isometry3d::Identity();  ///< the servo's eMc after this image
   std::optional<Eigen::Isometry3d> fMe;  ///< the newest robot state's end-effector pose
@@ -128,6 +137,7 @@ struct ServoNodeCounters {
   long robot_states = 0;
   long motions_accepted = 0;  ///< by the online updater
   long handeye_updates = 0;   ///< usable estimates applied to the servo
+  long handeye_changes = 0;   ///< knocks (changed eMc) the updater found
   long numerical_failures = 0;  ///< servo or recalibration steps that failed (zero commanded)
   long malformed_robot_states = 0;  ///< robot states dropped: fMe not a finite rigid transform
 };
