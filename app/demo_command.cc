@@ -140,17 +140,8 @@ sim::StationSimulationOptions MakeStationSimulation(const DemoOptionText& text,
 
 // Step 2's servo and simulated robot; the servo's initial eMc is set once step 1 has run.
 MissionDemoOptions MakeMissionDemoOptions(const DemoOptionText& text, std::uint32_t seed) {
-  MissionDemoOptions mission;
-  mission.servo = MakeServoNodeOptions(text.servo);
-  mission.servo.mission = DefaultDemoMission();
-  mission.servo.recalibration.enabled = !text.no_recalibration;
-  // The linear updater's one-sigma bounds are conservative (about 3x the errors measured in
-  // this demo): estimates within 1.7 deg and 15 mm are taken, in bounded steps.
-  mission.servo.recalibration.updater.max_rotation_sigma_rad = 0.03;
-  mission.servo.recalibration.updater.max_translation_sigma_m = 0.015;
-  mission.robot.eMc = sim::DefaultHandEye(seed);
-  mission.robot.seed = seed;
-  mission.robot.camera.seed = seed;
+  MissionDemoOptions mission =
+      DemoMissionOptions(MakeServoNodeOptions(text.servo), !text.no_recalibration, seed);
   mission.robot.command_latency_s = ParseNumberInRange("latency", text.latency, 0.0, 1.0, "s");
   if (!text.bump_camera.empty()) {
     mission.robot.camera_bumps = ParseCameraBumps(text.bump_camera, seed);

@@ -12,6 +12,7 @@
 #include "servo/decay_fit.h"
 #include "sim/in_process_loop.h"
 #include "sim/sim_robot_node.h"
+#include "sim/station_simulator.h"
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -22,6 +23,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <utility>
 
 namespace eyeloop::app {
 namespace {
@@ -73,6 +75,23 @@ std::vector<servo::Goal> DefaultDemoMission() {
   return {FacingGoal("closer, tilted", 0.02, -0.015, 0.40, 12.0, 0.0, 10.0),
           FacingGoal("off-centre, turned", -0.04, 0.03, 0.55, 0.0, -10.0, -25.0),
           FacingGoal("nominal view", 0.0, 0.0, 0.5, 0.0, 0.0, 0.0)};
+}
+
+MissionDemoOptions DemoMissionOptions(servo::ServoNodeOptions servo, bool recalibration,
+                                      std::uint32_t seed) {
+  MissionDemoOptions mission;
+  mission.servo = std::move(servo);
+  mission.servo.mission = DefaultDemoMission();
+  mission.servo.recalibration.enabled = recalibration;
+  // The linear updater's one-sigma bounds are conservative (about 3x the errors measured in
+  // this demo): estimates within 1.7 deg and 15 mm are taken, in bounded steps.
+  mission.servo.recalibration.updater.max_rotation_sigma_rad = 0.03;
+  mission.servo.recalibration.updater.max_translation_sigma_m = 0.015;
+  mission.robot.eMc = sim::DefaultHandEye(seed);
+  mission.robot.seed = seed;
+  mission.robot.camera.seed = seed;
+  mission.servo.eMc = mission.robot.eMc;
+  return mission;
 }
 
 namespace {

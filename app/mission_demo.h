@@ -121,6 +121,13 @@ struct MissionDemoResult {
 MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::string& step,
                                  std::ostream& out);
 
+/// The demo's mission for `seed` with the servo options `servo`: DefaultDemoMission, the
+/// simulated arm with the true eMc sim::DefaultHandEye(seed) and seeded noise, recalibration on
+/// or off, with the demo's one-sigma bounds for using an estimate. The servo starts from the
+/// true eMc (set servo.eMc to start elsewhere).
+MissionDemoOptions DemoMissionOptions(servo::ServoNodeOptions servo, bool recalibration,
+                                      std::uint32_t seed);
+
 /// The demo's default mission: three goals around the simulator's nominal view (the tag centred,
 /// upright, 0.5 m ahead): closer and tilted, off-centre and turned, back to the nominal view.
 std::vector<servo::Goal> DefaultDemoMission();

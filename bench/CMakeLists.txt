@@ -44,3 +44,10 @@ target_link_libraries(bench_affine_models PRIVATE eyeloop::projection eyeloop::s
 add_executable(bench_lcm_flood lcm_flood.cc)
 target_compile_features(bench_lcm_flood PRIVATE cxx_std_17)
 target_link_libraries(bench_lcm_flood PRIVATE eyeloop::messages)
+
+# build/bin/bench_online_knocks --out knocks.csv   online recalibration against a knock at any
+#                                                  moment, and false alarms without knocks
+#                                                  (docs/online_recalibration.md)
+add_executable(bench_online_knocks online_knocks_benchmark.cc)
+target_compile_features(bench_online_knocks PRIVATE cxx_std_17)
+target_link_libraries(bench_online_knocks PRIVATE eyeloop::app)

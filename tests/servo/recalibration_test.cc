@@ -84,6 +84,8 @@ struct Outcome {
   double largest_translation_step_m = 0.0;
   std::int64_t changes = 0;
   long motions_to_follow = -1;
+  /// When the updater found a changed mount: simulated seconds from the start.
+  std::vector<double> change_times_s;
 };
 
 Outcome RunMission(const Scenario& scenario) {
@@ -117,6 +119,10 @@ Outcome RunMission(const Scenario& scenario) {
       }
     }
     if (iteration.excitation >= 0) ++outcome.excitation_images;
+    if (iteration.handeye_changed) {
+      outcome.change_times_s.push_back(
+          1e-6 * static_cast<double>(iteration.image_utime - sim::SimRobot::kStartUtime));
+    }
     if (iteration.goal_index == 1 && iteration.state == ServoState::kServoing &&
         iteration.excitation < 0) {
       times.push_back(1e-6 * static_cast<double>(iteration.image_utime));
@@ -233,6 +239,56 @@ TEST(RecalibrationLoopTest, AKnockedCameraIsFollowedInBoundedSteps) {
       static_cast<long long>(knocked.changes), knocked.motions_to_follow,
       knocked.used.rotation_rad / kDegree, 1e3 * knocked.used.translation_m,
       knocked.largest_rotation_step_rad / kDegree, 1e3 * knocked.largest_translation_step_m);
+}
+
+// Knocks at any moment (issue: the updater missed those before its estimate had settled):
+// each is found within a second, and the servo ends within 0.1 deg / 1 mm of the new mount.
+void ExpectKnocksFollowed(const std::vector<sim::CameraBump>& bumps, const char* what) {
+  Scenario scenario;
+  scenario.bumps = bumps;
+  const Outcome knocked = RunMission(scenario);
+  ASSERT_TRUE(knocked.complete) << what;
+  ASSERT_EQ(knocked.change_times_s.size(), bumps.size()) << what;
+  for (size_t k = 0; k < bumps.size(); ++k) {
+    const double latency = knocked.change_times_s[k] - bumps[k].time_s;
+    EXPECT_GE(latency, 0.0) << what << ": found before the knock";
+    EXPECT_LE(latency, 1.0) << what;
+  }
+  EXPECT_TRUE(knocked.usable) << what;
+  EXPECT_LT(knocked.used.rotation_rad, 0.1 * kDegree) << what;
+  EXPECT_LT(knocked.used.translation_m, 1e-3) << what;
+  std::printf("%s: found after", what);
+  for (size_t k = 0; k < bumps.size(); ++k) {
+    std::printf(" %.0f ms", 1e3 * (knocked.change_times_s[k] - bumps[k].time_s));
+  }
+  std::printf("; servo's final eMc %.3f deg %.2f mm off the new mount\n",
+              knocked.used.rotation_rad / kDegree, 1e3 * knocked.used.translation_m);
+}
+
+TEST(RecalibrationLoopTest, AKnockDuringTheFirstExcitationTurnIsFollowed) {
+  ExpectKnocksFollowed({sim::RandomCameraBump(3.0, 4.0 * kDegree, 0.010, 21)},
+                       "knocked at 3 s (first excitation turn)");
+}
+
+TEST(RecalibrationLoopTest, AKnockBeforeTheFirstUsableEstimateIsFollowed) {
+  ExpectKnocksFollowed({sim::RandomCameraBump(6.0, 4.0 * kDegree, 0.010, 22)},
+                       "knocked at 6 s (before the window settled)");
+}
+
+TEST(RecalibrationLoopTest, TwoKnocksAFewSecondsApartAreBothFollowed) {
+  ExpectKnocksFollowed({sim::RandomCameraBump(12.0, 3.0 * kDegree, 0.008, 23, 0),
+                        sim::RandomCameraBump(15.0, 2.0 * kDegree, 0.005, 23, 1)},
+                       "knocked at 12 s and 15 s");
+}
+
+TEST(RecalibrationLoopTest, NoChangeIsFoundWithoutAKnock) {
+  // From 10 deg / 5 cm off: the updater's early estimates are poor, and must not look like
+  // knocks.
+  const Outcome outcome = RunMission(Scenario{});
+  ASSERT_TRUE(outcome.complete);
+  EXPECT_TRUE(outcome.change_times_s.empty())
+      << outcome.change_times_s.size() << " false alarms, the first at "
+      << outcome.change_times_s.front() << " s";
 }
 
 // A camera whose stamps lag its images by 40 ms: the robot poses paired with them are the wrong
