@@ -38,6 +38,12 @@ StationWindow WindowFor(const OnlineOptions& options, const StationWindowState* 
   StationWindowOptions window = options.window;
   // Per-motion scales share no scene: there is no fixed target to refine against.
   if (options.linear.scale == ScaleModel::kPerMotion) window.capacity = 0;
+  // The change detector decides changes when it runs: the window's test against its refined
+  // model, whose covariance can be too confident far from the stations it was fitted on, only
+  // holds back single wrong detections.
+  if (options.detect_changes && options.linear.scale == ScaleModel::kMetric) {
+    window.restart_on_change = false;
+  }
   const bool estimate_scale = options.linear.scale == ScaleModel::kCommon;
   if (state == nullptr) return StationWindow(window, estimate_scale);
   return StationWindow(window, estimate_scale, *state);

@@ -128,6 +128,10 @@ WindowEvent StationWindow::Judge(const Keyframe& station) {
   if (static_cast<int>(suspects_.size()) < options_.change_confirmations) {
     return WindowEvent::kSuspect;
   }
+  if (!options_.restart_on_change) {
+    suspects_.clear();
+    return WindowEvent::kConsistent;
+  }
   stations_ = suspects_;
   suspects_.clear();
   refinement_ = WindowRefinement{};

@@ -47,6 +47,10 @@ struct StationWindowOptions {
   /// ... and this many suspects in a row (a third of a second of images at 30 Hz) are a changed
   /// eMc: a wrong detection, or a pose flip the tracker corrects, lasts less.
   int change_confirmations = 10;
+  /// After change_confirmations suspects in a row: restart the window from them (a changed
+  /// eMc), or, when false, take them in as consistent (the refined model was too confident)
+  /// and leave changes to another test (the online updater's change detector).
+  bool restart_on_change = true;
   /// Stations judged only once the window has this many (a covariance estimated from fewer is
   /// too rough to test against).
   int min_stations_to_judge = 12;
