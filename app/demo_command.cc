@@ -210,7 +210,10 @@ bool PrintMissionSummary(std::ostream& out, const MissionDemoResult& servo_resul
                 : std::string("linear"))
         << (servo_result.online_usable ? ", usable" : ", not usable") << ") is "
         << std::setprecision(3) << servo_result.online_error.rotation_deg << " deg, "
-        << std::setprecision(2) << 1e3 * servo_result.online_error.translation_m << " mm off\n";
+        << std::setprecision(2) << 1e3 * servo_result.online_error.translation_m
+        << " mm off (one sigma " << std::setprecision(3) << servo_result.online_sigma.rotation_deg
+        << " deg, " << std::setprecision(2) << 1e3 * servo_result.online_sigma.translation_m
+        << " mm)\n";
   }
   if (servo_result.has_batch) {
     out << "      batch maximum likelihood on all " << servo_result.current_mount_stations

@@ -121,6 +121,11 @@ void AddUpdaterEstimate(const calib::OnlineHandEye& updater, const Eigen::Isomet
   result->online_usable = online.usable();
   result->online_refined = online.refined_usable;
   result->online_error = HandEyeErrorAgainst(online.eMc(), true_eMc);
+  result->online_sigma = online.refined_usable
+                             ? HandEyeError{online.refined.RotationSigma() / kDegree,
+                                            online.refined.TranslationSigma()}
+                             : HandEyeError{online.uncertainty.rotation_sigma_rad / kDegree,
+                                            online.uncertainty.translation_sigma_m};
 }
 
 // The batch maximum-likelihood estimate on every station of the current mount.
@@ -212,6 +217,8 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
         {"kind", result.online_refined ? "window maximum likelihood" : "linear"},
         {"rotation_error_deg", result.online_error.rotation_deg},
         {"translation_error_m", result.online_error.translation_m},
+        {"rotation_sigma_deg", result.online_sigma.rotation_deg},
+        {"translation_sigma_m", result.online_sigma.translation_m},
         {"window_stations", result.window_stations},
         {"window_stations_of_the_current_mount", result.window_stations_current_mount}};
   }

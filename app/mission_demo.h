@@ -101,6 +101,7 @@ struct MissionDemoResult {
   bool online_usable = false;
   bool online_refined = false;
   HandEyeError online_error;
+  HandEyeError online_sigma;  ///< its one-sigma bounds (deg, m)
   int window_stations = 0;
   int window_stations_current_mount = 0;
   /// The batch maximum-likelihood estimate (calib/refinement.h) on every station measured since

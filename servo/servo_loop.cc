@@ -3,6 +3,7 @@
 #include "core/input_error.h"
 #include "core/numerical_error.h"
 #include "core/pose.h"
+#include "core/rotation.h"
 #include "io/online_handeye_state.h"
 #include "servo/handeye_step.h"
 
@@ -48,6 +49,9 @@ ServoLoop::ServoLoop(ServoLoopOptions options)
   if (!(recalibration.max_rotation_step_rad > 0.0) ||
       !(recalibration.max_translation_step_m > 0.0)) {
     throw InputError("servo: the hand-eye step bounds must be positive");
+  }
+  if (recalibration.max_final_excitations < 0) {
+    throw InputError("servo: max_final_excitations must be >= 0");
   }
   if (!(std::abs(recalibration.time_offset_s) <= 1.0)) {
     throw InputError("servo: the camera-to-robot time offset must be within 1 s");
@@ -102,11 +106,41 @@ void ServoLoop::NextGoal(std::int64_t utime) {
     }
   } else if (sequence_.goal_index + 1 < static_cast<int>(options_.mission.size())) {
     ++sequence_.goal_index;
+  } else if (!FinalHandEyeSettled()) {
+    return;  // the last goal again, with the excitation first when FinalHandEyeSettled asked
   } else {
     sequence_.phase = Phase::kComplete;
     return;
   }
   servo_.SetGoal(CurrentGoal().cdMo);
+}
+
+bool ServoLoop::FinalHandEyeSettled() {
+  if (!updater_) return true;
+  const RecalibrationOptions& recalibration = options_.recalibration;
+  const calib::OnlineEstimate online = updater_->Solve();
+  const bool refined = online.refined_usable;
+  const double rotation_sigma =
+      refined ? online.refined.RotationSigma() : online.uncertainty.rotation_sigma_rad;
+  const double translation_sigma =
+      refined ? online.refined.TranslationSigma() : online.uncertainty.translation_sigma_m;
+  const bool precise = rotation_sigma <= recalibration.final_rotation_sigma_rad &&
+                       translation_sigma <= recalibration.final_translation_sigma_m;
+  if (target_eMc_ && precise) {
+    // The servo's eMc is still on its way to the estimate, in bounded steps: a few more images.
+    const Eigen::Isometry3d step = servo_.eMc().inverse() * *target_eMc_;
+    return eyeloop::RotationAngle(step.linear()) <= 1e-9 && step.translation().norm() <= 1e-9;
+  }
+  // No usable estimate since the start or the last change of the mount, or one not yet precise
+  // enough to end on: the excitation again, a bounded number of times, then the mission ends on
+  // the eMc the servo has (and the report says how far the estimate is from usable).
+  if (recalibration.excitation.angle_rad == 0.0 ||
+      counters_.final_excitations >= recalibration.max_final_excitations) {
+    return true;
+  }
+  ++counters_.final_excitations;
+  sequence_.phase = Phase::kExcitationPending;
+  return false;
 }
 
 ServoStatusReport ServoLoop::Status(const ServoIteration& iteration) const {

@@ -52,6 +52,13 @@ struct RecalibrationOptions {
   /// al. (RR-3507) (servo/excitation.h), then goes through the mission; and again, from where it
   /// is, when the updater detects a changed eMc (a knocked camera), then resumes its goal.
   ExcitationOptions excitation;
+  /// At the last goal, with no usable estimate since the start or the last change of the
+  /// mount, or one whose one-sigma bounds exceed final_*_sigma (a tenth of a degree and 1 mm
+  /// at three sigmas): the excitation is made again, at most this many times, before the
+  /// mission ends.
+  int max_final_excitations = 2;
+  double final_rotation_sigma_rad = 0.033 * M_PI / 180.0;
+  double final_translation_sigma_m = 3.3e-4;
 };
 
 /// What the loop needs: the servo, the tag, the camera, the mission and the timing rules.
@@ -138,6 +145,7 @@ struct ServoNodeCounters {
   long motions_accepted = 0;  ///< by the online updater
   long handeye_updates = 0;   ///< usable estimates applied to the servo
   long handeye_changes = 0;   ///< knocks (changed eMc) the updater found
+  long final_excitations = 0;   ///< excitations made again at the mission's end (no usable eMc)
   long numerical_failures = 0;  ///< servo or recalibration steps that failed (zero commanded)
   long malformed_robot_states = 0;  ///< robot states dropped: fMe not a finite rigid transform
 };
@@ -237,6 +245,10 @@ class ServoLoop {
   // The step converged on the current goal: the next excitation goal, the next mission goal, or
   // the end of the mission.
   void NextGoal(std::int64_t utime);
+  // With recalibration, the mission ends only on a settled eMc: the servo's eMc equal to the
+  // updater's usable estimate. Without one (none yet, or none since the mount changed), starts
+  // the excitation again (at most max_final_excitations times) and returns false.
+  bool FinalHandEyeSettled();
   void Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime, ServoLoopOutput* output);
   // A failed step: zero twist, counted, the goal restarted at the next detection.
   void Failed(const std::string& what, ServoLoopOutput* output);
