@@ -333,8 +333,15 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
           << (change.latency_s >= 0.0
                   ? ", " + std::to_string(static_cast<int>(std::lround(1e3 * change.latency_s))) +
                         " ms after the knock"
-                  : std::string(", a FALSE ALARM: no knock since the last change"))
-          << "); it restarts from the new stations, the servo holds its eMc and makes the two "
+                  : std::string(", a FALSE ALARM: no knock since the last change"));
+      if (iteration.change) {
+        out << "; estimated knock " << std::setprecision(2) << change.rotation_deg << " deg, "
+            << std::setprecision(1) << 1e3 * change.translation_m << " mm, likelihood ratio "
+            << std::setprecision(0) << iteration.change->likelihood_ratio << ", "
+            << node.updater()->change_detector().last_test().single_station_sigmas
+            << " sigmas in one image";
+      }
+      out << "); it restarts from the new stations, the servo holds its eMc and makes the two "
              "large motions again\n";
     }
     if (iteration.detected && iteration.excitation != last_excitation) {

@@ -265,9 +265,18 @@ std::optional<DetectedChange> ChangeDetector::Test() {
   for (int i = scan.split; i < n; ++i) weight_after += weights[static_cast<size_t>(i)];
   if (weight_after < options_.min_stations_after - 0.5) return std::nullopt;
   const Vector6d kappa = scan.solution.tail<6>();
+  // The noise may differ on the two sides (an AprilTag seen face-on has a far noisier rotation
+  // than one seen at an angle): judged by the noisier side, a change of noise is no knock.
+  const auto from = residuals.begin();
+  const auto split = from + scan.split;
+  const Vector6d noisier =
+      sigma.cwiseMax(RobustSigmas(std::vector<Vector6d>(from, split), floor))
+          .cwiseMax(RobustSigmas(std::vector<Vector6d>(split, residuals.end()), floor));
   const Vector6d moved = stations[static_cast<size_t>(scan.split)].jacobian.leftCols<6>() * kappa;
-  last_test_.single_station_sigmas = moved.cwiseQuotient(sigma).norm();
-  if (scan.ratio < options_.min_likelihood_ratio ||
+  last_test_.single_station_sigmas = moved.cwiseQuotient(noisier).norm();
+  const double conservative_ratio =
+      scan.ratio * sigma.cwiseQuotient(noisier).cwiseAbs2().minCoeff();
+  if (conservative_ratio < options_.min_likelihood_ratio ||
       last_test_.single_station_sigmas < options_.min_single_station_sigmas) {
     return std::nullopt;
   }

@@ -14,7 +14,10 @@
 //    every k with enough stations on both sides (prefix sums: linear in the window's size).
 // The noise covariance (six variances of the camera-frame pose residual) is estimated from the
 // residuals of the best H1 fit, robustly (medians), so that a change cannot inflate it and one
-// wrong detection cannot either. A change is declared when, at the best k,
+// wrong detection cannot either. The decision is taken with the noisier of the two sides' own
+// noise (the whole window's, before k, after k; an AprilTag seen face-on has a rotation noise
+// several times that of one seen at an angle, and a change of noise is no knock). A change is
+// declared when, at the best k,
 //  - the ratio exceeds `min_likelihood_ratio` (chi-square with 6 degrees of freedom: 50 happens
 //    by chance about once in 10^8 tests), and
 //  - the knock is visible in a single station: kappa moves one station's pose residual by more
