@@ -41,6 +41,34 @@ TEST_F(DemoCommandTest, CalibratesThenServosThroughTheMissionWithinTheTarget) {
   EXPECT_GT(std::filesystem::file_size(Path("out/servo_plot.png")), 1000u);
 }
 
+// The case: knocked at 6 s, before the updater's window has settled; the updater used
+// to miss it and call an estimate mixing both mounts usable. The JSON reports the knock, its
+// detection and the final eMc against the current mount.
+TEST_F(DemoCommandTest, AKnockBeforeTheEstimateSettledIsFoundAndFollowed) {
+  const test::CommandResult result =
+      Run("demo", {"--seed", "1", "--initial-eMc-error", "10,50", "--bump-camera", "6,4,10",
+                   "--output", Path("out"), "--json", Path("demo.json")});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const nlohmann::json servo = ReadJson("demo.json")["servo"];
+  ASSERT_EQ(servo["knocks"].size(), 1u);
+  EXPECT_DOUBLE_EQ(servo["knocks"][0]["time_s"].get<double>(), 6.0);
+  ASSERT_EQ(servo["changes"].size(), 1u) << servo["changes"].dump();
+  EXPECT_FALSE(servo["changes"][0]["false_alarm"].get<bool>());
+  EXPECT_LE(servo["changes"][0]["latency_s"].get<double>(), 1.0);
+  EXPECT_EQ(servo["changes"][0]["by"], "change detector");
+  EXPECT_TRUE(servo["handeye_within_0.1_deg_1_mm"].get<bool>());
+  EXPECT_LT(servo["final_handeye_error_deg"].get<double>(), 0.1);
+  EXPECT_LT(servo["final_handeye_error_m"].get<double>(), 1e-3);
+  EXPECT_TRUE(servo["online_estimate"]["usable"].get<bool>());
+  EXPECT_EQ(servo["online_estimate"]["window_stations"],
+            servo["online_estimate"]["window_stations_of_the_current_mount"]);
+  // The batch comparison is on every image since the knock, not on the updater's keyframes.
+  const nlohmann::json batch = servo["batch_maximum_likelihood_on_the_current_mount"];
+  EXPECT_TRUE(batch["converged"].get<bool>());
+  EXPECT_GT(batch["stations"].get<int>(), 300);
+  EXPECT_LT(batch["rotation_error_deg"].get<double>(), 0.05);
+}
+
 TEST_F(DemoCommandTest, BadOptionsExit2NamingTheOption) {
   const test::CommandResult demo = Run("demo", {"--features", "corners"});
   EXPECT_EQ(demo.exit_code, 2);
