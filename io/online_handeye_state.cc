@@ -195,6 +195,11 @@ class Reader {
                        std::int64_t minimum) const {
     const Json& value = Field(object, key, path);
     if (!value.is_number_integer()) Fail(Join(path, key), "expected an integer");
+    // nlohmann's unsigned numbers above INT64_MAX would wrap to negative ones.
+    if (value.is_number_unsigned() &&
+        value.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX)) {
+      Fail(Join(path, key), value.dump() + " is too large");
+    }
     const std::int64_t number = value.get<std::int64_t>();
     if (number < minimum) {
       Fail(Join(path, key), std::to_string(number) + " is below " + std::to_string(minimum));

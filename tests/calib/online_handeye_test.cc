@@ -675,6 +675,9 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   edited["keyframes"]["keyframe"]["fMe"][0][0] = 3.0;
   expect_refused("pose.json", edited.dump(), "keyframes.keyframe.fMe");
   edited = good;
+  edited["version"] = std::uint64_t{18446744073709551615u};  // wrapped to -1 before
+  expect_refused("huge.json", edited.dump(), "version: 18446744073709551615 is too large");
+  edited = good;
   edited["invariant_residuals"] = std::vector<double>(300, 0.0);
   expect_refused("window.json", edited.dump(), "invariant_residuals: 300 values");
   try {
