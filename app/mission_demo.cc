@@ -206,7 +206,6 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
         {"by", change.by_change_detector ? "change detector" : "window test"}};
     if (change.by_change_detector) {
       row["estimated_rotation_deg"] = change.rotation_deg;
-      row["estimated_translation_m"] = change.translation_m;
     }
     changes.push_back(row);
   }
@@ -324,7 +323,6 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
       change.by_change_detector = iteration.change.has_value();
       if (iteration.change) {
         change.rotation_deg = iteration.change->rotation_rad.norm() / kDegree;
-        change.translation_m = iteration.change->translation_m.norm();
       }
       result.changes.push_back(change);
       out << "      t = " << std::fixed << std::setprecision(2) << change.time_s
@@ -335,9 +333,9 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
                         " ms after the knock"
                   : std::string(", a FALSE ALARM: no knock since the last change"));
       if (iteration.change) {
-        out << "; estimated knock " << std::setprecision(2) << change.rotation_deg << " deg, "
-            << std::setprecision(1) << 1e3 * change.translation_m << " mm, likelihood ratio "
-            << std::setprecision(0) << iteration.change->likelihood_ratio << ", "
+        out << "; estimated knock " << std::setprecision(2) << change.rotation_deg
+            << " deg, likelihood ratio " << std::setprecision(0)
+            << iteration.change->likelihood_ratio << ", "
             << node.updater()->change_detector().last_test().single_station_sigmas
             << " sigmas in one image";
       }

@@ -66,9 +66,8 @@ struct ChangeReport {
   /// From the simulator's last knock before it (s); negative when there was none: a false alarm.
   double latency_s = -1.0;
   bool by_change_detector = false;  ///< else by the window's test against its settled estimate
-  /// The knock as the change detector estimated it (deg, m); zero otherwise.
+  /// The knock's rotation as the change detector estimated it (deg); zero otherwise.
   double rotation_deg = 0.0;
-  double translation_m = 0.0;
 };
 
 /// A knock the simulator made.

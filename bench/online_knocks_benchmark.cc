@@ -8,7 +8,7 @@
 // station of the current mount, with the ratio of the two errors.
 //
 //   build/bin/bench_online_knocks --out knocks.csv [--step 0.5] [--last 28] [--seeds 5]
-//       [--free 50] [--shard 0/2]
+//       [--first-seed 1] [--free 50] [--shard 0/2]
 // Two shards in parallel use both cores; docs/online_recalibration.md has the figures and
 // bench/plot_online_knocks.py the plot.
 #include "app/mission_demo.h"
@@ -69,7 +69,8 @@ std::string Row(const Case& c, const MissionDemoResult& r, double wall_s) {
 namespace {
 
 int Run(int argc, char** argv) {
-  std::string out_path, step = "0.5", last = "28", seeds = "5", free = "50", shard = "0/1";
+  std::string out_path, step = "0.5", last = "28", seeds = "5", first_seed = "1", free = "50",
+                        shard = "0/1";
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const auto value = [&]() -> std::string {
@@ -90,7 +91,9 @@ int Run(int argc, char** argv) {
       shard = value();
     else if (arg == "--help") {
       std::cout << "usage: bench_online_knocks --out FILE.csv [--step S] [--last S] [--seeds N] "
-                   "[--free N] [--shard I/N]\n";
+                   "[--first-seed K] [--free N] [--shard I/N]\n"
+                   "  knocks at STEP, 2 STEP, ... LAST s, seeds K..K+N-1, 1 deg / 3 mm and 5 deg / "
+                   "20 mm;\n  then N knock-free missions, seeds 100 K, 100 K + 1, ...\n";
       return 0;
     } else {
       std::cerr << "bench_online_knocks: unknown option " << arg << "\n";
@@ -106,6 +109,7 @@ int Run(int argc, char** argv) {
   const double step_s = ParseNumberInRange("step", step, 0.05, 100.0, "s");
   const double last_s = ParseNumberInRange("last", last, 0.0, 1000.0, "s");
   const int seed_count = static_cast<int>(ParseInteger("seeds", seeds, 1, 1000));
+  const int seed_first = static_cast<int>(ParseInteger("first-seed", first_seed, 1, 1000));
   const int free_count = static_cast<int>(ParseInteger("free", free, 0, 10000));
   const size_t slash = shard.find('/');
   if (slash == std::string::npos) throw eyeloop::InputError("--shard: I/N");
@@ -114,14 +118,14 @@ int Run(int argc, char** argv) {
 
   std::vector<Case> cases;
   for (const auto& [degrees, mm] : {std::pair{1.0, 3.0}, std::pair{5.0, 20.0}}) {
-    for (int seed = 1; seed <= seed_count; ++seed) {
+    for (int seed = seed_first; seed < seed_first + seed_count; ++seed) {
       for (double t = step_s; t <= last_s + 1e-9; t += step_s) {
         cases.push_back(Case{true, static_cast<std::uint32_t>(seed), t, degrees, mm});
       }
     }
   }
   for (int k = 0; k < free_count; ++k) {
-    cases.push_back(Case{false, static_cast<std::uint32_t>(100 + k), 0.0, 0.0, 0.0});
+    cases.push_back(Case{false, static_cast<std::uint32_t>(100 * seed_first + k), 0.0, 0.0, 0.0});
   }
 
   std::ofstream out(out_path);

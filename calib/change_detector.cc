@@ -134,6 +134,10 @@ Scan ScanSplits(const std::vector<Linearised>& stations, const Vector6d& sigma,
     C[i] = C[i + 1] + K.transpose() * weight.asDiagonal() * K;
     h[i] = h[i + 1] + K.transpose() * (weight.asDiagonal() * stations[i].residual);
   }
+  // A weak prior (0.1 rad, 0.1 m) on the shared eMc and fMo corrections: a window that does not
+  // determine them (eMc and fMo are confounded while the arm barely moves) leaves them near the
+  // fit instead of anywhere, and the knock kappa then keeps its physical size.
+  A.diagonal().array() += 1.0 / (0.1 * 0.1);
   Damp(&A);
   const double no_change = g.dot(A.ldlt().solve(g));
   Scan best;
@@ -260,10 +264,9 @@ std::optional<DetectedChange> ChangeDetector::Test() {
   last_test_.likelihood_ratio = scan.ratio;
   last_test_.translation_sigma_m = sigma.head<3>();
   last_test_.rotation_sigma_rad = sigma.tail<3>();
+  // The stations after it count whole: the linearised fit of a large knock leaves them a few
+  // sigmas (small weights) until the refit below, which judges them.
   if (scan.split == 0 || n - scan.split < options_.min_stations_after) return std::nullopt;
-  double weight_after = 0.0;
-  for (int i = scan.split; i < n; ++i) weight_after += weights[static_cast<size_t>(i)];
-  if (weight_after < options_.min_stations_after - 0.5) return std::nullopt;
   const Vector6d kappa = scan.solution.tail<6>();
   // The noise may differ on the two sides (an AprilTag seen face-on has a far noisier rotation
   // than one seen at an angle): judged by the noisier side, a change of noise is no knock.
@@ -293,7 +296,6 @@ std::optional<DetectedChange> ChangeDetector::Test() {
   change.detected_time_s = stations_.back().time_s;
   change.stations_after = static_cast<int>(stations_.size()) - scan.split;
   change.likelihood_ratio = scan.ratio;
-  change.translation_m = kappa.head<3>();
   change.rotation_rad = kappa.tail<3>();
   stations_.erase(stations_.begin(), stations_.begin() + scan.split);
   eMc_.reset();

@@ -50,8 +50,8 @@ struct ChangeDetectorOptions {
   /// Stations kept (oldest dropped first); 60 is two seconds of images at 30 Hz.
   int capacity = 60;
   /// Stations needed before and after a candidate change: after it, the detection latency (8 is
-  /// 0.27 s at 30 Hz); before it, what a second knock soon after a first needs. A station
-  /// counts by its robust weight (a wrong pose counts little).
+  /// 0.27 s at 30 Hz); before it, what a second knock soon after a first needs. Before it, a
+  /// station counts by its robust weight (a wrong pose counts little).
   int min_stations_before = 6;
   int min_stations_after = 8;
   /// A change needs a likelihood ratio (chi-square, 6 degrees of freedom) above this...
@@ -76,8 +76,10 @@ struct DetectedChange {
   double detected_time_s = 0.0;  ///< the time of the station that confirmed it
   int stations_after = 0;        ///< stations on the new mount when it was confirmed
   double likelihood_ratio = 0.0;
-  /// The knock, kappa = (v, w): the new eMc is about eMc * exp(kappa), camera frame.
-  Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();
+  /// The knock's rotation w of kappa = (v, w) (the new eMc is about eMc * exp(kappa), camera
+  /// frame), rad. Its translation v is not given: while the arm barely moves, v trades off
+  /// against the window's poorly determined eMc and target, and the linearised fit can put it
+  /// anywhere; the rotation does not.
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();
 };
 
