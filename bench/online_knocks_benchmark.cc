@@ -85,6 +85,8 @@ int Run(int argc, char** argv) {
       last = value();
     else if (arg == "--seeds")
       seeds = value();
+    else if (arg == "--first-seed")
+      first_seed = value();
     else if (arg == "--free")
       free = value();
     else if (arg == "--shard")
