@@ -204,6 +204,19 @@ class ServoProgress {
  private:
   // Every accepted motion, but with --quiet only those that changed the servo's eMc.
   void PrintRecalibration(const servo::ServoIteration& iteration) const {
+    if (iteration.handeye_changed) {
+      // Always said, --quiet or not: the servo holds its eMc and moves on its own.
+      std::cout << "recalibration: the camera's mount changed (";
+      if (iteration.change) {
+        std::cout << "change-point test: a knock of about " << std::fixed << std::setprecision(2)
+                  << iteration.change->rotation_rad.norm() / kDegree << " deg, confirmed by "
+                  << iteration.change->stations_after << " images on the new mount";
+      } else {
+        std::cout << "the window's test against its estimate";
+      }
+      std::cout << "): the updater restarts from the new stations; the servo holds its eMc "
+                   "and makes the excitation motions again\n";
+    }
     if (!iteration.handeye_updated && !(iteration.motion_accepted && !quiet_)) return;
     const calib::OnlineEstimate& online = *iteration.online;
     std::cout << "recalibration: motion " << MotionsAccepted(*node_.updater()) << ", "
