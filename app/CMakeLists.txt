@@ -14,6 +14,7 @@ add_library(eyeloop_app STATIC
   calibrate_command.cc
   calibrate_log.cc
   calibrate_time_offset.cc
+  image_order.cc
   demo_command.cc
   dispatch.cc
   drop_log.cc

@@ -4,6 +4,7 @@
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
+#include "app/image_order.h"
 #include "app/intrinsics_option.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
@@ -18,6 +19,9 @@
 
 #include <filesystem>
 #include <iostream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace eyeloop::app {
 namespace {
@@ -64,7 +68,8 @@ int RunAutocalibrate(const Arguments& arguments) {
       "nothing.");
   parser.AddPositionals("IMAGES",
                         "the image taken at each robot pose, in the poses' order (any format "
-                        "OpenCV reads)",
+                        "OpenCV reads); names that\n      end with distinct numbers are taken in "
+                        "the numbers' order (image-2.png before image-10.png)",
                         &image_paths, 0);
   parser.AddOption("intrinsics", "FILE.xml",
                    "camera intrinsics: a ViSP camera XML file (or PX,PY,U0,V0 in pixels, no "
@@ -94,6 +99,13 @@ int RunAutocalibrate(const Arguments& arguments) {
   AddSeedOption(parser, &seed, "the robust estimations' random draws");
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   if (image_paths.empty()) throw InputError("no IMAGES given: one image per robot pose");
+  if (std::vector<std::string> ordered = OrderedByIndexInName(image_paths);
+      ordered != image_paths) {
+    std::cerr << "eyeloop autocalibrate: the images are taken in the order of the numbers their "
+                 "names end with ("
+              << ordered.front() << " first, " << ordered.back() << " last)\n";
+    image_paths = std::move(ordered);
+  }
 
   autocalib::AutocalibrationOptions options;
   options.features.max_features =
