@@ -136,18 +136,17 @@ Scan ScanSplits(const std::vector<Linearised>& stations, const Vector6d& sigma,
   }
   // A weak prior (0.1 rad, 0.1 m) on the shared eMc and fMo corrections: a window that does not
   // determine them (eMc and fMo are confounded while the arm barely moves) leaves them near the
-  // fit instead of anywhere, and the knock kappa then keeps its physical size.
+  // fit instead of anywhere.
   A.diagonal().array() += 1.0 / (0.1 * 0.1);
   Damp(&A);
   const double no_change = g.dot(A.ldlt().solve(g));
   Scan best;
-  // Stations count by their weight: wrong poses do not make a segment long enough.
-  std::vector<double> weight_after(n + 1, 0.0);
-  for (int i = n - 1; i >= 0; --i) {
-    weight_after[i] = weight_after[i + 1] + station_weights[static_cast<size_t>(i)];
-  }
-  for (int k = min_before; k + min_after <= n; ++k) {
-    if (weight_after[0] - weight_after[k] < min_before - 0.5) continue;
+  // The stations before a split count by their weight: wrong poses do not make it long enough.
+  double weight_before = 0.0;
+  for (int i = 0; i < min_before; ++i) weight_before += station_weights[static_cast<size_t>(i)];
+  for (int k = min_before; k + min_after <= n;
+       weight_before += station_weights[static_cast<size_t>(k)], ++k) {
+    if (weight_before < min_before - 0.5) continue;
     Matrix18d normal;
     normal << A, B[k], B[k].transpose(), C[k];
     Damp(&normal);
