@@ -13,7 +13,9 @@
 //   taskset -c 1 build/bin/bench_online_update --benchmark_repetitions=5
 //       --benchmark_report_aggregates_only=true
 // Names: online/add_motion/<forgetting>/<prior>, online/solve/<forgetting>/<prior>,
-// online/add_station/<prior>, online/to_json, batch/solve_linear/<motions>.
+// online/add_station/<prior>, online/change_detector/<capacity> (calib/change_detector.h's
+// test per image on a full window), online/to_json, batch/solve_linear/<motions>.
+#include "calib/change_detector.h"
 #include "calib/kronecker.h"
 #include "calib/online_handeye.h"
 #include "calib/station.h"
@@ -21,7 +23,9 @@
 #include "sim/station_simulator.h"
 
 #include <benchmark/benchmark.h>
+#include <Eigen/Geometry>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,15 +37,19 @@ using eyeloop::calib::OnlineHandEye;
 using eyeloop::calib::OnlineOptions;
 using eyeloop::calib::Station;
 
-const std::vector<Station>& Stations() {
-  static const std::vector<Station> stations = [] {
+const eyeloop::sim::SimulatedStations& Simulated() {
+  static const eyeloop::sim::SimulatedStations simulated = [] {
     eyeloop::sim::StationSimulationOptions options;
     options.station_count = 500;
     options.seed = 1;
-    return eyeloop::sim::SimulateStations(options).stations;
+    return eyeloop::sim::SimulateStations(options);
   }();
-  return stations;
+  return simulated;
 }
+
+const std::vector<Station>& Stations() { return Simulated().stations; }
+
+const Eigen::Isometry3d& TrueHandEye() { return Simulated().eMc; }
 
 const std::vector<Motion>& Motions() {
   static const std::vector<Motion> motions =
@@ -95,6 +103,25 @@ void AddStation(benchmark::State& state) {
   }
 }
 
+// The change detector's test on a full window (its capacity, 60 by default) of stations that one
+// eMc explains: the cost it adds to every image with the tag.
+void ChangeDetectorAdd(benchmark::State& state) {
+  eyeloop::calib::ChangeDetectorOptions options;
+  options.capacity = static_cast<int>(state.range(0));
+  eyeloop::calib::ChangeDetector detector(options);
+  const std::vector<Station>& stations = Stations();
+  const Eigen::Isometry3d eMc = TrueHandEye();
+  std::int64_t index = 0;
+  for (; index < options.capacity; ++index) {
+    detector.Add(stations[static_cast<size_t>(index) % stations.size()], index, 0.1 * index, eMc);
+  }
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(detector.Add(stations[static_cast<size_t>(index) % stations.size()],
+                                          index, 0.1 * index, eMc));
+    ++index;
+  }
+}
+
 void ToJson(benchmark::State& state) {
   const OnlineHandEye updater = Filled(Forgetting::kDirectional, 1000);
   for (auto _ : state) benchmark::DoNotOptimize(eyeloop::io::OnlineHandEyeToJson(updater.state()));
@@ -116,6 +143,7 @@ void ForgettingAndPrior(benchmark::internal::Benchmark* benchmark) {
 BENCHMARK(AddMotion)->Name("online/add_motion")->Apply(ForgettingAndPrior);
 BENCHMARK(Solve)->Name("online/solve")->Apply(ForgettingAndPrior);
 BENCHMARK(AddStation)->Name("online/add_station")->ArgName("prior")->Arg(10)->Arg(100000);
+BENCHMARK(ChangeDetectorAdd)->Name("online/change_detector")->ArgName("capacity")->Arg(30)->Arg(60);
 BENCHMARK(ToJson)->Name("online/to_json");
 BENCHMARK(BatchSolveLinear)
     ->Name("batch/solve_linear")
