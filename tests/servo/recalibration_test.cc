@@ -64,6 +64,9 @@ struct Scenario {
   bool wrong_start = true;  ///< start 10 deg and 5 cm off, else from the true eMc
   std::vector<sim::CameraBump> bumps;
   double camera_time_offset_s = 0.0;  ///< the simulated camera's stamps: capture time + this
+  /// When > 0: the camera knocked by this many degrees (and 5 mm) while the arm stands nearly
+  /// still, near the end of the mission's second goal (at most 1 mm and 0.2 deg from it).
+  double knock_when_still_deg = 0.0;
   double servo_time_offset_s = 0.0;   ///< RecalibrationOptions::time_offset_s
 };
 
@@ -86,6 +89,7 @@ struct Outcome {
   long motions_to_follow = -1;
   /// When the updater found a changed mount: simulated seconds from the start.
   std::vector<double> change_times_s;
+  double still_knock_time_s = -1.0;  ///< when knock_when_still_deg knocked the camera
 };
 
 Outcome RunMission(const Scenario& scenario) {
@@ -119,6 +123,16 @@ Outcome RunMission(const Scenario& scenario) {
       }
     }
     if (iteration.excitation >= 0) ++outcome.excitation_images;
+    if (scenario.knock_when_still_deg > 0.0 && outcome.still_knock_time_s < 0.0 &&
+        iteration.goal_index == 1 && iteration.excitation < 0 &&
+        iteration.state == ServoState::kServoing && iteration.step.translation_error_m < 1e-3 &&
+        iteration.step.rotation_error_rad < 0.2 * kDegree) {
+      robot.robot().BumpCamera(sim::BumpedHandEye(
+          robot.robot().TrueHandEye(),
+          sim::RandomCameraBump(0.0, scenario.knock_when_still_deg * kDegree, 0.005, 31)));
+      outcome.still_knock_time_s =
+          1e-6 * static_cast<double>(iteration.image_utime - sim::SimRobot::kStartUtime);
+    }
     if (iteration.handeye_changed) {
       outcome.change_times_s.push_back(
           1e-6 * static_cast<double>(iteration.image_utime - sim::SimRobot::kStartUtime));
@@ -279,6 +293,26 @@ TEST(RecalibrationLoopTest, TwoKnocksAFewSecondsApartAreBothFollowed) {
   ExpectKnocksFollowed({sim::RandomCameraBump(12.0, 3.0 * kDegree, 0.008, 23, 0),
                         sim::RandomCameraBump(15.0, 2.0 * kDegree, 0.005, 23, 1)},
                        "knocked at 12 s and 15 s");
+}
+
+TEST(RecalibrationLoopTest, AKnockWhileTheArmStandsStillIsFollowed) {
+  Scenario scenario;
+  scenario.knock_when_still_deg = 2.0;
+  const Outcome knocked = RunMission(scenario);
+  ASSERT_TRUE(knocked.complete);
+  ASSERT_GE(knocked.still_knock_time_s, 0.0) << "the arm never stood still near the second goal";
+  ASSERT_EQ(knocked.change_times_s.size(), 1u);
+  const double latency = knocked.change_times_s.front() - knocked.still_knock_time_s;
+  EXPECT_GE(latency, 0.0);
+  EXPECT_LE(latency, 1.0);
+  EXPECT_TRUE(knocked.usable);
+  EXPECT_LT(knocked.used.rotation_rad, 0.1 * kDegree);
+  EXPECT_LT(knocked.used.translation_m, 1e-3);
+  std::printf(
+      "knocked by 2 deg / 5 mm at %.2f s, the arm nearly still: found after %.0f ms; "
+      "servo's final eMc %.3f deg %.2f mm off the new mount\n",
+      knocked.still_knock_time_s, 1e3 * latency, knocked.used.rotation_rad / kDegree,
+      1e3 * knocked.used.translation_m);
 }
 
 TEST(RecalibrationLoopTest, NoChangeIsFoundWithoutAKnock) {
