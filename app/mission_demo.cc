@@ -286,7 +286,7 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     return sim::SimRobot::kStartUtime + std::llround(1e6 * bumps_planned[k].time_s);
   };
   int last_excitation = -1;
-  long bumps = 0;
+  long bumps = 0, final_excitations = 0;
   Eigen::Isometry3d mount_before = robot.robot().TrueHandEye();
   node.OnIteration([&](const servo::ServoIteration& iteration) {
     processing_ms.push_back(1e3 * iteration.processing_s);
@@ -341,6 +341,18 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
       }
       out << "); it restarts from the new stations, the servo holds its eMc and makes the two "
              "large motions again\n";
+    }
+    if (node.counters().final_excitations != final_excitations) {
+      final_excitations = node.counters().final_excitations;
+      const servo::RecalibrationOptions& recalibration = options.servo.recalibration;
+      out << "      the last goal is reached, but the updater's eMc is not settled (none usable, "
+             "or "
+             "one sigma above "
+          << std::defaultfloat << std::setprecision(2)
+          << recalibration.final_rotation_sigma_rad / kDegree << " deg / "
+          << 1e3 * recalibration.final_translation_sigma_m
+          << " mm): the excitation again before the mission ends (" << final_excitations
+          << " of at most " << recalibration.max_final_excitations << ")\n";
     }
     if (iteration.detected && iteration.excitation != last_excitation) {
       if (last_excitation >= 0) {
