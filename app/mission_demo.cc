@@ -121,11 +121,7 @@ void AddUpdaterEstimate(const calib::OnlineHandEye& updater, const Eigen::Isomet
   result->online_usable = online.usable();
   result->online_refined = online.refined_usable;
   result->online_error = HandEyeErrorAgainst(online.eMc(), true_eMc);
-  result->online_sigma = online.refined_usable
-                             ? HandEyeError{online.refined.RotationSigma() / kDegree,
-                                            online.refined.TranslationSigma()}
-                             : HandEyeError{online.uncertainty.rotation_sigma_rad / kDegree,
-                                            online.uncertainty.translation_sigma_m};
+  result->online_sigma = HandEyeError{online.RotationSigma() / kDegree, online.TranslationSigma()};
 }
 
 // The batch maximum-likelihood estimate on every station of the current mount.

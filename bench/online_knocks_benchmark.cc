@@ -131,6 +131,7 @@ int Run(int argc, char** argv) {
   }
 
   std::ofstream out(out_path);
+  if (!out) throw eyeloop::InputError("--out: cannot write " + out_path);
   out << "kind,seed,knock_deg,knock_mm,knock_time_s,knocked,detected,latency_s,false_alarms,"
          "final_rotation_deg,final_translation_mm,batch_rotation_deg,batch_translation_mm,"
          "current_mount_stations,within_target,mission_complete,wall_s\n";

@@ -80,12 +80,12 @@ void Damp(Eigen::Matrix<double, N, N>* normal) {
 
 // sqrt(median(r^2) / 0.455) per axis: the standard deviation of Gaussian residuals, robust to a
 // minority of outliers; floored.
-Vector6d RobustSigmas(const std::vector<Vector6d>& residuals, const Vector6d& floor) {
+using ResidualIterator = std::vector<Vector6d>::const_iterator;
+Vector6d RobustSigmas(ResidualIterator begin, ResidualIterator end, const Vector6d& floor) {
   Vector6d sigma;
-  std::vector<double> squares(residuals.size());
+  std::vector<double> squares(static_cast<size_t>(end - begin));
   for (int axis = 0; axis < 6; ++axis) {
-    for (size_t i = 0; i < residuals.size(); ++i)
-      squares[i] = residuals[i](axis) * residuals[i](axis);
+    for (size_t i = 0; i < squares.size(); ++i) squares[i] = begin[i](axis) * begin[i](axis);
     const auto middle = squares.begin() + static_cast<std::ptrdiff_t>(squares.size() / 2);
     std::nth_element(squares.begin(), middle, squares.end());
     sigma(axis) = std::max(std::sqrt(*middle / 0.455), floor(axis));
@@ -210,7 +210,7 @@ void ChangeDetector::FitNoChange() {
       residuals[i] = linearised[i].residual;
     }
     // Reweighted least squares: the noise and the station weights from the last residuals.
-    const Vector6d sigma = RobustSigmas(residuals, floor);
+    const Vector6d sigma = RobustSigmas(residuals.cbegin(), residuals.cend(), floor);
     const std::vector<double> weights = StationWeights(residuals, sigma);
     Matrix12d A = Matrix12d::Zero();
     Vector12d g = Vector12d::Zero();
@@ -241,7 +241,7 @@ std::optional<DetectedChange> ChangeDetector::Test() {
   for (size_t i = 0; i < stations.size(); ++i) residuals[i] = stations[i].residual;
   // Round 1 weighs by the no-change residuals (robust, so a short new segment barely inflates
   // them); round 2 by the residuals of the best change found.
-  Vector6d sigma = RobustSigmas(residuals, floor);
+  Vector6d sigma = RobustSigmas(residuals.cbegin(), residuals.cend(), floor);
   std::vector<double> weights = StationWeights(residuals, sigma);
   const int n = static_cast<int>(stations.size());
   Scan scan;
@@ -255,7 +255,7 @@ std::optional<DetectedChange> ChangeDetector::Test() {
         residuals[i] += stations[i].jacobian.leftCols<6>() * scan.solution.tail<6>();
       }
     }
-    sigma = RobustSigmas(residuals, floor);
+    sigma = RobustSigmas(residuals.cbegin(), residuals.cend(), floor);
     weights = StationWeights(residuals, sigma);
   }
   last_test_.ran = true;
@@ -269,11 +269,10 @@ std::optional<DetectedChange> ChangeDetector::Test() {
   const Vector6d kappa = scan.solution.tail<6>();
   // The noise may differ on the two sides (an AprilTag seen face-on has a far noisier rotation
   // than one seen at an angle): judged by the noisier side, a change of noise is no knock.
-  const auto from = residuals.begin();
-  const auto split = from + scan.split;
-  const Vector6d noisier =
-      sigma.cwiseMax(RobustSigmas(std::vector<Vector6d>(from, split), floor))
-          .cwiseMax(RobustSigmas(std::vector<Vector6d>(split, residuals.end()), floor));
+  const ResidualIterator from = residuals.cbegin();
+  const ResidualIterator split = from + scan.split;
+  const Vector6d noisier = sigma.cwiseMax(RobustSigmas(from, split, floor))
+                               .cwiseMax(RobustSigmas(split, residuals.cend(), floor));
   const Vector6d moved = stations[static_cast<size_t>(scan.split)].jacobian.leftCols<6>() * kappa;
   last_test_.single_station_sigmas = moved.cwiseQuotient(noisier).norm();
   const double conservative_ratio =

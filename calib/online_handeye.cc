@@ -97,8 +97,14 @@ OnlineHandEye::OnlineHandEye(const OnlineOptions& options)
 
 void OnlineHandEye::SetPriorHandEye(const Eigen::Isometry3d& eMc) {
   ValidatePose(eMc, "prior eMc");
-  if (!reference_eMc_ || Solve().estimate.observability != Observability::kFull) {
-    reference_eMc_ = eMc;
+  prior_eMc_ = eMc;
+}
+
+void OnlineHandEye::KeepOwnEstimate(const HandEyeEstimate& linear) {
+  if (window_.refinement().valid) {
+    own_eMc_ = window_.refinement().eMc;
+  } else if (linear.observability == Observability::kFull) {
+    own_eMc_ = linear.eMc;
   }
 }
 
@@ -141,8 +147,9 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
   // A held-back station takes the index the keyframe selector would give the next one; the
   // station that confirms a change is then the same index in the window and as a keyframe.
   const std::int64_t index = keyframes_.counts().stations;
-  if (DetectsChanges() && reference_eMc_) {
-    result.change = detector_.Add(station, index, time_s, *reference_eMc_);
+  if (const std::optional<Eigen::Isometry3d>& start = own_eMc_ ? own_eMc_ : prior_eMc_;
+      DetectsChanges() && start) {
+    result.change = detector_.Add(station, index, time_s, *start);
   }
   if (result.change) {
     // The sums and the keyframes describe the old mount: both restart with this station; the
@@ -172,11 +179,7 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
   if (window_.refinement().valid || linear.estimate.observability == Observability::kFull) {
     window_.Refine(linear.estimate.eMc, linear.estimate.scale.value_or(1.0));
   }
-  if (window_.refinement().valid) {
-    reference_eMc_ = window_.refinement().eMc;
-  } else if (linear.estimate.observability == Observability::kFull) {
-    reference_eMc_ = linear.estimate.eMc;
-  }
+  KeepOwnEstimate(linear.estimate);
   return result;
 }
 
@@ -239,12 +242,7 @@ OnlineHandEye OnlineHandEye::FromState(const OnlineHandEyeState& state) {
   }
   updater.keyframes_ = KeyframeSelector(KeyframeOptionsFor(state.options), state.keyframes);
   updater.window_ = WindowFor(state.options, &state.window);
-  if (updater.window_.refinement().valid) {
-    updater.reference_eMc_ = updater.window_.refinement().eMc;
-  } else if (const HandEyeEstimate linear = updater.Solve().estimate;
-             linear.observability == Observability::kFull) {
-    updater.reference_eMc_ = linear.eMc;
-  }
+  updater.KeepOwnEstimate(updater.Solve().estimate);
   return updater;
 }
 

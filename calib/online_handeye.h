@@ -107,6 +107,14 @@ struct OnlineEstimate {
   /// What a servo should use: the refined eMc when usable, else the linear one when usable.
   bool usable() const { return refined_usable || (rotation_usable && translation_usable); }
   const Eigen::Isometry3d& eMc() const { return refined_usable ? refined.eMc : estimate.eMc; }
+  /// The one-sigma bounds of that eMc (rad, m): the refinement's when usable, else the linear
+  /// ones (infinity when not determined).
+  double RotationSigma() const {
+    return refined_usable ? refined.RotationSigma() : uncertainty.rotation_sigma_rad;
+  }
+  double TranslationSigma() const {
+    return refined_usable ? refined.TranslationSigma() : uncertainty.translation_sigma_m;
+  }
 };
 
 /// What AddStation did with a station.
@@ -185,6 +193,9 @@ class OnlineHandEye {
  private:
   bool DetectsChanges() const;
   void Restart();  // the linear sums and the keyframes, after a changed eMc
+  // The detector's start from the updater's own estimate: the window's refinement when valid,
+  // else `linear` when its verdict is full; unchanged otherwise.
+  void KeepOwnEstimate(const HandEyeEstimate& linear);
 
   OnlineOptions options_;
   LinearSystem system_;
@@ -193,7 +204,9 @@ class OnlineHandEye {
   StationWindow window_;
   // Not part of OnlineHandEyeState: a restarted updater refills it within a second.
   ChangeDetector detector_;
-  std::optional<Eigen::Isometry3d> reference_eMc_;  // the detector's starting point
+  // The detector's starting point: the updater's own latest estimate, else the caller's prior.
+  std::optional<Eigen::Isometry3d> own_eMc_;
+  std::optional<Eigen::Isometry3d> prior_eMc_;
   std::vector<DetectedChange> detected_changes_;
 };
 

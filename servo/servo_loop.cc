@@ -119,13 +119,8 @@ bool ServoLoop::FinalHandEyeSettled() {
   if (!updater_) return true;
   const RecalibrationOptions& recalibration = options_.recalibration;
   const calib::OnlineEstimate online = updater_->Solve();
-  const bool refined = online.refined_usable;
-  const double rotation_sigma =
-      refined ? online.refined.RotationSigma() : online.uncertainty.rotation_sigma_rad;
-  const double translation_sigma =
-      refined ? online.refined.TranslationSigma() : online.uncertainty.translation_sigma_m;
-  const bool precise = rotation_sigma <= recalibration.final_rotation_sigma_rad &&
-                       translation_sigma <= recalibration.final_translation_sigma_m;
+  const bool precise = online.RotationSigma() <= recalibration.final_rotation_sigma_rad &&
+                       online.TranslationSigma() <= recalibration.final_translation_sigma_m;
   if (target_eMc_ && precise) {
     // The servo's eMc is still on its way to the estimate, in bounded steps: a few more images.
     const Eigen::Isometry3d step = servo_.eMc().inverse() * *target_eMc_;
