@@ -310,6 +310,7 @@ ServoReport GatherReport(servo::ServoNode& node, const ServoCommandSettings& set
   report.goal_count = static_cast<int>(settings.node.mission.size());
   report.goal_index = node.goal_index();
   report.session_id = node.session_id();
+  report.robot_sessions = node.robot_sessions_followed();
   report.counters = node.counters();
   report.drops = node.drops();
   report.events = events;

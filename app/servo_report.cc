@@ -129,6 +129,7 @@ nlohmann::ordered_json ServoReportToJson(const ServoReport& report) {
       {"mission_complete", report.mission_complete},
       {"goals_reached", report.mission_complete ? report.goal_count : report.goal_index},
       {"session_id", report.session_id},
+      {"robot_sessions", report.robot_sessions},
       {"images", counters.images},
       {"detected", counters.detected},
       {"not_detected", counters.not_detected},

@@ -68,6 +68,8 @@ struct ServoReport {
   int goal_count = 0;  ///< goals in the mission
   int goal_index = 0;  ///< the goal being servoed to at the end
   std::string session_id;
+  std::int64_t robot_sessions =
+      0;  ///< robot sessions followed (ServoNode::robot_sessions_followed)
   servo::ServoNodeCounters counters;
   messages::DropCounts drops;  ///< messages refused by validation (ServoNode::drops)
   StreamEvents events;
@@ -77,9 +79,9 @@ struct ServoReport {
 };
 
 /// The --report JSON: result, mission_complete, goals_reached (all when complete, else
-/// goal_index), session_id, the image and command counters, messages_dropped (DropCountsToJson,
-/// app/drop_log.h), the StreamEvents fields,
-/// initial_eMc, eMc, and recalibration ({"enabled": false}, or its counts and verdict).
+/// goal_index), session_id, robot_sessions, the image and command counters, messages_dropped
+/// (DropCountsToJson, app/drop_log.h), the StreamEvents fields, initial_eMc, eMc, and recalibration
+/// ({"enabled": false}, or its counts and verdict).
 nlohmann::ordered_json ServoReportToJson(const ServoReport& report);
 
 }  // namespace eyeloop::app

@@ -2,8 +2,9 @@
 // messages on every eyeloop channel (messages/channels.h) for the soak test (scripts/soak):
 // random bytes; valid messages truncated, with bytes flipped, or with a size field set to
 // 2^31-1 or negative (an image's `size`, a robot state's `num_joints`, the strings' lengths);
-// robot states whose fMe is NaN or 1e300; commands that are NaN. A node must drop and count
-// each, never crash or move the robot.
+// robot states whose fMe is NaN or 1e300; valid robot states of another robot session, idle or
+// obeying another servo; commands that are NaN. A node must drop and count each, never crash or
+// move the robot.
 //
 //   bench_lcm_flood [--lcm-url URL] [--rate HZ] [--seconds S] [--seed N]
 //
@@ -61,11 +62,17 @@ eyeloop_msgs::camera_image_t Image(std::int64_t utime) {
   return image;
 }
 
-eyeloop_msgs::robot_state_t RobotState(std::int64_t utime, double fMe_value) {
+// A robot state of the flood's own robot session (kFloodSession), numbered `seq`, whose arm obeys
+// `commander` ("" for none).
+constexpr char kFloodSession[] = "lcm-flood";
+eyeloop_msgs::robot_state_t RobotState(std::int64_t utime, std::int64_t seq, double fMe_value,
+                                       const std::string& commander = "") {
   eyeloop_msgs::robot_state_t state;
   state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
   state.utime = utime;
-  state.seq = 1;
+  state.seq = seq;
+  state.session_id = kFloodSession;
+  state.commander_session_id = commander;
   state.num_joints = 6;
   state.joint_position.assign(6, 0.0);
   state.joint_velocity.assign(6, 0.0);
@@ -188,7 +195,9 @@ int main(int argc, char** argv) {
     const std::string channel = channels[tick % 6];
     // A valid message of the channel's own type, to be broken.
     Bytes valid;
-    if (channel == eyeloop::messages::kRobotStateChannel) valid = Encode(RobotState(utime, 0.1));
+    if (channel == eyeloop::messages::kRobotStateChannel) {
+      valid = Encode(RobotState(utime, tick, 0.1));
+    }
     if (channel == eyeloop::messages::kVelocityCommandChannel) valid = Encode(Command(utime, 0.0));
     if (channel == eyeloop::messages::kCameraImageChannel) valid = Encode(Image(utime));
     if (channel == eyeloop::messages::kTagDetectionsChannel) valid = Encode(Detections(utime));
@@ -222,19 +231,36 @@ int main(int argc, char** argv) {
       }
       case 3: {
         // The size fields the findings name: an image's `size` (offset 39) and a robot
-        // state's `num_joints` (offset 26); elsewhere any 4 bytes after the fingerprint.
+        // state's `num_joints` (offset 45: after the version, utime, seq and the two session
+        // strings); elsewhere any 4 bytes after the fingerprint.
         kind = "size field 2^31-1 or negative";
         bytes = valid;
         size_t offset = std::uniform_int_distribution<size_t>(8, bytes.size() - 4)(rng);
         if (channel == eyeloop::messages::kCameraImageChannel) offset = 39;
-        if (channel == eyeloop::messages::kRobotStateChannel) offset = 26;
+        if (channel == eyeloop::messages::kRobotStateChannel) offset = 45;
         PutInt32(&bytes, offset, rng() % 2 ? std::numeric_limits<std::int32_t>::max() : -5);
         break;
       }
       case 4: {
         kind = "non-finite values";
         if (channel == eyeloop::messages::kRobotStateChannel) {
-          bytes = Encode(RobotState(utime, rng() % 2 ? nan : 1e300));
+          // Non-finite fMe, or a valid state of another robot: idle, or obeying another servo.
+          switch (rng() % 4) {
+            case 0:
+              bytes = Encode(RobotState(utime, tick, nan));
+              break;
+            case 1:
+              bytes = Encode(RobotState(utime, tick, 1e300));
+              break;
+            case 2:
+              bytes = valid;
+              kind = "valid message of a foreign sender";
+              break;
+            default:
+              bytes = Encode(RobotState(utime, tick, 0.1, "servo-elsewhere"));
+              kind = "valid message of a foreign sender";
+              break;
+          }
         } else if (channel == eyeloop::messages::kVelocityCommandChannel) {
           bytes = Encode(Command(utime, nan));
         } else {

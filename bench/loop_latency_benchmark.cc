@@ -265,6 +265,7 @@ eyeloop_msgs::robot_state_t RobotState(std::int64_t utime, std::int64_t seq) {
   state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
   state.utime = utime;
   state.seq = seq;
+  state.session_id = "robot-1";
   state.num_joints = 0;
   state.fMe_translation[0] = 0.5;
   state.fMe_translation[1] = 0.0;

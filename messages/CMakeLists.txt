@@ -1,7 +1,7 @@
 # eyeloop::messages: the LCM types of eyeloop's nodes, generated to C++ headers with lcm-gen
 # (LCM 1.3.1 ships no CMake support), the channel names and rates (channels.h), and the
 # conversions between messages and eyeloop's types (image_message.h), the validated decoding of
-# received bytes (validated_decode.h) and the EINTR-safe wait of the nodes' loops (lcm_wait.h).
+# received bytes (validated_decode.h), the one-sender-at-a-time rule (session_lock.h) and the EINTR-safe wait of the nodes' loops (lcm_wait.h).
 find_program(LCM_GEN lcm-gen REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
@@ -32,6 +32,7 @@ add_custom_target(eyeloop_messages_generated DEPENDS ${generated_headers})
 add_library(eyeloop_messages
   image_message.cc
   lcm_wait.cc
+  session_lock.cc
   validated_decode.cc
   ${generated_headers}
 )
@@ -45,5 +46,5 @@ target_include_directories(eyeloop_messages PUBLIC
 target_link_libraries(eyeloop_messages PUBLIC eyeloop::core eyeloop::vision PkgConfig::LCM)
 install(TARGETS eyeloop_messages EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES channels.h image_message.h lcm_wait.h validated_decode.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/messages)
+install(FILES channels.h image_message.h lcm_wait.h session_lock.h validated_decode.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/messages)
 install(FILES ${generated_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/eyeloop_msgs)

@@ -165,6 +165,8 @@ std::optional<Rejection> WalkRobotState(Walker& walker) {
   if (auto rejection = SkipFields(walker, {{"version", 2}, {"utime", 8}, {"seq", 8}})) {
     return rejection;
   }
+  if (auto rejection = SkipString(walker, "session_id")) return rejection;
+  if (auto rejection = SkipString(walker, "commander_session_id")) return rejection;
   std::int64_t joints = 0;
   if (auto rejection = ReadCount(walker, "num_joints", kMaxJoints, &joints)) return rejection;
   if (auto rejection = SkipArray(walker, "joint_position", joints, 8)) return rejection;
@@ -336,6 +338,7 @@ std::optional<Rejection> CheckContents(const eyeloop_msgs::robot_state_t& messag
   check.Finite("joint_position", message.joint_position.data(), message.joint_position.size());
   check.Finite("joint_velocity", message.joint_velocity.data(), message.joint_velocity.size());
   check.Pose("fMe", message.fMe_translation, message.fMe_quaternion_wxyz);
+  check.Range(!message.session_id.empty(), [] { return std::string("session_id is empty"); });
   return check.rejection();
 }
 
@@ -440,6 +443,10 @@ const char* ToString(RejectionKind kind) {
       return "not_finite";
     case RejectionKind::kOutOfRange:
       return "out_of_range";
+    case RejectionKind::kForeignSession:
+      return "foreign_session";
+    case RejectionKind::kReplayed:
+      return "replayed";
   }
   return "unknown";
 }

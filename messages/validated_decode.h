@@ -74,11 +74,14 @@ enum class RejectionKind {
   kVersion,        ///< "version": not the CURRENT_VERSION this build knows
   kNotFinite,      ///< "not_finite": a NaN or infinite number
   kOutOfRange,     ///< "out_of_range": an enum, a quaternion norm or a value off its range
+  // Given by the receiver's messages::SessionLock, not by decoding:
+  kForeignSession,  ///< "foreign_session": a valid message of a sender the node does not follow
+  kReplayed,        ///< "replayed": seq not greater than the sender's last accepted one
 };
-inline constexpr int kRejectionKindCount = 9;
+inline constexpr int kRejectionKindCount = 11;
 
 /// "fingerprint", "truncated", "trailing_bytes", "size_field", "too_large", "too_small",
-/// "version", "not_finite", "out_of_range".
+/// "version", "not_finite", "out_of_range", "foreign_session", "replayed".
 const char* ToString(RejectionKind kind);
 
 /// A refused message: the kind, and a reason naming the type, the field and the value, e.g.
@@ -114,9 +117,9 @@ Decoded<Message> DecodeWellFormed(const void* data, std::size_t size);
 ///  - camera_image_t: width and height in [kMinImageSide, kMaxImageSide], pixel_format GRAY8 or
 ///    RGB8, width * bytes per pixel <= row_stride <= kMaxImageSide * 3, size == row_stride *
 ///    height (these checked before decoding);
-///  - robot_state_t: num_joints in [0, kMaxJoints] (before decoding); fMe a rigid transform:
-///    |translation| <= kMaxTranslationM per component, quaternion of norm 1 within
-///    core/pose.h's kQuaternionNormTolerance;
+///  - robot_state_t: num_joints in [0, kMaxJoints] (before decoding); session_id not empty; fMe
+///    a rigid transform: |translation| <= kMaxTranslationM per component, quaternion of norm 1
+///    within core/pose.h's kQuaternionNormTolerance;
 ///  - velocity_command_t: frame FRAME_END_EFFECTOR or FRAME_CAMERA;
 ///  - servo_status_t: state a STATE_*, error_norm >= 0, task_rank in [0, 6];
 ///  - tag_detections_t: count in [0, kMaxTagDetections] (before decoding); each cMo as fMe;

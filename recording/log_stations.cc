@@ -4,6 +4,7 @@
 #include "core/input_error.h"
 #include "core/pose.h"
 #include "messages/image_message.h"
+#include "messages/session_lock.h"
 #include "messages/validated_decode.h"
 #include "recording/lcm_log_reader.h"
 
@@ -16,6 +17,10 @@
 
 namespace eyeloop::recording {
 namespace {
+
+// A robot session silent for this long in the log's timestamps is released (the servo's default,
+// servo/servo_node.h).
+constexpr std::int64_t kRobotSessionReleaseUs = 500'000;
 
 // Every event of an LCM log starts with this sync word, big-endian (lcm/eventlog.c).
 constexpr std::array<unsigned char, 4> kLogSyncWord = {0xED, 0xA1, 0xDA, 0x01};
@@ -84,8 +89,11 @@ std::optional<RobotMotion> MotionAt(const std::vector<RobotSample>& states, std:
                               (since(high) - since(low)) * 1e-6)};
 }
 
-// The robot pose of a robot_state_t event that passes validation; counts a refusal in `drops`.
+// The robot pose of a robot_state_t event that passes validation and comes from the robot session
+// `session` follows (by the log's timestamps: a robot restarted in the log is followed, a second
+// robot publishing meanwhile is not); counts a refusal in `drops`.
 std::optional<Eigen::Isometry3d> DecodeRobotPose(const LogEvent& event, std::int64_t* utime,
+                                                 messages::SessionLock* session,
                                                  messages::DropCounts* drops) {
   const messages::Decoded<eyeloop_msgs::robot_state_t> decoded =
       messages::DecodeValid<eyeloop_msgs::robot_state_t>(event.data.data(), event.data.size());
@@ -94,6 +102,16 @@ std::optional<Eigen::Isometry3d> DecodeRobotPose(const LogEvent& event, std::int
     return std::nullopt;
   }
   const eyeloop_msgs::robot_state_t& state = *decoded.message;
+  switch (session->Admit(state.session_id, state.seq, event.timestamp)) {
+    case messages::SessionVerdict::kAccepted:
+      break;
+    case messages::SessionVerdict::kForeignSession:
+      drops->Add(event.channel, messages::RejectionKind::kForeignSession);
+      return std::nullopt;
+    case messages::SessionVerdict::kReplayed:
+      drops->Add(event.channel, messages::RejectionKind::kReplayed);
+      return std::nullopt;
+  }
   *utime = state.utime;
   return eyeloop::PoseFromTranslationQuaternion(
       Eigen::Vector3d(state.fMe_translation[0], state.fMe_translation[1],
@@ -120,6 +138,7 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
   std::vector<RobotSample>& states = result.robot_states;
   {
     LcmLogReader log(path);
+    messages::SessionLock robot_session(kRobotSessionReleaseUs);
     while (const LogEvent* event = log.Next()) {
       ++counts.events;
       if (event->channel == options.image_channel) {
@@ -129,7 +148,7 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
       } else {
         std::int64_t utime = 0;
         const std::optional<Eigen::Isometry3d> fMe =
-            DecodeRobotPose(*event, &utime, &counts.rejected);
+            DecodeRobotPose(*event, &utime, &robot_session, &counts.rejected);
         if (fMe && (states.empty() || utime > states.back().utime)) {
           states.push_back({utime, *fMe});
           ++counts.robot_states;

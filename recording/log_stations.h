@@ -57,8 +57,9 @@ struct LogCounts {
   long other_channel_events = 0;  ///< on neither channel: ignored
   long robot_states = 0;          ///< decoded and kept
   /// On the robot channel but refused by validation (messages/validated_decode.h: malformed,
-  /// another version, not finite, not a rigid fMe), or not after the previous state (duplicate
-  /// or out of order).
+  /// another version, not finite, not a rigid fMe), from a robot session other than the one
+  /// followed (messages/session_lock.h, on the log's timestamps: foreign_session, replayed), or
+  /// not after the previous state (duplicate or out of order).
   long robot_states_refused = 0;
   long images = 0;  ///< events on the image channel
   /// Refused by validation (messages/validated_decode.h), or not GRAY8.

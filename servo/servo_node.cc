@@ -6,10 +6,8 @@
 #include "messages/image_message.h"
 #include "messages/lcm_wait.h"
 
-
-#include <unistd.h>
-
 #include <chrono>
+#include <cmath>
 #include <optional>
 
 namespace eyeloop::servo {
@@ -17,10 +15,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::int64_t WallUtime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
+std::int64_t SteadyMicroseconds() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch())
       .count();
+}
+
+std::int64_t ReleaseMicroseconds(double seconds) {
+  if (!std::isfinite(seconds) || !(seconds > 0.0) || seconds > 3600.0) {
+    throw InputError("robot_session_release_s must be in (0, 3600] s, got " +
+                     std::to_string(seconds));
+  }
+  return std::llround(seconds * 1e6);
 }
 
 std::int8_t StateCode(ServoState state) {
@@ -38,8 +43,7 @@ std::int8_t StateCode(ServoState state) {
 }
 
 std::string SessionId(const std::string& given) {
-  if (!given.empty()) return given;
-  return "servo-" + std::to_string(::getpid()) + "-" + std::to_string(WallUtime());
+  return given.empty() ? messages::NewSessionId("servo") : given;
 }
 
 eyeloop_msgs::handeye_estimate_t HandEyeMessage(const HandEyeReport& report) {
@@ -83,7 +87,10 @@ eyeloop_msgs::handeye_estimate_t HandEyeMessage(const HandEyeReport& report) {
 }  // namespace
 
 ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
-    : lcm_(lcm), loop_(options), session_id_(SessionId(options.session_id)) {
+    : lcm_(lcm),
+      loop_(options),
+      session_id_(SessionId(options.session_id)),
+      robot_session_(ReleaseMicroseconds(options.robot_session_release_s)) {
   // Raw subscriptions: lcm-gen's typed handlers would decode (and allocate what the size fields
   // say) before eyeloop could look at the bytes.
   subscriptions_.push_back(
@@ -109,6 +116,7 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::st
     return;
   }
   const eyeloop_msgs::robot_state_t& state = *decoded.message;
+  if (!FollowRobotSession(state, channel)) return;
   // Validated: finite, |t| bounded, a unit quaternion; this cannot throw.
   const Eigen::Isometry3d fMe = eyeloop::PoseFromTranslationQuaternion(
       Eigen::Vector3d(state.fMe_translation[0], state.fMe_translation[1],
@@ -117,6 +125,39 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::st
                       state.fMe_quaternion_wxyz[2], state.fMe_quaternion_wxyz[3]));
   loop_.AddRobotState(state.utime, fMe);
 }
+
+bool ServoNode::FollowRobotSession(const eyeloop_msgs::robot_state_t& state,
+                                   const std::string& channel) {
+  const std::int64_t now_us = SteadyMicroseconds();
+  if (!state.commander_session_id.empty() && state.commander_session_id != session_id_) {
+    Drop(channel, {messages::RejectionKind::kForeignSession,
+                   "robot_state_t: the arm of robot session '" + state.session_id +
+                       "' obeys servo session '" + state.commander_session_id + "', not this one"});
+    return false;
+  }
+  const std::string holder = robot_session_.Holder(now_us);
+  if (state.commander_session_id == session_id_ && holder != state.session_id) {
+    robot_session_.TakeOver(state.session_id, state.seq, now_us);
+    return true;
+  }
+  switch (robot_session_.Admit(state.session_id, state.seq, now_us)) {
+    case messages::SessionVerdict::kAccepted:
+      return true;
+    case messages::SessionVerdict::kForeignSession:
+      Drop(channel, {messages::RejectionKind::kForeignSession,
+                     "robot_state_t: from robot session '" + state.session_id +
+                         "' while the servo follows '" + holder + "'"});
+      return false;
+    case messages::SessionVerdict::kReplayed:
+      Drop(channel, {messages::RejectionKind::kReplayed,
+                     "robot_state_t: seq " + std::to_string(state.seq) + " of robot session '" +
+                         state.session_id + "' is not after its last accepted one"});
+      return false;
+  }
+  return false;
+}
+
+std::string ServoNode::robot_session() const { return robot_session_.Holder(SteadyMicroseconds()); }
 
 void ServoNode::PublishCommand(const Vector6d& e_twist, std::int64_t utime) {
   eyeloop_msgs::velocity_command_t command;

@@ -7,11 +7,19 @@
 // that fails is dropped, counted by channel and kind (drops()), and given to the drop callback;
 // the node keeps running.
 //
+// Robot states come from one robot session at a time (messages/session_lock.h), in seq order.
+// A state is refused (foreign_session) when it comes from an arm that obeys another servo
+// session, or from another robot session while the one followed is alive; a state of an arm
+// that obeys this node's commands takes the lock at once (a restarted robot, once it has taken
+// this servo's commands). States out of order are refused as replayed. On an unauthenticated
+// LCM group, a sender that copies the followed robot's session cannot be told apart.
+//
 // Channels and rates: messages/channels.h. Timing: each command is stamped with the utime of the
 // image it answers plus the node's processing time, so it is consistent with the camera's clock
 // both in real time and in a simulator's lockstep time (sim/sim_robot_node.h).
 #pragma once
 
+#include "messages/session_lock.h"
 #include "messages/validated_decode.h"
 #include "servo/servo_loop.h"
 
@@ -30,6 +38,9 @@ namespace eyeloop::servo {
 struct ServoNodeOptions : ServoLoopOptions {
   /// The session id stamped on every command. Empty: "servo-<pid>-<start utime>".
   std::string session_id;
+  /// The robot session the node follows is released after this long without a state from it
+  /// (a restarted robot has a new session), s; in (0, 3600].
+  double robot_session_release_s = 0.5;
 };
 
 class ServoNode {
@@ -56,6 +67,10 @@ class ServoNode {
   const ServoNodeCounters& counters() const { return loop_.counters(); }
   /// The messages refused by validation, by channel and kind.
   const messages::DropCounts& drops() const { return drops_; }
+  /// The robot session followed now, or "" when none is (none yet, or it went silent).
+  std::string robot_session() const;
+  /// How many robot sessions the node has followed (1 for a robot that never restarted).
+  std::int64_t robot_sessions_followed() const { return robot_session_.sessions_taken(); }
   /// Called for each refused message, in the thread that handles LCM (the executable logs it;
   /// the node prints nothing).
   void OnDrop(std::function<void(const std::string& channel, const messages::Rejection&)> callback) {
@@ -82,12 +97,16 @@ class ServoNode {
  private:
   void HandleImage(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   void HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  /// Whether `state` comes from the robot session the node follows (taking or switching the
+  /// lock as the session rule says); drops and counts it otherwise.
+  bool FollowRobotSession(const eyeloop_msgs::robot_state_t& state, const std::string& channel);
   void Drop(const std::string& channel, const messages::Rejection& rejection);
   void PublishCommand(const Vector6d& e_twist, std::int64_t utime);
 
   lcm::LCM& lcm_;
   ServoLoop loop_;
   std::string session_id_;
+  messages::SessionLock robot_session_;  ///< in microseconds of the steady clock
   std::vector<lcm::Subscription*> subscriptions_;
   std::function<void(const ServoIteration&)> on_iteration_;
   std::function<void(const std::string&, const messages::Rejection&)> on_drop_;

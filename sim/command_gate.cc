@@ -57,19 +57,21 @@ CommandGate::CommandGate(const CommandGateOptions& options)
     : options_(options),
       stale_us_(Microseconds(options.stale_s, "stale_s")),
       future_us_(Microseconds(options.future_s, "future_s")),
-      release_us_(Microseconds(options.session_release_s, "session_release_s")) {}
+      lock_(Microseconds(options.session_release_s, "session_release_s")) {}
 
 Verdict CommandGate::Check(const Command& command, int64_t now_utime) {
   if (!IsWellFormed(command)) return Refuse(RefusalReason::kMalformed);
   if (!IsFinite(command)) return Refuse(RefusalReason::kNonFinite);
   if (command.utime < now_utime - stale_us_) return Refuse(RefusalReason::kStale);
   if (command.utime > now_utime + future_us_) return Refuse(RefusalReason::kFromTheFuture);
-  const bool same_session = command.session_id == session_id_;
-  if (!same_session && IsHeld(now_utime)) return Refuse(RefusalReason::kForeignSession);
-  if (same_session && command.seq <= last_seq_) return Refuse(RefusalReason::kReplayed);
-  session_id_ = command.session_id;
-  last_seq_ = command.seq;
-  last_accepted_now_utime_ = now_utime;
+  switch (lock_.Admit(command.session_id, command.seq, now_utime)) {
+    case messages::SessionVerdict::kForeignSession:
+      return Refuse(RefusalReason::kForeignSession);
+    case messages::SessionVerdict::kReplayed:
+      return Refuse(RefusalReason::kReplayed);
+    case messages::SessionVerdict::kAccepted:
+      break;
+  }
   ++accepted_;
   return Verdict{true, RefusalReason::kMalformed};
 }
@@ -80,17 +82,11 @@ int64_t CommandGate::refused_total() const {
   return std::accumulate(refused_.begin(), refused_.end(), int64_t{0});
 }
 
-std::string CommandGate::HoldingSession(int64_t now_utime) const {
-  return IsHeld(now_utime) ? session_id_ : std::string();
-}
+std::string CommandGate::HoldingSession(int64_t now_utime) const { return lock_.Holder(now_utime); }
 
 Verdict CommandGate::Refuse(RefusalReason reason) {
   ++refused_[static_cast<int>(reason)];
   return Verdict{false, reason};
-}
-
-bool CommandGate::IsHeld(int64_t now_utime) const {
-  return !session_id_.empty() && now_utime - last_accepted_now_utime_ < release_us_;
 }
 
 }  // namespace eyeloop::sim

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "messages/channels.h"
+#include "messages/session_lock.h"
 
 #include <eyeloop_msgs/velocity_command_t.hpp>
 
@@ -53,11 +54,9 @@ struct CommandGateOptions {
 /// FRAME_END_EFFECTOR or FRAME_CAMERA, non-empty session_id), its six velocities are finite,
 /// its utime is within [now - stale_s, now + future_s] of the robot's clock `now_utime`, it comes
 /// from the session that holds the arm, and its seq is greater than the last accepted seq of that
-/// session. Session rule: the first valid command's session_id takes the arm; the session is
-/// released after session_release_s (robot time) without an accepted command from it, so that a
-/// restarted servo (new session id) takes over after that long. A session that takes the arm
-/// again after its release keeps its seq history (its old commands stay replays); a new session
-/// starts a new one.
+/// session. Session rule (messages::SessionLock): the first valid command's session_id takes the
+/// arm; the session is released after session_release_s (robot time) without an accepted command
+/// from it, so that a restarted servo (new session id) takes over after that long.
 ///
 /// Every refusal is counted under its reason. Times are int64 microseconds (LCM utime).
 class CommandGate {
@@ -89,13 +88,10 @@ class CommandGate {
 
  private:
   Verdict Refuse(RefusalReason reason);
-  bool IsHeld(int64_t now_utime) const;
 
   CommandGateOptions options_;
-  int64_t stale_us_, future_us_, release_us_;
-  std::string session_id_;  // the last session that took the arm; "" before the first
-  int64_t last_seq_ = 0;
-  int64_t last_accepted_now_utime_ = 0;  // robot time of the session's last accepted command
+  int64_t stale_us_, future_us_;
+  messages::SessionLock lock_;  // in robot time
   int64_t accepted_ = 0;
   std::array<int64_t, kRefusalReasonCount> refused_{};
 };

@@ -3,6 +3,7 @@
 #include "core/input_error.h"
 #include "core/pose.h"
 #include "core/rotation.h"
+#include "messages/session_lock.h"
 
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -216,6 +217,8 @@ SimRobot::SimRobot(const SimRobotOptions& options)
       kinematics_(std::make_unique<vpViper850>()),
       camera_(options.camera),
       gate_(GateOptions(options)),
+      session_id_(options.session_id.empty() ? messages::NewSessionId("simrobot")
+                                             : options.session_id),
       rng_(options.seed),
       latency_us_(std::llround(options.command_latency_s * 1e6)),
       watchdog_us_(std::llround(options.watchdog_s * 1e6)),
@@ -315,6 +318,8 @@ eyeloop_msgs::robot_state_t SimRobot::State() {
   state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
   state.utime = now_utime_;
   state.seq = ++state_seq_;
+  state.session_id = session_id_;
+  state.commander_session_id = gate_.HoldingSession(now_utime_);
   state.num_joints = 6;
   std::normal_distribution<double> noise(0.0, 1.0);
   vpColVector q(6);

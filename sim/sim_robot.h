@@ -26,6 +26,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 class vpViper850;
@@ -110,6 +111,9 @@ struct SimRobotOptions {
   double watchdog_s = messages::kCommandTimeoutS;
   /// CommandGateOptions::session_release_s, s; > 0.
   double session_release_s = 1.0;
+  /// The session id on every published state. Empty: "simrobot-<pid>-<start utime>"
+  /// (messages::NewSessionId), new at each start as a restarted robot's.
+  std::string session_id;
   /// ViperArm's joint velocity limit, rad/s; > 0.
   double joint_velocity_limit_rad_s = 1.0;
   /// Seed of the encoder noise (the image noise has camera.seed) and of the dropped images.
@@ -263,6 +267,8 @@ class SimRobot {
   int64_t last_motion_utime() const { return last_motion_utime_; }
   /// The gate's counters (accepted, refused per reason) and session.
   const CommandGate& gate() const { return gate_; }
+  /// The session id on the published states.
+  const std::string& session_id() const { return session_id_; }
   const SimRobotOptions& options() const { return options_; }
 
  private:
@@ -281,6 +287,7 @@ class SimRobot {
   std::unique_ptr<vpViper850> kinematics_;  // fMe of the noisy joints
   TagCamera camera_;
   CommandGate gate_;
+  std::string session_id_;
   std::mt19937 rng_;
   int64_t latency_us_, watchdog_us_;
   int64_t clock_start_utime_ = kStartUtime;

@@ -107,6 +107,7 @@ eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/image_message_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/validated_decode_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/lcm_wait_test LIBRARIES eyeloop::messages)
+eyeloop_add_test(messages/session_lock_test LIBRARIES eyeloop::messages)
 
 # The servo's interaction matrices and control law.
 eyeloop_add_test(servo/interaction_matrix_test LIBRARIES eyeloop::servo visp_core visp_visual_features)

@@ -33,6 +33,8 @@ TEST(MessagesTest, RobotStateRoundTrip) {
   state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
   state.utime = 1'700'000'000'123'456;
   state.seq = 42;
+  state.session_id = "robot-1";
+  state.commander_session_id = "servo-1";
   state.num_joints = 6;
   state.joint_position = {0.1, -0.2, 0.3, -0.4, 0.5, -0.6};
   state.joint_velocity = {1, 2, 3, 4, 5, 6};
@@ -40,9 +42,11 @@ TEST(MessagesTest, RobotStateRoundTrip) {
   std::memcpy(state.fMe_translation, t, sizeof t);
   std::memcpy(state.fMe_quaternion_wxyz, q, sizeof q);
   const eyeloop_msgs::robot_state_t decoded = RoundTrip(state);
-  EXPECT_EQ(decoded.version, 1);
+  EXPECT_EQ(decoded.version, 2);
   EXPECT_EQ(decoded.utime, state.utime);
   EXPECT_EQ(decoded.seq, 42);
+  EXPECT_EQ(decoded.session_id, "robot-1");
+  EXPECT_EQ(decoded.commander_session_id, "servo-1");
   EXPECT_EQ(decoded.joint_position, state.joint_position);
   EXPECT_EQ(decoded.joint_velocity, state.joint_velocity);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(decoded.fMe_translation[i], t[i]);

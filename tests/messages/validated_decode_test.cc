@@ -36,7 +36,9 @@ void PutInt32(Bytes* bytes, std::size_t offset, std::int32_t value) {
 constexpr std::size_t kAfterSeq = 8 + 2 + 8 + 8;
 constexpr std::size_t kImageWidth = kAfterSeq, kImageHeight = kAfterSeq + 4,
                       kImageSize = kAfterSeq + 4 + 4 + 1 + 4;
-constexpr std::size_t kNumJoints = kAfterSeq;
+// After RobotState()'s session_id "robot-1" (length and 8 bytes) and empty commander_session_id
+// (length and its NUL).
+constexpr std::size_t kNumJoints = kAfterSeq + 4 + 8 + 4 + 1;
 constexpr std::size_t kDetectionCount = kAfterSeq;
 
 eyeloop_msgs::camera_image_t Image(int width, int height) {
@@ -58,6 +60,7 @@ eyeloop_msgs::robot_state_t RobotState() {
   state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
   state.utime = 1'000'000;
   state.seq = 1;
+  state.session_id = "robot-1";
   state.num_joints = 6;
   state.joint_position.assign(6, 0.1);
   state.joint_velocity.assign(6, 0.0);

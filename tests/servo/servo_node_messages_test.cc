@@ -2,10 +2,12 @@
 // tester sent (a robot state claiming 2^31-1 joints or a negative count, NaN or 1e300 in fMe,
 // an image whose size claims 2^31-1 bytes, images 640x2 and 1x1 that crash AprilTag) is dropped
 // and counted by channel and kind, and the node goes on: the controls are the valid messages
-// sent after each, which it handles. And its Run loop: a signal is not an LCM failure, and a
-// stop commands zero velocity.
+// sent after each, which it handles. Robot states are followed from one robot session at a time
+// (another robot's, an arm obeying another servo, replays: refused and counted). And its Run loop:
+// a signal is not an LCM failure, and a stop commands zero velocity.
 #include "servo/servo_node.h"
 
+#include "core/input_error.h"
 #include "messages/channels.h"
 #include "messages/lcm_wait.h"
 #include "vision/camera_intrinsics.h"
@@ -46,6 +48,7 @@ eyeloop_msgs::robot_state_t RobotState(std::int64_t utime) {
   state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
   state.utime = utime;
   state.seq = utime;
+  state.session_id = "robot-1";
   state.num_joints = 6;
   state.joint_position.assign(6, 0.0);
   state.joint_velocity.assign(6, 0.0);
@@ -80,7 +83,9 @@ void PutInt32(Bytes* bytes, std::size_t offset, std::int32_t value) {
   const auto u = static_cast<std::uint32_t>(value);
   for (int i = 0; i < 4; ++i) (*bytes)[offset + i] = static_cast<unsigned char>(u >> (24 - 8 * i));
 }
-constexpr std::size_t kNumJoints = 8 + 2 + 8 + 8;       // robot_state_t::num_joints
+// robot_state_t::num_joints: after the fingerprint, version, utime, seq, session_id "robot-1"
+// (length and 8 bytes) and an empty commander_session_id (length and its NUL).
+constexpr std::size_t kNumJoints = 8 + 2 + 8 + 8 + 4 + 8 + 4 + 1;
 constexpr std::size_t kImageSize = 8 + 2 + 8 + 8 + 13;  // camera_image_t::size
 
 struct Commands {
@@ -126,6 +131,74 @@ TEST_F(ServoNodeMessagesTest, MalformedRobotStatesAreDroppedAndCountedAndTheNode
   EXPECT_EQ(drops.count(channel, RejectionKind::kNotFinite), 1);
   EXPECT_EQ(drops.count(channel, RejectionKind::kOutOfRange), 2);
   EXPECT_EQ(node_.counters().robot_states, 5);
+}
+
+eyeloop_msgs::robot_state_t StateOf(const std::string& session, std::int64_t seq,
+                                    const std::string& commander = "") {
+  eyeloop_msgs::robot_state_t state = RobotState(1'000'000 + 5000 * seq);
+  state.session_id = session;
+  state.seq = seq;
+  state.commander_session_id = commander;
+  return state;
+}
+
+TEST_F(ServoNodeMessagesTest, StatesOfAnotherRobotOrOutOfOrderAreRefusedWhileTheRobotIsAlive) {
+  const char* channel = messages::kRobotStateChannel;
+  Publish(channel, Encode(StateOf("robot-1", 1)));
+  Publish(channel, Encode(StateOf("robot-2", 1)));                     // another robot, idle
+  Publish(channel, Encode(StateOf("robot-2", 2, "servo-elsewhere")));  // another servo's arm
+  Publish(channel, Encode(StateOf("robot-1", 1)));                     // a replay
+  Publish(channel, Encode(StateOf("robot-1", 2)));
+  // An arm that obeys another servo is refused even from the robot followed.
+  Publish(channel, Encode(StateOf("robot-1", 3, "servo-elsewhere")));
+  Publish(channel, Encode(StateOf("robot-1", 4, "test-session")));  // obeys this node
+  const messages::DropCounts& drops = node_.drops();
+  EXPECT_EQ(drops.count(channel, RejectionKind::kForeignSession), 3);
+  EXPECT_EQ(drops.count(channel, RejectionKind::kReplayed), 1);
+  EXPECT_EQ(drops.total(), 4);
+  EXPECT_EQ(node_.counters().robot_states, 3);
+  EXPECT_EQ(node_.robot_session(), "robot-1");
+  EXPECT_EQ(node_.robot_sessions_followed(), 1);
+}
+
+TEST_F(ServoNodeMessagesTest, AnArmObeyingThisServoTakesOverAtOnce) {
+  const char* channel = messages::kRobotStateChannel;
+  Publish(channel, Encode(StateOf("intruder", 1)));  // first on the group: followed
+  Publish(channel, Encode(StateOf("robot-1", 1, "test-session")));
+  Publish(channel, Encode(StateOf("intruder", 2)));
+  EXPECT_EQ(node_.robot_session(), "robot-1");
+  EXPECT_EQ(node_.drops().count(channel, RejectionKind::kForeignSession), 1);
+  EXPECT_EQ(node_.robot_sessions_followed(), 2);
+}
+
+TEST(ServoNodeRobotSessionTest, ARestartedRobotIsFollowedOnceTheOldSessionWentSilent) {
+  lcm::LCM lcm("memq://");
+  ServoNodeOptions options = NodeOptions();
+  options.robot_session_release_s = 0.05;
+  ServoNode node(lcm, options);
+  const auto publish = [&lcm](const eyeloop_msgs::robot_state_t& state) {
+    lcm.publish(messages::kRobotStateChannel, &state);
+    messages::HandlePending(lcm);
+  };
+  publish(StateOf("robot-1", 1));
+  publish(StateOf("robot-2", 1));
+  EXPECT_EQ(node.robot_session(), "robot-1");
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  EXPECT_EQ(node.robot_session(), "");
+  publish(StateOf("robot-2", 2));
+  EXPECT_EQ(node.robot_session(), "robot-2");
+  EXPECT_EQ(node.robot_sessions_followed(), 2);
+  EXPECT_EQ(node.counters().robot_states, 2);
+  EXPECT_EQ(node.drops().count(messages::kRobotStateChannel, RejectionKind::kForeignSession), 1);
+}
+
+TEST(ServoNodeRobotSessionTest, TheReleaseTimeIsChecked) {
+  lcm::LCM lcm("memq://");
+  ServoNodeOptions options = NodeOptions();
+  for (const double bad : {0.0, -1.0, std::nan(""), 1e9}) {
+    options.robot_session_release_s = bad;
+    EXPECT_THROW(ServoNode(lcm, options), InputError) << bad;
+  }
 }
 
 TEST_F(ServoNodeMessagesTest, MalformedImagesAreDroppedBeforeTheDetectorAndTheNodeGoesOn) {

@@ -146,6 +146,7 @@ class ServoNodeInputTest : public ::testing::Test {
     state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
     state.utime = utime;
     state.seq = utime;
+    state.session_id = "robot-1";
     state.num_joints = 0;
     for (int i = 0; i < 3; ++i) state.fMe_translation[i] = 0.0;
     for (int i = 0; i < 4; ++i) state.fMe_quaternion_wxyz[i] = i == 0 ? 1.0 : 0.0;

@@ -324,6 +324,21 @@ TEST(SimRobotTest, PublishedPoseIsTheForwardKinematicsOfThePublishedJoints) {
   EXPECT_FALSE(PosesNear(published, robot.TrueEndEffectorPose(), 1e-4, 1e-4));
 }
 
+TEST(SimRobotTest, StatesCarryTheRobotSessionAndTheServoSessionTheArmObeys) {
+  SimRobotOptions options;
+  SimRobot robot(options);
+  const eyeloop_msgs::robot_state_t idle = robot.State();
+  EXPECT_EQ(idle.session_id.rfind("simrobot-", 0), 0u) << idle.session_id;
+  EXPECT_EQ(idle.commander_session_id, "");
+  EXPECT_NE(idle.session_id, SimRobot(options).session_id());  // a restart is a new session
+  ASSERT_TRUE(robot.ReceiveCommand(MakeCommand(1, robot.now_utime(), Vector6d::Zero())).accepted);
+  const eyeloop_msgs::robot_state_t commanded = robot.State();
+  EXPECT_EQ(commanded.session_id, idle.session_id);
+  EXPECT_EQ(commanded.commander_session_id, MakeCommand(1, 0, Vector6d::Zero()).session_id);
+  options.session_id = "robot-7";
+  EXPECT_EQ(SimRobot(options).State().session_id, "robot-7");
+}
+
 TEST(SimRobotTest, EncoderNoiseIsSeeded) {
   SimRobotOptions options;
   options.seed = 3;

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   state.version = eyeloop_msgs::robot_state_t::CURRENT_VERSION;
   state.utime = 1'000'000;
   state.seq = 1;
+  state.session_id = "robot-1";
   state.num_joints = 6;
   state.joint_position.assign(6, 0.1);
   state.joint_velocity.assign(6, 0.0);

@@ -1,0 +1,61 @@
+// Which sender a node listens to on a channel that any process of the LCM group can publish on.
+// The robot's command gate (sim/command_gate.h) holds the arm for one servo session; the servo
+// listens to one robot session (servo/servo_node.h). Pure logic: no LCM I/O and no clock of its
+// own (the caller passes its time, microseconds).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace eyeloop::messages {
+
+/// The outcome of SessionLock::Admit.
+enum class SessionVerdict {
+  kAccepted,        ///< from the holding session (or it took the lock), in order
+  kForeignSession,  ///< another session holds the lock
+  kReplayed,        ///< from the holding session, seq not greater than its last accepted one
+};
+
+/// "accepted", "foreign_session", "replayed".
+const char* ToString(SessionVerdict verdict);
+
+/// "<prefix>-<pid>-<wall clock utime>": a session id that differs between two processes, between
+/// two runs of one process and between two calls (the utime part increases strictly).
+std::string NewSessionId(const std::string& prefix);
+
+/// One session at a time. The first message takes the lock for its session_id; the lock is
+/// released after `release_us` (the caller's time) without an accepted message from the holder,
+/// and the next message of any session takes it then. Within the holding session, seq must
+/// increase. A session that takes the lock again after its release keeps its seq history (its old
+/// messages stay replays); a new session starts a new one. TakeOver() hands the lock to a session
+/// at once, for a message the caller has its own reason to trust.
+class SessionLock {
+ public:
+  /// release_us > 0 (the caller checks its option).
+  explicit SessionLock(std::int64_t release_us) : release_us_(release_us) {}
+
+  /// Judges a message of `session_id` numbered `seq`, received at `now_us`; when accepted,
+  /// records it (the holder, its seq, the time). session_id must not be empty.
+  SessionVerdict Admit(const std::string& session_id, std::int64_t seq, std::int64_t now_us);
+
+  /// Gives the lock to `session_id` and accepts its message `seq` at `now_us`, whoever held it.
+  void TakeOver(const std::string& session_id, std::int64_t seq, std::int64_t now_us);
+
+  /// The holding session at `now_us`, or "" when none does (none yet, or released).
+  std::string Holder(std::int64_t now_us) const;
+
+  /// How many times the lock went to a session other than the one before (the first included).
+  std::int64_t sessions_taken() const { return sessions_taken_; }
+
+ private:
+  bool IsHeld(std::int64_t now_us) const;
+  void Record(const std::string& session_id, std::int64_t seq, std::int64_t now_us);
+
+  std::int64_t release_us_;
+  std::string session_id_;  // the last session that took the lock; "" before the first
+  std::int64_t last_seq_ = 0;
+  std::int64_t last_accepted_us_ = 0;
+  std::int64_t sessions_taken_ = 0;
+};
+
+}  // namespace eyeloop::messages
