@@ -168,6 +168,15 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
   }
   const std::optional<Keyframe> from = keyframes_.keyframe();
   result.keyframe = keyframes_.Observe(station, time_s);
+  if (result.keyframe.decision == KeyframeDecision::kTooClose) {
+    // Consistent, and no keyframe: its information goes into the window's prior.
+    window_.Absorb(Keyframe{station, time_s, index});
+    if (window_.refinement().valid &&
+        window_.absorbed_since_refine() >= options_.window.refine_after_absorbed) {
+      window_.Refine(window_.refinement().eMc, window_.refinement().scale);
+      if (window_.refinement().valid) own_eMc_ = window_.refinement().eMc;
+    }
+  }
   if (!result.keyframe.motion) return result;
   AddMotion(*result.keyframe.motion);
   if (!window_.enabled()) return result;

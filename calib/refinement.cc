@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 
 namespace eyeloop::calib {
@@ -61,9 +62,43 @@ Vector6d Residual(const Station& station, const State& state, JacobianRow* jacob
 // The information (inverse covariance) of each station's residual.
 using Informations = std::vector<Matrix6d>;
 
+// The perturbation that Update applies to `from` to reach `to` (to first order in the
+// rotations): to = Update(from, Difference(to, from)).
+ParameterVector Difference(const State& to, const State& from) {
+  ParameterVector d;
+  d.segment<3>(0) = to.eMc.translation() - from.eMc.translation();
+  d.segment<3>(3) = RotationLog(to.eMc.linear() * from.eMc.linear().transpose());
+  d.segment<3>(6) = to.fMo.translation() - from.fMo.translation();
+  d.segment<3>(9) = RotationLog(to.fMo.linear() * from.fMo.linear().transpose());
+  d(12) = to.scale - from.scale;
+  return d;
+}
+
+State PointOf(const RefinementPrior& prior) { return State{prior.eMc, prior.fMo, prior.scale}; }
+
+// The degrees of freedom the stations' residuals lose to the fit: the trace of the hat matrix,
+// tr((H_stations + H_prior)^-1 H_stations) over the estimated parameters; all `parameters`
+// without a prior, fewer as the prior determines more of them (a residual the prior pins is not
+// fitted away, and counts whole in the noise estimate).
+double FittedParameters(const NormalMatrix& stations, const RefinementPrior* prior,
+                        int parameters) {
+  if (prior == nullptr) return parameters;
+  const Eigen::MatrixXd own = stations.topLeftCorner(parameters, parameters);
+  const Eigen::LDLT<Eigen::MatrixXd> total(
+      own + prior->information.topLeftCorner(parameters, parameters));
+  if (total.info() != Eigen::Success || !total.isPositive()) return parameters;
+  return std::clamp(total.solve(own).trace(), 0.0, static_cast<double>(parameters));
+}
+
+double PriorCost(const RefinementPrior* prior, const State& state) {
+  if (prior == nullptr) return 0.0;
+  const ParameterVector d = Difference(state, PointOf(*prior));
+  return prior->cost + 2.0 * prior->gradient.dot(d) + d.dot(prior->information * d);
+}
+
 double Cost(const std::vector<Station>& stations, const State& state,
-            const Informations& information) {
-  double cost = 0.0;
+            const Informations& information, const RefinementPrior* prior) {
+  double cost = PriorCost(prior, state);
   for (size_t i = 0; i < stations.size(); ++i) {
     const Vector6d r = Residual(stations[i], state, nullptr);
     cost += r.dot(information[i] * r);
@@ -172,14 +207,16 @@ Vector6d ShrinkTowardsGroupMeans(Vector6d variances, double effective) {
 // Tiny floors keep exact data invertible.
 constexpr double kVarianceFloor = 1e-24;
 
-// The number of residuals per component, with the parameters' share of the degrees of freedom
-// removed.
-double EffectiveCount(size_t residuals, int parameters) {
-  return std::max(1.0, static_cast<double>(residuals) - parameters / 6.0);
+// The number of residuals per component, with the share of the degrees of freedom that the
+// fitted parameters take from them removed (`fitted`: the parameter count, or fewer when a prior
+// determines part of them, FittedParameters).
+double EffectiveCount(size_t residuals, double fitted) {
+  return std::max(1.0, static_cast<double>(residuals) - fitted / 6.0);
 }
 
 // Residual covariance from the residuals (camera part only).
-Matrix6d EstimateNoise(const std::vector<Vector6d>& residuals, int parameters, NoiseModel model) {
+Matrix6d EstimateNoise(const std::vector<Vector6d>& residuals, double parameters,
+                       NoiseModel model) {
   const double effective = EffectiveCount(residuals.size(), parameters);
   Matrix6d covariance = Matrix6d::Zero();
   if (model == NoiseModel::kTwoVariances) {
@@ -207,7 +244,7 @@ Matrix6d EstimateNoise(const std::vector<Vector6d>& residuals, int parameters, N
 // (Varadhan and Roland 2008) on the logs of the seven variances: plain EM creeps when the
 // robot's share is small.
 Noise EstimateCameraAndRobotNoise(const std::vector<Vector6d>& residuals,
-                                  const std::vector<Matrix6d>& maps, int parameters,
+                                  const std::vector<Matrix6d>& maps, double parameters,
                                   const Noise& start) {
   using Vector7d = Eigen::Matrix<double, 7, 1>;
   const double effective = EffectiveCount(residuals.size(), parameters);
@@ -264,6 +301,40 @@ Noise EstimateCameraAndRobotNoise(const std::vector<Vector6d>& residuals,
 }
 
 }  // namespace
+
+void Relinearize(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& fMo, double scale,
+                 RefinementPrior* prior) {
+  const State to{eMc, fMo, scale};
+  const ParameterVector e = Difference(to, PointOf(*prior));
+  const ParameterVector He = prior->information * e;
+  prior->cost += 2.0 * prior->gradient.dot(e) + e.dot(He);
+  prior->gradient += He;
+  prior->eMc = eMc;
+  prior->fMo = fMo;
+  prior->scale = scale;
+}
+
+void Absorb(const Station& station, const Eigen::Matrix<double, 6, 6>& camera_noise,
+            const RobotNoise& robot_noise, double weight, RefinementPrior* prior) {
+  const State point = PointOf(*prior);
+  JacobianRow J;
+  const Vector6d r = Residual(station, point, &J);
+  const Matrix6d information =
+      weight *
+      CovarianceOf(RobotNoiseMapAt(station, point), NoiseOf(camera_noise, robot_noise)).inverse();
+  const Eigen::Matrix<double, kMaxParameters, 6> JtW = J.transpose() * information;
+  prior->information.noalias() += JtW.lazyProduct(J);
+  prior->gradient.noalias() += JtW * r;
+  prior->cost += r.dot(information * r);
+  prior->stations += weight;
+}
+
+void Forget(double factor, RefinementPrior* prior) {
+  prior->information *= factor;
+  prior->gradient *= factor;
+  prior->cost *= factor;
+  prior->stations *= factor;
+}
 
 Eigen::Matrix<double, 6, 1> PoseResidual(const Station& station, const Eigen::Isometry3d& eMc,
                                          const Eigen::Isometry3d& fMo, double scale) {
@@ -330,6 +401,8 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   const bool robot_known = known && (options.known_robot_noise.translation_m > 0.0 ||
                                      options.known_robot_noise.rotation_rad > 0.0);
   const bool robot_estimated = !known && model == NoiseModel::kCameraAndRobot;
+  const RefinementPrior* prior =
+      options.prior && !options.prior->empty() ? &*options.prior : nullptr;
   // The residuals and, where the robot's noise is modelled, each station's RobotNoiseMap, at
   // the current state.
   std::vector<Vector6d> residuals(stations.size());
@@ -354,9 +427,10 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
       known ? (robot_known ? 3 : 1) : std::max(1, options.noise_estimation_rounds);
   bool converged = false;
   Informations information;
+  double fitted = parameters;  // FittedParameters at the last Gauss-Newton step
   for (int round = 0; round < rounds; ++round) {
     information = InformationsOf(maps, stations.size(), noise);
-    double cost = Cost(stations, state, information);
+    double cost = Cost(stations, state, information, prior);
     converged = false;
     for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
       ++result.iterations;
@@ -368,17 +442,22 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
         H.noalias() += JtW.lazyProduct(J);
         g.noalias() += JtW * r;
       }
+      fitted = FittedParameters(H, prior, parameters);
+      if (prior != nullptr) {
+        H += prior->information;
+        g.noalias() += prior->gradient + prior->information * Difference(state, PointOf(*prior));
+      }
       const Eigen::LDLT<Eigen::MatrixXd> ldlt(H.topLeftCorner(parameters, parameters));
       if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) break;
       ParameterVector delta = ParameterVector::Zero();
       delta.head(parameters) = -ldlt.solve(g.head(parameters));
       // Gauss-Newton with step halving: a step that raises the cost is shortened.
       State candidate = Update(state, delta);
-      double candidate_cost = Cost(stations, candidate, information);
+      double candidate_cost = Cost(stations, candidate, information, prior);
       for (int halving = 0; halving < 10 && candidate_cost > cost; ++halving) {
         delta *= 0.5;
         candidate = Update(state, delta);
-        candidate_cost = Cost(stations, candidate, information);
+        candidate_cost = Cost(stations, candidate, information, prior);
       }
       if (candidate_cost > cost) {
         converged = true;  // no descent left: at the minimum to numerical precision
@@ -399,10 +478,10 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     const Noise previous = noise;
     if (robot_estimated) {
       Noise start = noise;
-      if (round == 0) start.camera = EstimateNoise(residuals, parameters, NoiseModel::kDiagonal);
-      noise = EstimateCameraAndRobotNoise(residuals, maps, parameters, start);
+      if (round == 0) start.camera = EstimateNoise(residuals, fitted, NoiseModel::kDiagonal);
+      noise = EstimateCameraAndRobotNoise(residuals, maps, fitted, start);
     } else {
-      noise.camera = EstimateNoise(residuals, parameters, model);
+      noise.camera = EstimateNoise(residuals, fitted, model);
     }
     // Another round changes little once the noise estimate has settled.
     const double change =
@@ -424,6 +503,7 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     H.noalias() += (J.transpose() * information[i]).lazyProduct(J);
     result.squared_mahalanobis[i] = residuals[i].dot(information[i] * residuals[i]);
   }
+  if (prior != nullptr) H += prior->information;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
       H.topLeftCorner(parameters, parameters));
   if (eigen.eigenvalues()(0) <= 1e-12 * eigen.eigenvalues().maxCoeff()) {

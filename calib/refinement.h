@@ -53,6 +53,39 @@ struct RobotNoise {
   double rotation_rad = 0.0;
 };
 
+/// What stations no longer refined one by one still say about (eMc, fMo[, scale]): their
+/// Gauss-Newton information, linearized at one point, as a fixed-lag smoother keeps the stations
+/// it has marginalized out. Here every station's residual depends on the estimated parameters
+/// alone (no per-station unknowns), so the Schur complement of a station is its own information.
+/// Its cost, added to the refinement's, is c + 2 b^T d + d^T H d (the absorbed stations' squared
+/// residuals to first order, so never negative) in the perturbation d from the point (the
+/// refinement's: t = t0 + dt, R = exp([phi]x) R0, for eMc then fMo, then the scale).
+struct RefinementPrior {
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();  ///< the linearization point
+  Eigen::Isometry3d fMo = Eigen::Isometry3d::Identity();
+  double scale = 1.0;
+  Eigen::Matrix<double, 13, 13> information = Eigen::Matrix<double, 13, 13>::Zero();  ///< H
+  Eigen::Matrix<double, 13, 1> gradient = Eigen::Matrix<double, 13, 1>::Zero();       ///< b
+  double cost = 0.0;      ///< c: the cost at the point
+  double stations = 0.0;  ///< stations absorbed, the forgotten ones in part
+
+  bool empty() const { return !(stations > 0.0); }
+};
+
+/// Moves the prior's linearization point to (eMc, fMo, scale); its cost is unchanged to first
+/// order in the rotations (exactly in the translations and the scale).
+void Relinearize(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& fMo, double scale,
+                 RefinementPrior* prior);
+
+/// Adds one station's information at the prior's point, times `weight` in (0, 1] (forgetting),
+/// its residual covariance the camera part `camera_noise` plus the robot's (ResidualCovariance).
+void Absorb(const Station& station, const Eigen::Matrix<double, 6, 6>& camera_noise,
+            const RobotNoise& robot_noise, double weight, RefinementPrior* prior);
+
+/// Forgetting: the information, the gradient, the cost and the station count times `factor` in
+/// [0, 1].
+void Forget(double factor, RefinementPrior* prior);
+
 struct RefinementOptions {
   NoiseModel noise_model = NoiseModel::kAuto;
   /// When set, the residual covariance (translation in the units of the measured camera
@@ -63,6 +96,9 @@ struct RefinementOptions {
   /// noise). Ignored otherwise.
   RobotNoise known_robot_noise;
   bool estimate_scale = false;  ///< one common scale on the camera translations (RR-3507 4.3)
+  /// Stations marginalized earlier (RefinementPrior): their cost is added to the stations', and
+  /// their information to the covariance. The noise is still estimated from the stations alone.
+  std::optional<RefinementPrior> prior;
   int max_iterations = 30;
   int noise_estimation_rounds = 3;
 };

@@ -26,6 +26,9 @@ void Validate(const StationWindowOptions& options) {
   require(options.pose_length_m > 0.0, "pose_length_m must be > 0");
   require(options.change_chi2 > 0.0, "change_chi2 must be > 0");
   require(options.min_stations_to_judge >= 0, "min_stations_to_judge must be >= 0");
+  require(std::isfinite(options.prior_memory_s) && options.prior_memory_s > 0.0,
+          "prior_memory_s must be finite and > 0");
+  require(options.refine_after_absorbed >= 1, "refine_after_absorbed must be >= 1");
 }
 
 double PoseDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double length_m) {
@@ -62,10 +65,12 @@ StationWindow::StationWindow(const StationWindowOptions& options, bool estimate_
   suspects_ = state.suspects;
   refinement_ = state.refinement;
   changes_ = state.changes;
+  prior_ = state.prior;
+  prior_time_s_ = state.prior_time_s;
 }
 
 StationWindowState StationWindow::state() const {
-  return StationWindowState{stations_, suspects_, refinement_, changes_};
+  return StationWindowState{stations_, suspects_, refinement_, changes_, prior_, prior_time_s_};
 }
 
 double StationWindow::Distance(const Station& station) const {
@@ -111,9 +116,27 @@ void StationWindow::Add(const Keyframe& keyframe) {
         drop = i;
       }
     }
+    Absorb(stations_[drop]);
     stations_.erase(stations_.begin() + static_cast<std::ptrdiff_t>(drop));
   }
   stations_.push_back(keyframe);
+}
+
+void StationWindow::Absorb(const Keyframe& station) {
+  if (!enabled() || !options_.marginalize || !refinement_.valid) return;
+  double weight = 1.0;
+  if (prior_.empty()) {
+    prior_time_s_ = station.time_s;
+  } else if (station.time_s >= prior_time_s_) {
+    Forget(std::exp(-(station.time_s - prior_time_s_) / options_.prior_memory_s), &prior_);
+    prior_time_s_ = station.time_s;
+  } else {
+    weight = std::exp(-(prior_time_s_ - station.time_s) / options_.prior_memory_s);
+  }
+  Relinearize(refinement_.eMc, refinement_.fMo, refinement_.scale, &prior_);
+  calib::Absorb(station.station, refinement_.noise_covariance, refinement_.robot_noise, weight,
+                &prior_);
+  ++absorbed_since_refine_;
 }
 
 WindowEvent StationWindow::Judge(const Keyframe& station) {
@@ -135,6 +158,7 @@ WindowEvent StationWindow::Judge(const Keyframe& station) {
   stations_ = suspects_;
   suspects_.clear();
   refinement_ = WindowRefinement{};
+  prior_ = RefinementPrior{};
   ++changes_;
   return WindowEvent::kChanged;
 }
@@ -147,6 +171,7 @@ void StationWindow::RestartFrom(std::int64_t first_index) {
   stations_ = std::move(kept);
   suspects_.clear();
   refinement_ = WindowRefinement{};
+  prior_ = RefinementPrior{};
   ++changes_;
 }
 
@@ -160,6 +185,8 @@ void StationWindow::Refine(const Eigen::Isometry3d& initial_eMc, double initial_
   for (const Keyframe& keyframe : stations_) stations.push_back(keyframe.station);
   RefinementOptions options;
   options.estimate_scale = estimate_scale_;
+  if (!prior_.empty()) options.prior = prior_;
+  absorbed_since_refine_ = 0;
   const bool warm = refinement_.valid;
   const RefinementResult result =
       RefineMaximumLikelihood(stations, warm ? refinement_.eMc : initial_eMc,

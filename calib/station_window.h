@@ -4,13 +4,21 @@
 // Why: the linear method (3.13, 3.14) chains motions and weights every equation alike; a servo's
 // stations all see one fixed target, and the maximum-likelihood fit over (eMc, fMo) uses that, and
 // weights each pose by its own estimated noise. On the same stations it is several times more
-// accurate than the linear answer (docs/benchmarks/accuracy.md), so the updater offers it when it can.
+// accurate than the linear answer (docs/benchmarks/accuracy.md), so the updater offers it when it
+// can.
 //
 // Bounded: at most `capacity` stations, so the cost of a refinement does not grow with the
 // mission. When the window is full the least informative station goes: of the two stations
 // whose robot poses fMe are closest (rotation angle + translation / pose_length_m), the older
 // one. The few large motions that determine eMc (RR-3507's two initial motions, 3.6.2) are thus
 // kept while the many near-identical stations of a converged servo replace one another.
+//
+// Nothing measured is thrown away, though: a station that leaves the window, and every consistent
+// station that never enters it (Absorb: the frames between keyframes), is marginalized into a
+// prior on (eMc, fMo) (refinement.h's RefinementPrior, linearized at the current refinement), as a
+// fixed-lag smoother does; the refinement then minimizes the window's cost plus the prior's, and
+// its covariance holds both. The prior forgets with a time constant (prior_memory_s), so a mount
+// that creeps is followed; a change restarts it with the window.
 //
 // A changed eMc (a camera knocked on its mount) makes new stations disagree with the refined
 // model: the Mahalanobis distance of a station's pose residual, under the estimated residual
@@ -54,6 +62,14 @@ struct StationWindowOptions {
   /// Stations judged only once the window has this many (a covariance estimated from fewer is
   /// too rough to test against).
   int min_stations_to_judge = 12;
+  /// Marginalize the stations that leave the window, and those Absorb is given, into a prior
+  /// (header comment); off: they are dropped.
+  bool marginalize = true;
+  /// The prior's information decays as exp(-age / prior_memory_s), s; > 0.
+  double prior_memory_s = 30.0;
+  /// While no keyframe comes (a servo standing still, or moving slowly), the updater refines
+  /// again after this many stations absorbed; >= 1.
+  int refine_after_absorbed = 30;
 };
 
 /// The last maximum-likelihood answer on the window.
@@ -87,6 +103,8 @@ struct StationWindowState {
   std::vector<Keyframe> suspects;  ///< oldest first
   WindowRefinement refinement;
   std::int64_t changes = 0;  ///< changes detected
+  RefinementPrior prior;     ///< the stations marginalized (empty: none)
+  double prior_time_s = 0.0;  ///< the time the prior's forgetting was last applied at
 };
 
 class StationWindow {
@@ -110,8 +128,16 @@ class StationWindow {
   void RestartFrom(std::int64_t first_index);
 
   /// Adds a keyframe station (one the keyframe gate accepted, judged consistent); when the
-  /// window is full, the least informative station goes.
+  /// window is full, the least informative station goes, into the prior (Absorb).
   void Add(const Keyframe& keyframe);
+
+  /// Marginalizes a station judged consistent that is not in the window into the prior, at the
+  /// current refinement and its noise: nothing without a valid refinement, or with marginalize
+  /// off. A station older than the prior's last is absorbed with the weight its age gives.
+  void Absorb(const Keyframe& station);
+  /// Stations absorbed since the last Refine.
+  int absorbed_since_refine() const { return absorbed_since_refine_; }
+  const RefinementPrior& prior() const { return prior_; }
 
   /// Runs the refinement on the window from `initial_eMc` and `initial_scale` (the previous
   /// refinement's are used instead when it is valid). Needs min_stations stations; otherwise,
@@ -140,6 +166,9 @@ class StationWindow {
   std::vector<Keyframe> suspects_;
   WindowRefinement refinement_;
   std::int64_t changes_ = 0;
+  RefinementPrior prior_;
+  double prior_time_s_ = 0.0;
+  int absorbed_since_refine_ = 0;
 };
 
 }  // namespace eyeloop::calib

@@ -162,6 +162,11 @@ void CheckWindow(const Checker& check, const calib::OnlineHandEyeState& state) {
     check.Station(window.suspects[k], field);
     check.AtMost(window.suspects[k].index, seen, field + ".index", "the stations seen");
   }
+  if (!window.prior.empty()) {
+    check.Pose(window.prior.eMc, "window.prior.eMc");
+    check.Pose(window.prior.fMo, "window.prior.fMo");
+    check.SemiDefinite(window.prior.information, "window.prior.information");
+  }
   if (!window.refinement.valid) return;
   const calib::WindowRefinement& refinement = window.refinement;
   check.AtMost(refinement.stations, state.options.window.capacity, "window.refinement.stations",

@@ -37,7 +37,7 @@ using calib::StationWindowState;
 using calib::WindowRefinement;
 
 constexpr const char* kFormat = "eyeloop.online_handeye";
-constexpr int kVersion = 4;
+constexpr int kVersion = 5;
 
 // ---------------------------------------------------------------------------------------------
 // Writing
@@ -76,7 +76,10 @@ Json WindowOptionsJson(const StationWindowOptions& options) {
               {"min_stations", options.min_stations},
               {"change_chi2", options.change_chi2},
               {"change_confirmations", options.change_confirmations},
-              {"min_stations_to_judge", options.min_stations_to_judge}};
+              {"min_stations_to_judge", options.min_stations_to_judge},
+              {"marginalize", options.marginalize},
+              {"prior_memory_s", options.prior_memory_s},
+              {"refine_after_absorbed", options.refine_after_absorbed}};
 }
 
 Json OptionsJson(const OnlineOptions& options) {
@@ -130,10 +133,23 @@ Json WindowStateJson(const StationWindowState& state) {
                       {"robot_noise",
                        Json::array({r.robot_noise.translation_m, r.robot_noise.rotation_rad})}};
   }
+  Json prior;  // null
+  if (!state.prior.empty()) {
+    const calib::RefinementPrior& p = state.prior;
+    prior = Json{{"eMc", MatrixJson(p.eMc.matrix())},
+                 {"fMo", MatrixJson(p.fMo.matrix())},
+                 {"scale", p.scale},
+                 {"information", MatrixJson(p.information)},
+                 {"gradient", MatrixJson(p.gradient)},
+                 {"cost", p.cost},
+                 {"stations", p.stations},
+                 {"time_s", state.prior_time_s}};
+  }
   return Json{{"stations", stations},
               {"suspects", suspects},
               {"changes", state.changes},
-              {"refinement", refinement}};
+              {"refinement", refinement},
+              {"prior", prior}};
 }
 
 Json KeyframeStateJson(const KeyframeState& state) {
@@ -357,6 +373,9 @@ OnlineOptions ReadOptions(const Reader& reader, const Json& root) {
   options.window.change_chi2 = reader.Real(w, "change_chi2", window_path);
   options.window.change_confirmations = count("change_confirmations", 1);
   options.window.min_stations_to_judge = count("min_stations_to_judge", 0);
+  options.window.marginalize = reader.Boolean(w, "marginalize", window_path);
+  options.window.prior_memory_s = reader.Real(w, "prior_memory_s", window_path);
+  options.window.refine_after_absorbed = count("refine_after_absorbed", 1);
   return options;
 }
 
@@ -434,6 +453,23 @@ StationWindowState ReadWindowState(const Reader& reader, const Json& root) {
       reader.Fail(r_path + ".robot_noise", "expected [translation_m, rotation_rad], both >= 0");
     }
     r.robot_noise = {robot[0], robot[1]};
+  }
+  const Json& prior = reader.Field(json, "prior", path);
+  if (!prior.is_null()) {
+    const std::string p_path = "window.prior";
+    calib::RefinementPrior& p = state.prior;
+    p.eMc = reader.Pose(prior, "eMc", p_path);
+    p.fMo = reader.Pose(prior, "fMo", p_path);
+    p.scale = reader.Real(prior, "scale", p_path);
+    if (!(p.scale > 0.0)) reader.Fail(p_path + ".scale", "not positive");
+    p.information = reader.Symmetric<13>(prior, "information", p_path);
+    p.gradient = reader.Matrix<13, 1>(prior, "gradient", p_path);
+    p.cost = reader.Real(prior, "cost", p_path);
+    p.stations = reader.Real(prior, "stations", p_path);
+    if (!(p.cost >= 0.0)) reader.Fail(p_path + ".cost", "negative");
+    if (!(p.stations > 0.0))
+      reader.Fail(p_path + ".stations", "not positive (an empty prior is null)");
+    state.prior_time_s = reader.Real(prior, "time_s", p_path);
   }
   return state;
 }

@@ -589,6 +589,7 @@ TEST_F(StateFileTest, SaveLoadAndContinueEqualsNeverStopping) {
     EXPECT_EQ(io::OnlineHandEyeToJson(restarted.state()), io::OnlineHandEyeToJson(running.state()));  // bit for bit
     EXPECT_EQ(restarted.keyframes().counts().accepted, running.keyframes().counts().accepted);
     EXPECT_EQ(a.estimate.observability, Observability::kFull);
+    if (model == ScaleModel::kMetric) EXPECT_FALSE(running.window().prior().empty());
   }
   // Saving again replaces the file and leaves no temporary behind.
   io::SaveOnlineHandEye(Path("state.json"), OnlineHandEye());
@@ -652,7 +653,7 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   expect_refused("format.json", edited.dump(), "format");
   edited = good;
   edited["version"] = 3;
-  expect_refused("version.json", edited.dump(), "version: 3 is not supported (expected 4)");
+  expect_refused("version.json", edited.dump(), "version: 3 is not supported (expected 5)");
   edited = good;
   edited["system"]["translation_gram"].erase(0);
   expect_refused("rows.json", edited.dump(), "system.translation_gram: expected 13 rows");

@@ -435,5 +435,84 @@ TEST(RefinementNoiseTest, CameraAndRobotModelIsNearlyAsAccurateAsKnownNoise) {
   EXPECT_LE(Median(estimated_distance), 1.15 * Median(known_distance));
 }
 
+// The marginalized prior: stations absorbed at a point carry their information into a later
+// refinement, so that refining the rest with the prior is refining everything at once.
+class RefinementPriorTest : public ::testing::Test {
+ protected:
+  RefinementPriorTest() : simulated_(sim::SimulateStations(WithRobotNoise(60, 901, 1e-3))) {
+    known_.known_noise_covariance = simulated_.camera_noise_covariance;
+    known_.known_robot_noise = {1e-3, 1e-3};
+    old_.assign(simulated_.stations.begin(), simulated_.stations.begin() + 40);
+    recent_.assign(simulated_.stations.begin() + 40, simulated_.stations.end());
+  }
+  RefinementPrior PriorOf(const std::vector<Station>& stations, const Eigen::Isometry3d& eMc,
+                          const Eigen::Isometry3d& fMo) const {
+    RefinementPrior prior;
+    Relinearize(eMc, fMo, 1.0, &prior);
+    for (const Station& station : stations) {
+      Absorb(station, *known_.known_noise_covariance, known_.known_robot_noise, 1.0, &prior);
+    }
+    return prior;
+  }
+  sim::SimulatedStations simulated_;
+  RefinementOptions known_;
+  std::vector<Station> old_, recent_;
+};
+
+TEST_F(RefinementPriorTest, TheRecentStationsWithTheOldOnesPriorAreAllStationsAtOnce) {
+  const RefinementResult all =
+      RefineMaximumLikelihood(simulated_.stations, simulated_.eMc, 1.0, known_);
+  ASSERT_TRUE(all.converged) << all.message;
+  // Absorbed at the joint optimum, and at the old stations' own optimum (a point off by their
+  // error): the same answer to first order, and the joint covariance.
+  const RefinementResult old_only = RefineMaximumLikelihood(old_, simulated_.eMc, 1.0, known_);
+  ASSERT_TRUE(old_only.converged) << old_only.message;
+  for (const RefinementResult* point : {&all, &old_only}) {
+    RefinementOptions options = known_;
+    options.prior = PriorOf(old_, point->eMc, point->fMo);
+    const RefinementResult with_prior =
+        RefineMaximumLikelihood(recent_, simulated_.eMc, 1.0, options);
+    ASSERT_TRUE(with_prior.converged) << with_prior.message;
+    EXPECT_TRUE(PosesNear(with_prior.eMc, all.eMc, 1e-6, 1e-7));
+    EXPECT_TRUE(PosesNear(with_prior.fMo, all.fMo, 1e-6, 1e-7));
+    EXPECT_TRUE(MatricesNear(with_prior.eMc_covariance, all.eMc_covariance,
+                             0.02 * all.eMc_covariance.cwiseAbs().maxCoeff()));
+  }
+  // Without the prior the recent stations alone are less certain.
+  const RefinementResult recent_only =
+      RefineMaximumLikelihood(recent_, simulated_.eMc, 1.0, known_);
+  ASSERT_TRUE(recent_only.converged);
+  EXPECT_GT(recent_only.eMc_covariance.trace(), 1.5 * all.eMc_covariance.trace());
+}
+
+TEST_F(RefinementPriorTest, RelinearizingKeepsTheCostAndForgettingScalesIt) {
+  RefinementPrior prior = PriorOf(old_, simulated_.eMc, simulated_.fMo);
+  const Eigen::Isometry3d eMc = Perturbed(simulated_.eMc, 2e-3, 3e-3);
+  const Eigen::Isometry3d fMo = Perturbed(simulated_.fMo, -1e-3, 2e-3);
+  // The prior's cost at a third point, before and after moving its point there.
+  RefinementOptions options = known_;
+  const auto cost_at = [&](const RefinementPrior& p, const Eigen::Isometry3d& at_eMc,
+                           const Eigen::Isometry3d& at_fMo) {
+    RefinementPrior moved = p;
+    Relinearize(at_eMc, at_fMo, 1.0, &moved);
+    return moved.cost;
+  };
+  const Eigen::Isometry3d third_eMc = Perturbed(simulated_.eMc, -1e-3, 1e-3);
+  const double direct = cost_at(prior, third_eMc, simulated_.fMo);
+  RefinementPrior moved = prior;
+  Relinearize(eMc, fMo, 1.0, &moved);
+  EXPECT_NEAR(cost_at(moved, third_eMc, simulated_.fMo), direct, 1e-3 * direct);
+  EXPECT_GE(moved.cost, 0.0);
+  EXPECT_DOUBLE_EQ(prior.stations, 40.0);
+  Forget(0.5, &prior);
+  EXPECT_DOUBLE_EQ(prior.stations, 20.0);
+  EXPECT_NEAR(cost_at(prior, third_eMc, simulated_.fMo), 0.5 * direct, 1e-9 * direct);
+  // An empty prior changes nothing.
+  options.prior = RefinementPrior{};
+  const RefinementResult plain = RefineMaximumLikelihood(recent_, simulated_.eMc, 1.0, known_);
+  const RefinementResult empty = RefineMaximumLikelihood(recent_, simulated_.eMc, 1.0, options);
+  EXPECT_TRUE(PosesNear(plain.eMc, empty.eMc, 0.0, 0.0));
+}
+
 }  // namespace
 }  // namespace eyeloop::calib

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 namespace eyeloop::calib {
@@ -153,6 +154,85 @@ TEST(StationWindowTest, ARestoredWindowContinuesTheSame) {
   EXPECT_TRUE(PosesNear(window.refinement().eMc, restored.refinement().eMc, 0.0, 0.0));
 }
 
+// Marginalization: what leaves a full window, and what is absorbed without entering it, still
+// counts, so that a window of 12 ends as certain as the refinement of all 40 stations.
+TEST(StationWindowTest, StationsThatLeaveAFullWindowKeepTheirInformationInThePrior) {
+  const sim::SimulatedStations simulated = Simulated(40, 10);
+  const std::vector<Keyframe> keyframes = Keyframes(simulated.stations);
+  const RefinementResult batch = RefineMaximumLikelihood(simulated.stations, simulated.eMc);
+  ASSERT_TRUE(batch.converged);
+  for (const bool marginalize : {true, false}) {
+    StationWindowOptions options;
+    options.capacity = 12;
+    options.marginalize = marginalize;
+    StationWindow window(options);
+    for (size_t k = 0; k < keyframes.size(); ++k) {
+      if (k % 4 == 3) {
+        window.Absorb(keyframes[k]);  // a frame between keyframes
+      } else {
+        window.Add(keyframes[k]);
+      }
+      window.Refine(simulated.eMc);
+    }
+    ASSERT_TRUE(window.refinement().valid);
+    const double trace_ratio =
+        window.refinement().eMc_covariance.trace() / batch.eMc_covariance.trace();
+    if (marginalize) {
+      // 12 in the window and 26 in the prior (the 2 absorbed before the first refinement are
+      // lost; 4 s of data, forgotten by 12 % at most).
+      EXPECT_EQ(window.stations().size(), 12u);
+      EXPECT_GT(window.prior().stations, 0.88 * 26.0);
+      EXPECT_LE(window.prior().stations, 26.0);
+      EXPECT_LT(trace_ratio, 1.3);
+      EXPECT_GT(trace_ratio, 0.8);
+      EXPECT_TRUE(PosesNear(window.refinement().eMc, batch.eMc, 3e-4, 3e-4));
+    } else {
+      EXPECT_TRUE(window.prior().empty());
+      EXPECT_GT(trace_ratio, 2.0);
+    }
+  }
+}
+
+TEST(StationWindowTest, NothingIsAbsorbedBeforeARefinementAndAChangeClearsThePrior) {
+  const sim::SimulatedStations simulated = Simulated(30, 11);
+  const std::vector<Keyframe> keyframes = Keyframes(simulated.stations);
+  StationWindowOptions options;
+  options.capacity = 10;
+  StationWindow window(options);
+  window.Absorb(keyframes[0]);
+  EXPECT_TRUE(window.prior().empty());  // nothing to linearize at yet
+  for (size_t k = 0; k < 20; ++k) {
+    window.Add(keyframes[k]);
+    window.Refine(simulated.eMc);
+  }
+  EXPECT_FALSE(window.prior().empty());
+  window.RestartFrom(18);
+  EXPECT_TRUE(window.prior().empty());
+  EXPECT_EQ(window.stations().size(), 2u);
+}
+
+TEST(StationWindowTest, ARestoredWindowWithAPriorContinuesTheSame) {
+  const sim::SimulatedStations simulated = Simulated(40, 12);
+  const std::vector<Keyframe> keyframes = Keyframes(simulated.stations);
+  StationWindowOptions options;
+  options.capacity = 10;
+  StationWindow window(options);
+  for (size_t k = 0; k < 25; ++k) {
+    window.Add(keyframes[k]);
+    window.Refine(simulated.eMc);
+  }
+  ASSERT_FALSE(window.prior().empty());
+  StationWindow restored(window.options(), false, window.state());
+  for (size_t k = 25; k < keyframes.size(); ++k) {
+    for (StationWindow* w : {&window, &restored}) {
+      w->Add(keyframes[k]);
+      w->Refine(simulated.eMc);
+    }
+  }
+  EXPECT_TRUE(PosesNear(window.refinement().eMc, restored.refinement().eMc, 0.0, 0.0));
+  EXPECT_EQ(window.prior().stations, restored.prior().stations);
+}
+
 TEST(StationWindowTest, BadOptionsAndStatesAreRefused) {
   StationWindowOptions options;
   options.min_stations = 2;
@@ -162,6 +242,14 @@ TEST(StationWindowTest, BadOptionsAndStatesAreRefused) {
   EXPECT_THROW(StationWindow{options}, InputError);
   options = {};
   options.change_confirmations = 0;
+  EXPECT_THROW(StationWindow{options}, InputError);
+  options = {};
+  for (const double memory : {0.0, -1.0, std::nan("")}) {
+    options.prior_memory_s = memory;
+    EXPECT_THROW(StationWindow{options}, InputError) << memory;
+  }
+  options = {};
+  options.refine_after_absorbed = 0;
   EXPECT_THROW(StationWindow{options}, InputError);
   options = {};
   options.capacity = 4;
