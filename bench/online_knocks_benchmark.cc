@@ -8,7 +8,7 @@
 // station of the current mount, with the ratio of the two errors.
 //
 //   build/bin/bench_online_knocks --out knocks.csv [--step 0.5] [--last 28] [--seeds 5]
-//       [--first-seed 1] [--free 50] [--shard 0/2]
+//       [--first-seed 1] [--free 50] [--shard 0/2] [--verbose]
 // Two shards in parallel use both cores; docs/online_recalibration.md has the figures and
 // bench/plot_online_knocks.py the plot.
 #include "app/mission_demo.h"
@@ -71,6 +71,7 @@ namespace {
 int Run(int argc, char** argv) {
   std::string out_path, step = "0.5", last = "28", seeds = "5", first_seed = "1", free = "50",
                         shard = "0/1";
+  bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const auto value = [&]() -> std::string {
@@ -91,11 +92,14 @@ int Run(int argc, char** argv) {
       free = value();
     else if (arg == "--shard")
       shard = value();
+    else if (arg == "--verbose")
+      verbose = true;
     else if (arg == "--help") {
       std::cout << "usage: bench_online_knocks --out FILE.csv [--step S] [--last S] [--seeds N] "
-                   "[--first-seed K] [--free N] [--shard I/N]\n"
+                   "[--first-seed K] [--free N] [--shard I/N] [--verbose]\n"
                    "  knocks at STEP, 2 STEP, ... LAST s, seeds K..K+N-1, 1 deg / 3 mm and 5 deg / "
-                   "20 mm;\n  then N knock-free missions, seeds 100 K, 100 K + 1, ...\n";
+                   "20 mm;\n  then N knock-free missions, seeds 100 K, 100 K + 1, ...\n"
+                   "  --verbose: each mission's progress on stderr\n";
       return 0;
     } else {
       std::cerr << "bench_online_knocks: unknown option " << arg << "\n";
@@ -148,7 +152,8 @@ int Run(int argc, char** argv) {
     }
     const auto start = std::chrono::steady_clock::now();
     sink.str("");
-    const MissionDemoResult result = eyeloop::app::RunMissionDemo(options, "", sink);
+    const MissionDemoResult result =
+        eyeloop::app::RunMissionDemo(options, "", verbose ? std::cerr : sink);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out << Row(c, result, wall) << "\n" << std::flush;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -29,6 +30,9 @@ void Validate(const StationWindowOptions& options) {
   require(std::isfinite(options.prior_memory_s) && options.prior_memory_s > 0.0,
           "prior_memory_s must be finite and > 0");
   require(options.refine_after_absorbed >= 1, "refine_after_absorbed must be >= 1");
+  require(options.max_deferred >= 0, "max_deferred must be >= 0");
+  require(options.min_stations_to_absorb >= options.min_stations,
+          "min_stations_to_absorb must be >= min_stations");
 }
 
 double PoseDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double length_m) {
@@ -65,12 +69,19 @@ StationWindow::StationWindow(const StationWindowOptions& options, bool estimate_
   suspects_ = state.suspects;
   refinement_ = state.refinement;
   changes_ = state.changes;
+  if (state.deferred.size() > static_cast<size_t>(options.max_deferred)) {
+    throw InputError("StationWindow: " + std::to_string(state.deferred.size()) +
+                     " deferred stations saved, more than max_deferred " +
+                     std::to_string(options.max_deferred));
+  }
   prior_ = state.prior;
   prior_time_s_ = state.prior_time_s;
+  deferred_ = state.deferred;
 }
 
 StationWindowState StationWindow::state() const {
-  return StationWindowState{stations_, suspects_, refinement_, changes_, prior_, prior_time_s_};
+  return StationWindowState{stations_, suspects_,     refinement_, changes_,
+                            prior_,    prior_time_s_, deferred_};
 }
 
 double StationWindow::Distance(const Station& station) const {
@@ -123,7 +134,31 @@ void StationWindow::Add(const Keyframe& keyframe) {
 }
 
 void StationWindow::Absorb(const Keyframe& station) {
-  if (!enabled() || !options_.marginalize || !refinement_.valid) return;
+  if (!enabled() || !options_.marginalize) return;
+  if (CanAbsorb()) {
+    AbsorbNow(station);
+  } else if (options_.max_deferred > 0) {
+    if (static_cast<int>(deferred_.size()) >= options_.max_deferred) {
+      deferred_.erase(deferred_.begin());
+    }
+    deferred_.push_back(station);
+  }
+}
+
+bool StationWindow::CanAbsorb() const {
+  return refinement_.valid &&
+         refinement_.stations >= std::min(options_.min_stations_to_absorb, options_.capacity);
+}
+
+void StationWindow::AbsorbDeferred() {
+  std::vector<Keyframe> deferred;
+  deferred.swap(deferred_);
+  for (const Keyframe& station : deferred) {
+    if (Distance(station.station) <= options_.change_chi2) AbsorbNow(station);
+  }
+}
+
+void StationWindow::AbsorbNow(const Keyframe& station) {
   double weight = 1.0;
   if (prior_.empty()) {
     prior_time_s_ = station.time_s;
@@ -157,6 +192,7 @@ WindowEvent StationWindow::Judge(const Keyframe& station) {
   }
   stations_ = suspects_;
   suspects_.clear();
+  deferred_.clear();
   refinement_ = WindowRefinement{};
   prior_ = RefinementPrior{};
   ++changes_;
@@ -169,6 +205,11 @@ void StationWindow::RestartFrom(std::int64_t first_index) {
     if (keyframe.index >= first_index) kept.push_back(keyframe);
   }
   stations_ = std::move(kept);
+  std::vector<Keyframe> deferred;
+  for (const Keyframe& station : deferred_) {
+    if (station.index >= first_index) deferred.push_back(station);
+  }
+  deferred_ = std::move(deferred);
   suspects_.clear();
   refinement_ = WindowRefinement{};
   prior_ = RefinementPrior{};
@@ -201,6 +242,10 @@ void StationWindow::Refine(const Eigen::Isometry3d& initial_eMc, double initial_
   refinement_.eMc_covariance = result.eMc_covariance;
   refinement_.noise_covariance = result.noise_covariance;
   refinement_.robot_noise = result.robot_noise;
+  if (!deferred_.empty() && CanAbsorb()) {
+    AbsorbDeferred();
+    Refine(refinement_.eMc, refinement_.scale);  // once: nothing is deferred any more
+  }
 }
 
 }  // namespace eyeloop::calib

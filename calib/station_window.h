@@ -70,6 +70,14 @@ struct StationWindowOptions {
   /// While no keyframe comes (a servo standing still, or moving slowly), the updater refines
   /// again after this many stations absorbed; >= 1.
   int refine_after_absorbed = 30;
+  /// Stations are absorbed at a refinement of at least this many stations, whose noise estimate
+  /// weighs them (a noise estimated from fewer is too rough: an underestimate would make the
+  /// prior overconfident for good), or the capacity when smaller; >= min_stations.
+  int min_stations_to_absorb = 24;
+  /// Stations given to Absorb before there is such a refinement (the first excitation turns, or
+  /// those after a change) wait, at most this many (the oldest go first), and are absorbed once
+  /// one exists, each judged against it first; >= 0.
+  int max_deferred = 450;
 };
 
 /// The last maximum-likelihood answer on the window.
@@ -105,6 +113,7 @@ struct StationWindowState {
   std::int64_t changes = 0;  ///< changes detected
   RefinementPrior prior;     ///< the stations marginalized (empty: none)
   double prior_time_s = 0.0;  ///< the time the prior's forgetting was last applied at
+  std::vector<Keyframe> deferred;  ///< waiting for a refinement to be absorbed at, oldest first
 };
 
 class StationWindow {
@@ -132,8 +141,10 @@ class StationWindow {
   void Add(const Keyframe& keyframe);
 
   /// Marginalizes a station judged consistent that is not in the window into the prior, at the
-  /// current refinement and its noise: nothing without a valid refinement, or with marginalize
-  /// off. A station older than the prior's last is absorbed with the weight its age gives.
+  /// current refinement and its noise; without a valid refinement it waits (max_deferred), and
+  /// Refine absorbs it once one exists, unless the refinement finds it inconsistent (beyond
+  /// change_chi2). Nothing with marginalize off. A station older than the prior's last is
+  /// absorbed with the weight its age gives.
   void Absorb(const Keyframe& station);
   /// Stations absorbed since the last Refine.
   int absorbed_since_refine() const { return absorbed_since_refine_; }
@@ -166,9 +177,16 @@ class StationWindow {
   std::vector<Keyframe> suspects_;
   WindowRefinement refinement_;
   std::int64_t changes_ = 0;
+  // A valid refinement of at least min_stations_to_absorb stations.
+  bool CanAbsorb() const;
+  void AbsorbNow(const Keyframe& station);
+  // The deferred stations, judged against the new refinement.
+  void AbsorbDeferred();
+
   RefinementPrior prior_;
   double prior_time_s_ = 0.0;
   int absorbed_since_refine_ = 0;
+  std::vector<Keyframe> deferred_;
 };
 
 }  // namespace eyeloop::calib

@@ -162,6 +162,11 @@ void CheckWindow(const Checker& check, const calib::OnlineHandEyeState& state) {
     check.Station(window.suspects[k], field);
     check.AtMost(window.suspects[k].index, seen, field + ".index", "the stations seen");
   }
+  for (size_t k = 0; k < window.deferred.size(); ++k) {
+    const std::string field = "window.deferred[" + std::to_string(k) + "]";
+    check.Station(window.deferred[k], field);
+    check.AtMost(window.deferred[k].index, seen, field + ".index", "the stations seen");
+  }
   if (!window.prior.empty()) {
     check.Pose(window.prior.eMc, "window.prior.eMc");
     check.Pose(window.prior.fMo, "window.prior.fMo");

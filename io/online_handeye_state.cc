@@ -79,7 +79,9 @@ Json WindowOptionsJson(const StationWindowOptions& options) {
               {"min_stations_to_judge", options.min_stations_to_judge},
               {"marginalize", options.marginalize},
               {"prior_memory_s", options.prior_memory_s},
-              {"refine_after_absorbed", options.refine_after_absorbed}};
+              {"refine_after_absorbed", options.refine_after_absorbed},
+              {"min_stations_to_absorb", options.min_stations_to_absorb},
+              {"max_deferred", options.max_deferred}};
 }
 
 Json OptionsJson(const OnlineOptions& options) {
@@ -118,9 +120,10 @@ Json KeyframeJson(const std::optional<Keyframe>& keyframe) {
 }
 
 Json WindowStateJson(const StationWindowState& state) {
-  Json stations = Json::array(), suspects = Json::array();
+  Json stations = Json::array(), suspects = Json::array(), deferred = Json::array();
   for (const Keyframe& keyframe : state.stations) stations.push_back(KeyframeJson(keyframe));
   for (const Keyframe& keyframe : state.suspects) suspects.push_back(KeyframeJson(keyframe));
+  for (const Keyframe& keyframe : state.deferred) deferred.push_back(KeyframeJson(keyframe));
   Json refinement;  // null
   if (state.refinement.valid) {
     const WindowRefinement& r = state.refinement;
@@ -145,11 +148,8 @@ Json WindowStateJson(const StationWindowState& state) {
                  {"stations", p.stations},
                  {"time_s", state.prior_time_s}};
   }
-  return Json{{"stations", stations},
-              {"suspects", suspects},
-              {"changes", state.changes},
-              {"refinement", refinement},
-              {"prior", prior}};
+  return Json{{"stations", stations},     {"suspects", suspects}, {"changes", state.changes},
+              {"refinement", refinement}, {"prior", prior},       {"deferred", deferred}};
 }
 
 Json KeyframeStateJson(const KeyframeState& state) {
@@ -376,6 +376,8 @@ OnlineOptions ReadOptions(const Reader& reader, const Json& root) {
   options.window.marginalize = reader.Boolean(w, "marginalize", window_path);
   options.window.prior_memory_s = reader.Real(w, "prior_memory_s", window_path);
   options.window.refine_after_absorbed = count("refine_after_absorbed", 1);
+  options.window.min_stations_to_absorb = count("min_stations_to_absorb", 3);
+  options.window.max_deferred = count("max_deferred", 0);
   return options;
 }
 
@@ -434,6 +436,7 @@ StationWindowState ReadWindowState(const Reader& reader, const Json& root) {
   StationWindowState state;
   state.stations = ReadKeyframes(reader, json, "stations", path);
   state.suspects = ReadKeyframes(reader, json, "suspects", path);
+  state.deferred = ReadKeyframes(reader, json, "deferred", path);
   state.changes = reader.Integer(json, "changes", path, 0);
   const Json& refinement = reader.Field(json, "refinement", path);
   if (!refinement.is_null()) {

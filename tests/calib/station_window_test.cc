@@ -178,11 +178,12 @@ TEST(StationWindowTest, StationsThatLeaveAFullWindowKeepTheirInformationInThePri
     const double trace_ratio =
         window.refinement().eMc_covariance.trace() / batch.eMc_covariance.trace();
     if (marginalize) {
-      // 12 in the window and 26 in the prior (the 2 absorbed before the first refinement are
-      // lost; 4 s of data, forgotten by 12 % at most).
+      // 12 in the window and 28 in the prior (the 2 absorbed before the first refinement
+      // waited for it; 4 s of data, forgotten by 13 % at most).
       EXPECT_EQ(window.stations().size(), 12u);
-      EXPECT_GT(window.prior().stations, 0.88 * 26.0);
-      EXPECT_LE(window.prior().stations, 26.0);
+      EXPECT_TRUE(window.state().deferred.empty());
+      EXPECT_GT(window.prior().stations, 0.87 * 28.0);
+      EXPECT_LE(window.prior().stations, 28.0);
       EXPECT_LT(trace_ratio, 1.3);
       EXPECT_GT(trace_ratio, 0.8);
       EXPECT_TRUE(PosesNear(window.refinement().eMc, batch.eMc, 3e-4, 3e-4));
@@ -193,19 +194,31 @@ TEST(StationWindowTest, StationsThatLeaveAFullWindowKeepTheirInformationInThePri
   }
 }
 
-TEST(StationWindowTest, NothingIsAbsorbedBeforeARefinementAndAChangeClearsThePrior) {
+TEST(StationWindowTest, StationsBeforeTheFirstRefinementWaitForItAndAChangeClearsThePrior) {
   const sim::SimulatedStations simulated = Simulated(30, 11);
   const std::vector<Keyframe> keyframes = Keyframes(simulated.stations);
   StationWindowOptions options;
   options.capacity = 10;
+  options.min_stations_to_absorb = 8;
   StationWindow window(options);
   window.Absorb(keyframes[0]);
+  Keyframe wrong = keyframes[1];
+  wrong.station.cMo.translation() += Eigen::Vector3d(0.0, 0.02, 0.0);  // a wrong detection
+  window.Absorb(wrong);
   EXPECT_TRUE(window.prior().empty());  // nothing to linearize at yet
-  for (size_t k = 0; k < 20; ++k) {
+  EXPECT_EQ(window.state().deferred.size(), 2u);
+  for (size_t k = 2; k < 10; ++k) window.Add(keyframes[k]);
+  window.Refine(simulated.eMc);
+  ASSERT_TRUE(window.refinement().valid);
+  EXPECT_EQ(window.refinement().stations, 8);
+  // The good one absorbed, the wrong one judged against the refinement and left out.
+  EXPECT_DOUBLE_EQ(window.prior().stations, 1.0);
+  EXPECT_TRUE(window.state().deferred.empty());
+  for (size_t k = 10; k < 20; ++k) {
     window.Add(keyframes[k]);
     window.Refine(simulated.eMc);
   }
-  EXPECT_FALSE(window.prior().empty());
+  EXPECT_GT(window.prior().stations, 0.9 * 9.0);  // and 8 that left the window
   window.RestartFrom(18);
   EXPECT_TRUE(window.prior().empty());
   EXPECT_EQ(window.stations().size(), 2u);
@@ -250,6 +263,12 @@ TEST(StationWindowTest, BadOptionsAndStatesAreRefused) {
   }
   options = {};
   options.refine_after_absorbed = 0;
+  EXPECT_THROW(StationWindow{options}, InputError);
+  options = {};
+  options.max_deferred = -1;
+  EXPECT_THROW(StationWindow{options}, InputError);
+  options = {};
+  options.min_stations_to_absorb = options.min_stations - 1;
   EXPECT_THROW(StationWindow{options}, InputError);
   options = {};
   options.capacity = 4;
