@@ -103,6 +103,24 @@ void AddStation(benchmark::State& state) {
   }
 }
 
+// The same after `range(0)` stations went through AddStation first (the window full, the rest
+// marginalized into its prior): the cost stays flat in the mission's length.
+void AddStationAfterStations(benchmark::State& state) {
+  OnlineHandEye updater(Options(Forgetting::kDirectional));
+  const std::vector<Station>& stations = Stations();
+  double time = 0.0;
+  size_t k = 0;
+  for (std::int64_t n = 0; n < state.range(0); ++n) {
+    updater.AddStation(stations[k], time += 0.1);
+    k = (k + 1) % stations.size();
+  }
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(updater.AddStation(stations[k], time += 0.1));
+    k = (k + 1) % stations.size();
+  }
+  state.counters["prior_stations"] = updater.window().prior().stations;
+}
+
 // The change detector's test on a full window (its capacity, 60 by default) of stations that one
 // eMc explains: the cost it adds to every image with the tag.
 void ChangeDetectorAdd(benchmark::State& state) {
@@ -143,6 +161,11 @@ void ForgettingAndPrior(benchmark::internal::Benchmark* benchmark) {
 BENCHMARK(AddMotion)->Name("online/add_motion")->Apply(ForgettingAndPrior);
 BENCHMARK(Solve)->Name("online/solve")->Apply(ForgettingAndPrior);
 BENCHMARK(AddStation)->Name("online/add_station")->ArgName("prior")->Arg(10)->Arg(100000);
+BENCHMARK(AddStationAfterStations)
+    ->Name("online/add_station_after")
+    ->ArgName("stations")
+    ->Arg(100)
+    ->Arg(3000);
 BENCHMARK(ChangeDetectorAdd)->Name("online/change_detector")->ArgName("capacity")->Arg(30)->Arg(60);
 BENCHMARK(ToJson)->Name("online/to_json");
 BENCHMARK(BatchSolveLinear)
