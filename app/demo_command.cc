@@ -16,6 +16,7 @@
 #include "core/input_error.h"
 #include "core/json_file.h"
 #include "core/units.h"
+#include "sim/sim_robot.h"
 #include "sim/station_simulator.h"
 
 #include <sys/stat.h>
@@ -40,7 +41,7 @@ void MakeFolder(const std::string& folder) {
 struct DemoOptionText {
   std::string stations, outliers = "0.15", noise = "0.5,1.0", seed, json_path, csv_path,
                         output = "eyeloop-demo", latency = "0", initial_error = "5,20";
-  std::string bump_camera, record;
+  std::string bump_camera, drift_camera, laps = "1", record;
   bool no_recalibration = false, autocalibrate = false, planar_scene = false,
        pure_rotations = false;
   ServoOptionText servo;
@@ -80,6 +81,16 @@ void AddDemoOptions(OptionParser& parser, DemoOptionText* text) {
                    "mission: turned DEG degrees, moved MM mm (axis and direction drawn from "
                    "--seed; several bumps separated by ';', as eyeloop simrobot takes them)",
                    &text->bump_camera);
+  parser.AddOption("drift-camera", "DEG_PER_MIN[,MM_PER_MIN]",
+                   "the simulated camera creeps on its mount from the start: turning DEG_PER_MIN "
+                   "degrees and moving MM_PER_MIN mm a minute (at most 300 and 600; axis and "
+                   "direction drawn from --seed); the summary gives how closely the servo's eMc "
+                   "followed it",
+                   &text->drift_camera);
+  parser.AddOption("laps", "N",
+                   "run the mission's goals N times in a row (default 1; at most 100), for a "
+                   "longer mission",
+                   &text->laps);
   parser.AddOption("record", "FILE",
                    "record every LCM message of the mission in an LCM log (about 9 MB per "
                    "simulated second), for eyeloop calibrate --lcm-log FILE --sim-camera",
@@ -107,6 +118,8 @@ AutocalibrationDemoOptions MakeAutocalibrationDemoOptions(const DemoOptionText& 
       {!text.csv_path.empty(), "csv"},
       {!text.record.empty(), "record"},
       {!text.bump_camera.empty(), "bump-camera"},
+      {!text.drift_camera.empty(), "drift-camera"},
+      {text.laps != "1", "laps"},
       {text.no_recalibration, "no-recalibration"},
       {text.outliers != "0.15", "outliers"},
       {text.noise != "0.5,1.0", "noise"},
@@ -145,6 +158,23 @@ MissionDemoOptions MakeMissionDemoOptions(const DemoOptionText& text, std::uint3
   mission.robot.command_latency_s = ParseNumberInRange("latency", text.latency, 0.0, 1.0, "s");
   if (!text.bump_camera.empty()) {
     mission.robot.camera_bumps = ParseCameraBumps(text.bump_camera, seed);
+  }
+  if (!text.drift_camera.empty()) {
+    const std::vector<double> rates =
+        ParseNumberList("drift-camera", text.drift_camera,
+                        text.drift_camera.find(',') == std::string::npos ? 1 : 2);
+    if (!(rates[0] >= 0.0 && rates[0] <= 300.0) ||
+        (rates.size() > 1 && !(rates[1] >= 0.0 && rates[1] <= 600.0))) {
+      throw InputError("--drift-camera: at most 300 deg and 600 mm a minute, both >= 0, got '" +
+                       text.drift_camera + "'");
+    }
+    mission.robot.camera_drift = sim::RandomCameraDrift(
+        0.0, rates[0] * kDegree / 60.0, rates.size() > 1 ? 1e-3 * rates[1] / 60.0 : 0.0, seed);
+  }
+  const long laps = ParseInteger("laps", text.laps, 1, 100);
+  const std::vector<servo::Goal> lap = mission.servo.mission;
+  for (long k = 1; k < laps; ++k) {
+    mission.servo.mission.insert(mission.servo.mission.end(), lap.begin(), lap.end());
   }
   mission.record_path = text.record;
   return mission;
@@ -220,6 +250,15 @@ bool PrintMissionSummary(std::ostream& out, const MissionDemoResult& servo_resul
         << " stations of the current mount: " << std::setprecision(3)
         << servo_result.batch_error.rotation_deg << " deg, " << std::setprecision(2)
         << 1e3 * servo_result.batch_error.translation_m << " mm off\n";
+  }
+  if (servo_result.drifted) {
+    out << "      the camera crept " << std::setprecision(3) << servo_result.drift.rotation_deg
+        << " deg, " << std::setprecision(2) << 1e3 * servo_result.drift.translation_m
+        << " mm on its mount over the mission; from the first goal on, the servo's eMc was at "
+           "most "
+        << std::setprecision(3) << servo_result.tracking_error_max.rotation_deg << " deg, "
+        << std::setprecision(2) << 1e3 * servo_result.tracking_error_max.translation_m
+        << " mm off the mount of the moment\n";
   }
   if (!servo_result.knocks.empty() || !servo_result.changes.empty()) {
     long false_alarms = 0;

@@ -173,6 +173,8 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
       {"final_handeye_error_deg", result.final_handeye_error.rotation_deg},
       {"final_handeye_error_m", result.final_handeye_error.translation_m},
       {"handeye_within_0.1_deg_1_mm", result.handeye_within_target},
+      {"tracking_error_max_deg", result.tracking_error_max.rotation_deg},
+      {"tracking_error_max_m", result.tracking_error_max.translation_m},
       {"motions_accepted", result.motions_accepted},
       {"handeye_updates", result.handeye_updates},
       {"camera_bumps", result.camera_bumps},
@@ -284,6 +286,7 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   int last_excitation = -1;
   long bumps = 0, final_excitations = 0;
   Eigen::Isometry3d mount_before = robot.robot().TrueHandEye();
+  const Eigen::Isometry3d start_mount = mount_before;
   node.OnIteration([&](const servo::ServoIteration& iteration) {
     processing_ms.push_back(1e3 * iteration.processing_s);
     if (robot.robot().camera_bumps_applied() != bumps) {
@@ -375,6 +378,12 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
           << " mm off the truth, servo now uses " << std::setprecision(3) << used.rotation_deg
           << " deg " << std::setprecision(2) << 1e3 * used.translation_m << " mm off\n";
     }
+    if (current_goal > 0 || result.goals.front().reached) {
+      const HandEyeError now = HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueHandEye());
+      HandEyeError& worst = result.tracking_error_max;
+      worst.rotation_deg = std::max(worst.rotation_deg, now.rotation_deg);
+      worst.translation_m = std::max(worst.translation_m, now.translation_m);
+    }
     const servo::Goal& goal = mission[current_goal];
     if (log) {
       log->Add(iteration,
@@ -433,6 +442,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   result.motions_accepted = node.counters().motions_accepted;
   result.handeye_updates = node.counters().handeye_updates;
   result.camera_bumps = robot.robot().camera_bumps_applied();
+  result.drifted = options.robot.camera_drift.has_value();
+  if (result.drifted) result.drift = HandEyeErrorAgainst(robot.robot().TrueHandEye(), start_mount);
   if (recorder) {
     recorder->Flush();
     result.events_recorded = recorder->events_written();

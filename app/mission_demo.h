@@ -90,6 +90,14 @@ struct MissionDemoResult {
   /// end (deg, m), motions the updater accepted, estimates applied.
   HandEyeError initial_handeye_error;
   HandEyeError final_handeye_error;
+  /// The largest error of the servo's eMc against the camera's current true mount, on every
+  /// image from the first goal reached to the end (each component's own largest; deg, m): how
+  /// well a drifting mount (sim::CameraDrift) is tracked. Zero before the first goal.
+  HandEyeError tracking_error_max;
+  /// The simulated camera drifted (SimRobotOptions::camera_drift), by this much from the start
+  /// to the end of the mission.
+  bool drifted = false;
+  HandEyeError drift;
   long motions_accepted = 0;
   long handeye_updates = 0;
   /// The servo's final eMc is within 0.1 deg and 1 mm of the current mount (the simulator's

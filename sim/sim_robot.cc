@@ -112,6 +112,22 @@ Eigen::Isometry3d BumpedHandEye(const Eigen::Isometry3d& eMc, const CameraBump& 
   return bumped;
 }
 
+CameraDrift RandomCameraDrift(double start_s, double rad_per_s, double m_per_s,
+                              std::uint32_t seed) {
+  const auto require = [](bool condition, const std::string& message) {
+    if (!condition) throw InputError("RandomCameraDrift: " + message);
+  };
+  require(std::isfinite(start_s) && start_s >= 0.0,
+          "start_s must be finite and >= 0, got " + Number(start_s));
+  require(std::isfinite(rad_per_s) && rad_per_s >= 0.0 && rad_per_s <= 0.1,
+          "rad_per_s must be in [0, 0.1], got " + Number(rad_per_s));
+  require(std::isfinite(m_per_s) && m_per_s >= 0.0 && m_per_s <= 0.01,
+          "m_per_s must be in [0, 0.01], got " + Number(m_per_s));
+  // A unit bump's axis and direction.
+  const CameraBump unit = RandomCameraBump(start_s, 1.0, 1.0, seed);
+  return CameraDrift{start_s, rad_per_s * unit.rotation_e, m_per_s * unit.translation_e};
+}
+
 CameraBump RandomCameraBump(double time_s, double angle_rad, double translation_m,
                             std::uint32_t seed, int index) {
   const auto require = [](bool condition, const std::string& message) {
@@ -190,6 +206,14 @@ void ValidateSimRobotOptions(const SimRobotOptions& options) {
   RequireNonNegative(options.occlusion_start_s, "occlusion_start_s");
   RequireNonNegative(options.occlusion_duration_s, "occlusion_duration_s");
   ValidateCameraBumps(options.camera_bumps);
+  if (const std::optional<CameraDrift>& drift = options.camera_drift) {
+    Require(std::isfinite(drift->start_s) && drift->start_s >= 0.0,
+            "camera_drift.start_s must be finite and >= 0, got " + Number(drift->start_s));
+    Require(drift->rotation_rate_e.allFinite() && drift->rotation_rate_e.norm() <= 0.1,
+            "camera_drift.rotation_rate_e must be finite, at most 0.1 rad/s");
+    Require(drift->translation_rate_e.allFinite() && drift->translation_rate_e.norm() <= 0.01,
+            "camera_drift.translation_rate_e must be finite, at most 0.01 m/s");
+  }
   Require(
       std::isfinite(options.camera_time_offset_s) && std::abs(options.camera_time_offset_s) <= 1.0,
       "camera_time_offset_s must be in [-1, 1] s, got " + Number(options.camera_time_offset_s));
@@ -258,10 +282,16 @@ void SimRobot::Step() {
   }
   const int64_t next_utime = NextStepUtime();
   if (IsMoving()) last_motion_utime_ = next_utime;
-  arm_.Step(static_cast<double>(next_utime - now_utime_) * 1e-6);
+  const double dt = static_cast<double>(next_utime - now_utime_) * 1e-6;
+  arm_.Step(dt);
   now_utime_ = next_utime;
   ++steps_since_start_;
   ApplyDueCameraBumps();
+  if (const std::optional<CameraDrift>& drift = options_.camera_drift;
+      drift && now_utime_ - clock_start_utime_ >= std::llround(drift->start_s * 1e6)) {
+    eMc_ = BumpedHandEye(eMc_, CameraBump{0.0, dt * drift->rotation_rate_e,
+                                          dt * drift->translation_rate_e, std::nullopt});
+  }
 }
 
 void SimRobot::ApplyDueCameraBumps() {

@@ -70,6 +70,22 @@ struct CameraBump {
 /// ValidateSimRobotOptions' checks of camera_bumps.
 Eigen::Isometry3d BumpedHandEye(const Eigen::Isometry3d& eMc, const CameraBump& bump);
 
+/// A camera creeping on its mount (a clamp coming loose): from `start_s` on, the camera turns
+/// about its optical centre at a constant rate and its optical centre moves at a constant
+/// velocity, both in the end-effector frame; over a physics step of dt the true eMc changes as by
+/// a CameraBump of (rotation_rate_e dt, translation_rate_e dt). Not a bump: camera_bumps_applied
+/// does not count it, and a servo should track it rather than find a knock.
+struct CameraDrift {
+  double start_s = 0.0;                                          ///< simulated s, >= 0
+  Eigen::Vector3d rotation_rate_e = Eigen::Vector3d::Zero();     ///< axis * rate, rad/s, <= 0.1
+  Eigen::Vector3d translation_rate_e = Eigen::Vector3d::Zero();  ///< m/s, norm <= 0.01
+};
+
+/// A drift from `start_s` at `rad_per_s` (in [0, 0.1]) about an axis and `m_per_s` (in [0, 0.01])
+/// along a direction, both drawn from `seed` as RandomCameraBump draws them.
+/// @throws InputError "RandomCameraDrift: ..." naming an argument out of range or not finite.
+CameraDrift RandomCameraDrift(double start_s, double rad_per_s, double m_per_s, std::uint32_t seed);
+
 /// A bump at `time_s` (s) that turns the camera by `angle_rad` (rad, [0, pi]) about an axis and
 /// moves its optical centre by `translation_m` (m, >= 0) along a direction, the axis and the
 /// direction independent and uniform on the unit sphere of the end-effector frame, drawn from
@@ -132,6 +148,8 @@ struct SimRobotOptions {
   /// at the same time applied in the list's order, each to the eMc the previous one left.
   /// Empty: the camera never moves on the flange.
   std::vector<CameraBump> camera_bumps;
+  /// The camera creeping on its mount (CameraDrift), with or without bumps; empty: never.
+  std::optional<CameraDrift> camera_drift;
   /// The camera's clock is not the robot's (or a constant transport delay is stamped in): every
   /// image is stamped with its capture time on the robot's clock plus this offset, s (rounded
   /// to whole microseconds); in [-1, 1], may be negative. The robot's clock stays the truth:

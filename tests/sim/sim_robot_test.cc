@@ -449,6 +449,32 @@ TEST(SimRobotTest, CameraBumpChangesTrueeMcAndTheImagedTagAtItsTimeAndNotBefore)
   EXPECT_EQ(robot.camera_bumps_applied(), 1);
 }
 
+TEST(SimRobotTest, ADriftingCameraCreepsAtItsRateFromItsStartAndIsNoBump) {
+  SimRobotOptions options;
+  options.camera_drift = RandomCameraDrift(0.5, 1.0 * kDegree / 60.0, 1e-3 / 60.0, 7);
+  EXPECT_NEAR(options.camera_drift->rotation_rate_e.norm(), kDegree / 60.0, 1e-15);
+  EXPECT_NEAR(options.camera_drift->translation_rate_e.norm(), 1e-3 / 60.0, 1e-18);
+  SimRobot robot(options);
+  const int64_t start = robot.now_utime();
+  const Eigen::Isometry3d eMc0 = robot.TrueHandEye();
+  robot.StepUntil(start + 499'000);
+  EXPECT_TRUE(MatricesNear(robot.TrueHandEye().matrix(), eMc0.matrix(), 0.0));
+  robot.StepUntil(start + 30'500'000);  // 30 s of drift: 0.5 deg, 0.5 mm
+  const Eigen::Isometry3d eMc1 = robot.TrueHandEye();
+  EXPECT_NEAR(eyeloop::RotationAngle(eMc0.linear().transpose() * eMc1.linear()), 0.5 * kDegree,
+              1e-3 * kDegree);
+  EXPECT_NEAR((eMc1.translation() - eMc0.translation()).norm(), 0.5e-3, 1e-7);
+  EXPECT_EQ(robot.camera_bumps_applied(), 0);
+  // The tag stays where it is: the camera's pose on the flange is all that moved.
+  EXPECT_TRUE(PosesNear(robot.TrueEndEffectorPose() * robot.TrueHandEye() * robot.TrueTagInCamera(),
+                        robot.fMo(), 1e-12, 1e-11));
+  SimRobotOptions bad;
+  bad.camera_drift = CameraDrift{0.0, Eigen::Vector3d(0.2, 0.0, 0.0), Eigen::Vector3d::Zero()};
+  EXPECT_THROW(SimRobot{bad}, InputError);
+  EXPECT_THROW(RandomCameraDrift(-1.0, 0.01, 0.0, 1), InputError);
+  EXPECT_THROW(RandomCameraDrift(0.0, std::nan(""), 0.0, 1), InputError);
+}
+
 TEST(SimRobotTest, CameraBumpBetweenPhysicsStepsTakesEffectAtTheNextStep) {
   SimRobotOptions options;
   options.camera_bumps = {TwoDegreeThreeMillimetreBump(0.1005)};  // physics at 1 ms
