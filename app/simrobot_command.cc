@@ -24,6 +24,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -39,9 +40,10 @@ constexpr double kMaxDurationS = 1e7;
 struct ResumedScene {
   sim::Vector6d joints;
   Eigen::Isometry3d fMo;
+  std::optional<Eigen::Isometry3d> eMc;  ///< the camera's mount then (a knock stays knocked)
 };
 
-// The arm's joints and the tag's pose from a --report file of an earlier run.
+// The arm's joints, the tag's pose and the camera's mount from a --report file of an earlier run.
 ResumedScene LoadResumedScene(const std::string& path) {
   const nlohmann::json report = ReadJsonFile(path);
   const auto numbers = [&](const nlohmann::json& value, size_t count, const std::string& what) {
@@ -64,17 +66,21 @@ ResumedScene LoadResumedScene(const std::string& path) {
   ResumedScene scene;
   const std::vector<double> q = numbers(report["true_joints"], 6, "true_joints");
   for (int i = 0; i < 6; ++i) scene.joints(i) = q[static_cast<size_t>(i)];
-  const nlohmann::json& fMo = report["fMo"];
-  const std::vector<double> t =
-      numbers(fMo.value("translation", nlohmann::json()), 3, "fMo translation");
-  const std::vector<double> wxyz =
-      numbers(fMo.value("quaternion_wxyz", nlohmann::json()), 4, "fMo quaternion_wxyz");
-  try {
-    scene.fMo = eyeloop::PoseFromTranslationQuaternion(
-        Eigen::Vector3d(t[0], t[1], t[2]), Eigen::Vector4d(wxyz[0], wxyz[1], wxyz[2], wxyz[3]));
-  } catch (const InputError& error) {
-    throw InputError(path + ": fMo: " + error.what());
-  }
+  const auto pose = [&](const nlohmann::json& value, const std::string& name) {
+    if (!value.is_object()) throw InputError(path + ": " + name + " must be an object");
+    const std::vector<double> t =
+        numbers(value.value("translation", nlohmann::json()), 3, name + " translation");
+    const std::vector<double> wxyz =
+        numbers(value.value("quaternion_wxyz", nlohmann::json()), 4, name + " quaternion_wxyz");
+    try {
+      return eyeloop::PoseFromTranslationQuaternion(
+          Eigen::Vector3d(t[0], t[1], t[2]), Eigen::Vector4d(wxyz[0], wxyz[1], wxyz[2], wxyz[3]));
+    } catch (const InputError& error) {
+      throw InputError(path + ": " + name + ": " + error.what());
+    }
+  };
+  scene.fMo = pose(report["fMo"], "fMo");
+  if (report.contains("true_eMc")) scene.eMc = pose(report["true_eMc"], "true_eMc");
   return scene;
 }
 
@@ -108,9 +114,9 @@ void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text) {
                    "where the camera at the initial joints sees it as at home, 0.5 m ahead)",
                    &text->fMo);
   parser.AddOption("resume", "REPORT.json",
-                   "start where a previous run's --report left the arm and the tag (its "
-                   "true_joints and fMo), as a restarted robot controller would; --joints and "
-                   "--fMo override it",
+                   "start where a previous run's --report left the arm, the tag and the camera "
+                   "on its mount (its true_joints, fMo and true_eMc), as a restarted robot "
+                   "controller would; --joints, --fMo and --true-eMc override it",
                    &text->resume);
   parser.AddOption("true-eMc", "FILE",
                    "the camera's true pose on the flange (JSON or ViSP YAML, as eyeloop "
@@ -184,6 +190,7 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
     const ResumedScene scene = LoadResumedScene(text.resume);
     options.initial_joints = scene.joints;
     options.fMo = scene.fMo;
+    if (scene.eMc) options.eMc = *scene.eMc;
   }
   if (!text.joints.empty()) {
     const std::vector<double> q = ParseNumberList("joints", text.joints, 6);

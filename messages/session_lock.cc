@@ -39,8 +39,26 @@ SessionVerdict SessionLock::Admit(const std::string& session_id, std::int64_t se
   const bool same_session = session_id == session_id_;
   if (!same_session && IsHeld(now_us)) return SessionVerdict::kForeignSession;
   if (same_session && seq <= last_seq_) return SessionVerdict::kReplayed;
+  if (!same_session && !session_id_.empty() && !CompletesRun(session_id, seq)) {
+    return SessionVerdict::kForeignSession;
+  }
   Record(session_id, seq, now_us);
   return SessionVerdict::kAccepted;
+}
+
+bool SessionLock::CompletesRun(const std::string& session_id, std::int64_t seq) {
+  if (takeover_run_ <= 1) return true;
+  // Bounded: a flood of made-up sessions cannot grow it.
+  constexpr std::size_t kMaxBidders = 16;
+  auto bidder = bidders_.find(session_id);
+  if (bidder == bidders_.end()) {
+    if (bidders_.size() >= kMaxBidders) bidders_.clear();
+    bidder = bidders_.emplace(session_id, std::make_pair(seq, 0)).first;
+  } else if (seq != bidder->second.first + 1) {
+    bidder->second.second = 0;
+  }
+  bidder->second.first = seq;
+  return ++bidder->second.second >= takeover_run_;
 }
 
 void SessionLock::TakeOver(const std::string& session_id, std::int64_t seq, std::int64_t now_us) {
@@ -56,7 +74,10 @@ bool SessionLock::IsHeld(std::int64_t now_us) const {
 }
 
 void SessionLock::Record(const std::string& session_id, std::int64_t seq, std::int64_t now_us) {
-  if (session_id != session_id_) ++sessions_taken_;
+  if (session_id != session_id_) {
+    ++sessions_taken_;
+    bidders_.clear();
+  }
   session_id_ = session_id;
   last_seq_ = seq;
   last_accepted_us_ = now_us;

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
+#include <utility>
 
 namespace eyeloop::messages {
 
@@ -24,15 +26,19 @@ const char* ToString(SessionVerdict verdict);
 std::string NewSessionId(const std::string& prefix);
 
 /// One session at a time. The first message takes the lock for its session_id; the lock is
-/// released after `release_us` (the caller's time) without an accepted message from the holder,
-/// and the next message of any session takes it then. Within the holding session, seq must
-/// increase. A session that takes the lock again after its release keeps its seq history (its old
-/// messages stay replays); a new session starts a new one. TakeOver() hands the lock to a session
-/// at once, for a message the caller has its own reason to trust.
+/// released after `release_us` (the caller's time) without an accepted message from the holder.
+/// Then a session takes it with its `takeover_run`-th message in a row numbered one by one (seq
+/// each time one more than its last), as a robot numbers its states; a sender whose messages are
+/// not consecutive (another process's, or bytes flipped) never does. Within the holding session,
+/// seq must increase. A session that takes the lock again after its release keeps its seq
+/// history (its old messages stay replays); a new session starts a new one. TakeOver() hands the
+/// lock to a session at once, for a message the caller has its own reason to trust.
 class SessionLock {
  public:
-  /// release_us > 0 (the caller checks its option).
-  explicit SessionLock(std::int64_t release_us) : release_us_(release_us) {}
+  /// release_us > 0 (the caller checks its option); takeover_run >= 1 (1: the first message of
+  /// any session takes a released lock).
+  explicit SessionLock(std::int64_t release_us, int takeover_run = 1)
+      : release_us_(release_us), takeover_run_(takeover_run) {}
 
   /// Judges a message of `session_id` numbered `seq`, received at `now_us`; when accepted,
   /// records it (the holder, its seq, the time). session_id must not be empty.
@@ -51,7 +57,13 @@ class SessionLock {
   bool IsHeld(std::int64_t now_us) const;
   void Record(const std::string& session_id, std::int64_t seq, std::int64_t now_us);
 
+  // Whether `session_id`'s message `seq` completes its run of consecutive messages.
+  bool CompletesRun(const std::string& session_id, std::int64_t seq);
+
   std::int64_t release_us_;
+  int takeover_run_;
+  // The sessions bidding for a released lock: the last seq and the length of the run of each.
+  std::map<std::string, std::pair<std::int64_t, int>> bidders_;
   std::string session_id_;  // the last session that took the lock; "" before the first
   std::int64_t last_seq_ = 0;
   std::int64_t last_accepted_us_ = 0;

@@ -21,6 +21,7 @@ namespace {
 // A robot session silent for this long in the log's timestamps is released (the servo's default,
 // servo/servo_node.h).
 constexpr std::int64_t kRobotSessionReleaseUs = 500'000;
+constexpr int kRobotSessionTakeoverStates = 10;
 
 // Every event of an LCM log starts with this sync word, big-endian (lcm/eventlog.c).
 constexpr std::array<unsigned char, 4> kLogSyncWord = {0xED, 0xA1, 0xDA, 0x01};
@@ -138,7 +139,7 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
   std::vector<RobotSample>& states = result.robot_states;
   {
     LcmLogReader log(path);
-    messages::SessionLock robot_session(kRobotSessionReleaseUs);
+    messages::SessionLock robot_session(kRobotSessionReleaseUs, kRobotSessionTakeoverStates);
     while (const LogEvent* event = log.Next()) {
       ++counts.events;
       if (event->channel == options.image_channel) {

@@ -85,6 +85,11 @@ void ServoLoop::AddRobotState(std::int64_t utime, const Eigen::Isometry3d& fMe) 
   ++counters_.robot_states;
 }
 
+void ServoLoop::ForgetRobotStates() {
+  robot_poses_.Clear();
+  robot_utime_.reset();
+}
+
 const Goal& ServoLoop::CurrentGoal() const {
   return sequence_.phase == Phase::kExcitation
              ? sequence_.excitation_goals[sequence_.excitation_index]

@@ -200,6 +200,9 @@ class ServoLoop {
   /// `utime` (robot clock, us). One that is not a finite rigid transform (ValidatePose) is
   /// dropped and counted (ServoNodeCounters::malformed_robot_states).
   void AddRobotState(std::int64_t utime, const Eigen::Isometry3d& fMe);
+  /// Forgets the robot states received so far (another robot session: a restarted robot), so
+  /// that no image is matched with a pose of the robot before; the loop waits for the next one.
+  void ForgetRobotStates();
 
   /// Handles one image: the timing gates, decoding, detection, the servo step, the mission and
   /// excitation sequence, the recalibration step. Nothing escapes: a malformed image is counted.

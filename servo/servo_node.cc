@@ -42,6 +42,14 @@ std::int8_t StateCode(ServoState state) {
   return eyeloop_msgs::servo_status_t::STATE_FAILED;
 }
 
+int TakeoverStates(int states) {
+  if (states < 1 || states > 1000) {
+    throw InputError("robot_session_takeover_states must be in [1, 1000], got " +
+                     std::to_string(states));
+  }
+  return states;
+}
+
 std::string SessionId(const std::string& given) {
   return given.empty() ? messages::NewSessionId("servo") : given;
 }
@@ -90,7 +98,8 @@ ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
     : lcm_(lcm),
       loop_(options),
       session_id_(SessionId(options.session_id)),
-      robot_session_(ReleaseMicroseconds(options.robot_session_release_s)) {
+      robot_session_(ReleaseMicroseconds(options.robot_session_release_s),
+                     TakeoverStates(options.robot_session_takeover_states)) {
   // Raw subscriptions: lcm-gen's typed handlers would decode (and allocate what the size fields
   // say) before eyeloop could look at the bytes.
   subscriptions_.push_back(
@@ -136,13 +145,20 @@ bool ServoNode::FollowRobotSession(const eyeloop_msgs::robot_state_t& state,
     return false;
   }
   const std::string holder = robot_session_.Holder(now_us);
+  const std::int64_t sessions_before = robot_session_.sessions_taken();
+  // A robot session the node did not follow just before: its poses are not to be interpolated
+  // with the last session's (a restarted robot, its clock and arm elsewhere).
+  const auto follow = [&] {
+    if (robot_session_.sessions_taken() != sessions_before) loop_.ForgetRobotStates();
+    return true;
+  };
   if (state.commander_session_id == session_id_ && holder != state.session_id) {
     robot_session_.TakeOver(state.session_id, state.seq, now_us);
-    return true;
+    return follow();
   }
   switch (robot_session_.Admit(state.session_id, state.seq, now_us)) {
     case messages::SessionVerdict::kAccepted:
-      return true;
+      return follow();
     case messages::SessionVerdict::kForeignSession:
       Drop(channel, {messages::RejectionKind::kForeignSession,
                      "robot_state_t: from robot session '" + state.session_id +

@@ -11,7 +11,9 @@
 // A state is refused (foreign_session) when it comes from an arm that obeys another servo
 // session, or from another robot session while the one followed is alive; a state of an arm
 // that obeys this node's commands takes the lock at once (a restarted robot, once it has taken
-// this servo's commands). States out of order are refused as replayed. On an unauthenticated
+// this servo's commands), or, once the one followed has been silent for
+// robot_session_release_s, with its robot_session_takeover_states-th state in a row numbered one
+// by one. States out of order are refused as replayed. On an unauthenticated
 // LCM group, a sender that copies the followed robot's session cannot be told apart.
 //
 // Channels and rates: messages/channels.h. Timing: each command is stamped with the utime of the
@@ -41,6 +43,9 @@ struct ServoNodeOptions : ServoLoopOptions {
   /// The robot session the node follows is released after this long without a state from it
   /// (a restarted robot has a new session), s; in (0, 3600].
   double robot_session_release_s = 0.5;
+  /// After that, another robot session is followed from its this-many-th state in a row
+  /// numbered one by one (a robot's states are; messages::SessionLock); in [1, 1000].
+  int robot_session_takeover_states = 10;
 };
 
 class ServoNode {

@@ -38,6 +38,31 @@ TEST(SessionLockTest, ASilentHolderIsReleasedAndTheNextSessionTakesTheLock) {
   EXPECT_EQ(lock.sessions_taken(), 2);
 }
 
+TEST(SessionLockTest, AfterAReleaseASessionTakesTheLockWithARunOfConsecutiveMessages) {
+  SessionLock lock(kRelease, 3);
+  EXPECT_EQ(lock.Admit("a", 1, 0), SessionVerdict::kAccepted);  // the first takes it at once
+  const std::int64_t later = 2 * kRelease;
+  // b numbers its messages one by one; c does not (another process's, at random seqs).
+  EXPECT_EQ(lock.Admit("b", 10, later), SessionVerdict::kForeignSession);
+  EXPECT_EQ(lock.Admit("c", 5, later), SessionVerdict::kForeignSession);
+  EXPECT_EQ(lock.Admit("b", 11, later), SessionVerdict::kForeignSession);
+  EXPECT_EQ(lock.Admit("c", 9, later), SessionVerdict::kForeignSession);
+  EXPECT_EQ(lock.Admit("c", 20, later), SessionVerdict::kForeignSession);
+  EXPECT_EQ(lock.Admit("b", 12, later), SessionVerdict::kAccepted);
+  EXPECT_EQ(lock.Holder(later + 1), "b");
+  EXPECT_EQ(lock.Admit("c", 21, later + 2), SessionVerdict::kForeignSession);
+  // A gap restarts the run.
+  SessionLock gap(kRelease, 2);
+  EXPECT_EQ(gap.Admit("a", 1, 0), SessionVerdict::kAccepted);
+  EXPECT_EQ(gap.Admit("b", 1, later), SessionVerdict::kForeignSession);
+  EXPECT_EQ(gap.Admit("b", 3, later), SessionVerdict::kForeignSession);
+  EXPECT_EQ(gap.Admit("b", 4, later), SessionVerdict::kAccepted);
+  // The old holder coming back needs no run: its own seq history decides.
+  SessionLock back(kRelease, 5);
+  EXPECT_EQ(back.Admit("a", 1, 0), SessionVerdict::kAccepted);
+  EXPECT_EQ(back.Admit("a", 2, later), SessionVerdict::kAccepted);
+}
+
 TEST(SessionLockTest, TheSameSessionKeepsItsSeqHistoryAcrossARelease) {
   SessionLock lock(kRelease);
   EXPECT_EQ(lock.Admit("a", 10, 0), SessionVerdict::kAccepted);

@@ -185,11 +185,16 @@ TEST(ServoNodeRobotSessionTest, ARestartedRobotIsFollowedOnceTheOldSessionWentSi
   EXPECT_EQ(node.robot_session(), "robot-1");
   std::this_thread::sleep_for(std::chrono::milliseconds(80));
   EXPECT_EQ(node.robot_session(), "");
-  publish(StateOf("robot-2", 2));
+  // Followed from its tenth state in a row numbered one by one; the idle intruder never is.
+  for (std::int64_t seq = 2; seq <= 11; ++seq) {
+    publish(StateOf("intruder", 100 * seq));
+    publish(StateOf("robot-2", seq));
+  }
   EXPECT_EQ(node.robot_session(), "robot-2");
   EXPECT_EQ(node.robot_sessions_followed(), 2);
   EXPECT_EQ(node.counters().robot_states, 2);
-  EXPECT_EQ(node.drops().count(messages::kRobotStateChannel, RejectionKind::kForeignSession), 1);
+  EXPECT_EQ(node.drops().count(messages::kRobotStateChannel, RejectionKind::kForeignSession),
+            1 + 10 + 9);
 }
 
 TEST(ServoNodeRobotSessionTest, TheReleaseTimeIsChecked) {
@@ -197,6 +202,11 @@ TEST(ServoNodeRobotSessionTest, TheReleaseTimeIsChecked) {
   ServoNodeOptions options = NodeOptions();
   for (const double bad : {0.0, -1.0, std::nan(""), 1e9}) {
     options.robot_session_release_s = bad;
+    EXPECT_THROW(ServoNode(lcm, options), InputError) << bad;
+  }
+  options = NodeOptions();
+  for (const int bad : {0, -1, 1001}) {
+    options.robot_session_takeover_states = bad;
     EXPECT_THROW(ServoNode(lcm, options), InputError) << bad;
   }
 }
