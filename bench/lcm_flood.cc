@@ -52,7 +52,8 @@ eyeloop_msgs::camera_image_t Image(std::int64_t utime) {
   eyeloop_msgs::camera_image_t image;
   image.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
   image.utime = utime;
-  image.seq = 1;
+  image.seq = utime;  // not one by one: no camera session lock is ever taken by these
+  image.session_id = "lcm-flood";
   image.width = 64;
   image.height = 48;
   image.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;
@@ -230,13 +231,14 @@ int main(int argc, char** argv) {
         break;
       }
       case 3: {
-        // The size fields the findings name: an image's `size` (offset 39) and a robot
+        // The size fields the findings name: an image's `size` (offset 53: after the
+        // version, utime, seq, session_id "lcm-flood" and four fields) and a robot
         // state's `num_joints` (offset 45: after the version, utime, seq and the two session
         // strings); elsewhere any 4 bytes after the fingerprint.
         kind = "size field 2^31-1 or negative";
         bytes = valid;
         size_t offset = std::uniform_int_distribution<size_t>(8, bytes.size() - 4)(rng);
-        if (channel == eyeloop::messages::kCameraImageChannel) offset = 39;
+        if (channel == eyeloop::messages::kCameraImageChannel) offset = 53;
         if (channel == eyeloop::messages::kRobotStateChannel) offset = 45;
         PutInt32(&bytes, offset, rng() % 2 ? std::numeric_limits<std::int32_t>::max() : -5);
         break;

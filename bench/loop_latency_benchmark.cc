@@ -251,6 +251,7 @@ vision::CameraIntrinsics Intrinsics(const sim::TagCameraOptions& camera) {
 eyeloop_msgs::camera_image_t ToMessage(const vision::GrayImage& image) {
   eyeloop_msgs::camera_image_t message;
   message.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
+  message.session_id = "camera-1";
   message.width = image.width;
   message.height = image.height;
   message.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;

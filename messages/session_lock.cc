@@ -39,7 +39,7 @@ SessionVerdict SessionLock::Admit(const std::string& session_id, std::int64_t se
   const bool same_session = session_id == session_id_;
   if (!same_session && IsHeld(now_us)) return SessionVerdict::kForeignSession;
   if (same_session && seq <= last_seq_) return SessionVerdict::kReplayed;
-  if (!same_session && !session_id_.empty() && !CompletesRun(session_id, seq)) {
+  if (!same_session && !CompletesRun(session_id, seq)) {
     return SessionVerdict::kForeignSession;
   }
   Record(session_id, seq, now_us);

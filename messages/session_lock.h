@@ -25,18 +25,18 @@ const char* ToString(SessionVerdict verdict);
 /// two runs of one process and between two calls (the utime part increases strictly).
 std::string NewSessionId(const std::string& prefix);
 
-/// One session at a time. The first message takes the lock for its session_id; the lock is
-/// released after `release_us` (the caller's time) without an accepted message from the holder.
-/// Then a session takes it with its `takeover_run`-th message in a row numbered one by one (seq
-/// each time one more than its last), as a robot numbers its states; a sender whose messages are
-/// not consecutive (another process's, or bytes flipped) never does. Within the holding session,
+/// One session at a time. A session takes a free lock with its `takeover_run`-th message in a row
+/// numbered one by one (seq each time one more than its last), as a robot numbers its states and
+/// a camera its images; a sender whose messages are not consecutive (another process's, or bytes
+/// flipped) never does. The lock is free at first, and again after `release_us` (the caller's
+/// time) without an accepted message from the holder. Within the holding session,
 /// seq must increase. A session that takes the lock again after its release keeps its seq
 /// history (its old messages stay replays); a new session starts a new one. TakeOver() hands the
 /// lock to a session at once, for a message the caller has its own reason to trust.
 class SessionLock {
  public:
   /// release_us > 0 (the caller checks its option); takeover_run >= 1 (1: the first message of
-  /// any session takes a released lock).
+  /// any session takes a free lock).
   explicit SessionLock(std::int64_t release_us, int takeover_run = 1)
       : release_us_(release_us), takeover_run_(takeover_run) {}
 

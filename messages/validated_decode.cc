@@ -113,6 +113,7 @@ std::optional<Rejection> WalkCameraImage(Walker& walker) {
   if (auto rejection = SkipFields(walker, {{"version", 2}, {"utime", 8}, {"seq", 8}})) {
     return rejection;
   }
+  if (auto rejection = SkipString(walker, "session_id")) return rejection;
   std::int64_t side[2];
   const char* names[2] = {"width", "height"};
   for (int i = 0; i < 2; ++i) {
@@ -329,6 +330,7 @@ class ContentCheck {
 std::optional<Rejection> CheckContents(const eyeloop_msgs::camera_image_t& message) {
   ContentCheck check(MessageType::kCameraImage);
   check.Version(message.version, eyeloop_msgs::camera_image_t::CURRENT_VERSION);
+  check.Range(!message.session_id.empty(), [] { return std::string("session_id is empty"); });
   return check.rejection();  // the sizes were checked with the structure
 }
 

@@ -114,7 +114,8 @@ Decoded<Message> DecodeWellFormed(const void* data, std::size_t size);
 
 /// DecodeWellFormed, then the contents:
 ///  - every type: version == CURRENT_VERSION, every double finite, every string NUL-terminated;
-///  - camera_image_t: width and height in [kMinImageSide, kMaxImageSide], pixel_format GRAY8 or
+///  - camera_image_t: session_id not empty; width and height in [kMinImageSide, kMaxImageSide],
+///    pixel_format GRAY8 or
 ///    RGB8, width * bytes per pixel <= row_stride <= kMaxImageSide * 3, size == row_stride *
 ///    height (these checked before decoding);
 ///  - robot_state_t: num_joints in [0, kMaxJoints] (before decoding); session_id not empty; fMe

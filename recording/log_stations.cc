@@ -18,10 +18,11 @@
 namespace eyeloop::recording {
 namespace {
 
-// A robot session silent for this long in the log's timestamps is released (the servo's default,
-// servo/servo_node.h).
+// A robot or camera session silent for this long in the log's timestamps is released (the servo's
+// default, servo/servo_node.h).
 constexpr std::int64_t kRobotSessionReleaseUs = 500'000;
 constexpr int kRobotSessionTakeoverStates = 10;
+constexpr int kCameraSessionTakeoverImages = 3;
 
 // Every event of an LCM log starts with this sync word, big-endian (lcm/eventlog.c).
 constexpr std::array<unsigned char, 4> kLogSyncWord = {0xED, 0xA1, 0xDA, 0x01};
@@ -174,6 +175,7 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
   const double max_gap_us = options.max_robot_gap_s * 1e6;
   const double window_us = options.twist_window_s * 1e6;
   LcmLogReader log(path);
+  messages::SessionLock camera_session(kRobotSessionReleaseUs, kCameraSessionTakeoverImages);
   long event_index = 0;
   while (const LogEvent* event = log.Next()) {
     ++event_index;
@@ -187,6 +189,15 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
       continue;
     }
     const eyeloop_msgs::camera_image_t& message = *decoded.message;
+    if (const messages::SessionVerdict verdict =
+            camera_session.Admit(message.session_id, message.seq, event->timestamp);
+        verdict != messages::SessionVerdict::kAccepted) {
+      counts.rejected.Add(event->channel, verdict == messages::SessionVerdict::kReplayed
+                                              ? messages::RejectionKind::kReplayed
+                                              : messages::RejectionKind::kForeignSession);
+      ++counts.images_undecodable;
+      continue;
+    }
     vision::GrayImage image;
     try {
       image = messages::DecodeCameraImage(message);  // GRAY8 only

@@ -62,7 +62,8 @@ struct LogCounts {
   /// not after the previous state (duplicate or out of order).
   long robot_states_refused = 0;
   long images = 0;  ///< events on the image channel
-  /// Refused by validation (messages/validated_decode.h), or not GRAY8.
+  /// Refused by validation (messages/validated_decode.h), from a camera session other than the
+  /// one followed (messages/session_lock.h), or not GRAY8.
   long images_undecodable = 0;
   /// Image time (+ offset) before the first robot state, after the last, or in a gap.
   long images_without_robot_pose = 0;

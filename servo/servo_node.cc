@@ -42,12 +42,12 @@ std::int8_t StateCode(ServoState state) {
   return eyeloop_msgs::servo_status_t::STATE_FAILED;
 }
 
-int TakeoverStates(int states) {
-  if (states < 1 || states > 1000) {
-    throw InputError("robot_session_takeover_states must be in [1, 1000], got " +
-                     std::to_string(states));
+int TakeoverStates(int messages) {
+  if (messages < 1 || messages > 1000) {
+    throw InputError("the session takeover count must be in [1, 1000], got " +
+                     std::to_string(messages));
   }
-  return states;
+  return messages;
 }
 
 std::string SessionId(const std::string& given) {
@@ -99,7 +99,9 @@ ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
       loop_(options),
       session_id_(SessionId(options.session_id)),
       robot_session_(ReleaseMicroseconds(options.robot_session_release_s),
-                     TakeoverStates(options.robot_session_takeover_states)) {
+                     TakeoverStates(options.robot_session_takeover_states)),
+      camera_session_(ReleaseMicroseconds(options.robot_session_release_s),
+                      TakeoverStates(options.camera_session_takeover_images)) {
   // Raw subscriptions: lcm-gen's typed handlers would decode (and allocate what the size fields
   // say) before eyeloop could look at the bytes.
   subscriptions_.push_back(
@@ -206,6 +208,21 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer* buffer, const std::string&
     return;
   }
   const eyeloop_msgs::camera_image_t& message = *decoded.message;
+  const std::string camera = camera_session_.Holder(SteadyMicroseconds());
+  switch (camera_session_.Admit(message.session_id, message.seq, SteadyMicroseconds())) {
+    case messages::SessionVerdict::kAccepted:
+      break;
+    case messages::SessionVerdict::kForeignSession:
+      Drop(channel, {messages::RejectionKind::kForeignSession,
+                     "camera_image_t: from camera session '" + message.session_id +
+                         "' while the servo follows '" + camera + "'"});
+      return;
+    case messages::SessionVerdict::kReplayed:
+      Drop(channel, {messages::RejectionKind::kReplayed,
+                     "camera_image_t: seq " + std::to_string(message.seq) + " of camera session '" +
+                         message.session_id + "' is not after its last accepted one"});
+      return;
+  }
   last_image_utime_ = message.utime;
   last_image_received_ = received;
   ServoLoopOutput output = loop_.HandleImage(

@@ -14,7 +14,9 @@
 // this servo's commands), or, once the one followed has been silent for
 // robot_session_release_s, with its robot_session_takeover_states-th state in a row numbered one
 // by one. States out of order are refused as replayed. On an unauthenticated
-// LCM group, a sender that copies the followed robot's session cannot be told apart.
+// LCM group, a sender that copies the followed robot's session cannot be told apart. Images
+// likewise come from one camera session at a time: another camera's (or another sender's) are
+// refused as foreign_session before they reach the detector.
 //
 // Channels and rates: messages/channels.h. Timing: each command is stamped with the utime of the
 // image it answers plus the node's processing time, so it is consistent with the camera's clock
@@ -46,6 +48,10 @@ struct ServoNodeOptions : ServoLoopOptions {
   /// After that, another robot session is followed from its this-many-th state in a row
   /// numbered one by one (a robot's states are; messages::SessionLock); in [1, 1000].
   int robot_session_takeover_states = 10;
+  /// The camera session, likewise: released after robot_session_release_s without an image from
+  /// it, then another followed from its this-many-th image in a row numbered one by one; in
+  /// [1, 1000].
+  int camera_session_takeover_images = 3;
 };
 
 class ServoNode {
@@ -76,6 +82,8 @@ class ServoNode {
   std::string robot_session() const;
   /// How many robot sessions the node has followed (1 for a robot that never restarted).
   std::int64_t robot_sessions_followed() const { return robot_session_.sessions_taken(); }
+  /// How many camera sessions the node has followed.
+  std::int64_t camera_sessions_followed() const { return camera_session_.sessions_taken(); }
   /// Called for each refused message, in the thread that handles LCM (the executable logs it;
   /// the node prints nothing).
   void OnDrop(std::function<void(const std::string& channel, const messages::Rejection&)> callback) {
@@ -111,7 +119,8 @@ class ServoNode {
   lcm::LCM& lcm_;
   ServoLoop loop_;
   std::string session_id_;
-  messages::SessionLock robot_session_;  ///< in microseconds of the steady clock
+  messages::SessionLock robot_session_;   ///< in microseconds of the steady clock
+  messages::SessionLock camera_session_;  ///< likewise
   std::vector<lcm::Subscription*> subscriptions_;
   std::function<void(const ServoIteration&)> on_iteration_;
   std::function<void(const std::string&, const messages::Rejection&)> on_drop_;

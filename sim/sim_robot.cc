@@ -163,11 +163,13 @@ Eigen::Isometry3d NominalTagInCamera() {
   return cMo;
 }
 
-eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utime, int64_t seq) {
+eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utime, int64_t seq,
+                                           const std::string& session_id) {
   eyeloop_msgs::camera_image_t message{};
   message.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
   message.utime = utime;
   message.seq = seq;
+  message.session_id = session_id;
   message.width = image.width;
   message.height = image.height;
   message.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;
@@ -372,7 +374,7 @@ eyeloop_msgs::robot_state_t SimRobot::State() {
 
 eyeloop_msgs::camera_image_t SimRobot::Image() {
   return ToCameraImage(camera_.Render(RenderedTagInCamera()), CameraStampUtime(now_utime_),
-                       ++image_seq_);
+                       ++image_seq_, session_id_);
 }
 
 Eigen::Isometry3d SimRobot::TrueTagInCamera() const { return (arm_.fMe() * eMc_).inverse() * fMo_; }

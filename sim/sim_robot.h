@@ -166,8 +166,10 @@ struct SimRobotOptions {
 /// image_drop_fraction and seed. Deterministic.
 bool DropsImage(const SimRobotOptions& options, int64_t slot);
 
-/// The message of a rendered image: GRAY8, row_stride = width, size = width * height.
-eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utime, int64_t seq);
+/// The message of a rendered image: GRAY8, row_stride = width, size = width * height, from the
+/// camera session `session_id`.
+eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utime, int64_t seq,
+                                           const std::string& session_id);
 
 /// @throws InputError "SimRobotOptions: <option> ..." naming the first option out of range or
 ///         not finite (a pose that fails eyeloop::ValidatePose, a rate <= 0 or, for state and

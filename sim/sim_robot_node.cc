@@ -235,7 +235,7 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
       published.wait(lock, [&] { return *claimed.begin() == slot || !running(); });
       if (running()) {
         const eyeloop_msgs::camera_image_t message =
-            ToCameraImage(std::move(image), utime, images_published_ + 1);
+            ToCameraImage(std::move(image), utime, images_published_ + 1, robot_.session_id());
         lcm_.publish(messages::kCameraImageChannel, &message);
         if (images_published_ == images_before) first_image_utime = utime;
         last_image_utime = utime;

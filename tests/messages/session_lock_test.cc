@@ -40,7 +40,9 @@ TEST(SessionLockTest, ASilentHolderIsReleasedAndTheNextSessionTakesTheLock) {
 
 TEST(SessionLockTest, AfterAReleaseASessionTakesTheLockWithARunOfConsecutiveMessages) {
   SessionLock lock(kRelease, 3);
-  EXPECT_EQ(lock.Admit("a", 1, 0), SessionVerdict::kAccepted);  // the first takes it at once
+  EXPECT_EQ(lock.Admit("a", 1, 0), SessionVerdict::kForeignSession);  // a free lock too
+  EXPECT_EQ(lock.Admit("a", 2, 0), SessionVerdict::kForeignSession);
+  EXPECT_EQ(lock.Admit("a", 3, 0), SessionVerdict::kAccepted);
   const std::int64_t later = 2 * kRelease;
   // b numbers its messages one by one; c does not (another process's, at random seqs).
   EXPECT_EQ(lock.Admit("b", 10, later), SessionVerdict::kForeignSession);
@@ -53,13 +55,13 @@ TEST(SessionLockTest, AfterAReleaseASessionTakesTheLockWithARunOfConsecutiveMess
   EXPECT_EQ(lock.Admit("c", 21, later + 2), SessionVerdict::kForeignSession);
   // A gap restarts the run.
   SessionLock gap(kRelease, 2);
-  EXPECT_EQ(gap.Admit("a", 1, 0), SessionVerdict::kAccepted);
+  gap.TakeOver("a", 1, 0);
   EXPECT_EQ(gap.Admit("b", 1, later), SessionVerdict::kForeignSession);
   EXPECT_EQ(gap.Admit("b", 3, later), SessionVerdict::kForeignSession);
   EXPECT_EQ(gap.Admit("b", 4, later), SessionVerdict::kAccepted);
   // The old holder coming back needs no run: its own seq history decides.
   SessionLock back(kRelease, 5);
-  EXPECT_EQ(back.Admit("a", 1, 0), SessionVerdict::kAccepted);
+  back.TakeOver("a", 1, 0);
   EXPECT_EQ(back.Admit("a", 2, later), SessionVerdict::kAccepted);
 }
 

@@ -34,8 +34,9 @@ void PutInt32(Bytes* bytes, std::size_t offset, std::int32_t value) {
 
 // Byte offsets of fields after the 8-byte fingerprint (version int16, utime, seq int64).
 constexpr std::size_t kAfterSeq = 8 + 2 + 8 + 8;
-constexpr std::size_t kImageWidth = kAfterSeq, kImageHeight = kAfterSeq + 4,
-                      kImageSize = kAfterSeq + 4 + 4 + 1 + 4;
+// After Image()'s session_id "camera-1" (length and 9 bytes).
+constexpr std::size_t kImageWidth = kAfterSeq + 4 + 9, kImageHeight = kImageWidth + 4,
+                      kImageSize = kImageWidth + 4 + 4 + 1 + 4;
 // After RobotState()'s session_id "robot-1" (length and 8 bytes) and empty commander_session_id
 // (length and its NUL).
 constexpr std::size_t kNumJoints = kAfterSeq + 4 + 8 + 4 + 1;
@@ -46,6 +47,7 @@ eyeloop_msgs::camera_image_t Image(int width, int height) {
   image.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
   image.utime = 1'000'000;
   image.seq = 1;
+  image.session_id = "camera-1";
   image.width = width;
   image.height = height;
   image.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;

@@ -224,7 +224,7 @@ TEST_F(LogStationsTest, BadEventsAreCountedAndImagesOfAnotherSizeNamed) {
     small.height = 240;
     small.pixels.assign(320 * 240, 128);
     test::WriteLogEvent(log, messages::kCameraImageChannel,
-                        sim::ToCameraImage(small, t0 + 2'000, 7), t0 + 2'000);
+                        sim::ToCameraImage(small, t0 + 2'000, 7, robot.session_id()), t0 + 2'000);
   }
   try {
     ReadLogStations(Path("small.lcm"), SimulatorOptions());

@@ -40,6 +40,9 @@ ServoNodeOptions NodeOptions() {
   options.intrinsics = vision::MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0);
   options.mission = {Goal{"goal", Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, 0.5))}};
   options.session_id = "test-session";
+  // One state or image takes a free session lock here (the session tests set the real counts).
+  options.robot_session_takeover_states = 1;
+  options.camera_session_takeover_images = 1;
   return options;
 }
 
@@ -63,6 +66,7 @@ eyeloop_msgs::camera_image_t Image(std::int64_t utime, int width, int height) {
   image.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
   image.utime = utime;
   image.seq = utime;
+  image.session_id = "camera-1";
   image.width = width;
   image.height = height;
   image.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;
@@ -86,7 +90,9 @@ void PutInt32(Bytes* bytes, std::size_t offset, std::int32_t value) {
 // robot_state_t::num_joints: after the fingerprint, version, utime, seq, session_id "robot-1"
 // (length and 8 bytes) and an empty commander_session_id (length and its NUL).
 constexpr std::size_t kNumJoints = 8 + 2 + 8 + 8 + 4 + 8 + 4 + 1;
-constexpr std::size_t kImageSize = 8 + 2 + 8 + 8 + 13;  // camera_image_t::size
+// camera_image_t::size: after the fingerprint, version, utime, seq, session_id "camera-1" (length
+// and 9 bytes), width, height, pixel_format and row_stride.
+constexpr std::size_t kImageSize = 8 + 2 + 8 + 8 + 4 + 9 + 13;
 
 struct Commands {
   std::vector<eyeloop_msgs::velocity_command_t> received;
@@ -175,12 +181,14 @@ TEST(ServoNodeRobotSessionTest, ARestartedRobotIsFollowedOnceTheOldSessionWentSi
   lcm::LCM lcm("memq://");
   ServoNodeOptions options = NodeOptions();
   options.robot_session_release_s = 0.05;
+  options.robot_session_takeover_states = 10;
   ServoNode node(lcm, options);
   const auto publish = [&lcm](const eyeloop_msgs::robot_state_t& state) {
     lcm.publish(messages::kRobotStateChannel, &state);
     messages::HandlePending(lcm);
   };
-  publish(StateOf("robot-1", 1));
+  for (std::int64_t seq = 1; seq <= 10; ++seq)
+    publish(StateOf("robot-1", seq));  // the 10th takes it
   publish(StateOf("robot-2", 1));
   EXPECT_EQ(node.robot_session(), "robot-1");
   std::this_thread::sleep_for(std::chrono::milliseconds(80));
@@ -194,7 +202,7 @@ TEST(ServoNodeRobotSessionTest, ARestartedRobotIsFollowedOnceTheOldSessionWentSi
   EXPECT_EQ(node.robot_sessions_followed(), 2);
   EXPECT_EQ(node.counters().robot_states, 2);
   EXPECT_EQ(node.drops().count(messages::kRobotStateChannel, RejectionKind::kForeignSession),
-            1 + 10 + 9);
+            9 + 1 + 10 + 9);
 }
 
 TEST(ServoNodeRobotSessionTest, TheReleaseTimeIsChecked) {

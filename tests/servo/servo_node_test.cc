@@ -26,6 +26,10 @@ ServoNodeOptions NodeOptions(const Eigen::Isometry3d& eMc, const Eigen::Isometry
   options.eMc = eMc;
   options.mission = {Goal{"goal", cdMo}};
   options.servo.law.smooth_start_s = 0.2;  // as eyeloop servo's default
+  // The first state or image takes the session locks (the robot's states here are numbered by
+  // their time, not one by one).
+  options.robot_session_takeover_states = 1;
+  options.camera_session_takeover_images = 1;
   return options;
 }
 
@@ -158,6 +162,7 @@ class ServoNodeInputTest : public ::testing::Test {
     image.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
     image.utime = utime;
     image.seq = ++image_seq_;
+    image.session_id = "camera-1";
     image.width = rendered.width;
     image.height = rendered.height;
     image.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;

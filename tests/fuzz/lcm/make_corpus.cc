@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   image.version = eyeloop_msgs::camera_image_t::CURRENT_VERSION;
   image.utime = 1'000'000;
   image.seq = 1;
+  image.session_id = "camera-1";
   image.width = image.height = image.row_stride = eyeloop::messages::kMinImageSide;
   image.pixel_format = eyeloop_msgs::camera_image_t::PIXEL_FORMAT_GRAY8;
   image.size = image.width * image.height;
