@@ -18,11 +18,12 @@
 namespace eyeloop::recording {
 namespace {
 
-// A robot or camera session silent for this long in the log's timestamps is released (the servo's
-// default, servo/servo_node.h).
+// A robot or camera session silent for this long in the log's timestamps is released (the
+// servo's default, servo/servo_node.h). Unlike the servo, the log's first message of a session
+// takes a free lock: a log is read whole, and its first states and images are the mission's.
 constexpr std::int64_t kRobotSessionReleaseUs = 500'000;
-constexpr int kRobotSessionTakeoverStates = 10;
-constexpr int kCameraSessionTakeoverImages = 3;
+constexpr int kRobotSessionTakeoverStates = 1;
+constexpr int kCameraSessionTakeoverImages = 1;
 
 // Every event of an LCM log starts with this sync word, big-endian (lcm/eventlog.c).
 constexpr std::array<unsigned char, 4> kLogSyncWord = {0xED, 0xA1, 0xDA, 0x01};
