@@ -56,24 +56,19 @@ StationWindow::StationWindow(const StationWindowOptions& options, bool estimate_
 StationWindow::StationWindow(const StationWindowOptions& options, bool estimate_scale,
                              const StationWindowState& state)
     : StationWindow(options, estimate_scale) {
-  if (state.stations.size() > static_cast<size_t>(options.capacity)) {
-    throw InputError("StationWindow: " + std::to_string(state.stations.size()) +
-                     " stations saved, more than the capacity " + std::to_string(options.capacity));
-  }
-  if (state.suspects.size() > static_cast<size_t>(options.change_confirmations)) {
-    throw InputError("StationWindow: " + std::to_string(state.suspects.size()) +
-                     " suspects saved, more than change_confirmations " +
-                     std::to_string(options.change_confirmations));
-  }
+  const auto at_most = [](size_t saved, const char* what, int limit, const char* limit_name) {
+    if (saved > static_cast<size_t>(limit)) {
+      throw InputError("StationWindow: " + std::to_string(saved) + " " + what +
+                       " saved, more than " + limit_name + " " + std::to_string(limit));
+    }
+  };
+  at_most(state.stations.size(), "stations", options.capacity, "the capacity");
+  at_most(state.suspects.size(), "suspects", options.change_confirmations, "change_confirmations");
+  at_most(state.deferred.size(), "deferred stations", options.max_deferred, "max_deferred");
   stations_ = state.stations;
   suspects_ = state.suspects;
   refinement_ = state.refinement;
   changes_ = state.changes;
-  if (state.deferred.size() > static_cast<size_t>(options.max_deferred)) {
-    throw InputError("StationWindow: " + std::to_string(state.deferred.size()) +
-                     " deferred stations saved, more than max_deferred " +
-                     std::to_string(options.max_deferred));
-  }
   prior_ = state.prior;
   prior_time_s_ = state.prior_time_s;
   deferred_ = state.deferred;
