@@ -473,8 +473,10 @@ TEST_F(RefinementPriorTest, TheRecentStationsWithTheOldOnesPriorAreAllStationsAt
     const RefinementResult with_prior =
         RefineMaximumLikelihood(recent_, simulated_.eMc, 1.0, options);
     ASSERT_TRUE(with_prior.converged) << with_prior.message;
-    EXPECT_TRUE(PosesNear(with_prior.eMc, all.eMc, 1e-6, 1e-7));
-    EXPECT_TRUE(PosesNear(with_prior.fMo, all.fMo, 1e-6, 1e-7));
+    // To the convergence of the two fits (clang's build stops 2e-7 m apart); without the prior
+    // the recent stations' answer is some 1e-3 off.
+    EXPECT_TRUE(PosesNear(with_prior.eMc, all.eMc, 2e-6, 1e-6));
+    EXPECT_TRUE(PosesNear(with_prior.fMo, all.fMo, 2e-6, 1e-6));
     EXPECT_TRUE(MatricesNear(with_prior.eMc_covariance, all.eMc_covariance,
                              0.02 * all.eMc_covariance.cwiseAbs().maxCoeff()));
   }
