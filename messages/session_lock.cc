@@ -20,6 +20,32 @@ const char* ToString(SessionVerdict verdict) {
   return "unknown";
 }
 
+std::optional<RejectionKind> RefusalKind(SessionVerdict verdict) {
+  switch (verdict) {
+    case SessionVerdict::kAccepted:
+      return std::nullopt;
+    case SessionVerdict::kForeignSession:
+      return RejectionKind::kForeignSession;
+    case SessionVerdict::kReplayed:
+      return RejectionKind::kReplayed;
+  }
+  return std::nullopt;
+}
+
+std::optional<Rejection> SessionRefusal(SessionVerdict verdict, const char* type,
+                                        const std::string& session_id, std::int64_t seq,
+                                        const std::string& holder) {
+  const std::optional<RejectionKind> kind = RefusalKind(verdict);
+  if (!kind) return std::nullopt;
+  const std::string prefix = std::string(type) + ": ";
+  if (*kind == RejectionKind::kReplayed) {
+    return Rejection{*kind, prefix + "seq " + std::to_string(seq) + " of session '" + session_id +
+                                "' is not after its last accepted one"};
+  }
+  return Rejection{*kind, prefix + "from session '" + session_id + "' while '" + holder +
+                              "' is followed (or a new session's run is not complete)"};
+}
+
 std::string NewSessionId(const std::string& prefix) {
   // Strictly increasing within the process: two ids made in one microsecond still differ.
   static std::atomic<std::int64_t> last_utime{0};

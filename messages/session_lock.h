@@ -4,8 +4,11 @@
 // own (the caller passes its time, microseconds).
 #pragma once
 
+#include "messages/validated_decode.h"
+
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -20,6 +23,16 @@ enum class SessionVerdict {
 
 /// "accepted", "foreign_session", "replayed".
 const char* ToString(SessionVerdict verdict);
+
+/// How a receiver counts a message the lock did not accept (kForeignSession or kReplayed, the
+/// validated_decode.h kinds of the same names); none for kAccepted.
+std::optional<RejectionKind> RefusalKind(SessionVerdict verdict);
+
+/// The refusal of message `seq` of `session_id`, a `type` ("robot_state_t"), while `holder` held
+/// the lock: its kind and a reason naming both sessions; none for kAccepted.
+std::optional<Rejection> SessionRefusal(SessionVerdict verdict, const char* type,
+                                        const std::string& session_id, std::int64_t seq,
+                                        const std::string& holder);
 
 /// "<prefix>-<pid>-<wall clock utime>": a session id that differs between two processes, between
 /// two runs of one process and between two calls (the utime part increases strictly).

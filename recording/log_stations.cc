@@ -105,15 +105,10 @@ std::optional<Eigen::Isometry3d> DecodeRobotPose(const LogEvent& event, std::int
     return std::nullopt;
   }
   const eyeloop_msgs::robot_state_t& state = *decoded.message;
-  switch (session->Admit(state.session_id, state.seq, event.timestamp)) {
-    case messages::SessionVerdict::kAccepted:
-      break;
-    case messages::SessionVerdict::kForeignSession:
-      drops->Add(event.channel, messages::RejectionKind::kForeignSession);
-      return std::nullopt;
-    case messages::SessionVerdict::kReplayed:
-      drops->Add(event.channel, messages::RejectionKind::kReplayed);
-      return std::nullopt;
+  if (const std::optional<messages::RejectionKind> refused =
+          messages::RefusalKind(session->Admit(state.session_id, state.seq, event.timestamp))) {
+    drops->Add(event.channel, *refused);
+    return std::nullopt;
   }
   *utime = state.utime;
   return eyeloop::PoseFromTranslationQuaternion(
@@ -190,12 +185,9 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
       continue;
     }
     const eyeloop_msgs::camera_image_t& message = *decoded.message;
-    if (const messages::SessionVerdict verdict =
-            camera_session.Admit(message.session_id, message.seq, event->timestamp);
-        verdict != messages::SessionVerdict::kAccepted) {
-      counts.rejected.Add(event->channel, verdict == messages::SessionVerdict::kReplayed
-                                              ? messages::RejectionKind::kReplayed
-                                              : messages::RejectionKind::kForeignSession);
+    if (const std::optional<messages::RejectionKind> refused = messages::RefusalKind(
+            camera_session.Admit(message.session_id, message.seq, event->timestamp))) {
+      counts.rejected.Add(event->channel, *refused);
       ++counts.images_undecodable;
       continue;
     }

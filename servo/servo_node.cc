@@ -158,21 +158,13 @@ bool ServoNode::FollowRobotSession(const eyeloop_msgs::robot_state_t& state,
     robot_session_.TakeOver(state.session_id, state.seq, now_us);
     return follow();
   }
-  switch (robot_session_.Admit(state.session_id, state.seq, now_us)) {
-    case messages::SessionVerdict::kAccepted:
-      return follow();
-    case messages::SessionVerdict::kForeignSession:
-      Drop(channel, {messages::RejectionKind::kForeignSession,
-                     "robot_state_t: from robot session '" + state.session_id +
-                         "' while the servo follows '" + holder + "'"});
-      return false;
-    case messages::SessionVerdict::kReplayed:
-      Drop(channel, {messages::RejectionKind::kReplayed,
-                     "robot_state_t: seq " + std::to_string(state.seq) + " of robot session '" +
-                         state.session_id + "' is not after its last accepted one"});
-      return false;
+  if (const std::optional<messages::Rejection> refusal =
+          messages::SessionRefusal(robot_session_.Admit(state.session_id, state.seq, now_us),
+                                   "robot_state_t", state.session_id, state.seq, holder)) {
+    Drop(channel, *refusal);
+    return false;
   }
-  return false;
+  return follow();
 }
 
 std::string ServoNode::robot_session() const { return robot_session_.Holder(SteadyMicroseconds()); }
@@ -208,20 +200,13 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer* buffer, const std::string&
     return;
   }
   const eyeloop_msgs::camera_image_t& message = *decoded.message;
-  const std::string camera = camera_session_.Holder(SteadyMicroseconds());
-  switch (camera_session_.Admit(message.session_id, message.seq, SteadyMicroseconds())) {
-    case messages::SessionVerdict::kAccepted:
-      break;
-    case messages::SessionVerdict::kForeignSession:
-      Drop(channel, {messages::RejectionKind::kForeignSession,
-                     "camera_image_t: from camera session '" + message.session_id +
-                         "' while the servo follows '" + camera + "'"});
-      return;
-    case messages::SessionVerdict::kReplayed:
-      Drop(channel, {messages::RejectionKind::kReplayed,
-                     "camera_image_t: seq " + std::to_string(message.seq) + " of camera session '" +
-                         message.session_id + "' is not after its last accepted one"});
-      return;
+  const std::int64_t now_us = SteadyMicroseconds();
+  const std::string camera = camera_session_.Holder(now_us);
+  if (const std::optional<messages::Rejection> refusal =
+          messages::SessionRefusal(camera_session_.Admit(message.session_id, message.seq, now_us),
+                                   "camera_image_t", message.session_id, message.seq, camera)) {
+    Drop(channel, *refusal);
+    return;
   }
   last_image_utime_ = message.utime;
   last_image_received_ = received;
