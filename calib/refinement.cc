@@ -427,7 +427,8 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
       known ? (robot_known ? 3 : 1) : std::max(1, options.noise_estimation_rounds);
   bool converged = false;
   Informations information;
-  double fitted = parameters;  // FittedParameters at the last Gauss-Newton step
+  // With a prior: the stations' own information at the last Gauss-Newton step.
+  NormalMatrix stations_information = NormalMatrix::Zero();
   for (int round = 0; round < rounds; ++round) {
     information = InformationsOf(maps, stations.size(), noise);
     double cost = Cost(stations, state, information, prior);
@@ -442,8 +443,8 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
         H.noalias() += JtW.lazyProduct(J);
         g.noalias() += JtW * r;
       }
-      fitted = FittedParameters(H, prior, parameters);
       if (prior != nullptr) {
+        stations_information = H;
         H += prior->information;
         g.noalias() += prior->gradient + prior->information * Difference(state, PointOf(*prior));
       }
@@ -475,6 +476,7 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     }
     compute_residuals();
     if (known) continue;
+    const double fitted = FittedParameters(stations_information, prior, parameters);
     const Noise previous = noise;
     if (robot_estimated) {
       Noise start = noise;
