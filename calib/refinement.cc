@@ -17,25 +17,51 @@ namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
-constexpr int kMaxParameters = 13;
+// (d t_ec, phi, d t_fo, psi, d scale): what a RefinementPrior holds; then the drift rate.
+constexpr int kPriorParameters = 13;
+constexpr int kDrift = 13;
+constexpr int kMaxParameters = 19;
 // Fixed sizes keep the normal equations off Eigen's general (heap, blocked) product path; the
-// scale column is zero and its row and column are left out of the solve when it is not estimated.
+// columns of what is not estimated (the scale, the drift) are zero, and their rows and columns are
+// left out of the solve (ActiveParameters).
 using JacobianRow = Eigen::Matrix<double, 6, kMaxParameters>;
 using NormalMatrix = Eigen::Matrix<double, kMaxParameters, kMaxParameters>;
 using ParameterVector = Eigen::Matrix<double, kMaxParameters, 1>;
+using PriorVector = Eigen::Matrix<double, kPriorParameters, 1>;
 
 struct State {
   Eigen::Isometry3d eMc;
   Eigen::Isometry3d fMo;
   double scale;
+  Vector6d rate = Vector6d::Zero();  // the drift: eMc's (translation, rotation) per second
 };
+
+// The state a station at time tau (s, from the reference time) sees: eMc moved by tau * rate.
+State AtTime(const State& state, double tau) {
+  if (tau == 0.0 || state.rate.isZero()) return state;
+  State moved = state;
+  moved.eMc.translation() += tau * state.rate.head<3>();
+  moved.eMc.linear() = RotationExp(tau * state.rate.tail<3>()) * state.eMc.linear();
+  return moved;
+}
+
+// The indices of the estimated parameters: eMc and fMo, then the scale, then the drift.
+std::vector<int> ActiveParameters(bool scale, bool drift) {
+  std::vector<int> active;
+  for (int i = 0; i < 12; ++i) active.push_back(i);
+  if (scale) active.push_back(12);
+  if (drift) {
+    for (int i = kDrift; i < kDrift + 6; ++i) active.push_back(i);
+  }
+  return active;
+}
 
 // Residual of station i and, when `jacobian` is given, its derivative with respect to
 // (d t_ec, phi, d t_fo, psi[, d scale]) (see the header for the perturbations). The translation
 // residual is in the units of the measured camera translations, predicted_cto / scale - t_meas: there
 // the noise is what the camera made it, whatever the scale (a residual in metric units,
 // predicted_cto - scale * t_meas, would reward a smaller scale for shrinking the noise and bias it).
-Vector6d Residual(const Station& station, const State& state, JacobianRow* jacobian) {
+Vector6d ResidualAt(const Station& station, const State& state, JacobianRow* jacobian) {
   const Eigen::Matrix3d cRe = state.eMc.linear().transpose();
   const Eigen::Matrix3d eRf = station.fMe.linear().transpose();
   const Eigen::Vector3d p =
@@ -59,6 +85,16 @@ Vector6d Residual(const Station& station, const State& state, JacobianRow* jacob
   return r;
 }
 
+// The same for a station seen at time tau: the drift columns are tau times eMc's (to first order
+// in tau * rate, which a drift of a mount keeps far below a radian).
+Vector6d Residual(const Station& station, const State& state, double tau, JacobianRow* jacobian) {
+  const Vector6d r = ResidualAt(station, AtTime(state, tau), jacobian);
+  if (jacobian != nullptr) {
+    jacobian->block<6, 6>(0, kDrift) = tau * jacobian->leftCols<6>();
+  }
+  return r;
+}
+
 // The information (inverse covariance) of each station's residual.
 using Informations = std::vector<Matrix6d>;
 
@@ -66,6 +102,7 @@ using Informations = std::vector<Matrix6d>;
 // rotations): to = Update(from, Difference(to, from)).
 ParameterVector Difference(const State& to, const State& from) {
   ParameterVector d;
+  d.segment<6>(kDrift) = to.rate - from.rate;
   d.segment<3>(0) = to.eMc.translation() - from.eMc.translation();
   d.segment<3>(3) = RotationLog(to.eMc.linear() * from.eMc.linear().transpose());
   d.segment<3>(6) = to.fMo.translation() - from.fMo.translation();
@@ -80,27 +117,37 @@ State PointOf(const RefinementPrior& prior) { return State{prior.eMc, prior.fMo,
 // tr((H_stations + H_prior)^-1 H_stations) over the estimated parameters; all `parameters`
 // without a prior, fewer as the prior determines more of them (a residual the prior pins is not
 // fitted away, and counts whole in the noise estimate).
+// The prior's information over all parameters (none on the drift).
+NormalMatrix PriorInformation(const RefinementPrior& prior) {
+  NormalMatrix information = NormalMatrix::Zero();
+  information.topLeftCorner<kPriorParameters, kPriorParameters>() = prior.information;
+  return information;
+}
+
 double FittedParameters(const NormalMatrix& stations, const RefinementPrior* prior,
-                        int parameters) {
+                        const std::vector<int>& active) {
+  const auto parameters = static_cast<double>(active.size());
   if (prior == nullptr) return parameters;
-  const Eigen::MatrixXd own = stations.topLeftCorner(parameters, parameters);
-  const Eigen::LDLT<Eigen::MatrixXd> total(
-      own + prior->information.topLeftCorner(parameters, parameters));
+  const Eigen::MatrixXd own = stations(active, active);
+  const Eigen::LDLT<Eigen::MatrixXd> total(own + PriorInformation(*prior)(active, active));
   if (total.info() != Eigen::Success || !total.isPositive()) return parameters;
-  return std::clamp(total.solve(own).trace(), 0.0, static_cast<double>(parameters));
+  return std::clamp(total.solve(own).trace(), 0.0, parameters);
 }
 
 double PriorCost(const RefinementPrior* prior, const State& state) {
   if (prior == nullptr) return 0.0;
-  const ParameterVector d = Difference(state, PointOf(*prior));
+  const PriorVector d = Difference(state, PointOf(*prior)).head<kPriorParameters>();
   return prior->cost + 2.0 * prior->gradient.dot(d) + d.dot(prior->information * d);
 }
 
-double Cost(const std::vector<Station>& stations, const State& state,
+// Each station's time from the reference (all 0 without a time model).
+using Times = std::vector<double>;
+
+double Cost(const std::vector<Station>& stations, const Times& times, const State& state,
             const Informations& information, const RefinementPrior* prior) {
   double cost = PriorCost(prior, state);
   for (size_t i = 0; i < stations.size(); ++i) {
-    const Vector6d r = Residual(stations[i], state, nullptr);
+    const Vector6d r = Residual(stations[i], state, times[i], nullptr);
     cost += r.dot(information[i] * r);
   }
   return cost;
@@ -113,6 +160,7 @@ State Update(const State& state, const ParameterVector& delta) {
   next.fMo.translation() += delta.segment<3>(6);
   next.fMo.linear() = RotationExp(delta.segment<3>(9)) * state.fMo.linear();
   next.scale += delta(12);
+  next.rate += delta.segment<6>(kDrift);
   return next;
 }
 
@@ -305,8 +353,8 @@ Noise EstimateCameraAndRobotNoise(const std::vector<Vector6d>& residuals,
 void Relinearize(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& fMo, double scale,
                  RefinementPrior* prior) {
   const State to{eMc, fMo, scale};
-  const ParameterVector e = Difference(to, PointOf(*prior));
-  const ParameterVector He = prior->information * e;
+  const PriorVector e = Difference(to, PointOf(*prior)).head<kPriorParameters>();
+  const PriorVector He = prior->information * e;
   prior->cost += 2.0 * prior->gradient.dot(e) + e.dot(He);
   prior->gradient += He;
   prior->eMc = eMc;
@@ -318,12 +366,13 @@ void Absorb(const Station& station, const Eigen::Matrix<double, 6, 6>& camera_no
             const RobotNoise& robot_noise, double weight, RefinementPrior* prior) {
   const State point = PointOf(*prior);
   JacobianRow J;
-  const Vector6d r = Residual(station, point, &J);
+  const Vector6d r = ResidualAt(station, point, &J);
   const Matrix6d information =
       weight *
       CovarianceOf(RobotNoiseMapAt(station, point), NoiseOf(camera_noise, robot_noise)).inverse();
-  const Eigen::Matrix<double, kMaxParameters, 6> JtW = J.transpose() * information;
-  prior->information.noalias() += JtW.lazyProduct(J);
+  const Eigen::Matrix<double, kPriorParameters, 6> JtW =
+      J.leftCols<kPriorParameters>().transpose() * information;
+  prior->information.noalias() += JtW.lazyProduct(J.leftCols<kPriorParameters>());
   prior->gradient.noalias() += JtW * r;
   prior->cost += r.dot(information * r);
   prior->stations += weight;
@@ -338,7 +387,7 @@ void Forget(double factor, RefinementPrior* prior) {
 
 Eigen::Matrix<double, 6, 1> PoseResidual(const Station& station, const Eigen::Isometry3d& eMc,
                                          const Eigen::Isometry3d& fMo, double scale) {
-  return Residual(station, State{eMc, fMo, scale}, nullptr);
+  return ResidualAt(station, State{eMc, fMo, scale}, nullptr);
 }
 
 Eigen::Isometry3d ChordalMean(const std::vector<Eigen::Isometry3d>& poses) {
@@ -381,7 +430,20 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     result.message = "refinement needs at least 3 stations";
     return result;
   }
-  const int parameters = options.estimate_scale ? 13 : 12;
+  const bool timed = !options.station_times_s.empty();
+  if (timed && options.station_times_s.size() != stations.size()) {
+    throw InputError(std::to_string(options.station_times_s.size()) + " station times for " +
+                     std::to_string(stations.size()) + " stations");
+  }
+  for (const double tau : options.station_times_s) {
+    if (!std::isfinite(tau)) throw InputError("a station time is not finite");
+  }
+  if (options.estimate_drift && !timed) {
+    throw InputError("estimate_drift needs the stations' times (station_times_s)");
+  }
+  const Times times = timed ? options.station_times_s : Times(stations.size(), 0.0);
+  const std::vector<int> active = ActiveParameters(options.estimate_scale, options.estimate_drift);
+  const auto parameters = static_cast<double>(active.size());
   State state{initial_eMc, Eigen::Isometry3d::Identity(), initial_scale};
   {
     std::vector<Eigen::Isometry3d> fMo_samples;
@@ -409,10 +471,12 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   std::vector<Matrix6d> maps;
   const auto compute_residuals = [&] {
     for (size_t i = 0; i < stations.size(); ++i)
-      residuals[i] = Residual(stations[i], state, nullptr);
+      residuals[i] = Residual(stations[i], state, times[i], nullptr);
     if (robot_known || robot_estimated) {
       maps.clear();
-      for (const Station& station : stations) maps.push_back(RobotNoiseMapAt(station, state));
+      for (size_t i = 0; i < stations.size(); ++i) {
+        maps.push_back(RobotNoiseMapAt(stations[i], AtTime(state, times[i])));
+      }
     }
   };
   compute_residuals();
@@ -431,34 +495,36 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   NormalMatrix stations_information = NormalMatrix::Zero();
   for (int round = 0; round < rounds; ++round) {
     information = InformationsOf(maps, stations.size(), noise);
-    double cost = Cost(stations, state, information, prior);
+    double cost = Cost(stations, times, state, information, prior);
     converged = false;
     for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
       ++result.iterations;
       H.setZero();
       g.setZero();
       for (size_t i = 0; i < stations.size(); ++i) {
-        const Vector6d r = Residual(stations[i], state, &J);
+        const Vector6d r = Residual(stations[i], state, times[i], &J);
         const Eigen::Matrix<double, kMaxParameters, 6> JtW = J.transpose() * information[i];
         H.noalias() += JtW.lazyProduct(J);
         g.noalias() += JtW * r;
       }
       if (prior != nullptr) {
         stations_information = H;
-        H += prior->information;
-        g.noalias() += prior->gradient + prior->information * Difference(state, PointOf(*prior));
+        H.topLeftCorner<kPriorParameters, kPriorParameters>() += prior->information;
+        g.head<kPriorParameters>().noalias() +=
+            prior->gradient +
+            prior->information * Difference(state, PointOf(*prior)).head<kPriorParameters>();
       }
-      const Eigen::LDLT<Eigen::MatrixXd> ldlt(H.topLeftCorner(parameters, parameters));
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(H(active, active));
       if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) break;
       ParameterVector delta = ParameterVector::Zero();
-      delta.head(parameters) = -ldlt.solve(g.head(parameters));
+      delta(active) = -ldlt.solve(g(active));
       // Gauss-Newton with step halving: a step that raises the cost is shortened.
       State candidate = Update(state, delta);
-      double candidate_cost = Cost(stations, candidate, information, prior);
+      double candidate_cost = Cost(stations, times, candidate, information, prior);
       for (int halving = 0; halving < 10 && candidate_cost > cost; ++halving) {
         delta *= 0.5;
         candidate = Update(state, delta);
-        candidate_cost = Cost(stations, candidate, information, prior);
+        candidate_cost = Cost(stations, times, candidate, information, prior);
       }
       if (candidate_cost > cost) {
         converged = true;  // no descent left: at the minimum to numerical precision
@@ -476,7 +542,7 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
     }
     compute_residuals();
     if (known) continue;
-    const double fitted = FittedParameters(stations_information, prior, parameters);
+    const double fitted = FittedParameters(stations_information, prior, active);
     const Noise previous = noise;
     if (robot_estimated) {
       Noise start = noise;
@@ -497,17 +563,21 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   }
 
   // Covariance from the Gauss-Newton information at the solution and the final noise estimate.
+  // With the stations' times, the drift columns are filled whether or not the drift is estimated:
+  // without it they give the score test of a fixed mount.
   information = InformationsOf(maps, stations.size(), noise);
   H.setZero();
+  g.setZero();
   result.squared_mahalanobis.resize(stations.size());
   for (size_t i = 0; i < stations.size(); ++i) {
-    Residual(stations[i], state, &J);
-    H.noalias() += (J.transpose() * information[i]).lazyProduct(J);
+    Residual(stations[i], state, times[i], &J);
+    const Eigen::Matrix<double, kMaxParameters, 6> JtW = J.transpose() * information[i];
+    H.noalias() += JtW.lazyProduct(J);
+    g.noalias() += JtW * residuals[i];
     result.squared_mahalanobis[i] = residuals[i].dot(information[i] * residuals[i]);
   }
-  if (prior != nullptr) H += prior->information;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
-      H.topLeftCorner(parameters, parameters));
+  if (prior != nullptr) H += PriorInformation(*prior);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(H(active, active));
   if (eigen.eigenvalues()(0) <= 1e-12 * eigen.eigenvalues().maxCoeff()) {
     result.message = "the stations do not determine eMc and fMo (singular information matrix)";
     result.squared_mahalanobis.clear();
@@ -528,6 +598,23 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
   result.fMo = state.fMo;
   result.scale = state.scale;
   result.eMc_covariance = covariance.topLeftCorner<6, 6>();
+  if (options.estimate_drift) {
+    result.drift_rate = state.rate;
+    result.drift_covariance = covariance.bottomRightCorner<6, 6>();
+    result.drift_statistic = state.rate.dot(result.drift_covariance.ldlt().solve(state.rate));
+  } else if (timed) {
+    // Score (Lagrange multiplier) test of rate = 0: the drift gradient under the information
+    // left once the fitted parameters have taken theirs (a Schur complement).
+    const std::vector<int> drift = {kDrift,     kDrift + 1, kDrift + 2,
+                                    kDrift + 3, kDrift + 4, kDrift + 5};
+    const Eigen::MatrixXd cross = H(drift, active);
+    const Matrix6d schur = H(drift, drift) - cross * covariance * cross.transpose();
+    const Vector6d score = g(drift);
+    const Eigen::LDLT<Matrix6d> ldlt(schur);
+    if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+      result.drift_statistic = score.dot(ldlt.solve(score));
+    }
+  }
   result.noise_covariance = noise.camera;
   result.robot_noise.translation_m = std::sqrt(noise.robot_translation);
   result.robot_noise.rotation_rad = std::sqrt(noise.robot_rotation);

@@ -99,6 +99,13 @@ struct RefinementOptions {
   /// Stations marginalized earlier (RefinementPrior): their cost is added to the stations', and
   /// their information to the covariance. The noise is still estimated from the stations alone.
   std::optional<RefinementPrior> prior;
+  /// Each station's time (s) from a reference time (the newest station's, say: then <= 0), one per
+  /// station; empty: no time model. With times, the result tests a fixed mount against a drifting
+  /// one (drift_statistic); with estimate_drift too, eMc drifts at a constant rate as well,
+  /// eMc(tau) = (t + tau v, exp([tau w]x) R), and the result's eMc is the one at the reference
+  /// time.
+  std::vector<double> station_times_s;
+  bool estimate_drift = false;
   int max_iterations = 30;
   int noise_estimation_rounds = 3;
 };
@@ -118,6 +125,14 @@ struct RefinementResult {
   Eigen::Matrix<double, 6, 6> noise_covariance = Eigen::Matrix<double, 6, 6>::Zero();
   /// The robot's part (zero unless kCameraAndRobot found some, or it was given).
   RobotNoise robot_noise;
+  /// With estimate_drift: the drift rate (v in m/s, w in rad/s, the perturbations of eMc above)
+  /// and its covariance; zero otherwise.
+  Eigen::Matrix<double, 6, 1> drift_rate = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 6> drift_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  /// With station times: how strongly the stations say the mount drifts, chi-square with 6
+  /// degrees of freedom for a fixed mount. Without estimate_drift the score test of a zero rate;
+  /// with it the Wald statistic of the estimated rate. 0 without times.
+  double drift_statistic = 0.0;
   /// Per-station residuals (r_t, r_R) at the solution, and r^T S_i^-1 r under each station's
   /// residual covariance S_i (ResidualCovariance).
   std::vector<Eigen::Matrix<double, 6, 1>> residuals;
@@ -127,8 +142,9 @@ struct RefinementResult {
 /// Refines eMc and fMo from an initial eMc (e.g. the linear one). fMo is initialised as the
 /// chordal mean of fMe_i * eMc * cMo_i. Needs at least 3 stations with rotations about two axes;
 /// otherwise `converged` is false and `message` says why.
-/// @throws InputError when a station or initial_eMc is not a finite rigid transform, or
-///         initial_scale is not a positive number.
+/// @throws InputError when a station or initial_eMc is not a finite rigid transform,
+///         initial_scale is not a positive number, or the station times are not one finite
+///         number per station (or are missing with estimate_drift).
 RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
                                          const Eigen::Isometry3d& initial_eMc,
                                          double initial_scale = 1.0,

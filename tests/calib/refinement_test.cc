@@ -1,6 +1,7 @@
 #include "calib/refinement.h"
 
 #include "calib/kronecker.h"
+#include "core/input_error.h"
 #include "core/units.h"
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
@@ -514,6 +515,98 @@ TEST_F(RefinementPriorTest, RelinearizingKeepsTheCostAndForgettingScalesIt) {
   const RefinementResult plain = RefineMaximumLikelihood(recent_, simulated_.eMc, 1.0, known_);
   const RefinementResult empty = RefineMaximumLikelihood(recent_, simulated_.eMc, 1.0, options);
   EXPECT_TRUE(PosesNear(plain.eMc, empty.eMc, 0.0, 0.0));
+}
+
+// A mount that creeps: the stations of a fixed-mount simulation, seen through eMc moved by
+// tau_i * rate (rate: translation m/s, rotation rad/s, the perturbation of RefinementOptions).
+struct DriftTrial {
+  std::vector<Station> stations;
+  std::vector<double> times_s;  // from -20 s to 0, oldest first
+  Eigen::Isometry3d eMc_now;    // at time 0
+};
+
+DriftTrial MakeDriftTrial(std::uint32_t seed, const Vector6d& rate) {
+  const sim::SimulatedStations simulated = sim::SimulateStations(Simulation(40, seed));
+  DriftTrial trial;
+  const auto count = static_cast<double>(simulated.stations.size());
+  for (size_t i = 0; i < simulated.stations.size(); ++i) {
+    const double tau = -20.0 * (count - 1.0 - static_cast<double>(i)) / (count - 1.0);
+    Eigen::Isometry3d eMc = simulated.eMc;
+    eMc.translation() += tau * rate.head<3>();
+    eMc.linear() = Rot(tau * rate.tail<3>().norm(), rate.tail<3>()) * eMc.linear();
+    Station station = simulated.stations[i];
+    station.cMo = eMc.inverse() * simulated.eMc * station.cMo;
+    trial.stations.push_back(station);
+    trial.times_s.push_back(tau);
+  }
+  trial.eMc_now = simulated.eMc;
+  return trial;
+}
+
+// One degree and one millimetre a minute, about and along oblique directions.
+Vector6d CreepRate() {
+  Vector6d rate;
+  rate << 1e-3 / 60.0 * Eigen::Vector3d(1, 2, -1).normalized(),
+      kDegree / 60.0 * Eigen::Vector3d(-2, 1, 1).normalized();
+  return rate;
+}
+
+TEST(RefinementDriftTest, AFixedMountPassesTheDriftTest) {
+  std::vector<double> statistics;
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    const DriftTrial trial = MakeDriftTrial(seed, Vector6d::Zero());
+    RefinementOptions options;
+    options.station_times_s = trial.times_s;
+    const RefinementResult result = RefineMaximumLikelihood(
+        trial.stations, Perturbed(trial.eMc_now, 0.01, 0.005), 1.0, options);
+    ASSERT_TRUE(result.converged) << "seed " << seed << ": " << result.message;
+    statistics.push_back(result.drift_statistic);
+  }
+  // Chi-square with 6 degrees of freedom: median 5.3; 40 is passed once in 2.7 million.
+  EXPECT_GT(Median(statistics), 3.0);
+  EXPECT_LT(Median(statistics), 9.0);
+  EXPECT_LT(*std::max_element(statistics.begin(), statistics.end()), 40.0);
+}
+
+TEST(RefinementDriftTest, ADriftingMountIsFoundAndFollowed) {
+  std::vector<double> rate_nees, eMc_nees;
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    const DriftTrial trial = MakeDriftTrial(seed, CreepRate());
+    RefinementOptions options;
+    options.station_times_s = trial.times_s;
+    const Eigen::Isometry3d start = Perturbed(trial.eMc_now, 0.01, 0.005);
+    const RefinementResult fixed = RefineMaximumLikelihood(trial.stations, start, 1.0, options);
+    ASSERT_TRUE(fixed.converged) << "seed " << seed << ": " << fixed.message;
+    EXPECT_GT(fixed.drift_statistic, 40.0) << "seed " << seed;
+    options.estimate_drift = true;
+    const RefinementResult drift = RefineMaximumLikelihood(trial.stations, start, 1.0, options);
+    ASSERT_TRUE(drift.converged) << "seed " << seed << ": " << drift.message;
+    EXPECT_GT(drift.drift_statistic, 40.0) << "seed " << seed;
+    const Vector6d rate_error = drift.drift_rate - CreepRate();
+    rate_nees.push_back(rate_error.dot(drift.drift_covariance.ldlt().solve(rate_error)));
+    const Vector6d eMc_error = ErrorVector(drift.eMc, trial.eMc_now);
+    eMc_nees.push_back(eMc_error.dot(drift.eMc_covariance.ldlt().solve(eMc_error)));
+    // The fixed-mount fit lags: it answers the mount of the stations' mean time, 10 s ago.
+    EXPECT_LT(test::RotationErrorRad(drift.eMc.linear(), trial.eMc_now.linear()),
+              test::RotationErrorRad(fixed.eMc.linear(), trial.eMc_now.linear()))
+        << "seed " << seed;
+  }
+  // Consistent covariances: the median NEES of a 6-vector is 5.3.
+  EXPECT_LT(Median(rate_nees), 9.0);
+  EXPECT_LT(Median(eMc_nees), 9.0);
+}
+
+TEST(RefinementDriftTest, StationTimesMustMatchTheStations) {
+  const DriftTrial trial = MakeDriftTrial(1, Vector6d::Zero());
+  RefinementOptions options;
+  options.station_times_s = {0.0, -1.0};
+  EXPECT_THROW(RefineMaximumLikelihood(trial.stations, trial.eMc_now, 1.0, options), InputError);
+  options.station_times_s = trial.times_s;
+  options.station_times_s[3] = std::nan("");
+  EXPECT_THROW(RefineMaximumLikelihood(trial.stations, trial.eMc_now, 1.0, options), InputError);
+  options.station_times_s.clear();
+  options.estimate_drift = true;
+  EXPECT_THROW(RefineMaximumLikelihood(trial.stations, trial.eMc_now, 1.0, options), InputError);
 }
 
 }  // namespace
