@@ -1,5 +1,6 @@
-#include "app/estimate_json.h"
 #include "app/mission_demo.h"
+#include "app/estimate_json.h"
+#include "app/servo_report.h"
 #include "core/pose_json.h"
 
 #include "app/servo_log.h"
@@ -113,6 +114,8 @@ void MeasureGoal(const Eigen::Isometry3d& true_cMo, const Eigen::Isometry3d& cdM
 void AddUpdaterEstimate(const calib::OnlineHandEye& updater, const Eigen::Isometry3d& true_eMc,
                         std::int64_t mount_utime, MissionDemoResult* result) {
   result->changes_detected = updater.window().changes();
+  result->drifts_detected = updater.window().drifts();
+  result->drifting_at_end = updater.window().drifting();
   result->window_stations = static_cast<int>(updater.window().stations().size());
   for (const calib::Keyframe& keyframe : updater.window().stations()) {
     if (std::llround(1e6 * keyframe.time_s) >= mount_utime) ++result->window_stations_current_mount;
@@ -179,6 +182,8 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
       {"handeye_updates", result.handeye_updates},
       {"camera_bumps", result.camera_bumps},
       {"changes_detected", result.changes_detected},
+      {"drifts_detected", result.drifts_detected},
+      {"drifting_at_end", result.drifting_at_end},
       {"true_eMc", PoseToJson(true_eMc)},
       {"gain_per_s", options.servo.servo.law.gain.lambda},
       {"images", result.images},
@@ -364,6 +369,18 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
         goal_errors.clear();
       }
       last_excitation = iteration.excitation;
+    }
+    if (iteration.drift_changed) {
+      const double time_s =
+          1e-6 * static_cast<double>(iteration.image_utime - sim::SimRobot::kStartUtime);
+      out << "      t = " << std::fixed << std::setprecision(2) << time_s << " s: ";
+      if (node.updater()->window().drifting()) {
+        out << "the updater found the camera's mount drifting ("
+            << DriftLine(node.updater()->window().refinement())
+            << "): it models the drift, and the servo follows it\n";
+      } else {
+        out << "the updater takes the camera's mount as fixed again\n";
+      }
     }
     if (iteration.handeye_updated) {
       const HandEyeError online =

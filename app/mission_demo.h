@@ -119,6 +119,8 @@ struct MissionDemoResult {
   int current_mount_stations = 0;
   long camera_bumps = 0;              ///< knocks the simulator made
   std::int64_t changes_detected = 0;  ///< by the updater
+  std::int64_t drifts_detected = 0;   ///< drifting mounts the updater found
+  bool drifting_at_end = false;       ///< the updater's model of the mount at the end
   std::vector<KnockReport> knocks;
   std::vector<ChangeReport> changes;
   long events_recorded = 0;           ///< in record_path

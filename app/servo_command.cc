@@ -217,6 +217,16 @@ class ServoProgress {
       std::cout << "): the updater restarts from the new stations; the servo holds its eMc "
                    "and makes the excitation motions again\n";
     }
+    if (iteration.drift_changed) {
+      const calib::WindowRefinement& refined = node_.updater()->window().refinement();
+      if (node_.updater()->window().drifting()) {
+        std::cout << "recalibration: the camera's mount drifts (" << DriftLine(refined)
+                  << "): the updater models the drift and the servo follows it\n";
+      } else {
+        std::cout << "recalibration: the camera's mount no longer drifts: the updater takes it "
+                     "as fixed again\n";
+      }
+    }
     if (!iteration.handeye_updated && !(iteration.motion_accepted && !quiet_)) return;
     const calib::OnlineEstimate& online = *iteration.online;
     std::cout << "recalibration: motion " << MotionsAccepted(*node_.updater()) << ", "
@@ -323,6 +333,7 @@ ServoReport GatherReport(servo::ServoNode& node, const ServoCommandSettings& set
     recalibration.motions_accepted = MotionsAccepted(*updater);
     recalibration.motions_in_estimate = updater->motion_count();
     recalibration.changes_detected = updater->window().changes();
+    recalibration.drifts_detected = updater->window().drifts();
     recalibration.verdict = updater->Solve();
   }
   return report;

@@ -63,6 +63,25 @@ const char* RunResultName(servo::ServoNode::RunResult result) {
   return "unknown";
 }
 
+nlohmann::ordered_json DriftToJson(const calib::WindowRefinement& refinement) {
+  if (!refinement.drifting) return nullptr;
+  const Eigen::Matrix<double, 6, 1>& rate = refinement.drift_rate;
+  return {{"rate", {rate(0), rate(1), rate(2), rate(3), rate(4), rate(5)}},
+          {"rotation_rad_per_s", refinement.DriftRotationRate()},
+          {"rotation_sigma_rad_per_s", refinement.DriftRotationRateSigma()},
+          {"translation_m_per_s", refinement.DriftTranslationRate()},
+          {"translation_sigma_m_per_s", refinement.DriftTranslationRateSigma()}};
+}
+
+std::string DriftLine(const calib::WindowRefinement& refinement) {
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(2) << 60.0 * refinement.DriftRotationRate() / kDegree
+       << " deg/min (1-sigma " << 60.0 * refinement.DriftRotationRateSigma() / kDegree << "), "
+       << 6e4 * refinement.DriftTranslationRate() << " mm/min (1-sigma "
+       << 6e4 * refinement.DriftTranslationRateSigma() << ")";
+  return text.str();
+}
+
 nlohmann::ordered_json VerdictToJson(const calib::OnlineEstimate& online) {
   const auto finite_or_null = [](double value) {
     return std::isfinite(value) ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
@@ -74,7 +93,10 @@ nlohmann::ordered_json VerdictToJson(const calib::OnlineEstimate& online) {
                {"stations", online.refined.stations},
                {"rotation_sigma_rad", finite_or_null(online.refined.RotationSigma())},
                {"translation_sigma_m", finite_or_null(online.refined.TranslationSigma())},
-               {"eMc", PoseToJson(online.refined.eMc)}};
+               {"eMc", PoseToJson(online.refined.eMc)},
+               {"time_s", online.refined.time_s},
+               {"drift_statistic", online.refined.drift_statistic},
+               {"drift", DriftToJson(online.refined)}};
   }
   return {{"observability", calib::ToString(online.estimate.observability)},
           {"message", online.estimate.message},
@@ -109,6 +131,7 @@ std::string VerdictLine(const calib::OnlineEstimate& online) {
   }
   text << ", 1-sigma " << std::fixed << std::setprecision(2) << rotation_sigma_rad / kDegree
        << " deg, " << std::setprecision(1) << 1e3 * translation_sigma_m << " mm";
+  if (online.drifting()) text << ", the mount drifting " << DriftLine(online.refined);
   return text.str();
 }
 
@@ -152,6 +175,7 @@ nlohmann::ordered_json ServoReportToJson(const ServoReport& report) {
     recalibration["motions_accepted_this_run"] = counters.motions_accepted;
     recalibration["motions_in_estimate"] = r->motions_in_estimate;
     recalibration["changes_detected"] = r->changes_detected;
+    recalibration["drifts_detected"] = r->drifts_detected;
     recalibration["handeye_updates"] = counters.handeye_updates;
     recalibration["verdict"] = VerdictToJson(r->verdict);
   }

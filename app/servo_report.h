@@ -44,6 +44,13 @@ const char* RunResultName(servo::ServoNode::RunResult result);
 /// eMc the servo takes from them; SI units, undetermined values null.
 nlohmann::ordered_json VerdictToJson(const calib::OnlineEstimate& online);
 
+/// A drifting mount's estimated drift for --report (rate: v m/s, w rad/s, as
+/// calib::WindowRefinement's; speeds and one-sigma bounds); null when not drifting.
+nlohmann::ordered_json DriftToJson(const calib::WindowRefinement& refinement);
+
+/// "1.02 deg/min (1-sigma 0.05), 0.30 mm/min (1-sigma 0.21)": a drift in words.
+std::string DriftLine(const calib::WindowRefinement& refinement);
+
 /// The updater's verdict in words: "full, usable: refined over 12 stations, 1-sigma 0.21 deg,
 /// 1.3 mm"; the bounds of the estimate the servo would take (the refined one when usable).
 std::string VerdictLine(const calib::OnlineEstimate& online);
@@ -58,6 +65,7 @@ struct RecalibrationReport {
   std::int64_t motions_accepted = 0;  ///< since the state began
   std::int64_t motions_in_estimate = 0;
   std::int64_t changes_detected = 0;
+  std::int64_t drifts_detected = 0;  ///< times the updater found the mount drifting
   calib::OnlineEstimate verdict;  ///< the updater's final answer
 };
 

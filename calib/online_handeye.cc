@@ -174,6 +174,7 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
     if (window_.refinement().valid &&
         window_.absorbed_since_refine() >= options_.window.refine_after_absorbed) {
       window_.Refine(window_.refinement().eMc, window_.refinement().scale);
+      result.refined = true;
       if (window_.refinement().valid) own_eMc_ = window_.refinement().eMc;
     }
   }
@@ -187,6 +188,7 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
   const OnlineEstimate linear = Solve();
   if (window_.refinement().valid || linear.estimate.observability == Observability::kFull) {
     window_.Refine(linear.estimate.eMc, linear.estimate.scale.value_or(1.0));
+    result.refined = true;
   }
   KeepOwnEstimate(linear.estimate);
   return result;

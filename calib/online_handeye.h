@@ -107,6 +107,13 @@ struct OnlineEstimate {
   /// What a servo should use: the refined eMc when usable, else the linear one when usable.
   bool usable() const { return refined_usable || (rotation_usable && translation_usable); }
   const Eigen::Isometry3d& eMc() const { return refined_usable ? refined.eMc : estimate.eMc; }
+  /// That eMc at `time_s`: moved by the refinement's drift when it models one (extrapolated
+  /// from its newest station: meant for the second or so until the next refinement).
+  Eigen::Isometry3d EMcAt(double time_s) const {
+    return refined_usable ? refined.HandEyeAt(time_s) : estimate.eMc;
+  }
+  /// The eMc drifts (the refinement models a creeping mount and is used).
+  bool drifting() const { return refined_usable && refined.drifting; }
   /// The one-sigma bounds of that eMc (rad, m): the refinement's when usable, else the linear
   /// ones (infinity when not determined).
   double RotationSigma() const {
@@ -125,6 +132,9 @@ struct StationResult {
   WindowEvent window = WindowEvent::kConsistent;
   /// The knock the change detector confirmed with this station, if any.
   std::optional<DetectedChange> change;
+  /// The window refined its estimate with this station (a keyframe, or refine_after_absorbed
+  /// stations since the last refinement).
+  bool refined = false;
   KeyframeResult keyframe;
 };
 

@@ -40,8 +40,7 @@ struct State {
 State AtTime(const State& state, double tau) {
   if (tau == 0.0 || state.rate.isZero()) return state;
   State moved = state;
-  moved.eMc.translation() += tau * state.rate.head<3>();
-  moved.eMc.linear() = RotationExp(tau * state.rate.tail<3>()) * state.eMc.linear();
+  moved.eMc = DriftedHandEye(state.eMc, state.rate, tau);
   return moved;
 }
 
@@ -383,6 +382,14 @@ void Forget(double factor, RefinementPrior* prior) {
   prior->gradient *= factor;
   prior->cost *= factor;
   prior->stations *= factor;
+}
+
+Eigen::Isometry3d DriftedHandEye(const Eigen::Isometry3d& eMc,
+                                 const Eigen::Matrix<double, 6, 1>& rate, double tau_s) {
+  Eigen::Isometry3d moved = eMc;
+  moved.translation() += tau_s * rate.head<3>();
+  moved.linear() = RotationExp(tau_s * rate.tail<3>()) * eMc.linear();
+  return moved;
 }
 
 Eigen::Matrix<double, 6, 1> PoseResidual(const Station& station, const Eigen::Isometry3d& eMc,

@@ -150,6 +150,11 @@ RefinementResult RefineMaximumLikelihood(const std::vector<Station>& stations,
                                          double initial_scale = 1.0,
                                          const RefinementOptions& options = {});
 
+/// eMc moved by a drift `rate` (v in m/s, w in rad/s) over `tau_s` seconds:
+/// (t + tau v, exp([tau w]x) R), the drift model of RefinementOptions.
+Eigen::Isometry3d DriftedHandEye(const Eigen::Isometry3d& eMc,
+                                 const Eigen::Matrix<double, 6, 1>& rate, double tau_s);
+
 /// The residual (r_t, r_R) of one station under (eMc, fMo, scale), as the refinement defines it
 /// (header comment): camera frame, r_t in the units of the measured translations, r_R in rad.
 Eigen::Matrix<double, 6, 1> PoseResidual(const Station& station, const Eigen::Isometry3d& eMc,

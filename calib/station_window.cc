@@ -33,6 +33,14 @@ void Validate(const StationWindowOptions& options) {
   require(options.max_deferred >= 0, "max_deferred must be >= 0");
   require(options.min_stations_to_absorb >= options.min_stations,
           "min_stations_to_absorb must be >= min_stations");
+  require(options.drift_chi2 > 0.0 && options.fixed_chi2 > 0.0 &&
+              options.fixed_chi2 <= options.drift_chi2,
+          "drift_chi2 and fixed_chi2 must be > 0, fixed_chi2 at most drift_chi2");
+  require(options.drift_confirmations >= 1, "drift_confirmations must be >= 1");
+  require(std::isfinite(options.drift_horizon_s) && options.drift_horizon_s > 0.0,
+          "drift_horizon_s must be finite and > 0");
+  require(std::isfinite(options.sample_interval_s) && options.sample_interval_s >= 0.0,
+          "sample_interval_s must be finite and >= 0");
 }
 
 double PoseDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double length_m) {
@@ -41,6 +49,18 @@ double PoseDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, doub
 }
 
 }  // namespace
+
+Eigen::Isometry3d WindowRefinement::HandEyeAt(double at_s) const {
+  return drifting ? DriftedHandEye(eMc, drift_rate, at_s - time_s) : eMc;
+}
+
+double WindowRefinement::DriftRotationRateSigma() const {
+  return LargestSigma(drift_covariance.bottomRightCorner<3, 3>());
+}
+
+double WindowRefinement::DriftTranslationRateSigma() const {
+  return LargestSigma(drift_covariance.topLeftCorner<3, 3>());
+}
 
 double WindowRefinement::RotationSigma() const {
   return LargestSigma(eMc_covariance.bottomRightCorner<3, 3>());
@@ -72,18 +92,24 @@ StationWindow::StationWindow(const StationWindowOptions& options, bool estimate_
   prior_ = state.prior;
   prior_time_s_ = state.prior_time_s;
   deferred_ = state.deferred;
+  drifting_ = state.drifting;
+  drift_votes_ = state.drift_votes;
+  drift_vote_time_s_ = state.drift_vote_time_s;
+  drifts_ = state.drifts;
 }
 
 StationWindowState StationWindow::state() const {
-  return StationWindowState{stations_, suspects_,     refinement_, changes_,
-                            prior_,    prior_time_s_, deferred_};
+  return StationWindowState{stations_,    suspects_,          refinement_, changes_,
+                            prior_,       prior_time_s_,      deferred_,   drifting_,
+                            drift_votes_, drift_vote_time_s_, drifts_};
 }
 
-double StationWindow::Distance(const Station& station) const {
+double StationWindow::Distance(const Keyframe& station) const {
   if (!refinement_.valid) return 0.0;
+  const Eigen::Isometry3d eMc = refinement_.HandEyeAt(station.time_s);
   const Eigen::Matrix<double, 6, 1> r =
-      PoseResidual(station, refinement_.eMc, refinement_.fMo, refinement_.scale);
-  return r.dot(ResidualCovariance(station, refinement_.eMc, refinement_.fMo, refinement_.scale,
+      PoseResidual(station.station, eMc, refinement_.fMo, refinement_.scale);
+  return r.dot(ResidualCovariance(station.station, eMc, refinement_.fMo, refinement_.scale,
                                   refinement_.noise_covariance, refinement_.robot_noise)
                    .ldlt()
                    .solve(r));
@@ -98,7 +124,9 @@ bool StationWindow::Contains(std::int64_t index) const {
 
 void StationWindow::Add(const Keyframe& keyframe) {
   if (!enabled()) return;
-  if (static_cast<int>(stations_.size()) >= options_.capacity) {
+  if (drifting_ && static_cast<int>(stations_.size()) >= options_.capacity) {
+    stations_.erase(stations_.begin());  // a time window: the oldest goes
+  } else if (static_cast<int>(stations_.size()) >= options_.capacity) {
     // Of the closest pair of robot poses, the older station goes.
     size_t drop = 0;
     double closest = std::numeric_limits<double>::infinity();
@@ -125,13 +153,36 @@ void StationWindow::Add(const Keyframe& keyframe) {
     Absorb(stations_[drop]);
     stations_.erase(stations_.begin() + static_cast<std::ptrdiff_t>(drop));
   }
-  stations_.push_back(keyframe);
+  // In time order (a motion's first keyframe can come after a newer station sampled in drift).
+  stations_.insert(
+      std::upper_bound(stations_.begin(), stations_.end(), keyframe,
+                       [](const Keyframe& a, const Keyframe& b) { return a.time_s < b.time_s; }),
+      keyframe);
 }
 
 void StationWindow::Absorb(const Keyframe& station) {
   if (!enabled() || !options_.marginalize) return;
+  if (drifting_) {
+    // Not marginalized (header comment), but kept one in sample_interval_s: a servo standing still
+    // sees the drift on its own.
+    ++absorbed_since_refine_;
+    if (stations_.empty() ||
+        station.time_s >= stations_.back().time_s + options_.sample_interval_s) {
+      Add(station);
+    }
+    return;
+  }
   if (CanAbsorb()) {
     AbsorbNow(station);
+    return;
+  }
+  if (static_cast<int>(stations_.size()) < options_.capacity &&
+      (stations_.empty() ||
+       station.time_s >= stations_.back().time_s + options_.sample_interval_s)) {
+    // A window too thin to absorb at takes a station in every sample_interval_s: the first turns
+    // give few keyframes, and a drift (or the noise) shows in the stations between them.
+    Add(station);
+    ++absorbed_since_refine_;
   } else if (options_.max_deferred > 0) {
     if (static_cast<int>(deferred_.size()) >= options_.max_deferred) {
       deferred_.erase(deferred_.begin());
@@ -141,7 +192,7 @@ void StationWindow::Absorb(const Keyframe& station) {
 }
 
 bool StationWindow::CanAbsorb() const {
-  return refinement_.valid &&
+  return !drifting_ && refinement_.valid &&
          refinement_.stations >= std::min(options_.min_stations_to_absorb, options_.capacity);
 }
 
@@ -149,7 +200,7 @@ void StationWindow::AbsorbDeferred() {
   std::vector<Keyframe> deferred;
   deferred.swap(deferred_);
   for (const Keyframe& station : deferred) {
-    if (Distance(station.station) <= options_.change_chi2) AbsorbNow(station);
+    if (Distance(station) <= options_.change_chi2) AbsorbNow(station);
   }
 }
 
@@ -173,7 +224,7 @@ WindowEvent StationWindow::Judge(const Keyframe& station) {
   if (!enabled()) return WindowEvent::kConsistent;
   const bool judged =
       refinement_.valid && static_cast<int>(stations_.size()) >= options_.min_stations_to_judge;
-  if (!judged || Distance(station.station) <= options_.change_chi2) {
+  if (!judged || Distance(station) <= options_.change_chi2) {
     suspects_.clear();  // a station that agrees: the suspects were wrong detections
     return WindowEvent::kConsistent;
   }
@@ -190,6 +241,7 @@ WindowEvent StationWindow::Judge(const Keyframe& station) {
   deferred_.clear();
   refinement_ = WindowRefinement{};
   prior_ = RefinementPrior{};
+  EndDrift();
   ++changes_;
   return WindowEvent::kChanged;
 }
@@ -208,10 +260,53 @@ void StationWindow::RestartFrom(std::int64_t first_index) {
   suspects_.clear();
   refinement_ = WindowRefinement{};
   prior_ = RefinementPrior{};
+  EndDrift();
   ++changes_;
 }
 
+void StationWindow::EndDrift() {
+  drifting_ = false;
+  drift_votes_ = 0;
+}
+
 void StationWindow::Refine(const Eigen::Isometry3d& initial_eMc, double initial_scale) {
+  if (drifting_ && !stations_.empty()) {
+    const double oldest_s = stations_.back().time_s - options_.drift_horizon_s;
+    stations_.erase(std::remove_if(stations_.begin(), stations_.end(),
+                                   [&](const Keyframe& kept) { return kept.time_s < oldest_s; }),
+                    stations_.end());
+  }
+  Fit(initial_eMc, initial_scale);
+  if (VoteOnDrift()) Fit(refinement_.eMc, refinement_.scale);
+  if (!deferred_.empty() && CanAbsorb()) {
+    AbsorbDeferred();
+    Fit(refinement_.eMc, refinement_.scale);
+  }
+}
+
+bool StationWindow::VoteOnDrift() {
+  // A vote needs stations newer than the last one's: a refinement of the same stations (with
+  // more of the prior) is no new evidence.
+  if (!refinement_.valid || !options_.detect_drift || refinement_.time_s <= drift_vote_time_s_) {
+    return false;
+  }
+  drift_vote_time_s_ = refinement_.time_s;
+  const bool vote = drifting_ ? refinement_.drift_statistic <= options_.fixed_chi2
+                              : refinement_.drift_statistic > options_.drift_chi2;
+  drift_votes_ = vote ? drift_votes_ + 1 : 0;
+  if (drift_votes_ < options_.drift_confirmations) return false;
+  drift_votes_ = 0;
+  drifting_ = !drifting_;
+  if (drifting_) {
+    // What was marginalized, or waits to be, describes a fixed mount.
+    ++drifts_;
+    prior_ = RefinementPrior{};
+    deferred_.clear();
+  }
+  return true;
+}
+
+void StationWindow::Fit(const Eigen::Isometry3d& initial_eMc, double initial_scale) {
   if (!enabled() || static_cast<int>(stations_.size()) < options_.min_stations) {
     refinement_ = WindowRefinement{};
     return;
@@ -222,10 +317,17 @@ void StationWindow::Refine(const Eigen::Isometry3d& initial_eMc, double initial_
   RefinementOptions options;
   options.estimate_scale = estimate_scale_;
   if (!prior_.empty()) options.prior = prior_;
+  const double newest_s = stations_.back().time_s;
+  if (options_.detect_drift) {
+    for (const Keyframe& keyframe : stations_) {
+      options.station_times_s.push_back(keyframe.time_s - newest_s);
+    }
+    options.estimate_drift = drifting_;
+  }
   absorbed_since_refine_ = 0;
   const bool warm = refinement_.valid;
   const RefinementResult result =
-      RefineMaximumLikelihood(stations, warm ? refinement_.eMc : initial_eMc,
+      RefineMaximumLikelihood(stations, warm ? refinement_.HandEyeAt(newest_s) : initial_eMc,
                               warm ? refinement_.scale : initial_scale, options);
   refinement_ = WindowRefinement{};
   if (!result.converged) return;
@@ -237,10 +339,11 @@ void StationWindow::Refine(const Eigen::Isometry3d& initial_eMc, double initial_
   refinement_.eMc_covariance = result.eMc_covariance;
   refinement_.noise_covariance = result.noise_covariance;
   refinement_.robot_noise = result.robot_noise;
-  if (!deferred_.empty() && CanAbsorb()) {
-    AbsorbDeferred();
-    Refine(refinement_.eMc, refinement_.scale);  // once: nothing is deferred any more
-  }
+  refinement_.time_s = newest_s;
+  refinement_.drifting = drifting_;
+  refinement_.drift_rate = result.drift_rate;
+  refinement_.drift_covariance = result.drift_covariance;
+  refinement_.drift_statistic = result.drift_statistic;
 }
 
 }  // namespace eyeloop::calib

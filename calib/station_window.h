@@ -20,6 +20,17 @@
 // its covariance holds both. The prior forgets with a time constant (prior_memory_s), so a mount
 // that creeps is followed; a change restarts it with the window.
 //
+// A mount that creeps (a slow drift, thermal or a loosening screw) is not a knock: it moves every
+// station a little, and a fixed-mount estimate lags it by the window's memory. At every
+// refinement the window tests its stations for a drift (refinement.h's score test, in their time
+// order); drift_confirmations refinements in a row beyond drift_chi2 switch the model to a mount
+// moving at a constant rate, estimated with eMc, whose eMc is the one at the newest station. While
+// drifting the window keeps only the last drift_horizon_s of stations (over which a constant rate
+// holds), takes in a station every sample_interval_s whether keyframe or not (a drift shows while
+// the arm stands still) and marginalizes nothing (the prior describes a fixed mount);
+// drift_confirmations
+// refinements in a row whose estimated rate is within fixed_chi2 end it.
+//
 // A changed eMc (a camera knocked on its mount) makes new stations disagree with the refined
 // model: the Mahalanobis distance of a station's pose residual, under the estimated residual
 // covariance, beyond change_chi2 (6 degrees of freedom). Every station is judged, keyframe or
@@ -36,6 +47,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <limits>
 #include <vector>
 
 namespace eyeloop::calib {
@@ -78,6 +90,22 @@ struct StationWindowOptions {
   /// those after a change) wait, at most this many (the oldest go first), and are absorbed once
   /// one exists, each judged against it first; >= 0.
   int max_deferred = 450;
+  /// The drift test and model (header comment): off, the mount is taken as fixed.
+  bool detect_drift = true;
+  /// A fixed mount passes 40 once in 2.7 million refinements (chi-square, 6 degrees of freedom)...
+  double drift_chi2 = 40.0;
+  /// ... and a drift within 12.6 (the 95th percentile of a fixed mount) is none.
+  double fixed_chi2 = 12.6;
+  /// Refinements in a row, each with newer stations than the last, that start or end a drift;
+  /// >= 1.
+  int drift_confirmations = 2;
+  /// While drifting, stations older than this (s, before the newest) leave the window; > 0.
+  double drift_horizon_s = 45.0;
+  /// A station given to Absorb joins the window instead, when it comes this long (s) after the
+  /// window's newest and the window cannot absorb: while drifting (a full window then drops its
+  /// oldest), and while too thin to absorb (then only until full: the first turns give few
+  /// keyframes, and a drift or the noise shows in the stations between them); >= 0.
+  double sample_interval_s = 1.0;
 };
 
 /// The last maximum-likelihood answer on the window.
@@ -92,6 +120,24 @@ struct WindowRefinement {
   Eigen::Matrix<double, 6, 6> eMc_covariance = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 6> noise_covariance = Eigen::Matrix<double, 6, 6>::Zero();
   RobotNoise robot_noise;  ///< RefinementResult's robot_noise
+  /// The time of the newest station (s): eMc is the mount then.
+  double time_s = 0.0;
+  /// The mount was modelled as drifting (header comment): drift_rate (v m/s, w rad/s, the
+  /// perturbation of eMc per second) and its covariance; zero otherwise.
+  bool drifting = false;
+  Eigen::Matrix<double, 6, 1> drift_rate = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 6> drift_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  /// RefinementResult's drift_statistic: the score test of a fixed mount, or the Wald
+  /// statistic of the drift (0 with detect_drift off).
+  double drift_statistic = 0.0;
+  /// The mount at `at_s`: eMc moved by the drift over (at_s - time_s).
+  Eigen::Isometry3d HandEyeAt(double at_s) const;
+  /// The drift's speeds, rotation (rad/s) and translation (m/s), and their one-sigma bounds
+  /// (the largest of drift_covariance's blocks); zero when not drifting.
+  double DriftRotationRate() const { return drift_rate.tail<3>().norm(); }
+  double DriftTranslationRate() const { return drift_rate.head<3>().norm(); }
+  double DriftRotationRateSigma() const;
+  double DriftTranslationRateSigma() const;
   /// One-sigma bounds: the square roots of the largest eigenvalues of eMc_covariance's
   /// rotation (rad) and translation (m) blocks.
   double RotationSigma() const;
@@ -114,6 +160,11 @@ struct StationWindowState {
   RefinementPrior prior;     ///< the stations marginalized (empty: none)
   double prior_time_s = 0.0;  ///< the time the prior's forgetting was last applied at
   std::vector<Keyframe> deferred;  ///< waiting for a refinement to be absorbed at, oldest first
+  bool drifting = false;           ///< the drift model is on
+  int drift_votes = 0;             ///< refinements in a row that voted to switch the model
+  /// The newest station's time at the last vote (each vote needs newer stations).
+  double drift_vote_time_s = -std::numeric_limits<double>::infinity();
+  std::int64_t drifts = 0;  ///< drifts detected
 };
 
 class StationWindow {
@@ -141,7 +192,8 @@ class StationWindow {
   void Add(const Keyframe& keyframe);
 
   /// Marginalizes a station judged consistent that is not in the window into the prior, at the
-  /// current refinement and its noise; without a valid refinement it waits (max_deferred), and
+  /// current refinement and its noise; without a valid refinement it joins the window
+  /// (sample_interval_s) or waits (max_deferred), and
   /// Refine absorbs it once one exists, unless the refinement finds it inconsistent (beyond
   /// change_chi2). Nothing with marginalize off. A station older than the prior's last is
   /// absorbed with the weight its age gives.
@@ -159,15 +211,18 @@ class StationWindow {
   /// A station of this index (Keyframe::index) is in the window.
   bool Contains(std::int64_t index) const;
 
-  /// The squared Mahalanobis distance of `station`'s residual under the current refinement
-  /// (0 when there is none).
-  double Distance(const Station& station) const;
+  /// The squared Mahalanobis distance of `station`'s residual under the current refinement, at
+  /// its time (0 when there is none).
+  double Distance(const Keyframe& station) const;
 
   bool enabled() const { return options_.capacity > 0; }
   const StationWindowOptions& options() const { return options_; }
   const std::vector<Keyframe>& stations() const { return stations_; }
   const WindowRefinement& refinement() const { return refinement_; }
   std::int64_t changes() const { return changes_; }
+  /// The drift model is on (header comment), and how many drifts were detected.
+  bool drifting() const { return drifting_; }
+  std::int64_t drifts() const { return drifts_; }
   StationWindowState state() const;
 
  private:
@@ -182,11 +237,21 @@ class StationWindow {
   void AbsorbNow(const Keyframe& station);
   // The deferred stations, judged against the new refinement.
   void AbsorbDeferred();
+  // One refinement of the window's stations, with the drift model when drifting.
+  void Fit(const Eigen::Isometry3d& initial_eMc, double initial_scale);
+  // Counts the refinement's vote on the drift model; true when it switched the model.
+  bool VoteOnDrift();
+  // Forgets the drift model (a new mount).
+  void EndDrift();
 
   RefinementPrior prior_;
   double prior_time_s_ = 0.0;
   int absorbed_since_refine_ = 0;
   std::vector<Keyframe> deferred_;
+  bool drifting_ = false;
+  int drift_votes_ = 0;
+  double drift_vote_time_s_ = -std::numeric_limits<double>::infinity();
+  std::int64_t drifts_ = 0;
 };
 
 }  // namespace eyeloop::calib

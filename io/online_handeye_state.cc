@@ -37,7 +37,7 @@ using calib::StationWindowState;
 using calib::WindowRefinement;
 
 constexpr const char* kFormat = "eyeloop.online_handeye";
-constexpr int kVersion = 5;
+constexpr int kVersion = 6;
 
 // ---------------------------------------------------------------------------------------------
 // Writing
@@ -81,7 +81,13 @@ Json WindowOptionsJson(const StationWindowOptions& options) {
               {"prior_memory_s", options.prior_memory_s},
               {"refine_after_absorbed", options.refine_after_absorbed},
               {"min_stations_to_absorb", options.min_stations_to_absorb},
-              {"max_deferred", options.max_deferred}};
+              {"max_deferred", options.max_deferred},
+              {"detect_drift", options.detect_drift},
+              {"drift_chi2", options.drift_chi2},
+              {"fixed_chi2", options.fixed_chi2},
+              {"drift_confirmations", options.drift_confirmations},
+              {"drift_horizon_s", options.drift_horizon_s},
+              {"sample_interval_s", options.sample_interval_s}};
 }
 
 Json OptionsJson(const OnlineOptions& options) {
@@ -127,14 +133,19 @@ Json WindowStateJson(const StationWindowState& state) {
   Json refinement;  // null
   if (state.refinement.valid) {
     const WindowRefinement& r = state.refinement;
-    refinement = Json{{"stations", r.stations},
-                      {"eMc", MatrixJson(r.eMc.matrix())},
-                      {"fMo", MatrixJson(r.fMo.matrix())},
-                      {"scale", r.scale},
-                      {"eMc_covariance", MatrixJson(r.eMc_covariance)},
-                      {"noise_covariance", MatrixJson(r.noise_covariance)},
-                      {"robot_noise",
-                       Json::array({r.robot_noise.translation_m, r.robot_noise.rotation_rad})}};
+    refinement = Json{
+        {"stations", r.stations},
+        {"eMc", MatrixJson(r.eMc.matrix())},
+        {"fMo", MatrixJson(r.fMo.matrix())},
+        {"scale", r.scale},
+        {"eMc_covariance", MatrixJson(r.eMc_covariance)},
+        {"noise_covariance", MatrixJson(r.noise_covariance)},
+        {"robot_noise", Json::array({r.robot_noise.translation_m, r.robot_noise.rotation_rad})},
+        {"time_s", r.time_s},
+        {"drifting", r.drifting},
+        {"drift_rate", MatrixJson(r.drift_rate)},
+        {"drift_covariance", MatrixJson(r.drift_covariance)},
+        {"drift_statistic", r.drift_statistic}};
   }
   Json prior;  // null
   if (!state.prior.empty()) {
@@ -148,8 +159,18 @@ Json WindowStateJson(const StationWindowState& state) {
                  {"stations", p.stations},
                  {"time_s", state.prior_time_s}};
   }
-  return Json{{"stations", stations},     {"suspects", suspects}, {"changes", state.changes},
-              {"refinement", refinement}, {"prior", prior},       {"deferred", deferred}};
+  return Json{{"stations", stations},
+              {"suspects", suspects},
+              {"changes", state.changes},
+              {"refinement", refinement},
+              {"prior", prior},
+              {"deferred", deferred},
+              {"drifting", state.drifting},
+              {"drift_votes", state.drift_votes},
+              // null before the first vote
+              {"drift_vote_time_s",
+               std::isfinite(state.drift_vote_time_s) ? Json(state.drift_vote_time_s) : Json()},
+              {"drifts", state.drifts}};
 }
 
 Json KeyframeStateJson(const KeyframeState& state) {
@@ -378,6 +399,12 @@ OnlineOptions ReadOptions(const Reader& reader, const Json& root) {
   options.window.refine_after_absorbed = count("refine_after_absorbed", 1);
   options.window.min_stations_to_absorb = count("min_stations_to_absorb", 3);
   options.window.max_deferred = count("max_deferred", 0);
+  options.window.detect_drift = reader.Boolean(w, "detect_drift", window_path);
+  options.window.drift_chi2 = reader.Real(w, "drift_chi2", window_path);
+  options.window.fixed_chi2 = reader.Real(w, "fixed_chi2", window_path);
+  options.window.drift_confirmations = count("drift_confirmations", 1);
+  options.window.drift_horizon_s = reader.Real(w, "drift_horizon_s", window_path);
+  options.window.sample_interval_s = reader.Real(w, "sample_interval_s", window_path);
   return options;
 }
 
@@ -456,6 +483,12 @@ StationWindowState ReadWindowState(const Reader& reader, const Json& root) {
       reader.Fail(r_path + ".robot_noise", "expected [translation_m, rotation_rad], both >= 0");
     }
     r.robot_noise = {robot[0], robot[1]};
+    r.time_s = reader.Real(refinement, "time_s", r_path);
+    r.drifting = reader.Boolean(refinement, "drifting", r_path);
+    r.drift_rate = reader.Matrix<6, 1>(refinement, "drift_rate", r_path);
+    r.drift_covariance = reader.Symmetric<6>(refinement, "drift_covariance", r_path);
+    r.drift_statistic = reader.Real(refinement, "drift_statistic", r_path);
+    if (!(r.drift_statistic >= 0.0)) reader.Fail(r_path + ".drift_statistic", "negative");
   }
   const Json& prior = reader.Field(json, "prior", path);
   if (!prior.is_null()) {
@@ -474,6 +507,13 @@ StationWindowState ReadWindowState(const Reader& reader, const Json& root) {
       reader.Fail(p_path + ".stations", "not positive (an empty prior is null)");
     state.prior_time_s = reader.Real(prior, "time_s", p_path);
   }
+  state.drifting = reader.Boolean(json, "drifting", path);
+  state.drift_votes = static_cast<int>(
+      std::min<std::int64_t>(1000000, reader.Integer(json, "drift_votes", path, 0)));
+  if (!reader.Field(json, "drift_vote_time_s", path).is_null()) {
+    state.drift_vote_time_s = reader.Real(json, "drift_vote_time_s", path);
+  }
+  state.drifts = reader.Integer(json, "drifts", path, 0);
   return state;
 }
 

@@ -124,8 +124,11 @@ bool ServoLoop::FinalHandEyeSettled() {
   if (!updater_) return true;
   const RecalibrationOptions& recalibration = options_.recalibration;
   const calib::OnlineEstimate online = updater_->Solve();
-  const bool precise = online.RotationSigma() <= recalibration.final_rotation_sigma_rad &&
-                       online.TranslationSigma() <= recalibration.final_translation_sigma_m;
+  // A drifting mount keeps its estimate's sigma up whatever the arm does: it is followed (the
+  // estimate is usable, or drifting() would be false), and more excitation would not settle it.
+  const bool precise =
+      online.drifting() || (online.RotationSigma() <= recalibration.final_rotation_sigma_rad &&
+                            online.TranslationSigma() <= recalibration.final_translation_sigma_m);
   if (target_eMc_ && precise) {
     // The servo's eMc is still on its way to the estimate, in bounded steps: a few more images.
     const Eigen::Isometry3d step = servo_.eMc().inverse() * *target_eMc_;
@@ -314,14 +317,20 @@ void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
     time_s = *last;
   }
   const std::int64_t changes = updater_->window().changes();
+  const bool drifting = updater_->window().drifting();
   output->iteration.station = calib::Station{*fMe, cMo};
   const calib::StationResult result = updater_->AddStation(*output->iteration.station, time_s);
+  if (updater_->window().drifting() != drifting) {
+    output->iteration.drift_changed = true;
+    if (!drifting) ++counters_.drifts;
+  }
   if (updater_->window().changes() != changes) {
     // A knocked camera: the updater restarted from the stations after the knock. The servo
     // keeps its eMc until a new estimate is usable; the two large motions of Andreff et al.
     // (RR-3507) make one soon (from where it is, then it resumes its goal; not in the middle of an
     // excitation).
     target_eMc_.reset();
+    drift_.reset();
     output->iteration.handeye_changed = true;
     output->iteration.change = result.change;
     ++counters_.handeye_changes;
@@ -333,17 +342,28 @@ void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
       io::SaveOnlineHandEye(options_.recalibration.state_path, *updater_);
     }
   }
-  if (result.keyframe.decision != calib::KeyframeDecision::kAccepted) return;
+  const bool accepted = result.keyframe.decision == calib::KeyframeDecision::kAccepted;
+  if (!accepted && !result.refined) {
+    if (drift_ && target_eMc_) target_eMc_ = drift_->HandEyeAt(time_s);
+    return;
+  }
   ServoIteration& iteration = output->iteration;
-  ++counters_.motions_accepted;
-  iteration.motion_accepted = true;
+  if (accepted) {
+    ++counters_.motions_accepted;
+    iteration.motion_accepted = true;
+  }
   iteration.online = updater_->Solve();
   if (!options_.recalibration.state_path.empty()) {
     io::SaveOnlineHandEye(options_.recalibration.state_path, *updater_);
   }
   const calib::OnlineEstimate& online = *iteration.online;
-  if (!online.usable()) return;
-  target_eMc_ = online.eMc();
+  if (!online.usable()) {
+    drift_.reset();  // held, not extrapolated, until an estimate is usable again
+    return;
+  }
+  target_eMc_ = online.EMcAt(time_s);
+  drift_.reset();
+  if (online.drifting()) drift_ = online.refined;
   ++counters_.handeye_updates;
   iteration.handeye_updated = true;
   output->handeye = HandEyeReport{utime, online, updater_->motion_count()};

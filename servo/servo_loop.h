@@ -109,9 +109,10 @@ struct ServoIteration {
   std::vector<Eigen::Vector2d> corners_px;
   std::vector<Eigen::Vector3d> model_points_o;  ///< the corners in the tag frame o, m
   bool commanded = false;                       ///< a command was published for this image
-  /// Recalibration: a motion was accepted by the updater for this image (`online`, the
-  /// updater's answer after it), and its estimate (the refined one when usable, else the linear
-  /// one) was usable: it became the eMc the servo moves to, in bounded steps, and was published.
+  /// Recalibration: a motion was accepted by the updater for this image, or its window refined
+  /// (`online`, the updater's answer after either), and its estimate (the refined one when
+  /// usable, else the linear one) was usable: it became the eMc the servo moves to, in bounded
+  /// steps, and was published.
   bool motion_accepted = false;
   bool handeye_updated = false;
   /// Recalibration: the updater found the camera knocked (its mount changed) with this image;
@@ -120,6 +121,9 @@ struct ServoIteration {
   /// the excitation motions again.
   bool handeye_changed = false;
   std::optional<calib::DetectedChange> change;
+  /// Recalibration: the updater started (or ended) modelling the mount as drifting with this
+  /// image (calib/station_window.h): the eMc the servo uses then follows the estimated drift.
+  bool drift_changed = false;
   /// Recalibration: the station given to the updater for this image (the robot pose at the
   /// image's time and the tag pose), when there was one.
   std::optional<calib::Station> station;
@@ -145,6 +149,7 @@ struct ServoNodeCounters {
   long motions_accepted = 0;  ///< by the online updater
   long handeye_updates = 0;   ///< usable estimates applied to the servo
   long handeye_changes = 0;   ///< knocks (changed eMc) the updater found
+  long drifts = 0;            ///< drifts of the mount the updater found
   long final_excitations = 0;   ///< excitations made again at the mission's end (no usable eMc)
   long numerical_failures = 0;  ///< servo or recalibration steps that failed (zero commanded)
   long malformed_robot_states = 0;  ///< robot states dropped: fMe not a finite rigid transform
@@ -266,6 +271,9 @@ class ServoLoop {
   calib::PoseHistory robot_poses_;
   std::optional<calib::OnlineHandEye> updater_;
   std::optional<Eigen::Isometry3d> target_eMc_;  ///< the latest usable estimate
+  /// The latest usable estimate when it models a drifting mount: target_eMc_ follows its drift
+  /// on every image until the next refinement.
+  std::optional<calib::WindowRefinement> drift_;
   ServoNodeCounters counters_;
   Sequence sequence_;
   bool restart_goal_ = true;  ///< restart the law's smooth start at the next detection

@@ -653,7 +653,7 @@ TEST_F(StateFileTest, LoadRefusesMalformedAndMismatchedFiles) {
   expect_refused("format.json", edited.dump(), "format");
   edited = good;
   edited["version"] = 3;
-  expect_refused("version.json", edited.dump(), "version: 3 is not supported (expected 5)");
+  expect_refused("version.json", edited.dump(), "version: 3 is not supported (expected 6)");
   edited = good;
   edited["system"]["translation_gram"].erase(0);
   expect_refused("rows.json", edited.dump(), "system.translation_gram: expected 13 rows");

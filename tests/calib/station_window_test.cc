@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -134,7 +135,7 @@ TEST(StationWindowTest, OneWrongStationIsHeldBackNotTakenForAChange) {
   EXPECT_EQ(window.state().suspects.size(), 0u);
   EXPECT_EQ(window.changes(), 0);
   // A consistent station is close to its prediction.
-  EXPECT_LT(window.Distance(keyframes[18].station), window.options().change_chi2);
+  EXPECT_LT(window.Distance(keyframes[18]), window.options().change_chi2);
 }
 
 TEST(StationWindowTest, ARestoredWindowContinuesTheSame) {
@@ -200,14 +201,16 @@ TEST(StationWindowTest, StationsBeforeTheFirstRefinementWaitForItAndAChangeClear
   StationWindowOptions options;
   options.capacity = 10;
   options.min_stations_to_absorb = 8;
+  options.sample_interval_s = 1e9;  // none joins the thin window...
   StationWindow window(options);
+  window.Add(keyframes[2]);  // ... once it holds one
   window.Absorb(keyframes[0]);
   Keyframe wrong = keyframes[1];
   wrong.station.cMo.translation() += Eigen::Vector3d(0.0, 0.02, 0.0);  // a wrong detection
   window.Absorb(wrong);
   EXPECT_TRUE(window.prior().empty());  // nothing to linearize at yet
   EXPECT_EQ(window.state().deferred.size(), 2u);
-  for (size_t k = 2; k < 10; ++k) window.Add(keyframes[k]);
+  for (size_t k = 3; k < 10; ++k) window.Add(keyframes[k]);
   window.Refine(simulated.eMc);
   ASSERT_TRUE(window.refinement().valid);
   EXPECT_EQ(window.refinement().stations, 8);
@@ -246,6 +249,100 @@ TEST(StationWindowTest, ARestoredWindowWithAPriorContinuesTheSame) {
   EXPECT_EQ(window.prior().stations, restored.prior().stations);
 }
 
+// Stations one second apart, seen through a mount creeping at 1 deg and 1 mm a minute about and
+// along oblique directions (`creeps` false: a fixed mount).
+struct Creep {
+  std::vector<Keyframe> keyframes;
+  std::vector<Eigen::Isometry3d> eMc;  // the mount at each station
+  Eigen::Matrix<double, 6, 1> rate;    // v (m/s), w (rad/s)
+};
+
+Creep Creeping(int count, std::uint32_t seed, bool creeps) {
+  const sim::SimulatedStations simulated = Simulated(count, seed);
+  Creep creep;
+  creep.rate << 1e-3 / 60.0 * Eigen::Vector3d(1, 2, -1).normalized(),
+      kDegree / 60.0 * Eigen::Vector3d(-2, 1, 1).normalized();
+  if (!creeps) creep.rate.setZero();
+  for (size_t k = 0; k < simulated.stations.size(); ++k) {
+    const auto time_s = static_cast<double>(k);
+    const Eigen::Isometry3d eMc = DriftedHandEye(simulated.eMc, creep.rate, time_s);
+    Station station = simulated.stations[k];
+    station.cMo = eMc.inverse() * simulated.eMc * station.cMo;
+    creep.keyframes.push_back(Keyframe{station, time_s, static_cast<std::int64_t>(k)});
+    creep.eMc.push_back(eMc);
+  }
+  return creep;
+}
+
+TEST(StationWindowTest, AFixedMountIsNotTakenForADrift) {
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    const Creep fixed = Creeping(60, seed, false);
+    StationWindow window;
+    for (const Keyframe& keyframe : fixed.keyframes) {
+      window.Add(keyframe);
+      window.Refine(fixed.eMc.front());
+    }
+    ASSERT_TRUE(window.refinement().valid) << "seed " << seed;
+    EXPECT_EQ(window.drifts(), 0) << "seed " << seed;
+    EXPECT_FALSE(window.refinement().drifting);
+    EXPECT_LT(window.refinement().drift_statistic, 40.0) << "seed " << seed;
+  }
+}
+
+TEST(StationWindowTest, ACreepingMountIsModelledAsADriftAndFollowed) {
+  std::vector<double> nees;
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    const Creep creep = Creeping(60, seed, true);
+    StationWindow window;
+    StationWindow fixed_model([] {
+      StationWindowOptions options;
+      options.detect_drift = false;
+      return options;
+    }());
+    for (const Keyframe& keyframe : creep.keyframes) {
+      for (StationWindow* each : {&window, &fixed_model}) {
+        each->Add(keyframe);
+        each->Refine(creep.eMc.front());
+      }
+    }
+    ASSERT_TRUE(window.refinement().valid) << "seed " << seed;
+    EXPECT_EQ(window.drifts(), 1) << "seed " << seed;
+    EXPECT_EQ(window.changes(), 0) << "seed " << seed;
+    ASSERT_TRUE(window.drifting());
+    const WindowRefinement& refined = window.refinement();
+    EXPECT_TRUE(refined.drifting);
+    // Stations older than the horizon left.
+    EXPECT_GE(window.stations().front().time_s, 59.0 - window.options().drift_horizon_s);
+    EXPECT_NEAR(refined.DriftRotationRate(), kDegree / 60.0,
+                4.0 * refined.DriftRotationRateSigma());
+    // The mount now, and honest bounds on it; the fixed model lags it.
+    const Eigen::Isometry3d& now = creep.eMc.back();
+    const Eigen::Isometry3d estimate = refined.HandEyeAt(59.0);
+    Eigen::Matrix<double, 6, 1> error;
+    error << now.translation() - estimate.translation(),
+        RotationLog(now.linear() * estimate.linear().transpose());
+    nees.push_back(error.dot(refined.eMc_covariance.ldlt().solve(error)));
+    EXPECT_LT(RotationAngle(now.linear().transpose() * estimate.linear()),
+              RotationAngle(now.linear().transpose() * fixed_model.refinement().eMc.linear()))
+        << "seed " << seed;
+  }
+  std::sort(nees.begin(), nees.end());
+  EXPECT_LT(nees[nees.size() / 2], 9.0);  // the median of chi-square with 6 degrees: 5.3
+}
+
+TEST(StationWindowTest, AThinWindowTakesInAStationEverySampleInterval) {
+  const Creep fixed = Creeping(30, 5, false);
+  StationWindowOptions options;
+  options.sample_interval_s = 3.0;
+  StationWindow window(options);
+  for (const Keyframe& keyframe : fixed.keyframes) window.Absorb(keyframe);  // 1 s apart
+  ASSERT_EQ(window.stations().size(), 10u);
+  for (size_t k = 1; k < window.stations().size(); ++k) {
+    EXPECT_DOUBLE_EQ(window.stations()[k].time_s - window.stations()[k - 1].time_s, 3.0);
+  }
+  EXPECT_EQ(window.state().deferred.size(), 20u);  // the others wait for a refinement
+}
+
 TEST(StationWindowTest, BadOptionsAndStatesAreRefused) {
   StationWindowOptions options;
   options.min_stations = 2;
@@ -270,6 +367,20 @@ TEST(StationWindowTest, BadOptionsAndStatesAreRefused) {
   options = {};
   options.min_stations_to_absorb = options.min_stations - 1;
   EXPECT_THROW(StationWindow{options}, InputError);
+  options = {};
+  options.fixed_chi2 = options.drift_chi2 + 1.0;
+  EXPECT_THROW(StationWindow{options}, InputError);
+  options = {};
+  options.drift_confirmations = 0;
+  EXPECT_THROW(StationWindow{options}, InputError);
+  for (const double seconds : {-1.0, std::nan("")}) {
+    options = {};
+    options.drift_horizon_s = seconds;
+    EXPECT_THROW(StationWindow{options}, InputError) << seconds;
+    options = {};
+    options.sample_interval_s = seconds;
+    EXPECT_THROW(StationWindow{options}, InputError) << seconds;
+  }
   options = {};
   options.capacity = 4;
   StationWindowState state;
