@@ -342,8 +342,13 @@ void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
       io::SaveOnlineHandEye(options_.recalibration.state_path, *updater_);
     }
   }
+  // A new estimate for the servo at each accepted motion, and, while the mount drifts, at each
+  // refinement (about once a second while the arm stands still). The periodic refinements of a
+  // fixed mount are left to the updater: they mostly add images of one pose, whose noise is not
+  // independent from one image to the next (the knock benchmark's final errors were twice the
+  // batch ML's when the servo took them).
   const bool accepted = result.keyframe.decision == calib::KeyframeDecision::kAccepted;
-  if (!accepted && !result.refined) {
+  if (!accepted && !(result.refined && updater_->window().drifting())) {
     if (drift_ && target_eMc_) target_eMc_ = drift_->HandEyeAt(time_s);
     return;
   }

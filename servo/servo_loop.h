@@ -110,9 +110,9 @@ struct ServoIteration {
   std::vector<Eigen::Vector3d> model_points_o;  ///< the corners in the tag frame o, m
   bool commanded = false;                       ///< a command was published for this image
   /// Recalibration: a motion was accepted by the updater for this image, or its window refined
-  /// (`online`, the updater's answer after either), and its estimate (the refined one when
-  /// usable, else the linear one) was usable: it became the eMc the servo moves to, in bounded
-  /// steps, and was published.
+  /// while the mount drifts (`online`, the updater's answer after either), and its estimate (the
+  /// refined one when usable, else the linear one) was usable: it became the eMc the servo moves
+  /// to, in bounded steps, and was published.
   bool motion_accepted = false;
   bool handeye_updated = false;
   /// Recalibration: the updater found the camera knocked (its mount changed) with this image;
