@@ -247,7 +247,8 @@ bool PrintMissionSummary(std::ostream& out, const MissionDemoResult& servo_resul
   }
   if (servo_result.has_batch) {
     out << "      batch maximum likelihood on all " << servo_result.current_mount_stations
-        << " stations of the current mount: " << std::setprecision(3)
+        << " stations of the current mount"
+        << (servo_result.drifted ? " (with the drift model)" : "") << ": " << std::setprecision(3)
         << servo_result.batch_error.rotation_deg << " deg, " << std::setprecision(2)
         << 1e3 * servo_result.batch_error.translation_m << " mm off\n";
   }
@@ -259,6 +260,17 @@ bool PrintMissionSummary(std::ostream& out, const MissionDemoResult& servo_resul
         << std::setprecision(3) << servo_result.tracking_error_max.rotation_deg << " deg, "
         << std::setprecision(2) << 1e3 * servo_result.tracking_error_max.translation_m
         << " mm off the mount of the moment\n";
+  }
+  if (servo_result.drifted || servo_result.drifts_detected > 0) {
+    out << "      the updater found the mount drifting " << servo_result.drifts_detected
+        << (servo_result.drifts_detected == 1 ? " time" : " times");
+    if (servo_result.drifting_at_end) {
+      out << "; at the end it models a drift of " << std::setprecision(2)
+          << servo_result.drift_rotation_deg_per_min << " deg/min, "
+          << servo_result.drift_translation_mm_per_min << " mm/min\n";
+    } else {
+      out << "; at the end it takes the mount as fixed\n";
+    }
   }
   if (!servo_result.knocks.empty() || !servo_result.changes.empty()) {
     long false_alarms = 0;

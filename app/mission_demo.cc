@@ -116,6 +116,11 @@ void AddUpdaterEstimate(const calib::OnlineHandEye& updater, const Eigen::Isomet
   result->changes_detected = updater.window().changes();
   result->drifts_detected = updater.window().drifts();
   result->drifting_at_end = updater.window().drifting();
+  if (result->drifting_at_end) {
+    const calib::WindowRefinement& refined = updater.window().refinement();
+    result->drift_rotation_deg_per_min = 60.0 * refined.DriftRotationRate() / kDegree;
+    result->drift_translation_mm_per_min = 6e4 * refined.DriftTranslationRate();
+  }
   result->window_stations = static_cast<int>(updater.window().stations().size());
   for (const calib::Keyframe& keyframe : updater.window().stations()) {
     if (std::llround(1e6 * keyframe.time_s) >= mount_utime) ++result->window_stations_current_mount;
@@ -127,13 +132,21 @@ void AddUpdaterEstimate(const calib::OnlineHandEye& updater, const Eigen::Isomet
   result->online_sigma = HandEyeError{online.RotationSigma() / kDegree, online.TranslationSigma()};
 }
 
-// The batch maximum-likelihood estimate on every station of the current mount.
+// The batch maximum-likelihood estimate on every station of the current mount (seen at
+// `times_s`); of a drifting one (`drifting`) with the drift model, its eMc the one at the end.
 void AddBatchEstimate(const std::vector<calib::Station>& stations,
+                      const std::vector<double>& times_s, bool drifting,
                       const Eigen::Isometry3d& initial_eMc, const Eigen::Isometry3d& true_eMc,
                       MissionDemoResult* result) {
   result->current_mount_stations = static_cast<int>(stations.size());
   if (stations.size() < 3) return;
-  const calib::RefinementResult batch = calib::RefineMaximumLikelihood(stations, initial_eMc);
+  calib::RefinementOptions options;
+  if (drifting) {
+    for (const double time_s : times_s) options.station_times_s.push_back(time_s - times_s.back());
+    options.estimate_drift = true;
+  }
+  const calib::RefinementResult batch =
+      calib::RefineMaximumLikelihood(stations, initial_eMc, 1.0, options);
   if (!batch.converged) return;
   result->has_batch = true;
   result->batch_error = HandEyeErrorAgainst(batch.eMc, true_eMc);
@@ -184,6 +197,8 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
       {"changes_detected", result.changes_detected},
       {"drifts_detected", result.drifts_detected},
       {"drifting_at_end", result.drifting_at_end},
+      {"drift_rotation_deg_per_min", result.drift_rotation_deg_per_min},
+      {"drift_translation_mm_per_min", result.drift_translation_mm_per_min},
       {"true_eMc", PoseToJson(true_eMc)},
       {"gain_per_s", options.servo.servo.law.gain.lambda},
       {"images", result.images},
@@ -282,6 +297,7 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   // Every station measured on the current mount (the simulator knows when it knocked the
   // camera), for the batch estimate to compare with.
   std::vector<calib::Station> current_mount;
+  std::vector<double> current_mount_times_s;
   std::int64_t mount_utime = 0;
   size_t next_bump = 0;
   const std::vector<sim::CameraBump>& bumps_planned = options.robot.camera_bumps;
@@ -311,8 +327,12 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
     while (next_bump < bumps_planned.size() && iteration.image_utime >= bump_utime(next_bump)) {
       mount_utime = bump_utime(next_bump++);
       current_mount.clear();
+      current_mount_times_s.clear();
     }
-    if (iteration.station) current_mount.push_back(*iteration.station);
+    if (iteration.station) {
+      current_mount.push_back(*iteration.station);
+      current_mount_times_s.push_back(1e-6 * static_cast<double>(iteration.image_utime));
+    }
     if (iteration.handeye_changed) {
       ChangeReport change;
       change.time_s =
@@ -470,7 +490,8 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
   if (const calib::OnlineHandEye* updater = node.updater()) {
     AddUpdaterEstimate(*updater, robot.robot().TrueHandEye(), mount_utime, &result);
   }
-  AddBatchEstimate(current_mount, node.servo().eMc(), robot.robot().TrueHandEye(), &result);
+  AddBatchEstimate(current_mount, current_mount_times_s, result.drifted, node.servo().eMc(),
+                   robot.robot().TrueHandEye(), &result);
   result.handeye_within_target = result.final_handeye_error.rotation_deg <= 0.1 &&
                                  result.final_handeye_error.translation_m <= 1e-3;
 

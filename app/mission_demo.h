@@ -112,8 +112,9 @@ struct MissionDemoResult {
   int window_stations = 0;
   int window_stations_current_mount = 0;
   /// The batch maximum-likelihood estimate (calib/refinement.h) on every station measured since
-  /// the simulator's last knock (every image with the tag, not the updater's keyframes), against
-  /// the truth, and the ratio of the servo's final error to it; `has_batch` when it converged.
+  /// the simulator's last knock (every image with the tag, not the updater's keyframes; with the
+  /// drift model when the camera drifted, its eMc the one at the end), against the truth, and the
+  /// ratio of the servo's final error to it; `has_batch` when it converged.
   bool has_batch = false;
   HandEyeError batch_error;
   int current_mount_stations = 0;
@@ -121,6 +122,9 @@ struct MissionDemoResult {
   std::int64_t changes_detected = 0;  ///< by the updater
   std::int64_t drifts_detected = 0;   ///< drifting mounts the updater found
   bool drifting_at_end = false;       ///< the updater's model of the mount at the end
+  /// With drifting_at_end: the drift the updater estimated (deg/min, mm/min).
+  double drift_rotation_deg_per_min = 0.0;
+  double drift_translation_mm_per_min = 0.0;
   std::vector<KnockReport> knocks;
   std::vector<ChangeReport> changes;
   long events_recorded = 0;           ///< in record_path
