@@ -68,6 +68,7 @@ struct Scenario {
   /// still, near the end of the mission's second goal (at most 1 mm and 0.2 deg from it).
   double knock_when_still_deg = 0.0;
   double servo_time_offset_s = 0.0;   ///< RecalibrationOptions::time_offset_s
+  std::optional<sim::CameraDrift> drift;  ///< the mount creeping (SimRobotOptions::camera_drift)
 };
 
 struct Outcome {
@@ -90,12 +91,17 @@ struct Outcome {
   /// When the updater found a changed mount: simulated seconds from the start.
   std::vector<double> change_times_s;
   double still_knock_time_s = -1.0;  ///< when knock_when_still_deg knocked the camera
+  /// The drifts the updater found, and the largest error of the servo's eMc against the mount of
+  /// the moment on the second goal (each component's own largest).
+  std::int64_t drifts = 0;
+  HandEyeError tracking_max;
 };
 
 Outcome RunMission(const Scenario& scenario) {
   sim::SimRobotOptions robot_options = RobotOptions();
   robot_options.camera_bumps = scenario.bumps;
   robot_options.camera_time_offset_s = scenario.camera_time_offset_s;
+  robot_options.camera_drift = scenario.drift;
   lcm::LCM lcm("memq://");
   sim::SimRobotNode robot(lcm, robot_options);
   const Eigen::Isometry3d initial_truth = robot.robot().TrueHandEye();
@@ -137,6 +143,13 @@ Outcome RunMission(const Scenario& scenario) {
       outcome.change_times_s.push_back(
           1e-6 * static_cast<double>(iteration.image_utime - sim::SimRobot::kStartUtime));
     }
+    if (iteration.goal_index == 1 && iteration.excitation < 0) {
+      const HandEyeError now = ErrorOf(node.servo().eMc(), robot.robot().TrueHandEye());
+      outcome.tracking_max.rotation_rad =
+          std::max(outcome.tracking_max.rotation_rad, now.rotation_rad);
+      outcome.tracking_max.translation_m =
+          std::max(outcome.tracking_max.translation_m, now.translation_m);
+    }
     if (iteration.goal_index == 1 && iteration.state == ServoState::kServoing &&
         iteration.excitation < 0) {
       times.push_back(1e-6 * static_cast<double>(iteration.image_utime));
@@ -175,6 +188,7 @@ Outcome RunMission(const Scenario& scenario) {
     outcome.usable = online.usable();
     outcome.online = ErrorOf(online.eMc(), truth);
     outcome.changes = node.updater()->window().changes();
+    outcome.drifts = node.updater()->window().drifts();
     if (scenario.bumps.empty() && outcome.usable) {
       const calib::RefinementResult batch = calib::RefineMaximumLikelihood(keyframes, online.eMc());
       EXPECT_TRUE(batch.converged) << batch.message;
@@ -315,6 +329,24 @@ TEST(RecalibrationLoopTest, AKnockWhileTheArmStandsStillIsFollowed) {
       1e3 * knocked.used.translation_m);
 }
 
+// A mount creeping by 1 deg and 1 mm a minute from the start: found as a drift, not as knocks, and
+// the servo's eMc follows it within 0.2 deg and 2 mm on the second goal.
+TEST(RecalibrationLoopTest, ACreepingMountIsFollowedAsADrift) {
+  Scenario creeping;
+  creeping.drift = sim::RandomCameraDrift(0.0, kDegree / 60.0, 1e-3 / 60.0, 5);
+  const Outcome outcome = RunMission(creeping);
+  ASSERT_TRUE(outcome.complete);
+  EXPECT_EQ(outcome.drifts, 1);
+  EXPECT_TRUE(outcome.change_times_s.empty()) << outcome.change_times_s.size() << " knocks found";
+  EXPECT_LT(outcome.tracking_max.rotation_rad, 0.2 * kDegree)
+      << outcome.tracking_max.rotation_rad / kDegree << " deg";
+  EXPECT_LT(outcome.tracking_max.translation_m, 2e-3)
+      << 1e3 * outcome.tracking_max.translation_m << " mm";
+  EXPECT_TRUE(outcome.usable);
+  EXPECT_LT(outcome.used.rotation_rad, 0.1 * kDegree);
+  EXPECT_LT(outcome.used.translation_m, 1e-3);
+}
+
 TEST(RecalibrationLoopTest, NoChangeIsFoundWithoutAKnock) {
   // From 10 deg / 5 cm off: the updater's early estimates are poor, and must not look like
   // knocks.
@@ -323,6 +355,7 @@ TEST(RecalibrationLoopTest, NoChangeIsFoundWithoutAKnock) {
   EXPECT_TRUE(outcome.change_times_s.empty())
       << outcome.change_times_s.size() << " false alarms, the first at "
       << outcome.change_times_s.front() << " s";
+  EXPECT_EQ(outcome.drifts, 0) << "a fixed mount taken for a drifting one";
 }
 
 // A camera whose stamps lag its images by 40 ms: the robot poses paired with them are the wrong
