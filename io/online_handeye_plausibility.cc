@@ -180,6 +180,19 @@ void CheckWindow(const Checker& check, const calib::OnlineHandEyeState& state) {
   check.Pose(refinement.fMo, "window.refinement.fMo");
   check.SemiDefinite(refinement.eMc_covariance, "window.refinement.eMc_covariance");
   check.SemiDefinite(refinement.noise_covariance, "window.refinement.noise_covariance");
+  check.SemiDefinite(refinement.drift_covariance, "window.refinement.drift_covariance");
+  if (refinement.drifting && !window.drifting) {
+    check.Fail("window.refinement.drifting", "a drift refinement of a window not drifting");
+  }
+  if (refinement.drift_rate.tail<3>().norm() > kMaxDriftRotationRadPerS ||
+      refinement.drift_rate.head<3>().norm() > kMaxDriftTranslationMPerS) {
+    check.Fail("window.refinement.drift_rate",
+               "faster than a creeping mount (" + ShortestNumber(kMaxDriftRotationRadPerS) +
+                   " rad/s, " + ShortestNumber(kMaxDriftTranslationMPerS) + " m/s)");
+  }
+  if (state.keyframes.counts.stations > 0 && refinement.time_s > state.keyframes.last_time_s) {
+    check.Fail("window.refinement.time_s", "later than keyframes.last_time_s");
+  }
 }
 
 }  // namespace

@@ -15,6 +15,11 @@ namespace eyeloop::io {
 /// its target are both well within it.
 constexpr double kMaxStateTranslationM = 10.0;
 
+/// The fastest plausible drift of a saved refinement (rad/s, m/s): 34 deg and 600 mm a minute.
+/// A mount that moves faster was knocked, and the change detector restarts the window.
+constexpr double kMaxDriftRotationRadPerS = 0.01;
+constexpr double kMaxDriftTranslationMPerS = 0.01;
+
 /// Checks that `state` is one the updater can reach, `name` (the file) prefixing the message:
 /// - every pose is a proper rigid transform (ValidatePose) whose translation is at most
 ///   kMaxStateTranslationM long (the motions between two stations, twice that);
@@ -28,7 +33,9 @@ constexpr double kMaxStateTranslationM = 10.0;
 ///   index is below that count and a pending keyframe comes after its keyframe, in index and
 ///   time, with the pending motion between those two; no station is later than last_time_s;
 /// - the window holds no station from the future (index above the stations seen), and its
-///   refinement used at most `capacity` stations.
+///   refinement used at most `capacity` stations, is not later than last_time_s, models a
+///   drift only in a drifting window and no faster than kMaxDrift*, with a positive
+///   semi-definite drift_covariance.
 /// @throws InputError "<name>: <field>: <what is implausible>", e.g.
 ///         "recalibration.json: window.refinement.eMc: translation is 1e+06 m long, more than
 ///         the plausible 10 m".

@@ -47,7 +47,8 @@ ServoLoop::ServoLoop(ServoLoopOptions options)
   if (!options_.recalibration.enabled) return;
   const RecalibrationOptions& recalibration = options_.recalibration;
   if (!(recalibration.max_rotation_step_rad > 0.0) ||
-      !(recalibration.max_translation_step_m > 0.0)) {
+      !(recalibration.max_translation_step_m > 0.0) ||
+      !(recalibration.max_drift_extrapolation_s > 0.0)) {
     throw InputError("servo: the hand-eye step bounds must be positive");
   }
   if (recalibration.max_final_excitations < 0) {
@@ -349,7 +350,10 @@ void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
   // batch ML's when the servo took them).
   const bool accepted = result.keyframe.decision == calib::KeyframeDecision::kAccepted;
   if (!accepted && !(result.refined && updater_->window().drifting())) {
-    if (drift_ && target_eMc_) target_eMc_ = drift_->HandEyeAt(time_s);
+    if (drift_ && target_eMc_) {
+      target_eMc_ = drift_->HandEyeAt(
+          std::min(time_s, drift_->time_s + options_.recalibration.max_drift_extrapolation_s));
+    }
     return;
   }
   ServoIteration& iteration = output->iteration;

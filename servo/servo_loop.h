@@ -40,6 +40,10 @@ struct RecalibrationOptions {
   /// these (rad, m): at 30 images/s, 3 deg/s and 15 mm/s.
   double max_rotation_step_rad = 0.1 * M_PI / 180.0;
   double max_translation_step_m = 0.0005;
+  /// While the mount drifts, the servo's eMc follows the estimated drift between refinements
+  /// (about one a second), for at most this long after the last one (s, > 0): after a longer
+  /// gap (the target lost) it holds, rather than trust a rate it has not checked since.
+  double max_drift_extrapolation_s = 5.0;
   /// The updater's state file: restored at start when it exists (the servo then starts from its
   /// estimate when usable), saved atomically after each accepted motion. Empty: none.
   std::string state_path;

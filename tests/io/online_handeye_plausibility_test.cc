@@ -131,5 +131,38 @@ TEST_F(PlausibilityTest, CountsMustBeNonNegativeAndAddUp) {
       "window.refinement.stations"));
 }
 
+TEST_F(PlausibilityTest, ADriftMustBeACreepOfADriftingWindow) {
+  const auto drifting = [](calib::OnlineHandEyeState* s) {
+    s->window.drifting = true;
+    s->window.refinement.drifting = true;
+    s->window.refinement.drift_rate << 1e-5, 0.0, 0.0, 3e-4, 0.0, 0.0;
+  };
+  calib::OnlineHandEyeState plausible = *running_;
+  drifting(&plausible);
+  EXPECT_NO_THROW(CheckOnlineHandEyePlausible(plausible, "state.json"));
+  EXPECT_TRUE(Refused(
+      [&](auto* s) {
+        drifting(s);
+        s->window.refinement.drift_rate(4) = 1e300;  // extrapolated, it would throw the arm
+      },
+      "window.refinement.drift_rate: faster than a creeping mount"));
+  EXPECT_TRUE(Refused(
+      [&](auto* s) {
+        drifting(s);
+        s->window.refinement.drift_rate(1) = 0.02;
+      },
+      "window.refinement.drift_rate"));
+  EXPECT_TRUE(Refused(
+      [&](auto* s) {
+        drifting(s);
+        s->window.drifting = false;
+      },
+      "window.refinement.drifting: a drift refinement of a window not drifting"));
+  EXPECT_TRUE(Refused([](auto* s) { s->window.refinement.drift_covariance(2, 2) = -1.0; },
+                      "window.refinement.drift_covariance"));
+  EXPECT_TRUE(Refused([](auto* s) { s->window.refinement.time_s = s->keyframes.last_time_s + 1.0; },
+                      "window.refinement.time_s: later than keyframes.last_time_s"));
+}
+
 }  // namespace
 }  // namespace eyeloop::io

@@ -267,5 +267,14 @@ TEST(ServoLoopOptionsTest, AMissionWithoutGoalIsRefused) {
   EXPECT_THROW(ServoLoop(LoopOptions({})), InputError);
 }
 
+TEST(ServoLoopOptionsTest, TheDriftExtrapolationMustBePositive) {
+  for (const double seconds : {0.0, -1.0, std::nan("")}) {
+    ServoLoopOptions options = LoopOptions({Goal{"nominal", sim::NominalTagInCamera()}});
+    options.recalibration.enabled = true;
+    options.recalibration.max_drift_extrapolation_s = seconds;
+    EXPECT_THROW(ServoLoop{options}, InputError) << seconds;
+  }
+}
+
 }  // namespace
 }  // namespace eyeloop::servo
