@@ -9,7 +9,8 @@ add_library(eyeloop_test_utilities INTERFACE)
 target_include_directories(eyeloop_test_utilities INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eyeloop_test_utilities INTERFACE
   EYELOOP_SHARED_DATA_DIR="${EYELOOP_SHARED_DATA_DIR}"
-  EYELOOP_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  EYELOOP_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  EYELOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(eyeloop_test_utilities INTERFACE GTest::gtest GTest::gtest_main Eigen3::Eigen)
 
 # eyeloop_add_test(<folder>/<name>_test [LABEL unit|integration|slow] LIBRARIES ...)
@@ -56,6 +57,7 @@ eyeloop_add_test(io/stations_csv_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(io/visp_pose_yaml_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(io/moveit_samples_test LIBRARIES eyeloop::io visp_core)
 eyeloop_add_test(io/online_handeye_plausibility_test LIBRARIES eyeloop::io eyeloop::sim)
+eyeloop_add_test(io/online_handeye_state_test LIBRARIES eyeloop::io)
 eyeloop_add_test(calib/station_test LIBRARIES eyeloop::calib)
 
 # eyeloop::vision: synthetic images rendered with libapriltag's tag36h11 (tests only;
