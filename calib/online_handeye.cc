@@ -223,6 +223,12 @@ OnlineEstimate OnlineHandEye::Solve() const {
   result.translation_usable =
       result.rotation_usable && estimate.IsTranslationUsable() &&
       result.uncertainty.translation_sigma_m <= options_.max_translation_sigma_m;
+  if (window_.drifting()) {
+    // The linear sums hold motions of every mount the drift went through: their bounds do not
+    // say how far the mount has moved since.
+    result.rotation_usable = false;
+    result.translation_usable = false;
+  }
   result.refined = window_.refinement();
   result.refined_usable = result.refined.valid && estimate.observability == Observability::kFull &&
                           result.refined.RotationSigma() <= options_.max_rotation_sigma_rad &&

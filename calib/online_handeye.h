@@ -94,8 +94,9 @@ struct OnlineEstimate {
   double rotation_noise_rad = 0.0;
   /// motion_weight: the motions counted, forgotten ones in part.
   double effective_motion_count = 0.0;
-  /// The estimate may be used: the verdict determines it and the one-sigma bound is within
-  /// max_rotation_sigma_rad (rotation) and also max_translation_sigma_m (translation).
+  /// The estimate may be used: the verdict determines it, the one-sigma bound is within
+  /// max_rotation_sigma_rad (rotation) and also max_translation_sigma_m (translation), and the
+  /// window does not find the mount drifting (the linear method takes it as fixed).
   bool rotation_usable = false;
   bool translation_usable = false;
   /// The maximum-likelihood estimate over the window of keyframe stations, when the window has
