@@ -144,6 +144,10 @@ double KeyframeSelector::noise_scale() const {
 void KeyframeSelector::Forget() {
   keyframe_.reset();
   pending_.reset();
+  // The candidates that spanned the change had differences of the knock's size, not the
+  // noise's: kept, they would raise the scale, and with it the motion a keyframe needs, beyond
+  // what the arm makes.
+  normalized_differences_ = RecentValues(std::max(1, options_.noise_window));
   consecutive_rejections_ = 0;
   pending_failures_ = 0;
 }

@@ -169,8 +169,8 @@ class KeyframeSelector {
   KeyframeResult Observe(const Station& station, double time_s);
 
   /// Drops the keyframe and the pending one, so that the next station is a first keyframe: the
-  /// stations before a changed eMc must not make motions with those after. Counts and the noise
-  /// scale are kept.
+  /// stations before a changed eMc must not make motions with those after. The counts are kept;
+  /// the noise scale restarts at 1 (the recent differences spanned the change).
   void Forget();
 
   KeyframeState state() const;

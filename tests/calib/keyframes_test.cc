@@ -298,6 +298,25 @@ TEST(KeyframeSelectorTest, TheNoiseScaleCorrectsAnOptimisticModel) {
   EXPECT_GT(selector.counts().accepted, 150);
 }
 
+// After a changed eMc the candidates that spanned it (knock-sized differences) no longer widen the
+// gate: kept, their scale raised the motion a keyframe needs beyond the arm's (a 5 deg knock in
+// the first second left the updater without a single motion for the whole mission).
+TEST(KeyframeSelectorTest, ForgettingAChangedMountRestartsTheNoiseScale) {
+  const std::vector<Station> stations = Simulated(200, 10).stations;
+  KeyframeOptions options = SimulatorNoise();
+  options.camera_rotation_noise_rad /= 10.0;
+  options.camera_translation_noise_m /= 10.0;
+  options.min_rotation_rad = 0.0;
+  options.min_translation_m = 0.0;
+  KeyframeSelector selector(options);
+  for (size_t k = 0; k < stations.size(); ++k) selector.Observe(stations[k], k);
+  ASSERT_GT(selector.noise_scale(), 5.0);
+  const long accepted = selector.counts().accepted;
+  selector.Forget();
+  EXPECT_DOUBLE_EQ(selector.noise_scale(), 1.0);
+  EXPECT_EQ(selector.counts().accepted, accepted);  // the counts are kept
+}
+
 TEST(KeyframeSelectorTest, ASavedStateContinuesIdentically) {
   const std::vector<Station> stations = Simulated(40, 11).stations;
   KeyframeSelector original(SimulatorNoise());
