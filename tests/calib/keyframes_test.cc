@@ -282,9 +282,8 @@ TEST(KeyframeSelectorTest, AnOldKeyframeRestarts) {
   EXPECT_EQ(selector.Observe(stations[2], 6.0).decision, KeyframeDecision::kPending);
 }
 
-// A noise model ten times too optimistic would reject everything; the robust scale of the
-// recent candidates widens the gate.
-TEST(KeyframeSelectorTest, TheNoiseScaleCorrectsAnOptimisticModel) {
+// A selector that has seen 200 stations with a noise model ten times too optimistic.
+KeyframeSelector OptimisticSelector() {
   const std::vector<Station> stations = Simulated(200, 10).stations;
   KeyframeOptions options = SimulatorNoise();
   options.camera_rotation_noise_rad /= 10.0;
@@ -293,6 +292,13 @@ TEST(KeyframeSelectorTest, TheNoiseScaleCorrectsAnOptimisticModel) {
   options.min_translation_m = 0.0;
   KeyframeSelector selector(options);
   for (size_t k = 0; k < stations.size(); ++k) selector.Observe(stations[k], k);
+  return selector;
+}
+
+// A noise model ten times too optimistic would reject everything; the robust scale of the
+// recent candidates widens the gate.
+TEST(KeyframeSelectorTest, TheNoiseScaleCorrectsAnOptimisticModel) {
+  const KeyframeSelector selector = OptimisticSelector();
   EXPECT_GT(selector.noise_scale(), 5.0);
   EXPECT_LT(selector.noise_scale(), 20.0);
   EXPECT_GT(selector.counts().accepted, 150);
@@ -302,14 +308,7 @@ TEST(KeyframeSelectorTest, TheNoiseScaleCorrectsAnOptimisticModel) {
 // gate: kept, their scale raised the motion a keyframe needs beyond the arm's (a 5 deg knock in
 // the first second left the updater without a single motion for the whole mission).
 TEST(KeyframeSelectorTest, ForgettingAChangedMountRestartsTheNoiseScale) {
-  const std::vector<Station> stations = Simulated(200, 10).stations;
-  KeyframeOptions options = SimulatorNoise();
-  options.camera_rotation_noise_rad /= 10.0;
-  options.camera_translation_noise_m /= 10.0;
-  options.min_rotation_rad = 0.0;
-  options.min_translation_m = 0.0;
-  KeyframeSelector selector(options);
-  for (size_t k = 0; k < stations.size(); ++k) selector.Observe(stations[k], k);
+  KeyframeSelector selector = OptimisticSelector();
   ASSERT_GT(selector.noise_scale(), 5.0);
   const long accepted = selector.counts().accepted;
   selector.Forget();
