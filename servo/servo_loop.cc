@@ -47,9 +47,11 @@ ServoLoop::ServoLoop(ServoLoopOptions options)
   if (!options_.recalibration.enabled) return;
   const RecalibrationOptions& recalibration = options_.recalibration;
   if (!(recalibration.max_rotation_step_rad > 0.0) ||
-      !(recalibration.max_translation_step_m > 0.0) ||
-      !(recalibration.max_drift_extrapolation_s > 0.0)) {
+      !(recalibration.max_translation_step_m > 0.0)) {
     throw InputError("servo: the hand-eye step bounds must be positive");
+  }
+  if (!(recalibration.max_drift_extrapolation_s > 0.0)) {
+    throw InputError("servo: max_drift_extrapolation_s must be positive");
   }
   if (recalibration.max_final_excitations < 0) {
     throw InputError("servo: max_final_excitations must be >= 0");
@@ -321,10 +323,7 @@ void ServoLoop::Recalibrate(const Eigen::Isometry3d& cMo, std::int64_t utime,
   const bool drifting = updater_->window().drifting();
   output->iteration.station = calib::Station{*fMe, cMo};
   const calib::StationResult result = updater_->AddStation(*output->iteration.station, time_s);
-  if (updater_->window().drifting() != drifting) {
-    output->iteration.drift_changed = true;
-    if (!drifting) ++counters_.drifts;
-  }
+  output->iteration.drift_changed = updater_->window().drifting() != drifting;
   if (updater_->window().changes() != changes) {
     // A knocked camera: the updater restarted from the stations after the knock. The servo
     // keeps its eMc until a new estimate is usable; the two large motions of Andreff et al.

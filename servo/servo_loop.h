@@ -153,7 +153,6 @@ struct ServoNodeCounters {
   long motions_accepted = 0;  ///< by the online updater
   long handeye_updates = 0;   ///< usable estimates applied to the servo
   long handeye_changes = 0;   ///< knocks (changed eMc) the updater found
-  long drifts = 0;            ///< drifts of the mount the updater found
   long final_excitations = 0;   ///< excitations made again at the mission's end (no usable eMc)
   long numerical_failures = 0;  ///< servo or recalibration steps that failed (zero commanded)
   long malformed_robot_states = 0;  ///< robot states dropped: fMe not a finite rigid transform
