@@ -166,19 +166,14 @@ void StationWindow::Absorb(const Keyframe& station) {
     // Not marginalized (header comment), but kept one in sample_interval_s: a servo standing still
     // sees the drift on its own.
     ++absorbed_since_refine_;
-    if (stations_.empty() ||
-        station.time_s >= stations_.back().time_s + options_.sample_interval_s) {
-      Add(station);
-    }
+    if (SampleDue(station)) Add(station);
     return;
   }
   if (CanAbsorb()) {
     AbsorbNow(station);
     return;
   }
-  if (static_cast<int>(stations_.size()) < options_.capacity &&
-      (stations_.empty() ||
-       station.time_s >= stations_.back().time_s + options_.sample_interval_s)) {
+  if (static_cast<int>(stations_.size()) < options_.capacity && SampleDue(station)) {
     // A window too thin to absorb at takes a station in every sample_interval_s: the first turns
     // give few keyframes, and a drift (or the noise) shows in the stations between them.
     Add(station);
@@ -189,6 +184,11 @@ void StationWindow::Absorb(const Keyframe& station) {
     }
     deferred_.push_back(station);
   }
+}
+
+bool StationWindow::SampleDue(const Keyframe& station) const {
+  return stations_.empty() ||
+         station.time_s >= stations_.back().time_s + options_.sample_interval_s;
 }
 
 bool StationWindow::CanAbsorb() const {

@@ -234,6 +234,8 @@ class StationWindow {
   std::int64_t changes_ = 0;
   // A valid refinement of at least min_stations_to_absorb stations.
   bool CanAbsorb() const;
+  // `station` comes sample_interval_s or more after the window's newest (or the window is empty).
+  bool SampleDue(const Keyframe& station) const;
   void AbsorbNow(const Keyframe& station);
   // The deferred stations, judged against the new refinement.
   void AbsorbDeferred();
