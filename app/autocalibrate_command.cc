@@ -12,6 +12,7 @@
 #include "core/file_io.h"
 #include "core/input_error.h"
 #include "core/json_file.h"
+#include "core/units.h"
 #include "io/stations_csv.h"
 #include "io/visp_pose_yaml.h"
 #include "vision/camera_intrinsics.h"
@@ -49,7 +50,8 @@ std::vector<Eigen::Isometry3d> ReadRobotPoses(const std::string& input) {
 int RunAutocalibrate(const Arguments& arguments) {
   std::vector<std::string> image_paths;
   std::string intrinsics_text, camera_name, poses_path, json_path, ply_path;
-  std::string max_features = "4000", noise_px = "0.5", seed;
+  std::string max_features = "4000", noise_px = "0.5", seed, max_rotation_sigma = "0.5",
+              max_translation_sigma = "5", max_scale_sigma = "1";
   OptionParser parser(
       "autocalibrate --intrinsics FILE.xml --robot-poses POSES [options] IMAGES...",
       "Estimates the hand-eye transform eMc (camera pose in the end-effector frame) without a\n"
@@ -62,10 +64,14 @@ int RunAutocalibrate(const Arguments& arguments) {
       "PnP, bundle adjustment), and eMc comes out with the scale lambda: metric camera\n"
       "translation = lambda x reconstructed translation (RR-3507 eq. 4.1). When the chain breaks,\n"
       "each motion gets its own scale (eq. 4.4). When the robot only rotates, lambda is\n"
-      "unobservable (4.2) and is reported so.\n"
-      "Exit codes: 0 ok (the verdict says what is determined), 2 bad input (unreadable image,\n"
-      "too few features, unequal numbers of images and poses, ...), 3 the data determine\n"
-      "nothing.");
+      "unobservable (4.2) and is reported so. Each camera motion is checked against the\n"
+      "robot's (equal rotation angles, RR-3507 3.2.2) and left out when it breaks that. Every\n"
+      "component (eMc's rotation, its translation, lambda) comes with a covariance and counts\n"
+      "as determined only when its one-sigma bound is within --max-*-sigma; otherwise it is\n"
+      "reported as not determined (null in the JSON), with its sigma and the reason.\n"
+      "Exit codes: 0 ok (the verdict says what is determined; components not determined are\n"
+      "null), 2 bad input (unreadable image, too few features, unequal numbers of images and\n"
+      "poses, ...), 3 the data determine nothing (not even the rotation).");
   parser.AddPositionals("IMAGES",
                         "the image taken at each robot pose, in the poses' order (any format "
                         "OpenCV reads); names that\n      end with distinct numbers are taken in "
@@ -97,6 +103,16 @@ int RunAutocalibrate(const Arguments& arguments) {
                    "every inlier and\n      outlier threshold in proportion (3, 4 and 6 sigma)",
                    &noise_px);
   AddSeedOption(parser, &seed, "the robust estimations' random draws");
+  parser.AddOption("max-rotation-sigma", "DEG",
+                   "eMc's rotation counts as determined when its one-sigma bound is within this",
+                   &max_rotation_sigma);
+  parser.AddOption("max-translation-sigma", "MM",
+                   "eMc's translation counts as determined when its one-sigma bound is within "
+                   "this",
+                   &max_translation_sigma);
+  parser.AddOption("max-scale-sigma", "PERCENT",
+                   "lambda counts as determined when its one-sigma bound is within this",
+                   &max_scale_sigma);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   if (image_paths.empty()) throw InputError("no IMAGES given: one image per robot pose");
   if (std::vector<std::string> ordered = OrderedByIndexInName(image_paths);
@@ -122,6 +138,13 @@ int RunAutocalibrate(const Arguments& arguments) {
   reconstruction.bundle.huber_threshold_px = 3.0 * sigma;
   reconstruction.two_view.seed = ParseSeed(seed);
   options.calibration.subsets.seed = reconstruction.two_view.seed;
+  autocalib::DeterminationOptions& determination = options.determination;
+  determination.max_rotation_sigma_rad =
+      ParseNumberInRange("max-rotation-sigma", max_rotation_sigma, 1e-6, 180.0, "deg") * kDegree;
+  determination.max_translation_sigma_m =
+      1e-3 * ParseNumberInRange("max-translation-sigma", max_translation_sigma, 1e-6, 1e6, "mm");
+  determination.max_scale_relative_sigma =
+      1e-2 * ParseNumberInRange("max-scale-sigma", max_scale_sigma, 1e-6, 1e4, "%");
 
   const vision::CameraIntrinsics intrinsics = ReadIntrinsics(intrinsics_text, camera_name);
   const std::vector<Eigen::Isometry3d> fMe = ReadRobotPoses(poses_path);

@@ -1,6 +1,7 @@
 #include "app/autocalibration_report.h"
 
 #include "app/ply_file.h"
+#include "core/units.h"
 
 #include <cmath>
 #include <iomanip>
@@ -44,7 +45,29 @@ void PrintAutocalibrationReport(std::ostream& out, const autocalib::Autocalibrat
               ? " (one scale for the whole sequence, RR-3507 eq. 4.3)"
               : " (one scale per motion, RR-3507 eq. 4.4)")
       << "\n";
+  for (const std::string& rejected : result.rejected_motions) {
+    out << "motion left out: " << rejected << "\n";
+  }
   if (!result.notes.empty()) out << "notes: " << result.notes << "\n";
+  out << "determined (one-sigma bound within the --max-*-sigma options):\n";
+  const auto line = [&out](const char* name, const autocalib::ComponentVerdict& verdict,
+                           double unit, const char* unit_name) {
+    out << "  " << name << ": ";
+    if (verdict.determined) {
+      out << "yes, 1-sigma " << std::setprecision(3) << verdict.sigma / unit << " " << unit_name;
+    } else {
+      out << "NOT determined";
+      if (std::isfinite(verdict.sigma)) {
+        out << " (1-sigma " << std::setprecision(3) << verdict.sigma / unit << " " << unit_name
+            << ")";
+      }
+      out << ": " << verdict.reason;
+    }
+    out << "\n";
+  };
+  line("eMc rotation", result.rotation, kDegree, "deg");
+  line("eMc translation", result.translation, 1e-3, "mm");
+  line("lambda", result.scale, 1e-2, "%");
 }
 
 int WriteScenePly(const std::string& path, const autocalib::AutocalibrationResult& result,
@@ -103,7 +126,21 @@ nlohmann::ordered_json AutocalibrationToJson(const autocalib::AutocalibrationRes
                                      ? nlohmann::ordered_json(result.estimate.scales[k])
                                      : nlohmann::ordered_json()}});
   }
+  const auto verdict = [](const autocalib::ComponentVerdict& component, const char* sigma_name,
+                          double unit) {
+    return nlohmann::ordered_json{
+        {"determined", component.determined},
+        {sigma_name, FiniteOrNull(component.sigma / unit)},
+        {"reason", component.reason.empty() ? nlohmann::ordered_json()
+                                            : nlohmann::ordered_json(component.reason)}};
+  };
+  const nlohmann::ordered_json determination = {
+      {"rotation", verdict(result.rotation, "sigma_deg", kDegree)},
+      {"translation", verdict(result.translation, "sigma_m", 1.0)},
+      {"lambda", verdict(result.scale, "relative_sigma", 1.0)}};
   return {{"scale_model", ScaleModelName(result.scale_model)},
+          {"determination", determination},
+          {"rejected_motions", result.rejected_motions},
           {"segments", reconstruction.segment_count},
           {"reprojection_rms_px", reconstruction.rms_px},
           {"points", reconstruction.points.size()},

@@ -8,6 +8,9 @@ add_library(eyeloop_autocalib
   bundle_adjustment.cc
   features.cc
   sequence_reconstruction.cc
+  motion_gate.cc
+  posterior_variance.cc
+  determination.cc
   autocalibration.cc
 )
 add_library(eyeloop::autocalib ALIAS eyeloop_autocalib)

@@ -1,6 +1,9 @@
 #include "autocalib/autocalibration.h"
 
 #include "autocalib/bundle_adjustment.h"
+#include "autocalib/motion_gate.h"
+#include "autocalib/posterior_variance.h"
+#include "calib/linear_system.h"
 #include "calib/refinement.h"
 #include "calib/station.h"
 #include "core/input_error.h"
@@ -10,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -21,12 +25,12 @@ std::string PairName(const vision::FeatureSequence& sequence, int from, int to) 
   return sequence.image_names[from] + " -> " + sequence.image_names[to];
 }
 
-// eMc's covariance from the reconstruction's camera covariance: the maximum-likelihood
-// estimate's sensitivity to each inlier camera pose, by central differences (noise weights
-// held), through the bundle adjustment's 6n x 6n covariance. calib's own covariance treats the
-// stations as independent, which the poses of one bundle adjustment are not: they share its
-// errors, and its covariance says how.
-std::optional<Eigen::Matrix<double, 6, 6>> PropagatedCovariance(
+// The covariance of (eMc, lambda) from the reconstruction's camera covariance: the
+// maximum-likelihood estimate's sensitivity to each inlier camera pose, by central differences
+// (noise weights held), through the bundle adjustment's 6n x 6n covariance. calib's own covariance
+// treats the stations as independent, which the poses of one bundle adjustment are not: they share
+// its errors, and its covariance says how.
+std::optional<Eigen::Matrix<double, 7, 7>> PropagatedCovariance(
     const std::vector<Eigen::Isometry3d>& fMe, const SceneReconstruction& reconstruction,
     const calib::HandEyeEstimate& estimate) {
   if (reconstruction.camera_covariances.size() != 1 || !estimate.scale ||
@@ -46,12 +50,13 @@ std::optional<Eigen::Matrix<double, 6, 6>> PropagatedCovariance(
   refinement.known_noise_covariance = estimate.noise_covariance;
   constexpr double kStep = 1e-5;  // rad, and units of the reconstruction (~0.1 m)
   const int blocks = static_cast<int>(cameras.images.size());
-  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(6, 6 * blocks);
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(7, 6 * blocks);
   for (int block = 0; block < blocks; ++block) {
     const auto station = station_of_image.find(cameras.images[block]);
     if (station == station_of_image.end()) continue;  // an outlier: not in the estimate
     for (int d = 0; d < 6; ++d) {
       std::array<Eigen::Isometry3d, 2> eMc;
+      std::array<double, 2> scale{};
       for (int side = 0; side < 2; ++side) {
         Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
         delta[d] = side == 0 ? kStep : -kStep;
@@ -61,19 +66,52 @@ std::optional<Eigen::Matrix<double, 6, 6>> PropagatedCovariance(
             calib::RefineMaximumLikelihood(perturbed, estimate.eMc, *estimate.scale, refinement);
         if (!refined.converged) return std::nullopt;
         eMc[side] = refined.eMc;
+        scale[side] = refined.scale;
       }
       jacobian.block<3, 1>(0, 6 * block + d) =
           (eMc[0].translation() - eMc[1].translation()) / (2.0 * kStep);
       jacobian.block<3, 1>(3, 6 * block + d) =
           eyeloop::RotationLog(eMc[0].linear() * eMc[1].linear().transpose()) / (2.0 * kStep);
+      jacobian(6, 6 * block + d) = (scale[0] - scale[1]) / (2.0 * kStep);
     }
   }
-  return Eigen::Matrix<double, 6, 6>(jacobian * cameras.covariance * jacobian.transpose());
+  return Eigen::Matrix<double, 7, 7>(jacobian * cameras.covariance * jacobian.transpose());
 }
 
-// Calibrates with one common scale on the stations of the placed images.
-void CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
-                          const AutocalibrationOptions& options, AutocalibrationResult* result) {
+// The first-order covariance of RR-3507's linear solution on `motions` (linear_system.h), from
+// the motions' own residuals: what they support, whatever the reconstruction claims. Its
+// translation block is zero where the translation is not determined.
+calib::LinearUncertainty LinearUncertaintyOf(const std::vector<calib::Motion>& motions,
+                                             calib::ScaleModel scale) {
+  calib::LinearOptions linear;
+  linear.scale = scale;
+  calib::LinearSystem system;
+  calib::AddMotions(motions, &system);
+  const calib::LinearSolution solution =
+      calib::SolveLinearSystem(system, calib::RotationNoiseFromInvariants(motions), linear);
+  return calib::UncertaintyOfLinearSolution(system, solution, linear);
+}
+
+// The robot's motions between consecutive used images: what the verdict's reasons look at.
+std::vector<calib::Motion> RobotMotionsBetween(const std::vector<Eigen::Isometry3d>& fMe,
+                                               const std::vector<int>& images) {
+  std::vector<calib::Motion> motions;
+  for (size_t k = 0; k + 1 < images.size(); ++k) {
+    calib::Motion motion;
+    motion.from = images[k];
+    motion.to = images[k + 1];
+    motion.B = fMe[images[k]].inverse() * fMe[images[k + 1]];
+    motions.push_back(motion);
+  }
+  return motions;
+}
+
+// Calibrates with one common scale on the stations of the placed images; eMc's covariance
+// from the bundle adjustment's, times the a posteriori variance factor when the hand-eye
+// residuals exceed what it predicts (posterior_variance.h), or else the linear solution's
+// from the residuals. Returns lambda's relative sigma (infinity when unknown).
+double CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
+                            const AutocalibrationOptions& options, AutocalibrationResult* result) {
   const SceneReconstruction& reconstruction = result->reconstruction;
   std::vector<calib::Station> stations;
   for (int i = 0; i < static_cast<int>(fMe.size()); ++i) {
@@ -91,9 +129,31 @@ void CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
   for (std::vector<int>* indices : {&result->estimate.inliers, &result->estimate.outliers}) {
     for (int& index : *indices) index = result->images_used[index];
   }
-  if (const auto covariance = PropagatedCovariance(fMe, reconstruction, result->estimate)) {
-    result->estimate.covariance = covariance;
+  calib::HandEyeEstimate& estimate = result->estimate;
+  if (!estimate.IsRotationUsable()) return std::numeric_limits<double>::infinity();
+  if (auto covariance = PropagatedCovariance(fMe, reconstruction, estimate)) {
+    if (const auto posterior =
+            HandEyePosteriorVariance(fMe, reconstruction.cMw, reconstruction.camera_covariances[0],
+                                     estimate.inliers, estimate.eMc, *estimate.scale);
+        posterior && posterior->factor > 1.0) {
+      *covariance *= posterior->factor;
+      result->notes += "the hand-eye residuals of " + std::to_string(posterior->motions) +
+                       " motions are " + std::to_string(std::sqrt(posterior->factor)) +
+                       " times what the reconstruction's covariance predicts: the covariance "
+                       "is scaled by it; ";
+    }
+    estimate.covariance = covariance->topLeftCorner<6, 6>();
+    return std::sqrt(std::max(0.0, (*covariance)(6, 6))) / *estimate.scale;
   }
+  std::vector<calib::Station> inliers;
+  for (const int image : estimate.inliers)
+    inliers.push_back({fMe[image], *reconstruction.cMw[image]});
+  const calib::LinearUncertainty linear =
+      LinearUncertaintyOf(calib::MotionsFromStations(inliers, calib::PairSelection::kConsecutive),
+                          calib::ScaleModel::kCommon);
+  estimate.covariance = linear.covariance;
+  return estimate.scale ? linear.scale_sigma / *estimate.scale
+                        : std::numeric_limits<double>::infinity();
 }
 
 // The camera motion c_from M c_to of a pair read alone. A plane homography has two readings
@@ -113,13 +173,39 @@ Eigen::Isometry3d PlaneSolutionLikeTheRobot(const TwoViewMotion& motion,
   return best;
 }
 
+// The sigma of the rotation angle of a pair's motion (motion_gate.h): from its segment's
+// covariance when the pair is chained, else from its two-view inliers.
+double PairAngleSigma(const SceneReconstruction& reconstruction, const PairReport& pair,
+                      const Eigen::Isometry3d& A, const TwoViewOptions& two_view) {
+  const int segment = reconstruction.images[pair.from].segment;
+  if (pair.chained && segment >= 0 &&
+      segment < static_cast<int>(reconstruction.camera_covariances.size())) {
+    const SceneReconstruction::CameraCovariance& cameras =
+        reconstruction.camera_covariances[segment];
+    const auto block = [&](int image) {
+      const auto found = std::find(cameras.images.begin(), cameras.images.end(), image);
+      return found == cameras.images.end() ? -1 : static_cast<int>(found - cameras.images.begin());
+    };
+    const int a = block(pair.from), b = block(pair.to);
+    if (cameras.covariance.size() > 0 && a >= 0 && b >= 0) {
+      return ChainedAngleSigma(cameras, a, b, A);
+    }
+  }
+  return TwoViewAngleSigma(static_cast<int>(pair.motion.inliers.size()), two_view.noise_sigma_px,
+                           two_view.focal_px);
+}
+
 // Calibrates with one scale per motion: inside a segment from its poses, across a break from
-// the pair's own two-view motion.
-void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const vision::FeatureSequence& sequence,
-                        AutocalibrationResult* result) {
+// the pair's own two-view motion. Each motion is checked against the robot's first
+// (motion_gate.h), and one whose scale comes out negative (its translation the wrong way round)
+// is left out and the rest solved again. eMc's covariance is the linear solution's, from the
+// motions' residuals.
+void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
+                        const vision::FeatureSequence& sequence,
+                        const AutocalibrationOptions& options, AutocalibrationResult* result) {
   const SceneReconstruction& reconstruction = result->reconstruction;
   std::vector<calib::Motion> motions;
-  std::set<int> used;
+  std::vector<std::string> names;
   for (const PairReport& pair : reconstruction.pairs) {
     calib::Motion motion;
     motion.from = pair.from;
@@ -140,24 +226,59 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe, const vision:
                        " left out: " + pair.motion.reason + "; ";
       continue;
     }
+    const double sigma =
+        PairAngleSigma(reconstruction, pair, motion.A, options.reconstruction.two_view);
+    if (const auto why = RotationAngleMismatch(motion, sigma)) {
+      result->rejected_motions.push_back(PairName(sequence, pair.from, pair.to) + ": " + *why);
+      continue;
+    }
     motions.push_back(motion);
-    result->scaled_motions.emplace_back(pair.from, pair.to);
-    used.insert(pair.from);
-    used.insert(pair.to);
+    names.push_back(PairName(sequence, pair.from, pair.to));
   }
-  result->images_used.assign(used.begin(), used.end());
   result->scale_model = calib::ScaleModel::kPerMotion;
   calib::LinearOptions linear;
   linear.scale = calib::ScaleModel::kPerMotion;
+  for (int round = 0; round < 2 && !motions.empty(); ++round) {
+    result->estimate = calib::SolveLinear(motions, linear);
+    const std::vector<double>& scales = result->estimate.scales;
+    if (scales.size() != motions.size()) break;
+    std::vector<calib::Motion> kept;
+    std::vector<std::string> kept_names;
+    for (size_t k = 0; k < motions.size(); ++k) {
+      if (scales[k] > 0.0) {
+        kept.push_back(motions[k]);
+        kept_names.push_back(names[k]);
+      } else {
+        result->rejected_motions.push_back(
+            names[k] + ": its scale comes out negative (" + std::to_string(scales[k]) +
+            "): the camera's translation points against the robot's (a wrong two-view motion)");
+      }
+    }
+    if (kept.size() == motions.size()) break;
+    motions = std::move(kept);
+    names = std::move(kept_names);
+  }
   if (motions.empty()) {
     result->estimate = calib::HandEyeEstimate{};
     result->estimate.method = "eyeloop-autocalibration";
-    result->estimate.message = "no image pair gives a motion with a visible translation";
+    result->estimate.message =
+        "no image pair gives a motion with a visible translation that "
+        "agrees with the robot's";
     result->estimate.scale_observable = false;
     return;
   }
-  result->estimate = calib::SolveLinear(motions, linear);
+  std::set<int> used;
+  for (const calib::Motion& motion : motions) {
+    result->scaled_motions.emplace_back(motion.from, motion.to);
+    used.insert(motion.from);
+    used.insert(motion.to);
+  }
+  result->images_used.assign(used.begin(), used.end());
   result->estimate.inliers = result->images_used;
+  if (result->estimate.IsRotationUsable()) {
+    result->estimate.covariance =
+        LinearUncertaintyOf(motions, calib::ScaleModel::kPerMotion).covariance;
+  }
 }
 
 }  // namespace
@@ -180,15 +301,27 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
       result.notes += sequence.image_names[i] + " " + reconstruction.images[i].how + "; ";
     }
   }
+  double scale_relative_sigma = std::numeric_limits<double>::infinity();
+  std::vector<calib::Motion> robot_motions;
   if (reconstruction.segment_count == 1) {
-    CalibrateCommonScale(fMe, options, &result);
+    scale_relative_sigma = CalibrateCommonScale(fMe, options, &result);
+    robot_motions = RobotMotionsBetween(fMe, result.estimate.inliers);
   } else {
     if (reconstruction.segment_count > 1) {
       result.notes += "the chain breaks into " + std::to_string(reconstruction.segment_count) +
                       " segments: one scale per motion (RR-3507 eq. 4.4); ";
     }
-    CalibratePerMotion(fMe, sequence, &result);
+    CalibratePerMotion(fMe, sequence, options, &result);
+    for (const auto& [from, to] : result.scaled_motions) {
+      robot_motions.push_back(RobotMotionsBetween(fMe, {from, to}).front());
+    }
   }
+  const ComponentVerdicts verdicts =
+      DecideComponents(options.determination, SummarizeRobotMotions(robot_motions),
+                       reconstruction.segment_count, scale_relative_sigma, &result.estimate);
+  result.rotation = verdicts.rotation;
+  result.translation = verdicts.translation;
+  result.scale = verdicts.scale;
   result.estimate.method = "eyeloop-autocalibration";
   if (!result.notes.empty()) result.notes.resize(result.notes.size() - 2);  // the last "; "
   return result;

@@ -22,6 +22,7 @@
 //    translation and so no scale equation: they are left out.
 #pragma once
 
+#include "autocalib/determination.h"
 #include "autocalib/features.h"
 #include "autocalib/sequence_reconstruction.h"
 #include "calib/handeye_estimate.h"
@@ -46,6 +47,7 @@ struct AutocalibrationOptions {
   ReconstructionOptions reconstruction;
   /// Its scale model is chosen here (file comment); the rest is passed to calib::Calibrate.
   calib::PipelineOptions calibration;
+  DeterminationOptions determination;
 };
 
 struct AutocalibrationResult {
@@ -59,6 +61,16 @@ struct AutocalibrationResult {
   /// ScaleModel::kPerMotion: the (from, to) images of each motion, in the order of
   /// estimate.scales.
   std::vector<std::pair<int, int>> scaled_motions;
+  /// The verdict per component, from the covariance (DeterminationOptions). `estimate` agrees:
+  /// a rotation not determined makes it kUnobservable, a translation not determined
+  /// kRotationOnly (translation zeroed), lambda not determined leaves no `scale`; its
+  /// covariance is set whenever the rotation is determined.
+  ComponentVerdict rotation;
+  ComponentVerdict translation;
+  ComponentVerdict scale;
+  /// The camera motions left out because they break the rigidity invariants against the
+  /// robot's motion (each: "image a -> image b: why").
+  std::vector<std::string> rejected_motions;
   /// Why some images or motions were left out, in words; empty when none was.
   std::string notes;
 };

@@ -178,4 +178,7 @@ add_dependencies(app_autocalibrate_command_test eyeloop)
 eyeloop_add_test(autocalib/two_view_motion_test LIBRARIES eyeloop::autocalib)
 eyeloop_add_test(autocalib/triangulation_test LIBRARIES eyeloop::autocalib)
 eyeloop_add_test(autocalib/bundle_adjustment_test LIBRARIES eyeloop::autocalib)
+eyeloop_add_test(autocalib/motion_gate_test LIBRARIES eyeloop::autocalib)
+eyeloop_add_test(autocalib/posterior_variance_test LIBRARIES eyeloop::autocalib)
+eyeloop_add_test(autocalib/determination_test LIBRARIES eyeloop::autocalib)
 

@@ -1,0 +1,48 @@
+#include "autocalib/motion_gate.h"
+
+#include "core/rotation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+namespace eyeloop::autocalib {
+
+std::optional<std::string> RotationAngleMismatch(const calib::Motion& motion,
+                                                 double angle_sigma_rad,
+                                                 const MotionGateOptions& options) {
+  const double camera = RotationAngle(motion.A.linear());
+  const double robot = RotationAngle(motion.B.linear());
+  const double bound = options.sigmas * angle_sigma_rad + options.floor_rad;
+  if (std::abs(camera - robot) <= bound) return std::nullopt;
+  std::ostringstream why;
+  why << std::fixed << std::setprecision(2) << "the camera turns " << camera / kDegree
+      << " deg, the robot " << robot / kDegree << " deg: " << std::abs(camera - robot) / kDegree
+      << " deg apart, beyond ";
+  if (std::isfinite(angle_sigma_rad)) {
+    why << options.sigmas << " x " << angle_sigma_rad / kDegree << " + ";
+  }
+  why << options.floor_rad / kDegree << " deg (RR-3507 3.2.2: equal for any rigid eMc)";
+  return why.str();
+}
+
+double ChainedAngleSigma(const SceneReconstruction::CameraCovariance& cameras, int a, int b,
+                         const Eigen::Isometry3d& A) {
+  const Eigen::AngleAxisd angle_axis(A.linear());
+  if (!(angle_axis.angle() > 1e-9)) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d& u = angle_axis.axis();
+  const auto block = [&](int p, int q) {
+    return Eigen::Matrix3d(cameras.covariance.block<3, 3>(6 * p + 3, 6 * q + 3));
+  };
+  const Eigen::Matrix3d C = block(a, a) + block(b, b) - block(a, b) - block(b, a);
+  return std::sqrt(std::max(0.0, u.dot(C * u)));
+}
+
+double TwoViewAngleSigma(int inliers, double noise_px, double focal_px) {
+  if (inliers <= 0 || !(focal_px > 0.0)) return std::numeric_limits<double>::infinity();
+  return 10.0 * noise_px / focal_px / std::sqrt(static_cast<double>(inliers));
+}
+
+}  // namespace eyeloop::autocalib
