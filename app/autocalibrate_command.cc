@@ -51,7 +51,7 @@ int RunAutocalibrate(const Arguments& arguments) {
   std::vector<std::string> image_paths;
   std::string intrinsics_text, camera_name, poses_path, json_path, ply_path;
   std::string max_features = "4000", noise_px = "0.5", seed, max_rotation_sigma = "0.5",
-              max_translation_sigma = "5", max_scale_sigma = "1";
+              max_translation_sigma = "5", max_scale_sigma = "1", principal_point_sigma = "0.5";
   OptionParser parser(
       "autocalibrate --intrinsics FILE.xml --robot-poses POSES [options] IMAGES...",
       "Estimates the hand-eye transform eMc (camera pose in the end-effector frame) without a\n"
@@ -103,6 +103,10 @@ int RunAutocalibrate(const Arguments& arguments) {
                    "every inlier and\n      outlier threshold in proportion (3, 4 and 6 sigma)",
                    &noise_px);
   AddSeedOption(parser, &seed, "the robust estimations' random draws");
+  parser.AddOption("principal-point-sigma", "PX",
+                   "how well the intrinsics' principal point is known: its error turns eMc "
+                   "unseen by any\n      residual, so eMc's rotation covariance includes it",
+                   &principal_point_sigma);
   parser.AddOption("max-rotation-sigma", "DEG",
                    "eMc's rotation counts as determined when its one-sigma bound is within this",
                    &max_rotation_sigma);
@@ -138,6 +142,8 @@ int RunAutocalibrate(const Arguments& arguments) {
   reconstruction.bundle.huber_threshold_px = 3.0 * sigma;
   reconstruction.two_view.seed = ParseSeed(seed);
   options.calibration.subsets.seed = reconstruction.two_view.seed;
+  options.principal_point_sigma_px =
+      ParseNumberInRange("principal-point-sigma", principal_point_sigma, 0.0, 100.0, "px");
   autocalib::DeterminationOptions& determination = options.determination;
   determination.max_rotation_sigma_rad =
       ParseNumberInRange("max-rotation-sigma", max_rotation_sigma, 1e-6, 180.0, "deg") * kDegree;

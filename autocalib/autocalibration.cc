@@ -281,6 +281,16 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
   }
 }
 
+// The principal point's uncertainty (AutocalibrationOptions) in eMc's rotation covariance:
+// a turn of the camera frame by delta (camera axes x, y) is R_ec delta in the end-effector frame.
+void AddPrincipalPointUncertainty(double sigma_px, double focal_px,
+                                  calib::HandEyeEstimate* estimate) {
+  const double s = sigma_px / focal_px;
+  const Eigen::Matrix3d& eRc = estimate->eMc.linear();
+  const Eigen::Matrix3d camera = Eigen::Vector3d(s * s, s * s, 0.0).asDiagonal();
+  estimate->covariance->block<3, 3>(3, 3) += eRc * camera * eRc.transpose();
+}
+
 }  // namespace
 
 AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometry3d>& fMe,
@@ -292,6 +302,9 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
   }
   for (size_t i = 0; i < fMe.size(); ++i) {
     eyeloop::ValidatePose(fMe[i], "robot pose " + std::to_string(i) + " fMe");
+  }
+  if (!(options.principal_point_sigma_px >= 0.0 && options.principal_point_sigma_px <= 1e4)) {
+    throw InputError("autocalibration: the principal point's sigma must be in [0, 1e4] px");
   }
   AutocalibrationResult result;
   result.reconstruction = ReconstructSequence(sequence, options.reconstruction);
@@ -315,6 +328,10 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
     for (const auto& [from, to] : result.scaled_motions) {
       robot_motions.push_back(RobotMotionsBetween(fMe, {from, to}).front());
     }
+  }
+  if (result.estimate.covariance) {
+    AddPrincipalPointUncertainty(options.principal_point_sigma_px,
+                                 options.reconstruction.two_view.focal_px, &result.estimate);
   }
   const ComponentVerdicts verdicts =
       DecideComponents(options.determination, SummarizeRobotMotions(robot_motions),

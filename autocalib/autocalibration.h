@@ -47,6 +47,11 @@ struct AutocalibrationOptions {
   ReconstructionOptions reconstruction;
   /// Its scale model is chosen here (file comment); the rest is passed to calib::Calibrate.
   calib::PipelineOptions calibration;
+  /// How well the camera's principal point is known, pixels (>= 0). Its error turns every
+  /// camera pose by the same small rotation about the camera's x and y axes, which AX = XB takes
+  /// into eMc without a trace in any residual: eMc's rotation covariance gets
+  /// (sigma / focal_px)^2 about those two axes. A calibrated lens is good to about half a pixel.
+  double principal_point_sigma_px = 0.5;
   DeterminationOptions determination;
 };
 

@@ -39,29 +39,31 @@ std::optional<PosteriorVariance> HandEyePosteriorVariance(
       Eigen::Vector3d::Constant(options.floor_rotation_rad * options.floor_rotation_rad);
   std::vector<double> normalized;
   const int blocks = static_cast<int>(cameras.images.size());
-  for (int a = 0; a + 1 < blocks; ++a) {
-    const int i = cameras.images[a], j = cameras.images[a + 1];
-    if (!kept.count(i) || !kept.count(j) || !cMw[i] || !cMw[j]) continue;
-    Eigen::Isometry3d A = *cMw[i] * cMw[j]->inverse();
-    A.translation() *= lambda;
-    const Eigen::Isometry3d B = fMe[i].inverse() * fMe[j];
-    const Eigen::Isometry3d E = A * X * B.inverse() * X.inverse();
-    Vector6d residual;
-    residual << E.translation(), RotationLog(E.linear());
-    Eigen::Matrix<double, 6, 12> J;
-    J.leftCols<6>() = D;
-    J.rightCols<6>() = -Adjoint(A) * D;
-    Eigen::Matrix<double, 12, 12> C;
-    C.block<6, 6>(0, 0) = cameras.covariance.block<6, 6>(6 * a, 6 * a);
-    C.block<6, 6>(0, 6) = cameras.covariance.block<6, 6>(6 * a, 6 * (a + 1));
-    C.block<6, 6>(6, 0) = cameras.covariance.block<6, 6>(6 * (a + 1), 6 * a);
-    C.block<6, 6>(6, 6) = cameras.covariance.block<6, 6>(6 * (a + 1), 6 * (a + 1));
-    Matrix6d S = J * C * J.transpose();
-    S.diagonal() += floor;
-    const Eigen::LDLT<Matrix6d> ldlt(S);
-    if (ldlt.info() != Eigen::Success) continue;
-    const double q = residual.dot(ldlt.solve(residual));
-    if (std::isfinite(q)) normalized.push_back(q);
+  for (int a = 0; a < blocks; ++a) {
+    for (int b = a + 1; b < blocks; ++b) {
+      const int i = cameras.images[a], j = cameras.images[b];
+      if (!kept.count(i) || !kept.count(j) || !cMw[i] || !cMw[j]) continue;
+      Eigen::Isometry3d A = *cMw[i] * cMw[j]->inverse();
+      A.translation() *= lambda;
+      const Eigen::Isometry3d B = fMe[i].inverse() * fMe[j];
+      const Eigen::Isometry3d E = A * X * B.inverse() * X.inverse();
+      Vector6d residual;
+      residual << E.translation(), RotationLog(E.linear());
+      Eigen::Matrix<double, 6, 12> J;
+      J.leftCols<6>() = D;
+      J.rightCols<6>() = -Adjoint(A) * D;
+      Eigen::Matrix<double, 12, 12> C;
+      C.block<6, 6>(0, 0) = cameras.covariance.block<6, 6>(6 * a, 6 * a);
+      C.block<6, 6>(0, 6) = cameras.covariance.block<6, 6>(6 * a, 6 * b);
+      C.block<6, 6>(6, 0) = cameras.covariance.block<6, 6>(6 * b, 6 * a);
+      C.block<6, 6>(6, 6) = cameras.covariance.block<6, 6>(6 * b, 6 * b);
+      Matrix6d S = J * C * J.transpose();
+      S.diagonal() += floor;
+      const Eigen::LDLT<Matrix6d> ldlt(S);
+      if (ldlt.info() != Eigen::Success) continue;
+      const double q = residual.dot(ldlt.solve(residual));
+      if (std::isfinite(q)) normalized.push_back(q);
+    }
   }
   if (normalized.size() < 2) return std::nullopt;
   const size_t middle = normalized.size() / 2;

@@ -11,7 +11,9 @@
 // covariance, times it when above 1, is what the data support (a least-squares fit's a
 // posteriori variance, made robust with the median).
 //
-// Per consecutive pair (i, j) of the segment's cameras: A = c_iMw * inv(c_jMw) with the
+// Over every pair (i, j) of the segment's cameras, not only consecutive ones: the errors of a
+// chained reconstruction accumulate along it, and the distant pairs are where a covariance that
+// misses them shows. Per pair: A = c_iMw * inv(c_jMw) with the
 // translation times lambda (metres), B = inv(fMe_i) * fMe_j, X = inv(eMc) = cMe; the residual
 // is Log(A X inv(B) inv(X)) = (translation m, rotation rad), camera frame i, zero for a perfect
 // fit. With the adjustment's left perturbations cMw <- Exp(delta) cMw, to first order it moves
@@ -39,10 +41,10 @@ struct PosteriorVariance {
   /// Median of the normalized squared residuals over 5.35 (the median of a chi-square with 6
   /// degrees of freedom): about 1 when the covariance is right.
   double factor = 1.0;
-  int motions = 0;  ///< residuals it is taken over
+  int motions = 0;  ///< residuals (camera pairs) it is taken over
 };
 
-/// The factor over the consecutive cameras of `cameras` (one segment's covariance blocks) whose
+/// The factor over the pairs of cameras of `cameras` (one segment's covariance blocks) whose
 /// images are both in `inliers`, for the robot poses `fMe` (per image), the segment's poses
 /// `cMw` (per image) and the fit (eMc, lambda). Nothing when fewer than 2 motions qualify.
 std::optional<PosteriorVariance> HandEyePosteriorVariance(

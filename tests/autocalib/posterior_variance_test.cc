@@ -57,7 +57,7 @@ std::optional<PosteriorVariance> FactorOf(const Segment& segment) {
 TEST(PosteriorVarianceTest, PosesThatScatterAsTheirCovarianceSaysGiveAFactorNearOne) {
   const auto posterior = FactorOf(NoisySegment(201, 1.0, 1));
   ASSERT_TRUE(posterior);
-  EXPECT_EQ(posterior->motions, 200);
+  EXPECT_EQ(posterior->motions, 201 * 200 / 2);
   EXPECT_NEAR(posterior->factor, 1.0, 0.2);
 }
 
@@ -69,12 +69,12 @@ TEST(PosteriorVarianceTest, PosesThatScatterThreeTimesMoreGiveAboutNine) {
 
 TEST(PosteriorVarianceTest, OnlyMotionsBetweenInliersCountAndTooFewGiveNothing) {
   Segment segment = NoisySegment(5, 1.0, 3);
-  segment.inliers = {0, 1, 3};  // motions 0-1 only (1-2 and 2-3, 3-4 have an outlier end)
+  segment.inliers = {1, 3};  // the pair 1-3 only
   EXPECT_FALSE(FactorOf(segment));
-  segment.inliers = {0, 1, 2};
+  segment.inliers = {0, 2, 4};
   const auto posterior = FactorOf(segment);
   ASSERT_TRUE(posterior);
-  EXPECT_EQ(posterior->motions, 2);
+  EXPECT_EQ(posterior->motions, 3);
 }
 
 // A 2.9 deg error of eMc leaves residuals of about a tenth of the motions' 0.3 rad: several
