@@ -143,7 +143,7 @@ double CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
                        "is scaled by it; ";
     }
     estimate.covariance = covariance->topLeftCorner<6, 6>();
-    return std::sqrt(std::max(0.0, (*covariance)(6, 6))) / *estimate.scale;
+    return std::sqrt(std::max(0.0, (*covariance)(6, 6))) / std::abs(*estimate.scale);
   }
   std::vector<calib::Station> inliers;
   for (const int image : estimate.inliers)
@@ -152,7 +152,7 @@ double CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
       LinearUncertaintyOf(calib::MotionsFromStations(inliers, calib::PairSelection::kConsecutive),
                           calib::ScaleModel::kCommon);
   estimate.covariance = linear.covariance;
-  return estimate.scale ? linear.scale_sigma / *estimate.scale
+  return estimate.scale ? linear.scale_sigma / std::abs(*estimate.scale)
                         : std::numeric_limits<double>::infinity();
 }
 

@@ -95,14 +95,30 @@ ComponentVerdicts DecideComponents(const DeterminationOptions& options,
     }
   }
   if (estimate->scale) verdicts.scale.sigma = scale_relative_sigma;
+  // lambda is the length of the reconstruction's unit: a negative one is a mirror solution (about
+  // one rotation axis, (Rot(n, pi) X, -lambda) fits AX = XB as well as (X, lambda)), wrong in
+  // the rotation too.
+  const bool mirror = estimate->scale && !(*estimate->scale > 0.0);
+  const bool scale_precise = estimate->scale && !mirror && verdicts.scale.sigma >= 0.0 &&
+                             verdicts.scale.sigma <= options.max_scale_relative_sigma;
+  // About one axis, the rotation about it is fixed by the translations alone (RR-3507 Table 3.1),
+  // together with the scale: without one precise lambda, that rotation is not determined either.
+  const bool single_axis = estimate->observability == calib::Observability::kTranslationUpToLine;
 
   // Rotation.
   ComponentVerdict& rotation = verdicts.rotation;
   if (!estimate->IsRotationUsable()) {
     rotation.reason = estimate->message;
+  } else if (mirror) {
+    rotation.reason = "the scale lambda comes out negative (" + Fixed(*estimate->scale, 4) +
+                      "): a mirror solution (the reconstruction's unit is a positive length)";
+  } else if (single_axis && !scale_precise) {
+    rotation.reason =
+        "every motion turns about one axis: the rotation about it is fixed only by the "
+        "translations, with lambda (RR-3507 Table 3.1), and lambda is not determined";
   } else if (!covariance) {
     rotation.reason = "no covariance could be computed: " + WeakestPoints(summary, segments, false);
-  } else if (!(rotation.sigma <= options.max_rotation_sigma_rad)) {
+  } else if (!(rotation.sigma >= 0.0 && rotation.sigma <= options.max_rotation_sigma_rad)) {
     rotation.reason = "its one-sigma bound " + Fixed(rotation.sigma / kDegree, 3) +
                       " deg is above " + Fixed(options.max_rotation_sigma_rad / kDegree, 3) +
                       " deg: " + WeakestPoints(summary, segments, false);
@@ -118,7 +134,7 @@ ComponentVerdicts DecideComponents(const DeterminationOptions& options,
     translation.reason = estimate->message;
   } else if (!estimate->IsTranslationUsable()) {
     translation.reason = WeakestPoints(summary, segments, true);
-  } else if (!(translation.sigma <= options.max_translation_sigma_m)) {
+  } else if (!(translation.sigma >= 0.0 && translation.sigma <= options.max_translation_sigma_m)) {
     translation.reason = "its one-sigma bound " + Fixed(1e3 * translation.sigma, 2) +
                          " mm is above " + Fixed(1e3 * options.max_translation_sigma_m, 2) +
                          " mm: " + WeakestPoints(summary, segments, true);
@@ -134,9 +150,9 @@ ComponentVerdicts DecideComponents(const DeterminationOptions& options,
     scale.reason = "the rotation is not determined";
   } else if (!estimate->scale) {
     scale.reason = WeakestPoints(summary, segments, true);
-  } else if (!(scale.sigma <= options.max_scale_relative_sigma)) {
+  } else if (!scale_precise) {
     scale.reason =
-        std::isfinite(scale.sigma)
+        std::isfinite(scale.sigma) && scale.sigma >= 0.0
             ? "its one-sigma bound " + Fixed(100.0 * scale.sigma, 2) + " % is above " +
                   Fixed(100.0 * options.max_scale_relative_sigma, 2) +
                   " %: " + WeakestPoints(summary, segments, true)

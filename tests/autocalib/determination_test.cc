@@ -156,5 +156,46 @@ TEST(DeterminationTest, PerMotionScalesAreNoSingleLambda) {
   EXPECT_NE(verdicts.scale.reason.find("one scale per motion"), std::string::npos);
 }
 
+// About one axis with every translation across it, (Rot(n, pi) X, -lambda) fits as well as
+// (X, lambda): a negative lambda is that mirror, 180 deg off.
+TEST(DeterminationTest, ANegativeScaleIsAMirrorSolutionAndNothingIsDetermined) {
+  calib::HandEyeEstimate estimate = FullEstimate(0.05, 1.0);
+  estimate.scale = -0.13;
+  const ComponentVerdicts verdicts =
+      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, -0.0005, &estimate);
+  EXPECT_FALSE(verdicts.rotation.determined);
+  EXPECT_NE(verdicts.rotation.reason.find("mirror"), std::string::npos) << verdicts.rotation.reason;
+  EXPECT_FALSE(verdicts.translation.determined);
+  EXPECT_FALSE(verdicts.scale.determined);
+  EXPECT_EQ(estimate.observability, calib::Observability::kUnobservable);
+  EXPECT_FALSE(estimate.scale);
+}
+
+TEST(DeterminationTest, OneAxisWithoutAPreciseScaleLeavesTheRotationUndetermined) {
+  calib::HandEyeEstimate estimate = FullEstimate(0.05, 1.0);
+  estimate.observability = calib::Observability::kTranslationUpToLine;
+  const ComponentVerdicts verdicts =
+      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.05, &estimate);
+  EXPECT_FALSE(verdicts.rotation.determined);
+  EXPECT_NE(verdicts.rotation.reason.find("one axis"), std::string::npos)
+      << verdicts.rotation.reason;
+  // With a precise lambda the rotation stands (the translation stays up to a line).
+  calib::HandEyeEstimate precise = FullEstimate(0.05, 1.0);
+  precise.observability = calib::Observability::kTranslationUpToLine;
+  const ComponentVerdicts kept =
+      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.002, &precise);
+  EXPECT_TRUE(kept.rotation.determined);
+  EXPECT_FALSE(kept.translation.determined);
+}
+
+TEST(DeterminationTest, ANegativeOrNanSigmaIsNoBound) {
+  for (const double sigma : {-0.01, std::nan("")}) {
+    calib::HandEyeEstimate estimate = FullEstimate(0.05, 1.0);
+    EXPECT_FALSE(DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, sigma, &estimate)
+                     .scale.determined)
+        << sigma;
+  }
+}
+
 }  // namespace
 }  // namespace eyeloop::autocalib
