@@ -29,6 +29,9 @@ target_link_libraries(bench_online_update PRIVATE eyeloop::calib eyeloop::io eye
 
 # build/bin/bench_autocalibration [trials] [csv]   target-free calibration's accuracy against the
 #                                                  truth (docs/benchmarks/autocalibration.md)
+# build/bin/bench_autocalibration --adverse [seeds] [csv]   its claims on the adverse scenes
+#                                                  (feature-poor, chessboard, one axis, small
+#                                                  motions, broken chain): claimed but wrong
 add_executable(bench_autocalibration autocalibration_benchmark.cc)
 target_compile_features(bench_autocalibration PRIVATE cxx_std_17)
 target_link_libraries(bench_autocalibration PRIVATE eyeloop::autocalib eyeloop::calib eyeloop::sim)

@@ -62,8 +62,19 @@ struct PatchTexture {
   std::vector<Shape> shapes;
   std::vector<std::uint32_t> cell_start;
   std::vector<std::uint32_t> cell_shapes;
+  // A chessboard (ScenePatch::chessboard_square_m > 0) instead of shapes.
+  double chessboard_inverse_square = 0.0;
+  std::uint8_t dark_grey = 0;
+  std::uint8_t light_grey = 255;
 
   double Grey(double x, double y) const {
+    if (chessboard_inverse_square > 0.0) {
+      const long long column =
+          static_cast<long long>(std::floor((x + half_width) * chessboard_inverse_square));
+      const long long row =
+          static_cast<long long>(std::floor((y + half_height) * chessboard_inverse_square));
+      return ((column + row) & 1) == 0 ? dark_grey : light_grey;
+    }
     const int column =
         std::clamp(static_cast<int>(std::floor((x + half_width) * inverse_cell)), 0, columns - 1);
     const int row =
@@ -104,6 +115,12 @@ PatchTexture MakeTexture(const ScenePatch& patch, const SceneOptions& options) {
   texture.half_height = 0.5 * patch.height_m;
   texture.uncovered_grey = static_cast<std::uint8_t>(
       std::lround(0.5 * (options.dark_grey_level + options.light_grey_level)));
+  if (patch.chessboard_square_m > 0.0) {
+    texture.chessboard_inverse_square = 1.0 / patch.chessboard_square_m;
+    texture.dark_grey = static_cast<std::uint8_t>(std::lround(options.dark_grey_level));
+    texture.light_grey = static_cast<std::uint8_t>(std::lround(options.light_grey_level));
+    return texture;
+  }
   const double smallest = options.smallest_feature_m;
   const double largest = options.largest_feature_m;
   const double cell = 2.0 * smallest;
@@ -225,6 +242,9 @@ void ValidateScene(const SceneOptions& options) {
         (wRp.transpose() * wRp - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9 &&
             wRp.determinant() > 0.0,
         name + ": the rotation of wMp is not orthonormal and right-handed");
+    RequireScene(std::isfinite(patch.chessboard_square_m) && patch.chessboard_square_m >= 0.0,
+                 name + ": chessboard_square_m must be >= 0 and finite");
+    if (patch.chessboard_square_m > 0.0) continue;  // no shapes
     shapes +=
         options.coverage * CentreArea(patch, options.largest_feature_m) / MeanShapeArea(options);
   }
@@ -365,6 +385,28 @@ SceneOptions PlanarSceneOptions(std::uint32_t seed) {
 
 TexturedScene MakePlanarScene(std::uint32_t seed) {
   return TexturedScene(PlanarSceneOptions(seed));
+}
+
+SceneOptions FeaturePoorSceneOptions(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> x(-0.45, 0.45), y(-0.35, 0.35);
+  std::uniform_int_distribution<int> layer(0, 4);
+  SceneOptions options;
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Vector3d w_centre(x(rng), y(rng), -0.2 + 0.1 * layer(rng));
+    options.patches.push_back(
+        Patch(w_centre, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), 0.06, 0.06));
+  }
+  SeedTextures(seed, options.patches);
+  return options;
+}
+
+SceneOptions ChessboardSceneOptions() {
+  SceneOptions options;
+  options.patches.push_back(Patch(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                  Eigen::Vector3d::UnitY(), 36 * 0.02, 27 * 0.02));
+  options.patches.back().chessboard_square_m = 0.02;
+  return options;
 }
 
 namespace {

@@ -31,6 +31,11 @@ struct ScenePatch {
   double height_m = 0.0;  ///< extent along y of p, metres; > 0
   /// Seed of the patch's texture: patches with different seeds have unrelated textures.
   std::uint32_t texture_seed = 1;
+  /// > 0: the patch is a chessboard instead (a repetitive texture): squares of this size,
+  /// metres, from its corner (-width_m / 2, -height_m / 2), that corner's square dark, in
+  /// SceneOptions' dark and light grey levels; texture_seed is unused. 0: the dead-leaves
+  /// texture. >= 0.
+  double chessboard_square_m = 0.0;
 };
 
 /// A scene: its patches and the texture they are covered with.
@@ -124,6 +129,19 @@ SceneOptions PlanarSceneOptions(std::uint32_t seed = 1);
 
 /// TexturedScene(PlanarSceneOptions(seed)).
 TexturedScene MakePlanarScene(std::uint32_t seed = 1);
+
+/// A feature-poor scene (frame w as in LayeredSceneOptions): six textured squares 6 cm wide,
+/// textured face towards +z, before a plain background (SceneCameraOptions::
+/// background_grey_level, wherever a ray meets no patch); their centres drawn from `seed`, x in
+/// +-0.45, y in +-0.35 metres, z one of -0.2, -0.1, 0, 0.1, 0.2 metres (the layered scene's
+/// depths); texture seeds as in LayeredSceneOptions. A camera 0.6 m away sees some 100-300 SIFT
+/// keypoints.
+SceneOptions FeaturePoorSceneOptions(std::uint32_t seed = 1);
+
+/// A repetitive scene (frame w as in LayeredSceneOptions): a chessboard of 2 cm squares, 36 x 27
+/// of them (0.72 m x 0.54 m), in the plane z = 0 of w, centred on its origin, face towards +z: a
+/// camera 0.6 m in front sees nothing else.
+SceneOptions ChessboardSceneOptions();
 
 /// What the simulated camera is and how it renders. Pixels and grey levels unless stated.
 struct SceneCameraOptions {

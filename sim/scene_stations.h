@@ -28,6 +28,18 @@ struct SceneStationOptions {
   /// then unobservable): tilts of up to view_angle_rad from the first station's orientation,
   /// then a roll of up to roll_angle_rad about the optical axis.
   bool pure_rotations = false;
+  /// One dominant rotation axis (an adverse sequence: RR-3507 3.2 needs two independent
+  /// rotation axes; about a single axis, eMc's rotation about it and its translation along it
+  /// are not determined): the viewing direction swings back and forth about x of w only, by up
+  /// to view_angle_rad, and the tilt about y of w and the roll are drawn uniformly within
+  /// +-off_axis_rad (0: every motion is exactly about x of w). With pure_rotations too, the
+  /// flange turns the same way about its centre.
+  bool dominant_axis = false;
+  double off_axis_rad = 0.02;  ///< >= 0; used with dominant_axis only
+  /// Small motions (an adverse sequence): every tilt and roll from the first station's view,
+  /// and the spread of the viewing distances (+-10 %), are scaled by this; in (0, 1]. 0.1
+  /// makes consecutive stations 1-2 deg and some 1-2 cm apart instead of 10-20 deg and 10-20 cm.
+  double motion_scale = 1.0;
   std::uint32_t seed = 1;
 };
 

@@ -406,5 +406,51 @@ TEST(SceneCameraTest, SiftMatchesAgreeWithTheTrueGeometry) {
   EXPECT_LT(planar.median_error_px, 0.3);
 }
 
+TEST(SceneCameraTest, AChessboardPatchAlternatesItsGreyLevelsBySquare) {
+  const TexturedScene scene(ChessboardSceneOptions());
+  ASSERT_EQ(scene.patch_count(), 1);
+  const SceneOptions& options = scene.options();
+  const double half_width = 0.5 * options.patches[0].width_m;
+  const double half_height = 0.5 * options.patches[0].height_m;
+  EXPECT_NEAR(half_width, 0.36, 1e-15);
+  EXPECT_NEAR(half_height, 0.27, 1e-15);
+  for (int column = 0; column < 36; ++column) {
+    for (int row = 0; row < 27; ++row) {
+      // The centre of square (column, row), counted from the corner (-half_width, -half_height).
+      const double x = -half_width + 0.02 * (column + 0.5);
+      const double y = -half_height + 0.02 * (row + 0.5);
+      const double expected =
+          (column + row) % 2 == 0 ? options.dark_grey_level : options.light_grey_level;
+      ASSERT_EQ(scene.TextureGreyLevel(0, x, y), expected) << column << ", " << row;
+    }
+  }
+  SceneOptions bad = ChessboardSceneOptions();
+  bad.patches[0].chessboard_square_m = -0.02;
+  EXPECT_TRUE(ThrowsNaming([&] { TexturedScene{bad}; }, "chessboard_square_m"));
+}
+
+TEST(SceneCameraTest, TheFeaturePoorSceneIsSixSmallSquaresOnTheLayers) {
+  const SceneOptions options = FeaturePoorSceneOptions(3);
+  ASSERT_EQ(options.patches.size(), 6u);
+  for (const ScenePatch& patch : options.patches) {
+    EXPECT_EQ(patch.width_m, 0.06);
+    EXPECT_EQ(patch.height_m, 0.06);
+    EXPECT_EQ(patch.chessboard_square_m, 0.0);
+    const Eigen::Vector3d& w_centre = patch.wMp.translation();
+    EXPECT_LE(std::abs(w_centre.x()), 0.45);
+    EXPECT_LE(std::abs(w_centre.y()), 0.35);
+    const double layer = (w_centre.z() + 0.2) / 0.1;
+    EXPECT_NEAR(layer, std::round(layer), 1e-12);
+  }
+  EXPECT_NE(FeaturePoorSceneOptions(4).patches[0].wMp.translation(),
+            options.patches[0].wMp.translation());
+  // Few keypoints: what makes the scene adverse (autocalib refuses images below 100).
+  SceneCamera camera(SceneCameraOptions{}, TexturedScene(options));
+  const int keypoints = SiftKeypoints(camera.Render(OrbitPose(0.6, 5.0 * kDegree)));
+  std::printf("feature-poor scene 0.6 m away: %d SIFT keypoints\n", keypoints);
+  EXPECT_GT(keypoints, 20);
+  EXPECT_LT(keypoints, 600);
+}
+
 }  // namespace
 }  // namespace eyeloop::sim
