@@ -255,11 +255,16 @@ bool PrintMissionSummary(std::ostream& out, const MissionDemoResult& servo_resul
   if (servo_result.drifted) {
     out << "      the camera crept " << std::setprecision(3) << servo_result.drift.rotation_deg
         << " deg, " << std::setprecision(2) << 1e3 * servo_result.drift.translation_m
-        << " mm on its mount over the mission; from the first goal on, the servo's eMc was at "
-           "most "
-        << std::setprecision(3) << servo_result.tracking_error_max.rotation_deg << " deg, "
-        << std::setprecision(2) << 1e3 * servo_result.tracking_error_max.translation_m
-        << " mm off the mount of the moment\n";
+        << " mm on its mount over the mission; ";
+    if (servo_result.goals.empty() || !servo_result.goals.front().reached) {
+      out << "the first goal was never reached, so how closely the servo followed it is not "
+             "measured\n";
+    } else {
+      out << "from the first goal on, the servo's eMc was at most " << std::setprecision(3)
+          << servo_result.tracking_error_max.rotation_deg << " deg, " << std::setprecision(2)
+          << 1e3 * servo_result.tracking_error_max.translation_m
+          << " mm off the mount of the moment\n";
+    }
   }
   if (servo_result.drifted || servo_result.drifts_detected > 0) {
     out << "      the updater found the mount drifting " << servo_result.drifts_detected

@@ -177,6 +177,7 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
     }
     goals.push_back(row);
   }
+  const bool tracked = !result.goals.empty() && result.goals.front().reached;
   nlohmann::ordered_json json = {
       {"mission_complete", result.mission_complete},
       {"stopped", result.stopped},
@@ -189,8 +190,13 @@ nlohmann::ordered_json MissionDemoJson(const MissionDemoResult& result,
       {"final_handeye_error_deg", result.final_handeye_error.rotation_deg},
       {"final_handeye_error_m", result.final_handeye_error.translation_m},
       {"handeye_within_0.1_deg_1_mm", result.handeye_within_target},
-      {"tracking_error_max_deg", result.tracking_error_max.rotation_deg},
-      {"tracking_error_max_m", result.tracking_error_max.translation_m},
+      // Measured from the first goal on: null when it was never reached.
+      {"tracking_error_max_deg",
+       tracked ? nlohmann::ordered_json(result.tracking_error_max.rotation_deg)
+               : nlohmann::ordered_json()},
+      {"tracking_error_max_m", tracked
+                                   ? nlohmann::ordered_json(result.tracking_error_max.translation_m)
+                                   : nlohmann::ordered_json()},
       {"motions_accepted", result.motions_accepted},
       {"handeye_updates", result.handeye_updates},
       {"camera_bumps", result.camera_bumps},
@@ -411,9 +417,11 @@ MissionDemoResult RunMissionDemo(const MissionDemoOptions& options, const std::s
           << node.counters().motions_accepted
           << "): " << (iteration.online->refined_usable ? "window ML" : "linear") << " estimate "
           << std::fixed << std::setprecision(3) << online.rotation_deg << " deg "
-          << std::setprecision(2) << 1e3 * online.translation_m
-          << " mm off the truth, servo now uses " << std::setprecision(3) << used.rotation_deg
-          << " deg " << std::setprecision(2) << 1e3 * used.translation_m << " mm off\n";
+          << std::setprecision(2) << 1e3 * online.translation_m << " mm off the truth (1-sigma "
+          << std::setprecision(3) << iteration.online->RotationSigma() / kDegree << " deg "
+          << std::setprecision(2) << 1e3 * iteration.online->TranslationSigma()
+          << " mm), servo now uses " << std::setprecision(3) << used.rotation_deg << " deg "
+          << std::setprecision(2) << 1e3 * used.translation_m << " mm off\n";
     }
     if (current_goal > 0 || result.goals.front().reached) {
       const HandEyeError now = HandEyeErrorAgainst(node.servo().eMc(), robot.robot().TrueHandEye());

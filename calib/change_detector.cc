@@ -36,6 +36,7 @@ void Validate(const ChangeDetectorOptions& options) {
   require(options.min_translation_sigma_m > 0.0 && options.min_rotation_sigma_rad > 0.0,
           "the noise floors must be > 0");
   require(options.iterations >= 1, "iterations must be >= 1");
+  require(options.drift_allowance > 0.0, "drift_allowance must be positive");
 }
 
 // A rigid transform from a twist (v, w) as the fit perturbs poses: rotation exp([w]x),
@@ -177,7 +178,8 @@ void ChangeDetector::Clear() {
 
 std::optional<DetectedChange> ChangeDetector::Add(const Station& station, std::int64_t index,
                                                   double time_s,
-                                                  const Eigen::Isometry3d& reference_eMc) {
+                                                  const Eigen::Isometry3d& reference_eMc,
+                                                  double drift_rotation_rad_per_s) {
   stations_.push_back(Entry{station, index, time_s});
   if (static_cast<int>(stations_.size()) > options_.capacity) stations_.pop_front();
   last_test_ = ChangeTest{};
@@ -189,7 +191,7 @@ std::optional<DetectedChange> ChangeDetector::Add(const Station& station, std::i
   // a fit warm-started from itself would let them wander.
   eMc_ = reference_eMc;
   FitNoChange();
-  return Test();
+  return Test(drift_rotation_rad_per_s);
 }
 
 void ChangeDetector::FitNoChange() {
@@ -230,7 +232,7 @@ void ChangeDetector::FitNoChange() {
   }
 }
 
-std::optional<DetectedChange> ChangeDetector::Test() {
+std::optional<DetectedChange> ChangeDetector::Test(double drift_rotation_rad_per_s) {
   std::vector<Linearised> stations;
   stations.reserve(stations_.size());
   for (const Entry& entry : stations_) stations.push_back(Linearise(entry.station, *eMc_, fMo_));
@@ -287,6 +289,10 @@ std::optional<DetectedChange> ChangeDetector::Test() {
   const double median_after =
       MedianChi2After(scan.split, eMc * Perturbation(kappa.head<3>(), kappa.tail<3>()), fMo, sigma);
   if (median_after > options_.max_median_chi2_after) return std::nullopt;
+  const double span_s = stations_.back().time_s - stations_.front().time_s;
+  if (kappa.tail<3>().norm() <= options_.drift_allowance * drift_rotation_rad_per_s * span_s) {
+    return std::nullopt;  // the drift the updater models, not a knock
+  }
   const Entry& first = stations_[static_cast<size_t>(scan.split)];
   DetectedChange change;
   change.first_index = first.index;

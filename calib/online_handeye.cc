@@ -149,7 +149,10 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
   const std::int64_t index = keyframes_.counts().stations;
   if (const std::optional<Eigen::Isometry3d>& start = own_eMc_ ? own_eMc_ : prior_eMc_;
       DetectsChanges() && start) {
-    result.change = detector_.Add(station, index, time_s, *start);
+    const WindowRefinement& refined = window_.refinement();
+    result.change =
+        detector_.Add(station, index, time_s, *start,
+                      window_.drifting() && refined.valid ? refined.DriftRotationRate() : 0.0);
   }
   if (result.change) {
     // The sums and the keyframes describe the old mount: both restart with this station; the

@@ -6,6 +6,7 @@
 #include "core/rotation.h"
 #include "io/online_handeye_state.h"
 #include "servo/handeye_step.h"
+#include "servo/twist_transform.h"
 
 #include <cmath>
 #include <filesystem>
@@ -292,6 +293,11 @@ Vector6d ServoLoop::ServoDetected(const vision::TargetObservation& observation,
   TagMeasurement measurement{iteration.tag.cMo, observation.image_points_px,
                              observation.model_points_o};
   iteration.step = servo_.Update(measurement, Seconds(utime));
+  if (drift_ && target_eMc_) {
+    // The servo follows a drifting mount (Recalibrate): the camera's own motion on the flange
+    // is taken off the command, or the servo would lag it for good.
+    iteration.step.end_effector_twist += MountDriftCompensation(servo_.eMc(), drift_->drift_rate);
+  }
   iteration.state = ServoState::kServoing;
   const ExcitationOptions& excitation = options_.recalibration.excitation;
   const bool reached =

@@ -31,4 +31,14 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 /// An error in eMc rotates and offsets the commanded motion; it does not change its fixed point.
 Matrix6d TwistTransform(const Eigen::Isometry3d& aMb);
 
+/// What to add to the end-effector twist TwistTransform(eMc) * c_twist so that the camera still
+/// moves by c_twist while its mount drifts (calib's drift model, refinement.h: eMc(tau) =
+/// (t + tau v, exp([tau w]x) R), `drift_rate` = (v m/s, w rad/s), both in the end-effector frame):
+///
+///     ( -v - t x w , -w )
+///
+/// the camera's own motion on the flange, taken off. Without it a servo lags a drifting camera by
+/// drift / lambda and may never meet its convergence threshold.
+Vector6d MountDriftCompensation(const Eigen::Isometry3d& eMc, const Vector6d& drift_rate);
+
 }  // namespace eyeloop::servo

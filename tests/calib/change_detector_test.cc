@@ -32,9 +32,11 @@ Eigen::Isometry3d ViewAt(double t, const Path& path) {
 }
 
 // Stations at 30 Hz along `path`, the camera on `eMc_at(t)`, with pose noise as the simulated
-// AprilTag gives it (0.5 mm lateral, 1.5 mm depth, 1 mrad).
+// AprilTag gives it (0.5 mm lateral, 1.5 mm depth, 1 mrad), times `noise` (a still camera sees
+// nearly the same image, whose pose varies far less).
 template <typename HandEyeAt>
-std::vector<Station> Stations(int count, const Path& path, HandEyeAt eMc_at, std::uint32_t seed) {
+std::vector<Station> Stations(int count, const Path& path, HandEyeAt eMc_at, std::uint32_t seed,
+                              double noise = 1.0) {
   const Eigen::Isometry3d eMc0 = sim::DefaultHandEye(7);
   Eigen::Isometry3d fMo = Eigen::Isometry3d::Identity();
   fMo.translation() = Eigen::Vector3d(0.6, 0.1, 0.0);
@@ -46,8 +48,10 @@ std::vector<Station> Stations(int count, const Path& path, HandEyeAt eMc_at, std
     // The robot follows the view on the nominal mount; the camera may sit elsewhere.
     const Eigen::Isometry3d fMe = fMo * ViewAt(t, path) * eMc0.inverse();
     Eigen::Isometry3d cMo = eMc_at(t).inverse() * fMe.inverse() * fMo;
-    const Eigen::Vector3d n_t(5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng));
-    const Eigen::Vector3d n_R(1e-3 * normal(rng), 1e-3 * normal(rng), 1e-3 * normal(rng));
+    const Eigen::Vector3d n_t =
+        noise * Eigen::Vector3d(5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng));
+    const Eigen::Vector3d n_R =
+        noise * Eigen::Vector3d(1e-3 * normal(rng), 1e-3 * normal(rng), 1e-3 * normal(rng));
     cMo.linear() = RotationExp(n_R) * cMo.linear();
     cMo.translation() += n_t;
     stations.push_back(Station{fMe, cMo});
@@ -72,12 +76,13 @@ struct Detections {
 };
 
 Detections Detect(const std::vector<Station>& stations, const Eigen::Isometry3d& reference,
-                  const ChangeDetectorOptions& options = {}) {
+                  const ChangeDetectorOptions& options = {}, double drift_rad_per_s = 0.0) {
   ChangeDetector detector(options);
   Detections run;
   for (size_t i = 0; i < stations.size(); ++i) {
-    if (std::optional<DetectedChange> change = detector.Add(
-            stations[i], static_cast<std::int64_t>(i), static_cast<double>(i) / kRate, reference)) {
+    if (std::optional<DetectedChange> change =
+            detector.Add(stations[i], static_cast<std::int64_t>(i), static_cast<double>(i) / kRate,
+                         reference, drift_rad_per_s)) {
       run.changes.push_back(*change);
     }
   }
@@ -142,6 +147,35 @@ TEST(ChangeDetectorTest, ASlowDriftIsNoKnock) {
     const Detections run = Detect(Stations(1800, path, drifting, 4), Nominal());
     EXPECT_TRUE(run.changes.empty()) << "amplitude " << path.amplitude;
   }
+}
+
+// A still camera's pose noise is low enough (here 0.06 of a moving one's) that a drift of a
+// few degrees a minute moves it by many sigmas within the window. Given the mount's drift rate,
+// a change no larger than the drift's turn over the window is the drift; a real knock on the
+// drifting mount is still found.
+TEST(ChangeDetectorTest, OnADriftingMountOnlyAKnockBeyondTheDriftCounts) {
+  const double rate = 3.0 * kDegree / 60.0;
+  const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 2.0, -1.0).normalized();
+  const auto drifting = [&](double t) {
+    Eigen::Isometry3d eMc = Nominal();
+    eMc.linear() = eMc.linear() * RotationExp(rate * t * axis);
+    return eMc;
+  };
+  EXPECT_TRUE(
+      Detect(Stations(1800, Path{0.0}, drifting, 4, 0.06), Nominal(), {}, rate).changes.empty());
+  // 0.03 deg at 5 s, 9 sigmas of this noise: a knock on a fixed mount, the drift on this one.
+  const Eigen::Isometry3d small = Knocked(Eigen::Isometry3d::Identity(), 0.03, 0.0, 5);
+  const std::vector<Station> nudged = Stations(
+      300, Path{0.0}, [&](double t) { return t < 5.0 ? Nominal() : Nominal() * small; }, 4, 0.06);
+  EXPECT_EQ(Detect(nudged, Nominal()).changes.size(), 1u);
+  EXPECT_TRUE(Detect(nudged, Nominal(), {}, rate).changes.empty());
+  const Eigen::Isometry3d knock = Knocked(Eigen::Isometry3d::Identity(), 1.0, 3.0, 5);
+  const std::vector<Station> knocked = Stations(
+      300, Path{0.0}, [&](double t) { return t < 5.0 ? drifting(t) : drifting(t) * knock; }, 4,
+      0.06);
+  const Detections run = Detect(knocked, Nominal(), {}, rate);
+  ASSERT_EQ(run.changes.size(), 1u);
+  EXPECT_NEAR(static_cast<double>(run.changes.front().first_index), 150.0, 1.0);
 }
 
 TEST(ChangeDetectorTest, TwoKnocksAFewSecondsApartAreBothFound) {

@@ -100,5 +100,30 @@ TEST(TwistTransformTest, ComposesAndInvertsLikeThePoses) {
   }
 }
 
+// The flange moves by TwistTransform(eMc) * c_twist + MountDriftCompensation while the camera
+// drifts on it by calib's model: the camera's own motion, by finite differences of
+// fMe(tau) * eMc(tau), is c_twist.
+TEST(TwistTransformTest, TheDriftCompensationLeavesTheCameraMovingAsCommanded) {
+  const Vector6d c_twist = TestTwist();
+  Vector6d drift;
+  drift << 2e-4, -1e-4, 3e-4, 5e-4, 8e-4, -6e-4;
+  const Eigen::Isometry3d fMe0 = TestPoses()[1];
+  constexpr double h = 1e-6;
+  for (const Eigen::Isometry3d& eMc0 : TestPoses()) {
+    const Vector6d e_twist = TwistTransform(eMc0) * c_twist + MountDriftCompensation(eMc0, drift);
+    const auto fMc = [&](double time) {
+      const Eigen::Isometry3d flange =
+          test::Pose(eyeloop::RotationExp(time * e_twist.tail<3>()), time * e_twist.head<3>());
+      const Eigen::Isometry3d eMc =
+          test::Pose(eyeloop::RotationExp(time * drift.tail<3>()) * eMc0.linear(),
+                     eMc0.translation() + time * drift.head<3>());
+      return fMe0 * flange * eMc;
+    };
+    const Vector6d numeric =
+        (TwistOf(fMc(0.0).inverse() * fMc(h)) - TwistOf(fMc(0.0).inverse() * fMc(-h))) / (2.0 * h);
+    EXPECT_TRUE(MatricesNear(c_twist, numeric, 1e-7));
+  }
+}
+
 }  // namespace
 }  // namespace eyeloop::servo
