@@ -492,7 +492,7 @@ void WriteCsv(const Table& table, const std::string& path) {
   for (const auto& [name, rows] : table.rows) {
     for (size_t k = 0; k < rows.size(); ++k) {
       const Errors& row = rows[k];
-      csv << name << "," << k << "," << row.rotation_deg << "," << row.translation_mm << ","
+      csv << "\"" << name << "\"," << k << "," << row.rotation_deg << "," << row.translation_mm << ","
           << row.lambda_percent << "," << row.normalized_error << "," << row.verdict;
       for (const Errors::Claim& claim : row.claims) {
         csv << "," << claim.determined << "," << claim.sigma << "," << claim.error << ","
