@@ -197,8 +197,9 @@ double PairAngleSigma(const SceneReconstruction& reconstruction, const PairRepor
 
 // Calibrates with one scale per motion: inside a segment from its poses, across a break from
 // the pair's own two-view motion. Each motion is checked against the robot's first
-// (motion_gate.h), and one whose scale comes out negative (its translation the wrong way round)
-// is left out and the rest solved again. eMc's covariance is the linear solution's, from the
+// (motion_gate.h: its angle), and one whose scale comes out negative (its translation the wrong
+// way round) or whose screw pitch at that scale is not the robot's is left out and the rest
+// solved again. eMc's covariance is the linear solution's, from the
 // motions' residuals.
 void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
                         const vision::FeatureSequence& sequence,
@@ -206,6 +207,7 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
   const SceneReconstruction& reconstruction = result->reconstruction;
   std::vector<calib::Motion> motions;
   std::vector<std::string> names;
+  std::vector<double> angle_sigmas;
   for (const PairReport& pair : reconstruction.pairs) {
     calib::Motion motion;
     motion.from = pair.from;
@@ -234,6 +236,7 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
     }
     motions.push_back(motion);
     names.push_back(PairName(sequence, pair.from, pair.to));
+    angle_sigmas.push_back(sigma);
   }
   result->scale_model = calib::ScaleModel::kPerMotion;
   calib::LinearOptions linear;
@@ -244,19 +247,27 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
     if (scales.size() != motions.size()) break;
     std::vector<calib::Motion> kept;
     std::vector<std::string> kept_names;
+    std::vector<double> kept_sigmas;
     for (size_t k = 0; k < motions.size(); ++k) {
-      if (scales[k] > 0.0) {
+      std::optional<std::string> why;
+      if (!(scales[k] > 0.0)) {
+        why = "its scale comes out negative (" + std::to_string(scales[k]) +
+              "): the camera's translation points against the robot's (a wrong two-view motion)";
+      } else {
+        why = ScrewPitchMismatch(motions[k], scales[k], angle_sigmas[k]);
+      }
+      if (why) {
+        result->rejected_motions.push_back(names[k] + ": " + *why);
+      } else {
         kept.push_back(motions[k]);
         kept_names.push_back(names[k]);
-      } else {
-        result->rejected_motions.push_back(
-            names[k] + ": its scale comes out negative (" + std::to_string(scales[k]) +
-            "): the camera's translation points against the robot's (a wrong two-view motion)");
+        kept_sigmas.push_back(angle_sigmas[k]);
       }
     }
     if (kept.size() == motions.size()) break;
     motions = std::move(kept);
     names = std::move(kept_names);
+    angle_sigmas = std::move(kept_sigmas);
   }
   if (motions.empty()) {
     result->estimate = calib::HandEyeEstimate{};

@@ -28,6 +28,29 @@ std::optional<std::string> RotationAngleMismatch(const calib::Motion& motion,
   return why.str();
 }
 
+std::optional<std::string> ScrewPitchMismatch(const calib::Motion& motion, double scale,
+                                              double angle_sigma_rad,
+                                              const MotionGateOptions& options) {
+  const Eigen::AngleAxisd camera(motion.A.linear());
+  const Eigen::AngleAxisd robot(motion.B.linear());
+  if (!(robot.angle() >= options.min_pitch_angle_rad) || !std::isfinite(angle_sigma_rad)) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d t_A = scale * motion.A.translation();
+  const double camera_pitch = camera.axis().dot(t_A);
+  const double robot_pitch = robot.axis().dot(motion.B.translation());
+  const double lever = std::max(t_A.norm(), motion.B.translation().norm());
+  const double bound =
+      options.sigmas * angle_sigma_rad / robot.angle() * lever + options.pitch_floor_m;
+  if (std::abs(camera_pitch - robot_pitch) <= bound) return std::nullopt;
+  std::ostringstream why;
+  why << std::fixed << std::setprecision(2) << "the camera moves " << 1e3 * camera_pitch
+      << " mm along its rotation axis, the robot " << 1e3 * robot_pitch
+      << " mm along its own, beyond " << 1e3 * bound
+      << " mm (the screw pitch, equal for any rigid eMc)";
+  return why.str();
+}
+
 double ChainedAngleSigma(const SceneReconstruction::CameraCovariance& cameras, int a, int b,
                          const Eigen::Isometry3d& A) {
   const Eigen::AngleAxisd angle_axis(A.linear());

@@ -66,5 +66,31 @@ TEST(MotionGateTest, ATwoViewMotionsAngleSigmaFallsWithItsInliers) {
   EXPECT_TRUE(std::isinf(TwoViewAngleSigma(0, 0.5, 600.0)));
 }
 
+// A = X B inv(X) for a rigid X, its translation in units of 0.2 m: at the right scale it moves
+// along its axis as far as the robot; moved along the axis by 5 mm it does not.
+TEST(MotionGateTest, TheScrewPitchAtTheMotionsScaleMustBeTheRobots) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = RotationExp(Eigen::Vector3d(0.2, -1.4, 0.3));
+  X.translation() = Eigen::Vector3d(0.03, -0.05, 0.09);
+  calib::Motion motion;
+  motion.B.linear() = RotationExp(Eigen::Vector3d(0.1, 0.25, -0.05));
+  motion.B.translation() = Eigen::Vector3d(0.04, 0.02, 0.03);
+  motion.A = X * motion.B * X.inverse();
+  const double scale = 0.2;
+  motion.A.translation() /= scale;
+  const double sigma = 0.05 * kDegree;
+  EXPECT_FALSE(ScrewPitchMismatch(motion, scale, sigma));
+  calib::Motion moved = motion;
+  moved.A.translation() += 0.005 / scale * Eigen::AngleAxisd(moved.A.linear()).axis();
+  const auto why = ScrewPitchMismatch(moved, scale, sigma);
+  ASSERT_TRUE(why);
+  EXPECT_NE(why->find("along its rotation axis"), std::string::npos) << *why;
+  // Too small a rotation has no axis to judge by.
+  calib::Motion small = moved;
+  small.B.linear() = RotationExp(Eigen::Vector3d(0.01, 0.0, 0.0));
+  small.A.linear() = X.linear() * small.B.linear() * X.linear().transpose();
+  EXPECT_FALSE(ScrewPitchMismatch(small, scale, sigma));
+}
+
 }  // namespace
 }  // namespace eyeloop::autocalib
