@@ -347,6 +347,23 @@ TEST(RecalibrationLoopTest, ACreepingMountIsFollowedAsADrift) {
   EXPECT_LT(outcome.used.translation_m, 1e-3);
 }
 
+// Three times faster: without taking the drift off its command the servo lagged it by 0.3 mm,
+// never reached its first goal, and its drift window, left without motions, was used 4 sigmas
+// off.
+TEST(RecalibrationLoopTest, AFastCreepIsTakenOffTheCommandAndEveryGoalIsReached) {
+  Scenario creeping;
+  creeping.drift = sim::RandomCameraDrift(0.0, 3.0 * kDegree / 60.0, 3e-3 / 60.0, 5);
+  const Outcome outcome = RunMission(creeping);
+  ASSERT_TRUE(outcome.complete);
+  EXPECT_GE(outcome.drifts, 1);
+  EXPECT_LT(outcome.tracking_max.rotation_rad, 0.2 * kDegree)
+      << outcome.tracking_max.rotation_rad / kDegree << " deg";
+  EXPECT_LT(outcome.tracking_max.translation_m, 2e-3)
+      << 1e3 * outcome.tracking_max.translation_m << " mm";
+  EXPECT_LT(outcome.used.rotation_rad, 0.1 * kDegree);
+  EXPECT_LT(outcome.used.translation_m, 1e-3);
+}
+
 TEST(RecalibrationLoopTest, NoChangeIsFoundWithoutAKnock) {
   // From 10 deg / 5 cm off: the updater's early estimates are poor, and must not look like
   // knocks.
