@@ -241,6 +241,62 @@ TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
             << " points\n";
 }
 
+// Every motion about one axis, every camera translation across it: (Rot(n, pi) X, -lambda)
+// fits as well as the truth, and the rotation about the axis is fixed only with lambda. Over
+// seeds, whatever is called determined is within 3 sigma of the truth (one seed came out
+// 180 deg off, called determined, before the verdicts refused the mirror).
+TEST(AutocalibrationTest, OneRotationAxisIsNeverClaimedWrong) {
+  for (std::uint32_t seed = 100; seed < 106; ++seed) {
+    sim::SceneStationOptions station_options;
+    station_options.seed = seed;
+    station_options.dominant_axis = true;
+    station_options.off_axis_rad = 0.0;
+    const Truth truth = MakeTruth(station_options);
+    sim::FeatureSimulationOptions features;
+    features.seed = seed;
+    const AutocalibrationResult result = AutocalibrateFromFeatures(
+        truth.stations.fMe, sim::SimulateFeatureSequence(
+                                truth.stations.cMw, sim::LayeredScenePoints(3000, seed), features));
+    EXPECT_FALSE(result.translation.determined) << "seed " << seed;
+    if (result.rotation.determined) {
+      EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc),
+                3.0 * result.rotation.sigma / kDegree)
+          << "seed " << seed;
+    } else {
+      EXPECT_FALSE(result.rotation.reason.empty());
+      EXPECT_EQ(result.estimate.observability, calib::Observability::kUnobservable);
+    }
+    if (result.scale.determined) {
+      ASSERT_TRUE(result.estimate.scale);
+      EXPECT_GT(*result.estimate.scale, 0.0) << "seed " << seed;
+    }
+  }
+}
+
+// Motions a tenth of the usual: the components are determined with wider bounds, never beyond
+// 3 sigma, and the reason for one not determined names the small rotations.
+TEST(AutocalibrationTest, SmallMotionsAreClaimedOnlyWithinTheirSigma) {
+  for (std::uint32_t seed = 110; seed < 114; ++seed) {
+    sim::SceneStationOptions station_options;
+    station_options.seed = seed;
+    station_options.motion_scale = 0.1;
+    const Truth truth = MakeTruth(station_options);
+    const AutocalibrationResult result =
+        AutocalibrateFromFeatures(truth.stations.fMe, LayeredSequence(truth, seed));
+    if (result.rotation.determined) {
+      EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc),
+                3.0 * result.rotation.sigma / kDegree);
+    }
+    if (result.translation.determined) {
+      EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc),
+                3e3 * result.translation.sigma);
+    } else {
+      EXPECT_NE(result.translation.reason.find("small rotations"), std::string::npos)
+          << result.translation.reason;
+    }
+  }
+}
+
 TEST(AutocalibrationTest, BadInputIsNamed) {
   const Truth truth = MakeTruth(sim::SceneStationOptions{});
   const vision::CameraIntrinsics intrinsics =
