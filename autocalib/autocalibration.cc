@@ -106,16 +106,74 @@ std::vector<calib::Motion> RobotMotionsBetween(const std::vector<Eigen::Isometry
   return motions;
 }
 
-// Calibrates with one common scale on the stations of the placed images; eMc's covariance
+// The images of the segment whose camera motions to both neighbours (the one neighbour, at an
+// end) turn by other angles than the robot's (motion_gate.h): misplaced, left out and said so in
+// rejected_motions. A lone motion that breaks it while both its images agree with their other
+// neighbours cannot be pinned on either: it is said so in the notes, and the a posteriori
+// variance factor weighs it.
+std::set<int> ImagesBreakingTheAngleInvariant(const std::vector<Eigen::Isometry3d>& fMe,
+                                              const vision::FeatureSequence& sequence,
+                                              AutocalibrationResult* result) {
+  const SceneReconstruction& reconstruction = result->reconstruction;
+  std::set<int> misplaced;
+  if (reconstruction.camera_covariances.size() != 1) return misplaced;
+  const SceneReconstruction::CameraCovariance& cameras = reconstruction.camera_covariances[0];
+  if (cameras.covariance.size() == 0) return misplaced;
+  std::vector<std::pair<int, int>> order;  // (image, block), in the sequence's order
+  for (int block = 0; block < static_cast<int>(cameras.images.size()); ++block) {
+    order.emplace_back(cameras.images[block], block);
+  }
+  std::sort(order.begin(), order.end());
+  const int n = static_cast<int>(order.size());
+  std::vector<std::optional<std::string>> broken(static_cast<size_t>(std::max(0, n - 1)));
+  for (int k = 0; k + 1 < n; ++k) {
+    const auto [i, a] = order[k];
+    const auto [j, b] = order[k + 1];
+    calib::Motion motion;
+    motion.A = *reconstruction.cMw[i] * reconstruction.cMw[j]->inverse();
+    motion.B = fMe[i].inverse() * fMe[j];
+    broken[k] = RotationAngleMismatch(motion, ChainedAngleSigma(cameras, a, b, motion.A));
+  }
+  const auto is_broken = [&](int k) { return k >= 0 && k + 1 < n && broken[k].has_value(); };
+  for (int k = 1; k + 1 < n; ++k) {
+    if (is_broken(k - 1) && is_broken(k)) misplaced.insert(order[k].first);
+  }
+  if (n >= 2 && is_broken(0) && !misplaced.count(order[1].first)) {
+    misplaced.insert(order[0].first);
+  }
+  if (n >= 2 && is_broken(n - 2) && !misplaced.count(order[n - 2].first)) {
+    misplaced.insert(order[n - 1].first);
+  }
+  for (int k = 0; k + 1 < n; ++k) {
+    if (!is_broken(k)) continue;
+    const int i = order[k].first, j = order[k + 1].first;
+    const std::string motion = PairName(sequence, i, j) + ": " + *broken[k];
+    if (misplaced.count(i) || misplaced.count(j)) {
+      result->rejected_motions.push_back(motion + "; image " +
+                                         sequence.image_names[misplaced.count(i) ? i : j] +
+                                         " left out (its motions to both neighbours break it)");
+    } else {
+      result->notes += "motion " + motion +
+                       " (kept: its images agree with their other "
+                       "neighbours); ";
+    }
+  }
+  return misplaced;
+}
+
+// Calibrates with one common scale on the stations of the placed images (less the misplaced
+// ones); eMc's covariance
 // from the bundle adjustment's, times the a posteriori variance factor when the hand-eye
 // residuals exceed what it predicts (posterior_variance.h), or else the linear solution's
 // from the residuals. Returns lambda's relative sigma (infinity when unknown).
 double CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
+                            const vision::FeatureSequence& sequence,
                             const AutocalibrationOptions& options, AutocalibrationResult* result) {
   const SceneReconstruction& reconstruction = result->reconstruction;
+  const std::set<int> misplaced = ImagesBreakingTheAngleInvariant(fMe, sequence, result);
   std::vector<calib::Station> stations;
   for (int i = 0; i < static_cast<int>(fMe.size()); ++i) {
-    if (!reconstruction.cMw[i]) continue;
+    if (!reconstruction.cMw[i] || misplaced.count(i)) continue;
     calib::Station station;
     station.fMe = fMe[i];
     station.cMo = *reconstruction.cMw[i];  // the scene's frame w plays the target's part
@@ -328,7 +386,7 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
   double scale_relative_sigma = std::numeric_limits<double>::infinity();
   std::vector<calib::Motion> robot_motions;
   if (reconstruction.segment_count == 1) {
-    scale_relative_sigma = CalibrateCommonScale(fMe, options, &result);
+    scale_relative_sigma = CalibrateCommonScale(fMe, sequence, options, &result);
     robot_motions = RobotMotionsBetween(fMe, result.estimate.inliers);
   } else {
     if (reconstruction.segment_count > 1) {

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace eyeloop::autocalib {
@@ -295,6 +296,26 @@ TEST(AutocalibrationTest, SmallMotionsAreClaimedOnlyWithinTheirSigma) {
           << result.translation.reason;
     }
   }
+}
+
+// The robot reports one pose 3 deg off where it was: that image's motions to both neighbours turn
+// by other angles than the robot's, and it is left out and said so; the rest stays right.
+TEST(AutocalibrationTest, AnImageWhoseRobotPoseIsWrongIsLeftOutAndSaidSo) {
+  sim::SceneStationOptions station_options;
+  station_options.seed = 3;
+  const Truth truth = MakeTruth(station_options);
+  std::vector<Eigen::Isometry3d> fMe = truth.stations.fMe;
+  fMe[6].linear() = fMe[6].linear() * RotationExp(Eigen::Vector3d(0.0, 3.0 * kDegree, 0.0));
+  const AutocalibrationResult result = AutocalibrateFromFeatures(fMe, LayeredSequence(truth, 3));
+  ASSERT_EQ(result.reconstruction.segment_count, 1);
+  ASSERT_FALSE(result.rejected_motions.empty());
+  EXPECT_NE(result.rejected_motions.front().find("left out"), std::string::npos)
+      << result.rejected_motions.front();
+  EXPECT_EQ(std::count(result.images_used.begin(), result.images_used.end(), 6), 0);
+  ASSERT_TRUE(result.rotation.determined) << result.rotation.reason;
+  ASSERT_TRUE(result.translation.determined) << result.translation.reason;
+  EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc), 0.1);
+  EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc), 2.0);
 }
 
 TEST(AutocalibrationTest, BadInputIsNamed) {
