@@ -393,6 +393,13 @@ std::vector<AdverseScene> AdverseScenes() {
     options.seed = seed;
     return options;
   };
+  // The default layered scene's keypoints seen from `options`' stations.
+  const auto layered = [=](const sim::SceneStationOptions& options, std::uint32_t seed) {
+    const Trial trial = MakeTrial(options);
+    return RunKeypoints(
+        trial, sim::SimulateFeatureSequence(trial.truth.cMw, sim::LayeredScenePoints(3000, seed),
+                                            features(seed)));
+  };
   std::vector<AdverseScene> scenes;
   scenes.push_back({"feature-poor: 6 spots x 25 keypoints", [=](std::uint32_t seed) {
                       const Trial trial = MakeTrial(stations(seed));
@@ -417,21 +424,13 @@ std::vector<AdverseScene> AdverseScenes() {
                         sim::SceneStationOptions options = stations(seed);
                         options.dominant_axis = true;
                         options.off_axis_rad = off_axis_rad;
-                        const Trial trial = MakeTrial(options);
-                        return RunKeypoints(
-                            trial, sim::SimulateFeatureSequence(trial.truth.cMw,
-                                                                sim::LayeredScenePoints(3000, seed),
-                                                                features(seed)));
+                        return layered(options, seed);
                       }});
   }
   scenes.push_back({"small motions (x 0.1)", [=](std::uint32_t seed) {
                       sim::SceneStationOptions options = stations(seed);
                       options.motion_scale = 0.1;
-                      const Trial trial = MakeTrial(options);
-                      return RunKeypoints(
-                          trial, sim::SimulateFeatureSequence(trial.truth.cMw,
-                                                              sim::LayeredScenePoints(3000, seed),
-                                                              features(seed)));
+                      return layered(options, seed);
                     }});
   scenes.push_back({"broken chain: no match 5-6", [=](std::uint32_t seed) {
                       const Trial trial = MakeTrial(stations(seed));

@@ -41,6 +41,14 @@ calib::HandEyeEstimate FullEstimate(double rotation_deg, double translation_mm) 
   return estimate;
 }
 
+// The verdicts on `estimate` for the general motions, one segment, lambda's relative sigma
+// `scale_sigma`.
+ComponentVerdicts Decide(double scale_sigma, calib::HandEyeEstimate* estimate,
+                         const DeterminationOptions& options = {}, int segments = 1) {
+  return DecideComponents(options, SummarizeRobotMotions(GeneralMotions()), segments, scale_sigma,
+                          estimate);
+}
+
 TEST(DeterminationTest, TheSummaryMeasuresAnglesAxesAndTranslations) {
   const RobotMotionSummary general = SummarizeRobotMotions(GeneralMotions());
   EXPECT_EQ(general.motions, 4);
@@ -81,8 +89,7 @@ TEST(DeterminationTest, TheReasonIsWhatIsWeakAndOnlyThat) {
 
 TEST(DeterminationTest, AWellDeterminedEstimateIsClaimedWhole) {
   calib::HandEyeEstimate estimate = FullEstimate(0.1, 1.0);
-  const ComponentVerdicts verdicts =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.002, &estimate);
+  const ComponentVerdicts verdicts = Decide(0.002, &estimate);
   EXPECT_TRUE(verdicts.rotation.determined);
   EXPECT_TRUE(verdicts.translation.determined);
   EXPECT_TRUE(verdicts.scale.determined);
@@ -94,8 +101,7 @@ TEST(DeterminationTest, AWellDeterminedEstimateIsClaimedWhole) {
 
 TEST(DeterminationTest, AWideRotationIsNotDeterminedAndNeitherIsAnythingElse) {
   calib::HandEyeEstimate estimate = FullEstimate(0.8, 1.0);
-  const ComponentVerdicts verdicts =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.002, &estimate);
+  const ComponentVerdicts verdicts = Decide(0.002, &estimate);
   EXPECT_FALSE(verdicts.rotation.determined);
   EXPECT_NE(verdicts.rotation.reason.find("0.800 deg is above 0.500 deg"), std::string::npos)
       << verdicts.rotation.reason;
@@ -108,8 +114,7 @@ TEST(DeterminationTest, AWideRotationIsNotDeterminedAndNeitherIsAnythingElse) {
 
 TEST(DeterminationTest, AWideTranslationLeavesTheRotationAndSaysWhy) {
   calib::HandEyeEstimate estimate = FullEstimate(0.1, 8.0);
-  const ComponentVerdicts verdicts =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.002, &estimate);
+  const ComponentVerdicts verdicts = Decide(0.002, &estimate);
   EXPECT_TRUE(verdicts.rotation.determined);
   EXPECT_FALSE(verdicts.translation.determined);
   EXPECT_NE(verdicts.translation.reason.find("8.00 mm is above 5.00 mm"), std::string::npos)
@@ -120,14 +125,12 @@ TEST(DeterminationTest, AWideTranslationLeavesTheRotationAndSaysWhy) {
   calib::HandEyeEstimate lenient = FullEstimate(0.1, 8.0);
   DeterminationOptions options;
   options.max_translation_sigma_m = 0.01;
-  EXPECT_TRUE(DecideComponents(options, SummarizeRobotMotions(GeneralMotions()), 1, 0.002, &lenient)
-                  .translation.determined);
+  EXPECT_TRUE(Decide(0.002, &lenient, options).translation.determined);
 }
 
 TEST(DeterminationTest, AnUncertainScaleIsLeftOutWithItsSigma) {
   calib::HandEyeEstimate estimate = FullEstimate(0.1, 1.0);
-  const ComponentVerdicts verdicts =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.03, &estimate);
+  const ComponentVerdicts verdicts = Decide(0.03, &estimate);
   EXPECT_TRUE(verdicts.translation.determined);
   EXPECT_FALSE(verdicts.scale.determined);
   EXPECT_NE(verdicts.scale.reason.find("3.00 % is above 1.00 %"), std::string::npos)
@@ -138,8 +141,7 @@ TEST(DeterminationTest, AnUncertainScaleIsLeftOutWithItsSigma) {
 TEST(DeterminationTest, NoCovarianceIsNoClaim) {
   calib::HandEyeEstimate estimate = FullEstimate(0.1, 1.0);
   estimate.covariance.reset();
-  const ComponentVerdicts verdicts =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.002, &estimate);
+  const ComponentVerdicts verdicts = Decide(0.002, &estimate);
   EXPECT_FALSE(verdicts.rotation.determined);
   EXPECT_NE(verdicts.rotation.reason.find("no covariance"), std::string::npos);
   EXPECT_EQ(estimate.observability, calib::Observability::kUnobservable);
@@ -149,8 +151,7 @@ TEST(DeterminationTest, PerMotionScalesAreNoSingleLambda) {
   calib::HandEyeEstimate estimate = FullEstimate(0.1, 1.0);
   estimate.scale.reset();
   estimate.scales = {0.1, 0.2};
-  const ComponentVerdicts verdicts =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 2, INFINITY, &estimate);
+  const ComponentVerdicts verdicts = Decide(INFINITY, &estimate, {}, 2);
   EXPECT_TRUE(verdicts.translation.determined);
   EXPECT_FALSE(verdicts.scale.determined);
   EXPECT_NE(verdicts.scale.reason.find("one scale per motion"), std::string::npos);
@@ -161,8 +162,7 @@ TEST(DeterminationTest, PerMotionScalesAreNoSingleLambda) {
 TEST(DeterminationTest, ANegativeScaleIsAMirrorSolutionAndNothingIsDetermined) {
   calib::HandEyeEstimate estimate = FullEstimate(0.05, 1.0);
   estimate.scale = -0.13;
-  const ComponentVerdicts verdicts =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, -0.0005, &estimate);
+  const ComponentVerdicts verdicts = Decide(-0.0005, &estimate);
   EXPECT_FALSE(verdicts.rotation.determined);
   EXPECT_NE(verdicts.rotation.reason.find("mirror"), std::string::npos) << verdicts.rotation.reason;
   EXPECT_FALSE(verdicts.translation.determined);
@@ -174,16 +174,14 @@ TEST(DeterminationTest, ANegativeScaleIsAMirrorSolutionAndNothingIsDetermined) {
 TEST(DeterminationTest, OneAxisWithoutAPreciseScaleLeavesTheRotationUndetermined) {
   calib::HandEyeEstimate estimate = FullEstimate(0.05, 1.0);
   estimate.observability = calib::Observability::kTranslationUpToLine;
-  const ComponentVerdicts verdicts =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.05, &estimate);
+  const ComponentVerdicts verdicts = Decide(0.05, &estimate);
   EXPECT_FALSE(verdicts.rotation.determined);
   EXPECT_NE(verdicts.rotation.reason.find("one axis"), std::string::npos)
       << verdicts.rotation.reason;
   // With a precise lambda the rotation stands (the translation stays up to a line).
   calib::HandEyeEstimate precise = FullEstimate(0.05, 1.0);
   precise.observability = calib::Observability::kTranslationUpToLine;
-  const ComponentVerdicts kept =
-      DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, 0.002, &precise);
+  const ComponentVerdicts kept = Decide(0.002, &precise);
   EXPECT_TRUE(kept.rotation.determined);
   EXPECT_FALSE(kept.translation.determined);
 }
@@ -191,9 +189,7 @@ TEST(DeterminationTest, OneAxisWithoutAPreciseScaleLeavesTheRotationUndetermined
 TEST(DeterminationTest, ANegativeOrNanSigmaIsNoBound) {
   for (const double sigma : {-0.01, std::nan("")}) {
     calib::HandEyeEstimate estimate = FullEstimate(0.05, 1.0);
-    EXPECT_FALSE(DecideComponents({}, SummarizeRobotMotions(GeneralMotions()), 1, sigma, &estimate)
-                     .scale.determined)
-        << sigma;
+    EXPECT_FALSE(Decide(sigma, &estimate).scale.determined) << sigma;
   }
 }
 
