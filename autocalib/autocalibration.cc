@@ -138,20 +138,27 @@ std::set<int> ImagesBreakingTheAngleInvariant(const std::vector<Eigen::Isometry3
   for (int k = 1; k + 1 < n; ++k) {
     if (is_broken(k - 1) && is_broken(k)) misplaced.insert(order[k].first);
   }
-  if (n >= 2 && is_broken(0) && !misplaced.count(order[1].first)) {
-    misplaced.insert(order[0].first);
-  }
-  if (n >= 2 && is_broken(n - 2) && !misplaced.count(order[n - 2].first)) {
-    misplaced.insert(order[n - 1].first);
-  }
+  // An end image has one neighbour: its one motion breaking the invariant is pinned on it when
+  // the neighbour's other motion keeps it (with 2 images nothing can be pinned).
+  if (n >= 3 && is_broken(0) && !is_broken(1)) misplaced.insert(order[0].first);
+  if (n >= 3 && is_broken(n - 2) && !is_broken(n - 3)) misplaced.insert(order[n - 1].first);
+  const auto why_left_out = [&](int image) {
+    const bool end = image == order.front().first || image == order.back().first;
+    return "image " + sequence.image_names[image] + " left out (" +
+           (end ? "its motion to its one neighbour breaks it, the neighbour's other motion keeps it"
+                : "its motions to both neighbours break it") +
+           ")";
+  };
   for (int k = 0; k + 1 < n; ++k) {
     if (!is_broken(k)) continue;
     const int i = order[k].first, j = order[k + 1].first;
     const std::string motion = PairName(sequence, i, j) + ": " + *broken[k];
     if (misplaced.count(i) || misplaced.count(j)) {
-      result->rejected_motions.push_back(motion + "; image " +
-                                         sequence.image_names[misplaced.count(i) ? i : j] +
-                                         " left out (its motions to both neighbours break it)");
+      std::string left_out;
+      for (const int image : {i, j}) {
+        if (misplaced.count(image)) left_out += "; " + why_left_out(image);
+      }
+      result->rejected_motions.push_back(motion + left_out);
     } else {
       result->notes += "motion " + motion +
                        " (kept: its images agree with their other "
@@ -209,7 +216,7 @@ double CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
   const calib::LinearUncertainty linear =
       LinearUncertaintyOf(calib::MotionsFromStations(inliers, calib::PairSelection::kConsecutive),
                           calib::ScaleModel::kCommon);
-  estimate.covariance = linear.covariance;
+  if (std::isfinite(linear.rotation_sigma_rad)) estimate.covariance = linear.covariance;
   return estimate.scale ? linear.scale_sigma / std::abs(*estimate.scale)
                         : std::numeric_limits<double>::infinity();
 }
@@ -299,7 +306,9 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
   result->scale_model = calib::ScaleModel::kPerMotion;
   calib::LinearOptions linear;
   linear.scale = calib::ScaleModel::kPerMotion;
-  for (int round = 0; round < 2 && !motions.empty(); ++round) {
+  // Until no motion is left out (each round leaves fewer), so that the estimate, its scales and
+  // its covariance are those of the motions kept.
+  while (!motions.empty()) {
     result->estimate = calib::SolveLinear(motions, linear);
     const std::vector<double>& scales = result->estimate.scales;
     if (scales.size() != motions.size()) break;
@@ -345,8 +354,11 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
   result->images_used.assign(used.begin(), used.end());
   result->estimate.inliers = result->images_used;
   if (result->estimate.IsRotationUsable()) {
-    result->estimate.covariance =
-        LinearUncertaintyOf(motions, calib::ScaleModel::kPerMotion).covariance;
+    // A direction the linear solution could not determine is left zero in its covariance: no
+    // bound (determination.h).
+    const calib::LinearUncertainty linear =
+        LinearUncertaintyOf(motions, calib::ScaleModel::kPerMotion);
+    if (std::isfinite(linear.rotation_sigma_rad)) result->estimate.covariance = linear.covariance;
   }
 }
 
@@ -374,6 +386,11 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
   }
   if (!(options.principal_point_sigma_px >= 0.0 && options.principal_point_sigma_px <= 1e4)) {
     throw InputError("autocalibration: the principal point's sigma must be in [0, 1e4] px");
+  }
+  const DeterminationOptions& bounds = options.determination;
+  if (!(bounds.max_rotation_sigma_rad > 0.0) || !(bounds.max_translation_sigma_m > 0.0) ||
+      !(bounds.max_scale_relative_sigma > 0.0)) {
+    throw InputError("autocalibration: the determination bounds must be positive numbers");
   }
   AutocalibrationResult result;
   result.reconstruction = ReconstructSequence(sequence, options.reconstruction);

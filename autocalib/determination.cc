@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 namespace eyeloop::autocalib {
@@ -19,6 +20,14 @@ constexpr int kFewMotions = 3;
 constexpr double kSmallRotationRad = 5.0 * kDegree;
 constexpr double kOneAxisSpread = 0.2;
 constexpr double kNoTranslationM = 1e-3;
+
+// The one-sigma bound of a covariance block: infinity when it holds a non-finite number or is
+// zero (a zero block is what a solver leaves for a direction it could not determine: no bound).
+double BlockSigma(const Eigen::Matrix3d& block) {
+  if (!block.allFinite()) return std::numeric_limits<double>::infinity();
+  const double sigma = calib::LargestSigma(block);
+  return sigma > 0.0 ? sigma : std::numeric_limits<double>::infinity();
+}
 
 std::string Fixed(double value, int digits) {
   std::ostringstream text;
@@ -89,9 +98,9 @@ ComponentVerdicts DecideComponents(const DeterminationOptions& options,
   ComponentVerdicts verdicts;
   const std::optional<Eigen::Matrix<double, 6, 6>>& covariance = estimate->covariance;
   if (covariance) {
-    verdicts.rotation.sigma = calib::LargestSigma(covariance->block<3, 3>(3, 3));
+    verdicts.rotation.sigma = BlockSigma(covariance->block<3, 3>(3, 3));
     if (estimate->IsTranslationUsable()) {
-      verdicts.translation.sigma = calib::LargestSigma(covariance->block<3, 3>(0, 0));
+      verdicts.translation.sigma = BlockSigma(covariance->block<3, 3>(0, 0));
     }
   }
   if (estimate->scale) verdicts.scale.sigma = scale_relative_sigma;
@@ -116,7 +125,7 @@ ComponentVerdicts DecideComponents(const DeterminationOptions& options,
     rotation.reason =
         "every motion turns about one axis: the rotation about it is fixed only by the "
         "translations, with lambda (RR-3507 Table 3.1), and lambda is not determined";
-  } else if (!covariance) {
+  } else if (!covariance || !std::isfinite(rotation.sigma)) {
     rotation.reason = "no covariance could be computed: " + WeakestPoints(summary, segments, false);
   } else if (!(rotation.sigma >= 0.0 && rotation.sigma <= options.max_rotation_sigma_rad)) {
     rotation.reason = "its one-sigma bound " + Fixed(rotation.sigma / kDegree, 3) +

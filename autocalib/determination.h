@@ -65,7 +65,8 @@ RobotMotionSummary SummarizeRobotMotions(const std::vector<calib::Motion>& motio
 /// is weak: then the camera motions from the images are.
 std::string WeakestPoints(const RobotMotionSummary& summary, int segments, bool for_translation);
 
-/// The verdicts for `estimate` (its covariance, its observability) and lambda's relative sigma
+/// The verdicts for `estimate` (its covariance, its observability; a covariance block that is
+/// zero or not finite is no bound) and lambda's relative sigma
 /// `scale_relative_sigma` (infinity when unknown); the estimate is made to agree: a rotation not
 /// determined makes it kUnobservable, a translation not determined kRotationOnly (translation
 /// zeroed), lambda not determined leaves no `scale`; `message` gives the first reason.

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace eyeloop::autocalib {
 namespace {
@@ -190,6 +191,23 @@ TEST(DeterminationTest, ANegativeOrNanSigmaIsNoBound) {
   for (const double sigma : {-0.01, std::nan("")}) {
     calib::HandEyeEstimate estimate = FullEstimate(0.05, 1.0);
     EXPECT_FALSE(Decide(sigma, &estimate).scale.determined) << sigma;
+  }
+}
+
+// A solver leaves zero where it determined nothing, and NaN where it failed: neither is a bound.
+TEST(DeterminationTest, AZeroOrNonFiniteCovarianceBlockIsNoBound) {
+  calib::HandEyeEstimate zero_translation = FullEstimate(0.1, 1.0);
+  zero_translation.covariance->block<3, 3>(0, 0).setZero();
+  const ComponentVerdicts kept = Decide(0.002, &zero_translation);
+  EXPECT_TRUE(kept.rotation.determined);
+  EXPECT_FALSE(kept.translation.determined);
+  for (const double bad : {0.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    calib::HandEyeEstimate estimate = FullEstimate(0.1, 1.0);
+    estimate.covariance->block<3, 3>(3, 3).setConstant(bad);
+    const ComponentVerdicts verdicts = Decide(0.002, &estimate);
+    EXPECT_FALSE(verdicts.rotation.determined) << bad;
+    EXPECT_FALSE(verdicts.translation.determined) << bad;
+    EXPECT_EQ(estimate.observability, calib::Observability::kUnobservable) << bad;
   }
 }
 
