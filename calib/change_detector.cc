@@ -36,7 +36,8 @@ void Validate(const ChangeDetectorOptions& options) {
   require(options.min_translation_sigma_m > 0.0 && options.min_rotation_sigma_rad > 0.0,
           "the noise floors must be > 0");
   require(options.iterations >= 1, "iterations must be >= 1");
-  require(options.drift_allowance > 0.0, "drift_allowance must be positive");
+  require(options.drift_allowance > 0.0 && std::isfinite(options.drift_allowance),
+          "drift_allowance must be a positive number");
 }
 
 // A rigid transform from a twist (v, w) as the fit perturbs poses: rotation exp([w]x),
@@ -179,7 +180,7 @@ void ChangeDetector::Clear() {
 std::optional<DetectedChange> ChangeDetector::Add(const Station& station, std::int64_t index,
                                                   double time_s,
                                                   const Eigen::Isometry3d& reference_eMc,
-                                                  double drift_rotation_rad_per_s) {
+                                                  const Vector6d& drift_rate) {
   stations_.push_back(Entry{station, index, time_s});
   if (static_cast<int>(stations_.size()) > options_.capacity) stations_.pop_front();
   last_test_ = ChangeTest{};
@@ -191,7 +192,7 @@ std::optional<DetectedChange> ChangeDetector::Add(const Station& station, std::i
   // a fit warm-started from itself would let them wander.
   eMc_ = reference_eMc;
   FitNoChange();
-  return Test(drift_rotation_rad_per_s);
+  return Test(drift_rate);
 }
 
 void ChangeDetector::FitNoChange() {
@@ -232,7 +233,7 @@ void ChangeDetector::FitNoChange() {
   }
 }
 
-std::optional<DetectedChange> ChangeDetector::Test(double drift_rotation_rad_per_s) {
+std::optional<DetectedChange> ChangeDetector::Test(const Vector6d& drift_rate) {
   std::vector<Linearised> stations;
   stations.reserve(stations_.size());
   for (const Entry& entry : stations_) stations.push_back(Linearise(entry.station, *eMc_, fMo_));
@@ -289,9 +290,23 @@ std::optional<DetectedChange> ChangeDetector::Test(double drift_rotation_rad_per
   const double median_after =
       MedianChi2After(scan.split, eMc * Perturbation(kappa.head<3>(), kappa.tail<3>()), fMo, sigma);
   if (median_after > options_.max_median_chi2_after) return std::nullopt;
-  const double span_s = stations_.back().time_s - stations_.front().time_s;
-  if (kappa.tail<3>().norm() <= options_.drift_allowance * drift_rotation_rad_per_s * span_s) {
-    return std::nullopt;  // the drift the updater models, not a knock
+  if (!drift_rate.isZero()) {
+    // What the drift moves the mount between the two sides' mean times, as a knock kappa would
+    // (eMc * exp(kappa), camera frame: the drift's e-frame rates turned by cRe), and so the
+    // first image after the split: a knock no larger, in sigmas, is the drift.
+    double before_s = 0.0, after_s = 0.0;
+    for (int i = 0; i < n; ++i) (i < scan.split ? before_s : after_s) += stations_[i].time_s;
+    const double lever_s = after_s / (n - scan.split) - before_s / scan.split;
+    const Eigen::Matrix3d cRe = eMc_->linear().transpose();
+    Vector6d drift_kappa;
+    drift_kappa << cRe * drift_rate.head<3>(), cRe * drift_rate.tail<3>();
+    drift_kappa *= lever_s;
+    const Vector6d drift_moved =
+        stations[static_cast<size_t>(scan.split)].jacobian.leftCols<6>() * drift_kappa;
+    if (last_test_.single_station_sigmas <=
+        options_.drift_allowance * drift_moved.cwiseQuotient(noisier).norm()) {
+      return std::nullopt;  // the drift the updater models, not a knock
+    }
   }
   const Entry& first = stations_[static_cast<size_t>(scan.split)];
   DetectedChange change;

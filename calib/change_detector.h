@@ -23,10 +23,11 @@
 //  - the knock is visible in a single station: kappa moves one station's pose residual by more
 //    than `min_single_station_sigmas` standard deviations. Pose noise that is correlated from
 //    one image to the next (a still camera sees nearly the same image) cannot fake that, nor can
-//    a slow drift of the mount, which the updater's forgetting follows instead: a mount known to
-//    drift (the rate given to Add) must also turn by more than drift_allowance times what the
-//    drift turns it over the window, since a still camera's noise is so low that a drift of a
-//    degree a minute moves it by several sigmas in two seconds;
+//    a slow drift of the mount, which the updater's forgetting follows instead. On a mount known
+//    to drift (the rate given to Add), the knock must also move that image by more than
+//    drift_allowance times what the drift moves it between the two sides' mean times (both in
+//    sigmas: a still camera's noise is so low that a drift of a degree a minute moves it by
+//    several sigmas in two seconds);
 //  - the new mount explains the stations after k: refitted (Gauss-Newton on the new eMc, the
 //    target kept), the median of their squared Mahalanobis distances is below
 //    `max_median_chi2_after`. A short burst of wrong poses (a flip the tracker corrects) is no
@@ -70,8 +71,8 @@ struct ChangeDetectorOptions {
   double min_rotation_sigma_rad = 2e-5;
   /// Gauss-Newton iterations of the H0 fit per station (warm-started from the last fit).
   int iterations = 3;
-  /// A knock on a drifting mount must turn it by more than this many times the drift's turn
-  /// over the window's time span (file comment); > 0.
+  /// A knock on a drifting mount must move an image by more than this many times what the
+  /// drift moves it between the stations before and after the change (file comment); > 0.
   double drift_allowance = 3.0;
 };
 
@@ -108,13 +109,14 @@ class ChangeDetector {
 
   /// One station (validated by the caller: finite rigid poses), with its index and time in
   /// observation order, and the eMc to start the fit from when the detector has none of its own
-  /// (the updater's best estimate, or the caller's prior), and how fast the mount is known to
-  /// turn (rad/s, 0 for a fixed mount: file comment). Returns the change it confirms, if any;
-  /// the stations before the change are then dropped. Cost: a few Gauss-Newton iterations and
-  /// one scan over at most `capacity` stations.
-  std::optional<DetectedChange> Add(const Station& station, std::int64_t index, double time_s,
-                                    const Eigen::Isometry3d& reference_eMc,
-                                    double drift_rotation_rad_per_s = 0.0);
+  /// (the updater's best estimate, or the caller's prior), and the mount's known drift rate
+  /// (refinement.h's model: v m/s, w rad/s, end-effector frame; zero for a fixed mount: file
+  /// comment). Returns the change it confirms, if any; the stations before the change are then
+  /// dropped. Cost: a few Gauss-Newton iterations and one scan over at most `capacity` stations.
+  std::optional<DetectedChange> Add(
+      const Station& station, std::int64_t index, double time_s,
+      const Eigen::Isometry3d& reference_eMc,
+      const Eigen::Matrix<double, 6, 1>& drift_rate = Eigen::Matrix<double, 6, 1>::Zero());
 
   /// Forgets every station (a restart decided elsewhere).
   void Clear();
@@ -132,7 +134,7 @@ class ChangeDetector {
     double time_s = 0.0;
   };
   void FitNoChange();
-  std::optional<DetectedChange> Test(double drift_rotation_rad_per_s);
+  std::optional<DetectedChange> Test(const Eigen::Matrix<double, 6, 1>& drift_rate);
   /// The median squared Mahalanobis distance of the stations from `split` on, with eMc refitted
   /// from `eMc_after` and the target at `fMo`, under the noise `sigma`.
   double MedianChi2After(int split, Eigen::Isometry3d eMc_after, const Eigen::Isometry3d& fMo,

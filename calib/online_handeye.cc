@@ -152,7 +152,8 @@ StationResult OnlineHandEye::AddStation(const Station& station, double time_s) {
     const WindowRefinement& refined = window_.refinement();
     result.change =
         detector_.Add(station, index, time_s, *start,
-                      window_.drifting() && refined.valid ? refined.DriftRotationRate() : 0.0);
+                      window_.drifting() && refined.valid ? refined.drift_rate
+                                                          : Eigen::Matrix<double, 6, 1>::Zero());
   }
   if (result.change) {
     // The sums and the keyframes describe the old mount: both restart with this station; the

@@ -293,10 +293,19 @@ Vector6d ServoLoop::ServoDetected(const vision::TargetObservation& observation,
   TagMeasurement measurement{iteration.tag.cMo, observation.image_points_px,
                              observation.model_points_o};
   iteration.step = servo_.Update(measurement, Seconds(utime));
-  if (drift_ && target_eMc_) {
+  if (drift_ && target_eMc_ &&
+      Seconds(utime) + updater_clock_offset_s_ - drift_->time_s <=
+          options_.recalibration.max_drift_extrapolation_s) {
     // The servo follows a drifting mount (Recalibrate): the camera's own motion on the flange
-    // is taken off the command, or the servo would lag it for good.
-    iteration.step.end_effector_twist += MountDriftCompensation(servo_.eMc(), drift_->drift_rate);
+    // is taken off the command, or the servo would lag it for good; for as long as it follows
+    // the drift, and within the law's velocity limits.
+    const Vector6d compensated = iteration.step.end_effector_twist +
+                                 MountDriftCompensation(servo_.eMc(), drift_->drift_rate);
+    if (compensated.allFinite()) {
+      const ControlLawOptions& law = options_.servo.law;
+      iteration.step.end_effector_twist =
+          SaturateTwist(compensated, law.max_linear_velocity_m_s, law.max_angular_velocity_rad_s);
+    }
   }
   iteration.state = ServoState::kServoing;
   const ExcitationOptions& excitation = options_.recalibration.excitation;

@@ -75,14 +75,16 @@ struct Detections {
   std::vector<DetectedChange> changes;
 };
 
-Detections Detect(const std::vector<Station>& stations, const Eigen::Isometry3d& reference,
-                  const ChangeDetectorOptions& options = {}, double drift_rad_per_s = 0.0) {
+Detections Detect(
+    const std::vector<Station>& stations, const Eigen::Isometry3d& reference,
+    const ChangeDetectorOptions& options = {},
+    const Eigen::Matrix<double, 6, 1>& drift_rate = Eigen::Matrix<double, 6, 1>::Zero()) {
   ChangeDetector detector(options);
   Detections run;
   for (size_t i = 0; i < stations.size(); ++i) {
     if (std::optional<DetectedChange> change =
             detector.Add(stations[i], static_cast<std::int64_t>(i), static_cast<double>(i) / kRate,
-                         reference, drift_rad_per_s)) {
+                         reference, drift_rate)) {
       run.changes.push_back(*change);
     }
   }
@@ -154,13 +156,16 @@ TEST(ChangeDetectorTest, ASlowDriftIsNoKnock) {
 // a change no larger than the drift's turn over the window is the drift; a real knock on the
 // drifting mount is still found.
 TEST(ChangeDetectorTest, OnADriftingMountOnlyAKnockBeyondTheDriftCounts) {
-  const double rate = 3.0 * kDegree / 60.0;
+  const double speed = 3.0 * kDegree / 60.0;
   const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 2.0, -1.0).normalized();
   const auto drifting = [&](double t) {
     Eigen::Isometry3d eMc = Nominal();
-    eMc.linear() = eMc.linear() * RotationExp(rate * t * axis);
+    eMc.linear() = eMc.linear() * RotationExp(speed * t * axis);
     return eMc;
   };
+  // The same drift as calib's model has it: turning about eRc axis in the end-effector frame.
+  Eigen::Matrix<double, 6, 1> rate = Eigen::Matrix<double, 6, 1>::Zero();
+  rate.tail<3>() = speed * (Nominal().linear() * axis);
   EXPECT_TRUE(
       Detect(Stations(1800, Path{0.0}, drifting, 4, 0.06), Nominal(), {}, rate).changes.empty());
   // 0.03 deg at 5 s, 9 sigmas of this noise: a knock on a fixed mount, the drift on this one.
@@ -176,6 +181,12 @@ TEST(ChangeDetectorTest, OnADriftingMountOnlyAKnockBeyondTheDriftCounts) {
   const Detections run = Detect(knocked, Nominal(), {}, rate);
   ASSERT_EQ(run.changes.size(), 1u);
   EXPECT_NEAR(static_cast<double>(run.changes.front().first_index), 150.0, 1.0);
+  // A knock that only shifts the camera, by 2 mm, is no turn at all, and is still found.
+  const Eigen::Isometry3d shift = Knocked(Eigen::Isometry3d::Identity(), 0.0, 2.0, 6);
+  const std::vector<Station> shifted = Stations(
+      300, Path{0.0}, [&](double t) { return t < 5.0 ? drifting(t) : drifting(t) * shift; }, 4,
+      0.06);
+  EXPECT_EQ(Detect(shifted, Nominal(), {}, rate).changes.size(), 1u);
 }
 
 TEST(ChangeDetectorTest, TwoKnocksAFewSecondsApartAreBothFound) {
