@@ -33,7 +33,9 @@ std::optional<std::string> ScrewPitchMismatch(const calib::Motion& motion, doubl
                                               const MotionGateOptions& options) {
   const Eigen::AngleAxisd camera(motion.A.linear());
   const Eigen::AngleAxisd robot(motion.B.linear());
-  if (!(robot.angle() >= options.min_pitch_angle_rad) || !std::isfinite(angle_sigma_rad)) {
+  // Near a half turn the two axes' signs are each a guess: no pitch to compare.
+  if (!(robot.angle() >= options.min_pitch_angle_rad) ||
+      !(robot.angle() <= kPi - options.min_pitch_angle_rad) || !std::isfinite(angle_sigma_rad)) {
     return std::nullopt;
   }
   const Eigen::Vector3d t_A = scale * motion.A.translation();

@@ -48,7 +48,7 @@ std::optional<std::string> RotationAngleMismatch(const calib::Motion& motion,
 /// breaks the pitch invariant, or nothing when it keeps it: |u_A . scale t_A - u_B . t_B| within
 /// `sigmas` times the pitch's sigma, (angle_sigma_rad / angle) x the larger translation (the
 /// axis's direction error over the lever of the translation), plus pitch_floor_m. Not judged
-/// (nothing) below min_pitch_angle_rad.
+/// (nothing) below min_pitch_angle_rad, nor that close to a half turn (the axes' signs).
 std::optional<std::string> ScrewPitchMismatch(const calib::Motion& motion, double scale,
                                               double angle_sigma_rad,
                                               const MotionGateOptions& options = {});

@@ -47,11 +47,27 @@ Segment NoisySegment(int count, double scatter, std::uint32_t seed) {
   return segment;
 }
 
-std::optional<PosteriorVariance> FactorOf(const Segment& segment) {
+std::optional<PosteriorVariance> FactorOf(const Segment& segment, double lambda = 1.0) {
   PosteriorVarianceOptions options;
   options.floor_translation_m = options.floor_rotation_rad = 1e-9;
   return HandEyePosteriorVariance(segment.fMe, segment.cMw, segment.cameras, segment.inliers,
-                                  segment.eMc, 1.0, options);
+                                  segment.eMc, lambda, options);
+}
+
+// The same segment in units of 0.2 m (its translations and their sigmas divided by 0.2), told
+// lambda = 0.2: the same factor.
+TEST(PosteriorVarianceTest, TheReconstructionsUnitIsTakenOutByLambda) {
+  const Segment metric = NoisySegment(41, 1.0, 5);
+  Segment scaled = metric;
+  const double lambda = 0.2;
+  for (std::optional<Eigen::Isometry3d>& cMw : scaled.cMw) cMw->translation() /= lambda;
+  for (int block = 0; block < 41; ++block) {
+    for (int other = 0; other < 41; ++other) {
+      scaled.cameras.covariance.block<3, 3>(6 * block, 6 * other) /= lambda * lambda;
+    }
+  }
+  EXPECT_NEAR(FactorOf(scaled, lambda)->factor, FactorOf(metric)->factor, 1e-6);
+  EXPECT_GT(FactorOf(scaled, 1.0)->factor, 10.0 * FactorOf(metric)->factor);
 }
 
 TEST(PosteriorVarianceTest, PosesThatScatterAsTheirCovarianceSaysGiveAFactorNearOne) {
