@@ -295,17 +295,21 @@ std::string ClaimCounts(const std::vector<Errors>& rows, bool old_claims) {
   return text;
 }
 
-// Calibrates from simulated keypoints and compares; an InputError (the pipeline refusing its
-// input) is a verdict of its own.
+// The pipeline refusing its input (an InputError) is a verdict of its own.
+Errors Refused(const InputError& error) {
+  std::cerr << "  refused: " << error.what() << "\n";
+  Errors refused;
+  refused.has_verdicts = true;
+  refused.verdict = "refused";
+  return refused;
+}
+
+// Calibrates from simulated keypoints and compares.
 Errors RunKeypoints(const Trial& trial, const vision::FeatureSequence& sequence) {
   try {
     return CompareClaims(autocalib::AutocalibrateFromFeatures(trial.truth.fMe, sequence), trial);
   } catch (const InputError& error) {
-    std::cerr << "  refused: " << error.what() << "\n";
-    Errors refused;
-    refused.has_verdicts = true;
-    refused.verdict = "refused";
-    return refused;
+    return Refused(error);
   }
 }
 
@@ -323,11 +327,7 @@ Errors RunImages(const Trial& trial, sim::SceneCamera& camera) {
                                                                          options.u0, options.v0)),
         trial);
   } catch (const InputError& error) {
-    std::cerr << "  refused: " << error.what() << "\n";
-    Errors refused;
-    refused.has_verdicts = true;
-    refused.verdict = "refused";
-    return refused;
+    return Refused(error);
   }
 }
 
