@@ -38,6 +38,10 @@ void Validate(const ChangeDetectorOptions& options) {
   require(options.iterations >= 1, "iterations must be >= 1");
   require(options.drift_allowance > 0.0 && std::isfinite(options.drift_allowance),
           "drift_allowance must be a positive number");
+  require(options.max_timing_lag_s >= 0.0 && std::isfinite(options.max_timing_lag_s),
+          "max_timing_lag_s must be a number >= 0");
+  require(options.timing_explained_fraction > 0.0 && options.timing_explained_fraction <= 1.0,
+          "timing_explained_fraction must be in (0, 1]");
 }
 
 // A rigid transform from a twist (v, w) as the fit perturbs poses: rotation exp([w]x),
@@ -166,6 +170,40 @@ Scan ScanSplits(const std::vector<Linearised>& stations, const Vector6d& sigma,
   return best;
 }
 
+// Whether a lag of the images against the robot's poses (at most max_lag_s) explains, to
+// `fraction`, what the knock `kappa` found at `split` does to the stations after it (header
+// comment), in sigmas (`sigma`). A lag moves station i by b_i lag, b_i the flange's twist over
+// its last frame as an eMc perturbation, Ad(cMe) xi_i, through the station's Jacobian, as the
+// knock moves it by a_i = J_i kappa; `fMe` and `times_s` are the stations' robot poses and times.
+bool LagExplains(const std::vector<Linearised>& stations, const std::vector<Eigen::Isometry3d>& fMe,
+                 const std::vector<double>& times_s, int split, const Eigen::Isometry3d& eMc,
+                 const Vector6d& kappa, const Vector6d& sigma, double max_lag_s, double fraction) {
+  const Eigen::Isometry3d cMe = eMc.inverse();
+  Matrix6d adjoint = Matrix6d::Zero();
+  adjoint.topLeftCorner<3, 3>() = cMe.linear();
+  adjoint.topRightCorner<3, 3>() = Skew(cMe.translation()) * cMe.linear();
+  adjoint.bottomRightCorner<3, 3>() = cMe.linear();
+  const Vector6d weight = sigma.cwiseInverse().cwiseAbs2();
+  double ab = 0.0, bb = 0.0, aa = 0.0;
+  for (size_t i = static_cast<size_t>(std::max(split, 1)); i < stations.size(); ++i) {
+    const double dt = times_s[i] - times_s[i - 1];
+    if (!(dt > 0.0)) continue;
+    const Eigen::Isometry3d step = fMe[i - 1].inverse() * fMe[i];
+    Vector6d xi;
+    xi << step.translation() / dt, RotationLog(step.linear()) / dt;
+    const Eigen::Matrix<double, 6, 6> K = stations[i].jacobian.leftCols<6>();
+    const Vector6d a = K * kappa;
+    const Vector6d b = K * (adjoint * xi);
+    ab += a.dot(weight.asDiagonal() * b);
+    bb += b.dot(weight.asDiagonal() * b);
+    aa += a.dot(weight.asDiagonal() * a);
+  }
+  if (!(bb > 0.0) || !(aa > 0.0)) return false;
+  const double lag_s = ab / bb;
+  const double left = aa - ab * ab / bb;  // sum |a_i - lag b_i|^2 at the best lag
+  return std::abs(lag_s) <= max_lag_s && left <= (1.0 - fraction) * aa;
+}
+
 }  // namespace
 
 ChangeDetector::ChangeDetector(const ChangeDetectorOptions& options)
@@ -283,6 +321,16 @@ std::optional<DetectedChange> ChangeDetector::Test(const Vector6d& drift_rate) {
   if (conservative_ratio < options_.min_likelihood_ratio ||
       last_test_.single_station_sigmas < options_.min_single_station_sigmas) {
     return std::nullopt;
+  }
+  std::vector<Eigen::Isometry3d> robot_poses;
+  std::vector<double> times_s;
+  for (const Entry& entry : stations_) {
+    robot_poses.push_back(entry.station.fMe);
+    times_s.push_back(entry.time_s);
+  }
+  if (LagExplains(stations, robot_poses, times_s, scan.split, *eMc_, kappa, noisier,
+                  options_.max_timing_lag_s, options_.timing_explained_fraction)) {
+    return std::nullopt;  // the images' timing against the robot's, not a knock
   }
   const Vector12d theta = scan.solution.head<12>();
   const Eigen::Isometry3d eMc = *eMc_ * Perturbation(theta.segment<3>(0), theta.segment<3>(3));

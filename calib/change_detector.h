@@ -28,6 +28,13 @@
 //    drift_allowance times what the drift moves it between the two sides' mean times (both in
 //    sigmas: a still camera's noise is so low that a drift of a degree a minute moves it by
 //    several sigmas in two seconds);
+//  - no lag explains it: an image paired with the robot's pose of a moment before or after
+//    (a camera clock off the robot's, a late frame) is off by the arm's motion over that lag,
+//    Ad(cMe) xi_i lag for the flange's twist xi_i, which stays the same while the velocity does,
+//    a step where a fast motion starts. When one lag within max_timing_lag_s explains
+//    timing_explained_fraction of what the knock moves the stations after k (in sigmas), it is
+//    the timing, no knock (a knock is mistaken for one only when it happens to turn and shift
+//    the camera as the arm's own motion over a few frames would);
 //  - the new mount explains the stations after k: refitted (Gauss-Newton on the new eMc, the
 //    target kept), the median of their squared Mahalanobis distances is below
 //    `max_median_chi2_after`. A short burst of wrong poses (a flip the tracker corrects) is no
@@ -71,6 +78,11 @@ struct ChangeDetectorOptions {
   double min_rotation_sigma_rad = 2e-5;
   /// Gauss-Newton iterations of the H0 fit per station (warm-started from the last fit).
   int iterations = 3;
+  /// A change that a lag of the images against the robot's poses of at most this (s) explains
+  /// to this fraction (file comment) is no knock; a lag beyond it is a clock to fix, not a
+  /// knock to ignore.
+  double max_timing_lag_s = 0.1;
+  double timing_explained_fraction = 0.8;
   /// A knock on a drifting mount must move an image by more than this many times what the
   /// drift moves it between the stations before and after the change (file comment); > 0.
   double drift_allowance = 3.0;
@@ -135,6 +147,7 @@ class ChangeDetector {
   };
   void FitNoChange();
   std::optional<DetectedChange> Test(const Eigen::Matrix<double, 6, 1>& drift_rate);
+
   /// The median squared Mahalanobis distance of the stations from `split` on, with eMc refitted
   /// from `eMc_after` and the target at `fMo`, under the noise `sigma`.
   double MedianChi2After(int split, Eigen::Isometry3d eMc_after, const Eigen::Isometry3d& fMo,

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -187,6 +188,63 @@ TEST(ChangeDetectorTest, OnADriftingMountOnlyAKnockBeyondTheDriftCounts) {
       300, Path{0.0}, [&](double t) { return t < 5.0 ? drifting(t) : drifting(t) * shift; }, 4,
       0.06);
   EXPECT_EQ(Detect(shifted, Nominal(), {}, rate).changes.size(), 1u);
+}
+
+// Images whose robot poses are those of `lag_s` later (a camera clock behind the robot's, or a
+// late frame), for an arm that stands still for 3 s and then moves off fast: from that moment
+// every image's pose is off by the arm's motion over lag_s, the same offset while the velocity
+// holds, a step at the start of the motion. It is no knock; a knock at that moment still is.
+TEST(ChangeDetectorTest, ATimingErrorAtTheStartOfAFastMotionIsNoKnockButAKnockThenIs) {
+  Eigen::Isometry3d fMo = Eigen::Isometry3d::Identity();
+  fMo.translation() = Eigen::Vector3d(0.6, 0.1, 0.0);
+  const Eigen::Isometry3d fMe0 = fMo * ViewAt(0.0, Path{0.0}) * Nominal().inverse();
+  Eigen::Matrix<double, 6, 1> twist;  // the flange's, end-effector frame: 0.1 m/s, 0.3 rad/s
+  twist << 0.06, -0.05, 0.06, 0.2, 0.15, -0.15;
+  const auto flange = [&](double t) {
+    const double moving = std::max(0.0, t - 3.0);
+    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+    motion.linear() = RotationExp(moving * twist.tail<3>());
+    motion.translation() = moving * twist.head<3>();
+    return fMe0 * motion;
+  };
+  for (const double lag_s : {0.02, 0.04}) {
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+      std::mt19937 rng(seed);
+      std::normal_distribution<double> normal(0.0, 1.0);
+      std::vector<Station> stations;
+      for (int i = 0; i < 150; ++i) {
+        const double t = i / kRate;
+        Eigen::Isometry3d cMo = Nominal().inverse() * flange(t - lag_s).inverse() * fMo;
+        cMo.linear() = RotationExp(1e-3 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))) *
+                       cMo.linear();
+        cMo.translation() +=
+            Eigen::Vector3d(5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng));
+        stations.push_back(Station{flange(t), cMo});
+      }
+      EXPECT_TRUE(Detect(stations, Nominal()).changes.empty())
+          << "lag " << lag_s << " s, seed " << seed;
+    }
+  }
+  // A real knock just as the motion starts, images on time, is still one.
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const Eigen::Isometry3d knocked = Knocked(Nominal(), 1.0, 3.0, seed);
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::vector<Station> stations;
+    for (int i = 0; i < 150; ++i) {
+      const double t = i / kRate;
+      const Eigen::Isometry3d& eMc = t < 3.0 ? Nominal() : knocked;
+      Eigen::Isometry3d cMo = eMc.inverse() * flange(t).inverse() * fMo;
+      cMo.linear() =
+          RotationExp(1e-3 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))) * cMo.linear();
+      cMo.translation() +=
+          Eigen::Vector3d(5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng));
+      stations.push_back(Station{flange(t), cMo});
+    }
+    const Detections run = Detect(stations, Nominal());
+    ASSERT_EQ(run.changes.size(), 1u) << "seed " << seed;
+    EXPECT_NEAR(static_cast<double>(run.changes.front().first_index), 90.0, 1.0);
+  }
 }
 
 TEST(ChangeDetectorTest, TwoKnocksAFewSecondsApartAreBothFound) {
