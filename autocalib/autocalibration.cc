@@ -92,18 +92,13 @@ calib::LinearUncertainty LinearUncertaintyOf(const std::vector<calib::Motion>& m
   return calib::UncertaintyOfLinearSolution(system, solution, linear);
 }
 
-// The robot's motions between consecutive used images: what the verdict's reasons look at.
-std::vector<calib::Motion> RobotMotionsBetween(const std::vector<Eigen::Isometry3d>& fMe,
-                                               const std::vector<int>& images) {
-  std::vector<calib::Motion> motions;
-  for (size_t k = 0; k + 1 < images.size(); ++k) {
-    calib::Motion motion;
-    motion.from = images[k];
-    motion.to = images[k + 1];
-    motion.B = fMe[images[k]].inverse() * fMe[images[k + 1]];
-    motions.push_back(motion);
-  }
-  return motions;
+// The robot's motion from image `from` to image `to` (B only): what the verdict's reasons look at.
+calib::Motion RobotMotion(const std::vector<Eigen::Isometry3d>& fMe, int from, int to) {
+  calib::Motion motion;
+  motion.from = from;
+  motion.to = to;
+  motion.B = fMe[from].inverse() * fMe[to];
+  return motion;
 }
 
 // The images of the segment whose camera motions to both neighbours (the one neighbour, at an
@@ -169,10 +164,9 @@ std::set<int> ImagesBreakingTheAngleInvariant(const std::vector<Eigen::Isometry3
 }
 
 // Calibrates with one common scale on the stations of the placed images (less the misplaced
-// ones); eMc's covariance
-// from the bundle adjustment's, times the a posteriori variance factor when the hand-eye
-// residuals exceed what it predicts (posterior_variance.h), or else the linear solution's
-// from the residuals. Returns lambda's relative sigma (infinity when unknown).
+// ones); eMc's covariance from the bundle adjustment's, times the a posteriori variance factor
+// when the hand-eye residuals exceed what it predicts (posterior_variance.h), or else the linear
+// solution's from the residuals. Returns lambda's relative sigma (infinity when unknown).
 double CalibrateCommonScale(const std::vector<Eigen::Isometry3d>& fMe,
                             const vision::FeatureSequence& sequence,
                             const AutocalibrationOptions& options, AutocalibrationResult* result) {
@@ -264,15 +258,16 @@ double PairAngleSigma(const SceneReconstruction& reconstruction, const PairRepor
 // the pair's own two-view motion. Each motion is checked against the robot's first
 // (motion_gate.h: its angle), and one whose scale comes out negative (its translation the wrong
 // way round) or whose screw pitch at that scale is not the robot's is left out and the rest
-// solved again. eMc's covariance is the linear solution's, from the
-// motions' residuals.
+// solved again. eMc's covariance is the linear solution's, from the motions' residuals.
 void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
                         const vision::FeatureSequence& sequence,
                         const AutocalibrationOptions& options, AutocalibrationResult* result) {
   const SceneReconstruction& reconstruction = result->reconstruction;
-  std::vector<calib::Motion> motions;
-  std::vector<std::string> names;
-  std::vector<double> angle_sigmas;
+  struct Candidate {
+    calib::Motion motion;
+    double angle_sigma_rad = 0.0;  // of the camera's rotation angle (motion_gate.h)
+  };
+  std::vector<Candidate> candidates;
   for (const PairReport& pair : reconstruction.pairs) {
     calib::Motion motion;
     motion.from = pair.from;
@@ -299,43 +294,42 @@ void CalibratePerMotion(const std::vector<Eigen::Isometry3d>& fMe,
       result->rejected_motions.push_back(PairName(sequence, pair.from, pair.to) + ": " + *why);
       continue;
     }
-    motions.push_back(motion);
-    names.push_back(PairName(sequence, pair.from, pair.to));
-    angle_sigmas.push_back(sigma);
+    candidates.push_back({motion, sigma});
   }
   result->scale_model = calib::ScaleModel::kPerMotion;
   calib::LinearOptions linear;
   linear.scale = calib::ScaleModel::kPerMotion;
   // Until no motion is left out (each round leaves fewer), so that the estimate, its scales and
   // its covariance are those of the motions kept.
-  while (!motions.empty()) {
-    result->estimate = calib::SolveLinear(motions, linear);
+  const auto motions_of = [&candidates] {
+    std::vector<calib::Motion> motions;
+    for (const Candidate& candidate : candidates) motions.push_back(candidate.motion);
+    return motions;
+  };
+  while (!candidates.empty()) {
+    result->estimate = calib::SolveLinear(motions_of(), linear);
     const std::vector<double>& scales = result->estimate.scales;
-    if (scales.size() != motions.size()) break;
-    std::vector<calib::Motion> kept;
-    std::vector<std::string> kept_names;
-    std::vector<double> kept_sigmas;
-    for (size_t k = 0; k < motions.size(); ++k) {
-      std::optional<std::string> why;
-      if (!(scales[k] > 0.0)) {
-        why = "its scale comes out negative (" + std::to_string(scales[k]) +
-              "): the camera's translation points against the robot's (a wrong two-view motion)";
-      } else {
-        why = ScrewPitchMismatch(motions[k], scales[k], angle_sigmas[k]);
-      }
+    if (scales.size() != candidates.size()) break;
+    std::vector<Candidate> kept;
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      const calib::Motion& motion = candidates[k].motion;
+      const std::optional<std::string> why =
+          scales[k] > 0.0
+              ? ScrewPitchMismatch(motion, scales[k], candidates[k].angle_sigma_rad)
+              : "its scale comes out negative (" + std::to_string(scales[k]) +
+                    "): the camera's translation points against the robot's (a wrong two-view "
+                    "motion)";
       if (why) {
-        result->rejected_motions.push_back(names[k] + ": " + *why);
+        result->rejected_motions.push_back(PairName(sequence, motion.from, motion.to) + ": " +
+                                           *why);
       } else {
-        kept.push_back(motions[k]);
-        kept_names.push_back(names[k]);
-        kept_sigmas.push_back(angle_sigmas[k]);
+        kept.push_back(candidates[k]);
       }
     }
-    if (kept.size() == motions.size()) break;
-    motions = std::move(kept);
-    names = std::move(kept_names);
-    angle_sigmas = std::move(kept_sigmas);
+    if (kept.size() == candidates.size()) break;
+    candidates = std::move(kept);
   }
+  const std::vector<calib::Motion> motions = motions_of();
   if (motions.empty()) {
     result->estimate = calib::HandEyeEstimate{};
     result->estimate.method = "eyeloop-autocalibration";
@@ -404,7 +398,10 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
   std::vector<calib::Motion> robot_motions;
   if (reconstruction.segment_count == 1) {
     scale_relative_sigma = CalibrateCommonScale(fMe, sequence, options, &result);
-    robot_motions = RobotMotionsBetween(fMe, result.estimate.inliers);
+    const std::vector<int>& used = result.estimate.inliers;
+    for (size_t k = 0; k + 1 < used.size(); ++k) {
+      robot_motions.push_back(RobotMotion(fMe, used[k], used[k + 1]));
+    }
   } else {
     if (reconstruction.segment_count > 1) {
       result.notes += "the chain breaks into " + std::to_string(reconstruction.segment_count) +
@@ -412,7 +409,7 @@ AutocalibrationResult AutocalibrateFromFeatures(const std::vector<Eigen::Isometr
     }
     CalibratePerMotion(fMe, sequence, options, &result);
     for (const auto& [from, to] : result.scaled_motions) {
-      robot_motions.push_back(RobotMotionsBetween(fMe, {from, to}).front());
+      robot_motions.push_back(RobotMotion(fMe, from, to));
     }
   }
   if (result.estimate.covariance) {

@@ -12,15 +12,6 @@ namespace {
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
-// Ad(T) for twists ordered (v, w): Exp(Ad(T) xi) = T Exp(xi) inv(T).
-Matrix6d Adjoint(const Eigen::Isometry3d& T) {
-  Matrix6d adjoint = Matrix6d::Zero();
-  adjoint.block<3, 3>(0, 0) = T.linear();
-  adjoint.block<3, 3>(0, 3) = Skew(T.translation()) * T.linear();
-  adjoint.block<3, 3>(3, 3) = T.linear();
-  return adjoint;
-}
-
 constexpr double kChiSquare6Median = 5.348;
 
 }  // namespace

@@ -35,6 +35,7 @@
 //                    before a plain background) and of its chessboard (2 cm squares), through SIFT.
 #include "autocalib/autocalibration.h"
 #include "calib/kronecker.h"
+#include "calib/linear_system.h"
 #include "core/input_error.h"
 #include "core/rotation.h"
 #include "core/units.h"
@@ -42,8 +43,6 @@
 #include "sim/scene_camera.h"
 #include "sim/scene_stations.h"
 #include "sim/station_simulator.h"
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <array>
@@ -185,12 +184,6 @@ double LambdaError(const autocalib::AutocalibrationResult& result, const Trial& 
   return largest;
 }
 
-// The largest one-sigma bound of a 3x3 block of the covariance (rad or m).
-double LargestSigma(const Eigen::Matrix3d& block) {
-  return std::sqrt(std::max(
-      0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(block).eigenvalues().maxCoeff()));
-}
-
 // The claims of a whole autocalibration result, by its verdicts and by its observability.
 Errors CompareClaims(const autocalib::AutocalibrationResult& result, const Trial& trial) {
   const calib::HandEyeEstimate& estimate = result.estimate;
@@ -213,8 +206,8 @@ Errors CompareClaims(const autocalib::AutocalibrationResult& result, const Trial
       estimate.scale.has_value() || !estimate.scales.empty()};
   std::array<double, 3> old_sigma = {INFINITY, INFINITY, INFINITY};
   if (estimate.covariance) {
-    old_sigma[0] = LargestSigma(estimate.covariance->block<3, 3>(3, 3)) / kDegree;
-    old_sigma[1] = LargestSigma(estimate.covariance->block<3, 3>(0, 0)) * 1e3;
+    old_sigma[0] = calib::LargestSigma(estimate.covariance->block<3, 3>(3, 3)) / kDegree;
+    old_sigma[1] = calib::LargestSigma(estimate.covariance->block<3, 3>(0, 0)) * 1e3;
   }
   for (int c = 0; c < 3; ++c) {
     Errors::Claim& claim = errors.claims[c];

@@ -178,11 +178,7 @@ Scan ScanSplits(const std::vector<Linearised>& stations, const Vector6d& sigma,
 bool LagExplains(const std::vector<Linearised>& stations, const std::vector<Eigen::Isometry3d>& fMe,
                  const std::vector<double>& times_s, int split, const Eigen::Isometry3d& eMc,
                  const Vector6d& kappa, const Vector6d& sigma, double max_lag_s, double fraction) {
-  const Eigen::Isometry3d cMe = eMc.inverse();
-  Matrix6d adjoint = Matrix6d::Zero();
-  adjoint.topLeftCorner<3, 3>() = cMe.linear();
-  adjoint.topRightCorner<3, 3>() = Skew(cMe.translation()) * cMe.linear();
-  adjoint.bottomRightCorner<3, 3>() = cMe.linear();
+  const Matrix6d adjoint = Adjoint(eMc.inverse());
   const Vector6d weight = sigma.cwiseInverse().cwiseAbs2();
   double ab = 0.0, bb = 0.0, aa = 0.0;
   for (size_t i = static_cast<size_t>(std::max(split, 1)); i < stations.size(); ++i) {

@@ -4,14 +4,7 @@
 
 namespace eyeloop::servo {
 
-Matrix6d TwistTransform(const Eigen::Isometry3d& aMb) {
-  const Eigen::Matrix3d aRb = aMb.linear();
-  Matrix6d aVb = Matrix6d::Zero();
-  aVb.topLeftCorner<3, 3>() = aRb;
-  aVb.topRightCorner<3, 3>() = eyeloop::Skew(aMb.translation()) * aRb;
-  aVb.bottomRightCorner<3, 3>() = aRb;
-  return aVb;
-}
+Matrix6d TwistTransform(const Eigen::Isometry3d& aMb) { return eyeloop::Adjoint(aMb); }
 
 Vector6d MountDriftCompensation(const Eigen::Isometry3d& eMc, const Vector6d& drift_rate) {
   const Eigen::Vector3d v = drift_rate.head<3>();

@@ -230,7 +230,9 @@ TEST(RecalibrationLoopTest, FromTenDegreesAndFiveCentimetresOffTheServoEndsCalib
 
   // The reason for the feature: the same start without the updater keeps the wrong eMc, and the
   // decay leaves the exponential.
-  const Outcome without = RunMission(Scenario{false, true, {}});
+  Scenario without_updater;
+  without_updater.recalibrate = false;
+  const Outcome without = RunMission(without_updater);
   ASSERT_TRUE(without.complete);
   EXPECT_GT(without.used.rotation_rad, 9.0 * kDegree);
   EXPECT_GT(without.last_goal_decay.rms_log_deviation,
