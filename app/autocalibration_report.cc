@@ -65,9 +65,11 @@ void PrintAutocalibrationReport(std::ostream& out, const autocalib::Autocalibrat
     }
     out << "\n";
   };
+  const std::streamsize precision = out.precision();
   line("eMc rotation", result.rotation, kDegree, "deg");
   line("eMc translation", result.translation, 1e-3, "mm");
   line("lambda", result.scale, 1e-2, "%");
+  out.precision(precision);
 }
 
 int WriteScenePly(const std::string& path, const autocalib::AutocalibrationResult& result,
