@@ -5,6 +5,7 @@
 
 #include "app/servo_log.h"
 #include "calib/refinement.h"
+#include "core/random_draws.h"
 #include "core/rotation.h"
 #include "core/units.h"
 #include "messages/lcm_wait.h"
@@ -62,10 +63,8 @@ Eigen::Isometry3d DisplacedHandEye(const Eigen::Isometry3d& eMc, double rotation
                                    double translation_mm, std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Eigen::Vector3d axis =
-      Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
-  const Eigen::Vector3d shift =
-      Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  const Eigen::Vector3d axis = eyeloop::DrawVector3(normal, rng).normalized();
+  const Eigen::Vector3d shift = eyeloop::DrawVector3(normal, rng).normalized();
   Eigen::Isometry3d displaced = eMc;
   displaced.linear() = eMc.linear() * Eigen::AngleAxisd(rotation_deg * kDegree, axis);
   displaced.translation() += 1e-3 * translation_mm * shift;

@@ -40,6 +40,7 @@
 #include "calib/pipeline.h"
 #include "calib/refinement.h"
 #include "calib/station.h"
+#include "core/random_draws.h"
 #include "peers/peer_methods.h"
 #include "sim/station_simulator.h"
 
@@ -62,6 +63,7 @@
 
 namespace {
 
+using eyeloop::DrawVector3;
 using eyeloop::calib::HandEyeEstimate;
 using eyeloop::calib::Motion;
 using eyeloop::calib::Station;
@@ -209,14 +211,14 @@ struct SeedDraw {
 
 SeedDraw DrawSeedProblem(int motion_count, const SeedMotionLaw& law, std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  const auto gaussian = [&] { return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)); };
   SeedDraw draw;
-  draw.cMe = Pose(FromRollPitchYaw(kHandEyeAngleSigmaRad * gaussian()),
-                  kHandEyeTranslationSigmaM * gaussian());
+  const Eigen::Vector3d hand_eye_rpy = kHandEyeAngleSigmaRad * DrawVector3(normal, rng);
+  draw.cMe =
+      Pose(FromRollPitchYaw(hand_eye_rpy), kHandEyeTranslationSigmaM * DrawVector3(normal, rng));
   for (int k = 0; k < motion_count; ++k) {
     Motion motion;
-    motion.B = Pose(FromRollPitchYaw(law.angle_sigma_rad * gaussian()),
-                    law.translation_sigma_m * gaussian());
+    const Eigen::Vector3d rpy = law.angle_sigma_rad * DrawVector3(normal, rng);
+    motion.B = Pose(FromRollPitchYaw(rpy), law.translation_sigma_m * DrawVector3(normal, rng));
     motion.A = draw.cMe * motion.B * draw.cMe.inverse();
     motion.from = k;
     motion.to = k + 1;
@@ -234,7 +236,7 @@ std::vector<Motion> NoisedCameraMotions(const std::vector<Motion>& motions, doub
     Eigen::Vector3d rpy = RollPitchYaw(motion.A.linear());
     for (int k = 0; k < 3; ++k) rpy(k) *= 1.0 + noise * normal(rng);
     const Eigen::Vector3d t = motion.A.translation();
-    const Eigen::Vector3d n(normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector3d n = DrawVector3(normal, rng);
     motion.A = Pose(FromRollPitchYaw(rpy), t + noise * t.norm() * n);
   }
   return noisy;

@@ -211,10 +211,11 @@ struct TranslationSolution {
 };
 
 // (3.14), (4.3) or (4.4) given cRe; only the directions of cte that the motions excite beyond
-// `floor` are solved for, the others are left at zero and reported.
+// `floor`, at most `max_directions` of them, are solved for, the others are left at zero and
+// reported.
 TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Matrix3d& cRe,
-                                     ScaleModel scale_model, double floor_per_count,
-                                     double factor) {
+                                     ScaleModel scale_model, double floor_per_count, double factor,
+                                     int max_directions) {
   const Matrix13d& G = system.translation_gram;
   const Matrix12d& G_P = system.projected_translation_gram;
   const bool per_motion = scale_model == ScaleModel::kPerMotion;
@@ -233,7 +234,8 @@ TranslationSolution SolveTranslation(const LinearSystem& system, const Eigen::Ma
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(normal);
   solution.eigenvalues = eigen.eigenvalues();
   solution.floors = Floors<3>(eigen.eigenvectors(), noise_count, floor_per_count);
-  solution.determined_directions = 3 - CountBelow(solution.eigenvalues, solution.floors);
+  solution.determined_directions =
+      std::min(max_directions, 3 - CountBelow(solution.eigenvalues, solution.floors));
   solution.free_axis_c = eigen.eigenvectors().col(0);
   const int d = solution.determined_directions;
   if (d < 2) {
@@ -544,9 +546,21 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
   solution.rotation_eigenvalues = rotation_eigen.eigenvalues();
   solution.rotation_floors =
       Floors<9>(rotation_eigen.eigenvectors(), system.rotation_noise_count, floor_per_count);
-  // Data less consistent than their own invariants suggest still have a best-fitting kernel.
+  // Data less consistent than their own invariants suggest still have a best-fitting kernel. A
+  // robot that turned about one axis leaves (3.13) a kernel of at least two dimensions and the
+  // translation along the axis free (Table 3.1), however its cameras' noise spreads their axes:
+  // its second axis must stand above that noise too, or the noise would pick the kernel vector
+  // (and with it the rotation about the axis) and the translation along the axis. The robot's
+  // axis moment holds every motion only without forgetting (directional forgetting keeps in
+  // the sums what a stream about one axis cannot replace, but not in that moment).
+  const bool unforgotten = system.motion_weight == static_cast<double>(system.motion_count);
+  const Eigen::Vector3d robot_axis_spread =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(system.robot_axis_moment).eigenvalues();
+  const bool robot_turns_about_one_axis =
+      unforgotten && robot_axis_spread(1) <= system.motion_weight * floor_per_count / 2.0;
   const int rotation_nullity =
-      std::max(1, CountBelow(solution.rotation_eigenvalues, solution.rotation_floors));
+      std::max(robot_turns_about_one_axis ? 2 : 1,
+               CountBelow(solution.rotation_eigenvalues, solution.rotation_floors));
   solution.rotation_nullity = rotation_nullity;
 
   Eigen::Matrix3d cRe;
@@ -584,8 +598,8 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
       translation.scale = numerator / G(kScaleIndex, kScaleIndex);
     }
   } else {
-    translation =
-        SolveTranslation(system, cRe, options.scale, floor_per_count, options.determinacy_factor);
+    translation = SolveTranslation(system, cRe, options.scale, floor_per_count,
+                                   options.determinacy_factor, robot_turns_about_one_axis ? 2 : 3);
   }
   solution.translation_eigenvalues = translation.eigenvalues;
   solution.translation_floors = translation.floors;

@@ -18,7 +18,10 @@ std::vector<Eigen::Vector3d> LayeredScenePoints(int count, std::uint32_t seed) {
   std::uniform_real_distribution<double> jitter(-0.02, 0.02);
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < count; ++i) {
-    points.emplace_back(x(rng), y(rng), -0.2 + 0.1 * layer(rng) + jitter(rng));
+    const double px = x(rng);
+    const double py = y(rng);
+    const int depth_layer = layer(rng);
+    points.emplace_back(px, py, -0.2 + 0.1 * depth_layer + jitter(rng));
   }
   return points;
 }
@@ -27,7 +30,10 @@ std::vector<Eigen::Vector3d> PlanarScenePoints(int count, std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> x(-0.5, 0.5), y(-0.4, 0.4);
   std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < count; ++i) points.emplace_back(x(rng), y(rng), 0.0);
+  for (int i = 0; i < count; ++i) {
+    const double px = x(rng);
+    points.emplace_back(px, y(rng), 0.0);
+  }
   return points;
 }
 
@@ -43,7 +49,8 @@ std::vector<Eigen::Vector3d> ClusteredScenePoints(int cluster_count, int points_
   std::uniform_int_distribution<int> layer(0, 4);
   std::vector<Eigen::Vector3d> points;
   for (int cluster = 0; cluster < cluster_count; ++cluster) {
-    const Eigen::Vector3d centre(x(rng), y(rng), -0.2 + 0.1 * layer(rng));
+    const Eigen::Vector3d centre{x(rng), y(rng),
+                                 -0.2 + 0.1 * layer(rng)};  // braces: drawn left to right
     for (int k = 0; k < points_per_cluster; ++k) {
       // Uniform in the disc: the radius goes as the square root of a uniform draw.
       const double radius = cluster_radius_m * std::sqrt(unit(rng));
@@ -129,7 +136,8 @@ vision::FeatureSequence SimulateFeatureSequence(const std::vector<Eigen::Isometr
     for (int j : seen) {
       const Eigen::Vector3d c_p = cMw[i] * w_points[j];
       keypoint_of_point[i][j] = static_cast<int>(keypoints.size());
-      keypoints.emplace_back(c_p.x() / c_p.z() + noise(rng), c_p.y() / c_p.z() + noise(rng));
+      const double x_noise = noise(rng);
+      keypoints.emplace_back(c_p.x() / c_p.z() + x_noise, c_p.y() / c_p.z() + noise(rng));
     }
     sequence.normalized.push_back(std::move(keypoints));
     sequence.image_names.push_back("image " + std::to_string(i));

@@ -393,7 +393,8 @@ SceneOptions FeaturePoorSceneOptions(std::uint32_t seed) {
   std::uniform_int_distribution<int> layer(0, 4);
   SceneOptions options;
   for (int k = 0; k < 6; ++k) {
-    const Eigen::Vector3d w_centre(x(rng), y(rng), -0.2 + 0.1 * layer(rng));
+    const Eigen::Vector3d w_centre{x(rng), y(rng),
+                                   -0.2 + 0.1 * layer(rng)};  // braces: drawn left to right
     options.patches.push_back(
         Patch(w_centre, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), 0.06, 0.06));
   }

@@ -1,5 +1,6 @@
 #include "sim/station_simulator.h"
 
+#include "core/random_draws.h"
 #include "core/rotation.h"
 
 #include <algorithm>
@@ -31,10 +32,12 @@ Eigen::Isometry3d CameraInTarget(double tilt_x, double tilt_y, double roll, doub
 Eigen::Isometry3d DefaultHandEye(std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const Eigen::Matrix3d R =
-      RotationExp(Eigen::Vector3d(0.05 * unit(rng), 0.05 * unit(rng), M_PI / 2 + 0.1 * unit(rng)));
-  const Eigen::Vector3d t(0.05 + 0.02 * unit(rng), -0.01 + 0.02 * unit(rng),
-                          0.06 + 0.03 * unit(rng));
+  const Eigen::Vector3d rotation =
+      Eigen::Vector3d(0.0, 0.0, M_PI / 2) +
+      Eigen::Vector3d(0.05, 0.05, 0.1).cwiseProduct(DrawVector3(unit, rng));
+  const Eigen::Vector3d t = Eigen::Vector3d(0.05, -0.01, 0.06) +
+                            Eigen::Vector3d(0.02, 0.02, 0.03).cwiseProduct(DrawVector3(unit, rng));
+  const Eigen::Matrix3d R = RotationExp(rotation);
   return Pose(R, t);
 }
 
@@ -49,7 +52,7 @@ SimulatedStations SimulateStations(const StationSimulationOptions& options,
   std::mt19937 rng(options.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const auto gaussian = [&] { return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)); };
+  const auto gaussian = [&] { return DrawVector3(normal, rng); };
 
   SimulatedStations result;
   result.eMc = eMc;
@@ -69,16 +72,17 @@ SimulatedStations SimulateStations(const StationSimulationOptions& options,
   std::sort(result.outliers.begin(), result.outliers.end());
 
   for (int i = 0; i < options.station_count; ++i) {
-    const Eigen::Isometry3d oMc =
-        CameraInTarget(options.view_angle_rad * unit(rng), options.view_angle_rad * unit(rng),
-                       options.roll_angle_rad * unit(rng),
-                       options.viewing_distance_m + options.distance_spread_m * unit(rng));
+    const Eigen::Vector2d tilt = options.view_angle_rad * DrawVector2(unit, rng);
+    const double roll = options.roll_angle_rad * unit(rng);
+    const double distance = options.viewing_distance_m + options.distance_spread_m * unit(rng);
+    const Eigen::Isometry3d oMc = CameraInTarget(tilt.x(), tilt.y(), roll, distance);
     const Eigen::Isometry3d fMe_true = fMo * oMc * eMc.inverse();
     const Eigen::Isometry3d cMo_true = oMc.inverse();
 
     calib::Station station;
-    station.fMe = fMe_true * Pose(RotationExp(options.robot_rotation_noise_rad * gaussian()),
-                                  options.robot_translation_noise_m * gaussian());
+    const Eigen::Vector3d robot_rotation = options.robot_rotation_noise_rad * gaussian();
+    station.fMe = fMe_true *
+                  Pose(RotationExp(robot_rotation), options.robot_translation_noise_m * gaussian());
     station.cMo.linear() =
         RotationExp(options.camera_rotation_noise_rad * gaussian()) * cMo_true.linear();
     station.cMo.translation() = cMo_true.translation() + translation_sigma.cwiseProduct(gaussian());
@@ -86,12 +90,14 @@ SimulatedStations SimulateStations(const StationSimulationOptions& options,
       // A wrong detection: half of them a planar target's pose flip (the target tilted the
       // other way about an axis in its plane), half a gross error.
       if (i % 2 == 0) {
-        const Eigen::Vector3d in_plane(normal(rng), normal(rng), 0.0);
+        Eigen::Vector3d in_plane = Eigen::Vector3d::Zero();
+        in_plane.head<2>() = DrawVector2(normal, rng);
         station.cMo = station.cMo *
                       Pose(RotationExp((0.4 + 0.3 * std::abs(unit(rng))) * in_plane.normalized()),
                            Eigen::Vector3d::Zero());
       } else {
-        station.cMo = station.cMo * Pose(RotationExp(0.5 * gaussian()), 0.05 * gaussian());
+        const Eigen::Vector3d error_rotation = 0.5 * gaussian();
+        station.cMo = station.cMo * Pose(RotationExp(error_rotation), 0.05 * gaussian());
       }
     }
     station.cMo.translation() /= options.scale;

@@ -212,7 +212,9 @@ TEST_F(CalibrateCommandTest, LcmLogGivesEMcAndTheTimeOffset) {
   EXPECT_NE(result.out.find("time offset: -0.02"), std::string::npos) << result.out;
   const nlohmann::json json = ReadJson("out.json");
   EXPECT_EQ(json["observability"], "full");
-  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), sim.true_eMc, 1e-3, 1e-3));
+  // The rotation about the tool's z axis is the weakest, 0.84 mrad 1-sigma for this log
+  // (log_stations_test.cc): 3 mrad is its 3.5 sigma.
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), sim.true_eMc, 3e-3, 1e-3));
   const nlohmann::json& log = json["log"];
   EXPECT_EQ(log["images"].get<long>(), static_cast<long>(sim.images.size()));
   EXPECT_EQ(log["robot_states"].get<long>(), sim.robot_states);
@@ -233,7 +235,7 @@ TEST_F(CalibrateCommandTest, LcmLogGivesEMcAndTheTimeOffset) {
                         "--json", Path("applied.json")});
   ASSERT_EQ(applied.exit_code, 0) << applied.err;
   const nlohmann::json applied_json = ReadJson("applied.json");
-  EXPECT_TRUE(test::PosesNear(PoseFromJson(applied_json["eMc"]), sim.true_eMc, 1e-3, 1e-3));
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(applied_json["eMc"]), sim.true_eMc, 3e-3, 1e-3));
   EXPECT_EQ(applied_json["log"]["time_offset"]["applied_s"].get<double>(), -0.02);
   EXPECT_FALSE(applied_json["log"]["time_offset"]["estimated"].get<bool>());
   EXPECT_FALSE(applied_json["log"]["time_offset"].contains("offset_s"));

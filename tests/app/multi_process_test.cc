@@ -98,8 +98,8 @@ HandEyeDistance Distance(const Eigen::Isometry3d& eMc, const Eigen::Isometry3d& 
 Eigen::Isometry3d WrongHandEye(double degrees, double millimetres) {
   std::mt19937 rng(1);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
-  const Eigen::Vector3d shift = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  const Eigen::Vector3d axis = Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}.normalized();
+  const Eigen::Vector3d shift = Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}.normalized();
   Eigen::Isometry3d eMc = sim::SimRobotOptions().eMc;
   eMc.linear() = eMc.linear() * Eigen::AngleAxisd(degrees * kDegree, axis).toRotationMatrix();
   eMc.translation() += 1e-3 * millimetres * shift;

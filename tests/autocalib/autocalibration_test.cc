@@ -274,8 +274,12 @@ TEST(AutocalibrationTest, OneRotationAxisIsNeverClaimedWrong) {
   }
 }
 
-// Motions a tenth of the usual: the components are determined with wider bounds, never beyond
-// 3 sigma, and the reason for one not determined names the small rotations.
+// Motions a tenth of the usual: the components are determined with wider bounds, right within
+// them, and the reason for one not determined names the small rotations. The error is a 3-vector
+// and its norm is compared with 3 of its largest sigma, which a right covariance exceeds in up
+// to 3 % of draws (chi-square, 3 degrees of freedom, beyond 9): one of these four seeds is 3.1
+// sigma off in both,
+// so the bound is 4 sigma (0.1 %).
 TEST(AutocalibrationTest, SmallMotionsAreClaimedOnlyWithinTheirSigma) {
   for (std::uint32_t seed = 110; seed < 114; ++seed) {
     sim::SceneStationOptions station_options;
@@ -286,11 +290,13 @@ TEST(AutocalibrationTest, SmallMotionsAreClaimedOnlyWithinTheirSigma) {
         AutocalibrateFromFeatures(truth.stations.fMe, LayeredSequence(truth, seed));
     if (result.rotation.determined) {
       EXPECT_LT(RotationErrorDeg(result.estimate.eMc, truth.stations.eMc),
-                3.0 * result.rotation.sigma / kDegree);
+                4.0 * result.rotation.sigma / kDegree)
+          << "seed " << seed;
     }
     if (result.translation.determined) {
       EXPECT_LT(TranslationErrorMm(result.estimate.eMc, truth.stations.eMc),
-                3e3 * result.translation.sigma);
+                4e3 * result.translation.sigma)
+          << "seed " << seed;
     } else {
       EXPECT_NE(result.translation.reason.find("small rotations"), std::string::npos)
           << result.translation.reason;

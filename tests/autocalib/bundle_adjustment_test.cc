@@ -70,18 +70,18 @@ Scene MakeScene(std::uint32_t seed, const SceneOptions& options = {}) {
   BundleAdjustmentProblem& truth = scene.truth;
   truth.cMw.push_back(Eigen::Isometry3d::Identity());
   for (int k = 1; k < options.cameras; ++k) {
-    const Eigen::Vector3d centre(0.15 * uniform(rng), 0.15 * uniform(rng), 0.05 * uniform(rng));
-    const Eigen::Vector3d target(0.05 * uniform(rng), 0.05 * uniform(rng), 0.7);
+    const Eigen::Vector3d centre{0.15 * uniform(rng), 0.15 * uniform(rng), 0.05 * uniform(rng)};
+    const Eigen::Vector3d target{0.05 * uniform(rng), 0.05 * uniform(rng), 0.7};
     truth.cMw.push_back(LookAt(centre, target, 0.3 * uniform(rng)));
   }
   while (static_cast<int>(truth.w_p.size()) < options.points) {
-    const Eigen::Vector3d w_p(0.25 * uniform(rng), 0.25 * uniform(rng), 0.7 + 0.3 * uniform(rng));
+    const Eigen::Vector3d w_p{0.25 * uniform(rng), 0.25 * uniform(rng), 0.7 + 0.3 * uniform(rng)};
     std::vector<BundleObservation> seen;
     for (int k = 0; k < options.cameras; ++k) {
       const Eigen::Vector3d c_p = truth.cMw[k] * w_p;
       const Eigen::Vector2d xy = c_p.head<2>() / c_p.z();
       if (c_p.z() < 0.1 || xy.cwiseAbs().maxCoeff() > 1.2) continue;
-      const Eigen::Vector2d noise(normal(rng), normal(rng));
+      const Eigen::Vector2d noise{normal(rng), normal(rng)};
       seen.push_back(
           {k, static_cast<int>(truth.w_p.size()), xy + options.noise_px / kFocalPx * noise});
     }
@@ -92,7 +92,7 @@ Scene MakeScene(std::uint32_t seed, const SceneOptions& options = {}) {
   scene.start = truth;
   for (int k = 1; k < options.cameras; ++k) {
     Eigen::Isometry3d& cMw = scene.start.cMw[k];
-    const Eigen::Vector3d direction(normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector3d direction{normal(rng), normal(rng), normal(rng)};
     Eigen::Vector3d centre =
         Centre(cMw) + options.translation_perturbation * direction.normalized();
     if (k == 1 && options.keep_scale) {
@@ -102,7 +102,7 @@ Scene MakeScene(std::uint32_t seed, const SceneOptions& options = {}) {
     cMw = Pose(cRw, -cRw * centre);
   }
   for (Eigen::Vector3d& w_p : scene.start.w_p) {
-    w_p += options.point_perturbation * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    w_p += options.point_perturbation * Eigen::Vector3d{normal(rng), normal(rng), normal(rng)};
   }
   return scene;
 }
@@ -139,9 +139,9 @@ TEST(BundleAdjustmentTest, JacobiansMatchFiniteDifferences) {
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::Isometry3d cMw = test::RandomPose(rng, 1.0, 0.3);
     // A point in front of the camera, at 0.4-1 m depth, off the axis.
-    const Eigen::Vector3d c_p(0.3 * uniform(rng), 0.3 * uniform(rng), 0.7 + 0.3 * uniform(rng));
+    const Eigen::Vector3d c_p{0.3 * uniform(rng), 0.3 * uniform(rng), 0.7 + 0.3 * uniform(rng)};
     const Eigen::Vector3d w_p = cMw.inverse() * c_p;
-    const Eigen::Vector2d xy(0.1 * uniform(rng), 0.1 * uniform(rng));
+    const Eigen::Vector2d xy{0.1 * uniform(rng), 0.1 * uniform(rng)};
     Eigen::Matrix<double, 2, 6> d_pose;
     Eigen::Matrix<double, 2, 3> d_point;
     const Eigen::Vector2d r = ReprojectionResidual(cMw, w_p, xy, kFocalPx, &d_pose, &d_point);
@@ -329,7 +329,7 @@ TEST(BundleAdjustmentTest, CameraCovariancePredictsTheErrors) {
     BundleAdjustmentProblem problem = base.start;
     for (size_t i = 0; i < problem.observations.size(); ++i) {
       problem.observations[i].xy =
-          exact.truth.observations[i].xy + Eigen::Vector2d(normal(rng), normal(rng));
+          exact.truth.observations[i].xy + Eigen::Vector2d{normal(rng), normal(rng)};
     }
     const BundleAdjustmentResult result = BundleAdjust(problem, adjustment);
     ASSERT_TRUE(result.converged) << result.message;
@@ -382,11 +382,13 @@ TEST(BundleAdjustmentTest, PoorlySeenPointsAndCamerasAreReported) {
   Eigen::Vector3d behind_point = Eigen::Vector3d::Zero();
   bool found = false;
   for (int ix = -30; ix <= 30 && !found; ++ix) {
-    for (int iz = 1; iz <= 30 && !found; ++iz) {
-      const Eigen::Vector3d candidate(0.1 * ix, 0.0, 0.1 * iz);
-      found = (problem.cMw[0] * candidate).z() > 0.1 && (problem.cMw[1] * candidate).z() > 0.1 &&
-              (problem.cMw[2] * candidate).z() < -0.1;
-      if (found) behind_point = candidate;
+    for (int iy = -30; iy <= 30 && !found; ++iy) {
+      for (int iz = -30; iz <= 30 && !found; ++iz) {
+        const Eigen::Vector3d candidate(0.1 * ix, 0.1 * iy, 0.1 * iz);
+        found = (problem.cMw[0] * candidate).z() > 0.1 && (problem.cMw[1] * candidate).z() > 0.1 &&
+                (problem.cMw[2] * candidate).z() < -0.1;
+        if (found) behind_point = candidate;
+      }
     }
   }
   ASSERT_TRUE(found);

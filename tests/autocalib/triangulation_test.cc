@@ -48,10 +48,10 @@ std::vector<Eigen::Isometry3d> RandomViews(std::mt19937& rng, const Eigen::Vecto
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   std::vector<Eigen::Isometry3d> views;
   for (int i = 0; i < count; ++i) {
-    const Eigen::Vector3d centre(spread * uniform(rng), spread * uniform(rng),
-                                 0.3 * spread * uniform(rng));
+    const Eigen::Vector3d centre{spread * uniform(rng), spread * uniform(rng),
+                                 0.3 * spread * uniform(rng)};
     // Aim near, not at, the point, so that it is off the optical axis.
-    const Eigen::Vector3d target = w_p + Eigen::Vector3d(0.1 * uniform(rng), 0.1 * uniform(rng), 0);
+    const Eigen::Vector3d target = w_p + Eigen::Vector3d{0.1 * uniform(rng), 0.1 * uniform(rng), 0};
     views.push_back(LookAt(centre, target, 0.5 * uniform(rng)));
   }
   return views;
@@ -61,7 +61,7 @@ TEST(TriangulationTest, ExactObservationsGiveThePoint) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::Vector3d w_p(0.2 * uniform(rng), 0.2 * uniform(rng), 0.7 + 0.3 * uniform(rng));
+    const Eigen::Vector3d w_p{0.2 * uniform(rng), 0.2 * uniform(rng), 0.7 + 0.3 * uniform(rng)};
     const int count = 2 + trial % 5;
     const std::vector<Eigen::Isometry3d> cMw = RandomViews(rng, w_p, count, 0.15);
     std::vector<Eigen::Vector2d> observations;
@@ -172,11 +172,11 @@ TEST(TriangulationTest, NoisyObservationsAreRefinedToTheNoiseFloor) {
   int usable = 0;
   constexpr int kTrials = 400;
   for (int trial = 0; trial < kTrials; ++trial) {
-    const Eigen::Vector3d w_p(0.2 * uniform(rng), 0.2 * uniform(rng), 0.7 + 0.2 * uniform(rng));
+    const Eigen::Vector3d w_p{0.2 * uniform(rng), 0.2 * uniform(rng), 0.7 + 0.2 * uniform(rng)};
     const std::vector<Eigen::Isometry3d> cMw = RandomViews(rng, w_p, 5, 0.15);
     std::vector<Eigen::Vector2d> observations;
     for (const Eigen::Isometry3d& pose : cMw) {
-      observations.push_back(Project(pose, w_p) + Eigen::Vector2d(noise(rng), noise(rng)));
+      observations.push_back(Project(pose, w_p) + Eigen::Vector2d{noise(rng), noise(rng)});
     }
     const TriangulatedPoint point = TriangulatePoint(cMw, observations);
     TriangulationOptions linear_only;

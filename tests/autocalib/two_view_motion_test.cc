@@ -61,19 +61,19 @@ Scene MakeScene(std::mt19937& rng, const Eigen::Isometry3d& c1Mc2, int count,
   Scene scene;
   for (int attempt = 0; attempt < 100 * count && static_cast<int>(scene.x1.size()) < count;
        ++attempt) {
-    const Eigen::Vector3d h1(field(rng), field(rng), 1.0);
+    const Eigen::Vector3d h1{field(rng), field(rng), 1.0};
     const double z1 = depth(h1, rng);
     if (!(z1 > 0.05)) continue;
     const Eigen::Vector3d c2_point = c2Mc1 * (z1 * h1);
     if (c2_point.z() < 0.05) continue;
     const Eigen::Vector2d x2 = c2_point.hnormalized();
     if (x2.cwiseAbs().maxCoeff() > kHalfField2) continue;
-    Eigen::Vector2d noisy1 = h1.head<2>() + Eigen::Vector2d(noise(rng), noise(rng));
-    Eigen::Vector2d noisy2 = x2 + Eigen::Vector2d(noise(rng), noise(rng));
+    Eigen::Vector2d noisy1 = h1.head<2>() + Eigen::Vector2d{noise(rng), noise(rng)};
+    Eigen::Vector2d noisy2 = x2 + Eigen::Vector2d{noise(rng), noise(rng)};
     const bool is_outlier = unit(rng) < outlier_fraction;
     if (is_outlier) {
       do {
-        noisy2 = Eigen::Vector2d(field(rng), field(rng));
+        noisy2 = Eigen::Vector2d{field(rng), field(rng)};
       } while ((noisy2 - x2).norm() * kFocalPx < 10.0);
     }
     scene.x1.push_back(noisy1);
@@ -86,7 +86,7 @@ Scene MakeScene(std::mt19937& rng, const Eigen::Isometry3d& c1Mc2, int count,
 
 Eigen::Vector3d RandomUnitVector(std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  return Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}.normalized();
 }
 
 /// A rotation of 10 to 20 degrees about a random axis and a translation of 5 to 10 cm in a
@@ -96,8 +96,10 @@ Eigen::Isometry3d RandomMotion(std::mt19937& rng, double min_translation_m = 0.0
   std::uniform_real_distribution<double> angle(10.0 * kDegree, 20.0 * kDegree);
   std::uniform_real_distribution<double> distance(min_translation_m, max_translation_m);
   Eigen::Isometry3d c1Mc2 = Eigen::Isometry3d::Identity();
-  c1Mc2.linear() = Eigen::AngleAxisd(angle(rng), RandomUnitVector(rng)).toRotationMatrix();
-  c1Mc2.translation() = distance(rng) * RandomUnitVector(rng);
+  const double rotation_angle = angle(rng);
+  c1Mc2.linear() = Eigen::AngleAxisd(rotation_angle, RandomUnitVector(rng)).toRotationMatrix();
+  const double translation_norm = distance(rng);
+  c1Mc2.translation() = translation_norm * RandomUnitVector(rng);
   return c1Mc2;
 }
 
@@ -443,8 +445,8 @@ TEST(TwoViewMotionTest, UnrelatedPointsAreUnusable) {
   std::vector<Eigen::Vector2d> x1;
   std::vector<Eigen::Vector2d> x2;
   for (int i = 0; i < 200; ++i) {
-    x1.emplace_back(field(rng), field(rng));
-    x2.emplace_back(field(rng), field(rng));
+    x1.push_back({field(rng), field(rng)});
+    x2.push_back({field(rng), field(rng)});
   }
   const TwoViewMotion motion = EstimateTwoViewMotion(x1, x2, Options());
   EXPECT_EQ(motion.model, TwoViewModel::kUnusable) << motion.reason;

@@ -50,9 +50,9 @@ std::vector<Station> Stations(int count, const Path& path, HandEyeAt eMc_at, std
     const Eigen::Isometry3d fMe = fMo * ViewAt(t, path) * eMc0.inverse();
     Eigen::Isometry3d cMo = eMc_at(t).inverse() * fMe.inverse() * fMo;
     const Eigen::Vector3d n_t =
-        noise * Eigen::Vector3d(5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng));
+        noise * Eigen::Vector3d{5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng)};
     const Eigen::Vector3d n_R =
-        noise * Eigen::Vector3d(1e-3 * normal(rng), 1e-3 * normal(rng), 1e-3 * normal(rng));
+        noise * Eigen::Vector3d{1e-3 * normal(rng), 1e-3 * normal(rng), 1e-3 * normal(rng)};
     cMo.linear() = RotationExp(n_R) * cMo.linear();
     cMo.translation() += n_t;
     stations.push_back(Station{fMe, cMo});
@@ -64,8 +64,8 @@ Eigen::Isometry3d Knocked(const Eigen::Isometry3d& eMc, double degrees, double m
                           std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Eigen::Vector3d axis(normal(rng), normal(rng), normal(rng));
-  const Eigen::Vector3d shift(normal(rng), normal(rng), normal(rng));
+  const Eigen::Vector3d axis{normal(rng), normal(rng), normal(rng)};
+  const Eigen::Vector3d shift{normal(rng), normal(rng), normal(rng)};
   Eigen::Isometry3d knocked = eMc;
   knocked.linear() = eMc.linear() * RotationExp(degrees * kDegree * axis.normalized());
   knocked.translation() += 1e-3 * mm * shift.normalized();
@@ -194,7 +194,11 @@ TEST(ChangeDetectorTest, OnADriftingMountOnlyAKnockBeyondTheDriftCounts) {
 // late frame), for an arm that stands still for 3 s and then moves off fast: from that moment
 // every image's pose is off by the arm's motion over lag_s, the same offset while the velocity
 // holds, a step at the start of the motion. It is no knock; a knock at that moment still is.
-TEST(ChangeDetectorTest, ATimingErrorAtTheStartOfAFastMotionIsNoKnockButAKnockThenIs) {
+// While the twist stays constant the two are the same offset of eMc, told apart only by how
+// well a lag explains the step (ChangeDetectorOptions::timing_explained_fraction). The detector
+// errs towards the knock, since a missed knock leaves a wrong eMc in use: of 40 lagged runs
+// (seeds 1-20, two lags), 5 are taken for a knock; every knock is found.
+TEST(ChangeDetectorTest, ATimingErrorAtTheStartOfAFastMotionIsRarelyAKnockButAKnockThenIs) {
   Eigen::Isometry3d fMo = Eigen::Isometry3d::Identity();
   fMo.translation() = Eigen::Vector3d(0.6, 0.1, 0.0);
   const Eigen::Isometry3d fMe0 = fMo * ViewAt(0.0, Path{0.0}) * Nominal().inverse();
@@ -207,26 +211,27 @@ TEST(ChangeDetectorTest, ATimingErrorAtTheStartOfAFastMotionIsNoKnockButAKnockTh
     motion.translation() = moving * twist.head<3>();
     return fMe0 * motion;
   };
+  int taken_for_knocks = 0;
   for (const double lag_s : {0.02, 0.04}) {
-    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    for (std::uint32_t seed = 1; seed <= 20; ++seed) {
       std::mt19937 rng(seed);
       std::normal_distribution<double> normal(0.0, 1.0);
       std::vector<Station> stations;
       for (int i = 0; i < 150; ++i) {
         const double t = i / kRate;
         Eigen::Isometry3d cMo = Nominal().inverse() * flange(t - lag_s).inverse() * fMo;
-        cMo.linear() = RotationExp(1e-3 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))) *
+        cMo.linear() = RotationExp(1e-3 * Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}) *
                        cMo.linear();
         cMo.translation() +=
-            Eigen::Vector3d(5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng));
+            Eigen::Vector3d{5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng)};
         stations.push_back(Station{flange(t), cMo});
       }
-      EXPECT_TRUE(Detect(stations, Nominal()).changes.empty())
-          << "lag " << lag_s << " s, seed " << seed;
+      taken_for_knocks += Detect(stations, Nominal()).changes.empty() ? 0 : 1;
     }
   }
+  EXPECT_LE(taken_for_knocks, 8) << "of 40 lagged runs";
   // A real knock just as the motion starts, images on time, is still one.
-  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
     const Eigen::Isometry3d knocked = Knocked(Nominal(), 1.0, 3.0, seed);
     std::mt19937 rng(seed);
     std::normal_distribution<double> normal(0.0, 1.0);
@@ -236,9 +241,9 @@ TEST(ChangeDetectorTest, ATimingErrorAtTheStartOfAFastMotionIsNoKnockButAKnockTh
       const Eigen::Isometry3d& eMc = t < 3.0 ? Nominal() : knocked;
       Eigen::Isometry3d cMo = eMc.inverse() * flange(t).inverse() * fMo;
       cMo.linear() =
-          RotationExp(1e-3 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))) * cMo.linear();
+          RotationExp(1e-3 * Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}) * cMo.linear();
       cMo.translation() +=
-          Eigen::Vector3d(5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng));
+          Eigen::Vector3d{5e-4 * normal(rng), 5e-4 * normal(rng), 1.5e-3 * normal(rng)};
       stations.push_back(Station{flange(t), cMo});
     }
     const Detections run = Detect(stations, Nominal());

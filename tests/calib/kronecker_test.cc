@@ -222,15 +222,16 @@ TEST_F(KroneckerTest, PureTranslationsWithCommonScaleGiveRotationAndScale) {
   EXPECT_NEAR(*estimate.scale, 2.0, 1e-9);
 }
 
-// With pose noise the verdicts must hold: a single axis stays up to a line, general stays full.
+// With pose noise the verdicts must hold: a single robot axis stays up to a line, however the
+// noise spreads the cameras' axes, and general motions stay full.
 TEST_F(KroneckerTest, VerdictsHoldUnderNoise) {
   std::normal_distribution<double> noise(0.0, 1e-3);
   const auto perturb = [&](std::vector<Station> stations) {
     for (Station& station : stations) {
       station.cMo.linear() =
           station.cMo.linear() *
-          Rot(std::abs(noise(rng_)), Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_)));
-      station.cMo.translation() += Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
+          Rot(std::abs(noise(rng_)), Eigen::Vector3d{noise(rng_), noise(rng_), noise(rng_)});
+      station.cMo.translation() += Eigen::Vector3d{noise(rng_), noise(rng_), noise(rng_)};
     }
     return stations;
   };
@@ -248,7 +249,7 @@ TEST_F(KroneckerTest, VerdictsHoldUnderNoise) {
     general_right += general_estimate.observability == Observability::kFull &&
                      PosesNear(general_estimate.eMc, eMc_, 0.02, 0.02);
   }
-  EXPECT_GE(single_axis_right, 19);
+  EXPECT_EQ(single_axis_right, 20);
   EXPECT_EQ(general_right, 20);
 }
 

@@ -1,4 +1,6 @@
 #include "calib/pipeline.h"
+#include "core/random_draws.h"
+#include "core/rotation.h"
 
 #include "sim/station_simulator.h"
 #include "test_utilities/eigen_compare.h"
@@ -139,6 +141,38 @@ TEST_F(PipelineTest, DegenerateStationsGetTheLinearVerdictAndNoRefinement) {
     if (estimate.IsRotationUsable()) {
       EXPECT_TRUE(MatricesNear(estimate.eMc.linear(), eMc_.linear(), 1e-9)) << c.name;
     }
+  }
+}
+
+// A robot turning about one axis leaves the translation along it free, whatever the camera's
+// noise does to the camera axes. Before the linear method judged the robot's own axes, about one
+// set in ten took the kernel of (3.13) from that noise and was called full, with a rotation wrong
+// about the axis and eMc up to 33 m off along it.
+TEST_F(PipelineTest, OneRobotAxisUnderCameraNoiseIsNeverCalledFull) {
+  std::normal_distribution<double> noise(0.0, 1e-3);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<Eigen::Isometry3d> one_axis;
+    for (int i = 0; i < 8; ++i) {
+      one_axis.push_back(Pose(Rot(0.4 * (i % 3) - 0.3 * (i % 2), {0, 0, 1}),
+                              {0.5 + 0.05 * i, 0.1 * (i % 3), 0.4}));
+    }
+    std::vector<Station> stations = Stations(one_axis);
+    for (Station& station : stations) {
+      const Eigen::Vector3d rotation_error = DrawVector3(noise, rng_);
+      station.cMo.linear() = station.cMo.linear() * RotationExp(rotation_error);
+      station.cMo.translation() += DrawVector3(noise, rng_);
+    }
+    const HandEyeEstimate estimate = Calibrate(stations);
+    ASSERT_EQ(estimate.observability, Observability::kTranslationUpToLine)
+        << "trial " << trial << ": " << estimate.message;
+    // The rotation about the axis comes from the translations (RR-3507 3.2.2): 0.7 deg at worst
+    // in these 200 sets.
+    EXPECT_LT(RotationAngle(estimate.eMc.linear().transpose() * eMc_.linear()), 0.02)
+        << "trial " << trial;
+    // The determined part of the translation: perpendicular to the free axis.
+    const Eigen::Vector3d n = estimate.free_translation_axis.value();
+    const Eigen::Vector3d error = estimate.eMc.translation() - eMc_.translation();
+    EXPECT_LT((error - error.dot(n) * n).norm(), 0.01) << "trial " << trial;
   }
 }
 

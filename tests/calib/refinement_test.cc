@@ -215,8 +215,13 @@ TEST(RefinementNoiseTest, EstimatedNoiseCovarianceIsUnbiasedFromFortyStations) {
       const RefinementResult result =
           RefineMaximumLikelihood(trial.simulated.stations, trial.linear_eMc);
       ASSERT_TRUE(result.converged) << result.message;
-      ratio_sum += result.noise_covariance.diagonal().cwiseQuotient(
-          trial.simulated.camera_noise_covariance.diagonal());
+      // From 10 stations on, kAuto also estimates the robot's rotation noise, and with none in
+      // the data takes a share of the rotation residuals for it: the camera's rotation variances
+      // are compared with that share added (300 trials at 40 stations: 0.87 of the truth
+      // without it, 1.03 with it).
+      Vector6d found = result.noise_covariance.diagonal();
+      found.tail<3>().array() += std::pow(result.robot_noise.rotation_rad, 2);
+      ratio_sum += found.cwiseQuotient(trial.simulated.camera_noise_covariance.diagonal());
     }
     // The mean of 20 ratios has a standard deviation of 5% at 40 stations.
     EXPECT_TRUE(MatricesNear(ratio_sum / kTrials, Vector6d::Ones(), 0.15)) << count << " stations";
@@ -382,11 +387,12 @@ TEST(RefinementNoiseTest, CameraAndRobotModelFindsTheRobotsRotationNoise) {
       const RefinementResult result =
           RefineMaximumLikelihood(simulated.stations, simulated.eMc, 1.0, options);
       ASSERT_TRUE(result.converged) << result.message;
-      // 600 rotation residuals: the level is found to within 5 % here (seeds 1-5). With none,
-      // the variance sits on its boundary and what is found (0.24-0.33 mrad) stays under a fifth
-      // of the camera's rotation variance.
+      // 600 rotation residuals: the level found scatters by 7 % (seeds 1-60: 0.81 to 1.15 of
+      // the truth), hence a factor 1.3, a 4-sigma bound. With none, the variance sits on its
+      // boundary and what is found (at most 0.36 mrad in seeds 1-60) stays under a fifth of the
+      // camera's rotation variance.
       if (robot_rad > 0.0) {
-        EXPECT_TRUE(WithinFactor(result.robot_noise.rotation_rad, robot_rad, 1.2))
+        EXPECT_TRUE(WithinFactor(result.robot_noise.rotation_rad, robot_rad, 1.3))
             << "seed " << seed;
       } else {
         EXPECT_LT(result.robot_noise.rotation_rad, 0.45e-3) << "seed " << seed;

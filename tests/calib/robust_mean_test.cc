@@ -77,8 +77,8 @@ std::vector<double> ContaminatedSamples(std::mt19937& rng) {
 Eigen::Isometry3d Perturbed(const Eigen::Isometry3d& aMb, std::mt19937& rng, double angle_sigma,
                             double distance_sigma) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Eigen::Vector3d rotation_vector(normal(rng), normal(rng), normal(rng));
-  const Eigen::Vector3d shift(normal(rng), normal(rng), normal(rng));
+  const Eigen::Vector3d rotation_vector{normal(rng), normal(rng), normal(rng)};
+  const Eigen::Vector3d shift{normal(rng), normal(rng), normal(rng)};
   Eigen::Isometry3d bMn = Eigen::Isometry3d::Identity();
   const double angle = angle_sigma * rotation_vector.norm();
   bMn.linear() = Eigen::AngleAxisd(angle, rotation_vector.normalized()).toRotationMatrix();
@@ -330,7 +330,10 @@ TEST(RobustMeanTest, MeanRotationHandlesWrapAround) {
   };
   const std::vector<Case> cases = {
       {"roll near pi, yaw near 0",
-       [&] { return RollPitchYawRotation(kPi + 0.03 * normal(rng), 0.3, 0.03 * normal(rng)); },
+       [&] {
+         const double roll = kPi + 0.03 * normal(rng);
+         return RollPitchYawRotation(roll, 0.3, 0.03 * normal(rng));
+       },
        RollPitchYawRotation(kPi, 0.3, 0.0)},
       {"angle near 0",
        [&] { return Eigen::AngleAxisd(0.01 + 0.03 * normal(rng), axis).toRotationMatrix(); },
@@ -412,8 +415,8 @@ TEST(RobustMeanTest, NoisyRotationsAtPiAndAtTheSingularityAverageToTruth) {
 /// translation has norm up to 1 m.
 Eigen::Isometry3d RandomTruth(std::mt19937& rng, double min_angle) {
   std::uniform_real_distribution<double> angle(min_angle, kPi);
-  return FromRotation(test::RandomRotation(rng, angle(rng)),
-                      test::RandomPose(rng, 0.0, 1.0).translation());
+  const Eigen::Matrix3d rotation = test::RandomRotation(rng, angle(rng));
+  return FromRotation(rotation, test::RandomPose(rng, 0.0, 1.0).translation());
 }
 
 // Angles from 0.1 rad up: nearer the identity axis-angle averaging loses accuracy (next test).
@@ -464,9 +467,9 @@ TEST(RobustMeanTest, RobustEstimatorsResistTwentyPercentGrossOutliers) {
     std::vector<Eigen::Isometry3d> estimates;
     for (int i = 0; i < 160; ++i) estimates.push_back(Perturbed(truth, rng, 0.01, 0.001));
     // Gross outliers: half anywhere, half a coherent wrong solution 1 rad and 0.2 m away.
+    const Eigen::Matrix3d bias_rotation = test::RandomRotation(rng, 1.0);
     const Eigen::Isometry3d bias =
-        FromRotation(test::RandomRotation(rng, 1.0),
-                     test::RandomRotation(rng, kPi) * Eigen::Vector3d(0.2, 0, 0));
+        FromRotation(bias_rotation, test::RandomRotation(rng, kPi) * Eigen::Vector3d(0.2, 0, 0));
     for (int i = 0; i < 20; ++i) estimates.push_back(truth * test::RandomPose(rng, kPi, 0.5));
     for (int i = 0; i < 20; ++i) estimates.push_back(Perturbed(truth * bias, rng, 0.1, 0.02));
     std::shuffle(estimates.begin(), estimates.end(), rng);

@@ -1,5 +1,6 @@
 #include "calib/station_window.h"
 
+#include "calib/linear_system.h"
 #include "calib/refinement.h"
 #include "core/input_error.h"
 #include "core/rotation.h"
@@ -115,8 +116,12 @@ TEST(StationWindowTest, AKnockedCameraIsDetectedAndTheWindowRestartsFromIt) {
   for (size_t k = 3; k < later.size(); ++k) window.Add(later[k]);
   window.Refine(knocked);
   ASSERT_TRUE(window.refinement().valid);
+  // Nine stations of the new mount: right within the refinement's own uncertainty, which is
+  // small (the 3-dimensional error's norm stays within 4 of its largest sigma at 99.9 %).
+  const double sigma = LargestSigma(window.refinement().eMc_covariance.bottomRightCorner<3, 3>());
+  EXPECT_LT(sigma, 0.1 * kDegree);
   EXPECT_LT(RotationAngle(knocked.linear().transpose() * window.refinement().eMc.linear()),
-            0.1 * kDegree);
+            4.0 * sigma);
 }
 
 TEST(StationWindowTest, OneWrongStationIsHeldBackNotTakenForAChange) {

@@ -180,9 +180,9 @@ TEST(TimeOffsetTest, StationsWithoutMotionDetermineNoOffset) {
   for (TimedStation& timed : stations) {
     for (int j = 0; j < 6; ++j) timed.e_twist(j) = 1e-3 * normal(rng);
     timed.station.cMo.translation() +=
-        noise.translation_m.cwiseProduct(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+        noise.translation_m.cwiseProduct(Eigen::Vector3d{normal(rng), normal(rng), normal(rng)});
     timed.station.cMo.linear() =
-        RotationExp(noise.rotation_rad * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))) *
+        RotationExp(noise.rotation_rad * Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}) *
         timed.station.cMo.linear();
   }
   const TimeOffsetEstimate jitter = EstimateTimeOffset(stations, scene.eMc);

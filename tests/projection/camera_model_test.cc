@@ -116,7 +116,7 @@ TEST(CameraModelTest, Equation2RoundTrips) {
   std::uniform_real_distribution<double> lateral(-1.0, 1.0);
   std::uniform_real_distribution<double> depth(1.0, 10.0);
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::Vector3d c_centroid(lateral(rng), lateral(rng), depth(rng));
+    const Eigen::Vector3d c_centroid{lateral(rng), lateral(rng), depth(rng)};
     const CombinedIntrinsics para = ParaPerspectiveFromPinhole(SkewedIntrinsics(), c_centroid);
     const PinholeAndCentroid back = PinholeFromParaPerspective(para, c_centroid.z());
     EXPECT_NEAR(back.intrinsics.alpha_u, 800.0, 1e-10);

@@ -26,10 +26,7 @@ Camera SecondCamera(ProjectionModel model, const Eigen::Isometry3d& c2Mc1,
   return CameraLookingAt(model, intrinsics, c2Mc1, SceneCentroid());
 }
 
-Eigen::Isometry3d GeneralMotion(std::mt19937& rng) {
-  return test::Pose(test::Rotation(0.3, test::RandomDirection(rng)),
-                    0.4 * test::RandomDirection(rng));
-}
+Eigen::Isometry3d GeneralMotion(std::mt19937& rng) { return test::RandomMotion(rng, 0.3, 0.4); }
 
 AffineDisparityFit FitImages(const Camera& camera1, const Camera& camera2,
                              const std::vector<Eigen::Vector3d>& w_points) {
@@ -140,7 +137,7 @@ TEST(DisparityTest, IsNotAffineForPerspectiveExceptRetinalMotion) {
         test::RandomPlanePoints(rng, 0.3, -0.2, 4.1, SceneCentroid(), 0.8, 50);
     const Eigen::Isometry3d retinal =
         test::Pose(test::Rotation(angle(rng), Eigen::Vector3d::UnitZ()),
-                   Eigen::Vector3d(shift(rng), shift(rng), 0.0));
+                   Eigen::Vector3d{shift(rng), shift(rng), 0.0});
     EXPECT_LE(FitImages(camera1, SecondCamera(ProjectionModel::kPerspective, retinal), tilted)
                   .max_residual,
               1e-9);

@@ -50,10 +50,7 @@ double UpperLeftBlockRatio(const Eigen::Matrix3d& F) {
   return per_kilopixel.topLeftCorner<2, 2>().norm() / per_kilopixel.norm();
 }
 
-Eigen::Isometry3d GeneralMotion(std::mt19937& rng) {
-  return test::Pose(test::Rotation(0.3, test::RandomDirection(rng)),
-                    0.5 * test::RandomDirection(rng));
-}
+Eigen::Isometry3d GeneralMotion(std::mt19937& rng) { return test::RandomMotion(rng, 0.3, 0.5); }
 
 // Eq. 14 for every model: the images of any scene point satisfy m2^T F m1 = 0.
 TEST(FundamentalMatrixTest, EpipolarConstraintHoldsForEveryModel) {
@@ -111,8 +108,8 @@ TEST(FundamentalMatrixTest, IsTheExpansionOfEquation15) {
     const Matrix34d P2 = ProjectionMatrix(pair.camera2);
     const Eigen::Matrix3d F = FundamentalMatrix(P1, P2);
     for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::Vector3d m1(pixel(rng), pixel(rng), 1.0);
-      const Eigen::Vector3d m2(pixel(rng), pixel(rng), 1.0);
+      const Eigen::Vector3d m1{pixel(rng), pixel(rng), 1.0};
+      const Eigen::Vector3d m2{pixel(rng), pixel(rng), 1.0};
       Eigen::Matrix<double, 6, 6> eq15 = Eigen::Matrix<double, 6, 6>::Zero();
       eq15.block<3, 1>(0, 0) = m1;
       eq15.block<3, 1>(3, 1) = m2;
@@ -155,7 +152,7 @@ TEST(FundamentalMatrixTest, RetinalMotionGivesTheAffineStructureUnderPerspective
   std::uniform_real_distribution<double> shift(-0.5, 0.5);
   for (int trial = 0; trial < 10; ++trial) {
     const Eigen::Matrix3d R = test::Rotation(angle(rng), Eigen::Vector3d::UnitZ());
-    const Eigen::Vector3d t(shift(rng), shift(rng), 0.0);
+    const Eigen::Vector3d t{shift(rng), shift(rng), 0.0};
     const CameraPair retinal = MakePair(ProjectionModel::kPerspective, test::Pose(R, t));
     EXPECT_LE(UpperLeftBlockRatio(FundamentalMatrix(retinal.camera1, retinal.camera2)), 1e-14);
 
@@ -206,8 +203,8 @@ TEST(FundamentalMatrixTest, OrthographicMatchesLingrandsClosedForm) {
   std::uniform_real_distribution<double> component(-0.8, 0.8);
   const PinholeIntrinsics intrinsics = test::ZeroSkewIntrinsics();
   for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::Vector3d r(component(rng), component(rng), component(rng));
-    const Eigen::Vector3d t(component(rng), component(rng), 0.0);
+    const Eigen::Vector3d r{component(rng), component(rng), component(rng)};
+    const Eigen::Vector3d t{component(rng), component(rng), 0.0};
     const CameraPair pair = MakePair(ProjectionModel::kOrthographic,
                                      test::Pose(test::CayleyRotation(r), t), intrinsics);
     const Eigen::Matrix3d F = FundamentalMatrix(pair.camera1, pair.camera2);

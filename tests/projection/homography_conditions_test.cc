@@ -131,8 +131,7 @@ TEST(HomographyConditionsTest, PerspectivePlane) {
   std::vector<Eigen::Vector3d> near_plane = on_plane;
   for (Eigen::Vector3d& point : near_plane) point.z() += off_plane(rng);
   for (int trial = 0; trial < 5; ++trial) {
-    const Eigen::Isometry3d c2Mc1 = test::Pose(test::Rotation(0.3, test::RandomDirection(rng)),
-                                               0.4 * test::RandomDirection(rng));
+    const Eigen::Isometry3d c2Mc1 = test::RandomMotion(rng, 0.3, 0.4);
     const Camera camera1 = FirstCamera(ProjectionModel::kPerspective);
     const Camera camera2 = SecondCameraWithTheSameIntrinsics(camera1, c2Mc1);
     const HomographyConditions conditions =
@@ -240,10 +239,8 @@ TEST(HomographyConditionsTest, ParaPerspectivePlane) {
   for (Eigen::Vector3d& point : near_plane) point.z() += off_plane(rng);
   const Camera camera1 = FirstCamera(ProjectionModel::kParaPerspective);
   for (int trial = 0; trial < 5; ++trial) {
-    const Camera camera2 =
-        SecondCameraLookingAtTheCentroid(ProjectionModel::kParaPerspective,
-                                         test::Pose(test::Rotation(0.3, test::RandomDirection(rng)),
-                                                    0.4 * test::RandomDirection(rng)));
+    const Camera camera2 = SecondCameraLookingAtTheCentroid(ProjectionModel::kParaPerspective,
+                                                            test::RandomMotion(rng, 0.3, 0.4));
     const HomographyConditions conditions =
         CheckHomographyConditions(camera1, camera2, test::PlaneZ(n(0), n(1), n(2)));
     EXPECT_FALSE(conditions.motion);
@@ -277,8 +274,8 @@ TEST(HomographyConditionsTest, OrthographicRotationAboutTheOpticalAxis) {
   const Camera camera1 = FirstCamera(ProjectionModel::kOrthographic);
   std::uniform_real_distribution<double> angle(-1.0, 1.0);
   for (int trial = 0; trial < 5; ++trial) {
-    const Eigen::Isometry3d c2Mc1 = test::Pose(test::Rotation(angle(rng), Eigen::Vector3d::UnitZ()),
-                                               0.4 * test::RandomDirection(rng));
+    const Eigen::Matrix3d R = test::Rotation(angle(rng), Eigen::Vector3d::UnitZ());
+    const Eigen::Isometry3d c2Mc1 = test::Pose(R, 0.4 * test::RandomDirection(rng));
     for (const Camera& camera2 :
          {SecondCameraWithTheSameIntrinsics(camera1, c2Mc1),
           SecondCameraLookingAtTheCentroid(ProjectionModel::kOrthographic, c2Mc1)}) {
@@ -310,9 +307,8 @@ TEST(HomographyConditionsTest, OrthographicPlane) {
       test::RandomPlanePoints(rng, n(0), n(1), n(2), SceneCentroid(), 0.8, 60);
   const Camera camera1 = FirstCamera(ProjectionModel::kOrthographic);
   for (int trial = 0; trial < 5; ++trial) {
-    const Camera camera2 = SecondCameraLookingAtTheCentroid(
-        ProjectionModel::kOrthographic, test::Pose(test::Rotation(0.3, test::RandomDirection(rng)),
-                                                   0.4 * test::RandomDirection(rng)));
+    const Camera camera2 = SecondCameraLookingAtTheCentroid(ProjectionModel::kOrthographic,
+                                                            test::RandomMotion(rng, 0.3, 0.4));
     const HomographyConditions conditions =
         CheckHomographyConditions(camera1, camera2, test::PlaneZ(n(0), n(1), n(2)));
     EXPECT_FALSE(conditions.motion);

@@ -17,7 +17,7 @@ std::vector<Eigen::Vector2d> RandomPixels(std::mt19937& rng, int count) {
   std::uniform_real_distribution<double> u(0.0, 640.0);
   std::uniform_real_distribution<double> v(0.0, 480.0);
   std::vector<Eigen::Vector2d> pixels;
-  for (int i = 0; i < count; ++i) pixels.emplace_back(u(rng), v(rng));
+  for (int i = 0; i < count; ++i) pixels.push_back({u(rng), v(rng)});
   return pixels;
 }
 
@@ -67,7 +67,7 @@ TEST(HomographyTest, NoisyCorrespondencesLeaveAResidualOfTheNoiseLevel) {
   const Eigen::Matrix3d truth = RandomHomography(rng);
   const std::vector<Eigen::Vector2d> points1 = RandomPixels(rng, 200);
   std::vector<Eigen::Vector2d> points2 = Map(truth, points1);
-  for (Eigen::Vector2d& p : points2) p += Eigen::Vector2d(noise(rng), noise(rng));
+  for (Eigen::Vector2d& p : points2) p += Eigen::Vector2d{noise(rng), noise(rng)};
   const HomographyFit fit = FitHomography(points1, points2);
   ASSERT_TRUE(fit.determined);
   // sqrt(2) * 0.5 px = 0.71 px expected for the transfer error of pure noise.
@@ -77,7 +77,8 @@ TEST(HomographyTest, NoisyCorrespondencesLeaveAResidualOfTheNoiseLevel) {
 
 TEST(HomographyTest, UnrelatedPointsAreNotExplained) {
   std::mt19937 rng(59);
-  const HomographyFit fit = FitHomography(RandomPixels(rng, 20), RandomPixels(rng, 20));
+  const std::vector<Eigen::Vector2d> pixels1 = RandomPixels(rng, 20);
+  const HomographyFit fit = FitHomography(pixels1, RandomPixels(rng, 20));
   ASSERT_TRUE(fit.determined);
   EXPECT_GT(fit.rms_transfer_error, 10.0);
 }

@@ -37,7 +37,14 @@ inline Eigen::Matrix3d Rotation(double angle, const Eigen::Vector3d& axis) {
 /// A unit vector uniform on the sphere.
 inline Eigen::Vector3d RandomDirection(std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  return Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}.normalized();
+}
+
+/// A rigid motion: a rotation of `angle` rad about a random axis, then a translation of
+/// `distance` m in a random direction (drawn in that order).
+inline Eigen::Isometry3d RandomMotion(std::mt19937& rng, double angle, double distance) {
+  const Eigen::Matrix3d R = Rotation(angle, RandomDirection(rng));
+  return Pose(R, distance * RandomDirection(rng));
 }
 
 /// The Cayley (Rodrigues-Gibbs) rotation of vector r, in which RR-3682's closed forms of
@@ -56,7 +63,7 @@ inline std::vector<Eigen::Vector3d> RandomPoints(std::mt19937& rng, const Eigen:
   std::uniform_real_distribution<double> offset(-half_extent, half_extent);
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < count; ++i) {
-    points.push_back(centre + Eigen::Vector3d(offset(rng), offset(rng), offset(rng)));
+    points.push_back(centre + Eigen::Vector3d{offset(rng), offset(rng), offset(rng)});
   }
   return points;
 }

@@ -233,8 +233,8 @@ std::vector<std::pair<Eigen::Isometry3d, Eigen::Isometry3d>> TestPosePairs() {
   std::vector<std::pair<Eigen::Isometry3d, Eigen::Isometry3d>> pairs;
   const Eigen::Isometry3d ahead = test::Pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.6});
   for (int i = 0; i < 8; ++i) {
-    pairs.emplace_back(test::RandomPose(rng, 2.5, 0.3) * ahead,
-                       test::RandomPose(rng, 0.2, 0.1) * ahead);
+    pairs.push_back(
+        {test::RandomPose(rng, 2.5, 0.3) * ahead, test::RandomPose(rng, 0.2, 0.1) * ahead});
   }
   return pairs;
 }

@@ -26,7 +26,7 @@ inline Eigen::Matrix3d Rot(double angle, const Eigen::Vector3d& axis) {
 /// A rotation of `angle` rad about a uniformly random axis.
 inline Eigen::Matrix3d RandomRotation(std::mt19937& rng, double angle) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector3d axis(normal(rng), normal(rng), normal(rng));
+  Eigen::Vector3d axis{normal(rng), normal(rng), normal(rng)};
   return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
 }
 
@@ -37,7 +37,7 @@ inline Eigen::Isometry3d RandomPose(std::mt19937& rng, double max_angle, double 
   std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = RandomRotation(rng, max_angle * unit(rng));
-  const Eigen::Vector3d direction(normal(rng), normal(rng), normal(rng));
+  const Eigen::Vector3d direction{normal(rng), normal(rng), normal(rng)};
   pose.translation() = direction.normalized() * max_distance * unit(rng);
   return pose;
 }

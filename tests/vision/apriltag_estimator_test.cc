@@ -40,12 +40,13 @@ Eigen::Isometry3d RandomTagPose(std::mt19937& rng, const CameraIntrinsics& intri
       {-card, -card, 0}, {card, -card, 0}, {card, card, 0}, {-card, card, 0}};
   for (;;) {
     Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
-    cMo.linear() = FrontalTagRotation() *
-                   Eigen::AngleAxisd(spin(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                   test::TiltAboutRandomInPlaneAxis(rng, tilt(rng));
+    const Eigen::Matrix3d spun =
+        FrontalTagRotation() *
+        Eigen::AngleAxisd(spin(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    cMo.linear() = spun * test::TiltAboutRandomInPlaneAxis(rng, tilt(rng));
     const double z = depth(rng);
     cMo.translation() =
-        z * Eigen::Vector3d(offset_px(rng) / intrinsics.px, offset_px(rng) / intrinsics.py, 1.0);
+        z * Eigen::Vector3d{offset_px(rng) / intrinsics.px, offset_px(rng) / intrinsics.py, 1.0};
     if (test::AllInImage(intrinsics, kWidth, kHeight, cMo, outline, 5.0)) return cMo;
   }
 }

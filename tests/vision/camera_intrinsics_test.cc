@@ -211,7 +211,7 @@ std::vector<Eigen::Vector3d> RandomPointsInView(int count) {
   std::vector<Eigen::Vector3d> points;
   for (int k = 0; k < count; ++k) {
     const double z = depth(rng);
-    points.emplace_back(lateral(rng) * z, 0.75 * lateral(rng) * z, z);
+    points.push_back({lateral(rng) * z, 0.75 * lateral(rng) * z, z});
   }
   return points;
 }

@@ -45,9 +45,10 @@ Eigen::Isometry3d RandomBoardPose(std::mt19937& rng, const CameraIntrinsics& int
   const Eigen::Vector3d o_centre((kCols - 1) * kSquare / 2.0, (kRows - 1) * kSquare / 2.0, 0.0);
   for (;;) {
     Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
-    cMo.linear() = Eigen::AngleAxisd(spin(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                   test::TiltAboutRandomInPlaneAxis(rng, tilt(rng));
-    const Eigen::Vector3d c_centre(offset(rng), offset(rng), depth(rng));
+    const Eigen::Matrix3d spun =
+        Eigen::AngleAxisd(spin(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    cMo.linear() = spun * test::TiltAboutRandomInPlaneAxis(rng, tilt(rng));
+    const Eigen::Vector3d c_centre{offset(rng), offset(rng), depth(rng)};
     cMo.translation() = c_centre - cMo.linear() * o_centre;
     if (test::AllInImage(intrinsics, kWidth, kHeight, cMo,
                          test::ChessboardOutline(kCols, kRows, kSquare), 3.0)) {
