@@ -11,6 +11,7 @@
 #include <cmath>
 #include <optional>
 #include <random>
+#include <tuple>
 #include <vector>
 
 namespace eyeloop::calib {
@@ -120,22 +121,27 @@ TEST(ChangeDetectorTest, FindsAKnockAtTheStationItHappened) {
   }
 }
 
-TEST(ChangeDetectorTest, NoChangeWithoutAKnock) {
-  // Long runs, moving fast, slowly, or standing still; from the right eMc and from far off.
-  for (const Path path : {Path{1.0}, Path{1.5, 2.0}, Path{0.2}, Path{0.0}}) {
-    for (const double off_deg : {0.0, 10.0}) {
-      for (std::uint32_t seed = 1; seed <= 3; ++seed) {
-        const std::vector<Station> stations = Stations(
-            900, path, [](double) { return Nominal(); }, seed);
-        const Detections run = Detect(stations, Knocked(Nominal(), off_deg, 5.0 * off_deg, 99));
-        EXPECT_TRUE(run.changes.empty())
-            << "amplitude " << path.amplitude << ", " << off_deg << " deg off, seed " << seed
-            << ": change at " << run.changes.front().first_index << ", ratio "
-            << run.changes.front().likelihood_ratio;
-      }
-    }
+// Long runs, moving fast, slowly, or standing still; from the right eMc and from far off. One
+// test per path and start, so that each stays short under the sanitizers (20 times slower).
+class NoChangeWithoutAKnockTest : public ::testing::TestWithParam<std::tuple<Path, double>> {};
+
+TEST_P(NoChangeWithoutAKnockTest, InThirtySecondsOfImages) {
+  const auto [path, off_deg] = GetParam();
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const std::vector<Station> stations = Stations(
+        900, path, [](double) { return Nominal(); }, seed);
+    const Detections run = Detect(stations, Knocked(Nominal(), off_deg, 5.0 * off_deg, 99));
+    EXPECT_TRUE(run.changes.empty())
+        << "amplitude " << path.amplitude << ", " << off_deg << " deg off, seed " << seed
+        << ": change at " << run.changes.front().first_index << ", ratio "
+        << run.changes.front().likelihood_ratio;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(PathsAndStarts, NoChangeWithoutAKnockTest,
+                         ::testing::Combine(::testing::Values(Path{1.0}, Path{1.5, 2.0}, Path{0.2},
+                                                              Path{0.0}),
+                                            ::testing::Values(0.0, 10.0)));
 
 TEST(ChangeDetectorTest, ASlowDriftIsNoKnock) {
   // A mount creeping by 1 deg and 1 mm per minute, for a minute.
