@@ -554,10 +554,10 @@ LinearSolution SolveLinearSystem(const LinearSystem& system, double rotation_noi
   // axis moment holds every motion only without forgetting (directional forgetting keeps in
   // the sums what a stream about one axis cannot replace, but not in that moment).
   const bool unforgotten = system.motion_weight == static_cast<double>(system.motion_count);
-  const Eigen::Vector3d robot_axis_spread =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(system.robot_axis_moment).eigenvalues();
   const bool robot_turns_about_one_axis =
-      unforgotten && robot_axis_spread(1) <= system.motion_weight * floor_per_count / 2.0;
+      unforgotten &&
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(system.robot_axis_moment).eigenvalues()(1) <=
+          system.motion_weight * floor_per_count / 2.0;
   const int rotation_nullity =
       std::max(robot_turns_about_one_axis ? 2 : 1,
                CountBelow(solution.rotation_eigenvalues, solution.rotation_floors));
