@@ -27,16 +27,14 @@
 namespace eyeloop::app {
 namespace {
 
-// --intrinsics: a ViSP camera XML file, or PX,PY,U0,V0 (pixels, no distortion).
+// --intrinsics FILE|PX,PY,U0,V0 (app/intrinsics_option.h).
 vision::CameraIntrinsics ReadIntrinsics(const std::string& text, const std::string& camera_name) {
-  if (text.empty()) throw InputError("--intrinsics is required (a ViSP camera XML file)");
-  if (std::filesystem::path(text).extension() == ".xml" || std::filesystem::exists(text)) {
-    return vision::LoadCameraIntrinsicsXml(text, camera_name);
+  if (text.empty()) {
+    throw InputError("--intrinsics is required (a camera intrinsics file or PX,PY,U0,V0)");
   }
-  if (camera_name != kDefaultCameraName) {
-    throw InputError("--camera-name applies only with --intrinsics FILE.xml");
-  }
-  return ParseIntrinsicsOption(text);
+  vision::IntrinsicsSelection selection;
+  selection.camera_name = camera_name;
+  return ParseIntrinsicsOption(text, selection);
 }
 
 std::vector<Eigen::Isometry3d> ReadRobotPoses(const std::string& input) {
@@ -53,7 +51,7 @@ int RunAutocalibrate(const Arguments& arguments) {
   std::string max_features = "4000", noise_px = "0.5", seed, max_rotation_sigma = "0.5",
               max_translation_sigma = "5", max_scale_sigma = "1", principal_point_sigma = "0.5";
   OptionParser parser(
-      "autocalibrate --intrinsics FILE.xml --robot-poses POSES [options] IMAGES...",
+      "autocalibrate --intrinsics FILE --robot-poses POSES [options] IMAGES...",
       "Estimates the hand-eye transform eMc (camera pose in the end-effector frame) without a\n"
       "calibration target: from images of any static, textured scene taken at the robot poses\n"
       "fMe (Andreff, Espiau and Horaud, INRIA RR-3507, chapter 4). SIFT features are matched\n"
@@ -77,10 +75,7 @@ int RunAutocalibrate(const Arguments& arguments) {
                         "OpenCV reads); names that\n      end with distinct numbers are taken in "
                         "the numbers' order (image-2.png before image-10.png)",
                         &image_paths, 0);
-  parser.AddOption("intrinsics", "FILE.xml",
-                   "camera intrinsics: a ViSP camera XML file (or PX,PY,U0,V0 in pixels, no "
-                   "distortion)",
-                   &intrinsics_text);
+  AddIntrinsicsOption(parser, &intrinsics_text);
   AddCameraNameOption(parser, &camera_name);
   parser.AddOption("robot-poses", "POSES",
                    "the robot poses fMe: a CSV file with the header "

@@ -54,9 +54,8 @@ void AddLogOptions(OptionParser& parser, LogOptionText* text) {
                    "--time-offset)",
                    &text->path);
   const std::string context = "--lcm-log: ";
-  AddCameraXmlOption(parser, &text->camera_xml, context, "images carry none");
+  AddIntrinsicsOption(parser, &text->intrinsics, context);
   AddCameraNameOption(parser, &text->camera_name, context);
-  AddPixelIntrinsicsOption(parser, &text->intrinsics, context);
   AddSimCameraFlag(parser, &text->sim_camera, context);
   AddTagSizeOption(parser, &text->tag_size, context, "required unless --sim-camera");
   AddTagIdOption(parser, &text->tag_id, context);
@@ -73,7 +72,6 @@ void AddLogOptions(OptionParser& parser, LogOptionText* text) {
 
 void ForbidWithoutLog(const LogOptionText& text) {
   const std::pair<bool, const char*> log_only[] = {
-      {!text.camera_xml.empty(), "camera-xml"},
       {!text.intrinsics.empty(), "intrinsics"},
       {text.sim_camera, "sim-camera"},
       {!text.tag_size.empty(), "tag-size"},
@@ -269,7 +267,7 @@ int RunCalibrateWith(const Arguments& arguments, const CalibrateBackends& backen
   CalibrateOptionText text;
   OptionParser parser(
       "calibrate [options] INPUT\n   or: eyeloop calibrate [options] --lcm-log FILE "
-      "(--camera-xml FILE | --intrinsics PX,PY,U0,V0 |\n           --sim-camera) [--tag-size M] "
+      "(--intrinsics FILE|PX,PY,U0,V0 |\n           --sim-camera) [--tag-size M] "
       "[--time-offset S] [--estimate-time-offset RANGE_S]",
       "Estimates the hand-eye transform eMc (camera pose in the end-effector frame), or fMc and\n"
       "eMo with --eye-to-hand, from robot poses fMe and target poses cMo. The default method is\n"

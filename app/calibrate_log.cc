@@ -26,23 +26,23 @@ constexpr double kMaxTimeOffsetS = 1.0;
 
 recording::LogStationsOptions MakeLogStationsOptions(const LogOptionText& text) {
   recording::LogStationsOptions options;
-  if (text.sim_camera + !text.camera_xml.empty() + !text.intrinsics.empty() != 1) {
+  if (text.sim_camera == !text.intrinsics.empty()) {
     throw InputError(
-        "--lcm-log needs the camera's intrinsics: give exactly one of --camera-xml FILE, "
-        "--intrinsics PX,PY,U0,V0 and --sim-camera");
+        "--lcm-log needs the camera's intrinsics: give exactly one of --intrinsics "
+        "FILE|PX,PY,U0,V0 and --sim-camera");
   }
-  if (text.camera_name != kDefaultCameraName && text.camera_xml.empty()) {
-    throw InputError("--camera-name applies only with --camera-xml FILE");
+  if (text.camera_name != kDefaultCameraName && text.intrinsics.empty()) {
+    throw InputError("--camera-name applies only with --intrinsics FILE");
   }
   if (text.sim_camera) {
     options.intrinsics = SimulatorCameraIntrinsics();
     const vision::AprilTagOptions simulator_tag = SimulatorTag();
     options.tag.tag_size_m = simulator_tag.tag_size_m;
     options.tag.tag_id = simulator_tag.tag_id;
-  } else if (!text.intrinsics.empty()) {
-    options.intrinsics = ParseIntrinsicsOption(text.intrinsics);
   } else {
-    options.intrinsics = vision::LoadCameraIntrinsicsXml(text.camera_xml, text.camera_name);
+    vision::IntrinsicsSelection selection;
+    selection.camera_name = text.camera_name;
+    options.intrinsics = ParseIntrinsicsOption(text.intrinsics, selection);
   }
   if (!text.tag_size.empty()) {
     options.tag.tag_size_m = ParseTagSize(text.tag_size);

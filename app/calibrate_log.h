@@ -19,7 +19,7 @@ namespace eyeloop::app {
 /// The options of an LCM log input, as typed (registered by calibrate_command.cc).
 struct LogOptionText {
   std::string path;
-  std::string camera_xml, camera_name, intrinsics;
+  std::string camera_name, intrinsics;
   bool sim_camera = false;
   std::string tag_size, tag_id;
   std::string time_offset = "0";

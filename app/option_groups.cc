@@ -12,40 +12,27 @@ std::string WithNote(const std::string& help, const std::string& note) {
 
 }  // namespace
 
-void AddCameraXmlOption(OptionParser& parser, std::string* path, const std::string& context,
-                        const std::string& note) {
-  parser.AddOption("camera-xml", "FILE",
-                   WithNote(context + "camera intrinsics, a ViSP camera XML file", note), path);
-}
-
 void AddCameraNameOption(OptionParser& parser, std::string* name, const std::string& context) {
   *name = kDefaultCameraName;
-  parser.AddOption("camera-name", "NAME", context + "the camera's name in the XML file", name);
+  parser.AddOption("camera-name", "NAME",
+                   context + "the camera's name in a ViSP camera XML file (--intrinsics)", name);
 }
 
-void AddPixelIntrinsicsOption(OptionParser& parser, std::string* text,
-                              const std::string& context) {
-  parser.AddOption("intrinsics", "PX,PY,U0,V0",
-                   context + "camera intrinsics without distortion (pixels), instead of "
-                             "--camera-xml",
-                   text);
-}
-
-void AddIntrinsicsXmlOption(OptionParser& parser, std::string* path, const std::string& note) {
-  std::string help = "camera intrinsics, a ViSP camera XML file";
-  if (!note.empty()) help += ", " + note;
-  parser.AddOption("intrinsics", "FILE.xml",
-                   help + " (default: the simulator's camera, 640x480, px = py = 600, principal "
-                          "point (320, 240))",
-                   path);
+void AddIntrinsicsOption(OptionParser& parser, std::string* text, const std::string& context,
+                         const std::string& default_note) {
+  std::string help = context +
+                     "camera intrinsics: a ViSP camera XML, OpenCV FileStorage (YAML, XML) or "
+                     "ROS camera_info\n      YAML file, with its distortion (the format is read "
+                     "from the file), or PX,PY,U0,V0\n      in pixels without distortion";
+  if (!default_note.empty()) help += " (default: " + default_note + ")";
+  parser.AddOption("intrinsics", "FILE|PX,PY,U0,V0", help, text);
 }
 
 void AddSimCameraFlag(OptionParser& parser, bool* flag, const std::string& context) {
   parser.AddFlag("sim-camera",
                  context +
                      "the simulator's camera (640x480, px = py = 600, principal point "
-                     "(320, 240))\n      and tag (36h11 id 0, 0.08 m) instead of --camera-xml or "
-                     "--intrinsics",
+                     "(320, 240))\n      and tag (36h11 id 0, 0.08 m) instead of --intrinsics",
                  flag);
 }
 

@@ -18,20 +18,15 @@ namespace eyeloop::app {
 /// The default of --camera-name.
 inline constexpr char kDefaultCameraName[] = "Camera";
 
-/// --camera-xml FILE: camera intrinsics, a ViSP camera XML file. `note` is added to the help in
-/// parentheses when not empty.
-void AddCameraXmlOption(OptionParser& parser, std::string* path, const std::string& context = "",
-                        const std::string& note = "");
-/// --camera-name NAME (default Camera): the camera's name in the XML file. `*name` is set to the
-/// default here.
+/// --camera-name NAME (default Camera): the camera's name in a ViSP camera XML file. `*name` is
+/// set to the default here.
 void AddCameraNameOption(OptionParser& parser, std::string* name, const std::string& context = "");
-/// --intrinsics PX,PY,U0,V0: intrinsics without distortion (pixels), instead of --camera-xml;
-/// parse it with ParseIntrinsicsOption (app/intrinsics_option.h).
-void AddPixelIntrinsicsOption(OptionParser& parser, std::string* text,
-                              const std::string& context = "");
-/// --intrinsics FILE.xml: a ViSP camera XML file, the simulator's camera when absent (servo,
-/// simrobot). `note` is added to the help after a comma when not empty.
-void AddIntrinsicsXmlOption(OptionParser& parser, std::string* path, const std::string& note = "");
+/// --intrinsics FILE|PX,PY,U0,V0: a camera intrinsics file (ViSP camera XML, OpenCV FileStorage
+/// YAML/XML or ROS camera_info YAML, the format detected from its content) or a pinhole camera
+/// without distortion (pixels); parse it with ParseIntrinsicsOption (app/intrinsics_option.h).
+/// `default_note`, when not empty, says what an absent --intrinsics means.
+void AddIntrinsicsOption(OptionParser& parser, std::string* text, const std::string& context = "",
+                         const std::string& default_note = "");
 /// --sim-camera: the simulator's camera and tag (app/simulator_defaults.h).
 void AddSimCameraFlag(OptionParser& parser, bool* flag, const std::string& context = "");
 

@@ -36,13 +36,13 @@ namespace fs = std::filesystem;
 
 constexpr char kUsage[] =
     "poses --target apriltag|chessboard [--tag-size M [--tag-id N] | --board COLSxROWS "
-    "--square M] (--camera-xml FILE [--camera-name NAME] [--image-size WxH] | --intrinsics "
-    "PX,PY,U0,V0) (--output-dir DIR | --csv FILE) IMAGES...";
+    "--square M] --intrinsics FILE|PX,PY,U0,V0 [--camera-name NAME] [--image-size WxH] "
+    "(--output-dir DIR | --csv FILE) IMAGES...";
 
 constexpr char kDescription[] =
     "Estimates the pose cMo of a calibration target (frame o) in the camera frame c for each\n"
-    "image, with the camera intrinsics of a ViSP camera XML file (vpXmlParserCamera) or given\n"
-    "directly without distortion.\n"
+    "image, with the camera intrinsics and lens distortion of a ViSP camera XML, OpenCV\n"
+    "FileStorage or ROS camera_info file, or given directly without distortion.\n"
     "\n"
     "Targets and their frame o:\n"
     "  apriltag    one AprilTag 36h11 (ViSP's detector, corners refined on the tag's edges);\n"
@@ -77,7 +77,6 @@ struct Settings {
   std::string tag_id;
   std::string board;
   std::string square;
-  std::string camera_xml;
   std::string camera_name;
   std::string image_size;
   std::string projection = "auto";
@@ -194,39 +193,23 @@ std::string CsvRow(const std::string& image, const vision::TargetObservation& ob
 }
 
 vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* description) {
-  std::ostringstream text;
-  vision::CameraIntrinsics intrinsics;
-  if (!settings.intrinsics.empty()) {
-    intrinsics = ParseIntrinsicsOption(settings.intrinsics);
-    text << "--intrinsics, without distortion";
-  } else {
-    unsigned width = 0, height = 0;
-    if (!settings.image_size.empty()) {
-      const auto size = ParsePair("image-size", settings.image_size, "WIDTHxHEIGHT, e.g. 640x480",
-                                  kMaxImageSide);
-      width = static_cast<unsigned>(size.first);
-      height = static_cast<unsigned>(size.second);
-    }
-    vision::ProjectionModel model = vision::ProjectionModel::kPreferDistortion;
-    if (settings.projection == "with-distortion") {
-      model = vision::ProjectionModel::kWithDistortion;
-    } else if (settings.projection == "without-distortion") {
-      model = vision::ProjectionModel::kWithoutDistortion;
-    } else if (settings.projection != "auto") {
-      throw InputError("--projection: expected auto, with-distortion or without-distortion, got '" +
-                       settings.projection + "'");
-    }
-    intrinsics = vision::LoadCameraIntrinsicsXml(settings.camera_xml, settings.camera_name, width,
-                                                 height, model);
-    text << settings.camera_xml << ", camera '" << settings.camera_name << "' ("
-         << intrinsics.image_width << "x" << intrinsics.image_height << "), "
-         << (intrinsics.has_distortion ? "with" : "without") << " distortion";
+  vision::IntrinsicsSelection selection;
+  selection.camera_name = settings.camera_name;
+  if (!settings.image_size.empty()) {
+    const auto size =
+        ParsePair("image-size", settings.image_size, "WIDTHxHEIGHT, e.g. 640x480", kMaxImageSide);
+    selection.image_width = static_cast<unsigned>(size.first);
+    selection.image_height = static_cast<unsigned>(size.second);
   }
-  text << ": px " << intrinsics.px << ", py " << intrinsics.py << ", u0 " << intrinsics.u0
-       << ", v0 " << intrinsics.v0;
-  if (intrinsics.has_distortion) text << ", kud " << intrinsics.kud;
-  *description = text.str();
-  return intrinsics;
+  if (settings.projection == "with-distortion") {
+    selection.model = vision::ProjectionModel::kWithDistortion;
+  } else if (settings.projection == "without-distortion") {
+    selection.model = vision::ProjectionModel::kWithoutDistortion;
+  } else if (settings.projection != "auto") {
+    throw InputError("--projection: expected auto, with-distortion or without-distortion, got '" +
+                     settings.projection + "'");
+  }
+  return ParseIntrinsicsOption(settings.intrinsics, selection, description);
 }
 
 }  // namespace
@@ -241,15 +224,15 @@ int RunPoses(const Arguments& arguments) {
   parser.AddOption("board", "COLSxROWS", "chessboard: inner corners along a row x along a column",
                    &settings.board);
   parser.AddOption("square", "M", "chessboard: edge of a square, metres", &settings.square);
-  AddCameraXmlOption(parser, &settings.camera_xml);
+  AddIntrinsicsOption(parser, &settings.intrinsics);
   AddCameraNameOption(parser, &settings.camera_name);
   parser.AddOption("image-size", "WxH",
-                   "the image size of the calibration to take from the XML file (default: any)",
+                   "the images' size: selects the calibration of a ViSP XML file, must match "
+                   "the size\n      other files state (default: any)",
                    &settings.image_size);
   parser.AddOption("projection", "auto|with-distortion|without-distortion",
-                   "the XML model to use; auto takes the one with distortion if present",
+                   "a ViSP XML's model to use; auto takes the one with distortion if present",
                    &settings.projection);
-  AddPixelIntrinsicsOption(parser, &settings.intrinsics);
   parser.AddOption("output-dir", "DIR", "write DIR/pose_cPo_<index>.yaml per detection",
                    &settings.output_dir);
   parser.AddOption("csv", "FILE", "write all detections to one CSV file", &settings.csv);
@@ -295,14 +278,8 @@ int RunPoses(const Arguments& arguments) {
       throw InputError("--square: " + settings.square + " metres is more than 1 (metres, not mm?)");
     }
   }
-  if (settings.camera_xml.empty() == settings.intrinsics.empty()) {
-    throw InputError("give exactly one of --camera-xml FILE and --intrinsics PX,PY,U0,V0");
-  }
-  if (!settings.intrinsics.empty()) {
-    if (settings.camera_name != kDefaultCameraName)
-      Forbid(settings.camera_name, "camera-name", "--camera-xml");
-    Forbid(settings.image_size, "image-size", "--camera-xml");
-    if (settings.projection != "auto") Forbid(settings.projection, "projection", "--camera-xml");
+  if (settings.intrinsics.empty()) {
+    throw InputError("--intrinsics FILE|PX,PY,U0,V0 is required (the camera's intrinsics)");
   }
   if (settings.output_dir.empty() && settings.csv.empty()) {
     throw InputError("give --output-dir DIR, --csv FILE or both: there is nothing to write");

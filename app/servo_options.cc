@@ -1,5 +1,6 @@
 #include "app/servo_options.h"
 
+#include "app/intrinsics_option.h"
 #include "app/option_groups.h"
 #include "app/simulator_defaults.h"
 #include "core/input_error.h"
@@ -35,7 +36,8 @@ void AddServoOptions(OptionParser& parser, ServoOptionText* text) {
                    "a goal is reached when the tag is within these of its goal pose, mean of the "
                    "last 10 images (default 0.2,0.05)",
                    &text->tolerance);
-  AddIntrinsicsXmlOption(parser, &text->intrinsics);
+  AddIntrinsicsOption(parser, &text->intrinsics, "",
+                      "the simulator's camera, px = py = 600, principal point (320, 240)");
   AddCameraNameOption(parser, &text->camera_name);
   AddTagSizeOption(parser, &text->tag_size);
   AddTagIdOption(parser, &text->tag_id);
@@ -110,7 +112,9 @@ servo::ServoNodeOptions MakeServoNodeOptions(const ServoOptionText& text) {
     options.intrinsics.image_width = 0;
     options.intrinsics.image_height = 0;
   } else {
-    options.intrinsics = vision::LoadCameraIntrinsicsXml(text.intrinsics, text.camera_name);
+    vision::IntrinsicsSelection selection;
+    selection.camera_name = text.camera_name;
+    options.intrinsics = ParseIntrinsicsOption(text.intrinsics, selection);
   }
   options.tag.tag_size_m = ParseTagSize(text.tag_size);
   options.tag.tag_id = ParseTagId(text.tag_id);

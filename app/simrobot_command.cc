@@ -4,6 +4,7 @@
 #include "app/drop_log.h"
 #include "app/estimate_json.h"
 #include "app/handeye_file.h"
+#include "app/intrinsics_option.h"
 #include "app/lcm_connection.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
@@ -122,7 +123,9 @@ void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text) {
                    "the camera's true pose on the flange (JSON or ViSP YAML, as eyeloop "
                    "calibrate writes; default the simulator's own)",
                    &text->true_eMc);
-  AddIntrinsicsXmlOption(parser, &text->intrinsics, "its model without distortion");
+  AddIntrinsicsOption(parser, &text->intrinsics, "",
+                      "640x480, px = py = 600, principal point (320, 240); a ViSP XML's model "
+                      "without distortion");
   AddCameraNameOption(parser, &text->camera_name);
   AddTagSizeOption(parser, &text->tag_size);
   AddTagIdOption(parser, &text->tag_id);
@@ -204,8 +207,16 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   }
   if (!text.true_eMc.empty()) options.eMc = LoadHandEye(text.true_eMc);
   if (!text.intrinsics.empty()) {
-    const vision::CameraIntrinsics camera = vision::LoadCameraIntrinsicsXml(
-        text.intrinsics, text.camera_name, 0, 0, vision::ProjectionModel::kWithoutDistortion);
+    vision::IntrinsicsSelection selection;
+    selection.camera_name = text.camera_name;
+    selection.model = vision::ProjectionModel::kWithoutDistortion;
+    const vision::CameraIntrinsics camera = ParseIntrinsicsOption(text.intrinsics, selection);
+    if (vision::Distorts(camera.distortion)) {
+      throw InputError("--intrinsics: " + text.intrinsics +
+                       ": the simulated camera renders through a pinhole lens only, and this "
+                       "file's lens has " +
+                       vision::DistortionDescription(camera.distortion));
+    }
     options.camera.px = camera.px;
     options.camera.py = camera.py;
     options.camera.u0 = camera.u0;

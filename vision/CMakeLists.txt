@@ -6,6 +6,8 @@ add_library(eyeloop_vision
   camera_xml_scan.cc
   chessboard_estimator.cc
   gray_image.cc
+  intrinsics_file.cc
+  lens_distortion.cc
 )
 add_library(eyeloop::vision ALIAS eyeloop_vision)
 set_target_properties(eyeloop_vision PROPERTIES EXPORT_NAME vision)

@@ -36,11 +36,15 @@ constexpr double kAprilTagPixelCentre = 0.5;
 // The two planar poses are reported as distinct above this rotation between them.
 constexpr double kDistinctPoseAngleRad = M_PI / 180.0;
 
+// ViSP's camera for its pose candidates: ViSP's own kud model as such; any other lens as the
+// pinhole alone, since ViSP 3.5 knows no other distortion. The candidates are refined below on
+// corners undistorted in the lens's own model, which removes what the pinhole left.
 vpCameraParameters ToVisp(const CameraIntrinsics& intrinsics) {
   vpCameraParameters camera;
-  if (intrinsics.has_distortion) {
+  if (intrinsics.distortion.model == DistortionModel::kVisp) {
     camera.initPersProjWithDistortion(intrinsics.px, intrinsics.py, intrinsics.u0, intrinsics.v0,
-                                      intrinsics.kud, intrinsics.kdu);
+                                      intrinsics.distortion.coefficients[0],
+                                      intrinsics.distortion.kdu);
   } else {
     camera.initPersProjWithoutDistortion(intrinsics.px, intrinsics.py, intrinsics.u0,
                                          intrinsics.v0);

@@ -115,7 +115,40 @@ void RequirePrincipalPointInRange(const CameraIntrinsics& intrinsics, unsigned w
                             where);
 }
 
+// A lens model fitted inside an image may fold over outside it; one that folds inside the
+// image (or has no inverse there) cannot be the lens: every pixel of a grid over the image,
+// its border included, must undistort, and back to the same pixel.
+void RequireInvertibleOverImage(const CameraIntrinsics& intrinsics, unsigned width, unsigned height,
+                                const std::string& where) {
+  if (!Distorts(intrinsics.distortion)) return;
+  constexpr int kSteps = 16;
+  for (int i = 0; i <= kSteps; ++i) {
+    for (int j = 0; j <= kSteps; ++j) {
+      const Eigen::Vector2d pixel((width - 1.0) * i / kSteps, (height - 1.0) * j / kSteps);
+      const Eigen::Vector2d xy = PixelToNormalized(intrinsics, pixel);
+      const Eigen::Vector2d back = ProjectToPixel(intrinsics, {xy.x(), xy.y(), 1.0});
+      if (!xy.allFinite() || !((back - pixel).norm() <= 1e-6)) {
+        std::ostringstream message;
+        message << where << ": the " << DistortionModelName(intrinsics.distortion.model)
+                << " distortion has no inverse at pixel (" << pixel.x() << ", " << pixel.y()
+                << ") of the " << width << "x" << height
+                << " image (the model folds over there): these coefficients do not describe "
+                   "a lens over this image";
+        throw InputError(message.str());
+      }
+    }
+  }
+}
+
 }  // namespace
+
+LensDistortion VispDistortion(double kud, double kdu) {
+  LensDistortion distortion;
+  distortion.model = DistortionModel::kVisp;
+  distortion.coefficients[0] = kud;
+  distortion.kdu = kdu;
+  return distortion;
+}
 
 const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
                                            const std::string& where) {
@@ -123,8 +156,14 @@ const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
   RequireFinite(intrinsics.py, "py", where);
   RequireFinite(intrinsics.u0, "u0", where);
   RequireFinite(intrinsics.v0, "v0", where);
-  RequireFinite(intrinsics.kud, "kud", where);
-  RequireFinite(intrinsics.kdu, "kdu", where);
+  const int coefficient_count = DistortionCoefficientCount(intrinsics.distortion.model);
+  for (int k = 0; k < coefficient_count; ++k) {
+    if (!std::isfinite(intrinsics.distortion.coefficients[k])) {
+      throw InputError(where + ": distortion coefficient " + std::to_string(k + 1) + " of " +
+                       DistortionModelName(intrinsics.distortion.model) + " is not finite");
+    }
+  }
+  RequireFinite(intrinsics.distortion.kdu, "kdu", where);
   if (!(intrinsics.px > 0.0) || !(intrinsics.py > 0.0)) {
     std::ostringstream message;
     message << where << ": camera intrinsics need px > 0 and py > 0, got px = " << intrinsics.px
@@ -150,6 +189,7 @@ const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
   if (intrinsics.image_width != 0 || intrinsics.image_height != 0) {
     RequirePrincipalPointInRange(intrinsics, intrinsics.image_width, intrinsics.image_height,
                                  where);
+    RequireInvertibleOverImage(intrinsics, intrinsics.image_width, intrinsics.image_height, where);
   }
   for (const auto& [name, value] : {std::pair<const char*, double>{"u0", intrinsics.u0},
                                     std::pair<const char*, double>{"v0", intrinsics.v0}}) {
@@ -169,6 +209,8 @@ void ValidateIntrinsicsForImage(const CameraIntrinsics& intrinsics, int image_wi
   CheckImageSize(intrinsics, image_width, image_height, image_name);
   RequirePrincipalPointInRange(intrinsics, static_cast<unsigned>(image_width),
                                static_cast<unsigned>(image_height), image_name);
+  RequireInvertibleOverImage(intrinsics, static_cast<unsigned>(image_width),
+                             static_cast<unsigned>(image_height), image_name);
 }
 
 CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::string& camera_name,
@@ -247,10 +289,9 @@ CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::str
   intrinsics.py = parsed.camera.get_py();
   intrinsics.u0 = parsed.camera.get_u0();
   intrinsics.v0 = parsed.camera.get_v0();
-  intrinsics.has_distortion =
-      parsed.camera.get_projModel() == vpCameraParameters::perspectiveProjWithDistortion;
-  intrinsics.kud = intrinsics.has_distortion ? parsed.camera.get_kud() : 0.0;
-  intrinsics.kdu = intrinsics.has_distortion ? parsed.camera.get_kdu() : 0.0;
+  if (parsed.camera.get_projModel() == vpCameraParameters::perspectiveProjWithDistortion) {
+    intrinsics.distortion = VispDistortion(parsed.camera.get_kud(), parsed.camera.get_kdu());
+  }
   intrinsics.image_width = parsed.width;
   intrinsics.image_height = parsed.height;
   return ValidateIntrinsics(intrinsics, path + ": camera '" + camera_name + "'");
@@ -269,34 +310,14 @@ Eigen::Vector2d ProjectToPixel(const CameraIntrinsics& intrinsics, const Eigen::
   if (!(c_p.z() > 0.0)) {
     return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   }
-  double x = c_p.x() / c_p.z();
-  double y = c_p.y() / c_p.z();
-  if (intrinsics.has_distortion) {
-    const double factor = 1.0 + intrinsics.kud * (x * x + y * y);
-    x *= factor;
-    y *= factor;
-  }
-  return {intrinsics.u0 + intrinsics.px * x, intrinsics.v0 + intrinsics.py * y};
+  const Eigen::Vector2d distorted = Distort(intrinsics.distortion, c_p.head<2>() / c_p.z());
+  return {intrinsics.u0 + intrinsics.px * distorted.x(),
+          intrinsics.v0 + intrinsics.py * distorted.y()};
 }
 
 Eigen::Vector2d PixelToNormalized(const CameraIntrinsics& intrinsics, const Eigen::Vector2d& uv) {
-  const Eigen::Vector2d distorted((uv.x() - intrinsics.u0) / intrinsics.px,
-                                  (uv.y() - intrinsics.v0) / intrinsics.py);
-  if (!intrinsics.has_distortion || intrinsics.kud == 0.0) return distorted;
-  // The model scales the radius: r_d = r (1 + kud r^2). Solve for r by Newton's method from
-  // r = r_d; the iteration stops early where the model folds over (1 + 3 kud r^2 <= 0).
-  const double distorted_radius = distorted.norm();
-  if (distorted_radius == 0.0) return distorted;
-  double radius = distorted_radius;
-  for (int iteration = 0; iteration < 50; ++iteration) {
-    const double residual = radius * (1.0 + intrinsics.kud * radius * radius) - distorted_radius;
-    const double slope = 1.0 + 3.0 * intrinsics.kud * radius * radius;
-    if (!(slope > 0.0)) break;
-    const double step = residual / slope;
-    radius -= step;
-    if (std::abs(step) <= 1e-14 * (1.0 + radius)) break;
-  }
-  return distorted * (radius / distorted_radius);
+  return Undistort(intrinsics.distortion, {(uv.x() - intrinsics.u0) / intrinsics.px,
+                                           (uv.y() - intrinsics.v0) / intrinsics.py});
 }
 
 void CheckImageSize(const CameraIntrinsics& intrinsics, int image_width, int image_height,

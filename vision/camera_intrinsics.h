@@ -1,6 +1,8 @@
-// Camera intrinsics in ViSP's perspective model: loaded from a ViSP camera XML file or given
-// directly, with the projection and back-projection the target estimators use.
+// Camera intrinsics: a pinhole camera with lens distortion, loaded from a ViSP camera XML file
+// or given directly, with the projection and back-projection every image consumer uses.
 #pragma once
+
+#include "vision/lens_distortion.h"
 
 #include <Eigen/Core>
 
@@ -8,34 +10,32 @@
 
 namespace eyeloop::vision {
 
-/// ViSP's perspective camera model (vpCameraParameters), all in pixels.
+/// eyeloop's one camera model: a pinhole camera behind a lens with distortion, in pixels.
 ///
 /// A point with coordinates c_p = (X, Y, Z) in the camera frame c (metres; x right, y down,
 /// z along the optical axis, Z > 0 in front of the camera) has normalized coordinates
-/// x = X / Z, y = Y / Z. Without distortion its pixel is u = u0 + px x, v = v0 + py y. With
-/// distortion, ViSP's `kud` maps undistorted to distorted normalized coordinates:
-/// x' = x (1 + kud r^2), y' = y (1 + kud r^2), r^2 = x^2 + y^2, then u = u0 + px x',
-/// v = v0 + py y'. This is exactly OpenCV's model with k1 = kud and k2 = p1 = p2 = k3 = 0, which
-/// is how the chessboard estimator hands it to cv::solvePnP.
-///
-/// ViSP's `kdu` (distorted to undistorted, fitted separately by ViSP's calibration) is only an
-/// approximate inverse of `kud`; eyeloop keeps it for round trips but never uses it: pixels are
-/// undistorted by inverting the `kud` model numerically (PixelToNormalized), so projection and
-/// back-projection agree exactly and every reprojection error is measured in the kud model.
+/// (x, y) = (X / Z, Y / Z). The lens maps them to (x', y') = Distort(distortion, (x, y))
+/// (vision/lens_distortion.h: none, ViSP's kud, OpenCV's radial-tangential with its rational
+/// and thin-prism terms, the equidistant fisheye), and the pixel is u = u0 + px x',
+/// v = v0 + py y'. Pixels are undistorted by inverting the lens model exactly
+/// (PixelToNormalized), so projection and back-projection agree and every reprojection error is
+/// measured in the file's own model; ViSP's kdu is kept for round trips but never used.
 ///
 /// Pixel (0, 0) is the centre of the top-left pixel (ViSP's and OpenCV's convention).
 struct CameraIntrinsics {
-  double px = 0.0;              ///< focal length over pixel width, pixels
-  double py = 0.0;              ///< focal length over pixel height, pixels
-  double u0 = 0.0;              ///< principal point column, pixels
-  double v0 = 0.0;              ///< principal point row, pixels
-  bool has_distortion = false;  ///< false: ViSP's perspectiveProjWithoutDistortion
-  double kud = 0.0;             ///< radial distortion, undistorted -> distorted (the model)
-  double kdu = 0.0;             ///< ViSP's distorted -> undistorted fit (kept, not used)
+  double px = 0.0;            ///< focal length over pixel width, pixels
+  double py = 0.0;            ///< focal length over pixel height, pixels
+  double u0 = 0.0;            ///< principal point column, pixels
+  double v0 = 0.0;            ///< principal point row, pixels
+  LensDistortion distortion;  ///< none by default
   /// The image size these intrinsics were calibrated for; 0 x 0 when unknown.
   unsigned image_width = 0;
   unsigned image_height = 0;
 };
+
+/// ViSP's model with distortion: radial distortion kud (undistorted -> distorted) and ViSP's
+/// fitted inverse kdu (kept, not used).
+LensDistortion VispDistortion(double kud, double kdu);
 
 /// The range of focal lengths eyeloop accepts, pixels: beyond it ViSP's AprilTag pose estimate
 /// (AprilTag 3.1's homography decomposition and orthogonal iteration, as bundled in ViSP 3.5)
@@ -81,14 +81,18 @@ CameraIntrinsics MakeIntrinsicsWithoutDistortion(double px, double py, double u0
 
 /// Checks that the values are usable and returns `intrinsics`: all finite, px and py within
 /// kMinFocalLengthPx..kMaxFocalLengthPx and within a factor kMaxFocalLengthRatio of each other,
-/// |u0| and |v0| at most kMaxPrincipalPointPx, and, when the intrinsics state their image size,
-/// the principal point within kMaxPrincipalPointOffsetImageSizes of that image's centre.
+/// |u0| and |v0| at most kMaxPrincipalPointPx, finite distortion coefficients, and, when the
+/// intrinsics state their image size, the principal point within
+/// kMaxPrincipalPointOffsetImageSizes of that image's centre and a lens model that inverts over
+/// the whole image (a 17 x 17 grid of its pixels, border included, undistorts and projects back
+/// to within 1e-6 px): a polynomial that folds over inside the image is not that lens.
 /// @throws InputError saying which value is wrong; `where` prefixes the message.
 const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
                                            const std::string& where);
 
-/// ValidateIntrinsics, then CheckImageSize, then the principal point against this image's size
-/// (for intrinsics that state none): what the target estimators need before they call ViSP.
+/// ValidateIntrinsics, then CheckImageSize, then the principal point and the lens model's
+/// inverse against this image's size (for intrinsics that state none): what the target estimators
+/// need before they call ViSP.
 /// @throws InputError "<image_name>: ..." naming the value that is wrong, e.g.
 ///         "grey.png: camera intrinsic u0 = -1e+06 px is more than 10 image widths from the
 ///         centre of a 640x480 image".
@@ -99,7 +103,8 @@ void ValidateIntrinsicsForImage(const CameraIntrinsics& intrinsics, int image_wi
 Eigen::Vector2d ProjectToPixel(const CameraIntrinsics& intrinsics, const Eigen::Vector3d& c_p);
 
 /// The undistorted normalized coordinates (x, y) = (X / Z, Y / Z) of the rays through pixel
-/// (u, v): the inverse of ProjectToPixel, inverting the kud model by Newton's method (to 1e-14).
+/// (u, v): the inverse of ProjectToPixel, inverting the lens model by Newton's method (to
+/// 1e-14). NaN where the lens model cannot be inverted (vision::Undistort).
 Eigen::Vector2d PixelToNormalized(const CameraIntrinsics& intrinsics, const Eigen::Vector2d& uv);
 
 /// @throws InputError "<image_name>: image is WxH but the camera intrinsics are for WxH" when the

@@ -60,6 +60,31 @@ int SubPixelHalfWindow(const std::vector<cv::Point2f>& corners, int cols, int ro
   return std::clamp(static_cast<int>(0.4 * spacing), 2, 11);
 }
 
+// OpenCV's distortion coefficients for cv::solvePnP. ViSP's kud and OpenCV's radial-tangential
+// model are OpenCV's own, so solvePnP minimizes the reprojection error in the distorted image.
+// OpenCV's solvePnP has no fisheye model: an equidistant lens's corners are undistorted in
+// place (to the pixels a pinhole camera with the same px, py, u0, v0 would see) and solved
+// without distortion.
+cv::Mat OpenCvDistortion(const CameraIntrinsics& intrinsics,
+                         std::vector<cv::Point2d>* image_points) {
+  const LensDistortion& lens = intrinsics.distortion;
+  if (lens.model == DistortionModel::kVisp) {
+    cv::Mat coefficients = cv::Mat::zeros(1, 5, CV_64F);
+    coefficients.at<double>(0, 0) = lens.coefficients[0];
+    return coefficients;
+  }
+  if (lens.model == DistortionModel::kRadialTangential) {
+    return cv::Mat(1, 12, CV_64F, const_cast<double*>(lens.coefficients.data())).clone();
+  }
+  if (lens.model == DistortionModel::kEquidistant) {
+    for (cv::Point2d& point : *image_points) {
+      const Eigen::Vector2d xy = PixelToNormalized(intrinsics, {point.x, point.y});
+      point = {intrinsics.u0 + intrinsics.px * xy.x(), intrinsics.v0 + intrinsics.py * xy.y()};
+    }
+  }
+  return cv::Mat::zeros(1, 5, CV_64F);
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
@@ -163,8 +188,7 @@ TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraInt
 
   const cv::Matx33d camera_matrix(intrinsics.px, 0.0, intrinsics.u0, 0.0, intrinsics.py,
                                   intrinsics.v0, 0.0, 0.0, 1.0);
-  cv::Mat distortion = cv::Mat::zeros(1, 5, CV_64F);
-  if (intrinsics.has_distortion) distortion.at<double>(0, 0) = intrinsics.kud;
+  const cv::Mat distortion = OpenCvDistortion(intrinsics, &image_points);
   cv::Mat rvec;
   cv::Mat tvec;
   bool solved = false;

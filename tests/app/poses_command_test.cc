@@ -136,7 +136,7 @@ TEST_F(PosesCommandTest, ChessboardImagesGivePoseFilesNumberedByFileNameAndACsv)
   std::ofstream(out / "pose_cPo_2.yaml") << "stale\n";
 
   const Result result =
-      Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025", "--camera-xml",
+      Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025", "--intrinsics",
            camera_xml_, "--output-dir", out.string(), "--csv", (out / "poses.csv").string(),
            Path("image-1.png"), Path("image-2.png"), Path("image-3.png")});
   ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
@@ -208,7 +208,7 @@ TEST_F(PosesCommandTest, SeveralTagsWithoutATagIdExit2NamingTheIds) {
                                                 test::AprilTagTexture(9, 0.08, 0.07, 0.0, 1)),
                           &rng_),
         "pair.png");
-  const Result result = Run({"--target", "apriltag", "--tag-size", "0.08", "--camera-xml",
+  const Result result = Run({"--target", "apriltag", "--tag-size", "0.08", "--intrinsics",
                              camera_xml_, "--csv", Path("poses.csv"), Path("pair.png")});
   EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
   EXPECT_NE(result.err.find("(ids 2, 9) and no tag id chosen"), std::string::npos) << result.err;
@@ -219,7 +219,7 @@ TEST_F(PosesCommandTest, NoDetectionInAnyImageExits3AndWritesNothing) {
   WriteBlank("a-1.png");
   WriteBlank("a-2.png");
   const Result result = Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025",
-                             "--camera-xml", camera_xml_, "--output-dir", Path("out"), "--csv",
+                             "--intrinsics", camera_xml_, "--output-dir", Path("out"), "--csv",
                              Path("poses.csv"), Path("a-1.png"), Path("a-2.png")});
   EXPECT_EQ(result.exit_code, 3) << result.out << result.err;
   EXPECT_NE(result.err.find("no image had a detection"), std::string::npos) << result.err;
@@ -231,7 +231,7 @@ TEST_F(PosesCommandTest, AnUnreadableImageExits2NamingItBeforeWritingAnything) {
   WriteBoard(BoardPose(0.0, 0.2, 0.55), "good-1.png");
   std::ofstream(Path("bad-2.png")) << "not an image";
   const Result result =
-      Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025", "--camera-xml",
+      Run({"--target", "chessboard", "--board", "9x6", "--square", "0.025", "--intrinsics",
            camera_xml_, "--output-dir", Path("out"), Path("good-1.png"), Path("bad-2.png")});
   EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
   EXPECT_NE(result.err.find(Path("bad-2.png") + ": not a readable image"), std::string::npos)
@@ -243,34 +243,37 @@ TEST_F(PosesCommandTest, BadOptionsExit2) {
   WriteBlank("x.png");
   const std::string image = Path("x.png");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-      {{"--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_, "--csv", Path("o.csv"),
+      {{"--board", "9x6", "--square", "0.02", "--intrinsics", camera_xml_, "--csv", Path("o.csv"),
         image},
        "--target is required"},
-      {{"--target", "qr", "--camera-xml", camera_xml_, "--csv", Path("o.csv"), image},
+      {{"--target", "qr", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
        "--target: expected apriltag or chessboard, got 'qr'"},
-      {{"--target", "apriltag", "--camera-xml", camera_xml_, "--csv", Path("o.csv"), image},
+      {{"--target", "apriltag", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
        "needs --tag-size"},
-      {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--camera-xml", camera_xml_,
+      {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
        "--board is only for --target chessboard"},
-      {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--camera-xml", camera_xml_,
+      {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
        "--board: expected COLSxROWS"},
-      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_,
-        "--intrinsics", "600,600,320,240", "--csv", Path("o.csv"), image},
-       "exactly one of --camera-xml"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--intrinsics", image,
+        "--csv", Path("o.csv"), image},
+       "not a camera intrinsics file"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--csv", Path("o.csv"),
+        image},
+       "--intrinsics FILE|PX,PY,U0,V0 is required"},
       {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--intrinsics",
         "600,600,320", "--csv", Path("o.csv"), image},
        "--intrinsics: expected 4"},
-      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_,
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--intrinsics", camera_xml_,
         image},
        "nothing to write"},
-      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml", camera_xml_,
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--intrinsics", camera_xml_,
         "--camera-name", "Elbow", "--csv", Path("o.csv"), image},
        "no camera named 'Elbow'"},
-      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--camera-xml",
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--intrinsics",
         Path("missing.xml"), "--csv", Path("o.csv"), image},
-       "missing.xml: cannot open the camera XML file"},
+       "missing.xml: cannot open file"},
       {{"--target", "chessboard", "--board", "9x6", "--square", "0.02", "--frobnicate"},
        "unknown option --frobnicate"},
   };

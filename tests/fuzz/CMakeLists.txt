@@ -50,7 +50,6 @@ eyeloop_add_fuzzer(moveit_samples_fuzzer SOURCES moveit_samples_fuzzer.cc
 eyeloop_add_fuzzer(mission_fuzzer SOURCES mission_fuzzer.cc ${src}/servo/mission.cc
   LIBRARIES eyeloop::core)
 eyeloop_add_fuzzer(intrinsics_option_fuzzer SOURCES intrinsics_option_fuzzer.cc
-  ${src}/app/intrinsics_option.cc ${src}/app/option_parser.cc ${src}/vision/camera_intrinsics.cc
-  ${src}/vision/camera_xml_scan.cc LIBRARIES eyeloop::core visp_core)
+  ${src}/app/intrinsics_option.cc ${src}/app/option_parser.cc LIBRARIES eyeloop::vision)
 eyeloop_add_fuzzer(camera_xml_scan_fuzzer SOURCES camera_xml_scan_fuzzer.cc
   ${src}/vision/camera_xml_scan.cc LIBRARIES eyeloop::core)

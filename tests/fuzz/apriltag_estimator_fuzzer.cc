@@ -49,8 +49,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   intrinsics.u0 = image.width * (0.5 + offset);
   intrinsics.v0 = image.height * (0.5 - offset);
   if ((setting / 48) % 2 == 1) {
-    intrinsics.has_distortion = true;
-    intrinsics.kud = -0.2;
+    intrinsics.distortion = eyeloop::vision::VispDistortion(-0.2, 0.0);
   }
   const std::uint8_t* pixels = data + 3;
   const size_t pixel_bytes = size - 3;

@@ -1,8 +1,10 @@
-// Camera intrinsics as eyeloop reads them (vision/camera_intrinsics.h): a ViSP camera XML file
-// (first byte even; the rest is the file, camera "Camera", the byte's bits choosing the model and
-// whether the image size is asked for), or four raw doubles px, py, u0, v0 (first byte odd).
+// Camera intrinsics as eyeloop reads them: an intrinsics file of any format
+// (vision/intrinsics_file.h: ViSP camera XML, OpenCV FileStorage YAML/XML, ROS camera_info;
+// first byte even, the rest is the file, camera "Camera", the byte's bits choosing the ViSP model
+// and whether the image size is asked for), or four raw doubles px, py, u0, v0 (first byte odd).
 // Whatever loads must then project and back-project without crashing.
 #include "vision/camera_intrinsics.h"
+#include "vision/intrinsics_file.h"
 
 #include "core/input_error.h"
 #include "fuzz_file.h"
@@ -38,11 +40,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
       Use(eyeloop::vision::MakeIntrinsicsWithoutDistortion(values[0], values[1], values[2],
                                                            values[3]));
     } else {
-      const std::string path = eyeloop::fuzz::WriteScratchFile(data + 1, size - 1, ".xml");
-      const auto model = static_cast<eyeloop::vision::ProjectionModel>(((selector >> 1) & 3u) % 3);
-      const bool sized = (selector >> 3) & 1u;
-      Use(eyeloop::vision::LoadCameraIntrinsicsXml(path, "Camera", sized ? 640 : 0,
-                                                   sized ? 480 : 0, model));
+      const std::string path = eyeloop::fuzz::WriteScratchFile(data + 1, size - 1, ".yaml");
+      eyeloop::vision::IntrinsicsSelection selection;
+      selection.model = static_cast<eyeloop::vision::ProjectionModel>(((selector >> 1) & 3u) % 3);
+      if ((selector >> 3) & 1u) {
+        selection.image_width = 640;
+        selection.image_height = 480;
+      }
+      Use(eyeloop::vision::LoadIntrinsicsFile(path, selection));
     }
   } catch (const eyeloop::InputError&) {
   }

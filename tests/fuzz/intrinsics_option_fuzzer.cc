@@ -1,5 +1,7 @@
 // Any text as the value of --intrinsics PX,PY,U0,V0 and of the strict option parsers under it
 // (ParseNumberList, ParseInteger): each returns in range or throws InputError, nothing else.
+// Only texts with a comma go to --intrinsics: without one the text is a path, and files are
+// camera_intrinsics_fuzzer's.
 #include "app/intrinsics_option.h"
 #include "app/option_parser.h"
 
@@ -14,9 +16,12 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const eyeloop::vision::CameraIntrinsics intrinsics = eyeloop::app::ParseIntrinsicsOption(text);
-    EYELOOP_DEMAND(intrinsics.px >= 1.0 && intrinsics.py >= 1.0 && std::isfinite(intrinsics.u0) &&
-                   std::isfinite(intrinsics.v0));
+    if (text.find(',') != std::string::npos) {
+      const eyeloop::vision::CameraIntrinsics intrinsics =
+          eyeloop::app::ParseIntrinsicsOption(text);
+      EYELOOP_DEMAND(intrinsics.px >= 1.0 && intrinsics.py >= 1.0 && std::isfinite(intrinsics.u0) &&
+                     std::isfinite(intrinsics.v0));
+    }
   } catch (const eyeloop::InputError&) {
   }
   try {

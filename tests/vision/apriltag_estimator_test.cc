@@ -184,9 +184,8 @@ TEST(AprilTagEstimatorTest, EdgeRefinementBeatsTheDetectorCornersOnAFrontalTag) 
 TEST(AprilTagEstimatorTest, RecoversPosesThroughRadialDistortion) {
   std::mt19937 rng(99);
   CameraIntrinsics intrinsics = TestIntrinsics();
-  intrinsics.has_distortion = true;
-  intrinsics.kud = -0.12;
-  intrinsics.kdu = 0.125;  // ViSP's fitted inverse; the estimator inverts kud itself
+  intrinsics.distortion =
+      VispDistortion(-0.12, 0.125);  // ViSP's fitted inverse; the estimator inverts kud itself
   const double tag_size = 0.12;
   AprilTagOptions options;
   options.tag_size_m = tag_size;

@@ -90,13 +90,13 @@ class CameraXmlTest : public ::testing::Test {
 
 TEST_F(CameraXmlTest, PrefersTheModelWithDistortion) {
   const CameraIntrinsics intrinsics = LoadCameraIntrinsicsXml(path_, "Camera");
-  EXPECT_TRUE(intrinsics.has_distortion);
+  EXPECT_EQ(intrinsics.distortion.model, DistortionModel::kVisp);
   EXPECT_EQ(intrinsics.px, 610.0);
   EXPECT_EQ(intrinsics.py, 611.0);
   EXPECT_EQ(intrinsics.u0, 321.0);
   EXPECT_EQ(intrinsics.v0, 241.0);
-  EXPECT_EQ(intrinsics.kud, -0.1);
-  EXPECT_EQ(intrinsics.kdu, 0.105);
+  EXPECT_EQ(intrinsics.distortion.coefficients[0], -0.1);
+  EXPECT_EQ(intrinsics.distortion.kdu, 0.105);
   EXPECT_EQ(intrinsics.image_width, 640u);
   EXPECT_EQ(intrinsics.image_height, 480u);
 }
@@ -104,17 +104,18 @@ TEST_F(CameraXmlTest, PrefersTheModelWithDistortion) {
 TEST_F(CameraXmlTest, LoadsTheModelWithoutDistortionWhenAsked) {
   const CameraIntrinsics intrinsics =
       LoadCameraIntrinsicsXml(path_, "Camera", 640, 480, ProjectionModel::kWithoutDistortion);
-  EXPECT_FALSE(intrinsics.has_distortion);
+  EXPECT_EQ(intrinsics.distortion.model, DistortionModel::kNone);
   EXPECT_EQ(intrinsics.px, 600.5);
   EXPECT_EQ(intrinsics.py, 601.5);
   EXPECT_EQ(intrinsics.u0, 320.25);
   EXPECT_EQ(intrinsics.v0, 240.75);
-  EXPECT_EQ(intrinsics.kud, 0.0);
+  EXPECT_EQ(intrinsics.distortion.coefficients[0], 0.0);
 }
 
 TEST_F(CameraXmlTest, SelectsByImageSizeAndFallsBackToTheModelWithoutDistortion) {
   const CameraIntrinsics intrinsics = LoadCameraIntrinsicsXml(path_, "Camera", 1280, 960);
-  EXPECT_FALSE(intrinsics.has_distortion);  // that calibration has no distortion model
+  EXPECT_EQ(intrinsics.distortion.model,
+            DistortionModel::kNone);  // that calibration has no distortion model
   EXPECT_EQ(intrinsics.px, 1200.0);
   EXPECT_EQ(intrinsics.image_width, 1280u);
   EXPECT_EQ(intrinsics.image_height, 960u);
@@ -188,7 +189,7 @@ TEST_F(CameraXmlTest, LoadingPrintsNothing) {
 
 TEST(CameraIntrinsicsTest, MakeWithoutDistortionValidates) {
   const CameraIntrinsics intrinsics = MakeIntrinsicsWithoutDistortion(600, 601, 320, 240);
-  EXPECT_FALSE(intrinsics.has_distortion);
+  EXPECT_EQ(intrinsics.distortion.model, DistortionModel::kNone);
   EXPECT_EQ(intrinsics.image_width, 0u);
   EXPECT_THROW(MakeIntrinsicsWithoutDistortion(0, 601, 320, 240), InputError);
   EXPECT_THROW(MakeIntrinsicsWithoutDistortion(600, -1, 320, 240), InputError);
@@ -198,9 +199,7 @@ TEST(CameraIntrinsicsTest, MakeWithoutDistortionValidates) {
 
 CameraIntrinsics DistortedIntrinsics() {
   CameraIntrinsics intrinsics = MakeIntrinsicsWithoutDistortion(610, 611, 321, 241);
-  intrinsics.has_distortion = true;
-  intrinsics.kud = -0.18;
-  intrinsics.kdu = 0.19;
+  intrinsics.distortion = VispDistortion(-0.18, 0.19);
   return intrinsics;
 }
 
@@ -220,7 +219,8 @@ TEST(CameraIntrinsicsTest, ProjectionMatchesViSPsKudModel) {
   const CameraIntrinsics intrinsics = DistortedIntrinsics();
   vpCameraParameters camera;
   camera.initPersProjWithDistortion(intrinsics.px, intrinsics.py, intrinsics.u0, intrinsics.v0,
-                                    intrinsics.kud, intrinsics.kdu);
+                                    intrinsics.distortion.coefficients[0],
+                                    intrinsics.distortion.kdu);
   for (const Eigen::Vector3d& c_p : RandomPointsInView(50)) {
     double u = 0.0, v = 0.0;
     vpMeterPixelConversion::convertPoint(camera, c_p.x() / c_p.z(), c_p.y() / c_p.z(), u, v);
@@ -232,7 +232,7 @@ TEST(CameraIntrinsicsTest, ProjectionMatchesOpenCVWithK1EqualToKud) {
   const CameraIntrinsics intrinsics = DistortedIntrinsics();
   const cv::Matx33d camera_matrix(intrinsics.px, 0, intrinsics.u0, 0, intrinsics.py, intrinsics.v0,
                                   0, 0, 1);
-  const std::vector<double> distortion = {intrinsics.kud, 0, 0, 0, 0};
+  const std::vector<double> distortion = {intrinsics.distortion.coefficients[0], 0, 0, 0, 0};
   std::vector<cv::Point3d> object;
   for (const Eigen::Vector3d& c_p : RandomPointsInView(50))
     object.emplace_back(c_p.x(), c_p.y(), c_p.z());

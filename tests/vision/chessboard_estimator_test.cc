@@ -112,9 +112,7 @@ TEST(ChessboardEstimatorTest, RecoversSyntheticPosesWithinAMillimetreAndAFifthOf
 TEST(ChessboardEstimatorTest, RecoversPosesThroughRadialDistortion) {
   std::mt19937 rng(77);
   CameraIntrinsics intrinsics = TestIntrinsics();
-  intrinsics.has_distortion = true;
-  intrinsics.kud = -0.2;
-  intrinsics.kdu = 0.21;
+  intrinsics.distortion = VispDistortion(-0.2, 0.21);
   Accuracy accuracy;
   for (int trial = 0; trial < 6; ++trial) {
     const Eigen::Isometry3d cMo = RandomBoardPose(rng, intrinsics, 35.0 * kDegree);
@@ -135,7 +133,7 @@ TEST(ChessboardEstimatorTest, RecoversPosesThroughRadialDistortion) {
       test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
                         test::ChessboardTexture(kCols, kRows, kSquare), &again, 2.0, 0.7);
   CameraIntrinsics undistorted = intrinsics;
-  undistorted.has_distortion = false;
+  undistorted.distortion = {};
   const TargetObservation right = EstimateChessboardPose(image, intrinsics, Board());
   const TargetObservation wrong = EstimateChessboardPose(image, undistorted, Board());
   ASSERT_TRUE(right.detected && wrong.detected);
