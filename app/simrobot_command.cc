@@ -124,8 +124,8 @@ void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text) {
                    "calibrate writes; default the simulator's own)",
                    &text->true_eMc);
   AddIntrinsicsOption(parser, &text->intrinsics, "",
-                      "640x480, px = py = 600, principal point (320, 240); a ViSP XML's model "
-                      "without distortion");
+                      "640x480, px = py = 600, principal point (320, 240), no distortion; the "
+                      "images are\n      rendered through the file's lens");
   AddCameraNameOption(parser, &text->camera_name);
   AddTagSizeOption(parser, &text->tag_size);
   AddTagIdOption(parser, &text->tag_id);
@@ -209,14 +209,8 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   if (!text.intrinsics.empty()) {
     vision::IntrinsicsSelection selection;
     selection.camera_name = text.camera_name;
-    selection.model = vision::ProjectionModel::kWithoutDistortion;
     const vision::CameraIntrinsics camera = ParseIntrinsicsOption(text.intrinsics, selection);
-    if (vision::Distorts(camera.distortion)) {
-      throw InputError("--intrinsics: " + text.intrinsics +
-                       ": the simulated camera renders through a pinhole lens only, and this "
-                       "file's lens has " +
-                       vision::DistortionDescription(camera.distortion));
-    }
+    options.camera.distortion = camera.distortion;
     options.camera.px = camera.px;
     options.camera.py = camera.py;
     options.camera.u0 = camera.u0;

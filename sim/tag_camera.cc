@@ -11,6 +11,8 @@
 #include <visp3/core/vpImage.h>
 #include <visp3/robot/vpImageSimulator.h>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -124,7 +126,86 @@ struct TagCamera::Renderer {
   vpImageSimulator simulator;
   int total_width_cells = 0;
   int width_at_border_cells = 0;
+  // For a distorted lens: the card's cells (row 0 at the top of the printed tag), and the
+  // undistorted ray (x, y) of each ray of each pixel, pass by pass (NaN: no ray).
+  std::vector<std::uint8_t> cells;
+  std::vector<Eigen::Vector2f> rays;
+
+  // Adds to `sums` (one per pixel) the grey level each ray of each pass meets: the card of
+  // half-width `half` (metres, frame o) where the ray meets its plane in front of the camera,
+  // else the background.
+  void CastRays(const Eigen::Isometry3d& cMo, double half, int background, int pixel_count,
+                std::vector<int>* sums) const {
+    // A ray c_p = lambda (x, y, 1) meets the card's plane n . c_p = n . c_t at
+    // lambda = (n . c_t) / (n . d), and there o_p = oRc (lambda d - c_t).
+    const Eigen::Matrix3d oRc = cMo.linear().transpose();
+    const Eigen::Vector3d n = cMo.linear().col(2);
+    const Eigen::Vector3d c_t = cMo.translation();
+    const double n_t = n.dot(c_t);
+    const Eigen::Vector3d o_t = oRc * c_t;
+    const double cells_per_m = total_width_cells / (2.0 * half);
+    for (size_t k = 0; k < rays.size(); ++k) {
+      const Eigen::Vector2f& ray = rays[k];
+      int grey = background;
+      const Eigen::Vector3d d(ray.x(), ray.y(), 1.0);
+      const double n_d = n.dot(d);
+      const double lambda = n_t / n_d;
+      if (std::isfinite(lambda) && lambda > 0.0) {
+        const Eigen::Vector3d o_p = lambda * (oRc * d) - o_t;
+        const double column = (o_p.x() + half) * cells_per_m;
+        const double row = (half - o_p.y()) * cells_per_m;
+        if (column >= 0.0 && column < total_width_cells && row >= 0.0 && row < total_width_cells) {
+          grey = cells[static_cast<size_t>(row) * static_cast<size_t>(total_width_cells) +
+                       static_cast<size_t>(column)];
+        }
+      }
+      (*sums)[k % static_cast<size_t>(pixel_count)] += grey;
+    }
+  }
 };
+
+namespace {
+
+// The rays of every pixel (u + du, v + dv) of every pass, undistorted once. Each pixel's centre
+// is undistorted by vision::Undistort (with its checks); each ray of the pixel then takes two
+// Newton steps from the centre's ray (a pixel away at most: the steps reach 1e-12), checked, and
+// vision::Undistort again where they fall short. 16 full inversions per pixel took 6 s here.
+std::vector<Eigen::Vector2f> PixelRays(const TagCameraOptions& options,
+                                       const std::vector<PixelOffset>& offsets) {
+  const auto distorted_at = [&](double u, double v) {
+    return Eigen::Vector2d((u - options.u0) / options.px, (v - options.v0) / options.py);
+  };
+  const size_t pixels = static_cast<size_t>(options.width) * static_cast<size_t>(options.height);
+  std::vector<Eigen::Vector2d> centres;
+  centres.reserve(pixels);
+  for (int v = 0; v < options.height; ++v) {
+    for (int u = 0; u < options.width; ++u) {
+      centres.push_back(vision::Undistort(options.distortion, distorted_at(u, v)));
+    }
+  }
+  std::vector<Eigen::Vector2f> rays;
+  rays.reserve(offsets.size() * pixels);
+  for (const PixelOffset& offset : offsets) {
+    for (size_t i = 0; i < pixels; ++i) {
+      const int u = static_cast<int>(i % static_cast<size_t>(options.width));
+      const int v = static_cast<int>(i / static_cast<size_t>(options.width));
+      const Eigen::Vector2d target = distorted_at(u + offset.du, v + offset.dv);
+      Eigen::Vector2d ray = centres[i];
+      for (int step = 0; step < 2 && ray.allFinite(); ++step) {
+        ray -= vision::DistortJacobian(options.distortion, ray).inverse() *
+               (vision::Distort(options.distortion, ray) - target);
+      }
+      if (!ray.allFinite() ||
+          !((vision::Distort(options.distortion, ray) - target).norm() <= 1e-12)) {
+        ray = vision::Undistort(options.distortion, target);
+      }
+      rays.push_back(ray.cast<float>());
+    }
+  }
+  return rays;
+}
+
+}  // namespace
 
 TagCamera::TagCamera(const TagCameraOptions& options)
     : options_(options), renderer_(std::make_unique<Renderer>()), rng_(options.seed) {
@@ -144,6 +225,9 @@ TagCamera::TagCamera(const TagCameraOptions& options)
           "grey levels must be in 0..255");
   Require(options.samples_per_pixel >= 1 && options.samples_per_pixel <= 256,
           "samples_per_pixel must be in 1..256");
+  for (const double coefficient : options.distortion.coefficients) {
+    Require(std::isfinite(coefficient), "distortion coefficients must be finite");
+  }
 
   apriltag_family_t* family = tag36h11_create();
   image_u8_t* tag = apriltag_to_image(family, options.tag_id);
@@ -164,6 +248,14 @@ TagCamera::TagCamera(const TagCameraOptions& options)
       texture[static_cast<unsigned>(row)][static_cast<unsigned>(column)] =
           tag->buf[cell_row * tag->stride + cell_column] > 127 ? light : dark;
     }
+  }
+  if (vision::Distorts(options.distortion)) {
+    for (int row = 0; row < cells; ++row) {
+      for (int column = 0; column < cells; ++column) {
+        renderer_->cells.push_back(tag->buf[row * tag->stride + column] > 127 ? light : dark);
+      }
+    }
+    renderer_->rays = PixelRays(options, RankOneLattice(options.samples_per_pixel));
   }
   image_u8_destroy(tag);
   tag36h11_destroy(family);
@@ -211,7 +303,9 @@ vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
   const auto background = static_cast<unsigned char>(std::lround(options_.background_grey_level));
   std::vector<int> sums(static_cast<size_t>(width) * static_cast<size_t>(height),
                         any_in_front ? 0 : background * samples);
-  if (any_in_front) {
+  if (any_in_front && !renderer_->rays.empty()) {
+    renderer_->CastRays(cMo, half, background, width * height, &sums);
+  } else if (any_in_front) {
     vpHomogeneousMatrix cMo_visp;
     for (unsigned i = 0; i < 4; ++i) {
       for (unsigned j = 0; j < 4; ++j) cMo_visp[i][j] = cMo.matrix()(i, j);

@@ -1,9 +1,11 @@
 // A simulated camera that sees one AprilTag 36h11: 8-bit grey images rendered with ViSP's
-// vpImageSimulator through a pinhole camera without distortion, antialiased by several rays per
-// pixel, with seeded Gaussian pixel noise.
+// vpImageSimulator through a pinhole camera, or by casting each pixel's rays through a distorted
+// lens (vision/lens_distortion.h), antialiased by several rays per pixel, with seeded Gaussian
+// pixel noise.
 #pragma once
 
 #include "vision/gray_image.h"
+#include "vision/lens_distortion.h"
 
 #include <Eigen/Geometry>
 
@@ -25,6 +27,13 @@ struct TagCameraOptions {
   double py = 600.0;
   double u0 = 320.0;
   double v0 = 240.0;
+  /// The lens: none by default. With distortion, the point is seen at u = u0 + px x',
+  /// v = v0 + py y', (x', y') = vision::Distort(distortion, (X / Z, Y / Z)), as
+  /// vision::ProjectToPixel; a pixel whose ray the model cannot give (past the model's fold)
+  /// shows the background. Rendering then casts each ray itself (the rays are computed once,
+  /// 8 bytes per pixel and ray: 39 MB at 640 x 480 and 16 rays) instead of vpImageSimulator,
+  /// which knows no lens but ViSP's.
+  vision::LensDistortion distortion;
   int tag_id = 0;            ///< AprilTag 36h11 id, 0..586
   double tag_size_m = 0.08;  ///< edge length of the black border, metres; > 0
   /// Standard deviation of the Gaussian noise added to each pixel, grey levels; >= 0. Each

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include <cmath>
+#include <exception>
 #include <sstream>
 #include <vector>
 
@@ -190,6 +191,12 @@ cv::FileStorage OpenStorage(const std::string& text, const std::string& path) {
     return storage;
   } catch (const cv::Exception& error) {
     throw InputError(path + ": cannot parse the file (OpenCV: " + error.msg + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& error) {
+    // OpenCV 4.6's parser lets std::length_error escape on some malformed keys (found by
+    // camera_intrinsics_fuzzer): that too is a file it cannot parse.
+    throw InputError(path + ": cannot parse the file (OpenCV's parser: " + error.what() + ")");
   }
 }
 
@@ -220,6 +227,10 @@ CameraIntrinsics ReadOpenCvStorage(const std::string& text, const std::string& p
     ReadImageSize(fields, false, &intrinsics);
   } catch (const cv::Exception& error) {
     throw InputError(path + ": cannot read the file (OpenCV: " + error.msg + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& error) {
+    throw InputError(path + ": cannot read the file (OpenCV's parser: " + error.what() + ")");
   }
   return intrinsics;
 }
@@ -255,6 +266,10 @@ CameraIntrinsics ReadRosCameraInfo(const std::string& text, const std::string& p
     }
   } catch (const cv::Exception& error) {
     throw InputError(path + ": cannot read the file (OpenCV: " + error.msg + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& error) {
+    throw InputError(path + ": cannot read the file (OpenCV's parser: " + error.what() + ")");
   }
   return intrinsics;
 }

@@ -14,7 +14,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kMaxNewtonIterations = 50;
 constexpr double kStepTolerance = 1e-14;
 constexpr double kResidualTolerance = 1e-12;
-constexpr int kFoldSamples = 16;
+// A residual this small is the rounding of the model's own evaluation: nothing left to solve.
+constexpr double kConverged = 4e-16;
+constexpr int kFoldSamples = 8;
 constexpr int kMaxHalvings = 60;
 
 // The radial-tangential model's coefficients by name (ViSP's kud is k1 of the same model).
@@ -102,6 +104,7 @@ Eigen::Vector2d UndistortEquidistant(const std::array<double, 12>& k,
   while (!(FisheyeAngleSlope(k, theta) > 0.0) && theta > 1e-300) theta /= 2.0;
   double residual = FisheyeAngle(k, theta) - theta_d;
   for (int iteration = 0; iteration < kMaxNewtonIterations; ++iteration) {
+    if (std::abs(residual) <= kConverged * (1.0 + theta_d)) break;
     double step = residual / FisheyeAngleSlope(k, theta);
     double next = theta - step;
     double next_residual = FisheyeAngle(k, next) - theta_d;
@@ -130,14 +133,75 @@ Eigen::Vector2d UndistortEquidistant(const std::array<double, 12>& k,
   return distorted * (std::tan(theta) / theta_d);
 }
 
+bool IsRadialOnly(const RadialTangential& m) {
+  return m.p1 == 0.0 && m.p2 == 0.0 && m.s1 == 0.0 && m.s2 == 0.0 && m.s3 == 0.0 && m.s4 == 0.0;
+}
+
+// f(r) = r radial(r^2) of a radial-only model, and its derivative in r.
+struct RadialValue {
+  double image = 0.0;
+  double slope = 0.0;
+};
+
+RadialValue Radial(const RadialTangential& m, double r) {
+  const double r2 = r * r;
+  const double a = 1.0 + r2 * (m.k1 + r2 * (m.k2 + r2 * m.k3));
+  const double b = 1.0 + r2 * (m.k4 + r2 * (m.k5 + r2 * m.k6));
+  const double da = 2.0 * r * (m.k1 + r2 * (2.0 * m.k2 + 3.0 * r2 * m.k3));  // d a / d r
+  const double db = 2.0 * r * (m.k4 + r2 * (2.0 * m.k5 + 3.0 * r2 * m.k6));
+  const double inverse_b = 1.0 / b;
+  return {r * a * inverse_b, (a * b + r * (da * b - a * db)) * inverse_b * inverse_b};
+}
+
+// A radial-only model moves a point along its radius: the inverse is the 1-D one of
+// f(r) = r radial(r^2), on its rising part (det J = radial * f'(r) > 0 there, radial > 0).
+Eigen::Vector2d UndistortRadial(const RadialTangential& m, const Eigen::Vector2d& distorted) {
+  const double target = distorted.norm();
+  if (target == 0.0) return distorted;
+  double r = target;
+  RadialValue value = Radial(m, r);
+  while (!(value.slope > 0.0) && r > 1e-300) value = Radial(m, r /= 2.0);
+  double residual = value.image - target;
+  for (int iteration = 0; iteration < kMaxNewtonIterations; ++iteration) {
+    if (std::abs(residual) <= kConverged * (1.0 + target)) break;
+    double step = residual / value.slope;
+    double next = r - step;
+    RadialValue next_value = Radial(m, next);
+    for (int halving = 0; halving < kMaxHalvings; ++halving) {
+      if (next > 0.0 && next_value.slope > 0.0 &&
+          std::abs(next_value.image - target) < std::abs(residual)) {
+        break;
+      }
+      step /= 2.0;
+      next = r - step;
+      next_value = Radial(m, next);
+    }
+    if (!(std::abs(next_value.image - target) <= std::abs(residual))) break;
+    r = next;
+    value = next_value;
+    residual = value.image - target;
+    if (std::abs(step) <= kStepTolerance * (1.0 + r)) break;
+  }
+  if (!(std::abs(residual) <= kResidualTolerance * (1.0 + target))) {
+    return Eigen::Vector2d::Constant(kNaN);
+  }
+  for (int sample = 1; sample < kFoldSamples; ++sample) {
+    const RadialValue along = Radial(m, r * sample / kFoldSamples);
+    if (!(along.slope > 0.0) || !(along.image > 0.0)) return Eigen::Vector2d::Constant(kNaN);
+  }
+  return distorted * (r / target);
+}
+
 Eigen::Vector2d UndistortRadialTangential(const RadialTangential& m,
                                           const Eigen::Vector2d& distorted) {
+  if (IsRadialOnly(m)) return UndistortRadial(m, distorted);
   // Damped Newton from (x, y) = (x', y'): a step is halved until it lowers the residual and
   // stays where the model does not fold (det J > 0; it is 1 on the optical axis).
   Eigen::Vector2d xy = distorted;
   while (!(JacobianRadialTangential(m, xy).determinant() > 0.0) && xy.norm() > 1e-300) xy /= 2.0;
   Eigen::Vector2d residual = DistortRadialTangential(m, xy) - distorted;
   for (int iteration = 0; iteration < kMaxNewtonIterations; ++iteration) {
+    if (residual.norm() <= kConverged * (1.0 + distorted.norm())) break;
     Eigen::Vector2d step = JacobianRadialTangential(m, xy).partialPivLu().solve(residual);
     Eigen::Vector2d next = xy - step;
     Eigen::Vector2d next_residual = DistortRadialTangential(m, next) - distorted;

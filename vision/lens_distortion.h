@@ -73,7 +73,7 @@ Eigen::Matrix2d DistortJacobian(const LensDistortion& distortion, const Eigen::V
 /// The undistorted (x, y) whose Distort is `distorted`, by Newton's method from (x, y) =
 /// (x', y'), converged to 1e-14. A lens model is invertible only where it does not fold over:
 /// the answer must map to `distorted` within 1e-12, and det DistortJacobian must stay positive
-/// at 16 points from the optical axis out to it. Where either fails there is no honest answer
+/// at 8 points from the optical axis out to it. Where either fails there is no honest answer
 /// and the result is NaN (a pixel outside the region the calibration describes, where a
 /// polynomial fitted inside it turns back).
 Eigen::Vector2d Undistort(const LensDistortion& distortion, const Eigen::Vector2d& distorted);

@@ -10,6 +10,8 @@
 #include "sim/sim_robot_node.h"
 
 #include <gtest/gtest.h>
+
+#include <cstdio>
 #include <eyeloop_msgs/servo_status_t.hpp>
 #include <eyeloop_msgs/velocity_command_t.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -111,6 +113,35 @@ TEST(ServoNodeLoopTest, ImageBasedServoConvergesToo) {
   ASSERT_TRUE(outcome.complete);
   EXPECT_LE(outcome.true_error.translation_m, 0.5e-3);
   EXPECT_LE(outcome.true_error.rotation_rad, 0.1 * kDegree);
+}
+
+// Through a strongly distorted lens (k1 = -0.3) the servo with the lens's model reaches the goal
+// as through a pinhole; with the distortion dropped it stops measurably off the goal, in both
+// the position- and the image-based servo.
+TEST(ServoNodeLoopTest, ThroughADistortedLensTheLensModelReachesTheGoal) {
+  sim::SimRobotOptions robot = StartingAt(StartingJoints()[1]);
+  robot.camera.distortion.model = vision::DistortionModel::kRadialTangential;
+  robot.camera.distortion.coefficients = {-0.3, 0.08, 0.001, -0.0005, 0.0};
+  const sim::SimRobot reference(robot);
+  for (const FeatureKind features : {FeatureKind::kPose, FeatureKind::kImagePoints}) {
+    ServoNodeOptions with_model = NodeOptions(reference.TrueHandEye(), sim::NominalTagInCamera());
+    with_model.servo.features = features;
+    with_model.intrinsics.distortion = robot.camera.distortion;
+    const LoopOutcome modelled = RunToGoal(robot, with_model);
+    ServoNodeOptions pinhole = NodeOptions(reference.TrueHandEye(), sim::NominalTagInCamera());
+    pinhole.servo.features = features;
+    const LoopOutcome dropped = RunToGoal(robot, pinhole);
+    std::printf("%s: with the lens model %.3f mm, %.3f deg; without %.3f mm, %.3f deg\n",
+                features == FeatureKind::kPose ? "pose" : "image points",
+                1e3 * modelled.true_error.translation_m, modelled.true_error.rotation_rad / kDegree,
+                1e3 * dropped.true_error.translation_m, dropped.true_error.rotation_rad / kDegree);
+    ASSERT_TRUE(modelled.complete);
+    EXPECT_LE(modelled.true_error.translation_m, 0.5e-3);
+    EXPECT_LE(modelled.true_error.rotation_rad, 0.1 * kDegree);
+    // The goal is the tag at the image centre, where a radial lens moves the corners least:
+    // still more than twice the 0.5 mm tolerance (1.2 mm measured).
+    EXPECT_GT(dropped.true_error.translation_m, 1e-3);
+  }
 }
 
 TEST(ServoNodeLoopTest, AWrongHandEyeStillConvergesButTheDecayIsNotTheIdealOne) {

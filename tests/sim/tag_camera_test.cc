@@ -64,6 +64,86 @@ TEST(TagCameraTest, EstimatorRecoversTheRenderedPose) {
   }
 }
 
+// A strong barrel lens of the kind OpenCV calibrates (k1 = -0.3).
+vision::LensDistortion BarrelLens() {
+  vision::LensDistortion lens;
+  lens.model = vision::DistortionModel::kRadialTangential;
+  lens.coefficients = {-0.3, 0.08, 0.001, -0.0005, 0.0};
+  return lens;
+}
+
+double TranslationErrorM(const vision::TargetObservation& observation,
+                         const Eigen::Isometry3d& cMo) {
+  return (observation.cMo.translation() - cMo.translation()).norm();
+}
+
+// Through a distorted lens the tag's rays are cast one by one. A lens too weak to move an edge
+// renders what vpImageSimulator renders through the pinhole: the same pose is estimated from
+// both, and only a few pixels differ (along the card's outer edge, which vpImageSimulator draws
+// up to a texel short).
+TEST(TagCameraTest, ANegligibleLensRendersWhatThePinholeRenders) {
+  TagCameraOptions pinhole;
+  pinhole.noise_grey_levels = 0.0;
+  TagCameraOptions lens = pinhole;
+  lens.distortion.model = vision::DistortionModel::kRadialTangential;
+  lens.distortion.coefficients[0] = 1e-12;
+  TagCamera a(pinhole), b(lens);
+  const Eigen::Isometry3d cMo = PoseFacingTag(0.02, -0.01, 0.4, 25.0 * kDegree, 0.8);
+  const vision::GrayImage first = a.Render(cMo), second = b.Render(cMo);
+  double sum = 0.0;
+  int differing = 0;
+  for (size_t i = 0; i < first.pixels.size(); ++i) {
+    const int difference = std::abs(first.pixels[i] - second.pixels[i]);
+    sum += difference;
+    differing += difference > 14;  // more than one ray of 16 from dark to light
+  }
+  EXPECT_LT(sum / first.pixels.size(), 0.05);
+  EXPECT_LT(differing, 60);
+  const vision::TargetObservation from_first =
+      vision::EstimateAprilTagPose(first, Intrinsics(pinhole), EstimatorOptions(pinhole));
+  const vision::TargetObservation from_second =
+      vision::EstimateAprilTagPose(second, Intrinsics(pinhole), EstimatorOptions(pinhole));
+  ASSERT_TRUE(from_first.detected && from_second.detected);
+  EXPECT_LT((from_first.cMo.translation() - from_second.cMo.translation()).norm(), 0.05e-3);
+  EXPECT_LT(
+      Eigen::AngleAxisd(from_first.cMo.linear() * from_second.cMo.linear().transpose()).angle(),
+      0.01 * kDegree);
+}
+
+// Through a strongly distorted lens, the estimator with the lens's model recovers the pose as
+// through a pinhole; with the pinhole alone (the distortion dropped) it misses by millimetres
+// at the image centre and by centimetres off it.
+TEST(TagCameraTest, ThroughADistortedLensTheModelRecoversThePose) {
+  TagCameraOptions options;
+  options.distortion = BarrelLens();
+  TagCamera camera(options);
+  vision::CameraIntrinsics with_model = Intrinsics(options);
+  with_model.distortion = options.distortion;
+  const std::vector<Eigen::Isometry3d> poses = {
+      PoseFacingTag(0.00, 0.00, 0.30, 0.0, 0.0),
+      PoseFacingTag(0.08, -0.06, 0.40, 20.0 * kDegree, 0.7),
+      PoseFacingTag(-0.12, 0.08, 0.50, 30.0 * kDegree, 2.1),
+  };
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const vision::GrayImage image = camera.Render(poses[k]);
+    const vision::TargetObservation modelled =
+        vision::EstimateAprilTagPose(image, with_model, EstimatorOptions(options));
+    ASSERT_TRUE(modelled.detected) << "pose " << k << ": " << modelled.reason;
+    const double rotation_error_rad =
+        Eigen::AngleAxisd(modelled.cMo.linear() * poses[k].linear().transpose()).angle();
+    const vision::TargetObservation pinhole =
+        vision::EstimateAprilTagPose(image, Intrinsics(options), EstimatorOptions(options));
+    std::printf("pose %zu: with the lens model %.3f mm, %.3f deg, rms %.3f px; without %.2f mm\n",
+                k, 1e3 * TranslationErrorM(modelled, poses[k]), rotation_error_rad / kDegree,
+                modelled.reprojection_rms_px,
+                pinhole.detected ? 1e3 * TranslationErrorM(pinhole, poses[k]) : NAN);
+    EXPECT_LT(TranslationErrorM(modelled, poses[k]), 1e-3) << "pose " << k;
+    EXPECT_LT(rotation_error_rad, 0.3 * kDegree) << "pose " << k;
+    EXPECT_LT(modelled.reprojection_rms_px, 0.3) << "pose " << k;
+    if (pinhole.detected) EXPECT_GT(TranslationErrorM(pinhole, poses[k]), 1.5e-3) << "pose " << k;
+  }
+}
+
 TEST(TagCameraTest, TheRenderedIdIsTheOneDetected) {
   TagCameraOptions options;
   options.tag_id = 42;

@@ -185,6 +185,15 @@ TEST_F(IntrinsicsFileTest, NamesTheFieldThatIsWrong) {
   EXPECT_THAT(ErrorOf(with("-0.30678, 0.0825017", "-0.9, 0.0")), HasSubstr("no inverse at pixel"));
 }
 
+// OpenCV 4.6's YAML parser throws std::length_error on a key that starts with ':' (found by
+// camera_intrinsics_fuzzer): refused as a file it cannot parse, not a crash.
+TEST_F(IntrinsicsFileTest, AMalformedKeyThatBreaksOpenCvsParserIsRefused) {
+  const std::string text =
+      "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+      "   :tdaa [ 600., 0., 320., 0., 600., 240., 0., 0., 1. ]\n";
+  EXPECT_THAT(ErrorOf(Write("broken.yaml", text)), HasSubstr("broken.yaml: cannot parse the file"));
+}
+
 TEST_F(IntrinsicsFileTest, RefusesTiltedSensorsAndWrongCounts) {
   cv::Mat tilted = cv::Mat::zeros(14, 1, CV_64F);
   tilted.at<double>(12) = 0.01;
