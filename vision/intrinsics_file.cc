@@ -176,7 +176,10 @@ void ReadImageSize(const FieldReader& fields, bool required, CameraIntrinsics* i
   intrinsics->image_height = fields.ImageSide("image_height");
 }
 
-cv::FileStorage OpenStorage(const std::string& text, const std::string& path) {
+// Parses `text` with OpenCV's FileStorage and runs `read` on its root; every exception OpenCV's
+// parser lets escape becomes an InputError naming the file.
+template <typename Read>
+CameraIntrinsics ReadStorage(const std::string& text, const std::string& path, Read read) {
   try {
     const std::string_view content = FirstContent(text);
     const int format = !content.empty() && content.front() == '<' ? cv::FileStorage::FORMAT_XML
@@ -186,9 +189,12 @@ cv::FileStorage OpenStorage(const std::string& text, const std::string& path) {
     if (format == cv::FileStorage::FORMAT_YAML && content.substr(0, 5) != "%YAML") {
       document = "%YAML:1.0\n" + document;
     }
-    cv::FileStorage storage(document, cv::FileStorage::READ | cv::FileStorage::MEMORY | format);
+    const cv::FileStorage storage(document,
+                                  cv::FileStorage::READ | cv::FileStorage::MEMORY | format);
     if (!storage.isOpened()) throw InputError(path + ": cannot parse the file");
-    return storage;
+    CameraIntrinsics intrinsics;
+    read(storage.root(), FieldReader(storage.root(), path), &intrinsics);
+    return intrinsics;
   } catch (const cv::Exception& error) {
     throw InputError(path + ": cannot parse the file (OpenCV: " + error.msg + ")");
   } catch (const InputError&) {
@@ -200,78 +206,56 @@ cv::FileStorage OpenStorage(const std::string& text, const std::string& path) {
   }
 }
 
-CameraIntrinsics ReadOpenCvStorage(const std::string& text, const std::string& path) {
-  CameraIntrinsics intrinsics;
-  try {
-    const cv::FileStorage storage = OpenStorage(text, path);
-    const FieldReader fields(storage.root(), path);
-    ReadCameraMatrix(fields, &intrinsics);
-    bool equidistant = false;
-    if (fields.Has("distortion_model")) {
-      const std::string model = fields.Text("distortion_model");
-      equidistant = model == "equidistant" || model == "fisheye";
-      if (!equidistant && model != "plumb_bob" && model != "rational_polynomial" &&
-          model != "radial_tangential") {
-        fields.Fail("distortion_model " + Quote(model) +
-                    " is not one eyeloop knows (plumb_bob, rational_polynomial, equidistant)");
-      }
-    }
-    if (fields.Has("fisheye_model")) {
-      equidistant = equidistant || fields.Integer(storage.root(), "fisheye_model", nullptr) != 0;
-    }
-    if (fields.Has("distortion_coefficients")) {
-      ReadCoefficients(fields, "distortion_coefficients", equidistant, &intrinsics);
-    } else if (equidistant) {
-      fields.Fail("no field 'distortion_coefficients' for the equidistant model");
-    }
-    ReadImageSize(fields, false, &intrinsics);
-  } catch (const cv::Exception& error) {
-    throw InputError(path + ": cannot read the file (OpenCV: " + error.msg + ")");
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& error) {
-    throw InputError(path + ": cannot read the file (OpenCV's parser: " + error.what() + ")");
-  }
-  return intrinsics;
-}
-
-CameraIntrinsics ReadRosCameraInfo(const std::string& text, const std::string& path) {
-  CameraIntrinsics intrinsics;
-  try {
-    const cv::FileStorage storage = OpenStorage(text, path);
-    const FieldReader fields(storage.root(), path);
-    ReadCameraMatrix(fields, &intrinsics);
-    ReadImageSize(fields, true, &intrinsics);
-    const std::string model =
-        fields.Has("distortion_model") ? fields.Text("distortion_model") : "plumb_bob";
-    if (model != "plumb_bob" && model != "rational_polynomial" && model != "equidistant") {
+void ReadOpenCvStorage(const cv::FileNode& root, const FieldReader& fields,
+                       CameraIntrinsics* intrinsics) {
+  ReadCameraMatrix(fields, intrinsics);
+  bool equidistant = false;
+  if (fields.Has("distortion_model")) {
+    const std::string model = fields.Text("distortion_model");
+    equidistant = model == "equidistant" || model == "fisheye";
+    if (!equidistant && model != "plumb_bob" && model != "rational_polynomial" &&
+        model != "radial_tangential") {
       fields.Fail("distortion_model " + Quote(model) +
                   " is not one eyeloop knows (plumb_bob, rational_polynomial, equidistant)");
     }
-    if (fields.Has("distortion_coefficients")) {
-      const size_t count = fields.Matrix("distortion_coefficients").data.size();
-      if (model == "plumb_bob" && count != 5 && count != 0) {
-        fields.Fail("a plumb_bob model has 5 distortion coefficients (k1 k2 p1 p2 k3), got " +
-                    std::to_string(count));
-      }
-      if (model == "rational_polynomial" && count != 8) {
-        fields.Fail(
-            "a rational_polynomial model has 8 distortion coefficients (k1 k2 p1 p2 "
-            "k3 k4 k5 k6), got " +
-            std::to_string(count));
-      }
-      ReadCoefficients(fields, "distortion_coefficients", model == "equidistant", &intrinsics);
-    } else if (model != "plumb_bob") {
-      fields.Fail("no field 'distortion_coefficients' for the " + model + " model");
-    }
-  } catch (const cv::Exception& error) {
-    throw InputError(path + ": cannot read the file (OpenCV: " + error.msg + ")");
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& error) {
-    throw InputError(path + ": cannot read the file (OpenCV's parser: " + error.what() + ")");
   }
-  return intrinsics;
+  if (fields.Has("fisheye_model")) {
+    equidistant = equidistant || fields.Integer(root, "fisheye_model", nullptr) != 0;
+  }
+  if (fields.Has("distortion_coefficients")) {
+    ReadCoefficients(fields, "distortion_coefficients", equidistant, intrinsics);
+  } else if (equidistant) {
+    fields.Fail("no field 'distortion_coefficients' for the equidistant model");
+  }
+  ReadImageSize(fields, false, intrinsics);
+}
+
+void ReadRosCameraInfo(const cv::FileNode& /*root*/, const FieldReader& fields,
+                       CameraIntrinsics* intrinsics) {
+  ReadCameraMatrix(fields, intrinsics);
+  ReadImageSize(fields, true, intrinsics);
+  const std::string model =
+      fields.Has("distortion_model") ? fields.Text("distortion_model") : "plumb_bob";
+  if (model != "plumb_bob" && model != "rational_polynomial" && model != "equidistant") {
+    fields.Fail("distortion_model " + Quote(model) +
+                " is not one eyeloop knows (plumb_bob, rational_polynomial, equidistant)");
+  }
+  if (fields.Has("distortion_coefficients")) {
+    const size_t count = fields.Matrix("distortion_coefficients").data.size();
+    if (model == "plumb_bob" && count != 5 && count != 0) {
+      fields.Fail("a plumb_bob model has 5 distortion coefficients (k1 k2 p1 p2 k3), got " +
+                  std::to_string(count));
+    }
+    if (model == "rational_polynomial" && count != 8) {
+      fields.Fail(
+          "a rational_polynomial model has 8 distortion coefficients (k1 k2 p1 p2 "
+          "k3 k4 k5 k6), got " +
+          std::to_string(count));
+    }
+    ReadCoefficients(fields, "distortion_coefficients", model == "equidistant", intrinsics);
+  } else if (model != "plumb_bob") {
+    fields.Fail("no field 'distortion_coefficients' for the " + model + " model");
+  }
 }
 
 void RequireSelectedSize(const CameraIntrinsics& intrinsics, const IntrinsicsSelection& selection,
@@ -332,8 +316,8 @@ CameraIntrinsics LoadIntrinsicsFile(const std::string& path, const IntrinsicsSel
                                    selection.image_height, selection.model);
   }
   const CameraIntrinsics intrinsics = format == IntrinsicsFormat::kOpenCvStorage
-                                          ? ReadOpenCvStorage(text, path)
-                                          : ReadRosCameraInfo(text, path);
+                                          ? ReadStorage(text, path, ReadOpenCvStorage)
+                                          : ReadStorage(text, path, ReadRosCameraInfo);
   RequireSelectedSize(intrinsics, selection, path);
   return ValidateIntrinsics(intrinsics, path + " (" + IntrinsicsFormatName(format) + ")");
 }
