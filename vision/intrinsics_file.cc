@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -20,9 +21,22 @@ constexpr std::size_t kMaxIntrinsicsFileBytes = std::size_t{1} << 20;
 // OpenCV's coefficient counts: k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [tau_x tau_y]]]].
 constexpr int kTiltedSensorCount = 14;
 
-std::string_view WithoutByteOrderMark(std::string_view text) {
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-  return text;
+// OpenCV 4.6's FileStorage parser crashes (a null dereference) on some files with NUL or
+// invalid UTF-8 bytes (found by camera_intrinsics_fuzzer). Intrinsics files are text: every line
+// must be printable ASCII or well-formed UTF-8 (tabs and a carriage return allowed) before OpenCV
+// sees it.
+void RequireText(std::string_view text, const std::string& path) {
+  int line_number = 0;
+  for (std::string_view line : Split(text, '\n')) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    std::string visible(line);
+    std::replace(visible.begin(), visible.end(), '\t', ' ');
+    if (Printable(visible) != visible) {
+      throw InputError(FileAndLine(path, line_number) +
+                       ": not text (a NUL, control or invalid UTF-8 byte): " + Quote(line));
+    }
+  }
 }
 
 std::string_view FirstContent(std::string_view text) {
@@ -180,6 +194,7 @@ void ReadImageSize(const FieldReader& fields, bool required, CameraIntrinsics* i
 // parser lets escape becomes an InputError naming the file.
 template <typename Read>
 CameraIntrinsics ReadStorage(const std::string& text, const std::string& path, Read read) {
+  RequireText(WithoutByteOrderMark(text), path);
   try {
     const std::string_view content = FirstContent(text);
     const int format = !content.empty() && content.front() == '<' ? cv::FileStorage::FORMAT_XML

@@ -194,6 +194,18 @@ TEST_F(IntrinsicsFileTest, AMalformedKeyThatBreaksOpenCvsParserIsRefused) {
   EXPECT_THAT(ErrorOf(Write("broken.yaml", text)), HasSubstr("broken.yaml: cannot parse the file"));
 }
 
+// OpenCV 4.6's parser dereferences a null pointer on this OpenCV XML with NUL and 0xFF bytes
+// (found by camera_intrinsics_fuzzer): such a file is refused as not text before OpenCV reads it.
+TEST_F(IntrinsicsFileTest, BinaryBytesNeverReachOpenCvsParser) {
+  std::string text =
+      "<?xml version=\"1.0\"?>\n<opencv_storage>\n<camera_matrix type_id=\"opencv-matrix";
+  text +=
+      std::string(2, '\xff') + std::string(1, '\0') + "\">\n</camera_matrix>\n</opencv_storage>\n";
+  EXPECT_THAT(ErrorOf(Write("binary.xml", text)), HasSubstr("binary.xml:3: not text"));
+  EXPECT_THAT(ErrorOf(Write("nul.yaml", std::string("%YAML:1.0\n---\na: 1") + '\0' + "\n")),
+              HasSubstr("nul.yaml:3: not text"));
+}
+
 TEST_F(IntrinsicsFileTest, RefusesTiltedSensorsAndWrongCounts) {
   cv::Mat tilted = cv::Mat::zeros(14, 1, CV_64F);
   tilted.at<double>(12) = 0.01;
