@@ -209,8 +209,11 @@ void ValidateIntrinsicsForImage(const CameraIntrinsics& intrinsics, int image_wi
   CheckImageSize(intrinsics, image_width, image_height, image_name);
   RequirePrincipalPointInRange(intrinsics, static_cast<unsigned>(image_width),
                                static_cast<unsigned>(image_height), image_name);
-  RequireInvertibleOverImage(intrinsics, static_cast<unsigned>(image_width),
-                             static_cast<unsigned>(image_height), image_name);
+  // Intrinsics that state their image size had the lens checked over it by ValidateIntrinsics.
+  if (intrinsics.image_width == 0 && intrinsics.image_height == 0) {
+    RequireInvertibleOverImage(intrinsics, static_cast<unsigned>(image_width),
+                               static_cast<unsigned>(image_height), image_name);
+  }
 }
 
 CameraIntrinsics LoadCameraIntrinsicsXml(const std::string& path, const std::string& camera_name,
