@@ -150,8 +150,10 @@ LensDistortion VispDistortion(double kud, double kdu) {
   return distortion;
 }
 
-const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
-                                           const std::string& where) {
+namespace {
+
+// Every check of ValidateIntrinsics but the lens's inverse over the image (the costly one).
+void ValidateValues(const CameraIntrinsics& intrinsics, const std::string& where) {
   RequireFinite(intrinsics.px, "px", where);
   RequireFinite(intrinsics.py, "py", where);
   RequireFinite(intrinsics.u0, "u0", where);
@@ -189,7 +191,6 @@ const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
   if (intrinsics.image_width != 0 || intrinsics.image_height != 0) {
     RequirePrincipalPointInRange(intrinsics, intrinsics.image_width, intrinsics.image_height,
                                  where);
-    RequireInvertibleOverImage(intrinsics, intrinsics.image_width, intrinsics.image_height, where);
   }
   for (const auto& [name, value] : {std::pair<const char*, double>{"u0", intrinsics.u0},
                                     std::pair<const char*, double>{"v0", intrinsics.v0}}) {
@@ -200,16 +201,28 @@ const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
       throw InputError(message.str());
     }
   }
+}
+
+}  // namespace
+
+const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
+                                           const std::string& where) {
+  ValidateValues(intrinsics, where);
+  if (intrinsics.image_width != 0 || intrinsics.image_height != 0) {
+    RequireInvertibleOverImage(intrinsics, intrinsics.image_width, intrinsics.image_height, where);
+  }
   return intrinsics;
 }
 
 void ValidateIntrinsicsForImage(const CameraIntrinsics& intrinsics, int image_width,
                                 int image_height, const std::string& image_name) {
-  ValidateIntrinsics(intrinsics, image_name);
+  ValidateValues(intrinsics, image_name);
   CheckImageSize(intrinsics, image_width, image_height, image_name);
   RequirePrincipalPointInRange(intrinsics, static_cast<unsigned>(image_width),
                                static_cast<unsigned>(image_height), image_name);
-  // Intrinsics that state their image size had the lens checked over it by ValidateIntrinsics.
+  // Per image, the lens's inverse over the image is checked only for intrinsics that state no
+  // size: the ones that state it were checked over it when read (every reader ends in
+  // ValidateIntrinsics), and this runs for every image of a servo.
   if (intrinsics.image_width == 0 && intrinsics.image_height == 0) {
     RequireInvertibleOverImage(intrinsics, static_cast<unsigned>(image_width),
                                static_cast<unsigned>(image_height), image_name);

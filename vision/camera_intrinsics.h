@@ -90,8 +90,9 @@ CameraIntrinsics MakeIntrinsicsWithoutDistortion(double px, double py, double u0
 const CameraIntrinsics& ValidateIntrinsics(const CameraIntrinsics& intrinsics,
                                            const std::string& where);
 
-/// ValidateIntrinsics, then CheckImageSize, then the principal point and the lens model's
-/// inverse against this image's size (for intrinsics that state none): what the target estimators
+/// ValidateIntrinsics' checks of the values, then CheckImageSize, then the principal point and
+/// (for intrinsics that state no image size; those that do had it checked when read) the lens
+/// model's inverse against this image's size: what the target estimators
 /// need before they call ViSP.
 /// @throws InputError "<image_name>: ..." naming the value that is wrong, e.g.
 ///         "grey.png: camera intrinsic u0 = -1e+06 px is more than 10 image widths from the

@@ -140,7 +140,9 @@ TEST(TagCameraTest, ThroughADistortedLensTheModelRecoversThePose) {
     EXPECT_LT(TranslationErrorM(modelled, poses[k]), 1e-3) << "pose " << k;
     EXPECT_LT(rotation_error_rad, 0.3 * kDegree) << "pose " << k;
     EXPECT_LT(modelled.reprojection_rms_px, 0.3) << "pose " << k;
-    if (pinhole.detected) EXPECT_GT(TranslationErrorM(pinhole, poses[k]), 1.5e-3) << "pose " << k;
+    if (pinhole.detected) {
+      EXPECT_GT(TranslationErrorM(pinhole, poses[k]), 1.5e-3) << "pose " << k;
+    }
   }
 }
 

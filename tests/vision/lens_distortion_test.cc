@@ -115,7 +115,7 @@ TEST(LensDistortionTest, VispModelMatchesVispsProjection) {
 TEST(LensDistortionTest, JacobianMatchesFiniteDifferences) {
   for (const LensDistortion& lens :
        {FullOpenCvLens(), FisheyeLens(), VispDistortion(-0.3, 0.0), LensDistortion{}}) {
-    for (const Eigen::Vector2d xy :
+    for (const Eigen::Vector2d& xy :
          {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.31, -0.22), Eigen::Vector2d(-0.7, 0.5)}) {
       const Eigen::Matrix2d jacobian = DistortJacobian(lens, xy);
       constexpr double kStep = 1e-6;
