@@ -7,8 +7,12 @@ set(EYELOOP_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
 
 add_library(eyeloop_test_utilities INTERFACE)
 target_include_directories(eyeloop_test_utilities INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# Debian's visp-images-data: real images with ground truth (AprilTag benchmark, calibration grids).
+set(EYELOOP_VISP_IMAGES_DIR "/usr/share/visp-images-data/ViSP-images" CACHE PATH
+  "Folder of ViSP's image data set (Debian's visp-images-data); tests that need it skip without it")
 target_compile_definitions(eyeloop_test_utilities INTERFACE
   EYELOOP_SHARED_DATA_DIR="${EYELOOP_SHARED_DATA_DIR}"
+  EYELOOP_VISP_IMAGES_DIR="${EYELOOP_VISP_IMAGES_DIR}"
   EYELOOP_BINARY_DIR="${PROJECT_BINARY_DIR}"
   EYELOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(eyeloop_test_utilities INTERFACE GTest::gtest GTest::gtest_main Eigen3::Eigen)
@@ -69,6 +73,7 @@ eyeloop_add_test(vision/lens_distortion_test LIBRARIES eyeloop::vision visp_core
 eyeloop_add_test(vision/intrinsics_file_test LIBRARIES eyeloop::vision opencv_core)
 eyeloop_add_test(vision/gray_image_test LIBRARIES eyeloop::vision opencv_core opencv_imgcodecs)
 eyeloop_add_test(vision/apriltag_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+eyeloop_add_test(vision/apriltag_real_images_test LIBRARIES eyeloop::vision)
 eyeloop_add_test(vision/apriltag_preconditions_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 eyeloop_add_test(vision/chessboard_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 eyeloop_add_test(app/poses_command_test LABEL integration LIBRARIES eyeloop::vision visp_core opencv_core opencv_imgcodecs PkgConfig::EYELOOP_APRILTAG apriltag-utils)
