@@ -1,4 +1,5 @@
-// eyeloop poses: the target pose cMo in each image (AprilTag 36h11 or chessboard), written as
+// eyeloop poses: the target pose cMo in each image (AprilTag 36h11, chessboard or circle grid),
+// written as
 // ViSP pose files pose_cPo_<index>.yaml and/or one CSV file.
 #include "app/command.h"
 #include "app/intrinsics_option.h"
@@ -9,6 +10,7 @@
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/chessboard_estimator.h"
+#include "vision/circle_grid_estimator.h"
 #include "vision/gray_image.h"
 #include "vision/target_observation.h"
 
@@ -35,7 +37,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kUsage[] =
-    "poses --target apriltag|chessboard [--tag-size M [--tag-id N] | --board COLSxROWS "
+    "poses --target apriltag|chessboard|circle-grid [--tag-size M [--tag-id N] | --board COLSxROWS "
     "--square M] --intrinsics FILE|PX,PY,U0,V0 [--camera-name NAME] [--image-size WxH] "
     "(--output-dir DIR | --csv FILE) IMAGES...";
 
@@ -52,6 +54,11 @@ constexpr char kDescription[] =
     "              row, y along a column, z into the board. With one odd and one even count\n"
     "              (e.g. 9x6) the first corner is the one whose outer diagonal square is dark,\n"
     "              the same physical corner in every image; otherwise it may flip by 180 deg.\n"
+    "  circle-grid COLSxROWS dark circles on a light board, --square apart (OpenCV's symmetric\n"
+    "              circles grid, ViSP's calibration grid: 6x6, 0.034 m); o at the first\n"
+    "              centre, x along a row, y along a column, z into the board. The first\n"
+    "              centre is the one that makes x point most rightwards in the image: keep\n"
+    "              the camera's roll within 45 deg (90 deg if COLS != ROWS) between images.\n"
     "\n"
     "Outputs, for the images with a detection only:\n"
     "  DIR/pose_cPo_<index>.yaml  cMo as a ViSP vpPoseVector (tx ty tz in m, theta-u in rad),\n"
@@ -217,13 +224,16 @@ vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* d
 int RunPoses(const Arguments& arguments) {
   Settings settings;
   OptionParser parser(kUsage, kDescription);
-  parser.AddOption("target", "apriltag|chessboard", "the calibration target (required)",
+  parser.AddOption("target", "apriltag|chessboard|circle-grid", "the calibration target (required)",
                    &settings.target);
   AddTagSizeOption(parser, &settings.tag_size, "apriltag: ");
   AddTagIdOption(parser, &settings.tag_id, "apriltag: ");
-  parser.AddOption("board", "COLSxROWS", "chessboard: inner corners along a row x along a column",
+  parser.AddOption("board", "COLSxROWS",
+                   "chessboard: inner corners, circle-grid: circles; along a row x along a column",
                    &settings.board);
-  parser.AddOption("square", "M", "chessboard: edge of a square, metres", &settings.square);
+  parser.AddOption("square", "M",
+                   "chessboard: edge of a square; circle-grid: distance between centres; metres",
+                   &settings.square);
   AddIntrinsicsOption(parser, &settings.intrinsics);
   AddCameraNameOption(parser, &settings.camera_name);
   parser.AddOption("image-size", "WxH",
@@ -244,17 +254,19 @@ int RunPoses(const Arguments& arguments) {
 
   // Check every option before reading any image.
   const bool apriltag = settings.target == "apriltag";
-  if (!apriltag && settings.target != "chessboard") {
+  const bool circle_grid = settings.target == "circle-grid";
+  if (!apriltag && !circle_grid && settings.target != "chessboard") {
     throw InputError(settings.target.empty()
-                         ? std::string("--target is required (apriltag or chessboard)")
-                         : "--target: expected apriltag or chessboard, got '" + settings.target +
-                               "'");
+                         ? std::string("--target is required (apriltag, chessboard or circle-grid)")
+                         : "--target: expected apriltag, chessboard or circle-grid, got '" +
+                               settings.target + "'");
   }
   vision::AprilTagOptions tag_options;
   vision::ChessboardOptions board_options;
+  vision::CircleGridOptions grid_options;
   if (apriltag) {
-    Forbid(settings.board, "board", "--target chessboard");
-    Forbid(settings.square, "square", "--target chessboard");
+    Forbid(settings.board, "board", "--target chessboard or circle-grid");
+    Forbid(settings.square, "square", "--target chessboard or circle-grid");
     if (settings.tag_size.empty()) throw InputError("--target apriltag needs --tag-size M");
     tag_options.tag_size_m = ParseTagSize(settings.tag_size);
     if (!settings.tag_id.empty()) tag_options.tag_id = ParseTagId(settings.tag_id);
@@ -262,21 +274,25 @@ int RunPoses(const Arguments& arguments) {
     Forbid(settings.tag_size, "tag-size", "--target apriltag");
     Forbid(settings.tag_id, "tag-id", "--target apriltag");
     if (settings.board.empty() || settings.square.empty()) {
-      throw InputError("--target chessboard needs --board COLSxROWS and --square M");
+      throw InputError("--target " + settings.target + " needs --board COLSxROWS and --square M");
     }
-    const auto board = ParsePair("board", settings.board, "COLSxROWS inner corners, e.g. 9x6",
-                                 kMaxBoardCorners);
-    board_options.cols = board.first;
-    board_options.rows = board.second;
-    if (board_options.cols < 2 || board_options.rows < 2) {
-      throw InputError("--board: a chessboard needs at least 2x2 inner corners, got " +
-                       settings.board);
+    const auto board =
+        ParsePair("board", settings.board,
+                  circle_grid ? "COLSxROWS circles, e.g. 6x6" : "COLSxROWS inner corners, e.g. 9x6",
+                  kMaxBoardCorners);
+    if (board.first < 2 || board.second < 2) {
+      throw InputError(std::string("--board: a ") +
+                       (circle_grid ? "circle grid needs at least 2x2 circles"
+                                    : "chessboard needs at least 2x2 inner corners") +
+                       ", got " + settings.board);
     }
-    board_options.square_size_m = ParseNumber("square", settings.square);
-    if (!(board_options.square_size_m > 0.0)) throw InputError("--square: must be > 0 metres");
-    if (!(board_options.square_size_m <= 1.0)) {
+    const double square = ParseNumber("square", settings.square);
+    if (!(square > 0.0)) throw InputError("--square: must be > 0 metres");
+    if (!(square <= 1.0)) {
       throw InputError("--square: " + settings.square + " metres is more than 1 (metres, not mm?)");
     }
+    board_options = {board.first, board.second, square};
+    grid_options = {board.first, board.second, square};
   }
   if (settings.intrinsics.empty()) {
     throw InputError("--intrinsics FILE|PX,PY,U0,V0 is required (the camera's intrinsics)");
@@ -288,7 +304,7 @@ int RunPoses(const Arguments& arguments) {
   std::string intrinsics_description;
   const vision::CameraIntrinsics intrinsics = LoadIntrinsics(settings, &intrinsics_description);
   std::cout << "camera: " << intrinsics_description << "\n";
-  if (!apriltag && !vision::ChessboardOriginIsUnique(board_options)) {
+  if (!apriltag && !circle_grid && !vision::ChessboardOriginIsUnique(board_options)) {
     std::cerr << "eyeloop poses: warning: a " << settings.board
               << " board looks the same turned by 180 degrees, so its frame o may flip between "
                  "images; use one odd and one even inner-corner count (e.g. 9x6)\n";
@@ -307,8 +323,9 @@ int RunPoses(const Arguments& arguments) {
   if (apriltag) tag_estimator.emplace(tag_options);
   for (const std::string& path : settings.images) {
     const vision::GrayImage image = vision::ReadGrayImage(path);
-    observations.push_back(apriltag
-                               ? tag_estimator->Estimate(image, intrinsics)
+    observations.push_back(apriltag ? tag_estimator->Estimate(image, intrinsics)
+                           : circle_grid
+                               ? vision::EstimateCircleGridPose(image, intrinsics, grid_options)
                                : vision::EstimateChessboardPose(image, intrinsics, board_options));
   }
 

@@ -1,13 +1,15 @@
 # eyeloop::vision: target poses from images (AprilTag 36h11 with ViSP's detector, chessboard
-# with OpenCV), for `eyeloop poses`.
+# and circle grid with OpenCV), for `eyeloop poses`.
 add_library(eyeloop_vision
   apriltag_estimator.cc
   camera_intrinsics.cc
   camera_xml_scan.cc
   chessboard_estimator.cc
+  circle_grid_estimator.cc
   gray_image.cc
   intrinsics_file.cc
   lens_distortion.cc
+  planar_target_pose.cc
 )
 add_library(eyeloop::vision ALIAS eyeloop_vision)
 set_target_properties(eyeloop_vision PROPERTIES EXPORT_NAME vision)

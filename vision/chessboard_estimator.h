@@ -51,11 +51,8 @@ std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
     std::vector<Eigen::Vector2d> corners_px);
 
 /// Finds the board's inner corners (cv::findChessboardCorners, refined by cv::cornerSubPix with
-/// a window smaller than half the smallest corner spacing) and estimates cMo by cv::solvePnP
-/// (SOLVEPNP_ITERATIVE: Levenberg-Marquardt on the pixel reprojection error) with the camera
-/// matrix [px 0 u0; 0 py v0; 0 0 1] and the lens's OpenCV distortion coefficients (ViSP's kud
-/// is OpenCV's k1); an equidistant lens's corners are undistorted first, since solvePnP has no
-/// fisheye model. The reprojection RMS is measured in the lens's own model.
+/// a window smaller than half the smallest corner spacing) and estimates cMo from them
+/// (EstimatePlanarTargetPose: OpenCV's solvePnP through the lens model).
 ///
 /// Not detected (with the reason) when no board of that size is found or no pose fits.
 /// @throws InputError when cols or rows < 2, square_size_m <= 0 or not finite, the image is

@@ -227,6 +227,26 @@ TEST_F(PosesCommandTest, NoDetectionInAnyImageExits3AndWritesNothing) {
   EXPECT_TRUE(fs::is_empty(Path("out")));
 }
 
+// ViSP's calibration grid photographs (Debian's visp-images-data): four poses, one CSV line each.
+TEST_F(PosesCommandTest, CircleGridOnViSPsGridPhotographs) {
+  const std::string folder = std::string(EYELOOP_VISP_IMAGES_DIR) + "/calibration";
+  if (!fs::exists(folder + "/grid36-01.pgm")) {
+    GTEST_SKIP() << folder << "/grid36-01.pgm is absent (Debian's visp-images-data)";
+  }
+  std::vector<std::string> arguments = {
+      "--target", "circle-grid",  "--board",         "6x6",   "--square",
+      "0.034",    "--intrinsics", "551,543,309,246", "--csv", Path("grid.csv")};
+  for (int k = 1; k <= 4; ++k)
+    arguments.push_back(folder + "/grid36-0" + std::to_string(k) + ".pgm");
+  const Result result = Run(arguments);
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  std::ifstream csv(Path("grid.csv"));
+  std::string line;
+  int lines = 0;
+  while (std::getline(csv, line)) ++lines;
+  EXPECT_EQ(lines, 5);  // the header and one line per image
+}
+
 TEST_F(PosesCommandTest, AnUnreadableImageExits2NamingItBeforeWritingAnything) {
   WriteBoard(BoardPose(0.0, 0.2, 0.55), "good-1.png");
   std::ofstream(Path("bad-2.png")) << "not an image";
@@ -247,12 +267,12 @@ TEST_F(PosesCommandTest, BadOptionsExit2) {
         image},
        "--target is required"},
       {{"--target", "qr", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
-       "--target: expected apriltag or chessboard, got 'qr'"},
+       "--target: expected apriltag, chessboard or circle-grid, got 'qr'"},
       {{"--target", "apriltag", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
        "needs --tag-size"},
       {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
-       "--board is only for --target chessboard"},
+       "--board is only for --target chessboard or circle-grid"},
       {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
        "--board: expected COLSxROWS"},

@@ -587,7 +587,9 @@ TEST_F(StateFileTest, SaveLoadAndContinueEqualsNeverStopping) {
     EXPECT_EQ(io::OnlineHandEyeToJson(restarted.state()), io::OnlineHandEyeToJson(running.state()));  // bit for bit
     EXPECT_EQ(restarted.keyframes().counts().accepted, running.keyframes().counts().accepted);
     EXPECT_EQ(a.estimate.observability, Observability::kFull);
-    if (model == ScaleModel::kMetric) EXPECT_FALSE(running.window().prior().empty());
+    if (model == ScaleModel::kMetric) {
+      EXPECT_FALSE(running.window().prior().empty());
+    }
   }
   // Saving again replaces the file and leaves no temporary behind.
   io::SaveOnlineHandEye(Path("state.json"), OnlineHandEye());

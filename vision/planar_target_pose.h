@@ -1,0 +1,31 @@
+// The pose of a planar target from its detected points, with OpenCV's solvePnP; shared by the
+// estimators of point targets (chessboard, circle grid).
+#pragma once
+
+#include "vision/camera_intrinsics.h"
+#include "vision/target_observation.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace eyeloop::vision {
+
+/// cMo from the target's model points (frame o, metres, on the plane z = 0) and the image points
+/// detected for them (pixels, in the same order), by cv::solvePnP (SOLVEPNP_ITERATIVE:
+/// Levenberg-Marquardt on the pixel reprojection error) with the camera matrix
+/// [px 0 u0; 0 py v0; 0 0 1] and the lens's OpenCV distortion coefficients (ViSP's kud is
+/// OpenCV's k1); an equidistant lens's points are undistorted first, since solvePnP has no
+/// fisheye model. The reprojection RMS is measured in the lens's own model. The observation
+/// carries both point lists.
+///
+/// Not detected (the reason names `target`, e.g. "chessboard") when solvePnP fails or throws,
+/// the pose puts a point behind the camera, or the pose or its RMS is not finite.
+/// Precondition: the lists have the same size, at least 4 points.
+TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
+                                           std::vector<Eigen::Vector3d> model_points_o,
+                                           std::vector<Eigen::Vector2d> image_points_px,
+                                           const std::string& target);
+
+}  // namespace eyeloop::vision
