@@ -54,3 +54,11 @@ target_link_libraries(bench_lcm_flood PRIVATE eyeloop::messages)
 add_executable(bench_online_knocks online_knocks_benchmark.cc)
 target_compile_features(bench_online_knocks PRIVATE cxx_std_17)
 target_link_libraries(bench_online_knocks PRIVATE eyeloop::app)
+
+# build/bin/bench_chessboard_detectors [poses]   OpenCV's classic and sector-based chessboard
+#                                                detectors by blur and noise (docs/reference/targets.md)
+add_executable(bench_chessboard_detectors chessboard_detectors_benchmark.cc)
+target_compile_features(bench_chessboard_detectors PRIVATE cxx_std_17)
+target_include_directories(bench_chessboard_detectors PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_chessboard_detectors PRIVATE eyeloop::vision opencv_core opencv_imgproc
+  opencv_calib3d)

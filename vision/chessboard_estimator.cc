@@ -132,9 +132,16 @@ TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraInt
   std::vector<cv::Point2f> corners;
   // OpenCV throws on images too small for its windows (a 1x1 image, a board larger than it).
   try {
-    const bool found = cv::findChessboardCorners(
+    bool found = cv::findChessboardCorners(
         gray, pattern, corners,
         cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
+    // The sector-based detector finds boards the classic one misses (a defocused lens), but
+    // its corners are less accurate than cornerSubPix's (docs/reference/targets.md): it
+    // is the fallback, and its corners are refined as the classic ones are.
+    if (!found) {
+      found = cv::findChessboardCornersSB(gray, pattern, corners,
+                                          cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+    }
     if (!found || corners.size() != static_cast<size_t>(options.cols * options.rows)) {
       return NotDetected("no chessboard with " + BoardName(options) + " inner corners found");
     }

@@ -1,5 +1,5 @@
-// The pose of a chessboard in an image, with OpenCV (findChessboardCorners, cornerSubPix,
-// solvePnP).
+// The pose of a chessboard in an image, with OpenCV (findChessboardCorners or
+// findChessboardCornersSB, cornerSubPix, solvePnP).
 #pragma once
 
 #include "vision/camera_intrinsics.h"
@@ -50,8 +50,10 @@ std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
     const GrayImage& image, const ChessboardOptions& options,
     std::vector<Eigen::Vector2d> corners_px);
 
-/// Finds the board's inner corners (cv::findChessboardCorners, refined by cv::cornerSubPix with
-/// a window smaller than half the smallest corner spacing) and estimates cMo from them
+/// Finds the board's inner corners with OpenCV's classic detector (cv::findChessboardCorners)
+/// or, when it finds none, its sector-based one (cv::findChessboardCornersSB, exhaustive and
+/// accurate mode), refines them by cv::cornerSubPix with a window smaller than half the
+/// smallest corner spacing, and estimates cMo from them
 /// (EstimatePlanarTargetPose: OpenCV's solvePnP through the lens model).
 ///
 /// Not detected (with the reason) when no board of that size is found or no pose fits.

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/calib3d.hpp>
+
 #include <cmath>
 #include <iostream>
 #include <random>
@@ -107,6 +109,42 @@ TEST(ChessboardEstimatorTest, RecoversSyntheticPosesWithinAMillimetreAndAFifthOf
     accuracy.Add(observation, cMo);
   }
   accuracy.Print("chessboard 9x6 x 25 mm at 0.5-0.6 m, tilt <= 40 deg, 12 poses");
+}
+
+// A defocused lens (a blur of sigma 3.5 px): OpenCV's classic detector misses boards that its
+// sector-based one (findChessboardCornersSB) finds; the estimator falls back on the latter, and
+// cornerSubPix refines either's corners (docs/reference/targets.md has the comparison).
+TEST(ChessboardEstimatorTest, FindsBlurredBoardsTheClassicDetectorMisses) {
+  std::mt19937 rng(34);
+  const CameraIntrinsics intrinsics = TestIntrinsics();
+  int classic = 0;
+  int detected = 0;
+  Accuracy accuracy;
+  constexpr int kTrials = 6;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Eigen::Isometry3d cMo = RandomBoardPose(rng, intrinsics, 40.0 * kDegree);
+    const GrayImage image =
+        test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
+                          test::ChessboardTexture(kCols, kRows, kSquare), &rng, 2.0, 3.5, 2);
+    const cv::Mat gray(image.height, image.width, CV_8UC1,
+                       const_cast<std::uint8_t*>(image.pixels.data()));
+    std::vector<cv::Point2f> corners;
+    classic += cv::findChessboardCorners(gray, cv::Size(kCols, kRows), corners,
+                                         cv::CALIB_CB_ADAPTIVE_THRESH |
+                                             cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK)
+                   ? 1
+                   : 0;
+    const TargetObservation observation = EstimateChessboardPose(image, intrinsics, Board());
+    if (!observation.detected) continue;
+    ++detected;
+    EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.5 * kDegree, 1.5e-3)) << "trial " << trial;
+    accuracy.Add(observation, cMo);
+  }
+  std::cout << "classic detector " << classic << " of " << kTrials << ", estimator " << detected
+            << "\n";
+  EXPECT_GT(detected, classic);
+  EXPECT_GE(detected, kTrials - 1);
+  accuracy.Print("chessboard 9x6, blur 3.5 px, noise 2 grey levels");
 }
 
 TEST(ChessboardEstimatorTest, RecoversPosesThroughRadialDistortion) {
