@@ -1,35 +1,30 @@
 #include "vision/planar_target_pose.h"
 
+#include "vision/opencv_camera.h"
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 namespace eyeloop::vision {
 namespace {
 
-// OpenCV's distortion coefficients for cv::solvePnP. ViSP's kud and OpenCV's radial-tangential
-// model are OpenCV's own, so solvePnP minimizes the reprojection error in the distorted image.
-// OpenCV's solvePnP has no fisheye model: an equidistant lens's points are undistorted in
-// place (to the pixels a pinhole camera with the same px, py, u0, v0 would see) and solved
-// without distortion.
-cv::Mat OpenCvDistortion(const CameraIntrinsics& intrinsics,
-                         std::vector<cv::Point2d>* image_points) {
-  const LensDistortion& lens = intrinsics.distortion;
-  if (lens.model == DistortionModel::kVisp) {
-    cv::Mat coefficients = cv::Mat::zeros(1, 5, CV_64F);
-    coefficients.at<double>(0, 0) = lens.coefficients[0];
-    return coefficients;
+// OpenCV's distortion coefficients for cv::solvePnP, which then minimizes the reprojection error
+// in the distorted image. OpenCV's solvePnP has no fisheye model: an equidistant lens's points
+// are undistorted in place (to the pixels a pinhole camera with the same px, py, u0, v0 would
+// see) and solved without distortion.
+cv::Mat SolvePnpDistortion(const CameraIntrinsics& intrinsics,
+                           std::vector<cv::Point2d>* image_points) {
+  if (std::optional<cv::Mat> coefficients = OpenCvDistortionCoefficients(intrinsics)) {
+    return *coefficients;
   }
-  if (lens.model == DistortionModel::kRadialTangential) {
-    return cv::Mat(1, 12, CV_64F, const_cast<double*>(lens.coefficients.data())).clone();
-  }
-  if (lens.model == DistortionModel::kEquidistant) {
-    for (cv::Point2d& point : *image_points) {
-      const Eigen::Vector2d xy = PixelToNormalized(intrinsics, {point.x, point.y});
-      point = {intrinsics.u0 + intrinsics.px * xy.x(), intrinsics.v0 + intrinsics.py * xy.y()};
-    }
+  for (cv::Point2d& point : *image_points) {
+    const Eigen::Vector2d xy = PixelToNormalized(intrinsics, {point.x, point.y});
+    point = {intrinsics.u0 + intrinsics.px * xy.x(), intrinsics.v0 + intrinsics.py * xy.y()};
   }
   return cv::Mat::zeros(1, 5, CV_64F);
 }
@@ -52,9 +47,8 @@ TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
                               observation.image_points_px[k].y());
   }
 
-  const cv::Matx33d camera_matrix(intrinsics.px, 0.0, intrinsics.u0, 0.0, intrinsics.py,
-                                  intrinsics.v0, 0.0, 0.0, 1.0);
-  const cv::Mat distortion = OpenCvDistortion(intrinsics, &image_points);
+  const cv::Matx33d camera_matrix = OpenCvCameraMatrix(intrinsics);
+  const cv::Mat distortion = SolvePnpDistortion(intrinsics, &image_points);
   cv::Mat rvec;
   cv::Mat tvec;
   bool solved = false;
@@ -88,6 +82,47 @@ TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
   }
   observation.detected = true;
   return observation;
+}
+
+TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
+                                           std::vector<Eigen::Vector3d> model_points_o,
+                                           std::vector<Eigen::Vector2d> image_points_px,
+                                           const std::string& target,
+                                           const OutlierRejection& rejection) {
+  TargetObservation first = EstimatePlanarTargetPose(intrinsics, std::move(model_points_o),
+                                                     std::move(image_points_px), target);
+  if (!first.detected) return first;
+  std::vector<double> errors;
+  for (size_t k = 0; k < first.model_points_o.size(); ++k) {
+    errors.push_back(
+        (ProjectToPixel(intrinsics, first.cMo * first.model_points_o[k]) - first.image_points_px[k])
+            .norm());
+  }
+  std::vector<double> sorted = errors;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                   sorted.end());
+  const double threshold =
+      std::max(rejection.min_outlier_px, kOutlierMedianFactor * sorted[sorted.size() / 2]);
+  std::vector<Eigen::Vector3d> kept_model;
+  std::vector<Eigen::Vector2d> kept_image;
+  for (size_t k = 0; k < errors.size(); ++k) {
+    if (errors[k] <= threshold) {
+      kept_model.push_back(first.model_points_o[k]);
+      kept_image.push_back(first.image_points_px[k]);
+    }
+  }
+  const int rejected = static_cast<int>(errors.size() - kept_model.size());
+  if (rejected == 0) return first;
+  if (static_cast<int>(kept_model.size()) < std::max(4, rejection.min_points)) {
+    return NotDetected("only " + std::to_string(kept_model.size()) + " of the " +
+                       std::to_string(errors.size()) + " " + target +
+                       " points fit one pose (the others are off by more than " +
+                       std::to_string(threshold) + " px)");
+  }
+  TargetObservation second =
+      EstimatePlanarTargetPose(intrinsics, std::move(kept_model), std::move(kept_image), target);
+  second.rejected_points = rejected;
+  return second;
 }
 
 }  // namespace eyeloop::vision

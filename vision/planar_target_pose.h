@@ -28,4 +28,22 @@ TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
                                            std::vector<Eigen::Vector2d> image_points_px,
                                            const std::string& target);
 
+/// When the detector places each point on its own (a ChArUco corner interpolated from its
+/// markers), one can be wrong by pixels while the others are right. Outlier rejection:
+/// the points whose reprojection error exceeds both `min_outlier_px` and kOutlierMedianFactor
+/// times the median error are left out (TargetObservation::rejected_points) and the pose solved
+/// again from the others, once.
+struct OutlierRejection {
+  double min_outlier_px = 1.0;  ///< an error below this is never an outlier, pixels
+  int min_points = 4;           ///< not detected when fewer points remain; >= 4
+};
+constexpr double kOutlierMedianFactor = 5.0;
+
+/// EstimatePlanarTargetPose with outlier rejection.
+TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
+                                           std::vector<Eigen::Vector3d> model_points_o,
+                                           std::vector<Eigen::Vector2d> image_points_px,
+                                           const std::string& target,
+                                           const OutlierRejection& rejection);
+
 }  // namespace eyeloop::vision

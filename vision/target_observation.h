@@ -34,6 +34,9 @@ struct TargetObservation {
   std::vector<Eigen::Vector2d> image_points_px;
   /// The target's model points in frame o (metres), as used for the pose.
   std::vector<Eigen::Vector3d> model_points_o;
+  /// Points the detector found but the pose left out as outliers (EstimatePlanarTargetPose with
+  /// outlier rejection), not in the lists above.
+  int rejected_points = 0;
 };
 
 /// A TargetObservation with detected = false and `reason`.
