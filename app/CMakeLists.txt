@@ -35,6 +35,7 @@ add_library(eyeloop_app STATIC
   simulator_defaults.cc
   station_demo.cc
   stop_signal.cc
+  target_option.cc
 )
 add_library(eyeloop::app ALIAS eyeloop_app)
 target_compile_features(eyeloop_app PUBLIC cxx_std_17)

@@ -127,6 +127,26 @@ double ParseNumber(const std::string& name, const std::string& text) {
   return value;
 }
 
+std::pair<int, int> ParseIntegerPair(const std::string& name, const std::string& text,
+                                     const std::string& form, int maximum) {
+  const size_t x = text.find_first_of("xX");
+  const auto bad = [&] {
+    return InputError("--" + name + ": expected " + form + ", got " + Quote(text));
+  };
+  if (x == std::string::npos) throw bad();
+  long long first = 0, second = 0;
+  if (eyeloop::ParseInteger(text.substr(0, x), &first) != NumberStatus::kOk ||
+      eyeloop::ParseInteger(text.substr(x + 1), &second) != NumberStatus::kOk || first <= 0 ||
+      second <= 0) {
+    throw bad();
+  }
+  if (first > maximum || second > maximum) {
+    throw InputError("--" + name + ": " + Quote(text) + ": each at most " +
+                     std::to_string(maximum));
+  }
+  return {static_cast<int>(first), static_cast<int>(second)};
+}
+
 double ParseNumberInRange(const std::string& name, const std::string& text, double minimum,
                           double maximum, const std::string& unit) {
   const double value = ParseNumber(name, text);

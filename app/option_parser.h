@@ -8,6 +8,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace eyeloop::app {
@@ -70,6 +71,12 @@ double ParseNumberInRange(const std::string& name, const std::string& text, doub
 ///         <minimum>..<maximum> <meaning>" (also when it does not fit a long long).
 long long ParseInteger(const std::string& name, const std::string& text, long long minimum,
                        long long maximum, const std::string& meaning = "");
+
+/// "AxB" (or "AXB") as two integers in 1..`maximum` for option `name`; `form` (e.g. "WIDTHxHEIGHT,
+/// e.g. 640x480") names what is expected in the message.
+/// @throws InputError "--<name>: expected <form>, got '<text>'" or "...: each at most <maximum>".
+std::pair<int, int> ParseIntegerPair(const std::string& name, const std::string& text,
+                                     const std::string& form, int maximum);
 
 /// "a,b,c" as exactly `count` finite numbers for option `name` (an empty item, as in "1,2," or
 /// "1,,2", is refused).

@@ -1,16 +1,13 @@
-// eyeloop poses: the target pose cMo in each image (AprilTag 36h11, chessboard or circle grid),
-// written as
-// ViSP pose files pose_cPo_<index>.yaml and/or one CSV file.
+// eyeloop poses: the target pose cMo in each image (AprilTag 36h11, chessboard, circle grid or
+// ChArUco board), written as ViSP pose files pose_cPo_<index>.yaml and/or one CSV file.
 #include "app/command.h"
 #include "app/intrinsics_option.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
+#include "app/target_option.h"
 #include "core/input_error.h"
 #include "core/text.h"
-#include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
-#include "vision/chessboard_estimator.h"
-#include "vision/circle_grid_estimator.h"
 #include "vision/gray_image.h"
 #include "vision/target_observation.h"
 
@@ -37,28 +34,18 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kUsage[] =
-    "poses --target apriltag|chessboard|circle-grid [--tag-size M [--tag-id N] | --board COLSxROWS "
-    "--square M] --intrinsics FILE|PX,PY,U0,V0 [--camera-name NAME] [--image-size WxH] "
+    "poses --target apriltag|chessboard|circle-grid|charuco [--tag-size M [--tag-id N] | --board "
+    "COLSxROWS --square M [--marker M --dictionary NAME]] --intrinsics FILE|PX,PY,U0,V0 "
+    "[--camera-name NAME] [--image-size WxH] "
     "(--output-dir DIR | --csv FILE) IMAGES...";
 
-constexpr char kDescription[] =
+constexpr char kDescriptionIntro[] =
     "Estimates the pose cMo of a calibration target (frame o) in the camera frame c for each\n"
     "image, with the camera intrinsics and lens distortion of a ViSP camera XML, OpenCV\n"
     "FileStorage or ROS camera_info file, or given directly without distortion.\n"
-    "\n"
-    "Targets and their frame o:\n"
-    "  apriltag    one AprilTag 36h11 (ViSP's detector, corners refined on the tag's edges);\n"
-    "              o at the tag centre, x right and y up on the printed tag, z out of it\n"
-    "              (towards the camera). --tag-size is the edge of the black border.\n"
-    "  chessboard  COLSxROWS inner corners (OpenCV); o at the first inner corner, x along a\n"
-    "              row, y along a column, z into the board. With one odd and one even count\n"
-    "              (e.g. 9x6) the first corner is the one whose outer diagonal square is dark,\n"
-    "              the same physical corner in every image; otherwise it may flip by 180 deg.\n"
-    "  circle-grid COLSxROWS dark circles on a light board, --square apart (OpenCV's symmetric\n"
-    "              circles grid, ViSP's calibration grid: 6x6, 0.034 m); o at the first\n"
-    "              centre, x along a row, y along a column, z into the board. The first\n"
-    "              centre is the one that makes x point most rightwards in the image: keep\n"
-    "              the camera's roll within 45 deg (90 deg if COLS != ROWS) between images.\n"
+    "\n";
+
+constexpr char kDescriptionOutputs[] =
     "\n"
     "Outputs, for the images with a detection only:\n"
     "  DIR/pose_cPo_<index>.yaml  cMo as a ViSP vpPoseVector (tx ty tz in m, theta-u in rad),\n"
@@ -66,24 +53,19 @@ constexpr char kDescription[] =
     "      (the last run of digits: image-3.png -> 3) when every image name has one and they\n"
     "      differ; otherwise every image is numbered by its position among IMAGES, from 1.\n"
     "      A pose file left from an earlier run for a now skipped image is removed.\n"
-    "  FILE (CSV)  image,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz,reprojection_rms_px\n"
-    "      (metres; unit quaternion w,x,y,z with w >= 0; RMS reprojection error in pixels).\n"
+    "  FILE (CSV)  image,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz,reprojection_rms_px,\n"
+    "      points,rejected_points (metres; unit quaternion w,x,y,z with w >= 0; RMS reprojection\n"
+    "      error in pixels; the target points the pose used, and those left out as outliers).\n"
     "Files are written atomically (a temporary file renamed). One line per image on stdout.\n"
     "\n"
     "Exit codes: 0 at least one image had a detection, 2 bad input or usage (unreadable image\n"
     "or camera file, several tags and no --tag-id, ...), 3 no image had a detection.";
 
-// The largest --image-size side and --board corner count: beyond them a number is a typing
-// error (and a board's corner list would fill the memory).
+// The largest --image-size side: beyond it a number is a typing error.
 constexpr int kMaxImageSide = 100000;
-constexpr int kMaxBoardCorners = 1000;
 
 struct Settings {
-  std::string target;
-  std::string tag_size;
-  std::string tag_id;
-  std::string board;
-  std::string square;
+  TargetOptionText target;
   std::string camera_name;
   std::string image_size;
   std::string projection = "auto";
@@ -92,31 +74,6 @@ struct Settings {
   std::string csv;
   std::vector<std::string> images;
 };
-
-// "AxB" (or "AXB") into two integers in 1..`maximum`, for option `name`.
-std::pair<int, int> ParsePair(const std::string& name, const std::string& text,
-                              const std::string& form, int maximum) {
-  const size_t x = text.find_first_of("xX");
-  const auto bad = [&] {
-    return InputError("--" + name + ": expected " + form + ", got " + Quote(text));
-  };
-  if (x == std::string::npos) throw bad();
-  long long first = 0, second = 0;
-  if (eyeloop::ParseInteger(text.substr(0, x), &first) != NumberStatus::kOk ||
-      eyeloop::ParseInteger(text.substr(x + 1), &second) != NumberStatus::kOk || first <= 0 ||
-      second <= 0) {
-    throw bad();
-  }
-  if (first > maximum || second > maximum) {
-    throw InputError("--" + name + ": " + Quote(text) + ": each at most " +
-                     std::to_string(maximum));
-  }
-  return {static_cast<int>(first), static_cast<int>(second)};
-}
-
-void Forbid(const std::string& value, const std::string& option, const std::string& unless) {
-  if (!value.empty()) throw InputError("--" + option + " is only for " + unless);
-}
 
 // The last run of digits in the file name without its extension, if any.
 std::optional<long> NumberInFileName(const std::string& path) {
@@ -195,7 +152,8 @@ std::string CsvRow(const std::string& image, const vision::TargetObservation& ob
   std::ostringstream row;
   row << std::setprecision(17) << CsvField(image) << ',' << t.x() << ',' << t.y() << ',' << t.z()
       << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z() << ','
-      << observation.reprojection_rms_px << '\n';
+      << observation.reprojection_rms_px << ',' << observation.image_points_px.size() << ','
+      << observation.rejected_points << '\n';
   return row.str();
 }
 
@@ -203,8 +161,8 @@ vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* d
   vision::IntrinsicsSelection selection;
   selection.camera_name = settings.camera_name;
   if (!settings.image_size.empty()) {
-    const auto size =
-        ParsePair("image-size", settings.image_size, "WIDTHxHEIGHT, e.g. 640x480", kMaxImageSide);
+    const auto size = ParseIntegerPair("image-size", settings.image_size,
+                                       "WIDTHxHEIGHT, e.g. 640x480", kMaxImageSide);
     selection.image_width = static_cast<unsigned>(size.first);
     selection.image_height = static_cast<unsigned>(size.second);
   }
@@ -223,17 +181,8 @@ vision::CameraIntrinsics LoadIntrinsics(const Settings& settings, std::string* d
 
 int RunPoses(const Arguments& arguments) {
   Settings settings;
-  OptionParser parser(kUsage, kDescription);
-  parser.AddOption("target", "apriltag|chessboard|circle-grid", "the calibration target (required)",
-                   &settings.target);
-  AddTagSizeOption(parser, &settings.tag_size, "apriltag: ");
-  AddTagIdOption(parser, &settings.tag_id, "apriltag: ");
-  parser.AddOption("board", "COLSxROWS",
-                   "chessboard: inner corners, circle-grid: circles; along a row x along a column",
-                   &settings.board);
-  parser.AddOption("square", "M",
-                   "chessboard: edge of a square; circle-grid: distance between centres; metres",
-                   &settings.square);
+  OptionParser parser(kUsage, std::string(kDescriptionIntro) + kTargetHelp + kDescriptionOutputs);
+  AddTargetOptions(parser, &settings.target);
   AddIntrinsicsOption(parser, &settings.intrinsics);
   AddCameraNameOption(parser, &settings.camera_name);
   parser.AddOption("image-size", "WxH",
@@ -253,47 +202,7 @@ int RunPoses(const Arguments& arguments) {
   }
 
   // Check every option before reading any image.
-  const bool apriltag = settings.target == "apriltag";
-  const bool circle_grid = settings.target == "circle-grid";
-  if (!apriltag && !circle_grid && settings.target != "chessboard") {
-    throw InputError(settings.target.empty()
-                         ? std::string("--target is required (apriltag, chessboard or circle-grid)")
-                         : "--target: expected apriltag, chessboard or circle-grid, got '" +
-                               settings.target + "'");
-  }
-  vision::AprilTagOptions tag_options;
-  vision::ChessboardOptions board_options;
-  vision::CircleGridOptions grid_options;
-  if (apriltag) {
-    Forbid(settings.board, "board", "--target chessboard or circle-grid");
-    Forbid(settings.square, "square", "--target chessboard or circle-grid");
-    if (settings.tag_size.empty()) throw InputError("--target apriltag needs --tag-size M");
-    tag_options.tag_size_m = ParseTagSize(settings.tag_size);
-    if (!settings.tag_id.empty()) tag_options.tag_id = ParseTagId(settings.tag_id);
-  } else {
-    Forbid(settings.tag_size, "tag-size", "--target apriltag");
-    Forbid(settings.tag_id, "tag-id", "--target apriltag");
-    if (settings.board.empty() || settings.square.empty()) {
-      throw InputError("--target " + settings.target + " needs --board COLSxROWS and --square M");
-    }
-    const auto board =
-        ParsePair("board", settings.board,
-                  circle_grid ? "COLSxROWS circles, e.g. 6x6" : "COLSxROWS inner corners, e.g. 9x6",
-                  kMaxBoardCorners);
-    if (board.first < 2 || board.second < 2) {
-      throw InputError(std::string("--board: a ") +
-                       (circle_grid ? "circle grid needs at least 2x2 circles"
-                                    : "chessboard needs at least 2x2 inner corners") +
-                       ", got " + settings.board);
-    }
-    const double square = ParseNumber("square", settings.square);
-    if (!(square > 0.0)) throw InputError("--square: must be > 0 metres");
-    if (!(square <= 1.0)) {
-      throw InputError("--square: " + settings.square + " metres is more than 1 (metres, not mm?)");
-    }
-    board_options = {board.first, board.second, square};
-    grid_options = {board.first, board.second, square};
-  }
+  TargetEstimator estimator(settings.target);
   if (settings.intrinsics.empty()) {
     throw InputError("--intrinsics FILE|PX,PY,U0,V0 is required (the camera's intrinsics)");
   }
@@ -304,10 +213,8 @@ int RunPoses(const Arguments& arguments) {
   std::string intrinsics_description;
   const vision::CameraIntrinsics intrinsics = LoadIntrinsics(settings, &intrinsics_description);
   std::cout << "camera: " << intrinsics_description << "\n";
-  if (!apriltag && !circle_grid && !vision::ChessboardOriginIsUnique(board_options)) {
-    std::cerr << "eyeloop poses: warning: a " << settings.board
-              << " board looks the same turned by 180 degrees, so its frame o may flip between "
-                 "images; use one odd and one even inner-corner count (e.g. 9x6)\n";
+  if (const std::optional<std::string> warning = estimator.FrameWarning()) {
+    std::cerr << "eyeloop poses: warning: " << *warning << "\n";
   }
 
   bool indices_from_names = false;
@@ -319,14 +226,8 @@ int RunPoses(const Arguments& arguments) {
 
   // Estimate everything first, so that bad input stops the command before any file is written.
   std::vector<vision::TargetObservation> observations;
-  std::optional<vision::AprilTagEstimator> tag_estimator;
-  if (apriltag) tag_estimator.emplace(tag_options);
   for (const std::string& path : settings.images) {
-    const vision::GrayImage image = vision::ReadGrayImage(path);
-    observations.push_back(apriltag ? tag_estimator->Estimate(image, intrinsics)
-                           : circle_grid
-                               ? vision::EstimateCircleGridPose(image, intrinsics, grid_options)
-                               : vision::EstimateChessboardPose(image, intrinsics, board_options));
+    observations.push_back(estimator.Estimate(vision::ReadGrayImage(path), intrinsics));
   }
 
   size_t detected_count = 0;
@@ -342,7 +243,9 @@ int RunPoses(const Arguments& arguments) {
   }
 
   std::vector<std::string> skipped;
-  std::string csv = "image,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz,reprojection_rms_px\n";
+  std::string csv =
+      "image,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz,reprojection_rms_px,points,"
+      "rejected_points\n";
   for (size_t k = 0; k < observations.size(); ++k) {
     const vision::TargetObservation& observation = observations[k];
     const std::string& image = settings.images[k];
@@ -352,7 +255,11 @@ int RunPoses(const Arguments& arguments) {
             ? fs::path()
             : fs::path(settings.output_dir) / ("pose_cPo_" + std::to_string(indices[k]) + ".yaml");
     if (observation.detected) {
-      std::cout << "detected, reprojection RMS " << std::fixed << std::setprecision(3)
+      std::cout << "detected, " << observation.image_points_px.size() << " points";
+      if (observation.rejected_points > 0) {
+        std::cout << " (" << observation.rejected_points << " left out as outliers)";
+      }
+      std::cout << ", reprojection RMS " << std::fixed << std::setprecision(3)
                 << observation.reprojection_rms_px << " px" << std::defaultfloat;
       if (!pose_file.empty()) {
         WriteFileAtomically(pose_file, VispPoseYaml(observation.cMo));

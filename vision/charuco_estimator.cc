@@ -26,7 +26,7 @@ std::string BoardName(const CharucoOptions& options) {
          " ChArUco board";
 }
 
-const ArucoDictionary& CheckOptions(const CharucoOptions& options) {
+const ArucoDictionary& CheckedDictionary(const CharucoOptions& options) {
   if (options.squares_x < 2 || options.squares_y < 2 || options.squares_x * options.squares_y < 5) {
     throw InputError("a ChArUco board needs at least 2x2 squares and 5 in all, got " +
                      std::to_string(options.squares_x) + "x" + std::to_string(options.squares_y));
@@ -129,6 +129,8 @@ void UseLegacyLayout(const CharucoOptions& options, cv::aruco::CharucoBoard* boa
 
 }  // namespace
 
+void CheckCharucoOptions(const CharucoOptions& options) { CheckedDictionary(options); }
+
 int CharucoMarkerCount(const CharucoOptions& options) {
   return options.squares_x * options.squares_y / 2;
 }
@@ -137,7 +139,7 @@ TargetObservation EstimateCharucoPose(const GrayImage& image, const CameraIntrin
                                       const CharucoOptions& options) {
   ValidateGrayImage(image);
   ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
-  const ArucoDictionary& dictionary = CheckOptions(options);
+  const ArucoDictionary& dictionary = CheckedDictionary(options);
 
   const cv::Mat gray(image.height, image.width, CV_8UC1,
                      const_cast<std::uint8_t*>(image.pixels.data()));

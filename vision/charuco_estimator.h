@@ -45,6 +45,10 @@ struct CharucoOptions {
 /// of the other layout.
 constexpr double kMaxCharucoRmsPx = 1.0;
 
+/// @throws InputError as EstimateCharucoPose when the options are out of range or the
+///         dictionary is unknown or too small for the board.
+void CheckCharucoOptions(const CharucoOptions& options);
+
 /// The number of markers on such a board: one per light square, floor(squares_x squares_y / 2).
 int CharucoMarkerCount(const CharucoOptions& options);
 

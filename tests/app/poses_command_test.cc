@@ -2,6 +2,7 @@
 #include "core/units.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/eigen_compare.h"
+#include "vision/charuco_texture.h"
 #include "vision/synthetic_camera.h"
 
 #include <gtest/gtest.h>
@@ -156,12 +157,13 @@ TEST_F(PosesCommandTest, ChessboardImagesGivePoseFilesNumberedByFileNameAndACsv)
 
   const auto rows = ReadCsv(out / "poses.csv");
   ASSERT_EQ(rows.size(), 3u);
-  EXPECT_EQ(rows[0],
-            (std::vector<std::string>{"image", "cMo_tx", "cMo_ty", "cMo_tz", "cMo_qw", "cMo_qx",
-                                      "cMo_qy", "cMo_qz", "reprojection_rms_px"}));
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"image", "cMo_tx", "cMo_ty", "cMo_tz", "cMo_qw",
+                                               "cMo_qx", "cMo_qy", "cMo_qz", "reprojection_rms_px",
+                                               "points", "rejected_points"}));
   const std::vector<Eigen::Isometry3d> truth = {cMo1, cMo3};
   for (size_t k = 0; k < 2; ++k) {
-    ASSERT_EQ(rows[k + 1].size(), 9u);
+    ASSERT_EQ(rows[k + 1].size(), 11u);
+    EXPECT_EQ(rows[k + 1][10], "0");
     EXPECT_EQ(rows[k + 1][0], Path(k == 0 ? "image-1.png" : "image-3.png"));
     std::vector<double> values;
     for (size_t column = 1; column < 9; ++column) values.push_back(std::stod(rows[k + 1][column]));
@@ -227,6 +229,64 @@ TEST_F(PosesCommandTest, NoDetectionInAnyImageExits3AndWritesNothing) {
   EXPECT_TRUE(fs::is_empty(Path("out")));
 }
 
+// A ChArUco board seen in part: a pose from the corners seen, their number on stdout and in the
+// CSV.
+TEST_F(PosesCommandTest, ChArUcoBoardInPartialView) {
+  vision::CharucoOptions board;
+  board.squares_x = 7;
+  board.squares_y = 5;
+  board.square_m = 0.03;
+  board.marker_m = 0.022;
+  board.dictionary = "5X5_100";
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  cMo.translation() = Eigen::Vector3d(0.02, -0.03, 0.35);  // the board's right part out of view
+  Write(test::RenderPlane(Intrinsics(), kWidth, kHeight, cMo, test::CharucoTexture(board), &rng_,
+                          2.0, 0.7),
+        "charuco-1.png");
+  const Result result = Run({"--target", "charuco", "--board", "7x5", "--square", "0.03",
+                             "--marker", "0.022", "--dictionary", "DICT_5X5_100", "--intrinsics",
+                             camera_xml_, "--csv", Path("c.csv"), Path("charuco-1.png")});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const auto rows = ReadCsv(Path("c.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  const int points = std::stoi(rows[1][9]);
+  EXPECT_GE(points, 6);
+  EXPECT_LT(points, 24);
+  EXPECT_NE(result.out.find("detected, " + std::to_string(points) + " points"), std::string::npos)
+      << result.out;
+  EXPECT_NEAR(std::stod(rows[1][3]), cMo.translation().z(), 1e-3);
+}
+
+TEST_F(PosesCommandTest, ChArUcoOptionsAreCheckedBeforeAnyImage) {
+  WriteBlank("x.png");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--target", "charuco", "--board", "7x5", "--square", "0.03", "--intrinsics", camera_xml_,
+        "--csv", Path("o.csv"), Path("x.png")},
+       "--target charuco needs --marker M and --dictionary NAME"},
+      {{"--target", "charuco", "--board", "7x5", "--square", "0.03", "--marker", "0.04",
+        "--dictionary", "5X5_100", "--intrinsics", camera_xml_, "--csv", Path("o.csv"),
+        Path("x.png")},
+       "--marker: a marker (0.04 m) must be smaller than a square (0.03 m)"},
+      {{"--target", "charuco", "--board", "7x5", "--square", "0.03", "--marker", "0.02",
+        "--dictionary", "5X5_7", "--intrinsics", camera_xml_, "--csv", Path("o.csv"),
+        Path("x.png")},
+       "unknown ArUco dictionary '5X5_7'"},
+      {{"--target", "charuco", "--board", "30x30", "--square", "0.03", "--marker", "0.02",
+        "--dictionary", "4X4_50", "--intrinsics", camera_xml_, "--csv", Path("o.csv"),
+        Path("x.png")},
+       "has 450 markers, more than the 50 of ArUco dictionary 4X4_50"},
+      {{"--target", "chessboard", "--board", "9x6", "--square", "0.03", "--marker", "0.02",
+        "--intrinsics", camera_xml_, "--csv", Path("o.csv"), Path("x.png")},
+       "--marker is only for --target charuco"},
+  };
+  for (const auto& [arguments, message] : cases) {
+    const Result result = Run(arguments);
+    EXPECT_EQ(result.exit_code, 2) << message << "\n" << result.err;
+    EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
+  }
+}
+
 // ViSP's calibration grid photographs (Debian's visp-images-data): four poses, one CSV line each.
 TEST_F(PosesCommandTest, CircleGridOnViSPsGridPhotographs) {
   const std::string folder = std::string(EYELOOP_VISP_IMAGES_DIR) + "/calibration";
@@ -267,12 +327,12 @@ TEST_F(PosesCommandTest, BadOptionsExit2) {
         image},
        "--target is required"},
       {{"--target", "qr", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
-       "--target: expected apriltag, chessboard or circle-grid, got 'qr'"},
+       "--target: expected apriltag, chessboard, circle-grid or charuco, got 'qr'"},
       {{"--target", "apriltag", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
        "needs --tag-size"},
       {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
-       "--board is only for --target chessboard or circle-grid"},
+       "--board is only for --target chessboard, circle-grid or charuco"},
       {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
        "--board: expected COLSxROWS"},

@@ -3,11 +3,10 @@
 #include "core/input_error.h"
 #include "core/units.h"
 #include "test_utilities/eigen_compare.h"
+#include "vision/charuco_texture.h"
 #include "vision/synthetic_camera.h"
 
 #include <gtest/gtest.h>
-
-#include <opencv2/aruco/charuco.hpp>
 
 #include <cmath>
 #include <iostream>
@@ -16,6 +15,8 @@
 namespace eyeloop::vision {
 namespace {
 
+using test::CharucoLayout;
+using test::CharucoTexture;
 using test::PosesNear;
 
 constexpr int kWidth = 640;
@@ -33,51 +34,6 @@ CharucoOptions Board() {
   options.marker_m = 0.022;
   options.dictionary = "5X5_100";
   return options;
-}
-
-// The board as OpenCV lays it out (CharucoBoard::create and draw): square (i, j), i along x and
-// j along y from the top-left one, dark when i + j is even (4.6) or i + squares_y - 1 - j is
-// (4.5); the light squares numbered row
-// by row from the top left, light square k holding marker k centred in it, drawn cell by cell
-// from the dictionary (one cell of black border); a light margin of one square, `kBackground`
-// beyond. Drawn analytically rather than sampled from CharucoBoard::draw's raster, which places
-// edges only to its pixel.
-// OpenCV 4.6's layout, or 4.5's (the bottom-left square dark; the same as 4.6's when squares_y
-// is odd), markers numbered row by row from the top left in both.
-enum class Layout { kOpenCv46, kLegacy };
-
-test::PlaneTexture CharucoTexture(const CharucoOptions& options,
-                                  Layout layout = Layout::kOpenCv46) {
-  const cv::Ptr<cv::aruco::Dictionary> dictionary =
-      cv::aruco::getPredefinedDictionary(cv::aruco::DICT_5X5_100);
-  const int cells = dictionary->markerSize + 2;
-  std::vector<cv::Mat> markers;
-  for (int k = 0; k < CharucoMarkerCount(options); ++k) {
-    markers.emplace_back();
-    dictionary->drawMarker(k, cells, markers.back(), 1);
-  }
-  return [=](double x, double y) {
-    const double s = options.square_m;
-    if (x < -s || y < -s || x > (options.squares_x + 1) * s || y > (options.squares_y + 1) * s) {
-      return test::kBackground;
-    }
-    const int i = static_cast<int>(std::floor(x / s));
-    const int j = static_cast<int>(std::floor(y / s));
-    if (i < 0 || j < 0 || i >= options.squares_x || j >= options.squares_y) return test::kLight;
-    const int from_bottom = options.squares_y - 1 - j;
-    if (((layout == Layout::kOpenCv46 ? j : from_bottom) + i) % 2 == 0) return test::kDark;
-    const int marker = (j * options.squares_x + i) / 2;
-    const double half = options.marker_m / 2.0;
-    const double mx = x - (i + 0.5) * s + half;  // from the marker's top-left corner
-    const double my = y - (j + 0.5) * s + half;
-    if (mx < 0 || my < 0 || mx >= options.marker_m || my >= options.marker_m) {
-      return test::kLight;
-    }
-    const int column = static_cast<int>(mx / options.marker_m * cells);
-    const int row = static_cast<int>(my / options.marker_m * cells);
-    return markers[static_cast<size_t>(marker)].at<std::uint8_t>(row, column) < 128 ? test::kDark
-                                                                                    : test::kLight;
-  };
 }
 
 Eigen::Vector3d BoardCentre(const CharucoOptions& options) {
@@ -201,8 +157,9 @@ TEST(CharucoEstimatorTest, TheLegacyLayoutIsReadWithItsOptionAndRefusedWithout) 
     const Eigen::Isometry3d cMo = BoardPose(rng, options, 0.5, {0.0, 0.0}, spin(rng), tilt(rng));
     if (!test::AllInImage(intrinsics, kWidth, kHeight, cMo, BoardOutline(options), 3.0)) continue;
     ++trial;
-    const GrayImage old_board = test::RenderPlane(
-        intrinsics, kWidth, kHeight, cMo, CharucoTexture(options, Layout::kLegacy), &rng, 2.0, 0.7);
+    const GrayImage old_board =
+        test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
+                          CharucoTexture(options, CharucoLayout::kLegacy), &rng, 2.0, 0.7);
     const TargetObservation refused = EstimateCharucoPose(old_board, intrinsics, options);
     EXPECT_FALSE(refused.detected) << "trial " << trial;
     EXPECT_NE(refused.reason.find("legacy layout"), std::string::npos) << refused.reason;
@@ -216,7 +173,7 @@ TEST(CharucoEstimatorTest, TheLegacyLayoutIsReadWithItsOptionAndRefusedWithout) 
   CharucoOptions odd_legacy = Board();
   odd_legacy.legacy_layout = true;
   const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                                            CharucoTexture(Board(), Layout::kLegacy), &rng);
+                                            CharucoTexture(Board(), CharucoLayout::kLegacy), &rng);
   const TargetObservation odd = EstimateCharucoPose(image, intrinsics, odd_legacy);
   ASSERT_TRUE(odd.detected) << odd.reason;
   EXPECT_TRUE(PosesNear(odd.cMo, cMo, 0.2 * kDegree, 1e-3));

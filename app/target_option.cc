@@ -1,0 +1,180 @@
+#include "app/target_option.h"
+
+#include "app/option_groups.h"
+#include "core/input_error.h"
+
+namespace eyeloop::app {
+namespace {
+
+// The largest --board count: beyond it a number is a typing error (and a board's point list
+// would fill the memory).
+constexpr int kMaxBoardCount = 1000;
+
+void Forbid(bool given, const std::string& option, const std::string& unless) {
+  if (given) throw InputError("--" + option + " is only for " + unless);
+}
+
+// A length in metres for option `name`: > 0 and at most a metre.
+double ParseLength(const std::string& name, const std::string& text) {
+  const double value = ParseNumber(name, text);
+  if (!(value > 0.0)) throw InputError("--" + name + ": must be > 0 metres");
+  if (!(value <= 1.0)) {
+    throw InputError("--" + name + ": " + text + " metres is more than 1 (metres, not mm?)");
+  }
+  return value;
+}
+
+}  // namespace
+
+const char kTargetHelp[] =
+    "Targets and their frame o:\n"
+    "  apriltag    one AprilTag 36h11 (ViSP's detector, corners refined on the tag's edges);\n"
+    "              o at the tag centre, x right and y up on the printed tag, z out of it\n"
+    "              (towards the camera). --tag-size is the edge of the black border.\n"
+    "  chessboard  --board COLSxROWS inner corners, --square M (OpenCV); o at the first inner\n"
+    "              corner, x along a row, y along a column, z into the board. With one odd and\n"
+    "              one even count (e.g. 9x6) the first corner is the one whose outer diagonal\n"
+    "              square is dark, the same physical corner in every image; otherwise it may\n"
+    "              flip by 180 deg.\n"
+    "  circle-grid --board COLSxROWS dark circles on a light board, --square M apart (OpenCV's\n"
+    "              symmetric circles grid, ViSP's calibration grid: 6x6, 0.034 m); o at the\n"
+    "              first centre, x along a row, y along a column, z into the board. The first\n"
+    "              centre is the one that makes x point most rightwards in the image: keep\n"
+    "              the camera's roll within 45 deg (90 deg if COLS != ROWS) between images.\n"
+    "  charuco     --board SQUARESxSQUARES, --square M, --marker M, --dictionary NAME\n"
+    "              (OpenCV 4.6's ChArUco board, e.g. 5X5_100); o at the board's top-left outer\n"
+    "              corner as OpenCV draws it, x along the top row, y down the first column, z\n"
+    "              into the board; the same in every image, and partial views count when\n"
+    "              --min-corners (default 6) corners are seen. --legacy-layout: a board with\n"
+    "              an even row count laid out by OpenCV 4.5 or earlier.\n";
+
+void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
+  parser.AddOption("target", "apriltag|chessboard|circle-grid|charuco",
+                   "the calibration target (required)", &text->target);
+  AddTagSizeOption(parser, &text->tag_size, "apriltag: ");
+  AddTagIdOption(parser, &text->tag_id, "apriltag: ");
+  parser.AddOption("board", "COLSxROWS",
+                   "chessboard: inner corners; circle-grid: circles; charuco: squares; along a "
+                   "row x along a column",
+                   &text->board);
+  parser.AddOption("square", "M",
+                   "chessboard, charuco: edge of a square; circle-grid: distance between "
+                   "centres; metres",
+                   &text->square);
+  parser.AddOption("marker", "M", "charuco: edge of a marker, metres", &text->marker);
+  parser.AddOption("dictionary", "NAME",
+                   "charuco: OpenCV's ArUco dictionary, e.g. 5X5_100, 4X4_50, ARUCO_ORIGINAL",
+                   &text->dictionary);
+  parser.AddOption("min-corners", "N", "charuco: fewest corners for a pose (default 6, >= 4)",
+                   &text->min_corners);
+  parser.AddFlag("legacy-layout", "charuco: OpenCV 4.5's layout of boards with an even row count",
+                 &text->legacy_layout);
+}
+
+TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(text.board) {
+  if (text.target == "apriltag") {
+    kind_ = Kind::kAprilTag;
+  } else if (text.target == "chessboard") {
+    kind_ = Kind::kChessboard;
+  } else if (text.target == "circle-grid") {
+    kind_ = Kind::kCircleGrid;
+  } else if (text.target == "charuco") {
+    kind_ = Kind::kCharuco;
+  } else {
+    throw InputError(
+        text.target.empty()
+            ? std::string("--target is required (apriltag, chessboard, circle-grid or charuco)")
+            : "--target: expected apriltag, chessboard, circle-grid or charuco, got '" +
+                  text.target + "'");
+  }
+  const bool charuco = kind_ == Kind::kCharuco;
+  Forbid(!text.marker.empty() && !charuco, "marker", "--target charuco");
+  Forbid(!text.dictionary.empty() && !charuco, "dictionary", "--target charuco");
+  Forbid(!text.min_corners.empty() && !charuco, "min-corners", "--target charuco");
+  Forbid(text.legacy_layout && !charuco, "legacy-layout", "--target charuco");
+  if (kind_ == Kind::kAprilTag) {
+    Forbid(!text.board.empty(), "board", "--target chessboard, circle-grid or charuco");
+    Forbid(!text.square.empty(), "square", "--target chessboard, circle-grid or charuco");
+    if (text.tag_size.empty()) throw InputError("--target apriltag needs --tag-size M");
+    vision::AprilTagOptions options;
+    options.tag_size_m = ParseTagSize(text.tag_size);
+    if (!text.tag_id.empty()) options.tag_id = ParseTagId(text.tag_id);
+    apriltag_ = std::make_unique<vision::AprilTagEstimator>(options);
+    return;
+  }
+  Forbid(!text.tag_size.empty(), "tag-size", "--target apriltag");
+  Forbid(!text.tag_id.empty(), "tag-id", "--target apriltag");
+  if (text.board.empty() || text.square.empty()) {
+    throw InputError("--target " + text.target + " needs --board COLSxROWS and --square M");
+  }
+  const char* counted = kind_ == Kind::kChessboard   ? "inner corners"
+                        : kind_ == Kind::kCircleGrid ? "circles"
+                                                     : "squares";
+  const auto board =
+      ParseIntegerPair("board", text.board,
+                       std::string("COLSxROWS ") + counted +
+                           (kind_ == Kind::kCircleGrid ? ", e.g. 6x6" : ", e.g. 9x6"),
+                       kMaxBoardCount);
+  if (board.first < 2 || board.second < 2) {
+    throw InputError("--board: a " + text.target + " needs at least 2x2 " + counted + ", got " +
+                     text.board);
+  }
+  const double square = ParseLength("square", text.square);
+  chessboard_ = {board.first, board.second, square};
+  circle_grid_ = {board.first, board.second, square};
+  if (!charuco) return;
+  if (text.marker.empty() || text.dictionary.empty()) {
+    throw InputError("--target charuco needs --marker M and --dictionary NAME");
+  }
+  charuco_.squares_x = board.first;
+  charuco_.squares_y = board.second;
+  charuco_.square_m = square;
+  charuco_.marker_m = ParseLength("marker", text.marker);
+  if (!(charuco_.marker_m < square)) {
+    throw InputError("--marker: a marker (" + text.marker + " m) must be smaller than a square (" +
+                     text.square + " m)");
+  }
+  charuco_.dictionary = text.dictionary;
+  if (!text.min_corners.empty()) {
+    charuco_.min_corners =
+        static_cast<int>(ParseInteger("min-corners", text.min_corners, 4, 1000000, "corners"));
+  }
+  charuco_.legacy_layout = text.legacy_layout;
+  // The dictionary and the board's marker count, checked now rather than at the first image.
+  vision::CheckCharucoOptions(charuco_);
+}
+
+TargetEstimator::~TargetEstimator() = default;
+
+std::optional<std::string> TargetEstimator::FrameWarning() const {
+  if (kind_ == Kind::kChessboard && !vision::ChessboardOriginIsUnique(chessboard_)) {
+    return "a " + board_text_ +
+           " board looks the same turned by 180 degrees, so its frame o may flip between images; "
+           "use one odd and one even inner-corner count (e.g. 9x6)";
+  }
+  if (kind_ == Kind::kCircleGrid) {
+    return std::string("a grid of circles looks the same turned by ") +
+           (circle_grid_.cols == circle_grid_.rows ? "90" : "180") +
+           " degrees: frame o follows the grid only while the camera's roll relative to it "
+           "stays within " +
+           (circle_grid_.cols == circle_grid_.rows ? "45" : "90") + " degrees over the images";
+  }
+  return std::nullopt;
+}
+
+vision::TargetObservation TargetEstimator::Estimate(const vision::GrayImage& image,
+                                                    const vision::CameraIntrinsics& intrinsics) {
+  switch (kind_) {
+    case Kind::kAprilTag:
+      return apriltag_->Estimate(image, intrinsics);
+    case Kind::kChessboard:
+      return vision::EstimateChessboardPose(image, intrinsics, chessboard_);
+    case Kind::kCircleGrid:
+      return vision::EstimateCircleGridPose(image, intrinsics, circle_grid_);
+    case Kind::kCharuco:
+      return vision::EstimateCharucoPose(image, intrinsics, charuco_);
+  }
+  return vision::NotDetected("unknown target");
+}
+
+}  // namespace eyeloop::app
