@@ -31,6 +31,8 @@ eyeloop_add_fuzzer(handeye_file_fuzzer
   LIBRARIES eyeloop::io nlohmann_json::nlohmann_json)
 eyeloop_add_fuzzer(apriltag_estimator_fuzzer
   SOURCES apriltag_estimator_fuzzer.cc LIBRARIES eyeloop::vision)
+eyeloop_add_fuzzer(board_estimators_fuzzer
+  SOURCES board_estimators_fuzzer.cc LIBRARIES eyeloop::vision)
 
 # The LCM messages' validated decoding and the LCM log reader: tests/fuzz/lcm/.
 add_subdirectory(lcm)

@@ -1,0 +1,58 @@
+// The point-target estimators (vision/chessboard_estimator.h, circle_grid_estimator.h,
+// charuco_estimator.h) on small images: OpenCV's detectors behind them must never crash, hang or
+// escape with anything but InputError, whatever the pixels and the board's dimensions.
+// Input: width - 1, height - 1 (bytes, so 1..64 px), a byte choosing the target, its dimensions
+// and the lens, then the pixels (repeated when short, so that a few bytes make an image).
+#include "vision/charuco_estimator.h"
+#include "vision/chessboard_estimator.h"
+#include "vision/circle_grid_estimator.h"
+
+#include "core/input_error.h"
+
+#include <cstdint>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
+  if (size < 4) return 0;
+  eyeloop::vision::GrayImage image;
+  image.width = 1 + data[0] % 64;
+  image.height = 1 + data[1] % 64;
+  image.name = "fuzz";
+  const std::uint8_t setting = data[2];
+  const int cols = 2 + (setting / 3) % 4;  // 2..5
+  const int rows = 2 + (setting / 12) % 4;
+  eyeloop::vision::CameraIntrinsics intrinsics;
+  intrinsics.px = intrinsics.py = 60.0;
+  intrinsics.u0 = image.width / 2.0;
+  intrinsics.v0 = image.height / 2.0;
+  if ((setting / 48) % 2 == 1) {
+    intrinsics.distortion = eyeloop::vision::VispDistortion(-0.2, 0.0);
+  }
+  const std::uint8_t* pixels = data + 3;
+  const size_t pixel_bytes = size - 3;
+  image.pixels.resize(static_cast<size_t>(image.width) * static_cast<size_t>(image.height));
+  for (size_t k = 0; k < image.pixels.size(); ++k) image.pixels[k] = pixels[k % pixel_bytes];
+  try {
+    switch (setting % 3) {
+      case 0:
+        (void)eyeloop::vision::EstimateChessboardPose(image, intrinsics, {cols, rows, 0.01});
+        break;
+      case 1:
+        (void)eyeloop::vision::EstimateCircleGridPose(image, intrinsics, {cols, rows, 0.01});
+        break;
+      default: {
+        eyeloop::vision::CharucoOptions options;
+        options.squares_x = cols + 1;
+        options.squares_y = rows + 1;
+        options.square_m = 0.01;
+        options.marker_m = 0.007;
+        options.dictionary = (setting / 96) % 2 == 0 ? "4X4_50" : "APRILTAG_36h11";
+        options.legacy_layout = (setting / 192) % 2 == 1;
+        options.min_corners = 4;
+        (void)eyeloop::vision::EstimateCharucoPose(image, intrinsics, options);
+        break;
+      }
+    }
+  } catch (const eyeloop::InputError&) {
+  }
+  return 0;
+}
