@@ -1,10 +1,11 @@
 // The AprilTag estimator (vision/apriltag_estimator.h) on small images: the guards in front of
 // ViSP's AprilTag 3.1 must refuse, with InputError, every image and setting it would crash on.
-// Input: width - 1, height - 1 (bytes, so 1..64 px), a byte choosing quad_decimate, quad_sigma
-// and the intrinsics, then the pixels (repeated when short, so that a few bytes make an image).
+// Input (fuzz/fuzz_image.h): the image, its setting byte choosing quad_decimate, quad_sigma and
+// the intrinsics.
 #include "vision/apriltag_estimator.h"
 
 #include "core/input_error.h"
+#include "fuzz/fuzz_image.h"
 
 #include <map>
 #include <memory>
@@ -32,14 +33,11 @@ AprilTagEstimator& Estimator(float quad_decimate, float quad_sigma) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
-  if (size < 4) return 0;
+  if (size <= eyeloop::fuzz::kImageHeaderBytes) return 0;
   constexpr float kDecimations[] = {1.0f, 1.5f, 2.0f, 3.0f, 4.0f, 240.0f};
   constexpr float kSigmas[] = {0.0f, 0.8f, 2.0f, 10.0f};
-  eyeloop::vision::GrayImage image;
-  image.width = 1 + data[0] % 64;
-  image.height = 1 + data[1] % 64;
-  image.name = "fuzz";
-  const std::uint8_t setting = data[2];
+  const eyeloop::vision::GrayImage image = eyeloop::fuzz::FuzzImage(data, size);
+  const std::uint8_t setting = eyeloop::fuzz::FuzzImageSetting(data);
   const float quad_decimate = kDecimations[setting % 6];
   const float quad_sigma = kSigmas[(setting / 6) % 4];
   // The principal point at the centre, or at the edge of what ValidateIntrinsicsForImage allows.
@@ -51,10 +49,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   if ((setting / 48) % 2 == 1) {
     intrinsics.distortion = eyeloop::vision::VispDistortion(-0.2, 0.0);
   }
-  const std::uint8_t* pixels = data + 3;
-  const size_t pixel_bytes = size - 3;
-  image.pixels.resize(static_cast<size_t>(image.width) * static_cast<size_t>(image.height));
-  for (size_t k = 0; k < image.pixels.size(); ++k) image.pixels[k] = pixels[k % pixel_bytes];
   try {
     (void)Estimator(quad_decimate, quad_sigma).Estimate(image, intrinsics);
   } catch (const eyeloop::InputError&) {

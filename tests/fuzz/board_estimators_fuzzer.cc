@@ -1,23 +1,21 @@
 // The point-target estimators (vision/chessboard_estimator.h, circle_grid_estimator.h,
 // charuco_estimator.h) on small images: OpenCV's detectors behind them must never crash, hang or
 // escape with anything but InputError, whatever the pixels and the board's dimensions.
-// Input: width - 1, height - 1 (bytes, so 1..64 px), a byte choosing the target, its dimensions
-// and the lens, then the pixels (repeated when short, so that a few bytes make an image).
+// Input (fuzz/fuzz_image.h): the image, its setting byte choosing the target, its dimensions and
+// the lens.
 #include "vision/charuco_estimator.h"
 #include "vision/chessboard_estimator.h"
 #include "vision/circle_grid_estimator.h"
 
 #include "core/input_error.h"
+#include "fuzz/fuzz_image.h"
 
 #include <cstdint>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
-  if (size < 4) return 0;
-  eyeloop::vision::GrayImage image;
-  image.width = 1 + data[0] % 64;
-  image.height = 1 + data[1] % 64;
-  image.name = "fuzz";
-  const std::uint8_t setting = data[2];
+  if (size <= eyeloop::fuzz::kImageHeaderBytes) return 0;
+  const eyeloop::vision::GrayImage image = eyeloop::fuzz::FuzzImage(data, size);
+  const std::uint8_t setting = eyeloop::fuzz::FuzzImageSetting(data);
   const int cols = 2 + (setting / 3) % 4;  // 2..5
   const int rows = 2 + (setting / 12) % 4;
   eyeloop::vision::CameraIntrinsics intrinsics;
@@ -27,10 +25,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   if ((setting / 48) % 2 == 1) {
     intrinsics.distortion = eyeloop::vision::VispDistortion(-0.2, 0.0);
   }
-  const std::uint8_t* pixels = data + 3;
-  const size_t pixel_bytes = size - 3;
-  image.pixels.resize(static_cast<size_t>(image.width) * static_cast<size_t>(image.height));
-  for (size_t k = 0; k < image.pixels.size(); ++k) image.pixels[k] = pixels[k % pixel_bytes];
   try {
     switch (setting % 3) {
       case 0:
