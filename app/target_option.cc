@@ -46,27 +46,39 @@ const char kTargetHelp[] =
     "              corner as OpenCV draws it, x along the top row, y down the first column, z\n"
     "              into the board; the same in every image, and partial views count when\n"
     "              --min-corners (default 6) corners are seen. --legacy-layout: a board with\n"
-    "              an even row count laid out by OpenCV 4.5 or earlier.\n";
+    "              an even row count laid out by OpenCV 4.5 or earlier.\n"
+    "  aruco-grid  --board COLSxROWS markers of --marker M, --separation M apart, from\n"
+    "              --dictionary NAME, ids from --first-marker (default 0) (OpenCV 4.6's\n"
+    "              GridBoard); o at the top-left marker's top-left corner, x along the top\n"
+    "              row, y down, z into the board; the same in every image, and partial views\n"
+    "              count when --min-markers (default 2) markers are seen.\n";
 
 void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
-  parser.AddOption("target", "apriltag|chessboard|circle-grid|charuco",
+  parser.AddOption("target", "apriltag|chessboard|circle-grid|charuco|aruco-grid",
                    "the calibration target (required)", &text->target);
   AddTagSizeOption(parser, &text->tag_size, "apriltag: ");
   AddTagIdOption(parser, &text->tag_id, "apriltag: ");
   parser.AddOption("board", "COLSxROWS",
-                   "chessboard: inner corners; circle-grid: circles; charuco: squares; along a "
-                   "row x along a column",
+                   "chessboard: inner corners; circle-grid: circles; charuco: squares; "
+                   "aruco-grid: markers; along a row x along a column",
                    &text->board);
   parser.AddOption("square", "M",
                    "chessboard, charuco: edge of a square; circle-grid: distance between "
                    "centres; metres",
                    &text->square);
-  parser.AddOption("marker", "M", "charuco: edge of a marker, metres", &text->marker);
+  parser.AddOption("marker", "M", "charuco, aruco-grid: edge of a marker, metres", &text->marker);
+  parser.AddOption("separation", "M", "aruco-grid: gap between two markers, metres",
+                   &text->separation);
+  parser.AddOption("first-marker", "ID", "aruco-grid: id of the top-left marker (default 0)",
+                   &text->first_marker);
   parser.AddOption("dictionary", "NAME",
-                   "charuco: OpenCV's ArUco dictionary, e.g. 5X5_100, 4X4_50, ARUCO_ORIGINAL",
+                   "charuco, aruco-grid: OpenCV's ArUco dictionary, e.g. 5X5_100, 4X4_50, "
+                   "ARUCO_ORIGINAL",
                    &text->dictionary);
   parser.AddOption("min-corners", "N", "charuco: fewest corners for a pose (default 6, >= 4)",
                    &text->min_corners);
+  parser.AddOption("min-markers", "N", "aruco-grid: fewest markers for a pose (default 2, >= 1)",
+                   &text->min_markers);
   parser.AddFlag("legacy-layout", "charuco: OpenCV 4.5's layout of boards with an even row count",
                  &text->legacy_layout);
 }
@@ -80,20 +92,29 @@ TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(tex
     kind_ = Kind::kCircleGrid;
   } else if (text.target == "charuco") {
     kind_ = Kind::kCharuco;
+  } else if (text.target == "aruco-grid") {
+    kind_ = Kind::kArucoGrid;
   } else {
-    throw InputError(
-        text.target.empty()
-            ? std::string("--target is required (apriltag, chessboard, circle-grid or charuco)")
-            : "--target: expected apriltag, chessboard, circle-grid or charuco, got '" +
-                  text.target + "'");
+    throw InputError(text.target.empty()
+                         ? std::string("--target is required (apriltag, chessboard, circle-grid, "
+                                       "charuco or aruco-grid)")
+                         : "--target: expected apriltag, chessboard, circle-grid, charuco or "
+                           "aruco-grid, got '" +
+                               text.target + "'");
   }
   const bool charuco = kind_ == Kind::kCharuco;
-  Forbid(!text.marker.empty() && !charuco, "marker", "--target charuco");
-  Forbid(!text.dictionary.empty() && !charuco, "dictionary", "--target charuco");
+  const bool aruco_grid = kind_ == Kind::kArucoGrid;
+  Forbid(!text.marker.empty() && !charuco && !aruco_grid, "marker",
+         "--target charuco or aruco-grid");
+  Forbid(!text.dictionary.empty() && !charuco && !aruco_grid, "dictionary",
+         "--target charuco or aruco-grid");
   Forbid(!text.min_corners.empty() && !charuco, "min-corners", "--target charuco");
   Forbid(text.legacy_layout && !charuco, "legacy-layout", "--target charuco");
+  Forbid(!text.separation.empty() && !aruco_grid, "separation", "--target aruco-grid");
+  Forbid(!text.first_marker.empty() && !aruco_grid, "first-marker", "--target aruco-grid");
+  Forbid(!text.min_markers.empty() && !aruco_grid, "min-markers", "--target aruco-grid");
   if (kind_ == Kind::kAprilTag) {
-    Forbid(!text.board.empty(), "board", "--target chessboard, circle-grid or charuco");
+    Forbid(!text.board.empty(), "board", "--target chessboard, circle-grid, charuco or aruco-grid");
     Forbid(!text.square.empty(), "square", "--target chessboard, circle-grid or charuco");
     if (text.tag_size.empty()) throw InputError("--target apriltag needs --tag-size M");
     vision::AprilTagOptions options;
@@ -104,6 +125,10 @@ TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(tex
   }
   Forbid(!text.tag_size.empty(), "tag-size", "--target apriltag");
   Forbid(!text.tag_id.empty(), "tag-id", "--target apriltag");
+  if (aruco_grid) {
+    ParseArucoGrid(text);
+    return;
+  }
   if (text.board.empty() || text.square.empty()) {
     throw InputError("--target " + text.target + " needs --board COLSxROWS and --square M");
   }
@@ -144,6 +169,32 @@ TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(tex
   vision::CheckCharucoOptions(charuco_);
 }
 
+void TargetEstimator::ParseArucoGrid(const TargetOptionText& text) {
+  Forbid(!text.square.empty(), "square", "--target chessboard, circle-grid or charuco");
+  if (text.board.empty() || text.marker.empty() || text.separation.empty() ||
+      text.dictionary.empty()) {
+    throw InputError(
+        "--target aruco-grid needs --board COLSxROWS, --marker M, --separation M and "
+        "--dictionary NAME");
+  }
+  const auto board =
+      ParseIntegerPair("board", text.board, "COLSxROWS markers, e.g. 5x7", kMaxBoardCount);
+  aruco_grid_.markers_x = board.first;
+  aruco_grid_.markers_y = board.second;
+  aruco_grid_.marker_m = ParseLength("marker", text.marker);
+  aruco_grid_.separation_m = ParseLength("separation", text.separation);
+  aruco_grid_.dictionary = text.dictionary;
+  if (!text.first_marker.empty()) {
+    aruco_grid_.first_marker =
+        static_cast<int>(ParseInteger("first-marker", text.first_marker, 0, 1000000, "ids"));
+  }
+  if (!text.min_markers.empty()) {
+    aruco_grid_.min_markers =
+        static_cast<int>(ParseInteger("min-markers", text.min_markers, 1, 1000000, "markers"));
+  }
+  vision::CheckArucoGridOptions(aruco_grid_);
+}
+
 TargetEstimator::~TargetEstimator() = default;
 
 std::optional<std::string> TargetEstimator::FrameWarning() const {
@@ -173,6 +224,8 @@ vision::TargetObservation TargetEstimator::Estimate(const vision::GrayImage& ima
       return vision::EstimateCircleGridPose(image, intrinsics, circle_grid_);
     case Kind::kCharuco:
       return vision::EstimateCharucoPose(image, intrinsics, charuco_);
+    case Kind::kArucoGrid:
+      return vision::EstimateArucoGridPose(image, intrinsics, aruco_grid_);
   }
   return vision::NotDetected("unknown target");
 }

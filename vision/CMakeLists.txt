@@ -3,6 +3,7 @@
 add_library(eyeloop_vision
   apriltag_estimator.cc
   aruco_dictionary.cc
+  aruco_grid_estimator.cc
   camera_intrinsics.cc
   camera_xml_scan.cc
   charuco_estimator.cc

@@ -2,7 +2,7 @@
 #include "core/units.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/eigen_compare.h"
-#include "vision/charuco_texture.h"
+#include "vision/aruco_textures.h"
 #include "vision/synthetic_camera.h"
 
 #include <gtest/gtest.h>
@@ -258,6 +258,32 @@ TEST_F(PosesCommandTest, ChArUcoBoardInPartialView) {
   EXPECT_NEAR(std::stod(rows[1][3]), cMo.translation().z(), 1e-3);
 }
 
+TEST_F(PosesCommandTest, ArucoGridBoard) {
+  vision::ArucoGridOptions board;
+  board.markers_x = 5;
+  board.markers_y = 4;
+  board.marker_m = 0.03;
+  board.separation_m = 0.008;
+  board.dictionary = "6X6_50";
+  board.first_marker = 10;
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() =
+      Eigen::AngleAxisd(-0.5, Eigen::Vector3d(0.3, 1, 0).normalized()).toRotationMatrix();
+  cMo.translation() = Eigen::Vector3d(-0.09, -0.07, 0.5);
+  Write(test::RenderPlane(Intrinsics(), kWidth, kHeight, cMo, test::ArucoGridTexture(board), &rng_,
+                          2.0, 0.7),
+        "grid-1.png");
+  const Result result =
+      Run({"--target", "aruco-grid", "--board", "5x4", "--marker", "0.03", "--separation", "0.008",
+           "--dictionary", "6X6_50", "--first-marker", "10", "--intrinsics", camera_xml_, "--csv",
+           Path("g.csv"), Path("grid-1.png")});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const auto rows = ReadCsv(Path("g.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1][9], "80");  // every corner of the 20 markers
+  EXPECT_NEAR(std::stod(rows[1][3]), cMo.translation().z(), 1e-3);
+}
+
 TEST_F(PosesCommandTest, ChArUcoOptionsAreCheckedBeforeAnyImage) {
   WriteBlank("x.png");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
@@ -278,7 +304,14 @@ TEST_F(PosesCommandTest, ChArUcoOptionsAreCheckedBeforeAnyImage) {
        "has 450 markers, more than the 50 of ArUco dictionary 4X4_50"},
       {{"--target", "chessboard", "--board", "9x6", "--square", "0.03", "--marker", "0.02",
         "--intrinsics", camera_xml_, "--csv", Path("o.csv"), Path("x.png")},
-       "--marker is only for --target charuco"},
+       "--marker is only for --target charuco or aruco-grid"},
+      {{"--target", "aruco-grid", "--board", "5x4", "--marker", "0.03", "--dictionary", "6X6_50",
+        "--intrinsics", camera_xml_, "--csv", Path("o.csv"), Path("x.png")},
+       "--target aruco-grid needs --board COLSxROWS, --marker M, --separation M and --dictionary"},
+      {{"--target", "aruco-grid", "--board", "5x4", "--marker", "0.03", "--separation", "0.01",
+        "--dictionary", "6X6_50", "--first-marker", "40", "--intrinsics", camera_xml_, "--csv",
+        Path("o.csv"), Path("x.png")},
+       "beyond the 50 of ArUco dictionary 6X6_50"},
   };
   for (const auto& [arguments, message] : cases) {
     const Result result = Run(arguments);
@@ -327,12 +360,12 @@ TEST_F(PosesCommandTest, BadOptionsExit2) {
         image},
        "--target is required"},
       {{"--target", "qr", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
-       "--target: expected apriltag, chessboard, circle-grid or charuco, got 'qr'"},
+       "--target: expected apriltag, chessboard, circle-grid, charuco or aruco-grid, got 'qr'"},
       {{"--target", "apriltag", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
        "needs --tag-size"},
       {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
-       "--board is only for --target chessboard, circle-grid or charuco"},
+       "--board is only for --target chessboard, circle-grid, charuco or aruco-grid"},
       {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
        "--board: expected COLSxROWS"},

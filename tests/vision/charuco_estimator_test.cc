@@ -3,7 +3,7 @@
 #include "core/input_error.h"
 #include "core/units.h"
 #include "test_utilities/eigen_compare.h"
-#include "vision/charuco_texture.h"
+#include "vision/aruco_textures.h"
 #include "vision/synthetic_camera.h"
 
 #include <gtest/gtest.h>
