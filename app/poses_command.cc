@@ -1,6 +1,6 @@
-// eyeloop poses: the target pose cMo in each image (AprilTag 36h11, chessboard, circle grid,
-// ChArUco or ArUco grid board), written as ViSP pose files pose_cPo_<index>.yaml and/or one CSV
-// file.
+// eyeloop poses: the target pose cMo in each image (an AprilTag 36h11 or a grid of them, a
+// chessboard, circle grid, ChArUco or ArUco grid board), written as ViSP pose files
+// pose_cPo_<index>.yaml and/or one CSV file.
 #include "app/command.h"
 #include "app/intrinsics_option.h"
 #include "app/option_groups.h"
@@ -35,9 +35,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kUsage[] =
-    "poses --target apriltag|chessboard|circle-grid|charuco|aruco-grid [--tag-size M [--tag-id N] "
-    "| --board COLSxROWS (--square M [--marker M --dictionary NAME] | --marker M --separation M "
-    "--dictionary NAME)] --intrinsics FILE|PX,PY,U0,V0 "
+    "poses --target TARGET (--tag-size M [--tag-id N] | --board COLSxROWS (--square M [--marker M "
+    "--dictionary NAME] | --marker M --separation M --dictionary NAME | --tag-size M --spacing M)) "
+    "--intrinsics FILE|PX,PY,U0,V0 "
     "[--camera-name NAME] [--image-size WxH] "
     "(--output-dir DIR | --csv FILE) IMAGES...";
 

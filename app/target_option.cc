@@ -31,6 +31,10 @@ const char kTargetHelp[] =
     "  apriltag    one AprilTag 36h11 (ViSP's detector, corners refined on the tag's edges);\n"
     "              o at the tag centre, x right and y up on the printed tag, z out of it\n"
     "              (towards the camera). --tag-size is the edge of the black border.\n"
+    "  apriltag-grid --board COLSxROWS tags of --tag-size M, centres --spacing M apart,\n"
+    "              ids from --first-marker (default 0) row by row from the top left; o is the\n"
+    "              first tag's frame; the same in every image, and partial views count when\n"
+    "              --min-markers (default 2) tags are seen.\n"
     "  chessboard  --board COLSxROWS inner corners, --square M (OpenCV); o at the first inner\n"
     "              corner, x along a row, y along a column, z into the board. With one odd and\n"
     "              one even count (e.g. 9x6) the first corner is the one whose outer diagonal\n"
@@ -54,13 +58,13 @@ const char kTargetHelp[] =
     "              count when --min-markers (default 2) markers are seen.\n";
 
 void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
-  parser.AddOption("target", "apriltag|chessboard|circle-grid|charuco|aruco-grid",
+  parser.AddOption("target", "apriltag|apriltag-grid|chessboard|circle-grid|charuco|aruco-grid",
                    "the calibration target (required)", &text->target);
   AddTagSizeOption(parser, &text->tag_size, "apriltag: ");
   AddTagIdOption(parser, &text->tag_id, "apriltag: ");
   parser.AddOption("board", "COLSxROWS",
                    "chessboard: inner corners; circle-grid: circles; charuco: squares; "
-                   "aruco-grid: markers; along a row x along a column",
+                   "aruco-grid, apriltag-grid: markers; along a row x along a column",
                    &text->board);
   parser.AddOption("square", "M",
                    "chessboard, charuco: edge of a square; circle-grid: distance between "
@@ -69,7 +73,10 @@ void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
   parser.AddOption("marker", "M", "charuco, aruco-grid: edge of a marker, metres", &text->marker);
   parser.AddOption("separation", "M", "aruco-grid: gap between two markers, metres",
                    &text->separation);
-  parser.AddOption("first-marker", "ID", "aruco-grid: id of the top-left marker (default 0)",
+  parser.AddOption("spacing", "M", "apriltag-grid: distance between two tags' centres, metres",
+                   &text->spacing);
+  parser.AddOption("first-marker", "ID",
+                   "aruco-grid, apriltag-grid: id of the top-left marker (default 0)",
                    &text->first_marker);
   parser.AddOption("dictionary", "NAME",
                    "charuco, aruco-grid: OpenCV's ArUco dictionary, e.g. 5X5_100, 4X4_50, "
@@ -77,7 +84,8 @@ void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
                    &text->dictionary);
   parser.AddOption("min-corners", "N", "charuco: fewest corners for a pose (default 6, >= 4)",
                    &text->min_corners);
-  parser.AddOption("min-markers", "N", "aruco-grid: fewest markers for a pose (default 2, >= 1)",
+  parser.AddOption("min-markers", "N",
+                   "aruco-grid, apriltag-grid: fewest markers for a pose (default 2, >= 1)",
                    &text->min_markers);
   parser.AddFlag("legacy-layout", "charuco: OpenCV 4.5's layout of boards with an even row count",
                  &text->legacy_layout);
@@ -86,6 +94,8 @@ void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
 TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(text.board) {
   if (text.target == "apriltag") {
     kind_ = Kind::kAprilTag;
+  } else if (text.target == "apriltag-grid") {
+    kind_ = Kind::kAprilTagGrid;
   } else if (text.target == "chessboard") {
     kind_ = Kind::kChessboard;
   } else if (text.target == "circle-grid") {
@@ -96,10 +106,10 @@ TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(tex
     kind_ = Kind::kArucoGrid;
   } else {
     throw InputError(text.target.empty()
-                         ? std::string("--target is required (apriltag, chessboard, circle-grid, "
-                                       "charuco or aruco-grid)")
-                         : "--target: expected apriltag, chessboard, circle-grid, charuco or "
-                           "aruco-grid, got '" +
+                         ? std::string("--target is required (apriltag, apriltag-grid, "
+                                       "chessboard, circle-grid, charuco or aruco-grid)")
+                         : "--target: expected apriltag, apriltag-grid, chessboard, circle-grid, "
+                           "charuco or aruco-grid, got '" +
                                text.target + "'");
   }
   const bool charuco = kind_ == Kind::kCharuco;
@@ -111,10 +121,18 @@ TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(tex
   Forbid(!text.min_corners.empty() && !charuco, "min-corners", "--target charuco");
   Forbid(text.legacy_layout && !charuco, "legacy-layout", "--target charuco");
   Forbid(!text.separation.empty() && !aruco_grid, "separation", "--target aruco-grid");
-  Forbid(!text.first_marker.empty() && !aruco_grid, "first-marker", "--target aruco-grid");
-  Forbid(!text.min_markers.empty() && !aruco_grid, "min-markers", "--target aruco-grid");
+  const bool apriltag_grid = kind_ == Kind::kAprilTagGrid;
+  Forbid(!text.first_marker.empty() && !aruco_grid && !apriltag_grid, "first-marker",
+         "--target aruco-grid or apriltag-grid");
+  Forbid(!text.min_markers.empty() && !aruco_grid && !apriltag_grid, "min-markers",
+         "--target aruco-grid or apriltag-grid");
+  Forbid(!text.spacing.empty() && !apriltag_grid, "spacing", "--target apriltag-grid");
+  if (apriltag_grid) {
+    ParseAprilTagGrid(text);
+    return;
+  }
   if (kind_ == Kind::kAprilTag) {
-    Forbid(!text.board.empty(), "board", "--target chessboard, circle-grid, charuco or aruco-grid");
+    Forbid(!text.board.empty(), "board", "--target chessboard, circle-grid, charuco or a grid");
     Forbid(!text.square.empty(), "square", "--target chessboard, circle-grid or charuco");
     if (text.tag_size.empty()) throw InputError("--target apriltag needs --tag-size M");
     vision::AprilTagOptions options;
@@ -169,6 +187,31 @@ TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(tex
   vision::CheckCharucoOptions(charuco_);
 }
 
+void TargetEstimator::ParseAprilTagGrid(const TargetOptionText& text) {
+  Forbid(!text.square.empty(), "square", "--target chessboard, circle-grid or charuco");
+  Forbid(!text.tag_id.empty(), "tag-id", "--target apriltag (a grid's ids: --first-marker)");
+  if (text.board.empty() || text.tag_size.empty() || text.spacing.empty()) {
+    throw InputError(
+        "--target apriltag-grid needs --board COLSxROWS, --tag-size M and --spacing M");
+  }
+  const auto board =
+      ParseIntegerPair("board", text.board, "COLSxROWS tags, e.g. 6x6", kMaxBoardCount);
+  vision::AprilTagGridOptions options;
+  options.cols = board.first;
+  options.rows = board.second;
+  options.tag_size_m = ParseTagSize(text.tag_size);
+  options.spacing_m = ParseLength("spacing", text.spacing);
+  if (!text.first_marker.empty()) {
+    options.first_id =
+        static_cast<int>(ParseInteger("first-marker", text.first_marker, 0, 586, "36h11 ids"));
+  }
+  if (!text.min_markers.empty()) {
+    options.min_tags =
+        static_cast<int>(ParseInteger("min-markers", text.min_markers, 1, 1000000, "tags"));
+  }
+  apriltag_grid_ = std::make_unique<vision::AprilTagGridEstimator>(options);
+}
+
 void TargetEstimator::ParseArucoGrid(const TargetOptionText& text) {
   Forbid(!text.square.empty(), "square", "--target chessboard, circle-grid or charuco");
   if (text.board.empty() || text.marker.empty() || text.separation.empty() ||
@@ -218,6 +261,8 @@ vision::TargetObservation TargetEstimator::Estimate(const vision::GrayImage& ima
   switch (kind_) {
     case Kind::kAprilTag:
       return apriltag_->Estimate(image, intrinsics);
+    case Kind::kAprilTagGrid:
+      return apriltag_grid_->Estimate(image, intrinsics);
     case Kind::kChessboard:
       return vision::EstimateChessboardPose(image, intrinsics, chessboard_);
     case Kind::kCircleGrid:

@@ -1,10 +1,12 @@
 // The calibration target of `eyeloop poses`, from its command-line options: which target
-// (AprilTag 36h11, chessboard, circle grid, ChArUco board, ArUco grid board), its dimensions,
+// (AprilTag 36h11 or a grid of them, chessboard, circle grid, ChArUco board, ArUco grid board),
+// its dimensions,
 // checked before any image is read, and the estimator for it.
 #pragma once
 
 #include "app/option_parser.h"
 #include "vision/apriltag_estimator.h"
+#include "vision/apriltag_grid_estimator.h"
 #include "vision/aruco_grid_estimator.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/charuco_estimator.h"
@@ -21,13 +23,15 @@ namespace eyeloop::app {
 
 /// The options' text, as given.
 struct TargetOptionText {
-  std::string target;  ///< apriltag | chessboard | circle-grid | charuco | aruco-grid
+  /// apriltag | apriltag-grid | chessboard | circle-grid | charuco | aruco-grid
+  std::string target;
   std::string tag_size;
   std::string tag_id;
   std::string board;
   std::string square;
   std::string marker;
   std::string separation;
+  std::string spacing;
   std::string first_marker;
   std::string dictionary;
   std::string min_corners;
@@ -35,8 +39,8 @@ struct TargetOptionText {
   bool legacy_layout = false;
 };
 
-/// --target, --tag-size, --tag-id, --board, --square, --marker, --separation, --first-marker,
-/// --dictionary, --min-corners, --min-markers, --legacy-layout.
+/// --target, --tag-size, --tag-id, --board, --square, --marker, --separation, --spacing,
+/// --first-marker, --dictionary, --min-corners, --min-markers, --legacy-layout.
 void AddTargetOptions(OptionParser& parser, TargetOptionText* text);
 
 /// The targets and their frames o, for a command's --help.
@@ -64,11 +68,13 @@ class TargetEstimator {
                                      const vision::CameraIntrinsics& intrinsics);
 
  private:
-  enum class Kind { kAprilTag, kChessboard, kCircleGrid, kCharuco, kArucoGrid };
+  enum class Kind { kAprilTag, kAprilTagGrid, kChessboard, kCircleGrid, kCharuco, kArucoGrid };
   void ParseArucoGrid(const TargetOptionText& text);
+  void ParseAprilTagGrid(const TargetOptionText& text);
   Kind kind_ = Kind::kAprilTag;
   std::string board_text_;
   std::unique_ptr<vision::AprilTagEstimator> apriltag_;
+  std::unique_ptr<vision::AprilTagGridEstimator> apriltag_grid_;
   vision::ChessboardOptions chessboard_;
   vision::CircleGridOptions circle_grid_;
   vision::CharucoOptions charuco_;

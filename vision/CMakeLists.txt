@@ -2,6 +2,7 @@
 # circle grid and ChArUco board with OpenCV and its contrib aruco module), for `eyeloop poses`.
 add_library(eyeloop_vision
   apriltag_estimator.cc
+  apriltag_grid_estimator.cc
   aruco_dictionary.cc
   aruco_grid_estimator.cc
   camera_intrinsics.cc

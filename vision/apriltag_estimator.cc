@@ -275,6 +275,12 @@ void CheckDecimatedImage(const GrayImage& image, const AprilTagOptions& options)
 
 }  // namespace
 
+std::vector<Eigen::Vector3d> AprilTagCorners(double tag_size_m) {
+  const double half = tag_size_m / 2.0;
+  // The corner order of AprilTag 3 detections (det->p[0..3]), in ViSP's default tag frame.
+  return {{-half, -half, 0.0}, {half, -half, 0.0}, {half, half, 0.0}, {-half, half, 0.0}};
+}
+
 std::pair<int, int> DecimatedImageSize(int width, int height, float quad_decimate) {
   if (quad_decimate == 1.5f) return {width / 3 * 2, height / 3 * 2};
   // Integer division by floor(quad_decimate), which may exceed every int.
@@ -320,13 +326,12 @@ TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntri
   return AprilTagEstimator(options).Estimate(image, intrinsics);
 }
 
-TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
-                                              const CameraIntrinsics& intrinsics) {
-  const AprilTagOptions& options = options_;
+std::vector<DetectedTag> AprilTagEstimator::DetectTags(const GrayImage& image,
+                                                       const CameraIntrinsics& intrinsics) {
   vpDetectorAprilTag& detector = detector_->detector;
   ValidateGrayImage(image);
   ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
-  CheckDecimatedImage(image, options);
+  CheckDecimatedImage(image, options_);
 
   vpImage<unsigned char>& visp_image = detector_->image;
   if (visp_image.getHeight() != static_cast<unsigned>(image.height) ||
@@ -335,10 +340,35 @@ TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
   }
   std::copy(image.pixels.begin(), image.pixels.end(), visp_image.bitmap);
 
-  if (!detector.detect(visp_image) || detector.getNbObjects() == 0) {
-    return NotDetected("no AprilTag 36h11 found");
-  }
+  std::vector<DetectedTag> tags;
+  if (!detector.detect(visp_image) || detector.getNbObjects() == 0) return tags;
   const std::vector<int> ids = detector.getTagsId();
+  const std::vector<std::vector<vpImagePoint>> corners = detector.getTagsCorners();
+  for (size_t k = 0; k < ids.size() && k < corners.size(); ++k) {
+    DetectedTag tag;
+    tag.id = ids[k];
+    for (const vpImagePoint& corner : corners[k]) {
+      tag.corners_px.emplace_back(corner.get_u() - kAprilTagPixelCentre,
+                                  corner.get_v() - kAprilTagPixelCentre);
+    }
+    if (tag.corners_px.size() == 4 && options_.refine_corners) {
+      // 36h11: the outer edge of the black border is 8 cells across.
+      if (const auto refined = RefineCornersOnEdges(image, intrinsics, tag.corners_px, 8)) {
+        tag.corners_px = *refined;
+      }
+    }
+    tags.push_back(std::move(tag));
+  }
+  return tags;
+}
+
+TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
+                                              const CameraIntrinsics& intrinsics) {
+  const AprilTagOptions& options = options_;
+  const std::vector<DetectedTag> tags = DetectTags(image, intrinsics);
+  if (tags.empty()) return NotDetected("no AprilTag 36h11 found");
+  std::vector<int> ids;
+  for (const DetectedTag& tag : tags) ids.push_back(tag.id);
 
   size_t index = 0;
   if (options.tag_id) {
@@ -359,26 +389,13 @@ TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
   }
 
   TargetObservation observation;
-  const double half = options.tag_size_m / 2.0;
-  // The corner order of AprilTag 3 detections (det->p[0..3]), in ViSP's default tag frame.
-  observation.model_points_o = {
-      {-half, -half, 0.0}, {half, -half, 0.0}, {half, half, 0.0}, {-half, half, 0.0}};
-  const std::vector<std::vector<vpImagePoint>> corners = detector.getTagsCorners();
-  for (const vpImagePoint& corner : corners.at(index)) {
-    observation.image_points_px.emplace_back(corner.get_u() - kAprilTagPixelCentre,
-                                             corner.get_v() - kAprilTagPixelCentre);
-  }
+  observation.model_points_o = AprilTagCorners(options.tag_size_m);
+  observation.image_points_px = tags[index].corners_px;
   if (observation.image_points_px.size() != observation.model_points_o.size()) {
     return NotDetected("AprilTag detection without 4 corners");
   }
-  if (options.refine_corners) {
-    // 36h11: the outer edge of the black border is 8 cells across.
-    if (const auto refined =
-            RefineCornersOnEdges(image, intrinsics, observation.image_points_px, 8)) {
-      observation.image_points_px = *refined;
-    }
-  }
 
+  vpDetectorAprilTag& detector = detector_->detector;
   const vpCameraParameters camera = ToVisp(intrinsics);
   vpHomogeneousMatrix cMo_first;
   vpHomogeneousMatrix cMo_second;

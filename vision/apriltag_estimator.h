@@ -5,9 +5,12 @@
 #include "vision/gray_image.h"
 #include "vision/target_observation.h"
 
+#include <Eigen/Core>
+
 #include <memory>
 #include <optional>
 #include <utility>
+#include <vector>
 
 namespace eyeloop::vision {
 
@@ -58,6 +61,17 @@ constexpr int kMinDecimatedImageSidePx = 8;
 /// - a Gaussian kernel wider than the image writes outside it (its convolve), and the kernel's
 ///   width is 4 quad_sigma: quad_sigma 1000 aborts on a 640x480 image.
 constexpr float kMaxQuadSigmaPx = 10.0f;
+
+/// The four corners of a tag of black-border edge `tag_size_m` in its frame o, in the order of
+/// TargetObservation::model_points_o above.
+std::vector<Eigen::Vector3d> AprilTagCorners(double tag_size_m);
+
+/// One tag found in an image: its id and its four corners (pixels, this project's convention,
+/// refined when the options say so), in the order of AprilTagCorners.
+struct DetectedTag {
+  int id = 0;
+  std::vector<Eigen::Vector2d> corners_px;
+};
 
 /// The size (width, height) of the image AprilTag 3.1 finds quads in, for an image of
 /// `width` x `height` and `quad_decimate`: (width / 3 * 2, height / 3 * 2) for 1.5, else
@@ -112,6 +126,12 @@ class AprilTagEstimator {
 
   /// As EstimateAprilTagPose(image, intrinsics, options()).
   TargetObservation Estimate(const GrayImage& image, const CameraIntrinsics& intrinsics);
+
+  /// Every AprilTag 36h11 in `image` (options().tag_id not applied), in the detector's order,
+  /// its corners as EstimateAprilTagPose finds and refines them (4 of them but for a faulty
+  /// detection); empty when there is none.
+  /// @throws InputError as EstimateAprilTagPose for the image and intrinsics.
+  std::vector<DetectedTag> DetectTags(const GrayImage& image, const CameraIntrinsics& intrinsics);
 
  private:
   struct Detector;

@@ -284,6 +284,30 @@ TEST_F(PosesCommandTest, ArucoGridBoard) {
   EXPECT_NEAR(std::stod(rows[1][3]), cMo.translation().z(), 1e-3);
 }
 
+TEST_F(PosesCommandTest, AprilTagGrid) {
+  // Tags 0..5 of 3 cm, 4.5 cm apart, in 3 columns and 2 rows; frame o is tag 0's.
+  test::PlaneTexture page = [](double x, double y) {
+    return (x > -0.045 && x < 0.135 && y < 0.045 && y > -0.09) ? test::kLight : test::kBackground;
+  };
+  for (int id = 0; id < 6; ++id) {
+    page = test::AprilTagTexture(id, 0.03, (id % 3) * 0.045, -(id / 3) * 0.045, 1, page);
+  }
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();  // seen from the front
+  cMo.linear() = cMo.linear() * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cMo.translation() = Eigen::Vector3d(-0.045, -0.02, 0.4);
+  Write(test::RenderPlane(Intrinsics(), kWidth, kHeight, cMo, page, &rng_, 2.0, 0.7), "tags-1.png");
+  const Result result =
+      Run({"--target", "apriltag-grid", "--board", "3x2", "--tag-size", "0.03", "--spacing",
+           "0.045", "--intrinsics", camera_xml_, "--csv", Path("t.csv"), Path("tags-1.png")});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const auto rows = ReadCsv(Path("t.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1][9], "24");  // 6 tags x 4 corners
+  EXPECT_NEAR(std::stod(rows[1][1]), cMo.translation().x(), 1e-3);
+  EXPECT_NEAR(std::stod(rows[1][3]), cMo.translation().z(), 1e-3);
+}
+
 TEST_F(PosesCommandTest, ChArUcoOptionsAreCheckedBeforeAnyImage) {
   WriteBlank("x.png");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
@@ -360,12 +384,13 @@ TEST_F(PosesCommandTest, BadOptionsExit2) {
         image},
        "--target is required"},
       {{"--target", "qr", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
-       "--target: expected apriltag, chessboard, circle-grid, charuco or aruco-grid, got 'qr'"},
+       "--target: expected apriltag, apriltag-grid, chessboard, circle-grid, charuco or "
+       "aruco-grid, got 'qr'"},
       {{"--target", "apriltag", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
        "needs --tag-size"},
       {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
-       "--board is only for --target chessboard, circle-grid, charuco or aruco-grid"},
+       "--board is only for --target chessboard, circle-grid, charuco or a grid"},
       {{"--target", "chessboard", "--board", "9-6", "--square", "0.02", "--intrinsics", camera_xml_,
         "--csv", Path("o.csv"), image},
        "--board: expected COLSxROWS"},
@@ -402,7 +427,8 @@ TEST_F(PosesCommandTest, HelpDescribesTheOutputsAndExits0) {
   const Result result = Run({"--help"});
   EXPECT_EQ(result.exit_code, 0);
   EXPECT_NE(result.out.find("pose_cPo_<index>.yaml"), std::string::npos) << result.out;
-  EXPECT_NE(result.out.find("--target apriltag|chessboard"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("--target apriltag|apriltag-grid|chessboard"), std::string::npos)
+      << result.out;
 }
 
 }  // namespace

@@ -1,0 +1,137 @@
+#include "vision/apriltag_grid_estimator.h"
+
+#include "core/input_error.h"
+#include "core/units.h"
+#include "test_utilities/eigen_compare.h"
+#include "vision/synthetic_camera.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace eyeloop::vision {
+namespace {
+
+using test::PosesNear;
+
+constexpr int kWidth = 640;
+constexpr int kHeight = 480;
+
+CameraIntrinsics TestIntrinsics() {
+  return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
+}
+
+AprilTagGridOptions Grid() {
+  AprilTagGridOptions options;
+  options.cols = 4;
+  options.rows = 3;
+  options.tag_size_m = 0.04;
+  options.spacing_m = 0.06;
+  options.first_id = 5;
+  return options;
+}
+
+// The grid on a light page: tag (i, j) centred at (i, -j) * spacing in frame o, each on a card
+// one cell wider than its white border, the page a tag's width beyond the outer tags.
+test::PlaneTexture GridTexture(const AprilTagGridOptions& grid) {
+  const double s = grid.spacing_m;
+  test::PlaneTexture texture = [=](double x, double y) {
+    const bool on_page = x > -s && x < grid.cols * s && y < s && y > -grid.rows * s;
+    return on_page ? test::kLight : test::kBackground;
+  };
+  for (int j = 0; j < grid.rows; ++j) {
+    for (int i = 0; i < grid.cols; ++i) {
+      texture = test::AprilTagTexture(grid.first_id + j * grid.cols + i, grid.tag_size_m, i * s,
+                                      -j * s, 1, texture);
+    }
+  }
+  return texture;
+}
+
+Eigen::Isometry3d GridPose(std::mt19937& rng, const AprilTagGridOptions& grid, double depth,
+                           Eigen::Vector2d offset, double spin, double tilt) {
+  // Seen from the front: o's x along the image's u, y up (-v), z towards the camera.
+  const Eigen::Matrix3d frontal = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = frontal * Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                 test::TiltAboutRandomInPlaneAxis(rng, tilt);
+  const Eigen::Vector3d o_centre((grid.cols - 1) * grid.spacing_m / 2.0,
+                                 -(grid.rows - 1) * grid.spacing_m / 2.0, 0.0);
+  cMo.translation() = Eigen::Vector3d(offset.x(), offset.y(), depth) - cMo.linear() * o_centre;
+  return cMo;
+}
+
+std::vector<Eigen::Vector3d> GridOutline(const AprilTagGridOptions& grid) {
+  const double s = grid.spacing_m;
+  return {{-s / 2, s / 2, 0},
+          {(grid.cols - 0.5) * s, s / 2, 0},
+          {(grid.cols - 0.5) * s, -(grid.rows - 0.5) * s, 0},
+          {-s / 2, -(grid.rows - 0.5) * s, 0}};
+}
+
+TEST(AprilTagGridEstimatorTest, OnePoseFromEveryTagInTheFirstTagsFrame) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> spin(-M_PI, M_PI);
+  std::uniform_real_distribution<double> tilt(0.0, 45.0 * kDegree);
+  const CameraIntrinsics intrinsics = TestIntrinsics();
+  const AprilTagGridOptions grid = Grid();
+  AprilTagGridEstimator estimator(grid);
+  for (int trial = 0; trial < 5;) {
+    const Eigen::Isometry3d cMo = GridPose(rng, grid, 0.5, {0.0, 0.0}, spin(rng), tilt(rng));
+    if (!test::AllInImage(intrinsics, kWidth, kHeight, cMo, GridOutline(grid), 3.0)) continue;
+    const GrayImage image =
+        test::RenderPlane(intrinsics, kWidth, kHeight, cMo, GridTexture(grid), &rng, 2.0, 0.7);
+    const TargetObservation observation = estimator.Estimate(image, intrinsics);
+    ASSERT_TRUE(observation.detected) << "trial " << trial << ": " << observation.reason;
+    EXPECT_EQ(observation.image_points_px.size(), 48u) << "trial " << trial;
+    EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.15 * kDegree, 1e-3)) << "trial " << trial;
+    EXPECT_LT(observation.reprojection_rms_px, 0.3) << "trial " << trial;
+    ++trial;
+  }
+}
+
+TEST(AprilTagGridEstimatorTest, APartialViewAndForeignTags) {
+  std::mt19937 rng(4);
+  const CameraIntrinsics intrinsics = TestIntrinsics();
+  const AprilTagGridOptions grid = Grid();
+  // The grid's right half out of the image, and a tag of another id on the page.
+  const Eigen::Isometry3d cMo = GridPose(rng, grid, 0.4, {0.12, 0.0}, 0.2, 0.3);
+  const test::PlaneTexture texture = test::AprilTagTexture(100, grid.tag_size_m, -grid.spacing_m,
+                                                           -grid.spacing_m, 1, GridTexture(grid));
+  const GrayImage image =
+      test::RenderPlane(intrinsics, kWidth, kHeight, cMo, texture, &rng, 2.0, 0.7);
+  AprilTagGridEstimator estimator(grid);
+  const TargetObservation observation = estimator.Estimate(image, intrinsics);
+  ASSERT_TRUE(observation.detected) << observation.reason;
+  EXPECT_LT(observation.image_points_px.size(), 48u);
+  EXPECT_GE(observation.image_points_px.size(), 8u);
+  EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.3 * kDegree, 1e-3));
+
+  AprilTagGridOptions other = grid;
+  other.first_id = 200;  // no tag of this grid printed
+  AprilTagGridEstimator wrong(other);
+  const TargetObservation none = wrong.Estimate(image, intrinsics);
+  EXPECT_FALSE(none.detected);
+  EXPECT_NE(none.reason.find("0 tags of the 4x3 AprilTag grid (ids 200..211)"), std::string::npos)
+      << none.reason;
+}
+
+TEST(AprilTagGridEstimatorTest, BadOptionsThrow) {
+  AprilTagGridOptions options = Grid();
+  options.spacing_m = 0.03;  // smaller than a tag
+  EXPECT_THROW(CheckAprilTagGridOptions(options), InputError);
+  options = Grid();
+  options.first_id = 580;  // 580..591
+  EXPECT_THROW(CheckAprilTagGridOptions(options), InputError);
+  options = Grid();
+  options.cols = options.rows = 1;
+  EXPECT_THROW(CheckAprilTagGridOptions(options), InputError);
+  options = Grid();
+  options.tag_size_m = 1e-300;
+  EXPECT_THROW(AprilTagGridEstimator{options}, InputError);
+  EXPECT_NO_THROW(CheckAprilTagGridOptions(Grid()));
+}
+
+}  // namespace
+}  // namespace eyeloop::vision
