@@ -2,6 +2,11 @@
 
 #include "app/option_groups.h"
 #include "core/input_error.h"
+#include "core/json_file.h"
+
+#include <map>
+#include <sstream>
+#include <string>
 
 namespace eyeloop::app {
 namespace {
@@ -24,7 +29,80 @@ double ParseLength(const std::string& name, const std::string& text) {
   return value;
 }
 
+// A number as the options' parsers read it: the shortest of 15 and 17 significant digits that
+// reads back the same value (0.03, not 0.029999999999999999).
+std::string NumberText(double value) {
+  for (const int digits : {15, 17}) {
+    std::ostringstream text;
+    text.precision(digits);
+    text << value;
+    if (digits == 17 || std::stod(text.str()) == value) return text.str();
+  }
+  return {};
+}
+
+// Whether any option but --target-file is given.
+bool AnyOption(const TargetOptionText& text) {
+  return !text.target.empty() || !text.tag_size.empty() || !text.tag_id.empty() ||
+         !text.board.empty() || !text.square.empty() || !text.marker.empty() ||
+         !text.separation.empty() || !text.spacing.empty() || !text.first_marker.empty() ||
+         !text.dictionary.empty() || !text.min_corners.empty() || !text.min_markers.empty() ||
+         text.legacy_layout;
+}
+
 }  // namespace
+
+TargetOptionText ReadTargetFile(const std::string& path) {
+  const nlohmann::json json = ReadJsonFile(path);
+  if (!json.is_object()) {
+    throw InputError(path +
+                     ": a target file holds one JSON object, e.g. {\"target\": "
+                     "\"apriltag\", \"tag-size\": 0.05}");
+  }
+  TargetOptionText text;
+  const std::map<std::string, std::string*> fields = {{"target", &text.target},
+                                                      {"tag-size", &text.tag_size},
+                                                      {"tag-id", &text.tag_id},
+                                                      {"board", &text.board},
+                                                      {"square", &text.square},
+                                                      {"marker", &text.marker},
+                                                      {"separation", &text.separation},
+                                                      {"spacing", &text.spacing},
+                                                      {"first-marker", &text.first_marker},
+                                                      {"dictionary", &text.dictionary},
+                                                      {"min-corners", &text.min_corners},
+                                                      {"min-markers", &text.min_markers}};
+  for (const auto& [key, value] : json.items()) {
+    const std::string where = path + ": \"" + key + "\"";
+    if (key == "legacy-layout") {
+      if (!value.is_boolean()) throw InputError(where + ": expected true or false");
+      text.legacy_layout = value.get<bool>();
+      continue;
+    }
+    const auto field = fields.find(key);
+    if (field == fields.end()) {
+      std::string names = "legacy-layout";
+      for (const auto& known : fields) names += ", " + known.first;
+      throw InputError(where + ": unknown key (the keys are " + names + ")");
+    }
+    if (value.is_string()) {
+      *field->second = value.get<std::string>();
+    } else if (value.is_number()) {
+      *field->second = NumberText(value.get<double>());
+    } else if (key == "board" && value.is_array() && value.size() == 2 && value[0].is_number() &&
+               value[1].is_number()) {
+      *field->second =
+          NumberText(value[0].get<double>()) + "x" + NumberText(value[1].get<double>());
+    } else {
+      throw InputError(where + ": expected a string or a number" +
+                       (key == "board" ? std::string(" (or [COLS, ROWS])") : "") + ", got " +
+                       JsonExcerpt(value));
+    }
+    if (field->second->empty()) throw InputError(where + ": empty");
+  }
+  if (text.target.empty()) throw InputError(path + ": no \"target\"");
+  return text;
+}
 
 const char kTargetHelp[] =
     "Targets and their frame o:\n"
@@ -58,6 +136,11 @@ const char kTargetHelp[] =
     "              count when --min-markers (default 2) markers are seen.\n";
 
 void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
+  parser.AddOption("target-file", "FILE",
+                   "the target described in a JSON file instead of the options below, e.g. "
+                   "{\"target\": \"charuco\",\n      \"board\": [7, 5], \"square\": 0.03, "
+                   "\"marker\": 0.022, \"dictionary\": \"5X5_100\"}",
+                   &text->target_file);
   parser.AddOption("target", "apriltag|apriltag-grid|chessboard|circle-grid|charuco|aruco-grid",
                    "the calibration target (required)", &text->target);
   AddTagSizeOption(parser, &text->tag_size, "apriltag: ");
@@ -91,7 +174,27 @@ void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
                  &text->legacy_layout);
 }
 
-TargetEstimator::TargetEstimator(const TargetOptionText& text) : board_text_(text.board) {
+TargetEstimator::TargetEstimator(const TargetOptionText& text) {
+  if (text.target_file.empty()) {
+    Parse(text);
+    return;
+  }
+  if (AnyOption(text)) {
+    throw InputError(
+        "--target-file describes the whole target: give it without --target and "
+        "the other target options");
+  }
+  try {
+    Parse(ReadTargetFile(text.target_file));
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    if (message.rfind(text.target_file + ":", 0) == 0) throw;
+    throw InputError(text.target_file + ": " + message);
+  }
+}
+
+void TargetEstimator::Parse(const TargetOptionText& text) {
+  board_text_ = text.board;
   if (text.target == "apriltag") {
     kind_ = Kind::kAprilTag;
   } else if (text.target == "apriltag-grid") {

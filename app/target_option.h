@@ -21,8 +21,9 @@
 
 namespace eyeloop::app {
 
-/// The options' text, as given.
+/// The options' text, as given, or as a target file gives it (ReadTargetFile).
 struct TargetOptionText {
+  std::string target_file;  ///< --target-file: the description in a JSON file
   /// apriltag | apriltag-grid | chessboard | circle-grid | charuco | aruco-grid
   std::string target;
   std::string tag_size;
@@ -39,9 +40,20 @@ struct TargetOptionText {
   bool legacy_layout = false;
 };
 
-/// --target, --tag-size, --tag-id, --board, --square, --marker, --separation, --spacing,
-/// --first-marker, --dictionary, --min-corners, --min-markers, --legacy-layout.
+/// --target-file, or --target, --tag-size, --tag-id, --board, --square, --marker, --separation,
+/// --spacing, --first-marker, --dictionary, --min-corners, --min-markers, --legacy-layout.
 void AddTargetOptions(OptionParser& parser, TargetOptionText* text);
+
+/// The target described by the JSON file `path`: one object whose keys are the options' names
+/// without their dashes ("target", "board", "square", "marker", "dictionary", "legacy-layout",
+/// ...), each value a string, a number (a board: "7x5" or [7, 5]) or, for "legacy-layout", a
+/// boolean; for example
+///   {"target": "charuco", "board": [7, 5], "square": 0.03, "marker": 0.022,
+///    "dictionary": "5X5_100"}
+/// The values are then checked as the options are (TargetEstimator).
+/// @throws InputError naming the file and the key: unreadable or not JSON, not an object, an
+///         unknown key, a value of the wrong type.
+TargetOptionText ReadTargetFile(const std::string& path);
 
 /// The targets and their frames o, for a command's --help.
 extern const char kTargetHelp[];
@@ -49,10 +61,12 @@ extern const char kTargetHelp[];
 /// The estimator of the target the options describe.
 class TargetEstimator {
  public:
+  /// `text` with a target_file is read from that file (ReadTargetFile), and may then hold no
+  /// other option.
   /// @throws InputError naming the option when the target is missing or unknown, an option is
   ///         given that the target does not take, or a value is out of range (a tag size, board
   ///         dimensions, a square or marker size in metres, a dictionary too small for the
-  ///         board, ...).
+  ///         board, ...); prefixed by the file's name for a target file.
   explicit TargetEstimator(const TargetOptionText& text);
   ~TargetEstimator();
   TargetEstimator(const TargetEstimator&) = delete;
@@ -68,6 +82,7 @@ class TargetEstimator {
                                      const vision::CameraIntrinsics& intrinsics);
 
  private:
+  void Parse(const TargetOptionText& text);
   enum class Kind { kAprilTag, kAprilTagGrid, kChessboard, kCircleGrid, kCharuco, kArucoGrid };
   void ParseArucoGrid(const TargetOptionText& text);
   void ParseAprilTagGrid(const TargetOptionText& text);

@@ -116,6 +116,7 @@ eyeloop_add_test(app/drop_log_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/lcm_connection_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/handeye_file_test LIBRARIES eyeloop::app nlohmann_json::nlohmann_json)
 eyeloop_add_test(app/option_parser_test LIBRARIES eyeloop::app)
+eyeloop_add_test(app/target_option_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/option_groups_test LIBRARIES eyeloop::app)
 
 # LCM message types.
