@@ -15,14 +15,10 @@
 namespace eyeloop::vision {
 namespace {
 
+using test::kHeight;
+using test::kWidth;
 using test::PosesNear;
-
-constexpr int kWidth = 640;
-constexpr int kHeight = 480;
-
-CameraIntrinsics TestIntrinsics() {
-  return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
-}
+using test::TestIntrinsics;
 
 // Looking straight at an upright tag: x_o -> x_c, y_o (up on the tag) -> -y_c, z_o -> -z_c.
 Eigen::Matrix3d FrontalTagRotation() { return Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal(); }

@@ -13,14 +13,10 @@
 namespace eyeloop::vision {
 namespace {
 
+using test::kHeight;
+using test::kWidth;
 using test::PosesNear;
-
-constexpr int kWidth = 640;
-constexpr int kHeight = 480;
-
-CameraIntrinsics TestIntrinsics() {
-  return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
-}
+using test::TestIntrinsics;
 
 AprilTagGridOptions Grid() {
   AprilTagGridOptions options;

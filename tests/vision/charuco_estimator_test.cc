@@ -17,14 +17,10 @@ namespace {
 
 using test::CharucoLayout;
 using test::CharucoTexture;
+using test::kHeight;
+using test::kWidth;
 using test::PosesNear;
-
-constexpr int kWidth = 640;
-constexpr int kHeight = 480;
-
-CameraIntrinsics TestIntrinsics() {
-  return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
-}
+using test::TestIntrinsics;
 
 CharucoOptions Board() {
   CharucoOptions options;

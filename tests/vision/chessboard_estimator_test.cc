@@ -16,17 +16,13 @@
 namespace eyeloop::vision {
 namespace {
 
+using test::kHeight;
+using test::kWidth;
 using test::PosesNear;
-
-constexpr int kWidth = 640;
-constexpr int kHeight = 480;
+using test::TestIntrinsics;
 constexpr int kCols = 9;
 constexpr int kRows = 6;
 constexpr double kSquare = 0.025;
-
-CameraIntrinsics TestIntrinsics() {
-  return MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
-}
 
 ChessboardOptions Board() {
   ChessboardOptions options;

@@ -23,6 +23,13 @@ constexpr double kDark = 25.0;
 constexpr double kLight = 230.0;
 constexpr double kBackground = 128.0;
 
+/// The vision tests' camera: 640x480 images, no distortion, the principal point near the centre.
+constexpr int kWidth = 640;
+constexpr int kHeight = 480;
+inline vision::CameraIntrinsics TestIntrinsics() {
+  return vision::MakeIntrinsicsWithoutDistortion(600.0, 602.0, 321.5, 238.7);
+}
+
 /// Grey level of the target plane (z = 0 of frame o) at (x, y), metres.
 using PlaneTexture = std::function<double(double x, double y)>;
 
