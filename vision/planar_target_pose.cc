@@ -35,6 +35,10 @@ TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
                                            std::vector<Eigen::Vector3d> model_points_o,
                                            std::vector<Eigen::Vector2d> image_points_px,
                                            const std::string& target) {
+  if (model_points_o.size() != image_points_px.size() || model_points_o.size() < 4) {
+    return NotDetected("a " + target + " pose needs 4 points or more, got " +
+                       std::to_string(image_points_px.size()));
+  }
   TargetObservation observation;
   observation.model_points_o = std::move(model_points_o);
   observation.image_points_px = std::move(image_points_px);

@@ -20,9 +20,9 @@ namespace eyeloop::vision {
 /// fisheye model. The reprojection RMS is measured in the lens's own model. The observation
 /// carries both point lists.
 ///
-/// Not detected (the reason names `target`, e.g. "chessboard") when solvePnP fails or throws,
-/// the pose puts a point behind the camera, or the pose or its RMS is not finite.
-/// Precondition: the lists have the same size, at least 4 points.
+/// Not detected (the reason names `target`, e.g. "chessboard") when the lists differ in size or
+/// hold fewer than 4 points, solvePnP fails or throws, the pose puts a point behind the camera,
+/// or the pose or its RMS is not finite.
 TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
                                            std::vector<Eigen::Vector3d> model_points_o,
                                            std::vector<Eigen::Vector2d> image_points_px,

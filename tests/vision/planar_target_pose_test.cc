@@ -80,5 +80,15 @@ TEST(PlanarTargetPoseTest, TooFewPointsLeftIsNotDetected) {
       << observation.reason;
 }
 
+TEST(PlanarTargetPoseTest, FewerThanFourPointsOrUnmatchedListsAreNotDetected) {
+  std::mt19937 rng(4);
+  const Scene scene = GridScene(rng);
+  const std::vector<Eigen::Vector3d> three(scene.model.begin(), scene.model.begin() + 3);
+  const std::vector<Eigen::Vector2d> three_px(scene.image.begin(), scene.image.begin() + 3);
+  EXPECT_FALSE(EstimatePlanarTargetPose(scene.intrinsics, three, three_px, "grid").detected);
+  EXPECT_FALSE(
+      EstimatePlanarTargetPose(scene.intrinsics, scene.model, three_px, "grid", {}).detected);
+}
+
 }  // namespace
 }  // namespace eyeloop::vision
