@@ -74,10 +74,13 @@ TEST(AprilTagGridEstimatorTest, OnePoseFromEveryTagInTheFirstTagsFrame) {
   const AprilTagGridOptions grid = Grid();
   AprilTagGridEstimator estimator(grid);
   for (int trial = 0; trial < 5;) {
-    const Eigen::Isometry3d cMo = GridPose(rng, grid, 0.5, {0.0, 0.0}, spin(rng), tilt(rng));
+    // Drawn one by one: the order of a call's arguments is unspecified (gcc and clang differ).
+    const double turn = spin(rng);
+    const double lean = tilt(rng);
+    const Eigen::Isometry3d cMo = GridPose(rng, grid, 0.5, {0.0, 0.0}, turn, lean);
     if (!test::AllInImage(intrinsics, kWidth, kHeight, cMo, GridOutline(grid), 3.0)) continue;
     const GrayImage image =
-        test::RenderPlane(intrinsics, kWidth, kHeight, cMo, GridTexture(grid), &rng, 2.0, 0.7);
+        test::RenderPlane(intrinsics, kWidth, kHeight, cMo, GridTexture(grid), &rng, 2.0, 0.7, 2);
     const TargetObservation observation = estimator.Estimate(image, intrinsics);
     ASSERT_TRUE(observation.detected) << "trial " << trial << ": " << observation.reason;
     EXPECT_EQ(observation.image_points_px.size(), 48u) << "trial " << trial;
@@ -96,7 +99,7 @@ TEST(AprilTagGridEstimatorTest, APartialViewAndForeignTags) {
   const test::PlaneTexture texture = test::AprilTagTexture(100, grid.tag_size_m, -grid.spacing_m,
                                                            -grid.spacing_m, 1, GridTexture(grid));
   const GrayImage image =
-      test::RenderPlane(intrinsics, kWidth, kHeight, cMo, texture, &rng, 2.0, 0.7);
+      test::RenderPlane(intrinsics, kWidth, kHeight, cMo, texture, &rng, 2.0, 0.7, 2);
   AprilTagGridEstimator estimator(grid);
   const TargetObservation observation = estimator.Estimate(image, intrinsics);
   ASSERT_TRUE(observation.detected) << observation.reason;

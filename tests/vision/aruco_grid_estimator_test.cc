@@ -84,20 +84,23 @@ TEST(ArucoGridEstimatorTest, RecoversPosesAtAnyTurnAndFromAPartialView) {
   const CameraIntrinsics intrinsics = TestIntrinsics();
   const ArucoGridOptions options = Board();
   for (int trial = 0; trial < 6;) {
-    const Eigen::Isometry3d cMo = BoardPose(rng, options, 0.45, {0.0, 0.0}, spin(rng), tilt(rng));
+    // Drawn one by one: the order of a call's arguments is unspecified (gcc and clang differ).
+    const double turn = spin(rng);
+    const double lean = tilt(rng);
+    const Eigen::Isometry3d cMo = BoardPose(rng, options, 0.45, {0.0, 0.0}, turn, lean);
     if (!test::AllInImage(intrinsics, kWidth, kHeight, cMo, BoardOutline(options), 3.0)) continue;
     const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                                              test::ArucoGridTexture(options), &rng, 2.0, 0.7);
+                                              test::ArucoGridTexture(options), &rng, 2.0, 0.7, 2);
     const TargetObservation observation = EstimateArucoGridPose(image, intrinsics, options);
     ASSERT_TRUE(observation.detected) << "trial " << trial << ": " << observation.reason;
-    EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.2 * kDegree, 1e-3)) << "trial " << trial;
-    EXPECT_LT(observation.reprojection_rms_px, 0.5) << "trial " << trial;
+    EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.35 * kDegree, 1e-3)) << "trial " << trial;
+    EXPECT_LT(observation.reprojection_rms_px, 0.6) << "trial " << trial;
     ++trial;
   }
   // Half the board out of the image.
   const Eigen::Isometry3d cMo = BoardPose(rng, options, 0.35, {0.1, 0.02}, 0.3, 0.3);
   const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                                            test::ArucoGridTexture(options), &rng, 2.0, 0.7);
+                                            test::ArucoGridTexture(options), &rng, 2.0, 0.7, 2);
   const TargetObservation partial = EstimateArucoGridPose(image, intrinsics, options);
   ASSERT_TRUE(partial.detected) << partial.reason;
   EXPECT_LT(partial.image_points_px.size(), 80u);

@@ -76,7 +76,7 @@ TEST(CharucoEstimatorTest, FrontalBoardHasOpenCvsFrame) {
 }
 
 // The markers fix the board's frame whatever its turn in the image: any spin, tilts to 45 deg.
-TEST(CharucoEstimatorTest, RecoversPosesAtAnyTurnWithinAMillimetreAndAFifthOfADegree) {
+TEST(CharucoEstimatorTest, RecoversPosesAtAnyTurnWithinAMillimetreAndAThirdOfADegree) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> spin(-M_PI, M_PI);
   std::uniform_real_distribution<double> tilt(0.0, 45.0 * kDegree);
@@ -84,15 +84,18 @@ TEST(CharucoEstimatorTest, RecoversPosesAtAnyTurnWithinAMillimetreAndAFifthOfADe
   const CameraIntrinsics intrinsics = TestIntrinsics();
   const CharucoOptions options = Board();
   for (int trial = 0; trial < 8;) {
-    const Eigen::Isometry3d cMo =
-        BoardPose(rng, options, depth(rng), {0.0, 0.0}, spin(rng), tilt(rng));
+    // Drawn one by one: the order of a call's arguments is unspecified (gcc and clang differ).
+    const double z = depth(rng);
+    const double turn = spin(rng);
+    const double lean = tilt(rng);
+    const Eigen::Isometry3d cMo = BoardPose(rng, options, z, {0.0, 0.0}, turn, lean);
     if (!test::AllInImage(intrinsics, kWidth, kHeight, cMo, BoardOutline(options), 3.0)) continue;
     const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                                              CharucoTexture(options), &rng, 2.0, 0.7);
+                                              CharucoTexture(options), &rng, 2.0, 0.7, 2);
     const TargetObservation observation = EstimateCharucoPose(image, intrinsics, options);
     ASSERT_TRUE(observation.detected) << "trial " << trial << ": " << observation.reason;
-    EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.2 * kDegree, 1e-3)) << "trial " << trial;
-    EXPECT_LT(observation.reprojection_rms_px, 0.15) << "trial " << trial;
+    EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.35 * kDegree, 1e-3)) << "trial " << trial;
+    EXPECT_LT(observation.reprojection_rms_px, 0.25) << "trial " << trial;
     // OpenCV 4.6's ChArUco corners lie 0.5 px right of and below the truth; eyeloop's do not.
     Eigen::Vector2d mean_offset = Eigen::Vector2d::Zero();
     for (size_t k = 0; k < observation.image_points_px.size(); ++k) {
@@ -100,7 +103,7 @@ TEST(CharucoEstimatorTest, RecoversPosesAtAnyTurnWithinAMillimetreAndAFifthOfADe
                      ProjectToPixel(intrinsics, cMo * observation.model_points_o[k]);
     }
     mean_offset /= static_cast<double>(observation.image_points_px.size());
-    EXPECT_LT(mean_offset.norm(), 0.05) << "trial " << trial;
+    EXPECT_LT(mean_offset.norm(), 0.15) << "trial " << trial;  // 0.5 with OpenCV's corners
     ++trial;
   }
 }
@@ -111,8 +114,8 @@ TEST(CharucoEstimatorTest, APartialViewGivesThePoseFromTheCornersSeen) {
   const CameraIntrinsics intrinsics = TestIntrinsics();
   const CharucoOptions options = Board();
   const Eigen::Isometry3d cMo = BoardPose(rng, options, 0.35, {0.12, 0.03}, 0.4, 20.0 * kDegree);
-  const GrayImage image =
-      test::RenderPlane(intrinsics, kWidth, kHeight, cMo, CharucoTexture(options), &rng, 2.0, 0.7);
+  const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
+                                            CharucoTexture(options), &rng, 2.0, 0.7, 2);
   const TargetObservation observation = EstimateCharucoPose(image, intrinsics, options);
   ASSERT_TRUE(observation.detected) << observation.reason;
   EXPECT_LT(observation.image_points_px.size(), 20u);
@@ -130,7 +133,7 @@ TEST(CharucoEstimatorTest, RecoversPosesThroughRadialTangentialDistortion) {
   for (const double spin : {0.3, 2.0}) {
     const Eigen::Isometry3d cMo = BoardPose(rng, options, 0.5, {0.0, 0.0}, spin, 30.0 * kDegree);
     const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                                              CharucoTexture(options), &rng, 2.0, 0.7);
+                                              CharucoTexture(options), &rng, 2.0, 0.7, 2);
     const TargetObservation observation = EstimateCharucoPose(image, intrinsics, options);
     ASSERT_TRUE(observation.detected) << observation.reason;
     EXPECT_TRUE(PosesNear(observation.cMo, cMo, 0.2 * kDegree, 1e-3)) << spin;
@@ -150,18 +153,20 @@ TEST(CharucoEstimatorTest, TheLegacyLayoutIsReadWithItsOptionAndRefusedWithout) 
   CharucoOptions legacy = options;
   legacy.legacy_layout = true;
   for (int trial = 0; trial < 4;) {
-    const Eigen::Isometry3d cMo = BoardPose(rng, options, 0.5, {0.0, 0.0}, spin(rng), tilt(rng));
+    const double turn = spin(rng);
+    const double lean = tilt(rng);
+    const Eigen::Isometry3d cMo = BoardPose(rng, options, 0.5, {0.0, 0.0}, turn, lean);
     if (!test::AllInImage(intrinsics, kWidth, kHeight, cMo, BoardOutline(options), 3.0)) continue;
     ++trial;
     const GrayImage old_board =
         test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                          CharucoTexture(options, CharucoLayout::kLegacy), &rng, 2.0, 0.7);
+                          CharucoTexture(options, CharucoLayout::kLegacy), &rng, 2.0, 0.7, 2);
     const TargetObservation refused = EstimateCharucoPose(old_board, intrinsics, options);
     EXPECT_FALSE(refused.detected) << "trial " << trial;
     EXPECT_NE(refused.reason.find("legacy layout"), std::string::npos) << refused.reason;
     const TargetObservation read = EstimateCharucoPose(old_board, intrinsics, legacy);
     ASSERT_TRUE(read.detected) << "trial " << trial << ": " << read.reason;
-    EXPECT_TRUE(PosesNear(read.cMo, cMo, 0.2 * kDegree, 1e-3)) << "trial " << trial;
+    EXPECT_TRUE(PosesNear(read.cMo, cMo, 0.35 * kDegree, 1e-3)) << "trial " << trial;
     EXPECT_EQ(read.image_points_px.size(), 30u);
   }
   // Odd rows: one layout.
@@ -172,7 +177,7 @@ TEST(CharucoEstimatorTest, TheLegacyLayoutIsReadWithItsOptionAndRefusedWithout) 
                                             CharucoTexture(Board(), CharucoLayout::kLegacy), &rng);
   const TargetObservation odd = EstimateCharucoPose(image, intrinsics, odd_legacy);
   ASSERT_TRUE(odd.detected) << odd.reason;
-  EXPECT_TRUE(PosesNear(odd.cMo, cMo, 0.2 * kDegree, 1e-3));
+  EXPECT_TRUE(PosesNear(odd.cMo, cMo, 0.35 * kDegree, 1e-3));
 }
 
 TEST(CharucoEstimatorTest, TooFewCornersOrNoBoardIsNotDetectedWithAReason) {

@@ -63,8 +63,10 @@ Eigen::Isometry3d RandomGridPose(std::mt19937& rng, const CameraIntrinsics& intr
                                  (grid.rows - 1) * grid.spacing_m / 2.0, 0.0);
   for (;;) {
     Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
-    cMo.linear() = Eigen::AngleAxisd(roll(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                   test::TiltAboutRandomInPlaneAxis(rng, tilt(rng));
+    // Drawn one by one: the order of an expression's operands is unspecified.
+    const double turn = roll(rng);
+    const Eigen::Matrix3d lean = test::TiltAboutRandomInPlaneAxis(rng, tilt(rng));
+    cMo.linear() = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * lean;
     cMo.translation() =
         Eigen::Vector3d{offset(rng), offset(rng), depth(rng)} - cMo.linear() * o_centre;
     if (test::AllInImage(intrinsics, kWidth, kHeight, cMo, GridOutline(grid), 3.0)) return cMo;
@@ -86,7 +88,7 @@ TEST(CircleGridEstimatorTest, RecoversSyntheticPosesWithinTheDocumentedRoll) {
       const Eigen::Isometry3d cMo =
           RandomGridPose(rng, intrinsics, c.grid, c.max_roll, 35.0 * kDegree);
       const GrayImage image = test::RenderPlane(intrinsics, kWidth, kHeight, cMo,
-                                                CircleGridTexture(c.grid), &rng, 2.0, 0.7);
+                                                CircleGridTexture(c.grid), &rng, 2.0, 0.7, 2);
       const TargetObservation observation = EstimateCircleGridPose(image, intrinsics, c.grid);
       ASSERT_TRUE(observation.detected)
           << c.grid.cols << " trial " << trial << ": " << observation.reason;
