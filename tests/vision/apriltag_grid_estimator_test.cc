@@ -45,17 +45,14 @@ test::PlaneTexture GridTexture(const AprilTagGridOptions& grid) {
   return texture;
 }
 
+// cMo with the grid's centre `offset` from the optical axis at `depth`, seen from the front
+// (o's x along the image's u, y up, z towards the camera), turned by `spin` and tilted by `tilt`.
 Eigen::Isometry3d GridPose(std::mt19937& rng, const AprilTagGridOptions& grid, double depth,
                            Eigen::Vector2d offset, double spin, double tilt) {
-  // Seen from the front: o's x along the image's u, y up (-v), z towards the camera.
-  const Eigen::Matrix3d frontal = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
-  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
-  cMo.linear() = frontal * Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                 test::TiltAboutRandomInPlaneAxis(rng, tilt);
   const Eigen::Vector3d o_centre((grid.cols - 1) * grid.spacing_m / 2.0,
                                  -(grid.rows - 1) * grid.spacing_m / 2.0, 0.0);
-  cMo.translation() = Eigen::Vector3d(offset.x(), offset.y(), depth) - cMo.linear() * o_centre;
-  return cMo;
+  return test::PlanePose(rng, o_centre, depth, offset, spin, tilt,
+                         Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal());
 }
 
 std::vector<Eigen::Vector3d> GridOutline(const AprilTagGridOptions& grid) {

@@ -42,14 +42,11 @@ std::vector<Eigen::Vector3d> BoardOutline(const ArucoGridOptions& options) {
   return {{0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}};
 }
 
+// cMo with the board centre `offset` from the optical axis at `depth`, turned by `spin` in its
+// plane and tilted by `tilt` about a random in-plane axis.
 Eigen::Isometry3d BoardPose(std::mt19937& rng, const ArucoGridOptions& options, double depth,
                             Eigen::Vector2d offset, double spin, double tilt) {
-  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
-  cMo.linear() = Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                 test::TiltAboutRandomInPlaneAxis(rng, tilt);
-  cMo.translation() =
-      Eigen::Vector3d(offset.x(), offset.y(), depth) - cMo.linear() * BoardCentre(options);
-  return cMo;
+  return test::PlanePose(rng, BoardCentre(options), depth, offset, spin, tilt);
 }
 
 TEST(ArucoGridEstimatorTest, FrontalBoardHasOpenCvsFrameAndCornerOrder) {

@@ -47,12 +47,7 @@ std::vector<Eigen::Vector3d> BoardOutline(const CharucoOptions& options) {
 // plane and tilted by `tilt` about a random in-plane axis.
 Eigen::Isometry3d BoardPose(std::mt19937& rng, const CharucoOptions& options, double depth,
                             Eigen::Vector2d offset, double spin, double tilt) {
-  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
-  cMo.linear() = Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                 test::TiltAboutRandomInPlaneAxis(rng, tilt);
-  cMo.translation() =
-      Eigen::Vector3d(offset.x(), offset.y(), depth) - cMo.linear() * BoardCentre(options);
-  return cMo;
+  return test::PlanePose(rng, BoardCentre(options), depth, offset, spin, tilt);
 }
 
 TEST(CharucoEstimatorTest, FrontalBoardHasOpenCvsFrame) {

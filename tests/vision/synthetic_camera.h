@@ -186,6 +186,14 @@ inline PlaneTexture AprilTagTexture(int id, double tag_size, double cx = 0.0, do
   };
 }
 
+/// cMo of a plane target seen with its point `o_centre` (frame o) at `offset` (metres, x and y)
+/// from the optical axis and `depth` along it: frame o as `frontal` puts it (identity: x along
+/// the image's u, y along v, z away from the camera), turned by `spin` about its z axis, then
+/// tilted by `tilt` about a random in-plane axis (TiltAboutRandomInPlaneAxis).
+inline Eigen::Isometry3d PlanePose(std::mt19937& rng, const Eigen::Vector3d& o_centre, double depth,
+                                   const Eigen::Vector2d& offset, double spin, double tilt,
+                                   const Eigen::Matrix3d& frontal = Eigen::Matrix3d::Identity());
+
 /// True when all `o_points` project into the image with `margin_px` to spare.
 inline bool AllInImage(const vision::CameraIntrinsics& intrinsics, int width, int height,
                        const Eigen::Isometry3d& cMo, const std::vector<Eigen::Vector3d>& o_points,
@@ -206,6 +214,16 @@ inline Eigen::Matrix3d TiltAboutRandomInPlaneAxis(std::mt19937& rng, double tilt
   const double phi = azimuth(rng);
   return Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0))
       .toRotationMatrix();
+}
+
+inline Eigen::Isometry3d PlanePose(std::mt19937& rng, const Eigen::Vector3d& o_centre, double depth,
+                                   const Eigen::Vector2d& offset, double spin, double tilt,
+                                   const Eigen::Matrix3d& frontal) {
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = frontal * Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                 TiltAboutRandomInPlaneAxis(rng, tilt);
+  cMo.translation() = Eigen::Vector3d(offset.x(), offset.y(), depth) - cMo.linear() * o_centre;
+  return cMo;
 }
 
 }  // namespace eyeloop::test
