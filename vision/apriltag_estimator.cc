@@ -328,6 +328,22 @@ TargetObservation EstimateAprilTagPose(const GrayImage& image, const CameraIntri
 
 std::vector<DetectedTag> AprilTagEstimator::DetectTags(const GrayImage& image,
                                                        const CameraIntrinsics& intrinsics) {
+  std::vector<DetectedTag> tags = DetectUnrefined(image, intrinsics);
+  for (DetectedTag& tag : tags) Refine(image, intrinsics, &tag);
+  return tags;
+}
+
+void AprilTagEstimator::Refine(const GrayImage& image, const CameraIntrinsics& intrinsics,
+                               DetectedTag* tag) const {
+  if (tag->corners_px.size() != 4 || !options_.refine_corners) return;
+  // 36h11: the outer edge of the black border is 8 cells across.
+  if (const auto refined = RefineCornersOnEdges(image, intrinsics, tag->corners_px, 8)) {
+    tag->corners_px = *refined;
+  }
+}
+
+std::vector<DetectedTag> AprilTagEstimator::DetectUnrefined(const GrayImage& image,
+                                                            const CameraIntrinsics& intrinsics) {
   vpDetectorAprilTag& detector = detector_->detector;
   ValidateGrayImage(image);
   ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
@@ -351,12 +367,6 @@ std::vector<DetectedTag> AprilTagEstimator::DetectTags(const GrayImage& image,
       tag.corners_px.emplace_back(corner.get_u() - kAprilTagPixelCentre,
                                   corner.get_v() - kAprilTagPixelCentre);
     }
-    if (tag.corners_px.size() == 4 && options_.refine_corners) {
-      // 36h11: the outer edge of the black border is 8 cells across.
-      if (const auto refined = RefineCornersOnEdges(image, intrinsics, tag.corners_px, 8)) {
-        tag.corners_px = *refined;
-      }
-    }
     tags.push_back(std::move(tag));
   }
   return tags;
@@ -365,7 +375,8 @@ std::vector<DetectedTag> AprilTagEstimator::DetectTags(const GrayImage& image,
 TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
                                               const CameraIntrinsics& intrinsics) {
   const AprilTagOptions& options = options_;
-  const std::vector<DetectedTag> tags = DetectTags(image, intrinsics);
+  // Only the chosen tag's corners are refined.
+  std::vector<DetectedTag> tags = DetectUnrefined(image, intrinsics);
   if (tags.empty()) return NotDetected("no AprilTag 36h11 found");
   std::vector<int> ids;
   for (const DetectedTag& tag : tags) ids.push_back(tag.id);
@@ -390,6 +401,7 @@ TargetObservation AprilTagEstimator::Estimate(const GrayImage& image,
 
   TargetObservation observation;
   observation.model_points_o = AprilTagCorners(options.tag_size_m);
+  Refine(image, intrinsics, &tags[index]);
   observation.image_points_px = tags[index].corners_px;
   if (observation.image_points_px.size() != observation.model_points_o.size()) {
     return NotDetected("AprilTag detection without 4 corners");

@@ -135,6 +135,11 @@ class AprilTagEstimator {
 
  private:
   struct Detector;
+  // The tags found, their corners as AprilTag gives them (moved to this project's convention).
+  std::vector<DetectedTag> DetectUnrefined(const GrayImage& image,
+                                           const CameraIntrinsics& intrinsics);
+  // The tag's corners refined on its edges when the options say so and an edge allows.
+  void Refine(const GrayImage& image, const CameraIntrinsics& intrinsics, DetectedTag* tag) const;
   AprilTagOptions options_;
   std::unique_ptr<Detector> detector_;
 };
