@@ -39,6 +39,34 @@ void RequireText(std::string_view text, const std::string& path) {
   }
 }
 
+// OpenCV 4.6's YAML parser loops forever on a malformed %YAML directive ("%YAML:1.!o..."), and
+// on a mapping key that is empty (a line whose first character but blanks is ':'; with other
+// text around it the same key made it throw std::length_error), all found by
+// camera_intrinsics_fuzzer: both are refused, naming the line, before OpenCV reads the file.
+void RequireYamlKeys(std::string_view text, const std::string& path) {
+  int line_number = 0;
+  for (std::string_view line : Split(text, '\n')) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.substr(0, 5) == "%YAML") {
+      const std::string_view version = line.substr(std::min<size_t>(6, line.size()));
+      const bool well_formed = line.size() > 6 && (line[5] == ':' || line[5] == ' ') &&
+                               version.find_first_not_of("0123456789.") == std::string_view::npos &&
+                               std::count(version.begin(), version.end(), '.') == 1 &&
+                               version.front() != '.' && version.back() != '.';
+      if (!well_formed) {
+        throw InputError(FileAndLine(path, line_number) +
+                         ": not a %YAML directive (e.g. %YAML:1.0): " + Quote(line));
+      }
+      continue;
+    }
+    const size_t first = line.find_first_not_of(" \t");
+    if (first != std::string_view::npos && line[first] == ':') {
+      throw InputError(FileAndLine(path, line_number) + ": a YAML key is empty: " + Quote(line));
+    }
+  }
+}
+
 std::string_view FirstContent(std::string_view text) {
   text = WithoutByteOrderMark(text);
   const size_t start = text.find_first_not_of(" \t\r\n");
@@ -204,6 +232,7 @@ CameraIntrinsics ReadStorage(const std::string& text, const std::string& path, R
     if (format == cv::FileStorage::FORMAT_YAML && content.substr(0, 5) != "%YAML") {
       document = "%YAML:1.0\n" + document;
     }
+    if (format == cv::FileStorage::FORMAT_YAML) RequireYamlKeys(WithoutByteOrderMark(text), path);
     const cv::FileStorage storage(document,
                                   cv::FileStorage::READ | cv::FileStorage::MEMORY | format);
     if (!storage.isOpened()) throw InputError(path + ": cannot parse the file");

@@ -185,13 +185,23 @@ TEST_F(IntrinsicsFileTest, NamesTheFieldThatIsWrong) {
   EXPECT_THAT(ErrorOf(with("-0.30678, 0.0825017", "-0.9, 0.0")), HasSubstr("no inverse at pixel"));
 }
 
-// OpenCV 4.6's YAML parser throws std::length_error on a key that starts with ':' (found by
-// camera_intrinsics_fuzzer): refused as a file it cannot parse, not a crash.
-TEST_F(IntrinsicsFileTest, AMalformedKeyThatBreaksOpenCvsParserIsRefused) {
-  const std::string text =
+// OpenCV 4.6's YAML parser throws std::length_error on a key that starts with ':', and loops
+// forever on another (both found by camera_intrinsics_fuzzer): an empty key is refused, naming
+// the line, before OpenCV reads the file.
+TEST_F(IntrinsicsFileTest, AnEmptyKeyThatBreaksOpenCvsParserIsRefused) {
+  const std::string aborts =
       "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
       "   :tdaa [ 600., 0., 320., 0., 600., 240., 0., 0., 1. ]\n";
-  EXPECT_THAT(ErrorOf(Write("broken.yaml", text)), HasSubstr("broken.yaml: cannot parse the file"));
+  EXPECT_THAT(ErrorOf(Write("broken.yaml", aborts)),
+              HasSubstr("broken.yaml:7: a YAML key is empty"));
+  const std::string hangs =
+      "%YAML:1.!opencv-matrix\n   rows: 3\n   cols: 3\n : [ -0.013, 0.021, -0.7, .0004 ]\n"
+      "fispepeye_model: 0\n";
+  EXPECT_THAT(ErrorOf(Write("hangs.yaml", hangs)),
+              HasSubstr("hangs.yaml:1: not a %YAML directive"));
+  const std::string key_hangs =
+      "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n   rows: 3\n : [ -0.013, 0.021 ]\n";
+  EXPECT_THAT(ErrorOf(Write("key.yaml", key_hangs)), HasSubstr("key.yaml:4: a YAML key is empty"));
 }
 
 // OpenCV 4.6's parser dereferences a null pointer on this OpenCV XML with NUL and 0xFF bytes
