@@ -25,7 +25,6 @@ namespace eyeloop::vision {
 namespace {
 
 // AprilTag 36h11 has 587 codes, ids 0..586.
-constexpr int kTag36h11Count = 587;
 
 // AprilTag puts the centre of the top-left pixel at (0.5, 0.5) (its maintainers in
 // AprilRobotics/apriltag#121); ViSP and OpenCV, and CameraIntrinsics, at (0, 0). ViSP 3.5 passes

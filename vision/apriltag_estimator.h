@@ -48,6 +48,9 @@ struct AprilTagOptions {
   bool refine_corners = true;
 };
 
+/// The number of tags in the 36h11 family: ids 0..586.
+constexpr int kTag36h11Count = 587;
+
 /// The preconditions of the AprilTag 3.1 that ViSP 3.5 bundles, which segfaults or aborts on an
 /// assertion outside them instead of failing (checked before every call; see
 /// tests/vision/apriltag_preconditions_test.cc):

@@ -12,8 +12,6 @@
 namespace eyeloop::vision {
 namespace {
 
-constexpr int kTag36h11Count = 587;
-
 std::string GridName(const AprilTagGridOptions& options) {
   return std::to_string(options.cols) + "x" + std::to_string(options.rows) + " AprilTag grid";
 }

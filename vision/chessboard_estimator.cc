@@ -72,20 +72,8 @@ std::vector<Eigen::Vector2d> CanonicalChessboardCornerOrder(
     throw InputError("chessboard corner list of " + std::to_string(corners_px.size()) +
                      " points does not match a " + BoardName(options) + " board");
   }
+  corners_px = RightHandedGridOrder(cols, rows, std::move(corners_px));
   std::vector<Eigen::Vector2d>& c = corners_px;
-  // Seen from the printed face with z into the board, x and y turn like the image's u and v.
-  const Eigen::Vector2d along_x = c[1] - c[0];
-  const Eigen::Vector2d along_y = c[static_cast<size_t>(cols)] - c[0];
-  if (along_x.x() * along_y.y() - along_x.y() * along_y.x() < 0.0) {
-    std::vector<Eigen::Vector2d> flipped(c.size());
-    for (int j = 0; j < rows; ++j) {
-      for (int i = 0; i < cols; ++i) {
-        flipped[static_cast<size_t>(j * cols + i)] =
-            c[static_cast<size_t>((rows - 1 - j) * cols + i)];
-      }
-    }
-    c.swap(flipped);
-  }
   if (!ChessboardOriginIsUnique(options)) return corners_px;
   std::vector<cv::Point2f> board;
   std::vector<cv::Point2f> image_points;

@@ -46,20 +46,7 @@ std::vector<Eigen::Vector2d> CanonicalCircleGridOrder(const CircleGridOptions& o
     throw InputError("circle grid centre list of " + std::to_string(centres_px.size()) +
                      " points does not match a " + GridName(options) + " grid");
   }
-  Numbering grid = std::move(centres_px);
-  // Seen from the printed face with z into the board, x and y turn like the image's u and v.
-  const Eigen::Vector2d along_x = grid[1] - grid[0];
-  const Eigen::Vector2d along_y = grid[static_cast<size_t>(cols)] - grid[0];
-  if (along_x.x() * along_y.y() - along_x.y() * along_y.x() < 0.0) {
-    Numbering flipped(grid.size());
-    for (int j = 0; j < rows; ++j) {
-      for (int i = 0; i < cols; ++i) {
-        flipped[static_cast<size_t>(j * cols + i)] =
-            grid[static_cast<size_t>((rows - 1 - j) * cols + i)];
-      }
-    }
-    grid.swap(flipped);
-  }
+  const Numbering grid = RightHandedGridOrder(cols, rows, std::move(centres_px));
   // The numberings the grid's symmetry allows, all right-handed: turned by 180 degrees (the
   // list reversed), and by 90 degrees when square. Keep the one whose x points most rightwards.
   std::vector<Numbering> candidates = {grid};

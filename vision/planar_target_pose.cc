@@ -31,6 +31,21 @@ cv::Mat SolvePnpDistortion(const CameraIntrinsics& intrinsics,
 
 }  // namespace
 
+std::vector<Eigen::Vector2d> RightHandedGridOrder(int cols, int rows,
+                                                  std::vector<Eigen::Vector2d> points) {
+  const Eigen::Vector2d along_x = points[1] - points[0];
+  const Eigen::Vector2d along_y = points[static_cast<size_t>(cols)] - points[0];
+  if (along_x.x() * along_y.y() - along_x.y() * along_y.x() >= 0.0) return points;
+  std::vector<Eigen::Vector2d> flipped(points.size());
+  for (int j = 0; j < rows; ++j) {
+    for (int i = 0; i < cols; ++i) {
+      flipped[static_cast<size_t>(j * cols + i)] =
+          points[static_cast<size_t>((rows - 1 - j) * cols + i)];
+    }
+  }
+  return flipped;
+}
+
 TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
                                            std::vector<Eigen::Vector3d> model_points_o,
                                            std::vector<Eigen::Vector2d> image_points_px,

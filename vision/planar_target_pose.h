@@ -28,6 +28,13 @@ TargetObservation EstimatePlanarTargetPose(const CameraIntrinsics& intrinsics,
                                            std::vector<Eigen::Vector2d> image_points_px,
                                            const std::string& target);
 
+/// Points of a grid detected row by row (`cols` per row, cols * rows of them), reordered so that
+/// x (along a row) and y (down the rows) are right-handed with z into the board, as the image's u
+/// and v are seen from the printed face: the rows reversed when they are not. Precondition:
+/// cols, rows >= 2 and points.size() == cols * rows.
+std::vector<Eigen::Vector2d> RightHandedGridOrder(int cols, int rows,
+                                                  std::vector<Eigen::Vector2d> points);
+
 /// When the detector places each point on its own (a ChArUco corner interpolated from its
 /// markers), one can be wrong by pixels while the others are right. Outlier rejection:
 /// the points whose reprojection error exceeds both `min_outlier_px` and kOutlierMedianFactor
