@@ -25,7 +25,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_detection visp_io visp_robot
   visp_gui visp_visual_features visp_vs)
 # features2d: SIFT features for autocalibration without a target (autocalib/).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d videoio)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -40,6 +40,7 @@ add_subdirectory(io)          # file formats: station CSV, ViSP YAML, MoveIt JSO
 add_subdirectory(peers)       # OpenCV's and ViSP's hand-eye methods, for comparison
 add_subdirectory(vision)      # target poses from images, camera intrinsics
 add_subdirectory(messages)    # LCM types, channels, message conversions
+add_subdirectory(camera)      # a real camera's frames on LCM: V4L2, video files, image files
 add_subdirectory(recording)   # LCM logs of missions, and stations from them
 add_subdirectory(servo)       # the task-function servo and its node
 add_subdirectory(autocalib)   # calibration without a target

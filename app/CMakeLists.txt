@@ -14,6 +14,7 @@ add_library(eyeloop_app STATIC
   calibrate_command.cc
   calibrate_log.cc
   calibrate_time_offset.cc
+  camera_command.cc
   image_order.cc
   demo_command.cc
   dispatch.cc
@@ -40,7 +41,7 @@ add_library(eyeloop_app STATIC
 add_library(eyeloop::app ALIAS eyeloop_app)
 target_compile_features(eyeloop_app PUBLIC cxx_std_17)
 target_include_directories(eyeloop_app PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(eyeloop_app PUBLIC eyeloop::autocalib eyeloop::calib eyeloop::core eyeloop::io
+target_link_libraries(eyeloop_app PUBLIC eyeloop::autocalib eyeloop::calib eyeloop::camera eyeloop::core eyeloop::io
   eyeloop::messages eyeloop::peers eyeloop::recording eyeloop::servo eyeloop::sim eyeloop::vision
   nlohmann_json::nlohmann_json PRIVATE visp_core visp_gui)
 

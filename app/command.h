@@ -19,6 +19,7 @@ using Arguments = std::vector<std::string>;
 
 int RunAutocalibrate(const Arguments& arguments);
 int RunCalibrate(const Arguments& arguments);
+int RunCamera(const Arguments& arguments);
 int RunPoses(const Arguments& arguments);
 int RunDemo(const Arguments& arguments);
 int RunServo(const Arguments& arguments);

@@ -20,8 +20,10 @@ const std::vector<CommandSummary>& Commands() {
   static const std::vector<CommandSummary> commands = {
       {"autocalibrate", "hand-eye calibration without a target, from images of any scene"},
       {"calibrate", "hand-eye calibration from robot and camera poses (CSV or ViSP YAML)"},
+      {"camera", "a real camera on LCM: a V4L2 device, a video file or image files"},
       {"demo", "the embedded demo: calibration, then a servo mission, all simulated"},
-      {"poses", "target poses cMo from images (AprilTag 36h11 or chessboard)"},
+      {"poses",
+       "target poses cMo from images (AprilTags, chessboard, circle grid, ChArUco, ArUco)"},
       {"servo", "the servoing node: tag detection, task-function servo, commands over LCM"},
       {"simrobot", "the simulated arm and camera as an LCM node"},
   };

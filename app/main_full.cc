@@ -9,9 +9,13 @@
 int main(int argc, char** argv) {
   using eyeloop::app::Arguments;
   static const std::map<std::string, int (*)(const Arguments&)> commands = {
-      {"autocalibrate", eyeloop::app::RunAutocalibrate}, {"calibrate", eyeloop::app::RunCalibrate},
-      {"demo", eyeloop::app::RunDemo},                   {"poses", eyeloop::app::RunPoses},
-      {"servo", eyeloop::app::RunServo},                 {"simrobot", eyeloop::app::RunSimRobot}};
+      {"autocalibrate", eyeloop::app::RunAutocalibrate},
+      {"calibrate", eyeloop::app::RunCalibrate},
+      {"camera", eyeloop::app::RunCamera},
+      {"demo", eyeloop::app::RunDemo},
+      {"poses", eyeloop::app::RunPoses},
+      {"servo", eyeloop::app::RunServo},
+      {"simrobot", eyeloop::app::RunSimRobot}};
   return eyeloop::app::Dispatch(argc, argv, [](const std::string& name, const Arguments& arguments) {
     return commands.at(name)(arguments);
   });

@@ -8,6 +8,7 @@ pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 
 set(EYELOOP_LCM_TYPES
   camera_image_t
+  camera_info_t
   handeye_estimate_t
   robot_state_t
   servo_status_t
@@ -30,6 +31,7 @@ endforeach()
 add_custom_target(eyeloop_messages_generated DEPENDS ${generated_headers})
 
 add_library(eyeloop_messages
+  camera_info_message.cc
   image_message.cc
   lcm_wait.cc
   session_lock.cc
@@ -46,5 +48,5 @@ target_include_directories(eyeloop_messages PUBLIC
 target_link_libraries(eyeloop_messages PUBLIC eyeloop::core eyeloop::vision PkgConfig::LCM)
 install(TARGETS eyeloop_messages EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES channels.h image_message.h lcm_wait.h session_lock.h validated_decode.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/messages)
+install(FILES camera_info_message.h channels.h image_message.h lcm_wait.h session_lock.h validated_decode.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/messages)
 install(FILES ${generated_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/eyeloop_msgs)

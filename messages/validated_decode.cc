@@ -1,7 +1,9 @@
 #include "messages/validated_decode.h"
 
+#include "core/input_error.h"
 #include "core/internal_error.h"
 #include "core/pose.h"
+#include "messages/camera_info_message.h"
 #include "messages/channels.h"
 
 #include <climits>
@@ -221,6 +223,19 @@ std::optional<Rejection> WalkHandEyeEstimate(Walker& walker) {
                              {"scale_observable", 1}});
 }
 
+std::optional<Rejection> WalkCameraInfo(Walker& walker) {
+  if (auto rejection = SkipFields(walker, {{"version", 2}, {"utime", 8}})) return rejection;
+  if (auto rejection = SkipString(walker, "session_id")) return rejection;
+  return SkipFields(walker, {{"width", 4},
+                             {"height", 4},
+                             {"px", 8},
+                             {"py", 8},
+                             {"u0", 8},
+                             {"v0", 8},
+                             {"distortion_model", 1},
+                             {"distortion", 12 * 8}});
+}
+
 std::int64_t Fingerprint(MessageType type) {
   switch (type) {
     case MessageType::kCameraImage:
@@ -235,6 +250,8 @@ std::int64_t Fingerprint(MessageType type) {
       return eyeloop_msgs::tag_detections_t::getHash();
     case MessageType::kHandEyeEstimate:
       return eyeloop_msgs::handeye_estimate_t::getHash();
+    case MessageType::kCameraInfo:
+      return eyeloop_msgs::camera_info_t::getHash();
   }
   return 0;
 }
@@ -264,6 +281,11 @@ constexpr MessageType TypeOf<eyeloop_msgs::tag_detections_t>() {
 template <>
 constexpr MessageType TypeOf<eyeloop_msgs::handeye_estimate_t>() {
   return MessageType::kHandEyeEstimate;
+}
+
+template <>
+constexpr MessageType TypeOf<eyeloop_msgs::camera_info_t>() {
+  return MessageType::kCameraInfo;
 }
 
 // A number for a reason, short ("1e+300", not 300 digits).
@@ -405,6 +427,21 @@ std::optional<Rejection> CheckContents(const eyeloop_msgs::handeye_estimate_t& m
   return check.rejection();
 }
 
+std::optional<Rejection> CheckContents(const eyeloop_msgs::camera_info_t& message) {
+  ContentCheck check(MessageType::kCameraInfo);
+  check.Version(message.version, eyeloop_msgs::camera_info_t::CURRENT_VERSION);
+  check.Range(!message.session_id.empty(), [] { return std::string("session_id is empty"); });
+  if (check.rejection()) return check.rejection();
+  // The camera model's own checks (vision::ValidateIntrinsics: finite values, focal lengths and
+  // principal point in range, a lens that inverts over the whole image).
+  try {
+    IntrinsicsOfCameraInfo(message);
+  } catch (const InputError& error) {
+    return Rejection{RejectionKind::kOutOfRange, std::string("camera_info_t: ") + error.what()};
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 const char* ToString(MessageType type) {
@@ -421,6 +458,8 @@ const char* ToString(MessageType type) {
       return "tag_detections_t";
     case MessageType::kHandEyeEstimate:
       return "handeye_estimate_t";
+    case MessageType::kCameraInfo:
+      return "camera_info_t";
   }
   return "unknown";
 }
@@ -471,6 +510,7 @@ std::optional<MessageType> ChannelType(const std::string& channel) {
   if (channel == kServoStatusChannel) return MessageType::kServoStatus;
   if (channel == kTagDetectionsChannel) return MessageType::kTagDetections;
   if (channel == kHandEyeEstimateChannel) return MessageType::kHandEyeEstimate;
+  if (channel == kCameraInfoChannel) return MessageType::kCameraInfo;
   return std::nullopt;
 }
 
@@ -508,6 +548,9 @@ std::optional<Rejection> CheckEncoding(MessageType type, const void* data, std::
       break;
     case MessageType::kHandEyeEstimate:
       rejection = WalkHandEyeEstimate(walker);
+      break;
+    case MessageType::kCameraInfo:
+      rejection = WalkCameraInfo(walker);
       break;
   }
   if (rejection) return rejection;
@@ -554,6 +597,7 @@ EYELOOP_INSTANTIATE_DECODE(eyeloop_msgs::velocity_command_t)
 EYELOOP_INSTANTIATE_DECODE(eyeloop_msgs::servo_status_t)
 EYELOOP_INSTANTIATE_DECODE(eyeloop_msgs::tag_detections_t)
 EYELOOP_INSTANTIATE_DECODE(eyeloop_msgs::handeye_estimate_t)
+EYELOOP_INSTANTIATE_DECODE(eyeloop_msgs::camera_info_t)
 #undef EYELOOP_INSTANTIATE_DECODE
 
 void DropCounts::Add(const std::string& channel, RejectionKind kind) {

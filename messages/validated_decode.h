@@ -17,6 +17,7 @@
 #pragma once
 
 #include <eyeloop_msgs/camera_image_t.hpp>
+#include <eyeloop_msgs/camera_info_t.hpp>
 #include <eyeloop_msgs/handeye_estimate_t.hpp>
 #include <eyeloop_msgs/robot_state_t.hpp>
 #include <eyeloop_msgs/servo_status_t.hpp>
@@ -51,8 +52,9 @@ enum class MessageType {
   kServoStatus,
   kTagDetections,
   kHandEyeEstimate,
+  kCameraInfo,
 };
-inline constexpr int kMessageTypeCount = 6;
+inline constexpr int kMessageTypeCount = 7;
 
 /// "camera_image_t", "robot_state_t", ...: the .lcm name.
 const char* ToString(MessageType type);
@@ -125,7 +127,10 @@ Decoded<Message> DecodeWellFormed(const void* data, std::size_t size);
 ///  - servo_status_t: state a STATE_*, error_norm >= 0, task_rank in [0, 6];
 ///  - tag_detections_t: count in [0, kMaxTagDetections] (before decoding); each cMo as fMe;
 ///  - handeye_estimate_t: eMc as fMe, observability an OBSERVABILITY_*, motions_used >= 0,
-///    scale > 0.
+///    scale > 0;
+///  - camera_info_t: session_id not empty; the intrinsics pass vision::ValidateIntrinsics for
+///    an image of width x height (messages/camera_info_message.h), which must be in
+///    [kMinImageSide, kMaxImageSide].
 template <typename Message>
 Decoded<Message> DecodeValid(const void* data, std::size_t size);
 

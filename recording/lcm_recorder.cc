@@ -37,6 +37,8 @@ std::optional<std::int64_t> MessageUtime(const lcm::ReceiveBuffer& buffer) {
       return UtimeAs<eyeloop_msgs::tag_detections_t>(buffer);
     case messages::MessageType::kHandEyeEstimate:
       return UtimeAs<eyeloop_msgs::handeye_estimate_t>(buffer);
+    case messages::MessageType::kCameraInfo:
+      return UtimeAs<eyeloop_msgs::camera_info_t>(buffer);
   }
   return std::nullopt;
 }

@@ -11,6 +11,7 @@ add_library(eyeloop_vision
   chessboard_estimator.cc
   circle_grid_estimator.cc
   gray_image.cc
+  intrinsics_agreement.cc
   intrinsics_file.cc
   lens_distortion.cc
   opencv_camera.cc

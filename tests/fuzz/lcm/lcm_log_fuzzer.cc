@@ -38,6 +38,9 @@ void Validate(const eyeloop::recording::LogEvent& event) {
     case messages::MessageType::kHandEyeEstimate:
       messages::DecodeValid<eyeloop_msgs::handeye_estimate_t>(data, size);
       break;
+    case messages::MessageType::kCameraInfo:
+      messages::DecodeValid<eyeloop_msgs::camera_info_t>(data, size);
+      break;
   }
 }
 

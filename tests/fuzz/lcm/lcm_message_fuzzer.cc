@@ -37,5 +37,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Check<eyeloop_msgs::servo_status_t>(data, size);
   Check<eyeloop_msgs::tag_detections_t>(data, size);
   Check<eyeloop_msgs::handeye_estimate_t>(data, size);
+  Check<eyeloop_msgs::camera_info_t>(data, size);
   return 0;
 }

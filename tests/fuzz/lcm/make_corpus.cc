@@ -88,12 +88,24 @@ int main(int argc, char** argv) {
   estimate.utime = 1'000'000;
   estimate.eMc_quaternion_wxyz[0] = 1.0;
   estimate.scale = 1.0;
+  eyeloop_msgs::camera_info_t info{};
+  info.version = eyeloop_msgs::camera_info_t::CURRENT_VERSION;
+  info.utime = 1'000'000;
+  info.session_id = "camera-1";
+  info.width = 640;
+  info.height = 480;
+  info.px = info.py = 600.0;
+  info.u0 = 320.0;
+  info.v0 = 240.0;
+  info.distortion_model = eyeloop_msgs::camera_info_t::DISTORTION_RADIAL_TANGENTIAL;
+  info.distortion[0] = -0.1;
 
   const std::string messages = root + "/lcm_message_fuzzer/";
   const std::vector<std::pair<std::string, Bytes>> encodes = {
       {"camera_image_t", Encode(image)},        {"robot_state_t", Encode(state)},
       {"velocity_command_t", Encode(command)},  {"servo_status_t", Encode(status)},
-      {"tag_detections_t", Encode(detections)}, {"handeye_estimate_t", Encode(estimate)}};
+      {"tag_detections_t", Encode(detections)}, {"handeye_estimate_t", Encode(estimate)},
+      {"camera_info_t", Encode(info)}};
   for (const auto& [name, bytes] : encodes) Write(messages + name + ".bin", bytes);
 
   const std::string log_path = root + "/lcm_log_fuzzer/mission.lcmlog";
@@ -101,7 +113,8 @@ int main(int argc, char** argv) {
   const char* channels[] = {
       eyeloop::messages::kCameraImageChannel,     eyeloop::messages::kRobotStateChannel,
       eyeloop::messages::kVelocityCommandChannel, eyeloop::messages::kServoStatusChannel,
-      eyeloop::messages::kTagDetectionsChannel,   eyeloop::messages::kHandEyeEstimateChannel};
+      eyeloop::messages::kTagDetectionsChannel,   eyeloop::messages::kHandEyeEstimateChannel,
+      eyeloop::messages::kCameraInfoChannel};
   for (std::size_t k = 0; k < encodes.size(); ++k) {
     Bytes data = encodes[k].second;
     lcm::LogEvent event;
