@@ -326,6 +326,10 @@ ServoReport GatherReport(servo::ServoNode& node, const ServoCommandSettings& set
   report.events = events;
   report.initial_eMc = initial_eMc;
   report.eMc = node.servo().eMc();
+  report.camera_mismatch = node.camera_mismatch();
+  report.camera_intrinsics = !node.camera_mismatch().empty()      ? "mismatch"
+                             : node.camera_intrinsics_confirmed() ? "confirmed"
+                                                                  : "not_stated";
   if (const calib::OnlineHandEye* updater = node.updater()) {
     RecalibrationReport& recalibration = report.recalibration.emplace();
     recalibration.state_path = settings.node.recalibration.state_path;
@@ -350,8 +354,11 @@ int RunServo(const Arguments& arguments) {
       "mission in turn, and publishes end-effector velocity commands and servo status\n"
       "(channels in messages/channels.h). A goal is the desired tag pose in the camera frame.\n"
       "With --recalibrate, eMc is estimated online from the servo's own motions (each applied\n"
-      "update printed). Exits 0 once every goal is reached, or on SIGINT/SIGTERM (zero\n"
-      "velocity commanded, the report's result \"stopped\").");
+      "update printed). A camera that states its intrinsics (eyeloop camera --intrinsics,\n"
+      "simrobot) must agree with --intrinsics within 0.05 px over its images: otherwise the\n"
+      "servo uses none of its images, commands zero and exits 2. Exits 0 once every goal is\n"
+      "reached, or on SIGINT/SIGTERM (zero velocity commanded, the report's result\n"
+      "\"stopped\").");
   AddServoCommandOptions(parser, &text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   const ServoCommandSettings settings = MakeServoCommandSettings(text);
@@ -387,6 +394,10 @@ int RunServo(const Arguments& arguments) {
     std::cerr << "eyeloop servo: gave up after " << settings.node.max_consecutive_failures
               << " numerical failures in a row (zero velocity commanded)\n";
   }
+  if (result == servo::ServoNode::RunResult::kCameraMismatch) {
+    std::cerr << "eyeloop servo: " << node.camera_mismatch()
+              << "; give the servo the camera's own --intrinsics (zero velocity commanded)\n";
+  }
   if (result == servo::ServoNode::RunResult::kStopped && !settings.quiet) {
     std::cout << "eyeloop servo: stopped by a signal"
               << (node.counters().commands > 0 ? "; zero velocity commanded" : "") << "\n";
@@ -396,6 +407,7 @@ int RunServo(const Arguments& arguments) {
         GatherReport(node, settings, result, progress.events(), initial_eMc, initial_motions);
     eyeloop::WriteFileAtomically(settings.report_path, JsonFileText(ServoReportToJson(report)));
   }
+  if (result == servo::ServoNode::RunResult::kCameraMismatch) return kExitBadInput;
   return node.MissionComplete() || result == servo::ServoNode::RunResult::kStopped
              ? kExitOk
              : kExitFailure;

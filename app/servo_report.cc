@@ -59,6 +59,8 @@ const char* RunResultName(servo::ServoNode::RunResult result) {
       return "lcm_failed";
     case servo::ServoNode::RunResult::kNumericalFailure:
       return "numerical_failure";
+    case servo::ServoNode::RunResult::kCameraMismatch:
+      return "camera_mismatch";
   }
   return "unknown";
 }
@@ -163,7 +165,9 @@ nlohmann::ordered_json ServoReportToJson(const ServoReport& report) {
       {"commands", counters.commands},
       {"robot_states", counters.robot_states},
       {"malformed_robot_states", counters.malformed_robot_states},
-      {"messages_dropped", DropCountsToJson(report.drops)}};
+      {"messages_dropped", DropCountsToJson(report.drops)},
+      {"camera_intrinsics", report.camera_intrinsics}};
+  if (!report.camera_mismatch.empty()) json["camera_mismatch"] = report.camera_mismatch;
   report.events.AddTo(json);
   json["initial_eMc"] = PoseToJson(report.initial_eMc);
   json["eMc"] = PoseToJson(report.eMc);

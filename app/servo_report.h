@@ -84,12 +84,17 @@ struct ServoReport {
   Eigen::Isometry3d initial_eMc = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();  ///< the servo's at the end
   std::optional<RecalibrationReport> recalibration;       ///< empty: recalibration off
+  /// The followed camera's stated intrinsics against the servo's: "confirmed" (they agree),
+  /// "not_stated" (no camera_info_t from it) or "mismatch" (camera_mismatch says why).
+  std::string camera_intrinsics = "not_stated";
+  std::string camera_mismatch;
 };
 
 /// The --report JSON: result, mission_complete, goals_reached (all when complete, else
 /// goal_index), session_id, robot_sessions, the image and command counters, messages_dropped
-/// (DropCountsToJson, app/drop_log.h), the StreamEvents fields, initial_eMc, eMc, and recalibration
-/// ({"enabled": false}, or its counts and verdict).
+/// (DropCountsToJson, app/drop_log.h), camera_intrinsics (and camera_mismatch when it is
+/// "mismatch"), the StreamEvents fields, initial_eMc, eMc, and recalibration ({"enabled": false},
+/// or its counts and verdict).
 nlohmann::ordered_json ServoReportToJson(const ServoReport& report);
 
 }  // namespace eyeloop::app

@@ -92,6 +92,7 @@ struct SimRobotOptionText {
                        camera_name, tag_size = "0.08", tag_id = "0", report_path, samples = "16",
                        drop_frames = "0", occlude, fMo, resume, bump_camera,
                        camera_time_offset = "0";
+  bool no_images = false;
 };
 
 void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text) {
@@ -153,6 +154,10 @@ void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text) {
                    "watchdog and the command gate keep the robot's clock, so commands stamped "
                    "from the images more than 0.1 s behind it are refused as stale",
                    &text->camera_time_offset);
+  parser.AddFlag("no-images",
+                 "the arm only: no images and no camera_info, another node being the camera "
+                 "(eyeloop camera); real time only",
+                 &text->no_images);
   parser.AddOption("duration", "S", "stop after S wall seconds; 0 runs until SIGINT (default)",
                    &text->duration);
   parser.AddOption("report", "FILE.json",
@@ -180,6 +185,10 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   settings.lockstep = text.mode == "lockstep";
   settings.report_path = text.report_path;
   sim::SimRobotOptions& options = settings.robot;
+  if (text.no_images && settings.lockstep) {
+    throw InputError("--no-images: real time only (lockstep steps the arm image by image)");
+  }
+  options.publish_images = !text.no_images;
   options.command_latency_s = ParseNumberInRange("latency", text.latency, 0.0, 1.0, "s");
   options.encoder_noise_rad =
       ParseNumberInRange("encoder-noise", text.encoder_noise, 0.0, 0.1, "rad");
@@ -364,7 +373,8 @@ int RunSimRobot(const Arguments& arguments) {
       "simrobot [options]",
       "The simulated robot and camera as an LCM node: a Viper 850 arm (ViSP's kinematics, joint\n"
       "and velocity limits) with a camera on its flange at a true eMc, looking at an AprilTag\n"
-      "36h11. Publishes robot states (200 Hz) and 640x480 grey images (30 Hz), obeys velocity\n"
+      "36h11. Publishes robot states (200 Hz), 640x480 grey images (30 Hz) and the camera's\n"
+      "intrinsics (camera_info_t, once a second), obeys velocity\n"
       "commands through a watchdog (100 ms) and a gate that refuses malformed, non-finite,\n"
       "stale, replayed and foreign-session commands (channels in messages/channels.h).\n"
       "--mode lockstep: simulated time that waits for the servo's answer to each image\n"

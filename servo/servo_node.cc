@@ -2,9 +2,11 @@
 
 #include "core/input_error.h"
 #include "core/pose.h"
+#include "messages/camera_info_message.h"
 #include "messages/channels.h"
 #include "messages/image_message.h"
 #include "messages/lcm_wait.h"
+#include "vision/intrinsics_agreement.h"
 
 #include <chrono>
 #include <cmath>
@@ -108,6 +110,8 @@ ServoNode::ServoNode(lcm::LCM& lcm, ServoNodeOptions options)
       lcm_.subscribe(messages::kCameraImageChannel, &ServoNode::HandleImage, this));
   subscriptions_.push_back(
       lcm_.subscribe(messages::kRobotStateChannel, &ServoNode::HandleRobotState, this));
+  subscriptions_.push_back(
+      lcm_.subscribe(messages::kCameraInfoChannel, &ServoNode::HandleCameraInfo, this));
 }
 
 ServoNode::~ServoNode() {
@@ -135,6 +139,38 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::st
       Eigen::Vector4d(state.fMe_quaternion_wxyz[0], state.fMe_quaternion_wxyz[1],
                       state.fMe_quaternion_wxyz[2], state.fMe_quaternion_wxyz[3]));
   loop_.AddRobotState(state.utime, fMe);
+}
+
+void ServoNode::HandleCameraInfo(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
+  const messages::Decoded<eyeloop_msgs::camera_info_t> decoded =
+      messages::DecodeValid<eyeloop_msgs::camera_info_t>(buffer->data, buffer->data_size);
+  if (!decoded) {
+    Drop(channel, decoded.rejection);
+    return;
+  }
+  const eyeloop_msgs::camera_info_t& info = *decoded.message;
+  // Validated with the same checks: this cannot throw.
+  const vision::CameraIntrinsics camera = messages::IntrinsicsOfCameraInfo(info);
+  if (camera_verdicts_.size() >= kMaxCameraSessions && !camera_verdicts_.count(info.session_id)) {
+    camera_verdicts_.clear();
+  }
+  camera_verdicts_[info.session_id] =
+      vision::IntrinsicsDisagreement(loop_.options().intrinsics, camera);
+  if (info.session_id == camera_session_.Holder(SteadyMicroseconds())) {
+    CameraAgrees(info.session_id);
+  }
+}
+
+bool ServoNode::CameraAgrees(const std::string& session) {
+  const auto verdict = camera_verdicts_.find(session);
+  if (verdict == camera_verdicts_.end()) return true;
+  if (verdict->second) {
+    if (camera_mismatch_.empty())
+      camera_mismatch_ = "camera session " + session + ": " + *verdict->second;
+    return false;
+  }
+  camera_intrinsics_confirmed_ = true;
+  return true;
 }
 
 bool ServoNode::FollowRobotSession(const eyeloop_msgs::robot_state_t& state,
@@ -208,6 +244,7 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer* buffer, const std::string&
     Drop(channel, *refusal);
     return;
   }
+  if (!camera_mismatch_.empty() || !CameraAgrees(message.session_id)) return;
   last_image_utime_ = message.utime;
   last_image_received_ = received;
   ServoLoopOutput output = loop_.HandleImage(
@@ -251,6 +288,7 @@ ServoNode::RunResult ServoNode::Run(const std::atomic<bool>& stop, double linger
       return stopped(RunResult::kLcmFailed);
     }
     if (loop_.GaveUp()) return RunResult::kNumericalFailure;
+    if (!camera_mismatch_.empty()) return stopped(RunResult::kCameraMismatch);
     const Clock::time_point now = Clock::now();
     if (loop_.MissionComplete() && !completed_at) completed_at = now;
     if (completed_at && std::chrono::duration<double>(now - *completed_at).count() >= linger_s) {

@@ -18,6 +18,14 @@
 // likewise come from one camera session at a time: another camera's (or another sender's) are
 // refused as foreign_session before they reach the detector.
 //
+// Camera intrinsics: a camera node states its images' intrinsics (camera_info_t on
+// messages::kCameraInfoChannel). When it does, for the camera session the node follows, and
+// they disagree with the node's own (vision/intrinsics_agreement.h: by more than
+// kIntrinsicsAgreementPx anywhere in the image, or another image size), every pose the node
+// would compute from those images would be wrong: it uses none of them, commands zero, and Run
+// returns kCameraMismatch with the reason (camera_mismatch()). A camera that states nothing is
+// taken on the node's own model.
+//
 // Channels and rates: messages/channels.h. Timing: each command is stamped with the utime of the
 // image it answers plus the node's processing time, so it is consistent with the camera's clock
 // both in real time and in a simulator's lockstep time (sim/sim_robot_node.h).
@@ -33,6 +41,8 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -89,16 +99,30 @@ class ServoNode {
   void OnDrop(std::function<void(const std::string& channel, const messages::Rejection&)> callback) {
     on_drop_ = std::move(callback);
   }
+  /// Why the followed camera's stated intrinsics are not the node's; empty while they agree or
+  /// none were stated.
+  const std::string& camera_mismatch() const { return camera_mismatch_; }
+  /// Whether the followed camera stated intrinsics that agree with the node's.
+  bool camera_intrinsics_confirmed() const { return camera_intrinsics_confirmed_; }
   /// The online updater, when recalibration is enabled.
   const calib::OnlineHandEye* updater() const { return loop_.updater(); }
 
-  enum class RunResult { kMissionComplete, kStopped, kTimedOut, kLcmFailed, kNumericalFailure };
+  enum class RunResult {
+    kMissionComplete,
+    kStopped,
+    kTimedOut,
+    kLcmFailed,
+    kNumericalFailure,
+    kCameraMismatch,  ///< the followed camera's intrinsics are not the node's (camera_mismatch())
+  };
   /// Handles LCM messages until the mission is complete and `linger_s` more seconds have
   /// passed (wall time, zero commands holding the arm), `stop` is set, `timeout_s` wall
   /// seconds have passed (0: no timeout), or the loop gave up after numerical failures in a
-  /// row (ServoLoop::GaveUp; its last command was a zero twist). A signal interrupting the wait
+  /// row (ServoLoop::GaveUp; its last command was a zero twist), or the followed camera's
+  /// intrinsics disagree with the node's (kCameraMismatch). A signal interrupting the wait
   /// is not a failure: the loop looks at `stop` again (messages/lcm_wait.h); kLcmFailed only
-  /// when LCM cannot receive. When it returns for `stop`, a timeout or an LCM failure after
+  /// when LCM cannot receive. When it returns for `stop`, a timeout, a camera mismatch or an
+  /// LCM failure after
   /// commanding the arm, it first publishes a zero twist (PublishZeroCommand).
   RunResult Run(const std::atomic<bool>& stop, double linger_s = 0.2, double timeout_s = 0.0);
 
@@ -110,6 +134,10 @@ class ServoNode {
  private:
   void HandleImage(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   void HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  void HandleCameraInfo(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  /// Whether the images of camera `session` may be used: false (and camera_mismatch_ set) when
+  /// it stated intrinsics that disagree with the node's.
+  bool CameraAgrees(const std::string& session);
   /// Whether `state` comes from the robot session the node follows (taking or switching the
   /// lock as the session rule says); drops and counts it otherwise.
   bool FollowRobotSession(const eyeloop_msgs::robot_state_t& state, const std::string& channel);
@@ -129,6 +157,12 @@ class ServoNode {
   std::chrono::steady_clock::time_point last_image_received_;  ///< when it arrived
   std::int64_t command_seq_ = 0;  ///< of the last command published
   std::int64_t status_seq_ = 0;   ///< of the last status published (its `iteration` field)
+  /// Camera sessions that stated intrinsics: why they disagree with the node's, or none. At
+  /// most kMaxCameraSessions are kept (each camera restates its own every second).
+  std::map<std::string, std::optional<std::string>> camera_verdicts_;
+  static constexpr std::size_t kMaxCameraSessions = 16;
+  std::string camera_mismatch_;
+  bool camera_intrinsics_confirmed_ = false;
 };
 
 }  // namespace eyeloop::servo

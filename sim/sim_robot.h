@@ -160,6 +160,9 @@ struct SimRobotOptions {
   /// s). The bound: a larger offset is no clock skew but another clock (the servo takes it for
   /// a restarted camera), and in lockstep the first images would be stamped before the epoch.
   double camera_time_offset_s = 0.0;
+  /// Whether the node renders and publishes images (and their camera_info_t). False: the arm
+  /// only, another node being the camera (`eyeloop camera`); real time only.
+  bool publish_images = true;
 };
 
 /// Whether image slot `slot` (0, 1, ... since the clock's start) is dropped under `options`'

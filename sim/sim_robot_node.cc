@@ -1,6 +1,7 @@
 #include "sim/sim_robot_node.h"
 
 #include "core/input_error.h"
+#include "messages/camera_info_message.h"
 #include "messages/channels.h"
 #include "messages/lcm_wait.h"
 #include "messages/validated_decode.h"
@@ -104,7 +105,21 @@ void SimRobotNode::PublishStateIfDue() {
   } while (DueUtime(schedule_start_utime_, state_index_, rate_hz) <= now);
 }
 
+void SimRobotNode::PublishCameraInfoIfDue(int64_t utime) {
+  const int64_t period_us = std::llround(1e6 * messages::kCameraInfoPeriodS);
+  if (infos_published_ > 0 && utime - last_info_utime_ < period_us) return;
+  const TagCameraOptions& camera = robot_.options().camera;
+  const eyeloop_msgs::camera_info_t info = messages::CameraInfoMessage(
+      CameraIntrinsicsOf(camera), camera.width, camera.height, robot_.session_id(), utime);
+  lcm_.publish(messages::kCameraInfoChannel, &info);
+  ++infos_published_;
+  last_info_utime_ = utime;
+}
+
 int64_t SimRobotNode::AdvanceToNextImage() {
+  if (!robot_.options().publish_images) {
+    throw InputError("SimRobotNode: lockstep needs the node's images (publish_images)");
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   const double rate_hz = robot_.options().camera_rate_hz;
   for (;;) {
@@ -125,6 +140,7 @@ int64_t SimRobotNode::AdvanceToNextImage() {
   const int64_t capture_utime = robot_.now_utime();
   eyeloop_msgs::camera_image_t image = robot_.Image();
   image.seq = images_published_ + 1;
+  PublishCameraInfoIfDue(image.utime);
   lcm_.publish(messages::kCameraImageChannel, &image);
   ++images_published_;
   do {
@@ -164,7 +180,8 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
   }
   // The cameras first: making one takes tens of milliseconds.
   std::vector<std::unique_ptr<TagCamera>> cameras;
-  for (int i = 0; i < render_threads; ++i) {
+  const int renderers_wanted = robot_.options().publish_images ? render_threads : 0;
+  for (int i = 0; i < renderers_wanted; ++i) {
     TagCameraOptions camera_options = robot_.options().camera;
     camera_options.seed += static_cast<std::uint32_t>(i);
     cameras.push_back(std::make_unique<TagCamera>(camera_options));
@@ -236,6 +253,7 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
       if (running()) {
         const eyeloop_msgs::camera_image_t message =
             ToCameraImage(std::move(image), utime, images_published_ + 1, robot_.session_id());
+        PublishCameraInfoIfDue(utime);
         lcm_.publish(messages::kCameraImageChannel, &message);
         if (images_published_ == images_before) first_image_utime = utime;
         last_image_utime = utime;
@@ -250,7 +268,7 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
     }
   };
   std::vector<std::thread> renderers;
-  for (int i = 0; i < render_threads; ++i) {
+  for (int i = 0; i < renderers_wanted; ++i) {
     renderers.emplace_back([&, i] {
       try {
         render(*cameras[i]);

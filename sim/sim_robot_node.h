@@ -42,10 +42,11 @@ struct RealTimeStatistics {
 /// The LCM glue of SimRobot. Subscribes messages::kVelocityCommandChannel (every message is
 /// passed to SimRobot::ReceiveCommand at the robot's current time; one that is not a
 /// well-formed velocity_command_t, messages/validated_decode.h's DecodeWellFormed, is refused as
-/// malformed by the gate and counted in drops() by kind, before anything is allocated for it); publishes eyeloop_msgs::robot_state_t on messages::kRobotStateChannel
-/// every 1 / state_rate_hz and eyeloop_msgs::camera_image_t on messages::kCameraImageChannel
-/// every 1 / camera_rate_hz of the robot's clock, both from its start (the first state and image
-/// at the clock's first instant), at the first physics step at or after each due time.
+/// malformed by the gate and counted in drops() by kind, before anything is allocated for it);
+/// publishes eyeloop_msgs::robot_state_t on messages::kRobotStateChannel every 1 / state_rate_hz
+/// and eyeloop_msgs::camera_image_t on messages::kCameraImageChannel every 1 / camera_rate_hz of
+/// the robot's clock, both from its start (the first state and image at the clock's first instant),
+/// at the first physics step at or after each due time.
 ///
 /// Lockstep protocol (simulated time; the servo relies on it). The robot's clock starts at
 /// SimRobot::kStartUtime and advances only in AdvanceToNextImage. An image's utime is the
@@ -85,16 +86,23 @@ struct RealTimeStatistics {
 /// utime), renders and publishes, in order; slots already a period late are skipped. Measured
 /// on this project's 2-core machine (3 s runs, default options: 640x480, 16 rays per pixel):
 /// rendering took 19 ms per image before TagCamera's noise became a table lookup (now 11-15 ms,
-/// docs/benchmarks/servo_loop.md), and both one and two rendering threads give 200.0 states/s and 30.0
-/// images/s; with two other processes keeping both cores busy, rendering took 32-40 ms and one
-/// thread gives 29.7 images/s (a slot skipped), two threads 30.0 images/s (hence the default 2). An
-/// image is published about one render time after its utime.
+/// docs/benchmarks/servo_loop.md), and both one and two rendering threads give 200.0 states/s
+/// and 30.0 images/s; with two other processes keeping both cores busy, rendering took 32-40 ms and
+/// one thread gives 29.7 images/s (a slot skipped), two threads 30.0 images/s (hence the default
+/// 2). An image is published about one render time after its utime.
 ///
 /// Faults (SimRobotOptions): the image slots DropsImage picks are neither rendered nor
 /// published, in both modes (in lockstep the node goes on to the next slot); while the tag is
 /// occluded the images show background and noise only; after a camera bump the images are
 /// rendered from the bumped eMc (in real time from the first image snapshotted after it); the
 /// images' stamps are shifted by camera_time_offset_s (above), in both modes.
+///
+/// Camera intrinsics: with the first image and then every messages::kCameraInfoPeriodS of the
+/// images' stamps, the node publishes the camera's model (CameraIntrinsicsOf(options.camera))
+/// as eyeloop_msgs::camera_info_t on messages::kCameraInfoChannel, in the images' session.
+///
+/// Without images (SimRobotOptions::publish_images false, real time only) the node is the arm
+/// alone: no images, no camera_info_t; another node is the camera.
 ///
 /// Images' seq counts the node's images from 1, in both modes. The rendering threads' cameras
 /// have noise seeds camera.seed + i, so real-time images are not reproducible (lockstep ones
@@ -105,6 +113,7 @@ struct RealTimeStatistics {
 class SimRobotNode {
  public:
   /// @throws InputError when `lcm` is not good() or as SimRobot's constructor.
+  /// (options.publish_images false is refused by RunLockstep and AdvanceToNextImage.)
   SimRobotNode(lcm::LCM& lcm, const SimRobotOptions& options = {});
   ~SimRobotNode();
   SimRobotNode(const SimRobotNode&) = delete;
@@ -147,6 +156,9 @@ class SimRobotNode {
   void HandleCommand(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   void RestartSchedules();
   void PublishStateIfDue();  // caller holds mutex_
+  // The camera_info_t of the images, before the image stamped `utime` when one is due; the
+  // caller publishes images in order (holds mutex_ in lockstep, the slots' mutex in real time).
+  void PublishCameraInfoIfDue(int64_t utime);
   int64_t DueUtime(int64_t start_utime, int64_t index, double rate_hz) const;
 
   lcm::LCM& lcm_;
@@ -158,6 +170,8 @@ class SimRobotNode {
   int64_t state_index_ = 0;  // states published since schedule_start_utime_
   int64_t image_index_ = 0;  // images published since schedule_start_utime_
   int64_t last_state_utime_ = 0;
+  int64_t infos_published_ = 0;
+  int64_t last_info_utime_ = 0;
   std::atomic<int64_t> states_published_{0};
   std::atomic<int64_t> images_published_{0};
   std::atomic<int64_t> images_dropped_{0};

@@ -355,4 +355,16 @@ vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
   return image;
 }
 
+vision::CameraIntrinsics CameraIntrinsicsOf(const TagCameraOptions& options) {
+  vision::CameraIntrinsics intrinsics;
+  intrinsics.px = options.px;
+  intrinsics.py = options.py;
+  intrinsics.u0 = options.u0;
+  intrinsics.v0 = options.v0;
+  intrinsics.distortion = options.distortion;
+  intrinsics.image_width = static_cast<unsigned>(options.width);
+  intrinsics.image_height = static_cast<unsigned>(options.height);
+  return intrinsics;
+}
+
 }  // namespace eyeloop::sim

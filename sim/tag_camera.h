@@ -4,6 +4,7 @@
 // pixel noise.
 #pragma once
 
+#include "vision/camera_intrinsics.h"
 #include "vision/gray_image.h"
 #include "vision/lens_distortion.h"
 
@@ -65,6 +66,9 @@ struct TagCameraOptions {
 ///
 /// Not thread-safe: Render advances the noise generator, so successive images have different
 /// noise and two cameras built with the same options render the same sequence of images.
+/// The camera's model (vision/camera_intrinsics.h) with its image size.
+vision::CameraIntrinsics CameraIntrinsicsOf(const TagCameraOptions& options);
+
 class TagCamera {
  public:
   /// @throws InputError naming the option when an option is out of range or not finite.

@@ -107,6 +107,7 @@ eyeloop_add_test(app/demo_command_test LABEL slow LIBRARIES nlohmann_json::nlohm
 add_dependencies(app_demo_command_test eyeloop)
 # The commands' logic, called directly.
 eyeloop_add_test(app/main_test LABEL integration)
+eyeloop_add_test(app/camera_command_test LABEL integration LIBRARIES eyeloop::messages eyeloop::recording eyeloop::sim eyeloop::vision nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio)
 add_dependencies(app_main_test eyeloop)
 eyeloop_add_test(app/calibrate_time_offset_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/mission_demo_test LIBRARIES eyeloop::app)
