@@ -68,6 +68,7 @@ eyeloop_add_test(calib/station_test LIBRARIES eyeloop::calib)
 # image_u8_destroy lives in libapriltag-utils, which apriltag.pc does not name).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EYELOOP_APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+eyeloop_add_test(vision/intrinsics_agreement_test LIBRARIES eyeloop::vision)
 eyeloop_add_test(vision/camera_intrinsics_test LIBRARIES eyeloop::vision visp_core opencv_core opencv_calib3d)
 eyeloop_add_test(vision/lens_distortion_test LIBRARIES eyeloop::vision visp_core opencv_core opencv_calib3d)
 eyeloop_add_test(vision/intrinsics_file_test LIBRARIES eyeloop::vision opencv_core)
@@ -122,6 +123,7 @@ eyeloop_add_test(app/option_groups_test LIBRARIES eyeloop::app)
 
 # LCM message types.
 eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)
+eyeloop_add_test(messages/camera_info_message_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/image_message_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/validated_decode_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/lcm_wait_test LIBRARIES eyeloop::messages)

@@ -22,7 +22,7 @@ inline constexpr double kIntrinsicsAgreementPx = 0.05;
 /// The reason names the image size, or the largest pixel discrepancy and where it is, and both
 /// models, e.g. "the camera's images are 1280x720 but this node's intrinsics are for 640x480",
 /// "the camera's intrinsics (px 610, py 610, u0 320, v0 240, no distortion) and this node's
-/// (px 600, ...) differ by up to 5.3 px, at pixel (0, 0)". When `own` states no image size, any
+/// (px 600, ...) differ by up to 6.67 px, at pixel (0, 0)". When `own` states no image size, any
 /// size agrees. A pixel that either lens model cannot invert is a disagreement.
 std::optional<std::string> IntrinsicsDisagreement(const CameraIntrinsics& own,
                                                   const CameraIntrinsics& camera);

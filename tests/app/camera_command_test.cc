@@ -331,7 +331,7 @@ TEST_F(CameraEndToEndTest, TheServoTakesAnImageFolderAsFastAsItAnswers) {
 TEST_F(CameraEndToEndTest, TheServoRefusesACameraWhoseIntrinsicsAreNotItsOwn) {
   WriteVideo(Path("tag.mkv"), TagFrames(2), 150, 30.0);
   if (HasFatalFailure()) return;
-  // The camera says 610 px; the servo was given 600 px: 5 px apart at the image's corners.
+  // The camera says 610 px; the servo was given 600 px: 6.7 px apart at the image's corners.
   RunScene("--video tag.mkv --intrinsics 610,610,320,240", kIntrinsics);
   if (HasFatalFailure()) return;
   EXPECT_EQ(ServoExitCode(), 2) << Outputs();
