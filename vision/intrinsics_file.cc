@@ -43,11 +43,26 @@ void RequireText(std::string_view text, const std::string& path) {
 // on a mapping key that is empty (a line whose first character but blanks is ':'; with other
 // text around it the same key made it throw std::length_error), all found by
 // camera_intrinsics_fuzzer: both are refused, naming the line, before OpenCV reads the file.
+// So is a first key that is indented: after a %YAML directive, an indented top-level map and a
+// later line less indented with "---" in it ("x---") make it loop forever too (the fuzzer's
+// third hang); no tool writes a camera file's top-level keys anywhere but at the line's start.
 void RequireYamlKeys(std::string_view text, const std::string& path) {
   int line_number = 0;
+  bool first_key_seen = false;
   for (std::string_view line : Split(text, '\n')) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const size_t content = line.find_first_not_of(" \t");
+    if (!first_key_seen && content != std::string_view::npos && line[content] != '#' &&
+        line[content] != '%' && line.substr(content, 3) != "---") {
+      first_key_seen = true;
+      if (content > 0) {
+        throw InputError(FileAndLine(path, line_number) +
+                         ": the first key is indented (a camera file's top-level keys start "
+                         "their line): " +
+                         Quote(line));
+      }
+    }
     if (line.substr(0, 5) == "%YAML") {
       const std::string_view version = line.substr(std::min<size_t>(6, line.size()));
       const bool well_formed = line.size() > 6 && (line[5] == ':' || line[5] == ' ') &&

@@ -202,6 +202,12 @@ TEST_F(IntrinsicsFileTest, AnEmptyKeyThatBreaksOpenCvsParserIsRefused) {
   const std::string key_hangs =
       "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n   rows: 3\n : [ -0.013, 0.021 ]\n";
   EXPECT_THAT(ErrorOf(Write("key.yaml", key_hangs)), HasSubstr("key.yaml:4: a YAML key is empty"));
+  // An indented first key, then a less indented line with "---" in it: another endless loop.
+  EXPECT_THAT(
+      ErrorOf(Write("indented.yaml", "%YAML:1.0\n  camera_matrix: [1]\nx---\nfisheye_model: 1\n")),
+      HasSubstr("indented.yaml:2: the first key is indented"));
+  EXPECT_THAT(ErrorOf(Write("commented.yaml", "%YAML:1.0\n# a comment\n\n a: 1\nx ---y\n#c\n")),
+              HasSubstr("commented.yaml:4: the first key is indented"));
 }
 
 // OpenCV 4.6's parser dereferences a null pointer on this OpenCV XML with NUL and 0xFF bytes
