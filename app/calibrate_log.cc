@@ -63,6 +63,12 @@ void PrintLogSummary(std::ostream& out, const std::string& path, const recording
       << " with the tag, " << c.images_without_tag << " without, " << c.images_without_robot_pose
       << " without a robot pose around, " << c.images_undecodable << " undecodable; "
       << c.other_channel_events << " events on other channels ignored\n";
+  out << "camera intrinsics: "
+      << (c.camera_intrinsics_confirmed
+              ? "the camera stated its own (" + std::to_string(c.camera_infos) +
+                    " camera_info), agreeing with --intrinsics"
+              : std::string("not stated by the camera in the log; --intrinsics taken as they are"))
+      << "\n";
   const std::ios::fmtflags flags = out.flags();
   out << std::setprecision(6) << std::fixed;
   if (offset.estimate) {
@@ -94,10 +100,13 @@ nlohmann::ordered_json LogToJson(const std::string& path, const recording::LogSt
           {"images_without_robot_pose", c.images_without_robot_pose},
           {"images_undecodable", c.images_undecodable},
           {"other_channel_events", c.other_channel_events},
+          {"camera_infos", c.camera_infos},
+          {"camera_intrinsics", c.camera_intrinsics_confirmed ? "confirmed" : "not_stated"},
           {"events_rejected", DropCountsToJson(c.rejected)},
-          {"unreadable", {{"regions", log.read.unreadable_regions},
-                          {"bytes_skipped", log.read.bytes_skipped},
-                          {"events_lost", log.read.events_lost}}},
+          {"unreadable",
+           {{"regions", log.read.unreadable_regions},
+            {"bytes_skipped", log.read.bytes_skipped},
+            {"events_lost", log.read.events_lost}}},
           {"first_robot_utime", log.robot_states.front().utime},
           {"last_robot_utime", log.robot_states.back().utime},
           {"time_offset", TimeOffsetToJson(offset)},

@@ -3,10 +3,12 @@
 #include "calib/pose_history.h"
 #include "core/input_error.h"
 #include "core/pose.h"
+#include "messages/camera_info_message.h"
 #include "messages/image_message.h"
 #include "messages/session_lock.h"
 #include "messages/validated_decode.h"
 #include "recording/lcm_log_reader.h"
+#include "vision/intrinsics_agreement.h"
 
 #include <algorithm>
 #include <array>
@@ -130,6 +132,8 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
   vision::AprilTagEstimator estimator(options.tag);  // checks the tag options
 
   LogStations result;
+  // Camera sessions that stated their intrinsics: why they disagree with the options', or none.
+  std::map<std::string, std::optional<std::string>> camera_verdicts;
   result.time_offset_s = options.time_offset_s;
   result.max_robot_gap_s = options.max_robot_gap_s;
   LogCounts& counts = result.counts;
@@ -141,6 +145,21 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
       ++counts.events;
       if (event->channel == options.image_channel) {
         ++counts.images;
+      } else if (event->channel == options.info_channel) {
+        const messages::Decoded<eyeloop_msgs::camera_info_t> info =
+            messages::DecodeValid<eyeloop_msgs::camera_info_t>(event->data.data(),
+                                                               event->data.size());
+        if (!info) {
+          counts.rejected.Add(event->channel, info.rejection.kind);
+          continue;
+        }
+        ++counts.camera_infos;
+        // The first disagreement of a session is kept (one is enough to refuse its images).
+        std::optional<std::string>& verdict = camera_verdicts[info.message->session_id];
+        if (!verdict) {
+          verdict = vision::IntrinsicsDisagreement(options.intrinsics,
+                                                   messages::IntrinsicsOfCameraInfo(*info.message));
+        }
       } else if (event->channel != options.robot_channel) {
         ++counts.other_channel_events;
       } else {
@@ -190,6 +209,15 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
       counts.rejected.Add(event->channel, *refused);
       ++counts.images_undecodable;
       continue;
+    }
+    const auto verdict = camera_verdicts.find(message.session_id);
+    if (verdict != camera_verdicts.end()) {
+      if (verdict->second) {
+        throw InputError(path + ": event " + std::to_string(event_index) + ": camera session " +
+                         message.session_id + ": " + *verdict->second +
+                         "; give the camera's own --intrinsics");
+      }
+      counts.camera_intrinsics_confirmed = true;
     }
     vision::GrayImage image;
     try {

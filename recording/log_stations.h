@@ -26,6 +26,8 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +36,9 @@ namespace eyeloop::recording {
 struct LogStationsOptions {
   /// The tag: tag_size_m (required, > 0) and tag_id (empty: the only tag in each image).
   vision::AprilTagOptions tag;
-  /// Of the camera that took the images; camera_image_t does not carry them.
+  /// Of the camera that took the images. When the log holds the camera's own statement of
+  /// them (camera_info_t on info_channel, as eyeloop camera and simrobot publish it), the two
+  /// must agree (vision/intrinsics_agreement.h) for the images of that camera session.
   vision::CameraIntrinsics intrinsics;
   /// The robot pose of an image stamped t is the one at t + time_offset_s (the sign convention
   /// of calib/time_offset.h), s.
@@ -49,6 +53,7 @@ struct LogStationsOptions {
   double twist_window_s = 0.02;
   std::string robot_channel = messages::kRobotStateChannel;
   std::string image_channel = messages::kCameraImageChannel;
+  std::string info_channel = messages::kCameraInfoChannel;
 };
 
 /// What happened to each event of the log.
@@ -69,6 +74,11 @@ struct LogCounts {
   long images_without_robot_pose = 0;
   long images_without_tag = 0;  ///< decoded, robot pose known, tag not found
   long detected = 0;            ///< = stations
+  /// Valid camera_info_t on the info channel (refused ones are in `rejected`).
+  long camera_infos = 0;
+  /// Whether a camera session whose images were used stated intrinsics (all agreeing: one that
+  /// disagrees is an error).
+  bool camera_intrinsics_confirmed = false;
   /// The events of the two channels refused by validation, by channel and kind.
   messages::DropCounts rejected;
 };
@@ -101,7 +111,9 @@ struct LogStations {
 /// @throws InputError naming `path` when it does not exist, is not a regular file, cannot be
 ///         read, does not start with an LCM log event, holds no robot state or no image on the
 ///         options' channels, or when the options are invalid (tag size, intrinsics) or an image
-///         does not match the intrinsics' size (naming the image).
+///         does not match the intrinsics' size (naming the image), or the camera session of an
+///         image stated intrinsics that disagree with the options' (naming the session and
+///         both models).
 LogStations ReadLogStations(const std::string& path, const LogStationsOptions& options);
 
 /// The stations re-timed by `extra_offset_s` on top of the applied offset: each robot pose

@@ -13,6 +13,7 @@
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/sim_log.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -133,6 +134,34 @@ TEST_F(LogStationsTest, MissionLogGivesOneStationPerImageAndEMc) {
   ExpectWithinUncertainty(estimate, sim.true_eMc);
   // Measured: 2 of 120 (the tag's pose ambiguity at small tilts, or noise tails).
   EXPECT_LE(estimate.outliers.size(), 6u);
+}
+
+// A camera that states its intrinsics in the log (as eyeloop camera and simrobot do) must agree
+// with the ones calibration is given: a 10 px focal length error would bias every cMo.
+TEST_F(LogStationsTest, TheCamerasStatedIntrinsicsMustBeTheOptions) {
+  test::SimLogOptions sim_options;
+  sim_options.duration_s = 1.0;
+  sim_options.stated_intrinsics = SimulatorOptions().intrinsics;
+  test::WriteSimLog(Path("stated.lcm"), sim_options);
+  const LogStations log = ReadLogStations(Path("stated.lcm"), SimulatorOptions());
+  EXPECT_EQ(log.counts.camera_infos, 1);
+  EXPECT_TRUE(log.counts.camera_intrinsics_confirmed);
+  EXPECT_GT(log.counts.detected, 20);
+
+  sim_options.stated_intrinsics->px = sim_options.stated_intrinsics->py = 610.0;
+  test::WriteSimLog(Path("other.lcm"), sim_options);
+  try {
+    ReadLogStations(Path("other.lcm"), SimulatorOptions());
+    ADD_FAILURE() << "a camera stating other intrinsics was not refused";
+  } catch (const InputError& error) {
+    EXPECT_THAT(error.what(), testing::HasSubstr("differ by up to 6.6"));
+    EXPECT_THAT(error.what(), testing::HasSubstr("give the camera's own --intrinsics"));
+  }
+  // Without a statement, the options are taken as they are.
+  sim_options.stated_intrinsics.reset();
+  test::WriteSimLog(Path("unstated.lcm"), sim_options);
+  EXPECT_FALSE(
+      ReadLogStations(Path("unstated.lcm"), SimulatorOptions()).counts.camera_intrinsics_confirmed);
 }
 
 TEST_F(LogStationsTest, StampDelayIsRecoveredAsANegativeTimeOffset) {

@@ -23,6 +23,10 @@
 #include <string>
 #include <vector>
 
+#include "messages/camera_info_message.h"
+
+#include <optional>
+
 namespace eyeloop::test {
 
 struct SimLogOptions {
@@ -33,6 +37,9 @@ struct SimLogOptions {
   /// calib/time_offset.h recovers is its negative.
   double image_stamp_delay_s = 0.0;
   std::uint32_t seed = 1;  ///< of the encoder and image noise
+  /// When set, the camera states these intrinsics (camera_info_t of the images' session on
+  /// messages::kCameraInfoChannel) before its first image, as eyeloop camera does.
+  std::optional<vision::CameraIntrinsics> stated_intrinsics;
 };
 
 struct SimLogImage {
@@ -102,6 +109,12 @@ inline SimLog WriteSimLog(const std::string& path, const SimLogOptions& options 
     if (now >= next_image) {
       eyeloop_msgs::camera_image_t image = robot.Image();
       image.utime += delay_us;
+      if (options.stated_intrinsics && result.images.empty()) {
+        WriteLogEvent(log, messages::kCameraInfoChannel,
+                      messages::CameraInfoMessage(*options.stated_intrinsics, image.width,
+                                                  image.height, image.session_id, image.utime),
+                      image.utime);
+      }
       WriteLogEvent(log, messages::kCameraImageChannel, image, image.utime);
       result.images.push_back({image.utime, robot.TrueEndEffectorPose()});
       next_image += 33'333;
