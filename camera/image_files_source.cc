@@ -58,14 +58,13 @@ std::vector<std::string> ImageFilesOf(const std::string& pattern) {
   std::string name_pattern = "*";
   if (fs::is_directory(pattern, error)) {
     folder = pattern;
+  } else if (HasWildcard(fs::path(pattern).parent_path().string()) && !fs::exists(pattern, error)) {
+    throw InputError("--images '" + pattern +
+                     "': wildcards only in the file name, not in the folder");
   } else if (HasWildcard(fs::path(pattern).filename().string())) {
     folder = fs::path(pattern).parent_path();
     if (folder.empty()) folder = ".";
     name_pattern = fs::path(pattern).filename().string();
-    if (HasWildcard(folder.string())) {
-      throw InputError("--images '" + pattern +
-                       "': wildcards only in the file name, not in the folder");
-    }
     if (!fs::is_directory(folder, error)) {
       throw InputError("--images '" + pattern + "': no folder " + folder.string());
     }

@@ -124,6 +124,7 @@ eyeloop_add_test(app/option_groups_test LIBRARIES eyeloop::app)
 # LCM message types.
 eyeloop_add_test(messages/messages_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/camera_info_message_test LIBRARIES eyeloop::messages)
+eyeloop_add_test(camera/camera_node_test LIBRARIES eyeloop::camera)
 eyeloop_add_test(messages/image_message_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/validated_decode_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/lcm_wait_test LIBRARIES eyeloop::messages)

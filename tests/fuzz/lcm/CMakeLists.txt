@@ -3,7 +3,8 @@
 # (recording/lcm_log_reader.h). Added by tests/fuzz/CMakeLists.txt (-DEYELOOP_FUZZ=ON, clang);
 # written to ${EYELOOP_FUZZER_DIR} with the others, where scripts/fuzz runs them.
 # The targets compile the sources they test with the sanitizers (not the libraries, which are
-# built without them), so they need only the generated LCM headers.
+# built without them): they need the generated LCM headers, and eyeloop::vision for the camera
+# model that camera_info_t's contents are checked against.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "EYELOOP_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
 endif()
@@ -23,11 +24,15 @@ endfunction()
 
 eyeloop_add_lcm_fuzzer(lcm_message_fuzzer
   ${PROJECT_SOURCE_DIR}/messages/validated_decode.cc
+  ${PROJECT_SOURCE_DIR}/messages/camera_info_message.cc
   ${PROJECT_SOURCE_DIR}/core/internal_error.cc)
 eyeloop_add_lcm_fuzzer(lcm_log_fuzzer
   ${PROJECT_SOURCE_DIR}/messages/validated_decode.cc
+  ${PROJECT_SOURCE_DIR}/messages/camera_info_message.cc
   ${PROJECT_SOURCE_DIR}/recording/lcm_log_reader.cc
   ${PROJECT_SOURCE_DIR}/core/internal_error.cc)
+target_link_libraries(lcm_message_fuzzer PRIVATE eyeloop::vision)
+target_link_libraries(lcm_log_fuzzer PRIVATE eyeloop::vision)
 
 # The seed corpora's generator (tests/fuzz/corpus/lcm_*), run by hand when a type changes.
 add_executable(lcm_fuzz_corpus make_corpus.cc)
