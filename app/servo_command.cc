@@ -10,6 +10,7 @@
 #include "app/servo_options.h"
 #include "app/servo_report.h"
 #include "app/stop_signal.h"
+#include "app/target_option.h"
 #include "calib/online_handeye.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
@@ -74,7 +75,8 @@ void CheckRecalibrationState(const servo::RecalibrationOptions& recalibration) {
 struct ServoCommandText {
   ServoOptionText servo;
   RecalibrationOptionText recalibration;
-  std::string goal, mission_path, eMc_path, lcm_url, log_path, report_path, timeout = "0";
+  std::string goal, mission_path, eMc_path, lcm_url, log_path, report_path, timeout = "0",
+                                                                            target_file;
   bool quiet = false, display = false;
 };
 
@@ -105,6 +107,13 @@ void AddServoCommandOptions(OptionParser& parser, ServoCommandText* text) {
                  "(when $DISPLAY is set)",
                  &text->display);
   AddServoOptions(parser, &text->servo);
+  parser.AddOption("target-file", "FILE",
+                   "servo on the target this JSON file describes (eyeloop poses' --target-file: "
+                   "an AprilTag grid, a chessboard, a circle grid, a ChArUco or ArUco board; "
+                   "see docs/reference/targets.md) instead of the single tag of --tag-size and "
+                   "--tag-id: the pose from all the points seen; with --features points, the "
+                   "four that span the part in view. The goal is the pose of the target's frame",
+                   &text->target_file);
   AddRecalibrationOptions(parser, &text->recalibration);
 }
 
@@ -128,6 +137,15 @@ ServoCommandSettings MakeServoCommandSettings(const ServoCommandText& text) {
   options = MakeServoNodeOptions(text.servo);
   options.recalibration = MakeRecalibrationOptions(text.recalibration);
   options.eMc = LoadHandEye(text.eMc_path);
+  if (!text.target_file.empty()) {
+    TargetOptionText target;
+    target.target_file = text.target_file;
+    const auto estimator = std::make_shared<TargetEstimator>(target);
+    options.target = [estimator](const vision::GrayImage& image,
+                                 const vision::CameraIntrinsics& intrinsics) {
+      return estimator->Estimate(image, intrinsics);
+    };
+  }
   options.mission =
       !text.mission_path.empty()
           ? servo::LoadMission(text.mission_path)

@@ -7,6 +7,7 @@ add_library(eyeloop_servo
   handeye_step.cc
   interaction_matrix.cc
   mission.cc
+  point_subset.cc
   servo_loop.cc
   servo_node.cc
   tag_tracker.cc

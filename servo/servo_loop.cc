@@ -6,6 +6,7 @@
 #include "core/rotation.h"
 #include "io/online_handeye_state.h"
 #include "servo/handeye_step.h"
+#include "servo/point_subset.h"
 #include "servo/twist_transform.h"
 
 #include <cmath>
@@ -223,7 +224,8 @@ ServoLoopOutput ServoLoop::HandleImage(const ImageInput& input) {
                        std::to_string(camera.image_height));
     }
     iteration.image = &image_;
-    observation = estimator_.Estimate(image_, options_.intrinsics);
+    observation = options_.target ? options_.target(image_, options_.intrinsics)
+                                  : estimator_.Estimate(image_, options_.intrinsics);
     iteration.corners_px = observation.image_points_px;
     iteration.model_points_o = observation.model_points_o;
   } catch (const InputError& error) {
@@ -290,8 +292,11 @@ Vector6d ServoLoop::ServoDetected(const vision::TargetObservation& observation,
     iteration.state = ServoState::kConverged;
     return Vector6d::Zero();
   }
-  TagMeasurement measurement{iteration.tag.cMo, observation.image_points_px,
-                             observation.model_points_o};
+  TagMeasurement measurement{iteration.tag.cMo, {}, {}};
+  for (const int k : SpanningPoints(observation.model_points_o)) {
+    measurement.image_points_px.push_back(observation.image_points_px[static_cast<size_t>(k)]);
+    measurement.model_points_o.push_back(observation.model_points_o[static_cast<size_t>(k)]);
+  }
   iteration.step = servo_.Update(measurement, Seconds(utime));
   if (drift_ && target_eMc_ &&
       Seconds(utime) + updater_clock_offset_s_ - drift_->time_s <=

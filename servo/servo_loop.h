@@ -72,6 +72,14 @@ struct ServoLoopOptions {
   TagTrackerOptions tracker;
   /// The tag to servo on: tag_size_m (default 0.08 m, the simulator's), tag_id (default 0).
   vision::AprilTagOptions tag = DefaultTagOptions();
+  /// Another target (a board, app/target_option.h): its pose and points in an image, in its own
+  /// frame o; empty: the AprilTag of `tag`. The position-based servo uses the pose (from all the
+  /// points seen); the image-based one the four points that span the part in view
+  /// (servo/point_subset.h), their desired image positions from the goal cdMo.
+  /// @throws InputError for an image it cannot read (counted as malformed).
+  std::function<vision::TargetObservation(const vision::GrayImage&,
+                                          const vision::CameraIntrinsics&)>
+      target;
   /// Of the images received. When it states the image size, an image of another size is
   /// refused (counted as malformed): another camera's or another sender's.
   vision::CameraIntrinsics intrinsics;

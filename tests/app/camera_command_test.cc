@@ -3,7 +3,8 @@
 // private network namespace: the camera node replays a video (written here with
 // cv::VideoWriter) or an image folder of the tag at the servo's goal, the servo consumes it
 // against `eyeloop simrobot --no-images` and completes its mission; a camera whose stated
-// intrinsics are not the servo's makes the servo refuse its images.
+// intrinsics are not the servo's makes the servo refuse its images; the servo on a ChArUco board
+// (--target-file) from a video of it.
 #include "core/pose.h"
 #include "messages/camera_info_message.h"
 #include "messages/channels.h"
@@ -13,7 +14,9 @@
 #include "sim/tag_camera.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/private_network.h"
+#include "vision/aruco_textures.h"
 #include "vision/gray_image.h"
+#include "vision/synthetic_camera.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -253,16 +256,18 @@ class CameraEndToEndTest : public test::CliFixture {
     std::ofstream(Path("eMc.json")) << file.dump(2) << "\n";
   }
 
-  // The servo (to the tag's pose in the frames), then the arm, then `camera`; the servo's exit
-  // code in servo.rc, its report in servo.json.
-  void RunScene(const std::string& camera, const std::string& servo_intrinsics) {
+  // The servo (to `goal`, by default the tag's pose in the frames; `servo_options` added), then
+  // the arm, then `camera`; the servo's exit code in servo.rc, its report in servo.json.
+  void RunScene(const std::string& camera, const std::string& servo_intrinsics,
+                const Eigen::Isometry3d& goal = sim::NominalTagInCamera(),
+                const std::string& servo_options = "") {
     std::ofstream script(Path("scene.sh"));
     script << "set -u\ncd " << test::ShellQuote(directory_.string()) << "\n"
            << "EYELOOP=" << test::ShellQuote(std::string(EYELOOP_BINARY_DIR) + "/bin/eyeloop")
            << "\nURL=" << test::ShellQuote(test::kPrivateLcmUrl) << "\n"
            << "trap 'kill -KILL $(jobs -p) 2>/dev/null' EXIT\n"
-           << "stdbuf -oL \"$EYELOOP\" servo --eMc eMc.json --goal "
-           << PoseText(sim::NominalTagInCamera()) << " --intrinsics " << servo_intrinsics
+           << "stdbuf -oL \"$EYELOOP\" servo --eMc eMc.json --goal " << PoseText(goal)
+           << " --intrinsics " << servo_intrinsics << " " << servo_options
            << " --lcm-url \"$URL\" --timeout 60 --report servo.json >servo.out 2>&1 & servo=$!\n"
            << "for i in $(seq 600); do grep -q '^eyeloop servo: session' servo.out && break; "
               "sleep 0.05; done\n"
@@ -342,6 +347,51 @@ TEST_F(CameraEndToEndTest, TheServoRefusesACameraWhoseIntrinsicsAreNotItsOwn) {
   const std::string servo_out = test::ReadTextFile(Path("servo.out"));
   EXPECT_NE(servo_out.find("differ by up to"), std::string::npos) << servo_out;
 }
+
+// A ChArUco board seen 0.45 m ahead, its centre on the optical axis; the servo's goal is that
+// pose of the board's frame (its top-left outer corner). Position-based from all its corners,
+// and image-based on the four that span the view.
+class BoardEndToEndTest : public CameraEndToEndTest,
+                          public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(BoardEndToEndTest, TheServoCompletesItsMissionOnAChArUcoBoard) {
+  vision::CharucoOptions board;
+  board.squares_x = 7;
+  board.squares_y = 5;
+  board.square_m = 0.03;
+  board.marker_m = 0.022;
+  board.dictionary = "5X5_100";
+  std::ofstream(Path("board.json"))
+      << R"({"target": "charuco", "board": [7, 5], "square": 0.03, "marker": 0.022,)"
+      << R"( "dictionary": "5X5_100"})"
+      << "\n";
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  cMo.linear() = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  cMo.translation() =
+      Eigen::Vector3d(0.0, 0.0, 0.45) -
+      cMo.linear() * Eigen::Vector3d(3.5 * board.square_m, 2.5 * board.square_m, 0.0);
+  std::mt19937 rng(1);
+  std::vector<vision::GrayImage> frames;
+  for (int k = 0; k < 3; ++k) {
+    frames.push_back(test::RenderPlane(vision::MakeIntrinsicsWithoutDistortion(600, 600, 320, 240),
+                                       640, 480, cMo, test::CharucoTexture(board), &rng, 2.0, 0.0,
+                                       2));
+  }
+  WriteVideo(Path("board.mkv"), frames, 240, 30.0);
+  if (HasFatalFailure()) return;
+  RunScene("--video board.mkv --intrinsics " + std::string(kIntrinsics), kIntrinsics, cMo,
+           // The three renders' poses differ by up to 0.4 mm and 0.2 degrees (rendering noise):
+           // this test is about the target's path through the servo, not its precision.
+           std::string("--target-file board.json --tolerance 1,0.5 --features ") + GetParam());
+  if (HasFatalFailure()) return;
+  ASSERT_EQ(ServoExitCode(), 0) << Outputs();
+  const nlohmann::json report = ServoReport();
+  EXPECT_EQ(report.value("result", ""), "mission_complete") << Outputs();
+  EXPECT_GE(report.value("detected", 0L), 10) << Outputs();
+  EXPECT_EQ(report.value("not_detected", -1L), 0) << Outputs();
+}
+
+INSTANTIATE_TEST_SUITE_P(Features, BoardEndToEndTest, ::testing::Values("pose", "points"));
 
 }  // namespace
 }  // namespace eyeloop

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -39,9 +40,11 @@ inline std::string ShellQuote(const std::string& text) {
 class CliFixture : public ::testing::Test {
  protected:
   void SetUp() override {
+    // A parameterized test's name has a '/' ("Name/0"): one folder, not a folder in a folder.
+    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::replace(name.begin(), name.end(), '/', '_');
     directory_ = std::filesystem::temp_directory_path() /
-                 ("eyeloop_cli_test_" + std::to_string(::getpid()) + "_" +
-                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
+                 ("eyeloop_cli_test_" + std::to_string(::getpid()) + "_" + name);
     std::filesystem::remove_all(directory_);
     std::filesystem::create_directories(directory_);
   }
