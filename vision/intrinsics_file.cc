@@ -46,12 +46,21 @@ void RequireText(std::string_view text, const std::string& path) {
 // So is a first key that is indented: after a %YAML directive, an indented top-level map and a
 // later line less indented with "---" in it ("x---") make it loop forever too (the fuzzer's
 // third hang); no tool writes a camera file's top-level keys anywhere but at the line's start.
+// And so is a line that starts with '-' but is not the document marker "---" alone ("----t"
+// then "-" loops: the fourth): a camera file's top level is a map, never a sequence.
 void RequireYamlKeys(std::string_view text, const std::string& path) {
   int line_number = 0;
   bool first_key_seen = false;
   for (std::string_view line : Split(text, '\n')) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (!line.empty() && line[0] == '-' &&
+        line.substr(0, line.find_last_not_of(" \t") + 1) != "---") {
+      throw InputError(FileAndLine(path, line_number) +
+                       ": a line starting with '-' that is not the document marker '---' (a "
+                       "camera file's top level is a map): " +
+                       Quote(line));
+    }
     const size_t content = line.find_first_not_of(" \t");
     if (!first_key_seen && content != std::string_view::npos && line[content] != '#' &&
         line[content] != '%' && line.substr(content, 3) != "---") {

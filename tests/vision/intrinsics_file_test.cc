@@ -208,6 +208,11 @@ TEST_F(IntrinsicsFileTest, AnEmptyKeyThatBreaksOpenCvsParserIsRefused) {
       HasSubstr("indented.yaml:2: the first key is indented"));
   EXPECT_THAT(ErrorOf(Write("commented.yaml", "%YAML:1.0\n# a comment\n\n a: 1\nx ---y\n#c\n")),
               HasSubstr("commented.yaml:4: the first key is indented"));
+  // A line starting with '-' that is not "---" alone: "----t" then "-" loops too.
+  EXPECT_THAT(ErrorOf(Write("dashes.yaml", "%YAML:1.0\n---- image_width: 640\n-\n\n")),
+              HasSubstr("dashes.yaml:2: a line starting with '-' that is not the document marker"));
+  EXPECT_THAT(ErrorOf(Write("item.yaml", "%YAML:1.0\n---\nimage_width: 640\n- 1\n")),
+              HasSubstr("item.yaml:4: a line starting with '-'"));
 }
 
 // OpenCV 4.6's parser dereferences a null pointer on this OpenCV XML with NUL and 0xFF bytes
