@@ -6,7 +6,8 @@
 #   taskset -c 1 build/bin/bench_loop_latency --json=loop.json   the servo loop's latency (image in
 #                                                           the node's handler to command
 #                                                           published), its breakdown, TagCamera's
-#                                                           render time (docs/benchmarks/servo_loop.md)
+#                                                           render time, and the loop on three
+#                                                           boards (docs/benchmarks/servo_loop.md)
 add_executable(bench_solve_time solve_time_benchmark.cc)
 target_compile_features(bench_solve_time PRIVATE cxx_std_17)
 target_link_libraries(bench_solve_time PRIVATE eyeloop::calib eyeloop::peers eyeloop::sim benchmark::benchmark)
@@ -19,8 +20,9 @@ target_link_libraries(bench_accuracy PRIVATE eyeloop::calib eyeloop::peers eyelo
 # Google Benchmark's per-iteration means do not give.
 add_executable(bench_loop_latency loop_latency_benchmark.cc)
 target_compile_features(bench_loop_latency PRIVATE cxx_std_17)
+target_include_directories(bench_loop_latency PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_loop_latency PRIVATE eyeloop::servo eyeloop::sim eyeloop::vision
-  visp_core visp_vision visp_detection nlohmann_json::nlohmann_json)
+  visp_core visp_vision visp_detection nlohmann_json::nlohmann_json opencv_core opencv_aruco)
 
 # build/bin/bench_online_update   AddMotion, Solve, AddStation of the online hand-eye updater
 add_executable(bench_online_update online_update_benchmark.cc)

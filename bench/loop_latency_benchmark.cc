@@ -27,6 +27,12 @@
 //    servo's options and with quad_sigma 0.
 //  - detection: ViSP's detector alone on tags 0.4-2.5 m away (120-19 px wide) with quad_sigma 0,
 //    0.8 and 1.0: how often it finds the tag, and how long it takes.
+//  - boards: the loop again (ServoNode on memq://, eyeloop servo --target-file's path: the
+//    board's estimator in place of the tag's, PBVS), on --board_images images of each of three
+//    boards rendered (tests/vision/synthetic_camera.h's plane renderer, 2x2 rays per pixel, noise
+//    2 grey levels) along the same trajectory, the board's centre where the tag's is: a 7x5
+//    ChArUco board (3 cm squares, 2.2 cm 5X5 markers, 24 inner corners), a 9x6 chessboard
+//    (3 cm, 54 corners), a 5x4 ArUco grid (4 cm 4X4 markers, 1 cm apart, 80 corners).
 //
 // The trajectory passes through the demo mission's three goals (the tag 0.40-0.65 m away, 75-120
 // px wide, tilted up to 22 degrees), so every image shows the tag; the node's goal is off the
@@ -37,8 +43,9 @@
 // Flags: --images=N (300), --repetitions=R (3: the images are sent R times, times pooled),
 // --render_images=N (20), --detection_images=N (20 per distance; 0 skips that part),
 // --quad_decimate=F (2), --quad_sigma=F (AprilTagOptions' default), --samples_per_pixel=N (16),
-// --noise=GREY_LEVELS (2), --json=PATH (also write the figures as JSON). Exit status 1 when an
-// image of the loop was not detected or not answered, 2 on a bad flag.
+// --noise=GREY_LEVELS (2), --board_images=N (60 per board; 0 skips them), --json=PATH (also write
+// the figures as JSON). Exit status 1 when an
+// image of the loop (the tag's or a board's) was not detected or not answered, 2 on a bad flag.
 // Percentiles are of the pooled samples, nearest rank below: sorted[floor(p (n - 1))].
 #include "core/units.h"
 #include "messages/channels.h"
@@ -48,8 +55,13 @@
 #include "servo/visual_servo.h"
 #include "sim/tag_camera.h"
 #include "vision/apriltag_estimator.h"
+#include "vision/aruco_grid_estimator.h"
+#include "vision/aruco_textures.h"
 #include "vision/camera_intrinsics.h"
+#include "vision/charuco_estimator.h"
+#include "vision/chessboard_estimator.h"
 #include "vision/gray_image.h"
+#include "vision/synthetic_camera.h"
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -75,6 +87,7 @@
 #include <fstream>
 #include <functional>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -94,6 +107,7 @@ struct Flags {
   std::optional<float> quad_sigma;  // unset: AprilTagOptions' default
   int samples_per_pixel = 16;
   double noise = 2.0;
+  int board_images = 60;
   std::string json;
 };
 
@@ -102,7 +116,7 @@ struct Flags {
                "bench_loop_latency: %s\nflags: --images=N --repetitions=R --render_images=N "
                "--detection_images=N "
                "--quad_decimate=F --quad_sigma=F --samples_per_pixel=N --noise=GREY_LEVELS "
-               "--json=PATH\n",
+               "--board_images=N --json=PATH\n",
                problem.c_str());
   std::exit(2);
 }
@@ -139,6 +153,8 @@ Flags ParseFlags(int argc, char** argv) {
       flags.samples_per_pixel = static_cast<int>(number);
     } else if (name == "noise" && number >= 0) {
       flags.noise = number;
+    } else if (name == "board_images" && number >= 0) {
+      flags.board_images = static_cast<int>(number);
     } else {
       Usage("unknown flag or value out of range: " + argument);
     }
@@ -330,11 +346,11 @@ struct LoopFigures {
   long images = 0, detected = 0, commands = 0;
 };
 
-LoopFigures MeasureLoop(const Flags& flags, const sim::TagCameraOptions& camera,
+LoopFigures MeasureLoop(const Flags& flags, const servo::ServoNodeOptions& options,
                         const std::vector<eyeloop_msgs::camera_image_t>& images) {
   lcm::LCM lcm("memq://");
   if (!lcm.good()) Usage("cannot open memq://");
-  servo::ServoNode node(lcm, NodeOptions(camera, flags));
+  servo::ServoNode node(lcm, options);
   LoopFigures figures;
   std::vector<double> processing, handle_wall, handle_cpu;
   node.OnIteration([&](const servo::ServoIteration& iteration) {
@@ -344,12 +360,32 @@ LoopFigures MeasureLoop(const Flags& flags, const sim::TagCameraOptions& camera,
   CommandCounter counter;
   lcm.subscribe(messages::kVelocityCommandChannel, &CommandCounter::Handle, &counter);
 
-  std::int64_t seq = 0;
+  // The node follows a robot session from its robot_session_takeover_states-th state in a row
+  // (servo/servo_node.h): that many states before the first image, 1 ms apart.
+  std::int64_t seq = 0, robot_seq = 0;
+  // Likewise a camera session from its camera_session_takeover_images-th image: the images
+  // before it are refused unseen, and not counted.
+  for (int k = options.robot_session_takeover_states; k > 0; --k) {
+    const eyeloop_msgs::robot_state_t state = RobotState(kStartUtime - 1000 * k, ++robot_seq);
+    lcm.publish(messages::kRobotStateChannel, &state);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  }
+  for (int k = 1; k < options.camera_session_takeover_images; ++k) {
+    eyeloop_msgs::camera_image_t image = images.front();
+    image.utime = kStartUtime + (++seq) * kImagePeriodUs;
+    image.seq = seq;
+    const eyeloop_msgs::robot_state_t state = RobotState(image.utime, ++robot_seq);
+    lcm.publish(messages::kRobotStateChannel, &state);
+    lcm.publish(messages::kCameraImageChannel, &image);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  }
   for (int repetition = 0; repetition < flags.repetitions; ++repetition) {
     for (const eyeloop_msgs::camera_image_t& prototype : images) {
       ++seq;
       const std::int64_t utime = kStartUtime + seq * kImagePeriodUs;
-      const eyeloop_msgs::robot_state_t state = RobotState(utime, seq);
+      const eyeloop_msgs::robot_state_t state = RobotState(utime, ++robot_seq);
       lcm.publish(messages::kRobotStateChannel, &state);
       while (lcm.handleTimeout(0) > 0) {
       }
@@ -641,6 +677,89 @@ std::string CpuModel() {
   return "unknown";
 }
 
+// A board for the boards' loop: its texture, its centre in its own frame o (metres) and its
+// estimator.
+struct Board {
+  std::string name;
+  test::PlaneTexture texture;
+  Eigen::Vector2d centre_o;
+  std::function<vision::TargetObservation(const vision::GrayImage&,
+                                          const vision::CameraIntrinsics&)>
+      estimate;
+};
+
+std::vector<Board> Boards() {
+  vision::CharucoOptions charuco;
+  charuco.squares_x = 7;
+  charuco.squares_y = 5;
+  charuco.square_m = 0.03;
+  charuco.marker_m = 0.022;
+  charuco.dictionary = "5X5_100";
+  vision::ChessboardOptions chessboard;
+  chessboard.cols = 9;
+  chessboard.rows = 6;
+  chessboard.square_size_m = 0.03;
+  vision::ArucoGridOptions aruco;
+  aruco.markers_x = 5;
+  aruco.markers_y = 4;
+  aruco.marker_m = 0.04;
+  aruco.separation_m = 0.01;
+  aruco.dictionary = "4X4_50";
+  return {
+      {"ChArUco 7x5 (24 corners)",
+       test::CharucoTexture(charuco),
+       {0.105, 0.075},
+       [charuco](const vision::GrayImage& image, const vision::CameraIntrinsics& intrinsics) {
+         return vision::EstimateCharucoPose(image, intrinsics, charuco);
+       }},
+      {"chessboard 9x6 (54 corners)",
+       test::ChessboardTexture(9, 6, 0.03),
+       {0.12, 0.075},
+       [chessboard](const vision::GrayImage& image, const vision::CameraIntrinsics& intrinsics) {
+         return vision::EstimateChessboardPose(image, intrinsics, chessboard);
+       }},
+      {"ArUco grid 5x4 (80 corners)",
+       test::ArucoGridTexture(aruco),
+       {0.12, 0.095},
+       [aruco](const vision::GrayImage& image, const vision::CameraIntrinsics& intrinsics) {
+         return vision::EstimateArucoGridPose(image, intrinsics, aruco);
+       }},
+  };
+}
+
+struct BoardFigures {
+  std::string name;
+  LoopFigures loop;
+};
+
+// Each board's images along the trajectory (its centre where the tag's centre is: its frame o,
+// x right, y down, z into the board, is the tag's frame turned by pi about x), then the loop on
+// them with the board's estimator.
+std::vector<BoardFigures> MeasureBoards(const Flags& flags, const sim::TagCameraOptions& camera,
+                                        const std::vector<Eigen::Isometry3d>& poses) {
+  std::vector<BoardFigures> figures;
+  const vision::CameraIntrinsics intrinsics = Intrinsics(camera);
+  std::mt19937 rng(1);
+  for (const Board& board : Boards()) {
+    Eigen::Isometry3d tag_M_board = Eigen::Isometry3d::Identity();
+    tag_M_board.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+    tag_M_board.translation() = Eigen::Vector3d(-board.centre_o.x(), board.centre_o.y(), 0.0);
+    std::vector<eyeloop_msgs::camera_image_t> messages;
+    for (int k = 0; k < flags.board_images; ++k) {
+      const Eigen::Isometry3d& cMt =
+          poses[static_cast<size_t>(k) * poses.size() / static_cast<size_t>(flags.board_images)];
+      messages.push_back(
+          ToMessage(test::RenderPlane(intrinsics, camera.width, camera.height, cMt * tag_M_board,
+                                      board.texture, &rng, 2.0, 0.0, 2)));
+      messages.back().seq = static_cast<std::int64_t>(messages.size());
+    }
+    servo::ServoNodeOptions options = NodeOptions(camera, flags);
+    options.target = board.estimate;
+    figures.push_back({board.name, MeasureLoop(flags, options, messages)});
+  }
+  return figures;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -669,7 +788,7 @@ int main(int argc, char** argv) {
     }
   }
 
-  const LoopFigures loop = MeasureLoop(flags, camera, messages);
+  const LoopFigures loop = MeasureLoop(flags, NodeOptions(camera, flags), messages);
   PrintHeader("loop: ServoNode on memq://, per image");
   PrintRow("processing (image in handler -> command published), wall", loop.processing);
   PrintRow("handle (LCM decode + handler), wall", loop.handle_wall);
@@ -713,7 +832,28 @@ int main(int argc, char** argv) {
     }
   }
 
+  std::vector<BoardFigures> boards;
+  if (flags.board_images > 0) {
+    boards = MeasureBoards(flags, camera, poses);
+    PrintHeader("boards: ServoNode on memq:// with a board's estimator (PBVS), per image");
+    PrintRow("the single tag, processing (image in handler -> command published), wall",
+             loop.processing);
+    for (const BoardFigures& board : boards) {
+      PrintRow(board.name + ", processing, wall", board.loop.processing);
+      PrintRow(board.name + ", handle, thread CPU", board.loop.handle_cpu);
+      std::printf("  %s: %ld images, %ld detected, %ld commands\n", board.name.c_str(),
+                  board.loop.images, board.loop.detected, board.loop.commands);
+    }
+  }
+
   if (!flags.json.empty()) {
+    nlohmann::ordered_json boards_json = nlohmann::ordered_json::object();
+    for (const BoardFigures& board : boards) {
+      boards_json[board.name] = {{"processing_wall", ToJson(board.loop.processing)},
+                                 {"handle_cpu", ToJson(board.loop.handle_cpu)},
+                                 {"images", board.loop.images},
+                                 {"detected", board.loop.detected}};
+    }
     nlohmann::ordered_json detection_json = nlohmann::ordered_json::array();
     for (const DetectionRow& row : detection) {
       nlohmann::ordered_json sigmas = nlohmann::ordered_json::array();
@@ -757,7 +897,8 @@ int main(int argc, char** argv) {
                                            {"commands", loop.commands}}},
                                          {"breakdown_cpu", breakdown_json},
                                          {"accuracy", accuracy_json},
-                                         {"detection", detection_json}};
+                                         {"detection", detection_json},
+                                         {"boards", boards_json}};
     std::ofstream out(flags.json);
     out << json.dump(2) << "\n";
     if (!out) {
@@ -765,7 +906,12 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  if (loop.detected != loop.images || loop.commands != loop.images) {
+  bool all_answered = loop.detected == loop.images && loop.commands == loop.images;
+  for (const BoardFigures& board : boards) {
+    all_answered = all_answered && board.loop.detected == board.loop.images &&
+                   board.loop.commands == board.loop.images;
+  }
+  if (!all_answered) {
     std::fprintf(stderr, "bench_loop_latency: not every image was detected and answered\n");
     return 1;
   }
