@@ -5,7 +5,6 @@
 // against `eyeloop simrobot --no-images` and completes its mission; a camera whose stated
 // intrinsics are not the servo's makes the servo refuse its images; the servo on a ChArUco board
 // (--target-file) from a video of it.
-#include "core/pose.h"
 #include "messages/camera_info_message.h"
 #include "messages/channels.h"
 #include "messages/validated_decode.h"
@@ -14,6 +13,7 @@
 #include "sim/tag_camera.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/private_network.h"
+#include "test_utilities/servo_files.h"
 #include "vision/aruco_textures.h"
 #include "vision/gray_image.h"
 #include "vision/synthetic_camera.h"
@@ -64,15 +64,6 @@ void WriteVideo(const std::string& path, const std::vector<vision::GrayImage>& f
                  cv::COLOR_GRAY2BGR);
     writer.write(colour);
   }
-}
-
-std::string PoseText(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(pose.linear());
-  char text[256];
-  std::snprintf(text, sizeof(text), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
-                pose.translation().x(), pose.translation().y(), pose.translation().z(), q(0), q(1),
-                q(2), q(3));
-  return text;
 }
 
 // What a log written through file:// holds on the camera's two channels.
@@ -247,13 +238,7 @@ class CameraEndToEndTest : public test::CliFixture {
     CliFixture::SetUp();
     network_ = test::ProbePrivateNetwork();
     if (!network_.available()) GTEST_SKIP() << network_.unavailable_reason;
-    const Eigen::Isometry3d eMc = sim::SimRobotOptions().eMc;
-    const Eigen::Vector4d q = eyeloop::QuaternionWxyz(eMc.linear());
-    const nlohmann::json file = {
-        {"eMc",
-         {{"translation", {eMc.translation().x(), eMc.translation().y(), eMc.translation().z()}},
-          {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}}}};
-    std::ofstream(Path("eMc.json")) << file.dump(2) << "\n";
+    test::WriteHandEye(Path("eMc.json"), sim::SimRobotOptions().eMc);
   }
 
   // The servo (to `goal`, by default the tag's pose in the frames; `servo_options` added), then
@@ -266,7 +251,7 @@ class CameraEndToEndTest : public test::CliFixture {
            << "EYELOOP=" << test::ShellQuote(std::string(EYELOOP_BINARY_DIR) + "/bin/eyeloop")
            << "\nURL=" << test::ShellQuote(test::kPrivateLcmUrl) << "\n"
            << "trap 'kill -KILL $(jobs -p) 2>/dev/null' EXIT\n"
-           << "stdbuf -oL \"$EYELOOP\" servo --eMc eMc.json --goal " << PoseText(goal)
+           << "stdbuf -oL \"$EYELOOP\" servo --eMc eMc.json --goal " << test::PoseText(goal)
            << " --intrinsics " << servo_intrinsics << " " << servo_options
            << " --lcm-url \"$URL\" --timeout 60 --report servo.json >servo.out 2>&1 & servo=$!\n"
            << "for i in $(seq 600); do grep -q '^eyeloop servo: session' servo.out && break; "

@@ -24,6 +24,7 @@
 #include "sim/sim_robot_node.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/private_network.h"
+#include "test_utilities/servo_files.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
 
@@ -46,6 +47,9 @@
 namespace eyeloop {
 namespace {
 
+using test::PoseText;
+using test::WriteHandEye;
+
 // The convergence target, measured from the simulator's truth.
 constexpr double kTargetTranslationM = 0.5e-3;
 constexpr double kTargetRotationRad = 0.1 * kDegree;
@@ -57,15 +61,6 @@ Eigen::Isometry3d Goal() {
   cdMo.linear() = cdMo.linear() * Eigen::AngleAxisd(10.0 * kDegree, Eigen::Vector3d::UnitZ());
   cdMo.translation() = Eigen::Vector3d(0.02, -0.01, 0.45);
   return cdMo;
-}
-
-std::string PoseText(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(pose.linear());
-  char text[256];
-  std::snprintf(text, sizeof(text), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
-                pose.translation().x(), pose.translation().y(), pose.translation().z(), q(0), q(1),
-                q(2), q(3));
-  return text;
 }
 
 Eigen::Isometry3d PoseFromJson(const nlohmann::json& json) {
@@ -104,16 +99,6 @@ Eigen::Isometry3d WrongHandEye(double degrees, double millimetres) {
   eMc.linear() = eMc.linear() * Eigen::AngleAxisd(degrees * kDegree, axis).toRotationMatrix();
   eMc.translation() += 1e-3 * millimetres * shift;
   return eMc;
-}
-
-// `eMc` as eyeloop calibrate --json writes it, for eyeloop servo --eMc.
-void WriteHandEye(const std::string& path, const Eigen::Isometry3d& eMc) {
-  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(eMc.linear());
-  const nlohmann::json file = {
-      {"eMc",
-       {{"translation", {eMc.translation().x(), eMc.translation().y(), eMc.translation().z()}},
-        {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}}}};
-  std::ofstream(path) << file.dump(2) << "\n";
 }
 
 std::int64_t Utime(const nlohmann::json& report, const char* key) {

@@ -9,6 +9,7 @@
 #include "sim/sim_robot.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/private_network.h"
+#include "test_utilities/servo_files.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -25,13 +26,7 @@ class StopSignalTest : public test::CliFixture {
     CliFixture::SetUp();
     network_ = test::ProbePrivateNetwork();
     if (!network_.available()) GTEST_SKIP() << network_.unavailable_reason;
-    const Eigen::Isometry3d eMc = sim::SimRobotOptions().eMc;
-    const Eigen::Vector4d q = eyeloop::QuaternionWxyz(eMc.linear());
-    const nlohmann::json file = {
-        {"eMc",
-         {{"translation", {eMc.translation().x(), eMc.translation().y(), eMc.translation().z()}},
-          {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}}}};
-    std::ofstream(Path("eMc.json")) << file.dump(2) << "\n";
+    test::WriteHandEye(Path("eMc.json"), sim::SimRobotOptions().eMc);
   }
 
   // Runs `body` in bash in the test's folder, in a private network namespace, with $EYELOOP,
