@@ -163,6 +163,10 @@ struct SimRobotOptions {
   /// Whether the node renders and publishes images (and their camera_info_t). False: the arm
   /// only, another node being the camera (`eyeloop camera`); real time only.
   bool publish_images = true;
+  /// Whether the node states the camera's intrinsics (camera_info_t) with its images. False: a
+  /// camera that states nothing (an older or a third-party camera node), which a servo takes on
+  /// its own model.
+  bool publish_camera_info = true;
 };
 
 /// Whether image slot `slot` (0, 1, ... since the clock's start) is dropped under `options`'

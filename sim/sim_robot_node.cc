@@ -106,6 +106,7 @@ void SimRobotNode::PublishStateIfDue() {
 }
 
 void SimRobotNode::PublishCameraInfoIfDue(int64_t utime) {
+  if (!robot_.options().publish_camera_info) return;
   const int64_t period_us = std::llround(1e6 * messages::kCameraInfoPeriodS);
   if (infos_published_ > 0 && utime - last_info_utime_ < period_us) return;
   const TagCameraOptions& camera = robot_.options().camera;

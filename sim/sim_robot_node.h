@@ -99,7 +99,8 @@ struct RealTimeStatistics {
 ///
 /// Camera intrinsics: with the first image and then every messages::kCameraInfoPeriodS of the
 /// images' stamps, the node publishes the camera's model (CameraIntrinsicsOf(options.camera))
-/// as eyeloop_msgs::camera_info_t on messages::kCameraInfoChannel, in the images' session.
+/// as eyeloop_msgs::camera_info_t on messages::kCameraInfoChannel, in the images' session
+/// (unless SimRobotOptions::publish_camera_info is false).
 ///
 /// Without images (SimRobotOptions::publish_images false, real time only) the node is the arm
 /// alone: no images, no camera_info_t; another node is the camera.

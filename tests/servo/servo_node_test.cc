@@ -17,6 +17,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace eyeloop::servo {
@@ -41,6 +42,7 @@ struct LoopOutcome {
   DecayFit decay;
   double initial_error = 0.0;
   long refused = 0;
+  std::string camera_mismatch;  ///< ServoNode::camera_mismatch() at the end
 };
 
 LoopOutcome RunToGoal(const sim::SimRobotOptions& robot_options, ServoNodeOptions options) {
@@ -53,7 +55,8 @@ LoopOutcome RunToGoal(const sim::SimRobotOptions& robot_options, ServoNodeOption
     times.push_back(1e-6 * static_cast<double>(iteration.image_utime));
     errors.push_back(iteration.step.error_norm);
   });
-  sim::RunInProcess(lcm, robot, 25.0, [&]() { return node.MissionComplete(); });
+  sim::RunInProcess(lcm, robot, 25.0,
+                    [&]() { return node.MissionComplete() || !node.camera_mismatch().empty(); });
   LoopOutcome outcome;
   outcome.complete = node.MissionComplete();
   outcome.true_error =
@@ -62,6 +65,7 @@ LoopOutcome RunToGoal(const sim::SimRobotOptions& robot_options, ServoNodeOption
   outcome.initial_error = errors.empty() ? 0.0 : errors.front();
   outcome.decay = FitExponentialDecay(times, errors, options.servo.law.gain.lambda);
   outcome.refused = robot.robot().gate().refused_total();
+  outcome.camera_mismatch = node.camera_mismatch();
   return outcome;
 }
 
@@ -117,7 +121,9 @@ TEST(ServoNodeLoopTest, ImageBasedServoConvergesToo) {
 
 // Through a strongly distorted lens (k1 = -0.3) the servo with the lens's model reaches the goal
 // as through a pinhole; with the distortion dropped it stops measurably off the goal, in both
-// the position- and the image-based servo.
+// the position- and the image-based servo, when the camera does not state its intrinsics; when
+// it does (camera_info_t, as the simulator and eyeloop camera do), the servo without the model
+// refuses its images instead.
 TEST(ServoNodeLoopTest, ThroughADistortedLensTheLensModelReachesTheGoal) {
   sim::SimRobotOptions robot = StartingAt(StartingJoints()[1]);
   robot.camera.distortion.model = vision::DistortionModel::kRadialTangential;
@@ -130,12 +136,21 @@ TEST(ServoNodeLoopTest, ThroughADistortedLensTheLensModelReachesTheGoal) {
     const LoopOutcome modelled = RunToGoal(robot, with_model);
     ServoNodeOptions pinhole = NodeOptions(reference.TrueHandEye(), sim::NominalTagInCamera());
     pinhole.servo.features = features;
-    const LoopOutcome dropped = RunToGoal(robot, pinhole);
+    const LoopOutcome refused = RunToGoal(robot, pinhole);
+    EXPECT_FALSE(refused.complete);
+    EXPECT_NE(refused.camera_mismatch.find("radial-tangential distortion k1 -0.3"),
+              std::string::npos)
+        << refused.camera_mismatch;
+    sim::SimRobotOptions unstated = robot;
+    unstated.publish_camera_info = false;
+    const LoopOutcome dropped = RunToGoal(unstated, pinhole);
+    EXPECT_TRUE(dropped.camera_mismatch.empty());
     std::printf("%s: with the lens model %.3f mm, %.3f deg; without %.3f mm, %.3f deg\n",
                 features == FeatureKind::kPose ? "pose" : "image points",
                 1e3 * modelled.true_error.translation_m, modelled.true_error.rotation_rad / kDegree,
                 1e3 * dropped.true_error.translation_m, dropped.true_error.rotation_rad / kDegree);
     ASSERT_TRUE(modelled.complete);
+    EXPECT_TRUE(modelled.camera_mismatch.empty()) << modelled.camera_mismatch;
     EXPECT_LE(modelled.true_error.translation_m, 0.5e-3);
     EXPECT_LE(modelled.true_error.rotation_rad, 0.1 * kDegree);
     // The goal is the tag at the image centre, where a radial lens moves the corners least:
