@@ -90,6 +90,9 @@ MissionDemoOptions DemoMissionOptions(servo::ServoNodeOptions servo, bool recali
   mission.robot.eMc = sim::DefaultHandEye(seed);
   mission.robot.seed = seed;
   mission.robot.camera.seed = seed;
+  // The simulated camera is the one the servo is told of (demo --intrinsics renders through
+  // that lens): a servo whose model is not the camera's refuses its images (servo/servo_node.h).
+  mission.robot.camera = sim::WithIntrinsics(mission.robot.camera, mission.servo.intrinsics);
   mission.servo.eMc = mission.robot.eMc;
   return mission;
 }

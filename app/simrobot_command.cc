@@ -218,16 +218,8 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   if (!text.intrinsics.empty()) {
     vision::IntrinsicsSelection selection;
     selection.camera_name = text.camera_name;
-    const vision::CameraIntrinsics camera = ParseIntrinsicsOption(text.intrinsics, selection);
-    options.camera.distortion = camera.distortion;
-    options.camera.px = camera.px;
-    options.camera.py = camera.py;
-    options.camera.u0 = camera.u0;
-    options.camera.v0 = camera.v0;
-    if (camera.image_width > 0) {
-      options.camera.width = static_cast<int>(camera.image_width);
-      options.camera.height = static_cast<int>(camera.image_height);
-    }
+    options.camera =
+        sim::WithIntrinsics(options.camera, ParseIntrinsicsOption(text.intrinsics, selection));
   }
   if (!text.fMo.empty()) {
     const std::vector<double> pose = ParseNumberList("fMo", text.fMo, 7);

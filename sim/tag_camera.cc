@@ -367,4 +367,18 @@ vision::CameraIntrinsics CameraIntrinsicsOf(const TagCameraOptions& options) {
   return intrinsics;
 }
 
+TagCameraOptions WithIntrinsics(TagCameraOptions options,
+                                const vision::CameraIntrinsics& intrinsics) {
+  options.px = intrinsics.px;
+  options.py = intrinsics.py;
+  options.u0 = intrinsics.u0;
+  options.v0 = intrinsics.v0;
+  options.distortion = intrinsics.distortion;
+  if (intrinsics.image_width > 0) {
+    options.width = static_cast<int>(intrinsics.image_width);
+    options.height = static_cast<int>(intrinsics.image_height);
+  }
+  return options;
+}
+
 }  // namespace eyeloop::sim

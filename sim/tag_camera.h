@@ -69,6 +69,11 @@ struct TagCameraOptions {
 /// The camera's model (vision/camera_intrinsics.h) with its image size.
 vision::CameraIntrinsics CameraIntrinsicsOf(const TagCameraOptions& options);
 
+/// `options` with the model of `intrinsics`: its focal lengths, principal point and lens, and
+/// its image size when it states one (else the options' own).
+TagCameraOptions WithIntrinsics(TagCameraOptions options,
+                                const vision::CameraIntrinsics& intrinsics);
+
 class TagCamera {
  public:
   /// @throws InputError naming the option when an option is out of range or not finite.
