@@ -447,6 +447,27 @@ SceneCamera::SceneCamera(const SceneCameraOptions& options, TexturedScene scene)
                 "background_grey_level must be in 0..255");
   RequireCamera(options.samples_per_pixel >= 1 && options.samples_per_pixel <= 256,
                 "samples_per_pixel must be in 1..256");
+  intrinsics_.px = options.px;
+  intrinsics_.py = options.py;
+  intrinsics_.u0 = options.u0;
+  intrinsics_.v0 = options.v0;
+  intrinsics_.distortion = options.distortion;
+  intrinsics_.image_width = static_cast<unsigned>(options.width);
+  intrinsics_.image_height = static_cast<unsigned>(options.height);
+  if (!vision::Distorts(options.distortion)) return;
+  vision::ValidateIntrinsics(intrinsics_, "SceneCameraOptions");
+  const std::vector<PixelOffset> offsets = RankOneLattice(options.samples_per_pixel);
+  rays_.reserve(static_cast<size_t>(options.width) * static_cast<size_t>(options.height) *
+                offsets.size());
+  for (int v = 0; v < options.height; ++v) {
+    for (int u = 0; u < options.width; ++u) {
+      for (const PixelOffset& offset : offsets) {
+        rays_.push_back(
+            vision::PixelToNormalized(intrinsics_, Eigen::Vector2d(u + offset.du, v + offset.dv))
+                .cast<float>());
+      }
+    }
+  }
 }
 
 std::optional<Eigen::Vector3d> SceneCamera::PointSeenAt(const Eigen::Isometry3d& cMw, double u,
@@ -454,11 +475,13 @@ std::optional<Eigen::Vector3d> SceneCamera::PointSeenAt(const Eigen::Isometry3d&
   if (!cMw.matrix().allFinite() || !std::isfinite(u) || !std::isfinite(v)) {
     throw InputError("SceneCamera::PointSeenAt: cMw, u or v is not finite");
   }
-  // The ray from the camera centre, in w, with the direction K^-1 (u, v, 1), whose hit distance
-  // is then the depth Z.
+  // The ray from the camera centre, in w, with the direction (x, y, 1) of the pixel's
+  // undistorted normalized coordinates (K^-1 (u, v, 1) without a lens), whose hit distance is
+  // then the depth Z.
   const Eigen::Isometry3d wMc = cMw.inverse();
-  const Eigen::Vector3d c_direction((u - options_.u0) / options_.px,
-                                    (v - options_.v0) / options_.py, 1.0);
+  const Eigen::Vector2d xy = vision::PixelToNormalized(intrinsics_, Eigen::Vector2d(u, v));
+  if (!xy.allFinite()) return std::nullopt;  // past the lens model's fold
+  const Eigen::Vector3d c_direction(xy.x(), xy.y(), 1.0);
   const std::optional<SceneHit> hit =
       scene_.Intersect(wMc.translation(), wMc.linear() * c_direction);
   if (!hit) return std::nullopt;
@@ -474,6 +497,7 @@ vision::GrayImage SceneCamera::Render(const Eigen::Isometry3d& cMw) {
   const double u0 = options_.u0;
   const double v0 = options_.v0;
   const TexturedScene::Data& scene = *scene_.data_;
+  const bool lens = !rays_.empty();
 
   // Each patch in the camera frame, and the pixels its rectangle may cover: the bounding box of
   // its projected corners (exact for a convex patch wholly in front of the camera), grown by a
@@ -484,8 +508,10 @@ vision::GrayImage SceneCamera::Render(const Eigen::Isometry3d& cMw) {
     const Eigen::Isometry3d cMp = cMw * patch.wMp;
     const Eigen::Matrix3d& cRp = cMp.linear();
     const Eigen::Vector3d& ctp = cMp.translation();
-    // A row r of K^-T: r . m = c . K^-1 m for the camera-frame vector c.
+    // A row r of K^-T: r . m = c . K^-1 m for the camera-frame vector c. Through a lens the rays
+    // are given as (x, y, 1) already: r = c.
     const auto row = [&](const Eigen::Vector3d& c) {
+      if (lens) return c;
       return Eigen::Vector3d(c.x() / px, c.y() / py, c.z() - c.x() * u0 / px - c.y() * v0 / py);
     };
     PatchView view;
@@ -517,7 +543,8 @@ vision::GrayImage SceneCamera::Render(const Eigen::Isometry3d& cMw) {
       }
     }
     if (in_front == 0) continue;  // wholly behind the camera (or in its plane)
-    if (in_front == 4) {
+    // Through a lens a straight edge bows: the corners do not bound the patch's pixels.
+    if (in_front == 4 && !lens) {
       if (u_max < -1.0 || v_max < -1.0 || u_min > width || v_min > height) continue;
       view.u_begin = std::max(0, static_cast<int>(std::floor(u_min)) - 1);
       view.u_end = std::min(width - 1, static_cast<int>(std::ceil(u_max)) + 1);
@@ -562,9 +589,22 @@ vision::GrayImage SceneCamera::Render(const Eigen::Isometry3d& cMw) {
       }
       if (pixel_views.empty()) continue;
       double sum = 0.0;
+      const size_t first_ray =
+          (static_cast<size_t>(v) * static_cast<size_t>(width) + static_cast<size_t>(u)) *
+          static_cast<size_t>(samples);
       for (int k = 0; k < samples; ++k) {
-        const double us = u + du[static_cast<size_t>(k)];
-        const double vs = v + dv[static_cast<size_t>(k)];
+        // The sample's m = (us, vs, 1), or through a lens its ray (x, y, 1).
+        double us = u + du[static_cast<size_t>(k)];
+        double vs = v + dv[static_cast<size_t>(k)];
+        if (lens) {
+          const Eigen::Vector2f& ray = rays_[first_ray + static_cast<size_t>(k)];
+          if (!ray.allFinite()) {
+            sum += background;
+            continue;
+          }
+          us = ray.x();
+          vs = ray.y();
+        }
         double nearest = std::numeric_limits<double>::infinity();
         const PatchView* seen = nullptr;
         double seen_x = 0.0, seen_y = 0.0;

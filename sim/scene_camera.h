@@ -1,10 +1,11 @@
 // A simulated camera that sees an unknown textured scene (no target): a few opaque planar
 // rectangles covered with a seeded procedural texture, rendered by ray casting through a pinhole
-// camera without distortion, antialiased by several rays per pixel, with seeded Gaussian pixel
-// noise. For hand-eye calibration from images of the scene (feature matching, essential matrix
-// or homography, triangulation), where the scene's geometry is the ground truth.
+// camera, with or without lens distortion, antialiased by several rays per pixel, with seeded
+// Gaussian pixel noise. For hand-eye calibration from images of the scene (feature matching,
+// essential matrix or homography, triangulation), where the scene's geometry is the ground truth.
 #pragma once
 
+#include "vision/camera_intrinsics.h"
 #include "vision/gray_image.h"
 
 #include <Eigen/Geometry>
@@ -154,6 +155,11 @@ struct SceneCameraOptions {
   double py = 600.0;
   double u0 = 320.0;
   double v0 = 240.0;
+  /// The lens: none by default. With distortion, a point is seen where vision::ProjectToPixel
+  /// puts it, each ray cast through vision::PixelToNormalized (the rays computed once, 8 bytes
+  /// per pixel and ray); a ray the model cannot give (past the model's fold) shows the
+  /// background. The model must invert over the whole image (vision::ValidateIntrinsics).
+  vision::LensDistortion distortion;
   /// Standard deviation of the Gaussian noise added to each pixel, grey levels; >= 0. Samples
   /// come from std::normal_distribution on the seeded generator; 0: no noise is drawn.
   double noise_grey_levels = 2.0;
@@ -198,6 +204,10 @@ class SceneCamera {
   SceneCameraOptions options_;
   TexturedScene scene_;
   std::mt19937 rng_;
+  vision::CameraIntrinsics intrinsics_;  ///< the options' model, with the image size
+  /// With distortion: the undistorted ray (x, y) of each sample of each pixel, pixel by pixel
+  /// (NaN: no ray); empty without.
+  std::vector<Eigen::Vector2f> rays_;
 };
 
 }  // namespace eyeloop::sim

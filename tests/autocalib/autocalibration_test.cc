@@ -242,6 +242,41 @@ TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
             << " points\n";
 }
 
+// Through a strongly distorted lens (k1 = -0.3) and with its model, the rendered images give
+// eMc and lambda as through a pinhole: the keypoints are undistorted by the lens model
+// (vision::PixelToNormalized) before the geometry.
+TEST(AutocalibrationTest, RenderedImagesThroughADistortedLensGiveEmcAndLambdaWithItsModel) {
+  sim::SceneStationOptions station_options;
+  station_options.station_count = 10;
+  station_options.seed = 7;
+  const Truth truth = MakeTruth(station_options);
+  sim::SceneCameraOptions camera_options;
+  camera_options.distortion.model = vision::DistortionModel::kRadialTangential;
+  camera_options.distortion.coefficients = {-0.3, 0.08, 0.001, -0.0005, 0.0};
+  sim::SceneCamera camera(camera_options, sim::MakeLayeredScene(7));
+  std::vector<vision::GrayImage> images;
+  for (size_t i = 0; i < truth.stations.cMw.size(); ++i) {
+    images.push_back(camera.Render(truth.stations.cMw[i]));
+    images.back().name = "image-" + std::to_string(i) + ".png";
+  }
+  vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
+      camera_options.px, camera_options.py, camera_options.u0, camera_options.v0);
+  intrinsics.distortion = camera_options.distortion;
+  const AutocalibrationResult result = Autocalibrate(truth.stations.fMe, images, intrinsics);
+  ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
+  ASSERT_TRUE(result.estimate.scale.has_value());
+  const double rotation = RotationErrorDeg(result.estimate.eMc, truth.stations.eMc);
+  const double translation = TranslationErrorMm(result.estimate.eMc, truth.stations.eMc);
+  const double lambda_error =
+      std::abs(*result.estimate.scale / TrueLambda(truth, result.reconstruction) - 1.0);
+  EXPECT_LT(rotation, 0.5);
+  EXPECT_LT(translation, 3.0);
+  EXPECT_LT(lambda_error, 0.01);
+  std::cout << "through the lens: eMc off by " << rotation << " deg, " << translation
+            << " mm; lambda off by " << 100 * lambda_error << " %; reprojection RMS "
+            << result.reconstruction.rms_px << " px\n";
+}
+
 // Every motion about one axis, every camera translation across it: (Rot(n, pi) X, -lambda)
 // fits as well as the truth, and the rotation about the axis is fixed only with lambda. Over
 // seeds, whatever is called determined is within 3 sigma of the truth (one seed came out

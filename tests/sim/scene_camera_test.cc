@@ -199,6 +199,64 @@ TEST(SceneCameraTest, PixelsShowTheNearestPatchsTexture) {
   }
 }
 
+// Through a strongly distorted lens (k1 = -0.3, as eyeloop's servo tests use) each pixel shows
+// the scene where its ray, undistorted by the lens model, meets it; the points seen project back
+// through the model to their pixels; a model that folds over inside the image is refused.
+TEST(SceneCameraTest, ALensBendsTheRaysAsItsModelSays) {
+  SceneCameraOptions options;
+  options.samples_per_pixel = 1;
+  options.noise_grey_levels = 0.0;
+  options.background_grey_level = 77.0;
+  options.distortion.model = vision::DistortionModel::kRadialTangential;
+  options.distortion.coefficients = {-0.3, 0.08, 0.001, -0.0005, 0.0};
+  SceneCamera camera(options, MakeLayeredScene(5));
+  vision::CameraIntrinsics intrinsics = Intrinsics(options);
+  intrinsics.distortion = options.distortion;
+  const TexturedScene& scene = camera.scene();
+  const Eigen::Isometry3d cMw = OrbitPose(0.6, 20.0 * kDegree, 0.1);
+  const vision::GrayImage image = camera.Render(cMw);
+  const Eigen::Isometry3d wMc = cMw.inverse();
+  int mismatches = 0, points_seen = 0;
+  double worst_reprojection_px = 0.0;
+  for (int v = 0; v < image.height; ++v) {
+    for (int u = 0; u < image.width; ++u) {
+      const Eigen::Vector2d xy = vision::PixelToNormalized(intrinsics, Eigen::Vector2d(u, v));
+      ASSERT_TRUE(xy.allFinite()) << "pixel " << u << ", " << v;
+      const auto hit =
+          scene.Intersect(wMc.translation(), wMc.linear() * Eigen::Vector3d(xy.x(), xy.y(), 1.0));
+      double expected = options.background_grey_level;
+      if (hit && hit->front_face) {
+        const ScenePatch& patch = scene.options().patches[static_cast<size_t>(hit->patch)];
+        const Eigen::Vector3d p_p = patch.wMp.inverse() * hit->w_p;
+        expected = scene.TextureGreyLevel(hit->patch, p_p.x(), p_p.y());
+      }
+      mismatches += image.pixels[static_cast<size_t>(v * image.width + u)] !=
+                    static_cast<std::uint8_t>(std::lround(expected));
+      if (u % 37 == 0 && v % 29 == 0) {
+        // The lens widens the view: the corners' rays may pass the scene's wall.
+        const auto c_p = camera.PointSeenAt(cMw, u, v);
+        if (!c_p) continue;
+        ++points_seen;
+        worst_reprojection_px =
+            std::max(worst_reprojection_px,
+                     (vision::ProjectToPixel(intrinsics, *c_p) - Eigen::Vector2d(u, v)).norm());
+      }
+    }
+  }
+  // Rays on an edge may go either way by rounding (the lens's rays are kept in floats).
+  EXPECT_LT(mismatches, 60);
+  EXPECT_GT(points_seen, 250);  // of 18 x 17
+  EXPECT_LT(worst_reprojection_px, 1e-6);
+  // Not the pinhole image: the lens moves the image's corners by tens of pixels.
+  SceneCameraOptions pinhole = options;
+  pinhole.distortion = {};
+  EXPECT_NE(SceneCamera(pinhole, MakeLayeredScene(5)).Render(cMw).pixels, image.pixels);
+
+  SceneCameraOptions folding = options;
+  folding.distortion.coefficients = {-2.0, 0.0, 0.0, 0.0, 0.0};
+  EXPECT_THROW(SceneCamera(folding, MakeLayeredScene(5)), InputError);
+}
+
 TEST(SceneCameraTest, ANearerPatchHidesAFartherOneWhateverTheirOrder) {
   SceneOptions options;
   ScenePatch wall;
