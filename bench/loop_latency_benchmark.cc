@@ -21,8 +21,9 @@
 //    after it with the estimator's pose methods before (HOMOGRAPHY_VIRTUAL_VS) and now
 //    (HOMOGRAPHY), one vpPose VIRTUAL_VS on the four corners (the estimator runs one for each
 //    of the two candidate poses), vision::AprilTagEstimator::Estimate without and with the
-//    corner refinement (the difference is the refinement), and the control law:
-//    TagTracker::Choose plus VisualServo::Update.
+//    corner refinement (the difference is the refinement), the intrinsics' check against the
+//    image (vision::ValidateIntrinsicsForImage: pinhole, and a k1 = -0.3 lens whose model states
+//    its image size or not), and the control law: TagTracker::Choose plus VisualServo::Update.
 //  - accuracy: the estimator's pose and corner errors against the rendered poses, with the
 //    servo's options and with quad_sigma 0.
 //  - detection: ViSP's detector alone on tags 0.4-2.5 m away (120-19 px wide) with quad_sigma 0,
@@ -530,6 +531,24 @@ Rows MeasureBreakdown(const Flags& flags, const sim::TagCameraOptions& camera,
                              : "AprilTagEstimator::Estimate, refine_corners = false",
                       TimeStage(count, [&](size_t k) {
                         if (!estimator.Estimate(images[k], intrinsics).detected) std::abort();
+                      }));
+  }
+
+  // The check every estimator makes of the intrinsics against each image: for a lens whose
+  // model states no image size it inverts the model over a 17 x 17 grid of the image.
+  vision::CameraIntrinsics lens = intrinsics;
+  lens.distortion.model = vision::DistortionModel::kRadialTangential;
+  lens.distortion.coefficients = {-0.3, 0.08, 0.001, -0.0005, 0.0};
+  vision::CameraIntrinsics sized_lens = lens;
+  sized_lens.image_width = static_cast<unsigned>(camera.width);
+  sized_lens.image_height = static_cast<unsigned>(camera.height);
+  for (const auto& [name, model] :
+       {std::pair{"ValidateIntrinsicsForImage, pinhole", intrinsics},
+        std::pair{"ValidateIntrinsicsForImage, k1 -0.3 lens stating its size", sized_lens},
+        std::pair{"ValidateIntrinsicsForImage, k1 -0.3 lens stating no size", lens}}) {
+    rows.emplace_back(name, TimeStage(count, [&, &model = model](size_t k) {
+                        vision::ValidateIntrinsicsForImage(model, images[k].width, images[k].height,
+                                                           images[k].name);
                       }));
   }
 
