@@ -4,6 +4,7 @@
 #include "core/input_error.h"
 #include "core/json_file.h"
 
+#include <cmath>
 #include <map>
 #include <sstream>
 #include <string>
@@ -52,6 +53,54 @@ bool AnyOption(const TargetOptionText& text) {
 
 }  // namespace
 
+namespace {
+
+// The "tags" of an apriltag-bundle's target file (`where` names the file and key).
+std::vector<vision::AprilTagBundleTag> ReadBundleTags(const nlohmann::json& value,
+                                                      const std::string& where) {
+  if (!value.is_array() || value.empty()) {
+    throw InputError(where +
+                     ": expected an array of tags, {\"id\": N, \"size\": M, "
+                     "\"centre\": [X, Y], \"angle\": DEG}");
+  }
+  std::vector<vision::AprilTagBundleTag> tags;
+  for (size_t k = 0; k < value.size(); ++k) {
+    const nlohmann::json& tag = value[k];
+    const std::string at = where + "[" + std::to_string(k) + "]";
+    if (!tag.is_object()) throw InputError(at + ": expected an object, got " + JsonExcerpt(tag));
+    for (const auto& [key, unused] : tag.items()) {
+      if (key != "id" && key != "size" && key != "centre" && key != "angle") {
+        throw InputError(at + ": unknown key \"" + key +
+                         "\" (the keys are id, size, centre, angle)");
+      }
+    }
+    const auto number = [&](const char* key) {
+      if (!tag.contains(key) || !tag[key].is_number()) {
+        throw InputError(at + ": \"" + key + "\" must be a number");
+      }
+      return tag[key].get<double>();
+    };
+    vision::AprilTagBundleTag parsed;
+    const double id = number("id");
+    if (!(id >= 0.0 && id < vision::kTag36h11Count && id == std::floor(id))) {
+      throw InputError(at + ": \"id\" must be a 36h11 id, 0..586, got " + JsonExcerpt(tag["id"]));
+    }
+    parsed.id = static_cast<int>(id);
+    parsed.size_m = number("size");
+    const nlohmann::json& centre = tag.value("centre", nlohmann::json());
+    if (!centre.is_array() || centre.size() != 2 || !centre[0].is_number() ||
+        !centre[1].is_number()) {
+      throw InputError(at + ": \"centre\" must be [X, Y] in metres");
+    }
+    parsed.centre_m = Eigen::Vector2d(centre[0].get<double>(), centre[1].get<double>());
+    if (tag.contains("angle")) parsed.angle_rad = number("angle") * M_PI / 180.0;
+    tags.push_back(parsed);
+  }
+  return tags;
+}
+
+}  // namespace
+
 TargetOptionText ReadTargetFile(const std::string& path) {
   const nlohmann::json json = ReadJsonFile(path);
   if (!json.is_object()) {
@@ -74,6 +123,10 @@ TargetOptionText ReadTargetFile(const std::string& path) {
                                                       {"min-markers", &text.min_markers}};
   for (const auto& [key, value] : json.items()) {
     const std::string where = path + ": \"" + key + "\"";
+    if (key == "tags") {
+      text.bundle_tags = ReadBundleTags(value, where);
+      continue;
+    }
     if (key == "legacy-layout") {
       if (!value.is_boolean()) throw InputError(where + ": expected true or false");
       text.legacy_layout = value.get<bool>();
@@ -81,7 +134,7 @@ TargetOptionText ReadTargetFile(const std::string& path) {
     }
     const auto field = fields.find(key);
     if (field == fields.end()) {
-      std::string names = "legacy-layout";
+      std::string names = "legacy-layout, tags";
       for (const auto& known : fields) names += ", " + known.first;
       throw InputError(where + ": unknown key (the keys are " + names + ")");
     }
@@ -113,6 +166,10 @@ const char kTargetHelp[] =
     "              ids from --first-marker (default 0) row by row from the top left; o is the\n"
     "              first tag's frame; the same in every image, and partial views count when\n"
     "              --min-markers (default 2) tags are seen.\n"
+    "  apriltag-bundle  (a target file only) tags of any sizes, placed and turned anywhere on\n"
+    "              one plane: \"tags\": [{\"id\": N, \"size\": M, \"centre\": [X, Y], \"angle\":\n"
+    "              DEG}, ...] in its frame o (z out of the printed face); partial views count\n"
+    "              when --min-markers (default 2) tags are seen.\n"
     "  chessboard  --board COLSxROWS inner corners, --square M (OpenCV); o at the first inner\n"
     "              corner, x along a row, y along a column, z into the board. With one odd and\n"
     "              one even count (e.g. 9x6) the first corner is the one whose outer diagonal\n"
@@ -142,7 +199,9 @@ void AddTargetOptions(OptionParser& parser, TargetOptionText* text) {
                    "\"marker\": 0.022, \"dictionary\": \"5X5_100\"}",
                    &text->target_file);
   parser.AddOption("target", "apriltag|apriltag-grid|chessboard|circle-grid|charuco|aruco-grid",
-                   "the calibration target (required)", &text->target);
+                   "the calibration target (required; an apriltag-bundle is described in a "
+                   "--target-file)",
+                   &text->target);
   AddTagSizeOption(parser, &text->tag_size, "apriltag: ");
   AddTagIdOption(parser, &text->tag_id, "apriltag: ");
   parser.AddOption("board", "COLSxROWS",
@@ -199,6 +258,8 @@ void TargetEstimator::Parse(const TargetOptionText& text) {
     kind_ = Kind::kAprilTag;
   } else if (text.target == "apriltag-grid") {
     kind_ = Kind::kAprilTagGrid;
+  } else if (text.target == "apriltag-bundle") {
+    kind_ = Kind::kAprilTagBundle;
   } else if (text.target == "chessboard") {
     kind_ = Kind::kChessboard;
   } else if (text.target == "circle-grid") {
@@ -211,8 +272,8 @@ void TargetEstimator::Parse(const TargetOptionText& text) {
     throw InputError(text.target.empty()
                          ? std::string("--target is required (apriltag, apriltag-grid, "
                                        "chessboard, circle-grid, charuco or aruco-grid)")
-                         : "--target: expected apriltag, apriltag-grid, chessboard, circle-grid, "
-                           "charuco or aruco-grid, got '" +
+                         : "--target: expected apriltag, apriltag-grid, apriltag-bundle, "
+                           "chessboard, circle-grid, charuco or aruco-grid, got '" +
                                text.target + "'");
   }
   const bool charuco = kind_ == Kind::kCharuco;
@@ -224,6 +285,13 @@ void TargetEstimator::Parse(const TargetOptionText& text) {
   Forbid(!text.min_corners.empty() && !charuco, "min-corners", "--target charuco");
   Forbid(text.legacy_layout && !charuco, "legacy-layout", "--target charuco");
   Forbid(!text.separation.empty() && !aruco_grid, "separation", "--target aruco-grid");
+  if (kind_ == Kind::kAprilTagBundle) {
+    ParseAprilTagBundle(text);
+    return;
+  }
+  if (!text.bundle_tags.empty()) {
+    throw InputError("\"tags\" are for an apriltag-bundle, not for --target " + text.target);
+  }
   const bool apriltag_grid = kind_ == Kind::kAprilTagGrid;
   Forbid(!text.first_marker.empty() && !aruco_grid && !apriltag_grid, "first-marker",
          "--target aruco-grid or apriltag-grid");
@@ -288,6 +356,38 @@ void TargetEstimator::Parse(const TargetOptionText& text) {
   charuco_.legacy_layout = text.legacy_layout;
   // The dictionary and the board's marker count, checked now rather than at the first image.
   vision::CheckCharucoOptions(charuco_);
+}
+
+void TargetEstimator::ParseAprilTagBundle(const TargetOptionText& text) {
+  if (text.bundle_tags.empty()) {
+    throw InputError(
+        "an apriltag-bundle is described in a target file, its tags in \"tags\": [{\"id\": N, "
+        "\"size\": M, \"centre\": [X, Y], \"angle\": DEG}, ...]");
+  }
+  for (const auto& [given, name] : {std::pair{!text.tag_size.empty(), "tag-size"},
+                                    {!text.tag_id.empty(), "tag-id"},
+                                    {!text.board.empty(), "board"},
+                                    {!text.square.empty(), "square"},
+                                    {!text.marker.empty(), "marker"},
+                                    {!text.separation.empty(), "separation"},
+                                    {!text.spacing.empty(), "spacing"},
+                                    {!text.first_marker.empty(), "first-marker"},
+                                    {!text.dictionary.empty(), "dictionary"},
+                                    {!text.min_corners.empty(), "min-corners"},
+                                    {text.legacy_layout, "legacy-layout"}}) {
+    if (given) {
+      throw InputError(std::string("--") + name +
+                       " is not for an apriltag-bundle: its tags give their own sizes and places");
+    }
+  }
+  vision::AprilTagBundleOptions bundle;
+  bundle.tags = text.bundle_tags;
+  bundle.name = "AprilTag bundle of " + std::to_string(bundle.tags.size()) + " tags";
+  if (!text.min_markers.empty()) {
+    bundle.min_tags = static_cast<int>(ParseInteger(
+        "min-markers", text.min_markers, 1, static_cast<long long>(bundle.tags.size()), "tags"));
+  }
+  apriltag_bundle_ = std::make_unique<vision::AprilTagBundleEstimator>(bundle);
 }
 
 void TargetEstimator::ParseAprilTagGrid(const TargetOptionText& text) {
@@ -366,6 +466,8 @@ vision::TargetObservation TargetEstimator::Estimate(const vision::GrayImage& ima
       return apriltag_->Estimate(image, intrinsics);
     case Kind::kAprilTagGrid:
       return apriltag_grid_->Estimate(image, intrinsics);
+    case Kind::kAprilTagBundle:
+      return apriltag_bundle_->Estimate(image, intrinsics);
     case Kind::kChessboard:
       return vision::EstimateChessboardPose(image, intrinsics, chessboard_);
     case Kind::kCircleGrid:

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "app/option_parser.h"
+#include "vision/apriltag_bundle_estimator.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/apriltag_grid_estimator.h"
 #include "vision/aruco_grid_estimator.h"
@@ -18,13 +19,15 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace eyeloop::app {
 
 /// The options' text, as given, or as a target file gives it (ReadTargetFile).
 struct TargetOptionText {
   std::string target_file;  ///< --target-file: the description in a JSON file
-  /// apriltag | apriltag-grid | chessboard | circle-grid | charuco | aruco-grid
+  /// apriltag | apriltag-grid | apriltag-bundle (target file only) | chessboard | circle-grid |
+  /// charuco | aruco-grid
   std::string target;
   std::string tag_size;
   std::string tag_id;
@@ -38,6 +41,8 @@ struct TargetOptionText {
   std::string min_corners;
   std::string min_markers;
   bool legacy_layout = false;
+  /// apriltag-bundle: its tags, from a target file's "tags" only.
+  std::vector<vision::AprilTagBundleTag> bundle_tags;
 };
 
 /// --target-file, or --target, --tag-size, --tag-id, --board, --square, --marker, --separation,
@@ -50,6 +55,9 @@ void AddTargetOptions(OptionParser& parser, TargetOptionText* text);
 /// boolean; for example
 ///   {"target": "charuco", "board": [7, 5], "square": 0.03, "marker": 0.022,
 ///    "dictionary": "5X5_100"}
+/// and, for an "apriltag-bundle", "tags": an array of {"id": N, "size": M, "centre": [X, Y]
+/// (metres), "angle": DEG (optional, 0)}, the tags in the bundle's frame o
+/// (vision/apriltag_bundle_estimator.h).
 /// The values are then checked as the options are (TargetEstimator).
 /// @throws InputError naming the file and the key: unreadable or not JSON, not an object, an
 ///         unknown key, a value of the wrong type.
@@ -83,13 +91,23 @@ class TargetEstimator {
 
  private:
   void Parse(const TargetOptionText& text);
-  enum class Kind { kAprilTag, kAprilTagGrid, kChessboard, kCircleGrid, kCharuco, kArucoGrid };
+  enum class Kind {
+    kAprilTag,
+    kAprilTagGrid,
+    kAprilTagBundle,
+    kChessboard,
+    kCircleGrid,
+    kCharuco,
+    kArucoGrid
+  };
   void ParseArucoGrid(const TargetOptionText& text);
   void ParseAprilTagGrid(const TargetOptionText& text);
+  void ParseAprilTagBundle(const TargetOptionText& text);
   Kind kind_ = Kind::kAprilTag;
   std::string board_text_;
   std::unique_ptr<vision::AprilTagEstimator> apriltag_;
   std::unique_ptr<vision::AprilTagGridEstimator> apriltag_grid_;
+  std::unique_ptr<vision::AprilTagBundleEstimator> apriltag_bundle_;
   vision::ChessboardOptions chessboard_;
   vision::CircleGridOptions circle_grid_;
   vision::CharucoOptions charuco_;

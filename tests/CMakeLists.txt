@@ -82,6 +82,7 @@ eyeloop_add_test(vision/charuco_estimator_test LIBRARIES eyeloop::vision opencv_
 eyeloop_add_test(vision/planar_target_pose_test LIBRARIES eyeloop::vision)
 eyeloop_add_test(vision/aruco_grid_estimator_test LIBRARIES eyeloop::vision opencv_core opencv_aruco)
 eyeloop_add_test(vision/apriltag_grid_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+eyeloop_add_test(vision/apriltag_bundle_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 eyeloop_add_test(app/poses_command_test LABEL integration LIBRARIES eyeloop::vision visp_core opencv_core opencv_imgcodecs opencv_aruco PkgConfig::EYELOOP_APRILTAG apriltag-utils)
 add_dependencies(app_poses_command_test eyeloop)
 

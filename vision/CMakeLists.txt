@@ -1,6 +1,7 @@
 # eyeloop::vision: target poses from images (AprilTag 36h11 with ViSP's detector; chessboard,
 # circle grid and ChArUco board with OpenCV and its contrib aruco module), for `eyeloop poses`.
 add_library(eyeloop_vision
+  apriltag_bundle_estimator.cc
   apriltag_estimator.cc
   apriltag_grid_estimator.cc
   aruco_dictionary.cc

@@ -1,12 +1,9 @@
 #include "vision/apriltag_grid_estimator.h"
 
 #include "core/input_error.h"
-#include "vision/planar_target_pose.h"
 
 #include <cmath>
-#include <map>
 #include <sstream>
-#include <utility>
 #include <vector>
 
 namespace eyeloop::vision {
@@ -16,14 +13,26 @@ std::string GridName(const AprilTagGridOptions& options) {
   return std::to_string(options.cols) + "x" + std::to_string(options.rows) + " AprilTag grid";
 }
 
-AprilTagOptions DetectorOptions(const AprilTagGridOptions& options) {
+// The grid as the bundle of its layout: tag (i, j) centred at (i, -j) * spacing_m, upright.
+AprilTagBundleOptions BundleOfGrid(const AprilTagGridOptions& options) {
   CheckAprilTagGridOptions(options);
-  AprilTagOptions detector;
-  detector.tag_size_m = options.tag_size_m;
-  detector.quad_decimate = options.quad_decimate;
-  detector.quad_sigma = options.quad_sigma;
-  detector.refine_corners = options.refine_corners;
-  return detector;
+  AprilTagBundleOptions bundle;
+  const int count = options.cols * options.rows;
+  bundle.name = GridName(options) + " (ids " + std::to_string(options.first_id) + ".." +
+                std::to_string(options.first_id + count - 1) + ")";
+  for (int index = 0; index < count; ++index) {
+    AprilTagBundleTag tag;
+    tag.id = options.first_id + index;
+    tag.size_m = options.tag_size_m;
+    tag.centre_m = Eigen::Vector2d((index % options.cols) * options.spacing_m,
+                                   -(index / options.cols) * options.spacing_m);
+    bundle.tags.push_back(tag);
+  }
+  bundle.min_tags = options.min_tags;
+  bundle.quad_decimate = options.quad_decimate;
+  bundle.quad_sigma = options.quad_sigma;
+  bundle.refine_corners = options.refine_corners;
+  return bundle;
 }
 
 }  // namespace
@@ -54,43 +63,11 @@ void CheckAprilTagGridOptions(const AprilTagGridOptions& options) {
 }
 
 AprilTagGridEstimator::AprilTagGridEstimator(const AprilTagGridOptions& options)
-    : options_(options), detector_(DetectorOptions(options)) {}
+    : bundle_(BundleOfGrid(options)) {}
 
 TargetObservation AprilTagGridEstimator::Estimate(const GrayImage& image,
                                                   const CameraIntrinsics& intrinsics) {
-  const std::vector<DetectedTag> tags = detector_.DetectTags(image, intrinsics);
-  const int count = options_.cols * options_.rows;
-  std::map<int, int> seen;  // grid index -> detection index, or -1 when seen twice
-  for (size_t k = 0; k < tags.size(); ++k) {
-    const int index = tags[k].id - options_.first_id;
-    if (index < 0 || index >= count || tags[k].corners_px.size() != 4) continue;
-    const auto [it, inserted] = seen.emplace(index, static_cast<int>(k));
-    if (!inserted) it->second = -1;
-  }
-  const std::vector<Eigen::Vector3d> corners = AprilTagCorners(options_.tag_size_m);
-  std::vector<Eigen::Vector3d> model_points_o;
-  std::vector<Eigen::Vector2d> image_points_px;
-  int used = 0;
-  for (const auto& [index, detection] : seen) {
-    if (detection < 0) continue;
-    ++used;
-    const Eigen::Vector3d centre((index % options_.cols) * options_.spacing_m,
-                                 -(index / options_.cols) * options_.spacing_m, 0.0);
-    for (size_t corner = 0; corner < 4; ++corner) {
-      model_points_o.push_back(centre + corners[corner]);
-      image_points_px.push_back(tags[static_cast<size_t>(detection)].corners_px[corner]);
-    }
-  }
-  if (used < options_.min_tags) {
-    return NotDetected(std::to_string(used) + " tags of the " + GridName(options_) + " (ids " +
-                       std::to_string(options_.first_id) + ".." +
-                       std::to_string(options_.first_id + count - 1) + ") found, fewer than " +
-                       std::to_string(options_.min_tags));
-  }
-  OutlierRejection rejection;
-  rejection.min_points = 4 * options_.min_tags;
-  return EstimatePlanarTargetPose(intrinsics, std::move(model_points_o), std::move(image_points_px),
-                                  "AprilTag grid", rejection);
+  return bundle_.Estimate(image, intrinsics);
 }
 
 }  // namespace eyeloop::vision

@@ -3,6 +3,7 @@
 // every corner of every tag of the grid seen.
 #pragma once
 
+#include "vision/apriltag_bundle_estimator.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/gray_image.h"
@@ -38,8 +39,8 @@ struct AprilTagGridOptions {
 /// @throws InputError when the options are out of range (see AprilTagGridOptions).
 void CheckAprilTagGridOptions(const AprilTagGridOptions& options);
 
-/// EstimateAprilTagPose's detector and corners, for a grid: every tag of the grid seen (tags of
-/// other ids are ignored, an id seen twice is left out), and cMo from all their corners
+/// The AprilTagBundleEstimator of the grid's layout: every tag of the grid seen (tags of other
+/// ids are ignored, an id seen twice is left out), and cMo from all their corners
 /// (EstimatePlanarTargetPose: OpenCV's solvePnP through the lens model, with outlier rejection).
 /// Builds ViSP's detector once (about 120 ms). Not thread-safe: one estimator per thread.
 class AprilTagGridEstimator {
@@ -53,8 +54,7 @@ class AprilTagGridEstimator {
   TargetObservation Estimate(const GrayImage& image, const CameraIntrinsics& intrinsics);
 
  private:
-  AprilTagGridOptions options_;
-  AprilTagEstimator detector_;
+  AprilTagBundleEstimator bundle_;
 };
 
 }  // namespace eyeloop::vision

@@ -384,8 +384,8 @@ TEST_F(PosesCommandTest, BadOptionsExit2) {
         image},
        "--target is required"},
       {{"--target", "qr", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
-       "--target: expected apriltag, apriltag-grid, chessboard, circle-grid, charuco or "
-       "aruco-grid, got 'qr'"},
+       "--target: expected apriltag, apriltag-grid, apriltag-bundle, chessboard, circle-grid, "
+       "charuco or aruco-grid, got 'qr'"},
       {{"--target", "apriltag", "--intrinsics", camera_xml_, "--csv", Path("o.csv"), image},
        "needs --tag-size"},
       {{"--target", "apriltag", "--tag-size", "0.1", "--board", "9x6", "--intrinsics", camera_xml_,

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -74,6 +75,46 @@ TEST_F(TargetOptionTest, ABadFileIsRefusedNamingItAndTheKey) {
   TargetOptionText missing;
   missing.target_file = (directory_ / "absent.json").string();
   EXPECT_TRUE(ThrowsInputErrorMentioning([&] { TargetEstimator{missing}; }, "absent.json"));
+}
+
+TEST_F(TargetOptionTest, AnAprilTagBundleIsItsTagsInTheFile) {
+  const std::string path = Write("bundle.json", R"({"target": "apriltag-bundle",
+      "tags": [{"id": 3, "size": 0.05, "centre": [0, 0]},
+               {"id": 7, "size": 0.03, "centre": [0.08, 0.02], "angle": 30}],
+      "min-markers": 2})");
+  const TargetOptionText text = ReadTargetFile(path);
+  ASSERT_EQ(text.bundle_tags.size(), 2u);
+  EXPECT_EQ(text.bundle_tags[1].id, 7);
+  EXPECT_DOUBLE_EQ(text.bundle_tags[1].size_m, 0.03);
+  EXPECT_DOUBLE_EQ(text.bundle_tags[1].centre_m.x(), 0.08);
+  EXPECT_NEAR(text.bundle_tags[1].angle_rad, 30.0 * M_PI / 180.0, 1e-15);
+  TargetOptionText options;
+  options.target_file = path;
+  EXPECT_NO_THROW(TargetEstimator{options});
+
+  const auto refused = [&](const std::string& json, const std::string& expected) {
+    TargetOptionText bad;
+    bad.target_file = Write("bad_bundle.json", json);
+    return ThrowsInputErrorMentioning([&] { TargetEstimator{bad}; }, expected);
+  };
+  EXPECT_TRUE(refused(R"({"target": "apriltag-bundle"})", "its tags in \"tags\""));
+  EXPECT_TRUE(refused(R"({"target": "apriltag-bundle", "tags": [{"id": 3, "size": 0.05}]})",
+                      "\"tags\"[0]: \"centre\" must be [X, Y] in metres"));
+  EXPECT_TRUE(refused(R"({"target": "apriltag-bundle", "tags": [{"id": 2.5, "size": 0.05,
+      "centre": [0, 0]}]})",
+                      "\"id\" must be a 36h11 id"));
+  EXPECT_TRUE(refused(R"({"target": "apriltag-bundle", "tags": [{"id": 1, "size": 0.05,
+      "centre": [0, 0], "turn": 3}]})",
+                      "unknown key \"turn\""));
+  EXPECT_TRUE(refused(R"({"target": "apriltag-bundle", "tags": [{"id": 1, "size": 0.05,
+      "centre": [0, 0]}, {"id": 2, "size": 0.05, "centre": [0.01, 0]}]})",
+                      "tag 1 and tag 2 overlap"));
+  EXPECT_TRUE(refused(R"({"target": "apriltag-bundle", "tag-size": 0.05, "tags": [{"id": 1,
+      "size": 0.05, "centre": [0, 0]}, {"id": 2, "size": 0.05, "centre": [0.1, 0]}]})",
+                      "--tag-size is not for an apriltag-bundle"));
+  EXPECT_TRUE(refused(R"({"target": "apriltag", "tag-size": 0.05, "tags": [{"id": 1,
+      "size": 0.05, "centre": [0, 0]}]})",
+                      "\"tags\" are for an apriltag-bundle, not for --target apriltag"));
 }
 
 TEST_F(TargetOptionTest, AFileAndOptionsTogetherAreRefused) {
