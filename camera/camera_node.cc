@@ -172,6 +172,8 @@ CameraNode::RunEnd CameraNode::Run(const std::atomic<bool>& stop,
       progress(statistics_);
     }
     ReadResult read = source_->Read();
+    // A signal during a device's blocking read may end it: that is a stop, not the source's end.
+    if (stop) return RunEnd::kStopped;
     if (read.status == ReadStatus::kEnd) return RunEnd::kEndOfSource;
     ++statistics_.frames_read;
     if (read.status == ReadStatus::kBadFrame) {
