@@ -62,7 +62,9 @@ void CameraNode::HandleStatus(const lcm::ReceiveBuffer* buffer, const std::strin
     drops_.Add(channel, decoded.rejection.kind);
     return;
   }
-  answered_utime_ = std::max(answered_utime_, decoded.message->utime);
+  // Only the answer to the image waited for counts: a status of another servo, or forged with
+  // a far stamp, must not turn the pacing off.
+  if (decoded.message->utime == awaited_utime_) answered_ = true;
 }
 
 std::optional<std::string> CameraNode::Admit(const vision::GrayImage& image) {
@@ -135,8 +137,10 @@ std::optional<CameraNode::RunEnd> CameraNode::WaitForSubscriber(std::int64_t uti
                                                                 const std::atomic<bool>& stop) {
   const Clock::time_point deadline =
       Clock::now() + std::chrono::microseconds(std::llround(1e6 * options_.subscriber_wait_s));
+  awaited_utime_ = utime;
+  answered_ = false;
   while (!stop) {
-    if (answered_utime_ >= utime) return std::nullopt;
+    if (answered_) return std::nullopt;
     const auto left =
         std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now());
     if (left.count() <= 0) {

@@ -11,8 +11,8 @@
 //  - a device: each frame as soon as the driver delivers it;
 //  - a file, at rate_hz (or, for 0, the video's own rate): frame k due k / rate after the first;
 //  - image files with rate_hz 0, as fast as the subscriber takes them: each image after the
-//    servo's status (messages::kServoStatusChannel) answering the one before it (stamped at or
-//    after it), at most subscriber_wait_s later.
+//    servo's status (messages::kServoStatusChannel) answering the one before it (stamped as
+//    it: the servo stamps a status with its image's utime), at most subscriber_wait_s later.
 // The intrinsics (when given) are published with the first image and then every
 // messages::kCameraInfoPeriodS.
 //
@@ -127,7 +127,8 @@ class CameraNode {
   std::int64_t seq_ = 0;
   std::int64_t last_info_utime_ = 0;
   std::int64_t last_driver_stamp_ = 0;  ///< of the previous frame stamped by the driver
-  std::int64_t answered_utime_ = -1;    ///< the latest status utime from the subscriber
+  std::int64_t awaited_utime_ = -1;     ///< the image whose answer (a status stamped so) is awaited
+  bool answered_ = false;               ///< that answer has arrived
 };
 
 }  // namespace eyeloop::camera

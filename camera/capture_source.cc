@@ -80,8 +80,10 @@ class CaptureSource : public FrameSource {
     width_ = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH));
     height_ = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT));
     const double frames = capture_.get(cv::CAP_PROP_FRAME_COUNT);
-    frame_count_ =
-        (!live_ && std::isfinite(frames) && frames > 0.0) ? static_cast<long>(frames) : 0;
+    // A crafted file may state any count: beyond 1e12 frames (a year at 30 kHz) it is no count.
+    frame_count_ = (!live_ && std::isfinite(frames) && frames > 0.0 && frames < 1e12)
+                       ? static_cast<long>(frames)
+                       : 0;
   }
 
   ReadResult Read() override {

@@ -3,6 +3,7 @@
 #include "core/input_error.h"
 #include "messages/validated_decode.h"
 
+#include <cstdio>
 #include <string>
 
 namespace eyeloop::messages {
@@ -75,8 +76,9 @@ vision::CameraIntrinsics IntrinsicsOfCameraInfo(const eyeloop_msgs::camera_info_
   const int count = vision::DistortionCoefficientCount(intrinsics.distortion.model);
   for (int i = 0; i < 12; ++i) {
     if (i >= count && message.distortion[i] != 0.0) {
-      throw InputError("distortion[" + std::to_string(i) + "] is " +
-                       std::to_string(message.distortion[i]) + " but the model " +
+      char value[32];
+      std::snprintf(value, sizeof(value), "%.6g", message.distortion[i]);
+      throw InputError("distortion[" + std::to_string(i) + "] is " + value + " but the model " +
                        vision::DistortionModelName(intrinsics.distortion.model) + " has " +
                        std::to_string(count) + " coefficients");
     }

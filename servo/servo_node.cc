@@ -144,33 +144,65 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::st
 void ServoNode::HandleCameraInfo(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
   const messages::Decoded<eyeloop_msgs::camera_info_t> decoded =
       messages::DecodeValid<eyeloop_msgs::camera_info_t>(buffer->data, buffer->data_size);
-  if (!decoded) {
+  CameraStatement statement;
+  std::string session;
+  if (decoded) {
+    const eyeloop_msgs::camera_info_t& info = *decoded.message;
+    session = info.session_id;
+    statement.width = info.width;
+    statement.height = info.height;
+    // Validated with the same checks: this cannot throw.
+    statement.disagreement = vision::IntrinsicsDisagreement(loop_.options().intrinsics,
+                                                            messages::IntrinsicsOfCameraInfo(info));
+  } else {
     Drop(channel, decoded.rejection);
-    return;
+    // A well-formed statement of intrinsics that are not valid (a lens folding inside the
+    // image, a focal length out of range): that camera's images cannot be trusted either.
+    const messages::Decoded<eyeloop_msgs::camera_info_t> formed =
+        messages::DecodeWellFormed<eyeloop_msgs::camera_info_t>(buffer->data, buffer->data_size);
+    if (!formed || formed.message->session_id.empty() ||
+        decoded.rejection.kind == messages::RejectionKind::kVersion) {
+      return;
+    }
+    session = formed.message->session_id;
+    statement.width = formed.message->width;
+    statement.height = formed.message->height;
+    statement.disagreement =
+        "the camera states intrinsics that are not valid (" + decoded.rejection.reason + ")";
   }
-  const eyeloop_msgs::camera_info_t& info = *decoded.message;
-  // Validated with the same checks: this cannot throw.
-  const vision::CameraIntrinsics camera = messages::IntrinsicsOfCameraInfo(info);
-  if (camera_verdicts_.size() >= kMaxCameraSessions && !camera_verdicts_.count(info.session_id)) {
-    camera_verdicts_.clear();
+  if (!camera_statements_.count(session)) {
+    const std::string& followed = last_camera_session_;
+    if (camera_statements_.size() >= kMaxCameraSessions) {
+      for (auto oldest = camera_statement_order_.begin(); oldest != camera_statement_order_.end();
+           ++oldest) {
+        if (*oldest == followed) continue;
+        camera_statements_.erase(*oldest);
+        camera_statement_order_.erase(oldest);
+        break;
+      }
+    }
+    camera_statement_order_.push_back(session);
   }
-  camera_verdicts_[info.session_id] =
-      vision::IntrinsicsDisagreement(loop_.options().intrinsics, camera);
-  if (info.session_id == camera_session_.Holder(SteadyMicroseconds())) {
-    CameraAgrees(info.session_id);
-  }
+  camera_statements_[session] = statement;
 }
 
-bool ServoNode::CameraAgrees(const std::string& session) {
-  const auto verdict = camera_verdicts_.find(session);
-  if (verdict == camera_verdicts_.end()) return true;
-  if (verdict->second) {
-    if (camera_mismatch_.empty())
-      camera_mismatch_ = "camera session " + session + ": " + *verdict->second;
-    return false;
+bool ServoNode::CameraAgrees(const std::string& session, int width, int height) {
+  const auto statement = camera_statements_.find(session);
+  if (statement == camera_statements_.end()) return true;
+  std::optional<std::string> reason = statement->second.disagreement;
+  if (!reason && (statement->second.width != width || statement->second.height != height)) {
+    reason = "it states " + std::to_string(statement->second.width) + "x" +
+             std::to_string(statement->second.height) + " images but sends " +
+             std::to_string(width) + "x" + std::to_string(height);
   }
-  camera_intrinsics_confirmed_ = true;
-  return true;
+  if (!reason) return true;
+  if (camera_mismatch_.empty()) camera_mismatch_ = "camera session " + session + ": " + *reason;
+  return false;
+}
+
+bool ServoNode::camera_intrinsics_confirmed() const {
+  const auto statement = camera_statements_.find(last_camera_session_);
+  return statement != camera_statements_.end() && !statement->second.disagreement;
 }
 
 bool ServoNode::FollowRobotSession(const eyeloop_msgs::robot_state_t& state,
@@ -244,7 +276,11 @@ void ServoNode::HandleImage(const lcm::ReceiveBuffer* buffer, const std::string&
     Drop(channel, *refusal);
     return;
   }
-  if (!camera_mismatch_.empty() || !CameraAgrees(message.session_id)) return;
+  if (!camera_mismatch_.empty() ||
+      !CameraAgrees(message.session_id, message.width, message.height)) {
+    return;
+  }
+  last_camera_session_ = message.session_id;
   last_image_utime_ = message.utime;
   last_image_received_ = received;
   ServoLoopOutput output = loop_.HandleImage(

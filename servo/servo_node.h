@@ -23,8 +23,14 @@
 // they disagree with the node's own (vision/intrinsics_agreement.h: by more than
 // kIntrinsicsAgreementPx anywhere in the image, or another image size), every pose the node
 // would compute from those images would be wrong: it uses none of them, commands zero, and Run
-// returns kCameraMismatch with the reason (camera_mismatch()). A camera that states nothing is
-// taken on the node's own model.
+// returns kCameraMismatch with the reason (camera_mismatch()); so it does for a camera that
+// states intrinsics that are not valid, or an image size other than its images'. A camera that
+// states nothing is taken on the node's own model, and so are the images of a session that
+// arrive before its first statement: eyeloop camera and simrobot state theirs just before
+// their first image, but a servo started while a camera runs uses up to one statement period
+// (messages::kCameraInfoPeriodS) of its images on its own model. Statements are not
+// authenticated: on an open LCM group, a process that forges one for the followed session stops
+// the servo (a safe stop: zero commanded).
 //
 // Channels and rates: messages/channels.h. Timing: each command is stamped with the utime of the
 // image it answers plus the node's processing time, so it is consistent with the camera's clock
@@ -102,8 +108,9 @@ class ServoNode {
   /// Why the followed camera's stated intrinsics are not the node's; empty while they agree or
   /// none were stated.
   const std::string& camera_mismatch() const { return camera_mismatch_; }
-  /// Whether the followed camera stated intrinsics that agree with the node's.
-  bool camera_intrinsics_confirmed() const { return camera_intrinsics_confirmed_; }
+  /// Whether the camera session whose images the node used last stated intrinsics that agree
+  /// with the node's.
+  bool camera_intrinsics_confirmed() const;
   /// The online updater, when recalibration is enabled.
   const calib::OnlineHandEye* updater() const { return loop_.updater(); }
 
@@ -135,9 +142,10 @@ class ServoNode {
   void HandleImage(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   void HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   void HandleCameraInfo(const lcm::ReceiveBuffer* buffer, const std::string& channel);
-  /// Whether the images of camera `session` may be used: false (and camera_mismatch_ set) when
-  /// it stated intrinsics that disagree with the node's.
-  bool CameraAgrees(const std::string& session);
+  /// Whether the image `width` x `height` of camera `session` may be used: false (and
+  /// camera_mismatch_ set) when the session stated intrinsics that disagree with the node's,
+  /// intrinsics that are not valid, or another image size.
+  bool CameraAgrees(const std::string& session, int width, int height);
   /// Whether `state` comes from the robot session the node follows (taking or switching the
   /// lock as the session rule says); drops and counts it otherwise.
   bool FollowRobotSession(const eyeloop_msgs::robot_state_t& state, const std::string& channel);
@@ -157,12 +165,21 @@ class ServoNode {
   std::chrono::steady_clock::time_point last_image_received_;  ///< when it arrived
   std::int64_t command_seq_ = 0;  ///< of the last command published
   std::int64_t status_seq_ = 0;   ///< of the last status published (its `iteration` field)
-  /// Camera sessions that stated intrinsics: why they disagree with the node's, or none. At
-  /// most kMaxCameraSessions are kept (each camera restates its own every second).
-  std::map<std::string, std::optional<std::string>> camera_verdicts_;
+  /// What a camera session stated: why it disagrees with the node's model (none: it agrees),
+  /// and the image size it stated.
+  struct CameraStatement {
+    std::optional<std::string> disagreement;
+    int width = 0;
+    int height = 0;
+  };
+  /// Camera sessions that stated intrinsics. At most kMaxCameraSessions are kept; beyond, the
+  /// oldest statement but the followed session's is forgotten (each camera restates its own
+  /// every second).
+  std::map<std::string, CameraStatement> camera_statements_;
+  std::vector<std::string> camera_statement_order_;  ///< sessions, oldest first
   static constexpr std::size_t kMaxCameraSessions = 16;
   std::string camera_mismatch_;
-  bool camera_intrinsics_confirmed_ = false;
+  std::string last_camera_session_;  ///< of the last image used
 };
 
 }  // namespace eyeloop::servo

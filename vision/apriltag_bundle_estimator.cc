@@ -66,8 +66,9 @@ void CheckAprilTagBundleOptions(const AprilTagBundleOptions& options) {
                        " has a centre beyond 100 m or not finite, or an angle not finite");
     }
   }
-  // Two tags' squares overlap when their centres are closer than the sum of the radii of
-  // their inscribed circles (sufficient to refuse a plain mistake such as two tags at one place).
+  // Two tags whose centres are closer than the sum of the radii of their inscribed circles
+  // overlap whatever their angles: refused (a plain mistake such as two tags at one place).
+  // Turned tags may overlap at their corners beyond this without being refused.
   for (size_t a = 0; a < tags.size(); ++a) {
     for (size_t b = a + 1; b < tags.size(); ++b) {
       const double distance = (tags[a].centre_m - tags[b].centre_m).norm();
@@ -78,8 +79,9 @@ void CheckAprilTagBundleOptions(const AprilTagBundleOptions& options) {
       }
     }
   }
-  if (options.min_tags < 1) {
-    throw InputError("an " + options.name + " pose needs at least 1 tag, got a minimum of " +
+  if (options.min_tags < 1 || options.min_tags > static_cast<int>(tags.size())) {
+    throw InputError("an " + options.name + " pose needs between 1 and its " +
+                     std::to_string(tags.size()) + " tags, got a minimum of " +
                      std::to_string(options.min_tags));
   }
 }

@@ -43,7 +43,8 @@ struct AprilTagBundleOptions {
 
 /// @throws InputError naming the tag: fewer than 2 tags, an id outside 0..586 or given twice, a
 ///         size outside kMinAprilTagSizeM..kMaxAprilTagSizeM, a centre or angle not finite or a
-///         centre beyond 100 m, two tags' squares overlapping, a min_tags below 1.
+///         centre beyond 100 m, two tags' centres closer than the mean of their sizes (their
+///         squares overlap whatever their angles), a min_tags not in 1..the number of tags.
 void CheckAprilTagBundleOptions(const AprilTagBundleOptions& options);
 
 /// EstimateAprilTagPose's detector and corners, for a bundle: every tag of the bundle seen (other

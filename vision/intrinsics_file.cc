@@ -47,7 +47,10 @@ void RequireText(std::string_view text, const std::string& path) {
 // later line less indented with "---" in it ("x---") make it loop forever too (the fuzzer's
 // third hang); no tool writes a camera file's top-level keys anywhere but at the line's start.
 // And so is a line that starts with '-' but is not the document marker "---" alone ("----t"
-// then "-" loops: the fourth): a camera file's top level is a map, never a sequence.
+// then "-" loops: the fourth): a camera file's top level is a map, never a sequence. A camera
+// file is one document: a second one ("..." then "---", or "---" after a key) is refused, as
+// every rule above would otherwise apply to the first document only (a review's finding: an
+// indented key in a second document loops again).
 void RequireYamlKeys(std::string_view text, const std::string& path) {
   int line_number = 0;
   bool first_key_seen = false;
@@ -62,8 +65,21 @@ void RequireYamlKeys(std::string_view text, const std::string& path) {
                        Quote(line));
     }
     const size_t content = line.find_first_not_of(" \t");
+    // One document: a document marker only before the first key, alone at the line's start,
+    // and no document end ("...") with another document after it.
+    if (content != std::string_view::npos &&
+        (line.substr(content, 3) == "---" || line.substr(content, 3) == "...")) {
+      const std::string_view marker = line.substr(0, line.find_last_not_of(" \t") + 1);
+      if (marker != "---" || first_key_seen) {
+        throw InputError(FileAndLine(path, line_number) +
+                         ": a second YAML document, or a document marker that is not '---' "
+                         "alone before the first key (a camera file is one document): " +
+                         Quote(line));
+      }
+      continue;
+    }
     if (!first_key_seen && content != std::string_view::npos && line[content] != '#' &&
-        line[content] != '%' && line.substr(content, 3) != "---") {
+        line[content] != '%') {
       first_key_seen = true;
       if (content > 0) {
         throw InputError(FileAndLine(path, line_number) +

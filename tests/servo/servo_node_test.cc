@@ -3,12 +3,14 @@
 #include "servo/servo_node.h"
 
 #include "core/units.h"
+#include "messages/camera_info_message.h"
 #include "messages/channels.h"
 #include "messages/validated_decode.h"
 #include "servo/decay_fit.h"
 #include "sim/in_process_loop.h"
 #include "sim/sim_robot_node.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -17,6 +19,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -260,6 +263,51 @@ TEST_F(ServoNodeInputTest, ACommandPerImageStampedAtTheImageOneSessionIncreasing
   const Eigen::Vector3d c_v(commands_[2].linear_velocity[0], commands_[2].linear_velocity[1],
                             commands_[2].linear_velocity[2]);
   EXPECT_GT(c_v.norm(), 1e-3);
+}
+
+// A camera's statement of its intrinsics (camera_info_t) decides whether its images are used:
+// agreeing, they are (and the node says confirmed); stating another image size than it sends,
+// or intrinsics that are not valid, none is.
+TEST_F(ServoNodeInputTest, ACameraIsUsedOnlyWhenItsStatedIntrinsicsAreTheNodes) {
+  const vision::CameraIntrinsics own =
+      vision::MakeIntrinsicsWithoutDistortion(600.0, 600.0, 320.0, 240.0);
+  const auto state = [&](vision::CameraIntrinsics stated, int width, int height,
+                         const std::function<void(eyeloop_msgs::camera_info_t*)>& spoil = {}) {
+    ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalTagInCamera()));
+    eyeloop_msgs::camera_info_t info =
+        messages::CameraInfoMessage(stated, width, height, "camera-1", 1'000'000);
+    if (spoil) spoil(&info);
+    lcm_.publish(messages::kCameraInfoChannel, &info);
+    PublishState(1'000'000);
+    PublishImage(1'000'000, Seen());
+    Drain();
+    return std::pair(node.camera_mismatch(), node.camera_intrinsics_confirmed());
+  };
+  const auto [agreed, confirmed] = state(own, 640, 480);
+  EXPECT_EQ(agreed, "");
+  EXPECT_TRUE(confirmed);
+  EXPECT_THAT(state(own, 1280, 720).first,
+              testing::HasSubstr("it states 1280x720 images but sends 640x480"));
+  // k1 = -2 folds over inside the image: the statement fails validation, the camera is refused.
+  EXPECT_THAT(state(own, 640, 480,
+                    [](eyeloop_msgs::camera_info_t* info) {
+                      info->distortion_model =
+                          eyeloop_msgs::camera_info_t::DISTORTION_RADIAL_TANGENTIAL;
+                      info->distortion[0] = -2.0;
+                    })
+                  .first,
+              testing::HasSubstr("states intrinsics that are not valid"));
+  commands_.clear();
+  const auto [unstated_mismatch, unstated_confirmed] = [&] {
+    ServoNode node(lcm_, NodeOptions(sim::DefaultHandEye(1), sim::NominalTagInCamera()));
+    PublishState(2'000'000);
+    PublishImage(2'000'000, Seen());
+    Drain();
+    return std::pair(node.camera_mismatch(), node.camera_intrinsics_confirmed());
+  }();
+  EXPECT_EQ(unstated_mismatch, "");
+  EXPECT_FALSE(unstated_confirmed);
+  EXPECT_EQ(commands_.size(), 1u) << "a camera that states nothing is taken on the node's model";
 }
 
 TEST_F(ServoNodeInputTest, LateAndMalformedFramesAreDroppedAndCounted) {

@@ -213,6 +213,14 @@ TEST_F(IntrinsicsFileTest, AnEmptyKeyThatBreaksOpenCvsParserIsRefused) {
               HasSubstr("dashes.yaml:2: a line starting with '-' that is not the document marker"));
   EXPECT_THAT(ErrorOf(Write("item.yaml", "%YAML:1.0\n---\nimage_width: 640\n- 1\n")),
               HasSubstr("item.yaml:4: a line starting with '-'"));
+  // A second document would escape the rules above: refused, whatever it holds.
+  EXPECT_THAT(
+      ErrorOf(Write("second.yaml", "%YAML:1.0\na: 1\n...\n---\n  data: [1]\ndi---\ne: 1\n")),
+      HasSubstr("second.yaml:3: a second YAML document"));
+  EXPECT_THAT(ErrorOf(Write("ros.yaml", "camera_matrix: 1\n---\n  data: [1]\ndi---\ne: 1\n")),
+              HasSubstr("ros.yaml:2: a second YAML document"));
+  EXPECT_THAT(ErrorOf(Write("dots.yaml", "%YAML:1.0\na: 1\n...\n ---- image_width: 640\n -\n\n")),
+              HasSubstr("dots.yaml:3: a second YAML document"));
 }
 
 // OpenCV 4.6's parser dereferences a null pointer on this OpenCV XML with NUL and 0xFF bytes
