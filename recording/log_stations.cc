@@ -134,6 +134,7 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
   LogStations result;
   // Camera sessions that stated their intrinsics: why they disagree with the options', or none.
   std::map<std::string, std::optional<std::string>> camera_verdicts;
+  std::map<std::string, std::pair<int, int>> stated_sizes;  // of the sessions that agree
   result.time_offset_s = options.time_offset_s;
   result.max_robot_gap_s = options.max_robot_gap_s;
   LogCounts& counts = result.counts;
@@ -151,6 +152,16 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
                                                                event->data.size());
         if (!info) {
           counts.rejected.Add(event->channel, info.rejection.kind);
+          // A well-formed statement of intrinsics that are not valid: that camera's images
+          // cannot be trusted either (the servo's rule, servo/servo_node.h).
+          const messages::Decoded<eyeloop_msgs::camera_info_t> formed =
+              messages::DecodeWellFormed<eyeloop_msgs::camera_info_t>(event->data.data(),
+                                                                      event->data.size());
+          if (formed && !formed.message->session_id.empty() &&
+              info.rejection.kind != messages::RejectionKind::kVersion) {
+            camera_verdicts[formed.message->session_id] =
+                "the camera states intrinsics that are not valid (" + info.rejection.reason + ")";
+          }
           continue;
         }
         ++counts.camera_infos;
@@ -159,6 +170,9 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
         if (!verdict) {
           verdict = vision::IntrinsicsDisagreement(options.intrinsics,
                                                    messages::IntrinsicsOfCameraInfo(*info.message));
+        }
+        if (!verdict) {
+          stated_sizes[info.message->session_id] = {info.message->width, info.message->height};
         }
       } else if (event->channel != options.robot_channel) {
         ++counts.other_channel_events;
@@ -212,6 +226,13 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
     }
     const auto verdict = camera_verdicts.find(message.session_id);
     if (verdict != camera_verdicts.end()) {
+      const auto size = stated_sizes.find(message.session_id);
+      if (!verdict->second && size != stated_sizes.end() &&
+          size->second != std::pair(message.width, message.height)) {
+        verdict->second = "it states " + std::to_string(size->second.first) + "x" +
+                          std::to_string(size->second.second) + " images but sends " +
+                          std::to_string(message.width) + "x" + std::to_string(message.height);
+      }
       if (verdict->second) {
         throw InputError(path + ": event " + std::to_string(event_index) + ": camera session " +
                          message.session_id + ": " + *verdict->second +

@@ -77,7 +77,7 @@ struct LogCounts {
   /// Valid camera_info_t on the info channel (refused ones are in `rejected`).
   long camera_infos = 0;
   /// Whether a camera session whose images were used stated intrinsics (all agreeing: one that
-  /// disagrees is an error).
+  /// disagrees, states invalid ones or another image size is an error).
   bool camera_intrinsics_confirmed = false;
   /// The events of the two channels refused by validation, by channel and kind.
   messages::DropCounts rejected;
