@@ -1,7 +1,7 @@
 #include "messages/camera_info_message.h"
 
 #include "core/input_error.h"
-#include "messages/validated_decode.h"
+#include "vision/intrinsics_agreement.h"
 
 #include <cstdio>
 #include <string>
@@ -87,6 +87,42 @@ vision::CameraIntrinsics IntrinsicsOfCameraInfo(const eyeloop_msgs::camera_info_
   intrinsics.image_width = static_cast<unsigned>(message.width);
   intrinsics.image_height = static_cast<unsigned>(message.height);
   return vision::ValidateIntrinsics(intrinsics, "camera_info_t of session " + message.session_id);
+}
+
+std::optional<std::string> CameraStatement::ForImage(int image_width, int image_height) const {
+  if (disagreement) return disagreement;
+  if (image_width == width && image_height == height) return std::nullopt;
+  return "it states " + std::to_string(width) + "x" + std::to_string(height) +
+         " images but sends " + std::to_string(image_width) + "x" + std::to_string(image_height);
+}
+
+std::optional<CameraStatement> JudgeCameraInfo(const void* data, std::size_t size,
+                                               const vision::CameraIntrinsics& own,
+                                               std::optional<Rejection>* rejection) {
+  rejection->reset();
+  const Decoded<Info> decoded = DecodeValid<Info>(data, size);
+  CameraStatement statement;
+  if (decoded) {
+    const Info& info = *decoded.message;
+    statement.session_id = info.session_id;
+    statement.width = info.width;
+    statement.height = info.height;
+    // Validated with the same checks: this cannot throw.
+    statement.disagreement = vision::IntrinsicsDisagreement(own, IntrinsicsOfCameraInfo(info));
+    return statement;
+  }
+  *rejection = decoded.rejection;
+  const Decoded<Info> formed = DecodeWellFormed<Info>(data, size);
+  if (!formed || formed.message->session_id.empty() ||
+      decoded.rejection.kind == RejectionKind::kVersion) {
+    return std::nullopt;
+  }
+  statement.session_id = formed.message->session_id;
+  statement.width = formed.message->width;
+  statement.height = formed.message->height;
+  statement.disagreement =
+      "the camera states intrinsics that are not valid (" + decoded.rejection.reason + ")";
+  return statement;
 }
 
 }  // namespace eyeloop::messages

@@ -8,7 +8,6 @@
 #include "messages/session_lock.h"
 #include "messages/validated_decode.h"
 #include "recording/lcm_log_reader.h"
-#include "vision/intrinsics_agreement.h"
 
 #include <algorithm>
 #include <array>
@@ -133,8 +132,7 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
 
   LogStations result;
   // Camera sessions that stated their intrinsics: why they disagree with the options', or none.
-  std::map<std::string, std::optional<std::string>> camera_verdicts;
-  std::map<std::string, std::pair<int, int>> stated_sizes;  // of the sessions that agree
+  std::map<std::string, messages::CameraStatement> camera_statements;
   result.time_offset_s = options.time_offset_s;
   result.max_robot_gap_s = options.max_robot_gap_s;
   LogCounts& counts = result.counts;
@@ -147,33 +145,18 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
       if (event->channel == options.image_channel) {
         ++counts.images;
       } else if (event->channel == options.info_channel) {
-        const messages::Decoded<eyeloop_msgs::camera_info_t> info =
-            messages::DecodeValid<eyeloop_msgs::camera_info_t>(event->data.data(),
-                                                               event->data.size());
-        if (!info) {
-          counts.rejected.Add(event->channel, info.rejection.kind);
-          // A well-formed statement of intrinsics that are not valid: that camera's images
-          // cannot be trusted either (the servo's rule, servo/servo_node.h).
-          const messages::Decoded<eyeloop_msgs::camera_info_t> formed =
-              messages::DecodeWellFormed<eyeloop_msgs::camera_info_t>(event->data.data(),
-                                                                      event->data.size());
-          if (formed && !formed.message->session_id.empty() &&
-              info.rejection.kind != messages::RejectionKind::kVersion) {
-            camera_verdicts[formed.message->session_id] =
-                "the camera states intrinsics that are not valid (" + info.rejection.reason + ")";
-          }
-          continue;
+        std::optional<messages::Rejection> rejection;
+        std::optional<messages::CameraStatement> statement = messages::JudgeCameraInfo(
+            event->data.data(), event->data.size(), options.intrinsics, &rejection);
+        if (rejection) {
+          counts.rejected.Add(event->channel, rejection->kind);
+        } else {
+          ++counts.camera_infos;
         }
-        ++counts.camera_infos;
-        // The first disagreement of a session is kept (one is enough to refuse its images).
-        std::optional<std::string>& verdict = camera_verdicts[info.message->session_id];
-        if (!verdict) {
-          verdict = vision::IntrinsicsDisagreement(options.intrinsics,
-                                                   messages::IntrinsicsOfCameraInfo(*info.message));
-        }
-        if (!verdict) {
-          stated_sizes[info.message->session_id] = {info.message->width, info.message->height};
-        }
+        if (!statement) continue;
+        // A session's first disagreement is kept (one is enough to refuse its images).
+        const auto [kept, first] = camera_statements.emplace(statement->session_id, *statement);
+        if (!first && !kept->second.disagreement) kept->second = std::move(*statement);
       } else if (event->channel != options.robot_channel) {
         ++counts.other_channel_events;
       } else {
@@ -224,18 +207,12 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
       ++counts.images_undecodable;
       continue;
     }
-    const auto verdict = camera_verdicts.find(message.session_id);
-    if (verdict != camera_verdicts.end()) {
-      const auto size = stated_sizes.find(message.session_id);
-      if (!verdict->second && size != stated_sizes.end() &&
-          size->second != std::pair(message.width, message.height)) {
-        verdict->second = "it states " + std::to_string(size->second.first) + "x" +
-                          std::to_string(size->second.second) + " images but sends " +
-                          std::to_string(message.width) + "x" + std::to_string(message.height);
-      }
-      if (verdict->second) {
+    const auto statement = camera_statements.find(message.session_id);
+    if (statement != camera_statements.end()) {
+      if (const std::optional<std::string> reason =
+              statement->second.ForImage(message.width, message.height)) {
         throw InputError(path + ": event " + std::to_string(event_index) + ": camera session " +
-                         message.session_id + ": " + *verdict->second +
+                         message.session_id + ": " + *reason +
                          "; give the camera's own --intrinsics");
       }
       counts.camera_intrinsics_confirmed = true;

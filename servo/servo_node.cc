@@ -6,7 +6,6 @@
 #include "messages/channels.h"
 #include "messages/image_message.h"
 #include "messages/lcm_wait.h"
-#include "vision/intrinsics_agreement.h"
 
 #include <chrono>
 #include <cmath>
@@ -142,34 +141,12 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::st
 }
 
 void ServoNode::HandleCameraInfo(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
-  const messages::Decoded<eyeloop_msgs::camera_info_t> decoded =
-      messages::DecodeValid<eyeloop_msgs::camera_info_t>(buffer->data, buffer->data_size);
-  CameraStatement statement;
-  std::string session;
-  if (decoded) {
-    const eyeloop_msgs::camera_info_t& info = *decoded.message;
-    session = info.session_id;
-    statement.width = info.width;
-    statement.height = info.height;
-    // Validated with the same checks: this cannot throw.
-    statement.disagreement = vision::IntrinsicsDisagreement(loop_.options().intrinsics,
-                                                            messages::IntrinsicsOfCameraInfo(info));
-  } else {
-    Drop(channel, decoded.rejection);
-    // A well-formed statement of intrinsics that are not valid (a lens folding inside the
-    // image, a focal length out of range): that camera's images cannot be trusted either.
-    const messages::Decoded<eyeloop_msgs::camera_info_t> formed =
-        messages::DecodeWellFormed<eyeloop_msgs::camera_info_t>(buffer->data, buffer->data_size);
-    if (!formed || formed.message->session_id.empty() ||
-        decoded.rejection.kind == messages::RejectionKind::kVersion) {
-      return;
-    }
-    session = formed.message->session_id;
-    statement.width = formed.message->width;
-    statement.height = formed.message->height;
-    statement.disagreement =
-        "the camera states intrinsics that are not valid (" + decoded.rejection.reason + ")";
-  }
+  std::optional<messages::Rejection> rejection;
+  std::optional<messages::CameraStatement> statement = messages::JudgeCameraInfo(
+      buffer->data, buffer->data_size, loop_.options().intrinsics, &rejection);
+  if (rejection) Drop(channel, *rejection);
+  if (!statement) return;
+  const std::string session = statement->session_id;
   if (!camera_statements_.count(session)) {
     const std::string& followed = last_camera_session_;
     if (camera_statements_.size() >= kMaxCameraSessions) {
@@ -183,18 +160,13 @@ void ServoNode::HandleCameraInfo(const lcm::ReceiveBuffer* buffer, const std::st
     }
     camera_statement_order_.push_back(session);
   }
-  camera_statements_[session] = statement;
+  camera_statements_[session] = std::move(*statement);
 }
 
 bool ServoNode::CameraAgrees(const std::string& session, int width, int height) {
   const auto statement = camera_statements_.find(session);
   if (statement == camera_statements_.end()) return true;
-  std::optional<std::string> reason = statement->second.disagreement;
-  if (!reason && (statement->second.width != width || statement->second.height != height)) {
-    reason = "it states " + std::to_string(statement->second.width) + "x" +
-             std::to_string(statement->second.height) + " images but sends " +
-             std::to_string(width) + "x" + std::to_string(height);
-  }
+  const std::optional<std::string> reason = statement->second.ForImage(width, height);
   if (!reason) return true;
   if (camera_mismatch_.empty()) camera_mismatch_ = "camera session " + session + ": " + *reason;
   return false;

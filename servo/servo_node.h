@@ -37,6 +37,7 @@
 // both in real time and in a simulator's lockstep time (sim/sim_robot_node.h).
 #pragma once
 
+#include "messages/camera_info_message.h"
 #include "messages/session_lock.h"
 #include "messages/validated_decode.h"
 #include "servo/servo_loop.h"
@@ -165,17 +166,10 @@ class ServoNode {
   std::chrono::steady_clock::time_point last_image_received_;  ///< when it arrived
   std::int64_t command_seq_ = 0;  ///< of the last command published
   std::int64_t status_seq_ = 0;   ///< of the last status published (its `iteration` field)
-  /// What a camera session stated: why it disagrees with the node's model (none: it agrees),
-  /// and the image size it stated.
-  struct CameraStatement {
-    std::optional<std::string> disagreement;
-    int width = 0;
-    int height = 0;
-  };
   /// Camera sessions that stated intrinsics. At most kMaxCameraSessions are kept; beyond, the
   /// oldest statement but the followed session's is forgotten (each camera restates its own
   /// every second).
-  std::map<std::string, CameraStatement> camera_statements_;
+  std::map<std::string, messages::CameraStatement> camera_statements_;
   std::vector<std::string> camera_statement_order_;  ///< sessions, oldest first
   static constexpr std::size_t kMaxCameraSessions = 16;
   std::string camera_mismatch_;
