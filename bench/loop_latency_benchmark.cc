@@ -708,12 +708,7 @@ struct Board {
 };
 
 std::vector<Board> Boards() {
-  vision::CharucoOptions charuco;
-  charuco.squares_x = 7;
-  charuco.squares_y = 5;
-  charuco.square_m = 0.03;
-  charuco.marker_m = 0.022;
-  charuco.dictionary = "5X5_100";
+  const vision::CharucoOptions charuco = test::SevenByFiveCharuco();
   vision::ChessboardOptions chessboard;
   chessboard.cols = 9;
   chessboard.rows = 6;

@@ -340,12 +340,7 @@ class BoardEndToEndTest : public CameraEndToEndTest,
                           public ::testing::WithParamInterface<const char*> {};
 
 TEST_P(BoardEndToEndTest, TheServoCompletesItsMissionOnAChArUcoBoard) {
-  vision::CharucoOptions board;
-  board.squares_x = 7;
-  board.squares_y = 5;
-  board.square_m = 0.03;
-  board.marker_m = 0.022;
-  board.dictionary = "5X5_100";
+  const vision::CharucoOptions board = test::SevenByFiveCharuco();
   std::ofstream(Path("board.json"))
       << R"({"target": "charuco", "board": [7, 5], "square": 0.03, "marker": 0.022,)"
       << R"( "dictionary": "5X5_100"})"

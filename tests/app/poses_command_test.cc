@@ -232,12 +232,7 @@ TEST_F(PosesCommandTest, NoDetectionInAnyImageExits3AndWritesNothing) {
 // A ChArUco board seen in part: a pose from the corners seen, their number on stdout and in the
 // CSV.
 TEST_F(PosesCommandTest, ChArUcoBoardInPartialView) {
-  vision::CharucoOptions board;
-  board.squares_x = 7;
-  board.squares_y = 5;
-  board.square_m = 0.03;
-  board.marker_m = 0.022;
-  board.dictionary = "5X5_100";
+  const vision::CharucoOptions board = test::SevenByFiveCharuco();
   Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
   cMo.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   cMo.translation() = Eigen::Vector3d(0.02, -0.03, 0.35);  // the board's right part out of view

@@ -208,27 +208,52 @@ TEST(AutocalibrationTest, AnImageThatCannotBePlacedIsLeftOutAndTheRestStayOneSca
   EXPECT_NE(result.notes.find("image 0"), std::string::npos) << result.notes;
 }
 
-TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
+// Autocalibration from the layered scene (seed 7) rendered at 10 stations by a camera of
+// `camera_options`, given that camera's own model; the errors against the truth.
+struct RenderedOutcome {
+  Truth truth;
+  AutocalibrationResult result;
+  double rotation_deg = 0.0;
+  double translation_mm = 0.0;
+  double lambda_error = 0.0;
+};
+
+RenderedOutcome AutocalibrateRendered(const sim::SceneCameraOptions& camera_options) {
   sim::SceneStationOptions station_options;
   station_options.station_count = 10;
   station_options.seed = 7;
-  const Truth truth = MakeTruth(station_options);
-  sim::SceneCameraOptions camera_options;
+  RenderedOutcome outcome;
+  outcome.truth = MakeTruth(station_options);
+  const Truth& truth = outcome.truth;
   sim::SceneCamera camera(camera_options, sim::MakeLayeredScene(7));
   std::vector<vision::GrayImage> images;
   for (size_t i = 0; i < truth.stations.cMw.size(); ++i) {
     images.push_back(camera.Render(truth.stations.cMw[i]));
     images.back().name = "image-" + std::to_string(i) + ".png";
   }
-  const vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
+  vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
       camera_options.px, camera_options.py, camera_options.u0, camera_options.v0);
-  const AutocalibrationResult result = Autocalibrate(truth.stations.fMe, images, intrinsics);
+  intrinsics.distortion = camera_options.distortion;
+  outcome.result = Autocalibrate(truth.stations.fMe, images, intrinsics);
+  const calib::HandEyeEstimate& estimate = outcome.result.estimate;
+  outcome.rotation_deg = RotationErrorDeg(estimate.eMc, truth.stations.eMc);
+  outcome.translation_mm = TranslationErrorMm(estimate.eMc, truth.stations.eMc);
+  if (estimate.scale) {
+    outcome.lambda_error =
+        std::abs(*estimate.scale / TrueLambda(truth, outcome.result.reconstruction) - 1.0);
+  }
+  return outcome;
+}
+
+TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
+  const RenderedOutcome outcome = AutocalibrateRendered(sim::SceneCameraOptions());
+  const Truth& truth = outcome.truth;
+  const AutocalibrationResult& result = outcome.result;
   ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
   ASSERT_TRUE(result.estimate.scale.has_value());
-  const double rotation = RotationErrorDeg(result.estimate.eMc, truth.stations.eMc);
-  const double translation = TranslationErrorMm(result.estimate.eMc, truth.stations.eMc);
-  const double lambda_error =
-      std::abs(*result.estimate.scale / TrueLambda(truth, result.reconstruction) - 1.0);
+  const double rotation = outcome.rotation_deg;
+  const double translation = outcome.translation_mm;
+  const double lambda_error = outcome.lambda_error;
   // SIFT on rendered images: the error is within the reported uncertainty, which assumes at
   // least the declared 0.5 px keypoint noise (the residuals show less).
   ASSERT_TRUE(result.estimate.covariance.has_value());
@@ -246,29 +271,16 @@ TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
 // eMc and lambda as through a pinhole: the keypoints are undistorted by the lens model
 // (vision::PixelToNormalized) before the geometry.
 TEST(AutocalibrationTest, RenderedImagesThroughADistortedLensGiveEmcAndLambdaWithItsModel) {
-  sim::SceneStationOptions station_options;
-  station_options.station_count = 10;
-  station_options.seed = 7;
-  const Truth truth = MakeTruth(station_options);
   sim::SceneCameraOptions camera_options;
   camera_options.distortion.model = vision::DistortionModel::kRadialTangential;
   camera_options.distortion.coefficients = {-0.3, 0.08, 0.001, -0.0005, 0.0};
-  sim::SceneCamera camera(camera_options, sim::MakeLayeredScene(7));
-  std::vector<vision::GrayImage> images;
-  for (size_t i = 0; i < truth.stations.cMw.size(); ++i) {
-    images.push_back(camera.Render(truth.stations.cMw[i]));
-    images.back().name = "image-" + std::to_string(i) + ".png";
-  }
-  vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
-      camera_options.px, camera_options.py, camera_options.u0, camera_options.v0);
-  intrinsics.distortion = camera_options.distortion;
-  const AutocalibrationResult result = Autocalibrate(truth.stations.fMe, images, intrinsics);
+  const RenderedOutcome outcome = AutocalibrateRendered(camera_options);
+  const AutocalibrationResult& result = outcome.result;
   ASSERT_EQ(result.estimate.observability, calib::Observability::kFull) << result.estimate.message;
   ASSERT_TRUE(result.estimate.scale.has_value());
-  const double rotation = RotationErrorDeg(result.estimate.eMc, truth.stations.eMc);
-  const double translation = TranslationErrorMm(result.estimate.eMc, truth.stations.eMc);
-  const double lambda_error =
-      std::abs(*result.estimate.scale / TrueLambda(truth, result.reconstruction) - 1.0);
+  const double rotation = outcome.rotation_deg;
+  const double translation = outcome.translation_mm;
+  const double lambda_error = outcome.lambda_error;
   EXPECT_LT(rotation, 0.5);
   EXPECT_LT(translation, 3.0);
   EXPECT_LT(lambda_error, 0.01);

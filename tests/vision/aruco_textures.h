@@ -19,6 +19,19 @@
 
 namespace eyeloop::test {
 
+// The ChArUco board the tests and bench_loop_latency use: 7x5 squares of 3 cm, 2.2 cm markers of
+// 5X5_100, 24 inner corners (the target file {"target": "charuco", "board": [7, 5],
+// "square": 0.03, "marker": 0.022, "dictionary": "5X5_100"}).
+inline vision::CharucoOptions SevenByFiveCharuco() {
+  vision::CharucoOptions options;
+  options.squares_x = 7;
+  options.squares_y = 5;
+  options.square_m = 0.03;
+  options.marker_m = 0.022;
+  options.dictionary = "5X5_100";
+  return options;
+}
+
 // Markers first..first + count - 1 of `dictionary`, one pixel per cell, with one cell of black
 // border.
 inline std::vector<cv::Mat> DrawMarkers(const std::string& dictionary, int first, int count) {

@@ -22,15 +22,7 @@ using test::kWidth;
 using test::PosesNear;
 using test::TestIntrinsics;
 
-CharucoOptions Board() {
-  CharucoOptions options;
-  options.squares_x = 7;
-  options.squares_y = 5;
-  options.square_m = 0.03;
-  options.marker_m = 0.022;
-  options.dictionary = "5X5_100";
-  return options;
-}
+CharucoOptions Board() { return test::SevenByFiveCharuco(); }
 
 Eigen::Vector3d BoardCentre(const CharucoOptions& options) {
   return {options.squares_x * options.square_m / 2.0, options.squares_y * options.square_m / 2.0,
