@@ -1,11 +1,11 @@
 #include "app/simulator_defaults.h"
 
-#include "sim/tag_camera.h"
+#include "sim/target_camera.h"
 
 namespace eyeloop::app {
 
 vision::CameraIntrinsics SimulatorCameraIntrinsics() {
-  const sim::TagCameraOptions simulator;
+  const sim::TargetCameraOptions simulator;
   vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
       simulator.px, simulator.py, simulator.u0, simulator.v0);
   intrinsics.image_width = static_cast<unsigned>(simulator.width);
@@ -14,7 +14,7 @@ vision::CameraIntrinsics SimulatorCameraIntrinsics() {
 }
 
 vision::AprilTagOptions SimulatorTag() {
-  const sim::TagCameraOptions simulator;
+  const sim::TargetCameraOptions simulator;
   vision::AprilTagOptions tag;
   tag.tag_size_m = simulator.tag_size_m;
   tag.tag_id = simulator.tag_id;

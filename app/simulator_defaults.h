@@ -9,10 +9,10 @@
 
 namespace eyeloop::app {
 
-/// The simulator's camera (sim/tag_camera.h): 640x480, px = py = 600, principal point
+/// The simulator's camera (sim/target_camera.h): 640x480, px = py = 600, principal point
 /// (320, 240), without distortion, image size set.
 vision::CameraIntrinsics SimulatorCameraIntrinsics();
-/// The simulator's tag (sim/tag_camera.h): 36h11 id 0, 0.08 m.
+/// The simulator's tag (sim/target_camera.h): 36h11 id 0, 0.08 m.
 vision::AprilTagOptions SimulatorTag();
 
 }  // namespace eyeloop::app

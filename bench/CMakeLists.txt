@@ -5,7 +5,7 @@
 #   python3 bench/plot_accuracy.py <csv-folder> docs/benchmarks/figures   the PNGs of docs/benchmarks/accuracy.md, speed.md
 #   taskset -c 1 build/bin/bench_loop_latency --json=loop.json   the servo loop's latency (image in
 #                                                           the node's handler to command
-#                                                           published), its breakdown, TagCamera's
+#                                                           published), its breakdown, TargetCamera's
 #                                                           render time, and the loop on three
 #                                                           boards (docs/benchmarks/servo_loop.md)
 add_executable(bench_solve_time solve_time_benchmark.cc)
@@ -62,5 +62,5 @@ target_link_libraries(bench_online_knocks PRIVATE eyeloop::app)
 add_executable(bench_chessboard_detectors chessboard_detectors_benchmark.cc)
 target_compile_features(bench_chessboard_detectors PRIVATE cxx_std_17)
 target_include_directories(bench_chessboard_detectors PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(bench_chessboard_detectors PRIVATE eyeloop::vision opencv_core opencv_imgproc
+target_link_libraries(bench_chessboard_detectors PRIVATE eyeloop::sim eyeloop::vision opencv_core opencv_imgproc
   opencv_calib3d)

@@ -1,10 +1,10 @@
 // The servo loop's latency: from a camera image's arrival in servo::ServoNode's handler to the
 // publication of its velocity command (ServoIteration::processing_s), at 640x480 with AprilTag
 // detection, on memq:// in one thread; where that time goes; what the simulated camera
-// (sim::TagCamera) takes to render an image; and the estimator's accuracy on the same images.
+// (sim::TargetCamera) takes to render an image; and the estimator's accuracy on the same images.
 //
 // What is measured, in order:
-//  - render: TagCamera::Render at the chosen size and rays per pixel, with the chosen noise and
+//  - render: TargetCamera::Render at the chosen size and rays per pixel, with the chosen noise and
 //    without, wall and thread CPU time per image.
 //  - loop: the images of a trajectory (rendered once, before timing, with the noise) are
 //    published on memq:// as eyeloop_msgs::camera_image_t, each after a fresh robot state, to a
@@ -54,7 +54,7 @@
 #include "servo/servo_node.h"
 #include "servo/tag_tracker.h"
 #include "servo/visual_servo.h"
-#include "sim/tag_camera.h"
+#include "sim/target_camera.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/aruco_grid_estimator.h"
 #include "vision/aruco_textures.h"
@@ -254,14 +254,14 @@ std::vector<Eigen::Isometry3d> Trajectory(int count) {
   return poses;
 }
 
-sim::TagCameraOptions CameraOptions(const Flags& flags) {
-  sim::TagCameraOptions options;  // 640x480, px = py = 600, tag 0.08 m, id 0
+sim::TargetCameraOptions CameraOptions(const Flags& flags) {
+  sim::TargetCameraOptions options;  // 640x480, px = py = 600, tag 0.08 m, id 0
   options.samples_per_pixel = flags.samples_per_pixel;
   options.noise_grey_levels = flags.noise;
   return options;
 }
 
-vision::CameraIntrinsics Intrinsics(const sim::TagCameraOptions& camera) {
+vision::CameraIntrinsics Intrinsics(const sim::TargetCameraOptions& camera) {
   return vision::MakeIntrinsicsWithoutDistortion(camera.px, camera.py, camera.u0, camera.v0);
 }
 
@@ -295,7 +295,7 @@ eyeloop_msgs::robot_state_t RobotState(std::int64_t utime, std::int64_t seq) {
   return state;
 }
 
-servo::ServoNodeOptions NodeOptions(const sim::TagCameraOptions& camera, const Flags& flags) {
+servo::ServoNodeOptions NodeOptions(const sim::TargetCameraOptions& camera, const Flags& flags) {
   servo::ServoNodeOptions options;
   options.intrinsics = Intrinsics(camera);
   options.tag.quad_decimate = flags.quad_decimate;  // eyeloop servo's --quad-decimate default
@@ -310,9 +310,9 @@ servo::ServoNodeOptions NodeOptions(const sim::TagCameraOptions& camera, const F
 Rows MeasureRender(const Flags& flags, const std::vector<Eigen::Isometry3d>& poses) {
   Rows rows;
   for (const bool noisy : {true, false}) {
-    sim::TagCameraOptions options = CameraOptions(flags);
+    sim::TargetCameraOptions options = CameraOptions(flags);
     if (!noisy) options.noise_grey_levels = 0.0;
-    sim::TagCamera camera(options);
+    sim::TargetCamera camera(options);
     camera.Render(poses.front());  // the noise table is built on the first noisy image
     std::vector<double> wall, cpu;
     for (int k = 0; k < flags.render_images; ++k) {
@@ -431,7 +431,7 @@ void Configure(vpDetectorAprilTag& detector, const vision::AprilTagOptions& tag,
   detector.setZAlignedWithCameraAxis(false);
 }
 
-Rows MeasureBreakdown(const Flags& flags, const sim::TagCameraOptions& camera,
+Rows MeasureBreakdown(const Flags& flags, const sim::TargetCameraOptions& camera,
                       const std::vector<eyeloop_msgs::camera_image_t>& messages) {
   const vision::CameraIntrinsics intrinsics = Intrinsics(camera);
   const servo::ServoNodeOptions node_options = NodeOptions(camera, flags);
@@ -582,7 +582,7 @@ struct AccuracyFigures {
 };
 
 std::vector<AccuracyFigures> MeasureAccuracy(
-    const Flags& flags, const sim::TagCameraOptions& camera,
+    const Flags& flags, const sim::TargetCameraOptions& camera,
     const std::vector<eyeloop_msgs::camera_image_t>& messages,
     const std::vector<Eigen::Isometry3d>& poses) {
   const vision::CameraIntrinsics intrinsics = Intrinsics(camera);
@@ -637,8 +637,8 @@ struct DetectionRow {
 const std::vector<float> kDetectionSigmas = {0.0f, 0.8f, 1.0f};
 
 std::vector<DetectionRow> MeasureDetection(const Flags& flags) {
-  const sim::TagCameraOptions options = CameraOptions(flags);
-  sim::TagCamera camera(options);
+  const sim::TargetCameraOptions options = CameraOptions(flags);
+  sim::TargetCamera camera(options);
   vision::AprilTagOptions tag;
   tag.quad_decimate = flags.quad_decimate;
   std::vector<DetectionRow> rows;
@@ -749,7 +749,7 @@ struct BoardFigures {
 // Each board's images along the trajectory (its centre where the tag's centre is: its frame o,
 // x right, y down, z into the board, is the tag's frame turned by pi about x), then the loop on
 // them with the board's estimator.
-std::vector<BoardFigures> MeasureBoards(const Flags& flags, const sim::TagCameraOptions& camera,
+std::vector<BoardFigures> MeasureBoards(const Flags& flags, const sim::TargetCameraOptions& camera,
                                         const std::vector<Eigen::Isometry3d>& poses) {
   std::vector<BoardFigures> figures;
   const vision::CameraIntrinsics intrinsics = Intrinsics(camera);
@@ -778,7 +778,7 @@ std::vector<BoardFigures> MeasureBoards(const Flags& flags, const sim::TagCamera
 
 int main(int argc, char** argv) {
   const Flags flags = ParseFlags(argc, argv);
-  const sim::TagCameraOptions camera = CameraOptions(flags);
+  const sim::TargetCameraOptions camera = CameraOptions(flags);
   const vision::AprilTagOptions tag = NodeOptions(camera, flags).tag;
   const std::vector<Eigen::Isometry3d> poses = Trajectory(flags.images);
   std::printf(
@@ -790,14 +790,14 @@ int main(int argc, char** argv) {
       sysconf(_SC_NPROCESSORS_ONLN));
 
   const Rows render = MeasureRender(flags, poses);
-  PrintHeader("render: sim::TagCamera::Render, per image");
+  PrintHeader("render: sim::TargetCamera::Render, per image");
   for (const auto& [what, summary] : render) PrintRow(what, summary);
 
   std::vector<eyeloop_msgs::camera_image_t> messages;
   {
-    sim::TagCamera tag_camera(camera);
+    sim::TargetCamera target_camera(camera);
     for (const Eigen::Isometry3d& cMo : poses) {
-      messages.push_back(ToMessage(tag_camera.Render(cMo)));
+      messages.push_back(ToMessage(target_camera.Render(cMo)));
       messages.back().seq = static_cast<std::int64_t>(messages.size());
     }
   }

@@ -1,4 +1,4 @@
-// Where the rays of a pixel go, for the simulated cameras' antialiasing (tag_camera.h,
+// Where the rays of a pixel go, for the simulated cameras' antialiasing (target_camera.h,
 // scene_camera.h): a rank-1 lattice of n offsets in the pixel, all n columns and all n rows
 // distinct, so that an edge aligned with the pixel grid is placed to 1 / (2 n) px, not
 // 1 / (2 sqrt(n)) px as with a regular sqrt(n) x sqrt(n) grid.

@@ -559,7 +559,7 @@ vision::GrayImage SceneCamera::Render(const Eigen::Isometry3d& cMw) {
     views.push_back(view);
   }
 
-  // The rays of a pixel: the rank-1 lattice TagCamera uses too.
+  // The rays of a pixel: the rank-1 lattice TargetCamera uses too.
   const int samples = options_.samples_per_pixel;
   std::vector<double> du(static_cast<size_t>(samples));
   std::vector<double> dv(static_cast<size_t>(samples));

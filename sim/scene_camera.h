@@ -106,7 +106,7 @@ class TexturedScene {
 /// the scene, x to the right and y up as seen by the cameras, z = x cross y from the scene
 /// towards where the cameras stand. A camera at distance d straight in front of the scene looks
 /// along -z of w: cMw has cRw = diag(1, -1, -1) and ctw = (0, 0, d) (like the tag frame of
-/// tag_camera.h). Made for cameras at d of about 0.6 m, which see the scene 0.4..0.8 m away:
+/// target_camera.h). Made for cameras at d of about 0.6 m, which see the scene 0.4..0.8 m away:
 ///   - a back wall, 1.4 m x 1.1 m, in the plane z = -0.2 (x, y in +-0.7, +-0.55);
 ///   - box A: x in -0.20..-0.04, y in 0.03..0.17, z in -0.2..0.05 (front face and four sides);
 ///   - box B: x in 0.04..0.16, y in -0.14..-0.03, z in -0.2..0.2 (front face and four sides);
@@ -167,7 +167,7 @@ struct SceneCameraOptions {
   /// Where a ray meets no patch, or meets a patch's back face, 0..255.
   double background_grey_level = 128.0;
   /// Antialiasing: each pixel is the mean of this many rays through it, at distinct rows and
-  /// columns of the pixel (a rank-1 lattice, as in TagCamera); 1..256. Rendering time grows
+  /// columns of the pixel (a rank-1 lattice, as in TargetCamera); 1..256. Rendering time grows
   /// linearly with it.
   int samples_per_pixel = 8;
 };

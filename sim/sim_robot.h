@@ -1,17 +1,17 @@
 // The simulated robot and camera, without LCM: a Viper 850 arm (ViperArm) driven by velocity
 // commands through the command gate, integrated at a fixed rate in simulated time, with a
-// command latency, a watchdog and encoder noise, and a TagCamera on its flange at the true
+// command latency, a watchdog and encoder noise, and a TargetCamera on its flange at the true
 // hand-eye transform eMc. SimRobotNode (sim/sim_robot_node.h) puts it on LCM.
 //
 // Frames (ViSP's aMb): f robot base, e end-effector (flange), c camera, o the AprilTag (the
-// frame of sim/tag_camera.h). Truth: fMe(q) * eMc * cMo = fMo. Twists are (v, w), m/s and rad/s.
+// frame of sim/target_camera.h). Truth: fMe(q) * eMc * cMo = fMo. Twists are (v, w), m/s and rad/s.
 // Times are int64 microseconds (LCM utime) of the robot's clock.
 #pragma once
 
 #include "messages/channels.h"
 #include "sim/command_gate.h"
 #include "sim/station_simulator.h"
-#include "sim/tag_camera.h"
+#include "sim/target_camera.h"
 #include "sim/viper_arm.h"
 
 #include <eyeloop_msgs/camera_image_t.hpp>
@@ -114,7 +114,7 @@ struct SimRobotOptions {
   /// servo sends FRAME_END_EFFECTOR commands, so it never relies on this.
   std::optional<Eigen::Isometry3d> tool_eMc;
   /// The camera (image size, intrinsics, tag id and size, image noise; its own noise seed).
-  TagCameraOptions camera;
+  TargetCameraOptions camera;
   double physics_rate_hz = 1000.0;                     ///< integration steps per second
   double state_rate_hz = messages::kRobotStateRateHz;  ///< robot states per second, <= physics
   double camera_rate_hz = messages::kCameraRateHz;     ///< images per second, <= physics
@@ -261,7 +261,7 @@ class SimRobot {
   /// True when the tag is occluded at now_utime() (SimRobotOptions::occlusion_start_s).
   bool TagOccluded() const;
   /// The tag pose the camera renders: TrueTagInCamera(), or while TagOccluded() a pose 1 m behind
-  /// the camera, which TagCamera renders as background and noise only.
+  /// the camera, which TargetCamera renders as background and noise only.
   Eigen::Isometry3d RenderedTagInCamera() const;
 
   // Truth, for tests and the demo's summary.
@@ -312,7 +312,7 @@ class SimRobot {
   Eigen::Isometry3d eMc_;  // the camera's pose on the flange now (bumps applied)
   ViperArm arm_;
   std::unique_ptr<vpViper850> kinematics_;  // fMe of the noisy joints
-  TagCamera camera_;
+  TargetCamera camera_;
   CommandGate gate_;
   std::string session_id_;
   std::mt19937 rng_;

@@ -109,7 +109,7 @@ void SimRobotNode::PublishCameraInfoIfDue(int64_t utime) {
   if (!robot_.options().publish_camera_info) return;
   const int64_t period_us = std::llround(1e6 * messages::kCameraInfoPeriodS);
   if (infos_published_ > 0 && utime - last_info_utime_ < period_us) return;
-  const TagCameraOptions& camera = robot_.options().camera;
+  const TargetCameraOptions& camera = robot_.options().camera;
   const eyeloop_msgs::camera_info_t info = messages::CameraInfoMessage(
       CameraIntrinsicsOf(camera), camera.width, camera.height, robot_.session_id(), utime);
   lcm_.publish(messages::kCameraInfoChannel, &info);
@@ -180,12 +180,12 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
                      std::to_string(render_threads));
   }
   // The cameras first: making one takes tens of milliseconds.
-  std::vector<std::unique_ptr<TagCamera>> cameras;
+  std::vector<std::unique_ptr<TargetCamera>> cameras;
   const int renderers_wanted = robot_.options().publish_images ? render_threads : 0;
   for (int i = 0; i < renderers_wanted; ++i) {
-    TagCameraOptions camera_options = robot_.options().camera;
+    TargetCameraOptions camera_options = robot_.options().camera;
     camera_options.seed += static_cast<std::uint32_t>(i);
-    cameras.push_back(std::make_unique<TagCamera>(camera_options));
+    cameras.push_back(std::make_unique<TargetCamera>(camera_options));
   }
   const WallClock clock;
   const int64_t states_before = states_published_;
@@ -201,7 +201,7 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
   const auto due_utime = [&](int64_t slot) { return DueUtime(start_utime, slot, camera_rate_hz); };
 
   // The image slots (slot k due at start + k / camera_rate_hz) are claimed in order by
-  // `render_threads` renderers, each with its own TagCamera (seeds camera.seed + i): a renderer
+  // `render_threads` renderers, each with its own TargetCamera (seeds camera.seed + i): a renderer
   // claims the next slot (skipping those already a period late), waits for its due time,
   // snapshots the pose under mutex_, renders, and publishes once every earlier claimed slot has
   // been published, so that images go out in order.
@@ -217,7 +217,7 @@ RealTimeStatistics SimRobotNode::RunRealTime(const std::atomic<bool>& stop, int 
   std::atomic<bool> render_failed{false};
   std::exception_ptr render_error;  // written before render_failed is set
   const auto running = [&] { return !stop && !finished && !render_failed; };
-  const auto render = [&](TagCamera& camera) {
+  const auto render = [&](TargetCamera& camera) {
     while (running()) {
       int64_t slot;
       {

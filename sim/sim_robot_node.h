@@ -81,11 +81,11 @@ struct RealTimeStatistics {
 /// since the Unix epoch, so that a servo in another process stamping commands with the image's
 /// utime plus its processing time is consistent). The calling thread steps the physics to the
 /// wall clock, publishes states and handles commands. Images are rendered and published by
-/// `render_threads` other threads (LCM's publish is thread-safe), each with its own TagCamera:
+/// `render_threads` other threads (LCM's publish is thread-safe), each with its own TargetCamera:
 /// at each image's due time one of them snapshots the camera pose and the time (the image's
 /// utime), renders and publishes, in order; slots already a period late are skipped. Measured
 /// on this project's 2-core machine (3 s runs, default options: 640x480, 16 rays per pixel):
-/// rendering took 19 ms per image before TagCamera's noise became a table lookup (now 11-15 ms,
+/// rendering took 19 ms per image before TargetCamera's noise became a table lookup (now 11-15 ms,
 /// docs/benchmarks/servo_loop.md), and both one and two rendering threads give 200.0 states/s
 /// and 30.0 images/s; with two other processes keeping both cores busy, rendering took 32-40 ms and
 /// one thread gives 29.7 images/s (a slot skipped), two threads 30.0 images/s (hence the default

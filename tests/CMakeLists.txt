@@ -64,32 +64,30 @@ eyeloop_add_test(io/online_handeye_plausibility_test LIBRARIES eyeloop::io eyelo
 eyeloop_add_test(io/online_handeye_state_test LIBRARIES eyeloop::io)
 eyeloop_add_test(calib/station_test LIBRARIES eyeloop::calib)
 
-# eyeloop::vision: synthetic images rendered with libapriltag's tag36h11 (tests only;
-# image_u8_destroy lives in libapriltag-utils, which apriltag.pc does not name).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(EYELOOP_APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+# eyeloop::vision: synthetic images of the targets as eyeloop::sim prints them
+# (sim/printed_target.h).
 eyeloop_add_test(vision/intrinsics_agreement_test LIBRARIES eyeloop::vision)
 eyeloop_add_test(vision/camera_intrinsics_test LIBRARIES eyeloop::vision visp_core opencv_core opencv_calib3d)
 eyeloop_add_test(vision/lens_distortion_test LIBRARIES eyeloop::vision visp_core opencv_core opencv_calib3d)
 eyeloop_add_test(vision/intrinsics_file_test LIBRARIES eyeloop::vision opencv_core)
 eyeloop_add_test(vision/gray_image_test LIBRARIES eyeloop::vision opencv_core opencv_imgcodecs)
-eyeloop_add_test(vision/apriltag_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+eyeloop_add_test(vision/apriltag_estimator_test LIBRARIES eyeloop::sim eyeloop::vision)
 eyeloop_add_test(vision/apriltag_real_images_test LIBRARIES eyeloop::vision)
-eyeloop_add_test(vision/apriltag_preconditions_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
-eyeloop_add_test(vision/chessboard_estimator_test LIBRARIES eyeloop::vision opencv_core opencv_calib3d PkgConfig::EYELOOP_APRILTAG apriltag-utils)
-eyeloop_add_test(vision/circle_grid_estimator_test LIBRARIES eyeloop::vision opencv_core opencv_calib3d)
-eyeloop_add_test(vision/charuco_estimator_test LIBRARIES eyeloop::vision opencv_core opencv_aruco)
+eyeloop_add_test(vision/apriltag_preconditions_test LIBRARIES eyeloop::sim eyeloop::vision)
+eyeloop_add_test(vision/chessboard_estimator_test LIBRARIES eyeloop::sim eyeloop::vision opencv_core opencv_calib3d)
+eyeloop_add_test(vision/circle_grid_estimator_test LIBRARIES eyeloop::sim eyeloop::vision opencv_core opencv_calib3d)
+eyeloop_add_test(vision/charuco_estimator_test LIBRARIES eyeloop::sim eyeloop::vision)
 eyeloop_add_test(vision/planar_target_pose_test LIBRARIES eyeloop::vision)
-eyeloop_add_test(vision/aruco_grid_estimator_test LIBRARIES eyeloop::vision opencv_core opencv_aruco)
-eyeloop_add_test(vision/apriltag_grid_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
-eyeloop_add_test(vision/apriltag_bundle_estimator_test LIBRARIES eyeloop::vision PkgConfig::EYELOOP_APRILTAG apriltag-utils)
-eyeloop_add_test(app/poses_command_test LABEL integration LIBRARIES eyeloop::vision visp_core opencv_core opencv_imgcodecs opencv_aruco PkgConfig::EYELOOP_APRILTAG apriltag-utils)
+eyeloop_add_test(vision/aruco_grid_estimator_test LIBRARIES eyeloop::sim eyeloop::vision)
+eyeloop_add_test(vision/apriltag_grid_estimator_test LIBRARIES eyeloop::sim eyeloop::vision)
+eyeloop_add_test(vision/apriltag_bundle_estimator_test LIBRARIES eyeloop::sim eyeloop::vision)
+eyeloop_add_test(app/poses_command_test LABEL integration LIBRARIES eyeloop::sim eyeloop::vision visp_core opencv_core opencv_imgcodecs)
 add_dependencies(app_poses_command_test eyeloop)
 
 # Hand-eye calibration methods and the station simulator they are tested with.
 eyeloop_add_test(sim/station_simulator_test LIBRARIES eyeloop::sim)
 eyeloop_add_test(sim/viper_arm_test LIBRARIES eyeloop::sim)
-eyeloop_add_test(sim/tag_camera_test LIBRARIES eyeloop::sim eyeloop::vision)
+eyeloop_add_test(sim/target_camera_test LIBRARIES eyeloop::sim eyeloop::vision)
 eyeloop_add_test(sim/scene_camera_test LIBRARIES eyeloop::sim eyeloop::vision opencv_core opencv_features2d)
 eyeloop_add_test(sim/scene_stations_test LIBRARIES eyeloop::sim)
 eyeloop_add_test(sim/feature_simulator_test LIBRARIES eyeloop::sim)
@@ -109,7 +107,7 @@ eyeloop_add_test(app/demo_command_test LABEL slow LIBRARIES nlohmann_json::nlohm
 add_dependencies(app_demo_command_test eyeloop)
 # The commands' logic, called directly.
 eyeloop_add_test(app/main_test LABEL integration)
-eyeloop_add_test(app/camera_command_test LABEL integration LIBRARIES eyeloop::messages eyeloop::recording eyeloop::sim eyeloop::vision nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio opencv_aruco)
+eyeloop_add_test(app/camera_command_test LABEL integration LIBRARIES eyeloop::messages eyeloop::recording eyeloop::sim eyeloop::vision nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio)
 add_dependencies(app_main_test eyeloop)
 eyeloop_add_test(app/calibrate_time_offset_test LIBRARIES eyeloop::app)
 eyeloop_add_test(app/mission_demo_test LIBRARIES eyeloop::app)

@@ -13,28 +13,6 @@ std::string GridName(const AprilTagGridOptions& options) {
   return std::to_string(options.cols) + "x" + std::to_string(options.rows) + " AprilTag grid";
 }
 
-// The grid as the bundle of its layout: tag (i, j) centred at (i, -j) * spacing_m, upright.
-AprilTagBundleOptions BundleOfGrid(const AprilTagGridOptions& options) {
-  CheckAprilTagGridOptions(options);
-  AprilTagBundleOptions bundle;
-  const int count = options.cols * options.rows;
-  bundle.name = GridName(options) + " (ids " + std::to_string(options.first_id) + ".." +
-                std::to_string(options.first_id + count - 1) + ")";
-  for (int index = 0; index < count; ++index) {
-    AprilTagBundleTag tag;
-    tag.id = options.first_id + index;
-    tag.size_m = options.tag_size_m;
-    tag.centre_m = Eigen::Vector2d((index % options.cols) * options.spacing_m,
-                                   -(index / options.cols) * options.spacing_m);
-    bundle.tags.push_back(tag);
-  }
-  bundle.min_tags = options.min_tags;
-  bundle.quad_decimate = options.quad_decimate;
-  bundle.quad_sigma = options.quad_sigma;
-  bundle.refine_corners = options.refine_corners;
-  return bundle;
-}
-
 }  // namespace
 
 void CheckAprilTagGridOptions(const AprilTagGridOptions& options) {
@@ -60,6 +38,27 @@ void CheckAprilTagGridOptions(const AprilTagGridOptions& options) {
     throw InputError("an AprilTag grid pose needs at least 1 tag, got a minimum of " +
                      std::to_string(options.min_tags));
   }
+}
+
+AprilTagBundleOptions BundleOfGrid(const AprilTagGridOptions& options) {
+  CheckAprilTagGridOptions(options);
+  AprilTagBundleOptions bundle;
+  const int count = options.cols * options.rows;
+  bundle.name = GridName(options) + " (ids " + std::to_string(options.first_id) + ".." +
+                std::to_string(options.first_id + count - 1) + ")";
+  for (int index = 0; index < count; ++index) {
+    AprilTagBundleTag tag;
+    tag.id = options.first_id + index;
+    tag.size_m = options.tag_size_m;
+    tag.centre_m = Eigen::Vector2d((index % options.cols) * options.spacing_m,
+                                   -(index / options.cols) * options.spacing_m);
+    bundle.tags.push_back(tag);
+  }
+  bundle.min_tags = options.min_tags;
+  bundle.quad_decimate = options.quad_decimate;
+  bundle.quad_sigma = options.quad_sigma;
+  bundle.refine_corners = options.refine_corners;
+  return bundle;
 }
 
 AprilTagGridEstimator::AprilTagGridEstimator(const AprilTagGridOptions& options)

@@ -39,6 +39,11 @@ struct AprilTagGridOptions {
 /// @throws InputError when the options are out of range (see AprilTagGridOptions).
 void CheckAprilTagGridOptions(const AprilTagGridOptions& options);
 
+/// The grid as the bundle of its layout: tag (i, j) centred at (i, -j) * spacing_m, upright,
+/// with the grid's detector settings.
+/// @throws InputError as CheckAprilTagGridOptions.
+AprilTagBundleOptions BundleOfGrid(const AprilTagGridOptions& options);
+
 /// The AprilTagBundleEstimator of the grid's layout: every tag of the grid seen (tags of other
 /// ids are ignored, an id seen twice is left out), and cMo from all their corners
 /// (EstimatePlanarTargetPose: OpenCV's solvePnP through the lens model, with outlier rejection).

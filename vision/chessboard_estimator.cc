@@ -100,10 +100,7 @@ bool ChessboardOriginIsUnique(const ChessboardOptions& options) {
   return (options.cols % 2) != (options.rows % 2);
 }
 
-TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
-                                         const ChessboardOptions& options) {
-  ValidateGrayImage(image);
-  ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
+void CheckChessboardOptions(const ChessboardOptions& options) {
   if (options.cols < 2 || options.rows < 2) {
     throw InputError("chessboard needs at least 2x2 inner corners, got " + BoardName(options));
   }
@@ -113,6 +110,13 @@ TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraInt
             << options.square_size_m;
     throw InputError(message.str());
   }
+}
+
+TargetObservation EstimateChessboardPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
+                                         const ChessboardOptions& options) {
+  ValidateGrayImage(image);
+  ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
+  CheckChessboardOptions(options);
 
   const cv::Mat gray(image.height, image.width, CV_8UC1,
                      const_cast<std::uint8_t*>(image.pixels.data()));

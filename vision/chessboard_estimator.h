@@ -35,6 +35,10 @@ struct ChessboardOptions {
   double square_size_m = 0.0;  ///< edge of a square, metres, > 0
 };
 
+/// @throws InputError naming the value: fewer than 2x2 inner corners, or a square size that is not
+/// a positive length.
+void CheckChessboardOptions(const ChessboardOptions& options);
+
 /// True when exactly one of cols and rows is odd: the first corner is then the same physical
 /// corner in every image.
 bool ChessboardOriginIsUnique(const ChessboardOptions& options);

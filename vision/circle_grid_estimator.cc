@@ -62,10 +62,7 @@ std::vector<Eigen::Vector2d> CanonicalCircleGridOrder(const CircleGridOptions& o
   return candidates[best];
 }
 
-TargetObservation EstimateCircleGridPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
-                                         const CircleGridOptions& options) {
-  ValidateGrayImage(image);
-  ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
+void CheckCircleGridOptions(const CircleGridOptions& options) {
   if (options.cols < 2 || options.rows < 2 || options.cols * options.rows < 4) {
     throw InputError("circle grid needs at least 2x2 circles, got " + GridName(options));
   }
@@ -74,6 +71,13 @@ TargetObservation EstimateCircleGridPose(const GrayImage& image, const CameraInt
     message << "circle grid spacing must be a positive length in metres, got " << options.spacing_m;
     throw InputError(message.str());
   }
+}
+
+TargetObservation EstimateCircleGridPose(const GrayImage& image, const CameraIntrinsics& intrinsics,
+                                         const CircleGridOptions& options) {
+  ValidateGrayImage(image);
+  ValidateIntrinsicsForImage(intrinsics, image.width, image.height, image.name);
+  CheckCircleGridOptions(options);
 
   const cv::Mat gray(image.height, image.width, CV_8UC1,
                      const_cast<std::uint8_t*>(image.pixels.data()));

@@ -39,6 +39,10 @@ struct CircleGridOptions {
   double spacing_m = 0.0;  ///< distance between neighbouring centres, metres, > 0
 };
 
+/// @throws InputError naming the value: fewer than 2x2 circles, or a spacing that is not a positive
+/// length.
+void CheckCircleGridOptions(const CircleGridOptions& options);
+
 /// Numbers the grid's circle centres `centres_px` (pixels, cols x rows of them, row by row in
 /// any of the orders a detector may return) as frame o above requires.
 /// @throws InputError when the number of centres does not match the grid.

@@ -10,7 +10,7 @@
 #include "messages/validated_decode.h"
 #include "recording/lcm_log_reader.h"
 #include "sim/sim_robot.h"
-#include "sim/tag_camera.h"
+#include "sim/target_camera.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/private_network.h"
 #include "test_utilities/servo_files.h"
@@ -39,10 +39,10 @@ constexpr char kIntrinsics[] = "600,600,320,240";  // the simulator's camera
 std::vector<vision::GrayImage> TagFrames(int count) {
   std::vector<vision::GrayImage> frames;
   for (int k = 0; k < count; ++k) {
-    sim::TagCameraOptions options;
+    sim::TargetCameraOptions options;
     options.seed = static_cast<std::uint32_t>(k + 1);
     options.samples_per_pixel = 4;
-    frames.push_back(sim::TagCamera(options).Render(sim::NominalTagInCamera()));
+    frames.push_back(sim::TargetCamera(options).Render(sim::NominalTagInCamera()));
   }
   return frames;
 }

@@ -132,7 +132,7 @@ TEST_F(LcmRecorderTest, ARecordedStreamIsReadBackAsStations) {
       robot.StepUntil(robot.now_utime() + 5'000);
     }
   }
-  const sim::TagCameraOptions camera;
+  const sim::TargetCameraOptions camera;
   recording::LogStationsOptions options;
   options.intrinsics =
       vision::MakeIntrinsicsWithoutDistortion(camera.px, camera.py, camera.u0, camera.v0);

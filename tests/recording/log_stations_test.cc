@@ -9,7 +9,7 @@
 #include "calib/time_offset.h"
 #include "core/input_error.h"
 #include "core/rotation.h"
-#include "sim/tag_camera.h"
+#include "sim/target_camera.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/sim_log.h"
 
@@ -60,7 +60,7 @@ class LogStationsTest : public ::testing::Test {
 
   // The simulator's camera and tag.
   static LogStationsOptions SimulatorOptions() {
-    const sim::TagCameraOptions camera;
+    const sim::TargetCameraOptions camera;
     LogStationsOptions options;
     options.intrinsics =
         vision::MakeIntrinsicsWithoutDistortion(camera.px, camera.py, camera.u0, camera.v0);

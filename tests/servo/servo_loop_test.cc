@@ -3,7 +3,7 @@
 
 #include "core/input_error.h"
 #include "sim/sim_robot.h"
-#include "sim/tag_camera.h"
+#include "sim/target_camera.h"
 
 #include <gtest/gtest.h>
 
@@ -55,7 +55,7 @@ class ServoLoopTest : public ::testing::Test {
     return loop.HandleImage(Image(utime, cMo));
   }
 
-  sim::TagCamera camera_;
+  sim::TargetCamera camera_;
   std::int64_t seq_ = 0;
   int decoded_ = 0;
 };

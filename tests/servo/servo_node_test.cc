@@ -227,7 +227,7 @@ class ServoNodeInputTest : public ::testing::Test {
   }
 
   lcm::LCM lcm_;
-  sim::TagCamera camera_;
+  sim::TargetCamera camera_;
   int64_t image_seq_ = 0;
   std::vector<eyeloop_msgs::velocity_command_t> commands_;
   std::vector<int8_t> states_;

@@ -681,7 +681,7 @@ TEST(SimRobotTest, InvalidOptionsAreRefusedByName) {
   ExpectRefused(options, "eMc");
   options = {};
   options.camera.width = 0;
-  ExpectRefused(options, "TagCameraOptions");
+  ExpectRefused(options, "TargetCameraOptions");
 }
 
 TEST(SimRobotTest, InvalidCameraBumpsAndTimeOffsetsAreRefusedByName) {

@@ -30,26 +30,9 @@ AprilTagBundleOptions Bundle() {
   return options;
 }
 
-// The bundle on a light page: each tag drawn in its own frame, turned and placed.
+// The bundle as printed (sim::PrintedAprilTagBundle).
 test::PlaneTexture BundleTexture(const AprilTagBundleOptions& bundle) {
-  test::PlaneTexture texture = [](double x, double y) {
-    return std::abs(x - 0.02) < 0.14 && std::abs(y + 0.02) < 0.12 ? test::kLight
-                                                                  : test::kBackground;
-  };
-  for (const AprilTagBundleTag& tag : bundle.tags) {
-    const test::PlaneTexture drawn = test::AprilTagTexture(tag.id, tag.size_m, 0.0, 0.0, 1);
-    const test::PlaneTexture under = texture;
-    texture = [=](double x, double y) {
-      // The point in the tag's frame: turned back by its angle about its centre.
-      const double dx = x - tag.centre_m.x();
-      const double dy = y - tag.centre_m.y();
-      const double c = std::cos(tag.angle_rad);
-      const double s = std::sin(tag.angle_rad);
-      const double grey = drawn(c * dx + s * dy, -s * dx + c * dy);
-      return grey == test::kBackground ? under(x, y) : grey;
-    };
-  }
-  return texture;
+  return test::TextureOf(sim::PrintedAprilTagBundle(bundle));
 }
 
 // The bundle's middle 0.5 m ahead, seen from the front (o's x along u, y up, z towards the

@@ -28,21 +28,9 @@ AprilTagGridOptions Grid() {
   return options;
 }
 
-// The grid on a light page: tag (i, j) centred at (i, -j) * spacing in frame o, each on a card
-// one cell wider than its white border, the page a tag's width beyond the outer tags.
+// The grid as printed (sim::PrintedAprilTagGrid).
 test::PlaneTexture GridTexture(const AprilTagGridOptions& grid) {
-  const double s = grid.spacing_m;
-  test::PlaneTexture texture = [=](double x, double y) {
-    const bool on_page = x > -s && x < grid.cols * s && y < s && y > -grid.rows * s;
-    return on_page ? test::kLight : test::kBackground;
-  };
-  for (int j = 0; j < grid.rows; ++j) {
-    for (int i = 0; i < grid.cols; ++i) {
-      texture = test::AprilTagTexture(grid.first_id + j * grid.cols + i, grid.tag_size_m, i * s,
-                                      -j * s, 1, texture);
-    }
-  }
-  return texture;
+  return test::TextureOf(sim::PrintedAprilTagGrid(grid));
 }
 
 // cMo with the grid's centre `offset` from the optical axis at `depth`, seen from the front

@@ -32,15 +32,9 @@ CircleGridOptions Grid(int cols, int rows, double spacing) {
 }
 
 // Dark discs of radius 0.3 spacing centred at (i, j) * spacing on a light board with a margin of
-// one spacing.
+// one spacing (sim::PrintedCircleGrid).
 test::PlaneTexture CircleGridTexture(const CircleGridOptions& grid) {
-  return [=](double x, double y) {
-    const double s = grid.spacing_m;
-    if (x < -s || y < -s || x > grid.cols * s || y > grid.rows * s) return test::kBackground;
-    const double i = std::clamp(std::round(x / s), 0.0, grid.cols - 1.0);
-    const double j = std::clamp(std::round(y / s), 0.0, grid.rows - 1.0);
-    return std::hypot(x - i * s, y - j * s) < 0.3 * s ? test::kDark : test::kLight;
-  };
+  return test::TextureOf(sim::PrintedCircleGrid(grid));
 }
 
 std::vector<Eigen::Vector3d> GridOutline(const CircleGridOptions& grid) {

@@ -3,11 +3,10 @@
 // filtered over supersamples of each pixel, with seeded Gaussian noise.
 #pragma once
 
+#include "sim/printed_target.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/gray_image.h"
 
-#include <apriltag/apriltag.h>
-#include <apriltag/tag36h11.h>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -112,77 +111,46 @@ inline vision::GrayImage RenderPlane(const vision::CameraIntrinsics& intrinsics,
   return image;
 }
 
-/// A chessboard as vision/chessboard_estimator.h defines it: inner corner (i, j) at
-/// (i, j) * square, the square beyond corner (0, 0) dark, one light square of margin around the
-/// board, `kBackground` beyond.
-inline PlaneTexture ChessboardTexture(int cols, int rows, double square) {
-  return [=](double x, double y) {
-    const int i = static_cast<int>(std::floor(x / square));
-    const int j = static_cast<int>(std::floor(y / square));
-    if (i < -2 || j < -2 || i > cols || j > rows) return kBackground;
-    if (i == -2 || j == -2 || i == cols || j == rows) return kLight;  // margin
-    return ((i + j) % 2 == 0) ? kDark : kLight;
+/// The print of `printed` (sim/printed_target.h) in grey levels: kDark ink, kLight paper,
+/// kBackground off the page.
+inline PlaneTexture TextureOf(const sim::PrintedTarget& printed) {
+  const sim::PrintPattern pattern = printed.pattern;
+  return [pattern](double x, double y) {
+    const sim::Print print = pattern(x, y);
+    return print == sim::Print::kInk ? kDark : print == sim::Print::kPaper ? kLight : kBackground;
   };
 }
 
-/// The corners of the board with its margin, in frame o, to check that it lies in the image.
-inline std::vector<Eigen::Vector3d> ChessboardOutline(int cols, int rows, double square) {
-  const double x0 = -2 * square, y0 = -2 * square, x1 = (cols + 1) * square,
-               y1 = (rows + 1) * square;
-  return {{x0, y0, 0}, {x1, y0, 0}, {x1, y1, 0}, {x0, y1, 0}};
+/// The corners of the page of `printed`, in frame o, to check that it lies in the image.
+inline std::vector<Eigen::Vector3d> PageOutline(const sim::PrintedTarget& printed) {
+  const Eigen::Vector2d low = printed.page.min();
+  const Eigen::Vector2d high = printed.page.max();
+  return {{low.x(), low.y(), 0},
+          {high.x(), low.y(), 0},
+          {high.x(), high.y(), 0},
+          {low.x(), high.y(), 0}};
 }
 
-/// The bits of AprilTag 36h11 number `id` (libapriltag's apriltag_to_image: total_width^2 cells,
-/// row 0 at the top, the black border `width_at_border` cells wide).
-class Tag36h11Image {
- public:
-  explicit Tag36h11Image(int id) {
-    apriltag_family_t* family = tag36h11_create();
-    image_u8_t* image = apriltag_to_image(family, id);
-    total_width_ = family->total_width;
-    width_at_border_ = family->width_at_border;
-    cells_.resize(static_cast<size_t>(total_width_ * total_width_));
-    for (int row = 0; row < total_width_; ++row) {
-      for (int column = 0; column < total_width_; ++column) {
-        cells_[static_cast<size_t>(row * total_width_ + column)] =
-            image->buf[row * image->stride + column] > 127;
-      }
-    }
-    image_u8_destroy(image);
-    tag36h11_destroy(family);
-  }
-  int total_width() const { return total_width_; }
-  int width_at_border() const { return width_at_border_; }
-  /// True when cell (row, column) is white.
-  bool white(int row, int column) const {
-    return cells_[static_cast<size_t>(row * total_width_ + column)];
-  }
+/// sim::PrintedChessboard: inner corner (i, j) at (i, j) * square, the square beyond corner
+/// (0, 0) dark, one light square of margin around the board, `kBackground` beyond.
+inline PlaneTexture ChessboardTexture(int cols, int rows, double square) {
+  return TextureOf(sim::PrintedChessboard({cols, rows, square}));
+}
 
- private:
-  int total_width_ = 0;
-  int width_at_border_ = 0;
-  std::vector<bool> cells_;
-};
+inline std::vector<Eigen::Vector3d> ChessboardOutline(int cols, int rows, double square) {
+  return PageOutline(sim::PrintedChessboard({cols, rows, square}));
+}
 
 /// Tag `id` of size `tag_size` (black border edge) centred at (cx, cy) in frame o with x to the
 /// right and y up on the printed tag (vision/apriltag_estimator.h), on a light card of
-/// `card_cells` extra cells; `kBackground` beyond. Texture `under` shows elsewhere if given.
+/// `card_cells` extra cells (sim::PrintedAprilTag); `kBackground` beyond. Texture `under` shows
+/// elsewhere if given.
 inline PlaneTexture AprilTagTexture(int id, double tag_size, double cx = 0.0, double cy = 0.0,
                                     int card_cells = 2, PlaneTexture under = nullptr) {
-  const auto tag = std::make_shared<Tag36h11Image>(id);
-  const double cell = tag_size / tag->width_at_border();
+  const PlaneTexture tag = TextureOf(sim::PrintedAprilTag(id, tag_size, card_cells));
   return [=](double x, double y) {
-    const double half_cells = tag->total_width() / 2.0;
-    const double column = (x - cx) / cell + half_cells;
-    const double row = -(y - cy) / cell + half_cells;  // y up, rows down
-    if (column >= 0 && row >= 0 && column < tag->total_width() && row < tag->total_width()) {
-      return tag->white(static_cast<int>(row), static_cast<int>(column)) ? kLight : kDark;
-    }
-    if (column >= -card_cells && row >= -card_cells && column < tag->total_width() + card_cells &&
-        row < tag->total_width() + card_cells) {
-      return kLight;
-    }
-    return under ? under(x, y) : kBackground;
+    const double grey = tag(x - cx, y - cy);
+    return grey == kBackground && under ? under(x, y) : grey;
   };
 }
 

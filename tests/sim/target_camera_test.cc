@@ -1,4 +1,4 @@
-#include "sim/tag_camera.h"
+#include "sim/target_camera.h"
 
 #include "core/input_error.h"
 #include "core/units.h"
@@ -28,20 +28,20 @@ Eigen::Isometry3d PoseFacingTag(double x, double y, double distance_m, double ti
   return cMo;
 }
 
-vision::AprilTagOptions EstimatorOptions(const TagCameraOptions& camera) {
+vision::AprilTagOptions EstimatorOptions(const TargetCameraOptions& camera) {
   vision::AprilTagOptions options;
   options.tag_size_m = camera.tag_size_m;
   return options;
 }
 
-vision::CameraIntrinsics Intrinsics(const TagCameraOptions& camera) {
+vision::CameraIntrinsics Intrinsics(const TargetCameraOptions& camera) {
   return vision::MakeIntrinsicsWithoutDistortion(camera.px, camera.py, camera.u0, camera.v0);
 }
 
-TEST(TagCameraTest, EstimatorRecoversTheRenderedPose) {
-  TagCameraOptions options;
+TEST(TargetCameraTest, EstimatorRecoversTheRenderedPose) {
+  TargetCameraOptions options;
   options.tag_id = 7;
-  TagCamera camera(options);
+  TargetCamera camera(options);
   const std::vector<Eigen::Isometry3d> poses = {
       PoseFacingTag(0.00, 0.00, 0.30, 0.0, 0.0),
       PoseFacingTag(0.03, -0.02, 0.40, 20.0 * kDegree, 0.7),
@@ -81,13 +81,13 @@ double TranslationErrorM(const vision::TargetObservation& observation,
 // renders what vpImageSimulator renders through the pinhole: the same pose is estimated from
 // both, and only a few pixels differ (along the card's outer edge, which vpImageSimulator draws
 // up to a texel short).
-TEST(TagCameraTest, ANegligibleLensRendersWhatThePinholeRenders) {
-  TagCameraOptions pinhole;
+TEST(TargetCameraTest, ANegligibleLensRendersWhatThePinholeRenders) {
+  TargetCameraOptions pinhole;
   pinhole.noise_grey_levels = 0.0;
-  TagCameraOptions lens = pinhole;
+  TargetCameraOptions lens = pinhole;
   lens.distortion.model = vision::DistortionModel::kRadialTangential;
   lens.distortion.coefficients[0] = 1e-12;
-  TagCamera a(pinhole), b(lens);
+  TargetCamera a(pinhole), b(lens);
   const Eigen::Isometry3d cMo = PoseFacingTag(0.02, -0.01, 0.4, 25.0 * kDegree, 0.8);
   const vision::GrayImage first = a.Render(cMo), second = b.Render(cMo);
   double sum = 0.0;
@@ -113,10 +113,10 @@ TEST(TagCameraTest, ANegligibleLensRendersWhatThePinholeRenders) {
 // Through a strongly distorted lens, the estimator with the lens's model recovers the pose as
 // through a pinhole; with the pinhole alone (the distortion dropped) it misses by millimetres
 // at the image centre and by centimetres off it.
-TEST(TagCameraTest, ThroughADistortedLensTheModelRecoversThePose) {
-  TagCameraOptions options;
+TEST(TargetCameraTest, ThroughADistortedLensTheModelRecoversThePose) {
+  TargetCameraOptions options;
   options.distortion = BarrelLens();
-  TagCamera camera(options);
+  TargetCamera camera(options);
   vision::CameraIntrinsics with_model = Intrinsics(options);
   with_model.distortion = options.distortion;
   const std::vector<Eigen::Isometry3d> poses = {
@@ -146,10 +146,10 @@ TEST(TagCameraTest, ThroughADistortedLensTheModelRecoversThePose) {
   }
 }
 
-TEST(TagCameraTest, TheRenderedIdIsTheOneDetected) {
-  TagCameraOptions options;
+TEST(TargetCameraTest, TheRenderedIdIsTheOneDetected) {
+  TargetCameraOptions options;
   options.tag_id = 42;
-  TagCamera camera(options);
+  TargetCamera camera(options);
   const Eigen::Isometry3d cMo = PoseFacingTag(0.01, 0.0, 0.4, 10.0 * kDegree, 0.3);
   vision::AprilTagOptions estimator = EstimatorOptions(options);
   estimator.tag_id = 42;
@@ -160,9 +160,9 @@ TEST(TagCameraTest, TheRenderedIdIsTheOneDetected) {
       vision::EstimateAprilTagPose(camera.Render(cMo), Intrinsics(options), estimator).detected);
 }
 
-TEST(TagCameraTest, TagBehindOrOutOfViewIsNotDetected) {
-  TagCameraOptions options;
-  TagCamera camera(options);
+TEST(TargetCameraTest, TagBehindOrOutOfViewIsNotDetected) {
+  TargetCameraOptions options;
+  TargetCamera camera(options);
   const vision::CameraIntrinsics intrinsics = Intrinsics(options);
   const vision::AprilTagOptions estimator = EstimatorOptions(options);
   const std::vector<Eigen::Isometry3d> poses = {
@@ -186,17 +186,17 @@ TEST(TagCameraTest, TagBehindOrOutOfViewIsNotDetected) {
   EXPECT_FALSE(vision::EstimateAprilTagPose(camera.Render(back), intrinsics, estimator).detected);
 }
 
-TEST(TagCameraTest, NoiseIsSeeded) {
-  TagCameraOptions options;
+TEST(TargetCameraTest, NoiseIsSeeded) {
+  TargetCameraOptions options;
   options.width = 160;
   options.height = 120;
   options.u0 = 80.0;
   options.v0 = 60.0;
   const Eigen::Isometry3d cMo = PoseFacingTag(0.0, 0.0, 0.5, 0.0, 0.0);
-  TagCamera first(options);
-  TagCamera same(options);
+  TargetCamera first(options);
+  TargetCamera same(options);
   options.seed = 2;
-  TagCamera other(options);
+  TargetCamera other(options);
   const vision::GrayImage image = first.Render(cMo);
   EXPECT_EQ(image.pixels, same.Render(cMo).pixels);
   const vision::GrayImage other_image = other.Render(cMo);
@@ -211,22 +211,22 @@ TEST(TagCameraTest, NoiseIsSeeded) {
   EXPECT_LT(mean_square_difference, 12.0);
   // Without noise, images depend on the pose only.
   options.noise_grey_levels = 0.0;
-  TagCamera noiseless(options);
+  TargetCamera noiseless(options);
   options.seed = 3;
-  TagCamera noiseless_other(options);
+  TargetCamera noiseless_other(options);
   EXPECT_EQ(noiseless.Render(cMo).pixels, noiseless_other.Render(cMo).pixels);
 }
 
-TEST(TagCameraTest, RejectsBadOptions) {
-  TagCameraOptions options;
+TEST(TargetCameraTest, RejectsBadOptions) {
+  TargetCameraOptions options;
   options.tag_id = 587;
-  EXPECT_THROW(TagCamera{options}, InputError);
-  options = TagCameraOptions();
+  EXPECT_THROW(TargetCamera{options}, InputError);
+  options = TargetCameraOptions();
   options.tag_size_m = 0.0;
-  EXPECT_THROW(TagCamera{options}, InputError);
-  options = TagCameraOptions();
+  EXPECT_THROW(TargetCamera{options}, InputError);
+  options = TargetCameraOptions();
   options.px = -1.0;
-  EXPECT_THROW(TagCamera{options}, InputError);
+  EXPECT_THROW(TargetCamera{options}, InputError);
 }
 
 }  // namespace

@@ -1,10 +1,8 @@
-#include "sim/tag_camera.h"
+#include "sim/target_camera.h"
 
 #include "core/input_error.h"
 #include "sim/pixel_lattice.h"
 
-#include <apriltag/apriltag.h>
-#include <apriltag/tag36h11.h>
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -23,18 +21,17 @@
 namespace eyeloop::sim {
 namespace {
 
-// Texels per tag cell: 100 keeps the texture's sampling error (a texel is tag_size / 800) far
-// below what the pose estimator can see.
-constexpr int kTexelsPerCell = 100;
+// The widest texture, texels: 16 MB at most.
+constexpr double kMaxTexels = 4096.0;
 
 void Require(bool condition, const std::string& message) {
-  if (!condition) throw InputError("TagCameraOptions: " + message);
+  if (!condition) throw InputError("TargetCameraOptions: " + message);
 }
 
 bool IsGreyLevel(double value) { return std::isfinite(value) && value >= 0.0 && value <= 255.0; }
 
 // The pixel noise's standard normal samples, by inverse transform sampling from a table (see
-// TagCameraOptions::noise_grey_levels). Drawing them with std::normal_distribution took 13 ms
+// TargetCameraOptions::noise_grey_levels). Drawing them with std::normal_distribution took 13 ms
 // per 640 x 480 image here, more than half of a 16-ray render, and was done even at noise 0;
 // the table takes 1 ms (bench/loop_latency_benchmark.cc, docs/benchmarks/servo_loop.md).
 class StandardNormalTable {
@@ -122,28 +119,40 @@ std::uint8_t ToGreyLevel(double value) {
 
 }  // namespace
 
-struct TagCamera::Renderer {
+struct TargetCamera::Renderer {
   vpImageSimulator simulator;
-  int total_width_cells = 0;
-  int width_at_border_cells = 0;
-  // For a distorted lens: the card's cells (row 0 at the top of the printed tag), and the
-  // undistorted ray (x, y) of each ray of each pixel, pass by pass (NaN: no ray).
-  std::vector<std::uint8_t> cells;
+  // The print's texture: `columns` x `rows` texels of `texel` metres, row-major, row 0 at the top
+  // (largest y of frame o), from `corner` = (x, y) of the texture's bottom-left corner in frame o.
+  int columns = 0;
+  int rows = 0;
+  double texel = 0.0;
+  Eigen::Vector2d corner = Eigen::Vector2d::Zero();
+  std::vector<std::uint8_t> texels;
+  // For a distorted lens: the undistorted ray (x, y) of each ray of each pixel, pass by pass
+  // (NaN: no ray).
   std::vector<Eigen::Vector2f> rays;
 
-  // Adds to `sums` (one per pixel) the grey level each ray of each pass meets: the card of
-  // half-width `half` (metres, frame o) where the ray meets its plane in front of the camera,
-  // else the background.
-  void CastRays(const Eigen::Isometry3d& cMo, double half, int background, int pixel_count,
+  // The texture's corners in frame o, in vpImageSimulator's order: texture top-left, top-right,
+  // bottom-right, bottom-left.
+  std::vector<Eigen::Vector3d> Corners() const {
+    const double x0 = corner.x(), y0 = corner.y();
+    const double x1 = x0 + columns * texel, y1 = y0 + rows * texel;
+    return {{x0, y1, 0.0}, {x1, y1, 0.0}, {x1, y0, 0.0}, {x0, y0, 0.0}};
+  }
+
+  // Adds to `sums` (one per pixel) the grey level each ray of each pass meets: the texel where
+  // the ray meets the target's plane in front of the camera, else the background.
+  void CastRays(const Eigen::Isometry3d& cMo, int background, int pixel_count,
                 std::vector<int>* sums) const {
-    // A ray c_p = lambda (x, y, 1) meets the card's plane n . c_p = n . c_t at
+    // A ray c_p = lambda (x, y, 1) meets the target's plane n . c_p = n . c_t at
     // lambda = (n . c_t) / (n . d), and there o_p = oRc (lambda d - c_t).
     const Eigen::Matrix3d oRc = cMo.linear().transpose();
     const Eigen::Vector3d n = cMo.linear().col(2);
     const Eigen::Vector3d c_t = cMo.translation();
     const double n_t = n.dot(c_t);
     const Eigen::Vector3d o_t = oRc * c_t;
-    const double cells_per_m = total_width_cells / (2.0 * half);
+    const double texels_per_m = 1.0 / texel;
+    const double top = corner.y() + rows * texel;
     for (size_t k = 0; k < rays.size(); ++k) {
       const Eigen::Vector2f& ray = rays[k];
       int grey = background;
@@ -152,11 +161,11 @@ struct TagCamera::Renderer {
       const double lambda = n_t / n_d;
       if (std::isfinite(lambda) && lambda > 0.0) {
         const Eigen::Vector3d o_p = lambda * (oRc * d) - o_t;
-        const double column = (o_p.x() + half) * cells_per_m;
-        const double row = (half - o_p.y()) * cells_per_m;
-        if (column >= 0.0 && column < total_width_cells && row >= 0.0 && row < total_width_cells) {
-          grey = cells[static_cast<size_t>(row) * static_cast<size_t>(total_width_cells) +
-                       static_cast<size_t>(column)];
+        const double column = (o_p.x() - corner.x()) * texels_per_m;
+        const double row = (top - o_p.y()) * texels_per_m;
+        if (column >= 0.0 && column < columns && row >= 0.0 && row < rows) {
+          grey = texels[static_cast<size_t>(row) * static_cast<size_t>(columns) +
+                        static_cast<size_t>(column)];
         }
       }
       (*sums)[k % static_cast<size_t>(pixel_count)] += grey;
@@ -170,7 +179,7 @@ namespace {
 // is undistorted by vision::Undistort (with its checks); each ray of the pixel then takes two
 // Newton steps from the centre's ray (a pixel away at most: the steps reach 1e-12), checked, and
 // vision::Undistort again where they fall short. 16 full inversions per pixel took 6 s here.
-std::vector<Eigen::Vector2f> PixelRays(const TagCameraOptions& options,
+std::vector<Eigen::Vector2f> PixelRays(const TargetCameraOptions& options,
                                        const std::vector<PixelOffset>& offsets) {
   const auto distorted_at = [&](double u, double v) {
     return Eigen::Vector2d((u - options.u0) / options.px, (v - options.v0) / options.py);
@@ -207,17 +216,23 @@ std::vector<Eigen::Vector2f> PixelRays(const TagCameraOptions& options,
 
 }  // namespace
 
-TagCamera::TagCamera(const TagCameraOptions& options)
+TargetCamera::TargetCamera(const TargetCameraOptions& options)
     : options_(options), renderer_(std::make_unique<Renderer>()), rng_(options.seed) {
   Require(options.width > 0 && options.height > 0, "width and height must be > 0");
   Require(std::isfinite(options.px) && std::isfinite(options.py) && options.px > 0.0 &&
               options.py > 0.0,
           "px and py must be finite and > 0");
   Require(std::isfinite(options.u0) && std::isfinite(options.v0), "u0 and v0 must be finite");
-  Require(options.tag_id >= 0 && options.tag_id <= 586,
-          "tag_id " + std::to_string(options.tag_id) + " is not in 0..586 (AprilTag 36h11)");
-  Require(std::isfinite(options.tag_size_m) && options.tag_size_m > 0.0,
-          "tag_size_m must be finite and > 0");
+  if (!options.target) {
+    Require(options.tag_id >= 0 && options.tag_id <= 586,
+            "tag_id " + std::to_string(options.tag_id) + " is not in 0..586 (AprilTag 36h11)");
+    Require(std::isfinite(options.tag_size_m) && options.tag_size_m > 0.0,
+            "tag_size_m must be finite and > 0");
+  } else {
+    Require(options.target->pattern && !options.target->page.isEmpty() &&
+                options.target->page.sizes().allFinite() && options.target->detail_m > 0.0,
+            "the target needs a pattern, a page and a detail size > 0");
+  }
   Require(std::isfinite(options.noise_grey_levels) && options.noise_grey_levels >= 0.0,
           "noise_grey_levels must be finite and >= 0");
   Require(IsGreyLevel(options.background_grey_level) && IsGreyLevel(options.dark_grey_level) &&
@@ -229,69 +244,67 @@ TagCamera::TagCamera(const TagCameraOptions& options)
     Require(std::isfinite(coefficient), "distortion coefficients must be finite");
   }
 
-  apriltag_family_t* family = tag36h11_create();
-  image_u8_t* tag = apriltag_to_image(family, options.tag_id);
-  renderer_->total_width_cells = family->total_width;
-  renderer_->width_at_border_cells = family->width_at_border;
-  const int cells = family->total_width;
-  const auto dark = static_cast<unsigned char>(std::lround(options.dark_grey_level));
-  const auto light = static_cast<unsigned char>(std::lround(options.light_grey_level));
-  // vpImageSimulator (SIMPLE) shows texel floor(s (n - 1)) at the fraction s in (0, 1) of the
-  // card, so texels 0 .. n - 2 span the card: one texel more than the cells need keeps every
-  // cell exactly 1 / cells of the card wide (the last row and column are never shown).
-  const int texels = cells * kTexelsPerCell + 1;
-  vpImage<unsigned char> texture(static_cast<unsigned>(texels), static_cast<unsigned>(texels));
-  for (int row = 0; row < texels; ++row) {
-    for (int column = 0; column < texels; ++column) {
-      const int cell_row = std::min(row / kTexelsPerCell, cells - 1);
-      const int cell_column = std::min(column / kTexelsPerCell, cells - 1);
-      texture[static_cast<unsigned>(row)][static_cast<unsigned>(column)] =
-          tag->buf[cell_row * tag->stride + cell_column] > 127 ? light : dark;
+  const PrintedTarget printed =
+      options.target ? *options.target : PrintedAprilTag(options.tag_id, options.tag_size_m);
+  Renderer& r = *renderer_;
+  const Eigen::Vector2d page = printed.page.sizes();
+  r.texel = std::max(printed.detail_m, page.maxCoeff() / kMaxTexels);
+  r.columns = std::max(1, static_cast<int>(std::ceil(page.x() / r.texel - 1e-9)));
+  r.rows = std::max(1, static_cast<int>(std::ceil(page.y() / r.texel - 1e-9)));
+  r.corner = printed.page.min();
+  const auto background = static_cast<std::uint8_t>(std::lround(options.background_grey_level));
+  const auto dark = static_cast<std::uint8_t>(std::lround(options.dark_grey_level));
+  const auto light = static_cast<std::uint8_t>(std::lround(options.light_grey_level));
+  r.texels.resize(static_cast<size_t>(r.columns) * static_cast<size_t>(r.rows));
+  const double top = r.corner.y() + r.rows * r.texel;
+  for (int row = 0; row < r.rows; ++row) {
+    for (int column = 0; column < r.columns; ++column) {
+      const Print print =
+          printed.pattern(r.corner.x() + (column + 0.5) * r.texel, top - (row + 0.5) * r.texel);
+      r.texels[static_cast<size_t>(row) * static_cast<size_t>(r.columns) +
+               static_cast<size_t>(column)] = print == Print::kInk     ? dark
+                                              : print == Print::kPaper ? light
+                                                                       : background;
     }
   }
   if (vision::Distorts(options.distortion)) {
-    for (int row = 0; row < cells; ++row) {
-      for (int column = 0; column < cells; ++column) {
-        renderer_->cells.push_back(tag->buf[row * tag->stride + column] > 127 ? light : dark);
-      }
-    }
-    renderer_->rays = PixelRays(options, RankOneLattice(options.samples_per_pixel));
+    r.rays = PixelRays(options, RankOneLattice(options.samples_per_pixel));
   }
-  image_u8_destroy(tag);
-  tag36h11_destroy(family);
 
-  // The card's corners in frame o (y up on the printed tag, texture row 0 at the top), in
-  // vpImageSimulator's order: texture top-left, top-right, bottom-right, bottom-left.
-  const double half =
-      0.5 * options.tag_size_m * renderer_->total_width_cells / renderer_->width_at_border_cells;
-  const double corners[4][2] = {{-half, half}, {half, half}, {half, -half}, {-half, -half}};
+  // vpImageSimulator (SIMPLE) shows texel floor(s (n - 1)) at the fraction s in (0, 1) of the
+  // texture, so texels 0 .. n - 2 span it: one texel more in each direction keeps every texel
+  // exactly `texel` wide (the last row and column, copies, are never shown).
+  vpImage<unsigned char> texture(static_cast<unsigned>(r.rows + 1),
+                                 static_cast<unsigned>(r.columns + 1));
+  for (int row = 0; row <= r.rows; ++row) {
+    for (int column = 0; column <= r.columns; ++column) {
+      texture[static_cast<unsigned>(row)][static_cast<unsigned>(column)] =
+          r.texels[static_cast<size_t>(std::min(row, r.rows - 1)) * static_cast<size_t>(r.columns) +
+                   static_cast<size_t>(std::min(column, r.columns - 1))];
+    }
+  }
+  const std::vector<Eigen::Vector3d> corners = r.Corners();
   vpColVector o_corners[4];
   for (int k = 0; k < 4; ++k) {
     o_corners[k].resize(3);
-    o_corners[k][0] = corners[k][0];
-    o_corners[k][1] = corners[k][1];
-    o_corners[k][2] = 0.0;
+    for (unsigned i = 0; i < 3; ++i) o_corners[k][i] = corners[static_cast<size_t>(k)][i];
   }
-  renderer_->simulator.setInterpolationType(vpImageSimulator::SIMPLE);
-  renderer_->simulator.init(texture, o_corners);
+  r.simulator.setInterpolationType(vpImageSimulator::SIMPLE);
+  r.simulator.init(texture, o_corners);
 }
 
-TagCamera::~TagCamera() = default;
+TargetCamera::~TargetCamera() = default;
 
-vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
-  if (!cMo.matrix().allFinite()) throw InputError("TagCamera::Render: cMo is not finite");
+vision::GrayImage TargetCamera::Render(const Eigen::Isometry3d& cMo) {
+  if (!cMo.matrix().allFinite()) throw InputError("TargetCamera::Render: cMo is not finite");
   const int width = options_.width;
   const int height = options_.height;
 
-  // The card's corners in front of the camera? vpImageSimulator clips a card partly behind
-  // the camera; one wholly behind it is not drawn at all.
-  const double half =
-      0.5 * options_.tag_size_m * renderer_->total_width_cells / renderer_->width_at_border_cells;
+  // The texture's corners in front of the camera? vpImageSimulator clips a texture partly
+  // behind the camera; one wholly behind it is not drawn at all.
   bool any_in_front = false;
-  for (const double x : {-half, half}) {
-    for (const double y : {-half, half}) {
-      any_in_front = any_in_front || (cMo * Eigen::Vector3d(x, y, 0.0)).z() > 0.0;
-    }
+  for (const Eigen::Vector3d& corner : renderer_->Corners()) {
+    any_in_front = any_in_front || (cMo * corner).z() > 0.0;
   }
 
   // Antialiasing: each pixel is the mean of `samples_per_pixel` rays, each pass of
@@ -304,7 +317,7 @@ vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
   std::vector<int> sums(static_cast<size_t>(width) * static_cast<size_t>(height),
                         any_in_front ? 0 : background * samples);
   if (any_in_front && !renderer_->rays.empty()) {
-    renderer_->CastRays(cMo, half, background, width * height, &sums);
+    renderer_->CastRays(cMo, background, width * height, &sums);
   } else if (any_in_front) {
     vpHomogeneousMatrix cMo_visp;
     for (unsigned i = 0; i < 4; ++i) {
@@ -325,7 +338,7 @@ vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
   vision::GrayImage image;
   image.width = width;
   image.height = height;
-  image.name = "tag_camera";
+  image.name = "target_camera";
   image.pixels.resize(sums.size());
   const double sigma = options_.noise_grey_levels;
   if (sigma == 0.0) {
@@ -355,7 +368,7 @@ vision::GrayImage TagCamera::Render(const Eigen::Isometry3d& cMo) {
   return image;
 }
 
-vision::CameraIntrinsics CameraIntrinsicsOf(const TagCameraOptions& options) {
+vision::CameraIntrinsics CameraIntrinsicsOf(const TargetCameraOptions& options) {
   vision::CameraIntrinsics intrinsics;
   intrinsics.px = options.px;
   intrinsics.py = options.py;
@@ -367,8 +380,8 @@ vision::CameraIntrinsics CameraIntrinsicsOf(const TagCameraOptions& options) {
   return intrinsics;
 }
 
-TagCameraOptions WithIntrinsics(TagCameraOptions options,
-                                const vision::CameraIntrinsics& intrinsics) {
+TargetCameraOptions WithIntrinsics(TargetCameraOptions options,
+                                   const vision::CameraIntrinsics& intrinsics) {
   options.px = intrinsics.px;
   options.py = intrinsics.py;
   options.u0 = intrinsics.u0;
