@@ -291,8 +291,8 @@ PrintedTarget PrintedCharuco(const vision::CharucoOptions& board) {
   printed.page =
       Eigen::AlignedBox2d(Eigen::Vector2d(-s, -s), Eigen::Vector2d((nx + 1) * s, (ny + 1) * s));
   // Texels that divide the square exactly (its corners are the board's points), at most a
-  // fiftieth of a marker's cell.
-  printed.detail_m = s / std::ceil(50.0 * s / MarkerCell(board.dictionary, m));
+  // 25th of a marker's cell (the markers only tell the corners apart).
+  printed.detail_m = s / std::ceil(25.0 * s / MarkerCell(board.dictionary, m));
   printed.pMo = PageFromTarget(printed.page, true);
   return printed;
 }

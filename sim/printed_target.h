@@ -31,10 +31,10 @@ struct PrintedTarget {
   PrintPattern pattern;
   /// The page: every point the pattern does not give as kNothing lies inside, frame o, metres.
   Eigen::AlignedBox2d page;
-  /// A fiftieth of the print's finest detail (a tag's or marker's cell, a square, a disc),
-  /// metres: a texture of texels this small places every edge to within 1 % of that detail, and
-  /// the edges that lie on multiples of it from page.min() exactly (a tag's, a chessboard's, a
-  /// ChArUco board's squares, an ArUco grid's markers).
+  /// The texel of a texture that shows the print (metres): the edges that lie on multiples of it
+  /// from page.min() exactly (a tag's cells, a chessboard's or ChArUco board's squares, an ArUco
+  /// grid's markers), the others to half of it, a fiftieth of the finest detail (a tag's or
+  /// marker's cell, a square, a disc; a 25th of a ChArUco board's marker cells).
   double detail_m = 0.0;
   /// Frame o in the page frame p: origin at the page's centre, x to the right and y up as the
   /// print is read, z out of the printed face (the AprilTag's convention, so a camera looking

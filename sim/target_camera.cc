@@ -248,7 +248,9 @@ TargetCamera::TargetCamera(const TargetCameraOptions& options)
       options.target ? *options.target : PrintedAprilTag(options.tag_id, options.tag_size_m);
   Renderer& r = *renderer_;
   const Eigen::Vector2d page = printed.page.sizes();
-  r.texel = std::max(printed.detail_m, page.maxCoeff() / kMaxTexels);
+  // A whole number of detail_m, so that the edges on multiples of it stay on texel edges.
+  r.texel =
+      printed.detail_m * std::max(1.0, std::ceil(page.maxCoeff() / kMaxTexels / printed.detail_m));
   r.columns = std::max(1, static_cast<int>(std::ceil(page.x() / r.texel - 1e-9)));
   r.rows = std::max(1, static_cast<int>(std::ceil(page.y() / r.texel - 1e-9)));
   r.corner = printed.page.min();
@@ -273,17 +275,22 @@ TargetCamera::TargetCamera(const TargetCameraOptions& options)
 
   // vpImageSimulator (SIMPLE) shows texel floor(s (n - 1)) at the fraction s in (0, 1) of the
   // texture, so texels 0 .. n - 2 span it: one texel more in each direction keeps every texel
-  // exactly `texel` wide (the last row and column, copies, are never shown).
+  // exactly `texel` wide (the last row and column, copies, are never shown). It draws a texture
+  // only from the side its corners turn anticlockwise on: a target whose frame o has z into the
+  // print (OpenCV's boards) gets its texture upside down, its corners from the bottom.
+  const bool z_into_print = printed.pMo.linear()(2, 2) < 0.0;
   vpImage<unsigned char> texture(static_cast<unsigned>(r.rows + 1),
                                  static_cast<unsigned>(r.columns + 1));
   for (int row = 0; row <= r.rows; ++row) {
+    const int from = std::min(z_into_print ? r.rows - 1 - row : row, r.rows - 1);
     for (int column = 0; column <= r.columns; ++column) {
       texture[static_cast<unsigned>(row)][static_cast<unsigned>(column)] =
-          r.texels[static_cast<size_t>(std::min(row, r.rows - 1)) * static_cast<size_t>(r.columns) +
+          r.texels[static_cast<size_t>(std::max(from, 0)) * static_cast<size_t>(r.columns) +
                    static_cast<size_t>(std::min(column, r.columns - 1))];
     }
   }
-  const std::vector<Eigen::Vector3d> corners = r.Corners();
+  std::vector<Eigen::Vector3d> corners = r.Corners();
+  if (z_into_print) corners = {corners[3], corners[2], corners[1], corners[0]};
   vpColVector o_corners[4];
   for (int k = 0; k < 4; ++k) {
     o_corners[k].resize(3);

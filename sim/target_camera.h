@@ -64,9 +64,9 @@ vision::CameraIntrinsics CameraIntrinsicsOf(const TargetCameraOptions& options);
 TargetCameraOptions WithIntrinsics(TargetCameraOptions options,
                                    const vision::CameraIntrinsics& intrinsics);
 
-/// Renders images of the target: a texture of its print (PrintedTarget::detail_m texels, or
-/// coarser for a page wider than 4096 of them) spanning its page, each texel the print at its
-/// centre.
+/// Renders images of the target: a texture of its print (PrintedTarget::detail_m texels, or a
+/// whole number of them for a page wider than 4096 of them) spanning its page, each texel the
+/// print at its centre.
 ///
 /// The default target is AprilTag 36h11 number `tag_id` as printed by libapriltag's
 /// apriltag_to_image: the 8 x 8 cells inside and including the black border, `tag_size_m` wide,
