@@ -9,6 +9,7 @@
 #include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "app/stop_signal.h"
+#include "app/target_option.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
 #include "core/json_file.h"
@@ -87,11 +88,10 @@ ResumedScene LoadResumedScene(const std::string& path) {
 
 // Every option of the command, as typed.
 struct SimRobotOptionText {
-  std::string lcm_url, mode = "real-time", latency = "0", encoder_noise = "1e-5",
-                       image_noise = "2", seed, duration = "0", joints, true_eMc, intrinsics,
-                       camera_name, tag_size = "0.08", tag_id = "0", report_path, samples = "16",
-                       drop_frames = "0", occlude, fMo, resume, bump_camera,
-                       camera_time_offset = "0";
+  std::string lcm_url, mode = "real-time", latency = "0", encoder_noise = "1e-5", image_noise = "2",
+                       seed, duration = "0", joints, true_eMc, intrinsics, camera_name, tag_size,
+                       tag_id, target_file, report_path, samples = "16", drop_frames = "0", occlude,
+                       fMo, resume, bump_camera, camera_time_offset = "0";
   bool no_images = false;
 };
 
@@ -130,6 +130,12 @@ void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text) {
   AddCameraNameOption(parser, &text->camera_name);
   AddTagSizeOption(parser, &text->tag_size);
   AddTagIdOption(parser, &text->tag_id);
+  parser.AddOption("target-file", "FILE",
+                   "render the target this JSON file describes (a board, a grid or bundle of "
+                   "tags: eyeloop poses'\n      --target-file, docs/reference/targets.md) instead "
+                   "of the tag of --tag-size and --tag-id, its\n      page centred and upright "
+                   "where the tag would be (unless --fMo)",
+                   &text->target_file);
   parser.AddOption("drop-frames", "FRACTION",
                    "fault: do not publish this fraction of the images, [0, 1), the slots picked "
                    "by --seed",
@@ -255,8 +261,20 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
     throw InputError("--camera-time-offset: must be in [-1, 1] s, got '" +
                      text.camera_time_offset + "'");
   }
-  options.camera.tag_size_m = ParseTagSize(text.tag_size);
-  options.camera.tag_id = ParseTagId(text.tag_id);
+  if (!text.target_file.empty()) {
+    if (!text.tag_size.empty() || !text.tag_id.empty()) {
+      throw InputError(
+          "--target-file describes the whole target: give it without --tag-size "
+          "and --tag-id");
+    }
+    TargetOptionText target;
+    target.target_file = text.target_file;
+    options.camera.target =
+        std::make_shared<const sim::PrintedTarget>(TargetEstimator(target).Printed());
+  } else {
+    options.camera.tag_size_m = ParseTagSize(text.tag_size.empty() ? "0.08" : text.tag_size);
+    options.camera.tag_id = ParseTagId(text.tag_id.empty() ? "0" : text.tag_id);
+  }
   settings.duration_s = ParseNumberInRange("duration", text.duration, 0.0, kMaxDurationS, "s");
   return settings;
 }
@@ -365,7 +383,8 @@ int RunSimRobot(const Arguments& arguments) {
       "simrobot [options]",
       "The simulated robot and camera as an LCM node: a Viper 850 arm (ViSP's kinematics, joint\n"
       "and velocity limits) with a camera on its flange at a true eMc, looking at an AprilTag\n"
-      "36h11. Publishes robot states (200 Hz), 640x480 grey images (30 Hz) and the camera's\n"
+      "36h11 or the board of --target-file. Publishes robot states (200 Hz), 640x480 grey images "
+      "(30 Hz) and the camera's\n"
       "intrinsics (camera_info_t, once a second), obeys velocity\n"
       "commands through a watchdog (100 ms) and a gate that refuses malformed, non-finite,\n"
       "stale, replayed and foreign-session commands (channels in messages/channels.h).\n"
@@ -380,6 +399,14 @@ int RunSimRobot(const Arguments& arguments) {
   sim::SimRobotNode node(*lcm, settings.robot);
   std::cout << "eyeloop simrobot: " << text.mode << ", LCM '" << settings.lcm_url << "'"
             << std::endl;
+  // Where the camera first sees the target: a goal the servo can reach from there.
+  const Eigen::Isometry3d cMo = node.robot().TrueTagInCamera();
+  const Eigen::Vector4d q = QuaternionWxyz(cMo.linear());
+  std::cout << "eyeloop simrobot: the camera sees the target at cMo = "
+            << ShortNumber(cMo.translation().x()) << "," << ShortNumber(cMo.translation().y())
+            << "," << ShortNumber(cMo.translation().z()) << "," << ShortNumber(q(0)) << ","
+            << ShortNumber(q(1)) << "," << ShortNumber(q(2)) << "," << ShortNumber(q(3))
+            << " (TX,TY,TZ,QW,QX,QY,QZ, servo's --goal)" << std::endl;
   const sim::RealTimeStatistics statistics = RunUntilStopped(node, settings);
   PrintCounters(std::cout, node);
   if (!settings.report_path.empty()) {

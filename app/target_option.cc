@@ -310,6 +310,7 @@ void TargetEstimator::Parse(const TargetOptionText& text) {
     options.tag_size_m = ParseTagSize(text.tag_size);
     if (!text.tag_id.empty()) options.tag_id = ParseTagId(text.tag_id);
     apriltag_ = std::make_unique<vision::AprilTagEstimator>(options);
+    apriltag_options_ = options;
     return;
   }
   Forbid(!text.tag_size.empty(), "tag-size", "--target apriltag");
@@ -388,6 +389,7 @@ void TargetEstimator::ParseAprilTagBundle(const TargetOptionText& text) {
         "min-markers", text.min_markers, 1, static_cast<long long>(bundle.tags.size()), "tags"));
   }
   apriltag_bundle_ = std::make_unique<vision::AprilTagBundleEstimator>(bundle);
+  apriltag_bundle_options_ = bundle;
 }
 
 void TargetEstimator::ParseAprilTagGrid(const TargetOptionText& text) {
@@ -413,6 +415,7 @@ void TargetEstimator::ParseAprilTagGrid(const TargetOptionText& text) {
         static_cast<int>(ParseInteger("min-markers", text.min_markers, 1, 1000000, "tags"));
   }
   apriltag_grid_ = std::make_unique<vision::AprilTagGridEstimator>(options);
+  apriltag_grid_options_ = options;
 }
 
 void TargetEstimator::ParseArucoGrid(const TargetOptionText& text) {
@@ -442,6 +445,27 @@ void TargetEstimator::ParseArucoGrid(const TargetOptionText& text) {
 }
 
 TargetEstimator::~TargetEstimator() = default;
+
+sim::PrintedTarget TargetEstimator::Printed() const {
+  switch (kind_) {
+    case Kind::kAprilTag:
+      return sim::PrintedAprilTag(apriltag_options_.tag_id.value_or(0),
+                                  apriltag_options_.tag_size_m);
+    case Kind::kAprilTagGrid:
+      return sim::PrintedAprilTagGrid(apriltag_grid_options_);
+    case Kind::kAprilTagBundle:
+      return sim::PrintedAprilTagBundle(apriltag_bundle_options_);
+    case Kind::kChessboard:
+      return sim::PrintedChessboard(chessboard_);
+    case Kind::kCircleGrid:
+      return sim::PrintedCircleGrid(circle_grid_);
+    case Kind::kCharuco:
+      return sim::PrintedCharuco(charuco_);
+    case Kind::kArucoGrid:
+      return sim::PrintedArucoGrid(aruco_grid_);
+  }
+  throw InputError("TargetEstimator: unknown target");
+}
 
 std::optional<std::string> TargetEstimator::FrameWarning() const {
   if (kind_ == Kind::kChessboard && !vision::ChessboardOriginIsUnique(chessboard_)) {

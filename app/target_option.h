@@ -5,6 +5,7 @@
 #pragma once
 
 #include "app/option_parser.h"
+#include "sim/printed_target.h"
 #include "vision/apriltag_bundle_estimator.h"
 #include "vision/apriltag_estimator.h"
 #include "vision/apriltag_grid_estimator.h"
@@ -84,6 +85,9 @@ class TargetEstimator {
   /// with both inner-corner counts odd or both even, a circle grid), else empty.
   std::optional<std::string> FrameWarning() const;
 
+  /// The target as printed (sim/printed_target.h), for the simulated cameras.
+  sim::PrintedTarget Printed() const;
+
   /// The target's pose in `image`, or why there is none.
   /// @throws InputError as the target's estimator (vision/).
   vision::TargetObservation Estimate(const vision::GrayImage& image,
@@ -108,6 +112,9 @@ class TargetEstimator {
   std::unique_ptr<vision::AprilTagEstimator> apriltag_;
   std::unique_ptr<vision::AprilTagGridEstimator> apriltag_grid_;
   std::unique_ptr<vision::AprilTagBundleEstimator> apriltag_bundle_;
+  vision::AprilTagOptions apriltag_options_;
+  vision::AprilTagGridOptions apriltag_grid_options_;
+  vision::AprilTagBundleOptions apriltag_bundle_options_;
   vision::ChessboardOptions chessboard_;
   vision::CircleGridOptions circle_grid_;
   vision::CharucoOptions charuco_;

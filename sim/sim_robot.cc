@@ -40,7 +40,9 @@ const SimRobotOptions& Validated(const SimRobotOptions& options) {
 Eigen::Isometry3d TagInBase(const SimRobotOptions& options) {
   if (options.fMo) return *options.fMo;
   const ViperArm arm(options.initial_joints, options.joint_velocity_limit_rad_s);
-  return arm.fMe() * options.eMc * NominalTagInCamera();
+  const Eigen::Isometry3d pMo =
+      options.camera.target ? options.camera.target->pMo : Eigen::Isometry3d::Identity();
+  return arm.fMe() * options.eMc * NominalTagInCamera() * pMo;
 }
 
 CommandGateOptions GateOptions(const SimRobotOptions& options) {

@@ -106,7 +106,9 @@ struct SimRobotOptions {
   /// told it. This is the mount at the start: camera_bumps change it during the run
   /// (SimRobot::TrueHandEye() is the current one).
   Eigen::Isometry3d eMc = DefaultHandEye(1);
-  /// The tag pose in the base frame. Empty: fMe(initial_joints) * eMc * NominalTagInCamera().
+  /// The target's pose in the base frame. Empty: fMe(initial_joints) * eMc *
+  /// NominalTagInCamera() * camera.target->pMo, the target's page centred and upright where the
+  /// default tag is (sim/printed_target.h), the tag itself without a camera.target.
   std::optional<Eigen::Isometry3d> fMo;
   /// The tool frame the robot's controller converts FRAME_CAMERA commands with (eMc as the
   /// controller was configured). Empty: the eMc above, a perfectly configured controller (a

@@ -95,6 +95,8 @@ TEST_F(DemoCommandTest, OutOfRangeValuesAndFoldersAreUsageErrors) {
   std::filesystem::create_directories(Path("folder.json"));
   std::ofstream(Path("eMc.json"))
       << R"({"eMc": {"translation": [0, 0, 0.1], "quaternion_wxyz": [1, 0, 0, 0]}})";
+  std::ofstream(Path("board.json")) << R"({"target": "chessboard", "board": [9, 6]})";
+  std::ofstream(Path("tag.json")) << R"({"target": "apriltag", "tag-size": 0.05})";
   const struct {
     std::string command;
     std::vector<std::string> arguments;
@@ -105,20 +107,31 @@ TEST_F(DemoCommandTest, OutOfRangeValuesAndFoldersAreUsageErrors) {
       {"demo", {"--noise", "-1,1"}, "--noise: both sigmas in [0, 1000]"},
       {"demo", {"--latency", "1e300"}, "--latency: '1e300' is outside [0, 1] s"},
       {"servo", {"--eMc", Path("folder.json")}, "folder.json: cannot open file: it is a folder"},
-      {"servo", {"--eMc", Path("eMc.json"), "--mission", Path("folder.json")},
+      {"servo",
+       {"--eMc", Path("eMc.json"), "--mission", Path("folder.json")},
        "folder.json: cannot open file: it is a folder"},
       {"servo", {"--eMc", Path("eMc.json"), "--timeout", "1e300"}, "--timeout: '1e300' is outside"},
-      {"servo", {"--eMc", Path("eMc.json"), "--tag-id", "4294967296"},
+      {"servo",
+       {"--eMc", Path("eMc.json"), "--tag-id", "4294967296"},
        "--tag-id: '4294967296' is outside 0..586"},
       {"servo", {"--eMc", Path("eMc.json"), "--goal", "0,0,0.5,0,1,0,0,"}, "--goal"},
       {"simrobot", {"--samples", "4294967297"}, "--samples: '4294967297' is outside 1..256"},
       {"simrobot", {"--seed", "-1"}, "--seed: '-1' is outside 0..4294967295"},
       {"simrobot", {"--report", "--duration"}, "--report needs a value FILE.json"},
-      {"poses", {"--target", "chessboard", "--board", "100000x100000", "--square", "0.02",
-                 "--intrinsics", "600,600,320,240", "--csv", Path("p.csv"), Path("i.png")},
+      {"simrobot",
+       {"--target-file", Path("board.json")},
+       "board.json: --target chessboard needs --board COLSxROWS and --square M"},
+      {"simrobot",
+       {"--target-file", Path("tag.json"), "--tag-size", "0.05"},
+       "--target-file describes the whole target: give it without --tag-size and --tag-id"},
+      {"simrobot", {"--target-file", Path("missing.json")}, "missing.json"},
+      {"poses",
+       {"--target", "chessboard", "--board", "100000x100000", "--square", "0.02", "--intrinsics",
+        "600,600,320,240", "--csv", Path("p.csv"), Path("i.png")},
        "--board: '100000x100000': each at most 1000"},
-      {"poses", {"--target", "apriltag", "--tag-size", "0.08", "--intrinsics", "1e-10,1,1,1",
-                 "--csv", Path("p.csv"), Path("i.png")},
+      {"poses",
+       {"--target", "apriltag", "--tag-size", "0.08", "--intrinsics", "1e-10,1,1,1", "--csv",
+        Path("p.csv"), Path("i.png")},
        "camera intrinsic px = 1e-10 px is outside 1..100000 px"},
   };
   for (const auto& [command, arguments, message] : cases) {

@@ -20,6 +20,7 @@
 #include "messages/channels.h"
 #include "servo/servo_node.h"
 #include "servo/visual_servo.h"
+#include "sim/printed_target.h"
 #include "sim/sim_robot.h"
 #include "sim/sim_robot_node.h"
 #include "test_utilities/cli_fixture.h"
@@ -72,9 +73,10 @@ Eigen::Isometry3d PoseFromJson(const nlohmann::json& json) {
                       q[3].get<double>()));
 }
 
-// How far the simulator's true tag pose at the end of its run is from the goal.
-servo::TagPoseError TrueErrorAtEnd(const nlohmann::json& robot_report) {
-  return servo::MeasureTagPoseError(PoseFromJson(robot_report.at("true_cMo")), Goal());
+// How far the simulator's true target pose at the end of its run is from `goal`.
+servo::TagPoseError TrueErrorAtEnd(const nlohmann::json& robot_report,
+                                   const Eigen::Isometry3d& goal = Goal()) {
+  return servo::MeasureTagPoseError(PoseFromJson(robot_report.at("true_cMo")), goal);
 }
 
 // How far a hand-eye transform is from another: rotation angle (rad), camera centres (m).
@@ -253,12 +255,14 @@ class MultiProcessTest : public test::CliFixture {
   }
 
   // The servo run to completion on one simulator with `robot_options`; checks the exits, the
-  // convergence from the simulator's truth, the images and the refusals. The servo starts
-  // first and waits for the robot, so that the robot's clock (the faults' times) starts with
-  // a servo ready, however long a loaded machine takes to start it.
+  // convergence to `goal` from the simulator's truth, the images and the refusals. The servo
+  // starts first and waits for the robot, so that the robot's clock (the faults' times) starts
+  // with a servo ready, however long a loaded machine takes to start it. `servo_options`
+  // replace the true eMc and Goal() (Servo).
   void ServoToCompletion(const std::string& robot_options, nlohmann::json* robot,
-                         nlohmann::json* servo_report) {
-    RunScene(Servo(true) +
+                         nlohmann::json* servo_report, const std::string& servo_options = "",
+                         const Eigen::Isometry3d& goal = Goal()) {
+    RunScene(Servo(true, "servo", servo_options) +
              " & servo=$!\n"
              "wait_servo_ready\n" +
              Robot("robot", robot_options) +
@@ -279,7 +283,7 @@ class MultiProcessTest : public test::CliFixture {
     if (robot->at("images_occluded").get<long>() == 0) {
       EXPECT_EQ(servo_report->at("not_detected").get<long>(), 0);
     }
-    const servo::TagPoseError error = TrueErrorAtEnd(*robot);
+    const servo::TagPoseError error = TrueErrorAtEnd(*robot, goal);
     std::printf("true error at the end: %.3f mm, %.4f deg\n", 1e3 * error.translation_m,
                 error.rotation_rad / kDegree);
     EXPECT_LE(error.translation_m, kTargetTranslationM);
@@ -505,6 +509,62 @@ TEST_F(MultiProcessTest, ServoWaitsForARestartedRobotThenCompletesTheMission) {
   EXPECT_GT(last_before->twist_norm, 1e-4);
   EXPECT_LT(first_after->twist_norm, 0.1 * last_before->twist_norm);
 }
+
+// A board of the camera issue, rendered by the simulator from the same target file the servo
+// reads: the servo reaches Goal() for the board's page (the tag's goal, in the page frame),
+// tilted by 15 degrees about the page's x axis, within the issue's 0.5 mm / 0.1 deg of the
+// simulator's truth. (Seen frontally, a 7x5 ChArUco board's single-image rotation is worse: the
+// servo stops 0.12 deg off, the estimate's own error there.)
+struct BoardCase {
+  const char* name;
+  const char* file;  // the target file's JSON
+  sim::PrintedTarget (*printed)();
+};
+
+class MultiProcessBoardTest : public MultiProcessTest,
+                              public ::testing::WithParamInterface<BoardCase> {};
+
+TEST_P(MultiProcessBoardTest, ServoConvergesOnTheBoardTheSimulatorRenders) {
+  std::ofstream(Path("board.json")) << GetParam().file << "\n";
+  const Eigen::Isometry3d goal = Goal() *
+                                 Eigen::AngleAxisd(15.0 * kDegree, Eigen::Vector3d::UnitX()) *
+                                 GetParam().printed().pMo;
+  nlohmann::json robot, servo_report;
+  // 4 rays per pixel: a board covers five times the tag's pixels, and at 16 rays takes 35-55 ms
+  // to render here (the tag 12 ms), which a loaded machine would make late.
+  ServoToCompletion("--target-file board.json --samples 16", &robot, &servo_report,
+                    "--eMc eMc.json --target-file board.json --goal " + PoseText(goal), goal);
+  if (HasFatalFailure()) return;
+  EXPECT_GT(servo_report.at("detected").get<long>(), 30);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Boards, MultiProcessBoardTest,
+    ::testing::Values(
+        BoardCase{"charuco",
+                  R"({"target": "charuco", "board": [7, 5], "square": 0.03, "marker": 0.022,)"
+                  R"( "dictionary": "5X5_100"})",
+                  [] {
+                    vision::CharucoOptions board;
+                    board.squares_x = 7;
+                    board.squares_y = 5;
+                    board.square_m = 0.03;
+                    board.marker_m = 0.022;
+                    board.dictionary = "5X5_100";
+                    return sim::PrintedCharuco(board);
+                  }},
+        BoardCase{"apriltag_grid",
+                  R"({"target": "apriltag-grid", "board": [3, 2], "tag-size": 0.04,)"
+                  R"( "spacing": 0.06})",
+                  [] {
+                    vision::AprilTagGridOptions grid;
+                    grid.cols = 3;
+                    grid.rows = 2;
+                    grid.tag_size_m = 0.04;
+                    grid.spacing_m = 0.06;
+                    return sim::PrintedAprilTagGrid(grid);
+                  }}),
+    [](const ::testing::TestParamInfo<BoardCase>& info) { return std::string(info.param.name); });
 
 TEST_F(MultiProcessTest, ConvergesWithThirtyPercentOfTheFramesDropped) {
   nlohmann::json robot, servo_report;
