@@ -35,6 +35,7 @@ add_library(eyeloop_app STATIC
   simrobot_command.cc
   simulator_defaults.cc
   station_demo.cc
+  station_detections.cc
   stop_signal.cc
   target_option.cc
 )

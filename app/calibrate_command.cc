@@ -7,6 +7,7 @@
 #include "app/estimate_summary.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
+#include "app/station_detections.h"
 #include "calib/kronecker.h"
 #include "calib/pipeline.h"
 #include "calib/robust_mean.h"
@@ -40,8 +41,16 @@ calib::ScaleModel ParseScale(const std::string& name) {
   throw InputError("--scale: unknown value '" + name + "' (valid: metric, common, per-motion)");
 }
 
-std::vector<calib::Station> ReadStations(const std::string& input) {
-  if (std::filesystem::is_directory(input)) return io::ReadVispPoseFolder(input);
+// The stations of INPUT and, for a pose folder that `eyeloop poses` wrote, what it saw in each
+// station's image.
+std::vector<calib::Station> ReadStations(const std::string& input,
+                                         std::optional<StationDetections>* detections) {
+  if (std::filesystem::is_directory(input)) {
+    std::vector<long> indices;
+    std::vector<calib::Station> stations = io::ReadVispPoseFolder(input, &indices);
+    *detections = ReadStationDetections(input, indices);
+    return stations;
+  }
   if (std::filesystem::path(input).extension() == ".json") return io::ReadMoveItSamples(input);
   return io::ReadStationsCsv(input);
 }
@@ -211,6 +220,7 @@ calib::HandEyeEstimate Solve(const CalibrateSettings& settings,
 // summary and JSON.
 struct Calibration {
   std::vector<calib::Station> stations;
+  std::optional<StationDetections> detections;
   calib::HandEyeEstimate estimate;
   std::optional<LogCalibration> log;
 };
@@ -219,7 +229,7 @@ Calibration CalibrateFromInput(const CalibrateSettings& settings,
                                const CalibrateBackends& backends) {
   Calibration calibration;
   if (settings.log_path.empty()) {
-    calibration.stations = ReadStations(settings.input);
+    calibration.stations = ReadStations(settings.input, &calibration.detections);
     calibration.estimate = Solve(settings, calibration.stations);
     return calibration;
   }
@@ -241,9 +251,15 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
   context.station_count = static_cast<int>(calibration.stations.size());
   if (calibration.log) std::cout << calibration.log->summary;
   PrintSummary(std::cout, estimate, context);
+  if (calibration.detections) {
+    PrintStationDetections(std::cout, *calibration.detections, estimate.outliers);
+  }
   if (!settings.json_path.empty()) {
     nlohmann::ordered_json json = EstimateToJson(estimate, context);
     if (calibration.log) json["log"] = calibration.log->json;
+    if (calibration.detections) {
+      json["detections"] = StationDetectionsToJson(*calibration.detections, estimate.outliers);
+    }
     eyeloop::WriteFileAtomically(settings.json_path, JsonFileText(json));
     std::cout << "wrote " << settings.json_path << "\n";
   }

@@ -8,6 +8,7 @@
 #include "app/target_option.h"
 #include "core/input_error.h"
 #include "core/text.h"
+#include "io/target_detections.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/gray_image.h"
 #include "vision/target_observation.h"
@@ -51,7 +52,10 @@ constexpr char kDescriptionOutputs[] =
     "\n"
     "Outputs, for the images with a detection only:\n"
     "  DIR/pose_cPo_<index>.yaml  cMo as a ViSP vpPoseVector (tx ty tz in m, theta-u in rad),\n"
-    "      readable by vpPoseVector::loadYAML. <index> is the number in the image file name\n"
+    "      readable by vpPoseVector::loadYAML, and DIR/pose_cPo_detections.csv: one line\n"
+    "      index,points,rejected_points,reprojection_rms_px,image per pose file, which\n"
+    "      eyeloop calibrate DIR reports station by station. <index> is the number in the image "
+    "file name\n"
     "      (the last run of digits: image-3.png -> 3) when every image name has one and they\n"
     "      differ; otherwise every image is numbered by its position among IMAGES, from 1.\n"
     "      A pose file left from an earlier run for a now skipped image is removed.\n"
@@ -245,6 +249,7 @@ int RunPoses(const Arguments& arguments) {
   }
 
   std::vector<std::string> skipped;
+  std::vector<io::TargetDetection> detections;  // beside the pose files, for calibrate
   std::string csv =
       "image,cMo_tx,cMo_ty,cMo_tz,cMo_qw,cMo_qx,cMo_qy,cMo_qz,reprojection_rms_px,points,"
       "rejected_points\n";
@@ -266,6 +271,8 @@ int RunPoses(const Arguments& arguments) {
       if (!pose_file.empty()) {
         WriteFileAtomically(pose_file, VispPoseYaml(observation.cMo));
         std::cout << " -> " << pose_file.string();
+        detections.push_back({indices[k], static_cast<int>(observation.image_points_px.size()),
+                              observation.rejected_points, observation.reprojection_rms_px, image});
       }
       csv += CsvRow(image, observation);
     } else {
@@ -289,6 +296,11 @@ int RunPoses(const Arguments& arguments) {
   if (detected_count == 0) {
     std::cerr << "eyeloop poses: no image had a detection; nothing written\n";
     return kExitUndetermined;
+  }
+  if (!settings.output_dir.empty()) {
+    const fs::path path = fs::path(settings.output_dir) / io::kTargetDetectionsFile;
+    WriteFileAtomically(path, io::TargetDetectionsCsv(detections));
+    std::cout << "wrote " << path.string() << " (the points and RMS of each pose file)\n";
   }
   if (!settings.csv.empty()) {
     const fs::path csv_path(settings.csv);

@@ -1,12 +1,14 @@
 # eyeloop::io: the files eyeloop reads and writes, one file per format: the interchange station
 # CSV and robot-pose CSV, ViSP's pose YAML files and folders, MoveIt's pose samples, and the
-# online hand-eye updater's saved state. ViSP reads its own pose files (vpPoseVector::loadYAML).
+# online hand-eye updater's saved state, and what `poses` saw beside its pose files. ViSP reads
+# its own pose files (vpPoseVector::loadYAML).
 add_library(eyeloop_io
   moveit_samples.cc
   online_handeye_plausibility.cc
   online_handeye_state.cc
   station_checks.cc
   stations_csv.cc
+  target_detections.cc
   visp_pose_yaml.cc
 )
 add_library(eyeloop::io ALIAS eyeloop_io)

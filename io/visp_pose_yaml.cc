@@ -254,7 +254,8 @@ Eigen::Isometry3d ReadVispPose(const std::string& path) {
   return aMb;
 }
 
-std::vector<calib::Station> ReadVispPoseFolder(const std::string& folder) {
+std::vector<calib::Station> ReadVispPoseFolder(const std::string& folder,
+                                               std::vector<long>* station_indices) {
   PoseFiles files = ListPoseFiles(folder);
   const RobotPoseFiles robot = RobotFiles(folder, files);
   const std::map<long, std::string>& camera_files = files["cPo"];
@@ -319,6 +320,7 @@ std::vector<calib::Station> ReadVispPoseFolder(const std::string& folder) {
     throw InputError(folder + ": " + std::to_string(stations.size()) + " station(s); at least " +
          std::to_string(kMinimumStations) + " are needed");
   }
+  if (station_indices) *station_indices = indices;
   return stations;
 }
 

@@ -62,7 +62,9 @@ Eigen::Isometry3d ReadVispPose(const std::string& path);
 ///   numbers of robot and camera poses", naming each unmatched index and its missing file); two
 ///   files give one index (pose_cPo_1.yaml and pose_cPo_01.yaml); a file fails ReadVispPose;
 ///   fewer than kMinimumStations stations; two stations are duplicates (naming both indices).
-std::vector<calib::Station> ReadVispPoseFolder(const std::string& folder);
+/// @param indices  if not null, receives each station's index i, in the stations' order.
+std::vector<calib::Station> ReadVispPoseFolder(const std::string& folder,
+                                               std::vector<long>* indices = nullptr);
 
 /// Reads only the robot poses of a folder of ViSP pose files (pose_fPe_<i>.yaml or
 /// pose_rPe_<i>.yaml; pose_cPo_<i>.yaml files are ignored), in increasing index order, with the

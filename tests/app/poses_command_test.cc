@@ -1,4 +1,5 @@
 // Runs build/bin/eyeloop poses on synthetic images written to a temporary folder.
+#include "core/pose.h"
 #include "core/units.h"
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/eigen_compare.h"
@@ -8,6 +9,9 @@
 #include <gtest/gtest.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpPoseVector.h>
+#include <visp3/core/vpQuaternionVector.h>
+#include <visp3/core/vpTranslationVector.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -424,6 +428,85 @@ TEST_F(PosesCommandTest, HelpDescribesTheOutputsAndExits0) {
   EXPECT_NE(result.out.find("pose_cPo_<index>.yaml"), std::string::npos) << result.out;
   EXPECT_NE(result.out.find("--target apriltag|apriltag-grid|chessboard"), std::string::npos)
       << result.out;
+}
+
+// Issue 16: what poses saw in each image (the points its pose used, their reprojection RMS)
+// goes with the pose files, and calibrate DIR reports it station by station, naming the image
+// of a station it leaves out as an outlier.
+TEST_F(PosesCommandTest, CalibrateReportsEachStationsPointsAndRmsFromThePoseFolder) {
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();
+  eMc.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  eMc.translation() = Eigen::Vector3d(0.03, -0.02, 0.08);
+  Eigen::Isometry3d fMo = Eigen::Isometry3d::Identity();
+  fMo.translation() = Eigen::Vector3d(0.6, 0.1, -0.2);
+  const fs::path out = directory_ / "out";
+  fs::create_directories(out);
+  std::vector<std::string> images;
+  constexpr int kStations = 8;
+  constexpr int kKnocked = 5;  // its robot pose is off by 3 degrees: an outlier
+  for (int k = 1; k <= kStations; ++k) {
+    const Eigen::Isometry3d cMo = BoardPose(0.8 * k, 0.15 + 0.05 * (k % 4), 0.55 + 0.02 * (k % 3));
+    Eigen::Isometry3d fMe = fMo * cMo.inverse() * eMc.inverse();
+    if (k == kKnocked) {
+      fMe.linear() = fMe.linear() * Eigen::AngleAxisd(3.0 * kDegree, Eigen::Vector3d::UnitX());
+    }
+    const Eigen::Vector4d q = QuaternionWxyz(fMe.linear());
+    vpPoseVector pose(vpHomogeneousMatrix(
+        vpTranslationVector(fMe.translation().x(), fMe.translation().y(), fMe.translation().z()),
+        vpQuaternionVector(q(1), q(2), q(3), q(0))));
+    pose.saveYAML((out / ("pose_rPe_" + std::to_string(k) + ".yaml")).string(), pose);
+    images.push_back(Path("view-" + std::to_string(k) + ".png"));
+    WriteBoard(cMo, "view-" + std::to_string(k) + ".png");
+  }
+  std::vector<std::string> arguments = {"--target",     "chessboard", "--board",      "9x6",
+                                        "--square",     "0.025",      "--intrinsics", camera_xml_,
+                                        "--output-dir", out.string()};
+  arguments.insert(arguments.end(), images.begin(), images.end());
+  const Result poses = Run(arguments);
+  ASSERT_EQ(poses.exit_code, 0) << poses.out << poses.err;
+  ASSERT_TRUE(fs::exists(out / "pose_cPo_detections.csv")) << poses.out;
+
+  const Result calibrate = CliFixture::Run("calibrate", {out.string(), "--json", Path("eMc.json")});
+  ASSERT_EQ(calibrate.exit_code, 0) << calibrate.out << calibrate.err;
+  EXPECT_NE(calibrate.out.find("target detections (" + (out / "pose_cPo_detections.csv").string() +
+                               "): 8 of 8 stations, 54..54 points per pose (median 54)"),
+            std::string::npos)
+      << calibrate.out;
+  EXPECT_NE(calibrate.out.find("station 4 (index 5, " + Path("view-5.png") + ": 54 points, RMS "),
+            std::string::npos)
+      << calibrate.out;
+  std::ifstream file(Path("eMc.json"));
+  const nlohmann::json report = nlohmann::json::parse(file);
+  const nlohmann::json& stations = report.at("detections").at("stations");
+  ASSERT_EQ(stations.size(), 8u);
+  for (int k = 0; k < kStations; ++k) {
+    const nlohmann::json& station = stations[static_cast<size_t>(k)];
+    EXPECT_EQ(station.at("index"), k + 1);
+    EXPECT_EQ(station.at("image"), images[static_cast<size_t>(k)]);
+    EXPECT_EQ(station.at("points"), 54);
+    EXPECT_LT(station.at("reprojection_rms_px").get<double>(), 0.2);
+    EXPECT_EQ(station.at("outlier"), k + 1 == kKnocked) << "station " << k;
+  }
+}
+
+TEST_F(PosesCommandTest, ABadDetectionsFileIsRefusedNamingItsLine) {
+  std::mt19937 rng(3);
+  const fs::path out = directory_ / "out";
+  fs::create_directories(out);
+  for (int k = 1; k <= 4; ++k) {
+    for (const char* kind : {"rPe", "cPo"}) {
+      vpPoseVector pose(0.1 * k, 0.02 * k * k, 0.3, 0.1 * k, -0.2 * k, 0.05 * k * k);
+      pose.saveYAML(
+          (out / ("pose_" + std::string(kind) + "_" + std::to_string(k) + ".yaml")).string(), pose);
+    }
+  }
+  std::ofstream(out / "pose_cPo_detections.csv")
+      << "index,points,rejected_points,reprojection_rms_px,image\n1,54,0,nan,a.png\n";
+  const Result calibrate = CliFixture::Run("calibrate", {out.string()});
+  EXPECT_EQ(calibrate.exit_code, 2) << calibrate.out;
+  EXPECT_NE(calibrate.err.find("pose_cPo_detections.csv:2: column reprojection_rms_px"),
+            std::string::npos)
+      << calibrate.err;
 }
 
 }  // namespace
