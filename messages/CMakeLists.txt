@@ -50,3 +50,6 @@ install(TARGETS eyeloop_messages EXPORT eyeloopTargets ARCHIVE DESTINATION ${CMA
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES camera_info_message.h channels.h image_message.h lcm_wait.h session_lock.h validated_decode.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/messages)
 install(FILES ${generated_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyeloop/eyeloop_msgs)
+# The message definitions themselves, for a bridge in another language (lcm-gen; docs/protocol.md).
+list(TRANSFORM EYELOOP_LCM_TYPES APPEND .lcm OUTPUT_VARIABLE lcm_files)
+install(FILES ${lcm_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/eyeloop/lcm)
