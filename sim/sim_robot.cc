@@ -5,10 +5,6 @@
 #include "core/rotation.h"
 #include "messages/session_lock.h"
 
-#include <visp3/core/vpColVector.h>
-#include <visp3/core/vpHomogeneousMatrix.h>
-#include <visp3/robot/vpViper850.h>
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -37,9 +33,17 @@ const SimRobotOptions& Validated(const SimRobotOptions& options) {
   return options;
 }
 
-Eigen::Isometry3d TagInBase(const SimRobotOptions& options) {
+std::unique_ptr<Arm> MakeArm(const SimRobotOptions& options) {
+  if (options.make_arm) {
+    std::unique_ptr<Arm> arm = options.make_arm();
+    if (!arm) throw InputError("SimRobotOptions: make_arm made no arm");
+    return arm;
+  }
+  return std::make_unique<ViperArm>(options.initial_joints, options.joint_velocity_limit_rad_s);
+}
+
+Eigen::Isometry3d TagInBase(const SimRobotOptions& options, const Arm& arm) {
   if (options.fMo) return *options.fMo;
-  const ViperArm arm(options.initial_joints, options.joint_velocity_limit_rad_s);
   const Eigen::Isometry3d pMo =
       options.camera.target ? options.camera.target->pMo : Eigen::Isometry3d::Identity();
   return arm.fMe() * options.eMc * NominalTagInCamera() * pMo;
@@ -182,11 +186,13 @@ eyeloop_msgs::camera_image_t ToCameraImage(vision::GrayImage image, int64_t utim
 }
 
 void ValidateSimRobotOptions(const SimRobotOptions& options) {
-  RequirePositive(options.joint_velocity_limit_rad_s, "joint_velocity_limit_rad_s");
-  try {
-    ViperArm arm(options.initial_joints, options.joint_velocity_limit_rad_s);
-  } catch (const InputError& error) {
-    Require(false, std::string("initial_joints: ") + error.what());
+  if (!options.make_arm) {
+    RequirePositive(options.joint_velocity_limit_rad_s, "joint_velocity_limit_rad_s");
+    try {
+      ViperArm arm(options.initial_joints, options.joint_velocity_limit_rad_s);
+    } catch (const InputError& error) {
+      Require(false, std::string("initial_joints: ") + error.what());
+    }
   }
   eyeloop::ValidatePose(options.eMc, "SimRobotOptions: eMc");
   if (options.fMo) eyeloop::ValidatePose(*options.fMo, "SimRobotOptions: fMo");
@@ -238,11 +244,10 @@ bool DropsImage(const SimRobotOptions& options, int64_t slot) {
 
 SimRobot::SimRobot(const SimRobotOptions& options)
     : options_(Validated(options)),
-      fMo_(TagInBase(options)),
+      arm_(MakeArm(options)),
+      fMo_(TagInBase(options, *arm_)),
       tool_eMc_(options.tool_eMc.value_or(options.eMc)),
       eMc_(options.eMc),
-      arm_(options.initial_joints, options.joint_velocity_limit_rad_s),
-      kinematics_(std::make_unique<vpViper850>()),
       camera_(options.camera),
       gate_(GateOptions(options)),
       session_id_(options.session_id.empty() ? messages::NewSessionId("simrobot")
@@ -280,14 +285,14 @@ void SimRobot::Step() {
     e_twist_.setZero();
   }
   if (commanded_) {
-    arm_.SetEndEffectorTwist(e_twist_);
+    arm_->SetEndEffectorTwist(e_twist_);
   } else {
-    arm_.Stop();
+    arm_->Stop();
   }
   const int64_t next_utime = NextStepUtime();
   if (IsMoving()) last_motion_utime_ = next_utime;
   const double dt = static_cast<double>(next_utime - now_utime_) * 1e-6;
-  arm_.Step(dt);
+  arm_->Step(dt);
   now_utime_ = next_utime;
   ++steps_since_start_;
   ApplyDueCameraBumps();
@@ -325,7 +330,7 @@ void SimRobot::RestartClockAt(int64_t utime) {
     throw InputError("SimRobot::RestartClockAt: " + std::to_string(utime) +
                      " us is before the clock's " + std::to_string(now_utime_) + " us");
   }
-  arm_.Stop();
+  arm_->Stop();
   pending_.clear();
   commanded_ = false;
   e_twist_.setZero();
@@ -356,20 +361,15 @@ eyeloop_msgs::robot_state_t SimRobot::State() {
   state.commander_session_id = gate_.HoldingSession(now_utime_);
   state.num_joints = 6;
   std::normal_distribution<double> noise(0.0, 1.0);
-  vpColVector q(6);
+  Vector6d q;
   for (int i = 0; i < 6; ++i) {
-    q[i] = arm_.q()(i) + options_.encoder_noise_rad * noise(rng_);
-    state.joint_position.push_back(q[i]);
-    state.joint_velocity.push_back(arm_.qdot()(i));
+    q(i) = arm_->q()(i) + options_.encoder_noise_rad * noise(rng_);
+    state.joint_position.push_back(q(i));
+    state.joint_velocity.push_back(arm_->qdot()(i));
   }
-  vpHomogeneousMatrix fMe;
-  kinematics_->get_fMe(q, fMe);
-  Eigen::Matrix3d fRe;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) fRe(i, j) = fMe[i][j];
-    state.fMe_translation[i] = fMe[i][3];
-  }
-  const Eigen::Vector4d wxyz = eyeloop::QuaternionWxyz(fRe);
+  const Eigen::Isometry3d fMe = arm_->FMeAt(q);
+  for (int i = 0; i < 3; ++i) state.fMe_translation[i] = fMe.translation()(i);
+  const Eigen::Vector4d wxyz = eyeloop::QuaternionWxyz(fMe.linear());
   for (int i = 0; i < 4; ++i) state.fMe_quaternion_wxyz[i] = wxyz(i);
   return state;
 }
@@ -379,7 +379,9 @@ eyeloop_msgs::camera_image_t SimRobot::Image() {
                        ++image_seq_, session_id_);
 }
 
-Eigen::Isometry3d SimRobot::TrueTagInCamera() const { return (arm_.fMe() * eMc_).inverse() * fMo_; }
+Eigen::Isometry3d SimRobot::TrueTagInCamera() const {
+  return (arm_->fMe() * eMc_).inverse() * fMo_;
+}
 
 bool SimRobot::TagOccluded() const {
   const int64_t since_start = now_utime_ - clock_start_utime_;
@@ -394,6 +396,6 @@ Eigen::Isometry3d SimRobot::RenderedTagInCamera() const {
   return behind;
 }
 
-bool SimRobot::IsMoving() const { return !arm_.qdot().isZero(0.0); }
+bool SimRobot::IsMoving() const { return !arm_->qdot().isZero(0.0); }
 
 }  // namespace eyeloop::sim

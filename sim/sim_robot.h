@@ -23,13 +23,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
-
-class vpViper850;
 
 namespace eyeloop::sim {
 
@@ -134,6 +133,10 @@ struct SimRobotOptions {
   std::string session_id;
   /// ViperArm's joint velocity limit, rad/s; > 0.
   double joint_velocity_limit_rad_s = 1.0;
+  /// The arm: empty, the simulated Viper 850 (ViperArm at initial_joints, with
+  /// joint_velocity_limit_rad_s); else the arm this makes (a driven robot's, robot/visp_arm.h:
+  /// initial_joints and joint_velocity_limit_rad_s are then the arm's own business).
+  std::function<std::unique_ptr<Arm>()> make_arm;
   /// Seed of the encoder noise (the image noise has camera.seed) and of the dropped images.
   std::uint32_t seed = 1;
   /// Faults of the camera link, for testing a servo.
@@ -267,9 +270,9 @@ class SimRobot {
   Eigen::Isometry3d RenderedTagInCamera() const;
 
   // Truth, for tests and the demo's summary.
-  const Vector6d& TrueJoints() const { return arm_.q(); }
-  const Vector6d& TrueJointVelocities() const { return arm_.qdot(); }
-  Eigen::Isometry3d TrueEndEffectorPose() const { return arm_.fMe(); }
+  const Vector6d& TrueJoints() const { return arm_->q(); }
+  const Vector6d& TrueJointVelocities() const { return arm_->qdot(); }
+  Eigen::Isometry3d TrueEndEffectorPose() const { return arm_->fMe(); }
   /// The camera's true pose on the flange now: options().eMc until the first camera bump, the
   /// bumped one after it (the reference follows later bumps).
   const Eigen::Isometry3d& TrueHandEye() const { return eMc_; }
@@ -310,10 +313,9 @@ class SimRobot {
   void ApplyDueCameraBumps();
 
   SimRobotOptions options_;
+  std::unique_ptr<Arm> arm_;
   Eigen::Isometry3d fMo_, tool_eMc_;
   Eigen::Isometry3d eMc_;  // the camera's pose on the flange now (bumps applied)
-  ViperArm arm_;
-  std::unique_ptr<vpViper850> kinematics_;  // fMe of the noisy joints
   TargetCamera camera_;
   CommandGate gate_;
   std::string session_id_;

@@ -57,9 +57,9 @@ ViperArm::ViperArm(const Vector6d& q, double joint_velocity_limit_rad_s)
 
 ViperArm::~ViperArm() = default;
 
-Eigen::Isometry3d ViperArm::fMe() const {
+Eigen::Isometry3d ViperArm::FMeAt(const Vector6d& q) const {
   vpHomogeneousMatrix m;
-  model_->viper.get_fMe(ToVisp(q_), m);
+  model_->viper.get_fMe(ToVisp(q), m);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) pose.linear()(i, j) = m[i][j];

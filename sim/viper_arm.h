@@ -6,6 +6,8 @@
 // linear velocity (m/s) then angular velocity (rad/s), both expressed in frame e. Joints in rad.
 #pragma once
 
+#include "sim/arm.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -13,37 +15,34 @@
 
 namespace eyeloop::sim {
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
-
-class ViperArm {
+class ViperArm : public Arm {
  public:
   /// Starts at joint positions `q` (rad), at rest. @throws InputError when q is outside the
   /// joint limits or not finite.
   explicit ViperArm(const Vector6d& q, double joint_velocity_limit_rad_s = 1.0);
-  ~ViperArm();
+  ~ViperArm() override;
   ViperArm(const ViperArm&) = delete;
   ViperArm& operator=(const ViperArm&) = delete;
 
-  const Vector6d& q() const { return q_; }
-  const Vector6d& qdot() const { return qdot_; }
+  const Vector6d& q() const override { return q_; }
+  const Vector6d& qdot() const override { return qdot_; }
   const Vector6d& JointMin() const { return joint_min_; }
   const Vector6d& JointMax() const { return joint_max_; }
 
-  /// The end-effector pose in the base frame at the current joints.
-  Eigen::Isometry3d fMe() const;
+  /// ViSP's vpViper850 kinematics.
+  Eigen::Isometry3d FMeAt(const Vector6d& q) const override;
   /// The Jacobian mapping joint velocities to the end-effector twist in frame e.
   Matrix6d eJe() const;
 
   /// Commands the end-effector twist `e_twist` (v, w in frame e). The joint velocities are
   /// eJe^-1 e_twist (damped near singularities), scaled down together, direction kept, so that
   /// none exceeds the joint velocity limit.
-  void SetEndEffectorTwist(const Vector6d& e_twist);
-  void Stop() { qdot_.setZero(); }
+  void SetEndEffectorTwist(const Vector6d& e_twist) override;
+  void Stop() override { qdot_.setZero(); }
 
   /// Integrates the joint velocities over `dt` seconds; a joint reaching its limit stops there
   /// and its velocity is zeroed.
-  void Step(double dt);
+  void Step(double dt) override;
 
  private:
   struct Model;
