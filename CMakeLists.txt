@@ -45,6 +45,7 @@ add_subdirectory(recording)   # LCM logs of missions, and stations from them
 add_subdirectory(servo)       # the task-function servo and its node
 add_subdirectory(autocalib)   # calibration without a target
 add_subdirectory(sim)         # the simulated stations, arm, camera and scene
+add_subdirectory(robot)       # the robot side of the protocol on ViSP's robots
 add_subdirectory(app)         # the eyeloop executable's commands, and its main
 
 if(EYELOOP_FUZZ)

@@ -43,7 +43,7 @@ add_library(eyeloop::app ALIAS eyeloop_app)
 target_compile_features(eyeloop_app PUBLIC cxx_std_17)
 target_include_directories(eyeloop_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(eyeloop_app PUBLIC eyeloop::autocalib eyeloop::calib eyeloop::camera eyeloop::core eyeloop::io
-  eyeloop::messages eyeloop::peers eyeloop::recording eyeloop::servo eyeloop::sim eyeloop::vision
+  eyeloop::messages eyeloop::peers eyeloop::recording eyeloop::robot eyeloop::servo eyeloop::sim eyeloop::vision
   nlohmann_json::nlohmann_json PRIVATE visp_core visp_gui)
 
 add_executable(eyeloop_full main_full.cc)

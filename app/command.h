@@ -21,6 +21,7 @@ int RunAutocalibrate(const Arguments& arguments);
 int RunCalibrate(const Arguments& arguments);
 int RunCamera(const Arguments& arguments);
 int RunPoses(const Arguments& arguments);
+int RunRobot(const Arguments& arguments);
 int RunDemo(const Arguments& arguments);
 int RunServo(const Arguments& arguments);
 int RunSimRobot(const Arguments& arguments);

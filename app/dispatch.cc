@@ -24,6 +24,7 @@ const std::vector<CommandSummary>& Commands() {
       {"demo", "the embedded demo: calibration, then a servo mission, all simulated"},
       {"poses",
        "target poses cMo from images (AprilTags, chessboard, circle grid, ChArUco, ArUco)"},
+      {"robot", "the robot side of the LCM protocol on ViSP's robots (simulated or real)"},
       {"servo", "the servoing node: tag detection, task-function servo, commands over LCM"},
       {"simrobot", "the simulated arm and camera as an LCM node"},
   };

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
       {"demo", eyeloop::app::RunDemo},
       {"poses", eyeloop::app::RunPoses},
       {"servo", eyeloop::app::RunServo},
+      {"robot", eyeloop::app::RunRobot},
       {"simrobot", eyeloop::app::RunSimRobot}};
   return eyeloop::app::Dispatch(argc, argv, [](const std::string& name, const Arguments& arguments) {
     return commands.at(name)(arguments);

@@ -16,18 +16,22 @@
 #include "core/pose.h"
 #include "core/pose_json.h"
 #include "core/text.h"
+#include "robot/visp_arm.h"
 #include "sim/sim_robot_node.h"
 #include "vision/camera_intrinsics.h"
 
+#include <visp3/core/vpException.h>
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -91,35 +95,51 @@ struct SimRobotOptionText {
   std::string lcm_url, mode = "real-time", latency = "0", encoder_noise = "1e-5", image_noise = "2",
                        seed, duration = "0", joints, true_eMc, intrinsics, camera_name, tag_size,
                        tag_id, target_file, report_path, samples = "16", drop_frames = "0", occlude,
-                       fMo, resume, bump_camera, camera_time_offset = "0";
+                       fMo, resume, bump_camera, camera_time_offset = "0", driver;
   bool no_images = false;
 };
 
-void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text) {
+// The options of simrobot or, `driven`, of robot: the same but the simulated arm's own (its
+// clock, joints and resumed scene), and --driver.
+void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text, bool driven) {
   AddLcmUrlOption(parser, &text->lcm_url);
-  parser.AddOption("mode", "real-time|lockstep", "clock of the simulation (default real-time)",
-                   &text->mode);
+  if (driven) {
+    std::string names;
+    for (const robot::DriverInfo& driver : robot::Drivers()) {
+      names += "\n        " + driver.name + ": " + driver.description;
+    }
+    parser.AddOption("driver", "NAME", "the robot (required):" + names, &text->driver);
+  } else {
+    parser.AddOption("mode", "real-time|lockstep", "clock of the simulation (default real-time)",
+                     &text->mode);
+  }
   parser.AddOption("latency", "S", "command latency, s (default 0)", &text->latency);
-  parser.AddOption("encoder-noise", "RAD", "joint encoder noise sigma, rad (default 1e-5)",
+  parser.AddOption("encoder-noise", "RAD",
+                   driven ? "noise added to the driver's joints, sigma, rad (default 0)"
+                          : "joint encoder noise sigma, rad (default 1e-5)",
                    &text->encoder_noise);
   parser.AddOption("image-noise", "GREY", "image noise sigma, grey levels (default 2)",
                    &text->image_noise);
   parser.AddOption("samples", "N", "rays per pixel when rendering, 1..256 (default 16)",
                    &text->samples);
   AddSeedOption(parser, &text->seed, "the noise");
-  parser.AddOption("joints", "Q1,...,Q6",
-                   "initial joint positions, rad (default: the home pose, camera 0.5 m from the "
-                   "tag)",
-                   &text->joints);
+  if (!driven) {
+    parser.AddOption("joints", "Q1,...,Q6",
+                     "initial joint positions, rad (default: the home pose, camera 0.5 m from the "
+                     "tag)",
+                     &text->joints);
+  }
   parser.AddOption("fMo", "TX,TY,TZ,QW,QX,QY,QZ",
                    "the tag's pose in the robot base frame (m, quaternion w,x,y,z; default: "
                    "where the camera at the initial joints sees it as at home, 0.5 m ahead)",
                    &text->fMo);
-  parser.AddOption("resume", "REPORT.json",
-                   "start where a previous run's --report left the arm, the tag and the camera "
-                   "on its mount (its true_joints, fMo and true_eMc), as a restarted robot "
-                   "controller would; --joints, --fMo and --true-eMc override it",
-                   &text->resume);
+  if (!driven) {
+    parser.AddOption("resume", "REPORT.json",
+                     "start where a previous run's --report left the arm, the tag and the camera "
+                     "on its mount (its true_joints, fMo and true_eMc), as a restarted robot "
+                     "controller would; --joints, --fMo and --true-eMc override it",
+                     &text->resume);
+  }
   parser.AddOption("true-eMc", "FILE",
                    "the camera's true pose on the flange (JSON or ViSP YAML, as eyeloop "
                    "calibrate writes; default the simulator's own)",
@@ -195,6 +215,22 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
     throw InputError("--no-images: real time only (lockstep steps the arm image by image)");
   }
   options.publish_images = !text.no_images;
+  if (!text.driver.empty()) {
+    const std::vector<robot::DriverInfo>& drivers = robot::Drivers();
+    const auto known = std::find_if(drivers.begin(), drivers.end(), [&](const auto& driver) {
+      return driver.name == text.driver && driver.available;
+    });
+    // An unknown or unavailable driver: MakeDriverArm's message lists the available ones.
+    if (known == drivers.end()) robot::MakeDriverArm(text.driver);
+    const std::string name = text.driver;
+    options.make_arm = [name]() -> std::unique_ptr<sim::Arm> {
+      try {
+        return robot::MakeDriverArm(name);
+      } catch (const vpException& error) {
+        throw std::runtime_error("--driver " + name + ": " + error.getStringMessage());
+      }
+    };
+  }
   options.command_latency_s = ParseNumberInRange("latency", text.latency, 0.0, 1.0, "s");
   options.encoder_noise_rad =
       ParseNumberInRange("encoder-noise", text.encoder_noise, 0.0, 0.1, "rad");
@@ -344,43 +380,93 @@ nlohmann::ordered_json SimRobotReport(const sim::SimRobotNode& node, const std::
   const sim::CommandGate& gate = robot.gate();
   const sim::Vector6d& q = robot.TrueJoints();
   const sim::Vector6d& q0 = robot.options().initial_joints;
-  return {{"mode", mode},
-          {"utime", robot.now_utime()},
-          {"clock_start_utime", robot.clock_start_utime()},
-          {"initial_joints", {q0(0), q0(1), q0(2), q0(3), q0(4), q0(5)}},
-          {"true_joints", {q(0), q(1), q(2), q(3), q(4), q(5)}},
-          {"true_fMe", PoseToJson(robot.TrueEndEffectorPose())},
-          {"true_cMo", PoseToJson(robot.TrueTagInCamera())},
-          {"true_eMc", PoseToJson(robot.TrueHandEye())},
-          {"fMo", PoseToJson(robot.fMo())},
-          {"moving", robot.IsMoving()},
-          {"commands_accepted", gate.accepted()},
-          {"commands_refused", RefusalsToJson(gate)},
-          {"last_command_utime", node.last_accepted_command_utime()},
-          {"last_command_receipt_utime", robot.last_command_receipt_utime()},
-          {"last_command_effect_utime", robot.last_command_effect_utime()},
-          {"last_effected_command_receipt_utime", robot.last_effected_command_receipt_utime()},
-          {"command_latency_s", robot.options().command_latency_s},
-          {"watchdog_s", robot.options().watchdog_s},
-          {"watchdog_stops", robot.watchdog_stops()},
-          {"last_watchdog_stop_utime", robot.last_watchdog_stop_utime()},
-          {"last_motion_utime", robot.last_motion_utime()},
-          {"physics_step_us", std::llround(1e6 / robot.options().physics_rate_hz)},
-          {"states_published", node.states_published()},
-          {"images_published", node.images_published()},
-          {"images_dropped", node.images_dropped()},
-          {"images_occluded", node.images_occluded()},
-          {"image_slots_skipped", statistics.images_skipped},
-          {"result", statistics.end == sim::RunEnd::kLcmFailed ? "lcm_failed" : "stopped"},
-          {"messages_dropped", DropCountsToJson(node.drops())}};
+  nlohmann::ordered_json report = {
+      {"mode", mode},
+      {"utime", robot.now_utime()},
+      {"clock_start_utime", robot.clock_start_utime()},
+      {"initial_joints", {q0(0), q0(1), q0(2), q0(3), q0(4), q0(5)}},
+      {"true_joints", {q(0), q(1), q(2), q(3), q(4), q(5)}},
+      {"true_fMe", PoseToJson(robot.TrueEndEffectorPose())},
+      {"true_cMo", PoseToJson(robot.TrueTagInCamera())},
+      {"true_eMc", PoseToJson(robot.TrueHandEye())},
+      {"fMo", PoseToJson(robot.fMo())},
+      {"moving", robot.IsMoving()},
+      {"commands_accepted", gate.accepted()},
+      {"commands_refused", RefusalsToJson(gate)},
+      {"last_command_utime", node.last_accepted_command_utime()},
+      {"last_command_receipt_utime", robot.last_command_receipt_utime()},
+      {"last_command_effect_utime", robot.last_command_effect_utime()},
+      {"last_effected_command_receipt_utime", robot.last_effected_command_receipt_utime()},
+      {"command_latency_s", robot.options().command_latency_s},
+      {"watchdog_s", robot.options().watchdog_s},
+      {"watchdog_stops", robot.watchdog_stops()},
+      {"last_watchdog_stop_utime", robot.last_watchdog_stop_utime()},
+      {"last_motion_utime", robot.last_motion_utime()},
+      {"physics_step_us", std::llround(1e6 / robot.options().physics_rate_hz)},
+      {"states_published", node.states_published()},
+      {"images_published", node.images_published()},
+      {"images_dropped", node.images_dropped()},
+      {"images_occluded", node.images_occluded()},
+      {"image_slots_skipped", statistics.images_skipped},
+      {"result", statistics.end == sim::RunEnd::kLcmFailed ? "lcm_failed" : "stopped"},
+      {"messages_dropped", DropCountsToJson(node.drops())}};
+  if (const auto* driven = dynamic_cast<const robot::DriverArm*>(&robot.arm())) {
+    report.erase("initial_joints");  // the driver's own start, not the simulated arm's
+    report["driver_saturated_twists"] = driven->saturated_twists();
+    report["driver_max_translation_speed"] = driven->max_translation_speed();
+    report["driver_max_rotation_speed"] = driven->max_rotation_speed();
+  }
+  return report;
+}
+
+}  // namespace
+
+namespace {
+
+// simrobot, or robot (`driver_name` set): one node, a simulated or a driven arm.
+int RunRobotNode(const Arguments& arguments, const char* name, const char* usage,
+                 const char* description, bool driven) {
+  SimRobotOptionText text;
+  if (driven) text.encoder_noise = "0";  // the driver's joints are what they are
+  OptionParser parser(usage, description);
+  AddSimRobotOptions(parser, &text, driven);
+  if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
+  if (driven && text.driver.empty()) throw InputError("--driver NAME is required (see --help)");
+  const SimRobotSettings settings = MakeSimRobotSettings(text);
+
+  const std::string prefix = std::string("eyeloop ") + name + ": ";
+  const std::unique_ptr<lcm::LCM> lcm = OpenLcm(name, settings.lcm_url, std::cerr);
+  if (!lcm) return kExitFailure;
+  sim::SimRobotNode node(*lcm, settings.robot);
+  std::cout << prefix << (driven ? "driver " + text.driver : text.mode) << ", LCM '"
+            << settings.lcm_url << "'" << std::endl;
+  // Where the camera first sees the target: a goal the servo can reach from there.
+  const Eigen::Isometry3d cMo = node.robot().TrueTagInCamera();
+  const Eigen::Vector4d q = QuaternionWxyz(cMo.linear());
+  std::cout << prefix
+            << "the camera sees the target at cMo = " << ShortNumber(cMo.translation().x()) << ","
+            << ShortNumber(cMo.translation().y()) << "," << ShortNumber(cMo.translation().z())
+            << "," << ShortNumber(q(0)) << "," << ShortNumber(q(1)) << "," << ShortNumber(q(2))
+            << "," << ShortNumber(q(3)) << " (TX,TY,TZ,QW,QX,QY,QZ, servo's --goal)" << std::endl;
+  const sim::RealTimeStatistics statistics = RunUntilStopped(node, settings);
+  PrintCounters(std::cout, node);
+  if (!settings.report_path.empty()) {
+    eyeloop::WriteFileAtomically(
+        settings.report_path,
+        JsonFileText(SimRobotReport(node, driven ? "real-time" : text.mode, statistics)));
+  }
+  if (statistics.end == sim::RunEnd::kLcmFailed) {
+    std::cerr << prefix << "LCM failed: it cannot receive any more messages\n";
+    return kExitFailure;
+  }
+  return kExitOk;
 }
 
 }  // namespace
 
 int RunSimRobot(const Arguments& arguments) {
-  SimRobotOptionText text;
-  OptionParser parser(
-      "simrobot [options]",
+  return RunRobotNode(
+      arguments, "simrobot", "simrobot [options]",
       "The simulated robot and camera as an LCM node: a Viper 850 arm (ViSP's kinematics, joint\n"
       "and velocity limits) with a camera on its flange at a true eMc, looking at an AprilTag\n"
       "36h11 or the board of --target-file. Publishes robot states (200 Hz), 640x480 grey images "
@@ -389,35 +475,21 @@ int RunSimRobot(const Arguments& arguments) {
       "commands through a watchdog (100 ms) and a gate that refuses malformed, non-finite,\n"
       "stale, replayed and foreign-session commands (channels in messages/channels.h).\n"
       "--mode lockstep: simulated time that waits for the servo's answer to each image\n"
-      "(deterministic); real-time: the wall clock.");
-  AddSimRobotOptions(parser, &text);
-  if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
-  const SimRobotSettings settings = MakeSimRobotSettings(text);
-
-  const std::unique_ptr<lcm::LCM> lcm = OpenLcm("simrobot", settings.lcm_url, std::cerr);
-  if (!lcm) return kExitFailure;
-  sim::SimRobotNode node(*lcm, settings.robot);
-  std::cout << "eyeloop simrobot: " << text.mode << ", LCM '" << settings.lcm_url << "'"
-            << std::endl;
-  // Where the camera first sees the target: a goal the servo can reach from there.
-  const Eigen::Isometry3d cMo = node.robot().TrueTagInCamera();
-  const Eigen::Vector4d q = QuaternionWxyz(cMo.linear());
-  std::cout << "eyeloop simrobot: the camera sees the target at cMo = "
-            << ShortNumber(cMo.translation().x()) << "," << ShortNumber(cMo.translation().y())
-            << "," << ShortNumber(cMo.translation().z()) << "," << ShortNumber(q(0)) << ","
-            << ShortNumber(q(1)) << "," << ShortNumber(q(2)) << "," << ShortNumber(q(3))
-            << " (TX,TY,TZ,QW,QX,QY,QZ, servo's --goal)" << std::endl;
-  const sim::RealTimeStatistics statistics = RunUntilStopped(node, settings);
-  PrintCounters(std::cout, node);
-  if (!settings.report_path.empty()) {
-    eyeloop::WriteFileAtomically(settings.report_path,
-                                 JsonFileText(SimRobotReport(node, text.mode, statistics)));
-  }
-  if (statistics.end == sim::RunEnd::kLcmFailed) {
-    std::cerr << "eyeloop simrobot: LCM failed: it cannot receive any more messages\n";
-    return kExitFailure;
-  }
-  return kExitOk;
+      "(deterministic); real-time: the wall clock.",
+      false);
 }
 
+int RunRobot(const Arguments& arguments) {
+  return RunRobotNode(
+      arguments, "robot", "robot --driver NAME [options]",
+      "The robot side of eyeloop's LCM protocol (docs/protocol.md) on one of ViSP's robots: it\n"
+      "publishes the robot's states (200 Hz: joints, fMe from the driver's kinematics) and obeys\n"
+      "velocity commands through simrobot's own gate and 100 ms watchdog, sending the driver the\n"
+      "end-effector twist expressed in its base frame, scaled down to the driver's speed\n"
+      "limits. For a simulated driver it also renders the camera's images at a true eMc, as\n"
+      "simrobot does (--no-images: another node, eyeloop camera, is the camera). On SIGINT or\n"
+      "SIGTERM it stops the arm, then exits. Real time only. ViSP's simulators run on any\n"
+      "machine; Debian's ViSP has no real robot driver (franka, ur, kinova).",
+      true);
+}
 }  // namespace eyeloop::app

@@ -269,6 +269,9 @@ class SimRobot {
   /// the camera, which TargetCamera renders as background and noise only.
   Eigen::Isometry3d RenderedTagInCamera() const;
 
+  /// The arm the robot drives (SimRobotOptions::make_arm).
+  const Arm& arm() const { return *arm_; }
+
   // Truth, for tests and the demo's summary.
   const Vector6d& TrueJoints() const { return arm_->q(); }
   const Vector6d& TrueJointVelocities() const { return arm_->qdot(); }

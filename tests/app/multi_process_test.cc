@@ -165,10 +165,12 @@ class MultiProcessTest : public test::CliFixture {
     WriteHandEye(Path("eMc.json"), sim::SimRobotOptions().eMc);
   }
 
-  // `eyeloop simrobot` in real time, its report in NAME.json, its output in NAME.out.
-  static std::string Robot(const std::string& name, const std::string& options = "") {
-    return "\"$EYELOOP\" simrobot --lcm-url \"$URL\" --mode real-time --duration 60 --report " +
-           name + ".json " + options + " >" + name + ".out 2>&1";
+  // `eyeloop simrobot` in real time (or `node`, e.g. "robot --driver NAME"), its report in
+  // NAME.json, its output in NAME.out.
+  static std::string Robot(const std::string& name, const std::string& options = "",
+                           const std::string& node = "simrobot --mode real-time") {
+    return "\"$EYELOOP\" " + node + " --lcm-url \"$URL\" --duration 60 --report " + name +
+           ".json " + options + " >" + name + ".out 2>&1";
   }
   // `eyeloop servo` to Goal(), its report in NAME.json, its output in NAME.out: quiet, or
   // line-buffered progress lines (one per 0.5 s of images, "... mm, ... deg") that the scene's
@@ -261,11 +263,12 @@ class MultiProcessTest : public test::CliFixture {
   // replace the true eMc and Goal() (Servo).
   void ServoToCompletion(const std::string& robot_options, nlohmann::json* robot,
                          nlohmann::json* servo_report, const std::string& servo_options = "",
-                         const Eigen::Isometry3d& goal = Goal()) {
+                         const Eigen::Isometry3d& goal = Goal(),
+                         const std::string& robot_node = "simrobot --mode real-time") {
     RunScene(Servo(true, "servo", servo_options) +
              " & servo=$!\n"
              "wait_servo_ready\n" +
-             Robot("robot", robot_options) +
+             Robot("robot", robot_options, robot_node) +
              " & robot=$!\n"
              "wait $servo; echo $? >servo.rc\n"
              "kill -TERM $robot; wait $robot; echo $? >robot.rc");
@@ -565,6 +568,28 @@ INSTANTIATE_TEST_SUITE_P(
                     return sim::PrintedAprilTagGrid(grid);
                   }}),
     [](const ::testing::TestParamInfo<BoardCase>& info) { return std::string(info.param.name); });
+
+// Issue 17: `eyeloop robot` on ViSP's own simulated robots, their kinematics, joint limits and
+// control threads independent of eyeloop's arm model: the servo reaches its goal within the
+// issue's 0.5 mm / 0.1 deg of the driver's true pose.
+class MultiProcessDriverTest : public MultiProcessTest,
+                               public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(MultiProcessDriverTest, ServoConvergesOnViSPsSimulatedRobot) {
+  nlohmann::json robot, servo_report;
+  ServoToCompletion("", &robot, &servo_report, "", Goal(),
+                    std::string("robot --driver ") + GetParam());
+  if (HasFatalFailure()) return;
+  EXPECT_EQ(robot.at("driver_saturated_twists").get<long>(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Drivers, MultiProcessDriverTest,
+                         ::testing::Values("visp-viper850-sim", "visp-afma6-sim"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           std::string name = info.param;
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
 
 TEST_F(MultiProcessTest, ConvergesWithThirtyPercentOfTheFramesDropped) {
   nlohmann::json robot, servo_report;
