@@ -16,6 +16,7 @@
 #include "core/pose.h"
 #include "core/pose_json.h"
 #include "core/text.h"
+#include "messages/session_lock.h"
 #include "robot/visp_arm.h"
 #include "sim/sim_robot_node.h"
 #include "vision/camera_intrinsics.h"
@@ -27,6 +28,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -223,6 +225,7 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
     // An unknown or unavailable driver: MakeDriverArm's message lists the available ones.
     if (known == drivers.end()) robot::MakeDriverArm(text.driver);
     const std::string name = text.driver;
+    options.session_id = messages::NewSessionId("robot");
     options.make_arm = [name]() -> std::unique_ptr<sim::Arm> {
       try {
         return robot::MakeDriverArm(name);
@@ -317,7 +320,9 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
 
 // Runs the node until a signal, the end of --duration or an LCM failure; the real-time clock's
 // statistics (and, in both modes, why it ended).
-sim::RealTimeStatistics RunUntilStopped(sim::SimRobotNode& node, const SimRobotSettings& settings) {
+// `faulted` (if set) is asked every 10 ms: true stops the node too.
+sim::RealTimeStatistics RunUntilStopped(sim::SimRobotNode& node, const SimRobotSettings& settings,
+                                        const std::function<bool()>& faulted = nullptr) {
   // One stop flag for the node: a signal, or the end of --duration.
   const double duration_s = settings.duration_s;
   const std::atomic<bool>& signalled = InstallStopSignalHandlers();
@@ -325,7 +330,7 @@ sim::RealTimeStatistics RunUntilStopped(sim::SimRobotNode& node, const SimRobotS
   std::thread timer([&]() {
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
-    while (!signalled && !stop &&
+    while (!signalled && !stop && !(faulted && faulted()) &&
            (duration_s == 0.0 || std::chrono::steady_clock::now() < deadline)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
@@ -415,6 +420,7 @@ nlohmann::ordered_json SimRobotReport(const sim::SimRobotNode& node, const std::
     report["driver_saturated_twists"] = driven->saturated_twists();
     report["driver_max_translation_speed"] = driven->max_translation_speed();
     report["driver_max_rotation_speed"] = driven->max_rotation_speed();
+    report["driver_fault"] = driven->fault();
   }
   return report;
 }
@@ -448,12 +454,20 @@ int RunRobotNode(const Arguments& arguments, const char* name, const char* usage
             << ShortNumber(cMo.translation().y()) << "," << ShortNumber(cMo.translation().z())
             << "," << ShortNumber(q(0)) << "," << ShortNumber(q(1)) << "," << ShortNumber(q(2))
             << "," << ShortNumber(q(3)) << " (TX,TY,TZ,QW,QX,QY,QZ, servo's --goal)" << std::endl;
-  const sim::RealTimeStatistics statistics = RunUntilStopped(node, settings);
+  const auto* driver = dynamic_cast<const robot::DriverArm*>(&node.robot().arm());
+  const sim::RealTimeStatistics statistics = RunUntilStopped(
+      node, settings,
+      driver ? std::function<bool()>([driver] { return !driver->fault().empty(); }) : nullptr);
   PrintCounters(std::cout, node);
   if (!settings.report_path.empty()) {
     eyeloop::WriteFileAtomically(
         settings.report_path,
         JsonFileText(SimRobotReport(node, driven ? "real-time" : text.mode, statistics)));
+  }
+  if (driver && !driver->fault().empty()) {
+    // Its states stop with it: a servo sees the robot gone and waits.
+    std::cerr << prefix << "the driver stopped the arm: " << driver->fault() << "\n";
+    return kExitFailure;
   }
   if (statistics.end == sim::RunEnd::kLcmFailed) {
     std::cerr << prefix << "LCM failed: it cannot receive any more messages\n";

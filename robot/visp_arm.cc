@@ -1,6 +1,7 @@
 #include "robot/visp_arm.h"
 
 #include "core/input_error.h"
+#include "sim/sim_robot.h"
 
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpConfig.h>
@@ -10,7 +11,12 @@
 #include <visp3/robot/vpSimulatorViper850.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
 
 namespace eyeloop::robot {
 namespace {
@@ -32,9 +38,10 @@ vpColVector ToVisp(const sim::Vector6d& v) {
 template <typename Robot>
 class VispArm : public DriverArm {
  public:
-  VispArm() : robot_(std::make_unique<Robot>(false)) {
+  explicit VispArm(const sim::Vector6d& start) : robot_(std::make_unique<Robot>(false)) {
     robot_->setVerbose(false);
     robot_->setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
+    MoveTo(start);
     Read();
   }
   ~VispArm() override {
@@ -76,7 +83,22 @@ class VispArm : public DriverArm {
 
   void Stop() override { robot_->setVelocity(vpRobot::REFERENCE_FRAME, vpColVector(6, 0.0)); }
 
-  void Step(double) override { Read(); }
+  void Step(double) override {
+    Read();
+    if (robot_->getRobotState() != vpRobot::STATE_VELOCITY_CONTROL) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (fault_.empty()) {
+        fault_ = "the driver left velocity control on its own (a joint at its limit?) at q = (";
+        for (int i = 0; i < 6; ++i) fault_ += (i ? ", " : "") + std::to_string(q_(i));
+        fault_ += ")";
+      }
+    }
+  }
+
+  std::string fault() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return fault_;
+  }
 
   long saturated_twists() const override { return saturated_; }
   double max_translation_speed() const override { return robot_->getMaxTranslationVelocity(); }
@@ -91,7 +113,28 @@ class VispArm : public DriverArm {
     qdot_ = FromVisp(qdot);
   }
 
+  // Joint velocities towards `q` (a proportional law, at most 0.5 rad/s or m/s per joint) until
+  // every joint is within 1e-4 of it, then rest.
+  void MoveTo(const sim::Vector6d& q) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    for (;;) {
+      Read();
+      const sim::Vector6d error = q - q_;
+      if (error.cwiseAbs().maxCoeff() < 1e-4) break;
+      if (std::chrono::steady_clock::now() > give_up) {
+        robot_->setVelocity(vpRobot::ARTICULAR_FRAME, vpColVector(6, 0.0));
+        throw std::runtime_error("the driver did not reach its start pose in 20 s");
+      }
+      const sim::Vector6d qdot = (error / 0.05).cwiseMax(-0.5).cwiseMin(0.5);
+      robot_->setVelocity(vpRobot::ARTICULAR_FRAME, ToVisp(qdot));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    robot_->setVelocity(vpRobot::ARTICULAR_FRAME, vpColVector(6, 0.0));
+  }
+
   std::unique_ptr<Robot> robot_;
+  mutable std::mutex mutex_;
+  std::string fault_;
   sim::Vector6d q_ = sim::Vector6d::Zero(), qdot_ = sim::Vector6d::Zero();
   sim::Vector6d last_saturated_ = sim::Vector6d::Zero();
   long saturated_ = 0;
@@ -127,9 +170,25 @@ const std::vector<DriverInfo>& Drivers() {
   return drivers;
 }
 
+sim::Vector6d StartJoints(const std::string& name) {
+  if (name == "visp-viper850-sim") return sim::HomeJoints();
+  if (name == "visp-afma6-sim") {
+    const vpAfma6 afma6;
+    const sim::Vector6d low = FromVisp(afma6.getJointMin()), high = FromVisp(afma6.getJointMax());
+    sim::Vector6d start = 0.5 * (low + high);
+    start(3) = 0.0;
+    return start;
+  }
+  throw InputError("--driver " + name + ": no start pose");
+}
+
 std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name) {
-  if (name == "visp-viper850-sim") return std::make_unique<VispArm<vpSimulatorViper850>>();
-  if (name == "visp-afma6-sim") return std::make_unique<VispArm<vpSimulatorAfma6>>();
+  if (name == "visp-viper850-sim") {
+    return std::make_unique<VispArm<vpSimulatorViper850>>(StartJoints(name));
+  }
+  if (name == "visp-afma6-sim") {
+    return std::make_unique<VispArm<vpSimulatorAfma6>>(StartJoints(name));
+  }
   std::string available;
   for (const DriverInfo& driver : Drivers()) {
     if (driver.available) available += (available.empty() ? "" : ", ") + driver.name;

@@ -40,10 +40,22 @@ class DriverArm : public sim::Arm {
   /// The driver's speed limits: translation m/s, rotation rad/s.
   virtual double max_translation_speed() const = 0;
   virtual double max_rotation_speed() const = 0;
+  /// Why the driver stopped the arm on its own (a joint at its limit, an error: it left velocity
+  /// control), or "" while it obeys. Thread-safe: another thread may ask while Step runs.
+  virtual std::string fault() const = 0;
 };
 
-/// Connects to the driver `name` and puts it in velocity control, at rest.
+/// Connects to the driver `name`, moves a simulated one to its start pose (StartJoints) and puts
+/// it in velocity control, at rest.
 /// @throws InputError naming the drivers this build has: `name` unknown or not compiled in.
+/// @throws std::runtime_error when a simulated driver does not reach its start pose in 20 s.
 std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name);
+
+/// The start pose of a simulated driver, every joint well inside its limits (rad, m for the
+/// Afma6's three prismatic joints): the Viper 850 at sim::HomeJoints (the simulated robot's own
+/// home, the same kinematics), the Afma6 at its joints' mid-range but for the first three and
+/// the fourth, left at 0 (ViSP's default puts its fifth joint 0.1 rad from its limit).
+/// @throws InputError for a driver without one.
+sim::Vector6d StartJoints(const std::string& name);
 
 }  // namespace eyeloop::robot

@@ -583,6 +583,50 @@ TEST_P(MultiProcessDriverTest, ServoConvergesOnViSPsSimulatedRobot) {
   EXPECT_EQ(robot.at("driver_saturated_twists").get<long>(), 0);
 }
 
+TEST_P(MultiProcessDriverTest, ConvergesWithThirtyPercentOfTheFramesDroppedAndALatency) {
+  nlohmann::json robot, servo_report;
+  ServoToCompletion("--drop-frames 0.3 --latency 0.1", &robot, &servo_report, "", Goal(),
+                    std::string("robot --driver ") + GetParam());
+  if (HasFatalFailure()) return;
+  const double dropped = robot.at("images_dropped").get<double>();
+  const double published = robot.at("images_published").get<double>();
+  std::printf("%.0f images dropped, %.0f published (%.1f %%), 100 ms of command latency\n", dropped,
+              published, 100.0 * dropped / (dropped + published));
+  EXPECT_NEAR(dropped / (dropped + published), 0.3, 0.1);
+}
+
+TEST_P(MultiProcessDriverTest, TheArmStopsWhenTheServoIsKilled) {
+  RunScene(Robot("robot", "", std::string("robot --driver ") + GetParam()) + " & robot=$!\n" +
+           Servo(true) +
+           " & servo=$!\n"
+           "wait_servoing 4\n"
+           "kill -KILL $servo; wait $servo; echo $? >servo.rc\n"
+           "sleep 1.5\n"
+           "kill -TERM $robot; wait $robot; echo $? >robot.rc");
+  ASSERT_EQ(ExitCode("servo"), 128 + SIGKILL) << "the servo ended before it was killed\n"
+                                              << Outputs({"servo", "robot"});
+  ASSERT_EQ(ExitCode("robot"), 0) << Outputs({"robot"});
+  const nlohmann::json robot = Report("robot");
+  EXPECT_GT(TrueErrorAtEnd(robot).translation_m, 1e-3) << "mid-motion";
+  EXPECT_GE(robot.at("watchdog_stops").get<int>(), 1);
+  EXPECT_FALSE(robot.at("moving").get<bool>());
+  const std::int64_t receipt = Utime(robot, "last_command_receipt_utime");
+  const std::int64_t last_motion = Utime(robot, "last_motion_utime");
+  const std::int64_t watchdog_us = std::llround(1e6 * robot.at("watchdog_s").get<double>());
+  std::printf("%s: arm still %.1f ms after the last command (watchdog %.0f ms)\n", GetParam(),
+              1e-3 * static_cast<double>(last_motion - receipt), 1e-3 * watchdog_us);
+  // The watchdog commands the stop 100 ms after the last command; ViSP's simulators take up to
+  // their own 10 ms control period to follow.
+  EXPECT_GT(last_motion, receipt);
+  EXPECT_LE(last_motion - receipt, watchdog_us + Utime(robot, "physics_step_us") + 10'000);
+  long moving_after_stop = 0, still_after = 0;
+  for (const StateSample& state : ReadWireLog(Path("wire.lcm")).states) {
+    if (state.utime > last_motion) (state.moving ? moving_after_stop : still_after) += 1;
+  }
+  EXPECT_EQ(moving_after_stop, 0);
+  EXPECT_GT(still_after, 200);
+}
+
 INSTANTIATE_TEST_SUITE_P(Drivers, MultiProcessDriverTest,
                          ::testing::Values("visp-viper850-sim", "visp-afma6-sim"),
                          [](const ::testing::TestParamInfo<const char*>& info) {
@@ -689,7 +733,8 @@ TEST_F(MultiProcessTest, StopsWhileTheTagIsOccludedThenResumes) {
 // about its x axis, then about its y axis (from the start view, sim::NominalTagInCamera), then
 // Goal(). Rotations about two axes determine eMc; these directions keep the Viper's joints inside
 // their limits from its home pose.
-std::string RecalibrationMission() {
+// `both_ways`: each turn, then its opposite (four turns), for more rotation to estimate from.
+std::string RecalibrationMission(bool both_ways = false) {
   const auto turned = [](const Eigen::Vector3d& axis, double degrees) {
     // The camera c' turned by R about the tag's centre p: cMc' = (R, p - R p).
     const Eigen::Isometry3d cMo = sim::NominalTagInCamera();
@@ -698,11 +743,16 @@ std::string RecalibrationMission() {
     cMc_turned.translation() = cMo.translation() - cMc_turned.linear() * cMo.translation();
     return cMc_turned.inverse() * cMo;
   };
+  std::vector<std::pair<std::string, Eigen::Isometry3d>> mission = {
+      {"turned about x", turned(Eigen::Vector3d::UnitX(), -15.0)},
+      {"turned about y", turned(Eigen::Vector3d::UnitY(), 15.0)}};
+  if (both_ways) {
+    mission.push_back({"turned back about x", turned(Eigen::Vector3d::UnitX(), 15.0)});
+    mission.push_back({"turned back about y", turned(Eigen::Vector3d::UnitY(), -15.0)});
+  }
+  mission.push_back({"goal", Goal()});
   nlohmann::json goals = nlohmann::json::array();
-  for (const auto& [name, cdMo] : {std::pair<std::string, Eigen::Isometry3d>{
-                                       "turned about x", turned(Eigen::Vector3d::UnitX(), -15.0)},
-                                   {"turned about y", turned(Eigen::Vector3d::UnitY(), 15.0)},
-                                   {"goal", Goal()}}) {
+  for (const auto& [name, cdMo] : mission) {
     const Eigen::Vector4d q = eyeloop::QuaternionWxyz(cdMo.linear());
     goals.push_back({{"name", name},
                      {"cdMo",
@@ -711,6 +761,40 @@ std::string RecalibrationMission() {
                        {"quaternion_wxyz", {q(0), q(1), q(2), q(3)}}}}});
   }
   return nlohmann::json({{"goals", goals}}).dump(2) + "\n";
+}
+
+// Issue 17: online recalibration from a 5 deg / 20 mm wrong eMc on ViSP's simulated Afma6
+// gantry, through `eyeloop robot`, on a mission of four 15-degree turns, ends within
+// 0.1 deg / 1 mm of the true eMc.
+TEST_F(MultiProcessTest, RecalibrationOnViSPsSimulatedAfma6EndsNearTheTrueHandEye) {
+  const Eigen::Isometry3d true_eMc = sim::SimRobotOptions().eMc;
+  const Eigen::Isometry3d wrong_eMc = WrongHandEye(5.0, 20.0);
+  WriteHandEye(Path("wrong_eMc.json"), wrong_eMc);
+  std::ofstream(Path("mission.json")) << RecalibrationMission(true);
+  RunScene(Servo(true, "servo",
+                 "--eMc wrong_eMc.json --mission mission.json --gain 2 --recalibrate "
+                 "--excitation 0") +
+           " & servo=$!\n"
+           "wait_servo_ready\n" +
+           Robot("robot", "", "robot --driver visp-afma6-sim") +
+           " & robot=$!\n"
+           "wait $servo; echo $? >servo.rc\n"
+           "kill -TERM $robot; wait $robot; echo $? >robot.rc");
+  ASSERT_EQ(ExitCode("servo"), 0) << Outputs({"servo", "robot"});
+  ASSERT_EQ(ExitCode("robot"), 0) << Outputs({"robot"});
+  const nlohmann::json servo_report = Report("servo");
+  EXPECT_EQ(servo_report.at("result"), "mission_complete");
+  const HandEyeDistance end = Distance(PoseFromJson(servo_report.at("eMc")), true_eMc);
+  const servo::TagPoseError error = TrueErrorAtEnd(Report("robot"));
+  std::printf(
+      "Afma6: eMc %.3f deg %.2f mm off the truth at the end (from 5 deg, 20 mm); "
+      "true error at the end %.3f mm, %.4f deg\n",
+      end.rotation_rad / kDegree, 1e3 * end.translation_m, 1e3 * error.translation_m,
+      error.rotation_rad / kDegree);
+  EXPECT_LT(end.rotation_rad, 0.1 * kDegree);
+  EXPECT_LT(end.translation_m, 1e-3);
+  EXPECT_LE(error.translation_m, kTargetTranslationM);
+  EXPECT_LE(error.rotation_rad, kTargetRotationRad);
 }
 
 TEST_F(MultiProcessTest, RecalibrationResumesFromItsStateWhenTheServoIsRestarted) {
