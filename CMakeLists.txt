@@ -47,6 +47,7 @@ add_subdirectory(autocalib)   # calibration without a target
 add_subdirectory(sim)         # the simulated stations, arm, camera and scene
 add_subdirectory(robot)       # the robot side of the protocol on ViSP's robots
 add_subdirectory(app)         # the eyeloop executable's commands, and its main
+add_subdirectory(examples)    # a robot bridge for a third party, against a stub robot
 
 if(EYELOOP_FUZZ)
   # `all` is the fuzzers and the libraries they link, nothing else.
