@@ -5,6 +5,7 @@
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/test_folder.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -96,11 +97,7 @@ TEST_F(HandEyeFileTest, ATranslationBeyondTenMetresIsRefused) {
 // Files that are not JSON or YAML of a pose, or hold implausible numbers.
 class HandEyeFileInputTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    folder_ = std::filesystem::path(::testing::TempDir()) / "eyeloop_handeye_file_test";
-    std::filesystem::remove_all(folder_);
-    std::filesystem::create_directories(folder_);
-  }
+  void SetUp() override { folder_ = test::FreshTestFolder("eyeloop_handeye_file_test"); }
   void TearDown() override { std::filesystem::remove_all(folder_); }
   std::string Write(const std::string& name, const std::string& text) const {
     const std::string path = (folder_ / name).string();

@@ -3,6 +3,7 @@
 #include "core/json_file.h"
 
 #include "test_utilities/input_error.h"
+#include "test_utilities/test_folder.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -59,9 +60,7 @@ TEST(JsonFileTest, NumberBeyondADoubleIsRefused) {
 }
 
 TEST(JsonFileTest, ReadJsonFileNamesTheFileAndRefusesAFolder) {
-  const std::filesystem::path folder =
-      std::filesystem::path(::testing::TempDir()) / "eyeloop_json_file_test";
-  std::filesystem::create_directories(folder);
+  const std::filesystem::path folder = test::FreshTestFolder("eyeloop_json_file_test");
   const std::string path = (folder / "doc.json").string();
   std::ofstream(path) << "{\"k\": [1, 2]}";
   EXPECT_EQ(ReadJsonFile(path)["k"][1], 2);  // control

@@ -2,6 +2,8 @@
 // code, standard output and standard error.
 #pragma once
 
+#include "test_utilities/test_folder.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -39,15 +41,7 @@ inline std::string ShellQuote(const std::string& text) {
 
 class CliFixture : public ::testing::Test {
  protected:
-  void SetUp() override {
-    // A parameterized test's name has a '/' ("Name/0"): one folder, not a folder in a folder.
-    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::replace(name.begin(), name.end(), '/', '_');
-    directory_ = std::filesystem::temp_directory_path() /
-                 ("eyeloop_cli_test_" + std::to_string(::getpid()) + "_" + name);
-    std::filesystem::remove_all(directory_);
-    std::filesystem::create_directories(directory_);
-  }
+  void SetUp() override { directory_ = FreshTestFolder("eyeloop_cli_test"); }
   void TearDown() override { std::filesystem::remove_all(directory_); }
 
   std::string Path(const std::string& name) const { return (directory_ / name).string(); }

@@ -8,6 +8,7 @@
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"
+#include "test_utilities/test_folder.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -111,13 +112,7 @@ inline std::string Header() { return std::string(kStationsCsvHeader) + "\n"; }
 // Every test works in its own fresh folder under ::testing::TempDir().
 class StationIoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    folder_ = fs::path(::testing::TempDir()) / ("eyeloop_station_io_" + std::to_string(::getpid()) +
-                                                "_" + info->test_suite_name() + "_" + info->name());
-    fs::remove_all(folder_);
-    fs::create_directories(folder_);
-  }
+  void SetUp() override { folder_ = test::FreshTestFolder("eyeloop_station_io"); }
   void TearDown() override { fs::remove_all(folder_); }
 
   std::string Path(const std::string& name) const { return (folder_ / name).string(); }
