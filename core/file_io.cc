@@ -1,12 +1,16 @@
 #include "core/file_io.h"
 
+#include "core/text.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <system_error>
 
 namespace eyeloop {
@@ -96,6 +100,23 @@ std::string ReadFileText(const std::string& path, std::size_t max_bytes) {
   }
   if (file.bad()) Fail(path + ": cannot read: " + ErrnoText(errno));
   return text;
+}
+
+std::vector<ContentLine> ReadContentLines(const std::string& path, int* last_line) {
+  const std::string text = ReadFileText(path);
+  std::istringstream file{std::string(WithoutByteOrderMark(text))};
+  std::vector<ContentLine> lines;
+  std::string line;
+  int number = 0;
+  while (std::getline(file, line)) {
+    ++number;
+    StripCarriageReturn(line);
+    const std::string_view content = Trim(line);
+    if (content.empty() || content.front() == '#') continue;
+    lines.push_back({number, std::string(content)});
+  }
+  if (last_line) *last_line = std::max(number, 1);
+  return lines;
 }
 
 }  // namespace eyeloop

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace eyeloop {
 
@@ -23,6 +24,18 @@ inline constexpr std::size_t kMaxTextFileBytes = std::size_t{64} << 20;
 /// @throws InputError as OpenForReading, "<path>: cannot read: <reason>", or "<path>: larger
 ///         than <max_bytes> bytes ...".
 std::string ReadFileText(const std::string& path, std::size_t max_bytes = kMaxTextFileBytes);
+
+/// One line of a text file that holds something: neither blank nor a '#' comment.
+struct ContentLine {
+  int number = 0;    ///< 1-based
+  std::string text;  ///< without its line end ("\n" or "\r\n") and its leading and trailing blanks
+};
+
+/// The content lines of the text file `path`, read whole by ReadFileText (so no line of an
+/// endless input grows without bound), one leading UTF-8 byte-order mark skipped; `last_line`,
+/// when given, receives the file's last line number (1 for an empty file).
+/// @throws InputError as ReadFileText.
+std::vector<ContentLine> ReadContentLines(const std::string& path, int* last_line = nullptr);
 
 /// Writes `content` to `path` atomically: a temporary file in the same folder, flushed to disk,
 /// then renamed over `path`, so readers see the old file or the new one, never a part.

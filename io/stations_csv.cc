@@ -8,7 +8,6 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
-#include <sstream>
 #include <string_view>
 
 namespace eyeloop::io {
@@ -87,22 +86,14 @@ struct PoseCsv {
 // `what` names the rows in messages ("stations", "robot poses").
 PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pose_names,
                     const std::string& what) {
-  // Read whole (ReadFileText bounds the size), so that no line of an endless input can grow
-  // without bound; a byte-order mark at the start is skipped.
-  const std::string text = ReadFileText(path);
-  std::istringstream file{std::string(WithoutByteOrderMark(text))};
   const std::vector<std::string> columns = PoseColumnNames(pose_names);
   const std::string header = JoinCommas(columns);
   PoseCsv csv;
   bool have_header = false;
-  std::string line;
   int line_number = 0;
-  while (std::getline(file, line)) {
-    ++line_number;
-    StripCarriageReturn(line);
-    const std::string_view content = Trim(line);
-    if (content.empty() || content.front() == '#') continue;
-    const std::string where = FileAndLine(path, line_number);
+  for (const ContentLine& line : ReadContentLines(path, &line_number)) {
+    const std::string_view content = line.text;
+    const std::string where = FileAndLine(path, line.number);
     if (!have_header) {
       if (content != header) {
         if (LooksLikeDataLine(content, columns.size())) {
@@ -129,7 +120,7 @@ PoseCsv ReadPoseCsv(const std::string& path, const std::vector<std::string>& pos
       poses.push_back(CsvPose(values.data() + 7 * p, where, pose_names[p]));
     }
     csv.rows.push_back(poses);
-    csv.lines.push_back(line_number);
+    csv.lines.push_back(line.number);
   }
   if (!have_header) {
     throw InputError(FileAndLine(path, std::max(line_number, 1)) + ": no header line (the file is empty or all " +

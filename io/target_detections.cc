@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <set>
-#include <sstream>
 #include <string_view>
 
 namespace eyeloop::io {
@@ -38,19 +37,13 @@ std::string TargetDetectionsCsv(const std::vector<TargetDetection>& detections) 
 }
 
 std::vector<TargetDetection> ReadTargetDetections(const std::string& path) {
-  const std::string text = ReadFileText(path);
-  std::istringstream file{std::string(WithoutByteOrderMark(text))};
   std::vector<TargetDetection> detections;
   std::set<long> indices;
   bool have_header = false;
-  std::string line;
-  int line_number = 0;
-  while (std::getline(file, line)) {
-    ++line_number;
-    StripCarriageReturn(line);
-    const std::string_view content = Trim(line);
-    if (content.empty() || content.front() == '#') continue;
-    const std::string where = FileAndLine(path, line_number);
+  int last_line = 0;
+  for (const ContentLine& line : ReadContentLines(path, &last_line)) {
+    const std::string_view content = line.text;
+    const std::string where = FileAndLine(path, line.number);
     if (!have_header) {
       if (content != kTargetDetectionsHeader) {
         throw InputError(where + ": wrong header; expected '" + kTargetDetectionsHeader +
@@ -86,7 +79,7 @@ std::vector<TargetDetection> ReadTargetDetections(const std::string& path) {
     detections.push_back(std::move(detection));
   }
   if (!have_header) {
-    throw InputError(FileAndLine(path, std::max(line_number, 1)) +
+    throw InputError(FileAndLine(path, last_line) +
                      ": no header line (the file is empty or all comments); expected '" +
                      kTargetDetectionsHeader + "'");
   }

@@ -27,6 +27,7 @@
 #include "test_utilities/private_network.h"
 #include "test_utilities/servo_files.h"
 #include "vision/apriltag_estimator.h"
+#include "vision/aruco_textures.h"
 #include "vision/camera_intrinsics.h"
 
 #include <gtest/gtest.h>
@@ -293,6 +294,25 @@ class MultiProcessTest : public test::CliFixture {
     EXPECT_LE(error.rotation_rad, kTargetRotationRad);
   }
 
+  // The robot `node` and the servo, killed (SIGKILL) 2 s into servoing, while the arm moves
+  // (the servo needs about 6 s for Goal(): gain 1 /s from 5.5 cm to 0.2 mm); the robot's report
+  // 1.5 s later. Checks the exits, that the goal was not reached and that the watchdog stopped a
+  // non-zero motion after the last command.
+  void KillTheServoMidMotion(const std::string& node, nlohmann::json* robot) {
+    RunScene(Robot("robot", "", node) + " & robot=$!\n" + Servo(true) +
+             " & servo=$!\n"
+             "wait_servoing 4\n"
+             "kill -KILL $servo; wait $servo; echo $? >servo.rc\n"
+             "sleep 1.5\n"
+             "kill -TERM $robot; wait $robot; echo $? >robot.rc");
+    ASSERT_EQ(ExitCode("servo"), 128 + SIGKILL) << "the servo ended before it was killed\n"
+                                                << Outputs({"servo", "robot"});
+    ASSERT_EQ(ExitCode("robot"), 0) << Outputs({"robot"});
+    *robot = Report("robot");
+    EXPECT_GT(TrueErrorAtEnd(*robot).translation_m, 1e-3) << "mid-motion";
+    EXPECT_GE(robot->at("watchdog_stops").get<int>(), 1);
+  }
+
   // A loaded machine delays images (rendering, detection) and so the commands that answer
   // them; the robot's gate refuses those older than 100 ms as stale, as designed. No command
   // may be refused for any other reason (but `also_allowed`).
@@ -358,22 +378,9 @@ TEST_F(MultiProcessTest, ServoConvergesOnTheSimulatedRobotOverUdpm) {
 }
 
 TEST_F(MultiProcessTest, ArmStopsWithinTheWatchdogTimeWhenTheServoIsKilled) {
-  // The servo needs about 6 s for this goal (gain 1 /s from 5.5 cm to 0.2 mm); 1.5 s into
-  // servoing, the arm is moving.
-  RunScene(Robot("robot") + " & robot=$!\n" + Servo(true) +
-           " & servo=$!\n"
-           "wait_servoing 4\n"
-           "kill -KILL $servo; wait $servo; echo $? >servo.rc\n"
-           "sleep 1.5\n"
-           "kill -TERM $robot; wait $robot; echo $? >robot.rc");
-  ASSERT_EQ(ExitCode("servo"), 128 + SIGKILL) << "the servo ended before it was killed\n"
-                                              << Outputs({"servo", "robot"});
-  ASSERT_EQ(ExitCode("robot"), 0) << Outputs({"robot"});
-  const nlohmann::json robot = Report("robot");
-  // Mid-motion: the goal not reached, and the watchdog stopped a non-zero motion after the
-  // last command.
-  EXPECT_GT(TrueErrorAtEnd(robot).translation_m, 1e-3);
-  EXPECT_GE(robot.at("watchdog_stops").get<int>(), 1);
+  nlohmann::json robot;
+  KillTheServoMidMotion("simrobot --mode real-time", &robot);
+  if (HasFatalFailure()) return;
   // (Without latency the last command accepted is the last to take effect.)
   ASSERT_EQ(robot.at("command_latency_s").get<double>(), 0.0);
   const std::int64_t receipt = Utime(robot, "last_effected_command_receipt_utime");
@@ -547,15 +554,7 @@ INSTANTIATE_TEST_SUITE_P(
         BoardCase{"charuco",
                   R"({"target": "charuco", "board": [7, 5], "square": 0.03, "marker": 0.022,)"
                   R"( "dictionary": "5X5_100"})",
-                  [] {
-                    vision::CharucoOptions board;
-                    board.squares_x = 7;
-                    board.squares_y = 5;
-                    board.square_m = 0.03;
-                    board.marker_m = 0.022;
-                    board.dictionary = "5X5_100";
-                    return sim::PrintedCharuco(board);
-                  }},
+                  [] { return sim::PrintedCharuco(test::SevenByFiveCharuco()); }},
         BoardCase{"apriltag_grid",
                   R"({"target": "apriltag-grid", "board": [3, 2], "tag-size": 0.04,)"
                   R"( "spacing": 0.06})",
@@ -596,19 +595,9 @@ TEST_P(MultiProcessDriverTest, ConvergesWithThirtyPercentOfTheFramesDroppedAndAL
 }
 
 TEST_P(MultiProcessDriverTest, TheArmStopsWhenTheServoIsKilled) {
-  RunScene(Robot("robot", "", std::string("robot --driver ") + GetParam()) + " & robot=$!\n" +
-           Servo(true) +
-           " & servo=$!\n"
-           "wait_servoing 4\n"
-           "kill -KILL $servo; wait $servo; echo $? >servo.rc\n"
-           "sleep 1.5\n"
-           "kill -TERM $robot; wait $robot; echo $? >robot.rc");
-  ASSERT_EQ(ExitCode("servo"), 128 + SIGKILL) << "the servo ended before it was killed\n"
-                                              << Outputs({"servo", "robot"});
-  ASSERT_EQ(ExitCode("robot"), 0) << Outputs({"robot"});
-  const nlohmann::json robot = Report("robot");
-  EXPECT_GT(TrueErrorAtEnd(robot).translation_m, 1e-3) << "mid-motion";
-  EXPECT_GE(robot.at("watchdog_stops").get<int>(), 1);
+  nlohmann::json robot;
+  KillTheServoMidMotion(std::string("robot --driver ") + GetParam(), &robot);
+  if (HasFatalFailure()) return;
   EXPECT_FALSE(robot.at("moving").get<bool>());
   const std::int64_t receipt = Utime(robot, "last_command_receipt_utime");
   const std::int64_t last_motion = Utime(robot, "last_motion_utime");

@@ -7,6 +7,7 @@
 #include "vision/apriltag_bundle_estimator.h"
 #include "vision/apriltag_grid_estimator.h"
 #include "vision/aruco_grid_estimator.h"
+#include "vision/aruco_textures.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/charuco_estimator.h"
 #include "vision/chessboard_estimator.h"
@@ -43,12 +44,7 @@ std::vector<Board> Boards() {
                     [=](const vision::GrayImage& image, const vision::CameraIntrinsics& k) {
                       return vision::EstimateCircleGridPose(image, k, circles);
                     }});
-  vision::CharucoOptions charuco;
-  charuco.squares_x = 7;
-  charuco.squares_y = 5;
-  charuco.square_m = 0.03;
-  charuco.marker_m = 0.022;
-  charuco.dictionary = "5X5_100";
+  const vision::CharucoOptions charuco = test::SevenByFiveCharuco();
   boards.push_back({"ChArUco", PrintedCharuco(charuco),
                     [=](const vision::GrayImage& image, const vision::CameraIntrinsics& k) {
                       return vision::EstimateCharucoPose(image, k, charuco);
