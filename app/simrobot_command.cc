@@ -218,12 +218,7 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   }
   options.publish_images = !text.no_images;
   if (!text.driver.empty()) {
-    const std::vector<robot::DriverInfo>& drivers = robot::Drivers();
-    const auto known = std::find_if(drivers.begin(), drivers.end(), [&](const auto& driver) {
-      return driver.name == text.driver && driver.available;
-    });
-    // An unknown or unavailable driver: MakeDriverArm's message lists the available ones.
-    if (known == drivers.end()) robot::MakeDriverArm(text.driver);
+    robot::RequireDriver(text.driver);
     const std::string name = text.driver;
     options.session_id = messages::NewSessionId("robot");
     options.make_arm = [name]() -> std::unique_ptr<sim::Arm> {

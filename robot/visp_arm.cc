@@ -182,15 +182,10 @@ sim::Vector6d StartJoints(const std::string& name) {
   throw InputError("--driver " + name + ": no start pose");
 }
 
-std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name) {
-  if (name == "visp-viper850-sim") {
-    return std::make_unique<VispArm<vpSimulatorViper850>>(StartJoints(name));
-  }
-  if (name == "visp-afma6-sim") {
-    return std::make_unique<VispArm<vpSimulatorAfma6>>(StartJoints(name));
-  }
+void RequireDriver(const std::string& name) {
   std::string available;
   for (const DriverInfo& driver : Drivers()) {
+    if (driver.available && driver.name == name) return;
     if (driver.available) available += (available.empty() ? "" : ", ") + driver.name;
   }
   for (const DriverInfo& driver : Drivers()) {
@@ -200,6 +195,17 @@ std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name) {
     }
   }
   throw InputError("--driver: unknown driver '" + name + "'; this build has " + available);
+}
+
+std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name) {
+  RequireDriver(name);
+  if (name == "visp-viper850-sim") {
+    return std::make_unique<VispArm<vpSimulatorViper850>>(StartJoints(name));
+  }
+  if (name == "visp-afma6-sim") {
+    return std::make_unique<VispArm<vpSimulatorAfma6>>(StartJoints(name));
+  }
+  throw InputError("--driver " + name + ": eyeloop does not drive it yet");
 }
 
 }  // namespace eyeloop::robot

@@ -45,6 +45,10 @@ class DriverArm : public sim::Arm {
   virtual std::string fault() const = 0;
 };
 
+/// Checks that this build has the driver `name`, before connecting to it.
+/// @throws InputError naming the drivers this build has: `name` unknown or not compiled in.
+void RequireDriver(const std::string& name);
+
 /// Connects to the driver `name`, moves a simulated one to its start pose (StartJoints) and puts
 /// it in velocity control, at rest.
 /// @throws InputError naming the drivers this build has: `name` unknown or not compiled in.
