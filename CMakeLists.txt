@@ -51,7 +51,8 @@ add_subdirectory(examples)    # a robot bridge for a third party, against a stub
 
 if(EYELOOP_FUZZ)
   # `all` is the fuzzers and the libraries they link, nothing else.
-  foreach(folder core calib projection io peers vision messages recording servo autocalib sim app)
+  foreach(folder core calib projection io peers vision messages camera recording servo autocalib sim robot app
+                 examples)
     set_property(DIRECTORY ${folder} PROPERTY EXCLUDE_FROM_ALL ON)
   endforeach()
   add_subdirectory(tests/fuzz)
