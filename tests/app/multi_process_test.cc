@@ -604,10 +604,11 @@ TEST_P(MultiProcessDriverTest, TheArmStopsWhenTheServoIsKilled) {
   const std::int64_t watchdog_us = std::llround(1e6 * robot.at("watchdog_s").get<double>());
   std::printf("%s: arm still %.1f ms after the last command (watchdog %.0f ms)\n", GetParam(),
               1e-3 * static_cast<double>(last_motion - receipt), 1e-3 * watchdog_us);
-  // The watchdog commands the stop 100 ms after the last command; ViSP's simulators take up to
-  // their own 10 ms control period to follow.
+  // The watchdog commands the stop 100 ms after the last command; ViSP's simulators apply it at
+  // their next 10 ms control step and report the joints at rest at the one after (102-112 ms
+  // measured).
   EXPECT_GT(last_motion, receipt);
-  EXPECT_LE(last_motion - receipt, watchdog_us + Utime(robot, "physics_step_us") + 10'000);
+  EXPECT_LE(last_motion - receipt, watchdog_us + Utime(robot, "physics_step_us") + 20'000);
   long moving_after_stop = 0, still_after = 0;
   for (const StateSample& state : ReadWireLog(Path("wire.lcm")).states) {
     if (state.utime > last_motion) (state.moving ? moving_after_stop : still_after) += 1;
