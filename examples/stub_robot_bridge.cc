@@ -19,6 +19,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace {
@@ -47,7 +48,12 @@ std::int64_t NowUtime() {
 int main(int argc, char** argv) {
   lcm::LCM lcm(argc > 1 ? argv[1] : "");
   if (!lcm.good()) return 1;
-  const double seconds = argc > 2 ? std::stod(argv[2]) : 10.0;
+  char* end = nullptr;
+  const double seconds = argc > 2 ? std::strtod(argv[2], &end) : 10.0;
+  if (argc > 2 && (end == argv[2] || *end != '\0' || !(seconds > 0.0 && seconds <= 86400.0))) {
+    std::fprintf(stderr, "SECONDS: a duration in (0, 86400], got '%s'\n", argv[2]);
+    return 2;
+  }
   StubRobot robot;
   eyeloop::sim::CommandGate gate;  // 100 ms staleness, one servo session at a time
   std::int64_t last_accepted_utime = 0, seq = 0;
