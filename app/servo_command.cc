@@ -345,6 +345,7 @@ ServoReport GatherReport(servo::ServoNode& node, const ServoCommandSettings& set
   report.initial_eMc = initial_eMc;
   report.eMc = node.servo().eMc();
   report.camera_mismatch = node.camera_mismatch();
+  report.robot_fault = node.robot_fault();
   report.camera_intrinsics = !node.camera_mismatch().empty()      ? "mismatch"
                              : node.camera_intrinsics_confirmed() ? "confirmed"
                                                                   : "not_stated";
@@ -415,6 +416,10 @@ int RunServo(const Arguments& arguments) {
   if (result == servo::ServoNode::RunResult::kCameraMismatch) {
     std::cerr << "eyeloop servo: " << node.camera_mismatch()
               << "; give the servo the camera's own --intrinsics (zero velocity commanded)\n";
+  }
+  if (result == servo::ServoNode::RunResult::kRobotFault) {
+    std::cerr << "eyeloop servo: the robot stopped its arm on a fault: " << node.robot_fault()
+              << " (zero velocity commanded; restart the robot's node to go on)\n";
   }
   if (result == servo::ServoNode::RunResult::kStopped && !settings.quiet) {
     std::cout << "eyeloop servo: stopped by a signal"

@@ -61,6 +61,8 @@ const char* RunResultName(servo::ServoNode::RunResult result) {
       return "numerical_failure";
     case servo::ServoNode::RunResult::kCameraMismatch:
       return "camera_mismatch";
+    case servo::ServoNode::RunResult::kRobotFault:
+      return "robot_fault";
   }
   return "unknown";
 }
@@ -168,6 +170,7 @@ nlohmann::ordered_json ServoReportToJson(const ServoReport& report) {
       {"messages_dropped", DropCountsToJson(report.drops)},
       {"camera_intrinsics", report.camera_intrinsics}};
   if (!report.camera_mismatch.empty()) json["camera_mismatch"] = report.camera_mismatch;
+  if (!report.robot_fault.empty()) json["robot_fault"] = report.robot_fault;
   report.events.AddTo(json);
   json["initial_eMc"] = PoseToJson(report.initial_eMc);
   json["eMc"] = PoseToJson(report.eMc);

@@ -88,13 +88,14 @@ struct ServoReport {
   /// "not_stated" (no camera_info_t from it) or "mismatch" (camera_mismatch says why).
   std::string camera_intrinsics = "not_stated";
   std::string camera_mismatch;
+  std::string robot_fault;  ///< ServoNode::robot_fault: why the robot stopped its arm, or ""
 };
 
 /// The --report JSON: result, mission_complete, goals_reached (all when complete, else
 /// goal_index), session_id, robot_sessions, the image and command counters, messages_dropped
 /// (DropCountsToJson, app/drop_log.h), camera_intrinsics (and camera_mismatch when it is
-/// "mismatch"), the StreamEvents fields, initial_eMc, eMc, and recalibration ({"enabled": false},
-/// or its counts and verdict).
+/// "mismatch"), robot_fault (when the robot reported one), the StreamEvents fields, initial_eMc,
+/// eMc, and recalibration ({"enabled": false}, or its counts and verdict).
 nlohmann::ordered_json ServoReportToJson(const ServoReport& report);
 
 }  // namespace eyeloop::app

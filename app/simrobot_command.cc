@@ -97,7 +97,7 @@ struct SimRobotOptionText {
   std::string lcm_url, mode = "real-time", latency = "0", encoder_noise = "1e-5", image_noise = "2",
                        seed, duration = "0", joints, true_eMc, intrinsics, camera_name, tag_size,
                        tag_id, target_file, report_path, samples = "16", drop_frames = "0", occlude,
-                       fMo, resume, bump_camera, camera_time_offset = "0", driver;
+                       fMo, resume, bump_camera, camera_time_offset = "0", driver, arm_fault;
   bool no_images = false;
 };
 
@@ -125,23 +125,24 @@ void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text, bool dri
   parser.AddOption("samples", "N", "rays per pixel when rendering, 1..256 (default 16)",
                    &text->samples);
   AddSeedOption(parser, &text->seed, "the noise");
-  if (!driven) {
-    parser.AddOption("joints", "Q1,...,Q6",
-                     "initial joint positions, rad (default: the home pose, camera 0.5 m from the "
-                     "tag)",
-                     &text->joints);
-  }
+  parser.AddOption("joints", "Q1,...,Q6",
+                   driven ? "a simulated driver's start joints, rad (m for the Afma6's first "
+                            "three; visp-camera-sim: its pose\n      TX,TY,TZ,TUX,TUY,TUZ, m and "
+                            "rad; default each driver's own start)"
+                          : "initial joint positions, rad (default: the home pose, camera 0.5 m "
+                            "from the tag)",
+                   &text->joints);
   parser.AddOption("fMo", "TX,TY,TZ,QW,QX,QY,QZ",
                    "the tag's pose in the robot base frame (m, quaternion w,x,y,z; default: "
                    "where the camera at the initial joints sees it as at home, 0.5 m ahead)",
                    &text->fMo);
-  if (!driven) {
-    parser.AddOption("resume", "REPORT.json",
-                     "start where a previous run's --report left the arm, the tag and the camera "
-                     "on its mount (its true_joints, fMo and true_eMc), as a restarted robot "
-                     "controller would; --joints, --fMo and --true-eMc override it",
-                     &text->resume);
-  }
+  parser.AddOption("resume", "REPORT.json",
+                   std::string("start where a previous run's --report left the arm, the tag and "
+                               "the camera on its mount (its true_joints, fMo and true_eMc), as a "
+                               "restarted robot controller would; --joints, --fMo and --true-eMc "
+                               "override it") +
+                       (driven ? " (a simulated driver moves to those joints first)" : ""),
+                   &text->resume);
   parser.AddOption("true-eMc", "FILE",
                    "the camera's true pose on the flange (JSON or ViSP YAML, as eyeloop "
                    "calibrate writes; default the simulator's own)",
@@ -176,6 +177,11 @@ void AddSimRobotOptions(OptionParser& parser, SimRobotOptionText* text, bool dri
                    "report's true_eMc); the arm and the controller are not told. Several bumps: "
                    "separate them with ';' (quote the argument), in time order",
                    &text->bump_camera);
+  parser.AddOption("arm-fault", "T_S",
+                   "fault: the arm stops on its own T_S s after the robot's clock starts, as an "
+                   "emergency stop would; its states say so (robot_state_t's fault), every "
+                   "command is refused, and the node exits 1 a second later",
+                   &text->arm_fault);
   parser.AddOption("camera-time-offset", "S",
                    "fault: the camera's clock runs S s (in [-1, 1], may be negative) off the "
                    "robot's: images are stamped with their capture time plus S; states, the "
@@ -217,18 +223,7 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
     throw InputError("--no-images: real time only (lockstep steps the arm image by image)");
   }
   options.publish_images = !text.no_images;
-  if (!text.driver.empty()) {
-    robot::RequireDriver(text.driver);
-    const std::string name = text.driver;
-    options.session_id = messages::NewSessionId("robot");
-    options.make_arm = [name]() -> std::unique_ptr<sim::Arm> {
-      try {
-        return robot::MakeDriverArm(name);
-      } catch (const vpException& error) {
-        throw std::runtime_error("--driver " + name + ": " + error.getStringMessage());
-      }
-    };
-  }
+  if (!text.driver.empty()) robot::RequireDriver(text.driver);
   options.command_latency_s = ParseNumberInRange("latency", text.latency, 0.0, 1.0, "s");
   options.encoder_noise_rad =
       ParseNumberInRange("encoder-noise", text.encoder_noise, 0.0, 0.1, "rad");
@@ -253,6 +248,19 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
       }
     }
     for (int i = 0; i < 6; ++i) options.initial_joints(i) = q[static_cast<size_t>(i)];
+  }
+  if (!text.driver.empty()) {
+    const std::string name = text.driver;
+    std::optional<sim::Vector6d> start;
+    if (!text.resume.empty() || !text.joints.empty()) start = options.initial_joints;
+    options.session_id = messages::NewSessionId("robot");
+    options.make_arm = [name, start]() -> std::unique_ptr<sim::Arm> {
+      try {
+        return robot::MakeDriverArm(name, start);
+      } catch (const vpException& error) {
+        throw std::runtime_error("--driver " + name + ": " + error.getStringMessage());
+      }
+    };
   }
   if (!text.true_eMc.empty()) options.eMc = LoadHandEye(text.true_eMc);
   if (!text.intrinsics.empty()) {
@@ -290,6 +298,9 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   if (!text.bump_camera.empty()) {
     options.camera_bumps = ParseCameraBumps(text.bump_camera, options.seed);
   }
+  if (!text.arm_fault.empty()) {
+    options.arm_fault_s = ParseNumberInRange("arm-fault", text.arm_fault, 0.0, kMaxDurationS, "s");
+  }
   options.camera_time_offset_s = ParseNumber("camera-time-offset", text.camera_time_offset);
   if (!(std::abs(options.camera_time_offset_s) <= 1.0)) {
     throw InputError("--camera-time-offset: must be in [-1, 1] s, got '" +
@@ -313,20 +324,30 @@ SimRobotSettings MakeSimRobotSettings(const SimRobotOptionText& text) {
   return settings;
 }
 
-// Runs the node until a signal, the end of --duration or an LCM failure; the real-time clock's
-// statistics (and, in both modes, why it ended).
-// `faulted` (if set) is asked every 10 ms: true stops the node too.
+// How long a node whose arm faulted goes on publishing its states (the fault on them, so that
+// every servo hears why the arm stopped) before it exits, wall seconds.
+constexpr double kFaultLingerS = 1.0;
+
+// Runs the node until a signal, the end of --duration, an LCM failure or kFaultLingerS after a
+// fault of the arm; the real-time clock's statistics (and, in both modes, why it ended).
 sim::RealTimeStatistics RunUntilStopped(sim::SimRobotNode& node, const SimRobotSettings& settings,
-                                        const std::function<bool()>& faulted = nullptr) {
-  // One stop flag for the node: a signal, or the end of --duration.
+                                        const std::string& prefix) {
+  // One stop flag for the node: a signal, the end of --duration, or a fault's linger.
   const double duration_s = settings.duration_s;
   const std::atomic<bool>& signalled = InstallStopSignalHandlers();
   std::atomic<bool> stop{false};
   std::thread timer([&]() {
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
-    while (!signalled && !stop && !(faulted && faulted()) &&
-           (duration_s == 0.0 || std::chrono::steady_clock::now() < deadline)) {
+    using Clock = std::chrono::steady_clock;
+    const auto seconds = [](double s) {
+      return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+    };
+    const Clock::time_point deadline = Clock::now() + seconds(duration_s);
+    std::optional<Clock::time_point> linger_end;
+    while (!signalled && !stop && !(linger_end && Clock::now() >= *linger_end) &&
+           (duration_s == 0.0 || Clock::now() < deadline)) {
+      if (!linger_end && !node.robot().fault().empty()) {
+        linger_end = Clock::now() + seconds(kFaultLingerS);
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     stop = true;
@@ -336,8 +357,8 @@ sim::RealTimeStatistics RunUntilStopped(sim::SimRobotNode& node, const SimRobotS
     statistics.end = node.RunLockstep(stop);
   } else {
     statistics = node.RunRealTime(stop);
-    std::cout << "eyeloop simrobot: " << statistics.state_rate_hz() << " states/s, "
-              << statistics.image_rate_hz() << " images/s over " << statistics.wall_s << " s\n";
+    std::cout << prefix << statistics.state_rate_hz() << " states/s, " << statistics.image_rate_hz()
+              << " images/s over " << statistics.wall_s << " s\n";
   }
   stop = true;
   timer.join();
@@ -354,11 +375,10 @@ nlohmann::ordered_json RefusalsToJson(const sim::CommandGate& gate) {
   return refused;
 }
 
-void PrintCounters(std::ostream& out, const sim::SimRobotNode& node) {
+void PrintCounters(std::ostream& out, const sim::SimRobotNode& node, const std::string& prefix) {
   const sim::SimRobot& robot = node.robot();
   const sim::CommandGate& gate = robot.gate();
-  out << "eyeloop simrobot: " << gate.accepted() << " commands accepted, " << gate.refused_total()
-      << " refused";
+  out << prefix << gate.accepted() << " commands accepted, " << gate.refused_total() << " refused";
   for (int k = 0; k < sim::kRefusalReasonCount; ++k) {
     const auto reason = static_cast<sim::RefusalReason>(k);
     if (gate.refused(reason) > 0) {
@@ -382,6 +402,7 @@ nlohmann::ordered_json SimRobotReport(const sim::SimRobotNode& node, const std::
   const sim::Vector6d& q0 = robot.options().initial_joints;
   nlohmann::ordered_json report = {
       {"mode", mode},
+      {"session_id", robot.session_id()},
       {"utime", robot.now_utime()},
       {"clock_start_utime", robot.clock_start_utime()},
       {"initial_joints", {q0(0), q0(1), q0(2), q0(3), q0(4), q0(5)}},
@@ -408,14 +429,17 @@ nlohmann::ordered_json SimRobotReport(const sim::SimRobotNode& node, const std::
       {"images_dropped", node.images_dropped()},
       {"images_occluded", node.images_occluded()},
       {"image_slots_skipped", statistics.images_skipped},
-      {"result", statistics.end == sim::RunEnd::kLcmFailed ? "lcm_failed" : "stopped"},
+      {"result", statistics.end == sim::RunEnd::kLcmFailed ? "lcm_failed"
+                 : robot.fault().empty()                   ? "stopped"
+                                                           : "arm_fault"},
+      {"fault", robot.fault()},
+      {"fault_utime", robot.fault_utime()},
       {"messages_dropped", DropCountsToJson(node.drops())}};
   if (const auto* driven = dynamic_cast<const robot::DriverArm*>(&robot.arm())) {
     report.erase("initial_joints");  // the driver's own start, not the simulated arm's
     report["driver_saturated_twists"] = driven->saturated_twists();
     report["driver_max_translation_speed"] = driven->max_translation_speed();
     report["driver_max_rotation_speed"] = driven->max_rotation_speed();
-    report["driver_fault"] = driven->fault();
   }
   return report;
 }
@@ -449,19 +473,15 @@ int RunRobotNode(const Arguments& arguments, const char* name, const char* usage
             << ShortNumber(cMo.translation().y()) << "," << ShortNumber(cMo.translation().z())
             << "," << ShortNumber(q(0)) << "," << ShortNumber(q(1)) << "," << ShortNumber(q(2))
             << "," << ShortNumber(q(3)) << " (TX,TY,TZ,QW,QX,QY,QZ, servo's --goal)" << std::endl;
-  const auto* driver = dynamic_cast<const robot::DriverArm*>(&node.robot().arm());
-  const sim::RealTimeStatistics statistics = RunUntilStopped(
-      node, settings,
-      driver ? std::function<bool()>([driver] { return !driver->fault().empty(); }) : nullptr);
-  PrintCounters(std::cout, node);
+  const sim::RealTimeStatistics statistics = RunUntilStopped(node, settings, prefix);
+  PrintCounters(std::cout, node, prefix);
   if (!settings.report_path.empty()) {
     eyeloop::WriteFileAtomically(
         settings.report_path,
         JsonFileText(SimRobotReport(node, driven ? "real-time" : text.mode, statistics)));
   }
-  if (driver && !driver->fault().empty()) {
-    // Its states stop with it: a servo sees the robot gone and waits.
-    std::cerr << prefix << "the driver stopped the arm: " << driver->fault() << "\n";
+  if (const std::string fault = node.robot().fault(); !fault.empty()) {
+    std::cerr << prefix << "the arm stopped on a fault: " << fault << "\n";
     return kExitFailure;
   }
   if (statistics.end == sim::RunEnd::kLcmFailed) {
@@ -494,11 +514,13 @@ int RunRobot(const Arguments& arguments) {
       "The robot side of eyeloop's LCM protocol (docs/protocol.md) on one of ViSP's robots: it\n"
       "publishes the robot's states (200 Hz: joints, fMe from the driver's kinematics) and obeys\n"
       "velocity commands through simrobot's own gate and 100 ms watchdog, sending the driver the\n"
-      "end-effector twist expressed in its base frame, scaled down to the driver's speed\n"
-      "limits. For a simulated driver it also renders the camera's images at a true eMc, as\n"
-      "simrobot does (--no-images: another node, eyeloop camera, is the camera). On SIGINT or\n"
-      "SIGTERM it stops the arm, then exits. Real time only. ViSP's simulators run on any\n"
-      "machine; Debian's ViSP has no real robot driver (franka, ur, kinova).",
+      "end-effector twist (expressed in an arm's base frame, in the flying camera's own frame),\n"
+      "scaled down to the driver's speed limits. For a simulated driver it also renders the\n"
+      "camera's images at a true eMc, as simrobot does (--no-images: another node, eyeloop\n"
+      "camera, is the camera). When the driver stops the arm on its own (a joint limit, an\n"
+      "error) its states carry the fault for a second, then it exits 1. On SIGINT or SIGTERM it\n"
+      "stops the arm, then exits. Real time only. ViSP's simulators run on any machine;\n"
+      "Debian's ViSP has no real robot driver (franka, ur, kinova).",
       true);
 }
 }  // namespace eyeloop::app

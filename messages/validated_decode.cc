@@ -174,7 +174,11 @@ std::optional<Rejection> WalkRobotState(Walker& walker) {
   if (auto rejection = ReadCount(walker, "num_joints", kMaxJoints, &joints)) return rejection;
   if (auto rejection = SkipArray(walker, "joint_position", joints, 8)) return rejection;
   if (auto rejection = SkipArray(walker, "joint_velocity", joints, 8)) return rejection;
-  return SkipFields(walker, {{"fMe_translation", 3 * 8}, {"fMe_quaternion_wxyz", 4 * 8}});
+  if (auto rejection =
+          SkipFields(walker, {{"fMe_translation", 3 * 8}, {"fMe_quaternion_wxyz", 4 * 8}})) {
+    return rejection;
+  }
+  return SkipString(walker, "fault");
 }
 
 std::optional<Rejection> WalkVelocityCommand(Walker& walker) {

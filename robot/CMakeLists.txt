@@ -2,6 +2,8 @@
 # ViSP's arms as the arm of the simulated robot's node (sim/arm.h), so that the node's command
 # gate, watchdog, states and images are the ones `eyeloop simrobot` has.
 add_library(eyeloop_robot
+  flying_camera_arm.cc
+  speed_limit.cc
   visp_arm.cc
 )
 add_library(eyeloop::robot ALIAS eyeloop_robot)

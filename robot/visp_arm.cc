@@ -1,6 +1,9 @@
 #include "robot/visp_arm.h"
 
 #include "core/input_error.h"
+#include "core/text.h"
+#include "robot/flying_camera_arm.h"
+#include "robot/speed_limit.h"
 #include "sim/sim_robot.h"
 
 #include <visp3/core/vpColVector.h>
@@ -33,12 +36,18 @@ vpColVector ToVisp(const sim::Vector6d& v) {
   return out;
 }
 
+// How close to a joint limit a joint is at it, rad (m for a prismatic joint). ViSP's simulators
+// hold a joint exactly at its limit.
+constexpr double kAtLimit = 1e-4;
+
 // A ViSP arm with joint kinematics (get_fMe(q)): its simulators, and the real arms that share
 // vpRobot's velocity interface.
 template <typename Robot>
 class VispArm : public DriverArm {
  public:
-  explicit VispArm(const sim::Vector6d& start) : robot_(std::make_unique<Robot>(false)) {
+  explicit VispArm(const sim::Vector6d& start)
+      : robot_(std::make_unique<Robot>(false)),
+        limit_(robot_->getMaxTranslationVelocity(), robot_->getMaxRotationVelocity()) {
     robot_->setVerbose(false);
     robot_->setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
     MoveTo(start);
@@ -46,7 +55,7 @@ class VispArm : public DriverArm {
   }
   ~VispArm() override {
     // Stop first: the driver's own thread would otherwise keep the last velocity.
-    robot_->setVelocity(vpRobot::REFERENCE_FRAME, vpColVector(6, 0.0));
+    Stop();
     robot_->setRobotState(vpRobot::STATE_STOP);
   }
 
@@ -66,33 +75,49 @@ class VispArm : public DriverArm {
   }
 
   void SetEndEffectorTwist(const sim::Vector6d& e_twist) override {
-    sim::Vector6d twist = e_twist;
-    // Scaled down together, direction kept, as vpRobot::saturateVelocities does.
-    const double scale = std::max({1.0, twist.head<3>().norm() / max_translation_speed(),
-                                   twist.tail<3>().norm() / max_rotation_speed()});
-    if (scale > 1.0) {
-      twist /= scale;
-      if (e_twist != last_saturated_) ++saturated_;
-      last_saturated_ = e_twist;
-    }
+    if (faulted_) return;
+    const sim::Vector6d twist = limit_.Apply(e_twist);
     const Eigen::Matrix3d fRe = fMe().linear();
     sim::Vector6d f_twist;
     f_twist << fRe * twist.head<3>(), fRe * twist.tail<3>();
     robot_->setVelocity(vpRobot::REFERENCE_FRAME, ToVisp(f_twist));
   }
 
-  void Stop() override { robot_->setVelocity(vpRobot::REFERENCE_FRAME, vpColVector(6, 0.0)); }
+  // After a fault the driver is in vpRobot::STATE_STOP, and stays there: a velocity would put it
+  // back in velocity control.
+  void Stop() override {
+    if (!faulted_) robot_->setVelocity(vpRobot::REFERENCE_FRAME, vpColVector(6, 0.0));
+  }
 
   void Step(double) override {
-    Read();
-    if (robot_->getRobotState() != vpRobot::STATE_VELOCITY_CONTROL) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (fault_.empty()) {
-        fault_ = "the driver left velocity control on its own (a joint at its limit?) at q = (";
-        for (int i = 0; i < 6; ++i) fault_ += (i ? ", " : "") + std::to_string(q_(i));
-        fault_ += ")";
+    if (faulted_) {
+      // Stopped for good: its last joints stand, whatever the driver reads now.
+      qdot_.setZero();
+      return;
+    }
+    std::string fault;
+    if (!Read()) fault = "the driver gave joints that are not finite";
+    if (fault.empty() && robot_->getRobotState() != vpRobot::STATE_VELOCITY_CONTROL) {
+      fault = "the driver left velocity control on its own";
+    }
+    // ViSP's simulators hold a joint at its limit and let the others go on; a real arm stops
+    // there. So does this one: the servo's motion is no longer the one it commanded.
+    const sim::Vector6d low = FromVisp(robot_->getJointMin()),
+                        high = FromVisp(robot_->getJointMax());
+    for (int i = 0; i < 6 && fault.empty(); ++i) {
+      if (q_(i) <= low(i) + kAtLimit || q_(i) >= high(i) - kAtLimit) {
+        fault = "joint " + std::to_string(i + 1) + " reached its " +
+                (q_(i) <= low(i) + kAtLimit ? "lower limit " + ShortNumber(low(i))
+                                            : "upper limit " + ShortNumber(high(i)));
       }
     }
+    if (fault.empty()) return;
+    robot_->setRobotState(vpRobot::STATE_STOP);
+    fault += " at q = (";
+    for (int i = 0; i < 6; ++i) fault += (i ? ", " : "") + ShortNumber(q_(i));
+    std::lock_guard<std::mutex> lock(mutex_);
+    fault_ = fault + ")";
+    faulted_ = true;
   }
 
   std::string fault() const override {
@@ -100,17 +125,22 @@ class VispArm : public DriverArm {
     return fault_;
   }
 
-  long saturated_twists() const override { return saturated_; }
-  double max_translation_speed() const override { return robot_->getMaxTranslationVelocity(); }
-  double max_rotation_speed() const override { return robot_->getMaxRotationVelocity(); }
+  long saturated_twists() const override { return limit_.saturated(); }
+  double max_translation_speed() const override { return limit_.max_translation_speed(); }
+  double max_rotation_speed() const override { return limit_.max_rotation_speed(); }
 
  private:
-  void Read() {
+  // The driver's joints, or false (q_ and qdot_ kept) when it gives numbers that are not finite
+  // (ViSP's simulators do, once stopped at a joint limit).
+  bool Read() {
     vpColVector q, qdot;
     robot_->getPosition(vpRobot::ARTICULAR_FRAME, q);
     robot_->getVelocity(vpRobot::ARTICULAR_FRAME, qdot);
-    q_ = FromVisp(q);
-    qdot_ = FromVisp(qdot);
+    const sim::Vector6d q_read = FromVisp(q), qdot_read = FromVisp(qdot);
+    if (!q_read.allFinite() || !qdot_read.allFinite()) return false;
+    q_ = q_read;
+    qdot_ = qdot_read;
+    return true;
   }
 
   // Joint velocities towards `q` (a proportional law, at most 0.5 rad/s or m/s per joint) until
@@ -133,11 +163,11 @@ class VispArm : public DriverArm {
   }
 
   std::unique_ptr<Robot> robot_;
+  SpeedLimit limit_;
   mutable std::mutex mutex_;
-  std::string fault_;
+  std::string fault_;     ///< guarded by mutex_
+  bool faulted_ = false;  ///< fault_ is set (read and written by the thread that steps the arm)
   sim::Vector6d q_ = sim::Vector6d::Zero(), qdot_ = sim::Vector6d::Zero();
-  sim::Vector6d last_saturated_ = sim::Vector6d::Zero();
-  long saturated_ = 0;
 };
 
 }  // namespace
@@ -146,6 +176,8 @@ const std::vector<DriverInfo>& Drivers() {
   static const std::vector<DriverInfo> drivers = {
       {"visp-viper850-sim", "ViSP's simulated Viper 850 (vpSimulatorViper850, no display)", true},
       {"visp-afma6-sim", "ViSP's simulated Afma6 gantry (vpSimulatorAfma6, no display)", true},
+      {"visp-camera-sim",
+       "ViSP's free-flying camera (vpSimulatorCamera): its pose (t, theta u) as joints", true},
 #ifdef VISP_HAVE_FRANKA
       {"franka", "a Franka arm (vpRobotFranka): in this ViSP build, not yet driven by eyeloop",
        false},
@@ -179,6 +211,7 @@ sim::Vector6d StartJoints(const std::string& name) {
     start(3) = 0.0;
     return start;
   }
+  if (name == "visp-camera-sim") return sim::Vector6d::Zero();
   throw InputError("--driver " + name + ": no start pose");
 }
 
@@ -197,14 +230,13 @@ void RequireDriver(const std::string& name) {
   throw InputError("--driver: unknown driver '" + name + "'; this build has " + available);
 }
 
-std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name) {
+std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name,
+                                         const std::optional<sim::Vector6d>& start) {
   RequireDriver(name);
-  if (name == "visp-viper850-sim") {
-    return std::make_unique<VispArm<vpSimulatorViper850>>(StartJoints(name));
-  }
-  if (name == "visp-afma6-sim") {
-    return std::make_unique<VispArm<vpSimulatorAfma6>>(StartJoints(name));
-  }
+  const sim::Vector6d q = start.value_or(StartJoints(name));
+  if (name == "visp-viper850-sim") return std::make_unique<VispArm<vpSimulatorViper850>>(q);
+  if (name == "visp-afma6-sim") return std::make_unique<VispArm<vpSimulatorAfma6>>(q);
+  if (name == "visp-camera-sim") return MakeFlyingCameraArm(q);
   throw InputError("--driver " + name + ": eyeloop does not drive it yet");
 }
 

@@ -11,6 +11,7 @@
 #include "sim/arm.h"
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,8 @@ struct DriverInfo {
 };
 
 /// Every driver: ViSP's own simulators (vpSimulatorViper850, vpSimulatorAfma6, without display:
-/// their own kinematics, joint limits and control thread, in real time), then the real robots of
+/// their own kinematics, joint limits and control thread, in real time; vpSimulatorCamera, a
+/// free-flying body integrated at each step), then the real robots of
 /// ViSP (vpRobotFranka, vpRobotUniversalRobots, vpRobotKinova), which the ViSP found has only
 /// when built with them (VISP_HAVE_FRANKA, VISP_HAVE_UR_RTDE, VISP_HAVE_KINOVA; Debian's has
 /// none) and eyeloop does not drive yet: their descriptions say which.
@@ -40,25 +42,26 @@ class DriverArm : public sim::Arm {
   /// The driver's speed limits: translation m/s, rotation rad/s.
   virtual double max_translation_speed() const = 0;
   virtual double max_rotation_speed() const = 0;
-  /// Why the driver stopped the arm on its own (a joint at its limit, an error: it left velocity
-  /// control), or "" while it obeys. Thread-safe: another thread may ask while Step runs.
-  virtual std::string fault() const = 0;
 };
 
 /// Checks that this build has the driver `name`, before connecting to it.
 /// @throws InputError naming the drivers this build has: `name` unknown or not compiled in.
 void RequireDriver(const std::string& name);
 
-/// Connects to the driver `name`, moves a simulated one to its start pose (StartJoints) and puts
-/// it in velocity control, at rest.
-/// @throws InputError naming the drivers this build has: `name` unknown or not compiled in.
-/// @throws std::runtime_error when a simulated driver does not reach its start pose in 20 s.
-std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name);
+/// Connects to the driver `name`, moves a simulated one to its start pose (`start`, default
+/// StartJoints) and puts it in velocity control, at rest.
+/// @throws InputError naming the drivers this build has: `name` unknown or not compiled in; or
+/// a `start` the driver cannot take.
+/// @throws std::runtime_error when a simulated arm does not reach its start pose in 20 s (a
+/// pose beyond its joint limits).
+std::unique_ptr<DriverArm> MakeDriverArm(const std::string& name,
+                                         const std::optional<sim::Vector6d>& start = {});
 
 /// The start pose of a simulated driver, every joint well inside its limits (rad, m for the
 /// Afma6's three prismatic joints): the Viper 850 at sim::HomeJoints (the simulated robot's own
 /// home, the same kinematics), the Afma6 at its joints' mid-range but for the first three and
-/// the fourth, left at 0 (ViSP's default puts its fifth joint 0.1 rad from its limit).
+/// the fourth, left at 0 (ViSP's default puts its fifth joint 0.1 rad from its limit), the
+/// free-flying camera at the origin of its world frame (robot/flying_camera_arm.h).
 /// @throws InputError for a driver without one.
 sim::Vector6d StartJoints(const std::string& name);
 

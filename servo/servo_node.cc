@@ -2,6 +2,7 @@
 
 #include "core/input_error.h"
 #include "core/pose.h"
+#include "core/text.h"
 #include "messages/camera_info_message.h"
 #include "messages/channels.h"
 #include "messages/image_message.h"
@@ -131,6 +132,9 @@ void ServoNode::HandleRobotState(const lcm::ReceiveBuffer* buffer, const std::st
   }
   const eyeloop_msgs::robot_state_t& state = *decoded.message;
   if (!FollowRobotSession(state, channel)) return;
+  if (!state.fault.empty() && robot_fault_.empty()) {
+    robot_fault_ = "robot session " + Printable(state.session_id) + ": " + Printable(state.fault);
+  }
   // Validated: finite, |t| bounded, a unit quaternion; this cannot throw.
   const Eigen::Isometry3d fMe = eyeloop::PoseFromTranslationQuaternion(
       Eigen::Vector3d(state.fMe_translation[0], state.fMe_translation[1],
@@ -232,6 +236,8 @@ void ServoNode::PublishZeroCommand() {
 }
 
 void ServoNode::HandleImage(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
+  // A faulted arm is commanded no more; Run returns at its next look.
+  if (!robot_fault_.empty()) return;
   const Clock::time_point received = Clock::now();
   messages::Decoded<eyeloop_msgs::camera_image_t> decoded =
       messages::DecodeValid<eyeloop_msgs::camera_image_t>(buffer->data, buffer->data_size);
@@ -297,6 +303,7 @@ ServoNode::RunResult ServoNode::Run(const std::atomic<bool>& stop, double linger
     }
     if (loop_.GaveUp()) return RunResult::kNumericalFailure;
     if (!camera_mismatch_.empty()) return stopped(RunResult::kCameraMismatch);
+    if (!robot_fault_.empty()) return stopped(RunResult::kRobotFault);
     const Clock::time_point now = Clock::now();
     if (loop_.MissionComplete() && !completed_at) completed_at = now;
     if (completed_at && std::chrono::duration<double>(now - *completed_at).count() >= linger_s) {

@@ -112,6 +112,9 @@ class ServoNode {
   /// Whether the camera session whose images the node used last stated intrinsics that agree
   /// with the node's.
   bool camera_intrinsics_confirmed() const;
+  /// Why the followed robot stopped its arm ("robot session ID: " and its robot_state_t::fault,
+  /// made printable), or "" while none said so.
+  const std::string& robot_fault() const { return robot_fault_; }
   /// The online updater, when recalibration is enabled.
   const calib::OnlineHandEye* updater() const { return loop_.updater(); }
 
@@ -122,16 +125,18 @@ class ServoNode {
     kLcmFailed,
     kNumericalFailure,
     kCameraMismatch,  ///< the followed camera's intrinsics are not the node's (camera_mismatch())
+    kRobotFault,      ///< the followed robot stopped its arm on a fault (robot_fault())
   };
   /// Handles LCM messages until the mission is complete and `linger_s` more seconds have
   /// passed (wall time, zero commands holding the arm), `stop` is set, `timeout_s` wall
   /// seconds have passed (0: no timeout), or the loop gave up after numerical failures in a
   /// row (ServoLoop::GaveUp; its last command was a zero twist), or the followed camera's
-  /// intrinsics disagree with the node's (kCameraMismatch). A signal interrupting the wait
-  /// is not a failure: the loop looks at `stop` again (messages/lcm_wait.h); kLcmFailed only
-  /// when LCM cannot receive. When it returns for `stop`, a timeout, a camera mismatch or an
-  /// LCM failure after
-  /// commanding the arm, it first publishes a zero twist (PublishZeroCommand).
+  /// intrinsics disagree with the node's (kCameraMismatch), or the followed robot reports a
+  /// fault (kRobotFault: its arm stopped on its own; the node commands nothing after it). A signal
+  /// interrupting the wait is not a failure: the loop looks at `stop` again (messages/lcm_wait.h);
+  /// kLcmFailed only when LCM cannot receive. When it returns for `stop`, a timeout, a camera
+  /// mismatch or an LCM failure or a robot fault after commanding the arm, it first publishes a
+  /// zero twist (PublishZeroCommand).
   RunResult Run(const std::atomic<bool>& stop, double linger_s = 0.2, double timeout_s = 0.0);
 
   /// Publishes a zero end-effector twist in this session, stamped as the last image's utime
@@ -173,6 +178,7 @@ class ServoNode {
   std::vector<std::string> camera_statement_order_;  ///< sessions, oldest first
   static constexpr std::size_t kMaxCameraSessions = 16;
   std::string camera_mismatch_;
+  std::string robot_fault_;
   std::string last_camera_session_;  ///< of the last image used
 };
 

@@ -10,6 +10,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <string>
+
 namespace eyeloop::sim {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
@@ -34,6 +36,10 @@ class Arm {
   virtual void Stop() = 0;
   /// Advances by `dt` seconds: a simulated arm integrates its joints; a driven one reads them.
   virtual void Step(double dt) = 0;
+  /// Why the arm stopped on its own and will not obey again (a joint at its limit, a driver
+  /// error), or "" while it obeys. Once set, it stays. Thread-safe: another thread may ask while
+  /// Step runs.
+  virtual std::string fault() const { return ""; }
 };
 
 }  // namespace eyeloop::sim

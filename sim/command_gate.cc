@@ -49,6 +49,8 @@ const char* ToString(RefusalReason reason) {
       return "foreign_session";
     case RefusalReason::kReplayed:
       return "replayed";
+    case RefusalReason::kArmFault:
+      return "arm_fault";
   }
   return "unknown";
 }
@@ -77,6 +79,8 @@ Verdict CommandGate::Check(const Command& command, int64_t now_utime) {
 }
 
 Verdict CommandGate::RefuseUndecodable() { return Refuse(RefusalReason::kMalformed); }
+
+Verdict CommandGate::RefuseForArmFault() { return Refuse(RefusalReason::kArmFault); }
 
 int64_t CommandGate::refused_total() const {
   return std::accumulate(refused_.begin(), refused_.end(), int64_t{0});

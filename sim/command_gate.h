@@ -23,11 +23,14 @@ enum class RefusalReason {
   kFromTheFuture,   ///< utime more than future_s ahead of the robot's clock
   kForeignSession,  ///< another session holds the arm
   kReplayed,        ///< seq not greater than the last accepted one of the holding session
+  /// The arm stopped on a fault (sim::Arm::fault): every command is refused for it, before the
+  /// checks above (SimRobot::ReceiveCommand).
+  kArmFault,
 };
-inline constexpr int kRefusalReasonCount = 6;
+inline constexpr int kRefusalReasonCount = 7;
 
-/// "malformed", "non_finite", "stale", "from_the_future", "foreign_session", "replayed": names
-/// for logs and JSON keys.
+/// "malformed", "non_finite", "stale", "from_the_future", "foreign_session", "replayed",
+/// "arm_fault": names for logs and JSON keys.
 const char* ToString(RefusalReason reason);
 
 /// The outcome of CommandGate::Check.
@@ -70,6 +73,8 @@ class CommandGate {
 
   /// Counts a message that could not be decoded as a velocity command (kMalformed).
   Verdict RefuseUndecodable();
+  /// Counts a command refused because the arm stopped on a fault (kArmFault).
+  Verdict RefuseForArmFault();
 
   /// Commands accepted so far.
   int64_t accepted() const { return accepted_; }

@@ -3,6 +3,7 @@
 #include "core/input_error.h"
 #include "core/pose.h"
 #include "core/rotation.h"
+#include "core/text.h"
 #include "messages/session_lock.h"
 
 #include <algorithm>
@@ -215,6 +216,7 @@ void ValidateSimRobotOptions(const SimRobotOptions& options) {
       "image_drop_fraction must be in [0, 1), got " + std::to_string(options.image_drop_fraction));
   RequireNonNegative(options.occlusion_start_s, "occlusion_start_s");
   RequireNonNegative(options.occlusion_duration_s, "occlusion_duration_s");
+  if (options.arm_fault_s) RequireNonNegative(*options.arm_fault_s, "arm_fault_s");
   ValidateCameraBumps(options.camera_bumps);
   if (const std::optional<CameraDrift>& drift = options.camera_drift) {
     Require(std::isfinite(drift->start_s) && drift->start_s >= 0.0,
@@ -268,7 +270,32 @@ int64_t SimRobot::NextStepUtime() const {
          std::llround(static_cast<double>(steps_since_start_ + 1) * 1e6 / options_.physics_rate_hz);
 }
 
+void SimRobot::TakeFault() {
+  if (fault_utime_ != 0) return;
+  std::string fault = arm_->fault();
+  if (fault.empty() && options_.arm_fault_s &&
+      now_utime_ - clock_start_utime_ >= std::llround(*options_.arm_fault_s * 1e6)) {
+    fault =
+        "an emergency stop (the simulated fault at " + ShortNumber(*options_.arm_fault_s) + " s)";
+  }
+  if (fault.empty()) return;
+  std::lock_guard<std::mutex> lock(fault_mutex_);
+  fault_ = fault;
+  fault_utime_ = now_utime_;
+}
+
+std::string SimRobot::fault() const {
+  std::lock_guard<std::mutex> lock(fault_mutex_);
+  return fault_;
+}
+
 void SimRobot::Step() {
+  TakeFault();
+  if (fault_utime_ != 0) {
+    pending_.clear();
+    commanded_ = false;
+    e_twist_.setZero();
+  }
   while (!pending_.empty() && pending_.front().effect_utime <= now_utime_) {
     e_twist_ = pending_.front().e_twist;
     last_effect_utime_ = pending_.front().effect_utime;
@@ -341,6 +368,7 @@ void SimRobot::RestartClockAt(int64_t utime) {
 }
 
 Verdict SimRobot::ReceiveCommand(const Command& command) {
+  if (fault_utime_ != 0) return gate_.RefuseForArmFault();
   const Verdict verdict = gate_.Check(command, now_utime_);
   if (!verdict.accepted) return verdict;
   Vector6d twist;
@@ -371,6 +399,12 @@ eyeloop_msgs::robot_state_t SimRobot::State() {
   for (int i = 0; i < 3; ++i) state.fMe_translation[i] = fMe.translation()(i);
   const Eigen::Vector4d wxyz = eyeloop::QuaternionWxyz(fMe.linear());
   for (int i = 0; i < 4; ++i) state.fMe_quaternion_wxyz[i] = wxyz(i);
+  if (fault_utime_ != 0) {
+    state.fault = fault();
+    // The message's limit, the NUL included (messages/validated_decode.h).
+    constexpr std::size_t kMaxFaultBytes = 255;
+    if (state.fault.size() > kMaxFaultBytes) state.fault.resize(kMaxFaultBytes);
+  }
   return state;
 }
 

@@ -25,6 +25,7 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <string>
@@ -165,6 +166,10 @@ struct SimRobotOptions {
   /// s). The bound: a larger offset is no clock skew but another clock (the servo takes it for
   /// a restarted camera), and in lockstep the first images would be stamped before the epoch.
   double camera_time_offset_s = 0.0;
+  /// Fault: the arm stops on its own this long after the clock's start, s (>= 0), as an
+  /// emergency stop would: from then on fault() says so, the states carry it, and every command
+  /// is refused (RefusalReason::kArmFault). Empty: only the arm's own faults (Arm::fault).
+  std::optional<double> arm_fault_s;
   /// Whether the node renders and publishes images (and their camera_info_t). False: the arm
   /// only, another node being the camera (`eyeloop camera`); real time only.
   bool publish_images = true;
@@ -271,6 +276,12 @@ class SimRobot {
 
   /// The arm the robot drives (SimRobotOptions::make_arm).
   const Arm& arm() const { return *arm_; }
+  /// Why the arm stopped on its own (its Arm::fault, or SimRobotOptions::arm_fault_s), as of the
+  /// last Step, or "" while it obeys. Once set, it stays: the arm stands still, every command is
+  /// refused, and the states carry it (robot_state_t::fault, cut to 255 bytes). Thread-safe.
+  std::string fault() const;
+  /// The clock when the fault was seen (the start of the step), or 0 without one, us.
+  int64_t fault_utime() const { return fault_utime_; }
 
   // Truth, for tests and the demo's summary.
   const Vector6d& TrueJoints() const { return arm_->q(); }
@@ -314,6 +325,8 @@ class SimRobot {
   };
 
   void ApplyDueCameraBumps();
+  /// Takes a new fault of the arm, or the scheduled one (arm_fault_s) when due.
+  void TakeFault();
 
   SimRobotOptions options_;
   std::unique_ptr<Arm> arm_;
@@ -328,6 +341,9 @@ class SimRobot {
   int64_t steps_since_start_ = 0;
   int64_t now_utime_ = kStartUtime;
   std::deque<Pending> pending_;
+  mutable std::mutex fault_mutex_;
+  std::string fault_;  ///< guarded by fault_mutex_: fault() is asked from other threads
+  int64_t fault_utime_ = 0;
   bool commanded_ = false;  // a command has taken effect and the watchdog has not fired since
   Vector6d e_twist_ = Vector6d::Zero();
   int64_t last_effect_utime_ = 0;

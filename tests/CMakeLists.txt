@@ -139,6 +139,7 @@ eyeloop_add_test(servo/control_law_test LIBRARIES eyeloop::servo visp_core visp_
 # The simulated robot node.
 eyeloop_add_test(sim/command_gate_test LIBRARIES eyeloop::sim)
 eyeloop_add_test(robot/visp_arm_test LABEL integration LIBRARIES eyeloop::robot eyeloop::sim)
+eyeloop_add_test(robot/flying_camera_arm_test LIBRARIES eyeloop::robot eyeloop::sim)
 eyeloop_add_test(sim/sim_robot_test LIBRARIES eyeloop::sim)
 eyeloop_add_test(sim/sim_robot_node_test LABEL integration LIBRARIES eyeloop::sim eyeloop::vision)
 

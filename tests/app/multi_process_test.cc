@@ -30,6 +30,7 @@
 #include "vision/aruco_textures.h"
 #include "vision/camera_intrinsics.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <eyeloop_msgs/robot_state_t.hpp>
 #include <eyeloop_msgs/velocity_command_t.hpp>
@@ -113,7 +114,8 @@ struct StateSample {
   std::int64_t received_utime;  // the observer's clock
   std::int64_t utime;           // the simulator's clock
   std::int64_t seq;
-  bool moving;  // a true joint velocity is not zero
+  bool moving;   // a true joint velocity is not zero
+  bool faulted;  // the state carries a fault
 };
 struct CommandSample {
   std::int64_t received_utime;
@@ -136,7 +138,8 @@ WireLog ReadWireLog(const std::string& path) {
       if (state.decode(event->data, 0, event->datalen) != event->datalen) continue;
       const bool moving = std::any_of(state.joint_velocity.begin(), state.joint_velocity.end(),
                                       [](double qdot) { return qdot != 0.0; });
-      log.states.push_back({event->timestamp, state.utime, state.seq, moving});
+      log.states.push_back(
+          {event->timestamp, state.utime, state.seq, moving, !state.fault.empty()});
     } else if (event->channel == messages::kVelocityCommandChannel) {
       eyeloop_msgs::velocity_command_t command;
       if (command.decode(event->data, 0, event->datalen) != event->datalen) continue;
@@ -617,8 +620,97 @@ TEST_P(MultiProcessDriverTest, TheArmStopsWhenTheServoIsKilled) {
   EXPECT_GT(still_after, 200);
 }
 
+// The bridge stopped 2 s into servoing and restarted a second later where the arm was (--resume:
+// a simulated driver moves to the first one's last joints, and renders the target where it
+// was): the servo follows the new robot session and completes the mission.
+TEST_P(MultiProcessDriverTest, TheServoResumesWhenTheBridgeIsRestarted) {
+  const std::string node = std::string("robot --driver ") + GetParam();
+  RunScene(Robot("robot1", "", node) + " & robot1=$!\n" + Servo(true) +
+           " & servo=$!\n"
+           "wait_servoing 4\n"
+           "kill -TERM $robot1; wait $robot1; echo $? >robot1.rc\n"
+           "sleep 1\n" +
+           Robot("robot2", "--resume robot1.json", node) +
+           " & robot2=$!\n"
+           "wait $servo; echo $? >servo.rc\n"
+           "kill -TERM $robot2; wait $robot2; echo $? >robot2.rc");
+  ASSERT_EQ(ExitCode("robot1"), 0) << Outputs({"robot1"});
+  ASSERT_EQ(ExitCode("servo"), 0) << Outputs({"servo", "robot1", "robot2"});
+  ASSERT_EQ(ExitCode("robot2"), 0) << Outputs({"robot2"});
+  const nlohmann::json robot1 = Report("robot1"), robot2 = Report("robot2"),
+                       servo_report = Report("servo");
+  const servo::TagPoseError left_at = TrueErrorAtEnd(robot1);
+  EXPECT_GT(left_at.translation_m, 1e-3) << "the first bridge left mid-mission";
+  EXPECT_TRUE(PoseFromJson(robot2.at("fMo")).isApprox(PoseFromJson(robot1.at("fMo")), 1e-12));
+  EXPECT_NE(robot1.at("session_id"), robot2.at("session_id"));
+  EXPECT_EQ(servo_report.at("result"), "mission_complete");
+  EXPECT_EQ(servo_report.at("robot_sessions").get<long>(), 2);
+  const servo::TagPoseError error = TrueErrorAtEnd(robot2);
+  std::printf(
+      "%s: bridge stopped %.2f mm from the goal; after its restart, true error %.3f mm, "
+      "%.4f deg\n",
+      GetParam(), 1e3 * left_at.translation_m, 1e3 * error.translation_m,
+      error.rotation_rad / kDegree);
+  EXPECT_LE(error.translation_m, kTargetTranslationM);
+  EXPECT_LE(error.rotation_rad, kTargetRotationRad);
+  EXPECT_GT(robot2.at("commands_accepted").get<int>(), 30);
+  ExpectOnlyStaleRefusals(robot1);
+  ExpectOnlyStaleRefusals(robot2);
+}
+
+// The arm stops on a fault mid-motion (--arm-fault, as an emergency stop): its states say so,
+// the servo stops commanding, says why and exits 1, and the bridge exits 1 a second later.
+TEST_P(MultiProcessDriverTest, AFaultOnTheStatesStopsTheServo) {
+  RunScene(Servo(true) +
+           " & servo=$!\n"
+           "wait_servo_ready\n" +
+           Robot("robot", "--arm-fault 3", std::string("robot --driver ") + GetParam()) +
+           " & robot=$!\n"
+           "wait $servo; echo $? >servo.rc\n"
+           "wait $robot; echo $? >robot.rc");
+  ASSERT_EQ(ExitCode("servo"), 1) << Outputs({"servo", "robot"});
+  ASSERT_EQ(ExitCode("robot"), 1) << Outputs({"servo", "robot"});
+  const nlohmann::json robot = Report("robot"), servo_report = Report("servo");
+  EXPECT_EQ(robot.at("result"), "arm_fault");
+  EXPECT_EQ(robot.at("fault"), "an emergency stop (the simulated fault at 3 s)");
+  EXPECT_EQ(servo_report.at("result"), "robot_fault");
+  EXPECT_THAT(servo_report.at("robot_fault").get<std::string>(),
+              ::testing::EndsWith(": an emergency stop (the simulated fault at 3 s)"));
+  EXPECT_THAT(test::ReadTextFile(Path("servo.out")),
+              ::testing::HasSubstr("the robot stopped its arm on a fault"));
+  EXPECT_GT(TrueErrorAtEnd(robot).translation_m, 1e-3) << "mid-motion";
+  EXPECT_FALSE(robot.at("moving").get<bool>());
+  const std::int64_t fault_utime = Utime(robot, "fault_utime");
+  EXPECT_LE(Utime(robot, "last_motion_utime"),
+            fault_utime + Utime(robot, "physics_step_us") + 20'000);
+  ExpectOnlyStaleRefusals(robot, "arm_fault");
+  // On the wire: every state from the fault on carries it, for about the second the bridge
+  // lingers; the servo's last non-zero command went out before it heard of the fault.
+  const WireLog wire = ReadWireLog(Path("wire.lcm"));
+  std::int64_t first_fault_received = 0;
+  long faulted = 0;
+  for (const StateSample& state : wire.states) {
+    // The state stamped at the fault's step may go out before the step takes it.
+    if (state.utime != fault_utime) {
+      EXPECT_EQ(state.faulted, state.utime > fault_utime) << "state " << state.seq;
+    }
+    if (state.faulted && first_fault_received == 0) first_fault_received = state.received_utime;
+    faulted += state.faulted ? 1 : 0;
+  }
+  EXPECT_GT(faulted, 150) << "a second of states at 200 Hz";
+  ASSERT_GT(first_fault_received, 0);
+  std::int64_t last_moving_command = 0;
+  for (const CommandSample& command : wire.commands) {
+    if (command.twist_norm > 0.0) last_moving_command = command.received_utime;
+  }
+  std::printf("%s: last non-zero command %.1f ms after the first faulted state on the wire\n",
+              GetParam(), 1e-3 * static_cast<double>(last_moving_command - first_fault_received));
+  EXPECT_LE(last_moving_command, first_fault_received + 20'000);
+}
+
 INSTANTIATE_TEST_SUITE_P(Drivers, MultiProcessDriverTest,
-                         ::testing::Values("visp-viper850-sim", "visp-afma6-sim"),
+                         ::testing::Values("visp-viper850-sim", "visp-afma6-sim",
+                                           "visp-camera-sim"),
                          [](const ::testing::TestParamInfo<const char*>& info) {
                            std::string name = info.param;
                            std::replace(name.begin(), name.end(), '-', '_');

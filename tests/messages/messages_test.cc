@@ -41,8 +41,9 @@ TEST(MessagesTest, RobotStateRoundTrip) {
   const double t[3] = {0.5, -0.1, 0.4}, q[4] = {0.5, 0.5, -0.5, 0.5};
   std::memcpy(state.fMe_translation, t, sizeof t);
   std::memcpy(state.fMe_quaternion_wxyz, q, sizeof q);
+  state.fault = "joint 3 reached its upper limit";
   const eyeloop_msgs::robot_state_t decoded = RoundTrip(state);
-  EXPECT_EQ(decoded.version, 2);
+  EXPECT_EQ(decoded.version, 3);
   EXPECT_EQ(decoded.utime, state.utime);
   EXPECT_EQ(decoded.seq, 42);
   EXPECT_EQ(decoded.session_id, "robot-1");
@@ -51,6 +52,7 @@ TEST(MessagesTest, RobotStateRoundTrip) {
   EXPECT_EQ(decoded.joint_velocity, state.joint_velocity);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(decoded.fMe_translation[i], t[i]);
   for (int i = 0; i < 4; ++i) EXPECT_EQ(decoded.fMe_quaternion_wxyz[i], q[i]);
+  EXPECT_EQ(decoded.fault, state.fault);
 }
 
 TEST(MessagesTest, VelocityCommandRoundTrip) {

@@ -255,6 +255,18 @@ TEST(ValidatedDecodeTest, ARobotStateWithNaNOrAHugeTranslationInFMeIsRefused) {
   EXPECT_TRUE(RefusedAs<eyeloop_msgs::robot_state_t>(Encode(state), RejectionKind::kNotFinite));
 }
 
+TEST(ValidatedDecodeTest, ARobotStateCarriesAFaultOfUpTo255Bytes) {
+  eyeloop_msgs::robot_state_t state = RobotState();
+  state.fault = std::string(255, 'f');
+  const Bytes bytes = Encode(state);
+  const Decoded<eyeloop_msgs::robot_state_t> decoded =
+      DecodeValid<eyeloop_msgs::robot_state_t>(bytes.data(), bytes.size());
+  ASSERT_TRUE(decoded) << decoded.rejection.reason;
+  EXPECT_EQ(decoded.message->fault, state.fault);
+  state.fault = std::string(256, 'f');
+  EXPECT_TRUE(RefusedAs<eyeloop_msgs::robot_state_t>(Encode(state), RejectionKind::kTooLarge));
+}
+
 TEST(ValidatedDecodeTest, ContentsOfTheOtherTypesAreChecked) {
   eyeloop_msgs::velocity_command_t command = Command();
   command.angular_velocity[2] = std::nan("");

@@ -58,6 +58,34 @@ TEST(VispArmTest, ATwistBeyondTheDriversLimitsIsScaledDownAndCountedOnce) {
   EXPECT_TRUE(arm->fault().empty()) << arm->fault();
 }
 
+TEST(VispArmTest, ASimulatedDriverStartsAtTheJointsItIsGiven) {
+  sim::Vector6d start = StartJoints("visp-viper850-sim");
+  start(0) += 0.2;
+  start(5) -= 0.3;
+  const std::unique_ptr<DriverArm> arm = MakeDriverArm("visp-viper850-sim", start);
+  EXPECT_LT((arm->q() - start).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(VispArmTest, AJointDrivenToItsLimitIsAFaultThatStays) {
+  const std::unique_ptr<DriverArm> arm = MakeDriverArm("visp-afma6-sim");
+  sim::Vector6d twist = sim::Vector6d::Zero();
+  twist(2) = arm->max_translation_speed();  // along e's z until a joint stops it
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  while (arm->fault().empty() && std::chrono::steady_clock::now() < give_up) {
+    arm->SetEndEffectorTwist(twist);
+    RunFor(*arm, 0.01);
+  }
+  ASSERT_FALSE(arm->fault().empty())
+      << "no joint limit within 15 s, at q = " << arm->q().transpose();
+  EXPECT_THAT(arm->fault(), HasSubstr("joint 3 reached its upper limit 0.4601"));
+  const sim::Vector6d stopped_at = arm->q();
+  arm->SetEndEffectorTwist(-twist);  // the driver obeys no more
+  RunFor(*arm, 0.2);
+  EXPECT_LT((arm->q() - stopped_at).cwiseAbs().maxCoeff(), 1e-9)
+      << arm->q().transpose() << " / " << stopped_at.transpose();
+  EXPECT_FALSE(arm->fault().empty());
+}
+
 TEST(VispArmTest, UnknownAndAbsentDriversNameTheAvailableOnes) {
   EXPECT_THAT(
       test::InputErrorMessage([] { RequireDriver("viper"); }),

@@ -283,5 +283,33 @@ TEST_F(ServoNodeMessagesTest, RunGoesOnThroughSignalsAndAStopCommandsZeroVelocit
   }
 }
 
+TEST_F(ServoNodeMessagesTest, AFaultOfTheFollowedRobotEndsTheRunWithAZeroCommandAndNoOther) {
+  Commands commands;
+  lcm_.subscribe(messages::kVelocityCommandChannel, &Commands::Handle, &commands);
+  Publish(messages::kRobotStateChannel, Encode(RobotState(1'000'000)));
+  Publish(messages::kCameraImageChannel, Encode(Image(1'001'000, 640, 480)));
+  ASSERT_EQ(commands.received.size(), 1u);
+  // Another robot's fault is not this one's.
+  eyeloop_msgs::robot_state_t other = StateOf("robot-2", 1);
+  other.fault = "joint 2 reached its lower limit";
+  Publish(messages::kRobotStateChannel, Encode(other));
+  EXPECT_EQ(node_.robot_fault(), "");
+  eyeloop_msgs::robot_state_t faulted = RobotState(1'002'000);
+  faulted.fault = std::string("joint 3 reached its upper limit\n\x1b[2J");
+  Publish(messages::kRobotStateChannel, Encode(faulted));
+  EXPECT_EQ(node_.robot_fault(),
+            "robot session robot-1: joint 3 reached its upper limit\\x0A\\x1B[2J");
+  Publish(messages::kCameraImageChannel, Encode(Image(1'003'000, 640, 480)));
+  EXPECT_EQ(commands.received.size(), 1u) << "no command after the fault";
+  std::atomic<bool> stop{false};
+  EXPECT_EQ(node_.Run(stop, 0.2, 5.0), ServoNode::RunResult::kRobotFault);
+  messages::HandlePending(lcm_);
+  ASSERT_EQ(commands.received.size(), 2u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(commands.received.back().linear_velocity[i], 0.0);
+    EXPECT_EQ(commands.received.back().angular_velocity[i], 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace eyeloop::servo

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -337,6 +338,71 @@ TEST(SimRobotTest, StatesCarryTheRobotSessionAndTheServoSessionTheArmObeys) {
   EXPECT_EQ(commanded.commander_session_id, MakeCommand(1, 0, Vector6d::Zero()).session_id);
   options.session_id = "robot-7";
   EXPECT_EQ(SimRobot(options).State().session_id, "robot-7");
+}
+
+// An arm that obeys until it is told it failed (a driver's joint limit, as robot/visp_arm.h
+// reports it), the simulated Viper 850 otherwise.
+class FailingArm : public Arm {
+ public:
+  const Vector6d& q() const override { return arm_.q(); }
+  const Vector6d& qdot() const override { return arm_.qdot(); }
+  Eigen::Isometry3d FMeAt(const Vector6d& q) const override { return arm_.FMeAt(q); }
+  void SetEndEffectorTwist(const Vector6d& e_twist) override { arm_.SetEndEffectorTwist(e_twist); }
+  void Stop() override { arm_.Stop(); }
+  void Step(double dt) override { arm_.Step(dt); }
+  std::string fault() const override { return failed_ ? std::string(300, 'x') : ""; }
+  void Fail() { failed_ = true; }
+
+ private:
+  ViperArm arm_{HomeJoints()};
+  bool failed_ = false;
+};
+
+TEST(SimRobotTest, AnArmFaultStopsTheArmForGoodAndIsOnTheStates) {
+  SimRobotOptions options;
+  FailingArm* failing = nullptr;
+  options.make_arm = [&failing]() {
+    auto arm = std::make_unique<FailingArm>();
+    failing = arm.get();
+    return arm;
+  };
+  SimRobot robot(options);
+  int64_t seq = 0;
+  Drive(robot, Twist(0.02, 0, 0, 0, 0, 0), 0.1, Command::FRAME_END_EFFECTOR, &seq);
+  ASSERT_TRUE(robot.IsMoving());
+  EXPECT_EQ(robot.State().fault, "");
+  failing->Fail();
+  robot.StepUntil(robot.now_utime() + 5'000);
+  EXPECT_FALSE(robot.IsMoving()) << "stopped at the step after the fault";
+  EXPECT_EQ(robot.fault(), std::string(300, 'x'));
+  EXPECT_GT(robot.fault_utime(), 0);
+  EXPECT_EQ(robot.State().fault, std::string(255, 'x')) << "cut to the message's limit";
+  const Verdict refused =
+      robot.ReceiveCommand(MakeCommand(++seq, robot.now_utime(), Twist(0.02, 0, 0, 0, 0, 0)));
+  EXPECT_FALSE(refused.accepted);
+  EXPECT_EQ(refused.reason, RefusalReason::kArmFault);
+  const Vector6d q = robot.TrueJoints();
+  robot.StepUntil(robot.now_utime() + 50'000);
+  EXPECT_EQ(robot.TrueJoints(), q);
+  EXPECT_EQ(robot.gate().refused(RefusalReason::kArmFault), 1);
+}
+
+TEST(SimRobotTest, TheScheduledArmFaultComesAtItsTime) {
+  SimRobotOptions options;
+  options.arm_fault_s = 0.2;
+  SimRobot robot(options);
+  int64_t seq = 0;
+  Drive(robot, Twist(0, 0, 0, 0, 0, 0.1), 0.15, Command::FRAME_END_EFFECTOR, &seq);
+  EXPECT_EQ(robot.fault(), "");
+  robot.StepUntil(robot.clock_start_utime() + 200'000);
+  robot.StepUntil(robot.now_utime() + 1'000);
+  EXPECT_EQ(robot.fault(), "an emergency stop (the simulated fault at 0.2 s)");
+  EXPECT_NEAR(static_cast<double>(robot.fault_utime() - robot.clock_start_utime()), 200'000, 1'000);
+  EXPECT_EQ(robot.State().fault, robot.fault());
+  EXPECT_FALSE(
+      robot.ReceiveCommand(MakeCommand(++seq, robot.now_utime(), Vector6d::Zero())).accepted);
+  options.arm_fault_s = -1.0;
+  EXPECT_THROW(SimRobot{options}, InputError);
 }
 
 TEST(SimRobotTest, EncoderNoiseIsSeeded) {
