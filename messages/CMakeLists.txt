@@ -53,3 +53,29 @@ install(FILES ${generated_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eyelo
 # The message definitions themselves, for a bridge in another language (lcm-gen; docs/protocol.md).
 list(TRANSFORM EYELOOP_LCM_TYPES APPEND .lcm OUTPUT_VARIABLE lcm_files)
 install(FILES ${lcm_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/eyeloop/lcm)
+
+# The Java types, packed as a jar, so that lcm-spy decodes every field: built when a JDK and
+# LCM's own jar (Debian's liblcm-java, which scripts/install-packages installs) are found.
+# docs/protocol.md gives the command that runs lcm-spy with it.
+find_package(Java 1.8 COMPONENTS Development QUIET)
+find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
+if(Java_FOUND AND LCM_JAR)
+  include(UseJava)
+  set(java_dir ${CMAKE_CURRENT_BINARY_DIR}/java)
+  list(TRANSFORM EYELOOP_LCM_TYPES PREPEND ${java_dir}/eyeloop_msgs/ OUTPUT_VARIABLE java_sources)
+  list(TRANSFORM java_sources APPEND .java)
+  list(TRANSFORM lcm_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE lcm_paths)
+  add_custom_command(
+    OUTPUT ${java_sources}
+    COMMAND ${LCM_GEN} --java --jpath ${java_dir} ${lcm_paths}
+    DEPENDS ${lcm_paths}
+    COMMENT "lcm-gen --java"
+    VERBATIM)
+  add_jar(eyeloop_lcm_java SOURCES ${java_sources} INCLUDE_JARS ${LCM_JAR}
+    OUTPUT_NAME eyeloop-lcm-types OUTPUT_DIR ${PROJECT_BINARY_DIR}/share/java)
+  install_jar(eyeloop_lcm_java DESTINATION ${CMAKE_INSTALL_DATADIR}/eyeloop/java)
+  set(EYELOOP_LCM_JAVA_MESSAGE "the Java types for lcm-spy: ${PROJECT_BINARY_DIR}/share/java/eyeloop-lcm-types.jar")
+else()
+  set(EYELOOP_LCM_JAVA_MESSAGE "no Java types for lcm-spy (needs javac and ${LCM_JAR})")
+endif()
+message(STATUS "eyeloop: ${EYELOOP_LCM_JAVA_MESSAGE}")

@@ -129,6 +129,27 @@ eyeloop_add_test(camera/camera_node_test LIBRARIES eyeloop::camera)
 eyeloop_add_test(messages/image_message_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/validated_decode_test LIBRARIES eyeloop::messages)
 eyeloop_add_test(messages/lcm_wait_test LIBRARIES eyeloop::messages)
+# The Java types for lcm-spy (messages/CMakeLists.txt) decode a log of every type that eyeloop's
+# C++ encoders wrote (the LCM fuzzers' seed generator), when the build has them.
+if(TARGET eyeloop_lcm_java)
+  find_package(Java COMPONENTS Development Runtime REQUIRED)
+  include(UseJava)
+  add_executable(messages_lcm_sample_log fuzz/lcm/make_corpus.cc)
+  target_link_libraries(messages_lcm_sample_log PRIVATE eyeloop::messages)
+  get_target_property(java_types_jar eyeloop_lcm_java JAR_FILE)
+  add_jar(messages_java_types_check SOURCES messages/DecodeLogWithJavaTypes.java
+    INCLUDE_JARS ${java_types_jar} ${LCM_JAR})
+  add_dependencies(messages_java_types_check eyeloop_lcm_java)
+  get_target_property(java_check_jar messages_java_types_check JAR_FILE)
+  set(samples ${CMAKE_CURRENT_BINARY_DIR}/lcm_samples)
+  add_test(NAME JavaTypesDecodeEveryMessageTheCppEncodersWrite
+    COMMAND sh -c "mkdir -p '${samples}/lcm_message_fuzzer' '${samples}/lcm_log_fuzzer' && \
+'$<TARGET_FILE:messages_lcm_sample_log>' '${samples}' && \
+'${Java_JAVA_EXECUTABLE}' -cp '${LCM_JAR}:${java_types_jar}:${java_check_jar}' \
+DecodeLogWithJavaTypes '${samples}/lcm_log_fuzzer/mission.lcmlog'")
+  set_tests_properties(JavaTypesDecodeEveryMessageTheCppEncodersWrite PROPERTIES LABELS unit
+    TIMEOUT 60)
+endif()
 eyeloop_add_test(messages/session_lock_test LIBRARIES eyeloop::messages)
 
 # The servo's interaction matrices and control law.

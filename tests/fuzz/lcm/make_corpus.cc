@@ -1,7 +1,8 @@
 // Writes the seed corpora of the LCM fuzz targets from real encodes: one small valid message of
 // each type (tests/fuzz/corpus/lcm_message_fuzzer/) and a short log of them on eyeloop's
 // channels, written by lcm::LogFile (tests/fuzz/corpus/lcm_log_fuzzer/).
-// Usage: lcm_fuzz_corpus <tests/fuzz/corpus>
+// Usage: lcm_fuzz_corpus <tests/fuzz/corpus> (the main build's messages_lcm_sample_log is the
+// same program, for the Java types' test)
 #include "messages/channels.h"
 #include "messages/validated_decode.h"
 
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
   state.fMe_translation[2] = 0.6;
   state.fMe_quaternion_wxyz[0] = 1.0;
   state.fMe_quaternion_wxyz[1] = state.fMe_quaternion_wxyz[2] = state.fMe_quaternion_wxyz[3] = 0;
+  state.fault = "joint 3 reached its upper limit";
   eyeloop_msgs::velocity_command_t command;
   command.version = eyeloop_msgs::velocity_command_t::CURRENT_VERSION;
   command.utime = 1'001'000;
