@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
     state.fMe_quaternion_wxyz[1] = q.x();
     state.fMe_quaternion_wxyz[2] = q.y();
     state.fMe_quaternion_wxyz[3] = q.z();
+    state.fault = "";  // a real arm: why it stopped on its own (a joint limit, an error), for good
     lcm.publish(eyeloop::messages::kRobotStateChannel, &state);
   }
   robot.twist.setZero();  // stop first, then leave
