@@ -21,6 +21,7 @@ add_library(eyeloop_app STATIC
   drop_log.cc
   estimate_json.cc
   estimate_summary.cc
+  export_option.cc
   handeye_file.cc
   intrinsics_option.cc
   lcm_connection.cc

@@ -4,6 +4,7 @@
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
+#include "app/export_option.h"
 #include "app/image_order.h"
 #include "app/intrinsics_option.h"
 #include "app/option_groups.h"
@@ -50,6 +51,7 @@ int RunAutocalibrate(const Arguments& arguments) {
   std::string intrinsics_text, camera_name, poses_path, json_path, ply_path;
   std::string max_features = "4000", noise_px = "0.5", seed, max_rotation_sigma = "0.5",
               max_translation_sigma = "5", max_scale_sigma = "1", principal_point_sigma = "0.5";
+  ExportOptionText exports;
   OptionParser parser(
       "autocalibrate --intrinsics FILE --robot-poses POSES [options] IMAGES...",
       "Estimates the hand-eye transform eMc (camera pose in the end-effector frame) without a\n"
@@ -92,6 +94,7 @@ int RunAutocalibrate(const Arguments& arguments) {
                    "their segment: the\n      camera of the image it started at; metres when "
                    "lambda is determined)",
                    &ply_path);
+  AddExportOptions(parser, &exports);
   parser.AddOption("max-features", "N", "SIFT keypoints kept per image", &max_features);
   parser.AddOption("noise-px", "SIGMA",
                    "image noise of a keypoint, pixels per coordinate: model selection, and "
@@ -114,6 +117,7 @@ int RunAutocalibrate(const Arguments& arguments) {
                    &max_scale_sigma);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   if (image_paths.empty()) throw InputError("no IMAGES given: one image per robot pose");
+  CheckExportOptions(exports);
   if (std::vector<std::string> ordered = OrderedByIndexInName(image_paths);
       ordered != image_paths) {
     std::cerr << "eyeloop autocalibrate: the images are taken in the order of the numbers their "
@@ -175,6 +179,9 @@ int RunAutocalibrate(const Arguments& arguments) {
     std::cout << "wrote " << ply_path << " (" << points << " points)\n";
   }
   if (!result.estimate.IsRotationUsable()) return kExitUndetermined;
+  if (!WriteExports(exports, result.estimate, false, std::cout, std::cerr)) {
+    return kExitUndetermined;
+  }
   return kExitOk;
 }
 

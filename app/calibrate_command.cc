@@ -5,6 +5,7 @@
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
+#include "app/export_option.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "app/station_detections.h"
@@ -101,6 +102,7 @@ struct CalibrateOptionText {
               estimator = "huber-irls", seed;
   bool eye_to_hand = false, keep_outliers = false;
   LogOptionText log;
+  ExportOptionText exports;
 };
 
 void AddCalibrateOptions(OptionParser& parser, CalibrateOptionText* text) {
@@ -126,6 +128,7 @@ void AddCalibrateOptions(OptionParser& parser, CalibrateOptionText* text) {
   parser.AddOption("visp-yaml", "FILE",
                    "write eMc (fMc) as a vpPoseVector YAML that vpPoseVector::loadYAML reads",
                    &text->yaml_path);
+  AddExportOptions(parser, &text->exports);
   parser.AddFlag("keep-outliers", "do not look for wrong stations (eyeloop method)",
                  &text->keep_outliers);
   parser.AddOption("subset-size", "K", "stations per random subset (subset-mean, robust start)",
@@ -151,6 +154,7 @@ struct CalibrateSettings {
   calib::RobustMeanOptions mean;
   PeerSolver peer;  ///< set for a peer method
   LogOptionText log;
+  ExportOptionText exports;
 };
 
 CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
@@ -196,6 +200,8 @@ CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
     }
   }
   settings.log = text.log;
+  CheckExportOptions(text.exports);
+  settings.exports = text.exports;
   return settings;
 }
 
@@ -274,6 +280,9 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
     io::WriteVispPose(settings.yaml_path, estimate.eMc);
     std::cout << "wrote " << settings.yaml_path << "\n";
   }
+  if (!WriteExports(settings.exports, estimate, settings.eye_to_hand, std::cout, std::cerr)) {
+    return kExitUndetermined;
+  }
   return kExitOk;
 }
 
@@ -296,7 +305,7 @@ int RunCalibrateWith(const Arguments& arguments, const CalibrateBackends& backen
       "between the camera's and the robot's stamps that makes the stations most consistent,\n"
       "with its 1-sigma, or says that the motion does not determine it.\n"
       "Exit codes: 0 ok (the verdict says what is determined), 2 bad input, 3 the data\n"
-      "determine nothing (or not what --visp-yaml needs).");
+      "determine nothing (or not what --visp-yaml or --export needs).");
   AddCalibrateOptions(parser, &text);
   if (const auto stop = parser.Parse(arguments, std::cout, std::cerr)) return *stop;
   const CalibrateSettings settings = MakeCalibrateSettings(text, backends);

@@ -1,9 +1,11 @@
 #include "app/handeye_file.h"
 
+#include "core/file_io.h"
 #include "core/input_error.h"
 #include "core/json_file.h"
 #include "core/pose.h"
 #include "core/text.h"
+#include "io/easy_handeye_yaml.h"
 #include "io/visp_pose_yaml.h"
 
 #include <nlohmann/json.hpp>
@@ -64,11 +66,23 @@ Eigen::Isometry3d FromCalibrateJson(const std::string& path) {
   }
 }
 
+Eigen::Isometry3d FromEasyHandeye(const std::string& path) {
+  const io::EasyHandeyeCalibration calibration = io::ReadEasyHandeyeYaml(path);
+  if (calibration.eye_on_hand == false) {
+    throw InputError(path +
+                     ": an eye-on-base calibration (eye_on_hand: false, the camera in the "
+                     "robot's base); the servo needs eMc (eye-in-hand)");
+  }
+  return calibration.transform;
+}
+
 }  // namespace
 
 Eigen::Isometry3d LoadHandEye(const std::string& path) {
-  const Eigen::Isometry3d eMc =
-      EndsWith(path, ".json") ? FromCalibrateJson(path) : io::ReadVispPose(path);
+  const Eigen::Isometry3d eMc = EndsWith(path, ".json") ? FromCalibrateJson(path)
+                                : io::LooksLikeEasyHandeyeYaml(ReadFileText(path))
+                                    ? FromEasyHandeye(path)
+                                    : io::ReadVispPose(path);
   const double length = eMc.translation().norm();
   if (!(length <= kMaxHandEyeTranslationM)) {
     throw InputError(path + ": eMc translation is " + ShortestNumber(length) +

@@ -33,6 +33,11 @@ void OptionParser::AddOption(const std::string& name, const std::string& metavar
   options_.push_back({name, metavar, help, nullptr, value});
 }
 
+void OptionParser::AddRepeatedOption(const std::string& name, const std::string& metavar,
+                                     const std::string& help, std::vector<std::string>* values) {
+  options_.push_back({name, metavar, help, nullptr, nullptr, values});
+}
+
 void OptionParser::AddPositionals(const std::string& metavar, const std::string& help,
                                   std::vector<std::string>* values, size_t min_count) {
   positional_metavar_ = metavar;
@@ -97,12 +102,19 @@ std::optional<int> OptionParser::Parse(const Arguments& arguments, std::ostream&
       *match->flag = true;
       continue;
     }
+    const auto take = [match](const std::string& value) {
+      if (match->values != nullptr) {
+        match->values->push_back(value);
+      } else {
+        *match->value = value;
+      }
+    };
     if (inline_value) {
       if (inline_value->empty()) return usage_error("--" + name + "=: the value is empty");
-      *match->value = *inline_value;
+      take(*inline_value);
     } else if (i + 1 < arguments.size() && !LooksLikeOption(arguments[i + 1])) {
       if (arguments[i + 1].empty()) return usage_error("--" + name + ": the value is empty");
-      *match->value = arguments[++i];
+      take(arguments[++i]);
     } else {
       return usage_error(
           "--" + name + " needs a value " + match->metavar +

@@ -23,6 +23,9 @@ class OptionParser {
   /// An option taking one value; `*value` keeps its default when the option is absent.
   void AddOption(const std::string& name, const std::string& metavar, const std::string& help,
                  std::string* value);
+  /// An option that may be given several times, each value appended to `*values` in order.
+  void AddRepeatedOption(const std::string& name, const std::string& metavar,
+                         const std::string& help, std::vector<std::string>* values);
   /// Positional arguments, at least `min_count` of them.
   void AddPositionals(const std::string& metavar, const std::string& help,
                       std::vector<std::string>* values, size_t min_count);
@@ -41,6 +44,7 @@ class OptionParser {
     std::string help;
     bool* flag = nullptr;
     std::string* value = nullptr;
+    std::vector<std::string>* values = nullptr;  // a repeated option
   };
   std::string usage_;
   std::string description_;

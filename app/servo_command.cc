@@ -82,8 +82,9 @@ struct ServoCommandText {
 
 void AddServoCommandOptions(OptionParser& parser, ServoCommandText* text) {
   parser.AddOption("eMc", "FILE",
-                   "initial hand-eye estimate: the --json or --visp-yaml output of eyeloop "
-                   "calibrate (required)",
+                   "initial hand-eye estimate: the --json, --visp-yaml or --export "
+                   "easy-handeye output of eyeloop\n      calibrate, or easy_handeye's own "
+                   "calibration YAML (required)",
                    &text->eMc_path);
   parser.AddOption("goal", "TX,TY,TZ,QW,QX,QY,QZ",
                    "one goal cdMo (m, quaternion w,x,y,z); default 0,0,0.5,0,1,0,0: the tag "

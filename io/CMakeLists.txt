@@ -3,6 +3,8 @@
 # online hand-eye updater's saved state, and what `poses` saw beside its pose files. ViSP reads
 # its own pose files (vpPoseVector::loadYAML).
 add_library(eyeloop_io
+  easy_handeye_yaml.cc
+  handeye_export.cc
   moveit_samples.cc
   online_handeye_plausibility.cc
   online_handeye_state.cc

@@ -1,5 +1,6 @@
 // Runs build/bin/eyeloop calibrate (and demo) on station files written to a temporary folder.
 #include "core/pose.h"
+#include "io/easy_handeye_yaml.h"
 #include "io/stations_csv.h"
 
 #include "test_utilities/cli_fixture.h"
@@ -186,6 +187,102 @@ TEST_F(CalibrateCommandTest, EyeToHandNamesFMcAndEMo) {
   EXPECT_FALSE(json.contains("eMc"));
   EXPECT_TRUE(test::PosesNear(PoseFromJson(json["fMc"]), fMc, 1e-8, 1e-8));
   EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMo"]), eMo, 1e-8, 1e-8));
+}
+
+// --export: every format written, to files and to standard output; easy_handeye's file read back
+// gives eMc (and the servo reads it: tests/app/handeye_file_test.cc); eye-to-hand exports fMc
+// from the base frame.
+TEST_F(CalibrateCommandTest, ExportsAreWrittenAndReadBack) {
+  const std::string csv = WriteStations(GeneralPoses(8), "stations.csv");
+  const test::CommandResult result =
+      Run("calibrate", {csv, "--export", "easy-handeye=" + Path("eih.yaml"), "--export",
+                        "ros-static-tf", "--export=matrix=" + Path("eMc.txt"), "--frames",
+                        "panda_hand,camera_color_optical_frame"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("wrote " + Path("eih.yaml") + " (easy-handeye)"), std::string::npos);
+  EXPECT_NE(result.out.find(" panda_hand camera_color_optical_frame\n"), std::string::npos)
+      << result.out;
+  const io::EasyHandeyeCalibration read = io::ReadEasyHandeyeYaml(Path("eih.yaml"));
+  EXPECT_EQ(read.eye_on_hand, true);
+  EXPECT_TRUE(test::PosesNear(read.transform, eMc_, 1e-8, 1e-8));
+  EXPECT_NE(test::ReadTextFile(Path("eMc.txt")).find("panda_hand to camera_color_optical_frame"),
+            std::string::npos);
+
+  const Eigen::Isometry3d fMc = Pose(Rot(2.0, {1, 1, 0}), {0.7, -0.2, 0.8});
+  const Eigen::Isometry3d eMo = Pose(Rot(0.3, {0, 1, 0}), {0.0, 0.02, 0.1});
+  std::vector<calib::Station> stations;
+  for (const Eigen::Isometry3d& fMe : GeneralPoses(6)) {
+    stations.push_back({fMe, fMc.inverse() * fMe * eMo});
+  }
+  io::WriteStationsCsv(Path("eth.csv"), stations);
+  const test::CommandResult eye_to_hand =
+      Run("calibrate",
+          {Path("eth.csv"), "--eye-to-hand", "--export", "easy-handeye=" + Path("eth.yaml")});
+  ASSERT_EQ(eye_to_hand.exit_code, 0) << eye_to_hand.err;
+  const io::EasyHandeyeCalibration base = io::ReadEasyHandeyeYaml(Path("eth.yaml"));
+  EXPECT_EQ(base.eye_on_hand, false);
+  EXPECT_TRUE(test::PosesNear(base.transform, fMc, 1e-8, 1e-8));
+  EXPECT_NE(test::ReadTextFile(Path("eth.yaml")).find("robot_base_frame: base_link"),
+            std::string::npos);
+}
+
+// The camera's mount frame instead of its optical frame: REP 103's optical rotation, or a file.
+TEST_F(CalibrateCommandTest, TheCameraMountGivesTheMountFramesTransform) {
+  const std::string csv = WriteStations(GeneralPoses(8), "stations.csv");
+  const Eigen::Isometry3d mMc = Pose(Rot(1.1, {0.3, 1, 0}), {0.0, 0.0175, 0.001});
+  const Eigen::Vector4d q = eyeloop::QuaternionWxyz(mMc.linear());
+  std::ofstream(Path("mount.json"))
+      << "{\"translation\": [0, 0.0175, 0.001], \"quaternion_wxyz\": [" << q(0) << ", " << q(1)
+      << ", " << q(2) << ", " << q(3) << "]}\n";
+  ASSERT_EQ(Run("calibrate", {csv, "--camera-mount", Path("mount.json"), "--export",
+                              "easy-handeye=" + Path("mount.yaml")})
+                .exit_code,
+            0);
+  EXPECT_TRUE(test::PosesNear(io::ReadEasyHandeyeYaml(Path("mount.yaml")).transform,
+                              eMc_ * mMc.inverse(), 1e-6, 1e-6));
+  EXPECT_NE(test::ReadTextFile(Path("mount.yaml")).find("tracking_base_frame: camera_link"),
+            std::string::npos);
+  ASSERT_EQ(Run("calibrate", {csv, "--camera-mount", "ros-optical", "--export",
+                              "easy-handeye=" + Path("ros.yaml")})
+                .exit_code,
+            0);
+  // REP 103: the optical frame's z is the body's x, its x the body's -y.
+  const Eigen::Isometry3d eMm = io::ReadEasyHandeyeYaml(Path("ros.yaml")).transform;
+  EXPECT_TRUE(test::MatricesNear(eMm.linear() * Eigen::Vector3d::UnitX(),
+                                 eMc_.linear() * Eigen::Vector3d::UnitZ(), 1e-8));
+  EXPECT_TRUE(test::MatricesNear(eMm.linear() * Eigen::Vector3d::UnitY(),
+                                 -eMc_.linear() * Eigen::Vector3d::UnitX(), 1e-8));
+}
+
+TEST_F(CalibrateCommandTest, ExportsOfAnUndeterminedTransformAreRefused) {
+  const Eigen::Isometry3d start = test::RandomPose(rng_, 1.0, 0.5);
+  const std::vector<Eigen::Isometry3d> fMe = {
+      start, start * Pose(Eigen::Matrix3d::Identity(), {0.1, 0, 0}),
+      start * Pose(Eigen::Matrix3d::Identity(), {0, 0.1, 0}),
+      start * Pose(Eigen::Matrix3d::Identity(), {0, 0.05, 0.1})};
+  const test::CommandResult result = Run("calibrate", {WriteStations(fMe, "translations.csv"),
+                                                       "--export", "urdf=" + Path("eMc.urdf")});
+  EXPECT_EQ(result.exit_code, 3);
+  EXPECT_NE(result.err.find("the data did not determine the translation"), std::string::npos)
+      << result.err;
+  EXPECT_FALSE(std::filesystem::exists(Path("eMc.urdf")));
+}
+
+TEST_F(CalibrateCommandTest, BadExportOptionsExit2WithTheReason) {
+  const std::string csv = WriteStations(GeneralPoses(6), "stations.csv");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--export", "tf"}, "--export: unknown format 'tf'; one of ros-static-tf"},
+      {{"--export", "urdf=a.txt", "--export", "matrix=a.txt"}, "two exports to 'a.txt'"},
+      {{"--frames", "tool0"}, "--frames: expected PARENT,CHILD"},
+      {{"--camera-mount", Path("none.yaml")}, "--camera-mount: "},
+  };
+  for (const auto& [options, message] : cases) {
+    std::vector<std::string> arguments = {csv};
+    arguments.insert(arguments.end(), options.begin(), options.end());
+    const test::CommandResult result = Run("calibrate", arguments);
+    EXPECT_EQ(result.exit_code, 2) << options[1];
+    EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
+  }
 }
 
 TEST_F(CalibrateCommandTest, CommonScaleIsReported) {

@@ -2,6 +2,7 @@
 
 #include "app/estimate_json.h"
 #include "calib/pipeline.h"
+#include "io/handeye_export.h"
 #include "test_utilities/eigen_compare.h"
 #include "test_utilities/input_error.h"
 #include "test_utilities/random_poses.h"
@@ -80,6 +81,19 @@ TEST_F(HandEyeFileTest, ATranslationUpToALineIsRefused) {
                                 "translation_up_to_line)"),
             std::string::npos)
       << message;
+}
+
+TEST_F(HandEyeFileTest, EasyHandeyesCalibrationLoadsAndItsEyeOnBaseOneIsRefused) {
+  io::ExportFrames frames;
+  frames.parent = "tool0";
+  frames.child = "camera_optical_frame";
+  frames.what = "eMc";
+  std::ofstream(Path("eih.yaml")) << io::ExportText(io::ExportFormat::kEasyHandeye, eMc_, frames);
+  EXPECT_TRUE(test::PosesNear(LoadHandEye(Path("eih.yaml")), eMc_, 1e-10, 1e-10));
+  frames.eye_in_hand = false;
+  std::ofstream(Path("eob.yaml")) << io::ExportText(io::ExportFormat::kEasyHandeye, eMc_, frames);
+  EXPECT_THAT(InputErrorMessage([&] { LoadHandEye(Path("eob.yaml")); }),
+              HasSubstr("an eye-on-base calibration (eye_on_hand: false"));
 }
 
 TEST_F(HandEyeFileTest, ATranslationBeyondTenMetresIsRefused) {

@@ -9,6 +9,7 @@
 
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace eyeloop::app {
 namespace {
@@ -52,6 +53,21 @@ TEST(OptionParserTest, AValueIsNeverTakenFromTheNextOption) {
   EXPECT_EQ(ParseCalibrateLike({"--time-offset", "-0.25"}).offset, "-0.25");
   EXPECT_EQ(ParseCalibrateLike({"--time-offset", "-.5"}).offset, "-.5");
   EXPECT_EQ(ParseCalibrateLike({"--json=--odd-name"}).json, "--odd-name");
+}
+
+TEST(OptionParserTest, ARepeatedOptionKeepsEveryValueInOrder) {
+  std::vector<std::string> exports;
+  std::string json;
+  OptionParser parser("calibrate [options]", "a test");
+  parser.AddRepeatedOption("export", "FORMAT[=FILE]", "an export", &exports);
+  parser.AddOption("json", "FILE", "write JSON", &json);
+  std::ostringstream out, err;
+  EXPECT_EQ(
+      parser.Parse({"--export", "urdf", "--json", "a.json", "--export=matrix=m.txt"}, out, err),
+      std::nullopt);
+  EXPECT_EQ(exports, (std::vector<std::string>{"urdf", "matrix=m.txt"}));
+  EXPECT_EQ(parser.Parse({"--export"}, out, err), kExitBadInput);
+  EXPECT_THAT(parser.Help(), HasSubstr("--export FORMAT[=FILE]"));
 }
 
 TEST(OptionParserTest, UnknownArgumentsAreShownEscaped) {
