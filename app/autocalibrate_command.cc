@@ -38,9 +38,14 @@ vision::CameraIntrinsics ReadIntrinsics(const std::string& text, const std::stri
   return ParseIntrinsicsOption(text, selection);
 }
 
-std::vector<Eigen::Isometry3d> ReadRobotPoses(const std::string& input) {
+std::vector<Eigen::Isometry3d> ReadRobotPoses(const std::string& input,
+                                              const std::string& pattern) {
   if (input.empty()) throw InputError("--robot-poses is required (a CSV file or a folder)");
-  if (std::filesystem::is_directory(input)) return io::ReadVispRobotPoseFolder(input);
+  if (std::filesystem::is_directory(input)) return io::ReadVispRobotPoseFolder(input, pattern);
+  if (!pattern.empty()) {
+    throw InputError("--robot-pattern names the files of a folder, and --robot-poses " + input +
+                     " is not one");
+  }
   return io::ReadRobotPosesCsv(input);
 }
 
@@ -52,6 +57,7 @@ int RunAutocalibrate(const Arguments& arguments) {
   std::string max_features = "4000", noise_px = "0.5", seed, max_rotation_sigma = "0.5",
               max_translation_sigma = "5", max_scale_sigma = "1", principal_point_sigma = "0.5";
   ExportOptionText exports;
+  std::string robot_pattern;
   OptionParser parser(
       "autocalibrate --intrinsics FILE --robot-poses POSES [options] IMAGES...",
       "Estimates the hand-eye transform eMc (camera pose in the end-effector frame) without a\n"
@@ -84,6 +90,11 @@ int RunAutocalibrate(const Arguments& arguments) {
                    "fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz\n      (metres, unit "
                    "quaternion w x y z), or a folder of ViSP pose_fPe_<i>.yaml files",
                    &poses_path);
+  parser.AddOption("robot-pattern", "PATTERN",
+                   "--robot-poses a folder: its pose files, one %d for the index, e.g. "
+                   "'franka_pose_rPe_%d.yaml'\n      (default: the folder's one series "
+                   "<prefix>pose_fPe_%d.yaml or <prefix>pose_rPe_%d.yaml)",
+                   &robot_pattern);
   parser.AddOption("json", "FILE",
                    "write the result as JSON: as `eyeloop calibrate --json`, plus an "
                    "\"autocalibration\"\n      section (per-pair model and reason, per-image "
@@ -152,7 +163,7 @@ int RunAutocalibrate(const Arguments& arguments) {
       1e-2 * ParseNumberInRange("max-scale-sigma", max_scale_sigma, 1e-6, 1e4, "%");
 
   const vision::CameraIntrinsics intrinsics = ReadIntrinsics(intrinsics_text, camera_name);
-  const std::vector<Eigen::Isometry3d> fMe = ReadRobotPoses(poses_path);
+  const std::vector<Eigen::Isometry3d> fMe = ReadRobotPoses(poses_path, robot_pattern);
   if (fMe.size() != image_paths.size()) {
     throw InputError(poses_path + ": " + std::to_string(fMe.size()) + " robot poses but " +
                      std::to_string(image_paths.size()) + " images: one image per robot pose");

@@ -45,12 +45,18 @@ calib::ScaleModel ParseScale(const std::string& name) {
 // The stations of INPUT and, for a pose folder that `eyeloop poses` wrote, what it saw in each
 // station's image.
 std::vector<calib::Station> ReadStations(const std::string& input,
+                                         const io::PoseFolderPatterns& patterns,
                                          std::optional<StationDetections>* detections) {
   if (std::filesystem::is_directory(input)) {
     std::vector<long> indices;
-    std::vector<calib::Station> stations = io::ReadVispPoseFolder(input, &indices);
+    std::vector<calib::Station> stations = io::ReadVispPoseFolder(input, &indices, patterns);
     *detections = ReadStationDetections(input, indices);
     return stations;
+  }
+  if (!patterns.robot.empty() || !patterns.camera.empty()) {
+    throw InputError(input +
+                     ": --robot-pattern and --camera-pattern name the files of a folder, "
+                     "and this is not one");
   }
   if (std::filesystem::path(input).extension() == ".json") return io::ReadMoveItSamples(input);
   return io::ReadStationsCsv(input);
@@ -103,6 +109,7 @@ struct CalibrateOptionText {
   bool eye_to_hand = false, keep_outliers = false;
   LogOptionText log;
   ExportOptionText exports;
+  io::PoseFolderPatterns patterns;
 };
 
 void AddCalibrateOptions(OptionParser& parser, CalibrateOptionText* text) {
@@ -110,9 +117,20 @@ void AddCalibrateOptions(OptionParser& parser, CalibrateOptionText* text) {
       "INPUT",
       "a CSV file with the header fMe_tx,fMe_ty,fMe_tz,fMe_qw,fMe_qx,fMe_qy,fMe_qz,cMo_tx,...,"
       "cMo_qz\n      (metres, unit quaternions w x y z), a folder of ViSP pose files "
-      "(pose_fPe_%d.yaml or\n      pose_rPe_%d.yaml with pose_cPo_%d.yaml), or MoveIt's "
+      "(pose_fPe_%d.yaml or\n      pose_rPe_%d.yaml with pose_cPo_%d.yaml, any prefix, or "
+      "--robot-pattern and --camera-pattern), or MoveIt's "
       "pose_samples.json; or none with --lcm-log",
       &text->inputs, 0);
+  parser.AddOption("robot-pattern", "PATTERN",
+                   "INPUT a folder: the robot pose files, one %d for the index, e.g. "
+                   "'franka_pose_rPe_%d.yaml'\n      (default: the folder's one series "
+                   "<prefix>pose_fPe_%d.yaml or <prefix>pose_rPe_%d.yaml)",
+                   &text->patterns.robot);
+  parser.AddOption("camera-pattern", "PATTERN",
+                   "INPUT a folder: the camera pose files, e.g. 'franka_pose_cPo_%d.yaml' "
+                   "(default: the folder's\n      <prefix>pose_cPo_%d.yaml, the robot files' "
+                   "prefix first)",
+                   &text->patterns.camera);
   parser.AddOption("method", "NAME",
                    "eyeloop | linear (RR-3507's method alone) | subset-mean (RR-3507's robust "
                    "mean of\n      subset estimates, 3.3) | opencv-tsai | opencv-park | "
@@ -155,6 +173,7 @@ struct CalibrateSettings {
   PeerSolver peer;  ///< set for a peer method
   LogOptionText log;
   ExportOptionText exports;
+  io::PoseFolderPatterns patterns;
 };
 
 CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
@@ -202,6 +221,12 @@ CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
   settings.log = text.log;
   CheckExportOptions(text.exports);
   settings.exports = text.exports;
+  if (from_log && (!text.patterns.robot.empty() || !text.patterns.camera.empty())) {
+    throw InputError(
+        "--robot-pattern and --camera-pattern name the files of a folder INPUT, not "
+        "of --lcm-log");
+  }
+  settings.patterns = text.patterns;
   return settings;
 }
 
@@ -235,7 +260,7 @@ Calibration CalibrateFromInput(const CalibrateSettings& settings,
                                const CalibrateBackends& backends) {
   Calibration calibration;
   if (settings.log_path.empty()) {
-    calibration.stations = ReadStations(settings.input, &calibration.detections);
+    calibration.stations = ReadStations(settings.input, settings.patterns, &calibration.detections);
     calibration.estimate = Solve(settings, calibration.stations);
     return calibration;
   }

@@ -8,6 +8,7 @@ add_library(eyeloop_io
   moveit_samples.cc
   online_handeye_plausibility.cc
   online_handeye_state.cc
+  pose_file_pattern.cc
   station_checks.cc
   stations_csv.cc
   target_detections.cc

@@ -3,6 +3,7 @@
 #include "core/file_io.h"
 #include "core/pose.h"
 #include "core/text.h"
+#include "io/pose_file_pattern.h"
 #include "io/station_checks.h"
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -16,6 +17,7 @@
 #include <sstream>
 #include <string_view>
 #include <system_error>
+#include <tuple>
 
 namespace eyeloop::io {
 namespace {
@@ -140,87 +142,39 @@ std::vector<PoseFileValue> CheckPoseFileLayout(const std::string& path) {
   return values;
 }
 
-struct PoseFileName {
-  std::string kind;  // "fPe", "rPe" or "cPo"
-  long index = 0;
-};
+// The file of `pattern` for `index`, for messages.
+std::string NameFor(const PoseFilePattern& pattern, long index) { return pattern.NameFor(index); }
 
-// "pose_fPe_12.yaml" -> {fPe, 12}; none for other names. Throws for an index too long to be one.
-std::optional<PoseFileName> ParsePoseFileName(const std::string& name, const std::string& path) {
-  const std::string prefix = "pose_", suffix = ".yaml";
-  if (name.size() <= prefix.size() + 4 + suffix.size() || name.compare(0, 5, prefix) != 0 ||
-      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0 || name[8] != '_') {
-    return std::nullopt;
-  }
-  PoseFileName parsed;
-  parsed.kind = name.substr(5, 3);
-  if (parsed.kind != "fPe" && parsed.kind != "rPe" && parsed.kind != "cPo") return std::nullopt;
-  const std::string digits = name.substr(9, name.size() - 9 - suffix.size());
-  if (digits.empty() ||
-      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-    return std::nullopt;
-  }
-  const std::from_chars_result result =
-      std::from_chars(digits.data(), digits.data() + digits.size(), parsed.index);
-  if (result.ec != std::errc() || parsed.index > 1000000000L) {
-    throw InputError(path + ": index " + digits + " is too large");
-  }
-  return parsed;
-}
-
-std::string PoseFileNameFor(const std::string& kind, long index) {
-  return "pose_" + kind + "_" + std::to_string(index) + ".yaml";
-}
-
-// The ViSP pose files of `folder`: kind ("fPe", "rPe", "cPo") -> index -> file name, indices
-// in numeric order.
-using PoseFiles = std::map<std::string, std::map<long, std::string>>;
-
-PoseFiles ListPoseFiles(const std::string& folder) {
-  const fs::path directory(folder);
-  std::error_code error;
-  const fs::file_status status = fs::status(directory, error);
-  if (status.type() == fs::file_type::not_found) throw InputError(folder + ": folder does not exist");
-  if (error) throw InputError(folder + ": cannot access the folder: " + error.message());
-  if (!fs::is_directory(status)) throw InputError(folder + ": not a folder");
-
-  PoseFiles files;
-  fs::directory_iterator entries(directory, error);
-  if (error) throw InputError(folder + ": cannot list the folder: " + error.message());
-  for (const fs::directory_entry& entry : entries) {
-    const std::string name = entry.path().filename().string();
-    const std::string path = (directory / name).string();
-    const std::optional<PoseFileName> parsed = ParsePoseFileName(name, path);
-    if (!parsed) continue;
-    std::error_code ignored;
-    if (!entry.is_regular_file(ignored)) throw InputError(path + ": not a regular file");
-    std::map<long, std::string>& kind_files = files[parsed->kind];
-    const auto [existing, inserted] = kind_files.emplace(parsed->index, name);
-    if (!inserted) {
-      const std::string first = std::min(existing->second, name);
-      const std::string second = std::max(existing->second, name);
-      throw InputError(folder + ": " + first + " and " + second + " both give index " +
-           std::to_string(parsed->index));
+// The series of `kinds` in `folder` to read: `given` (a pattern, `option`'s value), or the only
+// one found, or among several the one whose prefix is `preferred_prefix`.
+std::optional<PoseFilePattern> ChooseSeries(const std::string& folder, const std::string& given,
+                                            const std::vector<std::string>& kinds,
+                                            const std::string& option,
+                                            const std::string& preferred_prefix = "") {
+  if (!given.empty()) return PoseFilePattern::Parse(given, option);
+  const std::map<std::string, int> series = FindPoseFileSeries(folder, kinds);
+  if (series.empty()) return std::nullopt;
+  if (series.size() == 1) return PoseFilePattern::Parse(series.begin()->first, option);
+  std::optional<std::string> preferred;
+  int preferred_count = 0;
+  std::string listed;
+  for (const auto& [text, count] : series) {
+    listed += (listed.empty() ? "" : ", ") + text + " (" + std::to_string(count) + " files)";
+    if (!preferred_prefix.empty() && text.rfind(preferred_prefix + "pose_", 0) == 0) {
+      preferred = text;
+      ++preferred_count;
     }
   }
-  return files;
+  if (preferred && preferred_count == 1) return PoseFilePattern::Parse(*preferred, option);
+  throw InputError(folder + ": " + listed + " are present; ambiguous which to read: give " +
+                   option + " PATTERN");
 }
 
-// The robot pose files: pose_fPe_<i>.yaml or pose_rPe_<i>.yaml, never both.
-struct RobotPoseFiles {
-  std::string kind;  // "fPe" or "rPe"
-  std::map<long, std::string> files;
-};
-
-RobotPoseFiles RobotFiles(const std::string& folder, PoseFiles& files) {
-  const std::map<long, std::string>& f_files = files["fPe"];
-  const std::map<long, std::string>& r_files = files["rPe"];
-  if (!f_files.empty() && !r_files.empty()) {
-    throw InputError(folder + ": both pose_fPe_<i>.yaml (" + std::to_string(f_files.size()) +
-         " files) and pose_rPe_<i>.yaml (" + std::to_string(r_files.size()) +
-         " files) are present; ambiguous which are the robot poses");
-  }
-  return r_files.empty() ? RobotPoseFiles{"fPe", f_files} : RobotPoseFiles{"rPe", r_files};
+// The prefix of a detected or given ViSP-style pattern ("franka_" of
+// "franka_pose_rPe_%d.yaml"), "" when it has none or is not one.
+std::string PrefixOf(const PoseFilePattern& pattern) {
+  const size_t at = pattern.text().rfind("pose_");
+  return at == std::string::npos ? "" : pattern.text().substr(0, at);
 }
 
 }  // namespace
@@ -255,30 +209,49 @@ Eigen::Isometry3d ReadVispPose(const std::string& path) {
 }
 
 std::vector<calib::Station> ReadVispPoseFolder(const std::string& folder,
-                                               std::vector<long>* station_indices) {
-  PoseFiles files = ListPoseFiles(folder);
-  const RobotPoseFiles robot = RobotFiles(folder, files);
-  const std::map<long, std::string>& camera_files = files["cPo"];
-  if (robot.files.empty() && camera_files.empty()) {
-    throw InputError(folder + ": no ViSP pose files (pose_fPe_<i>.yaml or pose_rPe_<i>.yaml, with " +
-         "pose_cPo_<i>.yaml)");
+                                               std::vector<long>* station_indices,
+                                               const PoseFolderPatterns& patterns) {
+  const std::optional<PoseFilePattern> robot =
+      ChooseSeries(folder, patterns.robot, {"fPe", "rPe"}, "--robot-pattern");
+  const std::optional<PoseFilePattern> camera = ChooseSeries(
+      folder, patterns.camera, {"cPo"}, "--camera-pattern", robot ? PrefixOf(*robot) : "");
+  if (!robot && !camera) {
+    throw InputError(folder +
+                     ": no ViSP pose files (pose_fPe_%d.yaml or pose_rPe_%d.yaml, with "
+                     "pose_cPo_%d.yaml, any prefix; or give --robot-pattern and "
+                     "--camera-pattern); its files: " +
+                     ListFolderFiles(folder));
   }
-  const std::string& robot_kind = robot.kind;
-  const std::map<long, std::string>& robot_files = robot.files;
+  const std::map<long, std::string> robot_files =
+      robot ? FilesOfPattern(folder, *robot) : std::map<long, std::string>();
+  const std::map<long, std::string> camera_files =
+      camera ? FilesOfPattern(folder, *camera) : std::map<long, std::string>();
+  for (const auto& [pattern, files, option] :
+       {std::make_tuple(robot, &robot_files, "--robot-pattern"),
+        std::make_tuple(camera, &camera_files, "--camera-pattern")}) {
+    if (pattern && files->empty()) {
+      throw InputError(folder + ": no file matches " + option + " " + Quote(pattern->text()) +
+                       "; its files: " + ListFolderFiles(folder));
+    }
+  }
+  const PoseFilePattern robot_names =
+      robot.value_or(PoseFilePattern::Parse("pose_fPe_%d.yaml", "--robot-pattern"));
+  const PoseFilePattern camera_names =
+      camera.value_or(PoseFilePattern::Parse("pose_cPo_%d.yaml", "--camera-pattern"));
 
   std::vector<std::string> unmatched;
   for (const auto& [index, name] : robot_files) {
     if (camera_files.count(index) == 0) {
       unmatched.push_back("index " + std::to_string(index) + ": " + name + " has no " +
-                          PoseFileNameFor("cPo", index));
+                          NameFor(camera_names, index));
     }
   }
   for (const auto& [index, name] : camera_files) {
     if (robot_files.count(index) == 0) {
       unmatched.push_back(
           "index " + std::to_string(index) + ": " + name + " has no " +
-          PoseFileNameFor(robot_kind, index) +
-          (robot_files.empty() ? " (or " + PoseFileNameFor("rPe", index) + ")" : std::string()));
+          NameFor(robot_names, index) +
+          (robot ? std::string() : " (or pose_rPe_" + std::to_string(index) + ".yaml)"));
     }
   }
   if (!unmatched.empty()) {
@@ -311,39 +284,49 @@ std::vector<calib::Station> ReadVispPoseFolder(const std::string& folder,
   }
   if (const auto duplicate = FindDuplicateStations(stations)) {
     const long earlier = indices[duplicate->first], later = indices[duplicate->second];
-    throw InputError(folder + ": station " + std::to_string(later) + " (" + PoseFileNameFor(robot_kind, later) +
-         ", " + PoseFileNameFor("cPo", later) + ") is identical to station " +
-         std::to_string(earlier) + " (" + PoseFileNameFor(robot_kind, earlier) + ", " +
-         PoseFileNameFor("cPo", earlier) + ") within " + ShortNumber(kDuplicateTolerance));
+    throw InputError(folder + ": station " + std::to_string(later) + " (" +
+                     NameFor(robot_names, later) + ", " + NameFor(camera_names, later) +
+                     ") is identical to station " + std::to_string(earlier) + " (" +
+                     NameFor(robot_names, earlier) + ", " + NameFor(camera_names, earlier) +
+                     ") within " + ShortNumber(kDuplicateTolerance));
   }
   if (static_cast<int>(stations.size()) < kMinimumStations) {
     throw InputError(folder + ": " + std::to_string(stations.size()) + " station(s); at least " +
-         std::to_string(kMinimumStations) + " are needed");
+                     std::to_string(kMinimumStations) + " are needed");
   }
   if (station_indices) *station_indices = indices;
   return stations;
 }
 
-std::vector<Eigen::Isometry3d> ReadVispRobotPoseFolder(const std::string& folder) {
-  PoseFiles files = ListPoseFiles(folder);
-  const RobotPoseFiles robot = RobotFiles(folder, files);
-  if (robot.files.empty()) {
-    throw InputError(folder + ": no robot pose files (pose_fPe_<i>.yaml or pose_rPe_<i>.yaml)");
+std::vector<Eigen::Isometry3d> ReadVispRobotPoseFolder(const std::string& folder,
+                                                       const std::string& robot_pattern) {
+  const std::optional<PoseFilePattern> robot =
+      ChooseSeries(folder, robot_pattern, {"fPe", "rPe"}, "--robot-pattern");
+  if (!robot) {
+    throw InputError(folder +
+                     ": no robot pose files (pose_fPe_%d.yaml or pose_rPe_%d.yaml, any "
+                     "prefix; or give --robot-pattern); its files: " +
+                     ListFolderFiles(folder));
+  }
+  const std::map<long, std::string> files = FilesOfPattern(folder, *robot);
+  if (files.empty()) {
+    throw InputError(folder + ": no file matches --robot-pattern " + Quote(robot->text()) +
+                     "; its files: " + ListFolderFiles(folder));
   }
   std::vector<Eigen::Isometry3d> poses;
   std::vector<long> indices;
-  for (const auto& [index, name] : robot.files) {
+  for (const auto& [index, name] : files) {
     poses.push_back(ReadVispPose((fs::path(folder) / name).string()));
     indices.push_back(index);
   }
   if (const auto duplicate = FindDuplicatePoses(poses)) {
-    throw InputError(folder + ": " + PoseFileNameFor(robot.kind, indices[duplicate->second]) +
-         " is identical to " + PoseFileNameFor(robot.kind, indices[duplicate->first]) + " within " +
-         ShortNumber(kDuplicateTolerance) + ": no motion between them");
+    throw InputError(folder + ": " + NameFor(*robot, indices[duplicate->second]) +
+                     " is identical to " + NameFor(*robot, indices[duplicate->first]) + " within " +
+                     ShortNumber(kDuplicateTolerance) + ": no motion between them");
   }
   if (static_cast<int>(poses.size()) < kMinimumStations) {
     throw InputError(folder + ": " + std::to_string(poses.size()) + " robot pose(s); at least " +
-         std::to_string(kMinimumStations) + " are needed");
+                     std::to_string(kMinimumStations) + " are needed");
   }
   return poses;
 }

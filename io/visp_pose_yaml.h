@@ -49,27 +49,40 @@ namespace eyeloop::io {
 ///   "<path>: cannot open file: it is a folder" or "<path>: larger than ..." (ReadFileText).
 Eigen::Isometry3d ReadVispPose(const std::string& path);
 
-/// Reads a folder of ViSP hand-eye tutorial files: robot poses pose_fPe_<i>.yaml (or
-/// pose_rPe_<i>.yaml; r the robot's reference frame, read as f) and camera poses
-/// pose_cPo_<i>.yaml, each read by ReadVispPose; station i has fMe from the robot file and cMo
-/// from the camera file with the same index i. Indices are non-negative decimal integers, may
-/// start at 0 or 1 and may have gaps; stations come in increasing numeric index order (2 before
-/// 10). Other files in the folder are ignored.
+/// The file names of a folder's pose series (io/pose_file_pattern.h): patterns with one "%d",
+/// e.g. "franka_pose_rPe_%d.yaml"; empty, found in the folder.
+struct PoseFolderPatterns {
+  std::string robot;   ///< robot poses fMe (--robot-pattern)
+  std::string camera;  ///< camera poses cMo (--camera-pattern)
+};
+
+/// Reads a folder of ViSP hand-eye files: robot poses and camera poses, each read by
+/// ReadVispPose; station i has fMe from the robot file and cMo from the camera file with the same
+/// index i. The files are those of `patterns`, or, for a pattern not given, the folder's one
+/// series "<prefix>pose_fPe_<i>.yaml" or "<prefix>pose_rPe_<i>.yaml" (r the robot's reference
+/// frame, read as f) and "<prefix>pose_cPo_<i>.yaml", any prefix (ViSP 3.7's apps write
+/// "franka_pose_rPe_<i>.yaml"); among several camera series, the one with the robot series'
+/// prefix. Indices are non-negative decimal integers, may start at 0 or 1 and may have gaps;
+/// stations come in increasing numeric index order (2 before 10). Other files are ignored.
 /// @param folder  the folder; messages name files as folder/name.
 /// @throws InputError "<folder>: <problem>" or "<file>:<line>: <problem>" when: the folder is
-///   missing or not a folder; it holds no pose files; it holds both pose_fPe_* and pose_rPe_*
-///   files (ambiguous); an index has a robot pose but no camera pose or vice versa ("unequal
-///   numbers of robot and camera poses", naming each unmatched index and its missing file); two
-///   files give one index (pose_cPo_1.yaml and pose_cPo_01.yaml); a file fails ReadVispPose;
-///   fewer than kMinimumStations stations; two stations are duplicates (naming both indices).
+///   missing or not a folder; it holds no pose files, or none matches a given pattern (naming
+///   the files it holds); a pattern is not one; it holds several robot or camera series (e.g.
+///   pose_fPe_* and pose_rPe_*: ambiguous, naming each with its count); an index has a robot
+///   pose but no camera pose or vice versa ("unequal numbers of robot and camera poses", naming
+///   each unmatched index and its missing file); two files give one index (pose_cPo_1.yaml and
+///   pose_cPo_01.yaml); a file fails ReadVispPose; fewer than kMinimumStations stations; two
+///   stations are duplicates (naming both indices).
 /// @param indices  if not null, receives each station's index i, in the stations' order.
 std::vector<calib::Station> ReadVispPoseFolder(const std::string& folder,
-                                               std::vector<long>* indices = nullptr);
+                                               std::vector<long>* indices = nullptr,
+                                               const PoseFolderPatterns& patterns = {});
 
-/// Reads only the robot poses of a folder of ViSP pose files (pose_fPe_<i>.yaml or
-/// pose_rPe_<i>.yaml; pose_cPo_<i>.yaml files are ignored), in increasing index order, with the
-/// rules and messages of ReadVispPoseFolder.
-std::vector<Eigen::Isometry3d> ReadVispRobotPoseFolder(const std::string& folder);
+/// Reads only the robot poses of a folder of ViSP pose files (`robot_pattern`, or the folder's
+/// one robot series as ReadVispPoseFolder finds it; camera poses are ignored), in increasing
+/// index order, with the rules and messages of ReadVispPoseFolder.
+std::vector<Eigen::Isometry3d> ReadVispRobotPoseFolder(const std::string& folder,
+                                                       const std::string& robot_pattern = "");
 
 /// Writes the pose aMb as a vpPoseVector YAML file (the layout ReadVispPose documents, byte for
 /// byte what vpPoseVector::saveYAML writes, which vpPoseVector::loadYAML reads back) but with

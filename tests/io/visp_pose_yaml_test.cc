@@ -91,8 +91,58 @@ TEST_F(StationIoTest, VispFolderWithBothFPeAndRPeIsAmbiguous) {
   WriteVispFiles(folder_.string(), "rPe", {1, 2, 3}, rng);
   WriteVispFiles(folder_.string(), "cPo", {1, 2, 3}, rng);
   EXPECT_THAT(InputErrorMessage([&] { ReadVispPoseFolder(folder_.string()); }),
-              AllOf(HasSubstr(folder_.string()), HasSubstr("pose_fPe_<i>.yaml (3 files)"),
-                    HasSubstr("pose_rPe_<i>.yaml (3 files)"), HasSubstr("ambiguous")));
+              AllOf(HasSubstr(folder_.string()), HasSubstr("pose_fPe_%d.yaml (3 files)"),
+                    HasSubstr("pose_rPe_%d.yaml (3 files)"), HasSubstr("ambiguous"),
+                    HasSubstr("give --robot-pattern PATTERN")));
+  // A pattern chooses.
+  EXPECT_EQ(ReadVispPoseFolder(folder_.string(), nullptr, {"pose_rPe_%d.yaml", ""}).size(), 3u);
+}
+
+// ViSP 3.7's apps prefix their files ("franka_pose_rPe_%d.yaml"): found as they are, and among
+// several camera series the one of the robot's prefix is read.
+TEST_F(StationIoTest, VispFolderWithAPrefixIsReadAsItIs) {
+  std::mt19937 rng(37);
+  std::vector<Station> written(4);
+  for (int i = 0; i < 4; ++i) {
+    written[i].fMe = test::RandomPose(rng, M_PI, 1.0);
+    written[i].cMo = test::RandomPose(rng, M_PI, 1.0);
+    WriteVispPose(Path("franka_pose_rPe_" + std::to_string(i + 1) + ".yaml"), written[i].fMe);
+    WriteVispPose(Path("franka_pose_cPo_" + std::to_string(i + 1) + ".yaml"), written[i].cMo);
+  }
+  std::vector<long> indices;
+  const std::vector<Station> stations = ReadVispPoseFolder(folder_.string(), &indices);
+  ASSERT_EQ(stations.size(), 4u);
+  EXPECT_EQ(indices, (std::vector<long>{1, 2, 3, 4}));
+  EXPECT_TRUE(PosesNear(stations[3].cMo, written[3].cMo, 1e-14, 1e-15));
+  EXPECT_EQ(ReadVispRobotPoseFolder(folder_.string()).size(), 4u);
+  WriteVispFiles(folder_.string(), "cPo", {1, 2, 3, 4}, rng);  // another camera's series
+  EXPECT_TRUE(PosesNear(ReadVispPoseFolder(folder_.string())[3].cMo, written[3].cMo, 1e-14, 1e-15));
+}
+
+TEST_F(StationIoTest, VispFolderPatternsAreGivenOrRefusedNamingTheFiles) {
+  std::mt19937 rng(41);
+  for (int i = 1; i <= 3; ++i) {
+    WriteVispPose(Path("robot_" + std::to_string(i) + ".yml"), test::RandomPose(rng, M_PI, 1.0));
+    WriteVispPose(Path("camera_" + std::to_string(i) + ".yml"), test::RandomPose(rng, M_PI, 1.0));
+  }
+  EXPECT_THAT(InputErrorMessage([&] { ReadVispPoseFolder(folder_.string()); }),
+              AllOf(HasSubstr("no ViSP pose files"),
+                    HasSubstr("its files: camera_1.yml, camera_2.yml, camera_3.yml, "
+                              "robot_1.yml")));
+  EXPECT_EQ(ReadVispPoseFolder(folder_.string(), nullptr, {"robot_%d.yml", "camera_%d.yml"}).size(),
+            3u);
+  EXPECT_THAT(InputErrorMessage([&] {
+                ReadVispPoseFolder(folder_.string(), nullptr, {"robot_%d.yml", "cam_%d.yml"});
+              }),
+              HasSubstr("no file matches --camera-pattern 'cam_%d.yml'; its files: camera_1.yml"));
+  EXPECT_THAT(InputErrorMessage([&] {
+                ReadVispPoseFolder(folder_.string(), nullptr, {"robot_1.yml", ""});
+              }),
+              HasSubstr("--robot-pattern: expected a file name with one %d"));
+  EXPECT_THAT(InputErrorMessage([&] {
+                ReadVispPoseFolder(folder_.string(), nullptr, {"a/%d.yml", ""});
+              }),
+              HasSubstr("--robot-pattern: expected a file name with one %d"));
 }
 
 TEST_F(StationIoTest, VispFolderMissingEmptyOrNotAFolder) {
