@@ -37,6 +37,7 @@ add_library(eyeloop_app STATIC
   simulator_defaults.cc
   station_demo.cc
   station_detections.cc
+  station_residuals_report.cc
   stop_signal.cc
   target_option.cc
 )

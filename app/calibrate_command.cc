@@ -9,6 +9,7 @@
 #include "app/option_groups.h"
 #include "app/option_parser.h"
 #include "app/station_detections.h"
+#include "app/station_residuals_report.h"
 #include "calib/kronecker.h"
 #include "calib/pipeline.h"
 #include "calib/robust_mean.h"
@@ -285,9 +286,14 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
   if (calibration.detections) {
     PrintStationDetections(std::cout, *calibration.detections, estimate.outliers);
   }
+  const std::vector<calib::StationResidual> residuals = calib::StationResiduals(
+      settings.eye_to_hand ? calib::ToEyeInHandForm(calibration.stations) : calibration.stations,
+      estimate);
+  PrintStationResiduals(std::cout, residuals);
   if (!settings.json_path.empty()) {
     nlohmann::ordered_json json = EstimateToJson(estimate, context);
     if (calibration.log) json["log"] = calibration.log->json;
+    if (!residuals.empty()) json["station_residuals"] = StationResidualsToJson(residuals);
     if (calibration.detections) {
       json["detections"] = StationDetectionsToJson(*calibration.detections, estimate.outliers);
     }

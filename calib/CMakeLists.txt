@@ -17,6 +17,7 @@ add_library(eyeloop_calib
   rigidity.cc
   robust_mean.cc
   station.cc
+  station_residuals.cc
   station_window.cc
   subset_estimates.cc
   time_offset.cc

@@ -52,6 +52,9 @@ struct HandEyeEstimate {
   /// Stations used and rejected (0-based, input order). Empty when the method does not say.
   std::vector<int> inliers;
   std::vector<int> outliers;
+  /// Why each outlier was left out, in words, parallel to `outliers` (eyeloop's pipeline; empty
+  /// for the other methods).
+  std::vector<std::string> outlier_reasons;
 
   /// Residuals of AX = XB over the motions: RMS rotation angle (rad) and translation (m).
   double rotation_residual_rms = 0.0;
@@ -67,6 +70,8 @@ struct HandEyeEstimate {
   /// The robot's rotation noise the refinement found (rad per axis, end-effector frame; 0 when
   /// its noise model has none: refinement.h).
   std::optional<double> robot_rotation_noise;
+  /// Its translation noise (m per axis, the base frame's translation of fMe; 0 likewise).
+  std::optional<double> robot_translation_noise;
 
   bool IsRotationUsable() const {
     return observability != Observability::kUnobservable &&

@@ -1,10 +1,15 @@
 #include "calib/pipeline.h"
 
 #include "calib/outliers.h"
+#include "core/units.h"
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <map>
 #include <optional>
+#include <sstream>
+#include <string>
 
 namespace eyeloop::calib {
 namespace {
@@ -40,8 +45,30 @@ bool MotionsLookRigid(const std::vector<Station>& stations, double factor) {
 // Least-median start: the candidate eMc whose implied target poses spread least. The random
 // subsets are drawn only when the all-station estimate leaves a doubt: a station far out, or a
 // motion that breaks the rigidity invariant.
-std::vector<int> FindOutliers(const std::vector<Station>& stations, const HandEyeEstimate& linear,
-                              const PipelineOptions& options) {
+struct FoundOutliers {
+  std::vector<int> stations;
+  std::vector<std::string> reasons;  ///< parallel to stations
+};
+
+// The outlying stations of `deviations`, each with why.
+FoundOutliers Outlying(const StationDeviations& deviations, double factor) {
+  FoundOutliers found;
+  found.stations = OutlyingStations(deviations, factor);
+  for (int k : found.stations) {
+    const size_t i = static_cast<size_t>(k);
+    std::ostringstream reason;
+    reason << std::fixed << std::setprecision(2) << "the target pose it implies is "
+           << deviations.angles[i] / kDegree << " deg and " << 1e3 * deviations.distances[i]
+           << " mm from the stations' median one, more than " << factor
+           << " times their median deviation (" << deviations.median_angle / kDegree << " deg, "
+           << 1e3 * deviations.median_distance << " mm): a wrong detection or a flipped pose";
+    found.reasons.push_back(reason.str());
+  }
+  return found;
+}
+
+FoundOutliers FindOutliers(const std::vector<Station>& stations, const HandEyeEstimate& linear,
+                           const PipelineOptions& options) {
   const double scale = linear.scale.value_or(1.0);
   const bool linear_full = linear.observability == Observability::kFull;
   std::optional<StationDeviations> linear_deviations;
@@ -75,7 +102,7 @@ std::vector<int> FindOutliers(const std::vector<Station>& stations, const HandEy
       best = std::move(deviations);
     }
   }
-  return OutlyingStations(best, options.outlier_factor);
+  return Outlying(best, options.outlier_factor);
 }
 
 std::vector<int> Complement(int count, const std::vector<int>& excluded) {
@@ -86,15 +113,22 @@ std::vector<int> Complement(int count, const std::vector<int>& excluded) {
   return kept;
 }
 
-// Stations whose refined residual is far out, as indices into `inliers`.
-std::vector<int> FarResiduals(const RefinementResult& refined) {
+// Stations whose refined residual is far out, as indices into `inliers`, each with why.
+FoundOutliers FarResiduals(const RefinementResult& refined) {
   const std::vector<double>& distances = refined.squared_mahalanobis;
   std::vector<double> sorted = distances;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double limit = std::max(kChiSquare6At999, 4.5 * sorted[sorted.size() / 2]);
-  std::vector<int> far;
+  FoundOutliers far;
   for (size_t i = 0; i < distances.size(); ++i) {
-    if (distances[i] > limit) far.push_back(static_cast<int>(i));
+    if (distances[i] <= limit) continue;
+    far.stations.push_back(static_cast<int>(i));
+    std::ostringstream reason;
+    reason << std::fixed << std::setprecision(1)
+           << "its residual under the maximum-likelihood fit is at Mahalanobis distance "
+           << std::sqrt(distances[i]) << " (6 degrees of freedom), beyond the limit "
+           << std::sqrt(limit) << " (the chi-square 99.9 % bound, or 4.5 times the median)";
+    far.reasons.push_back(reason.str());
   }
   return far;
 }
@@ -110,17 +144,26 @@ HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOp
   // Wrong stations can hide or fake what the motions determine: the verdict comes from the
   // inliers when there are enough stations to tell them apart.
   std::vector<int> outliers;
+  std::map<int, std::string> reasons;  // by station
   if (options.reject_outliers && n >= kMinimumStationsForOutliers &&
       options.scale != ScaleModel::kPerMotion) {
-    outliers = FindOutliers(stations, linear, options);
-    if (n - static_cast<int>(outliers.size()) < 3) outliers.clear();
+    const FoundOutliers found = FindOutliers(stations, linear, options);
+    if (n - static_cast<int>(found.stations.size()) >= 3) {
+      outliers = found.stations;
+      for (size_t k = 0; k < outliers.size(); ++k) reasons[outliers[k]] = found.reasons[k];
+    }
   }
   std::vector<int> inliers = Complement(n, outliers);
   HandEyeEstimate estimate =
       outliers.empty() ? linear : SolveLinear(Select(stations, inliers), linear_options);
   estimate.method = "eyeloop";
-  estimate.inliers = inliers;
-  estimate.outliers = outliers;
+  const auto keep_sets = [&] {
+    estimate.inliers = inliers;
+    estimate.outliers = outliers;
+    estimate.outlier_reasons.clear();
+    for (int station : outliers) estimate.outlier_reasons.push_back(reasons.at(station));
+  };
+  keep_sets();
   if (estimate.observability != Observability::kFull) return estimate;
 
   const bool refine = options.refine && options.scale != ScaleModel::kPerMotion;
@@ -130,9 +173,13 @@ HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOp
     RefinementResult refined = RefineMaximumLikelihood(Select(stations, inliers), estimate.eMc,
                                                        estimate.scale.value_or(1.0), refinement);
     if (refined.converged && options.reject_outliers && inliers.size() > 6) {
-      const std::vector<int> far = FarResiduals(refined);
-      if (!far.empty() && inliers.size() - far.size() >= 3) {
-        for (int k : far) outliers.push_back(inliers[k]);
+      const FoundOutliers far = FarResiduals(refined);
+      if (!far.stations.empty() && inliers.size() - far.stations.size() >= 3) {
+        for (size_t k = 0; k < far.stations.size(); ++k) {
+          const int station = inliers[static_cast<size_t>(far.stations[k])];
+          outliers.push_back(station);
+          reasons[station] = far.reasons[k];
+        }
         std::sort(outliers.begin(), outliers.end());
         inliers = Complement(n, outliers);
         refined = RefineMaximumLikelihood(Select(stations, inliers), refined.eMc, refined.scale,
@@ -146,6 +193,7 @@ HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOp
       estimate.covariance = refined.eMc_covariance;
       estimate.noise_covariance = refined.noise_covariance;
       estimate.robot_rotation_noise = refined.robot_noise.rotation_rad;
+      estimate.robot_translation_noise = refined.robot_noise.translation_m;
       if (options.scale == ScaleModel::kCommon) estimate.scale = refined.scale;
       double rotation = 0.0, translation = 0.0;
       for (const auto& r : refined.residuals) {
@@ -159,8 +207,7 @@ HandEyeEstimate Calibrate(const std::vector<Station>& stations, const PipelineOp
           "refinement failed (" + refined.message + "); the linear estimate is given";
     }
   }
-  estimate.inliers = inliers;
-  estimate.outliers = outliers;
+  keep_sets();
   FillMotionResiduals(Select(stations, inliers), estimate.eMc, estimate.scale.value_or(1.0),
                       &estimate);
   return estimate;

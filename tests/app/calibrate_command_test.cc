@@ -66,6 +66,12 @@ TEST_F(CalibrateCommandTest, ExactStationsGiveEMcInJsonAndVispYaml) {
   EXPECT_EQ(json["covariance"].size(), 6u);
   EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), eMc_, 1e-8, 1e-8));
   EXPECT_TRUE(test::PosesNear(PoseFromJson(json["fMo"]), fMo_, 1e-8, 1e-8));
+  // Every station's residual, in the JSON and on the console.
+  ASSERT_EQ(json["station_residuals"].size(), 8u);
+  EXPECT_EQ(json["station_residuals"][7]["station"], 7);
+  EXPECT_EQ(json["station_residuals"][7]["inlier"], true);
+  EXPECT_LT(json["station_residuals"][7]["translation_mm"].get<double>(), 1e-6);
+  EXPECT_NE(result.out.find("station residuals against the estimate"), std::string::npos);
   vpPoseVector pose;
   ASSERT_TRUE(vpPoseVector::loadYAML(Path("eMc.yaml"), pose));
   const vpHomogeneousMatrix eMc(pose);
