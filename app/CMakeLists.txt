@@ -13,6 +13,7 @@ add_library(eyeloop_app STATIC
   calibrate_backends.cc
   calibrate_command.cc
   calibrate_log.cc
+  calibrate_streams.cc
   calibrate_time_offset.cc
   camera_command.cc
   image_order.cc

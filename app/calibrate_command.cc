@@ -2,6 +2,7 @@
 // mission (with the camera-to-robot time offset).
 #include "app/calibrate_command.h"
 #include "app/calibrate_log.h"
+#include "app/calibrate_streams.h"
 #include "app/command.h"
 #include "app/estimate_json.h"
 #include "app/estimate_summary.h"
@@ -111,6 +112,7 @@ struct CalibrateOptionText {
   LogOptionText log;
   ExportOptionText exports;
   io::PoseFolderPatterns patterns;
+  StreamOptionText streams;
 };
 
 void AddCalibrateOptions(OptionParser& parser, CalibrateOptionText* text) {
@@ -160,6 +162,21 @@ void AddCalibrateOptions(OptionParser& parser, CalibrateOptionText* text) {
                    &text->estimator);
   AddSeedOption(parser, &text->seed, "the random subsets");
   AddLogOptions(parser, &text->log);
+  parser.AddOption("robot-stream", "FILE",
+                   "instead of INPUT: the robot's time-stamped poses fMe, a CSV (the ETH "
+                   "hand_eye_calibration layout\n      t,x,y,z,qx,qy,qz,qw without a header, or "
+                   "named columns t_s|t_us|t_ns, x, y, z, qw, qx, qy, qz),\n      with "
+                   "--camera-stream: the camera-to-robot time offset is estimated (within "
+                   "--time-offset +-\n      --estimate-time-offset, default 1 s), and the "
+                   "stations chosen among the camera's poses",
+                   &text->streams.robot_path);
+  parser.AddOption("camera-stream", "FILE",
+                   "the camera's time-stamped target poses cMo, in the same layouts, at its own "
+                   "rate and clock",
+                   &text->streams.camera_path);
+  parser.AddOption("stream-stations", "N",
+                   "with the streams: how many stations to choose, spread over the poses",
+                   &text->streams.stations);
 }
 
 // The options checked and converted, before any input is read.
@@ -175,6 +192,8 @@ struct CalibrateSettings {
   LogOptionText log;
   ExportOptionText exports;
   io::PoseFolderPatterns patterns;
+  StreamOptionText streams;  ///< set with --robot-stream and --camera-stream
+  double stream_offset_s = 0.0, stream_range_s = 1.0;
 };
 
 CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
@@ -185,7 +204,27 @@ CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
   if (from_log && !text.inputs.empty()) {
     throw InputError("give either INPUT or --lcm-log FILE, not both");
   }
-  if (!from_log) {
+  const bool from_streams = !text.streams.robot_path.empty() || !text.streams.camera_path.empty();
+  if (from_streams) {
+    if (from_log || !text.inputs.empty()) {
+      throw InputError("give either INPUT, --lcm-log FILE or --robot-stream and --camera-stream");
+    }
+    LogOptionText others = text.log;
+    others.time_offset = "0";
+    others.estimate_time_offset.clear();
+    ForbidWithoutLog(others);
+    settings.streams = text.streams;
+    settings.stream_offset_s =
+        ParseNumberInRange("time-offset", text.log.time_offset, -1e6, 1e6, "s");
+    settings.stream_range_s =
+        text.log.estimate_time_offset.empty()
+            ? 1.0
+            : ParseNumberInRange("estimate-time-offset", text.log.estimate_time_offset, 0.01, 100.0,
+                                 "s");
+  } else if (text.streams.stations != StreamOptionText().stations) {
+    throw InputError("--stream-stations applies only with --robot-stream and --camera-stream");
+  }
+  if (!from_log && !from_streams) {
     if (text.inputs.size() != 1) {
       throw InputError("expected exactly one INPUT (or --lcm-log FILE), got " +
                        std::to_string(text.inputs.size()));
@@ -255,11 +294,20 @@ struct Calibration {
   std::optional<StationDetections> detections;
   calib::HandEyeEstimate estimate;
   std::optional<LogCalibration> log;
+  std::optional<StreamCalibration> streams;
 };
 
 Calibration CalibrateFromInput(const CalibrateSettings& settings,
                                const CalibrateBackends& backends) {
   Calibration calibration;
+  if (!settings.streams.robot_path.empty() || !settings.streams.camera_path.empty()) {
+    StreamCalibration& streams = calibration.streams.emplace(CalibrateFromStreams(
+        settings.streams, settings.stream_offset_s, settings.stream_range_s, settings.eye_to_hand,
+        [&](const std::vector<calib::Station>& stations) { return Solve(settings, stations); }));
+    calibration.stations = streams.stations;
+    calibration.estimate = streams.estimate;
+    return calibration;
+  }
   if (settings.log_path.empty()) {
     calibration.stations = ReadStations(settings.input, settings.patterns, &calibration.detections);
     calibration.estimate = Solve(settings, calibration.stations);
@@ -282,6 +330,7 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
   context.scale_requested = settings.pipeline.scale != calib::ScaleModel::kMetric;
   context.station_count = static_cast<int>(calibration.stations.size());
   if (calibration.log) std::cout << calibration.log->summary;
+  if (calibration.streams) std::cout << calibration.streams->summary;
   PrintSummary(std::cout, estimate, context);
   if (calibration.detections) {
     PrintStationDetections(std::cout, *calibration.detections, estimate.outliers);
@@ -293,6 +342,7 @@ int Report(const CalibrateSettings& settings, const Calibration& calibration) {
   if (!settings.json_path.empty()) {
     nlohmann::ordered_json json = EstimateToJson(estimate, context);
     if (calibration.log) json["log"] = calibration.log->json;
+    if (calibration.streams) json["streams"] = calibration.streams->json;
     if (!residuals.empty()) json["station_residuals"] = StationResidualsToJson(residuals);
     if (calibration.detections) {
       json["detections"] = StationDetectionsToJson(*calibration.detections, estimate.outliers);

@@ -13,6 +13,7 @@ add_library(eyeloop_calib
   outliers.cc
   pipeline.cc
   pose_history.cc
+  pose_streams.cc
   refinement.cc
   rigidity.cc
   robust_mean.cc

@@ -9,6 +9,7 @@ add_library(eyeloop_io
   online_handeye_plausibility.cc
   online_handeye_state.cc
   pose_file_pattern.cc
+  pose_stream_csv.cc
   station_checks.cc
   stations_csv.cc
   target_detections.cc

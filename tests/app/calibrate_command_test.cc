@@ -5,6 +5,7 @@
 
 #include "test_utilities/cli_fixture.h"
 #include "test_utilities/eigen_compare.h"
+#include "test_utilities/pose_streams.h"
 #include "test_utilities/random_poses.h"
 #include "test_utilities/sim_log.h"
 
@@ -288,6 +289,34 @@ TEST_F(CalibrateCommandTest, BadExportOptionsExit2WithTheReason) {
     const test::CommandResult result = Run("calibrate", arguments);
     EXPECT_EQ(result.exit_code, 2) << options[1];
     EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
+  }
+}
+
+// Two time-stamped pose streams (ETH's layout for the robot, eyeloop's for the camera) 40 ms
+// apart: the offset and eMc in the JSON's "streams" section and estimate.
+TEST_F(CalibrateCommandTest, TwoPoseStreamsGiveTheOffsetAndEMc) {
+  test::StreamSimulation simulation;
+  simulation.offset_s = 0.04;
+  simulation.eMc = eMc_;
+  simulation.fMo = Pose(Rot(2.8, {1, 0, 0}), {0.45, 0.0, 0.0});
+  const test::SimulatedStreams streams = test::SimulateStreams(simulation);
+  test::WriteStream(Path("robot.csv"), streams.robot, false);
+  test::WriteStream(Path("camera.csv"), streams.camera, true);
+  const test::CommandResult result =
+      Run("calibrate", {"--robot-stream", Path("robot.csv"), "--camera-stream", Path("camera.csv"),
+                        "--json", Path("out.json")});
+  ASSERT_EQ(result.exit_code, 0) << result.err << result.out;
+  EXPECT_NE(result.out.find("time offset: 0.0399"), std::string::npos) << result.out;
+  const nlohmann::json json = ReadJson("out.json");
+  EXPECT_NEAR(json["streams"]["time_offset"]["offset_s"].get<double>(), 0.04, 1e-3);
+  EXPECT_EQ(json["streams"]["stations"], 60);
+  EXPECT_TRUE(test::PosesNear(PoseFromJson(json["eMc"]), eMc_, 2e-3, 1e-3));
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"--robot-stream", Path("robot.csv")},
+        std::vector<std::string>{Path("robot.csv"), "--robot-stream", Path("robot.csv"),
+                                 "--camera-stream", Path("camera.csv")},
+        std::vector<std::string>{Path("robot.csv"), "--stream-stations", "10"}}) {
+    EXPECT_EQ(Run("calibrate", bad).exit_code, 2) << bad.back();
   }
 }
 
