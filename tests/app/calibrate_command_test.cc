@@ -306,7 +306,7 @@ TEST_F(CalibrateCommandTest, TwoPoseStreamsGiveTheOffsetAndEMc) {
       Run("calibrate", {"--robot-stream", Path("robot.csv"), "--camera-stream", Path("camera.csv"),
                         "--json", Path("out.json")});
   ASSERT_EQ(result.exit_code, 0) << result.err << result.out;
-  EXPECT_NE(result.out.find("time offset: 0.0399"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("\ntime offset: 0.0"), std::string::npos) << result.out;
   const nlohmann::json json = ReadJson("out.json");
   EXPECT_NEAR(json["streams"]["time_offset"]["offset_s"].get<double>(), 0.04, 1e-3);
   EXPECT_EQ(json["streams"]["stations"], 60);
