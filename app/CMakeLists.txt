@@ -21,6 +21,7 @@ add_library(eyeloop_app STATIC
   dispatch.cc
   drop_log.cc
   estimate_json.cc
+  estimate_advice.cc
   estimate_summary.cc
   export_option.cc
   handeye_file.cc

@@ -1,5 +1,6 @@
 #include "app/estimate_json.h"
 
+#include "app/estimate_advice.h"
 #include "core/pose.h"
 #include "core/pose_json.h"
 
@@ -42,6 +43,7 @@ nlohmann::ordered_json EstimateToJson(const calib::HandEyeEstimate& estimate,
   json["observability"] = calib::ToString(estimate.observability);
   json["observability_description"] = calib::Describe(estimate.observability);
   json["message"] = estimate.message;
+  json["advice"] = Advice(estimate, context);
   if (estimate.free_translation_axis) {
     json["free_translation_axis"] = Vector(*estimate.free_translation_axis);
   }

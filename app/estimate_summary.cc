@@ -1,5 +1,6 @@
 #include "app/estimate_summary.h"
 
+#include "app/estimate_advice.h"
 #include "core/pose.h"
 
 #include <cmath>
@@ -18,6 +19,9 @@ void PrintSummary(std::ostream& out, const calib::HandEyeEstimate& estimate,
   out << "\nverdict: " << calib::ToString(estimate.observability) << ": "
       << calib::Describe(estimate.observability) << "\n";
   if (!estimate.message.empty()) out << "note: " << estimate.message << "\n";
+  if (const std::string advice = Advice(estimate, context); !advice.empty()) {
+    out << "next: " << advice << "\n";
+  }
   if (estimate.IsRotationUsable()) {
     const Eigen::Vector4d q = eyeloop::QuaternionWxyz(estimate.eMc.linear());
     const Eigen::AngleAxisd angle_axis(estimate.eMc.linear());

@@ -158,6 +158,8 @@ TEST_F(CalibrateCommandTest, TranslationsAlongOneLineExit3) {
   const nlohmann::json json = ReadJson("out.json");
   EXPECT_EQ(json["observability"], "unobservable");
   EXPECT_TRUE(json["eMc"]["quaternion_wxyz"].is_null());
+  EXPECT_NE(result.out.find("next: take at least 3 stations"), std::string::npos) << result.out;
+  EXPECT_NE(json["advice"].get<std::string>().find("two different axes"), std::string::npos);
 }
 
 TEST_F(CalibrateCommandTest, BadInputExits2NamingFileAndLine) {

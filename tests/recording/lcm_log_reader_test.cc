@@ -4,6 +4,8 @@
 // at the garbage (the fault this reader fixes).
 #include "recording/lcm_log_reader.h"
 
+#include "test_utilities/test_folder.h"
+
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
@@ -23,7 +25,8 @@ using Bytes = std::vector<unsigned char>;
 
 // A log of `count` events written by lcm::LogFile, as bytes; `offsets` gets each event's start.
 Bytes MakeLog(int count, std::vector<std::size_t>* offsets) {
-  const std::string path = ::testing::TempDir() + "/lcm_log_reader_test.log";
+  // The test's own folder: ctest runs this file's tests in parallel.
+  const std::string path = (test::FreshTestFolder("eyeloop_lcm_log_reader") / "test.log").string();
   {
     lcm::LogFile log(path, "w");
     std::size_t next_offset = 0;  // of the event being written: 28 header bytes, channel, data
@@ -62,7 +65,8 @@ ReadOutcome ReadAll(const Bytes& bytes) {
 
 // Events read by LCM's own reader.
 long ReadWithLogFile(const Bytes& bytes) {
-  const std::string path = ::testing::TempDir() + "/lcm_log_reader_test_logfile.log";
+  const std::string path =
+      (test::FreshTestFolder("eyeloop_lcm_log_reader") / "logfile.log").string();
   std::ofstream(path, std::ios::binary)
       .write(reinterpret_cast<const char*>(bytes.data()),
              static_cast<std::streamsize>(bytes.size()));

@@ -1,5 +1,7 @@
 #include "servo/mission.h"
 
+#include "test_utilities/test_folder.h"
+
 #include "core/input_error.h"
 #include "test_utilities/eigen_compare.h"
 
@@ -15,7 +17,8 @@ namespace {
 class MissionTest : public ::testing::Test {
  protected:
   std::string Write(const std::string& text) {
-    path_ = ::testing::TempDir() + "/mission_test.json";
+    // The test's own folder: ctest runs this file's tests in parallel.
+    path_ = (test::FreshTestFolder("eyeloop_mission") / "mission.json").string();
     std::ofstream(path_) << text;
     return path_;
   }
@@ -80,7 +83,7 @@ TEST_F(MissionTest, TrailingGarbageFoldersAndLooseGoalNumbersAreRefused) {
   const std::string good =
       R"({"goals": [{"cdMo": {"translation": [0, 0, 0.5], "quaternion_wxyz": [0, 1, 0, 0]}}]})";
   EXPECT_EQ(LoadMission(Write(good)).size(), 1u);  // control
-  EXPECT_NE(ErrorOf(good + "\n{}").find("mission_test.json: not valid JSON at line 2, column 1"),
+  EXPECT_NE(ErrorOf(good + "\n{}").find("mission.json: not valid JSON at line 2, column 1"),
             std::string::npos)
       << ErrorOf(good + "\n{}");
   EXPECT_NE(ErrorOf(R"({"goals": [{"cdMo": {"translation": [0, 0, 1e155],
