@@ -31,6 +31,7 @@ add_library(eyeloop_app STATIC
   mission_demo.cc
   option_groups.cc
   poses_command.cc
+  progress_line.cc
   servo_command.cc
   servo_log.cc
   servo_options.cc

@@ -9,6 +9,7 @@
 #include "app/intrinsics_option.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
+#include "app/progress_line.h"
 #include "autocalib/autocalibration.h"
 #include "core/file_io.h"
 #include "core/input_error.h"
@@ -58,6 +59,7 @@ int RunAutocalibrate(const Arguments& arguments) {
               max_translation_sigma = "5", max_scale_sigma = "1", principal_point_sigma = "0.5";
   ExportOptionText exports;
   std::string robot_pattern;
+  bool quiet = false;
   OptionParser parser(
       "autocalibrate --intrinsics FILE --robot-poses POSES [options] IMAGES...",
       "Estimates the hand-eye transform eMc (camera pose in the end-effector frame) without a\n"
@@ -106,6 +108,10 @@ int RunAutocalibrate(const Arguments& arguments) {
                    "lambda is determined)",
                    &ply_path);
   AddExportOptions(parser, &exports);
+  parser.AddFlag("quiet",
+                 "no progress line on standard error (shown only when it is a terminal: "
+                 "features, matching, two-view motions, placement, bundle adjustment)",
+                 &quiet);
   parser.AddOption("max-features", "N", "SIFT keypoints kept per image", &max_features);
   parser.AddOption("noise-px", "SIGMA",
                    "image noise of a keypoint, pixels per coordinate: model selection, and "
@@ -171,8 +177,11 @@ int RunAutocalibrate(const Arguments& arguments) {
   std::vector<vision::GrayImage> images;
   for (const std::string& path : image_paths) images.push_back(vision::ReadGrayImage(path));
 
+  ProgressLine progress(std::cerr, "eyeloop autocalibrate", ProgressLine::ForTerminal(quiet));
+  options.progress = progress.Callback();
   const autocalib::AutocalibrationResult result =
       autocalib::Autocalibrate(fMe, images, intrinsics, options);
+  progress.Done();
   PrintAutocalibrationReport(std::cout, result, image_paths);
   EstimateJsonContext context;
   context.scale_requested = true;

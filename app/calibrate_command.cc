@@ -9,6 +9,7 @@
 #include "app/export_option.h"
 #include "app/option_groups.h"
 #include "app/option_parser.h"
+#include "app/progress_line.h"
 #include "app/station_detections.h"
 #include "app/station_residuals_report.h"
 #include "calib/kronecker.h"
@@ -108,7 +109,7 @@ struct CalibrateOptionText {
   std::string method = "eyeloop", scale = "metric", json_path, yaml_path;
   std::string subset_size = "3", subset_count = "30", average = "axis-angle",
               estimator = "huber-irls", seed;
-  bool eye_to_hand = false, keep_outliers = false;
+  bool eye_to_hand = false, keep_outliers = false, quiet = false;
   LogOptionText log;
   ExportOptionText exports;
   io::PoseFolderPatterns patterns;
@@ -150,6 +151,10 @@ void AddCalibrateOptions(OptionParser& parser, CalibrateOptionText* text) {
                    "write eMc (fMc) as a vpPoseVector YAML that vpPoseVector::loadYAML reads",
                    &text->yaml_path);
   AddExportOptions(parser, &text->exports);
+  parser.AddFlag("quiet",
+                 "no progress line on standard error (shown only when it is a terminal: "
+                 "--lcm-log's images, the time-offset search)",
+                 &text->quiet);
   parser.AddFlag("keep-outliers", "do not look for wrong stations (eyeloop method)",
                  &text->keep_outliers);
   parser.AddOption("subset-size", "K", "stations per random subset (subset-mean, robust start)",
@@ -186,6 +191,7 @@ struct CalibrateSettings {
   std::string method;
   std::string json_path, yaml_path;
   bool eye_to_hand = false;
+  bool quiet = false;
   calib::PipelineOptions pipeline;
   calib::RobustMeanOptions mean;
   PeerSolver peer;  ///< set for a peer method
@@ -237,6 +243,7 @@ CalibrateSettings MakeCalibrateSettings(const CalibrateOptionText& text,
   settings.json_path = text.json_path;
   settings.yaml_path = text.yaml_path;
   settings.eye_to_hand = text.eye_to_hand;
+  settings.quiet = text.quiet;
 
   calib::PipelineOptions& options = settings.pipeline;
   options.scale = ParseScale(text.scale);
@@ -300,10 +307,12 @@ struct Calibration {
 Calibration CalibrateFromInput(const CalibrateSettings& settings,
                                const CalibrateBackends& backends) {
   Calibration calibration;
+  ProgressLine progress(std::cerr, "eyeloop calibrate", ProgressLine::ForTerminal(settings.quiet));
   if (!settings.streams.robot_path.empty() || !settings.streams.camera_path.empty()) {
     StreamCalibration& streams = calibration.streams.emplace(CalibrateFromStreams(
         settings.streams, settings.stream_offset_s, settings.stream_range_s, settings.eye_to_hand,
-        [&](const std::vector<calib::Station>& stations) { return Solve(settings, stations); }));
+        [&](const std::vector<calib::Station>& stations) { return Solve(settings, stations); },
+        progress.Callback()));
     calibration.stations = streams.stations;
     calibration.estimate = streams.estimate;
     return calibration;
@@ -316,7 +325,7 @@ Calibration CalibrateFromInput(const CalibrateSettings& settings,
   LogCalibration& log = calibration.log.emplace(backends.log(
       settings.log, settings.eye_to_hand,
       [&](const std::vector<calib::Station>& stations) { return Solve(settings, stations); },
-      std::cout));
+      std::cout, progress.Callback()));
   calibration.stations = log.stations;
   calibration.estimate = log.estimate;
   return calibration;

@@ -27,7 +27,7 @@ struct CalibrateBackends {
   std::function<PeerSolver(const std::string& name)> peer;
   /// The --lcm-log input (app/calibrate_log.h).
   std::function<LogCalibration(const LogOptionText&, bool eye_to_hand, const StationSolver&,
-                               std::ostream&)>
+                               std::ostream&, const ProgressCallback&)>
       log;
 };
 

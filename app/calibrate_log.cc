@@ -116,8 +116,10 @@ nlohmann::ordered_json LogToJson(const std::string& path, const recording::LogSt
 }  // namespace
 
 LogCalibration CalibrateFromLog(const LogOptionText& text, bool eye_to_hand,
-                                const StationSolver& solve, std::ostream& out) {
-  const recording::LogStationsOptions options = MakeLogStationsOptions(text);
+                                const StationSolver& solve, std::ostream& out,
+                                const ProgressCallback& progress) {
+  recording::LogStationsOptions options = MakeLogStationsOptions(text);
+  options.progress = progress;
   std::optional<double> range_s;
   if (!text.estimate_time_offset.empty()) {
     range_s = ParseNumber("estimate-time-offset", text.estimate_time_offset);
@@ -151,7 +153,7 @@ LogCalibration CalibrateFromLog(const LogOptionText& text, bool eye_to_hand,
     TimeOffsetResolution resolved = ResolveAtEstimatedTimeOffset(
         [&](double offset_s) { return recording::RetimedStations(log, offset_s); },
         std::move(calibration.stations), std::move(calibration.estimate), solve,
-        options.time_offset_s, *range_s, eye_to_hand);
+        options.time_offset_s, *range_s, eye_to_hand, progress);
     offset = resolved.report;
     calibration.stations = std::move(resolved.stations);
     calibration.estimate = std::move(resolved.estimate);

@@ -4,6 +4,8 @@
 // and OpenCV's codecs, which the light `eyeloop` executable does not (docs/benchmarks/startup.md).
 #pragma once
 
+#include "core/progress.h"
+
 #include "calib/handeye_estimate.h"
 #include "calib/station.h"
 
@@ -43,6 +45,7 @@ struct LogCalibration {
 /// stations (then InputError).
 /// @throws InputError on bad options, an unreadable log, or fewer than io::kMinimumStations.
 LogCalibration CalibrateFromLog(const LogOptionText& text, bool eye_to_hand,
-                                const StationSolver& solve, std::ostream& out);
+                                const StationSolver& solve, std::ostream& out,
+                                const ProgressCallback& progress = {});
 
 }  // namespace eyeloop::app

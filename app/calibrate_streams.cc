@@ -43,8 +43,8 @@ Candidates CandidateSamples(const std::vector<calib::TimedPose>& robot,
 }  // namespace
 
 StreamCalibration CalibrateFromStreams(const StreamOptionText& text, double applied_s,
-                                       double range_s, bool eye_to_hand,
-                                       const StationSolver& solve) {
+                                       double range_s, bool eye_to_hand, const StationSolver& solve,
+                                       const ProgressCallback& progress) {
   if (text.robot_path.empty() || text.camera_path.empty()) {
     throw InputError("--robot-stream and --camera-stream go together");
   }
@@ -104,7 +104,7 @@ StreamCalibration CalibrateFromStreams(const StreamOptionText& text, double appl
   calibration.estimate = solve(calibration.stations);
   TimeOffsetResolution resolved = ResolveAtEstimatedTimeOffset(
       stations_at, std::move(calibration.stations), std::move(calibration.estimate), solve,
-      coarse.offset_s, fine_range, eye_to_hand);
+      coarse.offset_s, fine_range, eye_to_hand, progress);
   calibration.stations = std::move(resolved.stations);
   calibration.estimate = std::move(resolved.estimate);
 

@@ -36,7 +36,7 @@ struct StreamCalibration {
 ///   a coarse search whose best offset is at the edge of its range ("widen
 ///   --estimate-time-offset"), or fewer than io::kMinimumStations stations.
 StreamCalibration CalibrateFromStreams(const StreamOptionText& text, double applied_s,
-                                       double range_s, bool eye_to_hand,
-                                       const StationSolver& solve);
+                                       double range_s, bool eye_to_hand, const StationSolver& solve,
+                                       const ProgressCallback& progress = {});
 
 }  // namespace eyeloop::app

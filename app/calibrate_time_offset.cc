@@ -11,7 +11,8 @@ TimeOffsetResolution ResolveAtEstimatedTimeOffset(const calib::StationsAtOffset&
                                                   std::vector<calib::Station> stations,
                                                   calib::HandEyeEstimate estimate,
                                                   const HandEyeSolver& solve, double applied_s,
-                                                  double range_s, bool eye_to_hand) {
+                                                  double range_s, bool eye_to_hand,
+                                                  const ProgressCallback& progress) {
   TimeOffsetResolution resolution;
   resolution.report.applied_s = applied_s;
   if (!estimate.IsTranslationUsable()) {
@@ -35,6 +36,7 @@ TimeOffsetResolution ResolveAtEstimatedTimeOffset(const calib::StationsAtOffset&
       return selected;
     };
     calib::TimeOffsetOptions options;
+    options.progress = progress;
     options.range_s = range_s;
     options.eye_to_hand = eye_to_hand;
     resolution.report.estimate = calib::EstimateTimeOffset(inliers_at, estimate.eMc, options);

@@ -6,6 +6,7 @@
 #include "calib/handeye_estimate.h"
 #include "calib/station.h"
 #include "calib/time_offset.h"
+#include "core/progress.h"
 
 #include <nlohmann/json.hpp>
 
@@ -48,7 +49,8 @@ TimeOffsetResolution ResolveAtEstimatedTimeOffset(const calib::StationsAtOffset&
                                                   std::vector<calib::Station> stations,
                                                   calib::HandEyeEstimate estimate,
                                                   const HandEyeSolver& solve, double applied_s,
-                                                  double range_s, bool eye_to_hand);
+                                                  double range_s, bool eye_to_hand,
+                                                  const ProgressCallback& progress = {});
 
 /// The "time_offset" object of the JSON's "log" section: applied_s and estimated always; when
 /// estimated, determined, offset_s (the total, null when undetermined), sigma_s, search_range_s,

@@ -439,7 +439,10 @@ AutocalibrationResult Autocalibrate(const std::vector<Eigen::Isometry3d>& fMe,
   vision::FeatureSequence sequence;
   std::vector<ImageFeatures> features;
   std::vector<int> keypoints;
+  const long image_count = static_cast<long>(images.size());
   for (const vision::GrayImage& image : images) {
+    if (options.progress)
+      options.progress("features", static_cast<long>(features.size()), image_count);
     vision::ValidateGrayImage(image);
     vision::CheckImageSize(intrinsics, image.width, image.height, image.name);
     features.push_back(DetectFeatures(image, options.features));
@@ -457,9 +460,13 @@ AutocalibrationResult Autocalibrate(const std::vector<Eigen::Isometry3d>& fMe,
     sequence.normalized.push_back(std::move(normalized));
   }
   for (size_t i = 0; i + 1 < features.size(); ++i) {
+    if (options.progress) options.progress("matching", static_cast<long>(i), image_count - 1);
     sequence.matches.push_back(MatchFeatures(features[i], features[i + 1], options.features));
   }
   AutocalibrationOptions with_focal = options;
+  if (options.progress && !with_focal.reconstruction.progress) {
+    with_focal.reconstruction.progress = options.progress;
+  }
   with_focal.reconstruction.two_view.focal_px = intrinsics.px;
   AutocalibrationResult result = AutocalibrateFromFeatures(fMe, sequence, with_focal);
   result.keypoints = std::move(keypoints);

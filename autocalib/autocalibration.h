@@ -28,6 +28,7 @@
 #include "calib/handeye_estimate.h"
 #include "calib/kronecker.h"
 #include "calib/pipeline.h"
+#include "core/progress.h"
 #include "vision/camera_intrinsics.h"
 #include "vision/gray_image.h"
 
@@ -53,6 +54,9 @@ struct AutocalibrationOptions {
   /// (sigma / focal_px)^2 about those two axes. A calibrated lens is good to about half a pixel.
   double principal_point_sigma_px = 0.5;
   DeterminationOptions determination;
+  /// Called per image ("features"), per pair ("matching"), then by the reconstruction
+  /// (ReconstructionOptions::progress); may be empty.
+  ProgressCallback progress;
 };
 
 struct AutocalibrationResult {

@@ -528,6 +528,8 @@ BundleAdjustmentResult Run(const BundleAdjustmentProblem& problem,
     if (relinearise) adjuster.Linearise(state);
     relinearise = false;
     ++result.iterations;
+    if (options.progress)
+      options.progress("bundle adjustment", result.iterations, options.max_iterations);
     const bool solved = adjuster.Reduce(lambda, true, &S);
     double candidate_cost = kInfinity;
     State candidate;

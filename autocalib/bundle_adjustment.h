@@ -34,6 +34,8 @@
 // every observation's final residual.
 #pragma once
 
+#include "core/progress.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -76,6 +78,8 @@ struct BundleAdjustmentOptions {
   double parameter_tolerance = 1e-12;
   /// Compute BundleAdjustmentResult::camera_covariance at the solution.
   bool compute_covariance = false;
+  /// Called per iteration ("bundle adjustment", iterations so far, max_iterations); may be empty.
+  ProgressCallback progress;
 };
 
 struct BundleAdjustmentResult {

@@ -97,7 +97,10 @@ class Reconstructor {
     const int images = static_cast<int>(sequence_.normalized.size());
     result_.cMw.assign(images, std::nullopt);
     result_.images.assign(images, ImageReport{});
-    for (int i = 0; i + 1 < images; ++i) result_.pairs.push_back(EstimatePair(i));
+    for (int i = 0; i + 1 < images; ++i) {
+      if (options_.progress) options_.progress("two-view motions", i, images - 1);
+      result_.pairs.push_back(EstimatePair(i));
+    }
     tracks_ = BuildTracks(sequence_, result_.pairs);
     dropped_.resize(images);
 
@@ -186,6 +189,11 @@ class Reconstructor {
 
   // Places image k by PnP on the segment's points; false (and the reason) when it cannot.
   bool AddImage(int k, Segment* segment) {
+    if (options_.progress) {
+      const long placed = std::count_if(result_.cMw.begin(), result_.cMw.end(),
+                                        [](const auto& pose) { return pose.has_value(); });
+      options_.progress("placement", placed, static_cast<long>(result_.cMw.size()));
+    }
     std::vector<cv::Point3d> object_points;
     std::vector<cv::Point2d> image_points;
     for (int keypoint = 0; keypoint < static_cast<int>(tracks_.track_of[k].size()); ++keypoint) {
@@ -286,6 +294,7 @@ class Reconstructor {
       }
     }
     BundleAdjustmentOptions bundle = options_.bundle;
+    if (options_.progress && !bundle.progress) bundle.progress = options_.progress;
     bundle.focal_px = options_.two_view.focal_px;
     bundle.scale_camera = 1;
     bundle.compute_covariance = covariance;

@@ -31,6 +31,7 @@
 #include "autocalib/features.h"
 #include "autocalib/triangulation.h"
 #include "autocalib/two_view_motion.h"
+#include "core/progress.h"
 #include "vision/feature_sequence.h"
 
 #include <Eigen/Core>
@@ -61,6 +62,9 @@ struct ReconstructionOptions {
   double pnp_threshold_px = 2.0;  ///< PnP RANSAC inlier threshold, pixels
   /// Observations whose residual stays above this after bundle adjustment are dropped, pixels.
   double max_residual_px = 3.0;
+  /// Called per pair ("two-view motions"), per image placed ("placement"), and per iteration of
+  /// each bundle adjustment ("bundle adjustment", of its max_iterations); may be empty.
+  ProgressCallback progress;
 };
 
 /// What happened to one consecutive image pair.

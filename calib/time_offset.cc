@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace eyeloop::calib {
 namespace {
@@ -33,8 +34,8 @@ std::string Seconds(double value) {
 // The profile cost of the header, counting its evaluations.
 class Profile {
  public:
-  Profile(const StationsAtOffset& stations_at, bool eye_to_hand)
-      : stations_at_(stations_at), eye_to_hand_(eye_to_hand) {}
+  Profile(const StationsAtOffset& stations_at, bool eye_to_hand, ProgressCallback progress)
+      : stations_at_(stations_at), eye_to_hand_(eye_to_hand), progress_(std::move(progress)) {}
 
   std::vector<Station> StationsAt(double offset_s) const {
     const std::vector<Station> stations = stations_at_(offset_s);
@@ -43,7 +44,7 @@ class Profile {
 
   // The refinement at `offset_s` with the noise covariance estimated from the data.
   RefinementResult Refine(double offset_s, const Eigen::Isometry3d& initial_eMc) {
-    ++evaluations_;
+    Count();
     return RefineMaximumLikelihood(StationsAt(offset_s), initial_eMc);
   }
 
@@ -51,7 +52,7 @@ class Profile {
   // robot parts) held fixed; +inf when the refinement has no solution.
   double Cost(double offset_s, const Eigen::Isometry3d& initial_eMc,
               const RefinementResult& noise) {
-    ++evaluations_;
+    Count();
     RefinementOptions options;
     options.known_noise_covariance = noise.noise_covariance;
     options.known_robot_noise = noise.robot_noise;
@@ -66,8 +67,14 @@ class Profile {
   int evaluations() const { return evaluations_; }
 
  private:
+  void Count() {
+    ++evaluations_;
+    if (progress_) progress_("time offset", evaluations_, 0);
+  }
+
   const StationsAtOffset& stations_at_;
   bool eye_to_hand_;
+  ProgressCallback progress_;
   int evaluations_ = 0;
 };
 
@@ -154,7 +161,7 @@ TimeOffsetEstimate EstimateTimeOffset(const StationsAtOffset& stations_at,
 
   TimeOffsetEstimate estimate;
   estimate.range_s = options.range_s;
-  Profile profile(stations_at, options.eye_to_hand);
+  Profile profile(stations_at, options.eye_to_hand, options.progress);
   const std::vector<Station> earliest = stations_at(-options.range_s);
   const std::vector<Station> latest = stations_at(options.range_s);
   EYELOOP_DEMAND(earliest.size() == latest.size());

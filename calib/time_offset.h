@@ -22,6 +22,7 @@
 
 #include "calib/refinement.h"
 #include "calib/station.h"
+#include "core/progress.h"
 
 #include <Eigen/Geometry>
 
@@ -65,6 +66,9 @@ struct TimeOffsetOptions {
   double tolerance_s = 1e-6;
   /// Eye-to-hand stations (target on the end-effector): re-timed, then put in eye-in-hand form.
   bool eye_to_hand = false;
+  /// Called per evaluation of the profile cost ("time offset", evaluations so far, unknown
+  /// total); may be empty.
+  ProgressCallback progress;
 };
 
 /// What the data say about the offset. `offset_s` and `sigma_s` are set only when `determined`;

@@ -189,9 +189,12 @@ LogStations ReadLogStations(const std::string& path, const LogStationsOptions& o
   LcmLogReader log(path);
   messages::SessionLock camera_session(kRobotSessionReleaseUs, kCameraSessionTakeoverImages);
   long event_index = 0;
+  long images_read = 0;
   while (const LogEvent* event = log.Next()) {
     ++event_index;
     if (event->channel != options.image_channel) continue;
+    if (options.progress) options.progress("images", images_read, counts.images);
+    ++images_read;
     const messages::Decoded<eyeloop_msgs::camera_image_t> decoded =
         messages::DecodeValid<eyeloop_msgs::camera_image_t>(event->data.data(),
                                                             event->data.size());

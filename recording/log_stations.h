@@ -17,6 +17,7 @@
 #pragma once
 
 #include "calib/time_offset.h"
+#include "core/progress.h"
 #include "messages/channels.h"
 #include "messages/validated_decode.h"
 #include "recording/lcm_log_reader.h"
@@ -54,6 +55,9 @@ struct LogStationsOptions {
   std::string robot_channel = messages::kRobotStateChannel;
   std::string image_channel = messages::kCameraImageChannel;
   std::string info_channel = messages::kCameraInfoChannel;
+  /// Called per image of the second pass ("images", images read, images in the log); may be
+  /// empty.
+  ProgressCallback progress;
 };
 
 /// What happened to each event of the log.

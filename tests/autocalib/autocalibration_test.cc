@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace eyeloop::autocalib {
 namespace {
@@ -216,6 +217,7 @@ struct RenderedOutcome {
   double rotation_deg = 0.0;
   double translation_mm = 0.0;
   double lambda_error = 0.0;
+  std::map<std::string, long> progress_calls;  ///< by stage
 };
 
 RenderedOutcome AutocalibrateRendered(const sim::SceneCameraOptions& camera_options) {
@@ -234,7 +236,11 @@ RenderedOutcome AutocalibrateRendered(const sim::SceneCameraOptions& camera_opti
   vision::CameraIntrinsics intrinsics = vision::MakeIntrinsicsWithoutDistortion(
       camera_options.px, camera_options.py, camera_options.u0, camera_options.v0);
   intrinsics.distortion = camera_options.distortion;
-  outcome.result = Autocalibrate(truth.stations.fMe, images, intrinsics);
+  AutocalibrationOptions options;
+  options.progress = [&outcome](const std::string& stage, long, long) {
+    ++outcome.progress_calls[stage];
+  };
+  outcome.result = Autocalibrate(truth.stations.fMe, images, intrinsics, options);
   const calib::HandEyeEstimate& estimate = outcome.result.estimate;
   outcome.rotation_deg = RotationErrorDeg(estimate.eMc, truth.stations.eMc);
   outcome.translation_mm = TranslationErrorMm(estimate.eMc, truth.stations.eMc);
@@ -261,6 +267,12 @@ TEST(AutocalibrationTest, RenderedImagesOfTheLayeredSceneGiveEmcAndLambda) {
   EXPECT_LT(rotation, 0.5);
   EXPECT_LT(translation, 3.0);
   EXPECT_LT(lambda_error, 0.01);
+  // Its progress, stage by stage: each image, each pair, and the bundle adjustments' iterations.
+  EXPECT_EQ(outcome.progress_calls.at("features"), 10);
+  EXPECT_EQ(outcome.progress_calls.at("matching"), 9);
+  EXPECT_EQ(outcome.progress_calls.at("two-view motions"), 9);
+  EXPECT_GT(outcome.progress_calls.at("placement"), 0);
+  EXPECT_GT(outcome.progress_calls.at("bundle adjustment"), 0);
   std::cout << "rendered: eMc off by " << rotation << " deg, " << translation
             << " mm; lambda off by " << 100 * lambda_error << " %; reprojection RMS "
             << result.reconstruction.rms_px << " px, " << result.reconstruction.points.size()

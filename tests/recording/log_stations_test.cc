@@ -82,9 +82,20 @@ std::map<std::int64_t, Eigen::Isometry3d> TruthByUtime(const test::SimLog& sim) 
 
 TEST_F(LogStationsTest, MissionLogGivesOneStationPerImageAndEMc) {
   const test::SimLog sim = test::WriteSimLog(Path("mission.lcm"));
-  const LogStations log = ReadLogStations(Path("mission.lcm"), SimulatorOptions());
+  LogStationsOptions options = SimulatorOptions();
+  long progress_calls = 0, last_done = -1, total = 0;
+  options.progress = [&](const std::string& stage, long done, long of) {
+    EXPECT_EQ(stage, "images");
+    EXPECT_EQ(done, last_done + 1);
+    ++progress_calls;
+    last_done = done;
+    total = of;
+  };
+  const LogStations log = ReadLogStations(Path("mission.lcm"), options);
   const LogCounts& counts = log.counts;
   const long images = static_cast<long>(sim.images.size());
+  EXPECT_EQ(progress_calls, images) << "one progress call per image";
+  EXPECT_EQ(total, images);
   EXPECT_EQ(counts.events, sim.robot_states + images + 1);
   EXPECT_EQ(counts.robot_states, sim.robot_states);
   EXPECT_EQ(counts.robot_states_refused, 0);
