@@ -10,6 +10,9 @@
 namespace eyeloop::calib {
 namespace {
 
+// The most grid points of one correlation: about 2.8 hours of a stream at 5 ms steps.
+constexpr double kMaxGridPoints = 2e6;
+
 double Angle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return RotationLog(a.transpose() * b).norm();
 }
@@ -53,9 +56,26 @@ CoarseTimeOffset CorrelateAngularSpeeds(const std::vector<TimedPose>& robot,
   // Both streams' angular speeds on one grid, once: camera sample i at t_i = t_0 + i * step,
   // the robot's at t_i + center - range + j * step, so that lag k pairs camera i with robot
   // i + k (offset center - range + k * step).
-  const int steps = static_cast<int>(std::floor(options.range_s / options.step_s));
+  if (!(options.range_s > 0.0) || !(options.step_s > 0.0) || !(options.baseline_s > 0.0) ||
+      !(options.max_gap_s > 0.0)) {
+    result.message = "the search's range, step, baseline and gap must be > 0";
+    return result;
+  }
+  const double step_count = std::floor(options.range_s / options.step_s);
+  if (!(step_count <= kMaxGridPoints)) {
+    result.message = "the offsets searched are too many steps for one correlation";
+    return result;
+  }
+  const int steps = static_cast<int>(step_count);
   const double t0 = camera.front().t_s;
-  const int n_camera = static_cast<int>(std::floor((camera.back().t_s - t0) / options.step_s)) + 1;
+  const double grid = std::floor((camera.back().t_s - t0) / options.step_s) + 1.0;
+  if (!(grid <= kMaxGridPoints)) {
+    result.message = "the camera's stream spans more than " +
+                     std::to_string(static_cast<long>(kMaxGridPoints * options.step_s)) +
+                     " s, too long for one correlation";
+    return result;
+  }
+  const int n_camera = static_cast<int>(grid);
   std::vector<std::optional<double>> camera_speed(static_cast<size_t>(n_camera));
   for (int i = 0; i < n_camera; ++i) {
     camera_speed[static_cast<size_t>(i)] = AngularSpeedAt(camera, t0 + i * options.step_s, options);
