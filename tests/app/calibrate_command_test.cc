@@ -35,6 +35,15 @@ class CalibrateCommandTest : public test::CliFixture {
     io::WriteStationsCsv(path, test::StationsFromRobotPoses(fMe, eMc_, fMo_));
     return path;
   }
+  // Six stations of a fixed camera fMc and a target eMo on the flange.
+  void WriteEyeToHandStations(const Eigen::Isometry3d& fMc, const Eigen::Isometry3d& eMo,
+                              const std::string& name) {
+    std::vector<calib::Station> stations;
+    for (const Eigen::Isometry3d& fMe : GeneralPoses(6)) {
+      stations.push_back({fMe, fMc.inverse() * fMe * eMo});
+    }
+    io::WriteStationsCsv(Path(name), stations);
+  }
   std::vector<Eigen::Isometry3d> GeneralPoses(int count) {
     std::vector<Eigen::Isometry3d> fMe;
     for (int i = 0; i < count; ++i) fMe.push_back(test::RandomPose(rng_, 1.0, 0.5));
@@ -183,11 +192,7 @@ TEST_F(CalibrateCommandTest, BadInputExits2NamingFileAndLine) {
 TEST_F(CalibrateCommandTest, EyeToHandNamesFMcAndEMo) {
   const Eigen::Isometry3d fMc = Pose(Rot(2.0, {1, 1, 0}), {0.7, -0.2, 0.8});
   const Eigen::Isometry3d eMo = Pose(Rot(0.3, {0, 1, 0}), {0.0, 0.02, 0.1});
-  std::vector<calib::Station> stations;
-  for (const Eigen::Isometry3d& fMe : GeneralPoses(6)) {
-    stations.push_back({fMe, fMc.inverse() * fMe * eMo});
-  }
-  io::WriteStationsCsv(Path("eth.csv"), stations);
+  WriteEyeToHandStations(fMc, eMo, "eth.csv");
   const test::CommandResult result =
       Run("calibrate", {Path("eth.csv"), "--eye-to-hand", "--json", Path("out.json")});
   ASSERT_EQ(result.exit_code, 0) << result.err;
@@ -219,11 +224,7 @@ TEST_F(CalibrateCommandTest, ExportsAreWrittenAndReadBack) {
 
   const Eigen::Isometry3d fMc = Pose(Rot(2.0, {1, 1, 0}), {0.7, -0.2, 0.8});
   const Eigen::Isometry3d eMo = Pose(Rot(0.3, {0, 1, 0}), {0.0, 0.02, 0.1});
-  std::vector<calib::Station> stations;
-  for (const Eigen::Isometry3d& fMe : GeneralPoses(6)) {
-    stations.push_back({fMe, fMc.inverse() * fMe * eMo});
-  }
-  io::WriteStationsCsv(Path("eth.csv"), stations);
+  WriteEyeToHandStations(fMc, eMo, "eth.csv");
   const test::CommandResult eye_to_hand =
       Run("calibrate",
           {Path("eth.csv"), "--eye-to-hand", "--export", "easy-handeye=" + Path("eth.yaml")});

@@ -316,6 +316,23 @@ class MultiProcessTest : public test::CliFixture {
     EXPECT_GE(robot->at("watchdog_stops").get<int>(), 1);
   }
 
+  // The robot `node` (robot1) stopped 2 s into servoing, and a new one (robot2) started a second
+  // later where the arm was (--resume robot1.json); checks that all three exited 0.
+  void RestartTheRobotMidMission(const std::string& node) {
+    RunScene(Robot("robot1", "", node) + " & robot1=$!\n" + Servo(true) +
+             " & servo=$!\n"
+             "wait_servoing 4\n"
+             "kill -TERM $robot1; wait $robot1; echo $? >robot1.rc\n"
+             "sleep 1\n" +
+             Robot("robot2", "--resume robot1.json", node) +
+             " & robot2=$!\n"
+             "wait $servo; echo $? >servo.rc\n"
+             "kill -TERM $robot2; wait $robot2; echo $? >robot2.rc");
+    ASSERT_EQ(ExitCode("robot1"), 0) << Outputs({"robot1"});
+    ASSERT_EQ(ExitCode("servo"), 0) << Outputs({"servo", "robot1", "robot2"});
+    ASSERT_EQ(ExitCode("robot2"), 0) << Outputs({"robot2"});
+  }
+
   // A loaded machine delays images (rendering, detection) and so the commands that answer
   // them; the robot's gate refuses those older than 100 ms as stale, as designed. No command
   // may be refused for any other reason (but `also_allowed`).
@@ -437,18 +454,8 @@ TEST_F(MultiProcessTest, ArmStopsWithinTheWatchdogTimeWhenTheServoIsKilled) {
 TEST_F(MultiProcessTest, ServoWaitsForARestartedRobotThenCompletesTheMission) {
   // The robot stops 1.5 s into servoing and a new one starts a second later where the arm was
   // (--resume: its joints and the tag's pose from the first one's report).
-  RunScene(Robot("robot1") + " & robot1=$!\n" + Servo(true) +
-           " & servo=$!\n"
-           "wait_servoing 4\n"
-           "kill -TERM $robot1; wait $robot1; echo $? >robot1.rc\n"
-           "sleep 1\n" +
-           Robot("robot2", "--resume robot1.json") +
-           " & robot2=$!\n"
-           "wait $servo; echo $? >servo.rc\n"
-           "kill -TERM $robot2; wait $robot2; echo $? >robot2.rc");
-  ASSERT_EQ(ExitCode("robot1"), 0) << Outputs({"robot1"});
-  ASSERT_EQ(ExitCode("servo"), 0) << Outputs({"servo", "robot1", "robot2"});
-  ASSERT_EQ(ExitCode("robot2"), 0) << Outputs({"robot2"});
+  RestartTheRobotMidMission("simrobot --mode real-time");
+  if (HasFatalFailure()) return;
   const nlohmann::json robot1 = Report("robot1"), robot2 = Report("robot2"),
                        servo_report = Report("servo");
   // The first robot left mid-mission; the second one started where the arm was, with the tag
@@ -624,19 +631,8 @@ TEST_P(MultiProcessDriverTest, TheArmStopsWhenTheServoIsKilled) {
 // a simulated driver moves to the first one's last joints, and renders the target where it
 // was): the servo follows the new robot session and completes the mission.
 TEST_P(MultiProcessDriverTest, TheServoResumesWhenTheBridgeIsRestarted) {
-  const std::string node = std::string("robot --driver ") + GetParam();
-  RunScene(Robot("robot1", "", node) + " & robot1=$!\n" + Servo(true) +
-           " & servo=$!\n"
-           "wait_servoing 4\n"
-           "kill -TERM $robot1; wait $robot1; echo $? >robot1.rc\n"
-           "sleep 1\n" +
-           Robot("robot2", "--resume robot1.json", node) +
-           " & robot2=$!\n"
-           "wait $servo; echo $? >servo.rc\n"
-           "kill -TERM $robot2; wait $robot2; echo $? >robot2.rc");
-  ASSERT_EQ(ExitCode("robot1"), 0) << Outputs({"robot1"});
-  ASSERT_EQ(ExitCode("servo"), 0) << Outputs({"servo", "robot1", "robot2"});
-  ASSERT_EQ(ExitCode("robot2"), 0) << Outputs({"robot2"});
+  RestartTheRobotMidMission(std::string("robot --driver ") + GetParam());
+  if (HasFatalFailure()) return;
   const nlohmann::json robot1 = Report("robot1"), robot2 = Report("robot2"),
                        servo_report = Report("servo");
   const servo::TagPoseError left_at = TrueErrorAtEnd(robot1);
