@@ -122,9 +122,8 @@ StreamCalibration CalibrateFromStreams(const StreamOptionText& text, double appl
             << " s (1-sigma; the robot pose of a camera pose stamped t is the one at t + "
                "offset)\n";
   } else {
-    summary << "time offset not determined" << (fine ? ": " + fine->message : std::string())
-            << "; stations at the coarse "
-            << "offset " << coarse.offset_s << " s\n";
+    summary << (fine ? fine->message : std::string("time offset not determined"))
+            << "; stations at the coarse offset " << coarse.offset_s << " s\n";
   }
   summary << samples.size() << " stations chosen among " << candidates.camera.size()
           << " camera poses with a robot pose around them\n";
