@@ -156,6 +156,7 @@ if(TARGET eyeloop_lcm_java)
 DecodeLogWithJavaTypes '${samples}/lcm_log_fuzzer/mission.lcmlog'")
   set_tests_properties(JavaTypesDecodeEveryMessageTheCppEncodersWrite PROPERTIES LABELS unit
     TIMEOUT 60)
+  add_dependencies(eyeloop_unit_tests messages_lcm_sample_log messages_java_types_check)
 endif()
 eyeloop_add_test(messages/session_lock_test LIBRARIES eyeloop::messages)
 
