@@ -50,7 +50,8 @@ eyeloop_add_fuzzer(target_detections_fuzzer SOURCES target_detections_fuzzer.cc
 eyeloop_add_fuzzer(pose_stream_fuzzer SOURCES pose_stream_fuzzer.cc ${src}/io/pose_stream_csv.cc
   LIBRARIES eyeloop::calib eyeloop::core)
 eyeloop_add_fuzzer(visp_pose_yaml_fuzzer SOURCES visp_pose_yaml_fuzzer.cc
-  ${src}/io/visp_pose_yaml.cc ${src}/io/station_checks.cc LIBRARIES eyeloop::core visp_core)
+  ${src}/io/visp_pose_yaml.cc ${src}/io/pose_file_pattern.cc ${src}/io/station_checks.cc
+  LIBRARIES eyeloop::core visp_core)
 eyeloop_add_fuzzer(moveit_samples_fuzzer SOURCES moveit_samples_fuzzer.cc
   ${src}/io/moveit_samples.cc ${src}/io/station_checks.cc LIBRARIES eyeloop::core)
 eyeloop_add_fuzzer(mission_fuzzer SOURCES mission_fuzzer.cc ${src}/servo/mission.cc
