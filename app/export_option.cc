@@ -4,6 +4,7 @@
 #include "core/input_error.h"
 #include "core/json_file.h"
 #include "core/pose.h"
+#include "core/pose_json.h"
 #include "core/text.h"
 #include "io/handeye_export.h"
 #include "io/visp_pose_yaml.h"
@@ -32,27 +33,7 @@ Eigen::Isometry3d ReadMount(const std::string& text) {
   if (text.size() < 5 || text.compare(text.size() - 5, 5, ".json") != 0) {
     return io::ReadVispPose(text);
   }
-  const nlohmann::json json = ReadJsonFile(text);
-  const auto numbers = [&](const char* key, size_t count) {
-    if (!json.is_object() || !json.contains(key) || !json[key].is_array() ||
-        json[key].size() != count) {
-      throw InputError(text + ": expected \"" + key + "\": " + std::to_string(count) + " numbers");
-    }
-    Eigen::VectorXd out(static_cast<Eigen::Index>(count));
-    for (size_t i = 0; i < count; ++i) {
-      if (!json[key][i].is_number()) {
-        throw InputError(text + ": \"" + key + "\" must be numbers");
-      }
-      out(static_cast<Eigen::Index>(i)) = json[key][i].get<double>();
-    }
-    return out;
-  };
-  try {
-    return eyeloop::PoseFromTranslationQuaternion(numbers("translation", 3),
-                                                  numbers("quaternion_wxyz", 4));
-  } catch (const InputError& error) {
-    throw InputError(text + ": " + error.what());
-  }
+  return eyeloop::PoseFromJson(ReadJsonFile(text), text);
 }
 
 io::ExportFrames Frames(const ExportOptionText& text, bool eye_to_hand) {
